@@ -1,0 +1,88 @@
+# The mission of Section VI of Tabasso, Kielas-Jensen, Cichella et al.: 3 UAVs, vehicle 3 the
+# leader, t_f = 150 s, Δ = 50 s, d_safe = 1.5 m, the target speeding up at t = 70 s.
+#
+# Values given by the paper are marked (paper). Everything marked (chosen) the paper does not
+# give; it is chosen so that the mission is physically sensible and feasible:
+# - The scene is a scaled-down small-UAV scene (speeds of a few m/s, a few hundred metres) so
+#   that the paper's d_safe = 1.5 m is a constraint that matters near the start, where the
+#   UAVs fly close together.
+# - The target drives along a road (lines and arcs) at 1 m/s and speeds up by 20 % at t = 70 s:
+#   within γ̇_d,max = 0.25, so the speed-up is one the coordination can absorb (Remark 4).
+# - UAV limits: v ∈ [0.8, 3] m/s, |ω| ≤ 0.6 rad/s; the planner shrinks them by (1 ± γ̇_i,max)
+#   so that the plan stays flyable at any pace allowed by (4).
+name: paper_3uav
+description: Section VI of the paper — 3 UAVs, vehicle 3 the leader, target speeds up at 70 s.
+t_f: 150.0            # (paper)
+delta: 50.0           # (paper)
+d_safe: 1.5           # (paper)
+random_seed: 7        # (chosen) seeds θ_i, the sensor noise and the network
+vehicles:
+  # (chosen) start poses: in line abreast 4 m apart behind the target's start, heading along
+  # the road; final poses for UAVs 1 and 2 ahead of the target's final nominal position.
+  # initial_gamma and initial_pose_offset give the initial coordination and tracking errors
+  # of Figs. 5 and 7 (chosen values).
+  - name: uav1
+    initial_position: [-12.0, 4.0]
+    initial_heading: 0.0
+    final_position: [170.0, 60.0]
+    final_heading: 1.2
+    initial_gamma: 1.5
+    initial_pose_offset: [-1.0, 1.0, 0.1]
+  - name: uav2
+    initial_position: [-12.0, 0.0]
+    initial_heading: 0.0
+    final_position: [175.0, 40.0]
+    final_heading: 1.2
+    initial_gamma: -1.0
+    initial_pose_offset: [1.0, -0.5, -0.1]
+  - name: uav3
+    leader: true                 # (paper) vehicle 3 is the leader
+    initial_position: [-12.0, -4.0]
+    initial_heading: 0.0
+    initial_gamma: 0.0
+    initial_pose_offset: [0.5, 0.5, 0.0]
+limits:                # (chosen)
+  v_min: 0.8
+  v_max: 3.0
+  omega_max: 0.6
+target:
+  path:                # (chosen) a road: straight, left bend, straight, right bend, straight
+    start: [0.0, 0.0]
+    heading: 0.0
+    segments:
+      - {length: 40.0, curvature: 0.0}
+      - {length: 50.0, curvature: 0.025}
+      - {length: 30.0, curvature: 0.0}
+      - {length: 40.0, curvature: -0.03}
+      - {length: 120.0, curvature: 0.0}
+  nominal_speed: 1.0   # (chosen) m/s
+  speed_changes:
+    - {time: 70.0, speed: 1.2, ramp: 5.0}   # (paper: speeds up at 70 s; size chosen)
+  sensor_noise: 0.05   # (chosen) m, a good ground-target tracker
+  sensor_rate: 10.0    # (chosen) Hz
+planner:               # (chosen)
+  degree: 7
+  segments: 6
+  elevation: 4
+  epsilon: 0.5         # m: inside a small sensor footprint
+  solver: ipopt
+network:
+  rate: 10.0           # (chosen) Hz
+  topology: schedule
+  schedule: []         # the complete graph ...
+  dropout_probability: 0.2   # (chosen) ... with 20 % packet loss
+coordination:
+  a: 1.75              # (paper)
+  b: 4.25              # (paper)
+  k: 0.6               # (paper)
+  kp: 0.5              # (chosen) pace law Eq. 23, stabilizing sign
+  ki: 0.05             # (chosen)
+  gamma_dot_max: 0.3   # (paper) γ̇_i,max
+  gamma_ddot_max: 0.1  # (paper) γ̈_i,max
+  gamma_dot_d_max: 0.25   # (paper) γ̇_d,max
+  gamma_ddot_d_max: 0.1   # (paper) γ̈_d,max
+tracker:               # (chosen) Kanayama gains
+  k_x: 0.5
+  k_y: 0.05
+  k_theta: 0.6
+log_rate: 20.0

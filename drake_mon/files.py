@@ -1,0 +1,131 @@
+"""Files that leave the program: ``.npz`` arrays plus a JSON sidecar, written atomically.
+
+A user can load every file without this package (``numpy.load`` and ``json.load``). Writes go
+to a temporary file in the same folder and are renamed into place, so an interrupted or failed
+run never leaves a partial file and never damages one already written. :class:`OutputDir`
+collects all files of one command and only moves them in when the command has succeeded.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from drake_mon import __version__
+from drake_mon.errors import FileFormatError
+
+
+def _fsync_rename(tmp: Path, final: Path):
+    with open(tmp, "rb") as f:
+        os.fsync(f.fileno())
+    os.replace(tmp, final)
+
+
+def write_npz(path, arrays: dict) -> Path:
+    """Writes ``arrays`` to ``path`` (.npz, uncompressed) atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + path.name, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
+        _fsync_rename(Path(tmp), path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating,)):
+        x = float(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, float) and not np.isfinite(x):
+        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
+    return x
+
+
+def write_json(path, data: dict) -> Path:
+    """Writes ``data`` as indented JSON atomically; adds ``drake_mon_version``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = dict(data)
+    data.setdefault("drake_mon_version", __version__)
+    text = json.dumps(_jsonable(data), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    fd, tmp = tempfile.mkstemp(prefix="." + path.name, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        _fsync_rename(Path(tmp), path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_npz(path, required=()) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise FileFormatError(str(path), "no such file")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            arrays = {k: f[k] for k in f.files}
+    except Exception as e:  # noqa: BLE001 - any unreadable file is a format error
+        raise FileFormatError(str(path), f"not a readable .npz file ({e})") from None
+    missing = [k for k in required if k not in arrays]
+    if missing:
+        raise FileFormatError(str(path), f"missing arrays {missing}")
+    return arrays
+
+
+def read_json(path) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise FileFormatError(str(path), "no such file")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise FileFormatError(str(path), f"not valid JSON ({e})") from None
+
+
+class OutputDir:
+    """Stages the files of one command and moves them into ``final`` only on success.
+
+    ``with OutputDir(d) as out: write_npz(out / "plan.npz", ...)``: on an exception nothing
+    reaches ``d`` (files already in ``d`` are untouched); on success each staged file replaces
+    its namesake atomically.
+    """
+
+    def __init__(self, final):
+        self.final = Path(final)
+        self._stage = None
+
+    def __enter__(self) -> Path:
+        parent = self.final.resolve().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        self._stage = Path(tempfile.mkdtemp(prefix=".drake_mon_stage_", dir=parent))
+        return self._stage
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if exc_type is None:
+                self.final.mkdir(parents=True, exist_ok=True)
+                for item in sorted(self._stage.iterdir()):
+                    os.replace(item, self.final / item.name)
+        finally:
+            shutil.rmtree(self._stage, ignore_errors=True)
+        return False

@@ -1,0 +1,249 @@
+"""The target's known path, its nominal and true speed profiles, and η_t.
+
+The path is a chain of constant-curvature pieces (lines and circular arcs) joined with
+continuous heading, so arc length is exact: ``position(s)`` is the point at arc length ``s``
+[m]. Beyond its ends the path continues straight along the end tangents, so a target that runs
+faster than planned never leaves it.
+
+The planner knows only the *nominal* profile, constant speed ``v_nom``: s_nom(t) = v_nom t. The
+virtual time of the target (Section III) is γ_t = η_t(ℓ'_t), with ℓ'_t = s/L the normalized
+curvilinear abscissa and η_t(ℓ') = L ℓ'/v_nom the inverse of the normalized nominal profile,
+strictly increasing. The *true* profile (unknown to the UAVs) follows the scenario's speed
+changes: smoothstep (C¹) ramps between constant speeds, so the true speed is C¹ and the target's
+acceleration bounded.
+
+Every function of ``s`` or ``t`` here is written once over an array "backend" so that the same
+law serves numpy (vectorized, for the planner and metrics) and ``pydrake.symbolic`` (for the
+Target system, evaluated in C++ by Drake).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake import symbolic
+
+from drake_mon.scenario import TargetConfig
+
+
+@dataclass(frozen=True)
+class _Backend:
+    sin: object
+    cos: object
+    where: object  # (condition, a, b) -> a where condition else b
+
+
+NUMPY = _Backend(np.sin, np.cos, np.where)
+SYMBOLIC = _Backend(symbolic.sin, symbolic.cos, symbolic.if_then_else)
+
+
+class TargetPath:
+    """The known planar path of the target (constant-curvature pieces, arc-length parametrized)."""
+
+    def __init__(self, config):
+        self._start = np.asarray(config.start, float)
+        self._heading0 = float(config.heading)
+        lengths, curvatures = [], []
+        for seg in config.segments:
+            lengths.append(float(seg.length))
+            curvatures.append(float(seg.curvature))
+        self.lengths = np.array(lengths)
+        self.curvatures = np.array(curvatures)
+        self.breaks = np.concatenate([[0.0], np.cumsum(self.lengths)])
+        # Start point and heading of each piece, and the end point/heading of the path.
+        points, headings = [self._start], [self._heading0]
+        for ell, kappa in zip(self.lengths, self.curvatures):
+            p, th = points[-1], headings[-1]
+            points.append(self._advance(p, th, kappa, ell))
+            headings.append(th + kappa * ell)
+        self.piece_points = np.array(points)  # (P+1, 2)
+        self.piece_headings = np.array(headings)  # (P+1,)
+
+    @staticmethod
+    def _advance(p, th, kappa, ds):
+        if abs(kappa) < 1e-12:
+            return p + ds * np.array([math.cos(th), math.sin(th)])
+        return p + np.array([math.sin(th + kappa * ds) - math.sin(th),
+                             -(math.cos(th + kappa * ds) - math.cos(th))]) / kappa
+
+    @property
+    def length(self) -> float:
+        """Total length L of the path [m]."""
+        return float(self.breaks[-1])
+
+    # ----- geometry, written over a backend -----
+    def _piece_pose(self, j, ds, ops):
+        """Position (x, y) and heading at distance ds into piece j (j = -1: before the start,
+        j = P: beyond the end, both straight)."""
+        P = len(self.lengths)
+        if j < 0:
+            p0, th0, kappa = self.piece_points[0], self.piece_headings[0], 0.0
+        elif j >= P:
+            p0, th0, kappa = self.piece_points[P], self.piece_headings[P], 0.0
+        else:
+            p0, th0, kappa = self.piece_points[j], self.piece_headings[j], self.curvatures[j]
+        if abs(kappa) < 1e-12:
+            c, s_ = math.cos(th0), math.sin(th0)
+            return p0[0] + ds * c, p0[1] + ds * s_, th0 + 0.0 * ds
+        th = th0 + kappa * ds
+        x = p0[0] + (ops.sin(th) - math.sin(th0)) / kappa
+        y = p0[1] - (ops.cos(th) - math.cos(th0)) / kappa
+        return x, y, th
+
+    def pose(self, s, ops=NUMPY):
+        """(x, y, heading) at arc length s [m] (array or symbolic)."""
+        P = len(self.lengths)
+        # Evaluate from the last region backwards, nesting the conditions.
+        x, y, th = self._piece_pose(P, s - self.breaks[P], ops)
+        for j in range(P - 1, -1, -1):
+            xj, yj, thj = self._piece_pose(j, s - self.breaks[j], ops)
+            x = ops.where(s < self.breaks[j + 1], xj, x)
+            y = ops.where(s < self.breaks[j + 1], yj, y)
+            th = ops.where(s < self.breaks[j + 1], thj, th)
+        xb, yb, thb = self._piece_pose(-1, s, ops)
+        x = ops.where(s < 0, xb, x)
+        y = ops.where(s < 0, yb, y)
+        th = ops.where(s < 0, thb, th)
+        return x, y, th
+
+    def position(self, s):
+        """Points at arc lengths s [m]: array of shape s.shape + (2,)."""
+        s = np.asarray(s, float)
+        x, y, _ = self.pose(s)
+        return np.stack([x, y], axis=-1)
+
+    def heading(self, s):
+        """Tangent heading at arc lengths s [rad]."""
+        return self.pose(np.asarray(s, float))[2]
+
+    def project(self, point, s_guess: float | None = None) -> float:
+        """Arc length of the point of the path nearest to ``point`` [m].
+
+        With ``s_guess`` only the piece holding it and its neighbours are searched (what a
+        tracking sensor does between two measurements); otherwise every piece. Scalar Python
+        arithmetic: it runs in the leaders' sensor at every measurement.
+        """
+        px, py = float(point[0]), float(point[1])
+        P = len(self.lengths)
+        if s_guess is None:
+            candidates = range(-1, P + 1)
+        else:
+            j0 = int(np.searchsorted(self.breaks, s_guess, side="right")) - 1
+            candidates = range(max(j0 - 1, -1), min(j0 + 2, P + 1))
+        best_s, best_d = 0.0, math.inf
+        for j in candidates:
+            s, d = self._project_piece(j, px, py)
+            if d < best_d:
+                best_s, best_d = s, d
+        return best_s
+
+    def _project_piece(self, j, px, py):
+        P = len(self.lengths)
+        if j < 0 or j >= P:
+            k = 0 if j < 0 else P
+            p0, th = self.piece_points[k], self.piece_headings[k]
+            c, sn = math.cos(th), math.sin(th)
+            u = (px - p0[0]) * c + (py - p0[1]) * sn
+            u = min(u, 0.0) if j < 0 else max(u, 0.0)
+            s = self.breaks[k] + u
+            qx, qy = p0[0] + u * c, p0[1] + u * sn
+            return s, math.hypot(px - qx, py - qy)
+        p0, th0, kappa, ell = (self.piece_points[j], self.piece_headings[j],
+                               self.curvatures[j], self.lengths[j])
+        if abs(kappa) < 1e-12:
+            c, sn = math.cos(th0), math.sin(th0)
+            u = min(max((px - p0[0]) * c + (py - p0[1]) * sn, 0.0), ell)
+            qx, qy = p0[0] + u * c, p0[1] + u * sn
+            return self.breaks[j] + u, math.hypot(px - qx, py - qy)
+        r = 1.0 / kappa
+        cx, cy = p0[0] - r * math.sin(th0), p0[1] + r * math.cos(th0)
+        # Angle swept from the start of the arc to the point, in the arc's direction.
+        a0 = math.atan2(p0[1] - cy, p0[0] - cx)
+        a = math.atan2(py - cy, px - cx)
+        sweep = (a - a0) * math.copysign(1.0, kappa)
+        sweep = (sweep + math.pi) % (2 * math.pi) - math.pi
+        if sweep < 0 and abs(kappa) * ell > math.pi:
+            sweep += 2 * math.pi  # a long arc: prefer the forward reading
+        u = min(max(sweep * abs(r), 0.0), ell)
+        q = self._piece_pose(j, u, NUMPY)
+        return self.breaks[j] + u, math.hypot(px - float(q[0]), py - float(q[1]))
+
+
+class SpeedProfile:
+    """The target's true speed profile: nominal speed, then smoothstep ramps to new speeds.
+
+    ``speed(t)`` [m/s] and ``distance(t)`` = ∫₀ᵗ speed [m] in closed form, over a backend.
+    """
+
+    def __init__(self, nominal_speed: float, changes=()):
+        self.nominal_speed = float(nominal_speed)
+        self.changes = [(float(c.time), float(c.ramp), float(c.speed)) for c in changes]
+
+    @staticmethod
+    def _smoothstep(u):
+        return u * u * (3.0 - 2.0 * u)
+
+    @staticmethod
+    def _smoothstep_integral(u):
+        return u ** 3 - 0.5 * u ** 4
+
+    def speed(self, t, ops=NUMPY):
+        v = self.nominal_speed + 0.0 * t
+        before = self.nominal_speed
+        for t0, ramp, after in self.changes:
+            u = (t - t0) / ramp
+            ramping = before + (after - before) * self._smoothstep(u)
+            v = ops.where(t < t0, v, ops.where(t < t0 + ramp, ramping, after + 0.0 * t))
+            before = after
+        return v
+
+    def distance(self, t, ops=NUMPY):
+        """Arc length travelled since t = 0 [m]."""
+        d = self.nominal_speed * t
+        before, d_start = self.nominal_speed, 0.0
+        # d_start: distance at the start of each change, on the profile so far.
+        t_prev = 0.0
+        for t0, ramp, after in self.changes:
+            d_start += before * (t0 - t_prev)
+            u = (t - t0) / ramp
+            d_ramp = d_start + ramp * (before * u + (after - before) * self._smoothstep_integral(u))
+            d_end = d_start + ramp * (before + 0.5 * (after - before))
+            d = ops.where(t < t0, d, ops.where(t < t0 + ramp, d_ramp, d_end + after * (t - t0 - ramp)))
+            before, d_start, t_prev = after, d_end, t0 + ramp
+        return d
+
+
+class TargetModel:
+    """Path, nominal and true profiles of a scenario's target, and η_t."""
+
+    def __init__(self, config: TargetConfig):
+        self.config = config
+        self.path = TargetPath(config.path)
+        self.nominal = SpeedProfile(config.nominal_speed)
+        self.true = SpeedProfile(config.nominal_speed, config.speed_changes)
+
+    def nominal_abscissa(self, t):
+        """s_nom(t) [m]: where the target is planned to be at time t."""
+        return self.nominal.distance(t)
+
+    def nominal_position(self, t):
+        """p_t(t) on the nominal profile [m], shape t.shape + (2,)."""
+        return self.path.position(self.nominal_abscissa(np.asarray(t, float)))
+
+    def true_position(self, t):
+        return self.path.position(self.true.distance(np.asarray(t, float)))
+
+    def normalized_abscissa(self, s):
+        """ℓ' = s/L."""
+        return np.asarray(s) / self.path.length
+
+    def eta_t(self, ell_normalized):
+        """η_t(ℓ'): the nominal time at which the target is at normalized abscissa ℓ' [s]."""
+        return np.asarray(ell_normalized) * self.path.length / self.nominal.nominal_speed
+
+    def gamma_t_of_position(self, point, s_guess=None):
+        """γ_t = η_t(ℓ'_t) from a measured target position; also returns the abscissa s."""
+        s = self.path.project(point, s_guess)
+        return s / self.nominal.nominal_speed, s
