@@ -86,6 +86,9 @@ class TargetConfig:
     sensor_rate: float = 10.0
     """Rate at which the leaders measure the target and update γ_t [Hz]."""
 
+    sensor_smoothing: float = 0.8
+    """θ of the sensor's critically damped α-β tracker on γ_t, in [0, 1) (0: no smoothing)."""
+
 
 @dataclasses.dataclass
 class VehicleConfig:
@@ -434,6 +437,7 @@ def _validate_target(t: TargetConfig) -> None:
     _require(_finite(t.sensor_noise) and t.sensor_noise >= 0, "target.sensor_noise",
              "must be ≥ 0 m")
     _require(_finite(t.sensor_rate) and t.sensor_rate > 0, "target.sensor_rate", "must be > 0 Hz")
+    _require(0 <= t.sensor_smoothing < 1, "target.sensor_smoothing", "must lie in [0, 1)")
 
 
 def _validate_vehicles(s: Scenario) -> None:

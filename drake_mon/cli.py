@@ -1,0 +1,116 @@
+"""The ``drake-mon`` command line: thin subcommands over the library.
+
+Every subcommand ends a failure with one line ``drake-mon: error: <field or constraint>:
+<message>`` on stderr and exit status 2, and leaves no partial files (see ``files.OutputDir``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from drake_mon.errors import DrakeMonError
+
+
+def _cmd_plan(args):
+    from drake_mon.planning import plan, save_plan
+    from drake_mon.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    result = plan(scenario)
+    save_plan(result, scenario, args.output)
+    r = result.report
+    print(f"planned {result.n} vehicles in {result.solve_seconds:.3f} s "
+          f"({result.solver}: {result.solver_status}); min separation "
+          f"{r.min_separation:.3f} m; wrote {Path(args.output) / 'plan.npz'}")
+
+
+def _cmd_run(args):
+    from drake_mon.mission import run_command
+    run_command(args)
+
+
+def _cmd_diagram(args):
+    from drake_mon.mission import diagram_command
+    diagram_command(args)
+
+
+def _cmd_verify(args):
+    from drake_mon.analysis.verify import verify_command
+    verify_command(args)
+
+
+def _cmd_animate(args):
+    from drake_mon.animate import animate_command
+    animate_command(args)
+
+
+def _cmd_sweep(args):
+    from drake_mon.campaign import sweep_command
+    sweep_command(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drake-mon",
+        description="Continuous monitoring of a moving target by multiple UAVs (Drake).")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("plan", help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
+    p.add_argument("scenario", help="scenario YAML file")
+    p.add_argument("-o", "--output", required=True, help="output directory")
+    p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("run", help="plan (unless --plan), simulate, write mission files and figures")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--plan", help="an existing plan.npz")
+    p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
+    p.add_argument("--no-coordination", action="store_true",
+                   help="fly the nominal timing γ_i(t) = t (the ablation of Fig. 6)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("diagram", help="write the mission diagram's Graphviz picture")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", help="output file (.svg, .png or .dot); "
+                   "default: next to the scenario, same name, .svg")
+    p.add_argument("--plan", help="an existing plan.npz")
+    p.set_defaults(func=_cmd_diagram)
+
+    p = sub.add_parser("verify", help="PE condition, Theorem 1 and SDP/SOS certificates")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--plan", help="an existing plan.npz (for the simulated bound)")
+    p.set_defaults(func=_cmd_verify)
+
+    p = sub.add_parser("animate", help="mission.gif and mission.html from a mission log")
+    p.add_argument("log", help="DIR/mission.npz")
+    p.add_argument("-o", "--output", help="output directory (default: the log's)")
+    p.set_defaults(func=_cmd_animate)
+
+    p = sub.add_parser("sweep", help="a Monte-Carlo campaign")
+    p.add_argument("campaign", help="campaign YAML file")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    p.set_defaults(func=_cmd_sweep)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except DrakeMonError as e:
+        print(f"drake-mon: error: {e}", file=sys.stderr)
+        return e.exit_status
+    except KeyboardInterrupt:
+        print("drake-mon: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

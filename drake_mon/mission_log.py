@@ -1,0 +1,87 @@
+"""The mission log: every signal of a simulated mission, as the arrays of ``mission.npz``.
+
+Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
+
+    t (K,) [s]; gamma, gamma_dot (K, n) [s, –]; chi_I (K, n), NaN for leaders [–];
+    gamma_dot_d (K,) [–] (the mean over the leaders' PacePI outputs; 1 without coordination);
+    gamma_t (K,) [s] (the leaders' estimate γ̂_t, mean over leaders; without coordination the
+    true η_t of the target's position); uav_state (K, n, 3) [m, m, rad] x, y, ψ;
+    uav_command (K, n, 2) [m/s, rad/s] v, ω as applied; target_position (K, 2) [m];
+    graph_times (M,) [s] the times at which the set of working links changed, the first 0;
+    graph_adjacency (M, n, n) the 0/1 symmetric adjacency in force from each of those times;
+    leaders (n_l,) int, 0-based; a, b, k, kp, ki () the gains; seed () the random seed.
+
+``mission.json`` beside it holds the scenario, the metrics and the verdict.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from drake_mon.errors import FileFormatError
+from drake_mon.files import read_npz
+
+ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
+          "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
+          "a", "b", "k", "kp", "ki", "seed")
+
+
+@dataclasses.dataclass
+class MissionLog:
+    t: np.ndarray
+    gamma: np.ndarray
+    gamma_dot: np.ndarray
+    chi_I: np.ndarray
+    gamma_dot_d: np.ndarray
+    gamma_t: np.ndarray
+    uav_state: np.ndarray
+    uav_command: np.ndarray
+    target_position: np.ndarray
+    graph_times: np.ndarray
+    graph_adjacency: np.ndarray
+    leaders: np.ndarray
+    a: float
+    b: float
+    k: float
+    kp: float
+    ki: float
+    seed: int
+    coordination: bool = True
+    saturation: np.ndarray | None = None
+    """(K, n_l) PacePI saturation flags (+1/−1/0); kept in memory and summarized in the JSON."""
+    wall_seconds: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return self.gamma.shape[1]
+
+    def arrays(self) -> dict:
+        out = {}
+        for name in ARRAYS:
+            value = getattr(self, name)
+            if name in ("leaders", "seed"):
+                out[name] = np.asarray(value, dtype=np.int64)
+            else:
+                out[name] = np.asarray(value, dtype=float)
+        return out
+
+    @staticmethod
+    def load(path) -> "MissionLog":
+        a = read_npz(path, required=ARRAYS)
+        scalars = {k: float(a[k]) for k in ("a", "b", "k", "kp", "ki")}
+        try:
+            return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
+                              chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
+                              gamma_t=a["gamma_t"], uav_state=a["uav_state"],
+                              uav_command=a["uav_command"],
+                              target_position=a["target_position"],
+                              graph_times=a["graph_times"],
+                              graph_adjacency=a["graph_adjacency"],
+                              leaders=a["leaders"].astype(int), seed=int(a["seed"]),
+                              coordination=bool(np.any(a["graph_adjacency"])
+                                                or not np.allclose(a["gamma_dot_d"], 1.0)),
+                              **scalars)
+        except (KeyError, ValueError, TypeError) as e:
+            raise FileFormatError(str(path), f"not a mission log ({e})") from None

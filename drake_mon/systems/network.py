@@ -1,0 +1,111 @@
+"""The Network block: which links carry a message (switching topology × packet dropouts).
+
+At ``rate`` Hz (update k at t_k = k/rate) the network takes the topology's graph in force —
+a schedule of graphs repeated periodically, or a random graph process (each pair linked with
+probability p_edge) — and drops each of its links independently with probability p_drop.
+Links are undirected and carry no delay (assumptions 1–2 of the paper). Output ``adjacency``
+(n·n, row-major, symmetric, 0/1) is discrete state, exposed without a Python callback; row i
+says which neighbours vehicle i heard from at the last update, N_i(t).
+
+The randomness of update k is a pure function of (seed, k): drawn in blocks from
+``numpy.random.default_rng([seed, 2, block])``, with k held in the Context's discrete state. So
+:meth:`adjacency_at` reproduces any update without simulating, which is how the mission log
+records the graph sequence (``graph_times``, ``graph_adjacency``).
+
+A delay extension would hold the neighbours' γ_j sampled at the update instants as well; the
+ports are laid out so that it can be added without changing the agents.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+_BLOCK = 256
+
+
+class Network(LeafSystem):
+    """The communication network of ``n`` vehicles (a ``NetworkConfig``)."""
+
+    def __init__(self, config, names, seed: int):
+        LeafSystem.__init__(self)
+        self.n = len(names)
+        self.period = 1.0 / config.rate
+        self._config = config
+        self._seed = int(seed)
+        self._iu = np.triu_indices(self.n, 1)
+        index = {name: i for i, name in enumerate(names)}
+        self._epochs = []  # (start time within the period, upper-triangle mask)
+        start = 0.0
+        for epoch in config.schedule:
+            m = np.zeros((self.n, self.n), bool)
+            for a, b in epoch.edges:
+                m[index[a], index[b]] = m[index[b], index[a]] = True
+            self._epochs.append((start, m[self._iu]))
+            start += epoch.duration
+        self._schedule_period = start
+        self._draws = {}
+        self._adjacency = self.DeclareDiscreteState(self.n * self.n)
+        self._k = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("adjacency", self._adjacency)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+
+    # ----- the graph process, as a pure function of the update index -----
+    def _block_links(self, block: int) -> np.ndarray:
+        """(_BLOCK, n_pairs) bool: the working links of updates block·_BLOCK … in one draw."""
+        links = self._draws.get(block)
+        if links is None:
+            rng = np.random.default_rng([self._seed, 2, block])
+            u = rng.random((2, _BLOCK, len(self._iu[0])))
+            if self._config.topology == "random":
+                up = u[0] < self._config.edge_probability
+            else:
+                k = np.arange(block * _BLOCK, (block + 1) * _BLOCK)
+                up = self._topology_of_times(k * self.period)
+            links = self._draws[block] = up & (u[1] >= self._config.dropout_probability)
+            if len(self._draws) > 8:
+                self._draws.pop(min(self._draws))
+        return links
+
+    def _topology_of_times(self, t) -> np.ndarray:
+        """Upper-triangle masks (len(t), n_pairs) of the schedule's graph in force at times t."""
+        t = np.atleast_1d(np.asarray(t, float))
+        if not self._epochs:
+            return np.ones((len(t), len(self._iu[0])), bool)
+        starts = np.array([start for start, _ in self._epochs])
+        masks = np.array([m for _, m in self._epochs])
+        tau = np.mod(t, self._schedule_period)
+        index = np.searchsorted(starts, tau + 1e-9, side="right") - 1
+        return masks[np.clip(index, 0, len(starts) - 1)]
+
+    def topology_at(self, t: float) -> np.ndarray:
+        """Upper-triangle mask of the topology's graph in force at time t (before dropouts)."""
+        return self._topology_of_times([t])[0]
+
+    def links_at(self, k: int) -> np.ndarray:
+        """Upper-triangle bool mask of the links that carry a message at update k."""
+        block, row = divmod(int(k), _BLOCK)
+        return self._block_links(block)[row]
+
+    def adjacency_sequence(self, k_end: int) -> np.ndarray:
+        """Adjacencies (k_end, n, n) of updates 0 … k_end − 1, vectorized."""
+        blocks = [self._block_links(b) for b in range((k_end + _BLOCK - 1) // _BLOCK)]
+        links = np.concatenate(blocks)[:k_end] if blocks else np.zeros((0, len(self._iu[0])))
+        A = np.zeros((k_end, self.n, self.n))
+        A[:, self._iu[0], self._iu[1]] = links
+        return A + np.transpose(A, (0, 2, 1))
+
+    def adjacency_at(self, k: int) -> np.ndarray:
+        """The symmetric 0/1 adjacency (n × n) in force from update k."""
+        A = np.zeros((self.n, self.n))
+        A[self._iu] = self.links_at(k)
+        return A + A.T
+
+    def update_times(self, t_end: float) -> np.ndarray:
+        """Times of the updates in [0, t_end]."""
+        return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
+
+    def _update(self, context, discrete_state):
+        k = int(context.get_discrete_state(self._k).GetAtIndex(0))
+        discrete_state.set_value(self._adjacency, self.adjacency_at(k).ravel())
+        discrete_state.set_value(self._k, [k + 1])

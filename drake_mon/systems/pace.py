@@ -1,0 +1,52 @@
+"""The PacePI block: a leader's continuous-monitoring pace law (Eq. 23).
+
+The paper writes γ̇_d = 1 + k_p(γ_i − γ_t) + k_i ∫(γ_i − γ_t). With k_p, k_i > 0 that law
+speeds up a leader that is already ahead of the target (γ_i > γ_t), which is unstable. This
+block uses the stabilizing sign (the paper's form with negative gains):
+
+    e = γ̂_t(t) − γ_i,     u = 1 + k_p e + k_i I,     İ = e,
+    γ̇_d = clamp(u, 1 − γ̇_d,max, 1 + γ̇_d,max)                         (the bound (17))
+
+with conditional integration (İ = 0 while u is saturated and e pushes it further) as
+anti-windup. γ̂_t(t) = γ̂_k + r̂_k (t − t_k) extrapolates the leader's latest sensor sample
+(TargetTimer's ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k]) at its estimated rate, so γ̇_d is
+continuous between measurements and does not kick γ̈_i at every sample.
+
+Ports: in ``gamma`` (the leader's γ_i), ``gamma_t_sample`` (3); out ``gamma_dot_d`` (1) and
+``saturated`` (1: +1 at the upper bound, −1 at the lower, 0 inside). State: I [s²].
+"""
+
+from __future__ import annotations
+
+from pydrake.symbolic import (Variable, if_then_else, logical_and, logical_or,
+                              max as sym_max, min as sym_min)
+
+from drake_mon.systems.block import SymbolicBlock, variables
+
+
+def pace_law(gamma, gamma_t, integral, kp, ki, gamma_dot_d_max):
+    """(γ̇_d, İ, saturation flag) of the stabilizing Eq. 23, for symbolic scalars."""
+    e = gamma_t - gamma
+    u = 1.0 + kp * e + ki * integral
+    hi, lo = 1.0 + gamma_dot_d_max, 1.0 - gamma_dot_d_max
+    gamma_dot_d = sym_min(sym_max(u, lo), hi)
+    winding_up = logical_or(logical_and(u > hi, e > 0), logical_and(u < lo, e < 0))
+    integral_dot = if_then_else(winding_up, 0.0, e)
+    saturated = if_then_else(u > hi, 1.0, if_then_else(u < lo, -1.0, 0.0))
+    return gamma_dot_d, integral_dot, saturated
+
+
+class PacePI(SymbolicBlock):
+    """Eq. 23 (stabilizing sign) for one leader, saturated to (17); gains k_p [1/s], k_i [1/s²]."""
+
+    def __init__(self, name: str, kp: float, ki: float, gamma_dot_d_max: float):
+        t = Variable(name + "/t")
+        gamma = variables(name + "/gamma", 1)
+        sample = variables(name + "/gamma_t_sample", 3)
+        integral = variables(name + "/integral", 1)
+        gamma_t = sample[0] + sample[1] * (t - sample[2])
+        gamma_dot_d, integral_dot, saturated = pace_law(gamma[0], gamma_t, integral[0], kp, ki,
+                                                        gamma_dot_d_max)
+        super().__init__(name, inputs={"gamma": gamma, "gamma_t_sample": sample},
+                         outputs={"gamma_dot_d": [gamma_dot_d], "saturated": [saturated]},
+                         state=integral, dynamics=[integral_dot], time=t)
