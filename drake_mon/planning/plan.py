@@ -31,6 +31,12 @@ class PlanReport:
     tolerance: float = 1e-6
     min_separation: float = float("inf")
     """Smallest sampled pairwise distance [m]."""
+    worst: dict = dataclasses.field(default_factory=dict)
+    """Group -> the vehicle or pair ("uav1-uav3") where its smallest slack occurs."""
+    timings: dict = dataclasses.field(default_factory=dict)
+    """Wall time of each planning stage [s]: "guess", "build", "solve", "check", "total"."""
+    iterations: int = -1
+    """Solver iterations (−1 when the solver does not report them)."""
 
     @property
     def feasible(self) -> bool:
@@ -44,6 +50,9 @@ class PlanReport:
                 "samples_per_vehicle": int(self.samples_per_vehicle),
                 "tolerance": float(self.tolerance),
                 "min_separation": float(self.min_separation),
+                "worst": {k: str(v) for k, v in self.worst.items()},
+                "timings": {k: float(v) for k, v in self.timings.items()},
+                "iterations": int(self.iterations),
                 "feasible": bool(self.feasible)}
 
     @staticmethod
@@ -51,7 +60,10 @@ class PlanReport:
         return PlanReport(margins=dict(d.get("margins", {})),
                           samples_per_vehicle=int(d.get("samples_per_vehicle", 0)),
                           tolerance=float(d.get("tolerance", 1e-6)),
-                          min_separation=float(d.get("min_separation", float("inf"))))
+                          min_separation=float(d.get("min_separation", float("inf"))),
+                          worst=dict(d.get("worst", {})),
+                          timings={k: float(v) for k, v in d.get("timings", {}).items()},
+                          iterations=int(d.get("iterations", -1)))
 
 
 @dataclasses.dataclass
@@ -146,6 +158,57 @@ class Plan:
         psi = np.arctan2(d1[..., 1], d1[..., 0])
         omega = (d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]) / np.maximum(v, 1e-12) ** 2
         return v, psi, omega
+
+    def virtual_target(self, i: int, gamma, ops=None):
+        """p_i(γ), p_i'(γ), p_i''(γ) of vehicle i at virtual time γ [s], over a backend.
+
+        The virtual target of Problem 2. Inside [0, t_f] it is the plan; outside, the plan is
+        continued along its end tangent at its end velocity (p'' = 0), so a mission that runs
+        ahead of or behind the plan still has a target to track. Each segment is evaluated in
+        the power basis by Horner's rule. Returns three pairs (x, y).
+        ``ops`` is ``drake_mon.path.NUMPY`` (arrays) or ``drake_mon.path.SYMBOLIC``.
+        """
+        if ops is None:
+            from drake_mon.path import NUMPY as ops
+        N, S = self.degree, self.segments
+        M = bernstein.bernstein_to_monomial(N)
+        t0s, t1s = self.segment_breaks[:-1], self.segment_breaks[1:]
+
+        def horner(coeffs, tau):
+            acc = coeffs[-1] + 0.0 * tau
+            for c in coeffs[-2::-1]:
+                acc = acc * tau + c
+            return acc
+
+        def piece(k, g):
+            h = t1s[k] - t0s[k]
+            tau = (g - t0s[k]) / h
+            out = []
+            for d in range(2):
+                a = M @ self.control_points[i, k, :, d]  # power coefficients in tau
+                a1 = np.arange(1, N + 1) * a[1:] / h
+                a2 = np.arange(1, N) * a1[1:] / h
+                out.append((horner(a, tau), horner(a1, tau), horner(a2, tau)))
+            return out
+
+        def extension(at_end, g):
+            t_edge = self.segment_breaks[-1] if at_end else self.segment_breaks[0]
+            p = self.evaluate([t_edge], 0, vehicles=[i])[0, 0]
+            v = self.evaluate([t_edge], 1, vehicles=[i])[0, 0]
+            return [(p[d] + v[d] * (g - t_edge), v[d] + 0.0 * g, 0.0 * g) for d in range(2)]
+
+        result = extension(True, gamma)
+        for k in range(S - 1, -1, -1):
+            pk = piece(k, gamma)
+            cond = gamma < t1s[k]
+            result = [tuple(ops.where(cond, pk[d][r], result[d][r]) for r in range(3))
+                      for d in range(2)]
+        before = extension(False, gamma)
+        cond = gamma < t0s[0]
+        result = [tuple(ops.where(cond, before[d][r], result[d][r]) for r in range(3))
+                  for d in range(2)]
+        (x, dx, ddx), (y, dy, ddy) = result
+        return (x, y), (dx, dy), (ddx, ddy)
 
     def arrays(self) -> dict:
         """The arrays of plan.npz."""
