@@ -5,7 +5,18 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= out/paper_3uav
 
-.PHONY: demo test bench clean venv
+.PHONY: demo test bench clean venv system-deps
+
+# Debian packages the test suite uses: Graphviz (diagram pictures). Installed when missing and
+# apt-get is usable (root, as on CI); elsewhere the tests that need them say so and skip.
+APT_PACKAGES := graphviz
+system-deps:
+	@if ! command -v dot >/dev/null 2>&1; then \
+	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(APT_PACKAGES)) \
+	      || echo "warning: could not install $(APT_PACKAGES)"; \
+	  else echo "warning: $(APT_PACKAGES) missing and apt-get unavailable"; fi; \
+	fi
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -29,7 +40,7 @@ demo: $(VENV)/.installed
 	$(BIN)/drake-mon run diagrams/paper_3uav.yaml -o $(OUT)
 	@echo "figures and logs in $(OUT)/"
 
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-test system-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
 bench: $(VENV)/.installed-bench

@@ -26,14 +26,56 @@ def _cmd_plan(args):
           f"{r.min_separation:.3f} m; wrote {Path(args.output) / 'plan.npz'}")
 
 
+def _plan_for(scenario, plan_path):
+    from drake_mon.planning import load_plan, plan
+
+    return (load_plan(plan_path), False) if plan_path else (plan(scenario), True)
+
+
 def _cmd_run(args):
-    from drake_mon.mission import run_command
-    run_command(args)
+    from drake_mon import figures
+    from drake_mon.files import OutputDir, write_json, write_npz
+    from drake_mon.metrics import evaluate_mission
+    from drake_mon.mission import simulate
+    from drake_mon.planning import save_plan
+    from drake_mon.scenario import load_scenario, scenario_to_dict
+
+    scenario = load_scenario(args.scenario)
+    the_plan, planned = _plan_for(scenario, args.plan)
+    coordination = not args.no_coordination
+    log = simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
+    result = evaluate_mission(log, the_plan, scenario)
+    with OutputDir(args.output) as out:
+        if planned:
+            save_plan(the_plan, scenario, out)
+        write_npz(out / "mission.npz", log.arrays())
+        write_json(out / "mission.json", {
+            "scenario": scenario_to_dict(scenario), "seed": int(log.seed),
+            "coordination": coordination, "plan": "plan.npz" if planned else str(args.plan),
+            "simulation_seconds": log.wall_seconds, "verdict": result["verdict"],
+            "success": result["success"], "metrics": result})
+        if not args.no_figures:
+            nominal = (simulate(scenario, the_plan, seed=args.seed, coordination=False)
+                       if coordination else None)
+            figures.save_all(out, log, the_plan, scenario, log_nominal=nominal)
+    worst = result["worst_miss_distance"]
+    print(f"{scenario.name}: {result['verdict']} (worst intercept miss "
+          f"{worst if worst is None else round(worst, 3)} m, min separation "
+          f"{result['min_separation']:.3f} m, simulated in {log.wall_seconds:.2f} s); "
+          f"wrote {args.output}/")
 
 
 def _cmd_diagram(args):
-    from drake_mon.mission import diagram_command
-    diagram_command(args)
+    from drake_mon.diagram_picture import write_diagram_picture
+    from drake_mon.mission import build_mission_diagram
+    from drake_mon.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    the_plan, _ = _plan_for(scenario, args.plan)
+    diagram, _ = build_mission_diagram(scenario, the_plan)
+    output = Path(args.output) if args.output else Path(args.scenario).with_suffix(".svg")
+    write_diagram_picture(diagram, output)
+    print(f"wrote {output}")
 
 
 def _cmd_verify(args):

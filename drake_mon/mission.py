@@ -9,8 +9,8 @@ Drake's Simulator (configured by ``scenario.simulator``) and returns a :class:`M
 Signals (all names are port names):
 
     Target.target_position ─> TargetTimer_ℓ.target_position ─ gamma_t_sample ─> PacePI_ℓ
-    Agent_i.gamma ─> gamma_bus (Multiplexer) ─> Agent_j.gamma_all       (every j)
-    Network.adjacency ─> rows (Demultiplexer) ─> Agent_i.links
+    Agent_i.{gamma, gamma_dot} ─> buses (Multiplexers) ─> Network.{gamma, gamma_dot}
+    Network.messages ─> inbox (Demultiplexer) ─> Agent_i.messages
     PacePI_ℓ.gamma_dot_d ─> Agent_ℓ.gamma_dot_d                          (leaders)
     Agent_i.{gamma, gamma_dot} ─> Tracker_i ─ command ─> Uav_i ─ pose ─> Tracker_i.pose
 """
@@ -72,7 +72,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     agents, trackers, uavs = [], [], []
     for i, name in enumerate(names):
         if coordination:
-            agent = CoordinationAgent(f"{name}/coordination", i, n, i in leaders, c.a, c.b, c.k)
+            agent = CoordinationAgent(f"{name}/coordination", i, i in leaders, c.a, c.b, c.k)
         else:
             agent = NominalTiming(f"{name}/coordination")
         agents.append(builder.AddSystem(agent))
@@ -93,16 +93,18 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         return mux.get_output_port(0)
 
     gamma_bus = bus("gamma_bus", agents, "gamma")
+    gamma_dot_bus = bus("gamma_dot_bus", agents, "gamma_dot")
     timers, paces, network = [], [], None
     if coordination:
         network = builder.AddSystem(Network(scenario.network, names, seed))
         network.set_name("network")
-        rows = builder.AddSystem(Demultiplexer(n * n, n))
-        rows.set_name("network/rows")
-        builder.Connect(network.GetOutputPort("adjacency"), rows.get_input_port(0))
+        builder.Connect(gamma_bus, network.GetInputPort("gamma"))
+        builder.Connect(gamma_dot_bus, network.GetInputPort("gamma_dot"))
+        inbox = builder.AddSystem(Demultiplexer(4 * n, 4))
+        inbox.set_name("network/inbox")
+        builder.Connect(network.GetOutputPort("messages"), inbox.get_input_port(0))
         for i in range(n):
-            builder.Connect(rows.get_output_port(i), agents[i].GetInputPort("links"))
-            builder.Connect(gamma_bus, agents[i].GetInputPort("gamma_all"))
+            builder.Connect(inbox.get_output_port(i), agents[i].GetInputPort("messages"))
         for ell, i in enumerate(leaders):
             timer = builder.AddSystem(TargetTimer(
                 model, scenario.target.sensor_rate, scenario.target.sensor_noise, seed,
@@ -130,7 +132,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         logs[name] = sink
 
     log("gamma", gamma_bus)
-    log("gamma_dot", bus("gamma_dot_bus", agents, "gamma_dot"))
+    log("gamma_dot", gamma_dot_bus)
     log("uav_state", bus("pose_bus", uavs, "pose", 3))
     log("uav_command", bus("command_bus", trackers, "command", 2))
     log("target_position", target.GetOutputPort("target_position"))
@@ -170,9 +172,9 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
     for timer in handles.timers:
         timer.set_initial(diagram.GetMutableSubsystemContext(timer, context), 0.0)
     if handles.network is not None:
-        net_ctx = diagram.GetMutableSubsystemContext(handles.network, context)
-        net_ctx.SetDiscreteState(0, handles.network.adjacency_at(0).ravel())
-        net_ctx.SetDiscreteState(1, [0.0])
+        handles.network.set_initial(
+            diagram.GetMutableSubsystemContext(handles.network, context),
+            [v.initial_gamma for v in scenario.vehicles], np.ones(scenario.n))
 
 
 def graph_history(network: Network | None, n: int, t_end: float):

@@ -3,17 +3,24 @@
 At ``rate`` Hz (update k at t_k = k/rate) the network takes the topology's graph in force —
 a schedule of graphs repeated periodically, or a random graph process (each pair linked with
 probability p_edge) — and drops each of its links independently with probability p_drop.
-Links are undirected and carry no delay (assumptions 1–2 of the paper). Output ``adjacency``
-(n·n, row-major, symmetric, 0/1) is discrete state, exposed without a Python callback; row i
-says which neighbours vehicle i heard from at the last update, N_i(t).
+Links are undirected and carry no delay (assumptions 1–2 of the paper): a message sent at t_k
+arrives at t_k. Each vehicle sends its virtual time and pace (γ_j, γ̇_j); at every update the
+network delivers to vehicle i what it heard, summed over its neighbours:
+
+    messages_i = [d_i, Σ_{j∈N_i} γ_j(t_k), Σ_{j∈N_i} γ̇_j(t_k), t_k]       (4 per vehicle)
+
+(see ``coordination.py`` for how the agent uses it). Inputs ``gamma``, ``gamma_dot`` (n each);
+outputs ``messages`` (4n) and ``adjacency`` (n·n, row-major, symmetric, 0/1: row i is N_i(t)).
+Both outputs are discrete state exposed without a Python callback: Python runs once per
+update, never inside the integrator's derivative evaluations.
 
 The randomness of update k is a pure function of (seed, k): drawn in blocks from
 ``numpy.random.default_rng([seed, 2, block])``, with k held in the Context's discrete state. So
 :meth:`adjacency_at` reproduces any update without simulating, which is how the mission log
 records the graph sequence (``graph_times``, ``graph_adjacency``).
 
-A delay extension would hold the neighbours' γ_j sampled at the update instants as well; the
-ports are laid out so that it can be added without changing the agents.
+A delay τ would deliver the same messages at t_k + τ (with t_k still stamped in them), which
+the agents' dead reckoning already accounts for: the ports need not change.
 """
 
 from __future__ import annotations
@@ -45,8 +52,12 @@ class Network(LeafSystem):
             start += epoch.duration
         self._schedule_period = start
         self._draws = {}
+        self._gamma = self.DeclareVectorInputPort("gamma", self.n)
+        self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", self.n)
         self._adjacency = self.DeclareDiscreteState(self.n * self.n)
+        self._messages = self.DeclareDiscreteState(4 * self.n)
         self._k = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("messages", self._messages)
         self.DeclareStateOutputPort("adjacency", self._adjacency)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
 
@@ -105,7 +116,29 @@ class Network(LeafSystem):
         """Times of the updates in [0, t_end]."""
         return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
 
+    @staticmethod
+    def messages(adjacency, gamma, gamma_dot, t_k) -> np.ndarray:
+        """The 4n message vector of an update (rows [d_i, Σγ_j, Σγ̇_j, t_k], flattened)."""
+        m = np.empty((len(gamma), 4))
+        m[:, 0] = adjacency.sum(axis=1)
+        m[:, 1] = adjacency @ gamma
+        m[:, 2] = adjacency @ gamma_dot
+        m[:, 3] = t_k
+        return m.ravel()
+
+    def set_initial(self, context, gamma0, gamma_dot0):
+        """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""
+        A = self.adjacency_at(0)
+        context.SetDiscreteState(self._adjacency, A.ravel())
+        context.SetDiscreteState(self._messages, self.messages(A, np.asarray(gamma0, float),
+                                                               np.asarray(gamma_dot0, float),
+                                                               0.0))
+        context.SetDiscreteState(self._k, [0.0])
+
     def _update(self, context, discrete_state):
         k = int(context.get_discrete_state(self._k).GetAtIndex(0))
-        discrete_state.set_value(self._adjacency, self.adjacency_at(k).ravel())
+        A = self.adjacency_at(k)
+        discrete_state.set_value(self._adjacency, A.ravel())
+        discrete_state.set_value(self._messages, self.messages(
+            A, self._gamma.Eval(context), self._gamma_dot.Eval(context), context.get_time()))
         discrete_state.set_value(self._k, [k + 1])

@@ -1,0 +1,211 @@
+"""The paper's figures (Section VI), each drawn from a mission log — never inside a system.
+
+One function per figure; each returns a matplotlib ``Figure``. ``save_all`` writes them as PNGs.
+
+* Fig. 3 — target and planned trajectories at the three intercept instants;
+* Fig. 4 — speed of the target and the leader(s), and of the followers (nominal dotted,
+  actual solid);
+* Fig. 5 — pace γ̇ (with γ̇_d), virtual time γ (with γ_t) and coordination error;
+* Fig. 6 — mission snapshots with the nominal positions shaded, with and without coordination;
+* Fig. 7 — tracking error ‖x_PF,i‖;
+* Fig. 8 — pairwise distances against d_safe.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from drake_mon import metrics  # noqa: E402
+from drake_mon.path import TargetModel  # noqa: E402
+
+COLORS = ["tab:blue", "tab:green", "goldenrod", "tab:purple", "tab:orange", "tab:cyan",
+          "tab:brown", "tab:pink", "tab:olive", "tab:gray"]
+TARGET = "tab:red"
+
+
+def _color(i):
+    return COLORS[i % len(COLORS)]
+
+
+def _path_line(ax, scenario, t_end):
+    model = TargetModel(scenario.target)
+    s = np.linspace(0.0, max(model.true.distance(t_end), model.nominal_abscissa(t_end)) * 1.05,
+                    400)
+    p = model.path.position(s)
+    ax.plot(p[:, 0], p[:, 1], color=TARGET, lw=1, alpha=0.35, ls="--", label="target path")
+
+
+def fig3_trajectories(log, plan, scenario):
+    """Fig. 3: planned trajectories and the target at each intercept instant."""
+    times = list(plan.intercept_times)
+    fig, axes = plt.subplots(1, len(times), figsize=(4.2 * len(times), 4), squeeze=False)
+    model = TargetModel(scenario.target)
+    for ax, T in zip(axes[0], times):
+        tt = np.linspace(0.0, T, 600)
+        p = plan.evaluate(tt)
+        _path_line(ax, scenario, plan.t_f)
+        pt = model.nominal_position(tt)
+        ax.plot(pt[:, 0], pt[:, 1], color=TARGET, lw=2, label="target")
+        ax.plot(*pt[-1], "o", color=TARGET, ms=8)
+        for i in range(plan.n):
+            ax.plot(p[i, :, 0], p[i, :, 1], color=_color(i), lw=1.5, label=scenario.names[i])
+            ax.plot(*p[i, -1], ">", color=_color(i), ms=7)
+        ax.set_title(f"t = {T:.0f} s")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("y [m]")
+    axes[0][0].legend(fontsize=7, loc="best")
+    fig.suptitle("Fig. 3 — nominal trajectories at the intercept instants")
+    fig.tight_layout()
+    return fig
+
+
+def fig4_speeds(log, plan, scenario):
+    """Fig. 4: speed of target and leader(s) (left) and followers (right)."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    t = log.t
+    v_nom, _, _ = plan.flat_outputs(t)
+    target_speed = np.linalg.norm(np.gradient(log.target_position, t, axis=0), axis=1)
+    left.plot(t, target_speed, color=TARGET, label="target")
+    left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET)
+    for i in range(log.n):
+        ax = left if i in set(log.leaders.tolist()) else right
+        ax.plot(t, log.uav_command[:, i, 0], color=_color(i), label=scenario.names[i])
+        ax.plot(t, v_nom[i], ":", color=_color(i))
+    left.set_title("target and leader(s)")
+    right.set_title("followers")
+    for ax in (left, right):
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    left.set_ylabel("speed [m/s]  (dotted: nominal)")
+    fig.suptitle("Fig. 4 — speed profiles")
+    fig.tight_layout()
+    return fig
+
+
+def fig5_coordination(log, plan, scenario):
+    """Fig. 5: pace γ̇_i and γ̇_d, virtual times γ_i and γ_t, coordination error."""
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(14, 4))
+    t = log.t
+    for i in range(log.n):
+        a.plot(t, log.gamma_dot[:, i], color=_color(i), label=scenario.names[i])
+        b.plot(t, log.gamma[:, i], color=_color(i), label=scenario.names[i])
+    a.plot(t, log.gamma_dot_d, "k--", lw=1, label=r"$\dot\gamma_d$")
+    b.plot(t, log.gamma_t, "--", color=TARGET, lw=1, label=r"$\gamma_t$")
+    a.set_ylabel(r"$\dot\gamma$")
+    b.set_ylabel(r"$\gamma$ [s]")
+    err = metrics.coordination_error(log)
+    c.semilogy(t, np.maximum(err, 1e-6), "k", label=r"max$_{ij}|\gamma_i-\gamma_j|$")
+    c.semilogy(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color="tab:gray",
+               label=r"$\|x_{TC}\|$")
+    c.set_ylabel("coordination error")
+    for ax, title in zip((a, b, c), ("pace", "virtual time", "coordination error")):
+        ax.set_title(title)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Fig. 5 — time coordination")
+    fig.tight_layout()
+    return fig
+
+
+def _snapshot(ax, log, plan, scenario, t_snap, title):
+    t = log.t
+    k = int(np.argmin(np.abs(t - t_snap)))
+    _path_line(ax, scenario, t[-1])
+    ax.plot(log.target_position[: k + 1, 0], log.target_position[: k + 1, 1], color=TARGET, lw=2)
+    ax.plot(*log.target_position[k], "o", color=TARGET, ms=8)
+    nominal = plan.evaluate([t[k]])[:, 0]
+    for i in range(log.n):
+        ax.plot(log.uav_state[: k + 1, i, 0], log.uav_state[: k + 1, i, 1], color=_color(i), lw=1)
+        ax.plot(*nominal[i], "o", color=_color(i), ms=14, alpha=0.25)
+        ax.plot(*log.uav_state[k, i, :2], marker=(3, 0, np.degrees(log.uav_state[k, i, 2]) - 90),
+                color=_color(i), ms=9, ls="none")
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+
+
+def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
+    """Fig. 6: snapshots with nominal positions shaded; second row without coordination."""
+    times = list(plan.intercept_times) if times is None else list(times)
+    times = [min(T, log.t[-1]) for T in times]
+    rows = [(log, "with coordination")]
+    if log_nominal is not None:
+        rows.append((log_nominal, "without coordination"))
+    fig, axes = plt.subplots(len(rows), len(times), figsize=(4.2 * len(times), 4 * len(rows)),
+                             squeeze=False)
+    for r, (lg, label) in enumerate(rows):
+        for c, T in enumerate(times):
+            ti = lg.t[np.argmin(np.abs(lg.t - T))]
+            _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}, t = {ti:.1f} s")
+    fig.suptitle("Fig. 6 — mission snapshots (shaded: nominal positions)")
+    fig.tight_layout()
+    return fig
+
+
+def fig7_tracking(log, plan, scenario):
+    """Fig. 7: ‖x_PF,i(t)‖."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    err = metrics.tracking_error(log, plan)
+    for i in range(log.n):
+        ax.plot(log.t, err[:, i], color=_color(i), label=scenario.names[i])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
+    ax.set_title("Fig. 7 — virtual target tracking error")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def fig8_separation(log, plan, scenario):
+    """Fig. 8: pairwise distances against d_safe."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    d, pairs = metrics.pairwise_distances(log)
+    for c, (i, j) in enumerate(pairs):
+        ax.plot(log.t, d[:, c], color=_color(c),
+                label=f"{scenario.names[i]}–{scenario.names[j]}")
+    ax.axhline(scenario.d_safe, color=TARGET, lw=2, label=r"$d_{safe}$")
+    ax.set_yscale("log")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("distance [m]")
+    ax.set_title("Fig. 8 — inter-vehicle distances")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+FIGURES = {
+    "fig3_trajectories": fig3_trajectories,
+    "fig4_speeds": fig4_speeds,
+    "fig5_coordination": fig5_coordination,
+    "fig7_tracking": fig7_tracking,
+    "fig8_separation": fig8_separation,
+}
+
+
+def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
+    """Writes every figure as ``directory/<name>.png``; returns the paths."""
+    directory = Path(directory)
+    paths = []
+    items = list(FIGURES.items()) + [("fig6_snapshots", None)]
+    for name, fn in items:
+        if fn is None:
+            fig = fig6_snapshots(log, plan, scenario, log_nominal)
+        else:
+            fig = fn(log, plan, scenario)
+        path = directory / f"{name}.png"
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        paths.append(path)
+    return paths
