@@ -1,0 +1,516 @@
+"""The mission as a moving picture: ``mission.gif`` (matplotlib) and ``mission.html`` (Meshcat).
+
+Everything is drawn from the files of a run alone: ``DIR/mission.npz`` (the
+:class:`~drake_mon.mission_log.MissionLog`), and, when they are beside it, ``DIR/mission.json``
+(its ``"scenario"`` gives the vehicle names and the target's known path) and ``DIR/plan.npz``
+(the nominal positions p_i(t)). Without the sidecars the picture loses the names, the path and
+the nominal positions, nothing else.
+
+The GIF (:func:`render_gif`) is a matplotlib ``FuncAnimation`` saved with the Pillow writer (no
+ffmpeg). Each frame shows at clock time t:
+
+- the target (red star) on its known path (grey), with its trail;
+- each UAV as a triangle pointing along its heading ψ_i, with its flown trail and its sensor
+  footprint, a circle of radius :data:`FOOTPRINT_RADIUS` on the ground, filled while the target
+  is inside it;
+- the nominal position p_i(t) of the plan at the same clock time, a shaded disc of the UAV's
+  colour (the gap to the triangle is the coordination plus tracking error), and the planned
+  paths as faint dotted lines;
+- the network links that work at t (``graph_adjacency`` in force), as dashed dark lines;
+- a clock: t, the leaders' estimate γ_t and the coordination error max|γ_i − γ_j|.
+
+The HTML replay (:mod:`drake_mon.replay`) is the same scene in 3-D in Drake's Meshcat.
+
+Sensor footprint: the paper gives no sensor model. The footprint is drawn as a disc of radius
+``FOOTPRINT_RADIUS`` = 3 m under each UAV (chosen: a downward-looking camera with a 90° field of
+view at 3 m of altitude, in the scaled-down scene of ``diagrams/paper_3uav.yaml``); the
+monitoring condition of Eq. 2, the plan's ε (0.5 m there), is the smaller circle the target must
+enter at the vehicle's intercept time. Pass ``footprint_radius=`` to draw another.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+import time as _time
+from pathlib import Path
+
+import numpy as np
+
+from drake_mon.errors import DrakeMonError, FileFormatError
+from drake_mon.mission_log import MissionLog
+
+FOOTPRINT_RADIUS = 3.0
+"""Radius of the drawn sensor footprint [m] (chosen; see the module docstring)."""
+
+MAX_FRAMES = 151
+"""Default GIF frame count: one frame per second of mission time, at most this many."""
+
+GIF_FPS = 10
+"""Default GIF playback rate [frames/s]: 10 mission seconds per second of GIF by default."""
+
+COLORS = ("#1f77b4", "#2ca02c", "#daa520", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
+          "#e377c2", "#bcbd22", "#7f7f7f")
+"""Vehicle colours: those of :mod:`drake_mon.figures` (tab:blue, tab:green, goldenrod, …)."""
+
+TARGET_COLOR = "#d62728"
+LINK_COLOR = "#404040"
+
+
+def vehicle_color(i: int) -> str:
+    """The colour of vehicle i (0-based), the same in the GIF, the replay and the figures."""
+    return COLORS[i % len(COLORS)]
+
+
+@dataclasses.dataclass
+class MissionFiles:
+    """What the animation reads: the log, and what the sidecars beside it give.
+
+    ``scenario`` and ``plan`` are None when ``mission.json`` / ``plan.npz`` are missing or
+    unreadable; ``notes`` says what was left out and why.
+    """
+
+    log: MissionLog
+    scenario: object = None
+    plan: object = None
+    names: list = dataclasses.field(default_factory=list)
+    directory: Path | None = None
+    notes: list = dataclasses.field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return self.log.n
+
+    def name(self, i: int) -> str:
+        return self.names[i] if i < len(self.names) else f"uav{i + 1}"
+
+    def is_leader(self, i: int) -> bool:
+        return int(i) in {int(x) for x in np.atleast_1d(self.log.leaders)}
+
+    def path_points(self, samples: int = 600):
+        """(P, 2) points of the target's known path, or None without a scenario."""
+        if self.scenario is None:
+            return None
+        from drake_mon.path import TargetModel
+        model = TargetModel(self.scenario.target)
+        reached = float(model.path.project(self.log.target_position[-1]))
+        s_end = max(reached, float(model.nominal_abscissa(self.log.t[-1]))) + 10.0
+        return np.asarray(model.path.position(np.linspace(0.0, s_end, samples)))
+
+    def nominal_positions(self, t):
+        """(n, len(t), 2) p_i(t) of the plan at clock times t, or None without a plan."""
+        if self.plan is None:
+            return None
+        return self.plan.evaluate(np.atleast_1d(t), 0)
+
+    def adjacency_at(self, t):
+        """(len(t), n, n) the adjacency of the working links in force at each time t."""
+        t = np.atleast_1d(t)
+        idx = np.searchsorted(self.log.graph_times, t, side="right") - 1
+        return self.log.graph_adjacency[np.clip(idx, 0, len(self.log.graph_times) - 1)]
+
+    def coordination_error(self):
+        """(K,) max_ij |γ_i − γ_j| [s]."""
+        g = self.log.gamma
+        return g.max(axis=1) - g.min(axis=1)
+
+
+def load_mission(log_path) -> MissionFiles:
+    """Reads ``DIR/mission.npz`` (or ``DIR``) and, when present, mission.json and plan.npz."""
+    path = Path(log_path)
+    if path.is_dir():
+        path = path / "mission.npz"
+    log = MissionLog.load(path)
+    data = MissionFiles(log=log, directory=path.parent)
+    sidecar = path.parent / "mission.json"
+    if sidecar.is_file():
+        try:
+            from drake_mon.files import read_json
+            from drake_mon.scenario import scenario_from_dict
+            meta = read_json(sidecar)
+            if "scenario" in meta:
+                data.scenario = scenario_from_dict(meta["scenario"])
+                data.names = list(data.scenario.names)
+        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
+            data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
+    else:
+        data.notes.append(f"no {sidecar.name} beside the log: no vehicle names or path")
+    plan_path = path.parent / "plan.npz"
+    if plan_path.is_file():
+        try:
+            from drake_mon.planning import load_plan
+            data.plan = load_plan(plan_path)
+        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
+            data.notes.append(f"{plan_path}: plan not read ({e}); no nominal positions")
+    else:
+        data.notes.append(f"no {plan_path.name} beside the log: nominal positions not drawn")
+    if data.plan is not None and data.plan.n != log.n:
+        data.notes.append(f"{plan_path}: the plan has {data.plan.n} vehicles, the log "
+                          f"{log.n}; nominal positions not drawn")
+        data.plan = None
+    if len(data.names) != log.n:
+        data.names = [f"uav{i + 1}" for i in range(log.n)]
+    return data
+
+
+def as_mission(mission, scenario=None, plan=None) -> MissionFiles:
+    """A :class:`MissionFiles` from a path, a MissionFiles, or a MissionLog (+ scenario, plan)."""
+    if isinstance(mission, MissionFiles):
+        return mission
+    if isinstance(mission, MissionLog):
+        names = list(scenario.names) if scenario is not None else []
+        if len(names) != mission.n:
+            names = [f"uav{i + 1}" for i in range(mission.n)]
+        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names)
+    return load_mission(mission)
+
+
+def frame_times(log: MissionLog, frames: int | None = None) -> np.ndarray:
+    """Clock times of the GIF's frames: ``frames`` evenly spaced over the log (default: one per
+    mission second, at most :data:`MAX_FRAMES`)."""
+    t0, t1 = float(log.t[0]), float(log.t[-1])
+    if frames is None:
+        frames = int(np.clip(round(t1 - t0) + 1, 2, MAX_FRAMES))
+    if frames < 1:
+        raise ValueError("frames must be ≥ 1")
+    return np.linspace(t0, t1, int(frames))
+
+
+def sample_indices(log: MissionLog, times) -> np.ndarray:
+    """Index of the log sample nearest to each time."""
+    idx = np.searchsorted(log.t, times)
+    idx = np.clip(idx, 1, len(log.t) - 1)
+    left = log.t[idx - 1]
+    right = log.t[idx]
+    return np.where(np.abs(times - left) <= np.abs(right - times), idx - 1, idx)
+
+
+def scene_bounds(data: MissionFiles, margin: float = 0.06):
+    """(xmin, xmax, ymin, ymax) [m] holding the flown paths, the target, and the path and the
+    plan over the logged time."""
+    pts = [data.log.uav_state[:, :, :2].reshape(-1, 2), data.log.target_position]
+    path = data.path_points(200)
+    if path is not None:
+        pts.append(path)
+    if data.plan is not None:  # the part of the plan that the log covers
+        t_end = min(float(data.log.t[-1]), data.plan.t_f)
+        pts.append(data.plan.evaluate(np.linspace(0, t_end, 200)).reshape(-1, 2))
+    p = np.concatenate(pts)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    pad = margin * max(hi - lo) + FOOTPRINT_RADIUS
+    return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
+
+
+def _atomic_path(final: Path):
+    final.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + final.stem + ".", suffix=final.suffix,
+                               dir=final.parent)
+    os.close(fd)
+    return Path(tmp)
+
+
+def _triangle(x, y, psi, length):
+    """Vertices (3, 2) of a heading glyph centred at (x, y) pointing along ψ."""
+    local = np.array([[0.6, 0.0], [-0.4, 0.35], [-0.4, -0.35]]) * length
+    c, s = np.cos(psi), np.sin(psi)
+    return local @ np.array([[c, s], [-s, c]]) + [x, y]
+
+
+def _canvas_pillow_writer(fps, palette_frames: int = 8):
+    """matplotlib's PillowWriter, with two changes that make it several times faster and its
+    GIFs smaller: each frame is taken from the canvas that FuncAnimation has just drawn (the
+    stock writer draws the whole figure a second time through savefig), and all frames share
+    one palette (the fast-octree quantization of a few frames spread over the animation) in
+    place of a median-cut quantization of every frame."""
+    from matplotlib.animation import PillowWriter
+    from PIL import Image
+
+    class CanvasPillowWriter(PillowWriter):
+        def grab_frame(self, **savefig_kwargs):
+            buf = np.asarray(self.fig.canvas.buffer_rgba())
+            if tuple(buf.shape[1::-1]) != tuple(self.frame_size):
+                return super().grab_frame(**savefig_kwargs)
+            self._frames.append(Image.fromarray(np.ascontiguousarray(buf[..., :3])))
+
+        def finish(self):
+            frames = [f.convert("RGB") for f in self._frames]
+            pick = np.unique(np.linspace(0, len(frames) - 1,
+                                         min(palette_frames, len(frames))).astype(int))
+            w, h = frames[0].size
+            mosaic = Image.new("RGB", (w, h * len(pick)))
+            for row, i in enumerate(pick):
+                mosaic.paste(frames[i], (0, h * row))
+            palette = mosaic.quantize(255, method=Image.Quantize.FASTOCTREE)
+            self._frames = [f.quantize(palette=palette, dither=Image.Dither.NONE)
+                            for f in frames]
+            super().finish()
+
+    return CanvasPillowWriter(fps=fps)
+
+
+def _background_artist(rgba):
+    """An artist that copies a pre-rendered RGBA image (the figure's size) onto the canvas."""
+    from matplotlib.artist import Artist
+
+    class Background(Artist):
+        def draw(self, renderer):
+            gc = renderer.new_gc()
+            renderer.draw_image(gc, 0, 0, rgba)
+            gc.restore()
+
+    art = Background()
+    art.set_zorder(-100)
+    return art
+
+
+def zoom_window(data: MissionFiles, times, footprint_radius: float = FOOTPRINT_RADIUS):
+    """Centres (len(times), 2) and the half-width [m] of the GIF's close-up, which follows the
+    centroid of the UAVs and the target; the half-width holds the fleet most of the time."""
+    idx = sample_indices(data.log, times)
+    pts = np.concatenate([data.log.uav_state[idx, :, :2],
+                          data.log.target_position[idx][:, None, :]], axis=1)
+    centers = pts.mean(axis=1)
+    spread = np.max(np.abs(pts - centers[:, None, :]), axis=(1, 2))
+    half = float(np.percentile(spread, 80)) + 1.5 * footprint_radius
+    xmin, xmax, ymin, ymax = scene_bounds(data)
+    half = float(np.clip(half, 4.0 * footprint_radius, 0.35 * max(xmax - xmin, ymax - ymin)))
+    return centers, half
+
+
+def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
+               dpi: int = 80, size=(8.8, 4.2), footprint_radius: float = FOOTPRINT_RADIUS,
+               scenario=None, plan=None) -> Path:
+    """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
+
+    ``mission``: DIR, DIR/mission.npz, a :class:`MissionFiles` or a MissionLog (then pass
+    ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
+    (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
+    (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
+    fleet. What changes from frame to frame is drawn over a background rendered once.
+    """
+    from matplotlib.animation import FuncAnimation
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon
+
+    data = as_mission(mission, scenario, plan)
+    log = data.log
+    n = data.n
+    times = frame_times(log, frames)
+    idx = sample_indices(log, times)
+    nominal = data.nominal_positions(times)
+    adjacency = data.adjacency_at(times)
+    err = data.coordination_error()
+    xy = log.uav_state[:, :, :2]
+    psi = log.uav_state[:, :, 2]
+    target = log.target_position
+    xmin, xmax, ymin, ymax = scene_bounds(data)
+    centers, half = zoom_window(data, times, footprint_radius)
+    path_pts = data.path_points()
+    dense = (data.plan.evaluate(np.linspace(0.0, data.plan.t_f, 400))
+             if data.plan is not None else None)
+
+    fig = Figure(figsize=size, dpi=dpi)
+    canvas = FigureCanvasAgg(fig)
+    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
+    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
+    overview.set_xlim(xmin, xmax)
+    overview.set_ylim(ymin, ymax)
+    overview.set_aspect("equal", adjustable="box")
+    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
+    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
+    overview.tick_params(labelsize=7, pad=1)
+    overview.grid(True, color="0.9", lw=0.6)
+    close.set_aspect("equal", adjustable="box")
+    close.set_xticks([])
+    close.set_yticks([])
+    close.set_title(f"close-up, following the fleet ({2 * half:.0f} m wide)", fontsize=7.5,
+                    pad=2)
+    bar = 10.0 ** np.floor(np.log10(half))
+    close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
+               transform=close.transAxes)
+    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
+    title = data.scenario.name if data.scenario is not None else "mission"
+    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+
+    dynamic = []
+    layers = []
+    for ax, is_overview in ((overview, True), (close, False)):
+        layer = {}
+        glyph = (0.03 * max(xmax - xmin, ymax - ymin)) if is_overview else 0.08 * half
+        layer["glyph"] = glyph
+        # The overview's fixed lines go into the background; the close-up moves.
+        fixed = []
+        if path_pts is not None:
+            fixed += ax.plot(path_pts[:, 0], path_pts[:, 1], color="0.6", lw=2.5, alpha=0.5,
+                             solid_capstyle="round", zorder=1)
+        if dense is not None:
+            for i in range(n):
+                fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
+                                 color=vehicle_color(i), alpha=0.7, zorder=1)
+            fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
+                                    data.plan.target_at_intercepts[:, 1], marker="x", s=22,
+                                    color="0.35", lw=1.0, zorder=2))
+        if not is_overview:
+            dynamic += fixed
+        links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
+                               alpha=0.9, zorder=3)
+        ax.add_collection(links)
+        layer["links"] = links
+        layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
+                                         zorder=4)
+        layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
+                                   color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
+        layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
+        for i in range(n):
+            c = vehicle_color(i)
+            layer["trails"].append(ax.plot([], [], color=c, lw=1.0, zorder=4)[0])
+            fp = Circle((0.0, 0.0), footprint_radius, facecolor=c, edgecolor=c, alpha=0.25,
+                        lw=0.8, zorder=5)
+            ax.add_patch(fp)
+            layer["footprints"].append(fp)
+            if nominal is not None:
+                sh = Circle((0.0, 0.0), 0.4 * glyph, facecolor=c, edgecolor="none",
+                            alpha=0.35, zorder=5)
+                ax.add_patch(sh)
+                layer["shades"].append(sh)
+            body = Polygon(np.zeros((3, 2)), closed=True, facecolor=c, edgecolor="k",
+                           lw=0.6, zorder=7)
+            ax.add_patch(body)
+            layer["bodies"].append(body)
+        dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
+            layer["footprints"] + layer["shades"] + layer["bodies"]
+        layers.append(layer)
+
+    legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
+                     label="target")]
+    for i in range(n):
+        legend.append(Polygon(np.zeros((3, 2)), facecolor=vehicle_color(i), edgecolor="k",
+                              lw=0.6, label=data.name(i)
+                              + (" (leader)" if data.is_leader(i) else "")))
+    legend.append(Line2D([], [], color=LINK_COLOR, ls="--", lw=1.0, label="working link"))
+    if nominal is not None:
+        legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
+                             label="nominal $p_i(t)$"))
+        legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
+    legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
+                         label=f"footprint r = {footprint_radius:g} m"))
+    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
+                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+    clock = fig.text(0.99, 0.955, "", fontsize=8.5, ha="right", va="center",
+                     family="monospace")
+    dynamic.append(clock)
+
+    # The background: everything that does not change, rendered once (with the close-up's
+    # limits of a frame, so that its box has its final shape).
+    close.set_xlim(centers[0, 0] - half, centers[0, 0] + half)
+    close.set_ylim(centers[0, 1] - half, centers[0, 1] + half)
+    for a in dynamic:
+        a.set_visible(False)
+    canvas.draw()
+    background = np.asarray(canvas.buffer_rgba()).copy()
+    for a in list(fig.texts) + list(fig.axes):
+        if a is not clock:
+            for child in (a.get_children() if hasattr(a, "get_children") else []):
+                if child not in dynamic:
+                    child.set_visible(False)
+    for t_ in fig.texts:
+        if t_ is not clock:
+            t_.set_visible(False)
+    fig.patch.set_visible(False)
+    fig.add_artist(_background_artist(background[::-1].copy()))
+    for a in dynamic:
+        a.set_visible(True)
+
+    def update(f):
+        k = idx[f]
+        A = np.triu(adjacency[f], 1)
+        ii, jj = np.nonzero(A)
+        for layer in layers:
+            g = layer["glyph"]
+            for i in range(n):
+                layer["trails"][i].set_data(xy[:k + 1, i, 0], xy[:k + 1, i, 1])
+                layer["bodies"][i].set_xy(_triangle(xy[k, i, 0], xy[k, i, 1], psi[k, i], g))
+                fp = layer["footprints"][i]
+                fp.center = (xy[k, i, 0], xy[k, i, 1])
+                inside = np.hypot(*(target[k] - xy[k, i])) <= footprint_radius
+                fp.set_alpha(0.55 if inside else 0.18)
+                if nominal is not None:
+                    layer["shades"][i].center = (nominal[i, f, 0], nominal[i, f, 1])
+            layer["links"].set_segments([[xy[k, a], xy[k, b]] for a, b in zip(ii, jj)])
+            layer["target_trail"].set_data(target[:k + 1, 0], target[:k + 1, 1])
+            layer["target"].set_data([target[k, 0]], [target[k, 1]])
+        close.set_xlim(centers[f, 0] - half, centers[f, 0] + half)
+        close.set_ylim(centers[f, 1] - half, centers[f, 1] + half)
+        clock.set_text(f"t = {log.t[k]:6.1f} s   γ_t = {log.gamma_t[k]:6.1f} s   "
+                       f"max|γi − γj| = {err[k]:5.2f} s")
+        return []
+
+    anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
+                         cache_frame_data=False)
+    final = Path(path)
+    tmp = _atomic_path(final)
+    try:
+        anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
+        os.replace(tmp, final)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return final
+
+
+@dataclasses.dataclass
+class AnimationResult:
+    gif: Path | None
+    html: Path | None
+    gif_seconds: float
+    html_seconds: float
+    frames: int
+    notes: list
+
+
+def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
+            frames: int | None = None, fps: int = GIF_FPS, replay_fps: float | None = None,
+            footprint_radius: float = FOOTPRINT_RADIUS) -> AnimationResult:
+    """Writes ``mission.gif`` and ``mission.html`` for a mission into ``out_dir`` (default: the
+    log's folder) and returns their paths and render times."""
+    from drake_mon.replay import REPLAY_FPS, render_html
+
+    data = as_mission(mission)
+    out = Path(out_dir) if out_dir is not None else data.directory
+    if out is None:
+        raise ValueError("out_dir is required for a mission that was not read from a file")
+    gif_path = html_path = None
+    t_gif = t_html = 0.0
+    if gif:
+        start = _time.perf_counter()
+        gif_path = render_gif(data, out / "mission.gif", frames=frames, fps=fps,
+                              footprint_radius=footprint_radius)
+        t_gif = _time.perf_counter() - start
+    if html:
+        start = _time.perf_counter()
+        html_path = render_html(data, out / "mission.html",
+                                fps=REPLAY_FPS if replay_fps is None else replay_fps,
+                                footprint_radius=footprint_radius)
+        t_html = _time.perf_counter() - start
+    return AnimationResult(gif_path, html_path, t_gif, t_html,
+                           len(frame_times(data.log, frames)), list(data.notes))
+
+
+def animate_command(args):
+    """``drake-mon animate DIR/mission.npz [-o OUT]``: writes OUT/mission.gif and mission.html."""
+    log_path = Path(args.log)
+    if not log_path.exists():
+        raise FileFormatError(str(log_path), "no such file")
+    data = load_mission(log_path)
+    out = Path(args.output) if getattr(args, "output", None) else data.directory
+    result = animate(data, out)
+    for note in result.notes:
+        print(f"note: {note}")
+    print(f"wrote {result.gif} ({result.frames} frames, "
+          f"{result.gif.stat().st_size / 1e6:.2f} MB, {result.gif_seconds:.1f} s) and "
+          f"{result.html} ({result.html.stat().st_size / 1e6:.2f} MB, "
+          f"{result.html_seconds:.1f} s)")
