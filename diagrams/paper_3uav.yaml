@@ -20,20 +20,20 @@ vehicles:
   # (chosen) start poses: in line abreast 4 m apart behind the target's start, heading along
   # the road; final poses for UAVs 1 and 2 ahead of the target's final nominal position.
   # initial_gamma and initial_pose_offset give the initial coordination and tracking errors
-  # of Figs. 5 and 7 (chosen values).
+  # of Figs. 5 and 7 (chosen values, small enough for bound (4), as Theorem 1's (20) asks).
   - name: uav1
     initial_position: [-12.0, 4.0]
     initial_heading: 0.0
     final_position: [170.0, 60.0]
     final_heading: 1.2
-    initial_gamma: 1.5
+    initial_gamma: 0.25
     initial_pose_offset: [-1.0, 1.0, 0.1]
   - name: uav2
     initial_position: [-12.0, 0.0]
     initial_heading: 0.0
     final_position: [175.0, 40.0]
     final_heading: 1.2
-    initial_gamma: -1.0
+    initial_gamma: -0.15
     initial_pose_offset: [1.0, -0.5, -0.1]
   - name: uav3
     leader: true                 # (paper) vehicle 3 is the leader
@@ -57,9 +57,10 @@ target:
       - {length: 120.0, curvature: 0.0}
   nominal_speed: 1.0   # (chosen) m/s
   speed_changes:
-    - {time: 70.0, speed: 1.2, ramp: 5.0}   # (paper: speeds up at 70 s; size chosen)
+    - {time: 70.0, speed: 1.2, ramp: 10.0}  # (paper: speeds up at 70 s; size and ramp chosen)
   sensor_noise: 0.05   # (chosen) m, a good ground-target tracker
   sensor_rate: 10.0    # (chosen) Hz
+  sensor_smoothing: 0.9   # (chosen) α-β tracker: keeps sensor noise out of γ̈_d (bound 18)
 planner:               # (chosen)
   degree: 7
   segments: 6
@@ -75,8 +76,8 @@ coordination:
   a: 1.75              # (paper)
   b: 4.25              # (paper)
   k: 0.6               # (paper)
-  kp: 0.5              # (chosen) pace law Eq. 23, stabilizing sign
-  ki: 0.05             # (chosen)
+  kp: 0.3              # (chosen) pace law Eq. 23, stabilizing sign: γ_i locks onto γ_t in
+  ki: 0.03             # (chosen)   ~10 s without saturating γ̇_d for long (bound 17)
   gamma_dot_max: 0.3   # (paper) γ̇_i,max
   gamma_ddot_max: 0.1  # (paper) γ̈_i,max
   gamma_dot_d_max: 0.25   # (paper) γ̇_d,max
@@ -86,3 +87,7 @@ tracker:               # (chosen) Kanayama gains
   k_y: 0.05
   k_theta: 0.6
 log_rate: 20.0
+simulator:             # (chosen) the 20 Hz log and the 10 Hz network and sensor put a step
+  integration_scheme: runge_kutta2   # boundary every 0.05 s anyway: fixed-step RK2 at that
+  max_step_size: 0.05                # step agrees with error-controlled RK3 (accuracy 1e-4)
+  use_error_control: false           # to ~1e-4 m and costs a third fewer evaluations

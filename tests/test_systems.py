@@ -1,0 +1,316 @@
+"""Each block of the mission diagram, against its equation written out by hand."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_mon.path import TargetModel
+from drake_mon.scenario import (GraphEpoch, NetworkConfig, PathConfig, PathSegment,
+                                SpeedChange, TargetConfig, TrackerConfig, VehicleLimits,
+                                load_scenario)
+from drake_mon.systems.coordination import (CoordinationAgent, NominalTiming,
+                                            continuous_coupling)
+from drake_mon.systems.network import Network
+from drake_mon.systems.pace import PacePI
+from drake_mon.systems.target import Target
+from drake_mon.systems.target_timer import TargetTimer
+from drake_mon.systems.tracker import Tracker, TrackingControl, kanayama_law
+from drake_mon.systems.uav import Uav
+
+from reference_plan import offset_path_plan
+
+
+def test_uav_is_a_dubins_car():
+    uav = Uav("uav")
+    ctx = uav.CreateDefaultContext()
+    uav.set_state(ctx, [1.0, -2.0, 0.7])
+    uav.GetInputPort("command").FixValue(ctx, [2.5, -0.3])
+    xdot = uav.EvalTimeDerivatives(ctx).CopyToVector()
+    np.testing.assert_allclose(xdot, [2.5 * math.cos(0.7), 2.5 * math.sin(0.7), -0.3])
+    np.testing.assert_allclose(uav.GetOutputPort("pose").Eval(ctx), [1.0, -2.0, 0.7])
+
+
+def _kanayama_by_hand(pose, ref, gd, g, lim):
+    x, y, psi = pose
+    xr, yr, dx, dy, ddx, ddy = ref
+    theta_r = math.atan2(dy, dx)
+    v_r = math.hypot(dx, dy) * gd
+    omega_r = gd * (dx * ddy - dy * ddx) / (dx * dx + dy * dy)
+    ex = math.cos(psi) * (xr - x) + math.sin(psi) * (yr - y)
+    ey = -math.sin(psi) * (xr - x) + math.cos(psi) * (yr - y)
+    eth = theta_r - psi
+    v = v_r * math.cos(eth) + g.k_x * ex
+    w = omega_r + v_r * (g.k_y * ey + g.k_theta * math.sin(eth))
+    return (min(max(v, lim.v_min), lim.v_max), min(max(w, -lim.omega_max), lim.omega_max))
+
+
+@pytest.mark.parametrize("pose,ref,gd", [
+    ([0.0, 0.0, 0.1], [1.0, 0.5, 1.5, 0.2, 0.01, -0.03], 1.1),
+    ([3.0, -1.0, 2.0], [2.5, -0.5, -1.0, 1.2, 0.1, 0.05], 0.8),
+    ([0.0, 0.0, -3.0], [0.2, 0.1, 2.0, 0.0, 0.0, 0.4], 1.0),
+])
+def test_tracking_control_is_kanayama(pose, ref, gd):
+    gains = TrackerConfig(k_x=0.5, k_y=0.05, k_theta=0.6)
+    lim = VehicleLimits(v_min=0.8, v_max=3.0, omega_max=0.6)
+    ctrl = TrackingControl("ctrl", gains, lim)
+    ctx = ctrl.CreateDefaultContext()
+    ctrl.GetInputPort("pose").FixValue(ctx, pose)
+    ctrl.GetInputPort("reference").FixValue(ctx, ref)
+    ctrl.GetInputPort("gamma_dot").FixValue(ctx, [gd])
+    np.testing.assert_allclose(ctrl.GetOutputPort("command").Eval(ctx),
+                               _kanayama_by_hand(pose, ref, gd, gains, lim), rtol=1e-12)
+
+
+def test_tracking_law_saturates():
+    gains = TrackerConfig()
+    lim = VehicleLimits(v_min=0.8, v_max=3.0, omega_max=0.6)
+    v, w = kanayama_law([0.0, 0.0, 0.0], [100.0, 100.0, 1.0, 0.0, 0.0, 1.0], 1.0, gains, lim)
+    assert float(v.Evaluate()) == 3.0 and float(w.Evaluate()) == 0.6
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("diagrams/paper_3uav.yaml")
+
+
+def test_virtual_target_matches_plan_and_extends_straight(paper):
+    plan = offset_path_plan(paper)
+    g = np.linspace(-5.0, paper.t_f + 5.0, 301)
+    (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(1, g)
+    inside = (g >= 0) & (g <= paper.t_f)
+    p = plan.evaluate(g[inside], 0, vehicles=[1])[0]
+    d = plan.evaluate(g[inside], 1, vehicles=[1])[0]
+    dd = plan.evaluate(g[inside], 2, vehicles=[1])[0]
+    np.testing.assert_allclose(np.c_[x, y][inside], p, atol=1e-9)
+    np.testing.assert_allclose(np.c_[dx, dy][inside], d, atol=1e-9)
+    np.testing.assert_allclose(np.c_[ddx, ddy][inside], dd, atol=1e-7)
+    end = plan.evaluate([paper.t_f], 0, vehicles=[1])[0, 0]
+    v_end = plan.evaluate([paper.t_f], 1, vehicles=[1])[0, 0]
+    np.testing.assert_allclose(np.c_[x, y][-1], end + 5.0 * v_end, atol=1e-9)
+    assert np.all(ddx[g > paper.t_f] == 0.0)
+
+
+def test_tracker_block_matches_plan_reference(paper):
+    plan = offset_path_plan(paper)
+    tracker = Tracker("tr", plan, 0, paper.tracker, paper.limits)
+    ctx = tracker.CreateDefaultContext()
+    tracker.GetInputPort("gamma").FixValue(ctx, [42.0])
+    tracker.GetInputPort("gamma_dot").FixValue(ctx, [1.1])
+    p = plan.evaluate([42.0], 0, vehicles=[0])[0, 0]
+    tracker.GetInputPort("pose").FixValue(ctx, [p[0] - 0.3, p[1] + 0.2, 0.4])
+    np.testing.assert_allclose(tracker.GetOutputPort("virtual_target").Eval(ctx), p, atol=1e-9)
+    (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(0, np.array([42.0]))
+    expected = _kanayama_by_hand([p[0] - 0.3, p[1] + 0.2, 0.4],
+                                 [x[0], y[0], dx[0], dy[0], ddx[0], ddy[0]], 1.1,
+                                 paper.tracker, paper.limits)
+    np.testing.assert_allclose(tracker.GetOutputPort("command").Eval(ctx), expected, rtol=1e-9)
+
+
+def test_tracker_converges_from_an_offset(paper):
+    plan = offset_path_plan(paper)
+    builder = DiagramBuilder()
+    timing = builder.AddSystem(NominalTiming("timing"))
+    tracker = builder.AddSystem(Tracker("tr", plan, 1, paper.tracker, paper.limits))
+    uav = builder.AddSystem(Uav("uav"))
+    builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
+    builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
+    builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    ctx = sim.get_mutable_context()
+    p0 = plan.evaluate([0.0], 0, vehicles=[1])[0, 0]
+    uav.set_state(diagram.GetMutableSubsystemContext(uav, ctx), [p0[0] - 2.0, p0[1] + 3.0, 0.5])
+    errors = []
+    for t in (0.0, 20.0, 60.0):
+        sim.AdvanceTo(t)
+        pose = uav.GetOutputPort("pose").Eval(diagram.GetSubsystemContext(uav, ctx))
+        target = plan.evaluate([t], 0, vehicles=[1])[0, 0]
+        errors.append(np.hypot(*(target - pose[:2])))
+    assert errors[0] > 3.5
+    assert errors[1] < 0.5 * errors[0]
+    assert errors[2] < 0.05
+
+
+def _messages(A, gamma, gamma_dot, t_k):
+    return Network.messages(np.asarray(A, float), np.asarray(gamma, float),
+                            np.asarray(gamma_dot, float), t_k)
+
+
+def test_coordination_agents_follow_eq13():
+    a, b, k = 1.75, 4.25, 0.6
+    A = np.array([[0, 1, 1], [1, 0, 0], [1, 0, 0]], float)
+    gamma = np.array([10.0, 10.4, 9.7])
+    gamma_dot = np.array([1.05, 0.97, 1.1])
+    msgs = _messages(A, gamma, gamma_dot, 10.0).reshape(3, 4)
+    leader = CoordinationAgent("l", 0, True, a, b, k)
+    ctx = leader.CreateDefaultContext()
+    ctx.SetTime(10.0)
+    leader.set_state(ctx, [gamma[0], gamma_dot[0]])
+    leader.GetInputPort("messages").FixValue(ctx, msgs[0])
+    leader.GetInputPort("gamma_dot_d").FixValue(ctx, [1.2])
+    expected = -b * (gamma_dot[0] - 1.2) - a * ((gamma[0] - gamma[1]) + (gamma[0] - gamma[2]))
+    np.testing.assert_allclose(leader.EvalTimeDerivatives(ctx).CopyToVector(),
+                               [gamma_dot[0], expected])
+
+    follower = CoordinationAgent("f", 1, False, a, b, k)
+    ctx = follower.CreateDefaultContext()
+    ctx.SetTime(10.0)
+    follower.set_state(ctx, [gamma[1], gamma_dot[1], 0.9])
+    follower.GetInputPort("messages").FixValue(ctx, msgs[1])
+    e = gamma[1] - gamma[0]
+    np.testing.assert_allclose(follower.EvalTimeDerivatives(ctx).CopyToVector(),
+                               [gamma_dot[1], -b * (gamma_dot[1] - 0.9) - a * e, -k * e])
+    # Between updates the neighbour is dead-reckoned at the pace it sent.
+    ctx.SetTime(10.08)
+    e = gamma[1] - (gamma[0] + 0.08 * gamma_dot[0])
+    np.testing.assert_allclose(follower.EvalTimeDerivatives(ctx).CopyToVector()[1:],
+                               [-b * (gamma_dot[1] - 0.9) - a * e, -k * e], rtol=1e-12)
+
+
+def test_continuous_coupling_gives_eq13_for_a_fixed_graph():
+    agent = CoordinationAgent("f", 2, False, 1.0, 2.0, 0.5)
+    from pydrake.symbolic import Variable
+    g = [Variable(f"g{j}") for j in range(3)]
+    gd = [Variable(f"gd{j}") for j in range(3)]
+    t = agent.time_variable
+    sub = continuous_coupling(agent, [1.0, 1.0, 0.0], g, gd, t)
+    dyn = [d.Substitute(sub) for d in agent.dynamics]
+    x = agent.state_variables
+    env = {x[0]: 3.0, x[1]: 1.1, x[2]: 0.95, g[0]: 2.0, g[1]: 3.5, g[2]: 3.0,
+           gd[0]: 1.0, gd[1]: 1.2, gd[2]: 0.0, t: 7.0}
+    e = (3.0 - 2.0) + (3.0 - 3.5)
+    np.testing.assert_allclose([d.Evaluate(env) for d in dyn],
+                               [1.1, -2.0 * (1.1 - 0.95) - 1.0 * e, -0.5 * e])
+
+
+def test_pace_pi_uses_the_stabilizing_sign_and_saturates():
+    kp, ki, m = 0.5, 0.05, 0.25
+    pace = PacePI("pace", kp, ki, m)
+    ctx = pace.CreateDefaultContext()
+    ctx.SetTime(12.0)
+    pace.set_state(ctx, [0.4])
+    # γ_t sample taken at t = 11.9 with rate 1.1: γ̂_t(12) = 20.0 + 0.11.
+    pace.GetInputPort("gamma_t_sample").FixValue(ctx, [20.0, 1.1, 11.9])
+    pace.GetInputPort("gamma").FixValue(ctx, [19.9])
+    e = 20.11 - 19.9
+    u = 1 + kp * e + ki * 0.4
+    np.testing.assert_allclose(pace.GetOutputPort("gamma_dot_d").Eval(ctx), [u])
+    assert pace.GetOutputPort("gamma_dot_d").Eval(ctx)[0] > 1.0  # behind the target: speed up
+    np.testing.assert_allclose(pace.EvalTimeDerivatives(ctx).CopyToVector(), [e])
+    assert pace.GetOutputPort("saturated").Eval(ctx)[0] == 0.0
+    # Far behind: saturated at 1 + γ̇_d,max, and the integral stops winding up.
+    pace.GetInputPort("gamma").FixValue(ctx, [15.0])
+    np.testing.assert_allclose(pace.GetOutputPort("gamma_dot_d").Eval(ctx), [1 + m])
+    assert pace.GetOutputPort("saturated").Eval(ctx)[0] == 1.0
+    np.testing.assert_allclose(pace.EvalTimeDerivatives(ctx).CopyToVector(), [0.0])
+    # Far ahead: saturated low.
+    pace.GetInputPort("gamma").FixValue(ctx, [25.0])
+    np.testing.assert_allclose(pace.GetOutputPort("gamma_dot_d").Eval(ctx), [1 - m])
+    assert pace.GetOutputPort("saturated").Eval(ctx)[0] == -1.0
+
+
+NAMES = ["a", "b", "c", "d"]
+
+
+def test_network_dropout_statistics_for_a_seed():
+    cfg = NetworkConfig(rate=10.0, dropout_probability=0.3)
+    net = Network(cfg, NAMES, seed=3)
+    A = net.adjacency_sequence(4000)
+    assert np.all(A == np.transpose(A, (0, 2, 1)))
+    assert np.all(A[:, range(4), range(4)] == 0)
+    iu = np.triu_indices(4, 1)
+    kept = A[:, iu[0], iu[1]].mean()
+    # 6 links × 4000 updates: the kept fraction is within 4σ of 0.7.
+    sigma = math.sqrt(0.3 * 0.7 / (6 * 4000))
+    assert abs(kept - 0.7) < 4 * sigma
+    # Links drop independently: the correlation between two links is ~0.
+    l0, l1 = A[:, 0, 1], A[:, 2, 3]
+    assert abs(np.corrcoef(l0, l1)[0, 1]) < 0.06
+    # A pure function of (seed, k): same seed same sequence, another seed another one.
+    np.testing.assert_array_equal(A[1234], Network(cfg, NAMES, seed=3).adjacency_at(1234))
+    assert np.any(A != Network(cfg, NAMES, seed=4).adjacency_sequence(4000))
+
+
+def test_network_schedule_switches_and_delivers_messages():
+    cfg = NetworkConfig(rate=10.0, schedule=[
+        GraphEpoch(duration=1.0, edges=[["a", "b"], ["c", "d"]]),
+        GraphEpoch(duration=0.5, edges=[["b", "c"]])])
+    net = Network(cfg, NAMES, seed=0)
+    A0, A12 = net.adjacency_at(0), net.adjacency_at(12)
+    assert A0[0, 1] == 1 and A0[2, 3] == 1 and A0.sum() == 4
+    assert A12[1, 2] == 1 and A12.sum() == 2
+    np.testing.assert_array_equal(net.adjacency_at(15), A0)  # period 1.5 s
+    builder = DiagramBuilder()
+    network = builder.AddSystem(net)
+    g = builder.AddSystem(ConstantVectorSource([1.0, 2.0, 3.0, 4.0]))
+    gd = builder.AddSystem(ConstantVectorSource([1.0, 1.1, 1.2, 1.3]))
+    builder.Connect(g.get_output_port(), network.GetInputPort("gamma"))
+    builder.Connect(gd.get_output_port(), network.GetInputPort("gamma_dot"))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(1.25)  # updates 0 … 12; the last at t = 1.2
+    ctx = diagram.GetSubsystemContext(network, sim.get_context())
+    msgs = network.GetOutputPort("messages").Eval(ctx).reshape(4, 4)
+    np.testing.assert_allclose(msgs[1], [1.0, 3.0, 1.2, 1.2])
+    np.testing.assert_allclose(msgs[0], [0.0, 0.0, 0.0, 1.2])
+
+
+def _model(speed_changes=()):
+    return TargetModel(TargetConfig(
+        path=PathConfig(segments=[PathSegment(30.0, 0.0), PathSegment(40.0, 0.02),
+                                  PathSegment(50.0, 0.0)]),
+        nominal_speed=1.0, speed_changes=list(speed_changes)))
+
+
+def test_target_moves_along_path_with_true_profile():
+    model = _model([SpeedChange(time=10.0, speed=1.5, ramp=4.0)])
+    target = Target("target", model)
+    sim = Simulator(target)
+    sim.AdvanceTo(30.0)
+    ctx = sim.get_context()
+    s = model.true.distance(30.0)
+    np.testing.assert_allclose(ctx.get_continuous_state_vector().CopyToVector(), [s],
+                               rtol=1e-6)
+    np.testing.assert_allclose(target.GetOutputPort("target_position").Eval(ctx),
+                               model.path.position(s), atol=1e-5)
+    np.testing.assert_allclose(target.GetOutputPort("target_speed").Eval(ctx), [1.5])
+
+
+def test_target_timer_recovers_gamma_t():
+    model = _model([SpeedChange(time=5.0, speed=1.2, ramp=4.0)])
+    builder = DiagramBuilder()
+    target = builder.AddSystem(Target("target", model))
+    timer = builder.AddSystem(TargetTimer(model, rate=10.0, noise=0.0, seed=1, stream=0))
+    builder.Connect(target.GetOutputPort("target_position"),
+                    timer.GetInputPort("target_position"))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    timer.set_initial(diagram.GetMutableSubsystemContext(timer, sim.get_mutable_context()), 0.0)
+    sim.AdvanceTo(40.05)
+    ctx = diagram.GetSubsystemContext(timer, sim.get_context())
+    gamma_hat, rate, t_k = timer.GetOutputPort("gamma_t_sample").Eval(ctx)
+    s_true = model.true.distance(t_k)
+    # γ_t = η_t(ℓ'_t) = s / v_nom; the α-β tracker settles on it and on its rate 1.2.
+    np.testing.assert_allclose(timer.GetOutputPort("gamma_t_measured").Eval(ctx), [s_true],
+                               atol=1e-6)
+    assert t_k == pytest.approx(40.0)
+    assert gamma_hat == pytest.approx(s_true, abs=1e-3)
+    assert rate == pytest.approx(1.2, abs=1e-3)
+
+
+def test_target_timer_noise_is_seeded():
+    model = _model()
+
+    def run(seed):
+        timer = TargetTimer(model, rate=10.0, noise=0.5, seed=seed, stream=3, smoothing=0.0)
+        return np.array([timer._noise_of(k) for k in range(0, 2000, 7)])
+
+    np.testing.assert_array_equal(run(5), run(5))
+    assert not np.allclose(run(5), run(6))
+    draws = run(5)
+    assert abs(draws.std() - 1.0) < 0.1 and abs(draws.mean()) < 0.1
