@@ -1,0 +1,37 @@
+"""Monte-Carlo campaigns: ``drake-mon sweep CAMPAIGN.yaml -o DIR [--workers N] [--scheduler ADDR]``.
+
+A campaign (:mod:`.schema`) is a base scenario, the parameters to vary (grids and random
+distributions), the number of runs and a master seed. The runner (:mod:`.runner`) expands it
+into a table of runs — each a concrete scenario and a simulation seed drawn from
+``numpy.random.SeedSequence(master_seed).spawn`` — plans once per distinct planning-relevant
+part of the scenario, and executes the runs on any ``concurrent.futures.Executor``: a local
+process pool by default, a Dask distributed cluster with ``--scheduler``. Every finished run is
+written atomically to ``DIR/runs/``; re-running resumes. :mod:`.summary` writes
+``DIR/summary.csv`` (and ``summary.parquet`` with pyarrow) and ``DIR/summary.png``.
+
+This package's ``__init__`` imports nothing heavy (names are loaded on first use), so that a
+fresh worker process can pin its BLAS/OpenMP threads (:mod:`.threads`) before numpy and
+pydrake load.
+"""
+
+_EXPORTS = {
+    "Campaign": "schema", "ParameterSpec": "schema", "PlotConfig": "schema",
+    "RunSpec": "schema", "load_campaign": "schema", "parse_campaign": "schema",
+    "expand_runs": "schema", "planning_key": "schema",
+    "run_campaign": "runner", "sweep_command": "runner", "CampaignResult": "runner",
+    "CampaignRunsFailed": "runner",
+    "read_summary": "summary", "write_summary": "summary", "summary_rows": "summary",
+    "plot_summary": "summary",
+    "run_task": "worker", "plan_task": "worker",
+    "pin_threads": "threads",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'drake_mon.campaign' has no attribute {name!r}")
+    import importlib
+    return getattr(importlib.import_module(f"drake_mon.campaign.{module}"), name)

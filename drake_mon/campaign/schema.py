@@ -1,0 +1,485 @@
+"""The campaign file: typed dataclasses read with ``yaml_load_typed``, and its expansion into runs.
+
+A campaign is a base scenario (a scenario YAML file), overrides applied to every run
+(``fixed``), the parameters to vary and how (``parameters``), the number of runs of each grid
+setting (``runs``) and a master seed. Example (``diagrams/campaign_dropout.yaml``)::
+
+    name: dropout
+    base: paper_3uav.yaml            # relative to the campaign file
+    parameters:
+      - field: network.dropout_probability
+        linspace: [0.0, 0.9, 10]     # a grid: 0, 0.1, ..., 0.9
+    runs: 20                         # runs per grid setting: 200 in all
+    master_seed: 2024
+
+Parameters name a scenario field by its dotted path, with list items by index or, for
+``vehicles``, by name or ``*`` (every vehicle): ``network.dropout_probability``,
+``network.rate``, ``target.speed_changes[0].time``, ``target.speed_changes[0].speed``,
+``vehicles[*].initial_gamma``, ``vehicles[uav1].initial_pose_offset[2]``, ``coordination.a``.
+Quote a path inside a flow mapping (``{field: "vehicles[*].initial_gamma", ...}``): there
+YAML reads ``[`` and ``*`` as syntax. A parameter is either a grid (``values`` or ``linspace``; all grids form a Cartesian product of
+settings) or random (``distribution``: uniform, loguniform, normal or choice), drawn anew for
+each run — independently for each vehicle of a ``[*]`` field.
+
+Expansion (:func:`expand_runs`): run i of setting s has index ``s * runs + r``; its
+simulation seed is ``int(child.generate_state(1)[0])`` and its random parameters are drawn
+from a generator seeded by a grandchild of the same ``child`` of
+``numpy.random.SeedSequence(master_seed).spawn(n_runs)[i]`` (with ``common_seeds: true``:
+``.spawn(runs)[r]``, the same seeds and draws in every setting — common random numbers).
+Nothing depends on the number of workers or the order in which runs complete.
+
+Note for maintainers: no ``from __future__ import annotations`` here and builtin ``list[...]``
+/ ``dict[...]`` annotations, or ``yaml_load_typed`` cannot read the schema.
+"""
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import re
+import typing
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+
+from drake_mon.errors import ScenarioError
+from drake_mon.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_dict
+
+Optional = typing.Optional
+
+DISTRIBUTIONS = ("grid", "uniform", "loguniform", "normal", "choice")
+
+
+@dataclasses.dataclass
+class ParameterSpec:
+    """One varied scenario field."""
+
+    field: str = ""
+    """Dotted path of the scenario field, e.g. ``network.dropout_probability`` or
+    ``vehicles[*].initial_gamma`` (see the module docstring)."""
+
+    distribution: str = "grid"
+    """"grid" (the values of ``values`` or ``linspace``, one setting each), or a random draw
+    per run: "uniform" / "loguniform" on [low, high], "normal" (mean, std), "choice" (one of
+    ``values``, equally likely)."""
+
+    values: list[float] = dataclasses.field(default_factory=list)
+    """The grid values (distribution "grid") or the choices (distribution "choice")."""
+
+    linspace: list[float] = dataclasses.field(default_factory=list)
+    """[start, stop, count]: a grid of ``count`` evenly spaced values, ends included
+    (instead of ``values``)."""
+
+    low: Optional[float] = None
+    """Lower end of a uniform or loguniform distribution."""
+
+    high: Optional[float] = None
+    """Upper end of a uniform or loguniform distribution."""
+
+    mean: Optional[float] = None
+    """Mean of a normal distribution."""
+
+    std: Optional[float] = None
+    """Standard deviation of a normal distribution, ≥ 0."""
+
+    def grid(self) -> list:
+        """The grid values (distribution "grid")."""
+        if self.linspace:
+            start, stop, count = self.linspace
+            # Rounded to 12 significant digits so that 0.1·3 is written 0.3.
+            return [float(f"{v:.12g}") for v in np.linspace(start, stop, int(count))]
+        return [float(v) for v in self.values]
+
+
+@dataclasses.dataclass
+class PlotConfig:
+    """The summary figure."""
+
+    x: str = ""
+    """The parameter (its ``field``) on the x axis; empty: the first grid parameter, else
+    the first parameter (random values are binned)."""
+
+    bins: int = 10
+    """Bins of a random x parameter."""
+
+    mu_window: float = 5.0
+    """T [s] of the PE condition (9) for the μ(T) axis (and the summary's ``mu_run``)."""
+
+
+@dataclasses.dataclass
+class Campaign:
+    """A Monte-Carlo campaign over a base scenario."""
+
+    name: str = "campaign"
+    description: str = ""
+
+    base: str = ""
+    """The base scenario YAML file (relative paths are relative to the campaign file)."""
+
+    plan: Optional[str] = None
+    """An existing plan (``plan.npz`` or its folder) used by every run; null: the campaign
+    plans once for each distinct planning-relevant part of the runs' scenarios."""
+
+    fixed: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Overrides of the base scenario applied to every run: field path -> value
+    (e.g. ``{t_final: 20.0}``)."""
+
+    parameters: list[ParameterSpec] = dataclasses.field(default_factory=list)
+    """The varied fields."""
+
+    runs: int = 1
+    """Runs of each grid setting (the campaign has ``runs`` × the grid's settings runs)."""
+
+    master_seed: int = 0
+    """The seed of ``numpy.random.SeedSequence`` that every run's seed is spawned from."""
+
+    common_seeds: bool = False
+    """Give run r of every setting the same seed and random draws (common random numbers:
+    settings differ only in the grid parameters)."""
+
+    coordination: bool = True
+    """False flies the nominal timing γ_i(t) = t (the ablation of Fig. 6)."""
+
+    save_logs: bool = False
+    """Also write each run's full mission log (``DIR/runs/run_NNNNNN.npz``)."""
+
+    plot: PlotConfig = dataclasses.field(default_factory=PlotConfig)
+
+
+@dataclasses.dataclass
+class RunSpec:
+    """One run of a campaign: its index, grid setting, parameter values and seed."""
+
+    index: int
+    setting: int
+    seed: int
+    params: dict
+    """Concrete field path -> value (every varied field, ``[*]`` expanded per vehicle)."""
+    scenario: dict
+    """The run's scenario as plain data (``scenario_to_dict``)."""
+
+    @property
+    def name(self) -> str:
+        return f"run_{self.index:06d}"
+
+
+# ----------------------------------------------------------------------------------------
+# Loading and validation
+# ----------------------------------------------------------------------------------------
+def load_campaign(path) -> Campaign:
+    """Reads and validates a campaign YAML file; relative ``base`` and ``plan`` paths are
+    resolved against the file's folder (the returned Campaign holds absolute paths)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(str(path), "no such campaign file")
+    return parse_campaign(path.read_text(), source=str(path), base_dir=path.parent)
+
+
+def parse_campaign(text: str, source: str = "<string>", base_dir=".") -> Campaign:
+    try:
+        campaign = yaml_load_typed(schema=Campaign, data=text)
+    except (RuntimeError, ValueError, TypeError, AssertionError, KeyError,
+            yaml.YAMLError) as e:
+        raise ScenarioError(source, "invalid YAML for a campaign: "
+                            + " ".join(str(e).split())) from None
+    base_dir = Path(base_dir)
+    if not campaign.base:
+        raise ScenarioError("base", "a campaign needs a base scenario file")
+    campaign.base = str((base_dir / campaign.base).resolve())
+    if campaign.plan:
+        campaign.plan = str((base_dir / campaign.plan).resolve())
+    validate_campaign(campaign)
+    return campaign
+
+
+def scenario_dict(scenario: Scenario) -> dict:
+    """``scenario_to_dict``, tolerant of pydrake versions whose ``SimulatorConfig.__fields__``
+    holds field descriptors rather than names."""
+    try:
+        return scenario_to_dict(scenario)
+    except TypeError:
+        sim = scenario.simulator
+        names = [getattr(f, "name", f) for f in type(sim).__fields__]
+        out = {}
+        for f in dataclasses.fields(scenario):
+            value = getattr(scenario, f.name)
+            if f.name == "simulator":
+                value = {k: getattr(sim, k) for k in names if k != "publish_every_time_step"}
+            elif dataclasses.is_dataclass(value):
+                value = dataclasses.asdict(value)
+            elif isinstance(value, list):
+                value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v
+                         for v in value]
+            out[f.name] = value
+        return out
+
+
+def base_scenario_dict(campaign: Campaign) -> dict:
+    """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
+    data = scenario_dict(load_scenario(campaign.base))
+    for j, (field, value) in enumerate(campaign.fixed.items()):
+        for concrete in expand_field(data, field, f"fixed[{field}]"):
+            set_field(data, concrete, value)
+    return data
+
+
+def validate_campaign(c: Campaign) -> None:
+    """Checks the campaign against its base scenario; raises ScenarioError naming the field."""
+    if c.runs < 1:
+        raise ScenarioError("runs", f"must be ≥ 1, got {c.runs}")
+    if c.master_seed < 0:
+        raise ScenarioError("master_seed", "must be ≥ 0")
+    if not (c.plot.mu_window > 0 and math.isfinite(c.plot.mu_window)):
+        raise ScenarioError("plot.mu_window", "must be > 0 s")
+    if c.plot.bins < 1:
+        raise ScenarioError("plot.bins", "must be ≥ 1")
+    if c.plan and not (Path(c.plan).is_file() or (Path(c.plan) / "plan.npz").is_file()):
+        raise ScenarioError("plan", f"no such plan file: {c.plan}")
+    base = base_scenario_dict(c)
+    try:
+        scenario_from_dict(base)
+    except ScenarioError as e:
+        raise ScenarioError(f"fixed: {e.where}", e.message) from None
+    fields = [p.field for p in c.parameters]
+    for j, p in enumerate(c.parameters):
+        where = f"parameters[{j}]"
+        expand_field(base, p.field, where + ".field")
+        if fields.count(p.field) > 1:
+            raise ScenarioError(where + ".field", f"{p.field} is varied twice")
+        if p.distribution not in DISTRIBUTIONS:
+            raise ScenarioError(where + ".distribution",
+                                f"must be one of {', '.join(DISTRIBUTIONS)}, got "
+                                f"{p.distribution!r}")
+        if p.distribution == "grid":
+            if bool(p.values) == bool(p.linspace):
+                raise ScenarioError(where, "a grid needs exactly one of values or linspace")
+            if p.linspace and (len(p.linspace) != 3 or p.linspace[2] < 1
+                               or p.linspace[2] != int(p.linspace[2])):
+                raise ScenarioError(where + ".linspace", "must be [start, stop, count ≥ 1]")
+        elif p.distribution == "choice":
+            if not p.values:
+                raise ScenarioError(where + ".values", "a choice needs values")
+        elif p.distribution in ("uniform", "loguniform"):
+            if p.low is None or p.high is None or not p.low <= p.high:
+                raise ScenarioError(where, f"{p.distribution} needs low ≤ high")
+            if p.distribution == "loguniform" and p.low <= 0:
+                raise ScenarioError(where + ".low", "loguniform needs low > 0")
+        elif p.distribution == "normal":
+            if p.mean is None or p.std is None or p.std < 0:
+                raise ScenarioError(where, "normal needs mean and std ≥ 0")
+    if c.plot.x and c.plot.x not in fields:
+        raise ScenarioError("plot.x", f"{c.plot.x!r} is not a varied parameter")
+    # Every grid setting must be a valid scenario (random draws are checked per run, and an
+    # invalid draw is that run's recorded error).
+    for setting in grid_settings(c):
+        data = json.loads(json.dumps(base))
+        for field, value in setting.items():
+            for concrete in expand_field(data, field, field):
+                set_field(data, concrete, value)
+        try:
+            scenario_from_dict(data)
+        except ScenarioError as e:
+            j = fields.index(next(iter(setting))) if len(setting) == 1 else None
+            where = f"parameters[{j}]" if j is not None else "parameters"
+            raise ScenarioError(f"{where} (setting {setting})", f"{e.where}: {e.message}") \
+                from None
+
+
+# ----------------------------------------------------------------------------------------
+# Field paths
+# ----------------------------------------------------------------------------------------
+_TOKEN = re.compile(r"^([A-Za-z_]\w*)((?:\[[^\]]+\])*)$")
+
+
+def _tokens(field: str, where: str):
+    out = []
+    for part in field.split("."):
+        m = _TOKEN.match(part)
+        if not m:
+            raise ScenarioError(where, f"{field!r} is not a field path (e.g. coordination.a, "
+                                "vehicles[*].initial_gamma)")
+        out.append(m.group(1))
+        out.extend(re.findall(r"\[([^\]]+)\]", m.group(2)))
+    return out
+
+
+def expand_field(data: dict, field: str, where: str) -> list:
+    """The concrete paths (``[*]`` and vehicle names replaced by indices) of ``field`` in the
+    scenario ``data``; raises ScenarioError if the field does not exist or is not a number."""
+    paths = [[]]
+    node_sets = [[data]]
+    for tok in _tokens(field, where):
+        new_paths, new_nodes = [], []
+        for path, (node,) in zip(paths, node_sets):
+            if isinstance(node, dict):
+                if tok not in node:
+                    raise ScenarioError(where, f"the scenario has no field {field!r} "
+                                        f"({tok!r} unknown)")
+                new_paths.append(path + [tok])
+                new_nodes.append([node[tok]])
+            elif isinstance(node, list):
+                if tok == "*":
+                    idx = list(range(len(node)))
+                elif re.fullmatch(r"-?\d+", tok):
+                    idx = [int(tok)]
+                else:
+                    idx = [k for k, item in enumerate(node)
+                           if isinstance(item, dict) and item.get("name") == tok]
+                    if not idx:
+                        raise ScenarioError(where, f"no item named {tok!r} in {field!r}")
+                for k in idx:
+                    if not -len(node) <= k < len(node):
+                        raise ScenarioError(where, f"index {k} out of range in {field!r} "
+                                            f"({len(node)} items)")
+                    k = k % len(node)
+                    new_paths.append(path + [k])
+                    new_nodes.append([node[k]])
+            else:
+                raise ScenarioError(where, f"{field!r}: {tok!r} is below a number")
+        paths, node_sets = new_paths, new_nodes
+    for (node,) in node_sets:
+        if isinstance(node, (dict, list, str)) or isinstance(node, bool):
+            raise ScenarioError(where, f"{field!r} is not a number field")
+    return [path_name(p) for p in paths]
+
+
+def path_name(path: list) -> str:
+    """['vehicles', 0, 'initial_gamma'] -> 'vehicles[0].initial_gamma'."""
+    out = ""
+    for tok in path:
+        out += f"[{tok}]" if isinstance(tok, int) else (("." if out else "") + tok)
+    return out
+
+
+def set_field(data: dict, concrete: str, value) -> None:
+    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``;
+    an integer field takes an integral value only."""
+    toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
+    node = data
+    for tok in toks[:-1]:
+        node = node[tok]
+    old = node[toks[-1]]
+    value = float(value)
+    if isinstance(old, int) and not isinstance(old, bool):
+        if value != int(value):
+            raise ScenarioError(concrete, f"is an integer field, got {value}")
+        value = int(value)
+    node[toks[-1]] = value
+
+
+# ----------------------------------------------------------------------------------------
+# Runs
+# ----------------------------------------------------------------------------------------
+def grid_parameters(c: Campaign) -> list:
+    return [p for p in c.parameters if p.distribution == "grid"]
+
+
+def grid_settings(c: Campaign) -> list:
+    """The Cartesian product of the grids, in order (the last grid varies fastest)."""
+    grids = grid_parameters(c)
+    if not grids:
+        return [{}]
+    return [dict(zip([p.field for p in grids], combo))
+            for combo in itertools.product(*[p.grid() for p in grids])]
+
+
+def _draw(p: ParameterSpec, rng, size: int) -> np.ndarray:
+    if p.distribution == "uniform":
+        return rng.uniform(p.low, p.high, size)
+    if p.distribution == "loguniform":
+        return np.exp(rng.uniform(math.log(p.low), math.log(p.high), size))
+    if p.distribution == "normal":
+        return rng.normal(p.mean, p.std, size)
+    return np.asarray(p.values, float)[rng.integers(0, len(p.values), size)]
+
+
+def run_seeds(c: Campaign, n_runs: int):
+    """(simulation seed, SeedSequence of the random draws) of each run index."""
+    root = np.random.SeedSequence(c.master_seed)
+    children = root.spawn(c.runs if c.common_seeds else n_runs)
+    out = []
+    for i in range(n_runs):
+        child = children[i % c.runs] if c.common_seeds else children[i]
+        draws = np.random.SeedSequence(child.entropy, spawn_key=child.spawn_key + (0,))
+        out.append((int(child.generate_state(1)[0]), draws))
+    return out
+
+
+def expand_runs(c: Campaign, base: dict | None = None) -> list:
+    """Every run of the campaign, in index order (see the module docstring)."""
+    base = base_scenario_dict(c) if base is None else base
+    settings = grid_settings(c)
+    n_runs = len(settings) * c.runs
+    seeds = run_seeds(c, n_runs)
+    random_specs = [p for p in c.parameters if p.distribution != "grid"]
+    runs = []
+    for s, setting in enumerate(settings):
+        for r in range(c.runs):
+            i = s * c.runs + r
+            seed, draw_seq = seeds[i]
+            data = json.loads(json.dumps(base))
+            params = {}
+            for field, value in setting.items():
+                for concrete in expand_field(data, field, field):
+                    set_field(data, concrete, value)
+                    params[concrete] = float(value)
+            rng = np.random.default_rng(draw_seq)
+            for p in random_specs:
+                concrete_paths = expand_field(data, p.field, p.field)
+                values = _draw(p, rng, len(concrete_paths))
+                for concrete, value in zip(concrete_paths, values):
+                    set_field(data, concrete, float(value))
+                    params[concrete] = float(value)
+            runs.append(RunSpec(index=i, setting=s, seed=seed, params=params, scenario=data))
+    return runs
+
+
+# ----------------------------------------------------------------------------------------
+# What the plan depends on
+# ----------------------------------------------------------------------------------------
+_ONLINE_TOP = {"name", "description", "network", "tracker", "simulator", "t_final",
+               "log_rate"}
+_ONLINE_COORDINATION = {"a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_dot_d_max",
+                        "gamma_ddot_d_max"}
+_ONLINE_TARGET = {"speed_changes", "sensor_noise", "sensor_rate", "sensor_smoothing"}
+_ONLINE_VEHICLE = {"initial_gamma", "initial_pose_offset"}
+
+
+def planning_view(data: dict) -> dict:
+    """The part of a scenario (plain data) that the plan depends on: everything but the
+    online fields (network, gains, tracker, simulator, the target's true speed and sensor,
+    initial γ and pose offsets; the random seed when every θ_i is given). Conservative: a
+    field not listed as online counts as planning-relevant."""
+    out = {k: v for k, v in data.items() if k not in _ONLINE_TOP}
+    out["coordination"] = {k: v for k, v in data["coordination"].items()
+                           if k not in _ONLINE_COORDINATION}
+    out["target"] = {k: v for k, v in data["target"].items() if k not in _ONLINE_TARGET}
+    out["vehicles"] = [{k: v for k, v in veh.items() if k not in _ONLINE_VEHICLE}
+                       for veh in data["vehicles"]]
+    if all(veh.get("intercept_heading") is not None for veh in data["vehicles"]):
+        out.pop("random_seed", None)
+    return out
+
+
+def planning_key(data: dict) -> str:
+    """A short hash of :func:`planning_view`: runs with the same key share one plan."""
+    text = json.dumps(planning_view(data), sort_keys=True, default=float)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def fingerprint(c: Campaign, base: dict) -> str:
+    """A hash of everything that determines the campaign's runs (its folder must match)."""
+    data = dataclasses.asdict(c)
+    data.pop("plot")  # the figure does not change the runs
+    data.pop("name")
+    data.pop("description")
+    data["base"] = base
+    if c.plan:
+        p = Path(c.plan)
+        p = p / "plan.npz" if p.is_dir() else p
+        data["plan"] = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else c.plan
+    text = json.dumps(data, sort_keys=True, default=float)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]

@@ -1,0 +1,274 @@
+"""A campaign's summary: one row per run (``summary.csv``, ``summary.parquet``) and a figure.
+
+Columns, in order: ``run``, ``setting``, ``seed``, one column per varied field (concrete
+paths, e.g. ``vehicles[0].initial_gamma``), ``status`` ("ok" or "error"), ``verdict``,
+``success``, ``worst_miss_distance`` [m], ``min_separation`` [m],
+``x_tc_max_after_transient``, ``bound_4_violated``, ``bound_5_violated``,
+``bound_5_after_transient_violated``, ``all_over_flown``, ``separation_ok``,
+``coordination_error_final`` [s], ``mu_setting`` (μ(T) of condition (9) for the expected graph
+process of the run's network, T = ``plot.mu_window``), ``mu_run`` (μ(T) of the graphs the run
+actually had), ``plan_key``, ``error``. Rows are sorted by run; nothing in them depends on the
+workers or on timing, so the same campaign gives byte-identical files.
+
+The figure ``summary.png``: success rate and worst intercept miss (median, 90 % and max over
+the runs) against the x parameter (``plot.x``), with μ of each setting on a second axis.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from drake_mon.campaign.schema import Campaign, expand_field, grid_parameters
+from drake_mon.files import read_json
+
+METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "min_separation",
+                  "x_tc_max_after_transient", "bound_4_violated", "bound_5_violated",
+                  "bound_5_after_transient_violated", "all_over_flown", "separation_ok",
+                  "coordination_error_final", "mu_setting", "mu_run", "plan_key", "error")
+
+
+def _setting_mu(scenario: dict, T: float, cache: dict):
+    """μ(T) of the expected graph process of a scenario's network (verification module)."""
+    key = json.dumps([scenario["network"], [v["name"] for v in scenario["vehicles"]]],
+                     sort_keys=True)
+    if key not in cache:
+        try:
+            from drake_mon.analysis.graphs import expected_signal, mu
+            from drake_mon.scenario import scenario_from_dict
+            s = scenario_from_dict(scenario)
+            value = float(mu(expected_signal(s.network, s.names), T))
+            cache[key] = None if math.isnan(value) else value
+        except Exception:  # noqa: BLE001 - the module may not exist (yet); a diagnostic only
+            cache[key] = None
+    return cache[key]
+
+
+def param_columns(campaign: Campaign, base: dict) -> list:
+    cols = []
+    for p in campaign.parameters:
+        cols.extend(expand_field(base, p.field, p.field))
+    return cols
+
+
+def summary_rows(campaign: Campaign, records: list, base: dict) -> list:
+    """The rows of the summary from the run records (sorted by run)."""
+    from drake_mon.campaign.schema import set_field
+
+    params = param_columns(campaign, base)
+    cache = {}
+    rows = []
+    for rec in sorted(records, key=lambda r: r["run"]):
+        row = {"run": rec["run"], "setting": rec["setting"], "seed": rec["seed"]}
+        for col in params:
+            row[col] = rec["params"].get(col)
+        scenario = json.loads(json.dumps(base))
+        for field, value in rec["params"].items():
+            set_field(scenario, field, value)
+        m = rec.get("metrics") or {}
+        ok = rec["status"] == "ok"
+        row.update({
+            "status": rec["status"],
+            "verdict": m.get("verdict") if ok else "error",
+            "success": bool(m.get("success")) if ok else False,
+            "worst_miss_distance": m.get("worst_miss_distance"),
+            "min_separation": m.get("min_separation"),
+            "x_tc_max_after_transient": m.get("x_tc_max_after_transient"),
+            "bound_4_violated": (m.get("bound_4") or {}).get("violated") if ok else None,
+            "bound_5_violated": (m.get("bound_5") or {}).get("violated") if ok else None,
+            "bound_5_after_transient_violated":
+                (m.get("bound_5_after_transient") or {}).get("violated") if ok else None,
+            "all_over_flown": m.get("all_over_flown"),
+            "separation_ok": m.get("separation_ok"),
+            "coordination_error_final": m.get("coordination_error_final"),
+            "mu_setting": (_setting_mu(scenario, campaign.plot.mu_window, cache)
+                           if campaign.coordination else None),
+            "mu_run": rec.get("mu_run"),
+            "plan_key": rec.get("plan_key"),
+            "error": rec.get("error", ""),
+        })
+        rows.append(row)
+    return rows
+
+
+def _cell(value):
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)  # shortest round-trip form: the CSV is exact
+    return value
+
+
+def write_summary(campaign: Campaign, rows: list, out_dir) -> Path:
+    """Writes DIR/summary.csv, DIR/summary.parquet (when pyarrow is installed) and
+    DIR/summary.png; returns the path of the CSV. All written atomically."""
+    import os
+    import tempfile
+
+    out_dir = Path(out_dir)
+    columns = list(rows[0].keys()) if rows else ["run", "setting", "seed",
+                                                 *METRIC_COLUMNS]
+    path = out_dir / "summary.csv"
+    fd, tmp = tempfile.mkstemp(prefix=".summary.csv", suffix=".tmp", dir=out_dir)
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            writer = csv.writer(f, lineterminator="\n")
+            writer.writerow(columns)
+            for row in rows:
+                writer.writerow([_cell(row[c]) for c in columns])
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    _write_parquet(rows, columns, out_dir / "summary.parquet")
+    if rows:
+        plot_summary(campaign, rows, out_dir / "summary.png")
+    return path
+
+
+def _write_parquet(rows, columns, path: Path):
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return None
+    data = {c: [row[c] for row in rows] for c in columns}
+    tmp = path.with_name("." + path.name + ".tmp")
+    pq.write_table(pa.table(data), tmp)
+    tmp.replace(path)
+    return path
+
+
+def read_summary(path) -> list:
+    """The rows of a summary.csv as dicts of strings (for tests and quick looks)."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+# ----------------------------------------------------------------------------------------
+# The figure
+# ----------------------------------------------------------------------------------------
+def x_parameter(campaign: Campaign):
+    """The ParameterSpec on the figure's x axis (None when nothing is varied)."""
+    if campaign.plot.x:
+        return next(p for p in campaign.parameters if p.field == campaign.plot.x)
+    grids = grid_parameters(campaign)
+    if grids:
+        return grids[0]
+    return campaign.parameters[0] if campaign.parameters else None
+
+
+def _x_values(spec, rows):
+    """The x value of each row: the field's value (the first vehicle's for ``[*]``)."""
+    cols = [c for c in rows[0] if c == spec.field or _matches(spec.field, c)]
+    return np.array([row[cols[0]] if cols and row[cols[0]] is not None else np.nan
+                     for row in rows], float)
+
+
+def _matches(field: str, column: str) -> bool:
+    import re
+    pattern = re.escape(field).replace(r"\[\*\]", r"\[\d+\]")
+    pattern = re.sub(r"\\\[([A-Za-z_][\w-]*)\\\]", r"\\[\\d+\\]", pattern)
+    return re.fullmatch(pattern, column) is not None
+
+
+def group_rows(campaign: Campaign, rows: list):
+    """(x label, [(x, rows of the group)]): by grid value, or in quantile bins of a random x."""
+    spec = x_parameter(campaign)
+    if spec is None:
+        return "all runs", [(0.0, rows)]
+    x = _x_values(spec, rows)
+    if spec.distribution == "grid" or spec.distribution == "choice":
+        groups = []
+        for value in sorted(set(x[~np.isnan(x)].tolist())):
+            groups.append((value, [r for r, xv in zip(rows, x) if xv == value]))
+        return spec.field, groups
+    edges = np.unique(np.nanquantile(x, np.linspace(0, 1, campaign.plot.bins + 1)))
+    if len(edges) < 2:
+        return spec.field, [(float(np.nanmean(x)), rows)]
+    which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
+    groups = []
+    for b in range(len(edges) - 1):
+        members = [r for r, w in zip(rows, which) if w == b]
+        if members:
+            groups.append((0.5 * (edges[b] + edges[b + 1]), members))
+    return spec.field + " (binned)", groups
+
+
+def plot_summary(campaign: Campaign, rows: list, path) -> Path:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    label, groups = group_rows(campaign, rows)
+    xs = np.array([g[0] for g in groups])
+    success = np.array([np.mean([bool(r["success"]) for r in g]) for _, g in groups])
+    errors = np.array([sum(r["status"] != "ok" for r in g) for _, g in groups])
+
+    def stat(g, fn):
+        v = [r["worst_miss_distance"] for r in g if r["worst_miss_distance"] is not None]
+        return fn(v) if v else np.nan
+
+    miss_med = np.array([stat(g, np.median) for _, g in groups])
+    miss_p90 = np.array([stat(g, lambda v: np.quantile(v, 0.9)) for _, g in groups])
+    miss_max = np.array([stat(g, np.max) for _, g in groups])
+    mu_set = np.array([np.nan if g[0]["mu_setting"] is None else g[0]["mu_setting"]
+                       for _, g in groups])
+    mu_run = np.array([np.nanmean([np.nan if r["mu_run"] is None else r["mu_run"]
+                                   for r in g]) if any(r["mu_run"] is not None for r in g)
+                       else np.nan for _, g in groups])
+
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
+    n = len(rows)
+    fig.suptitle(f"{campaign.name}: {n} runs, {len(groups)} settings")
+    ax1.plot(xs, 100 * success, "o-", color="C0", label="success rate")
+    for xv, e in zip(xs, errors):
+        if e:
+            ax1.annotate(f"{e} err", (xv, 0), textcoords="offset points", xytext=(0, 4),
+                         ha="center", fontsize=7, color="C3")
+    ax1.set_ylabel("missions succeeded [%]", color="C0")
+    ax1.set_ylim(-5, 105)
+    ax1.grid(True, alpha=0.3)
+    if np.any(np.isfinite(mu_set)) or np.any(np.isfinite(mu_run)):
+        ax_mu = ax1.twinx()
+        T = campaign.plot.mu_window
+        if np.any(np.isfinite(mu_set)):
+            ax_mu.plot(xs, mu_set, "s--", color="C2", ms=4, label=f"μ({T:g} s), E[L(t)]")
+        if np.any(np.isfinite(mu_run)):
+            ax_mu.plot(xs, mu_run, "^:", color="C4", ms=4, label=f"μ({T:g} s), runs (mean)")
+        ax_mu.set_ylabel("PE μ(T) of condition (9)", color="C2")
+        ax_mu.set_ylim(bottom=0)
+        ax_mu.legend(loc="lower left", fontsize=8)
+    else:
+        ax1.text(0.01, 0.02, "μ(T) not shown: drake_mon.analysis.graphs unavailable",
+                 transform=ax1.transAxes, fontsize=7, color="0.4")
+    ax2.plot(xs, miss_med, "o-", color="C1", label="median")
+    ax2.plot(xs, miss_p90, "v--", color="C1", alpha=0.7, label="90 %")
+    ax2.plot(xs, miss_max, "x:", color="C3", label="max")
+    try:
+        from drake_mon.scenario import load_scenario
+        eps = load_scenario(campaign.base).planner.epsilon
+        ax2.axhline(eps, color="0.3", lw=0.8, ls="--", label=f"ε = {eps:g} m")
+    except Exception:  # noqa: BLE001 - the reference line is optional
+        pass
+    ax2.set_ylabel("worst intercept miss [m]")
+    ax2.set_xlabel(label)
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    tmp = path.with_name("." + path.name + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
+
+
+def load_records(out_dir) -> list:
+    """The run records of a campaign folder, sorted by run."""
+    records = [read_json(p) for p in sorted(Path(out_dir, "runs").glob("run_*.json"))]
+    return sorted(records, key=lambda r: r["run"])

@@ -1,0 +1,102 @@
+"""What a worker does: plan one scenario, or simulate and evaluate one run.
+
+Tasks are plain data (the scenario as a dict, a seed, the plan's arrays) and so are their
+results, so they travel to any executor — a local process pool or a Dask cluster — and the
+worker builds its own Diagram. Neither function raises for a failing mission: an exception
+becomes ``{"status": "error", "error": ..., "traceback": ...}`` so that the run is recorded,
+not lost. Each call first pins BLAS/OpenMP to one thread (:func:`.threads.pin_threads`).
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import resource
+import time
+import traceback
+
+from drake_mon.campaign.threads import pin_threads
+
+_PINNED = None
+
+
+def _pin():
+    global _PINNED
+    if _PINNED is None:
+        _PINNED = pin_threads(1)
+    return _PINNED
+
+
+def worker_info(start: float) -> dict:
+    """pid, host, seconds since ``start``, peak resident memory [MB], thread settings."""
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+    info = _PINNED or {}
+    return {"pid": os.getpid(), "host": platform.node(),
+            "seconds": time.perf_counter() - start, "peak_rss_mb": rss,
+            "blas_threads": info.get("openblas"), "omp_threads": info.get("openmp")}
+
+
+def _error(e: BaseException) -> dict:
+    return {"status": "error", "error": f"{type(e).__name__}: {' '.join(str(e).split())}",
+            "traceback": traceback.format_exc()}
+
+
+def plan_task(task: dict) -> dict:
+    """``{"scenario": dict}`` -> ``{"status": "ok", "arrays", "solver", "solver_status",
+    "report"}`` from ``drake_mon.planning.plan`` (or an error record)."""
+    start = time.perf_counter()
+    _pin()
+    try:
+        from drake_mon.planning import plan
+        from drake_mon.scenario import scenario_from_dict
+        result = plan(scenario_from_dict(task["scenario"]))
+        out = {"status": "ok", "arrays": result.arrays(), "solver": result.solver,
+               "solver_status": result.solver_status, "report": result.report.to_dict()}
+    except Exception as e:  # noqa: BLE001 - recorded for every run of this plan
+        out = _error(e)
+    _pin()  # the planner may have loaded new runtimes
+    out["worker"] = worker_info(start)
+    return out
+
+
+def run_task(task: dict) -> dict:
+    """One mission: ``{"index", "scenario", "seed", "plan" (arrays), "coordination",
+    "save_log", "mu_window"}`` -> ``{"status": "ok", "metrics", "mu_run", ["log"]}``."""
+    start = time.perf_counter()
+    _pin()
+    try:
+        from drake_mon.metrics import evaluate_mission
+        from drake_mon.mission import simulate
+        from drake_mon.planning.plan import Plan
+        from drake_mon.scenario import scenario_from_dict
+
+        scenario = scenario_from_dict(task["scenario"])
+        plan = Plan.from_arrays(task["plan"])
+        log = simulate(scenario, plan, seed=task["seed"],
+                       coordination=task.get("coordination", True))
+        metrics = evaluate_mission(log, plan, scenario)
+        metrics["sim_wall_seconds"] = float(log.wall_seconds)
+        out = {"status": "ok", "metrics": metrics,
+               "mu_run": run_mu(log, float(log.t[-1]), task.get("mu_window", 5.0))}
+        if task.get("save_log"):
+            out["log"] = log.arrays()
+    except Exception as e:  # noqa: BLE001 - a failing run is recorded with its error
+        out = _error(e)
+    out["worker"] = worker_info(start)
+    return out
+
+
+def run_mu(log, t_end: float, T: float):
+    """μ(T) of condition (9) over the graphs the run's network actually applied (the
+    verification module's ``mu``); None when that module is not available or T > t_end."""
+    if not log.coordination:
+        return None
+    try:
+        from drake_mon.analysis.graphs import mu, run_signal
+    except ImportError:
+        return None
+    try:
+        value = mu(run_signal(log.graph_times, log.graph_adjacency, t_end), T)
+    except Exception:  # noqa: BLE001 - a diagnostic, never the cause of a failed run
+        return None
+    return None if value != value else float(value)  # NaN: the record is shorter than T
