@@ -324,8 +324,23 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
     return result
 
 
+def load_plan(path):
+    """A plan from ``plan.npz`` (or its folder): ``drake_mon.planning.load_plan`` when the
+    planner package provides it, else the arrays of ``Plan.ARRAYS`` read directly."""
+    try:
+        from drake_mon.planning.io import load_plan as planning_load_plan
+    except ImportError:
+        planning_load_plan = None
+    if planning_load_plan is not None:
+        return planning_load_plan(path)
+    from drake_mon.files import read_npz
+    from drake_mon.planning.plan import Plan
+    path = Path(path)
+    path = path / "plan.npz" if path.is_dir() else path
+    return Plan.from_arrays(read_npz(path, required=Plan.ARRAYS))
+
+
 def _fixed_plan(campaign: Campaign, plan, runs, keys):
-    from drake_mon.planning.io import load_plan
     from drake_mon.planning.plan import Plan
 
     source = plan if plan is not None else campaign.plan
@@ -350,7 +365,6 @@ def _obtain_plans(fixed_plan, todo, keys, folder, pool):
     if fixed_plan is not None:
         arrays = fixed_plan.arrays()
         return {keys[r.index]: ("ok", arrays) for r in todo}
-    from drake_mon.planning.io import load_plan
     from drake_mon.planning.plan import Plan, PlanReport
 
     plans, needed = {}, {}
