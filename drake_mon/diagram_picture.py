@@ -15,13 +15,32 @@ import tempfile
 from pathlib import Path
 
 from drake_mon.errors import DrakeMonError
+from drake_mon.files import publish
 
 _STAMP = re.compile(r"<!-- drake_mon dot-sha256: ([0-9a-f]{64}) -->")
 
 
+_SYSTEM_ID = re.compile(r"(\b_|\bs|cluster)(\d+)")
+
+
 def graphviz_source(diagram, max_depth: int = 1) -> str:
-    """The diagram's DOT source (its blocks, not their insides, at ``max_depth`` = 1)."""
-    return diagram.GetGraphvizString(max_depth=max_depth)
+    """The diagram's DOT source (its blocks, not their insides, at ``max_depth`` = 1).
+
+    Drake names DOT nodes after the systems' process-wide ids, which depend on how many
+    systems were made before, and emits the edges in an order that varies from run to run;
+    ids are renumbered in order of appearance and the edges sorted, so that the same diagram
+    always gives the same source.
+    """
+    source = diagram.GetGraphvizString(max_depth=max_depth)
+    renumber = {}
+
+    def canonical(m):
+        number = renumber.setdefault(m.group(2), str(len(renumber)))
+        return m.group(1) + number
+
+    lines = _SYSTEM_ID.sub(canonical, source).splitlines()
+    edges = iter(sorted(line for line in lines if " -> " in line))
+    return "\n".join(next(edges) if " -> " in line else line for line in lines) + "\n"
 
 
 def dot_digest(source: str) -> str:
@@ -61,7 +80,10 @@ def write_diagram_picture(diagram, output, max_depth: int = 1) -> Path:
                             "(use .svg, .png or .dot)")
     output.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix="." + output.name, dir=output.parent)
-    with os.fdopen(fd, "wb") as f:
-        f.write(payload)
-    os.replace(tmp, output)
-    return output
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+        return publish(tmp, output)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

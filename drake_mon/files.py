@@ -20,10 +20,21 @@ from drake_mon import __version__
 from drake_mon.errors import FileFormatError
 
 
-def _fsync_rename(tmp: Path, final: Path):
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def publish(tmp, final) -> Path:
+    """Moves a finished temporary file into place: ordinary permissions (0666 less the
+    umask, not mkstemp's 0600), flushed to disk, renamed atomically."""
+    tmp, final = Path(tmp), Path(final)
+    os.chmod(tmp, 0o666 & ~_umask())
     with open(tmp, "rb") as f:
         os.fsync(f.fileno())
     os.replace(tmp, final)
+    return final
 
 
 def write_npz(path, arrays: dict) -> Path:
@@ -34,7 +45,7 @@ def write_npz(path, arrays: dict) -> Path:
     try:
         with os.fdopen(fd, "wb") as f:
             np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
-        _fsync_rename(Path(tmp), path)
+        publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -70,7 +81,7 @@ def write_json(path, data: dict) -> Path:
     try:
         with os.fdopen(fd, "w") as f:
             f.write(text)
-        _fsync_rename(Path(tmp), path)
+        publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

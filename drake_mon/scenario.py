@@ -334,9 +334,12 @@ def load_scenario(path) -> Scenario:
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Parses and validates scenario YAML text."""
+    import yaml
+
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
-    except (RuntimeError, ValueError, TypeError, AssertionError, KeyError) as e:
+    except (RuntimeError, ValueError, TypeError, AssertionError, KeyError,
+            yaml.YAMLError) as e:
         raise ScenarioError(source, f"invalid YAML for a scenario: {_one_line(e)}") from None
     validate_scenario(scenario)
     return scenario
