@@ -120,6 +120,7 @@ def write_summary(campaign: Campaign, rows: list, out_dir) -> Path:
             writer.writerow(columns)
             for row in rows:
                 writer.writerow([_cell(row[c]) for c in columns])
+        os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -241,7 +242,8 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
         if np.any(np.isfinite(mu_run)):
             ax_mu.plot(xs, mu_run, "^:", color="C4", ms=4, label=f"μ({T:g} s), runs (mean)")
         ax_mu.set_ylabel("PE μ(T) of condition (9)", color="C2")
-        ax_mu.set_ylim(bottom=0)
+        top = np.nanmax(np.concatenate([mu_set, mu_run]))
+        ax_mu.set_ylim(0, 1.05 * top if top > 0 else 1.0)
         ax_mu.legend(loc="lower left", fontsize=8)
     else:
         ax1.text(0.01, 0.02, "μ(T) not shown: drake_mon.analysis.graphs unavailable",

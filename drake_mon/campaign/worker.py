@@ -9,28 +9,32 @@ not lost. Each call first pins BLAS/OpenMP to one thread (:func:`.threads.pin_th
 
 from __future__ import annotations
 
+import functools
+import json
 import os
 import platform
 import resource
+import threading
 import time
 import traceback
 
 from drake_mon.campaign.threads import pin_threads
 
-_PINNED = None
+_LOCAL = threading.local()
 
 
-def _pin():
-    global _PINNED
-    if _PINNED is None:
-        _PINNED = pin_threads(1)
-    return _PINNED
+def _pin(again: bool = False):
+    """Pins once per thread (OpenMP's thread count is a per-thread setting, and an executor
+    such as Dask's runs tasks on several threads of one process)."""
+    if again or getattr(_LOCAL, "pinned", None) is None:
+        _LOCAL.pinned = pin_threads(1)
+    return _LOCAL.pinned
 
 
 def worker_info(start: float) -> dict:
     """pid, host, seconds since ``start``, peak resident memory [MB], thread settings."""
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
-    info = _PINNED or {}
+    info = getattr(_LOCAL, "pinned", None) or {}
     return {"pid": os.getpid(), "host": platform.node(),
             "seconds": time.perf_counter() - start, "peak_rss_mb": rss,
             "blas_threads": info.get("openblas"), "omp_threads": info.get("openmp")}
@@ -54,9 +58,16 @@ def plan_task(task: dict) -> dict:
                "solver_status": result.solver_status, "report": result.report.to_dict()}
     except Exception as e:  # noqa: BLE001 - recorded for every run of this plan
         out = _error(e)
-    _pin()  # the planner may have loaded new runtimes
+    _pin(again=True)  # the planner may have loaded new runtimes
     out["worker"] = worker_info(start)
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _scenario(text: str):
+    """The validated Scenario of a JSON text (runs of one grid setting share it)."""
+    from drake_mon.scenario import scenario_from_dict
+    return scenario_from_dict(json.loads(text))
 
 
 def run_task(task: dict) -> dict:
@@ -68,9 +79,8 @@ def run_task(task: dict) -> dict:
         from drake_mon.metrics import evaluate_mission
         from drake_mon.mission import simulate
         from drake_mon.planning.plan import Plan
-        from drake_mon.scenario import scenario_from_dict
 
-        scenario = scenario_from_dict(task["scenario"])
+        scenario = _scenario(json.dumps(task["scenario"], sort_keys=True))
         plan = Plan.from_arrays(task["plan"])
         log = simulate(scenario, plan, seed=task["seed"],
                        coordination=task.get("coordination", True))
