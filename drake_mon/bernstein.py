@@ -94,3 +94,27 @@ def bernstein_to_monomial(degree: int) -> np.ndarray:
             M[j, k] = comb(N, j) * comb(j, k) * (-1) ** (j - k)
     M.setflags(write=False)
     return M
+
+
+@lru_cache(maxsize=None)
+def gram_matrix(degree: int) -> np.ndarray:
+    """G ((N+1) × (N+1)): G[a, b] = ∫₀¹ b_{a,N}(τ) b_{b,N}(τ) dτ, so that ∫₀¹ f g dτ = fᵀ G g
+    for two degree-N polynomials in Bernstein form."""
+    N = degree
+    G = np.zeros((N + 1, N + 1))
+    for a in range(N + 1):
+        for b in range(N + 1):
+            G[a, b] = comb(N, a) * comb(N, b) / (comb(2 * N, a + b) * (2 * N + 1))
+    G.setflags(write=False)
+    return G
+
+
+@lru_cache(maxsize=None)
+def derivative_chain(degree: int, order: int) -> np.ndarray:
+    """The control points of the order-th τ-derivative of a degree-N curve, as a matrix
+    ((N−order+1) × (N+1)): D_{N−order+1} ⋯ D_N."""
+    M = np.eye(degree + 1)
+    for r in range(order):
+        M = derivative_matrix(degree - r) @ M
+    M.setflags(write=False)
+    return M

@@ -168,7 +168,17 @@ class PlannerConfig:
     """Solver iteration limit."""
 
     tolerance: float = 1e-6
-    """Solver convergence and constraint tolerance."""
+    """Solver constraint (feasibility) tolerance, in the constraints' units; the after-solve
+    check allows it relative to the scene size (metres, ≥ 1)."""
+
+    optimality_tolerance: float = 1e-4
+    """Solver optimality tolerance (IPOPT ``tol``, SNOPT ``Major optimality tolerance``),
+    dimensionless. Feasibility is held to ``tolerance``; a looser optimality tolerance only
+    stops the quasi-Newton solver sooner on a slightly costlier plan."""
+
+    ipopt_memory: int = 20
+    """IPOPT's ``limited_memory_max_history``: quasi-Newton pairs kept (Drake gives IPOPT no
+    Hessian), ≥ 1."""
 
     dense_samples: int = 20000
     """Samples per vehicle of the after-solve check of every constraint, ≥ 10⁴."""
@@ -482,6 +492,9 @@ def _validate_planner(s: Scenario) -> None:
              f"must be 'ipopt' or 'snopt', got {p.solver!r}")
     _require(p.max_iterations >= 1, "planner.max_iterations", "must be ≥ 1")
     _require(_finite(p.tolerance) and p.tolerance > 0, "planner.tolerance", "must be > 0")
+    _require(_finite(p.optimality_tolerance) and p.optimality_tolerance > 0,
+             "planner.optimality_tolerance", "must be > 0")
+    _require(p.ipopt_memory >= 1, "planner.ipopt_memory", "must be ≥ 1")
     _require(p.dense_samples >= 10000, "planner.dense_samples", "must be ≥ 10⁴")
 
 

@@ -1,0 +1,128 @@
+"""The after-solve check: every constraint group of Problem 1 by dense sampling.
+
+The Bernstein bounds of the transcription are sufficient conditions; this check does not rely
+on them. It samples each vehicle's curve at ``samples`` points (evenly in each segment, both
+ends included), evaluates positions and derivatives with Bernstein basis matrices (one
+``einsum`` for the fleet), and reports each group's smallest slack in the group's own unit
+(see :class:`~drake_mon.planning.plan.PlanReport`), with the vehicle or pair where it occurs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drake_mon import bernstein
+from drake_mon.planning.plan import PlanReport
+from drake_mon.planning.problem import PlanningProblem
+
+
+def _angle_error(a, b):
+    return abs(math.remainder(a - b, 2.0 * math.pi))
+
+
+def sample_fleet(problem: PlanningProblem, control_points: np.ndarray, samples: int):
+    """Times (T,), positions, velocities and accelerations (n, T, 2) at ``samples`` points per
+    vehicle (at least, rounded up to whole segments)."""
+    N, S, h = problem.degree, problem.segments, problem.h
+    m = max(int(math.ceil(samples / S)), 2)
+    tau = np.linspace(0.0, 1.0, m)
+    out = []
+    for r in range(3):
+        B = bernstein.basis_matrix(N - r, tuple(tau)) @ bernstein.derivative_chain(N, r)
+        vals = np.einsum("tj,ikjd->iktd", B, control_points) / h ** r
+        out.append(vals.reshape(problem.n, S * m, 2))
+    times = (problem.breaks[:-1, None] + h * tau[None, :]).reshape(-1)
+    return times, out[0], out[1], out[2]
+
+
+def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: int,
+               tolerance: float) -> PlanReport:
+    """Dense-sampling check of every constraint group; returns the PlanReport."""
+    c = np.asarray(control_points, float)
+    names = problem.names
+    lim = problem.limits
+    _, p, v, a = sample_fleet(problem, c, samples)
+    margins, worst = {}, {}
+
+    def record(group, slack_per_vehicle, labels=None):
+        slack_per_vehicle = np.asarray(slack_per_vehicle, float)
+        k = int(np.argmin(slack_per_vehicle))
+        margins[group] = float(slack_per_vehicle[k])
+        worst[group] = (labels or names)[k]
+
+    speed = np.linalg.norm(v, axis=-1)
+    record("speed_min", (speed - lim.v_min).min(axis=1))
+    record("speed_max", (lim.v_max - speed).min(axis=1))
+    cross = v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]
+    omega = cross / np.maximum(speed, 1e-12) ** 2
+    record("turn_rate", (lim.omega_max - np.abs(omega)).min(axis=1))
+
+    min_sep, pair_slack, pair_labels = math.inf, [], []
+    for i in range(problem.n):
+        for j in range(i + 1, problem.n):
+            d = float(np.linalg.norm(p[i] - p[j], axis=-1).min())
+            min_sep = min(min_sep, d)
+            pair_slack.append(d - problem.d_safe)
+            pair_labels.append(f"{names[i]}-{names[j]}")
+    record("separation", pair_slack, pair_labels)
+
+    # Boundary conditions and intercepts, from the curves themselves.
+    N, S = problem.degree, problem.segments
+    ip, ih, fp, fh, xp, xh = [], [], [], [], [], []
+    for i, task in enumerate(problem.tasks):
+        cp = c[i]
+        ip.append(-float(np.linalg.norm(cp[0, 0] - task.start)))
+        ih.append(-_angle_error(math.atan2(*(cp[0, 1] - cp[0, 0])[::-1]), task.start_heading))
+        end_vel = cp[S - 1, N] - cp[S - 1, N - 1]
+        fp.append(0.0 if task.final is None else
+                  -float(np.linalg.norm(cp[S - 1, N] - task.final)))
+        fh.append(0.0 if task.final_heading is None else
+                  -_angle_error(math.atan2(end_vel[1], end_vel[0]), task.final_heading))
+        ic = task.intercept
+        tau = (ic.tau,)
+        pos = bernstein.basis_matrix(N, tau)[0] @ cp[ic.segment]
+        vel = (bernstein.basis_matrix(N - 1, tau)[0] @ bernstein.derivative_matrix(N)
+               @ cp[ic.segment])
+        xp.append(problem.epsilon - float(np.linalg.norm(pos - ic.target)))
+        xh.append(-_angle_error(math.atan2(vel[1], vel[0]), ic.heading))
+    record("initial_position", ip)
+    record("initial_heading", ih)
+    record("final_position", fp)
+    record("final_heading", fh)
+    record("intercept_position", xp)
+    record("intercept_heading", xh)
+
+    # C² continuity at the joints.
+    cont = []
+    for i in range(problem.n):
+        worst_i = 0.0
+        for r in range(3):
+            Dr = bernstein.derivative_chain(N, r) / problem.h ** r
+            left = np.einsum("aj,kjd->kad", Dr, c[i, :-1])[:, -1]
+            right = np.einsum("aj,kjd->kad", Dr, c[i, 1:])[:, 0]
+            if S > 1:
+                worst_i = max(worst_i, float(np.abs(left - right).max()))
+        cont.append(-worst_i)
+    record("continuity", cont)
+
+    report = PlanReport(margins=margins, samples_per_vehicle=int(p.shape[1]),
+                        tolerance=float(tolerance), min_separation=float(min_sep),
+                        worst=worst)
+    return report
+
+
+def describe_violations(report: PlanReport) -> str:
+    """'separation (uav1-uav3, -0.42 m), speed_min (uav2, -0.05 m/s)' for the violated groups."""
+    units = {"speed_min": "m/s", "speed_max": "m/s", "turn_rate": "rad/s", "separation": "m",
+             "intercept_position": "m", "intercept_heading": "rad", "initial_position": "m",
+             "final_position": "m", "initial_heading": "rad", "final_heading": "rad",
+             "continuity": ""}
+    worst = report.worst
+    parts = []
+    for g in report.violated():
+        where = worst.get(g, "")
+        parts.append(f"{g} ({where + ', ' if where else ''}{report.margins[g]:.3g}"
+                     f"{' ' + units.get(g, '') if units.get(g) else ''})")
+    return ", ".join(parts)

@@ -1,0 +1,180 @@
+"""Shortest Dubins paths (Dubins 1957; formulas of Shkel & Lumelsky 2001) as chains of
+constant-curvature pieces, and loops that lengthen a chain.
+
+The initial guess of the planner flies these: a Dubins path is the shortest curve of bounded
+curvature between two poses, and full loops inserted into it waste the distance a vehicle has
+to cover when v_min forces it to fly farther than the shortest path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def _mod2pi(a: float) -> float:
+    return a - TWO_PI * math.floor(a / TWO_PI)
+
+
+def _words(d, a, b):
+    """Normalized (t, p, q) of the six Dubins words; None where a word does not exist."""
+    sa, sb, ca, cb = math.sin(a), math.sin(b), math.cos(a), math.cos(b)
+    cab = math.cos(a - b)
+    out = {}
+    p2 = 2 + d * d - 2 * cab + 2 * d * (sa - sb)
+    if p2 >= 0:
+        tmp = math.atan2(cb - ca, d + sa - sb)
+        out["LSL"] = (_mod2pi(-a + tmp), math.sqrt(p2), _mod2pi(b - tmp))
+    p2 = 2 + d * d - 2 * cab + 2 * d * (sb - sa)
+    if p2 >= 0:
+        tmp = math.atan2(ca - cb, d - sa + sb)
+        out["RSR"] = (_mod2pi(a - tmp), math.sqrt(p2), _mod2pi(-b + tmp))
+    p2 = -2 + d * d + 2 * cab + 2 * d * (sa + sb)
+    if p2 >= 0:
+        p = math.sqrt(p2)
+        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+        out["LSR"] = (_mod2pi(-a + tmp), p, _mod2pi(-_mod2pi(b) + tmp))
+    p2 = d * d - 2 + 2 * cab - 2 * d * (sa + sb)
+    if p2 >= 0:
+        p = math.sqrt(p2)
+        tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+        out["RSL"] = (_mod2pi(a - tmp), p, _mod2pi(b - tmp))
+    tmp = (6.0 - d * d + 2 * cab + 2 * d * (sa - sb)) / 8.0
+    if abs(tmp) <= 1:
+        p = _mod2pi(TWO_PI - math.acos(tmp))
+        t = _mod2pi(a - math.atan2(ca - cb, d - sa + sb) + p / 2.0)
+        out["RLR"] = (t, p, _mod2pi(a - b - t + p))
+    tmp = (6.0 - d * d + 2 * cab + 2 * d * (-sa + sb)) / 8.0
+    if abs(tmp) <= 1:
+        p = _mod2pi(TWO_PI - math.acos(tmp))
+        t = _mod2pi(-a - math.atan2(ca - cb, d + sa - sb) + p / 2.0)
+        out["LRL"] = (t, p, _mod2pi(_mod2pi(b) - a - t + p))
+    return out
+
+
+class PieceChain:
+    """A planar curve made of constant-curvature pieces [(curvature 1/m, length m)] from a
+    start pose; evaluated exactly at arc lengths."""
+
+    def __init__(self, start, heading: float, pieces):
+        self.start = np.asarray(start, float)
+        self.heading = float(heading)
+        self.pieces = [(float(k), float(l)) for k, l in pieces if l > 1e-12]
+        pts, ths = [self.start], [self.heading]
+        for kappa, ell in self.pieces:
+            p, th = self._advance(pts[-1], ths[-1], kappa, np.array([ell]))
+            pts.append(p[0])
+            ths.append(float(th[0]))
+        self._points = np.array(pts)
+        self._headings = np.array(ths)
+        self.breaks = np.concatenate([[0.0], np.cumsum([l for _, l in self.pieces])])
+
+    @property
+    def length(self) -> float:
+        return float(self.breaks[-1])
+
+    @staticmethod
+    def _advance(p, th, kappa, ds):
+        ds = np.asarray(ds, float)
+        if abs(kappa) < 1e-12:
+            return (p[None, :] + ds[:, None] * np.array([math.cos(th), math.sin(th)])[None, :],
+                    th + 0.0 * ds)
+        th1 = th + kappa * ds
+        x = p[0] + (np.sin(th1) - math.sin(th)) / kappa
+        y = p[1] - (np.cos(th1) - math.cos(th)) / kappa
+        return np.stack([x, y], axis=-1), th1
+
+    def end_pose(self):
+        return self._points[-1], self._headings[-1]
+
+    def sample(self, s):
+        """Positions (len(s), 2) and headings (len(s),) at arc lengths s ∈ [0, length]."""
+        s = np.clip(np.asarray(s, float), 0.0, self.length)
+        j = np.clip(np.searchsorted(self.breaks, s, side="right") - 1, 0,
+                    max(len(self.pieces) - 1, 0))
+        pos = np.empty((len(s), 2))
+        th = np.empty(len(s))
+        if not self.pieces:
+            pos[:] = self.start
+            th[:] = self.heading
+            return pos, th
+        for k in np.unique(j):
+            m = j == k
+            pos[m], th[m] = self._advance(self._points[k], self._headings[k],
+                                          self.pieces[k][0], s[m] - self.breaks[k])
+        return pos, th
+
+    def with_loops(self, count: int, radius: float, left: bool = True) -> "PieceChain":
+        """The same curve with ``count`` full circles of ``radius`` inserted at evenly spaced
+        arc lengths (each returns to the pose it left, so the ends are unchanged)."""
+        if count <= 0:
+            return self
+        kappa = (1.0 if left else -1.0) / radius
+        cuts = sorted(self.length * (q + 0.5) / count for q in range(count))
+        pieces, s0, c = [], 0.0, 0
+        for kap, ell in self.pieces:
+            start = s0
+            while c < len(cuts) and cuts[c] <= s0 + ell + 1e-12:
+                pieces.append((kap, cuts[c] - start))
+                pieces.append((kappa, TWO_PI * radius))
+                start = cuts[c]
+                c += 1
+            pieces.append((kap, s0 + ell - start))
+            s0 += ell
+        while c < len(cuts):
+            pieces.append((kappa, TWO_PI * radius))
+            c += 1
+        return PieceChain(self.start, self.heading, pieces)
+
+
+def dubins_path(start, start_heading, end, end_heading, radius) -> PieceChain:
+    """The shortest curve of curvature ≤ 1/radius from (start, start_heading) to
+    (end, end_heading); ``end_heading`` None means free (the straight-line-ish CS path)."""
+    start = np.asarray(start, float)
+    end = np.asarray(end, float)
+    delta = end - start
+    D = float(np.hypot(*delta))
+    if end_heading is None:
+        # Free final heading: turn towards the end point, then fly straight (a CS path).
+        best = None
+        for side in (1.0, -1.0):
+            c = start + side * radius * np.array([-math.sin(start_heading),
+                                                  math.cos(start_heading)])
+            dc = end - c
+            dist = float(np.hypot(*dc))
+            if dist < radius:
+                continue
+            # Tangent from the circle to the end point.
+            beta = math.acos(radius / dist)
+            phi_t = math.atan2(dc[1], dc[0]) - side * beta  # angle of the tangent point
+            phi_0 = math.atan2(start[1] - c[1], start[0] - c[0])
+            turn = _mod2pi(side * (phi_t - phi_0))
+            straight = math.sqrt(max(dist * dist - radius * radius, 0.0))
+            chain = PieceChain(start, start_heading,
+                               [(side / radius, turn * radius), (0.0, straight)])
+            if np.linalg.norm(chain.end_pose()[0] - end) < 1e-6 * max(1.0, D) + 1e-6:
+                if best is None or chain.length < best.length:
+                    best = chain
+        if best is None:
+            best = PieceChain(start, start_heading, [(0.0, D)])
+        return best
+    d = D / radius
+    theta = math.atan2(delta[1], delta[0]) if D > 0 else 0.0
+    a = _mod2pi(start_heading - theta)
+    b = _mod2pi(end_heading - theta)
+    kinds = {"L": 1.0 / radius, "S": 0.0, "R": -1.0 / radius}
+    best = None
+    for word, (t, p, q) in _words(d, a, b).items():
+        chain = PieceChain(start, start_heading,
+                           [(kinds[c], x * radius) for c, x in zip(word, (t, p, q))])
+        pe, he = chain.end_pose()
+        ok = (np.linalg.norm(pe - end) < 1e-6 * max(1.0, D) + 1e-6
+              and abs(math.remainder(he - end_heading, TWO_PI)) < 1e-6)
+        if ok and (best is None or chain.length < best.length):
+            best = chain
+    if best is None:  # numerically degenerate: a straight line (the guess is only a guess)
+        best = PieceChain(start, start_heading, [(0.0, D)])
+    return best

@@ -1,0 +1,129 @@
+"""The initial guess of the planner: Dubins legs between the required poses, lengthened with
+loops where v_min forces the vehicle to fly farther than the shortest path, flown at constant
+speed and fitted with the piecewise Bézier curve by equality-constrained least squares.
+
+The fit satisfies every linear constraint of the program exactly (continuity, boundary
+positions and headings, the intercept position and heading), so the solver starts on the
+linear constraint set, with speeds and turn rates near the middle of their ranges.
+
+Why loops: between two required poses (t₀, p₀, ψ₀) and (t₁, p₁, ψ₁) the vehicle must fly at
+least v_min(t₁ − t₀). When the shortest (Dubins) path is shorter, a smooth local solver
+started from it cannot find the extra length — lengthening a straight line sideways changes
+the speed only to second order — so the guess already contains it: k full circles of radius r
+inserted along the leg, 2πkr = v_c(t₁ − t₀) − L_Dubins, with the cruise speed v_c and r chosen
+so that the turn rate v_c/r stays at half the limit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drake_mon import bernstein
+from drake_mon.planning import linear
+from drake_mon.planning.dubins import PieceChain, dubins_path
+from drake_mon.planning.problem import PlanningProblem, VehicleTask
+
+TURN_FRACTION = 0.5
+"""Turn rate of the guess's arcs and loops as a fraction of the plan's ω_max."""
+
+SPEED_MARGIN = 0.1
+"""The guess's cruise speeds keep this fraction of (v_max − v_min) from either limit."""
+
+
+def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
+    """A PieceChain from (p0, h0) to (p1, h1) and its constant speed for a leg of T seconds."""
+    lim = problem.limits
+    span = lim.v_max - lim.v_min
+    v_lo, v_hi = lim.v_min + SPEED_MARGIN * span, lim.v_max - SPEED_MARGIN * span
+    w = TURN_FRACTION * lim.omega_max
+    if p1 is None:  # free end position: fly straight on at the middle speed
+        v = 0.5 * (v_lo + v_hi)
+        return PieceChain(p0, h0, [(0.0, v * T)]), v
+    D = float(np.linalg.norm(np.asarray(p1) - np.asarray(p0)))
+    v = min(max(D / T, v_lo), v_hi)
+    for _ in range(2):
+        chain = dubins_path(p0, h0, p1, h1, v / w)
+        L = chain.length
+        if L / T > v_hi:
+            v = L / T
+        elif L / T >= v_lo:
+            return chain, L / T
+        else:
+            break
+    if L / T > v_hi:  # too far even for the guess; let the solver try
+        tight = dubins_path(p0, h0, p1, h1, (L / T) / lim.omega_max)
+        return tight, tight.length / T
+    # Too short: add k loops, k the smallest with a feasible speed.
+    for k in range(1, 50):
+        if T <= 2.0 * math.pi * k / w:
+            break
+        lower = max(v_lo, L / (T - 2.0 * math.pi * k / w))
+        if lower <= v_hi:
+            v = lower + 0.25 * (v_hi - lower)
+            chain = dubins_path(p0, h0, p1, h1, v / w)
+            L = chain.length
+            r = (v * T - L) / (2.0 * math.pi * k)
+            if r * w >= v * 0.999 or k == 49:
+                return chain.with_loops(k, r, left), v
+    return chain, max(L / T, v_lo)
+
+
+def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehicle: int):
+    """Positions and velocities (len(times), 2) of the guess path of one vehicle."""
+    pts = task.waypoints(problem.t_f)
+    if pts[-1][0] < problem.t_f:
+        pts.append((problem.t_f, None, None))
+    times = np.asarray(times, float)
+    pos = np.empty((len(times), 2))
+    vel = np.empty((len(times), 2))
+    p0, h0 = pts[0][1], pts[0][2]
+    for j in range(len(pts) - 1):
+        t0, t1 = pts[j][0], pts[j + 1][0]
+        p1, h1 = pts[j + 1][1], pts[j + 1][2]
+        chain, v = _leg(p0, h0, p1, h1, t1 - t0, problem, left=(vehicle % 2 == 0))
+        m = (times >= t0) & ((times <= t1) if j == len(pts) - 2 else (times < t1))
+        s = (times[m] - t0) * (chain.length / (t1 - t0))
+        pos[m], th = chain.sample(s)
+        speed = chain.length / (t1 - t0)
+        vel[m] = speed * np.stack([np.cos(th), np.sin(th)], axis=-1)
+        p0, h0 = chain.end_pose()
+        if p1 is not None:
+            p0 = np.asarray(p1, float)
+        if h1 is not None:
+            h0 = h1
+    return pos, vel
+
+
+def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
+                  velocity_weight: float = 3.0, smoothing: float = 1.0) -> np.ndarray:
+    """Control points (n, S, N+1, 2) of the initial guess.
+
+    Least squares on the positions and velocities (weighted by ``velocity_weight`` seconds)
+    of the guess paths at ``samples_per_segment`` points per segment, plus ``smoothing`` times
+    ∫‖p̈‖² dt, subject to the linear constraints with the exact intercept position.
+    """
+    N, S, h = problem.degree, problem.segments, problem.h
+    m = samples_per_segment or 4 * (N + 1)
+    tau = (np.arange(m) + 0.5) / m
+    B0 = bernstein.basis_matrix(N, tuple(tau))
+    B1 = bernstein.basis_matrix(N - 1, tuple(tau)) @ bernstein.derivative_matrix(N) / h
+    nv = linear.n_vars(problem)
+    # Sample matrix for one coordinate, kron'd for (x, y) interleaving.
+    A0 = np.kron(np.eye(S), np.kron(B0, np.eye(2)))  # (S m 2, nv)
+    A1 = np.kron(np.eye(S), np.kron(B1, np.eye(2)))
+    times = (np.arange(S)[:, None] * h + tau[None, :] * h).reshape(-1)
+    Q = linear.acceleration_cost(problem)
+    out = np.empty((problem.n, S, N + 1, 2))
+    for i, task in enumerate(problem.tasks):
+        pos, vel = sampled_guess_path(problem, task, times, i)
+        A_eq, b_eq, _, _ = linear.linear_constraints(problem, task, exact_intercept=True)
+        H = A0.T @ A0 + velocity_weight ** 2 * (A1.T @ A1) + smoothing * Q
+        g = A0.T @ pos.reshape(-1) + velocity_weight ** 2 * (A1.T @ vel.reshape(-1))
+        ne = A_eq.shape[0]
+        K = np.block([[H, A_eq.T], [A_eq, np.zeros((ne, ne))]])
+        rhs = np.concatenate([g, b_eq])
+        sol = np.linalg.lstsq(K, rhs, rcond=None)[0]
+        out[i] = sol[:nv].reshape(S, N + 1, 2)
+    return out

@@ -1,0 +1,49 @@
+"""Plans to and from files: ``DIR/plan.npz`` (exactly the arrays of ``Plan.ARRAYS``) and
+``DIR/plan.json`` (the scenario as loaded, the solver and its status, the PlanReport and the
+package version), written through :class:`~drake_mon.files.OutputDir` so that a failure leaves
+no partial files. Both load without this package (``numpy.load``, ``json.load``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from drake_mon import __version__
+from drake_mon.errors import FileFormatError
+from drake_mon.files import OutputDir, read_json, read_npz, write_json, write_npz
+from drake_mon.planning.plan import Plan, PlanReport
+from drake_mon.scenario import scenario_to_dict
+
+
+def save_plan(plan: Plan, scenario, out_dir) -> Path:
+    """Writes DIR/plan.npz and DIR/plan.json; returns the path of plan.npz."""
+    with OutputDir(out_dir) as stage:
+        write_npz(stage / "plan.npz", plan.arrays())
+        write_json(stage / "plan.json", {
+            "scenario": scenario_to_dict(scenario),
+            "solver": plan.solver,
+            "solver_status": plan.solver_status,
+            "report": plan.report.to_dict(),
+            "arrays": list(Plan.ARRAYS),
+            "drake_mon_version": __version__,
+        })
+    return Path(out_dir) / "plan.npz"
+
+
+def load_plan(path) -> Plan:
+    """Reads a plan from DIR/plan.npz (or DIR); the sidecar plan.json, when present, gives
+    the solver, its status and the report."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "plan.npz"
+    arrays = read_npz(path, required=Plan.ARRAYS)
+    sidecar = path.with_suffix(".json")
+    meta = read_json(sidecar) if sidecar.is_file() else {}
+    cp = arrays["control_points"]
+    if cp.ndim != 4 or cp.shape[-1] != 2 or arrays["segment_breaks"].shape != (cp.shape[1] + 1,):
+        raise FileFormatError(str(path), f"control_points of shape {cp.shape} and "
+                              f"segment_breaks of shape {arrays['segment_breaks'].shape} "
+                              "do not describe a plan")
+    return Plan.from_arrays(arrays, solver=meta.get("solver", ""),
+                            solver_status=meta.get("solver_status", ""),
+                            report=PlanReport.from_dict(meta.get("report", {})))

@@ -1,0 +1,172 @@
+"""Problem 1 as numbers: the planning limits, each vehicle's required poses, and a reachability
+pre-check that names the vehicle and the leg it cannot fly.
+
+Everything the transcription, the initial guess and the after-solve check need from a
+scenario is computed once here, so they agree on it (limits with the pace margin, where each
+intercept falls on the segment grid, the target's nominal position at each intercept).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from drake_mon.errors import ScenarioError
+from drake_mon.path import TargetModel
+from drake_mon.scenario import Scenario
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanningLimits:
+    """The limits the plan is constrained to [m/s, m/s, rad/s]."""
+
+    v_min: float
+    v_max: float
+    omega_max: float
+
+
+def planning_limits(scenario: Scenario) -> PlanningLimits:
+    """The vehicle limits, shrunk by the pace margin when ``planner.pace_margin`` is set.
+
+    A plan flown at pace γ̇ has speed γ̇‖ṗ‖ and turn rate γ̇ω; with 1 − γ̇_max ≤ γ̇ ≤ 1 + γ̇_max
+    (bound 4) it stays within the vehicle's limits when v ∈ [v_min/(1−γ̇_max), v_max/(1+γ̇_max)]
+    and |ω| ≤ ω_max/(1+γ̇_max).
+    """
+    lim = scenario.limits
+    if not scenario.planner.pace_margin:
+        return PlanningLimits(lim.v_min, lim.v_max, lim.omega_max)
+    g = scenario.coordination.gamma_dot_max
+    out = PlanningLimits(lim.v_min / (1.0 - g), lim.v_max / (1.0 + g), lim.omega_max / (1.0 + g))
+    if out.v_min >= out.v_max:
+        raise ScenarioError(
+            "limits", f"with the pace margin (coordination.gamma_dot_max = {g}) the speed range "
+            f"of the plan is empty: v_min/(1−γ̇_max) = {out.v_min:.3f} m/s ≥ "
+            f"v_max/(1+γ̇_max) = {out.v_max:.3f} m/s")
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class Intercept:
+    """Vehicle i over the target at time ``time`` with heading ``heading``."""
+
+    time: float
+    heading: float
+    target: np.ndarray  # (2,) nominal target position p_t(time) [m]
+    segment: int  # segment holding the time (the later one on a break, S−1 at t_f)
+    tau: float  # normalized time in that segment, in [0, 1]
+    on_break: bool  # time is a segment break: the constraint acts on one control point
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleTask:
+    """One vehicle's boundary conditions and intercept."""
+
+    name: str
+    start: np.ndarray  # (2,)
+    start_heading: float
+    final: np.ndarray | None  # (2,) or None (free)
+    final_heading: float | None
+    intercept: Intercept
+
+    def waypoints(self, t_f: float):
+        """(time, position, heading or None) of every required pose, in time order."""
+        pts = [(0.0, self.start, self.start_heading)]
+        ic = self.intercept
+        pts.append((ic.time, ic.target, ic.heading))
+        if self.final is not None and ic.time < t_f:
+            pts.append((t_f, self.final, self.final_heading))
+        elif self.final_heading is not None and ic.time < t_f:
+            pts.append((t_f, None, self.final_heading))
+        return pts
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanningProblem:
+    """Problem 1 for a scenario: n vehicles, S segments of degree N on [0, t_f]."""
+
+    n: int
+    degree: int
+    segments: int
+    elevation: int
+    t_f: float
+    breaks: np.ndarray  # (S+1,)
+    limits: PlanningLimits
+    d_safe: float
+    epsilon: float
+    tasks: tuple
+
+    @property
+    def h(self) -> float:
+        """Duration of a segment [s]."""
+        return self.t_f / self.segments
+
+    @property
+    def names(self) -> list:
+        return [t.name for t in self.tasks]
+
+
+def _locate(t: float, breaks: np.ndarray):
+    S = len(breaks) - 1
+    h = breaks[1] - breaks[0]
+    k_real = t / h
+    k_near = int(round(k_real))
+    if abs(k_real - k_near) < 1e-9:
+        k = min(k_near, S - 1)
+        return k, (1.0 if k_near == S else 0.0), True
+    k = min(int(math.floor(k_real)), S - 1)
+    return k, float(k_real - k), False
+
+
+def build_problem(scenario: Scenario) -> PlanningProblem:
+    """The numbers of Problem 1 for ``scenario``; raises ScenarioError when a vehicle cannot
+    reach a required pose within the plan's speed limit (see :func:`check_reachability`)."""
+    p = scenario.planner
+    limits = planning_limits(scenario)
+    breaks = np.linspace(0.0, scenario.t_f, p.segments + 1)
+    target = TargetModel(scenario.target)
+    times = scenario.intercept_times()
+    headings = scenario.intercept_headings()
+    tasks = []
+    for i, v in enumerate(scenario.vehicles):
+        t = float(times[i])
+        k, tau, on_break = _locate(t, breaks)
+        ic = Intercept(time=t, heading=float(headings[i]),
+                       target=np.asarray(target.nominal_position(t), float).reshape(2),
+                       segment=k, tau=tau, on_break=on_break)
+        tasks.append(VehicleTask(
+            name=v.name, start=np.asarray(v.initial_position, float),
+            start_heading=float(v.initial_heading),
+            final=None if v.final_position is None else np.asarray(v.final_position, float),
+            final_heading=None if v.final_heading is None else float(v.final_heading),
+            intercept=ic))
+    problem = PlanningProblem(
+        n=scenario.n, degree=p.degree, segments=p.segments, elevation=p.elevation,
+        t_f=float(scenario.t_f), breaks=breaks, limits=limits, d_safe=float(scenario.d_safe),
+        epsilon=float(p.epsilon), tasks=tuple(tasks))
+    check_reachability(problem)
+    return problem
+
+
+def check_reachability(problem: PlanningProblem) -> None:
+    """Raises ScenarioError when the straight line between two consecutive required positions
+    of a vehicle (start, intercept, final) is longer than the plan's v_max times the time
+    between them (no trajectory can fly it); the error names the vehicle and the leg."""
+    v_max = problem.limits.v_max
+    for i, task in enumerate(problem.tasks):
+        pts = [(t, p) for t, p, _ in task.waypoints(problem.t_f) if p is not None]
+        labels = ["its start", "its intercept point", "its final position"]
+        fields = ["intercept_time", "final_position"]
+        for j in range(len(pts) - 1):
+            (t0, p0), (t1, p1) = pts[j], pts[j + 1]
+            dist = float(np.linalg.norm(p1 - p0))
+            # Every leg ends or starts at the intercept, which the ε-relaxation lets the
+            # vehicle miss by up to ε.
+            if dist - problem.epsilon > v_max * (t1 - t0) * (1.0 + 1e-9):
+                raise ScenarioError(
+                    f"vehicles[{i}].{fields[j]}",
+                    f"unreachable: {task.name} cannot fly from {labels[j]} at t = {t0:g} s "
+                    f"to {labels[j + 1]} ({p1[0]:.1f}, {p1[1]:.1f}) m at t = {t1:g} s: "
+                    f"{dist:.1f} m in {t1 - t0:g} s needs {dist / max(t1 - t0, 1e-12):.2f} m/s "
+                    f"> the plan's v_max {v_max:.2f} m/s")
