@@ -171,7 +171,7 @@ class PlannerConfig:
     """Solver constraint (feasibility) tolerance, in the constraints' units; the after-solve
     check allows it relative to the scene size (metres, ≥ 1)."""
 
-    optimality_tolerance: float = 1e-4
+    optimality_tolerance: float = 1e-3
     """Solver optimality tolerance (IPOPT ``tol``, SNOPT ``Major optimality tolerance``),
     dimensionless. Feasibility is held to ``tolerance``; a looser optimality tolerance only
     stops the quasi-Newton solver sooner on a slightly costlier plan."""
@@ -361,8 +361,8 @@ def scenario_to_dict(scenario: Scenario) -> dict:
     for f in dataclasses.fields(scenario):
         value = getattr(scenario, f.name)
         if isinstance(value, SimulatorConfig):
-            value = {k: getattr(value, k) for k in SimulatorConfig.__fields__
-                     if k != "publish_every_time_step"}
+            names = [getattr(k, "name", k) for k in SimulatorConfig.__fields__]
+            value = {k: getattr(value, k) for k in names if k != "publish_every_time_step"}
         elif dataclasses.is_dataclass(value):
             value = dataclasses.asdict(value)
         elif isinstance(value, list):

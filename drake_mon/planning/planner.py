@@ -15,7 +15,7 @@ import numpy as np
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
 from drake_mon.errors import PlanningError
-from drake_mon.planning.check import check_plan, describe_violations
+from drake_mon.planning.check import check_plan, describe_violations, sample_fleet
 from drake_mon.planning.guess import initial_guess
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import PlanningProblem, build_problem
@@ -77,26 +77,72 @@ def check_tolerance(problem: PlanningProblem, tolerance: float) -> float:
     return tolerance * max(1.0, float(np.abs(np.array(pts)).max()))
 
 
+SEPARATION_WINDOW = 20.0
+"""A pair's separation rows on a segment enter the program when the two vehicles come
+closer than d_safe + this [m] on it in the initial guess (or in a returned solution: the
+dense check covers every pair on every segment and adds the missing rows, then re-solves)."""
+
+
+def separation_pairs(problem: PlanningProblem, control_points, window=SEPARATION_WINDOW,
+                     include=None):
+    """(i, j, segments) whose sampled distance on a segment is below d_safe + window."""
+    _, p, _, _ = sample_fleet(problem, control_points, 40 * problem.segments)
+    S = problem.segments
+    p = p.reshape(problem.n, S, -1, 2)
+    out = []
+    for i in range(problem.n):
+        for j in range(i + 1, problem.n):
+            d = np.linalg.norm(p[i] - p[j], axis=-1).min(axis=1)  # (S,)
+            segs = set(np.flatnonzero(d < problem.d_safe + window).tolist())
+            if include:
+                segs |= set(include.get((i, j), ()))
+            if segs:
+                out.append((i, j, tuple(sorted(segs))))
+    return out
+
+
 def solve_problem(problem: PlanningProblem, scenario: Scenario, guess=None,
-                  options=None) -> Plan:
+                  options=None, max_rounds: int = 3) -> Plan:
     """Solves a built problem from ``guess`` (default: :func:`initial_guess`) and checks the
-    result; raises PlanningError when the solver fails or the check finds a violation."""
-    timings = {}
+    result; raises PlanningError when the solver fails or the check finds a violation.
+
+    Separation rows enter for the pairs and segments where the vehicles come near each other
+    (:func:`separation_pairs`); when the returned point violates separation elsewhere, those
+    rows are added and the program is solved again from that point (at most ``max_rounds``
+    solves)."""
+    timings = {"build": 0.0, "solve": 0.0, "check": 0.0}
     t0 = time.perf_counter()
     if guess is None:
         guess = initial_guess(problem)
-    t1 = time.perf_counter()
-    tr = build_program(problem)
-    tr.set_initial_guess(guess)
-    solver, opts = solver_options(scenario, options)
-    t2 = time.perf_counter()
-    result = solver.Solve(tr.prog, None, opts)
-    t3 = time.perf_counter()
-    cps = tr.control_points(result)
+    timings["guess"] = time.perf_counter() - t0
     p = scenario.planner
-    report = check_plan(problem, cps, p.dense_samples, check_tolerance(problem, p.tolerance))
-    t4 = time.perf_counter()
-    timings.update(guess=t1 - t0, build=t2 - t1, solve=t3 - t2, check=t4 - t3, total=t4 - t0)
+    tol = check_tolerance(problem, p.tolerance)
+    start, include = guess, {}
+    for round_ in range(max_rounds):
+        t1 = time.perf_counter()
+        pairs = separation_pairs(problem, start, include=include)
+        tr = build_program(problem, pairs=pairs)
+        tr.set_initial_guess(start)
+        solver, opts = solver_options(scenario, options)
+        t2 = time.perf_counter()
+        result = solver.Solve(tr.prog, None, opts)
+        t3 = time.perf_counter()
+        cps = tr.control_points(result)
+        report = check_plan(problem, cps, p.dense_samples, tol)
+        t4 = time.perf_counter()
+        timings["build"] += t2 - t1
+        timings["solve"] += t3 - t2
+        timings["check"] += t4 - t3
+        if report.margins["separation"] >= -tol or round_ == max_rounds - 1:
+            break
+        # Add every pair-segment that comes near in the returned point; solve again from it.
+        for i, j, segs in separation_pairs(problem, cps, window=0.5 * SEPARATION_WINDOW):
+            include.setdefault((i, j), set()).update(segs)
+        for i, j, segs in pairs:
+            include.setdefault((i, j), set()).update(segs)
+        start = cps
+    timings["total"] = time.perf_counter() - t0
+    timings["rounds"] = round_ + 1
     report.timings = timings
     name = p.solver
     status, iterations = _status(result, name)
@@ -114,7 +160,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, guess=None,
                 target_at_intercepts=np.array([t.intercept.target for t in problem.tasks]),
                 v_min=problem.limits.v_min, v_max=problem.limits.v_max,
                 omega_max=problem.limits.omega_max, d_safe=problem.d_safe,
-                epsilon=problem.epsilon, solve_seconds=t3 - t2, solver=name,
+                epsilon=problem.epsilon, solve_seconds=timings["solve"], solver=name,
                 solver_status=status, report=report)
 
 

@@ -128,7 +128,7 @@ class Transcription:
     X: list
     problem: PlanningProblem
     pairs: list
-    """The (i, j) pairs with a separation binding."""
+    """The (i, j, segments) with a separation binding."""
 
     def control_points(self, result) -> np.ndarray:
         p = self.problem
@@ -151,8 +151,8 @@ the order of the dynamics rows' (IPOPT then needs less of its own scaling)."""
 
 def build_program(problem: PlanningProblem, pairs=None,
                   per_segment: bool = True) -> Transcription:
-    """The MathematicalProgram of Problem 1 (see the module docstring). ``pairs`` limits the
-    separation bindings to some vehicle pairs (default: all). With ``per_segment`` each
+    """The MathematicalProgram of Problem 1 (see the module docstring). ``pairs`` lists the
+    separation bindings as (i, j, segments) (default: every pair on every segment). With ``per_segment`` each
     vehicle's dynamics and each pair's separation is bound once per segment (Drake treats a
     binding's Jacobian as dense over its variables, and rows of one segment depend on that
     segment's control points only); otherwise once per vehicle and per pair."""
@@ -202,15 +202,16 @@ def build_program(problem: PlanningProblem, pairs=None,
             binding.evaluator().set_description(f"dynamics[{task.name}, {seg[0]}]")
 
     if pairs is None:
-        pairs = [(i, j) for i in range(problem.n) for j in range(i + 1, problem.n)]
+        pairs = [(i, j, tuple(range(S))) for i in range(problem.n)
+                 for j in range(i + 1, problem.n)]
     sep = separation_forms(problem)
     scale = 1.0 / SEPARATION_SCALE_LENGTH ** 2
     sep_fn = QuadraticForms(sep, B, scale)
     Ks = sep.shape[0]
     sep_lb = np.full(Ks * B, problem.d_safe ** 2 * scale)
     sep_ub = np.full(Ks * B, np.inf)
-    for i, j in pairs:
-        for seg in groups:
+    for i, j, segs in pairs:
+        for seg in ([[k] for k in segs] if per_segment else [list(range(S))]):
             xs = np.concatenate([np.concatenate([X[i][k * V:(k + 1) * V],
                                                  X[j][k * V:(k + 1) * V]]) for k in seg])
             binding = prog.AddConstraint(sep_fn, sep_lb, sep_ub, xs)
