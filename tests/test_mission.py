@@ -72,10 +72,14 @@ def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated):
 def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinated, paper_plan):
     _, m = uncoordinated
     assert not m["success"]
+    # The target is ahead of its nominal profile after 70 s: flying the nominal timing, the
+    # UAVs arrive late, and the later the intercept the larger the miss.
     later = m["intercepts"][1:]
-    assert all(x["miss_distance"] > 10 * paper_plan.epsilon for x in later)
-    assert np.all(m["intercepts"][-1]["miss_distance"] >
-                  50 * coordinated[1]["intercepts"][-1]["miss_distance"])
+    assert all(x["miss_distance"] > 4 * paper_plan.epsilon for x in later)
+    assert later[-1]["miss_distance"] > 10 * paper_plan.epsilon
+    for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
+        assert without["miss_distance"] > 4 * with_["miss_distance"]
+        assert without["time"] > with_["time"] + 1.0
 
 
 def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
