@@ -18,7 +18,8 @@ from drake_mon.systems.network import Network
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.target import Target
 from drake_mon.systems.target_timer import TargetTimer
-from drake_mon.systems.tracker import Tracker, TrackingControl, kanayama_law
+from drake_mon.systems.block import SymbolicBlock
+from drake_mon.systems.tracker import Tracker, control_law, kanayama_law
 from drake_mon.systems.uav import Uav
 
 from reference_plan import offset_path_plan
@@ -56,7 +57,7 @@ def _kanayama_by_hand(pose, ref, gd, g, lim):
 def test_tracking_control_is_kanayama(pose, ref, gd):
     gains = TrackerConfig(k_x=0.5, k_y=0.05, k_theta=0.6)
     lim = VehicleLimits(v_min=0.8, v_max=3.0, omega_max=0.6)
-    ctrl = TrackingControl("ctrl", gains, lim)
+    ctrl = SymbolicBlock("ctrl", law=control_law("ctrl", gains, lim))
     ctx = ctrl.CreateDefaultContext()
     ctrl.GetInputPort("pose").FixValue(ctx, pose)
     ctrl.GetInputPort("reference").FixValue(ctx, ref)
@@ -102,8 +103,10 @@ def test_tracker_block_matches_plan_reference(paper):
     tracker.GetInputPort("gamma_dot").FixValue(ctx, [1.1])
     p = plan.evaluate([42.0], 0, vehicles=[0])[0, 0]
     tracker.GetInputPort("pose").FixValue(ctx, [p[0] - 0.3, p[1] + 0.2, 0.4])
-    np.testing.assert_allclose(tracker.GetOutputPort("virtual_target").Eval(ctx), p, atol=1e-9)
     (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(0, np.array([42.0]))
+    np.testing.assert_allclose(tracker.GetOutputPort("reference").Eval(ctx),
+                               np.r_[x, y, dx, dy, ddx, ddy], atol=1e-9)
+    np.testing.assert_allclose(tracker.GetOutputPort("reference").Eval(ctx)[:2], p, atol=1e-9)
     expected = _kanayama_by_hand([p[0] - 0.3, p[1] + 0.2, 0.4],
                                  [x[0], y[0], dx[0], dy[0], ddx[0], ddy[0]], 1.1,
                                  paper.tracker, paper.limits)

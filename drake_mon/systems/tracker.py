@@ -20,7 +20,8 @@ Two laws, both evaluated by Drake in C++:
   p_i' directly (no atan2), so the law is polynomial-rational and symbolic-friendly.
 
 Ports: in ``pose`` (3: x, y, ψ), ``gamma``, ``gamma_dot`` (1 each);
-out ``command`` (2: v [m/s], ω [rad/s], saturated) and ``virtual_target`` (2: p_i(γ_i) [m]).
+out ``command`` (2: v [m/s], ω [rad/s], saturated) and ``reference`` (6: p_i(γ_i) [m],
+p_i'(γ_i) [m/s], p_i''(γ_i) [m/s²]).
 """
 
 from __future__ import annotations
@@ -28,10 +29,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.symbolic import cos, max as sym_max, min as sym_min, sin, sqrt
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import MatrixGain
 
 from drake_mon.path import SYMBOLIC
-from drake_mon.systems.block import SymbolicBlock, variables
+from drake_mon.systems.block import SymbolicLaw, variables
 
 
 def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
@@ -59,51 +59,43 @@ def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
     return v, omega
 
 
-class VirtualTargetReference(SymbolicBlock):
+def reference_law(name: str, plan, vehicle: int) -> SymbolicLaw:
     """p_i(γ), p_i'(γ), p_i''(γ) from the plan. In ``gamma``; out ``reference`` (6)."""
-
-    def __init__(self, name: str, plan, vehicle: int):
-        gamma = variables(name + "/gamma", 1)
-        (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(vehicle, gamma[0], SYMBOLIC)
-        super().__init__(name, inputs={"gamma": gamma},
-                         outputs={"reference": [x, y, dx, dy, ddx, ddy]})
+    gamma = variables(name + "/gamma", 1)
+    (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(vehicle, gamma[0], SYMBOLIC)
+    return SymbolicLaw(name, inputs={"gamma": gamma},
+                       outputs={"reference": [x, y, dx, dy, ddx, ddy]})
 
 
-class TrackingControl(SymbolicBlock):
+def control_law(name: str, gains, limits) -> SymbolicLaw:
     """The Kanayama law. In ``pose`` (3), ``reference`` (6), ``gamma_dot``; out ``command``."""
-
-    def __init__(self, name: str, gains, limits):
-        pose = variables(name + "/pose", 3)
-        ref = variables(name + "/reference", 6)
-        gd = variables(name + "/gamma_dot", 1)
-        v, omega = kanayama_law(pose, ref, gd[0], gains, limits)
-        super().__init__(name, inputs={"pose": pose, "reference": ref, "gamma_dot": gd},
-                         outputs={"command": [v, omega]})
+    pose = variables(name + "/pose", 3)
+    ref = variables(name + "/reference", 6)
+    gd = variables(name + "/gamma_dot", 1)
+    v, omega = kanayama_law(pose, ref, gd[0], gains, limits)
+    return SymbolicLaw(name, inputs={"pose": pose, "reference": ref, "gamma_dot": gd},
+                       outputs={"command": [v, omega]})
 
 
 class Tracker(Diagram):
     """Virtual target tracking of vehicle ``vehicle`` of ``plan`` (Problem 2).
 
-    In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω) and
-    ``virtual_target`` (p_i(γ_i)).
+    In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω) and ``reference``
+    (p_i, p_i', p_i'' at γ_i: 6). Both laws sit in this one Diagram level.
     """
 
     def __init__(self, name: str, plan, vehicle: int, gains, limits):
         Diagram.__init__(self)
         builder = DiagramBuilder()
-        ref = builder.AddSystem(VirtualTargetReference(name + "/reference", plan, vehicle))
-        ctrl = builder.AddSystem(TrackingControl(name + "/control", gains, limits))
-        builder.Connect(ref.GetOutputPort("reference"), ctrl.GetInputPort("reference"))
-        builder.ExportInput(ctrl.GetInputPort("pose"), "pose")
-        builder.ExportInput(ref.GetInputPort("gamma"), "gamma")
-        builder.ExportInput(ctrl.GetInputPort("gamma_dot"), "gamma_dot")
-        builder.ExportOutput(ctrl.GetOutputPort("command"), "command")
-        # The virtual target's position: the first two entries of the reference.
-        pick = builder.AddSystem(MatrixGain(np.eye(2, 6)))
-        pick.set_name(name + "/virtual_target")
-        builder.Connect(ref.GetOutputPort("reference"), pick.get_input_port())
-        builder.ExportOutput(pick.get_output_port(), "virtual_target")
+        self.reference = reference_law(name + "/reference", plan, vehicle)
+        self.control = control_law(name + "/control", gains, limits)
+        ref_in, ref_out = self.reference.add_to(builder)
+        ctrl_in, ctrl_out = self.control.add_to(builder)
+        builder.Connect(ref_out["reference"], ctrl_in["reference"])
+        builder.ExportInput(ctrl_in["pose"], "pose")
+        builder.ExportInput(ref_in["gamma"], "gamma")
+        builder.ExportInput(ctrl_in["gamma_dot"], "gamma_dot")
+        builder.ExportOutput(ctrl_out["command"], "command")
+        builder.ExportOutput(ref_out["reference"], "reference")
         builder.BuildInto(self)
         self.set_name(name)
-        self.reference = ref
-        self.control = ctrl
