@@ -1,10 +1,10 @@
 """The mission as a moving picture: ``mission.gif`` (matplotlib) and ``mission.html`` (Meshcat).
 
 Everything is drawn from the files of a run alone: ``DIR/mission.npz`` (the
-:class:`~drake_mon.mission_log.MissionLog`), and, when they are beside it, ``DIR/mission.json``
-(its ``"scenario"`` gives the vehicle names and the target's known path) and ``DIR/plan.npz``
-(the nominal positions p_i(t)). Without the sidecars the picture loses the names, the path and
-the nominal positions, nothing else.
+:class:`~drake_mon.mission_log.MissionLog`), and, when they are there, ``DIR/mission.json`` (its
+``"scenario"`` gives the vehicle names and the target's known path) and ``DIR/plan.npz`` or the
+plan that mission.json's ``"plan"`` names (the nominal positions p_i(t)). Without the sidecars
+the picture loses the names, the path and the nominal positions, nothing else.
 
 The GIF (:func:`render_gif`) is a matplotlib ``FuncAnimation`` saved with the Pillow writer (no
 ffmpeg). Each frame shows at clock time t:
@@ -124,6 +124,7 @@ def load_mission(log_path) -> MissionFiles:
     log = MissionLog.load(path)
     data = MissionFiles(log=log, directory=path.parent)
     sidecar = path.parent / "mission.json"
+    meta = {}
     if sidecar.is_file():
         try:
             from drake_mon.files import read_json
@@ -137,6 +138,13 @@ def load_mission(log_path) -> MissionFiles:
     else:
         data.notes.append(f"no {sidecar.name} beside the log: no vehicle names or path")
     plan_path = path.parent / "plan.npz"
+    named = meta.get("plan") if isinstance(meta, dict) else None
+    if not plan_path.is_file() and isinstance(named, str) and named:
+        # `drake-mon run --plan P` names the plan it flew in mission.json.
+        for candidate in (path.parent / named, Path(named)):
+            if candidate.is_file():
+                plan_path = candidate
+                break
     if plan_path.is_file():
         try:
             from drake_mon.planning import load_plan
@@ -267,16 +275,13 @@ def _background_artist(rgba):
 
 def zoom_window(data: MissionFiles, times, footprint_radius: float = FOOTPRINT_RADIUS):
     """Centres (len(times), 2) and the half-width [m] of the GIF's close-up, which follows the
-    centroid of the UAVs and the target; the half-width holds the fleet most of the time."""
+    target: 8 % of the scene's size each side (at least 4 footprint radii), so that each
+    fly-over is seen at a scale where the footprints, d_safe and the heading show."""
     idx = sample_indices(data.log, times)
-    pts = np.concatenate([data.log.uav_state[idx, :, :2],
-                          data.log.target_position[idx][:, None, :]], axis=1)
-    centers = pts.mean(axis=1)
-    spread = np.max(np.abs(pts - centers[:, None, :]), axis=(1, 2))
-    half = float(np.percentile(spread, 80)) + 1.5 * footprint_radius
+    centers = data.log.target_position[idx]
     xmin, xmax, ymin, ymax = scene_bounds(data)
-    half = float(np.clip(half, 4.0 * footprint_radius, 0.35 * max(xmax - xmin, ymax - ymin)))
-    return centers, half
+    half = max(4.0 * footprint_radius, 0.08 * max(xmax - xmin, ymax - ymin))
+    return centers, float(half)
 
 
 def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
@@ -288,7 +293,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
     (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
-    fleet. What changes from frame to frame is drawn over a background rendered once.
+    target. What changes from frame to frame is drawn over a background rendered once.
     """
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -328,7 +333,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     close.set_aspect("equal", adjustable="box")
     close.set_xticks([])
     close.set_yticks([])
-    close.set_title(f"close-up, following the fleet ({2 * half:.0f} m wide)", fontsize=7.5,
+    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
                     pad=2)
     bar = 10.0 ** np.floor(np.log10(half))
     close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
