@@ -1,0 +1,401 @@
+"""SDP certificates for the time-coordination error dynamics ė = A(σ(t)) e + E γ̈_d.
+
+The modes A(G) come from :mod:`drake_mon.analysis.error_dynamics` (the mission's blocks,
+linearized). Three certificates, each a Drake ``MathematicalProgram``, and one exact rate:
+
+* :func:`best_common_rate` — a common quadratic Lyapunov function V = eᵀPe with
+  A_iᵀP + PA_i + 2λP ⪯ 0 for every mode, I ⪯ P ⪯ tI (t minimized: the tightest κ), and
+  bisection for the largest λ. Valid for *arbitrary* switching among the modes; it needs every
+  mode Hurwitz (every graph connected).
+* :func:`best_periodic_rate` — for a periodic schedule, also with disconnected graphs: a
+  continuous, periodic, piecewise-linear P(t) (K pieces per epoch) with
+  A(t)ᵀP + PA(t) + Ṗ + 2λP ⪯ 0 — affine in t on each piece, so it is imposed at the piece ends
+  and then holds everywhere. It is the finite-dimensional version of the paper's P(t) of (29).
+* :func:`best_mean_square_rate` — for an i.i.d. graph process (random topology and/or
+  dropouts, one draw per network update of length h): Σ_G p(G) Φ_Gᵀ P Φ_G ⪯ ρ² P with
+  Φ_G = exp(A(G) h), so E[V(e_{k+1})] ≤ ρ² E[V(e_k)] — mean-square exponential stability at
+  rate −ln ρ / h (a statement about E‖e‖², not about every sample path).
+* :func:`exact_periodic_rate` — the monodromy matrix Φ = Π_j exp(A_j τ_j) of a periodic
+  schedule: the exact exponential rate −ln ρ(Φ)/period (Floquet), and
+  :func:`exact_mean_square_rate`, −ln ρ(Σ p Φ⊗Φ)/(2h), the exact mean-square rate.
+
+Every certificate is re-checked after the solve with plain numpy, never taken on the solver's
+word: the solver's P is symmetrized, λ_min(P) > 0 is checked, and the rate reported is the one
+*this P* proves, recomputed from generalized eigenvalues (for the CQLF: min_i λ_min of
+P^{-1/2}(−A_iᵀP − PA_i)P^{-1/2}/2). Rates are in 1/s. Each bisection step asks the solver for a
+little more than the trial rate (× (1 + tol/4)) and counts as feasible only if the re-checked
+rate reaches the trial (× (1 − tol/4)) — solvers meet a requested margin only loosely; the
+solver's status is recorded but not trusted.
+
+Solvers: "scs", "clarabel", "csdp" (the drake wheel's); "auto" picks Clarabel for small
+problems and SCS for large ones (measured here: a common P for 5 modes of size 30 took SCS
+0.27 s, Clarabel 4.4 s, CSDP 244 s). The ISS gain of the CQLF certificate turns it into a bound
+of the form (21): ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} + κ₂ sup|γ̈_d| with κ₁ = √(λ_max(P)/λ_min(P)) and
+κ₂ = ‖P^{1/2}E‖ / (λ √λ_min(P)) (from d√V/dt ≤ −λ√V + ‖P^{1/2}E‖|γ̈_d|).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import time
+
+import numpy as np
+from drake_mon.analysis.linalg import expm, generalized_eigvalsh, sqrtm_psd, sym
+from pydrake.solvers import (ClarabelSolver, CsdpSolver, MathematicalProgram, ScsSolver,
+                             SolverOptions)
+
+SOLVERS = {"scs": ScsSolver, "clarabel": ClarabelSolver, "csdp": CsdpSolver}
+
+
+@dataclasses.dataclass
+class Certificate:
+    """A re-checked Lyapunov certificate.
+
+    ``rate`` [1/s] is the decay rate proved by ``P`` (recomputed from P, see module doc);
+    ``margin`` the smallest eigenvalue margin of the re-check, normalized by λ_max(P)
+    (≥ 0 means every matrix inequality holds for ``rate``); ``P`` the certificate (a list of
+    matrices for the periodic P(t)); ``solver``/``status`` of the last successful solve;
+    ``kappa1``, ``kappa2`` the bound constants it gives (None where not derived).
+    """
+
+    kind: str
+    rate: float
+    margin: float
+    P: object
+    solver: str
+    status: str
+    solves: int
+    seconds: float
+    kappa1: float | None = None
+    kappa2: float | None = None
+    message: str = ""
+
+    def summary(self) -> dict:
+        return {"kind": self.kind, "rate": self.rate, "margin": self.margin,
+                "solver": self.solver, "status": self.status, "solves": self.solves,
+                "seconds": self.seconds, "kappa1": self.kappa1, "kappa2": self.kappa2,
+                "message": self.message}
+
+
+AUTO_CLARABEL_MAX = 40
+""""auto" uses Clarabel up to this size (the sum of the LMI sizes) and SCS above."""
+
+
+def pick_solver(name: str, size: int):
+    """The solver instance for ``name`` ("auto": Clarabel up to AUTO_CLARABEL_MAX, then SCS)."""
+    if name == "auto":
+        name = "clarabel" if size <= AUTO_CLARABEL_MAX else "scs"
+    return name, SOLVERS[name]()
+
+
+def _solve(prog, solver_name, size, eps=None):
+    name, solver = pick_solver(solver_name, size)
+    options = SolverOptions()
+    if name == "scs" and eps is not None:
+        options.SetOption(solver.solver_id(), "eps_abs", eps)
+        options.SetOption(solver.solver_id(), "eps_rel", eps)
+    result = solver.Solve(prog, None, options)
+    return result, name, str(result.get_solution_result()).split(".")[-1]
+
+
+_sym = sym
+
+
+def _generalized_min(F, P):
+    """min eigenvalue of P^{-1/2} F P^{-1/2} (P ≻ 0): the largest c with F ⪰ cP."""
+    return float(generalized_eigvalsh(F, P)[0])
+
+
+def spectral_abscissa(A) -> float:
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+# ----------------------------------------------------------------------------------------
+# Common quadratic Lyapunov function
+# ----------------------------------------------------------------------------------------
+def cqlf_rate_of(P, modes) -> float:
+    """The decay rate a given P proves for every mode: min_i λ_min(−(A_iᵀP + PA_i), P)/2."""
+    P = _sym(P)
+    if np.linalg.eigvalsh(P)[0] <= 0:
+        return -math.inf
+    return min(_generalized_min(-(A.T @ P + P @ A), P) for A in modes) / 2.0
+
+
+def common_lyapunov(modes, rate: float, solver: str = "auto"):
+    """One SDP: P with I ⪯ P ⪯ tI, A_iᵀP + PA_i + 2·rate·P ⪯ 0 ∀i, min t. Returns (P|None, …)."""
+    N = modes[0].shape[0]
+    prog = MathematicalProgram()
+    P = prog.NewSymmetricContinuousVariables(N, "P")
+    t = prog.NewContinuousVariables(1, "t")[0]
+    prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
+    prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
+    for A in modes:
+        prog.AddPositiveSemidefiniteConstraint(-(A.T @ P + P @ A + 2.0 * rate * P))
+    prog.AddLinearCost(t)
+    result, name, status = _solve(prog, solver, N * (len(modes) + 2))
+    if not result.is_success():
+        return None, name, status
+    return _sym(result.GetSolution(P)), name, status
+
+
+def iss_constants(P, rate, E):
+    """(κ₁, κ₂) of ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} + κ₂ sup|γ̈_d| from a certificate P at rate λ."""
+    w = np.linalg.eigvalsh(_sym(P))
+    if w[0] <= 0 or rate <= 0:
+        return None, None
+    half = sqrtm_psd(P)
+    return (float(math.sqrt(w[-1] / w[0])),
+            float(np.linalg.norm(half @ np.asarray(E, float)) / (rate * math.sqrt(w[0]))))
+
+
+def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
+                     max_solves: int = 14) -> Certificate:
+    """Bisection on λ for the largest rate a common quadratic Lyapunov function certifies.
+
+    The upper end is min_i (−spectral abscissa of A_i) (each A_i + λI must be Hurwitz); when it
+    is ≤ 0 no CQLF with a positive rate exists and the certificate says why (rate 0).
+    """
+    modes = [np.asarray(A, float) for A in modes]
+    start = time.perf_counter()
+    hi = min(-spectral_abscissa(A) for A in modes)
+    if hi <= 0:
+        worst = int(np.argmax([spectral_abscissa(A) for A in modes]))
+        return Certificate("common_quadratic", 0.0, -math.inf, None, "", "not attempted", 0,
+                           time.perf_counter() - start, message=(
+                               f"mode {worst} has an eigenvalue with real part "
+                               f"{spectral_abscissa(modes[worst]):.3g} ≥ 0 (its graph is "
+                               "disconnected or the law is unstable): no common quadratic "
+                               "Lyapunov function proves a positive rate for arbitrary "
+                               "switching"))
+    lo, best, solves, last_name, last_status = 0.0, None, 0, "", ""
+    trial = 0.5 * hi
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        P, name, status = common_lyapunov(modes, trial * (1 + rel_tol / 4), solver)
+        solves += 1
+        last_name, last_status = name, status
+        proved = cqlf_rate_of(P, modes) if P is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, P, name, status)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    seconds = time.perf_counter() - start
+    if best is None:
+        return Certificate("common_quadratic", 0.0, -math.inf, None, last_name, last_status,
+                           solves, seconds, message="no trial rate was certified")
+    rate, P, name, status = best
+    margin = min(float(np.linalg.eigvalsh(-(A.T @ P + P @ A + 2 * rate * P))[0])
+                 for A in modes) / float(np.linalg.eigvalsh(P)[-1])
+    k1, k2 = iss_constants(P, rate, E) if E is not None else (None, None)
+    return Certificate("common_quadratic", rate, margin, P, name, status, solves, seconds,
+                       k1, k2, message=f"common P for {len(modes)} mode(s), arbitrary switching")
+
+
+# ----------------------------------------------------------------------------------------
+# Periodic, piecewise-linear P(t)
+# ----------------------------------------------------------------------------------------
+def _periodic_pieces(modes, durations, pieces):
+    """(A, h) of each piece of the period; node j is the start of piece j (cyclic)."""
+    out = []
+    for A, tau in zip(modes, durations):
+        k = max(1, int(pieces))
+        out += [(np.asarray(A, float), float(tau) / k)] * k
+    return out
+
+
+def periodic_rate_of(Ps, plist) -> float:
+    """The rate the nodes Ps prove: min over piece ends of λ_min(−(AᵀP + PA + Ṗ), P)/2."""
+    best = math.inf
+    m = len(plist)
+    for j, (A, h) in enumerate(plist):
+        Pa, Pb = Ps[j], Ps[(j + 1) % m]
+        for P in (Pa, Pb):
+            if np.linalg.eigvalsh(P)[0] <= 0:
+                return -math.inf
+        Pd = (Pb - Pa) / h
+        for P in (Pa, Pb):
+            best = min(best, _generalized_min(-(A.T @ P + P @ A + Pd), P) / 2.0)
+    return best
+
+
+def periodic_lyapunov(modes, durations, rate, pieces=4, solver="auto"):
+    plist = _periodic_pieces(modes, durations, pieces)
+    N = plist[0][0].shape[0]
+    prog = MathematicalProgram()
+    Ps = [prog.NewSymmetricContinuousVariables(N, f"P{j}") for j in range(len(plist))]
+    t = prog.NewContinuousVariables(1, "t")[0]
+    for P in Ps:
+        prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
+        prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
+    m = len(plist)
+    for j, (A, h) in enumerate(plist):
+        Pa, Pb = Ps[j], Ps[(j + 1) % m]
+        Pd = (Pb - Pa) * (1.0 / h)
+        for P in (Pa, Pb):
+            prog.AddPositiveSemidefiniteConstraint(-(A.T @ P + P @ A + Pd + 2.0 * rate * P))
+    prog.AddLinearCost(t)
+    result, name, status = _solve(prog, solver, N * 2 * m)
+    if not result.is_success():
+        return None, plist, name, status
+    return [_sym(result.GetSolution(P)) for P in Ps], plist, name, status
+
+
+def best_periodic_rate(modes, durations, E=None, pieces=4, solver="auto", rel_tol=0.02,
+                       max_solves=14, upper=None) -> Certificate:
+    """Bisection on λ for the periodic piecewise-linear P(t) certificate (rate ≤ exact rate).
+
+    ``upper``: a known upper bound (the exact Floquet rate); default: the exact rate computed
+    here. κ₁ = √(max_j λ_max(P_j)/min_j λ_min(P_j)), κ₂ from the same ISS argument with the
+    worst ‖P_j^{1/2}E‖.
+    """
+    start = time.perf_counter()
+    hi = exact_periodic_rate(modes, durations)["rate"] if upper is None else upper
+    if not hi > 0:
+        return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, "",
+                           "not attempted", 0, time.perf_counter() - start,
+                           message="the exact Floquet rate is ≤ 0: nothing to certify")
+    lo, best, solves, last = 0.0, None, 0, ("", "")
+    trial = 0.5 * hi
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        Ps, plist, name, status = periodic_lyapunov(modes, durations, trial * (1 + rel_tol / 4),
+                                                    pieces, solver)
+        solves += 1
+        last = (name, status)
+        proved = periodic_rate_of(Ps, plist) if Ps is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, Ps, name, status, plist)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    seconds = time.perf_counter() - start
+    if best is None:
+        return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, last[0], last[1],
+                           solves, seconds, message="no trial rate was certified")
+    rate, Ps, name, status, plist = best
+    lmin = min(np.linalg.eigvalsh(P)[0] for P in Ps)
+    lmax = max(np.linalg.eigvalsh(P)[-1] for P in Ps)
+    margin = 2 * (periodic_rate_of(Ps, plist) - rate) * lmin / lmax
+    k1 = k2 = None
+    if E is not None:
+        k1 = math.sqrt(lmax / lmin)
+        gain = max(np.linalg.norm(sqrtm_psd(P) @ E) for P in Ps)
+        k2 = float(gain / (rate * math.sqrt(lmin)))
+    return Certificate("periodic_piecewise_linear", rate, margin, Ps, name, status, solves,
+                       seconds, k1, k2, message=f"periodic P(t), {len(plist)} linear pieces")
+
+
+def exact_periodic_rate(modes, durations) -> dict:
+    """Floquet: Φ = exp(A_m τ_m)…exp(A_1 τ_1); rate = −ln ρ(Φ)/period; multipliers."""
+    N = np.asarray(modes[0]).shape[0]
+    Phi = np.eye(N)
+    for A, tau in zip(modes, durations):
+        Phi = expm(np.asarray(A, float) * float(tau)) @ Phi
+    period = float(np.sum(durations))
+    rho = float(np.max(np.abs(np.linalg.eigvals(Phi))))
+    rate = -math.log(rho) / period if rho > 0 else math.inf
+    return {"rate": rate, "spectral_radius": rho, "period": period, "monodromy": Phi}
+
+
+# ----------------------------------------------------------------------------------------
+# Mean-square stability of an i.i.d. graph process
+# ----------------------------------------------------------------------------------------
+def enumerate_graphs(base_adjacency, p_keep):
+    """All subgraphs of ``base_adjacency`` with their probabilities when each edge is kept
+    independently with probability ``p_keep``: list of (adjacency, probability)."""
+    A0 = np.asarray(base_adjacency) > 0
+    n = A0.shape[0]
+    edges = [(i, j) for i in range(n) for j in range(i + 1, n) if A0[i, j]]
+    out = []
+    for keep in itertools.product([0, 1], repeat=len(edges)):
+        A = np.zeros((n, n))
+        k = 0
+        for (i, j), on in zip(edges, keep):
+            if on:
+                A[i, j] = A[j, i] = 1.0
+                k += 1
+        out.append((A, p_keep ** k * (1 - p_keep) ** (len(edges) - k)))
+    return out
+
+
+def exact_mean_square_rate(transitions, probabilities, h) -> dict:
+    """−ln ρ(Σ p Φ⊗Φ)/(2h): the exact decay rate of E‖e‖ in the mean-square sense."""
+    N = transitions[0].shape[0]
+    K = np.zeros((N * N, N * N))
+    for Phi, p in zip(transitions, probabilities):
+        K += p * np.kron(Phi, Phi)
+    rho = float(np.max(np.abs(np.linalg.eigvals(K))))
+    return {"rate": -math.log(rho) / (2 * h) if rho > 0 else math.inf, "spectral_radius": rho}
+
+
+def _ms_operator(transitions, probabilities):
+    N = transitions[0].shape[0]
+    K = np.zeros((N * N, N * N))
+    for Phi, p in zip(transitions, probabilities):
+        K += p * np.kron(Phi.T, Phi.T)  # vec(ΦᵀPΦ) = (Φᵀ⊗Φᵀ) vec(P)
+    return K
+
+
+def ms_rate_of(P, K, h) -> float:
+    P = _sym(P)
+    N = P.shape[0]
+    if np.linalg.eigvalsh(P)[0] <= 0:
+        return -math.inf
+    R = _sym((K @ P.reshape(-1, order="F")).reshape(N, N, order="F"))
+    rho2 = float(generalized_eigvalsh(R, P)[-1])
+    return -math.log(rho2) / (2 * h) if rho2 > 0 else math.inf
+
+
+def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=0.02,
+                          max_solves=14) -> Certificate:
+    """Bisection on ρ for Σ p Φᵀ P Φ ⪯ ρ² P, I ⪯ P ⪯ tI; rate = −ln ρ / h (re-checked)."""
+    start = time.perf_counter()
+    N = transitions[0].shape[0]
+    K = _ms_operator(transitions, probabilities)
+    hi = exact_mean_square_rate(transitions, probabilities, h)["rate"]
+    if not hi > 0:
+        return Certificate("mean_square", 0.0, -math.inf, None, "", "not attempted", 0,
+                           time.perf_counter() - start,
+                           message="the exact mean-square rate is ≤ 0: E‖e‖² does not decay")
+    lo, best, solves, last = 0.0, None, 0, ("", "")
+    trial = 0.5 * hi
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        prog = MathematicalProgram()
+        P = prog.NewSymmetricContinuousVariables(N, "P")
+        t = prog.NewContinuousVariables(1, "t")[0]
+        prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
+        prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
+        vecP = P.reshape(-1, order="F")
+        R = (K @ vecP).reshape(N, N, order="F")
+        R = 0.5 * (R + R.T)
+        rho2 = math.exp(-2 * trial * (1 + rel_tol / 4) * h)
+        prog.AddPositiveSemidefiniteConstraint(rho2 * P - R)
+        prog.AddLinearCost(t)
+        result, name, status = _solve(prog, solver, N)
+        solves += 1
+        last = (name, status)
+        Pv = _sym(result.GetSolution(P)) if result.is_success() else None
+        proved = ms_rate_of(Pv, K, h) if Pv is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, Pv, name, status)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    seconds = time.perf_counter() - start
+    if best is None:
+        return Certificate("mean_square", 0.0, -math.inf, None, last[0], last[1], solves,
+                           seconds, message="no trial rate was certified")
+    rate, Pv, name, status = best
+    margin = 2 * (ms_rate_of(Pv, K, h) - rate) * h
+    w = np.linalg.eigvalsh(Pv)
+    return Certificate("mean_square", rate, margin, Pv, name, status, solves, seconds,
+                       float(math.sqrt(w[-1] / w[0])), None,
+                       message=(f"E[V] decays at 2λ for the i.i.d. process of "
+                                f"{len(transitions)} graphs per {h:g} s update"))

@@ -1,0 +1,175 @@
+"""The time-coordination error dynamics, read from the mission's own coordination blocks.
+
+Nothing here re-types Eq. 13/14 or 30. :class:`CoordinationModel` instantiates the n
+:class:`~drake_mon.systems.coordination.CoordinationAgent` blocks the mission simulates and
+takes their symbolic dynamics (``block.dynamics`` over ``block.state_variables`` and
+``block.input_variables``). For a graph G it substitutes the blocks' own
+:func:`~drake_mon.systems.coordination.continuous_coupling` (what a fixed graph delivers on the
+``messages`` input, with t_k = t: Eq. 13 as the fast-network limit of the mission's sampled,
+dead-reckoned messages) and the leaders' ``gamma_dot_d`` input by one variable γ̇_d, then
+differentiates with ``Jacobian``. The law is linear in the state for fixed links, so
+
+    ẋ = A(G) x + B γ̇_d,      x = the agents' states [γ_i, γ̇_i, (χ_I,i)] in vehicle order,
+
+is exact (the Jacobians are checked to be constant). It then changes coordinates to the
+time-coordination error of Eq. 10–12, extended by the followers' integral states as in
+Appendix A/B (S acts on this three-block vector):
+
+    e = [ξ; z; ζ'] = [Qγ;  γ̇ − γ̇_d 1_n;  χ_I − γ̇_d 1_{n−n_l}]   ∈ R^{3n − n_l − 1},
+
+so that  ė = A_e(G) e + E γ̈_d  with E = −[0; 1_n; 1_{n−n_l}]. ‖e‖ is the ‖x_TC‖ of the bound
+(21)/(35); without the followers' states it is the ‖x_TC‖ of Eq. 10. The change of coordinates
+is checked, not assumed: the coordinated motion (γ_i equal, γ̇_i = χ_I,i = γ̇_d) must be
+invariant for every graph (residual in :attr:`ErrorDynamics.invariance_residual`), and the
+direction γ = 1 must be in the kernel of A(G).
+
+:func:`paper_coordinates` gives the paper's x̄_TC = S x_TC of Appendix B (χ = bξ + Qz,
+z, ζ = χ_I − γ̇_d 1 − (k/a)CᵀQᵀχ).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+from pydrake.symbolic import Evaluate, Jacobian, Substitute, Variable
+
+from drake_mon.analysis.graphs import helmert_q
+from drake_mon.systems.coordination import CoordinationAgent, continuous_coupling
+
+
+@dataclasses.dataclass
+class ErrorDynamics:
+    """ė = A e + E γ̈_d for one graph; e = [ξ (n−1); z (n); ζ' (n−n_l)]."""
+
+    A: np.ndarray
+    E: np.ndarray
+    adjacency: np.ndarray
+    invariance_residual: float
+    """max |A(G)·(coordinated motion) + B| over the check; ~1e-15 when the coordinates fit."""
+
+
+class CoordinationModel:
+    """The linear coordination dynamics of a scenario's fleet, from its CoordinationAgents.
+
+    Args:
+      n: number of vehicles; leaders: 0-based leader indices; a, b, k: the gains of Eq. 13.
+    """
+
+    def __init__(self, n: int, leaders, a: float, b: float, k: float):
+        self.n = int(n)
+        self.leaders = sorted(int(i) for i in leaders)
+        self.followers = [i for i in range(self.n) if i not in self.leaders]
+        self.a, self.b, self.k = float(a), float(b), float(k)
+        self.agents = [CoordinationAgent(f"v{i}/coordination", i, i in self.leaders, a, b, k)
+                       for i in range(self.n)]
+        self.state = np.concatenate([ag.state_variables for ag in self.agents])
+        self.pace = Variable("gamma_dot_d")
+        self.time = Variable("t")
+        self.nx = len(self.state)
+        offsets = np.cumsum([0] + [len(ag.state_variables) for ag in self.agents])
+        self.gamma_index = offsets[:-1].copy()
+        self.gamma_dot_index = offsets[:-1] + 1
+        self.chi_index = np.array([offsets[i] + 2 for i in self.followers], int)
+
+    def linearize(self, adjacency):
+        """(A, B) of ẋ = A x + B γ̇_d for a fixed graph (Jacobians of the blocks' dynamics)."""
+        adjacency = np.asarray(adjacency, float)
+        gamma_all = [ag.state_variables[0] for ag in self.agents]
+        gamma_dot_all = [ag.state_variables[1] for ag in self.agents]
+        f = []
+        for i, ag in enumerate(self.agents):
+            subs = continuous_coupling(ag, adjacency[i], gamma_all, gamma_dot_all, self.time)
+            if ag.leader:
+                subs[ag.input_variables["gamma_dot_d"][0]] = self.pace
+            if ag.time_variable is not None:
+                subs.setdefault(ag.time_variable, self.time)
+            f.extend(Substitute(ag.dynamics, subs))
+        f = np.array(f, dtype=object)
+        JA = Jacobian(f, self.state)
+        JB = Jacobian(f, [self.pace])
+        A, B = Evaluate(JA), Evaluate(JB).reshape(-1)  # raises if not constant
+        return np.asarray(A, float), np.asarray(B, float)
+
+    @property
+    def n_error(self) -> int:
+        return 3 * self.n - len(self.leaders) - 1
+
+    @functools.cached_property
+    def transforms(self):
+        """(T_e, T_e⁺, g, v): e = T_e x − g γ̇_d; T_e T_e⁺ = I; T_e v = 0 (v: γ = 1)."""
+        n, m = self.n, len(self.followers)
+        Q = helmert_q(n)
+        Te = np.zeros((self.n_error, self.nx))
+        Te[:n - 1, self.gamma_index] = Q
+        Te[n - 1:2 * n - 1, self.gamma_dot_index] = np.eye(n)
+        if m:
+            Te[2 * n - 1:, self.chi_index] = np.eye(m)
+        g = np.concatenate([np.zeros(n - 1), np.ones(n + m)])
+        v = np.zeros(self.nx)
+        v[self.gamma_index] = 1.0
+        return Te, np.linalg.pinv(Te), g, v
+
+    def error_dynamics(self, adjacency) -> ErrorDynamics:
+        """ė = A_e e + E γ̈_d for one graph, from the blocks' linearization."""
+        A, B = self.linearize(adjacency)
+        Te, Tp, g, v = self.transforms
+        Ae = Te @ A @ Tp
+        # Coordinated motion at pace γ̇_d: x = Tp g γ̇_d (+ c v) must have ė = 0 at e = 0.
+        residual = float(np.max(np.abs(Te @ A @ (Tp @ g) + Te @ B)))
+        residual = max(residual, float(np.max(np.abs(A @ v))))
+        return ErrorDynamics(Ae, -g.copy(), np.asarray(adjacency, float), residual)
+
+    def initial_error(self, gamma0, gamma_dot0=None, chi0=None, gamma_dot_d0: float = 1.0):
+        """e(0) for γ(0) = gamma0, γ̇(0) = 1, χ_I(0) = 1 (Eq. 13) unless given."""
+        n = self.n
+        gamma0 = np.asarray(gamma0, float)
+        gd0 = np.ones(n) if gamma_dot0 is None else np.asarray(gamma_dot0, float)
+        c0 = np.ones(len(self.followers)) if chi0 is None else np.asarray(chi0, float)
+        return np.concatenate([helmert_q(n) @ gamma0, gd0 - gamma_dot_d0, c0 - gamma_dot_d0])
+
+
+def model_for(scenario, a=None, b=None, k=None) -> CoordinationModel:
+    """The CoordinationModel of a scenario (its gains unless overridden)."""
+    c = scenario.coordination
+    return CoordinationModel(scenario.n, scenario.leaders, c.a if a is None else a,
+                             c.b if b is None else b, c.k if k is None else k)
+
+
+def error_norm_from_log(log, leaders) -> np.ndarray:
+    """‖e(t)‖ = ‖[ξ; z; χ_I − γ̇_d]‖ of a mission log (K,), the x_TC of (21)/(35).
+
+    ‖Qγ‖ = ‖γ − mean(γ) 1‖ for every Q of Eq. 8. Leaders' χ_I entries (NaN) are skipped.
+    """
+    xi = log.gamma - log.gamma.mean(axis=1, keepdims=True)
+    z = log.gamma_dot - log.gamma_dot_d[:, None]
+    followers = [i for i in range(log.gamma.shape[1]) if i not in set(int(j) for j in leaders)]
+    zeta = log.chi_I[:, followers] - log.gamma_dot_d[:, None] if followers else np.zeros(
+        (len(log.t), 0))
+    zeta = np.nan_to_num(zeta)
+    return np.sqrt(np.sum(xi ** 2, 1) + np.sum(z ** 2, 1) + np.sum(zeta ** 2, 1))
+
+
+def paper_coordinates(n: int, leaders, a: float, b: float, k: float) -> np.ndarray:
+    """S of Appendix B, x̄_TC = S x_TC, for the error ordering e = [ξ; z; ζ'] used here.
+
+    S = [[b I, Q, 0], [0, I, 0], [−(k/a) CᵀQᵀ·b, −(k/a) CᵀQᵀQ, I]]: the paper writes the third
+    row as [−(k/a)CᵀQᵀ, 0, I] acting on x_TC, but ζ = χ_I − γ̇_d1 − (k/a)CᵀQᵀχ with χ = bξ + Qz
+    needs −(k/a)CᵀQᵀ(bξ + Qz); the paper's S is S written in the (χ, z, ζ') coordinates. Both
+    are invertible; ‖S‖ and ‖S⁻¹‖ in (36)–(37) are taken of this S (the map from x_TC).
+    """
+    Q = helmert_q(n)
+    followers = [i for i in range(n) if i not in set(leaders)]
+    m = len(followers)
+    C = np.eye(n)[:, followers]  # n × (n − n_l); the paper's C (Eq. 15) for its ordering
+    S = np.zeros((3 * n - len(leaders) - 1,) * 2)
+    S[:n - 1, :n - 1] = b * np.eye(n - 1)
+    S[:n - 1, n - 1:2 * n - 1] = Q
+    S[n - 1:2 * n - 1, n - 1:2 * n - 1] = np.eye(n)
+    if m:
+        K = -(k / a) * C.T @ Q.T
+        S[2 * n - 1:, :n - 1] = K * b
+        S[2 * n - 1:, n - 1:2 * n - 1] = K @ Q
+        S[2 * n - 1:, 2 * n - 1:] = np.eye(m)
+    return S
