@@ -63,16 +63,22 @@ def _leg(campaign, plan, out: Path, workers: int):
         errors = -1
     wall = time.perf_counter() - start
     records = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("run_*.json"))]
-    peak, sim = {}, []
+    peak, sim, cpu = {}, [], []
     for r in records:
         w = r.get("worker") or {}
+        cpu.append(w.get("cpu_seconds") or 0.0)
         if w.get("pid") is not None:
             peak[w["pid"]] = max(peak.get(w["pid"], 0.0), w["peak_rss_mb"])
         if r["status"] == "ok":
             sim.append(r["metrics"]["sim_wall_seconds"])
     n = len(records)
+    # Steady rate: between the first and the last finished run (no worker start-up, no
+    # summary), from the run files' modification times.
+    mtimes = sorted(p.stat().st_mtime for p in (out / "runs").glob("run_*.json"))
+    steady = (n - 1) / (mtimes[-1] - mtimes[0]) if n > 1 and mtimes[-1] > mtimes[0] else None
     return {"workers": workers, "runs": n, "errors": errors, "wall_s": wall,
-            "runs_per_s": n / wall, "mean_sim_s": sum(sim) / max(len(sim), 1),
+            "runs_per_s": n / wall, "steady_runs_per_s": steady,
+            "cpu_s_per_run": sum(cpu) / max(n, 1), "mean_sim_s": sum(sim) / max(len(sim), 1),
             "successes": sum(r["status"] == "ok" and r["metrics"]["success"] for r in records),
             "peak_rss_mb_per_worker": sorted(round(v, 1) for v in peak.values()),
             "load_before": [round(x, 2) for x in load_before],
@@ -105,7 +111,9 @@ def main(argv=None):
         leg = _leg(campaign, plan, out / f"workers_{w}", w)
         legs.append(leg)
         print(f"{w} worker(s): {leg['runs']} missions in {leg['wall_s']:.1f} s = "
-              f"{leg['runs_per_s']:.2f} runs/s (mean simulation {leg['mean_sim_s']:.3f} s), "
+              f"{leg['runs_per_s']:.2f} runs/s (steady {leg['steady_runs_per_s'] or 0:.2f}; "
+              f"mean simulation {leg['mean_sim_s']:.3f} s, CPU per run "
+              f"{leg['cpu_s_per_run']:.3f} s), "
               f"{leg['successes']} successful, errors {leg['errors']}; peak RSS per worker "
               f"{leg['peak_rss_mb_per_worker']} MB; load {leg['load_before']} → "
               f"{leg['load_after']}")
@@ -113,10 +121,19 @@ def main(argv=None):
     for leg in legs[1:]:
         speedup = leg["runs_per_s"] / base["runs_per_s"]
         t1000 = 1000 / leg["runs_per_s"]
+        startup = leg["wall_s"] - leg["runs"] / (leg["steady_runs_per_s"] or leg["runs_per_s"])
+        t1000_steady = max(startup, 0.0) + 1000 / (leg["steady_runs_per_s"] or leg["runs_per_s"])
         same = leg["summary"] == base["summary"]
+        steady_speedup = ((leg["steady_runs_per_s"] or 0) / (base["steady_runs_per_s"] or 1))
         print(f"speed-up {base['workers']} → {leg['workers']} workers: {speedup:.2f}× "
-              f"(goal ≥ 1.8×); 1000 missions with {leg['workers']} workers: {t1000:.0f} s = "
-              f"{t1000 / 60:.1f} min (goal ≤ 5 min); summaries identical: {same}")
+              f"(steady {steady_speedup:.2f}×; goal ≥ 1.8×); 1000 missions with "
+              f"{leg['workers']} workers: {t1000:.0f} s = {t1000 / 60:.1f} min at the overall "
+              f"rate, {t1000_steady:.0f} s = {t1000_steady / 60:.1f} min as start-up + steady "
+              f"rate (goal ≤ 5 min); summaries identical: {same}")
+        cores = min(leg["workers"], os.cpu_count() or 1)
+        t_cpu = max(startup, 0.0) + 1000 * leg["cpu_s_per_run"] / cores
+        print(f"  on {cores} otherwise idle cores (CPU time per run, no contention): "
+              f"1000 missions ≈ {t_cpu:.0f} s = {t_cpu / 60:.1f} min")
     report = {"plan": plan_source, "plan_seconds": plan_seconds,
               "legs": [{k: v for k, v in leg.items() if k != "summary"} for leg in legs]}
     (out / "bench_campaign.json").write_text(json.dumps(report, indent=2) + "\n")

@@ -147,8 +147,13 @@ def test_one_worker_and_two_workers_give_identical_summaries(small, tmp_path):
     path, reference, _ = small
     for workers in (1, 2):
         out = tmp_path / f"w{workers}"
-        run_campaign(path, out, workers=workers, progress=False)
+        # One worker replaced after every 2 runs (memory bound): still the same summary.
+        run_campaign(path, out, workers=workers, progress=False,
+                     runs_per_worker=2 if workers == 1 else None)
         assert (out / "summary.csv").read_bytes() == reference, f"{workers} workers"
+    pids = {json.loads(p.read_text())["worker"]["pid"]
+            for p in (tmp_path / "w1" / "runs").glob("*.json")}
+    assert len(pids) == 2
     # Each worker pinned BLAS and OpenMP to one thread, and it was another process.
     record = json.loads((tmp_path / "w2" / "runs" / "run_000001.json").read_text())
     assert record["worker"]["blas_threads"] == 1

@@ -94,12 +94,20 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _local_pool(workers: int) -> cf.ProcessPoolExecutor:
+RUNS_PER_WORKER = 100
+"""A local worker process is replaced after this many tasks: each mission Diagram built in
+a process stays in memory (≈ 4 MB each with pydrake 1.51; the builder, systems and ports
+are never freed), so a long-lived worker would grow without bound."""
+
+
+def _local_pool(workers: int, runs_per_worker: int | None = RUNS_PER_WORKER):
     # spawn: a fresh interpreter per worker (no fork of a process with threads, e.g. the
     # progress bar's), pinned before numpy and pydrake load.
-    return cf.ProcessPoolExecutor(max_workers=workers,
-                                  mp_context=multiprocessing.get_context("spawn"),
-                                  initializer=pin_threads)
+    kwargs = dict(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                  initializer=pin_threads)
+    if runs_per_worker and sys.version_info >= (3, 11):
+        kwargs["max_tasks_per_child"] = int(runs_per_worker)
+    return cf.ProcessPoolExecutor(**kwargs)
 
 
 def _dask_executor(address: str):
@@ -127,11 +135,12 @@ class _Pool:
     """The executor of one call: the caller's, a Dask client's, or a local pool we own (and
     may recreate when a worker process dies)."""
 
-    def __init__(self):
+    def __init__(self, runs_per_worker=RUNS_PER_WORKER):
         self.executor = None
         self.owned = False
         self.client = None
         self.workers = 0
+        self.runs_per_worker = runs_per_worker
 
     @property
     def recreatable(self) -> bool:
@@ -151,12 +160,13 @@ class _Pool:
             raise DrakeMonError("--workers", f"must be ≥ 0, got {n}")
         self.workers = min(n, n_todo)
         self.owned = True
-        self.executor = _InlineExecutor() if self.workers == 0 else _local_pool(self.workers)
+        self.executor = (_InlineExecutor() if self.workers == 0
+                         else _local_pool(self.workers, self.runs_per_worker))
         return max_in_flight or max(1, 2 * self.workers)
 
     def recreate(self):
         self.executor.shutdown(wait=False, cancel_futures=True)
-        self.executor = _local_pool(self.workers)
+        self.executor = _local_pool(self.workers, self.runs_per_worker)
 
     def close(self, wait: bool):
         if self.owned and self.executor is not None:
@@ -255,13 +265,16 @@ def _plan_arrays_hash(arrays: dict) -> str:
 
 def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None,
                  scheduler: str | None = None, plan=None, progress: bool = True,
-                 retry_failed: bool = False, max_in_flight: int | None = None) -> CampaignResult:
+                 retry_failed: bool = False, max_in_flight: int | None = None,
+                 runs_per_worker: int | None = RUNS_PER_WORKER) -> CampaignResult:
     """Runs (or resumes) a campaign into ``out_dir``; returns a :class:`CampaignResult`.
 
     ``campaign``: a :class:`~.schema.Campaign` or the path of its YAML file. ``plan``: a Plan
     or a plan path used by every run (overrides the campaign's ``plan``). Runs already in
     ``out_dir/runs`` are kept (``retry_failed=True`` redoes those that raised). Raises
     :class:`CampaignRunsFailed` after writing the summary if any run raised.
+    ``runs_per_worker``: a local worker process is replaced after that many runs (bounds its
+    memory; None: never). ``max_in_flight``: runs submitted ahead (default 2 per worker).
     """
     start = time.perf_counter()
     if not isinstance(campaign, Campaign):
@@ -282,7 +295,7 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
               "runs": [{"run": r.index, "setting": r.setting, "seed": r.seed,
                         "params": r.params, "plan_key": k} for r, k in zip(runs, keys)]}
     folder = _Folder(out_dir, fp, header)
-    pool = _Pool()
+    pool = _Pool(runs_per_worker)
     ok = False
     try:
         done = _load_done(folder, n_runs, fp)

@@ -31,12 +31,13 @@ def _pin(again: bool = False):
     return _LOCAL.pinned
 
 
-def worker_info(start: float) -> dict:
-    """pid, host, seconds since ``start``, peak resident memory [MB], thread settings."""
+def worker_info(start: float, cpu_start: float = 0.0) -> dict:
+    """pid, host, wall and CPU seconds of the task, peak resident memory [MB], threads."""
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
     info = getattr(_LOCAL, "pinned", None) or {}
     return {"pid": os.getpid(), "host": platform.node(),
-            "seconds": time.perf_counter() - start, "peak_rss_mb": rss,
+            "seconds": time.perf_counter() - start,
+            "cpu_seconds": time.process_time() - cpu_start, "peak_rss_mb": rss,
             "blas_threads": info.get("openblas"), "omp_threads": info.get("openmp")}
 
 
@@ -48,7 +49,7 @@ def _error(e: BaseException) -> dict:
 def plan_task(task: dict) -> dict:
     """``{"scenario": dict}`` -> ``{"status": "ok", "arrays", "solver", "solver_status",
     "report"}`` from ``drake_mon.planning.plan`` (or an error record)."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     _pin()
     try:
         from drake_mon.planning import plan
@@ -59,7 +60,7 @@ def plan_task(task: dict) -> dict:
     except Exception as e:  # noqa: BLE001 - recorded for every run of this plan
         out = _error(e)
     _pin(again=True)  # the planner may have loaded new runtimes
-    out["worker"] = worker_info(start)
+    out["worker"] = worker_info(start, cpu_start)
     return out
 
 
@@ -73,7 +74,7 @@ def _scenario(text: str):
 def run_task(task: dict) -> dict:
     """One mission: ``{"index", "scenario", "seed", "plan" (arrays), "coordination",
     "save_log", "mu_window"}`` -> ``{"status": "ok", "metrics", "mu_run", ["log"]}``."""
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     _pin()
     try:
         from drake_mon.metrics import evaluate_mission
@@ -92,7 +93,7 @@ def run_task(task: dict) -> dict:
             out["log"] = log.arrays()
     except Exception as e:  # noqa: BLE001 - a failing run is recorded with its error
         out = _error(e)
-    out["worker"] = worker_info(start)
+    out["worker"] = worker_info(start, cpu_start)
     return out
 
 
