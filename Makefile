@@ -7,10 +7,12 @@ OUT ?= out/paper_3uav
 
 .PHONY: demo test bench clean venv system-deps
 
-# Debian packages the test suite uses: Graphviz (diagram pictures). Installed when missing and
-# apt-get is usable (root, as on CI); elsewhere the tests that need them say so and skip.
+# Debian packages the test suite uses: Graphviz (diagram pictures), Chromium and its driver
+# (the offline replay seen in a real browser). Installed when missing and apt-get is usable
+# (root, as on CI); elsewhere the tests that need them say so and skip.
 APT_PACKAGES := graphviz
 system-deps:
+	@bash tests/install_chromium.sh
 	@if ! command -v dot >/dev/null 2>&1; then \
 	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(APT_PACKAGES)) \
