@@ -135,19 +135,28 @@ def _snapshot(ax, log, plan, scenario, t_snap, title):
 
 
 def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
-    """Fig. 6: snapshots with nominal positions shaded; second row without coordination."""
-    times = list(plan.intercept_times) if times is None else list(times)
-    times = [min(T, log.t[-1]) for T in times]
+    """Fig. 6: snapshots with nominal positions shaded; second row without coordination.
+
+    Each row is drawn at its own intercept instants (the closest approaches of
+    ``metrics.intercepts``; the scheduled times where a vehicle never came near), so the
+    coordinated row shows each fly-over and the other row where the UAVs are at those times.
+    """
     rows = [(log, "with coordination")]
     if log_nominal is not None:
         rows.append((log_nominal, "without coordination"))
-    fig, axes = plt.subplots(len(rows), len(times), figsize=(4.2 * len(times), 4 * len(rows)),
+    count = len(plan.intercept_times) if times is None else len(times)
+    fig, axes = plt.subplots(len(rows), count, figsize=(4.2 * count, 4 * len(rows)),
                              squeeze=False)
     for r, (lg, label) in enumerate(rows):
-        for c, T in enumerate(times):
-            ti = lg.t[np.argmin(np.abs(lg.t - T))]
-            _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}, t = {ti:.1f} s")
-    fig.suptitle("Fig. 6 — mission snapshots (shaded: nominal positions)")
+        if times is None:
+            row_times = [x["time"] if x["time"] is not None else T for x, T in
+                         zip(metrics.intercepts(lg, plan, scenario), plan.intercept_times)]
+        else:
+            row_times = list(times)
+        for c, T in enumerate(row_times):
+            T = min(T, lg.t[-1])
+            _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}, t = {T:.1f} s")
+    fig.suptitle("Fig. 6 — mission snapshots at the intercepts (shaded: nominal positions)")
     fig.tight_layout()
     return fig
 
