@@ -19,6 +19,7 @@ Target system, evaluated in C++ by Drake).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -60,6 +61,15 @@ class TargetPath:
             headings.append(th + kappa * ell)
         self.piece_points = np.array(points)  # (P+1, 2)
         self.piece_headings = np.array(headings)  # (P+1,)
+        self._breaks_list = self.breaks.tolist()
+        # (x0, y0, heading0, curvature, length, s0) of the straight continuation before the
+        # start, of each piece, and of the straight continuation beyond the end.
+        P = len(self.lengths)
+        pts, hds = self.piece_points.tolist(), self.piece_headings.tolist()
+        self._pieces = ([(pts[0][0], pts[0][1], hds[0], 0.0, math.inf, 0.0)]
+                        + [(pts[j][0], pts[j][1], hds[j], float(self.curvatures[j]),
+                            float(self.lengths[j]), self._breaks_list[j]) for j in range(P)]
+                        + [(pts[P][0], pts[P][1], hds[P], 0.0, math.inf, self._breaks_list[P])])
 
     @staticmethod
     def _advance(p, th, kappa, ds):
@@ -130,7 +140,7 @@ class TargetPath:
         if s_guess is None:
             candidates = range(-1, P + 1)
         else:
-            j0 = int(np.searchsorted(self.breaks, s_guess, side="right")) - 1
+            j0 = bisect.bisect_right(self._breaks_list, s_guess) - 1
             candidates = range(max(j0 - 1, -1), min(j0 + 2, P + 1))
         best_s, best_d = 0.0, math.inf
         for j in candidates:
@@ -140,35 +150,32 @@ class TargetPath:
         return best_s
 
     def _project_piece(self, j, px, py):
-        P = len(self.lengths)
-        if j < 0 or j >= P:
-            k = 0 if j < 0 else P
-            p0, th = self.piece_points[k], self.piece_headings[k]
-            c, sn = math.cos(th), math.sin(th)
-            u = (px - p0[0]) * c + (py - p0[1]) * sn
-            u = min(u, 0.0) if j < 0 else max(u, 0.0)
-            s = self.breaks[k] + u
-            qx, qy = p0[0] + u * c, p0[1] + u * sn
-            return s, math.hypot(px - qx, py - qy)
-        p0, th0, kappa, ell = (self.piece_points[j], self.piece_headings[j],
-                               self.curvatures[j], self.lengths[j])
+        """(s, distance) of the point of piece j nearest to (px, py); plain float math."""
+        x0, y0, th0, kappa, ell, s0 = self._pieces[j + 1]
         if abs(kappa) < 1e-12:
             c, sn = math.cos(th0), math.sin(th0)
-            u = min(max((px - p0[0]) * c + (py - p0[1]) * sn, 0.0), ell)
-            qx, qy = p0[0] + u * c, p0[1] + u * sn
-            return self.breaks[j] + u, math.hypot(px - qx, py - qy)
+            u = (px - x0) * c + (py - y0) * sn
+            if j < 0:
+                u = min(u, 0.0)  # the straight continuation before the start
+            elif ell == math.inf:
+                u = max(u, 0.0)  # ... and beyond the end
+            else:
+                u = min(max(u, 0.0), ell)
+            return s0 + u, math.hypot(px - x0 - u * c, py - y0 - u * sn)
         r = 1.0 / kappa
-        cx, cy = p0[0] - r * math.sin(th0), p0[1] + r * math.cos(th0)
+        cx, cy = x0 - r * math.sin(th0), y0 + r * math.cos(th0)
         # Angle swept from the start of the arc to the point, in the arc's direction.
-        a0 = math.atan2(p0[1] - cy, p0[0] - cx)
+        a0 = math.atan2(y0 - cy, x0 - cx)
         a = math.atan2(py - cy, px - cx)
         sweep = (a - a0) * math.copysign(1.0, kappa)
         sweep = (sweep + math.pi) % (2 * math.pi) - math.pi
         if sweep < 0 and abs(kappa) * ell > math.pi:
             sweep += 2 * math.pi  # a long arc: prefer the forward reading
         u = min(max(sweep * abs(r), 0.0), ell)
-        q = self._piece_pose(j, u, NUMPY)
-        return self.breaks[j] + u, math.hypot(px - float(q[0]), py - float(q[1]))
+        th = th0 + kappa * u
+        qx = x0 + (math.sin(th) - math.sin(th0)) / kappa
+        qy = y0 - (math.cos(th) - math.cos(th0)) / kappa
+        return s0 + u, math.hypot(px - qx, py - qy)
 
 
 class SpeedProfile:
