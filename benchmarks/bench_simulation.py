@@ -42,7 +42,7 @@ def fleet_scenario(n: int):
     return s
 
 
-def one(n: int, runs: int, engine: str) -> dict:
+def one(n: int, runs: int, engine: str, plan_path=None) -> dict:
     """Runs in a subprocess: ``runs`` simulations of size n with ``engine``."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -50,8 +50,8 @@ def one(n: int, runs: int, engine: str) -> dict:
     from drake_mon.planning.reference import offset_path_plan
     s = fleet_scenario(n)
     if n == 3:
-        from drake_mon.planning import plan
-        the_plan = plan(s)
+        from drake_mon.planning import load_plan, plan
+        the_plan = load_plan(plan_path) if plan_path else plan(s)
     else:
         the_plan = offset_path_plan(s, offsets=3.0 * np.arange(n))
     walls, cpus = [], []
@@ -79,11 +79,12 @@ def main():
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100])
     parser.add_argument("--one", nargs=2, metavar=("N", "ENGINE"))
+    parser.add_argument("--plan", help="plan.npz of the paper scenario (default: plan it)")
     parser.add_argument("--scipy-runs", type=int, default=None,
                         help="runs of the scipy peer (default: --runs)")
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(one(int(args.one[0]), args.runs, args.one[1])))
+        print(json.dumps(one(int(args.one[0]), args.runs, args.one[1], args.plan)))
         return
     import numpy as np
     rows = []
@@ -91,9 +92,10 @@ def main():
         res = {}
         for engine in ("drake", "scipy"):
             runs = args.runs if engine == "drake" or args.scipy_runs is None else args.scipy_runs
+            extra = ["--plan", args.plan] if args.plan else []
             proc = subprocess.run([sys.executable, __file__, "--one", str(n), engine,
-                                   "--runs", str(runs)], capture_output=True, text=True,
-                                  check=True)
+                                   "--runs", str(runs)] + extra, capture_output=True,
+                                  text=True, check=True)
             res[engine] = json.loads(proc.stdout.strip().splitlines()[-1])
         a, b = np.load(res["drake"]["log"]), np.load(res["scipy"]["log"])
         gap = float(np.max(np.abs(a["uav_state"][..., :2] - b["uav_state"][..., :2])))

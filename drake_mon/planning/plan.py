@@ -197,16 +197,23 @@ class Plan:
             v = self.evaluate([t_edge], 1, vehicles=[i])[0, 0]
             return [(p[d] + v[d] * (g - t_edge), v[d] + 0.0 * g, 0.0 * g) for d in range(2)]
 
-        result = extension(True, gamma)
-        for k in range(S - 1, -1, -1):
-            pk = piece(k, gamma)
-            cond = gamma < t1s[k]
-            result = [tuple(ops.where(cond, pk[d][r], result[d][r]) for r in range(3))
-                      for d in range(2)]
-        before = extension(False, gamma)
-        cond = gamma < t0s[0]
-        result = [tuple(ops.where(cond, before[d][r], result[d][r]) for r in range(3))
-                  for d in range(2)]
+        # Regions: before 0 | segment 0 | … | segment S−1 | after t_f, chosen by a balanced
+        # tree of comparisons (log₂(S+2) of them per evaluation, not S+1).
+        regions = ([lambda g: extension(False, g)]
+                   + [lambda g, k=k: piece(k, g) for k in range(S)]
+                   + [lambda g: extension(True, g)])
+        bounds = [t0s[0]] + list(t1s)  # region r+1 starts at bounds[r]
+
+        def tree(lo, hi):
+            if hi - lo == 1:
+                return regions[lo](gamma)
+            mid = (lo + hi) // 2
+            left, right = tree(lo, mid), tree(mid, hi)
+            cond = gamma < bounds[mid - 1]
+            return [tuple(ops.where(cond, left[d][r], right[d][r]) for r in range(3))
+                    for d in range(2)]
+
+        result = tree(0, S + 2)
         (x, dx, ddx), (y, dy, ddy) = result
         return (x, y), (dx, dy), (ddx, ddy)
 
