@@ -117,8 +117,8 @@ def main(argv=None):
               f"{leg['successes']} successful, errors {leg['errors']}; peak RSS per worker "
               f"{leg['peak_rss_mb_per_worker']} MB; load {leg['load_before']} → "
               f"{leg['load_after']}")
-    base = legs[0]
-    for leg in legs[1:]:
+    base = min(legs, key=lambda leg: leg["workers"])
+    for leg in [leg for leg in legs if leg is not base]:
         speedup = leg["runs_per_s"] / base["runs_per_s"]
         t1000 = 1000 / leg["runs_per_s"]
         startup = leg["wall_s"] - leg["runs"] / (leg["steady_runs_per_s"] or leg["runs_per_s"])

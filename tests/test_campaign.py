@@ -292,3 +292,16 @@ def test_any_executor_and_saved_logs(small, tmp_path):
     with np.load(tmp_path / "out" / "runs" / "run_000003.npz") as log:
         assert log["gamma"].shape[1] == 3 and float(log["t"][-1]) == pytest.approx(15.0)
     assert base_scenario_dict(load_campaign(path2))["t_final"] == 15.0
+
+
+def test_speed_change_campaign_file_draws_its_random_parameters():
+    c = load_campaign(ROOT / "diagrams" / "campaign_speed_change.yaml")
+    runs = expand_runs(c)
+    assert len(runs) == 150
+    assert len({planning_key(r.scenario) for r in runs}) == 1
+    times = [r.params["target.speed_changes[0].time"] for r in runs]
+    assert min(times) >= 50 and max(times) <= 90 and len(set(times)) == 150
+    gains = [r.scenario["coordination"]["a"] for r in runs]
+    assert min(gains) >= 0.9 and max(gains) <= 3.5
+    assert {r.params["target.speed_changes[0].speed"] for r in runs} == {0.8, 0.9, 1.1, 1.2,
+                                                                         1.3}
