@@ -64,7 +64,7 @@ def casadi_plan(scenario, hessian="exact"):
         opti.subject_to(ca.mtimes(ca.DM(A_eq), x) == ca.DM(b_eq))
         opti.subject_to(ca.mtimes(ca.DM(A_in), x) >= ca.DM(lb_in))
         P = linear.intercept_position_map(problem, task)
-        eps = problem.epsilon * (1 - INTERCEPT_MARGIN)
+        eps = problem.intercept_aim * problem.epsilon * (1 - INTERCEPT_MARGIN)
         opti.subject_to(ca.sumsqr(ca.mtimes(ca.DM(P), x) - ca.DM(task.intercept.target))
                         <= eps ** 2)
         for k in range(S):

@@ -155,7 +155,22 @@ class PlannerConfig:
     coefficients are bounded (tighter convex-hull guarantees, more constraints)."""
 
     epsilon: float = 0.5
-    """Intercept relaxation ε of Eq. 2 [m]."""
+    """Intercept relaxation ε of Eq. 2 [m]: the hard bound ‖p_i(t_i) − p_t(t_i)‖ ≤ ε."""
+
+    intercept_aim: float = 0.05
+    """The program bounds the planned miss ‖p_i(t_i) − p_t(t_i)‖ by ``intercept_aim``·ε, in
+    (0, 1] (dimensionless); Eq. 2 and the after-solve check keep ε. The paper asks each
+    vehicle to fly over the target and ε only bounds the miss, but the acceleration cost
+    gains by cutting the corner, so its optimum sits on the edge of whatever ball the program
+    allows: with 1 the plan passes at ≈ ε and a small tracking error flips the online
+    verdict; with the default it passes within 0.05 ε."""
+
+    intercept_weight: float = 0.0
+    """Weight w of an aiming term w Σ_i ‖p_i(t_i) − p_t(t_i)‖² added to the cost ∫‖p̈‖² dt
+    [1/s³] (both terms in m²/s³), ≥ 0; 0 (default) leaves it out. With SNOPT, w = 100 puts
+    the planned miss below 10⁻³ m in the shipped scenarios; Drake's IPOPT (L-BFGS, no
+    Hessian) stalls at μ = 10⁻² on the paper scenario with any w tried (4 to 100), hence the
+    default aims by ``intercept_aim`` instead."""
 
     pace_margin: bool = True
     """Plan with the limits shrunk so that the plan stays flyable at any pace γ̇ allowed by (4):
@@ -488,6 +503,10 @@ def _validate_planner(s: Scenario) -> None:
     _require(p.segments >= 1, "planner.segments", "must be ≥ 1")
     _require(0 <= p.elevation <= 20, "planner.elevation", "must lie in [0, 20]")
     _require(_finite(p.epsilon) and p.epsilon >= 0, "planner.epsilon", "must be ≥ 0 m")
+    _require(_finite(p.intercept_aim) and 0 < p.intercept_aim <= 1, "planner.intercept_aim",
+             "must lie in (0, 1]")
+    _require(_finite(p.intercept_weight) and p.intercept_weight >= 0,
+             "planner.intercept_weight", "must be ≥ 0 1/s³")
     _require(p.solver in ("ipopt", "snopt"), "planner.solver",
              f"must be 'ipopt' or 'snopt', got {p.solver!r}")
     _require(p.max_iterations >= 1, "planner.max_iterations", "must be ≥ 1")

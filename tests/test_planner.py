@@ -141,3 +141,16 @@ def test_solver_failure_names_the_violated_groups():
     msg = str(info.value)
     assert msg.startswith("planner: IPOPT failed (status")
     assert "violated at the returned point" in msg
+
+
+def test_plan_aims_at_the_target(planned):
+    """The plan flies over the target: ε (Eq. 2) only bounds the miss, and the aiming term of
+    the cost puts the planned intercept well inside the ε-ball (dense evaluation of the plan
+    at each intercept time against the target's nominal position there)."""
+    scenario, p = planned
+    target = TargetModel(scenario.target)
+    eps = scenario.planner.epsilon
+    for i, t in enumerate(scenario.intercept_times()):
+        pos = p.evaluate([t], vehicles=[i])[0, 0]
+        miss = float(np.linalg.norm(pos - target.nominal_position(t)))
+        assert miss <= 0.1 * eps, (scenario.vehicles[i].name, miss)

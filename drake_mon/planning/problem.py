@@ -96,6 +96,8 @@ class PlanningProblem:
     d_safe: float
     epsilon: float
     tasks: tuple
+    intercept_weight: float = 0.0  # w of the aiming term w Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]
+    intercept_aim: float = 1.0  # the program's miss bound as a fraction of ε
 
     @property
     def h(self) -> float:
@@ -144,7 +146,8 @@ def build_problem(scenario: Scenario) -> PlanningProblem:
     problem = PlanningProblem(
         n=scenario.n, degree=p.degree, segments=p.segments, elevation=p.elevation,
         t_f=float(scenario.t_f), breaks=breaks, limits=limits, d_safe=float(scenario.d_safe),
-        epsilon=float(p.epsilon), tasks=tuple(tasks))
+        epsilon=float(p.epsilon), tasks=tuple(tasks),
+        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim))
     check_reachability(problem)
     return problem
 
@@ -161,9 +164,9 @@ def check_reachability(problem: PlanningProblem) -> None:
         for j in range(len(pts) - 1):
             (t0, p0), (t1, p1) = pts[j], pts[j + 1]
             dist = float(np.linalg.norm(p1 - p0))
-            # Every leg ends or starts at the intercept, which the ε-relaxation lets the
-            # vehicle miss by up to ε.
-            if dist - problem.epsilon > v_max * (t1 - t0) * (1.0 + 1e-9):
+            # Every leg ends or starts at the intercept, which the program lets the vehicle
+            # miss by up to intercept_aim·ε.
+            if dist - problem.intercept_aim * problem.epsilon > v_max * (t1 - t0) * (1.0 + 1e-9):
                 raise ScenarioError(
                     f"vehicles[{i}].{fields[j]}",
                     f"unreachable: {task.name} cannot fly from {labels[j]} at t = {t0:g} s "

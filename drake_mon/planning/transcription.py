@@ -3,15 +3,26 @@
 Decision variables: every vehicle's control points (see :mod:`drake_mon.planning.linear` for
 the layout), S Bézier segments of degree N on equal pieces of [0, t_f].
 
-Cost: Σ_i ∫₀^{t_f} ‖p̈_i(t)‖² dt, in closed form through the Bernstein Gram matrix (a convex
-quadratic cost, one per vehicle and segment).
+Cost (convex quadratic in the control points, ``AddQuadraticCost``):
+
+    J = Σ_i ∫₀^{t_f} ‖p̈_i(t)‖² dt  +  w Σ_i ‖p_i(t_i) − p_t(t_i)‖²     [m²/s³]
+
+the first term in closed form through the Bernstein Gram matrix (one cost per vehicle and
+segment), the second an optional aiming term, w = ``planner.intercept_weight`` [1/s³]
+(default 0: left out).
+
+Aiming: the paper asks each vehicle to fly over the target and ε (Eq. 2) only bounds the
+miss, but the acceleration cost gains by cutting the corner, so its optimum sits on the edge
+of the ball the program allows. The program therefore bounds the miss by
+a·ε, a = ``planner.intercept_aim`` (default 0.05), while Eq. 2 and the dense check keep ε.
+(The aiming cost does the same with SNOPT; Drake's IPOPT, quasi-Newton, stalls with it.)
 
 Constraints:
 
 - linear (``AddLinearEqualityConstraint`` / ``AddLinearConstraint``, one row per binding over
   its nonzero columns): C² continuity at the joints, start position and heading, final
   position and heading where given, intercept heading θ_i;
-- intercept position: ‖p_i(t_i) − p_t(t_i)‖² ≤ ε² (``AddQuadraticConstraint``);
+- intercept position: ‖p_i(t_i) − p_t(t_i)‖² ≤ (a ε)² (``AddQuadraticConstraint``);
 - dynamics, one Python binding per vehicle: the Bernstein coefficients (after ``elevation``
   degrees of elevation) of ‖ṗ‖² lie in [v_min², v_max²], and those of ω_max‖ṗ‖² ∓ (ẋÿ − ẏẍ)
   are ≥ 0, so v_min ≤ ‖ṗ‖ ≤ v_max and |ω| ≤ ω_max for all t (convex hull property);
@@ -188,8 +199,13 @@ def build_program(problem: PlanningProblem, pairs=None,
         cols = np.flatnonzero(np.abs(P).sum(axis=0))
         Pc = P[:, cols]
         pt = task.intercept.target
+        w = problem.intercept_weight
+        if w > 0 and problem.epsilon > 0:
+            # w ‖P z − p_t‖² = ½ zᵀ(2w PᵀP)z − 2w p_tᵀP z + w ‖p_t‖².
+            prog.AddQuadraticCost(2.0 * w * Pc.T @ Pc, -2.0 * w * Pc.T @ pt,
+                                  w * float(pt @ pt), x[cols], is_convex=True)
         if problem.epsilon > 0:
-            eps = problem.epsilon * (1.0 - INTERCEPT_MARGIN)
+            eps = problem.intercept_aim * problem.epsilon * (1.0 - INTERCEPT_MARGIN)
             prog.AddQuadraticConstraint(
                 2.0 * Pc.T @ Pc, -2.0 * Pc.T @ pt, -np.inf,
                 eps ** 2 - float(pt @ pt), x[cols],
