@@ -172,6 +172,12 @@ class PlannerConfig:
     Hessian) stalls at μ = 10⁻² on the paper scenario with any w tried (4 to 100), hence the
     default aims by ``intercept_aim`` instead."""
 
+    separation_margin: float = 0.5
+    """Extra distance [m], ≥ 0, the program keeps between vehicles beyond d_safe: it asks
+    ‖p_i − p_j‖ ≥ d_safe + margin, while Eq. 1 and the after-solve check keep d_safe. A plan
+    whose separation is active at exactly d_safe is violated by any tracking or coordination
+    error online; the default leaves room for the ~0.1 m they reach after the transient."""
+
     pace_margin: bool = True
     """Plan with the limits shrunk so that the plan stays flyable at any pace γ̇ allowed by (4):
     v ∈ [v_min/(1−γ̇_max), v_max/(1+γ̇_max)], |ω| ≤ ω_max/(1+γ̇_max)."""
@@ -503,6 +509,8 @@ def _validate_planner(s: Scenario) -> None:
     _require(p.segments >= 1, "planner.segments", "must be ≥ 1")
     _require(0 <= p.elevation <= 20, "planner.elevation", "must lie in [0, 20]")
     _require(_finite(p.epsilon) and p.epsilon >= 0, "planner.epsilon", "must be ≥ 0 m")
+    _require(_finite(p.separation_margin) and p.separation_margin >= 0,
+             "planner.separation_margin", "must be ≥ 0 m")
     _require(_finite(p.intercept_aim) and 0 < p.intercept_aim <= 1, "planner.intercept_aim",
              "must lie in (0, 1]")
     _require(_finite(p.intercept_weight) and p.intercept_weight >= 0,

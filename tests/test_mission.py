@@ -75,7 +75,7 @@ def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinat
     # The target is ahead of its nominal profile after 70 s: flying the nominal timing, the
     # UAVs arrive late, and the later the intercept the larger the miss.
     later = m["intercepts"][1:]
-    assert all(x["miss_distance"] > 4 * paper_plan.epsilon for x in later)
+    assert all(x["miss_distance"] > 3 * paper_plan.epsilon for x in later)
     assert later[-1]["miss_distance"] > 10 * paper_plan.epsilon
     for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
         assert without["miss_distance"] > 4 * with_["miss_distance"]

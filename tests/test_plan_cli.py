@@ -29,7 +29,7 @@ def _small():
         {"name": "b", "leader": True, "initial_position": [-12.0, -3.0],
          "initial_heading": 0.0, "intercept_heading": 0.2},
     ]
-    d["planner"].update(segments=2, degree=6)
+    d["planner"].update(segments=2, degree=6, solver="ipopt")
     d["network"]["schedule"] = []
     return d
 

@@ -104,7 +104,26 @@ def test_report_is_feasible_and_complete(planned):
                   "initial_heading", "final_heading", "continuity"):
         assert group in r.margins
     assert r.samples_per_vehicle >= scenario.planner.dense_samples
-    assert p.solver == "ipopt" and p.solve_seconds > 0
+    assert p.solver == scenario.planner.solver and p.solve_seconds > 0
+
+
+def test_ipopt_plans_a_small_mission():
+    """IPOPT (the package default) on a 2-UAV, 50 s mission; the shipped scenarios use SNOPT."""
+    import yaml
+    from drake_mon.scenario import parse_scenario
+    d = yaml.safe_load(open("diagrams/paper_3uav.yaml"))
+    d["t_f"], d["delta"] = 50.0, 25.0
+    d["vehicles"] = [dict(d["vehicles"][0]), dict(d["vehicles"][2])]
+    del d["vehicles"][0]["final_position"], d["vehicles"][0]["final_heading"]
+    d["planner"].update(solver="ipopt", segments=2, degree=6, elevation=2)
+    scenario = parse_scenario(yaml.safe_dump(d))
+    p = plan(scenario)
+    assert p.solver == "ipopt" and p.solver_status == "Success"
+    assert p.report.feasible, p.report.margins
+    assert p.report.min_separation >= scenario.d_safe
+    miss = np.linalg.norm(
+        p.evaluate(p.intercept_times)[np.arange(2), np.arange(2)] - p.target_at_intercepts, axis=1)
+    assert np.all(miss <= scenario.planner.intercept_aim * scenario.planner.epsilon + 1e-6)
 
 
 def test_npz_arrays_and_round_trip(planned, tmp_path):
@@ -136,6 +155,7 @@ def test_npz_arrays_and_round_trip(planned, tmp_path):
 def test_solver_failure_names_the_violated_groups():
     scenario = load_scenario(SCENARIOS[0])
     scenario.planner.max_iterations = 1
+    scenario.planner.solver = "ipopt"
     with pytest.raises(PlanningError) as info:
         plan(scenario)
     msg = str(info.value)

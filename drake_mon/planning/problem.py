@@ -98,6 +98,7 @@ class PlanningProblem:
     tasks: tuple
     intercept_weight: float = 0.0  # w of the aiming term w Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]
     intercept_aim: float = 1.0  # the program's miss bound as a fraction of ε
+    separation_margin: float = 0.0  # [m] the program keeps d_safe + this between vehicles
 
     @property
     def h(self) -> float:
@@ -147,7 +148,8 @@ def build_problem(scenario: Scenario) -> PlanningProblem:
         n=scenario.n, degree=p.degree, segments=p.segments, elevation=p.elevation,
         t_f=float(scenario.t_f), breaks=breaks, limits=limits, d_safe=float(scenario.d_safe),
         epsilon=float(p.epsilon), tasks=tuple(tasks),
-        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim))
+        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
+        separation_margin=float(p.separation_margin))
     check_reachability(problem)
     return problem
 

@@ -27,7 +27,9 @@ Constraints:
   degrees of elevation) of ‖ṗ‖² lie in [v_min², v_max²], and those of ω_max‖ṗ‖² ∓ (ẋÿ − ẏẍ)
   are ≥ 0, so v_min ≤ ‖ṗ‖ ≤ v_max and |ω| ≤ ω_max for all t (convex hull property);
 - separation, one Python binding per pair: the Bernstein coefficients of ‖p_i − p_j‖² (after
-  elevation) are ≥ d_safe² on every segment, so ‖p_i(t) − p_j(t)‖ ≥ d_safe for all t.
+  elevation) are ≥ (d_safe + m)² on every segment, so ‖p_i(t) − p_j(t)‖ ≥ d_safe + m for all
+  t (m = ``planner.separation_margin``, room for the online tracking error; the check keeps
+  d_safe).
 
 Every nonlinear row is a quadratic form of the binding's variables, g_k(z) = zᵀ H_k z, with
 H_k precomputed from the derivative, product and elevation matrices of :mod:`drake_mon.bernstein`.
@@ -224,7 +226,7 @@ def build_program(problem: PlanningProblem, pairs=None,
     scale = 1.0 / SEPARATION_SCALE_LENGTH ** 2
     sep_fn = QuadraticForms(sep, B, scale)
     Ks = sep.shape[0]
-    sep_lb = np.full(Ks * B, problem.d_safe ** 2 * scale)
+    sep_lb = np.full(Ks * B, (problem.d_safe + problem.separation_margin) ** 2 * scale)
     sep_ub = np.full(Ks * B, np.inf)
     for i, j, segs in pairs:
         for seg in ([[k] for k in segs] if per_segment else [list(range(S))]):
