@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.errors import DrakeMonError, FileFormatError
+from drake_mon.files import publish
 from drake_mon.mission_log import MissionLog
 
 FOOTPRINT_RADIUS = 3.0
@@ -461,7 +462,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     tmp = _atomic_path(final)
     try:
         anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
-        os.replace(tmp, final)
+        publish(tmp, final)
     finally:
         tmp.unlink(missing_ok=True)
     return final

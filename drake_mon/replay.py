@@ -29,6 +29,7 @@ import numpy as np
 
 from drake_mon.animate import (FOOTPRINT_RADIUS, LINK_COLOR, TARGET_COLOR, _atomic_path,
                                as_mission, sample_indices, scene_bounds, vehicle_color)
+from drake_mon.files import publish
 
 ALTITUDE = FOOTPRINT_RADIUS
 """Flight altitude in the picture [m]: a 90° field of view then gives the footprint radius."""
@@ -215,7 +216,7 @@ def render_html(mission, path, *, fps: float = REPLAY_FPS,
     tmp = _atomic_path(final)
     try:
         tmp.write_text(html, encoding="utf-8")
-        os.replace(tmp, final)
+        publish(tmp, final)
     finally:
         tmp.unlink(missing_ok=True)
     return final

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.campaign.schema import Campaign, expand_field, grid_parameters
-from drake_mon.files import read_json
+from drake_mon.files import publish, read_json
 
 METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "min_separation",
                   "x_tc_max_after_transient", "bound_4_violated", "bound_5_violated",
@@ -120,8 +120,7 @@ def write_summary(campaign: Campaign, rows: list, out_dir) -> Path:
             writer.writerow(columns)
             for row in rows:
                 writer.writerow([_cell(row[c]) for c in columns])
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
