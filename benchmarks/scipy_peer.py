@@ -111,7 +111,6 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
     x0[ichi] = 1.0
 
     def rhs(t, x, msgs, samples):
-        s = x[0]
         px, py, psi = x[ix], x[iy], x[ipsi]
         g, gd = x[ig], x[igd]
         p, d, dd = table(g)

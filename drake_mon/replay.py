@@ -22,7 +22,6 @@ The scene (metres, z up; the mission is planar, so the altitude is for the pictu
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np

@@ -3,7 +3,6 @@
 A 30 s mission of the paper scenario with the optimizer-free reference plan keeps these fast.
 """
 
-import dataclasses
 import os
 import re
 from pathlib import Path
@@ -24,26 +23,6 @@ ROOT = Path(__file__).resolve().parents[1]
 T_FINAL = 30.0
 
 
-def _scenario_dict(scenario):
-    try:
-        return scenario_to_dict(scenario)
-    except TypeError:
-        # This checkout's scenario_to_dict cannot read SimulatorConfig's fields; the animation
-        # needs only the names and the path, so the simulator is left at its default.
-        out = {}
-        for f in dataclasses.fields(scenario):
-            value = getattr(scenario, f.name)
-            if f.name == "simulator":
-                continue
-            if dataclasses.is_dataclass(value):
-                value = dataclasses.asdict(value)
-            elif isinstance(value, list):
-                value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v
-                         for v in value]
-            out[f.name] = value
-        return out
-
-
 def write_mission(directory, t_final=T_FINAL, with_sidecars=True):
     """DIR/mission.npz (+ mission.json, plan.npz) of a short paper mission; returns DIR."""
     scenario = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
@@ -53,7 +32,7 @@ def write_mission(directory, t_final=T_FINAL, with_sidecars=True):
     directory = Path(directory)
     write_npz(directory / "mission.npz", log.arrays())
     if with_sidecars:
-        write_json(directory / "mission.json", {"scenario": _scenario_dict(scenario)})
+        write_json(directory / "mission.json", {"scenario": scenario_to_dict(scenario)})
         write_npz(directory / "plan.npz", plan.arrays())
     return directory
 

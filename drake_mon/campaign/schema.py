@@ -46,7 +46,7 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 
 from drake_mon.errors import ScenarioError
-from drake_mon.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_dict
+from drake_mon.scenario import load_scenario, scenario_from_dict, scenario_to_dict
 
 Optional = typing.Optional
 
@@ -195,31 +195,9 @@ def parse_campaign(text: str, source: str = "<string>", base_dir=".") -> Campaig
     return campaign
 
 
-def scenario_dict(scenario: Scenario) -> dict:
-    """``scenario_to_dict``, tolerant of pydrake versions whose ``SimulatorConfig.__fields__``
-    holds field descriptors rather than names."""
-    try:
-        return scenario_to_dict(scenario)
-    except TypeError:
-        sim = scenario.simulator
-        names = [getattr(f, "name", f) for f in type(sim).__fields__]
-        out = {}
-        for f in dataclasses.fields(scenario):
-            value = getattr(scenario, f.name)
-            if f.name == "simulator":
-                value = {k: getattr(sim, k) for k in names if k != "publish_every_time_step"}
-            elif dataclasses.is_dataclass(value):
-                value = dataclasses.asdict(value)
-            elif isinstance(value, list):
-                value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v
-                         for v in value]
-            out[f.name] = value
-        return out
-
-
 def base_scenario_dict(campaign: Campaign) -> dict:
     """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
-    data = scenario_dict(load_scenario(campaign.base))
+    data = scenario_to_dict(load_scenario(campaign.base))
     for j, (field, value) in enumerate(campaign.fixed.items()):
         for concrete in expand_field(data, field, f"fixed[{field}]"):
             set_field(data, concrete, value)

@@ -19,7 +19,7 @@ run is reproducible bit for bit and independent of other systems.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 _BLOCK = 512
 

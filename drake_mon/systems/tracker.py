@@ -26,7 +26,6 @@ p_i'(γ_i) [m/s], p_i''(γ_i) [m/s²]).
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.symbolic import cos, max as sym_max, min as sym_min, sin, sqrt
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
