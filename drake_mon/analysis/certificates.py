@@ -79,7 +79,7 @@ class Certificate:
                 "message": self.message}
 
 
-AUTO_CLARABEL_MAX = 40
+AUTO_CLARABEL_MAX = 2000
 """"auto" uses Clarabel up to this size (the sum of the LMI sizes) and SCS above."""
 
 
@@ -108,6 +108,46 @@ def _generalized_min(F, P):
     return float(generalized_eigvalsh(F, P)[0])
 
 
+def _sym_basis(N):
+    """Upper-triangle index pairs and the symmetric basis matrices E_k of an N×N matrix."""
+    iu = np.triu_indices(N)
+    E = np.zeros((len(iu[0]), N, N))
+    k = np.arange(len(iu[0]))
+    E[k, iu[0], iu[1]] = 1.0
+    E[k, iu[1], iu[0]] = 1.0
+    return iu, E
+
+
+class _SymmetricVariable:
+    """A symmetric matrix of decision variables handled numerically (no symbolic matmul).
+
+    ``lmi(prog, maps, const)`` adds Σ_l maps_l(P_l) + const ⪰ 0 through
+    ``AddLinearMatrixInequalityConstraint`` with the maps applied to the basis matrices in
+    numpy — Drake's object-array matrix products are the slow part of a large SDP in Python.
+    """
+
+    def __init__(self, prog, N, name):
+        self.N = N
+        self.iu, self.E = _sym_basis(N)
+        self.vars = prog.NewContinuousVariables(len(self.iu[0]), name)
+
+    def value(self, result):
+        x = result.GetSolution(self.vars)
+        P = np.zeros((self.N, self.N))
+        P[self.iu] = x
+        return P + P.T - np.diag(np.diag(P))
+
+
+def _lmi(prog, terms, const):
+    """Σ (map applied to each basis of its variable) + const ⪰ 0; terms = [(var, f)]."""
+    F = [np.asarray(const, float)]
+    xs = []
+    for var, f in terms:
+        F.extend(list(f(var.E)))
+        xs.append(var.vars)
+    prog.AddLinearMatrixInequalityConstraint(F, np.concatenate(xs))
+
+
 def spectral_abscissa(A) -> float:
     return float(np.max(np.linalg.eigvals(A).real))
 
@@ -127,17 +167,20 @@ def common_lyapunov(modes, rate: float, solver: str = "auto"):
     """One SDP: P with I ⪯ P ⪯ tI, A_iᵀP + PA_i + 2·rate·P ⪯ 0 ∀i, min t. Returns (P|None, …)."""
     N = modes[0].shape[0]
     prog = MathematicalProgram()
-    P = prog.NewSymmetricContinuousVariables(N, "P")
+    P = _SymmetricVariable(prog, N, "P")
     t = prog.NewContinuousVariables(1, "t")[0]
-    prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
-    prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
+    I = np.eye(N)
+    _lmi(prog, [(P, lambda E: E)], -I)
+    F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
+    prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
     for A in modes:
-        prog.AddPositiveSemidefiniteConstraint(-(A.T @ P + P @ A + 2.0 * rate * P))
+        _lmi(prog, [(P, lambda E, A=A: -(np.transpose(A) @ E + E @ A + 2.0 * rate * E))],
+             np.zeros((N, N)))
     prog.AddLinearCost(t)
     result, name, status = _solve(prog, solver, N * (len(modes) + 2))
     if not result.is_success():
         return None, name, status
-    return _sym(result.GetSolution(P)), name, status
+    return _sym(P.value(result)), name, status
 
 
 def iss_constants(P, rate, E):
@@ -170,7 +213,18 @@ def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
                                "Lyapunov function proves a positive rate for arbitrary "
                                "switching"))
     lo, best, solves, last_name, last_status = 0.0, None, 0, "", ""
-    trial = 0.5 * hi
+    # One feasibility test near λ = 0 first: when even that fails no CQLF exists.
+    P, name, status = common_lyapunov(modes, 1e-3 * hi, solver)
+    solves += 1
+    if P is None or cqlf_rate_of(P, modes) <= 0:
+        return Certificate("common_quadratic", 0.0, -math.inf, None, name, status, solves,
+                           time.perf_counter() - start, message=(
+                               "no common quadratic Lyapunov function exists for these modes "
+                               f"(infeasible at λ = {1e-3 * hi:.3g}): arbitrary switching "
+                               "among them is not proved stable"))
+    lo = cqlf_rate_of(P, modes)
+    best = (lo, P, name, status)
+    trial = 0.5 * (lo + hi)
     while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
         P, name, status = common_lyapunov(modes, trial * (1 + rel_tol / 4), solver)
         solves += 1
@@ -223,6 +277,13 @@ def periodic_rate_of(Ps, plist) -> float:
 
 
 def periodic_lyapunov(modes, durations, rate, pieces=4, solver="auto"):
+    """One SDP of the periodic piecewise-linear P(t) certificate (see module doc)."""
+    # numpy warns on object (Expression) arrays that it cannot check for NaN; harmless.
+    with np.errstate(invalid="ignore"):
+        return _periodic_lyapunov(modes, durations, rate, pieces, solver)
+
+
+def _periodic_lyapunov(modes, durations, rate, pieces, solver):
     plist = _periodic_pieces(modes, durations, pieces)
     N = plist[0][0].shape[0]
     prog = MathematicalProgram()
@@ -288,6 +349,131 @@ def best_periodic_rate(modes, durations, E=None, pieces=4, solver="auto", rel_to
         k2 = float(gain / (rate * math.sqrt(lmin)))
     return Certificate("periodic_piecewise_linear", rate, margin, Ps, name, status, solves,
                        seconds, k1, k2, message=f"periodic P(t), {len(plist)} linear pieces")
+
+
+def switching_rate_of(Ps, Phis, durations) -> float:
+    """The rate nodes P_j prove at the switching instants: min_j −ln λ_max(Φ_jᵀP_{j+1}Φ_j, P_j)/(2τ_j)."""
+    m = len(Ps)
+    best = math.inf
+    for j in range(m):
+        if np.linalg.eigvalsh(Ps[j])[0] <= 0:
+            return -math.inf
+        R = Phis[j].T @ Ps[(j + 1) % m] @ Phis[j]
+        top = float(generalized_eigvalsh(R, Ps[j])[-1])
+        best = min(best, -math.log(top) / (2 * durations[j]) if top > 0 else math.inf)
+    return best
+
+
+def best_switching_rate(modes, durations, solver="auto", rel_tol=0.02, max_solves=10,
+                        upper=None) -> Certificate:
+    """A periodic Lyapunov function sampled at the switching instants (cheap for large fleets).
+
+    Nodes P_j (one per epoch start) with Φ_jᵀP_{j+1}Φ_j ⪯ e^{−2λτ_j}P_j, Φ_j = exp(A_jτ_j),
+    P_{m} = P_0: V decays by e^{−2λτ_j} over each epoch. Between switches
+    ‖e^{A_j s}‖ ≤ e^{ν_j s} with ν_j = λ_max((A_j + A_jᵀ)/2) (the logarithmic norm), so
+    ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} with κ₁ = √(max λ(P)/min λ(P)) · max_j e^{max(ν_j + λ, 0)τ_j}.
+    No κ₂ (the γ̈_d gain) is derived for this certificate.
+    """
+    start = time.perf_counter()
+    modes = [np.asarray(A, float) for A in modes]
+    durations = [float(d) for d in durations]
+    Phis = [expm(A * d) for A, d in zip(modes, durations)]
+    hi = exact_periodic_rate(modes, durations)["rate"] if upper is None else upper
+    if not hi > 0:
+        return Certificate("switching_instants", 0.0, -math.inf, None, "", "not attempted", 0,
+                           time.perf_counter() - start,
+                           message="the exact Floquet rate is ≤ 0: nothing to certify")
+    N, m = modes[0].shape[0], len(modes)
+
+    def solve(rate):
+        prog = MathematicalProgram()
+        Ps = [_SymmetricVariable(prog, N, f"P{j}") for j in range(m)]
+        t = prog.NewContinuousVariables(1, "t")[0]
+        I = np.eye(N)
+        for P in Ps:
+            _lmi(prog, [(P, lambda E: E)], -I)
+            F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
+            prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+        for j in range(m):
+            Phi, rho2 = Phis[j], math.exp(-2 * rate * durations[j])
+            _lmi(prog, [(Ps[j], lambda E, r=rho2: r * E),
+                        (Ps[(j + 1) % m], lambda E, F_=Phi: -(np.transpose(F_) @ E @ F_))],
+                 np.zeros((N, N)))
+        prog.AddLinearCost(t)
+        result, name, status = _solve(prog, solver, N * 3 * m)
+        Pv = [_sym(P.value(result)) for P in Ps] if result.is_success() else None
+        return Pv, name, status
+
+    lo, best, solves, last = 0.0, None, 0, ("", "")
+    trial = 0.5 * hi
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        Ps, name, status = solve(trial * (1 + rel_tol / 4))
+        solves += 1
+        last = (name, status)
+        proved = switching_rate_of(Ps, Phis, durations) if Ps is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, Ps, name, status)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    seconds = time.perf_counter() - start
+    if best is None:
+        return Certificate("switching_instants", 0.0, -math.inf, None, last[0], last[1],
+                           solves, seconds, message="no trial rate was certified")
+    rate, Ps, name, status = best
+    lmin = min(np.linalg.eigvalsh(P)[0] for P in Ps)
+    lmax = max(np.linalg.eigvalsh(P)[-1] for P in Ps)
+    growth = max(math.exp(max(float(np.linalg.eigvalsh(0.5 * (A + A.T))[-1]) + rate, 0.0) * d)
+                 for A, d in zip(modes, durations))
+    margin = 2 * (switching_rate_of(Ps, Phis, durations) - rate) * min(durations)
+    return Certificate("switching_instants", rate, margin, Ps, name, status, solves, seconds,
+                       math.sqrt(lmax / lmin) * growth, None,
+                       message=f"periodic V sampled at the {m} switching instants")
+
+
+def stein_period_certificate(modes, durations, fraction: float = 0.9) -> Certificate:
+    """A period-sampled quadratic Lyapunov function from the Stein equation (no SDP).
+
+    For large fleets the SDPs above cost minutes (measured: 20 vehicles, N = 58, the
+    switching-instant SDP took SCS 175 s a solve). With Φ the monodromy and
+    λ = fraction · (exact Floquet rate), Ψ = e^{λ·period}Φ has ρ(Ψ) < 1 and
+    P = Σ_k (Ψᵀ)^k Ψ^k (doubling iteration) solves ΨᵀPΨ − P = −I, so
+    ΦᵀPΦ ⪯ e^{−2λ·period}P: V(e) = eᵀPe decays by e^{−2λ·period} over every period. The rate
+    reported is re-checked from P (generalized eigenvalue), and
+    κ₁ = √cond(P) · e^{Σ_j max(ν_j + λ, 0)τ_j} covers the growth within a period
+    (ν_j the logarithmic norm of A_j). No κ₂.
+    """
+    start = time.perf_counter()
+    ex = exact_periodic_rate(modes, durations)
+    if not ex["rate"] > 0:
+        return Certificate("stein_period", 0.0, -math.inf, None, "numpy", "not attempted", 0,
+                           time.perf_counter() - start,
+                           message="the exact Floquet rate is ≤ 0: nothing to certify")
+    period = ex["period"]
+    lam = fraction * ex["rate"]
+    Phi = ex["monodromy"]
+    Psi = Phi * math.exp(lam * period)
+    P = np.eye(Phi.shape[0])
+    M = Psi
+    for _ in range(200):
+        step = M.T @ P @ M
+        P = P + step
+        M = M @ M
+        if np.linalg.norm(step) < 1e-15 * np.linalg.norm(P):
+            break
+    P = _sym(P)
+    R = Phi.T @ P @ Phi
+    top = float(generalized_eigvalsh(R, P)[-1])
+    rate = -math.log(top) / (2 * period) if top > 0 else math.inf
+    w = np.linalg.eigvalsh(P)
+    growth = math.exp(sum(max(float(np.linalg.eigvalsh(0.5 * (A + A.T))[-1]) + rate, 0.0) * d
+                          for A, d in zip(modes, durations)))
+    return Certificate("stein_period", rate, 2 * (rate - lam) * period, P, "numpy (Stein)",
+                       "re-checked", 0, time.perf_counter() - start,
+                       float(math.sqrt(w[-1] / w[0]) * growth), None,
+                       message="period-sampled V from the Stein equation (SDPs too large)")
 
 
 def exact_periodic_rate(modes, durations) -> dict:
@@ -371,10 +557,11 @@ def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=
         prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
         prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
         vecP = P.reshape(-1, order="F")
-        R = (K @ vecP).reshape(N, N, order="F")
-        R = 0.5 * (R + R.T)
         rho2 = math.exp(-2 * trial * (1 + rel_tol / 4) * h)
-        prog.AddPositiveSemidefiniteConstraint(rho2 * P - R)
+        with np.errstate(invalid="ignore"):
+            R = (K @ vecP).reshape(N, N, order="F")
+            R = 0.5 * (R + R.T)
+            prog.AddPositiveSemidefiniteConstraint(rho2 * P - R)
         prog.AddLinearCost(t)
         result, name, status = _solve(prog, solver, N)
         solves += 1

@@ -207,6 +207,16 @@ def run_signal(graph_times, graph_adjacency, t_end: float) -> GraphSignal:
 # ----------------------------------------------------------------------------------------
 # μ(T)
 # ----------------------------------------------------------------------------------------
+def _lbar_batch(adjacency, Q) -> np.ndarray:
+    """Q L_j Qᵀ for a stack of adjacencies (m, n, n), vectorized."""
+    A = np.array(adjacency, float)
+    idx = np.arange(A.shape[1])
+    A[:, idx, idx] = 0.0
+    L = -A
+    L[:, idx, idx] = A.sum(axis=2)
+    return np.einsum("ij,mjk,lk->mil", Q, L, Q, optimize=True)
+
+
 def _cumulative(signal: GraphSignal, Lbar):
     """Breakpoints and ∫_{t0}^{b_j} L̄ at each breakpoint (for window integrals)."""
     b = np.append(signal.times, signal.end)
@@ -250,7 +260,7 @@ def mu_details(signal: GraphSignal, T: float):
         t_lo, t_hi = signal.times[0], signal.end - T
         if t_hi < t_lo - 1e-12:
             return math.nan, math.nan
-    Lbar = np.array([reduced_laplacian(laplacian(A), Q) for A in sig.adjacency])
+    Lbar = _lbar_batch(sig.adjacency, Q)
     b, F = _cumulative(sig, Lbar)
     cand = np.concatenate([b, b - T, [t_lo, t_hi]])
     cand = np.unique(cand[(cand >= t_lo - 1e-12) & (cand <= t_hi + 1e-12)])
@@ -259,7 +269,8 @@ def mu_details(signal: GraphSignal, T: float):
     lam = np.linalg.eigvalsh(G)[:, 0]
     j = int(np.argmin(lam))
     best = float(lam[j])
-    return (max(best, 0.0) if best > -1e-12 else best), float(cand[j])
+    # Round-off of a singular window (a disconnected union) to exactly 0.
+    return (0.0 if abs(best) < 1e-12 else best), float(cand[j])
 
 
 def mu_curve(signal: GraphSignal, Ts) -> np.ndarray:
@@ -279,7 +290,7 @@ def smallest_T(signal: GraphSignal, tol: float = 1e-3, T_max: float | None = Non
     union = signal.union()
     comps = components(union)
     if len(comps) > 1:
-        return None, ("the union of all graphs is disconnected: components "
+        return None, ("the union of all graphs is disconnected: components (0-based) "
                       + ", ".join("{" + ", ".join(str(i) for i in c) + "}" for c in comps)
                       + " never exchange information, so μ(T) = 0 for every T")
     T_max = (2.0 * signal.period + 1e-9 if signal.periodic else

@@ -239,7 +239,8 @@ def coordination_iss(modes, E, rate: float, epsilon: float = 1.0,
     ew = Variables(list(e) + [wv])
     grams = [G]
     for A in modes:
-        f = A @ e + E * wv
+        f = [sum((A[i, j] * e[j] for j in range(N) if A[i, j] != 0.0), Expression(0.0))
+             + E[i] * wv for i in range(N)]
         Vdot = sum((V.Differentiate(ei) * Polynomial(fi, ew) for ei, fi in zip(e, f)),
                    Polynomial(0))
         expr = -Vdot - 2 * rate * (1 + request) * V + Polynomial(sigma * wv * wv, ew)

@@ -1,0 +1,453 @@
+"""``drake-mon verify``: the paper's guarantees for a scenario, as one report.
+
+:func:`verify` runs, in order:
+
+1. the PE condition (9) for the scenario's graph process (:mod:`.graphs`): for a fixed
+   schedule μ(T) exactly; for a random process or dropouts, μ of the expected Laplacian and
+   the worst case over ``samples`` seeded sample paths of the mission's Network on [0, t_f];
+   the smallest T with μ > 0, and the T that maximizes Theorem 1's γ̄_λ;
+2. Theorem 1 (:mod:`.theorem1`) with the scenario's gains and with the proof's own gains;
+3. the certificates (:mod:`.certificates`, :mod:`.sos`) on the error dynamics read from the
+   mission's coordination blocks (:mod:`.error_dynamics`): a common quadratic Lyapunov function
+   (all graphs connected), a periodic P(t) (a periodic schedule with disconnected graphs), or
+   mean-square stability (an i.i.d. process with few enough links to enumerate its graphs);
+   the exact Floquet or mean-square rate as a cross-check; the tracker's SOS decrease and the
+   ISS-type SOS inequality;
+4. a simulated run (``drake_mon.mission.simulate``) with the bound (21) drawn over ‖x_TC(t)‖.
+
+The verdict ``stable`` is True only when something *proves* exponential stability: the exact
+Floquet rate of a periodic schedule (ρ(Φ) < 1), a re-checked certificate, or the exact
+mean-square rate of an i.i.d. process. When (9) holds but the closed loop is not stable, the
+messages say so plainly and no rate is reported as if it were one.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from drake_mon.analysis import certificates as cert
+from drake_mon.analysis import graphs
+from drake_mon.analysis import sos
+from drake_mon.analysis.error_dynamics import error_norm_from_log, model_for
+from drake_mon.analysis.linalg import expm
+from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
+                                         theorem1)
+
+MAX_ENUMERATED_LINKS = 10
+"""An i.i.d. process is enumerated (2^links graphs) for the mean-square certificate up to this."""
+MAX_SDP_STATES = 16
+"""Above this error dimension (6 vehicles and more) the SDPs are replaced by the Stein certificate
+(measured: N = 28, a CQLF feasibility test took Clarabel 6.4 s and SCS 12.8 s, the
+switching-instant SDP 6–9 s a solve; N = 58 SCS 175 s a solve)."""
+MAX_PERIODIC_STATES = 16
+"""The continuous periodic P(t) SDP is used up to this error dimension (5–6 vehicles; measured:
+10 vehicles, 2 epochs × 2 pieces took Clarabel 40 s a solve); above it the certificate at the
+switching instants."""
+
+
+def _T_grid(period: float, T_lo: float, T_hi: float, count: int = 16) -> np.ndarray:
+    """Candidate window lengths: multiples of the network period in (T_lo, T_hi], geometric."""
+    k_lo = max(1, int(math.floor(T_lo / period)) + 1)
+    k_hi = max(k_lo, int(math.ceil(T_hi / period)))
+    ks = np.unique(np.round(np.geomspace(k_lo, k_hi, count)).astype(int))
+    return ks * period
+
+
+def pe_analysis(scenario, samples: int = 10) -> dict:
+    """μ, T and the smallest T of (9) for the scenario's network (see module doc)."""
+    net = scenario.network
+    names = scenario.names
+    c = scenario.coordination
+    n = scenario.n
+    period = 1.0 / net.rate
+    out = {"deterministic": graphs.is_deterministic(net)}
+    if out["deterministic"]:
+        signal = graphs.schedule_signal(net, names, scenario.random_seed)
+        T_min, reason = graphs.smallest_T(signal, tol=period / 10)
+        mu_fn = lambda T: graphs.mu(signal, T)  # noqa: E731
+        out.update(signal=signal, kind="schedule (exact)")
+        T_hi = max(4 * signal.period, 20 * period)
+    else:
+        seeds = [scenario.random_seed + s for s in range(samples)]
+        sigs = graphs.sampled_signals(net, names, seeds, scenario.duration())
+        mins = [graphs.smallest_T(s, tol=period / 4) for s in sigs]
+        reasons = [r for t, r in mins if t is None]
+        T_min = None if reasons else max(t for t, _ in mins)
+        reason = reasons[0] if reasons else None
+        mu_fn = lambda T: min(graphs.mu(s, T) for s in sigs)  # noqa: E731
+        expected = graphs.expected_signal(net, names)
+        out.update(samples=sigs, seeds=seeds, kind=f"worst case over {samples} seeded sample "
+                   f"paths of {scenario.duration():g} s", expected=expected)
+        T_hi = max(20 * period, 4 * (T_min or period))
+    out.update(T_min=T_min, reason=reason)
+    if T_min is None:
+        out.update(T=None, mu=0.0, gamma_bar=0.0, mu_expected=None)
+        if not out["deterministic"]:
+            out["mu_expected"] = graphs.mu(out["expected"], period)
+        return out
+    Ts = _T_grid(period, T_min, T_hi)
+    T, mu, gbar = best_T(mu_fn, c.a, c.b, n, Ts)
+    out.update(T=T, mu=mu, gamma_bar=gbar)
+    out["mu_expected"] = graphs.mu(out["expected"], T) if not out["deterministic"] else mu
+    return out
+
+
+def _certify(scenario, model, pe, solver, messages) -> dict:
+    """Certificates and exact rates for the scenario's graph process."""
+    net = scenario.network
+    n = scenario.n
+    out = {"certified_rate": None, "certified_rate_solver": None, "certified_rate_kind": None,
+           "exact_rate": None, "exact_rate_kind": None, "certificates": [], "stable": False}
+    if pe["deterministic"]:
+        sig = pe["signal"]
+        dyn = [model.error_dynamics(A) for A in sig.adjacency]
+        modes = [d.A for d in dyn]
+        E = dyn[0].E
+        out["invariance_residual"] = max(d.invariance_residual for d in dyn)
+        ex = cert.exact_periodic_rate(modes, sig.durations)
+        out["exact_rate"] = ex["rate"]
+        out["exact_rate_kind"] = "Floquet (monodromy of the periodic schedule)"
+        out["floquet_spectral_radius"] = ex["spectral_radius"]
+        out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
+        distinct = _distinct(modes)
+        cq = None
+        if model.n_error > MAX_SDP_STATES:
+            messages.append(f"error dimension {model.n_error} > {MAX_SDP_STATES}: the SDP "
+                            "certificates are skipped (minutes per solve here); the "
+                            "certificate is a period-sampled V from the Stein equation")
+            if out["stable"]:
+                out["certificates"].append(cert.stein_period_certificate(modes,
+                                                                         sig.durations))
+        elif all(cert.spectral_abscissa(A) < 0 for A in distinct):
+            cq = cert.best_common_rate(distinct, E, solver=solver)
+            out["certificates"].append(cq)
+            if cq.rate <= 0:
+                messages.append(cq.message)
+        if model.n_error > MAX_SDP_STATES:
+            pass
+        elif cq is None or cq.rate <= 0:
+            if out["stable"] and model.n_error <= MAX_PERIODIC_STATES:
+                out["certificates"].append(cert.best_periodic_rate(
+                    modes, sig.durations, E, pieces=4, solver=solver, upper=ex["rate"],
+                    max_solves=6))
+            elif out["stable"]:
+                out["certificates"].append(cert.best_switching_rate(
+                    modes, sig.durations, solver=solver, upper=ex["rate"]))
+            elif not out["certificates"]:
+                out["certificates"].append(cert.Certificate(
+                    "none", 0.0, -math.inf, None, "", "not attempted", 0, 0.0,
+                    message="the schedule is not stable: nothing to certify"))
+        out["modes"] = modes
+        out["E"] = E
+    else:
+        keep = 1.0 - net.dropout_probability
+        base = None
+        if net.topology == "random":
+            base = np.ones((n, n)) - np.eye(n)
+            keep = net.edge_probability * keep
+        elif len(net.schedule) <= 1:
+            base = graphs.schedule_signal(net, scenario.names).adjacency[0]
+        links = int(np.sum(base > 0) // 2) if base is not None else None
+        if base is None:
+            messages.append("a multi-graph schedule with dropouts is periodic only in "
+                            "distribution: no certificate is implemented for it")
+        elif links > MAX_ENUMERATED_LINKS:
+            messages.append(f"the i.i.d. graph process has {links} links (> "
+                            f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated "
+                            "and no mean-square certificate is attempted")
+        else:
+            h = 1.0 / net.rate
+            graphs_p = cert.enumerate_graphs(base, keep)
+            trans, probs = [], []
+            for A, p in graphs_p:
+                trans.append(expm(model.error_dynamics(A).A * h))
+                probs.append(p)
+            ex = cert.exact_mean_square_rate(trans, probs, h)
+            out["exact_rate"] = None  # not periodic
+            out["exact_mean_square_rate"] = ex["rate"]
+            c = cert.best_mean_square_rate(trans, probs, h, solver=solver)
+            out["certificates"].append(c)
+            out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
+            out["stability_kind"] = "mean square (E‖x_TC‖² decays), i.i.d. graph process"
+        # The nominal topology's modes (no dropouts), for the ISS SOS.
+        nominal = graphs.schedule_signal(net, scenario.names) if net.topology == "schedule" \
+            else None
+        if nominal is not None:
+            dyn = [model.error_dynamics(A) for A in nominal.adjacency]
+            out["modes"] = _distinct([d.A for d in dyn])
+            out["E"] = dyn[0].E
+    best = max(out["certificates"], key=lambda c: c.rate, default=None)
+    if best is not None and best.rate > 0:
+        out["certified_rate"] = best.rate
+        out["certified_rate_solver"] = best.solver
+        out["certified_rate_kind"] = best.kind
+        out["best_certificate"] = best
+    return out
+
+
+def _distinct(modes):
+    out = []
+    for A in modes:
+        if not any(np.array_equal(A, B) for B in out):
+            out.append(A)
+    return out
+
+
+def _tracker_speed(scenario, plan):
+    if plan is not None:
+        t = np.linspace(0.0, scenario.t_f, 400)
+        d = plan.evaluate(t, 1)
+        return float(np.median(np.linalg.norm(d, axis=-1)))
+    return 0.5 * (scenario.limits.v_min + scenario.limits.v_max)
+
+
+def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
+           simulate: bool = True, log=None) -> dict:
+    """The verification report of a scenario (a dict; see the README's ``verify.json``).
+
+    ``plan``: the plan of the simulated run (default: the optimizer-free offset-path plan —
+    the coordination loop does not depend on the trajectories). ``log``: an existing
+    MissionLog to compare the bound with instead of simulating.
+    """
+    start = time.perf_counter()
+    timing = {}
+    messages: list[str] = []
+    c = scenario.coordination
+    n, n_l = scenario.n, len(scenario.leaders)
+
+    # 1. PE condition (9).
+    t0 = time.perf_counter()
+    pe = pe_analysis(scenario, samples)
+    timing["pe"] = time.perf_counter() - t0
+    report = {"scenario": scenario.name, "n": n, "n_leaders": n_l, "mu": pe["mu"],
+              "T": pe["T"], "T_min": pe["T_min"], "mu_kind": pe["kind"],
+              "mu_expected": pe.get("mu_expected")}
+    if pe["T_min"] is None:
+        messages.append(f"PE condition (9) fails: μ = 0 because {pe['reason']}")
+    else:
+        messages.append(f"PE condition (9) holds ({pe['kind']}): μ(T) > 0 for every "
+                        f"T > {pe['T_min']:.3g} s; T = {pe['T']:.3g} s maximizes γ̄_λ, "
+                        f"μ(T) = {pe['mu']:.4g}")
+    if not pe["deterministic"]:
+        messages.append("for an i.i.d. dropout/random process (9) holds only on the sampled "
+                        "horizon: over [0, ∞) a run of lost links longer than any T occurs "
+                        "almost surely, so Theorem 1 is applied to the sampled worst case")
+
+    # 2. Theorem 1.
+    model = model_for(scenario)
+    x0 = model.initial_error([v.initial_gamma for v in scenario.vehicles])
+    x0_norm = float(np.linalg.norm(x0))
+    th = thb = None
+    if pe["mu"] > 0:
+        kw = dict(gamma_dot_max=c.gamma_dot_max, gamma_ddot_max=c.gamma_ddot_max,
+                  gamma_dot_d_max=c.gamma_dot_d_max, gamma_ddot_d_max=c.gamma_ddot_d_max,
+                  x0_norm=x0_norm, leaders=scenario.leaders)
+        th = theorem1(n, n_l, c.a, c.b, c.k, pe["mu"], pe["T"], **kw)
+        gains = appendix_b_gains(n, c.b, pe["mu"], pe["T"])
+        thb = theorem1(n, n_l, gains["a"], gains["b"], gains["k"], pe["mu"], pe["T"], **kw)
+        report.update(lambda_closed_form=th.lambda_tc, kappa1=th.kappa1, kappa2=th.kappa2,
+                      condition_19=th.condition_19, condition_20=th.condition_20,
+                      lmi_32_holds=th.lmi_32_holds)
+        if not th.lmi_32_holds:
+            messages.append("the matrix inequality (32) does not hold with the scenario's gains "
+                            f"(λ_min = {th.lmi_32_eigenvalues[0]:.3g}); with the proof's gains "
+                            f"a = b/n, k = γ̄_λ/(4bn) it {'holds' if thb.lmi_32_holds else 'does not hold either'}")
+        if not th.condition_20:
+            messages.append(f"condition (20) fails: max(‖x_TC(0)‖, γ̈_d,max) = "
+                            f"{th.condition_20_lhs:.3g} is not below {th.condition_20_rhs:.3g}")
+    else:
+        report.update(lambda_closed_form=None, kappa1=None, kappa2=None,
+                      condition_19=c.gamma_dot_d_max < c.gamma_dot_max, condition_20=False,
+                      lmi_32_holds=False)
+        messages.append("Theorem 1 does not apply (μ = 0)")
+
+    # 3. Certificates.
+    t0 = time.perf_counter()
+    cr = _certify(scenario, model, pe, solver, messages)
+    timing["certificates"] = time.perf_counter() - t0
+    report.update(certified_rate=cr["certified_rate"],
+                  certified_rate_solver=cr["certified_rate_solver"],
+                  certified_rate_kind=cr["certified_rate_kind"], exact_rate=cr["exact_rate"],
+                  exact_rate_kind=cr["exact_rate_kind"], stable=cr["stable"])
+    if "exact_mean_square_rate" in cr:
+        report["exact_mean_square_rate"] = cr["exact_mean_square_rate"]
+    if cr["stable"]:
+        rate_txt = (f"exact rate {cr['exact_rate']:.4g} 1/s" if cr["exact_rate"] is not None
+                    else f"exact mean-square rate {cr.get('exact_mean_square_rate'):.4g} 1/s")
+        messages.append(f"STABLE: {rate_txt}"
+                        + (f"; certified {cr['certified_rate']:.4g} 1/s "
+                           f"({cr['certified_rate_kind']}, {cr['certified_rate_solver']})"
+                           if cr["certified_rate"] else "; no certificate found"))
+        if th is not None and cr["certified_rate"]:
+            report["certified_over_closed_form"] = cr["certified_rate"] / th.lambda_tc
+    elif pe["deterministic"]:
+        rho = cr["floquet_spectral_radius"]
+        if pe["mu"] > 0 and rho > 1 + 1e-12:
+            messages.append(
+                f"UNSTABLE although the PE condition (9) holds (μ = {pe['mu']:.3g}): the "
+                f"monodromy matrix of one schedule period has spectral radius {rho:.4g} > 1, "
+                f"so ‖x_TC‖ grows like e^{{{-cr['exact_rate']:.3g} t}}. Theorem 1 needs gains "
+                "(b large enough) for which (32) holds; these gains do not qualify. "
+                "No decay rate is reported.")
+        else:
+            messages.append(f"NOT asymptotically stable: the Floquet spectral radius is "
+                            f"{rho:.6g} (≥ 1)")
+        report["certified_rate"] = None
+    else:
+        messages.append("stability not certified for this graph process")
+    report["certificates"] = [x.summary() for x in cr["certificates"]]
+
+    # SOS: tracker decrease and the ISS-type inequality.
+    t0 = time.perf_counter()
+    sos_out = []
+    v_r = _tracker_speed(scenario, plan)
+    tr = sos.tracker_decrease(scenario.tracker, scenario.limits, v_r, radius=1.0,
+                              heading_max=math.radians(45),
+                              omega_r_max=0.5 * scenario.limits.omega_max)
+    sos_out.append(tr.summary())
+    messages.append(f"tracker: {'a' if tr.holds else 'no'} strictly decreasing Lyapunov "
+                    f"function certified on ‖p‖ ≤ 1 m, |ψ| ≤ 45°, |ω_r| ≤ "
+                    f"{0.5 * scenario.limits.omega_max:g} rad/s at v_r = {v_r:.3g} m/s "
+                    f"(SOS, {tr.solver})")
+    iss = None
+    modes = cr.get("modes")
+    if modes is not None and model.n_error > MAX_SDP_STATES:
+        sos_out.append({"name": "coordination_iss", "holds": False,
+                        "reason": f"skipped: error dimension {model.n_error} > "
+                                  f"{MAX_SDP_STATES}"})
+    elif modes is not None and all(cert.spectral_abscissa(A) < 0 for A in modes):
+        rate = 0.5 * (cr["certified_rate"] or min(-cert.spectral_abscissa(A) for A in modes))
+        iss = sos.coordination_iss(modes, cr["E"], rate, solver=solver)
+        sos_out.append(iss.summary())
+        messages.append(f"ISS-type inequality V̇ ≤ −2λV + σ|γ̈_d|² with a common V at "
+                        f"λ = {rate:.3g} 1/s: " + (f"certified (σ = {iss.details['sigma']:.3g},"
+                                                 f" SOS, {iss.solver})" if iss.holds else
+                                                 "NOT certified (no common quadratic V)"))
+    else:
+        sos_out.append({"name": "coordination_iss", "holds": False,
+                        "reason": "a graph of the nominal topology is disconnected (or the law "
+                                  "is unstable): no common V can satisfy V̇ ≤ −2λV + σw²"})
+    report["sos"] = sos_out
+    timing["sos"] = time.perf_counter() - t0
+
+    # 4. Simulation and the bound (21).
+    t0 = time.perf_counter()
+    sim = None
+    if log is None and simulate and pe["deterministic"] and not cr["stable"]:
+        messages.append("simulation skipped: the closed loop is not asymptotically stable, "
+                        "there is no decay for a bound to describe")
+    elif simulate or log is not None:
+        sim = _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, messages)
+        report["simulation"] = {k: v for k, v in sim.items() if not isinstance(v, np.ndarray)}
+    timing["simulation"] = time.perf_counter() - t0
+    timing["total"] = time.perf_counter() - start
+    report["messages"] = messages
+    report["theorem1"] = th.summary() if th is not None else None
+    report["theorem1_appendix_b_gains"] = thb.summary() if thb is not None else None
+    report["paper_discrepancies"] = DISCREPANCIES
+    report["timing_seconds"] = timing
+    report["_sim"] = sim
+    return report
+
+
+def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, messages) -> dict:
+    if log is None:
+        from drake_mon.mission import simulate
+        if plan is None:
+            from drake_mon.planning.reference import offset_path_plan
+            plan = offset_path_plan(scenario)
+            messages.append("the simulated run flies the optimizer-free offset-path plan "
+                            "(the coordination loop does not depend on the trajectories); "
+                            "pass --plan for a planned mission")
+        log = simulate(scenario, plan)
+    t = np.asarray(log.t)
+    e = error_norm_from_log(log, scenario.leaders)
+    gdd = np.gradient(np.asarray(log.gamma_dot_d, float), t)
+    sup_gdd = float(np.max(np.abs(gdd)))
+    out = {"t": t, "x_tc_norm": e, "sup_gamma_ddot_d_observed": sup_gdd,
+           "x_tc0_norm_run": float(e[0])}
+    x0 = float(e[0])
+    if th is not None and math.isfinite(th.kappa1) and th.lambda_tc > 0:
+        b = bound_21(t, x0, sup_gdd, th.kappa1, th.kappa2, th.lambda_tc)
+        out["bound_closed_form"] = b
+        out["closed_form_bound_above_simulation"] = bool(np.all(b >= e))
+        out["closed_form_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
+    best = cr.get("best_certificate")
+    if best is not None and best.kappa1 is not None and best.kappa2 is not None and cr["stable"]:
+        b = bound_21(t, x0, sup_gdd, best.kappa1, best.kappa2, best.rate)
+        out["bound_certified"] = b
+        out["certified_bound_above_simulation"] = bool(np.all(b >= e * (1 - 1e-9)))
+        out["certified_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
+        if not pe["deterministic"]:
+            messages.append("the certified bound uses a certificate for the nominal process; "
+                            "for a sample path with dropouts it is indicative only")
+    sig = graphs.run_signal(log.graph_times, log.graph_adjacency, float(t[-1]))
+    if pe["T"] is not None:
+        out["mu_of_run"] = graphs.mu(sig, pe["T"])
+    tmin, _ = graphs.smallest_T(sig, tol=0.01)
+    out["T_min_of_run"] = tmin
+    if "closed_form_bound_above_simulation" in out:
+        messages.append("bound (21) with the closed-form constants "
+                        + ("lies above" if out["closed_form_bound_above_simulation"]
+                           else "is VIOLATED by") + " the simulated ‖x_TC(t)‖ (min ratio "
+                        f"{out['closed_form_min_ratio']:.3g})")
+    if "certified_bound_above_simulation" in out:
+        messages.append("bound with the certificate's constants "
+                        + ("lies above" if out["certified_bound_above_simulation"]
+                           else "is VIOLATED by") + " the simulated ‖x_TC(t)‖ (min ratio "
+                        f"{out['certified_min_ratio']:.3g})")
+    return out
+
+
+def write_figure(report: dict, path) -> Path | None:
+    """The bound(s) against the simulated ‖x_TC(t)‖ (log scale)."""
+    sim = report.get("_sim")
+    if sim is None:
+        return None
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogy(sim["t"], np.maximum(sim["x_tc_norm"], 1e-12), label="simulated ‖x_TC(t)‖")
+    if "bound_closed_form" in sim:
+        ax.semilogy(sim["t"], sim["bound_closed_form"], "--",
+                    label="bound (21), closed-form κ₁, κ₂, λ_TC")
+    if "bound_certified" in sim:
+        ax.semilogy(sim["t"], sim["bound_certified"], ":",
+                    label="bound with the certificate's κ₁, κ₂, λ")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("‖x_TC‖")
+    ax.set_title(f"{report['scenario']}: bound vs simulation")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def verify_command(args):
+    """The CLI: ``drake-mon verify SCENARIO.yaml -o DIR [--plan PLAN]``."""
+    from drake_mon.files import OutputDir, write_json
+    from drake_mon.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    plan = None
+    if getattr(args, "plan", None):
+        from drake_mon.planning import load_plan
+        plan = load_plan(args.plan)
+    report = verify(scenario, plan)
+    with OutputDir(args.output) as out:
+        fig = write_figure(report, out / "verify_bound.png")
+        data = {k: v for k, v in report.items() if not k.startswith("_")}
+        data["figure"] = fig.name if fig else None
+        write_json(out / "verify.json", data)
+    verdict = "stable" if report["stable"] else "NOT stable"
+    rate = report["certified_rate"]
+    print(f"verify {scenario.name}: {verdict}; μ = {report['mu']:.4g} (T = {report['T']}); "
+          f"λ_TC = {report['lambda_closed_form']}; certified rate = {rate}; exact rate = "
+          f"{report['exact_rate']}; wrote {Path(args.output) / 'verify.json'}")

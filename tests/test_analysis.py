@@ -1,0 +1,293 @@
+"""Verification package: graph tools, Theorem 1, error dynamics, SDP and SOS certificates."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_mon.analysis import certificates as cert
+from drake_mon.analysis import graphs, sos
+from drake_mon.analysis.error_dynamics import CoordinationModel, paper_coordinates
+from drake_mon.analysis.linalg import expm
+from drake_mon.analysis.theorem1 import appendix_b_gains, gamma_bar_lambda, theorem1
+from drake_mon.scenario import load_scenario
+
+
+def adj(n, edges):
+    A = np.zeros((n, n))
+    for i, j in edges:
+        A[i, j] = A[j, i] = 1.0
+    return A
+
+
+# ---------------------------------------------------------------- graphs
+@pytest.mark.parametrize("n", range(2, 51))
+def test_q_identities(n):
+    Q = graphs.helmert_q(n)
+    assert Q.shape == (n - 1, n)
+    np.testing.assert_allclose(Q @ np.ones(n), 0, atol=1e-12)
+    np.testing.assert_allclose(Q @ Q.T, np.eye(n - 1), atol=1e-12)
+    np.testing.assert_allclose(Q.T @ Q, np.eye(n) - np.ones((n, n)) / n, atol=1e-12)
+
+
+def test_reduced_laplacian_spectrum_is_laplacian_without_zero():
+    A = adj(5, [(0, 1), (1, 2), (2, 3), (3, 4), (0, 4), (1, 3)])
+    L = graphs.laplacian(A)
+    w = np.linalg.eigvalsh(L)
+    np.testing.assert_allclose(np.linalg.eigvalsh(graphs.reduced_laplacian(L)), w[1:],
+                               atol=1e-12)
+
+
+FOUR = graphs.GraphSignal(np.array([0.0, 1.0]),
+                          np.array([adj(4, [(0, 1), (2, 3)]), adj(4, [(1, 2)])]), 2.0, True)
+
+
+def test_mu_hand_computed_switching():
+    # Each graph is disconnected, their union (the path 1-2-3-4) is connected.
+    assert all(len(graphs.components(A)) > 1 for A in FOUR.adjacency)
+    assert len(graphs.components(FOUR.union())) == 1
+    # A window of 1 s starting at a switch sees one disconnected graph: μ(1) = 0.
+    assert graphs.mu(FOUR, 1.0) == pytest.approx(0.0, abs=1e-12)
+    # T = 2: every window sees 1 s of each graph, ∫L̄ = Q(L1 + L2)Qᵀ, λ_min = λ₂(P4) = 2 − √2.
+    assert graphs.mu(FOUR, 2.0) == pytest.approx((2 - math.sqrt(2)) / 8, rel=1e-12)
+    # T = 1.5: the worst window has 1 s of one graph and 0.5 s of the other.
+    L1, L2 = (graphs.reduced_laplacian(graphs.laplacian(A)) for A in FOUR.adjacency)
+    worst = min(np.linalg.eigvalsh(L1 + 0.5 * L2)[0], np.linalg.eigvalsh(0.5 * L1 + L2)[0])
+    assert graphs.mu(FOUR, 1.5) == pytest.approx(worst / (4 * 1.5), rel=1e-10)
+    T_min, reason = graphs.smallest_T(FOUR, tol=1e-4)
+    assert reason is None and T_min == pytest.approx(1.0, abs=2e-4)
+    assert graphs.mu(FOUR, T_min + 1e-3) > 0
+
+
+def test_mu_complete_graph_is_one():
+    K = graphs.GraphSignal(np.zeros(1), (np.ones((6, 6)) - np.eye(6))[None], 0.1, True)
+    assert graphs.mu(K, 0.3) == pytest.approx(1.0)
+    assert graphs.smallest_T(K) == (0.0, None)
+
+
+def test_disconnected_schedule_mu_zero_with_reason():
+    s = graphs.GraphSignal(np.array([0.0, 1.0]),
+                           np.array([adj(4, [(0, 1)]), adj(4, [(2, 3)])]), 2.0, True)
+    for T in (0.5, 2.0, 10.0):
+        assert graphs.mu(s, T) == 0.0
+    T_min, reason = graphs.smallest_T(s)
+    assert T_min is None and "disconnected" in reason and "{0, 1}" in reason
+
+
+def test_schedule_signal_and_recorded_run_agree():
+    sc = load_scenario("diagrams/verify_4uav_switching.yaml")
+    s = graphs.schedule_signal(sc.network, sc.names)
+    assert s.periodic and s.period == pytest.approx(2.0)
+    np.testing.assert_array_equal(s.adjacency[0], FOUR.adjacency[0])
+    # A finite record of 10 periods has the same μ(T) as the periodic schedule.
+    times = np.concatenate([s.times + 2.0 * r for r in range(10)])
+    run = graphs.run_signal(times, np.concatenate([s.adjacency] * 10), 20.0)
+    for T in (1.5, 2.0, 3.0):
+        assert graphs.mu(run, T) == pytest.approx(graphs.mu(s, T), rel=1e-9)
+
+
+def test_sampled_dropouts_worst_case_below_expected():
+    sc = load_scenario("diagrams/paper_3uav.yaml")
+    sigs = graphs.sampled_signals(sc.network, sc.names, [1, 2, 3], 60.0)
+    e = graphs.expected_signal(sc.network, sc.names)
+    p = 1 - sc.network.dropout_probability
+    assert graphs.mu(e, 1.0) == pytest.approx(p)  # E[L̄] = p L̄_complete, λ_min = p·n
+    worst = min(graphs.mu(s, 1.0) for s in sigs)
+    assert 0 < worst < p
+    # One update can lose every link: μ at one update period is 0 for some sample.
+    assert min(graphs.mu(s, 0.1) for s in sigs) == 0.0
+
+
+# ---------------------------------------------------------------- error dynamics
+def test_error_dynamics_from_blocks_match_appendix_a():
+    """The blocks' error dynamics, in the paper's x̄_TC = S x_TC, are Eq. 30 (homogeneous part)."""
+    n, leaders, a, b, k = 4, [0], 1.75, 4.25, 0.6
+    model = CoordinationModel(n, leaders, a, b, k)
+    A = adj(n, [(0, 1), (1, 2), (2, 3), (0, 3)])
+    ed = model.error_dynamics(A)
+    assert ed.invariance_residual < 1e-12
+    S = paper_coordinates(n, leaders, a, b, k)
+    Abar = S @ ed.A @ np.linalg.inv(S)
+    Q = graphs.helmert_q(n)
+    L = graphs.laplacian(A)
+    Lb = Q @ L @ Q.T
+    C = np.eye(n)[:, 1:]
+    m = n - 1
+    # Eq. 30 (typed here only to check the blocks against the paper).
+    r1 = np.hstack([-(a / b) * Lb + (b * k / a) * Q @ C @ C.T @ Q.T, (a / b) * Lb @ Q,
+                    b * Q @ C])
+    r2 = np.hstack([-(a / b) * L @ Q.T + (b * k / a) * C @ C.T @ Q.T,
+                    -(b * np.eye(n) - (a / b) * L), b * C])
+    CQQC = C.T @ Q.T @ Q @ C
+    r3 = np.hstack([-(b * k * k / (a * a)) * CQQC @ C.T @ Q.T, np.zeros((m, n)),
+                    -(k * b / a) * CQQC])
+    A30 = np.vstack([r1, r2, r3])
+    # The blocks' dynamics in the paper's coordinates are Eq. 30 entry by entry (with S's
+    # third block row as derived, see paper_coordinates).
+    np.testing.assert_allclose(Abar, A30, atol=1e-12)
+
+
+def test_single_graph_rate_is_spectral_abscissa_and_cqlf_reaches_it():
+    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
+    exact = -cert.spectral_abscissa(ed.A)
+    c = cert.best_common_rate([ed.A], ed.E, solver="clarabel")
+    assert 0.95 * exact <= c.rate <= exact + 1e-9
+    # Re-check independent of the certificate object: P ≻ 0 and AᵀP + PA + 2λP ⪯ 0.
+    P = c.P
+    assert np.linalg.eigvalsh(P)[0] > 0
+    assert np.linalg.eigvalsh(ed.A.T @ P + P @ ed.A + 2 * c.rate * P)[-1] <= 1e-9 * np.linalg.norm(P)
+
+
+def test_no_cqlf_for_chain_star_switching():
+    """Two connected graphs, yet no common quadratic V: the SDP says so instead of a rate."""
+    sc = load_scenario("diagrams/verify_5uav.yaml")
+    c_ = sc.coordination
+    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    s = graphs.schedule_signal(sc.network, sc.names)
+    modes = [model.error_dynamics(A).A for A in s.adjacency]
+    assert all(cert.spectral_abscissa(A) < 0 for A in modes)
+    c = cert.best_common_rate(modes, solver="clarabel")
+    assert c.rate == 0.0 and "no common quadratic" in c.message
+    exact = cert.exact_periodic_rate(modes, s.durations)["rate"]
+    sw = cert.best_switching_rate(modes, s.durations, upper=exact)
+    assert 0.5 * exact <= sw.rate <= exact + 1e-9
+
+
+def test_periodic_certificate_for_disconnected_modes():
+    model = CoordinationModel(4, [0], 1.75, 4.25, 0.6)
+    dyn = [model.error_dynamics(A) for A in FOUR.adjacency]
+    modes = [d.A for d in dyn]
+    # Each mode is only marginally stable: no common quadratic Lyapunov function.
+    assert all(cert.spectral_abscissa(A) > -1e-9 for A in modes)
+    assert cert.best_common_rate(modes).rate == 0.0
+    exact = cert.exact_periodic_rate(modes, FOUR.durations)["rate"]
+    c = cert.best_periodic_rate(modes, FOUR.durations, dyn[0].E, pieces=6, solver="clarabel",
+                                upper=exact, max_solves=5)
+    assert 0 < c.rate <= exact + 1e-9
+    assert cert.periodic_rate_of(c.P, cert._periodic_pieces(modes, FOUR.durations, 6)) >= c.rate
+
+
+def test_mean_square_certificate_paper_network():
+    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    h, keep = 0.1, 0.8
+    gp = cert.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
+    assert sum(p for _, p in gp) == pytest.approx(1.0)
+    trans = [expm(model.error_dynamics(A).A * h) for A, _ in gp]
+    probs = [p for _, p in gp]
+    exact = cert.exact_mean_square_rate(trans, probs, h)["rate"]
+    c = cert.best_mean_square_rate(trans, probs, h)
+    assert 0.9 * exact <= c.rate <= exact + 1e-9
+
+
+def test_expm_matches_series():
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(6, 6))
+    S, term = np.eye(6), np.eye(6)
+    for j in range(1, 60):
+        term = term @ A / j
+        S = S + term
+    np.testing.assert_allclose(expm(A), S, rtol=1e-10, atol=1e-10)
+
+
+# ---------------------------------------------------------------- Theorem 1
+def test_gamma_bar_as_printed_exceeds_true_rate():
+    """The printed γ̄_λ (extra 1/T) is not a lower bound: constant complete graph, small T."""
+    a, b, n, T = 1.75, 4.25, 3, 0.1
+    true_rate = (a / b) * n  # φ̇ = −(a/b)L̄φ with L̄ = nI
+    assert gamma_bar_lambda(a, b, n, 1.0, T) <= true_rate
+    assert gamma_bar_lambda(a, b, n, 1.0, T, as_printed=True) > true_rate
+
+
+def test_theorem1_constants_and_lmi32():
+    kw = dict(gamma_dot_max=0.3, gamma_ddot_max=0.1, gamma_dot_d_max=0.25,
+              gamma_ddot_d_max=0.1, x0_norm=0.5)
+    th = theorem1(3, 1, 1.75, 4.25, 0.6, 1.0, 0.5, **kw)
+    assert th.c3 == pytest.approx(0.6 / 1.75)
+    assert th.beta == pytest.approx(2 * th.c3 / th.gamma_bar_lambda)
+    assert th.lambda_tc < th.lambda_tc_bound
+    np.testing.assert_allclose(np.linalg.eigvalsh(th.lmi_32), th.lmi_32_eigenvalues)
+    assert th.lmi_32_holds == (th.lmi_32_eigenvalues[0] >= 0)
+    assert th.kappa1 >= 1 and th.kappa2 > 0
+    assert th.condition_19
+    # Appendix B claims (32) holds with a = b/n, k = γ̄_λ/(4bn) "for sufficiently large b".
+    # It does not: the Schur complement of M33 = 2ab/k in M11 is c̄₃(1 − bk/(aγ̄)) − M13²/M33
+    # with M13²/M33 ≥ 2b c̄₃, negative for every b ≥ 1/2.
+    for b in (4.0, 40.0, 400.0):
+        g = appendix_b_gains(3, b, 1.0, 0.5)
+        th2 = theorem1(3, 1, g["a"], b, g["k"], 1.0, 0.5, **kw)
+        assert not th2.lmi_32_holds and th2.lmi_32_eigenvalues[0] < 0
+        M = th2.M
+        assert M[0, 0] - M[0, 2] ** 2 / M[2, 2] < 0
+
+
+# ---------------------------------------------------------------- SOS
+def test_tracker_sos_holds_on_small_set_fails_with_backward_equilibrium():
+    sc = load_scenario("diagrams/paper_3uav.yaml")
+    ok = sos.tracker_decrease(sc.tracker, sc.limits, 1.5, radius=1.0,
+                              heading_max=math.radians(45), omega_r_max=0.1)
+    assert ok.holds and ok.margin > 0
+    assert ok.details["sampled_min_minus_Vdot_over_rho"] > ok.details["epsilon"]
+    bad = sos.tracker_decrease(sc.tracker, sc.limits, 1.5, radius=1.0, heading_max=math.pi)
+    assert not bad.holds
+
+
+def test_coordination_iss_sos_holds_below_rate_fails_above():
+    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
+    exact = -cert.spectral_abscissa(ed.A)
+    ok = sos.coordination_iss([ed.A], ed.E, 0.5 * exact)
+    assert ok.holds and ok.details["dissipation_max_eigenvalue"] < 0
+    assert ok.details["P_min_eigenvalue"] > 0
+    bad = sos.coordination_iss([ed.A], ed.E, 1.3 * exact)
+    assert not bad.holds
+
+
+# ---------------------------------------------------------------- verify (whole)
+@pytest.fixture(scope="module")
+def report_4uav():
+    from drake_mon.analysis.verify import verify
+    return verify(load_scenario("diagrams/verify_4uav_switching.yaml"))
+
+
+def test_verify_certified_between_closed_form_and_floquet(report_4uav):
+    r = report_4uav
+    assert r["stable"] and r["mu"] > 0
+    assert r["lambda_closed_form"] <= r["certified_rate"] <= r["exact_rate"] + 1e-9
+    assert r["certified_rate_kind"] == "periodic_piecewise_linear"
+    assert r["simulation"]["certified_bound_above_simulation"]
+    assert r["simulation"]["closed_form_bound_above_simulation"]
+    assert r["simulation"]["mu_of_run"] == pytest.approx(r["mu"], rel=1e-6)
+
+
+def test_verify_unstable_example_reported_unstable():
+    from drake_mon.analysis.verify import verify
+    r = verify(load_scenario("diagrams/unstable_example.yaml"))
+    assert r["mu"] > 0                      # the PE condition holds …
+    assert r["stable"] is False             # … but the law is unstable
+    assert r["exact_rate"] < 0 and r["certified_rate"] is None
+    assert any(m.startswith("UNSTABLE although the PE condition (9) holds")
+               for m in r["messages"])
+
+
+def test_verify_disconnected_schedule():
+    from drake_mon.analysis.verify import verify
+    r = verify(load_scenario("diagrams/verify_disconnected.yaml"))
+    assert r["mu"] == 0.0 and r["T"] is None and r["stable"] is False
+    assert any("μ = 0 because the union of all graphs is disconnected" in m
+               for m in r["messages"])
+
+
+def test_verify_paper_bound_above_simulation(tmp_path):
+    from drake_mon.cli import main
+    from drake_mon.files import read_json
+    assert main(["verify", "diagrams/paper_3uav.yaml", "-o", str(tmp_path)]) == 0
+    r = read_json(tmp_path / "verify.json")
+    for key in ("mu", "T", "lambda_closed_form", "kappa1", "kappa2", "condition_19",
+                "condition_20", "lmi_32_holds", "certified_rate", "certified_rate_solver",
+                "exact_rate", "stable", "messages"):
+        assert key in r
+    assert r["exact_rate"] is None          # a random dropout process is not periodic
+    assert r["simulation"]["closed_form_bound_above_simulation"] is True
+    assert r["certified_rate"] >= r["lambda_closed_form"]
+    assert (tmp_path / r["figure"]).stat().st_size > 10000
