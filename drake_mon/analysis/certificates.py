@@ -364,6 +364,32 @@ def switching_rate_of(Ps, Phis, durations) -> float:
     return best
 
 
+def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves):
+    """Bisection on the decay rate λ in (0, hi] for an SDP family.
+
+    ``solve(λ)`` returns (certificate or None, solver name, status) for the SDP at the trial
+    rate λ (asked with a small over-shoot, λ(1 + rel_tol/4)); ``rate_of(certificate)`` re-checks
+    the rate the returned certificate proves, numerically — a trial counts as certified only
+    when that re-check reaches it. Returns (best (rate, certificate, name, status) or None,
+    solves, (name, status) of the last solve).
+    """
+    lo, best, solves, last = 0.0, None, 0, ("", "")
+    trial = 0.5 * hi
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        cert, name, status = solve(trial * (1 + rel_tol / 4))
+        solves += 1
+        last = (name, status)
+        proved = rate_of(cert) if cert is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, cert, name, status)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    return best, solves, last
+
+
 def best_switching_rate(modes, durations, solver="auto", rel_tol=0.02, max_solves=10,
                         upper=None) -> Certificate:
     """A periodic Lyapunov function sampled at the switching instants (cheap for large fleets).
@@ -404,20 +430,8 @@ def best_switching_rate(modes, durations, solver="auto", rel_tol=0.02, max_solve
         Pv = [_sym(P.value(result)) for P in Ps] if result.is_success() else None
         return Pv, name, status
 
-    lo, best, solves, last = 0.0, None, 0, ("", "")
-    trial = 0.5 * hi
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
-        Ps, name, status = solve(trial * (1 + rel_tol / 4))
-        solves += 1
-        last = (name, status)
-        proved = switching_rate_of(Ps, Phis, durations) if Ps is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, Ps, name, status)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
+    best, solves, last = _bisect_rate(solve, lambda Ps: switching_rate_of(Ps, Phis, durations),
+                                      hi, rel_tol, max_solves)
     seconds = time.perf_counter() - start
     if best is None:
         return Certificate("switching_instants", 0.0, -math.inf, None, last[0], last[1],
@@ -548,33 +562,24 @@ def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=
         return Certificate("mean_square", 0.0, -math.inf, None, "", "not attempted", 0,
                            time.perf_counter() - start,
                            message="the exact mean-square rate is ≤ 0: E‖e‖² does not decay")
-    lo, best, solves, last = 0.0, None, 0, ("", "")
-    trial = 0.5 * hi
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+    def solve(rate):
         prog = MathematicalProgram()
         P = prog.NewSymmetricContinuousVariables(N, "P")
         t = prog.NewContinuousVariables(1, "t")[0]
         prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
         prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
         vecP = P.reshape(-1, order="F")
-        rho2 = math.exp(-2 * trial * (1 + rel_tol / 4) * h)
+        rho2 = math.exp(-2 * rate * h)
         with np.errstate(invalid="ignore"):
             R = (K @ vecP).reshape(N, N, order="F")
             R = 0.5 * (R + R.T)
             prog.AddPositiveSemidefiniteConstraint(rho2 * P - R)
         prog.AddLinearCost(t)
         result, name, status = _solve(prog, solver, N)
-        solves += 1
-        last = (name, status)
-        Pv = _sym(result.GetSolution(P)) if result.is_success() else None
-        proved = ms_rate_of(Pv, K, h) if Pv is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, Pv, name, status)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
+        return (_sym(result.GetSolution(P)) if result.is_success() else None), name, status
+
+    best, solves, last = _bisect_rate(solve, lambda Pv: ms_rate_of(Pv, K, h), hi, rel_tol,
+                                      max_solves)
     seconds = time.perf_counter() - start
     if best is None:
         return Certificate("mean_square", 0.0, -math.inf, None, last[0], last[1], solves,
