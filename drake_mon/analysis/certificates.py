@@ -193,6 +193,33 @@ def iss_constants(P, rate, E):
             float(np.linalg.norm(half @ np.asarray(E, float)) / (rate * math.sqrt(w[0]))))
 
 
+def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, solves=0,
+                 last=("", "")):
+    """Bisection on the decay rate λ in (0, hi] for an SDP family.
+
+    ``solve(λ)`` returns (certificate or None, solver name, status) for the SDP at the trial
+    rate λ (asked with a small over-shoot, λ(1 + rel_tol/4)); ``rate_of(certificate)`` re-checks
+    the rate the returned certificate proves, numerically — a trial counts as certified only
+    when that re-check reaches it. ``lo``, ``best``, ``solves``, ``last`` continue a search
+    already started. Returns (best (rate, certificate, name, status) or None, solves,
+    (name, status) of the last solve).
+    """
+    trial = 0.5 * (lo + hi)
+    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
+        cert, name, status = solve(trial * (1 + rel_tol / 4))
+        solves += 1
+        last = (name, status)
+        proved = rate_of(cert) if cert is not None else -math.inf
+        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
+            lo = max(lo, min(proved, hi))
+            if best is None or proved > best[0]:
+                best = (proved, cert, name, status)
+        else:
+            hi = trial
+        trial = 0.5 * (lo + hi)
+    return best, solves, last
+
+
 def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
                      max_solves: int = 14) -> Certificate:
     """Bisection on λ for the largest rate a common quadratic Lyapunov function certifies.
@@ -223,20 +250,10 @@ def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
                                f"(infeasible at λ = {1e-3 * hi:.3g}): arbitrary switching "
                                "among them is not proved stable"))
     lo = cqlf_rate_of(P, modes)
-    best = (lo, P, name, status)
-    trial = 0.5 * (lo + hi)
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
-        P, name, status = common_lyapunov(modes, trial * (1 + rel_tol / 4), solver)
-        solves += 1
-        last_name, last_status = name, status
-        proved = cqlf_rate_of(P, modes) if P is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, P, name, status)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
+    best, solves, (last_name, last_status) = _bisect_rate(
+        lambda rate: common_lyapunov(modes, rate, solver), lambda P: cqlf_rate_of(P, modes),
+        hi, rel_tol, max_solves, lo=lo, best=(lo, P, name, status), solves=solves,
+        last=(name, status))
     seconds = time.perf_counter() - start
     if best is None:
         return Certificate("common_quadratic", 0.0, -math.inf, None, last_name, last_status,
@@ -319,26 +336,17 @@ def best_periodic_rate(modes, durations, E=None, pieces=4, solver="auto", rel_to
         return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, "",
                            "not attempted", 0, time.perf_counter() - start,
                            message="the exact Floquet rate is ≤ 0: nothing to certify")
-    lo, best, solves, last = 0.0, None, 0, ("", "")
-    trial = 0.5 * hi
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
-        Ps, plist, name, status = periodic_lyapunov(modes, durations, trial * (1 + rel_tol / 4),
-                                                    pieces, solver)
-        solves += 1
-        last = (name, status)
-        proved = periodic_rate_of(Ps, plist) if Ps is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, Ps, name, status, plist)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
+    def solve(rate):
+        Ps, plist, name, status = periodic_lyapunov(modes, durations, rate, pieces, solver)
+        return ((Ps, plist) if Ps is not None else None), name, status
+
+    best, solves, last = _bisect_rate(solve, lambda c: periodic_rate_of(*c), hi, rel_tol,
+                                      max_solves)
     seconds = time.perf_counter() - start
     if best is None:
         return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, last[0], last[1],
                            solves, seconds, message="no trial rate was certified")
-    rate, Ps, name, status, plist = best
+    rate, (Ps, plist), name, status = best
     lmin = min(np.linalg.eigvalsh(P)[0] for P in Ps)
     lmax = max(np.linalg.eigvalsh(P)[-1] for P in Ps)
     margin = 2 * (periodic_rate_of(Ps, plist) - rate) * lmin / lmax
@@ -362,32 +370,6 @@ def switching_rate_of(Ps, Phis, durations) -> float:
         top = float(generalized_eigvalsh(R, Ps[j])[-1])
         best = min(best, -math.log(top) / (2 * durations[j]) if top > 0 else math.inf)
     return best
-
-
-def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves):
-    """Bisection on the decay rate λ in (0, hi] for an SDP family.
-
-    ``solve(λ)`` returns (certificate or None, solver name, status) for the SDP at the trial
-    rate λ (asked with a small over-shoot, λ(1 + rel_tol/4)); ``rate_of(certificate)`` re-checks
-    the rate the returned certificate proves, numerically — a trial counts as certified only
-    when that re-check reaches it. Returns (best (rate, certificate, name, status) or None,
-    solves, (name, status) of the last solve).
-    """
-    lo, best, solves, last = 0.0, None, 0, ("", "")
-    trial = 0.5 * hi
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
-        cert, name, status = solve(trial * (1 + rel_tol / 4))
-        solves += 1
-        last = (name, status)
-        proved = rate_of(cert) if cert is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, cert, name, status)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
-    return best, solves, last
 
 
 def best_switching_rate(modes, durations, solver="auto", rel_tol=0.02, max_solves=10,

@@ -446,8 +446,17 @@ def verify_command(args):
         data = {k: v for k, v in report.items() if not k.startswith("_")}
         data["figure"] = fig.name if fig else None
         write_json(out / "verify.json", data)
-    verdict = "stable" if report["stable"] else "NOT stable"
-    rate = report["certified_rate"]
-    print(f"verify {scenario.name}: {verdict}; μ = {report['mu']:.4g} (T = {report['T']}); "
-          f"λ_TC = {report['lambda_closed_form']}; certified rate = {rate}; exact rate = "
-          f"{report['exact_rate']}; wrote {Path(args.output) / 'verify.json'}")
+    if report["stable"]:
+        verdict = "stable"
+    elif any(m.startswith(("UNSTABLE", "NOT asymptotically")) for m in report["messages"]):
+        verdict = "UNSTABLE"
+    else:
+        verdict = "stability not certified"
+
+    def fmt(x):
+        return "none" if x is None else f"{x:.4g}"  # noqa: E731
+
+    print(f"verify {scenario.name}: {verdict}; μ = {fmt(report['mu'])} (T = {fmt(report['T'])} s); "
+          f"λ_TC = {fmt(report['lambda_closed_form'])} 1/s; certified rate = "
+          f"{fmt(report['certified_rate'])} 1/s; exact rate = {fmt(report['exact_rate'])} 1/s; "
+          f"wrote {Path(args.output) / 'verify.json'}")
