@@ -454,7 +454,7 @@ def verify_command(args):
         verdict = "stability not certified"
 
     def fmt(x):
-        return "none" if x is None else f"{x:.4g}"  # noqa: E731
+        return "none" if x is None else f"{x:.4g}"
 
     print(f"verify {scenario.name}: {verdict}; μ = {fmt(report['mu'])} (T = {fmt(report['T'])} s); "
           f"λ_TC = {fmt(report['lambda_closed_form'])} 1/s; certified rate = "
