@@ -207,3 +207,19 @@ def test_diagram_names_every_system_and_port(paper):
     for system in diagram.GetSystems():
         for i in range(system.num_input_ports()):
             assert system.get_input_port(i).get_name()
+
+
+@pytest.mark.skipif(__import__("shutil").which("dot") is None,
+                    reason="Graphviz 'dot' is not installed (make test installs it with apt-get)")
+def test_diagram_command_writes_a_stamped_svg(tmp_path, paper, paper_plan):
+    from drake_mon.planning import save_plan
+    save_plan(paper_plan, paper, tmp_path / "plan")
+    out = tmp_path / "mission.svg"
+    assert cli.main(["diagram", "diagrams/paper_3uav.yaml", "-o", str(out), "--plan",
+                     str(tmp_path / "plan" / "plan.npz")]) == 0
+    text = out.read_text()
+    assert text.lstrip().startswith("<?xml") or "<svg" in text
+    assert "uav3/pace" in text and "gamma_dot_d" in text
+    assert stamped_digest(out) == stamped_digest("diagrams/paper_3uav.svg")
+    assert cli.main(["diagram", "diagrams/paper_3uav.yaml", "-o", str(tmp_path / "x.bmp"),
+                     "--plan", str(tmp_path / "plan" / "plan.npz")]) == 2
