@@ -67,7 +67,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     model = TargetModel(scenario.target)
     builder = DiagramBuilder()
 
-    target = builder.AddSystem(Target("target", model))
+    target = Target("target", model).add_to(builder)
 
     agents, trackers, uavs = [], [], []
     for i, name in enumerate(names):
@@ -75,10 +75,10 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
             agent = CoordinationAgent(f"{name}/coordination", i, i in leaders, c.a, c.b, c.k)
         else:
             agent = NominalTiming(f"{name}/coordination")
-        agents.append(builder.AddSystem(agent))
-        trackers.append(builder.AddSystem(
-            Tracker(f"{name}/tracker", plan, i, scenario.tracker, scenario.limits)))
-        uavs.append(builder.AddSystem(Uav(f"{name}/uav")))
+        agents.append(agent.add_to(builder))
+        trackers.append(
+            Tracker(f"{name}/tracker", plan, i, scenario.tracker, scenario.limits).add_to(builder))
+        uavs.append(Uav(f"{name}/uav").add_to(builder))
         builder.Connect(agents[i].GetOutputPort("gamma"), trackers[i].GetInputPort("gamma"))
         builder.Connect(agents[i].GetOutputPort("gamma_dot"),
                         trackers[i].GetInputPort("gamma_dot"))
@@ -110,7 +110,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                 model, scenario.target.sensor_rate, scenario.target.sensor_noise, seed,
                 SENSOR_STREAM + ell, scenario.target.sensor_smoothing))
             timer.set_name(f"{names[i]}/target_timer")
-            pace = builder.AddSystem(PacePI(f"{names[i]}/pace", c.kp, c.ki, c.gamma_dot_d_max))
+            pace = PacePI(f"{names[i]}/pace", c.kp, c.ki, c.gamma_dot_d_max).add_to(builder)
             builder.Connect(target.GetOutputPort("target_position"),
                             timer.GetInputPort("target_position"))
             builder.Connect(timer.GetOutputPort("gamma_t_sample"),
@@ -159,16 +159,17 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
     """γ_i(0), γ̇_i(0) = 1, χ_I(0) = 1; UAV poses = planned start + offsets; target at s = 0."""
     for i, v in enumerate(scenario.vehicles):
         agent = handles.agents[i]
-        agent.set_state(diagram.GetMutableSubsystemContext(agent, context),
+        agent.set_state(diagram.GetMutableSubsystemContext(agent.system, context),
                         agent.initial_state(v.initial_gamma))
         p0 = plan.evaluate([0.0], 0, vehicles=[i])[0, 0]
         d0 = plan.evaluate([0.0], 1, vehicles=[i])[0, 0]
         psi0 = np.arctan2(d0[1], d0[0])
         dx, dy, dpsi = v.initial_pose_offset
         uav = handles.uavs[i]
-        uav.set_state(diagram.GetMutableSubsystemContext(uav, context),
+        uav.set_state(diagram.GetMutableSubsystemContext(uav.system, context),
                       [p0[0] + dx, p0[1] + dy, psi0 + dpsi])
-    handles.target.set_state(diagram.GetMutableSubsystemContext(handles.target, context), [0.0])
+    handles.target.set_state(
+        diagram.GetMutableSubsystemContext(handles.target.system, context), [0.0])
     for timer in handles.timers:
         timer.set_initial(diagram.GetMutableSubsystemContext(timer, context), 0.0)
     if handles.network is not None:

@@ -116,9 +116,9 @@ def test_tracker_block_matches_plan_reference(paper):
 def test_tracker_converges_from_an_offset(paper):
     plan = offset_path_plan(paper)
     builder = DiagramBuilder()
-    timing = builder.AddSystem(NominalTiming("timing"))
-    tracker = builder.AddSystem(Tracker("tr", plan, 1, paper.tracker, paper.limits))
-    uav = builder.AddSystem(Uav("uav"))
+    timing = NominalTiming("timing").add_to(builder)
+    tracker = Tracker("tr", plan, 1, paper.tracker, paper.limits).add_to(builder)
+    uav = Uav("uav").add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
     builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
@@ -127,11 +127,12 @@ def test_tracker_converges_from_an_offset(paper):
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
     p0 = plan.evaluate([0.0], 0, vehicles=[1])[0, 0]
-    uav.set_state(diagram.GetMutableSubsystemContext(uav, ctx), [p0[0] - 2.0, p0[1] + 3.0, 0.5])
+    uav.set_state(diagram.GetMutableSubsystemContext(uav.system, ctx),
+                  [p0[0] - 2.0, p0[1] + 3.0, 0.5])
     errors = []
     for t in (0.0, 20.0, 60.0):
         sim.AdvanceTo(t)
-        pose = uav.GetOutputPort("pose").Eval(diagram.GetSubsystemContext(uav, ctx))
+        pose = uav.GetOutputPort("pose").Eval(diagram.GetSubsystemContext(uav.system, ctx))
         target = plan.evaluate([t], 0, vehicles=[1])[0, 0]
         errors.append(np.hypot(*(target - pose[:2])))
     assert errors[0] > 3.5
@@ -273,7 +274,7 @@ def _model(speed_changes=()):
 def test_target_moves_along_path_with_true_profile():
     model = _model([SpeedChange(time=10.0, speed=1.5, ramp=4.0)])
     target = Target("target", model)
-    sim = Simulator(target)
+    sim = Simulator(target.system)
     sim.AdvanceTo(30.0)
     ctx = sim.get_context()
     s = model.true.distance(30.0)
@@ -287,7 +288,7 @@ def test_target_moves_along_path_with_true_profile():
 def test_target_timer_recovers_gamma_t():
     model = _model([SpeedChange(time=5.0, speed=1.2, ramp=4.0)])
     builder = DiagramBuilder()
-    target = builder.AddSystem(Target("target", model))
+    target = Target("target", model).add_to(builder)
     timer = builder.AddSystem(TargetTimer(model, rate=10.0, noise=0.0, seed=1, stream=0))
     builder.Connect(target.GetOutputPort("target_position"),
                     timer.GetInputPort("target_position"))

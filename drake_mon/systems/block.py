@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.symbolic import Expression, Variable
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 
@@ -93,7 +93,32 @@ class SymbolicLaw:
         return inputs, outputs
 
 
-class SymbolicBlock(Diagram):
+class Block:
+    """A block of the mission diagram: a plain Drake ``Diagram`` (``self.system``, made by
+    ``DiagramBuilder.Build()``) plus what the block knows about itself.
+
+    Not a Python subclass of Diagram on purpose: pydrake 1.51 never frees Python-subclassed
+    systems (drake#22515, #23930; measured here ~65 KB per block), while a Diagram built by
+    ``Build()`` from C++ systems is freed normally. (A mission diagram as a whole still leaks,
+    ~3.5 MB, through its two Python LeafSystems, the sensor and the network.) The
+    System API (``GetInputPort``, ``CreateDefaultContext``, ``EvalTimeDerivatives``, …) is
+    delegated to ``self.system``; add a block to a builder with :meth:`add_to`, and use
+    ``block.system`` where Drake wants the System itself (``GetMutableSubsystemContext``,
+    ``Simulator``).
+    """
+
+    def add_to(self, builder):
+        """Adds the block's Diagram to ``builder``; returns the block."""
+        builder.AddSystem(self.system)
+        return self
+
+    def __getattr__(self, name):
+        if name == "system":
+            raise AttributeError(name)
+        return getattr(self.system, name)
+
+
+class SymbolicBlock(Block):
     """A named Diagram around one SymbolicVectorSystem law (see :class:`SymbolicLaw`).
 
     Args:
@@ -108,7 +133,6 @@ class SymbolicBlock(Diagram):
 
     def __init__(self, name: str, *, inputs: dict = None, outputs: dict = None, state=(),
                  dynamics=(), time: Variable | None = None, law: SymbolicLaw | None = None):
-        Diagram.__init__(self)
         if law is None:
             law = SymbolicLaw(name + "/law", inputs=inputs, outputs=outputs, state=state,
                               dynamics=dynamics, time=time)
@@ -123,13 +147,13 @@ class SymbolicBlock(Diagram):
             builder.ExportInput(port, port_name)
         for port_name, port in out_ports.items():
             builder.ExportOutput(port, port_name)
-        builder.BuildInto(self)
-        self.set_name(name)
+        self.system = builder.Build()
+        self.system.set_name(name)
         self.law = law.system
 
     def law_context(self, context):
         """The law's (sub)context inside a context of this block."""
-        return self.GetMutableSubsystemContext(self.law, context)
+        return self.system.GetMutableSubsystemContext(self.law, context)
 
     def set_state(self, context, x):
         """Sets the block's continuous state (no-op for a stateless block)."""

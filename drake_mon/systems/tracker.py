@@ -27,10 +27,10 @@ p_i'(γ_i) [m/s], p_i''(γ_i) [m/s²]).
 from __future__ import annotations
 
 from pydrake.symbolic import cos, max as sym_max, min as sym_min, sin, sqrt
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder
 
 from drake_mon.path import SYMBOLIC
-from drake_mon.systems.block import SymbolicLaw, variables
+from drake_mon.systems.block import Block, SymbolicLaw, variables
 
 
 def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
@@ -76,7 +76,7 @@ def control_law(name: str, gains, limits) -> SymbolicLaw:
                        outputs={"command": [v, omega]})
 
 
-class Tracker(Diagram):
+class Tracker(Block):
     """Virtual target tracking of vehicle ``vehicle`` of ``plan`` (Problem 2).
 
     In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω) and ``reference``
@@ -84,7 +84,6 @@ class Tracker(Diagram):
     """
 
     def __init__(self, name: str, plan, vehicle: int, gains, limits):
-        Diagram.__init__(self)
         builder = DiagramBuilder()
         self.reference = reference_law(name + "/reference", plan, vehicle)
         self.control = control_law(name + "/control", gains, limits)
@@ -96,5 +95,5 @@ class Tracker(Diagram):
         builder.ExportInput(ctrl_in["gamma_dot"], "gamma_dot")
         builder.ExportOutput(ctrl_out["command"], "command")
         builder.ExportOutput(ref_out["reference"], "reference")
-        builder.BuildInto(self)
-        self.set_name(name)
+        self.system = builder.Build()
+        self.system.set_name(name)
