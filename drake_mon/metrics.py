@@ -143,9 +143,10 @@ def evaluate_mission(log, plan, scenario) -> dict:
     bound17 = _violation(log.gamma_dot_d, 1 - c.gamma_dot_d_max, 1 + c.gamma_dot_d_max, t)
     bound18 = _violation(gdd_d, -c.gamma_ddot_d_max, c.gamma_ddot_d_max, t)
     j_min = np.unravel_index(np.argmin(dist), dist.shape)
+    # The target's virtual time at the end, from its true abscissa (known to the monitor).
     model = TargetModel(scenario.target)
-    true_gamma_t = model.eta_t(model.normalized_abscissa(
-        np.array([model.path.project(p) for p in log.target_position[::10]])))
+    true_gamma_t_end = float(model.eta_t(model.normalized_abscissa(
+        model.true.distance(t[-1]))))
 
     # Pace convergence after the target's last speed change.
     changes = scenario.target.speed_changes
@@ -173,7 +174,7 @@ def evaluate_mission(log, plan, scenario) -> dict:
         "coordinated_at": float(t[coordinated[0]]) if len(coordinated) else None,
         "stays_coordinated_from": stays,
         "pace_error_max_after_speed_change": float(pace_error.max()) if pace_error.size else None,
-        "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t[-1]).max()),
+        "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t_end).max()),
         "bound_4": bound4,
         "bound_5": bound5,
         "bound_5_after_transient": bound5_after,

@@ -89,10 +89,6 @@ class Network(LeafSystem):
         index = np.searchsorted(starts, tau + 1e-9, side="right") - 1
         return masks[np.clip(index, 0, len(starts) - 1)]
 
-    def topology_at(self, t: float) -> np.ndarray:
-        """Upper-triangle mask of the topology's graph in force at time t (before dropouts)."""
-        return self._topology_of_times([t])[0]
-
     def links_at(self, k: int) -> np.ndarray:
         """Upper-triangle bool mask of the links that carry a message at update k."""
         block, row = divmod(int(k), _BLOCK)

@@ -47,9 +47,6 @@ class TargetTimer(LeafSystem):
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
 
-    def initial_sample(self, gamma0: float = 0.0):
-        return [gamma0, 1.0, 0.0]
-
     def set_initial(self, context, target_abscissa: float):
         """Starts the estimate at the target's initial abscissa, nominal rate."""
         gamma0 = target_abscissa / self._model.nominal.nominal_speed
