@@ -1,18 +1,33 @@
 """The mission diagram (Sections II.B–V) and its simulation.
 
-``build_mission_diagram(scenario, plan)`` wires, in one ``DiagramBuilder``: the Target; per
-leader a TargetTimer (its sensor) and a PacePI (Eq. 23); the Network; per vehicle a
-CoordinationAgent (Eq. 13), a Tracker (Problem 2) and a Uav (Dubins car); and VectorLogSinks
-for every signal of the mission log. ``simulate(scenario, plan, seed=...)`` runs it with
-Drake's Simulator (configured by ``scenario.simulator``) and returns a :class:`MissionLog`.
+``build_mission_diagram(scenario, plan)`` wires, in one ``DiagramBuilder``, the blocks of the
+paper, each one Drake system for the whole fleet (Drake's cost per system and evaluation
+grows with the number of systems in a Diagram, the cost of one vectorized law only with its
+expressions: benchmarks/RESULTS.md, "Simulation"):
 
-Signals (all names are port names):
+    target          Target (the true target; logged)
+    target_timers   the leaders' sensors (TargetTimer's sample sequence, replayed)
+    pace            PacePI of every leader (Eq. 23)
+    network         NetworkDelivery: the Network's graph sequence, sampled or continuous
+    coordination    TimeCoordination (Eq. 13/14) — or NominalTiming without coordination
+    tracker         Tracker (Problem 2) of every vehicle
+    uav             Uav: the fleet's Dubins cars
 
-    Target.target_position ─> TargetTimer_ℓ.target_position ─ gamma_t_sample ─> PacePI_ℓ
-    Agent_i.{gamma, gamma_dot} ─> buses (Multiplexers) ─> Network.{gamma, gamma_dot}
-    Network.messages ─> inbox (Demultiplexer) ─> Agent_i.messages
-    PacePI_ℓ.gamma_dot_d ─> Agent_ℓ.gamma_dot_d                          (leaders)
-    Agent_i.{gamma, gamma_dot} ─> Tracker_i ─ command ─> Uav_i ─ pose ─> Tracker_i.pose
+and a VectorLogSink per fleet-wide signal of the mission log. ``simulate(scenario, plan,
+seed=...)`` runs it with Drake's Simulator (configured by ``scenario.simulator``) and returns a
+:class:`MissionLog`; :class:`Mission` holds the built diagram, its simulator and context for
+callers that drive the simulation themselves (a monitor that ends the run, a tracker whose
+plan changes at an event).
+
+Signals (all names are port names; n vehicles, n_l leaders):
+
+    target_timers.gamma_t_sample (3 n_l) ─> pace.gamma_t_sample
+    coordination.gamma ─> leaders (MatrixGain) ─> pace.gamma;  pace.gamma_dot_d ─> coordination
+    coordination.{gamma, gamma_dot} ─> network ─ messages ─> coordination.messages
+    coordination.{gamma, gamma_dot} ─> tracker ─ command ─> uav ─ pose ─> tracker.pose
+
+Python runs while the diagram is built (the sequences of the sensors and of the network are
+computed then) and never during the simulation.
 """
 
 from __future__ import annotations
@@ -23,14 +38,16 @@ import time as _time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, VectorLogSink
+from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
 from drake_mon.scenario import Scenario
-from drake_mon.systems.coordination import CoordinationAgent, NominalTiming
+from drake_mon.systems.coordination import NominalTiming, TimeCoordination
+from drake_mon.systems.delivery import NetworkDelivery
 from drake_mon.systems.network import Network
 from drake_mon.systems.pace import PacePI
+from drake_mon.systems.sequence import Sequence
 from drake_mon.systems.target import Target
 from drake_mon.systems.target_timer import TargetTimer
 from drake_mon.systems.tracker import Tracker
@@ -41,87 +58,84 @@ SENSOR_STREAM = 10  # noise stream of leader ℓ's sensor: SENSOR_STREAM + ℓ
 
 @dataclasses.dataclass
 class MissionHandles:
-    """The systems of a mission diagram, for setting initial conditions and reading logs."""
+    """The blocks of a mission diagram, for setting initial conditions and reading logs."""
 
     target: Target
+    coordination: object
+    """TimeCoordination, or NominalTiming without coordination."""
+    tracker: Tracker
+    uav: Uav
+    network: Network | None
+    """The graph process (None without coordination); ``delivery`` replays it."""
+    delivery: NetworkDelivery | None
     timers: list
-    paces: list
-    network: Network
-    agents: list
-    trackers: list
-    uavs: list
+    """The leaders' TargetTimers (their sample sequences are replayed by ``sensors``)."""
+    sensors: Sequence | None
+    pace: PacePI | None
     logs: dict
-    coordination: bool
+    coordinated: bool
+    t_end: float
+
+
+def leader_timers(scenario: Scenario, model: TargetModel, seed: int) -> list:
+    """The TargetTimer of each leader (leader ℓ draws its noise from SENSOR_STREAM + ℓ)."""
+    t = scenario.target
+    return [TargetTimer(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
+                        t.sensor_smoothing) for ell in range(len(scenario.leaders))]
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
-                          coordination: bool = True):
-    """The mission Diagram and the handles of its systems.
+                          coordination: bool = True, t_end: float | None = None):
+    """The mission Diagram and the handles of its blocks.
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
-    (no network, no pace law): the ablation of the paper's Fig. 6.
+    (no network, no pace law): the ablation of the paper's Fig. 6. The sensor and network
+    sequences cover [0, t_end] (default: the scenario's duration).
     """
     seed = scenario.random_seed if seed is None else int(seed)
-    n, names, leaders = scenario.n, scenario.names, scenario.leaders
+    t_end = scenario.duration() if t_end is None else float(t_end)
+    n, leaders = scenario.n, scenario.leaders
     c = scenario.coordination
     model = TargetModel(scenario.target)
     builder = DiagramBuilder()
 
     target = Target("target", model).add_to(builder)
-
-    agents, trackers, uavs = [], [], []
-    for i, name in enumerate(names):
-        if coordination:
-            agent = CoordinationAgent(f"{name}/coordination", i, i in leaders, c.a, c.b, c.k)
-        else:
-            agent = NominalTiming(f"{name}/coordination")
-        agents.append(agent.add_to(builder))
-        trackers.append(
-            Tracker(f"{name}/tracker", plan, i, scenario.tracker, scenario.limits).add_to(builder))
-        uavs.append(Uav(f"{name}/uav").add_to(builder))
-        builder.Connect(agents[i].GetOutputPort("gamma"), trackers[i].GetInputPort("gamma"))
-        builder.Connect(agents[i].GetOutputPort("gamma_dot"),
-                        trackers[i].GetInputPort("gamma_dot"))
-        builder.Connect(trackers[i].GetOutputPort("command"), uavs[i].GetInputPort("command"))
-        builder.Connect(uavs[i].GetOutputPort("pose"), trackers[i].GetInputPort("pose"))
-
-    def bus(name, systems, port, size=1):
-        mux = builder.AddSystem(Multiplexer([size] * len(systems)))
-        mux.set_name(name)
-        for j, system in enumerate(systems):
-            builder.Connect(system.GetOutputPort(port), mux.get_input_port(j))
-        return mux.get_output_port(0)
-
-    gamma_bus = bus("gamma_bus", agents, "gamma")
-    gamma_dot_bus = bus("gamma_dot_bus", agents, "gamma_dot")
-    timers, paces, network = [], [], None
+    tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
+                      vehicles=range(n)).add_to(builder)
+    uav = Uav("uav", n).add_to(builder)
     if coordination:
-        network = builder.AddSystem(Network(scenario.network, names, seed))
-        network.set_name("network")
-        builder.Connect(gamma_bus, network.GetInputPort("gamma"))
-        builder.Connect(gamma_dot_bus, network.GetInputPort("gamma_dot"))
-        inbox = builder.AddSystem(Demultiplexer(4 * n, 4))
-        inbox.set_name("network/inbox")
-        builder.Connect(network.GetOutputPort("messages"), inbox.get_input_port(0))
-        for i in range(n):
-            builder.Connect(inbox.get_output_port(i), agents[i].GetInputPort("messages"))
-        for ell, i in enumerate(leaders):
-            timer = builder.AddSystem(TargetTimer(
-                model, scenario.target.sensor_rate, scenario.target.sensor_noise, seed,
-                SENSOR_STREAM + ell, scenario.target.sensor_smoothing))
-            timer.set_name(f"{names[i]}/target_timer")
-            pace = PacePI(f"{names[i]}/pace", c.kp, c.ki, c.gamma_dot_d_max).add_to(builder)
-            builder.Connect(target.GetOutputPort("target_position"),
-                            timer.GetInputPort("target_position"))
-            builder.Connect(timer.GetOutputPort("gamma_t_sample"),
-                            pace.GetInputPort("gamma_t_sample"))
-            builder.Connect(agents[i].GetOutputPort("gamma"), pace.GetInputPort("gamma"))
-            builder.Connect(pace.GetOutputPort("gamma_dot_d"),
-                            agents[i].GetInputPort("gamma_dot_d"))
-            timers.append(timer)
-            paces.append(pace)
+        timing = TimeCoordination("coordination", n, leaders, c.a, c.b, c.k).add_to(builder)
+    else:
+        timing = NominalTiming("coordination", n).add_to(builder)
+    builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
+    builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
+    builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
-    # ----- logging -----
+    network = delivery = sensors = pace = None
+    timers = []
+    if coordination:
+        network = Network(scenario.network, scenario.names, seed)
+        delivery = NetworkDelivery("network", network, t_end,
+                                   scenario.network.delivery).add_to(builder)
+        builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
+        builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
+        builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
+
+        timers = leader_timers(scenario, model, seed)
+        samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+        sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
+                           "gamma_t_sample").add_to(builder)
+        pace = PacePI("pace", c.kp, c.ki, c.gamma_dot_d_max, len(leaders)).add_to(builder)
+        pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
+        pick.set_name("leaders")
+        builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
+        builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
+        builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                        pace.GetInputPort("gamma_t_sample"))
+        builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
+
+    # ----- logging: one sink per fleet-wide signal -----
     period = 1.0 / scenario.log_rate
     logs = {}
 
@@ -131,51 +145,50 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         builder.Connect(port, sink.get_input_port())
         logs[name] = sink
 
-    log("gamma", gamma_bus)
-    log("gamma_dot", gamma_dot_bus)
-    log("uav_state", bus("pose_bus", uavs, "pose", 3))
-    log("uav_command", bus("command_bus", trackers, "command", 2))
+    log("gamma", timing.GetOutputPort("gamma"))
+    log("gamma_dot", timing.GetOutputPort("gamma_dot"))
+    log("uav_state", uav.GetOutputPort("pose"))
+    log("uav_command", tracker.GetOutputPort("command"))
     log("target_position", target.GetOutputPort("target_position"))
-    followers = [agents[i] for i in scenario.followers]
-    if coordination and followers:
-        log("chi_I", bus("chi_bus", followers, "chi_I"))
     if coordination:
-        log("gamma_dot_d", bus("gamma_dot_d_bus", paces, "gamma_dot_d"))
-        log("saturated", bus("saturation_bus", paces, "saturated"))
-        samples = bus("gamma_t_bus", timers, "gamma_t_sample", 3)
-        pick = builder.AddSystem(MatrixGain(np.kron(np.eye(len(timers)), [[1.0, 0.0, 0.0]])))
-        pick.set_name("gamma_t_pick")
-        builder.Connect(samples, pick.get_input_port())
-        log("gamma_t", pick.get_output_port())
+        if scenario.followers:
+            log("chi_I", timing.GetOutputPort("chi_I"))
+        log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
+        log("saturated", pace.GetOutputPort("saturated"))
+        log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
 
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
-    handles = MissionHandles(target, timers, paces, network, agents, trackers, uavs, logs,
-                             coordination)
+    handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
+                             pace, logs, coordination, t_end)
     return diagram, handles
 
 
+def initial_poses(scenario: Scenario, plan) -> np.ndarray:
+    """(n, 3): each UAV's planned start pose plus the scenario's offset."""
+    p0 = plan.evaluate([0.0], 0)[:, 0]
+    d0 = plan.evaluate([0.0], 1)[:, 0]
+    offsets = np.array([v.initial_pose_offset for v in scenario.vehicles], float)
+    return np.column_stack([p0[:, 0], p0[:, 1], np.arctan2(d0[:, 1], d0[:, 0])]) + offsets
+
+
 def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
-    """γ_i(0), γ̇_i(0) = 1, χ_I(0) = 1; UAV poses = planned start + offsets; target at s = 0."""
-    for i, v in enumerate(scenario.vehicles):
-        agent = handles.agents[i]
-        agent.set_state(diagram.GetMutableSubsystemContext(agent.system, context),
-                        agent.initial_state(v.initial_gamma))
-        p0 = plan.evaluate([0.0], 0, vehicles=[i])[0, 0]
-        d0 = plan.evaluate([0.0], 1, vehicles=[i])[0, 0]
-        psi0 = np.arctan2(d0[1], d0[0])
-        dx, dy, dpsi = v.initial_pose_offset
-        uav = handles.uavs[i]
-        uav.set_state(diagram.GetMutableSubsystemContext(uav.system, context),
-                      [p0[0] + dx, p0[1] + dy, psi0 + dpsi])
-    handles.target.set_state(
-        diagram.GetMutableSubsystemContext(handles.target.system, context), [0.0])
-    for timer in handles.timers:
-        timer.set_initial(diagram.GetMutableSubsystemContext(timer, context), 0.0)
-    if handles.network is not None:
-        handles.network.set_initial(
-            diagram.GetMutableSubsystemContext(handles.network, context),
-            [v.initial_gamma for v in scenario.vehicles], np.ones(scenario.n))
+    """γ_i(0), γ̇_i(0) = 1, χ_I(0) = 1; UAV poses = planned start + offsets; target at s = 0;
+    the held sensor samples and messages as if their updates at t = 0 had just happened."""
+
+    def sub(block):
+        return diagram.GetMutableSubsystemContext(block.system, context)
+
+    gamma0 = np.array([v.initial_gamma for v in scenario.vehicles], float)
+    handles.coordination.set_state(sub(handles.coordination),
+                                   handles.coordination.initial_state(gamma0))
+    handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
+    handles.target.set_state(sub(handles.target), [0.0])
+    if handles.sensors is not None:
+        handles.sensors.set_initial(sub(handles.sensors), np.concatenate(
+            [timer.initial_sample(0.0)[0] for timer in handles.timers]))
+    if handles.delivery is not None:
+        handles.delivery.set_initial(sub(handles.delivery), gamma0, np.ones(scenario.n))
 
 
 def graph_history(network: Network | None, n: int, t_end: float):
@@ -187,10 +200,42 @@ def graph_history(network: Network | None, n: int, t_end: float):
     if network is None:
         return np.zeros(1), np.zeros((1, n, n))
     times = network.update_times(t_end)
-    A = network.adjacency_sequence(len(times))
+    links = network.link_sequence(len(times))
     changed = np.ones(len(times), bool)
-    changed[1:] = np.any(A[1:] != A[:-1], axis=(1, 2))
-    return times[changed], A[changed]
+    changed[1:] = np.any(links[1:] != links[:-1], axis=1)
+    A = np.zeros((int(changed.sum()), n, n))
+    i, j = network.pairs
+    A[:, i, j] = links[changed]
+    return times[changed], A + np.transpose(A, (0, 2, 1))
+
+
+class Mission:
+    """A built mission: its Diagram, handles, Simulator and Context, initial conditions set.
+
+    ``run(t_final)`` advances the simulation and returns the log of [0, t_final]. Callers that
+    need more (a termination condition, events that change the mission) can use
+    ``simulator`` directly (e.g. ``simulator.set_monitor``) before ``run``.
+    """
+
+    def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
+                 coordination: bool = True, t_final: float | None = None):
+        self.scenario, self.plan = scenario, plan
+        self.seed = scenario.random_seed if seed is None else int(seed)
+        self.t_final = scenario.duration() if t_final is None else float(t_final)
+        self.diagram, self.handles = build_mission_diagram(
+            scenario, plan, seed=self.seed, coordination=coordination, t_end=self.t_final)
+        self.simulator = Simulator(self.diagram)
+        ApplySimulatorConfig(scenario.simulator, self.simulator)
+        self.context = self.simulator.get_mutable_context()
+        set_initial_conditions(scenario, plan, self.diagram, self.handles, self.context)
+
+    def run(self) -> MissionLog:
+        start = _time.perf_counter()
+        self.simulator.Initialize()
+        self.simulator.AdvanceTo(self.t_final)
+        wall = _time.perf_counter() - start
+        return collect_log(self.scenario, self.handles, self.context, self.seed,
+                           float(self.context.get_time()), wall)
 
 
 def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
@@ -200,22 +245,12 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
     gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
     """
-    seed = scenario.random_seed if seed is None else int(seed)
-    t_final = scenario.duration() if t_final is None else float(t_final)
-    diagram, handles = build_mission_diagram(scenario, plan, seed=seed,
-                                             coordination=coordination)
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator, simulator)
-    context = simulator.get_mutable_context()
-    set_initial_conditions(scenario, plan, diagram, handles, context)
-    start = _time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(t_final)
-    wall = _time.perf_counter() - start
-    return _collect_log(scenario, handles, context, seed, coordination, t_final, wall)
+    return Mission(scenario, plan, seed=seed, coordination=coordination,
+                   t_final=t_final).run()
 
 
-def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):
+def collect_log(scenario, handles, context, seed, t_final, wall) -> MissionLog:
+    """The MissionLog of a simulated mission from its sinks (and the network's sequence)."""
     n = scenario.n
 
     def data(name):
@@ -224,12 +259,12 @@ def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):
     t = handles.logs["gamma"].FindLog(context).sample_times().copy()
     K = len(t)
     chi = np.full((K, n), np.nan)
+    coordination = handles.coordinated
     if coordination and scenario.followers:
         chi[:, scenario.followers] = data("chi_I")
-    target_position = data("target_position")
     if coordination:
         gamma_dot_d = data("gamma_dot_d").mean(axis=1)
-        gamma_t = data("gamma_t").mean(axis=1)
+        gamma_t = data("gamma_t_sample")[:, 0::3].mean(axis=1)
         saturation = data("saturated")
     else:
         model = TargetModel(scenario.target)
@@ -244,7 +279,7 @@ def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):
         gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
         uav_state=data("uav_state").reshape(K, n, 3),
         uav_command=data("uav_command").reshape(K, n, 2),
-        target_position=target_position, graph_times=graph_times,
+        target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         a=c.a, b=c.b, k=c.k, kp=c.kp, ki=c.ki, seed=seed, coordination=coordination,
         saturation=saturation, wall_seconds=wall)

@@ -236,6 +236,11 @@ class NetworkConfig:
     dropout_probability: float = 0.0
     """Probability that a link of the topology loses its message at an update, in [0, 1)."""
 
+    delivery: str = "sampled"
+    """What a working link delivers: "sampled" (default) — at each update the neighbour's
+    (γ_j, γ̇_j) of that instant, dead-reckoned in between; "continuous" — the neighbour's
+    current γ_j while the link is up (Eq. 13/14 exactly, L(t) constant between updates)."""
+
 
 @dataclasses.dataclass
 class CoordinationConfig:
@@ -533,6 +538,8 @@ def _validate_network(s: Scenario) -> None:
     _require(0 <= net.edge_probability <= 1, "network.edge_probability", "must lie in [0, 1]")
     _require(0 <= net.dropout_probability < 1, "network.dropout_probability",
              "must lie in [0, 1)")
+    _require(net.delivery in ("sampled", "continuous"), "network.delivery",
+             f"must be 'sampled' or 'continuous', got {net.delivery!r}")
     names = set(s.names)
     for j, epoch in enumerate(net.schedule):
         where = f"network.schedule[{j}]"

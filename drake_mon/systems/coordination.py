@@ -1,4 +1,4 @@
-"""The coordination agent block: one vehicle's time-coordination law (Eq. 13, matrix form 14).
+"""The time-coordination block: the fleet's time-coordination law (Eq. 13, matrix form 14).
 
 Leaders (i ≤ n_l in the paper's numbering):
 
@@ -8,38 +8,43 @@ Followers, with the integral state χ_I,i that stands in for the pace γ̇_d the
 
     γ̈_i = −b (γ̇_i − χ_I,i) − a Σ_{j∈N_i(t)} (γ_i − γ_j),     χ̇_I,i = −k Σ_{j∈N_i(t)} (γ_i − γ_j)
 
-with γ_i(0) given by the scenario (0 in the paper), γ̇_i(0) = 1, χ_I,i(0) = 1.
+with γ_i(0) given by the scenario (0 in the paper), γ̇_i(0) = 1, χ_I,i(0) = 1. In matrix form
+(Eq. 14) Σ_{j∈N_i}(γ_i − γ_j) is row i of L(t)γ; one system holds the whole fleet, as the
+paper writes it: per evaluation it costs a few operations per vehicle, where n agent systems
+would each cost Drake's per-system overhead, which grows with the Diagram (measured in
+benchmarks/RESULTS.md, "Simulation").
 
-What vehicle i hears enters as the input ``messages`` = [d_i, Σ_{j∈N_i} γ_j(t_k),
-Σ_{j∈N_i} γ̇_j(t_k), t_k]: at each network update t_k the Network delivers, without delay
-(assumption 2), the virtual times and paces its neighbours sent, summed, and their number
-d_i = |N_i(t_k)|. Between updates the agent dead-reckons each neighbour at the pace it sent,
+What the vehicles hear enters as the input ``messages`` = [S (n), R (n), d (n), t_k]: at
+each network update t_k vehicle i receives from its working links the sum of its neighbours'
+virtual times S_i = Σ_{j∈N_i} γ_j(t_k), of their paces R_i = Σ_j γ̇_j(t_k), and their number
+d_i = |N_i(t_k)|; between updates it dead-reckons each neighbour at the pace it sent,
 γ̂_j(t) = γ_j(t_k) + γ̇_j(t_k)(t − t_k), so
 
-    Σ_{j∈N_i} (γ_i − γ_j)  ≈  d_i γ_i(t) − Σ_j γ_j(t_k) − (t − t_k) Σ_j γ̇_j(t_k),
+    Σ_{j∈N_i} (γ_i − γ_j)  ≈  d_i γ_i(t) − S_i − (t − t_k) R_i                    (sampled)
 
-exact at t = t_k and off by at most d_i γ̈_max (t − t_k)²/2 in between (5·10⁻⁴ s per
-neighbour at 10 Hz with γ̈_max = 0.1): Eq. 13 is the limit of a fast network. Four inputs per
-agent, whatever the fleet size, keep the law O(1) per vehicle (an agent reading all n virtual
-times costs O(n) per evaluation, O(n²) for the fleet). Leaders also take ``gamma_dot_d`` from
-their PacePI. Outputs: ``gamma``, ``gamma_dot`` and for followers ``chi_I`` — state only, so
-the block has no direct feedthrough and the network loop has no algebraic loop (γ̈_i is the
-derivative of the ``gamma_dot`` state; the metrics take it from the log). The law is symbolic,
-so the same block gives the verification code its dynamics (``block.dynamics`` over
-``block.state_variables`` and ``block.input_variables``; :func:`continuous_coupling` gives the
-substitution that turns ``messages`` into the continuous-time Eq. 13 for a fixed graph).
+exact at t = t_k and off by at most d_i max|γ̈| (t − t_k)²/2 in between. With continuous
+delivery (``network.delivery: continuous``) the network hands over the neighbours' current
+virtual times, S_i = Σ_j a_ij(t) γ_j(t), with R = 0: the term is then exactly row i of
+L(t)γ, Eq. 13/14 with L(t) piecewise constant between network updates. The leaders take
+``gamma_dot_d`` (n_l, in leader order) from their PacePI. Outputs ``gamma``, ``gamma_dot``
+(n) and ``chi_I`` (the followers', in follower order) — state only, so the block has no
+direct feedthrough and the network loop has no algebraic loop.
+
+The law is symbolic, so the same block gives the verification code its dynamics
+(``block.dynamics`` over ``block.state_variables`` and ``block.input_variables``;
+:func:`continuous_coupling` gives the substitution for a fixed graph).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.symbolic import Variable
 
 from drake_mon.systems.block import SymbolicBlock, variables
 
 
-def neighbour_disagreement(gamma, messages, t):
+def neighbour_disagreement(gamma, gamma_sum, gamma_dot_sum, count, t_k, t):
     """Σ_{j∈N_i}(γ_i − γ_j) as vehicle i forms it from its last messages (see above)."""
-    count, gamma_sum, gamma_dot_sum, t_k = messages
     return count * gamma - gamma_sum - gamma_dot_sum * (t - t_k)
 
 
@@ -54,64 +59,90 @@ def coordination_law(gamma, gamma_dot, pace, disagreement, a, b, k=None):
     return gamma_ddot, chi_dot
 
 
-def continuous_coupling(agent, adjacency_row, gamma_all, gamma_dot_all, t):
-    """The substitution {messages ↦ what a fixed graph delivers at t_k = t} for ``agent``.
-
-    Returns a dict Variable → Expression that turns the agent's dynamics into Eq. 13 with
-    continuous γ_j (d_i = Σ_j a_ij, Σ_j a_ij γ_j, Σ_j a_ij γ̇_j, t_k = t).
-    """
-    m = agent.input_variables["messages"]
-    row = [float(a) for a in adjacency_row]
-    values = [sum(row), sum(r * g for r, g in zip(row, gamma_all)),
-              sum(r * g for r, g in zip(row, gamma_dot_all)), t]
-    return {m[j]: values[j] for j in range(4)}
+def message_layout(n: int) -> dict:
+    """Slices of S, R, d and t_k in the ``messages`` vector of an n-vehicle fleet."""
+    return {"gamma_sum": slice(0, n), "gamma_dot_sum": slice(n, 2 * n),
+            "count": slice(2 * n, 3 * n), "t_k": slice(3 * n, 3 * n + 1)}
 
 
-class CoordinationAgent(SymbolicBlock):
-    """Eq. 13 for vehicle ``index``, a leader or a follower.
+class TimeCoordination(SymbolicBlock):
+    """Eq. 13/14 for a fleet of ``n`` vehicles with 0-based ``leaders``.
 
-    State: leaders [γ_i, γ̇_i]; followers [γ_i, γ̇_i, χ_I,i]. Gains a [1/s²], b [1/s], k [1/s²].
-    Inputs ``messages`` (4), leaders also ``gamma_dot_d`` (1).
+    State [γ (n), γ̇ (n), χ_I (followers)]. Gains a [1/s²], b [1/s], k [1/s²]. Inputs
+    ``messages`` (3n + 1), ``gamma_dot_d`` (n_l).
     """
 
-    def __init__(self, name: str, index: int, leader: bool, a: float, b: float, k: float):
-        self.index, self.leader = index, leader
+    def __init__(self, name: str, n: int, leaders, a: float, b: float, k: float):
+        self.n = int(n)
+        self.leaders = sorted(int(i) for i in leaders)
+        self.followers = [i for i in range(self.n) if i not in self.leaders]
         t = Variable(name + "/t")
-        messages = variables(name + "/messages", 4)
-        if leader:
-            x = variables(name + "/x", 2)
-            pace = variables(name + "/gamma_dot_d", 1)
-            e = neighbour_disagreement(x[0], messages, t)
-            gamma_ddot, _ = coordination_law(x[0], x[1], pace[0], e, a, b)
-            inputs = {"messages": messages, "gamma_dot_d": pace}
-            outputs = {"gamma": [x[0]], "gamma_dot": [x[1]]}
-            dynamics = [x[1], gamma_ddot]
-        else:
-            x = variables(name + "/x", 3)
-            e = neighbour_disagreement(x[0], messages, t)
-            gamma_ddot, chi_dot = coordination_law(x[0], x[1], x[2], e, a, b, k)
-            inputs = {"messages": messages}
-            outputs = {"gamma": [x[0]], "gamma_dot": [x[1]], "chi_I": [x[2]]}
-            dynamics = [x[1], gamma_ddot, chi_dot]
-        super().__init__(name, inputs=inputs, outputs=outputs, state=x, dynamics=dynamics,
-                         time=t)
+        gamma = variables(name + "/gamma", self.n)
+        gamma_dot = variables(name + "/gamma_dot", self.n)
+        chi = variables(name + "/chi_I", len(self.followers))
+        messages = variables(name + "/messages", 3 * self.n + 1)
+        pace_in = variables(name + "/gamma_dot_d", len(self.leaders))
+        lay = message_layout(self.n)
+        S, R = messages[lay["gamma_sum"]], messages[lay["gamma_dot_sum"]]
+        d, t_k = messages[lay["count"]], messages[lay["t_k"]][0]
+        pace = {i: pace_in[j] for j, i in enumerate(self.leaders)}
+        pace.update({i: chi[j] for j, i in enumerate(self.followers)})
+        gamma_ddot, chi_dot = [], []
+        for i in range(self.n):
+            e = neighbour_disagreement(gamma[i], S[i], R[i], d[i], t_k, t)
+            follower = i not in self.leaders
+            g2, c1 = coordination_law(gamma[i], gamma_dot[i], pace[i], e, a, b,
+                                      k if follower else None)
+            gamma_ddot.append(g2)
+            if follower:
+                chi_dot.append(c1)
+        outputs = {"gamma": gamma, "gamma_dot": gamma_dot}
+        if self.followers:
+            outputs["chi_I"] = chi
+        inputs = {"messages": messages}
+        if self.leaders:
+            inputs["gamma_dot_d"] = pace_in
+        super().__init__(name, inputs=inputs, outputs=outputs,
+                         state=np.concatenate([gamma, gamma_dot, chi]),
+                         dynamics=list(gamma_dot) + gamma_ddot + chi_dot, time=t)
+        self.gamma, self.gamma_dot, self.chi = gamma, gamma_dot, chi
 
-    def initial_state(self, gamma0: float = 0.0):
-        """γ_i(0) = gamma0, γ̇_i(0) = 1, χ_I,i(0) = 1 (Eq. 13)."""
-        return [gamma0, 1.0] if self.leader else [gamma0, 1.0, 1.0]
+    def initial_state(self, gamma0):
+        """γ_i(0) = gamma0[i], γ̇_i(0) = 1, χ_I,i(0) = 1 (Eq. 13)."""
+        return np.concatenate([np.asarray(gamma0, float), np.ones(self.n),
+                               np.ones(len(self.followers))])
+
+
+def continuous_coupling(block: TimeCoordination, adjacency) -> dict:
+    """The substitution {messages ↦ what continuous delivery over a fixed graph delivers}.
+
+    Returns a dict Variable → Expression that turns the block's dynamics into Eq. 13/14 with
+    the neighbours' current γ_j: S = Aγ, R = 0, d = A1, t_k = t.
+    """
+    A = np.asarray(adjacency, float)
+    m = block.input_variables["messages"]
+    lay = message_layout(block.n)
+    subs = {}
+    for i in range(block.n):
+        subs[m[lay["gamma_sum"]][i]] = sum((A[i, j] * block.gamma[j] for j in range(block.n)
+                                            if A[i, j] != 0.0), 0.0 * block.gamma[i])
+        subs[m[lay["gamma_dot_sum"]][i]] = 0.0 * block.gamma[i]
+        subs[m[lay["count"]][i]] = float(A[i].sum()) + 0.0 * block.gamma[i]
+    subs[m[lay["t_k"]][0]] = block.time_variable + 0.0
+    return subs
 
 
 class NominalTiming(SymbolicBlock):
-    """γ_i(t) = t: the vehicle flies its plan's nominal timing (the ablation of Fig. 6).
+    """γ_i(t) = γ_i(0) + t for n vehicles: each flies its plan's nominal timing (the ablation
+    of Fig. 6). Outputs ``gamma`` (n) and ``gamma_dot`` = 1 (n), like TimeCoordination."""
 
-    Same outputs as a leader's CoordinationAgent: ``gamma`` = t, ``gamma_dot`` = 1.
-    """
+    def __init__(self, name: str, n: int):
+        self.n = int(n)
+        self.leaders, self.followers = list(range(self.n)), []
+        x = variables(name + "/gamma", self.n)
+        super().__init__(name, inputs={},
+                         outputs={"gamma": x, "gamma_dot": [1.0] * self.n},
+                         state=x, dynamics=[1.0] * self.n)
 
-    def __init__(self, name: str):
-        self.leader = True
-        x = variables(name + "/x", 1)
-        super().__init__(name, inputs={}, outputs={"gamma": [x[0]], "gamma_dot": [1.0]},
-                         state=x, dynamics=[1.0])
-
-    def initial_state(self, gamma0: float = 0.0):
-        return [gamma0]
+    def initial_state(self, gamma0):
+        return np.asarray(gamma0, float)

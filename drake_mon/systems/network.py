@@ -94,10 +94,21 @@ class Network(LeafSystem):
         block, row = divmod(int(k), _BLOCK)
         return self._block_links(block)[row]
 
+    @property
+    def pairs(self):
+        """(i, j) index arrays of the vehicle pairs i < j, the columns of :meth:`link_sequence`."""
+        return self._iu
+
+    def link_sequence(self, k_end: int) -> np.ndarray:
+        """(k_end, n(n−1)/2) bool: the working links of updates 0 … k_end − 1."""
+        blocks = [self._block_links(b) for b in range((k_end + _BLOCK - 1) // _BLOCK)]
+        if not blocks:
+            return np.zeros((0, len(self._iu[0])), bool)
+        return np.concatenate(blocks)[:k_end]
+
     def adjacency_sequence(self, k_end: int) -> np.ndarray:
         """Adjacencies (k_end, n, n) of updates 0 … k_end − 1, vectorized."""
-        blocks = [self._block_links(b) for b in range((k_end + _BLOCK - 1) // _BLOCK)]
-        links = np.concatenate(blocks)[:k_end] if blocks else np.zeros((0, len(self._iu[0])))
+        links = self.link_sequence(k_end)
         A = np.zeros((k_end, self.n, self.n))
         A[:, self._iu[0], self._iu[1]] = links
         return A + np.transpose(A, (0, 2, 1))

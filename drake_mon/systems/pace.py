@@ -1,4 +1,4 @@
-"""The PacePI block: a leader's continuous-monitoring pace law (Eq. 23).
+"""The PacePI block: the leaders' continuous-monitoring pace law (Eq. 23).
 
 The paper writes γ̇_d = 1 + k_p(γ_i − γ_t) + k_i ∫(γ_i − γ_t). With k_p, k_i > 0 that law
 speeds up a leader that is already ahead of the target (γ_i > γ_t), which is unstable. This
@@ -12,8 +12,9 @@ anti-windup. γ̂_t(t) = γ̂_k + r̂_k (t − t_k) extrapolates the leader's la
 (TargetTimer's ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k]) at its estimated rate, so γ̇_d is
 continuous between measurements and does not kick γ̈_i at every sample.
 
-Ports: in ``gamma`` (the leader's γ_i), ``gamma_t_sample`` (3); out ``gamma_dot_d`` (1) and
-``saturated`` (1: +1 at the upper bound, −1 at the lower, 0 inside). State: I [s²].
+One system holds the laws of ``count`` leaders (each its own integral and sample). Ports: in
+``gamma`` (the leaders' γ_i, n_l), ``gamma_t_sample`` (3 n_l); out ``gamma_dot_d`` (n_l) and
+``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside). State: I [s²] (n_l).
 """
 
 from __future__ import annotations
@@ -37,16 +38,24 @@ def pace_law(gamma, gamma_t, integral, kp, ki, gamma_dot_d_max):
 
 
 class PacePI(SymbolicBlock):
-    """Eq. 23 (stabilizing sign) for one leader, saturated to (17); gains k_p [1/s], k_i [1/s²]."""
+    """Eq. 23 (stabilizing sign) for ``count`` leaders, saturated to (17); gains k_p [1/s],
+    k_i [1/s²]."""
 
-    def __init__(self, name: str, kp: float, ki: float, gamma_dot_d_max: float):
+    def __init__(self, name: str, kp: float, ki: float, gamma_dot_d_max: float,
+                 count: int = 1):
+        self.count = int(count)
         t = Variable(name + "/t")
-        gamma = variables(name + "/gamma", 1)
-        sample = variables(name + "/gamma_t_sample", 3)
-        integral = variables(name + "/integral", 1)
-        gamma_t = sample[0] + sample[1] * (t - sample[2])
-        gamma_dot_d, integral_dot, saturated = pace_law(gamma[0], gamma_t, integral[0], kp, ki,
-                                                        gamma_dot_d_max)
+        gamma = variables(name + "/gamma", self.count)
+        sample = variables(name + "/gamma_t_sample", 3 * self.count)
+        integral = variables(name + "/integral", self.count)
+        out, flags, dynamics = [], [], []
+        for j in range(self.count):
+            g_hat, rate, t_k = sample[3 * j:3 * j + 3]
+            gamma_dot_d, integral_dot, saturated = pace_law(
+                gamma[j], g_hat + rate * (t - t_k), integral[j], kp, ki, gamma_dot_d_max)
+            out.append(gamma_dot_d)
+            flags.append(saturated)
+            dynamics.append(integral_dot)
         super().__init__(name, inputs={"gamma": gamma, "gamma_t_sample": sample},
-                         outputs={"gamma_dot_d": [gamma_dot_d], "saturated": [saturated]},
-                         state=integral, dynamics=[integral_dot], time=t)
+                         outputs={"gamma_dot_d": out, "saturated": flags},
+                         state=integral, dynamics=dynamics, time=t)

@@ -47,11 +47,17 @@ class TargetTimer(LeafSystem):
                                      prerequisites_of_calc={self.xd_ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
 
+    def initial_sample(self, target_abscissa: float = 0.0):
+        """([γ̂, r̂, t], [γ_t measured, s estimate, k]) before the first measurement: the
+        estimate at the target's initial abscissa, nominal rate, stamped one period early."""
+        gamma0 = target_abscissa / self._model.nominal.nominal_speed
+        return [gamma0, 1.0, -self._period], [gamma0, target_abscissa, 0.0]
+
     def set_initial(self, context, target_abscissa: float):
         """Starts the estimate at the target's initial abscissa, nominal rate."""
-        gamma0 = target_abscissa / self._model.nominal.nominal_speed
-        context.SetDiscreteState(self._sample, [gamma0, 1.0, -self._period])
-        context.SetDiscreteState(self._internal, [gamma0, target_abscissa, 0.0])
+        sample, internal = self.initial_sample(target_abscissa)
+        context.SetDiscreteState(self._sample, sample)
+        context.SetDiscreteState(self._internal, internal)
 
     def _noise_of(self, k: int) -> np.ndarray:
         block, row = divmod(k, _BLOCK)
@@ -64,12 +70,13 @@ class TargetTimer(LeafSystem):
     def _calc_measured(self, context, output):
         output.SetAtIndex(0, context.get_discrete_state(self._internal).GetAtIndex(0))
 
-    def _update(self, context, discrete_state):
-        t = context.get_time()
-        gamma_prev, rate_prev, t_prev = context.get_discrete_state(self._sample).value()
-        _, s_prev, k = context.get_discrete_state(self._internal).value()
+    def step(self, sample, internal, t: float, position):
+        """One measurement at time t of the target at ``position`` [m]: the α-β update of
+        the module docstring. Returns the new (sample, internal) state."""
+        gamma_prev, rate_prev, t_prev = sample
+        _, s_prev, k = internal
         k = int(k)
-        p = self._position.Eval(context)
+        p = np.asarray(position, float)
         if self._noise > 0.0:
             p = p + self._noise * self._noise_of(k)
         gamma_meas, s = self._model.gamma_t_of_position(p, s_prev)
@@ -78,5 +85,28 @@ class TargetTimer(LeafSystem):
         residual = gamma_meas - predicted
         gamma_hat = predicted + self._alpha * residual
         rate_hat = rate_prev + (self._beta / T) * residual
-        discrete_state.set_value(self._sample, [gamma_hat, rate_hat, t])
-        discrete_state.set_value(self._internal, [gamma_meas, s, k + 1])
+        return [gamma_hat, rate_hat, t], [gamma_meas, s, k + 1]
+
+    def sample_times(self, t_end: float) -> np.ndarray:
+        """Times of the measurements in [0, t_end]: k/rate."""
+        return np.arange(int(np.floor(t_end / self._period + 1e-9)) + 1) * self._period
+
+    def sample_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
+        """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
+        of the target on its true trajectory (the target is exogenous, so the whole
+        sequence is known before a run; the mission replays it with Drake primitives)."""
+        times = self.sample_times(t_end)
+        positions = self._model.true_position(times)
+        sample, internal = self.initial_sample(target_abscissa)
+        out = np.empty((len(times), 3))
+        for k, t in enumerate(times):
+            sample, internal = self.step(sample, internal, float(t), positions[k])
+            out[k] = sample
+        return out
+
+    def _update(self, context, discrete_state):
+        sample, internal = self.step(context.get_discrete_state(self._sample).value(),
+                                     context.get_discrete_state(self._internal).value(),
+                                     context.get_time(), self._position.Eval(context))
+        discrete_state.set_value(self._sample, sample)
+        discrete_state.set_value(self._internal, internal)

@@ -1,10 +1,13 @@
-"""The Tracker block: virtual target tracking of p_i(γ_i(t)) (Problem 2).
+"""The Tracker block: virtual target tracking of p_i(γ_i(t)) for every vehicle (Problem 2).
 
-Two laws, both evaluated by Drake in C++:
+Two laws, both SymbolicVectorSystems evaluated by Drake in C++, in one Diagram level:
 
-* ``reference`` — the virtual target from the plan: p_i(γ), p_i'(γ), p_i''(γ) (the plan's
-  Bézier segments in the power basis, continued straight beyond [0, t_f]; see
-  :meth:`Plan.virtual_target`).
+* ``reference`` — the virtual targets from the plan: p_i(γ_i), p_i'(γ_i), p_i''(γ_i) for each
+  vehicle, the plan's Bézier segments in the power basis of the segment's local time
+  τ = (γ − t_k)/h, continued straight beyond [0, t_f] (the same curve as
+  :meth:`Plan.virtual_target`, which the tests compare it with). Each polynomial is written
+  as Σ_j c_j τ^j: Drake's expression evaluator spends a ``pow`` per factor of a product, so
+  this form costs about half of Horner's rule (measured in benchmarks/RESULTS.md).
 * ``control`` — the Lyapunov tracking law of Kanayama, Kimura, Miyazaki and Noguchi (1990)
   for the unicycle. In clock time the reference moves with
 
@@ -16,20 +19,23 @@ Two laws, both evaluated by Drake in C++:
 
       v = v_r cos e_θ + K_x e_x,     ω = ω_r + v_r (K_y e_y + K_θ sin e_θ),
 
-  then saturated to v ∈ [v_min, v_max], |ω| ≤ ω_max. cos e_θ and sin e_θ are formed from
-  p_i' directly (no atan2), so the law is polynomial-rational and symbolic-friendly.
+  then saturated to v ∈ [v_min, v_max], |ω| ≤ ω_max. v_r cos e_θ = γ̇ (x' cos ψ + y' sin ψ)
+  and v_r sin e_θ = γ̇ (y' cos ψ − x' sin ψ) are formed from p_i' directly (no atan2), so the
+  law is polynomial-rational and symbolic-friendly.
 
-Ports: in ``pose`` (3: x, y, ψ), ``gamma``, ``gamma_dot`` (1 each);
-out ``command`` (2: v [m/s], ω [rad/s], saturated) and ``reference`` (6: p_i(γ_i) [m],
-p_i'(γ_i) [m/s], p_i''(γ_i) [m/s²]).
+Ports (n vehicles, vehicle i at the slices 3i…, i, 2i…, 6i…): in ``pose`` (3n: x, y, ψ),
+``gamma``, ``gamma_dot`` (n each); out ``command`` (2n: v [m/s], ω [rad/s], saturated) and
+``reference`` (6n: p_i(γ_i) [m], p_i'(γ_i) [m/s], p_i''(γ_i) [m/s²]).
 """
 
 from __future__ import annotations
 
-from pydrake.symbolic import cos, max as sym_max, min as sym_min, sin, sqrt
+import numpy as np
+from pydrake.symbolic import (cos, if_then_else, max as sym_max, min as sym_min, pow as sym_pow,
+                              sin, sqrt)
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_mon.path import SYMBOLIC
+from drake_mon import bernstein
 from drake_mon.systems.block import Block, SymbolicLaw, variables
 
 
@@ -42,51 +48,107 @@ def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
     """
     x, y, psi = pose
     xr, yr, dxr, dyr, ddxr, ddyr = reference
-    speed_plan = sqrt(dxr * dxr + dyr * dyr)  # ‖p'‖ [m per virtual second]
-    v_r = speed_plan * gamma_dot
-    omega_r = gamma_dot * (dxr * ddyr - dyr * ddxr) / (speed_plan * speed_plan)
+    speed_squared = dxr * dxr + dyr * dyr  # ‖p'‖² [(m per virtual second)²]
     c, s = cos(psi), sin(psi)
-    ex = c * (xr - x) + s * (yr - y)
-    ey = -s * (xr - x) + c * (yr - y)
-    cos_e = (dxr * c + dyr * s) / speed_plan
-    sin_e = (dyr * c - dxr * s) / speed_plan
-    v = v_r * cos_e + gains.k_x * ex
-    omega = omega_r + v_r * (gains.k_y * ey + gains.k_theta * sin_e)
+    dx, dy = xr - x, yr - y
+    ex = c * dx + s * dy
+    ey = c * dy - s * dx
+    v = gamma_dot * (dxr * c + dyr * s) + gains.k_x * ex  # v_r cos e_θ + K_x e_x
+    omega = gamma_dot * ((dxr * ddyr - dyr * ddxr) / speed_squared  # ω_r / γ̇
+                         + gains.k_y * sqrt(speed_squared) * ey  # v_r K_y e_y / γ̇
+                         + gains.k_theta * (dyr * c - dxr * s))  # v_r K_θ sin e_θ / γ̇
     if saturate:
         v = sym_min(sym_max(v, limits.v_min), limits.v_max)
         omega = sym_min(sym_max(omega, -limits.omega_max), limits.omega_max)
     return v, omega
 
 
-def reference_law(name: str, plan, vehicle: int) -> SymbolicLaw:
-    """p_i(γ), p_i'(γ), p_i''(γ) from the plan. In ``gamma``; out ``reference`` (6)."""
-    gamma = variables(name + "/gamma", 1)
-    (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(vehicle, gamma[0], SYMBOLIC)
-    return SymbolicLaw(name, inputs={"gamma": gamma},
-                       outputs={"reference": [x, y, dx, dy, ddx, ddy]})
+def virtual_target_expressions(plan, vehicle: int, gamma):
+    """[x, y, x', y', x'', y''] of the plan's vehicle at the symbolic virtual time ``gamma``.
+
+    The regions (before 0 | segment 0 | … | segment S−1 | after t_f) are chosen by a
+    balanced tree of comparisons (log₂(S+2) per evaluation).
+    """
+    N, S = plan.degree, plan.segments
+    M = bernstein.bernstein_to_monomial(N)
+    breaks = plan.segment_breaks
+
+    def polynomial(coefficients, tau_powers):
+        return sum((c * tau_powers[j] for j, c in enumerate(coefficients) if c != 0.0),
+                   0.0 * gamma)
+
+    def piece(k):
+        h = breaks[k + 1] - breaks[k]
+        tau = (gamma - breaks[k]) / h
+        powers = [1.0, tau] + [sym_pow(tau, j) for j in range(2, N + 1)]
+        out = []
+        for d in range(2):
+            a = M @ plan.control_points[vehicle, k, :, d]  # power coefficients in τ
+            a1 = np.arange(1, N + 1) * a[1:] / h
+            a2 = np.arange(1, N) * a1[1:] / h
+            out.append([polynomial(a, powers), polynomial(a1, powers), polynomial(a2, powers)])
+        return out
+
+    def extension(at_end):
+        t_edge = breaks[-1] if at_end else breaks[0]
+        p = plan.evaluate([t_edge], 0, vehicles=[vehicle])[0, 0]
+        v = plan.evaluate([t_edge], 1, vehicles=[vehicle])[0, 0]
+        return [[p[d] + v[d] * (gamma - t_edge), v[d] + 0.0 * gamma, 0.0 * gamma]
+                for d in range(2)]
+
+    regions = [extension(False)] + [piece(k) for k in range(S)] + [extension(True)]
+    bounds = [breaks[0]] + list(breaks[1:])  # region r+1 starts at bounds[r]
+
+    def tree(lo, hi):
+        if hi - lo == 1:
+            return regions[lo]
+        mid = (lo + hi) // 2
+        left, right = tree(lo, mid), tree(mid, hi)
+        below = gamma < bounds[mid - 1]
+        return [[if_then_else(below, left[d][r], right[d][r]) for r in range(3)]
+                for d in range(2)]
+
+    (x, dx, ddx), (y, dy, ddy) = tree(0, S + 2)
+    return [x, y, dx, dy, ddx, ddy]
 
 
-def control_law(name: str, gains, limits) -> SymbolicLaw:
-    """The Kanayama law. In ``pose`` (3), ``reference`` (6), ``gamma_dot``; out ``command``."""
-    pose = variables(name + "/pose", 3)
-    ref = variables(name + "/reference", 6)
-    gd = variables(name + "/gamma_dot", 1)
-    v, omega = kanayama_law(pose, ref, gd[0], gains, limits)
+def reference_law(name: str, plan, vehicles) -> SymbolicLaw:
+    """p_i, p_i', p_i'' at γ_i for ``vehicles`` of the plan. In ``gamma`` (n); out
+    ``reference`` (6n)."""
+    gamma = variables(name + "/gamma", len(vehicles))
+    out = []
+    for j, i in enumerate(vehicles):
+        out += virtual_target_expressions(plan, i, gamma[j])
+    return SymbolicLaw(name, inputs={"gamma": gamma}, outputs={"reference": out})
+
+
+def control_law(name: str, gains, limits, count: int = 1) -> SymbolicLaw:
+    """The Kanayama law for ``count`` vehicles. In ``pose`` (3n), ``reference`` (6n),
+    ``gamma_dot`` (n); out ``command`` (2n)."""
+    pose = variables(name + "/pose", 3 * count)
+    ref = variables(name + "/reference", 6 * count)
+    gd = variables(name + "/gamma_dot", count)
+    command = []
+    for i in range(count):
+        command += kanayama_law(pose[3 * i:3 * i + 3], ref[6 * i:6 * i + 6], gd[i], gains,
+                                limits)
     return SymbolicLaw(name, inputs={"pose": pose, "reference": ref, "gamma_dot": gd},
-                       outputs={"command": [v, omega]})
+                       outputs={"command": command})
 
 
 class Tracker(Block):
-    """Virtual target tracking of vehicle ``vehicle`` of ``plan`` (Problem 2).
+    """Virtual target tracking of ``vehicles`` (default: all) of ``plan`` (Problem 2).
 
-    In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω) and ``reference``
-    (p_i, p_i', p_i'' at γ_i: 6). Both laws sit in this one Diagram level.
+    In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω per vehicle) and
+    ``reference`` (p_i, p_i', p_i'' at γ_i: 6 per vehicle). Both laws sit in this one
+    Diagram level.
     """
 
-    def __init__(self, name: str, plan, vehicle: int, gains, limits):
+    def __init__(self, name: str, plan, gains, limits, vehicles=None):
+        self.vehicles = list(range(plan.n)) if vehicles is None else [int(i) for i in vehicles]
         builder = DiagramBuilder()
-        self.reference = reference_law(name + "/reference", plan, vehicle)
-        self.control = control_law(name + "/control", gains, limits)
+        self.reference = reference_law(name + "/reference", plan, self.vehicles)
+        self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
         ref_in, ref_out = self.reference.add_to(builder)
         ctrl_in, ctrl_out = self.control.add_to(builder)
         builder.Connect(ref_out["reference"], ctrl_in["reference"])

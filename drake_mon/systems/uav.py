@@ -1,14 +1,20 @@
-"""The UAV block: a Dubins car (the paper's vehicle model, Section VI).
+"""The UAV block: the fleet's fixed-wing UAVs, each a Dubins car (the paper's model, Section VI).
 
-    ẋ = v cos ψ,   ẏ = v sin ψ,   ψ̇ = ω                                    [m/s, m/s, rad/s]
+    ẋ_i = v_i cos ψ_i,   ẏ_i = v_i sin ψ_i,   ψ̇_i = ω_i                  [m/s, m/s, rad/s]
 
-Input ``command`` = [v, ω] as applied (the tracker saturates it to v ∈ [v_min, v_max],
-|ω| ≤ ω_max); output ``pose`` = [x, y, ψ] [m, m, rad]. Altitude is controlled separately and
-not modelled (Section II.A).
+One system holds the n vehicles of a fleet (n = ``count``, 1 for a single UAV): input
+``command`` = [v_1, ω_1, …, v_n, ω_n] as applied (the tracker saturates it to
+v ∈ [v_min, v_max], |ω| ≤ ω_max); output ``pose`` = [x_1, y_1, ψ_1, …] [m, m, rad], vehicle
+i at 3i … 3i+2. The vehicles do not interact, so the fleet is n copies of the same law; it is
+one system because Drake's cost per system and per evaluation grows with the size of a
+Diagram (benchmarks/RESULTS.md, "Simulation"), while the cost of one SymbolicVectorSystem
+grows with its expressions only. Altitude is controlled separately and not modelled
+(Section II.A).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.symbolic import cos, sin
 
 from drake_mon.systems.block import SymbolicBlock, variables
@@ -22,10 +28,18 @@ def dubins_dynamics(pose, command):
 
 
 class Uav(SymbolicBlock):
-    """One fixed-wing UAV as a Dubins car. Ports: in ``command`` (2), out ``pose`` (3)."""
+    """``count`` UAVs as Dubins cars. Ports: in ``command`` (2n), out ``pose`` (3n)."""
 
-    def __init__(self, name: str):
-        pose = variables(name + "/pose", 3)
-        command = variables(name + "/command", 2)
+    def __init__(self, name: str, count: int = 1):
+        self.count = int(count)
+        pose = variables(name + "/pose", 3 * self.count)
+        command = variables(name + "/command", 2 * self.count)
+        dynamics = []
+        for i in range(self.count):
+            dynamics += dubins_dynamics(pose[3 * i:3 * i + 3], command[2 * i:2 * i + 2])
         super().__init__(name, inputs={"command": command}, outputs={"pose": pose},
-                         state=pose, dynamics=dubins_dynamics(pose, command))
+                         state=pose, dynamics=dynamics)
+
+    def set_poses(self, context, poses):
+        """Sets the poses, an (n, 3) array of [x, y, ψ]."""
+        self.set_state(context, np.asarray(poses, float).reshape(-1))
