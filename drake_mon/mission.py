@@ -45,11 +45,11 @@ from drake_mon.path import TargetModel
 from drake_mon.scenario import Scenario
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
-from drake_mon.systems.network import Network
+from drake_mon.systems.network import GraphProcess
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.sequence import Sequence
 from drake_mon.systems.target import Target
-from drake_mon.systems.target_timer import TargetTimer
+from drake_mon.systems.target_timer import TargetSensor
 from drake_mon.systems.tracker import Tracker
 from drake_mon.systems.uav import Uav
 
@@ -65,11 +65,11 @@ class MissionHandles:
     """TimeCoordination, or NominalTiming without coordination."""
     tracker: Tracker
     uav: Uav
-    network: Network | None
+    network: GraphProcess | None
     """The graph process (None without coordination); ``delivery`` replays it."""
     delivery: NetworkDelivery | None
     timers: list
-    """The leaders' TargetTimers (their sample sequences are replayed by ``sensors``)."""
+    """The leaders' TargetSensors (their sample sequences are replayed by ``sensors``)."""
     sensors: Sequence | None
     pace: PacePI | None
     logs: dict
@@ -77,10 +77,10 @@ class MissionHandles:
     t_end: float
 
 
-def leader_timers(scenario: Scenario, model: TargetModel, seed: int) -> list:
-    """The TargetTimer of each leader (leader ℓ draws its noise from SENSOR_STREAM + ℓ)."""
+def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
+    """The TargetSensor of each leader (leader ℓ draws its noise from SENSOR_STREAM + ℓ)."""
     t = scenario.target
-    return [TargetTimer(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
+    return [TargetSensor(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
                         t.sensor_smoothing) for ell in range(len(scenario.leaders))]
 
 
@@ -115,14 +115,14 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     network = delivery = sensors = pace = None
     timers = []
     if coordination:
-        network = Network(scenario.network, scenario.names, seed)
+        network = GraphProcess(scenario.network, scenario.names, seed)
         delivery = NetworkDelivery("network", network, t_end,
                                    scenario.network.delivery).add_to(builder)
         builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
         builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
         builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
-        timers = leader_timers(scenario, model, seed)
+        timers = leader_sensors(scenario, model, seed)
         samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
         sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                            "gamma_t_sample").add_to(builder)
@@ -191,7 +191,7 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
         handles.delivery.set_initial(sub(handles.delivery), gamma0, np.ones(scenario.n))
 
 
-def graph_history(network: Network | None, n: int, t_end: float):
+def graph_history(network: GraphProcess | None, n: int, t_end: float):
     """(graph_times, graph_adjacency): the adjacency in force from each change, the first at 0.
 
     Reconstructed from the network's pure function of (seed, update index), so nothing is

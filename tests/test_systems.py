@@ -12,9 +12,11 @@ from drake_mon.path import TargetModel
 from drake_mon.scenario import (GraphEpoch, NetworkConfig, PathConfig, PathSegment,
                                 SpeedChange, TargetConfig, TrackerConfig, VehicleLimits,
                                 load_scenario)
-from drake_mon.systems.coordination import (CoordinationAgent, NominalTiming,
+from drake_mon.systems.coordination import (NominalTiming, TimeCoordination,
                                             continuous_coupling)
+from drake_mon.systems.delivery import NetworkDelivery
 from drake_mon.systems.network import Network
+from drake_mon.systems.sequence import Sequence
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.target import Target
 from drake_mon.systems.target_timer import TargetTimer
@@ -95,29 +97,37 @@ def test_virtual_target_matches_plan_and_extends_straight(paper):
     assert np.all(ddx[g > paper.t_f] == 0.0)
 
 
-def test_tracker_block_matches_plan_reference(paper):
+@pytest.mark.parametrize("gammas", [[42.0, 42.0, 42.0], [-3.0, 75.0, 149.0],
+                                    [0.0, 25.0, 157.0], [100.0, 50.0, 200.0]])
+def test_tracker_block_matches_plan_reference(paper, gammas):
     plan = offset_path_plan(paper)
-    tracker = Tracker("tr", plan, 0, paper.tracker, paper.limits)
+    tracker = Tracker("tr", plan, paper.tracker, paper.limits)
     ctx = tracker.CreateDefaultContext()
-    tracker.GetInputPort("gamma").FixValue(ctx, [42.0])
-    tracker.GetInputPort("gamma_dot").FixValue(ctx, [1.1])
-    p = plan.evaluate([42.0], 0, vehicles=[0])[0, 0]
-    tracker.GetInputPort("pose").FixValue(ctx, [p[0] - 0.3, p[1] + 0.2, 0.4])
-    (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(0, np.array([42.0]))
-    np.testing.assert_allclose(tracker.GetOutputPort("reference").Eval(ctx),
-                               np.r_[x, y, dx, dy, ddx, ddy], atol=1e-9)
-    np.testing.assert_allclose(tracker.GetOutputPort("reference").Eval(ctx)[:2], p, atol=1e-9)
-    expected = _kanayama_by_hand([p[0] - 0.3, p[1] + 0.2, 0.4],
-                                 [x[0], y[0], dx[0], dy[0], ddx[0], ddy[0]], 1.1,
-                                 paper.tracker, paper.limits)
-    np.testing.assert_allclose(tracker.GetOutputPort("command").Eval(ctx), expected, rtol=1e-9)
+    gammas = np.array(gammas)
+    tracker.GetInputPort("gamma").FixValue(ctx, gammas)
+    tracker.GetInputPort("gamma_dot").FixValue(ctx, [1.1, 0.9, 1.0])
+    poses = np.array([[1.0, -2.0, 0.4], [30.0, 40.0, -1.0], [-5.0, 2.0, 3.0]])
+    tracker.GetInputPort("pose").FixValue(ctx, poses.ravel())
+    reference = tracker.GetOutputPort("reference").Eval(ctx).reshape(3, 6)
+    command = tracker.GetOutputPort("command").Eval(ctx).reshape(3, 2)
+    for i in range(3):
+        (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(i, gammas[i:i + 1])
+        expected_ref = np.r_[x, y, dx, dy, ddx, ddy]
+        np.testing.assert_allclose(reference[i], expected_ref, atol=1e-9)
+        if 0.0 <= gammas[i] <= paper.t_f:
+            np.testing.assert_allclose(reference[i, :2],
+                                       plan.evaluate(gammas[i:i + 1], 0, vehicles=[i])[0, 0],
+                                       atol=1e-9)
+        expected = _kanayama_by_hand(poses[i], expected_ref, [1.1, 0.9, 1.0][i],
+                                     paper.tracker, paper.limits)
+        np.testing.assert_allclose(command[i], expected, rtol=1e-9, atol=1e-12)
 
 
 def test_tracker_converges_from_an_offset(paper):
     plan = offset_path_plan(paper)
     builder = DiagramBuilder()
-    timing = NominalTiming("timing").add_to(builder)
-    tracker = Tracker("tr", plan, 1, paper.tracker, paper.limits).add_to(builder)
+    timing = NominalTiming("timing", 1).add_to(builder)
+    tracker = Tracker("tr", plan, paper.tracker, paper.limits, vehicles=[1]).add_to(builder)
     uav = Uav("uav").add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
@@ -145,51 +155,124 @@ def _messages(A, gamma, gamma_dot, t_k):
                             np.asarray(gamma_dot, float), t_k)
 
 
-def test_coordination_agents_follow_eq13():
+def test_time_coordination_follows_eq13():
     a, b, k = 1.75, 4.25, 0.6
     A = np.array([[0, 1, 1], [1, 0, 0], [1, 0, 0]], float)
     gamma = np.array([10.0, 10.4, 9.7])
     gamma_dot = np.array([1.05, 0.97, 1.1])
-    msgs = _messages(A, gamma, gamma_dot, 10.0).reshape(3, 4)
-    leader = CoordinationAgent("l", 0, True, a, b, k)
-    ctx = leader.CreateDefaultContext()
+    chi = np.array([0.9, 1.02])  # followers 1 and 2
+    block = TimeCoordination("tc", 3, [0], a, b, k)
+    ctx = block.CreateDefaultContext()
     ctx.SetTime(10.0)
-    leader.set_state(ctx, [gamma[0], gamma_dot[0]])
-    leader.GetInputPort("messages").FixValue(ctx, msgs[0])
-    leader.GetInputPort("gamma_dot_d").FixValue(ctx, [1.2])
-    expected = -b * (gamma_dot[0] - 1.2) - a * ((gamma[0] - gamma[1]) + (gamma[0] - gamma[2]))
-    np.testing.assert_allclose(leader.EvalTimeDerivatives(ctx).CopyToVector(),
-                               [gamma_dot[0], expected])
-
-    follower = CoordinationAgent("f", 1, False, a, b, k)
-    ctx = follower.CreateDefaultContext()
-    ctx.SetTime(10.0)
-    follower.set_state(ctx, [gamma[1], gamma_dot[1], 0.9])
-    follower.GetInputPort("messages").FixValue(ctx, msgs[1])
-    e = gamma[1] - gamma[0]
-    np.testing.assert_allclose(follower.EvalTimeDerivatives(ctx).CopyToVector(),
-                               [gamma_dot[1], -b * (gamma_dot[1] - 0.9) - a * e, -k * e])
-    # Between updates the neighbour is dead-reckoned at the pace it sent.
+    block.set_state(ctx, np.r_[gamma, gamma_dot, chi])
+    block.GetInputPort("messages").FixValue(ctx, _messages(A, gamma, gamma_dot, 10.0))
+    block.GetInputPort("gamma_dot_d").FixValue(ctx, [1.2])
+    e = A.sum(1) * gamma - A @ gamma  # Σ_j a_ij (γ_i − γ_j)
+    expected = np.r_[gamma_dot,
+                     -b * (gamma_dot - np.r_[1.2, chi]) - a * e,
+                     -k * e[1:]]
+    np.testing.assert_allclose(block.EvalTimeDerivatives(ctx).CopyToVector(), expected)
+    np.testing.assert_allclose(block.GetOutputPort("chi_I").Eval(ctx), chi)
+    # Between updates each neighbour is dead-reckoned at the pace it sent.
     ctx.SetTime(10.08)
-    e = gamma[1] - (gamma[0] + 0.08 * gamma_dot[0])
-    np.testing.assert_allclose(follower.EvalTimeDerivatives(ctx).CopyToVector()[1:],
-                               [-b * (gamma_dot[1] - 0.9) - a * e, -k * e], rtol=1e-12)
+    e = A.sum(1) * gamma - A @ (gamma + 0.08 * gamma_dot)
+    expected = np.r_[-b * (gamma_dot - np.r_[1.2, chi]) - a * e, -k * e[1:]]
+    np.testing.assert_allclose(block.EvalTimeDerivatives(ctx).CopyToVector()[3:], expected,
+                               rtol=1e-12)
 
 
-def test_continuous_coupling_gives_eq13_for_a_fixed_graph():
-    agent = CoordinationAgent("f", 2, False, 1.0, 2.0, 0.5)
-    from pydrake.symbolic import Variable
-    g = [Variable(f"g{j}") for j in range(3)]
-    gd = [Variable(f"gd{j}") for j in range(3)]
-    t = agent.time_variable
-    sub = continuous_coupling(agent, [1.0, 1.0, 0.0], g, gd, t)
-    dyn = [d.Substitute(sub) for d in agent.dynamics]
-    x = agent.state_variables
-    env = {x[0]: 3.0, x[1]: 1.1, x[2]: 0.95, g[0]: 2.0, g[1]: 3.5, g[2]: 3.0,
-           gd[0]: 1.0, gd[1]: 1.2, gd[2]: 0.0, t: 7.0}
-    e = (3.0 - 2.0) + (3.0 - 3.5)
-    np.testing.assert_allclose([d.Evaluate(env) for d in dyn],
-                               [1.1, -2.0 * (1.1 - 0.95) - 1.0 * e, -0.5 * e])
+def test_continuous_coupling_gives_eq14_for_a_fixed_graph():
+    a, b, k = 1.0, 2.0, 0.5
+    block = TimeCoordination("tc", 3, [0], a, b, k)
+    A = np.array([[0, 0, 1], [0, 0, 1], [1, 1, 0]], float)
+    sub = continuous_coupling(block, A)
+    dyn = [d.Substitute(sub) for d in block.dynamics]
+    x = np.array([2.0, 3.5, 3.0, 1.0, 1.2, 1.1, 0.95, 1.05])
+    env = dict(zip(block.state_variables, x))
+    env.update({block.input_variables["gamma_dot_d"][0]: 1.3, block.time_variable: 7.0})
+    L = np.diag(A.sum(1)) - A
+    gamma, gamma_dot, chi = x[:3], x[3:6], x[6:]
+    expected = np.r_[gamma_dot, -b * (gamma_dot - np.r_[1.3, chi]) - a * L @ gamma,
+                     -k * (L @ gamma)[1:]]
+    np.testing.assert_allclose([d.Evaluate(env) for d in dyn], expected)
+
+
+def _network_diagram(network_system, gamma, gamma_dot, t_end):
+    """A diagram feeding γ(t) = gamma + gamma_dot t to a network block; returns its
+    simulator, the network and a log of the messages at the network rate."""
+    from pydrake.systems.primitives import TrajectorySource, VectorLogSink
+    from pydrake.trajectories import PiecewisePolynomial
+    builder = DiagramBuilder()
+    net = builder.AddSystem(network_system)
+    T = t_end + 1.0
+    g = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(
+        [0.0, T], np.c_[gamma, np.asarray(gamma) + T * np.asarray(gamma_dot)])))
+    gd = builder.AddSystem(ConstantVectorSource(gamma_dot))
+    builder.Connect(g.get_output_port(), net.GetInputPort("gamma"))
+    builder.Connect(gd.get_output_port(), net.GetInputPort("gamma_dot"))
+    sink = builder.AddSystem(VectorLogSink(net.GetOutputPort("messages").size(), 0.05))
+    builder.Connect(net.GetOutputPort("messages"), sink.get_input_port())
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(t_end)
+    log = sink.FindLog(sim.get_context())
+    return log.sample_times(), log.data().T
+
+
+def test_network_delivery_replays_the_network_exactly():
+    cfg = NetworkConfig(rate=10.0, dropout_probability=0.3, schedule=[
+        GraphEpoch(duration=1.0, edges=[["a", "b"], ["c", "d"], ["a", "c"]]),
+        GraphEpoch(duration=0.5, edges=[["b", "c"], ["a", "d"]])])
+    gamma, gamma_dot = np.array([1.0, 2.0, 3.0, 4.0]), np.array([1.0, 1.1, 1.2, 1.3])
+    t_end = 12.0
+    t, python = _network_diagram(Network(cfg, NAMES, seed=5), gamma, gamma_dot, t_end)
+    block = NetworkDelivery("net", Network(cfg, NAMES, seed=5), t_end, "sampled")
+    t2, replayed = _network_diagram(block.system, gamma, gamma_dot, t_end)
+    np.testing.assert_array_equal(t, t2)
+    # The same messages as the Python LeafSystem, sample for sample (after the first update).
+    np.testing.assert_array_equal(replayed[1:], python[1:])
+    # And what they should be: at t_k the sums over the links of update k, held.
+    net = Network(cfg, NAMES, seed=5)
+    for row in range(2, len(t), 7):
+        k = int(np.floor(t[row] * 10.0 - 1e-9))  # the update in force (published before t_k's)
+        A = net.adjacency_at(k)
+        g_k = gamma + gamma_dot * (k * 0.1)
+        np.testing.assert_allclose(replayed[row], _messages(A, g_k, gamma_dot, k * 0.1),
+                                   rtol=0, atol=1e-12)
+
+
+def test_continuous_delivery_hands_over_current_virtual_times():
+    cfg = NetworkConfig(rate=10.0, dropout_probability=0.4)
+    gamma, gamma_dot = np.array([1.0, 2.0, 3.0, 4.0]), np.array([1.0, 1.1, 1.2, 1.3])
+    block = NetworkDelivery("net", Network(cfg, NAMES, seed=2), 6.0, "continuous")
+    t, messages = _network_diagram(block.system, gamma, gamma_dot, 6.0)
+    net = Network(cfg, NAMES, seed=2)
+    for row in range(3, len(t), 5):
+        k = int(np.floor(t[row] * 10.0 - 1e-9))
+        A = net.adjacency_at(k)
+        # S = A_k γ(t) now, R = 0 (no dead reckoning), d and t_k of update k.
+        np.testing.assert_allclose(messages[row], np.r_[A @ (gamma + gamma_dot * t[row]),
+                                                        np.zeros(4), A.sum(1), k * 0.1],
+                                   atol=1e-12)
+
+
+def test_sequence_holds_each_row_from_its_update():
+    values = np.random.default_rng(1).random((400, 3))
+    seq = Sequence("seq", 0.1, values, "value")
+    builder = DiagramBuilder()
+    builder.AddSystem(seq.system)
+    from pydrake.systems.primitives import VectorLogSink
+    sink = builder.AddSystem(VectorLogSink(3, 0.1, ))
+    builder.Connect(seq.GetOutputPort("value"), sink.get_input_port())
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    seq.set_initial(diagram.GetMutableSubsystemContext(seq.system, sim.get_mutable_context()),
+                    [-1.0, -1.0, -1.0])
+    sim.AdvanceTo(39.95)
+    logged = sink.FindLog(sim.get_context()).data().T
+    np.testing.assert_array_equal(logged[0], [-1.0, -1.0, -1.0])
+    # Published at t_k before the update at t_k: row k − 1, bit for bit.
+    np.testing.assert_array_equal(logged[1:], values[:len(logged) - 1])
 
 
 def test_pace_pi_uses_the_stabilizing_sign_and_saturates():
@@ -259,9 +342,10 @@ def test_network_schedule_switches_and_delivers_messages():
     sim = Simulator(diagram)
     sim.AdvanceTo(1.25)  # updates 0 … 12; the last at t = 1.2
     ctx = diagram.GetSubsystemContext(network, sim.get_context())
-    msgs = network.GetOutputPort("messages").Eval(ctx).reshape(4, 4)
-    np.testing.assert_allclose(msgs[1], [1.0, 3.0, 1.2, 1.2])
-    np.testing.assert_allclose(msgs[0], [0.0, 0.0, 0.0, 1.2])
+    m = network.GetOutputPort("messages").Eval(ctx)
+    msgs = np.array([m[0:4], m[4:8], m[8:12], [m[12]] * 4])  # rows S, R, d, t_k
+    np.testing.assert_allclose(msgs[:, 0], [0.0, 0.0, 0.0, 1.2])  # a: no link at update 12
+    np.testing.assert_allclose(msgs[:, 1], [3.0, 1.2, 1.0, 1.2])  # [S, R, d, t_k] of b
 
 
 def _model(speed_changes=()):
@@ -318,3 +402,28 @@ def test_target_timer_noise_is_seeded():
     assert not np.allclose(run(5), run(6))
     draws = run(5)
     assert abs(draws.std() - 1.0) < 0.1 and abs(draws.mean()) < 0.1
+
+
+def test_target_timer_sequence_is_what_the_sensor_measures():
+    """The replayed sample sequence is the TargetTimer's own α-β update applied to the
+    target's true trajectory: the LeafSystem measuring a Target simulated accurately gives
+    the same samples."""
+    from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
+    model = _model([SpeedChange(time=5.0, speed=1.3, ramp=4.0)])
+    timer_args = dict(rate=10.0, noise=0.2, seed=4, stream=11, smoothing=0.7)
+    builder = DiagramBuilder()
+    target = Target("target", model).add_to(builder)
+    timer = builder.AddSystem(TargetTimer(model, **timer_args))
+    builder.Connect(target.GetOutputPort("target_position"),
+                    timer.GetInputPort("target_position"))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    ApplySimulatorConfig(SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-12,
+                                         max_step_size=0.01), sim)
+    timer.set_initial(diagram.GetMutableSubsystemContext(timer, sim.get_mutable_context()), 0.0)
+    expected = TargetTimer(model, **timer_args).sample_sequence(20.0)
+    for k in (0, 1, 57, 120, 200):
+        sim.AdvanceTo(k * 0.1 + 0.05)
+        sample = timer.GetOutputPort("gamma_t_sample").Eval(
+            diagram.GetSubsystemContext(timer, sim.get_context()))
+        np.testing.assert_allclose(sample, expected[k], rtol=0, atol=1e-7)

@@ -1,15 +1,15 @@
 """The time-coordination error dynamics, read from the mission's own coordination blocks.
 
-Nothing here re-types Eq. 13/14 or 30. :class:`CoordinationModel` instantiates the n
-:class:`~drake_mon.systems.coordination.CoordinationAgent` blocks the mission simulates and
-takes their symbolic dynamics (``block.dynamics`` over ``block.state_variables`` and
-``block.input_variables``). For a graph G it substitutes the blocks' own
-:func:`~drake_mon.systems.coordination.continuous_coupling` (what a fixed graph delivers on the
-``messages`` input, with t_k = t: Eq. 13 as the fast-network limit of the mission's sampled,
-dead-reckoned messages) and the leaders' ``gamma_dot_d`` input by one variable γ̇_d, then
-differentiates with ``Jacobian``. The law is linear in the state for fixed links, so
+Nothing here re-types Eq. 13/14 or 30. :class:`CoordinationModel` instantiates the
+:class:`~drake_mon.systems.coordination.TimeCoordination` block the mission simulates and
+takes its symbolic dynamics (``block.dynamics`` over ``block.state_variables`` and
+``block.input_variables``). For a graph G it substitutes the block's own
+:func:`~drake_mon.systems.coordination.continuous_coupling` (what continuous delivery over a
+fixed graph puts on the ``messages`` input: Eq. 13/14 exactly, the fast-network limit of the
+sampled, dead-reckoned messages) and the leaders' ``gamma_dot_d`` input by one variable γ̇_d,
+then differentiates with ``Jacobian``. The law is linear in the state for fixed links, so
 
-    ẋ = A(G) x + B γ̇_d,      x = the agents' states [γ_i, γ̇_i, (χ_I,i)] in vehicle order,
+    ẋ = A(G) x + B γ̇_d,      x = the block's state [γ (n), γ̇ (n), χ_I (followers)],
 
 is exact (the Jacobians are checked to be constant). It then changes coordinates to the
 time-coordination error of Eq. 10–12, extended by the followers' integral states as in
@@ -33,10 +33,10 @@ import dataclasses
 import functools
 
 import numpy as np
-from pydrake.symbolic import Evaluate, Jacobian, Substitute, Variable
+from pydrake.symbolic import Evaluate, Jacobian, Variable
 
 from drake_mon.analysis.graphs import helmert_q
-from drake_mon.systems.coordination import CoordinationAgent, continuous_coupling
+from drake_mon.systems.coordination import TimeCoordination, continuous_coupling
 
 
 @dataclasses.dataclass
@@ -51,7 +51,7 @@ class ErrorDynamics:
 
 
 class CoordinationModel:
-    """The linear coordination dynamics of a scenario's fleet, from its CoordinationAgents.
+    """The linear coordination dynamics of a scenario's fleet, from its TimeCoordination block.
 
     Args:
       n: number of vehicles; leaders: 0-based leader indices; a, b, k: the gains of Eq. 13.
@@ -62,31 +62,21 @@ class CoordinationModel:
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
         self.a, self.b, self.k = float(a), float(b), float(k)
-        self.agents = [CoordinationAgent(f"v{i}/coordination", i, i in self.leaders, a, b, k)
-                       for i in range(self.n)]
-        self.state = np.concatenate([ag.state_variables for ag in self.agents])
+        self.block = TimeCoordination("coordination", self.n, self.leaders, a, b, k)
+        self.state = self.block.state_variables
         self.pace = Variable("gamma_dot_d")
-        self.time = Variable("t")
+        self.time = self.block.time_variable
         self.nx = len(self.state)
-        offsets = np.cumsum([0] + [len(ag.state_variables) for ag in self.agents])
-        self.gamma_index = offsets[:-1].copy()
-        self.gamma_dot_index = offsets[:-1] + 1
-        self.chi_index = np.array([offsets[i] + 2 for i in self.followers], int)
+        self.gamma_index = np.arange(self.n)
+        self.gamma_dot_index = self.n + np.arange(self.n)
+        self.chi_index = 2 * self.n + np.arange(len(self.followers))
 
     def linearize(self, adjacency):
-        """(A, B) of ẋ = A x + B γ̇_d for a fixed graph (Jacobians of the blocks' dynamics)."""
-        adjacency = np.asarray(adjacency, float)
-        gamma_all = [ag.state_variables[0] for ag in self.agents]
-        gamma_dot_all = [ag.state_variables[1] for ag in self.agents]
-        f = []
-        for i, ag in enumerate(self.agents):
-            subs = continuous_coupling(ag, adjacency[i], gamma_all, gamma_dot_all, self.time)
-            if ag.leader:
-                subs[ag.input_variables["gamma_dot_d"][0]] = self.pace
-            if ag.time_variable is not None:
-                subs.setdefault(ag.time_variable, self.time)
-            f.extend(Substitute(ag.dynamics, subs))
-        f = np.array(f, dtype=object)
+        """(A, B) of ẋ = A x + B γ̇_d for a fixed graph (Jacobians of the block's dynamics)."""
+        subs = continuous_coupling(self.block, adjacency)
+        for v in self.block.input_variables.get("gamma_dot_d", []):
+            subs[v] = self.pace + 0.0
+        f = np.array([e.Substitute(subs) for e in self.block.dynamics], dtype=object)
         JA = Jacobian(f, self.state)
         JB = Jacobian(f, [self.pace])
         A, B = Evaluate(JA), Evaluate(JB).reshape(-1)  # raises if not constant

@@ -1,6 +1,6 @@
 """The network of the mission diagram: a Network's graph sequence delivered by C++ primitives.
 
-The :class:`~drake_mon.systems.network.Network` draws its links as a pure function of (seed,
+The :class:`~drake_mon.systems.network.GraphProcess` draws its links as a pure function of (seed,
 update index), so the whole sequence of graphs A_0, A_1, … is known before a run. This block
 replays it (:class:`~drake_mon.systems.sequence.Sequence`) and forms the messages of
 :class:`~drake_mon.systems.coordination.TimeCoordination`, ``messages`` = [S (n), R (n),
@@ -21,7 +21,7 @@ at every evaluation from the current virtual times (R = 0): Eq. 13/14 exactly, w
 piecewise constant between updates (an O(n²) product per evaluation, in C++).
 
 Inputs ``gamma``, ``gamma_dot`` (n); output ``messages`` (3n + 1). The graph history of a run
-is the Network's, reconstructed after the run (``mission.graph_history``).
+is the graph process's, reconstructed after the run (``mission.graph_history``).
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ DELIVERIES = ("sampled", "continuous")
 
 
 class NetworkDelivery(Block):
-    """The messages of ``network`` (a Network) over [0, t_end], sampled or continuous."""
+    """The messages of ``network`` (a GraphProcess, or a Network) over [0, t_end], sampled or
+    continuous."""
 
     def __init__(self, name: str, network, t_end: float, delivery: str = "sampled"):
         if delivery not in DELIVERIES:

@@ -5,14 +5,18 @@ a schedule of graphs repeated periodically, or a random graph process (each pair
 probability p_edge) — and drops each of its links independently with probability p_drop.
 Links are undirected and carry no delay (assumptions 1–2 of the paper): a message sent at t_k
 arrives at t_k. Each vehicle sends its virtual time and pace (γ_j, γ̇_j); at every update the
-network delivers to vehicle i what it heard, summed over its neighbours:
+network delivers to each vehicle what it heard, summed over its neighbours:
 
-    messages_i = [d_i, Σ_{j∈N_i} γ_j(t_k), Σ_{j∈N_i} γ̇_j(t_k), t_k]       (4 per vehicle)
+    messages = [A_k γ(t_k) (n), A_k γ̇(t_k) (n), d (n), t_k]        (S_i, R_i, d_i = |N_i|)
 
-(see ``coordination.py`` for how the agent uses it). Inputs ``gamma``, ``gamma_dot`` (n each);
-outputs ``messages`` (4n) and ``adjacency`` (n·n, row-major, symmetric, 0/1: row i is N_i(t)).
-Both outputs are discrete state exposed without a Python callback: Python runs once per
-update, never inside the integrator's derivative evaluations.
+(see ``coordination.py`` for how TimeCoordination uses it). Inputs ``gamma``, ``gamma_dot``
+(n each); outputs ``messages`` (3n + 1) and ``adjacency`` (n·n, row-major, symmetric, 0/1:
+row i is N_i(t)). Both outputs are discrete state exposed without a Python callback: Python
+runs once per update, never inside the integrator's derivative evaluations. The mission
+diagram does not use this LeafSystem: it replays the same graph sequence with C++ primitives
+(:class:`~drake_mon.systems.delivery.NetworkDelivery`, which the tests check against it), so
+that no Python runs during a mission and no Python-subclassed system (which pydrake never
+frees) is built per mission.
 
 The randomness of update k is a pure function of (seed, k): drawn in blocks from
 ``numpy.random.default_rng([seed, 2, block])``, with k held in the Context's discrete state. So
@@ -31,11 +35,12 @@ from pydrake.systems.framework import LeafSystem
 _BLOCK = 256
 
 
-class Network(LeafSystem):
-    """The communication network of ``n`` vehicles (a ``NetworkConfig``)."""
+class GraphProcess:
+    """The network's graph process of ``n`` vehicles (a ``NetworkConfig``): which links work
+    at each update, a pure function of (seed, update index). Plain Python (no Drake system),
+    so that a mission can draw its graph sequence without building a Python LeafSystem."""
 
     def __init__(self, config, names, seed: int):
-        LeafSystem.__init__(self)
         self.n = len(names)
         self.period = 1.0 / config.rate
         self._config = config
@@ -52,14 +57,6 @@ class Network(LeafSystem):
             start += epoch.duration
         self._schedule_period = start
         self._draws = {}
-        self._gamma = self.DeclareVectorInputPort("gamma", self.n)
-        self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", self.n)
-        self._adjacency = self.DeclareDiscreteState(self.n * self.n)
-        self._messages = self.DeclareDiscreteState(4 * self.n)
-        self._k = self.DeclareDiscreteState(1)
-        self.DeclareStateOutputPort("messages", self._messages)
-        self.DeclareStateOutputPort("adjacency", self._adjacency)
-        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
 
     # ----- the graph process, as a pure function of the update index -----
     def _block_links(self, block: int) -> np.ndarray:
@@ -125,13 +122,35 @@ class Network(LeafSystem):
 
     @staticmethod
     def messages(adjacency, gamma, gamma_dot, t_k) -> np.ndarray:
-        """The 4n message vector of an update (rows [d_i, Σγ_j, Σγ̇_j, t_k], flattened)."""
-        m = np.empty((len(gamma), 4))
-        m[:, 0] = adjacency.sum(axis=1)
-        m[:, 1] = adjacency @ gamma
-        m[:, 2] = adjacency @ gamma_dot
-        m[:, 3] = t_k
-        return m.ravel()
+        """The message vector of an update: [A γ, A γ̇, d, t_k] (3n + 1)."""
+        return np.concatenate([adjacency @ gamma, adjacency @ gamma_dot,
+                               adjacency.sum(axis=1), [t_k]])
+
+
+class Network(LeafSystem):
+    """The communication network of ``n`` vehicles (a ``NetworkConfig``) as a Drake system:
+    at each update it applies its :class:`GraphProcess` (``self.graphs``) to the virtual
+    times it receives. The graph-process methods are available on it directly."""
+
+    def __init__(self, config, names, seed: int):
+        LeafSystem.__init__(self)
+        self.graphs = GraphProcess(config, names, seed)
+        self.n, self.period = self.graphs.n, self.graphs.period
+        self._gamma = self.DeclareVectorInputPort("gamma", self.n)
+        self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", self.n)
+        self._adjacency = self.DeclareDiscreteState(self.n * self.n)
+        self._messages = self.DeclareDiscreteState(3 * self.n + 1)
+        self._k = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("messages", self._messages)
+        self.DeclareStateOutputPort("adjacency", self._adjacency)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._update)
+
+    def __getattr__(self, name):
+        if name == "graphs":
+            raise AttributeError(name)
+        return getattr(self.graphs, name)
+
+    messages = staticmethod(GraphProcess.messages)
 
     def set_initial(self, context, gamma0, gamma_dot0):
         """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""

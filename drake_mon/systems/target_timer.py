@@ -13,7 +13,10 @@ extrapolates it) and ``gamma_t_measured`` (the raw γ_t of the last sample), bot
 
 The noise of sample k is a pure function of (seed, stream, k): it is drawn in blocks from
 ``numpy.random.default_rng([seed, stream, block])``; the sample index k is discrete state, so a
-run is reproducible bit for bit and independent of other systems.
+run is reproducible bit for bit and independent of other systems. :class:`TargetSensor` holds
+this as plain Python, and computes the whole sample sequence of a run from the target's true
+trajectory (the mission diagram replays it with C++ primitives: no Python runs during a
+mission, and no Python-subclassed system, which pydrake never frees, is built for it).
 """
 
 from __future__ import annotations
@@ -24,40 +27,27 @@ from pydrake.systems.framework import LeafSystem
 _BLOCK = 512
 
 
-class TargetTimer(LeafSystem):
-    """A leader's sensor of γ_t. In ``target_position`` (2); out ``gamma_t_sample`` (3),
-    ``gamma_t_measured`` (1)."""
+class TargetSensor:
+    """A leader's sensor of γ_t as plain Python: the noise draws and the α-β update as pure
+    functions, and the whole sample sequence of a run (:meth:`sample_sequence`; the target
+    is exogenous, so the mission replays it with Drake primitives and builds no Python
+    system). :class:`TargetTimer` is the same sensor as a Drake system."""
 
     def __init__(self, model, rate: float, noise: float, seed: int, stream: int,
                  smoothing: float = 0.8):
-        LeafSystem.__init__(self)
         self._model = model
-        self._period = 1.0 / rate
+        self.period = 1.0 / rate
         self._noise = float(noise)
         self._seed, self._stream = int(seed), int(stream)
         theta = float(smoothing)
         self._alpha, self._beta = 1.0 - theta * theta, (1.0 - theta) ** 2
         self._draws = {}
-        self._position = self.DeclareVectorInputPort("target_position", 2)
-        # Discrete state: [γ̂_k, r̂_k, t_k] | [γ_t measured, s estimate, k].
-        self._sample = self.DeclareDiscreteState(3)
-        self._internal = self.DeclareDiscreteState(3)
-        self.DeclareStateOutputPort("gamma_t_sample", self._sample)
-        self.DeclareVectorOutputPort("gamma_t_measured", 1, self._calc_measured,
-                                     prerequisites_of_calc={self.xd_ticket()})
-        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
 
     def initial_sample(self, target_abscissa: float = 0.0):
         """([γ̂, r̂, t], [γ_t measured, s estimate, k]) before the first measurement: the
         estimate at the target's initial abscissa, nominal rate, stamped one period early."""
         gamma0 = target_abscissa / self._model.nominal.nominal_speed
-        return [gamma0, 1.0, -self._period], [gamma0, target_abscissa, 0.0]
-
-    def set_initial(self, context, target_abscissa: float):
-        """Starts the estimate at the target's initial abscissa, nominal rate."""
-        sample, internal = self.initial_sample(target_abscissa)
-        context.SetDiscreteState(self._sample, sample)
-        context.SetDiscreteState(self._internal, internal)
+        return [gamma0, 1.0, -self.period], [gamma0, target_abscissa, 0.0]
 
     def _noise_of(self, k: int) -> np.ndarray:
         block, row = divmod(k, _BLOCK)
@@ -66,9 +56,6 @@ class TargetTimer(LeafSystem):
             rng = np.random.default_rng([self._seed, self._stream, block])
             draws = self._draws[block] = rng.standard_normal((_BLOCK, 2))
         return draws[row]
-
-    def _calc_measured(self, context, output):
-        output.SetAtIndex(0, context.get_discrete_state(self._internal).GetAtIndex(0))
 
     def step(self, sample, internal, t: float, position):
         """One measurement at time t of the target at ``position`` [m]: the α-β update of
@@ -89,12 +76,11 @@ class TargetTimer(LeafSystem):
 
     def sample_times(self, t_end: float) -> np.ndarray:
         """Times of the measurements in [0, t_end]: k/rate."""
-        return np.arange(int(np.floor(t_end / self._period + 1e-9)) + 1) * self._period
+        return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
 
     def sample_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
         """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
-        of the target on its true trajectory (the target is exogenous, so the whole
-        sequence is known before a run; the mission replays it with Drake primitives)."""
+        of the target on its true trajectory."""
         times = self.sample_times(t_end)
         positions = self._model.true_position(times)
         sample, internal = self.initial_sample(target_abscissa)
@@ -104,9 +90,42 @@ class TargetTimer(LeafSystem):
             out[k] = sample
         return out
 
+
+class TargetTimer(LeafSystem):
+    """A leader's sensor of γ_t (a :class:`TargetSensor`, ``self.sensor``) as a Drake system.
+    In ``target_position`` (2); out ``gamma_t_sample`` (3), ``gamma_t_measured`` (1)."""
+
+    def __init__(self, model, rate: float, noise: float, seed: int, stream: int,
+                 smoothing: float = 0.8):
+        LeafSystem.__init__(self)
+        self.sensor = TargetSensor(model, rate, noise, seed, stream, smoothing)
+        self._period = self.sensor.period
+        self._position = self.DeclareVectorInputPort("target_position", 2)
+        # Discrete state: [γ̂_k, r̂_k, t_k] | [γ_t measured, s estimate, k].
+        self._sample = self.DeclareDiscreteState(3)
+        self._internal = self.DeclareDiscreteState(3)
+        self.DeclareStateOutputPort("gamma_t_sample", self._sample)
+        self.DeclareVectorOutputPort("gamma_t_measured", 1, self._calc_measured,
+                                     prerequisites_of_calc={self.xd_ticket()})
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+
+    def __getattr__(self, name):
+        if name == "sensor":
+            raise AttributeError(name)
+        return getattr(self.sensor, name)
+
+    def set_initial(self, context, target_abscissa: float):
+        """Starts the estimate at the target's initial abscissa, nominal rate."""
+        sample, internal = self.sensor.initial_sample(target_abscissa)
+        context.SetDiscreteState(self._sample, sample)
+        context.SetDiscreteState(self._internal, internal)
+
+    def _calc_measured(self, context, output):
+        output.SetAtIndex(0, context.get_discrete_state(self._internal).GetAtIndex(0))
+
     def _update(self, context, discrete_state):
-        sample, internal = self.step(context.get_discrete_state(self._sample).value(),
-                                     context.get_discrete_state(self._internal).value(),
-                                     context.get_time(), self._position.Eval(context))
+        sample, internal = self.sensor.step(context.get_discrete_state(self._sample).value(),
+                                            context.get_discrete_state(self._internal).value(),
+                                            context.get_time(), self._position.Eval(context))
         discrete_state.set_value(self._sample, sample)
         discrete_state.set_value(self._internal, internal)

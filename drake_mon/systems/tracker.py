@@ -3,11 +3,13 @@
 Two laws, both SymbolicVectorSystems evaluated by Drake in C++, in one Diagram level:
 
 * ``reference`` — the virtual targets from the plan: p_i(γ_i), p_i'(γ_i), p_i''(γ_i) for each
-  vehicle, the plan's Bézier segments in the power basis of the segment's local time
-  τ = (γ − t_k)/h, continued straight beyond [0, t_f] (the same curve as
-  :meth:`Plan.virtual_target`, which the tests compare it with). Each polynomial is written
-  as Σ_j c_j τ^j: Drake's expression evaluator spends a ``pow`` per factor of a product, so
-  this form costs about half of Horner's rule (measured in benchmarks/RESULTS.md).
+  vehicle, the plan's Bézier segments in the power basis of the scaled virtual time
+  u = (γ − t_mid)/h (formed by an AffineSystem in front), continued straight beyond
+  [0, t_f] (the same curve as :meth:`Plan.virtual_target`, which the tests compare it with).
+  Each polynomial is written as Σ_j c_j u^j of the input variable u: Drake's expression
+  evaluator spends a ``pow`` per factor of a product and re-evaluates shared subexpressions,
+  so this form costs less than Horner's rule in the segment's local time (4.6 → 3.8 µs per
+  vehicle and evaluation at n = 100, benchmarks/RESULTS.md).
 * ``control`` — the Lyapunov tracking law of Kanayama, Kimura, Miyazaki and Noguchi (1990)
   for the unicycle. In clock time the reference moves with
 
@@ -33,7 +35,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.symbolic import (cos, if_then_else, max as sym_max, min as sym_min, pow as sym_pow,
                               sin, sqrt)
+from numpy.polynomial import Polynomial
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import AffineSystem
 
 from drake_mon import bernstein
 from drake_mon.systems.block import Block, SymbolicLaw, variables
@@ -63,48 +67,59 @@ def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
     return v, omega
 
 
-def virtual_target_expressions(plan, vehicle: int, gamma):
-    """[x, y, x', y', x'', y''] of the plan's vehicle at the symbolic virtual time ``gamma``.
+def plan_time_scale(plan):
+    """(t_mid, h): the plan's midpoint and mean segment duration [s], which define the
+    scaled virtual time u = (γ − t_mid)/h of the reference law."""
+    breaks = np.asarray(plan.segment_breaks, float)
+    return 0.5 * (breaks[0] + breaks[-1]), (breaks[-1] - breaks[0]) / plan.segments
 
+
+def virtual_target_expressions(plan, vehicle: int, u):
+    """[x, y, x', y', x'', y''] of the plan's vehicle at the symbolic scaled virtual time
+    ``u`` = (γ − t_mid)/h (:func:`plan_time_scale`).
+
+    Segment k's polynomials in its local time τ = (γ − t_k)/h_k are re-expanded in u, which
+    lies within ±(S/2 + 1) on the plan (rounding error ≲ 1e-16·(S/2+1)^N of the values: below
+    1e-9 m for the shipped plans, checked against :meth:`Plan.virtual_target` by the tests).
     The regions (before 0 | segment 0 | … | segment S−1 | after t_f) are chosen by a
     balanced tree of comparisons (log₂(S+2) per evaluation).
     """
     N, S = plan.degree, plan.segments
     M = bernstein.bernstein_to_monomial(N)
-    breaks = plan.segment_breaks
+    breaks = np.asarray(plan.segment_breaks, float)
+    t_mid, h = plan_time_scale(plan)
+    powers = [1.0, u] + [sym_pow(u, j) for j in range(2, N + 1)]
 
-    def polynomial(coefficients, tau_powers):
-        return sum((c * tau_powers[j] for j, c in enumerate(coefficients) if c != 0.0),
-                   0.0 * gamma)
+    def polynomial(coefficients):
+        return sum((c * powers[j] for j, c in enumerate(coefficients) if c != 0.0), 0.0 * u)
 
     def piece(k):
-        h = breaks[k + 1] - breaks[k]
-        tau = (gamma - breaks[k]) / h
-        powers = [1.0, tau] + [sym_pow(tau, j) for j in range(2, N + 1)]
+        h_k = breaks[k + 1] - breaks[k]
+        tau_of_u = Polynomial([(t_mid - breaks[k]) / h_k, h / h_k])  # τ as a polynomial in u
         out = []
         for d in range(2):
             a = M @ plan.control_points[vehicle, k, :, d]  # power coefficients in τ
-            a1 = np.arange(1, N + 1) * a[1:] / h
-            a2 = np.arange(1, N) * a1[1:] / h
-            out.append([polynomial(a, powers), polynomial(a1, powers), polynomial(a2, powers)])
+            a1 = np.arange(1, N + 1) * a[1:] / h_k
+            a2 = np.arange(1, N) * a1[1:] / h_k
+            out.append([polynomial(Polynomial(c)(tau_of_u).coef) for c in (a, a1, a2)])
         return out
 
     def extension(at_end):
         t_edge = breaks[-1] if at_end else breaks[0]
         p = plan.evaluate([t_edge], 0, vehicles=[vehicle])[0, 0]
         v = plan.evaluate([t_edge], 1, vehicles=[vehicle])[0, 0]
-        return [[p[d] + v[d] * (gamma - t_edge), v[d] + 0.0 * gamma, 0.0 * gamma]
+        return [[p[d] + v[d] * (t_mid - t_edge) + v[d] * h * u, v[d] + 0.0 * u, 0.0 * u]
                 for d in range(2)]
 
     regions = [extension(False)] + [piece(k) for k in range(S)] + [extension(True)]
-    bounds = [breaks[0]] + list(breaks[1:])  # region r+1 starts at bounds[r]
+    bounds = (breaks - t_mid) / h  # region r+1 starts at bounds[r]
 
     def tree(lo, hi):
         if hi - lo == 1:
             return regions[lo]
         mid = (lo + hi) // 2
         left, right = tree(lo, mid), tree(mid, hi)
-        below = gamma < bounds[mid - 1]
+        below = u < bounds[mid - 1]
         return [[if_then_else(below, left[d][r], right[d][r]) for r in range(3)]
                 for d in range(2)]
 
@@ -113,13 +128,13 @@ def virtual_target_expressions(plan, vehicle: int, gamma):
 
 
 def reference_law(name: str, plan, vehicles) -> SymbolicLaw:
-    """p_i, p_i', p_i'' at γ_i for ``vehicles`` of the plan. In ``gamma`` (n); out
-    ``reference`` (6n)."""
-    gamma = variables(name + "/gamma", len(vehicles))
+    """p_i, p_i', p_i'' for ``vehicles`` of the plan. In ``virtual_time`` (n: u_i, the scaled
+    γ_i of :func:`plan_time_scale`); out ``reference`` (6n)."""
+    u = variables(name + "/u", len(vehicles))
     out = []
     for j, i in enumerate(vehicles):
-        out += virtual_target_expressions(plan, i, gamma[j])
-    return SymbolicLaw(name, inputs={"gamma": gamma}, outputs={"reference": out})
+        out += virtual_target_expressions(plan, i, u[j])
+    return SymbolicLaw(name, inputs={"virtual_time": u}, outputs={"reference": out})
 
 
 def control_law(name: str, gains, limits, count: int = 1) -> SymbolicLaw:
@@ -151,9 +166,14 @@ class Tracker(Block):
         self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
         ref_in, ref_out = self.reference.add_to(builder)
         ctrl_in, ctrl_out = self.control.add_to(builder)
+        n = len(self.vehicles)
+        t_mid, h = plan_time_scale(plan)
+        scale = builder.AddSystem(AffineSystem(D=np.eye(n) / h, y0=np.full(n, -t_mid / h)))
+        scale.set_name(name + "/virtual_time")  # u = (γ − t_mid)/h, in C++
+        builder.Connect(scale.get_output_port(), ref_in["virtual_time"])
         builder.Connect(ref_out["reference"], ctrl_in["reference"])
         builder.ExportInput(ctrl_in["pose"], "pose")
-        builder.ExportInput(ref_in["gamma"], "gamma")
+        builder.ExportInput(scale.get_input_port(), "gamma")
         builder.ExportInput(ctrl_in["gamma_dot"], "gamma_dot")
         builder.ExportOutput(ctrl_out["command"], "command")
         builder.ExportOutput(ref_out["reference"], "reference")
