@@ -2,11 +2,11 @@
 
 Benchmark-only code. It integrates the mission written as one vectorized numpy right-hand side
 (the way one would without Drake): Target, Dubins UAVs, Kanayama tracking of p_i(γ_i), Eq. 13
-with the network's messages, the leaders' PacePI, and the sampled parts (network updates and
-the leaders' α-β sensor at their rates) between which ``solve_ivp`` (RK45) is restarted. It
-draws the same network and sensor randomness as the Drake systems (their pure functions of the
-seed and update index), so both simulations fly the same mission; the benchmark checks that
-their logs agree.
+with the network's messages (sampled delivery), the leaders' PacePI, and the sampled parts
+(network updates and the leaders' sensor samples at their rates) between which ``solve_ivp``
+(RK45) is restarted. It draws the same graph sequence and sensor samples as the Drake mission
+(the pure functions GraphProcess and TargetSensor), so both simulations fly the same mission;
+the benchmark checks that their logs agree.
 """
 
 from __future__ import annotations
@@ -15,10 +15,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from drake_mon import bernstein
-from drake_mon.mission import SENSOR_STREAM
+from drake_mon.mission import leader_sensors
 from drake_mon.path import TargetModel
-from drake_mon.systems.network import Network
-from drake_mon.systems.target_timer import TargetTimer
+from drake_mon.systems.network import GraphProcess
 
 
 class _PlanTable:
@@ -79,12 +78,11 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
     c, tr, lim = scenario.coordination, scenario.tracker, scenario.limits
     model = TargetModel(scenario.target)
     table = _PlanTable(plan)
-    network = Network(scenario.network, scenario.names, seed)
-    timers = [TargetTimer(model, scenario.target.sensor_rate, scenario.target.sensor_noise,
-                          seed, SENSOR_STREAM + ell, scenario.target.sensor_smoothing)
-              for ell in range(len(leaders))]
-    alpha, beta = timers[0]._alpha, timers[0]._beta
+    network = GraphProcess(scenario.network, scenario.names, seed)
     t_end = scenario.duration()
+    # The leaders' sensor samples (exogenous: the target's true trajectory and seeded noise).
+    sensor_samples = [sensor.sample_sequence(t_end)
+                      for sensor in leader_sensors(scenario, model, seed)]
     period = network.period
     assert abs(1.0 / scenario.target.sensor_rate - period) < 1e-12, "one sampling rate"
     log_times = np.arange(int(round(t_end * scenario.log_rate)) + 1) / scenario.log_rate
@@ -128,7 +126,8 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
         w = np.clip(omega_r + v_r * (tr.k_y * ey + tr.k_theta * sin_e), -lim.omega_max,
                     lim.omega_max)
         # Eq. 13 with the messages (coordination.py) and the pace law (pace.py).
-        e = msgs[:, 0] * g - msgs[:, 1] - msgs[:, 2] * (t - msgs[:, 3])
+        S, R, d, t_k = msgs[:n], msgs[n:2 * n], msgs[2 * n:3 * n], msgs[3 * n]
+        e = d * g - S - R * (t - t_k)
         gamma_t = samples[:, 0] + samples[:, 1] * (t - samples[:, 2])
         err = gamma_t - g[leaders]
         u = 1.0 + c.kp * err + c.ki * x[iint]
@@ -149,25 +148,14 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
         out[iint] = np.where(wind, 0.0, err)
         return out
 
-    samples = np.tile([x0[ig][0] * 0.0, 1.0, -period], (nl, 1)).astype(float)
-    samples[:, 0] = 0.0
-    s_est = np.zeros(nl)
     logs = []
     x = x0
     K = int(np.floor(t_end / period + 1e-9))
     for k in range(K + 1):
         t_k = k * period
         A = network.adjacency_at(k)
-        msgs = Network.messages(A, x[ig], x[igd], t_k).reshape(n, 4)
-        target = model.path.position(x[0])
-        for ell, timer in enumerate(timers):
-            meas = target + timer._noise * timer._noise_of(k) if timer._noise > 0 else target
-            gamma_meas, s_est[ell] = model.gamma_t_of_position(meas, s_est[ell])
-            g_prev, r_prev, t_prev = samples[ell]
-            T = t_k - t_prev
-            pred = g_prev + T * r_prev
-            res = gamma_meas - pred
-            samples[ell] = [pred + alpha * res, r_prev + (beta / T) * res, t_k]
+        msgs = GraphProcess.messages(A, x[ig], x[igd], t_k)
+        samples = np.array([seq[k] for seq in sensor_samples])
         t_next = min((k + 1) * period, t_end)
         if t_next <= t_k + 1e-12:
             logs.append((np.array([t_k]), x[:, None]))

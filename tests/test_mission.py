@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import build_mission_diagram, simulate
 from drake_mon.mission_log import ARRAYS, MissionLog
 from drake_mon.planning import plan
+from drake_mon.planning.plan import Plan
 from drake_mon.scenario import GraphEpoch, load_scenario
 
 from reference_plan import offset_path_plan
@@ -201,12 +203,22 @@ def test_diagram_names_every_system_and_port(paper):
     diagram, _ = build_mission_diagram(paper, offset_path_plan(paper))
     names = [s.get_name() for s in diagram.GetSystems()]
     assert len(set(names)) == len(names)
-    for expected in ["target", "network", "uav3/target_timer", "uav3/pace",
-                     "uav1/coordination", "uav1/tracker", "uav1/uav"]:
-        assert expected in names
-    for system in diagram.GetSystems():
-        for i in range(system.num_input_ports()):
-            assert system.get_input_port(i).get_name()
+    blocks = {"target": ([], ["target_position", "target_heading", "target_speed"]),
+              "target_timers": ([], ["gamma_t_sample"]),
+              "pace": (["gamma", "gamma_t_sample"], ["gamma_dot_d", "saturated"]),
+              "network": (["gamma", "gamma_dot"], ["messages"]),
+              "coordination": (["messages", "gamma_dot_d"], ["gamma", "gamma_dot", "chi_I"]),
+              "tracker": (["pose", "gamma", "gamma_dot"], ["command", "reference"]),
+              "uav": (["command"], ["pose"])}
+    systems = {s.get_name(): s for s in diagram.GetSystems()}
+    for name, (inputs, outputs) in blocks.items():
+        system = systems[name]
+        assert [system.get_input_port(i).get_name()
+                for i in range(system.num_input_ports())] == inputs, name
+        assert [system.get_output_port(i).get_name()
+                for i in range(system.num_output_ports())] == outputs, name
+    # The cost of a mission does not grow with n in systems: the same diagram for 3 or 30.
+    assert len(names) == 17
 
 
 @pytest.mark.skipif(__import__("shutil").which("dot") is None,
@@ -219,7 +231,165 @@ def test_diagram_command_writes_a_stamped_svg(tmp_path, paper, paper_plan):
                      str(tmp_path / "plan" / "plan.npz")]) == 0
     text = out.read_text()
     assert text.lstrip().startswith("<?xml") or "<svg" in text
-    assert "uav3/pace" in text and "gamma_dot_d" in text
+    assert "pace" in text and "gamma_dot_d" in text and "coordination" in text
     assert stamped_digest(out) == stamped_digest("diagrams/paper_3uav.svg")
     assert cli.main(["diagram", "diagrams/paper_3uav.yaml", "-o", str(tmp_path / "x.bmp"),
                      "--plan", str(tmp_path / "plan" / "plan.npz")]) == 2
+
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+@pytest.fixture(scope="module")
+def stored():
+    """The paper mission's log (sampled delivery) and plan as they were before the fleet-level
+    redesign (``source_commit`` in the file names the code that wrote it)."""
+    with np.load(FIXTURES / "paper_mission_sampled.npz") as f:
+        log = {k: f[k] for k in f.files}
+    return log, Plan.from_arrays(dict(np.load(FIXTURES / "paper_plan.npz")))
+
+
+def test_redesigned_diagram_flies_the_stored_paper_mission(paper, stored):
+    log_before, the_plan = stored
+    log = simulate(paper, the_plan)
+    np.testing.assert_array_equal(log.t, log_before["t"])
+    np.testing.assert_array_equal(log.graph_adjacency, log_before["graph_adjacency"])
+    np.testing.assert_allclose(log.uav_state[..., :2], log_before["uav_state"][..., :2],
+                               rtol=0, atol=1e-4)
+    # γ differs by up to ~1e-5 s, not 1e-6: the leaders' sensor now measures the target's
+    # true trajectory, where before it measured the Target system as integrated by RK2
+    # (2.5e-5 m off during the speed-up ramp). The next test removes that difference.
+    np.testing.assert_allclose(log.gamma, log_before["gamma"], rtol=0, atol=2e-5)
+    np.testing.assert_array_equal(log.target_position, log_before["target_position"])
+
+
+def test_with_the_same_target_measurements_the_mission_is_unchanged(paper, stored,
+                                                                   monkeypatch):
+    """Fed the target positions the old sensor saw (the logged RK2 target), the redesigned
+    diagram reproduces the stored log: γ within 1e-6 s (in fact bit for bit), positions within
+    1e-4 m (in fact ~1e-10 m, the reference's polynomials being re-expanded)."""
+    from drake_mon.path import TargetModel
+    log_before, the_plan = stored
+
+    def logged_target(self, t):
+        return log_before["target_position"][np.rint(np.asarray(t) * paper.log_rate).astype(int)]
+
+    monkeypatch.setattr(TargetModel, "true_position", logged_target)
+    log = simulate(paper, the_plan)
+    for name in ("gamma", "gamma_dot", "gamma_dot_d", "gamma_t"):
+        np.testing.assert_allclose(getattr(log, name), log_before[name], rtol=0, atol=1e-6,
+                                   err_msg=name)
+    np.testing.assert_allclose(log.chi_I[:, paper.followers],
+                               log_before["chi_I"][:, paper.followers], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(log.uav_state, log_before["uav_state"], rtol=0, atol=1e-4)
+    np.testing.assert_allclose(log.uav_command, log_before["uav_command"], rtol=0, atol=1e-4)
+    assert np.max(np.abs(log.gamma - log_before["gamma"])) < 1e-9
+
+
+def _eq14_by_hand(scenario, log, samples, t_end):
+    """Eq. 14 with L(t) from the log's graph sequence and Eq. 23 on the leaders (the pace
+    law with the stabilizing sign, anti-windup), integrated by scipy at tight tolerances,
+    restarted at every network/sensor update. Returns γ at the log's times."""
+    from scipy.integrate import solve_ivp
+    c = scenario.coordination
+    n, leaders = scenario.n, scenario.leaders
+    followers = scenario.followers
+    T = 1.0 / scenario.network.rate
+    hi, lo = 1.0 + c.gamma_dot_d_max, 1.0 - c.gamma_dot_d_max
+
+    def rhs(t, x, L, sample):
+        g, gd, chi, integral = x[:n], x[n:2 * n], x[2 * n:2 * n + len(followers)], x[-len(leaders):]
+        e = sample[:, 0] + sample[:, 1] * (t - sample[:, 2]) - g[leaders]
+        u = 1.0 + c.kp * e + c.ki * integral
+        pace = np.empty(n)
+        pace[leaders] = np.clip(u, lo, hi)
+        pace[followers] = chi
+        coupling = L @ g
+        wind = ((u > hi) & (e > 0)) | ((u < lo) & (e < 0))
+        return np.concatenate([gd, -c.b * (gd - pace) - c.a * coupling,
+                               -c.k * coupling[followers], np.where(wind, 0.0, e)])
+
+    x = np.concatenate([[v.initial_gamma for v in scenario.vehicles], np.ones(n),
+                        np.ones(len(followers)), np.zeros(len(leaders))])
+    K = int(round(t_end / T))
+    out = np.empty((len(log.t), n))
+    for k in range(K):
+        m = np.searchsorted(log.graph_times, k * T + 1e-9) - 1
+        A = log.graph_adjacency[m]
+        L = np.diag(A.sum(1)) - A
+        sample = np.array([seq[k] for seq in samples])
+        inside = (log.t >= k * T - 1e-9) & (log.t < (k + 1) * T - 1e-9)
+        sol = solve_ivp(rhs, (k * T, (k + 1) * T), x, method="DOP853", rtol=1e-12,
+                        atol=1e-12, t_eval=np.append(log.t[inside], (k + 1) * T),
+                        args=(L, sample))
+        out[inside] = sol.y[:n, :-1].T
+        x = sol.y[:, -1]
+    out[-1] = x[:n]
+    return out
+
+
+def test_continuous_delivery_is_eq14_exactly(paper, paper_plan):
+    """With ``network.delivery: continuous`` the log is Eq. 14 over its own graph sequence.
+
+    The shipped integrator (fixed-step RK2 at the 0.05 s log step) is itself ~3e-4 s off in
+    the first second's transient (|γ̈| ≈ 1); at a tight error-controlled RK3 the diagram and
+    the independent integration agree to ≤ 1e-4 s (measured ~1e-7 s)."""
+    from pydrake.systems.analysis import SimulatorConfig
+    from drake_mon.mission import leader_sensors
+    from drake_mon.path import TargetModel
+    s = load_scenario("diagrams/paper_3uav.yaml")
+    s.network.delivery = "continuous"
+    s.t_final = 60.0
+    s.simulator = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-9,
+                                  max_step_size=0.05)
+    log = simulate(s, paper_plan)
+    samples = [sensor.sample_sequence(60.0)
+               for sensor in leader_sensors(s, TargetModel(s.target), s.random_seed)]
+    by_hand = _eq14_by_hand(s, log, samples, 60.0)
+    assert np.max(np.abs(log.gamma - by_hand)) <= 1e-4
+    # Sampled delivery (dead reckoning) is not Eq. 14: it differs by more than that.
+    s.network.delivery = "sampled"
+    sampled = simulate(s, paper_plan)
+    assert np.max(np.abs(sampled.gamma - by_hand)) > 2e-4
+
+
+_MEMORY_PROBE = """
+import gc, os, sys
+import numpy as np
+from drake_mon.mission import simulate
+from drake_mon.planning.plan import Plan
+from drake_mon.scenario import load_scenario
+
+def rss_mb():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+s = load_scenario("diagrams/paper_3uav.yaml")
+s.t_final = 1.0
+plan = Plan.from_arrays(dict(np.load(sys.argv[1])))
+# A mission's pydrake objects (builder, ports, diagram) form reference cycles, freed by the
+# cyclic garbage collector: collect every 20 missions so that RSS shows what stays behind,
+# not when the collector last ran. Flat after the first ~20 missions (measured).
+for seed in range(40):
+    simulate(s, plan, seed=seed)
+gc.collect()
+before = rss_mb()
+for seed in range(40, 240):
+    log = simulate(s, plan, seed=seed)
+    if seed % 20 == 0:
+        gc.collect()
+gc.collect()
+assert log.t[-1] == 1.0
+print(rss_mb() - before)
+"""
+
+
+def test_two_hundred_missions_in_one_process_do_not_grow_memory():
+    """Nothing of a mission stays behind: no Python-subclassed system (pydrake never frees
+    them) is built per mission. Before the redesign each mission kept ~3.5 MB (700 MB for
+    these 200). A fresh process, so that the measure is the missions' alone."""
+    run = subprocess.run([sys.executable, "-c", _MEMORY_PROBE,
+                          str(FIXTURES / "paper_plan.npz")],
+                         capture_output=True, text=True, check=True)
+    grown = float(run.stdout.strip().splitlines()[-1])
+    assert grown < 8.0, f"RSS grew by {grown:.1f} MB over 200 missions"

@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.symbolic import (cos, if_then_else, max as sym_max, min as sym_min, pow as sym_pow,
                               sin, sqrt)
-from numpy.polynomial import Polynomial
+from scipy.special import comb
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import AffineSystem
 
@@ -95,13 +95,17 @@ def virtual_target_expressions(plan, vehicle: int, u):
 
     def piece(k):
         h_k = breaks[k + 1] - breaks[k]
-        tau_of_u = Polynomial([(t_mid - breaks[k]) / h_k, h / h_k])  # τ as a polynomial in u
+        # τ = α u + β, so Σ_m c_m τ^m = Σ_j (Σ_m C(m, j) α^j β^(m−j) c_m) u^j.
+        alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k
+        m = np.arange(N + 1)
+        to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
+                * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
         out = []
         for d in range(2):
             a = M @ plan.control_points[vehicle, k, :, d]  # power coefficients in τ
             a1 = np.arange(1, N + 1) * a[1:] / h_k
             a2 = np.arange(1, N) * a1[1:] / h_k
-            out.append([polynomial(Polynomial(c)(tau_of_u).coef) for c in (a, a1, a2)])
+            out.append([polynomial(to_u @ np.pad(c, (0, N + 1 - len(c)))) for c in (a, a1, a2)])
         return out
 
     def extension(at_end):
