@@ -9,9 +9,9 @@ given ``--plan``, else the planner's (computed once, cached in OUT/plan/, its ti
 apart), or with ``--reference-plan`` the IPOPT-free plan of tests/reference_plan.py (the same
 simulation cost, but the missions miss their intercepts). For 1 and 2 workers it reports the
 wall time (including starting the worker processes), runs per second, the speed-up (goal ≥
-1.8×), the time to 1000 missions extrapolated from the 2-worker rate (goal ≤ 5 min on the
+1.8×), the time to 1000 missions extrapolated from the 2-worker rate (goal ≤ 1 min on the
 2-core machine), the peak memory of each worker, and checks that both summaries are
-byte-identical. The machine's load average before and after each leg is printed: the
+byte-identical (``--runs-per-level 100 --workers 2`` runs the 1000 missions themselves). The machine's load average before and after each leg is printed: the
 figures mean little if other work shares the cores.
 """
 
@@ -129,7 +129,7 @@ def main(argv=None):
               f"(steady {steady_speedup:.2f}×; goal ≥ 1.8×); 1000 missions with "
               f"{leg['workers']} workers: {t1000:.0f} s = {t1000 / 60:.1f} min at the overall "
               f"rate, {t1000_steady:.0f} s = {t1000_steady / 60:.1f} min as start-up + steady "
-              f"rate (goal ≤ 5 min); summaries identical: {same}")
+              f"rate (goal ≤ 1 min); summaries identical: {same}")
         cores = min(leg["workers"], os.cpu_count() or 1)
         t_cpu = max(startup, 0.0) + 1000 * leg["cpu_s_per_run"] / cores
         print(f"  on {cores} otherwise idle cores (CPU time per run, no contention): "

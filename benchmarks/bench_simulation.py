@@ -1,21 +1,35 @@
 """Benchmark: simulating the mission diagram, against a scipy ``solve_ivp`` peer.
 
-    .venv/bin/python benchmarks/bench_simulation.py [--runs 5] [--sizes 3 10 30 100]
+    .venv/bin/python benchmarks/bench_simulation.py [--runs 3] [--sizes 3 10 30 100]
+                                                    [--plan P] [--old-fleet]
 
 For each fleet size it runs ``simulate`` (the Drake diagram) and ``scipy_peer.simulate_scipy``
-(the same closed loop as one vectorized numpy right-hand side), each ``--runs`` times in a
-fresh subprocess, and reports the median wall time, the CPU time, the ratio Drake/scipy, the
-peak resident memory of the process, and how far the two logs are apart. n = 3 is the paper
-scenario with its optimized plan (``drake_mon.planning.plan``); larger fleets are the paper
-scenario widened (lanes 3 m apart, one leader in ten, complete graph with 20 % dropouts) and
-flown on the optimizer-free plan of ``drake_mon.planning.reference``, which costs the same to
-track.
+(the same closed loop as one vectorized numpy right-hand side), each ``--runs`` times, in one
+fresh subprocess per size (the two engines in the same process, alternating, so that both
+see the same load), and reports the median wall time of the simulation (``simulate`` as a
+user calls it: building the diagram, simulating, collecting the log), the median of the
+integration alone (``AdvanceTo``), Drake's counters (derivative evaluations, steps, discrete
+updates, publishes), the ratio Drake/scipy, the peak resident memory, and how far the two
+logs are apart. The machine's load average is printed beside each row.
+
+n = 3 is the paper scenario with its plan (``--plan``, default the stored
+tests/fixtures/paper_plan.npz). Larger fleets widen it into a formation that is flyable
+(:func:`fleet_plan`): three lanes 2.5 m apart, rows 3 m apart along the road, each vehicle on
+the optimizer-free reference plan (``drake_mon.planning.reference``) of its lane, shifted
+back along the road by its row's distance; one leader in ten; each vehicle linked to the
+vehicles two places either side of it in the fleet's order (a ring of neighbours), 20 %
+dropouts. ``--old-fleet`` flies the previous benchmark's fleet instead (lanes 3 m apart side
+by side, up to 3(n − 1) m off a road with 33 m bends: offset curves with cusps, vehicles on
+their command limits).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
+import dataclasses
 import json
+import os
 import resource
 import statistics
 import subprocess
@@ -24,99 +38,156 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+LANES = (-2.5, 0.0, 2.5)  # [m] lateral offsets of the formation's lanes
+ROW = 3.0  # [m] distance between the formation's rows along the road
 
 
-def fleet_scenario(n: int):
-    from drake_mon.scenario import VehicleConfig, load_scenario
+def fleet_scenario(n: int, old: bool = False):
+    """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring)."""
+    from drake_mon.scenario import GraphEpoch, VehicleConfig, load_scenario
     s = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
     if n == 3:
         return s
     vehicles = []
     for i in range(n):
         vehicles.append(VehicleConfig(
-            name=f"uav{i + 1}", leader=(i % 10 == 0), initial_position=[-12.0, 3.0 * i],
-            initial_heading=0.0, intercept_time=s.t_f * (i + 1) / n,
-            initial_gamma=0.1 * ((i % 5) - 2) / 2, initial_pose_offset=[0.5, -0.5, 0.05]))
+            name=f"uav{i + 1}", leader=(i % 10 == 0),
+            initial_position=[-12.0, 3.0 * i], initial_heading=0.0,
+            intercept_time=s.t_f * (i + 1) / n, initial_gamma=0.1 * ((i % 5) - 2) / 2,
+            initial_pose_offset=[0.5, -0.5, 0.05] if old else [0.2, -0.2, 0.02]))
     s.vehicles = vehicles
     s.name = f"fleet_{n}"
+    if not old:
+        names = [v.name for v in vehicles]
+        edges = [[names[i], names[(i + d) % n]] for i in range(n) for d in (1, 2)
+                 if (i + d) % n != i]
+        s.network.schedule = [GraphEpoch(duration=1.0, edges=edges)]
     return s
 
 
-def one(n: int, runs: int, engine: str, plan_path=None) -> dict:
-    """Runs in a subprocess: ``runs`` simulations of size n with ``engine``."""
+def fleet_plan(scenario, old: bool = False):
+    """The formation's plan: vehicle i in lane i mod 3, row i div 3 (see the docstring)."""
+    import numpy as np
+    from drake_mon.planning.reference import offset_path_plan
+    from drake_mon.scenario import PathSegment
+    n = scenario.n
+    if old:
+        return offset_path_plan(scenario, offsets=3.0 * np.arange(n))
+    lanes = np.array([LANES[i % len(LANES)] for i in range(n)])
+    plan = offset_path_plan(scenario, offsets=lanes)  # row 0; the other rows shifted back
+    control_points = plan.control_points.copy()
+    for row in range(1, (n + len(LANES) - 1) // len(LANES)):
+        lag = ROW * row
+        # The same road begun `lag` metres earlier: path'(s) = path(s − lag).
+        shifted = copy.deepcopy(scenario)
+        path = shifted.target.path
+        path.start = [path.start[0] - lag * np.cos(path.heading),
+                      path.start[1] - lag * np.sin(path.heading)]
+        path.segments = [PathSegment(length=lag, curvature=0.0)] + list(path.segments)
+        members = [i for i in range(n) if i // len(LANES) == row]
+        shifted.vehicles = [scenario.vehicles[i] for i in members]
+        control_points[members] = offset_path_plan(shifted, offsets=lanes[members]).control_points
+    return dataclasses.replace(plan, control_points=control_points)
+
+
+def plan_limits(plan):
+    """(min speed, max speed, max |turn rate|) of the plan flown at the nominal pace, by
+    dense sampling."""
+    import numpy as np
+    t = np.linspace(0.0, plan.t_f, 20001)
+    d = plan.evaluate(t, 1)
+    dd = plan.evaluate(t, 2)
+    speed = np.hypot(d[..., 0], d[..., 1])
+    turn = (d[..., 0] * dd[..., 1] - d[..., 1] * dd[..., 0]) / speed ** 2
+    return float(speed.min()), float(speed.max()), float(np.abs(turn).max())
+
+
+def one(n: int, runs: int, plan_path=None, old: bool = False) -> dict:
+    """Runs in a subprocess: ``runs`` simulations of size n with each engine, alternating."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from drake_mon.mission import simulate
-    from drake_mon.planning.reference import offset_path_plan
-    s = fleet_scenario(n)
+    from drake_mon.mission import Mission
+    from drake_mon.planning.plan import Plan
+    from scipy_peer import simulate_scipy
+    s = fleet_scenario(n, old)
     if n == 3:
-        from drake_mon.planning import load_plan, plan
-        the_plan = load_plan(plan_path) if plan_path else plan(s)
+        path = plan_path or ROOT / "tests" / "fixtures" / "paper_plan.npz"
+        the_plan = Plan.from_arrays(dict(np.load(path)))
     else:
-        the_plan = offset_path_plan(s, offsets=3.0 * np.arange(n))
-    walls, cpus = [], []
-    result = None
+        the_plan = fleet_plan(s, old)
+    walls = {"drake": [], "scipy": []}
+    integrate, counters, drake_log, scipy_log = [], {}, None, None
     for _ in range(runs):
-        w0, c0 = time.perf_counter(), time.process_time()
-        if engine == "drake":
-            log = simulate(s, the_plan)
-            result = {"t": log.t, "gamma": log.gamma, "uav_state": log.uav_state}
-        else:
-            from scipy_peer import simulate_scipy
-            result = simulate_scipy(s, the_plan)
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.process_time() - c0)
-    out = Path(f"/tmp/bench_sim_{engine}_{n}.npz")
-    np.savez(out, **result)
-    return {"n": n, "engine": engine, "wall_median": statistics.median(walls),
-            "wall_all": walls, "cpu_median": statistics.median(cpus),
+        w0 = time.perf_counter()
+        mission = Mission(s, the_plan)
+        log = mission.run()
+        walls["drake"].append(time.perf_counter() - w0)
+        integrate.append(log.wall_seconds)
+        integrator = mission.simulator.get_integrator()
+        counters = {"derivative_evaluations": integrator.get_num_derivative_evaluations(),
+                    "steps": integrator.get_num_steps_taken(),
+                    "discrete_updates": mission.simulator.get_num_discrete_updates(),
+                    "publishes": mission.simulator.get_num_publishes(),
+                    "systems": len(mission.diagram.GetSystems())}
+        drake_log = log
+        del mission
+        w0 = time.perf_counter()
+        scipy_log = simulate_scipy(s, the_plan)
+        walls["scipy"].append(time.perf_counter() - w0)
+    gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+    gamma_gap = float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"])))
+    command = drake_log.uav_command
+    lim = s.limits
+    after = drake_log.t >= 10.0
+    saturated = ((command[..., 0] <= lim.v_min + 1e-9) | (command[..., 0] >= lim.v_max - 1e-9)
+                 | (np.abs(command[..., 1]) >= lim.omega_max - 1e-9))
+    v_lo, v_hi, w_hi = plan_limits(the_plan)
+    return {"n": n, "drake_s": statistics.median(walls["drake"]),
+            "drake_integrate_s": statistics.median(integrate),
+            "scipy_s": statistics.median(walls["scipy"]), "drake_all": walls["drake"],
+            "scipy_all": walls["scipy"], "counters": counters,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
-            "log": str(out)}
+            "max_position_gap_m": gap, "max_gamma_gap_s": gamma_gap,
+            "saturated_fraction_after_10s": float(saturated[after].mean()),
+            "plan_speed": [v_lo, v_hi], "plan_turn_rate_max": w_hi,
+            "limits": [lim.v_min, lim.v_max, lim.omega_max]}
 
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100])
-    parser.add_argument("--one", nargs=2, metavar=("N", "ENGINE"))
-    parser.add_argument("--plan", help="plan.npz of the paper scenario (default: plan it)")
-    parser.add_argument("--scipy-runs", type=int, default=None,
-                        help="runs of the scipy peer (default: --runs)")
+    parser.add_argument("--one", type=int, metavar="N")
+    parser.add_argument("--plan", help="plan.npz of the paper scenario "
+                        "(default: tests/fixtures/paper_plan.npz)")
+    parser.add_argument("--old-fleet", action="store_true",
+                        help="the previous benchmark's side-by-side fleet")
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(one(int(args.one[0]), args.runs, args.one[1], args.plan)))
+        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet)))
         return
-    import numpy as np
     rows = []
     for n in args.sizes:
-        res = {}
-        for engine in ("drake", "scipy"):
-            runs = args.runs if engine == "drake" or args.scipy_runs is None else args.scipy_runs
-            extra = ["--plan", args.plan] if args.plan else []
-            proc = subprocess.run([sys.executable, __file__, "--one", str(n), engine,
-                                   "--runs", str(runs)] + extra, capture_output=True,
-                                  text=True, check=True)
-            res[engine] = json.loads(proc.stdout.strip().splitlines()[-1])
-        a, b = np.load(res["drake"]["log"]), np.load(res["scipy"]["log"])
-        gap = float(np.max(np.abs(a["uav_state"][..., :2] - b["uav_state"][..., :2])))
-        row = {"n": n, "drake_s": res["drake"]["wall_median"],
-               "drake_cpu_s": res["drake"]["cpu_median"],
-               "scipy_s": res["scipy"]["wall_median"],
-               "ratio": res["drake"]["wall_median"] / res["scipy"]["wall_median"],
-               "drake_peak_mb": res["drake"]["peak_rss_mb"],
-               "scipy_peak_mb": res["scipy"]["peak_rss_mb"], "max_position_gap_m": gap}
+        load = os.getloadavg()[0]
+        extra = (["--plan", args.plan] if args.plan else []) + (
+            ["--old-fleet"] if args.old_fleet else [])
+        proc = subprocess.run([sys.executable, __file__, "--one", str(n), "--runs",
+                               str(args.runs)] + extra, capture_output=True, text=True,
+                              check=True)
+        row = json.loads(proc.stdout.strip().splitlines()[-1])
+        row["load_before"], row["load_after"] = load, os.getloadavg()[0]
+        row["ratio"] = row["drake_s"] / row["scipy_s"]
         rows.append(row)
         print(json.dumps(row), flush=True)
-    print("\n| n | Drake median [s] | Drake CPU [s] | scipy median [s] | Drake/scipy | "
-          "peak RSS Drake / scipy [MB] | max position gap [m] |")
-    print("|---|---|---|---|---|---|---|")
+    print("\n| n | Drake median [s] | of which AdvanceTo [s] | scipy median [s] | Drake/scipy | "
+          "s per vehicle | derivative evaluations | peak RSS [MB] | max position gap [m] | "
+          "load (1 min) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['n']} | {r['drake_s']:.3f} | {r['drake_cpu_s']:.3f} | {r['scipy_s']:.3f} | "
-              f"{r['ratio']:.2f} | {r['drake_peak_mb']:.0f} / {r['scipy_peak_mb']:.0f} | "
-              f"{r['max_position_gap_m']:.2e} |")
-    if len(rows) > 1:
-        per = [(r["n"], r["drake_s"] / r["n"]) for r in rows]
-        print("\nseconds per vehicle:", ", ".join(f"n={n}: {v:.4f}" for n, v in per))
+        print(f"| {r['n']} | {r['drake_s']:.3f} | {r['drake_integrate_s']:.3f} | "
+              f"{r['scipy_s']:.3f} | {r['ratio']:.2f} | {r['drake_s'] / r['n']:.4f} | "
+              f"{r['counters']['derivative_evaluations']} | {r['peak_rss_mb']:.0f} | "
+              f"{r['max_position_gap_m']:.1e} | {r['load_before']:.1f}–{r['load_after']:.1f} |")
 
 
 if __name__ == "__main__":

@@ -73,6 +73,8 @@ network:
   topology: schedule
   schedule: []         # the complete graph ...
   dropout_probability: 0.2   # (chosen) ... with 20 % packet loss
+  delivery: sampled    # (chosen) neighbours' (γ_j, γ̇_j) at each update, dead-reckoned between
+                       # updates; `continuous` gives Eq. 13/14 exactly
 coordination:
   a: 1.75              # (paper)
   b: 4.25              # (paper)

@@ -94,10 +94,11 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-RUNS_PER_WORKER = 100
-"""A local worker process is replaced after this many tasks: each mission Diagram built in
-a process stays in memory (≈ 4 MB each with pydrake 1.51; the builder, systems and ports
-are never freed), so a long-lived worker would grow without bound."""
+RUNS_PER_WORKER = None
+"""Local worker processes are not replaced (None). A mission builds no Python-subclassed
+Drake system, which pydrake 1.51 never frees, so a worker's memory stays flat (1000 paper
+missions in one process: +44 MB in all, +2.7 MB after the first 200; benchmarks/RESULTS.md).
+``run_campaign(..., runs_per_worker=N)`` still replaces each worker after N runs."""
 
 
 def _local_pool(workers: int, runs_per_worker: int | None = RUNS_PER_WORKER):
@@ -273,8 +274,8 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
     or a plan path used by every run (overrides the campaign's ``plan``). Runs already in
     ``out_dir/runs`` are kept (``retry_failed=True`` redoes those that raised). Raises
     :class:`CampaignRunsFailed` after writing the summary if any run raised.
-    ``runs_per_worker``: a local worker process is replaced after that many runs (bounds its
-    memory; None: never). ``max_in_flight``: runs submitted ahead (default 2 per worker).
+    ``runs_per_worker``: a local worker process is replaced after that many runs (None, the
+    default: never; missions leave nothing behind). ``max_in_flight``: runs submitted ahead (default 2 per worker).
     """
     start = time.perf_counter()
     if not isinstance(campaign, Campaign):

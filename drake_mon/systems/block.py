@@ -99,8 +99,9 @@ class Block:
 
     Not a Python subclass of Diagram on purpose: pydrake 1.51 never frees Python-subclassed
     systems (drake#22515, #23930; measured here ~65 KB per block), while a Diagram built by
-    ``Build()`` from C++ systems is freed normally. (A mission diagram as a whole still leaks,
-    ~3.5 MB, through its two Python LeafSystems, the sensor and the network.) The
+    ``Build()`` from C++ systems is freed normally. A mission diagram has no Python-subclassed
+    system at all (its sensor and network sequences are replayed by C++ primitives), so
+    nothing of it stays behind (tests/test_mission.py measures 200 missions). The
     System API (``GetInputPort``, ``CreateDefaultContext``, ``EvalTimeDerivatives``, …) is
     delegated to ``self.system``; add a block to a builder with :meth:`add_to`, and use
     ``block.system`` where Drake wants the System itself (``GetMutableSubsystemContext``,
