@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/peer_gap.py [--n 30] [--old-fleet | --formation]
 
 Flies one fleet four ways — the Drake diagram with the shipped integrator (fixed-step RK2 at
-the 0.05 s log step) and with a tight error-controlled RK3 (accuracy 1e-8), the scipy peer
-at its benchmark tolerance (RK45, rtol 1e-6) and at a tight one (DOP853, rtol 1e-10) — and
+the 0.05 s log step) and with a ten times smaller step, the scipy peer at its benchmark
+tolerance (RK45, rtol 1e-6) and at a tight one (DOP853, rtol 1e-9) — and
 prints the largest position gap between each pair, and how much of the time the vehicles'
 commands sit on their limits. If the two tight integrations agree, neither implementation is
 wrong; the gap between the loose ones then measures how strongly the closed loop amplifies
@@ -40,14 +40,15 @@ def main():
     s = fleet_scenario(args.n, old)
     plan = fleet_plan(s, old)
     runs = {"drake RK2 0.05 s": simulate(s, plan).uav_state}
+    print("drake done", flush=True)
     tight = fleet_scenario(args.n, old)
-    tight.simulator = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-8,
-                                      max_step_size=0.05)
+    tight.simulator = SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=0.005,
+                                      use_error_control=False)
     log = simulate(tight, plan)
-    runs["drake RK3 1e-8"] = log.uav_state
+    runs["drake RK2 0.005 s"] = log.uav_state
     runs["scipy RK45 1e-6"] = simulate_scipy(s, plan)["uav_state"]
-    runs["scipy DOP853 1e-10"] = simulate_scipy(s, plan, method="DOP853", rtol=1e-10,
-                                                atol=1e-12)["uav_state"]
+    runs["scipy DOP853 1e-9"] = simulate_scipy(s, plan, method="DOP853", rtol=1e-9,
+                                               atol=1e-11)["uav_state"]
     lim = s.limits
     v, w = log.uav_command[..., 0], log.uav_command[..., 1]
     on_limit = (v <= lim.v_min + 1e-9) | (v >= lim.v_max - 1e-9) | (np.abs(w) >= lim.omega_max - 1e-9)

@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from drake_mon.systems.network import Network
+from drake_mon.systems.network import GraphProcess
 
 
 # ----------------------------------------------------------------------------------------
@@ -139,7 +139,7 @@ def schedule_signal(network_config, names, seed: int = 0) -> GraphSignal:
     way the simulation rounds it). An empty schedule is the complete graph (one piece).
     With dropouts this is the nominal topology (what :func:`expected_signal` scales).
     """
-    net = Network(dataclasses.replace(network_config, dropout_probability=0.0), names, seed)
+    net = GraphProcess(dataclasses.replace(network_config, dropout_probability=0.0), names, seed)
     period = sum(e.duration for e in network_config.schedule) or net.period
     k_end = max(1, int(round(period / net.period)))
     if abs(k_end * net.period - period) > 1e-9 * max(1.0, period):
@@ -189,7 +189,7 @@ def sampled_signals(network_config, names, seeds, t_end: float) -> list[GraphSig
     """Sample paths of the Network's graph process on [0, t_end], one per seed."""
     out = []
     for seed in seeds:
-        net = Network(network_config, names, int(seed))
+        net = GraphProcess(network_config, names, int(seed))
         times = net.update_times(t_end)
         times = times[times < t_end - 1e-12] if len(times) > 1 else times
         A = net.adjacency_sequence(len(times))
