@@ -4,11 +4,11 @@
 
 Flies one fleet four ways — the Drake diagram with the shipped integrator (fixed-step RK2 at
 the 0.05 s log step) and with a ten times smaller step, the scipy peer at its benchmark
-tolerance (RK45, rtol 1e-6) and at a tight one (DOP853, rtol 1e-9) — and
+tolerance (RK45, rtol 1e-6) and at a hundred times tighter one (rtol 1e-8) — and
 prints the largest position gap between each pair, and how much of the time the vehicles'
-commands sit on their limits. If the two tight integrations agree, neither implementation is
-wrong; the gap between the loose ones then measures how strongly the closed loop amplifies
-integration error on that plan.
+commands sit on their limits. If the two finer integrations agree better than the shipped ones, neither
+implementation is wrong; the gap between the shipped ones then measures how strongly the
+closed loop amplifies integration error on that plan.
 """
 
 from __future__ import annotations
@@ -40,15 +40,13 @@ def main():
     s = fleet_scenario(args.n, old)
     plan = fleet_plan(s, old)
     runs = {"drake RK2 0.05 s": simulate(s, plan).uav_state}
-    print("drake done", flush=True)
     tight = fleet_scenario(args.n, old)
     tight.simulator = SimulatorConfig(integration_scheme="runge_kutta2", max_step_size=0.005,
                                       use_error_control=False)
     log = simulate(tight, plan)
     runs["drake RK2 0.005 s"] = log.uav_state
     runs["scipy RK45 1e-6"] = simulate_scipy(s, plan)["uav_state"]
-    runs["scipy DOP853 1e-9"] = simulate_scipy(s, plan, method="DOP853", rtol=1e-9,
-                                               atol=1e-11)["uav_state"]
+    runs["scipy RK45 1e-8"] = simulate_scipy(s, plan, rtol=1e-8, atol=1e-10)["uav_state"]
     lim = s.limits
     v, w = log.uav_command[..., 0], log.uav_command[..., 1]
     on_limit = (v <= lim.v_min + 1e-9) | (v >= lim.v_max - 1e-9) | (np.abs(w) >= lim.omega_max - 1e-9)

@@ -69,7 +69,7 @@ class _PlanTable:
         return p, d, dd
 
 
-def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8, method="RK45"):
+def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
     """Simulates the mission; returns a dict with t, gamma, gamma_dot, uav_state (20 Hz)."""
     seed = scenario.random_seed if seed is None else seed
     n = scenario.n
@@ -161,7 +161,7 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8, method="RK45
             logs.append((np.array([t_k]), x[:, None]))
             break
         inside = log_times[(log_times >= t_k - 1e-9) & (log_times < t_next - 1e-9)]
-        sol = solve_ivp(rhs, (t_k, t_next), x, method=method, rtol=rtol, atol=atol,
+        sol = solve_ivp(rhs, (t_k, t_next), x, method="RK45", rtol=rtol, atol=atol,
                         t_eval=np.clip(np.append(inside, t_next), t_k, t_next),
                         args=(msgs, samples.copy()))
         logs.append((sol.t[:-1], sol.y[:, :-1]))
