@@ -333,7 +333,7 @@ def test_continuous_delivery_is_eq14_exactly(paper, paper_plan):
 
     The shipped integrator (fixed-step RK2 at the 0.05 s log step) is itself ~3e-4 s off in
     the first second's transient (|γ̈| ≈ 1); at a tight error-controlled RK3 the diagram and
-    the independent integration agree to ≤ 1e-4 s (measured ~1e-7 s)."""
+    the independent integration agree to ≤ 1e-4 s (measured 2e-10 s over 60 s)."""
     from pydrake.systems.analysis import SimulatorConfig
     from drake_mon.mission import leader_sensors
     from drake_mon.path import TargetModel
