@@ -165,6 +165,7 @@ BAD_SCENARIOS = {
     "intercept after t_f": (lambda d: d["vehicles"][0].update(intercept_time=200.0),
                             "vehicles[0].intercept_time"),
     "no follower": (lambda d: [v.update(leader=True) for v in d["vehicles"]], "n_l < n"),
+    "unknown delivery": (lambda d: d["network"].update(delivery="instant"), "network.delivery"),
     "bad edge": (lambda d: d["network"].update(schedule=[{"duration": 1.0,
                                                           "edges": [["uav1", "uav9"]]}]),
                  "network.schedule[0].edges[0]"),
