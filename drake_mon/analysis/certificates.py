@@ -8,9 +8,9 @@ linearized). Three certificates, each a Drake ``MathematicalProgram``, and one e
   bisection for the largest λ. Valid for *arbitrary* switching among the modes; it needs every
   mode Hurwitz (every graph connected).
 * :func:`best_periodic_rate` — for a periodic schedule, also with disconnected graphs: a
-  continuous, periodic, piecewise-linear P(t) (K pieces per epoch) with
-  A(t)ᵀP + PA(t) + Ṗ + 2λP ⪯ 0 — affine in t on each piece, so it is imposed at the piece ends
-  and then holds everywhere. It is the finite-dimensional version of the paper's P(t) of (29).
+  continuous, periodic P(t) with A(t)ᵀP + PA(t) + Ṗ + 2λP ⪯ 0 at every t, given by its values
+  at the piece ends and by the flow of ė = A e in between (so the node inequalities are exact,
+  not a discretization). It is a finite-dimensional version of the paper's P(t) of (29).
 * :func:`best_mean_square_rate` — for an i.i.d. graph process (random topology and/or
   dropouts, one draw per network update of length h): Σ_G p(G) Φ_Gᵀ P Φ_G ⪯ ρ² P with
   Φ_G = exp(A(G) h), so E[V(e_{k+1})] ≤ ρ² E[V(e_k)] — mean-square exponential stability at
@@ -90,7 +90,8 @@ def pick_solver(name: str, size: int):
     return name, SOLVERS[name]()
 
 
-def _solve(prog, solver_name, size, eps=None):
+def solve_program(prog, solver_name, size, eps=None):
+    """Solves ``prog`` with ``pick_solver(solver_name, size)``: (result, solver name, status)."""
     name, solver = pick_solver(solver_name, size)
     options = SolverOptions()
     if name == "scs" and eps is not None:
@@ -118,7 +119,7 @@ def _sym_basis(N):
     return iu, E
 
 
-class _SymmetricVariable:
+class SymmetricVariable:
     """A symmetric matrix of decision variables handled numerically (no symbolic matmul).
 
     ``lmi(prog, maps, const)`` adds Σ_l maps_l(P_l) + const ⪰ 0 through
@@ -138,7 +139,7 @@ class _SymmetricVariable:
         return P + P.T - np.diag(np.diag(P))
 
 
-def _lmi(prog, terms, const):
+def add_lmi(prog, terms, const):
     """Σ (map applied to each basis of its variable) + const ⪰ 0; terms = [(var, f)]."""
     F = [np.asarray(const, float)]
     xs = []
@@ -167,17 +168,17 @@ def common_lyapunov(modes, rate: float, solver: str = "auto"):
     """One SDP: P with I ⪯ P ⪯ tI, A_iᵀP + PA_i + 2·rate·P ⪯ 0 ∀i, min t. Returns (P|None, …)."""
     N = modes[0].shape[0]
     prog = MathematicalProgram()
-    P = _SymmetricVariable(prog, N, "P")
+    P = SymmetricVariable(prog, N, "P")
     t = prog.NewContinuousVariables(1, "t")[0]
     I = np.eye(N)
-    _lmi(prog, [(P, lambda E: E)], -I)
+    add_lmi(prog, [(P, lambda E: E)], -I)
     F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
     prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
     for A in modes:
-        _lmi(prog, [(P, lambda E, A=A: -(np.transpose(A) @ E + E @ A + 2.0 * rate * E))],
+        add_lmi(prog, [(P, lambda E, A=A: -(np.transpose(A) @ E + E @ A + 2.0 * rate * E))],
              np.zeros((N, N)))
     prog.AddLinearCost(t)
-    result, name, status = _solve(prog, solver, N * (len(modes) + 2))
+    result, name, status = solve_program(prog, solver, N * (len(modes) + 2))
     if not result.is_success():
         return None, name, status
     return _sym(P.value(result)), name, status
@@ -193,8 +194,8 @@ def iss_constants(P, rate, E):
             float(np.linalg.norm(half @ np.asarray(E, float)) / (rate * math.sqrt(w[0]))))
 
 
-def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, solves=0,
-                 last=("", "")):
+def bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, solves=0,
+                last=("", "")):
     """Bisection on the decay rate λ in (0, hi] for an SDP family.
 
     ``solve(λ)`` returns (certificate or None, solver name, status) for the SDP at the trial
@@ -202,7 +203,8 @@ def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, sol
     the rate the returned certificate proves, numerically — a trial counts as certified only
     when that re-check reaches it. ``lo``, ``best``, ``solves``, ``last`` continue a search
     already started. Returns (best (rate, certificate, name, status) or None, solves,
-    (name, status) of the last solve).
+    (name, status) of the last solve, (lo, hi) the final bracket: hi is the last trial that
+    failed, or the initial hi when none did).
     """
     trial = 0.5 * (lo + hi)
     while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
@@ -217,7 +219,7 @@ def _bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, sol
         else:
             hi = trial
         trial = 0.5 * (lo + hi)
-    return best, solves, last
+    return best, solves, last, (lo, hi)
 
 
 def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
@@ -250,7 +252,7 @@ def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
                                f"(infeasible at λ = {1e-3 * hi:.3g}): arbitrary switching "
                                "among them is not proved stable"))
     lo = cqlf_rate_of(P, modes)
-    best, solves, (last_name, last_status) = _bisect_rate(
+    best, solves, (last_name, last_status), _ = bisect_rate(
         lambda rate: common_lyapunov(modes, rate, solver), lambda P: cqlf_rate_of(P, modes),
         hi, rel_tol, max_solves, lo=lo, best=(lo, P, name, status), solves=solves,
         last=(name, status))
@@ -267,166 +269,132 @@ def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
 
 
 # ----------------------------------------------------------------------------------------
-# Periodic, piecewise-linear P(t)
+# Periodic P(t)
 # ----------------------------------------------------------------------------------------
 def _periodic_pieces(modes, durations, pieces):
-    """(A, h) of each piece of the period; node j is the start of piece j (cyclic)."""
+    """[(A, h, Φ = exp(A h))] for each piece of the period: every epoch cut into ``pieces``."""
     out = []
     for A, tau in zip(modes, durations):
         k = max(1, int(pieces))
-        out += [(np.asarray(A, float), float(tau) / k)] * k
+        A = np.asarray(A, float)
+        h = float(tau) / k
+        out += [(A, h, expm(A * h))] * k
     return out
 
 
 def periodic_rate_of(Ps, plist) -> float:
-    """The rate the nodes Ps prove: min over piece ends of λ_min(−(AᵀP + PA + Ṗ), P)/2."""
-    best = math.inf
-    m = len(plist)
-    for j, (A, h) in enumerate(plist):
-        Pa, Pb = Ps[j], Ps[(j + 1) % m]
-        for P in (Pa, Pb):
-            if np.linalg.eigvalsh(P)[0] <= 0:
-                return -math.inf
-        Pd = (Pb - Pa) / h
-        for P in (Pa, Pb):
-            best = min(best, _generalized_min(-(A.T @ P + P @ A + Pd), P) / 2.0)
-    return best
+    """The rate the nodes P_j prove: min_j −ln λ_max(Φ_jᵀP_{j+1}Φ_j, P_j)/(2h_j) (exact).
 
-
-def periodic_lyapunov(modes, durations, rate, pieces=4, solver="auto"):
-    """One SDP of the periodic piecewise-linear P(t) certificate (see module doc)."""
-    # numpy warns on object (Expression) arrays that it cannot check for NaN; harmless.
-    with np.errstate(invalid="ignore"):
-        return _periodic_lyapunov(modes, durations, rate, pieces, solver)
-
-
-def _periodic_lyapunov(modes, durations, rate, pieces, solver):
-    plist = _periodic_pieces(modes, durations, pieces)
-    N = plist[0][0].shape[0]
-    prog = MathematicalProgram()
-    Ps = [prog.NewSymmetricContinuousVariables(N, f"P{j}") for j in range(len(plist))]
-    t = prog.NewContinuousVariables(1, "t")[0]
-    for P in Ps:
-        prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
-        prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
-    m = len(plist)
-    for j, (A, h) in enumerate(plist):
-        Pa, Pb = Ps[j], Ps[(j + 1) % m]
-        Pd = (Pb - Pa) * (1.0 / h)
-        for P in (Pa, Pb):
-            prog.AddPositiveSemidefiniteConstraint(-(A.T @ P + P @ A + Pd + 2.0 * rate * P))
-    prog.AddLinearCost(t)
-    result, name, status = _solve(prog, solver, N * 2 * m)
-    if not result.is_success():
-        return None, plist, name, status
-    return [_sym(result.GetSolution(P)) for P in Ps], plist, name, status
-
-
-def best_periodic_rate(modes, durations, E=None, pieces=4, solver="auto", rel_tol=0.02,
-                       max_solves=14, upper=None) -> Certificate:
-    """Bisection on λ for the periodic piecewise-linear P(t) certificate (rate ≤ exact rate).
-
-    ``upper``: a known upper bound (the exact Floquet rate); default: the exact rate computed
-    here. κ₁ = √(max_j λ_max(P_j)/min_j λ_min(P_j)), κ₂ from the same ISS argument with the
-    worst ‖P_j^{1/2}E‖.
-    """
-    start = time.perf_counter()
-    hi = exact_periodic_rate(modes, durations)["rate"] if upper is None else upper
-    if not hi > 0:
-        return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, "",
-                           "not attempted", 0, time.perf_counter() - start,
-                           message="the exact Floquet rate is ≤ 0: nothing to certify")
-    def solve(rate):
-        Ps, plist, name, status = periodic_lyapunov(modes, durations, rate, pieces, solver)
-        return ((Ps, plist) if Ps is not None else None), name, status
-
-    best, solves, last = _bisect_rate(solve, lambda c: periodic_rate_of(*c), hi, rel_tol,
-                                      max_solves)
-    seconds = time.perf_counter() - start
-    if best is None:
-        return Certificate("periodic_piecewise_linear", 0.0, -math.inf, None, last[0], last[1],
-                           solves, seconds, message="no trial rate was certified")
-    rate, (Ps, plist), name, status = best
-    lmin = min(np.linalg.eigvalsh(P)[0] for P in Ps)
-    lmax = max(np.linalg.eigvalsh(P)[-1] for P in Ps)
-    margin = 2 * (periodic_rate_of(Ps, plist) - rate) * lmin / lmax
-    k1 = k2 = None
-    if E is not None:
-        k1 = math.sqrt(lmax / lmin)
-        gain = max(np.linalg.norm(sqrtm_psd(P) @ E) for P in Ps)
-        k2 = float(gain / (rate * math.sqrt(lmin)))
-    return Certificate("periodic_piecewise_linear", rate, margin, Ps, name, status, solves,
-                       seconds, k1, k2, message=f"periodic P(t), {len(plist)} linear pieces")
-
-
-def switching_rate_of(Ps, Phis, durations) -> float:
-    """The rate nodes P_j prove at the switching instants: min_j −ln λ_max(Φ_jᵀP_{j+1}Φ_j, P_j)/(2τ_j)."""
+    With these nodes P(t) of :func:`best_periodic_rate` satisfies AᵀP + PA + Ṗ ⪯ −2·rate·P
+    on every piece."""
     m = len(Ps)
     best = math.inf
-    for j in range(m):
+    for j, (_, h, Phi) in enumerate(plist):
         if np.linalg.eigvalsh(Ps[j])[0] <= 0:
             return -math.inf
-        R = Phis[j].T @ Ps[(j + 1) % m] @ Phis[j]
+        R = Phi.T @ Ps[(j + 1) % m] @ Phi
         top = float(generalized_eigvalsh(R, Ps[j])[-1])
-        best = min(best, -math.log(top) / (2 * durations[j]) if top > 0 else math.inf)
+        best = min(best, -math.log(top) / (2 * h) if top > 0 else math.inf)
     return best
 
 
-def best_switching_rate(modes, durations, solver="auto", rel_tol=0.02, max_solves=10,
-                        upper=None) -> Certificate:
-    """A periodic Lyapunov function sampled at the switching instants (cheap for large fleets).
+def periodic_p_of_t(Ps, plist, rate, j, s):
+    """P(t_j + s), 0 ≤ s ≤ h_j, of the certificate (see :func:`best_periodic_rate`)."""
+    A, h, Phi = plist[j]
+    Y = math.exp(2 * rate * h) * Phi.T @ Ps[(j + 1) % len(Ps)] @ Phi
+    X = (1 - s / h) * Ps[j] + (s / h) * Y
+    Fi = np.linalg.inv(expm(A * s))
+    return math.exp(-2 * rate * s) * _sym(Fi.T @ X @ Fi)
 
-    Nodes P_j (one per epoch start) with Φ_jᵀP_{j+1}Φ_j ⪯ e^{−2λτ_j}P_j, Φ_j = exp(A_jτ_j),
-    P_{m} = P_0: V decays by e^{−2λτ_j} over each epoch. Between switches
-    ‖e^{A_j s}‖ ≤ e^{ν_j s} with ν_j = λ_max((A_j + A_jᵀ)/2) (the logarithmic norm), so
-    ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} with κ₁ = √(max λ(P)/min λ(P)) · max_j e^{max(ν_j + λ, 0)τ_j}.
-    No κ₂ (the γ̈_d gain) is derived for this certificate.
+
+def periodic_lyapunov(plist, rate, solver="auto"):
+    """One SDP: nodes I ⪯ P_j ⪯ tI with Φ_jᵀP_{j+1}Φ_j ⪯ e^{−2·rate·h_j}P_j (cyclic), min t."""
+    N, m = plist[0][0].shape[0], len(plist)
+    prog = MathematicalProgram()
+    Ps = [SymmetricVariable(prog, N, f"P{j}") for j in range(m)]
+    t = prog.NewContinuousVariables(1, "t")[0]
+    I = np.eye(N)
+    for P in Ps:
+        add_lmi(prog, [(P, lambda E: E)], -I)
+        F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
+        prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+    for j, (_, h, Phi) in enumerate(plist):
+        rho2 = math.exp(-2 * rate * h)
+        add_lmi(prog, [(Ps[j], lambda E, r=rho2: r * E),
+                    (Ps[(j + 1) % m], lambda E, F_=Phi: -(np.transpose(F_) @ E @ F_))],
+             np.zeros((N, N)))
+    prog.AddLinearCost(t)
+    result, name, status = solve_program(prog, solver, N * 3 * m)
+    Pv = [_sym(P.value(result)) for P in Ps] if result.is_success() else None
+    return Pv, name, status
+
+
+def periodic_bounds(Ps, plist, rate):
+    """(P_max, P_min): λ_max(P(t)) ≤ P_max and λ_min(P(t)) ≥ P_min for every t (proved).
+
+    On piece j, P(t_j + s) = e^{−2λs}Φ(s)^{−T}X(s)Φ(s)^{−1} with Y_j ⪯ X(s) ⪯ P_j, so
+    λ_max ≤ λ_max(P_j)e^{2g_j h_j} and λ_min ≥ λ_min(P_{j+1})e^{−2g_j h_j}, g_j =
+    max(0, −λ − λ_min((A_j + A_jᵀ)/2)) (σ_min(e^{As}) ≥ e^{λ_min((A+Aᵀ)/2)s})."""
+    m = len(Ps)
+    top, bottom = 0.0, math.inf
+    for j, (A, h, _) in enumerate(plist):
+        g = max(0.0, -rate - float(np.linalg.eigvalsh(0.5 * (A + A.T))[0]))
+        top = max(top, float(np.linalg.eigvalsh(Ps[j])[-1]) * math.exp(2 * g * h))
+        bottom = min(bottom, float(np.linalg.eigvalsh(Ps[(j + 1) % m])[0])
+                     * math.exp(-2 * g * h))
+    return top, bottom
+
+
+def best_periodic_rate(modes, durations, E=None, pieces=2, solver="auto", rel_tol=0.02,
+                       max_solves=14, upper=None) -> Certificate:
+    """A periodic Lyapunov function V = eᵀP(t)e for a periodic schedule (disconnected graphs
+    allowed): bisection on λ for the largest rate it certifies (≤ the exact Floquet rate).
+
+    Each epoch is cut into ``pieces`` pieces of length h; P(t) is fixed by its values P_j at
+    the piece ends (one SDP in the nodes, :func:`periodic_lyapunov`) and, inside piece j
+    (constant A, Φ(s) = e^{As}, Y_j = e^{2λh}Φ(h)ᵀP_{j+1}Φ(h)), follows the flow:
+
+        P(t_j + s) = e^{−2λs} Φ(s)^{−T} [(1 − s/h)P_j + (s/h)Y_j] Φ(s)^{−1}.
+
+    This P(t) is continuous and periodic, and along ė = Ae, V(t) = e^{−2λs}e_jᵀ[(1 − s/h)P_j
+    + (s/h)Y_j]e_j, so AᵀP + PA + Ṗ + 2λP = e^{−2λs}Φ^{−T}(Y_j − P_j)Φ^{−1}/h ⪯ 0 exactly,
+    at every t, whenever the node inequality Φᵀ P_{j+1} Φ ⪯ e^{−2λh}P_j holds: the
+    differential LMI of the paper's P(t) (29) without discretization error. (A P(t) linear
+    between nodes, the version before this one, needs dozens of pieces per epoch to follow the
+    exponential flow: with 4 pieces it certified nothing for the 5-UAV schedule whose Floquet
+    rate is 0.113 1/s.) Any λ below the Floquet rate is feasible already with one piece per
+    epoch (take P₀ from the Stein equation of the monodromy and the other nodes by the flow);
+    more pieces only tighten κ₁, κ₂.
+
+    ``upper``: a known upper bound (the exact Floquet rate); default: computed here.
+    κ₁ = √(P_max/P_min), κ₂ = ‖E‖√(P_max/P_min)/λ with the bounds of :func:`periodic_bounds`
+    (from d√V/dt ≤ −λ√V + ‖P^{1/2}E‖|γ̈_d|).
     """
     start = time.perf_counter()
-    modes = [np.asarray(A, float) for A in modes]
-    durations = [float(d) for d in durations]
-    Phis = [expm(A * d) for A, d in zip(modes, durations)]
     hi = exact_periodic_rate(modes, durations)["rate"] if upper is None else upper
     if not hi > 0:
-        return Certificate("switching_instants", 0.0, -math.inf, None, "", "not attempted", 0,
+        return Certificate("periodic", 0.0, -math.inf, None, "", "not attempted", 0,
                            time.perf_counter() - start,
                            message="the exact Floquet rate is ≤ 0: nothing to certify")
-    N, m = modes[0].shape[0], len(modes)
+    plist = _periodic_pieces(modes, durations, pieces)
 
     def solve(rate):
-        prog = MathematicalProgram()
-        Ps = [_SymmetricVariable(prog, N, f"P{j}") for j in range(m)]
-        t = prog.NewContinuousVariables(1, "t")[0]
-        I = np.eye(N)
-        for P in Ps:
-            _lmi(prog, [(P, lambda E: E)], -I)
-            F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
-            prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
-        for j in range(m):
-            Phi, rho2 = Phis[j], math.exp(-2 * rate * durations[j])
-            _lmi(prog, [(Ps[j], lambda E, r=rho2: r * E),
-                        (Ps[(j + 1) % m], lambda E, F_=Phi: -(np.transpose(F_) @ E @ F_))],
-                 np.zeros((N, N)))
-        prog.AddLinearCost(t)
-        result, name, status = _solve(prog, solver, N * 3 * m)
-        Pv = [_sym(P.value(result)) for P in Ps] if result.is_success() else None
-        return Pv, name, status
+        return periodic_lyapunov(plist, rate, solver)
 
-    best, solves, last = _bisect_rate(solve, lambda Ps: switching_rate_of(Ps, Phis, durations),
-                                      hi, rel_tol, max_solves)
+    best, solves, last, _ = bisect_rate(solve, lambda Ps: periodic_rate_of(Ps, plist), hi,
+                                        rel_tol, max_solves)
     seconds = time.perf_counter() - start
     if best is None:
-        return Certificate("switching_instants", 0.0, -math.inf, None, last[0], last[1],
-                           solves, seconds, message="no trial rate was certified")
+        return Certificate("periodic", 0.0, -math.inf, None, last[0], last[1], solves,
+                           seconds, message="no trial rate was certified")
     rate, Ps, name, status = best
-    lmin = min(np.linalg.eigvalsh(P)[0] for P in Ps)
-    lmax = max(np.linalg.eigvalsh(P)[-1] for P in Ps)
-    growth = max(math.exp(max(float(np.linalg.eigvalsh(0.5 * (A + A.T))[-1]) + rate, 0.0) * d)
-                 for A, d in zip(modes, durations))
-    margin = 2 * (switching_rate_of(Ps, Phis, durations) - rate) * min(durations)
-    return Certificate("switching_instants", rate, margin, Ps, name, status, solves, seconds,
-                       math.sqrt(lmax / lmin) * growth, None,
-                       message=f"periodic V sampled at the {m} switching instants")
+    margin = 2 * (periodic_rate_of(Ps, plist) - rate) * min(h for _, h, _ in plist)
+    top, bottom = periodic_bounds(Ps, plist, rate)
+    k1 = math.sqrt(top / bottom)
+    k2 = float(np.linalg.norm(E) * k1 / rate) if E is not None else None
+    return Certificate("periodic", rate, margin, Ps, name, status, solves, seconds, k1, k2,
+                       message=f"periodic P(t), {len(plist)} pieces per period, exact "
+                               "between nodes")
 
 
 def stein_period_certificate(modes, durations, fraction: float = 0.9) -> Certificate:
@@ -546,21 +514,25 @@ def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=
                            message="the exact mean-square rate is ≤ 0: E‖e‖² does not decay")
     def solve(rate):
         prog = MathematicalProgram()
-        P = prog.NewSymmetricContinuousVariables(N, "P")
+        P = SymmetricVariable(prog, N, "P")
         t = prog.NewContinuousVariables(1, "t")[0]
-        prog.AddPositiveSemidefiniteConstraint(P - np.eye(N))
-        prog.AddPositiveSemidefiniteConstraint(t * np.eye(N) - P)
-        vecP = P.reshape(-1, order="F")
+        I = np.eye(N)
+        add_lmi(prog, [(P, lambda E: E)], -I)
+        F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
+        prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
         rho2 = math.exp(-2 * rate * h)
-        with np.errstate(invalid="ignore"):
-            R = (K @ vecP).reshape(N, N, order="F")
-            R = 0.5 * (R + R.T)
-            prog.AddPositiveSemidefiniteConstraint(rho2 * P - R)
-        prog.AddLinearCost(t)
-        result, name, status = _solve(prog, solver, N)
-        return (_sym(result.GetSolution(P)) if result.is_success() else None), name, status
 
-    best, solves, last = _bisect_rate(solve, lambda Pv: ms_rate_of(Pv, K, h), hi, rel_tol,
+        def decrease(E):  # ρ²E − sym(Σ p ΦᵀEΦ), through K acting on vec(E)
+            R = np.einsum("ij,kj->ki", K, E.reshape(len(E), -1, order="F"))
+            R = R.reshape(E.shape, order="F")
+            return rho2 * E - 0.5 * (R + np.transpose(R, (0, 2, 1)))
+
+        add_lmi(prog, [(P, decrease)], np.zeros((N, N)))
+        prog.AddLinearCost(t)
+        result, name, status = solve_program(prog, solver, N)
+        return (_sym(P.value(result)) if result.is_success() else None), name, status
+
+    best, solves, last, _ = bisect_rate(solve, lambda Pv: ms_rate_of(Pv, K, h), hi, rel_tol,
                                       max_solves)
     seconds = time.perf_counter() - start
     if best is None:

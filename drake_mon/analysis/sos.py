@@ -42,7 +42,7 @@ from pydrake.solvers import MathematicalProgram
 from pydrake.symbolic import (Expression, Monomial, Polynomial, SinCos, Substitute, Variable,
                               Variables)
 
-from drake_mon.analysis.certificates import _solve
+from drake_mon.analysis.certificates import solve_program
 from drake_mon.systems.tracker import kanayama_law
 from drake_mon.systems.uav import dubins_dynamics
 
@@ -157,7 +157,7 @@ def tracker_decrease(gains, limits, v_r: float, radius: float, heading_max: floa
         lhs2 = Polynomial(lhs2.ToExpression().Substitute({w: 0.0}), xs)
     prog.AddSosConstraint(lhs2 - sum((mi * gi for mi, gi in zip(m2, gw)), Polynomial(0))
                           - lam2 * h)
-    result, name, status = _solve(prog, solver, 100, eps=1e-7)
+    result, name, status = solve_program(prog, solver, 100, eps=1e-7)
     seconds = time.perf_counter() - start
     set_desc = {"radius_m": radius, "heading_max_rad": heading_max, "v_r": v_r,
                 "omega_r_max": omega_r_max, "degree": degree, "epsilon": epsilon}
@@ -246,7 +246,7 @@ def coordination_iss(modes, E, rate: float, epsilon: float = 1.0,
         expr = -Vdot - 2 * rate * (1 + request) * V + Polynomial(sigma * wv * wv, ew)
         grams.append(prog.AddSosConstraint(expr)[0])
     prog.AddLinearCost(sigma)
-    result, name, status = _solve(prog, solver, (N + 1) * (len(modes) + 1))
+    result, name, status = solve_program(prog, solver, (N + 1) * (len(modes) + 1))
     seconds = time.perf_counter() - start
     details = {"rate": rate, "modes": len(modes), "epsilon": epsilon}
     if not result.is_success():
