@@ -83,6 +83,16 @@ def _cmd_verify(args):
     verify_command(args)
 
 
+def _cmd_lmi32(args):
+    from drake_mon.analysis.lmi32 import lmi32_command
+    lmi32_command(args)
+
+
+def _cmd_gain_map(args):
+    from drake_mon.analysis.gain_map import gain_map_command
+    gain_map_command(args)
+
+
 def _cmd_animate(args):
     from drake_mon.animate import animate_command
     animate_command(args)
@@ -126,6 +136,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--plan", help="an existing plan.npz (for the simulated bound)")
     p.set_defaults(func=_cmd_verify)
+
+    p = sub.add_parser("lmi32", help="Appendix B's matrix inequality (32) as an SDP: is it "
+                       "feasible, and with which λ_TC?")
+    p.add_argument("--n", type=int, required=True, help="number of vehicles")
+    p.add_argument("--leaders", type=int, required=True, help="number of leaders n_l")
+    p.add_argument("--mu", type=float, required=True, help="μ of condition (9)")
+    p.add_argument("--T", type=float, required=True, help="the window T of (9) [s]")
+    p.add_argument("--a", type=float, help="coupling gain a [1/s²]")
+    p.add_argument("--k", type=float, help="integral gain k [1/s²]")
+    p.add_argument("--b", type=float, nargs="+", required=True, help="damping gain(s) b [1/s]")
+    p.add_argument("--proof-gains", action="store_true",
+                   help="Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b")
+    p.add_argument("--delta-fraction", type=float, nargs="*",
+                   help="also test these δ, as fractions of the paper's limit (n_l/n)/(4b)")
+    p.set_defaults(func=_cmd_lmi32)
+
+    p = sub.add_parser("gain-map", help="where Theorem 1 ((32), (20)) covers the gains (a, b) "
+                       "of each scenario's network")
+    p.add_argument("scenarios", nargs="+", help="scenario YAML file(s)")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--grid", type=int, default=41, help="grid points per axis (default 41)")
+    p.set_defaults(func=_cmd_gain_map)
 
     p = sub.add_parser("animate", help="mission.gif and mission.html from a mission log")
     p.add_argument("log", help="DIR/mission.npz")

@@ -9,6 +9,7 @@ from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs, sos
 from drake_mon.analysis.error_dynamics import CoordinationModel, paper_coordinates
 from drake_mon.analysis.linalg import expm
+from drake_mon.analysis import lmi32 as lmi
 from drake_mon.analysis.theorem1 import appendix_b_gains, gamma_bar_lambda, theorem1
 from drake_mon.scenario import load_scenario
 
@@ -150,8 +151,8 @@ def test_no_cqlf_for_chain_star_switching():
     c = cert.best_common_rate(modes, solver="clarabel")
     assert c.rate == 0.0 and "no common quadratic" in c.message
     exact = cert.exact_periodic_rate(modes, s.durations)["rate"]
-    sw = cert.best_switching_rate(modes, s.durations, upper=exact)
-    assert 0.5 * exact <= sw.rate <= exact + 1e-9
+    sw = cert.best_periodic_rate(modes, s.durations, pieces=1, upper=exact)
+    assert 0.95 * exact <= sw.rate <= exact + 1e-9
 
 
 def test_periodic_certificate_for_disconnected_modes():
@@ -162,10 +163,45 @@ def test_periodic_certificate_for_disconnected_modes():
     assert all(cert.spectral_abscissa(A) > -1e-9 for A in modes)
     assert cert.best_common_rate(modes).rate == 0.0
     exact = cert.exact_periodic_rate(modes, FOUR.durations)["rate"]
-    c = cert.best_periodic_rate(modes, FOUR.durations, dyn[0].E, pieces=6, solver="clarabel",
+    c = cert.best_periodic_rate(modes, FOUR.durations, dyn[0].E, pieces=2, solver="clarabel",
                                 upper=exact, max_solves=5)
     assert 0 < c.rate <= exact + 1e-9
-    assert cert.periodic_rate_of(c.P, cert._periodic_pieces(modes, FOUR.durations, 6)) >= c.rate
+    plist = cert._periodic_pieces(modes, FOUR.durations, 2)
+    assert cert.periodic_rate_of(c.P, plist) >= c.rate
+    # The certificate is a P(t) for every t, not only at the nodes: AᵀP + PA + Ṗ + 2λP ⪯ 0 and
+    # P ≻ 0 inside the pieces (Ṗ by central differences), P continuous at the nodes, and the
+    # proved eigenvalue bounds of κ₁ hold.
+    top, bottom = cert.periodic_bounds(c.P, plist, c.rate)
+    for j, (A, h, _) in enumerate(plist):
+        end = cert.periodic_p_of_t(c.P, plist, c.rate, j, h)
+        np.testing.assert_allclose(end, c.P[(j + 1) % len(c.P)], rtol=1e-8,
+                                   atol=1e-8 * np.abs(end).max())
+        for s in np.linspace(0.05, 0.95, 7) * h:
+            P = cert.periodic_p_of_t(c.P, plist, c.rate, j, s)
+            eps = 1e-5 * h
+            Pd = (cert.periodic_p_of_t(c.P, plist, c.rate, j, s + eps)
+                  - cert.periodic_p_of_t(c.P, plist, c.rate, j, s - eps)) / (2 * eps)
+            w = np.linalg.eigvalsh(P)
+            assert bottom * (1 - 1e-9) <= w[0] and w[-1] <= top * (1 + 1e-9)
+            lyap = A.T @ P + P @ A + Pd + 2 * c.rate * P
+            assert np.linalg.eigvalsh(lyap)[-1] <= 1e-6 * w[-1]
+
+
+def test_periodic_certificate_five_uav_schedule():
+    """The notebook's case: two disconnected graphs alternating every 2 s (Floquet rate
+    0.113 1/s). A P(t) linear between nodes certified nothing with 4 pieces per epoch; the
+    flow-exact P(t) certifies within the bisection tolerance of the exact rate."""
+    sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
+    c_ = sc.coordination
+    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    s = graphs.schedule_signal(sc.network, sc.names)
+    dyn = [model.error_dynamics(A) for A in s.adjacency]
+    modes = [d.A for d in dyn]
+    exact = cert.exact_periodic_rate(modes, s.durations)["rate"]
+    assert exact == pytest.approx(0.1129, abs=1e-3)
+    c = cert.best_periodic_rate(modes, s.durations, dyn[0].E, upper=exact)
+    assert 0.95 * exact <= c.rate <= exact + 1e-12
+    assert c.kappa1 >= 1 and c.kappa2 > 0
 
 
 def test_mean_square_certificate_paper_network():
@@ -199,26 +235,143 @@ def test_gamma_bar_as_printed_exceeds_true_rate():
     assert gamma_bar_lambda(a, b, n, 1.0, T, as_printed=True) > true_rate
 
 
-def test_theorem1_constants_and_lmi32():
-    kw = dict(gamma_dot_max=0.3, gamma_ddot_max=0.1, gamma_dot_d_max=0.25,
-              gamma_ddot_d_max=0.1, x0_norm=0.5)
-    th = theorem1(3, 1, 1.75, 4.25, 0.6, 1.0, 0.5, **kw)
-    assert th.c3 == pytest.approx(0.6 / 1.75)
-    assert th.beta == pytest.approx(2 * th.c3 / th.gamma_bar_lambda)
-    assert th.lambda_tc < th.lambda_tc_bound
-    np.testing.assert_allclose(np.linalg.eigvalsh(th.lmi_32), th.lmi_32_eigenvalues)
-    assert th.lmi_32_holds == (th.lmi_32_eigenvalues[0] >= 0)
-    assert th.kappa1 >= 1 and th.kappa2 > 0
-    assert th.condition_19
-    # Appendix B claims (32) holds with a = b/n, k = γ̄_λ/(4bn) "for sufficiently large b".
-    # It does not: the Schur complement of M33 = 2ab/k in M11 is c̄₃(1 − bk/(aγ̄)) − M13²/M33
-    # with M13²/M33 ≥ 2b c̄₃, negative for every b ≥ 1/2.
-    for b in (4.0, 40.0, 400.0):
+KW = dict(gamma_dot_max=0.3, gamma_ddot_max=0.1, gamma_dot_d_max=0.25, gamma_ddot_d_max=0.1,
+          x0_norm=0.5)
+COUNTER = dict(n=3, n_l=1, a=1e-4, b=0.2, k=1e-7, mu=1.0, T=0.1)
+"""The issue's counterexample to "(32) holds for no gains"."""
+
+
+def _brute_force_rate(terms, g, count=160):
+    """The largest λ over a log grid of (c̄₃, β), by numpy alone (independent of the SDP)."""
+    best = -math.inf
+    for c3 in np.geomspace(1e-6, 1e4, count) * g:
+        for beta in np.geomspace(1e-6, 1e6, count):
+            best = max(best, lmi.rate_of(terms, c3, beta))
+    return best
+
+
+def test_lmi32_counterexample_is_feasible_and_agrees_with_the_eigenvalues():
+    r = lmi.lmi32(**COUNTER)
+    assert r.feasible and r.lambda_tc > 0 and r.c3 > 0 and r.beta > 0
+    g = lmi.gamma_bar_lambda(COUNTER["a"], COUNTER["b"], 3, 1.0, 0.1)
+    terms = lmi.lmi32_terms(3, 1, COUNTER["a"], COUNTER["b"], COUNTER["k"], g)
+    # At the returned (δ, c̄₃, β) the matrix of (32) is PSD (its smallest eigenvalue is zero to
+    # rounding: λ_TC is the largest λ these c̄₃, β prove) ...
+    M = terms.matrix(r.c3, r.beta, r.lambda_tc)
+    w = np.linalg.eigvalsh(M)
+    np.testing.assert_allclose(w, r.eigenvalues)
+    assert w[0] >= -1e-12 * w[-1]
+    # ... and not PSD a little beyond it.
+    assert np.linalg.eigvalsh(terms.matrix(r.c3, r.beta, 1.001 * r.lambda_tc))[0] < 0
+    assert r.delta == pytest.approx(r.lambda_tc / g)
+    # No (c̄₃, β) of a dense grid does better: the SDP found the optimum.
+    assert _brute_force_rate(terms, g) <= r.lambda_tc * (1 + 2e-3)
+    # The issue's evaluation, δ at 1 % of its limit with the printed c̄₃ = k/a, β = 2c̄₃/γ̄_λ:
+    # smallest eigenvalue 2.7·10⁻⁵ > 0.
+    dmax = 1 / 3 / (4 * 0.2)
+    eig = lmi.paper_choice_eigenvalues(3, 1, 1e-4, 0.2, 1e-7, 1.0, 0.1, 0.01 * dmax)
+    assert eig[0] == pytest.approx(2.7e-5, rel=0.02)
+    assert lmi.lmi32(**COUNTER, delta=0.01 * dmax).feasible
+
+
+def test_lmi32_infeasible_with_delta_near_its_limit():
+    dmax = 1 / 3 / (4 * 0.2)
+    near = lmi.lmi32(**COUNTER, delta=0.99 * dmax)
+    assert not near.feasible and near.lambda_infeasible is not None
+    assert "M₃₃" in near.reason  # exceeds the diagonal's bound (bk/a)(n_l/n)
+    # With the proof's gains at b = 20 the diagonal allows δ up to the limit, yet the couplings
+    # do not: the largest δ is 0.89 of it, and at 0.99 infeasibility is proved by a Farkas
+    # certificate Z ⪰ 0, re-checked here with numpy.
+    g = appendix_b_gains(3, 20.0, 1.0, 0.5)
+    near = lmi.lmi32(3, 1, g["a"], 20.0, g["k"], 1.0, 0.5, delta=0.99 / 3 / 80)
+    assert not near.feasible and "Farkas" in near.reason
+    gb = lmi.gamma_bar_lambda(g["a"], 20.0, 3, 1.0, 0.5)
+    terms = lmi.lmi32_terms(3, 1, g["a"], 20.0, g["k"], gb)
+    cert_ = lmi.farkas_certificate(terms, 0.99 / 3 / 80 * gb)
+    Z = cert_["Z"]
+    assert np.linalg.eigvalsh(Z)[0] >= -1e-12
+    S0, Sc, Sb = terms.pencil(0.99 / 3 / 80 * gb)
+    assert np.sum(Z * S0) < 0 and np.sum(Z * Sc) <= 0 and np.sum(Z * Sb) <= 0
+    best = lmi.lmi32(3, 1, g["a"], 20.0, g["k"], 1.0, 0.5)
+    assert best.feasible and 0.85 < best.delta_fraction < 0.95
+    assert best.lambda_infeasible is not None
+    assert best.lambda_tc <= best.lambda_infeasible <= best.lambda_tc * 1.01
+
+
+def test_lmi32_with_the_proofs_gains_holds_for_large_b_only_when_c3_beta_are_searched():
+    """Appendix B: a = b/n, k = γ̄_λ/(4bn), c̄₃ = k/a, β = 2c̄₃/γ̄_λ, δ < (n_l/n)/(4b) make (32)
+    hold "for sufficiently large b". With those printed c̄₃, β it fails for every b (the Schur
+    complement of M₃₃ in M₁₁ is c̄₃(1 − bk/(aγ̄)) − M₁₃²/M₃₃ < 0, M₁₃²/M₃₃ ≥ 2bc̄₃); with c̄₃ and β
+    searched it holds from b ≈ 11 on (μ = 1, T = 0.5, n = 3), and δ approaches the limit as b
+    grows."""
+    fractions = {}
+    for b in (4.0, 10.0, 40.0, 400.0):
         g = appendix_b_gains(3, b, 1.0, 0.5)
-        th2 = theorem1(3, 1, g["a"], b, g["k"], 1.0, 0.5, **kw)
-        assert not th2.lmi_32_holds and th2.lmi_32_eigenvalues[0] < 0
-        M = th2.M
+        th = theorem1(3, 1, g["a"], b, g["k"], 1.0, 0.5, **KW)
+        gb = th.gamma_bar_lambda
+        terms = lmi.lmi32_terms(3, 1, g["a"], b, g["k"], gb)
+        c3, beta = lmi.paper_choice(3, g["a"], b, g["k"], gb)
+        M = terms.M(c3, beta)
         assert M[0, 0] - M[0, 2] ** 2 / M[2, 2] < 0
+        for f in (0.01, 0.5, 0.99):
+            assert lmi.paper_choice_eigenvalues(3, 1, g["a"], b, g["k"], 1.0, 0.5,
+                                                f * th.delta_max)[0] < 0
+        fractions[b] = th.lmi.delta_fraction if th.lmi.feasible else None
+    assert fractions[4.0] is None and fractions[10.0] is None
+    assert 0.9 < fractions[40.0] < fractions[400.0] < 1.0
+
+
+def test_theorem1_constants_at_the_certifying_delta():
+    g = appendix_b_gains(3, 40.0, 1.0, 0.5)
+    th = theorem1(3, 1, g["a"], 40.0, g["k"], 1.0, 0.5, **KW)
+    assert th.lmi_32_feasible
+    assert th.c3 == th.lmi.c3 and th.beta == th.lmi.beta and th.c4 == th.c3
+    assert th.lambda_tc == pytest.approx(th.delta * th.gamma_bar_lambda)
+    assert th.lambda_tc < th.lambda_tc_bound
+    assert th.c2 == pytest.approx(th.c3 / (2 * th.gamma_bar_lambda))
+    assert th.kappa1 >= 1 and th.kappa2 > 0 and th.condition_19
+    # (20) with the paper's bounds cannot hold whatever the gains: γ̈_d,max = 0.1 is not below
+    # γ̇_i,max − γ̇_d,max = 0.05 and κ₁ ≥ 1.
+    assert not th.condition_20 and th.condition_20_impossible
+    assert "for every gain" in th.condition_20_necessary
+    assert th.condition_20_rhs < th.condition_20_lhs
+    # Where (32) is infeasible there are no constants at all.
+    paper = theorem1(3, 1, 1.75, 4.25, 0.6, 1.0, 0.5, **KW)
+    assert not paper.lmi_32_feasible and paper.kappa1 is None and paper.lambda_tc is None
+    # The paper's gains fail the diagonal: bk/a = 1.46 ≥ γ̄_λ (k > (a/b)²nμ for every μ ≤ 1).
+    assert "M₁₁" in paper.lmi.reason and 0.6 > (1.75 / 4.25) ** 2 * 3
+
+
+def test_lmi32_matches_brute_force_on_random_gains():
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        n = int(rng.integers(3, 7))
+        a, b = 10 ** rng.uniform(-1, 3), 10 ** rng.uniform(0, 3.5)
+        mu, T = rng.uniform(0.2, 1.0), 10 ** rng.uniform(-1, 0.3)
+        g = lmi.gamma_bar_lambda(a, b, n, mu, T)
+        k = 10 ** rng.uniform(-3, -0.5) * (a / b) * g  # below the diagonal's bound bk/a < γ̄
+        r = lmi.lmi32(n, 1, a, b, k, mu, T)
+        brute = _brute_force_rate(lmi.lmi32_terms(n, 1, a, b, k, g), g, count=90)
+        if r.feasible:
+            assert brute <= r.lambda_tc * (1 + 2e-3)
+        else:
+            assert brute <= 0
+
+
+def test_lmi32_command_reproduces_the_readme(capsys):
+    from drake_mon.cli import main
+    assert main(["lmi32", "--n", "3", "--leaders", "1", "--mu", "1", "--T", "0.1", "--a",
+                 "1e-4", "--b", "0.2", "--k", "1e-7", "--delta-fraction", "0.01", "0.99"]) == 0
+    out = capsys.readouterr().out
+    assert "(32) FEASIBLE" in out and "smallest eigenvalue 2.7e-05 (holds)" in out
+    assert "δ = 0.99 × limit: (32) infeasible" in out
+    assert main(["lmi32", "--n", "3", "--leaders", "1", "--mu", "1", "--T", "0.5",
+                 "--proof-gains", "--b", "10", "40"]) == 0
+    out = capsys.readouterr().out.split("\n")
+    assert "INFEASIBLE" in out[1] and "FEASIBLE" in out[3]
+    assert main(["lmi32", "--n", "3", "--leaders", "3", "--mu", "1", "--T", "0.5",
+                 "--proof-gains", "--b", "10"]) == 2
+    assert "--leaders" in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------- SOS
@@ -253,10 +406,13 @@ def report_4uav():
 def test_verify_certified_between_closed_form_and_floquet(report_4uav):
     r = report_4uav
     assert r["stable"] and r["mu"] > 0
-    assert r["lambda_closed_form"] <= r["certified_rate"] <= r["exact_rate"] + 1e-9
-    assert r["certified_rate_kind"] == "periodic_piecewise_linear"
+    assert 0.95 * r["exact_rate"] <= r["certified_rate"] <= r["exact_rate"] + 1e-9
+    assert r["certified_rate_kind"] == "periodic"
     assert r["simulation"]["certified_bound_above_simulation"]
-    assert r["simulation"]["closed_form_bound_above_simulation"]
+    # (32) is infeasible for these gains: no Theorem 1 constants, no bound (21) claimed.
+    assert r["lmi_32_feasible"] is False and r["lambda_tc"] is None
+    assert "theorem1_bound_above_simulation" not in r["simulation"]
+    assert any(m.startswith("(32) is infeasible for the scenario's gains") for m in r["messages"])
     assert r["simulation"]["mu_of_run"] == pytest.approx(r["mu"], rel=1e-6)
 
 
@@ -283,11 +439,14 @@ def test_verify_paper_bound_above_simulation(tmp_path):
     from drake_mon.files import read_json
     assert main(["verify", "diagrams/paper_3uav.yaml", "-o", str(tmp_path)]) == 0
     r = read_json(tmp_path / "verify.json")
-    for key in ("mu", "T", "lambda_closed_form", "kappa1", "kappa2", "condition_19",
-                "condition_20", "lmi_32_holds", "certified_rate", "certified_rate_solver",
+    for key in ("mu", "T", "lmi_32_feasible", "lambda_tc", "delta", "kappa1", "kappa2",
+                "condition_19", "condition_20", "certified_rate", "certified_rate_solver",
                 "exact_rate", "stable", "messages"):
         assert key in r
     assert r["exact_rate"] is None          # a random dropout process is not periodic
-    assert r["simulation"]["closed_form_bound_above_simulation"] is True
-    assert r["certified_rate"] >= r["lambda_closed_form"]
+    assert r["lmi_32_feasible"] is False and r["condition_20"] is False
+    assert r["theorem1"]["lmi"]["reason"].startswith("M₁₁ ≥ λD needs λ ≤ γ̄_λ − bk/a")
+    text = " ".join(r["messages"])
+    assert "b large enough" not in text and "(20) fails for every gain" in text
+    assert r["certified_rate"] > 0
     assert (tmp_path / r["figure"]).stat().st_size > 10000

@@ -17,8 +17,9 @@ Appendix A/B (S acts on this three-block vector):
 
     e = [ξ; z; ζ'] = [Qγ;  γ̇ − γ̇_d 1_n;  χ_I − γ̇_d 1_{n−n_l}]   ∈ R^{3n − n_l − 1},
 
-so that  ė = A_e(G) e + E γ̈_d  with E = −[0; 1_n; 1_{n−n_l}]. ‖e‖ is the ‖x_TC‖ of the bound
-(21)/(35); without the followers' states it is the ‖x_TC‖ of Eq. 10. The change of coordinates
+so that  ė = A_e(G) e + E γ̈_d  with E = −[0; 1_n; 1_{n−n_l}]. e is the x_TC of the bound
+(21)/(35) (its first two blocks are Eq. 10); :func:`drake_mon.metrics.x_tc_norm` computes ‖e‖
+from a mission log, the one definition used by the metrics and the analysis. The change of coordinates
 is checked, not assumed: the coordinated motion (γ_i equal, γ̇_i = χ_I,i = γ̇_d) must be
 invariant for every graph (residual in :attr:`ErrorDynamics.invariance_residual`), and the
 direction γ = 1 must be in the kernel of A(G).
@@ -135,20 +136,6 @@ def model_for(scenario, a=None, b=None, k=None) -> CoordinationModel:
     c = scenario.coordination
     return CoordinationModel(scenario.n, scenario.leaders, c.a if a is None else a,
                              c.b if b is None else b, c.k if k is None else k)
-
-
-def error_norm_from_log(log, leaders) -> np.ndarray:
-    """‖e(t)‖ = ‖[ξ; z; χ_I − γ̇_d]‖ of a mission log (K,), the x_TC of (21)/(35).
-
-    ‖Qγ‖ = ‖γ − mean(γ) 1‖ for every Q of Eq. 8. Leaders' χ_I entries (NaN) are skipped.
-    """
-    xi = log.gamma - log.gamma.mean(axis=1, keepdims=True)
-    z = log.gamma_dot - log.gamma_dot_d[:, None]
-    followers = [i for i in range(log.gamma.shape[1]) if i not in set(int(j) for j in leaders)]
-    zeta = log.chi_I[:, followers] - log.gamma_dot_d[:, None] if followers else np.zeros(
-        (len(log.t), 0))
-    zeta = np.nan_to_num(zeta)
-    return np.sqrt(np.sum(xi ** 2, 1) + np.sum(z ** 2, 1) + np.sum(zeta ** 2, 1))
 
 
 def paper_coordinates(n: int, leaders, a: float, b: float, k: float) -> np.ndarray:

@@ -278,6 +278,15 @@ def mu_curve(signal: GraphSignal, Ts) -> np.ndarray:
     return np.array([mu(signal, float(T)) for T in Ts])
 
 
+def window_grid(period: float, T_lo: float, T_hi: float, count: int = 16) -> np.ndarray:
+    """Candidate window lengths T [s] for (9): multiples of the network period ``period`` in
+    (T_lo, T_hi], geometrically spaced (at most ``count``)."""
+    k_lo = max(1, int(math.floor(T_lo / period)) + 1)
+    k_hi = max(k_lo, int(math.ceil(T_hi / period)))
+    ks = np.unique(np.round(np.geomspace(k_lo, k_hi, count)).astype(int))
+    return ks * period
+
+
 def smallest_T(signal: GraphSignal, tol: float = 1e-3, T_max: float | None = None):
     """inf{T : μ(T) > 0}: the shortest window every one of which sees a connected union.
 

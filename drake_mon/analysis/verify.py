@@ -23,6 +23,7 @@ messages say so plainly and no rate is reported as if it were one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -32,10 +33,11 @@ import numpy as np
 from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
-from drake_mon.analysis.error_dynamics import error_norm_from_log, model_for
+from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import expm
+from drake_mon.metrics import x_tc_norm
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
-                                         theorem1)
+                                         theorem1_for_scenario)
 
 MAX_ENUMERATED_LINKS = 10
 """An i.i.d. process is enumerated (2^links graphs) for the mean-square certificate up to this."""
@@ -43,18 +45,6 @@ MAX_SDP_STATES = 16
 """Above this error dimension (6 vehicles and more) the SDPs are replaced by the Stein certificate
 (measured: N = 28, a CQLF feasibility test took Clarabel 6.4 s and SCS 12.8 s, the
 switching-instant SDP 6–9 s a solve; N = 58 SCS 175 s a solve)."""
-MAX_PERIODIC_STATES = 16
-"""The continuous periodic P(t) SDP is used up to this error dimension (5–6 vehicles; measured:
-10 vehicles, 2 epochs × 2 pieces took Clarabel 40 s a solve); above it the certificate at the
-switching instants."""
-
-
-def _T_grid(period: float, T_lo: float, T_hi: float, count: int = 16) -> np.ndarray:
-    """Candidate window lengths: multiples of the network period in (T_lo, T_hi], geometric."""
-    k_lo = max(1, int(math.floor(T_lo / period)) + 1)
-    k_hi = max(k_lo, int(math.ceil(T_hi / period)))
-    ks = np.unique(np.round(np.geomspace(k_lo, k_hi, count)).astype(int))
-    return ks * period
 
 
 def pe_analysis(scenario, samples: int = 10) -> dict:
@@ -89,7 +79,7 @@ def pe_analysis(scenario, samples: int = 10) -> dict:
         if not out["deterministic"]:
             out["mu_expected"] = graphs.mu(out["expected"], period)
         return out
-    Ts = _T_grid(period, T_min, T_hi)
+    Ts = graphs.window_grid(period, T_min, T_hi)
     T, mu, gbar = best_T(mu_fn, c.a, c.b, n, Ts)
     out.update(T=T, mu=mu, gamma_bar=gbar)
     out["mu_expected"] = graphs.mu(out["expected"], T) if not out["deterministic"] else mu
@@ -130,13 +120,9 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
         if model.n_error > MAX_SDP_STATES:
             pass
         elif cq is None or cq.rate <= 0:
-            if out["stable"] and model.n_error <= MAX_PERIODIC_STATES:
+            if out["stable"]:
                 out["certificates"].append(cert.best_periodic_rate(
-                    modes, sig.durations, E, pieces=4, solver=solver, upper=ex["rate"],
-                    max_solves=6))
-            elif out["stable"]:
-                out["certificates"].append(cert.best_switching_rate(
-                    modes, sig.durations, solver=solver, upper=ex["rate"]))
+                    modes, sig.durations, E, solver=solver, upper=ex["rate"]))
             elif not out["certificates"]:
                 out["certificates"].append(cert.Certificate(
                     "none", 0.0, -math.inf, None, "", "not attempted", 0, 0.0,
@@ -205,6 +191,36 @@ def _tracker_speed(scenario, plan):
     return 0.5 * (scenario.limits.v_min + scenario.limits.v_max)
 
 
+def theorem1_messages(th, thb=None) -> list[str]:
+    """Plain-text findings on Theorem 1 for the scenario's gains (and the proof's gains)."""
+    out = []
+    lmi = th.lmi
+    if lmi.feasible:
+        inside = lmi.delta < lmi.delta_max
+        out.append(f"(32) is feasible for the scenario's gains: largest λ_TC = "
+                   f"{lmi.lambda_tc:.4g} 1/s at δ = {lmi.delta:.4g} ({lmi.delta_fraction:.3g} "
+                   f"of the paper's limit (n_l/n)/(4b)"
+                   + ("" if inside else ", beyond it") + f"), c̄₃ = {lmi.c3:.4g}, "
+                   f"β = {lmi.beta:.4g} (SDP, {lmi.solver}, re-checked)")
+        out.append(f"at that δ: (19) {'holds' if th.condition_19 else 'fails'}; κ₁ = "
+                   f"{th.kappa1:.4g}, κ₂ = {th.kappa2:.4g}; (20) "
+                   + ("holds" if th.condition_20 else "fails: " + th.condition_20_reason))
+    else:
+        out.append(f"(32) is infeasible for the scenario's gains — no δ, c̄₃, β > 0 satisfy "
+                   f"it: {lmi.reason}. Theorem 1's bound (21) has no constants for these "
+                   "gains")
+        if th.condition_20_necessary:
+            out.append(th.condition_20_necessary)
+    if thb is not None:
+        lb = thb.lmi
+        out.append(f"with the proof's gains a = b/n = {thb.a:.4g}, k = γ̄_λ/(4bn) = "
+                   f"{thb.k:.3g} (b = {thb.b:g}): (32) is "
+                   + (f"feasible, largest λ_TC = {lb.lambda_tc:.3g} 1/s "
+                      f"({lb.delta_fraction:.3g} of (n_l/n)/(4b))" if lb.feasible
+                      else f"infeasible ({lb.reason})"))
+    return out
+
+
 def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
            simulate: bool = True, log=None) -> dict:
     """The verification report of a scenario (a dict; see the README's ``verify.json``).
@@ -242,27 +258,20 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
     x0 = model.initial_error([v.initial_gamma for v in scenario.vehicles])
     x0_norm = float(np.linalg.norm(x0))
     th = thb = None
+    report.update(lmi_32_feasible=False, lambda_tc=None, delta=None, delta_fraction=None,
+                  kappa1=None, kappa2=None, condition_19=c.gamma_dot_d_max < c.gamma_dot_max,
+                  condition_20=False)
     if pe["mu"] > 0:
-        kw = dict(gamma_dot_max=c.gamma_dot_max, gamma_ddot_max=c.gamma_ddot_max,
-                  gamma_dot_d_max=c.gamma_dot_d_max, gamma_ddot_d_max=c.gamma_ddot_d_max,
-                  x0_norm=x0_norm, leaders=scenario.leaders)
-        th = theorem1(n, n_l, c.a, c.b, c.k, pe["mu"], pe["T"], **kw)
+        th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm)
         gains = appendix_b_gains(n, c.b, pe["mu"], pe["T"])
-        thb = theorem1(n, n_l, gains["a"], gains["b"], gains["k"], pe["mu"], pe["T"], **kw)
-        report.update(lambda_closed_form=th.lambda_tc, kappa1=th.kappa1, kappa2=th.kappa2,
-                      condition_19=th.condition_19, condition_20=th.condition_20,
-                      lmi_32_holds=th.lmi_32_holds)
-        if not th.lmi_32_holds:
-            messages.append("the matrix inequality (32) does not hold with the scenario's gains "
-                            f"(λ_min = {th.lmi_32_eigenvalues[0]:.3g}); with the proof's gains "
-                            f"a = b/n, k = γ̄_λ/(4bn) it {'holds' if thb.lmi_32_holds else 'does not hold either'}")
-        if not th.condition_20:
-            messages.append(f"condition (20) fails: max(‖x_TC(0)‖, γ̈_d,max) = "
-                            f"{th.condition_20_lhs:.3g} is not below {th.condition_20_rhs:.3g}")
+        thb = theorem1_for_scenario(dataclasses.replace(scenario, coordination=dataclasses.replace(
+            c, a=gains["a"], k=gains["k"])), pe["mu"], pe["T"], x0_norm)
+        report.update(lmi_32_feasible=th.lmi.feasible, lambda_tc=th.lambda_tc, delta=th.delta,
+                      delta_fraction=th.lmi.delta_fraction if th.lmi.feasible else None,
+                      kappa1=th.kappa1, kappa2=th.kappa2, condition_19=th.condition_19,
+                      condition_20=th.condition_20)
+        messages.extend(theorem1_messages(th, thb))
     else:
-        report.update(lambda_closed_form=None, kappa1=None, kappa2=None,
-                      condition_19=c.gamma_dot_d_max < c.gamma_dot_max, condition_20=False,
-                      lmi_32_holds=False)
         messages.append("Theorem 1 does not apply (μ = 0)")
 
     # 3. Certificates.
@@ -282,17 +291,20 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
                         + (f"; certified {cr['certified_rate']:.4g} 1/s "
                            f"({cr['certified_rate_kind']}, {cr['certified_rate_solver']})"
                            if cr["certified_rate"] else "; no certificate found"))
-        if th is not None and cr["certified_rate"]:
-            report["certified_over_closed_form"] = cr["certified_rate"] / th.lambda_tc
+        if th is not None and th.lambda_tc and cr["certified_rate"]:
+            report["certified_over_lambda_tc"] = cr["certified_rate"] / th.lambda_tc
     elif pe["deterministic"]:
         rho = cr["floquet_spectral_radius"]
         if pe["mu"] > 0 and rho > 1 + 1e-12:
             messages.append(
                 f"UNSTABLE although the PE condition (9) holds (μ = {pe['mu']:.3g}): the "
                 f"monodromy matrix of one schedule period has spectral radius {rho:.4g} > 1, "
-                f"so ‖x_TC‖ grows like e^{{{-cr['exact_rate']:.3g} t}}. Theorem 1 needs gains "
-                "(b large enough) for which (32) holds; these gains do not qualify. "
-                "No decay rate is reported.")
+                f"so ‖x_TC‖ grows like e^{{{-cr['exact_rate']:.3g} t}}. No decay rate is "
+                "reported" + ("" if th is None else
+                              ("; (32) is infeasible for these gains, so Theorem 1 makes no "
+                               "claim" if not th.lmi.feasible else
+                               "; (32) is FEASIBLE for these gains — a contradiction with "
+                               "Theorem 1, please report it")) + ".")
         else:
             messages.append(f"NOT asymptotically stable: the Floquet spectral radius is "
                             f"{rho:.6g} (≥ 1)")
@@ -365,17 +377,17 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, message
                             "pass --plan for a planned mission")
         log = simulate(scenario, plan)
     t = np.asarray(log.t)
-    e = error_norm_from_log(log, scenario.leaders)
+    e = x_tc_norm(log)
     gdd = np.gradient(np.asarray(log.gamma_dot_d, float), t)
     sup_gdd = float(np.max(np.abs(gdd)))
     out = {"t": t, "x_tc_norm": e, "sup_gamma_ddot_d_observed": sup_gdd,
            "x_tc0_norm_run": float(e[0])}
     x0 = float(e[0])
-    if th is not None and math.isfinite(th.kappa1) and th.lambda_tc > 0:
+    if th is not None and th.lmi.feasible:
         b = bound_21(t, x0, sup_gdd, th.kappa1, th.kappa2, th.lambda_tc)
-        out["bound_closed_form"] = b
-        out["closed_form_bound_above_simulation"] = bool(np.all(b >= e))
-        out["closed_form_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
+        out["bound_theorem1"] = b
+        out["theorem1_bound_above_simulation"] = bool(np.all(b >= e))
+        out["theorem1_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
     best = cr.get("best_certificate")
     if best is not None and best.kappa1 is not None and best.kappa2 is not None and cr["stable"]:
         b = bound_21(t, x0, sup_gdd, best.kappa1, best.kappa2, best.rate)
@@ -390,11 +402,11 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, message
         out["mu_of_run"] = graphs.mu(sig, pe["T"])
     tmin, _ = graphs.smallest_T(sig, tol=0.01)
     out["T_min_of_run"] = tmin
-    if "closed_form_bound_above_simulation" in out:
-        messages.append("bound (21) with the closed-form constants "
-                        + ("lies above" if out["closed_form_bound_above_simulation"]
+    if "theorem1_bound_above_simulation" in out:
+        messages.append("bound (21) with Theorem 1's constants (from (32)) "
+                        + ("lies above" if out["theorem1_bound_above_simulation"]
                            else "is VIOLATED by") + " the simulated ‖x_TC(t)‖ (min ratio "
-                        f"{out['closed_form_min_ratio']:.3g})")
+                        f"{out['theorem1_min_ratio']:.3g})")
     if "certified_bound_above_simulation" in out:
         messages.append("bound with the certificate's constants "
                         + ("lies above" if out["certified_bound_above_simulation"]
@@ -413,9 +425,9 @@ def write_figure(report: dict, path) -> Path | None:
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(sim["t"], np.maximum(sim["x_tc_norm"], 1e-12), label="simulated ‖x_TC(t)‖")
-    if "bound_closed_form" in sim:
-        ax.semilogy(sim["t"], sim["bound_closed_form"], "--",
-                    label="bound (21), closed-form κ₁, κ₂, λ_TC")
+    if "bound_theorem1" in sim:
+        ax.semilogy(sim["t"], sim["bound_theorem1"], "--",
+                    label="bound (21), Theorem 1's κ₁, κ₂, λ_TC (from (32))")
     if "bound_certified" in sim:
         ax.semilogy(sim["t"], sim["bound_certified"], ":",
                     label="bound with the certificate's κ₁, κ₂, λ")
@@ -457,6 +469,7 @@ def verify_command(args):
         return "none" if x is None else f"{x:.4g}"
 
     print(f"verify {scenario.name}: {verdict}; μ = {fmt(report['mu'])} (T = {fmt(report['T'])} s); "
-          f"λ_TC = {fmt(report['lambda_closed_form'])} 1/s; certified rate = "
+          f"(32) {'feasible' if report['lmi_32_feasible'] else 'infeasible'}, λ_TC = "
+          f"{fmt(report['lambda_tc'])} 1/s; certified rate = "
           f"{fmt(report['certified_rate'])} 1/s; exact rate = {fmt(report['exact_rate'])} 1/s; "
           f"wrote {Path(args.output) / 'verify.json'}")
