@@ -1,18 +1,26 @@
-"""What a mission log says about the mission: the monitor of the paper's requirements.
+"""What a mission log says about the mission: the paper's requirements, and Theorem 1's
+assumptions and conditions, kept apart.
 
 Everything here is computed from a :class:`~drake_mon.mission_log.MissionLog` (and the plan and
 scenario it came from), never inside a system:
 
-* intercepts (Eq. 2): for each vehicle, the clock time of its closest approach to the target
-  near its scheduled fly-over (refined between log samples), the miss distance and the heading
-  error against θ_i;
-* safety (Eq. 1): the minimum pairwise distance against d_safe;
-* coordination (Eq. 10–12): ‖x_TC(t)‖ with ξ = Qγ, z = γ̇ − γ̇_d 1 (‖Qγ‖ = ‖γ − mean(γ)1‖
-  for every Q of Eq. 8, so no particular Q is needed here);
-* feasibility bounds (4) and (5) on γ̇_i and γ̈_i (γ̈ from the logged γ̇ by central
-  differences), and the pace bounds (17), (18) on γ̇_d;
+* the mission's **requirements** — monitoring (Eq. 2): each scheduled intercept is judged at
+  the instant the vehicle's virtual time reaches it, γ_i(t) = iΔ (the clock time refined
+  between log samples); the miss is the distance to the target at that instant, the closest
+  approach near it is reported beside it (a timing error hides in the closest approach); and
+  safety (Eq. 1): the minimum pairwise distance against d_safe;
+* **Theorem 1's assumptions and conditions**, each with its worst value and when: the bounds
+  (4) on γ̇_i, (5) on γ̈_i (γ̈ from the logged γ̇ by central differences), (17), (18) on γ̇_d
+  and γ̈_d, the PE condition (9) on the graphs the run had, the matrix inequality (32) and the
+  conditions (19), (20) (:func:`drake_mon.analysis.theorem1.theorem1_of_run`);
+* coordination (Eq. 6): max_ij |γ_i − γ_j| and ‖x_TC(t)‖ (:func:`x_tc_norm`, the one
+  definition the metrics and the analysis use);
 * tracking (Problem 2): ‖x_PF,i(t)‖ = ‖p_i(γ_i(t)) − p̂_i(t)‖;
-* a verdict: "success", or the requirements that failed.
+* a verdict: whether the requirements were met, then what lay outside Theorem 1, e.g.
+  ``success — requirements met; outside Theorem 1: (5) |γ̈| = 1.06 > 0.1 at t = 0.0 s``.
+
+Intercept records carry an ``outcome`` (:data:`OUTCOMES`): "intercepted" (within ε at the
+instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log).
 """
 
 from __future__ import annotations
@@ -24,12 +32,29 @@ from drake_mon.path import TargetModel
 COORDINATED_TOLERANCE = 0.05
 """max_ij |γ_i − γ_j| [s] below which the fleet counts as coordinated (Fig. 5c)."""
 
+OUTCOMES = ("intercepted", "missed", "not reached")
+"""The possible ``outcome`` of an intercept record."""
+
 
 def x_tc_norm(log) -> np.ndarray:
-    """‖x_TC(t)‖ (K,), Eq. 10–12."""
+    """‖x_TC(t)‖ (K,) with x_TC = [ξ; z; ζ'] = [Qγ; γ̇ − γ̇_d 1_n; χ_I − γ̇_d 1_{n−n_l}].
+
+    This is the vector S⁻¹x̄_TC of Appendix B that the bound (21)/(35) is about and that
+    condition (20) measures at t = 0: Eq. 10–12 (ξ, z) completed by the followers' integral
+    states (ζ' = χ_I − γ̇_d 1; leaders have none). It is the error e of
+    :mod:`drake_mon.analysis.error_dynamics` (``CoordinationModel.initial_error`` at t = 0).
+    ‖Qγ‖ = ‖γ − mean(γ)1‖ for every Q of Eq. 8, so no particular Q is needed. Without
+    coordination (no χ_I) it is ‖[ξ; z]‖.
+    """
     xi = log.gamma - log.gamma.mean(axis=1, keepdims=True)
     z = log.gamma_dot - log.gamma_dot_d[:, None]
-    return np.sqrt(np.sum(xi ** 2, axis=1) + np.sum(z ** 2, axis=1))
+    total = np.sum(xi ** 2, axis=1) + np.sum(z ** 2, axis=1)
+    if log.coordination:
+        leaders = {int(j) for j in np.atleast_1d(log.leaders)}
+        followers = [i for i in range(log.n) if i not in leaders]
+        zeta = log.chi_I[:, followers] - log.gamma_dot_d[:, None]
+        total = total + np.sum(zeta ** 2, axis=1)
+    return np.sqrt(total)
 
 
 def coordination_error(log) -> np.ndarray:
@@ -69,51 +94,151 @@ def _closest_approach(t, rel):
     dd = rel[1:] - rel[:-1]
     denom = np.maximum(np.sum(dd * dd, axis=1), 1e-300)
     u = np.clip(-np.sum(d0 * dd, axis=1) / denom, 0.0, 1.0)
-    closest = d0 + u[:, None] * dd
-    dist = np.linalg.norm(closest, axis=1)
+    dist = np.linalg.norm(d0 + u[:, None] * dd, axis=1)
     j = int(np.argmin(dist))
-    return t[j] + u[j] * (t[j + 1] - t[j]), float(dist[j]), j, u[j]
+    return float(t[j] + u[j] * (t[j + 1] - t[j])), float(dist[j])
 
 
-def intercepts(log, plan, scenario):
-    """One dict per vehicle: scheduled time, the time γ_i reached it, the clock time of the
-    closest approach, miss distance [m] and heading error [rad]."""
+def _crossing(t, values, level):
+    """The first time a sampled, piecewise-linear signal reaches ``level``, or None:
+    (time, j, u) with the crossing at fraction u between samples j and j + 1."""
+    above = np.nonzero(values >= level)[0]
+    if not len(above):
+        return None
+    k = int(above[0])
+    if k == 0:
+        return float(t[0]), 0, 0.0
+    v0, v1 = float(values[k - 1]), float(values[k])
+    u = (level - v0) / (v1 - v0)
+    return float(t[k - 1] + u * (t[k] - t[k - 1])), k - 1, u
+
+
+def intercepts(log, plan, scenario) -> list[dict]:
+    """One record per scheduled intercept (Eq. 2), in vehicle order.
+
+    ``scheduled_time`` iΔ [s] (the intercept's virtual time, also its nominal clock time);
+    ``outcome`` (:data:`OUTCOMES`); ``time`` [s], the clock time at which γ_i(t) = iΔ;
+    ``miss_distance`` [m], the distance to the target at that instant (the requirement,
+    against ``epsilon``); ``heading_error`` [rad] against θ_i at that instant;
+    ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±Δ/4 of that instant (of the
+    scheduled time when it was not reached; None when the log has no sample there). The
+    fields that need the instant are None when the outcome is "not reached".
+    """
     out = []
     t = log.t
+    half = 0.25 * scenario.delta
     for i in range(log.n):
         T = float(plan.intercept_times[i])
-        crossed = np.nonzero(log.gamma[:, i] >= T)[0]
-        t_gamma = float(np.interp(T, log.gamma[:, i], t)) if len(crossed) else None
-        centre = t_gamma if t_gamma is not None else T
-        half = 0.25 * scenario.delta
+        rec = {"vehicle": scenario.names[i], "scheduled_time": T, "outcome": "not reached",
+               "time": None, "miss_distance": None, "heading_error": None,
+               "closest_approach": None, "epsilon": float(plan.epsilon)}
+        hit = _crossing(t, log.gamma[:, i], T)
+        centre = T
+        if hit is not None:
+            centre, j, u = hit
+            k = min(j + 1, len(t) - 1)
+            p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[k, i, :2]
+            q = (1 - u) * log.target_position[j] + u * log.target_position[k]
+            psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[k, i, 2]
+                                                     - log.uav_state[j, i, 2])
+            miss = float(np.linalg.norm(p - q))
+            rec.update(time=centre, miss_distance=miss,
+                       heading_error=float(_wrap(psi - plan.intercept_headings[i])),
+                       outcome="intercepted" if miss <= plan.epsilon else "missed")
         window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
-        if len(window) < 2:
-            out.append({"vehicle": scenario.names[i], "scheduled_time": T,
-                        "gamma_reached_time": t_gamma, "time": None, "miss_distance": None,
-                        "heading_error": None, "over_flown": False})
-            continue
-        rel = log.uav_state[window, i, :2] - log.target_position[window]
-        t_star, miss, j, u = _closest_approach(t[window], rel)
-        psi = log.uav_state[window, i, 2]
-        heading = psi[j] + u * _wrap(psi[min(j + 1, len(psi) - 1)] - psi[j])
-        err = float(_wrap(heading - plan.intercept_headings[i]))
-        out.append({"vehicle": scenario.names[i], "scheduled_time": T,
-                    "gamma_reached_time": t_gamma, "time": float(t_star),
-                    "miss_distance": miss, "heading_error": err,
-                    "over_flown": bool(miss <= plan.epsilon)})
+        if len(window) >= 2:
+            rel = log.uav_state[window, i, :2] - log.target_position[window]
+            tc, dc = _closest_approach(t[window], rel)
+            rec["closest_approach"] = {"time": tc, "distance": dc}
+        out.append(rec)
     return out
 
 
-def _violation(values, lower, upper, t):
-    bad = (values < lower - 1e-9) | (values > upper + 1e-9)
-    worst = float(np.max(np.maximum(lower - values, values - upper)))
+def _bound(values, limit, t, names=None) -> dict:
+    """The bound |values| ≤ limit over the run: whether it held, the worst value, when it
+    happened (and for which vehicle), the fraction of time it was exceeded, the first time."""
+    a = np.abs(np.asarray(values, float))
+    k, i = (np.unravel_index(int(np.argmax(a)), a.shape) if a.ndim > 1
+            else (int(np.argmax(a)), None))
+    worst = float(a[k] if i is None else a[k, i])
+    bad = a > limit + 1e-9
+    rows = bad.any(axis=1) if a.ndim > 1 else bad
     dt = np.gradient(t)
-    fraction = float(np.sum(np.any(bad, axis=1) * dt) / max(t[-1] - t[0], 1e-12)) \
-        if bad.ndim > 1 else float(np.sum(bad * dt) / max(t[-1] - t[0], 1e-12))
-    first = float(t[np.nonzero(bad.any(axis=1) if bad.ndim > 1 else bad)[0][0]]) \
-        if bad.any() else None
-    return {"violated": bool(bad.any()), "worst_excess": max(worst, 0.0),
-            "time_fraction": fraction, "first_time": first}
+    out = {"holds": not bool(rows.any()), "worst": worst, "limit": float(limit),
+           "time": float(t[k]), "violated": bool(rows.any()),
+           "worst_excess": max(worst - float(limit), 0.0),
+           "time_fraction": float(np.sum(rows * dt) / max(t[-1] - t[0], 1e-12)),
+           "first_time": float(t[np.nonzero(rows)[0][0]]) if rows.any() else None}
+    if i is not None and names is not None:
+        out["vehicle"] = names[int(i)]
+    return out
+
+
+def _theorem1_section(log, scenario, x_tc0, bounds) -> dict:
+    """Theorem 1's assumptions and conditions for this run, keyed by equation number."""
+    from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_of_run
+
+    c = scenario.coordination
+    conditions = {"(4)": dict(bounds["bound_4"], what="|γ̇_i − 1| ≤ γ̇_i,max"),
+                  "(5)": dict(bounds["bound_5"], what="|γ̈_i| ≤ γ̈_i,max"),
+                  "(17)": dict(bounds["bound_17"], what="|γ̇_d − 1| ≤ γ̇_d,max"),
+                  "(18)": dict(bounds["bound_18"], what="|γ̈_d| ≤ γ̈_d,max")}
+    pe, th = theorem1_of_run(log, scenario, x_tc0)
+    conditions["(9)"] = {"holds": bool(pe["mu"] > 0), "worst": pe["mu"], "T": pe["T"],
+                         "time": None, "what": "μ(T) > 0 on the recorded graphs",
+                         "reason": pe["reason"] or ""}
+    conditions["(19)"] = {"holds": bool(c.gamma_dot_d_max < c.gamma_dot_max),
+                          "worst": c.gamma_dot_d_max, "limit": c.gamma_dot_max, "time": None,
+                          "what": "γ̇_d,max < γ̇_i,max"}
+    what20 = ("max(‖x_TC(0)‖, γ̈_d,max) < min((γ̇_i,max − γ̇_d,max)/(κ₁ + κ₂), "
+              "γ̈_i,max/(3bκ₁ + 3bκ₂ + 1))")
+    if th is None:
+        necessary = condition_20_for_no_gains(x_tc0, c.gamma_dot_max, c.gamma_dot_d_max,
+                                              c.gamma_ddot_d_max)
+        conditions["(32)"] = {"holds": False, "time": None, "what": "(32) feasible",
+                              "evaluated": False, "reason": "(9) fails on the recorded graphs"}
+        conditions["(20)"] = {"holds": False, "worst": max(x_tc0, c.gamma_ddot_d_max),
+                              "limit": None, "time": 0.0, "what": what20,
+                              "reason": "; ".join(filter(None, [necessary,
+                                                                "no κ₁, κ₂: (9) fails"])),
+                              "necessary": necessary}
+    else:
+        conditions["(32)"] = {"holds": th.lmi.feasible, "time": None, "what": "(32) feasible",
+                              "lambda_tc": th.lambda_tc, "delta": th.delta,
+                              "reason": th.lmi.reason}
+        conditions["(20)"] = {"holds": th.condition_20, "worst": th.condition_20_lhs,
+                              "limit": th.condition_20_rhs, "time": 0.0, "what": what20,
+                              "kappa1": th.kappa1, "kappa2": th.kappa2,
+                              "reason": th.condition_20_reason,
+                              "necessary": th.condition_20_necessary}
+    return {"inside": all(v["holds"] for v in conditions.values()), "mu": pe["mu"],
+            "T": pe["T"], "conditions": conditions}
+
+
+_SYMBOL = {"(4)": "|γ̇ − 1|", "(5)": "|γ̈|", "(17)": "|γ̇_d − 1|", "(18)": "|γ̈_d|"}
+
+
+def _outside(key, cond) -> str:
+    """One short phrase for a condition that failed (the JSON has the details)."""
+    if key in _SYMBOL:
+        who = f" ({cond['vehicle']})" if "vehicle" in cond else ""
+        return (f"{key} {_SYMBOL[key]} = {cond['worst']:.3g} > {cond['limit']:g} at "
+                f"t = {cond['time']:.1f} s{who}")
+    if key == "(9)":
+        return "(9) μ = 0 on the recorded graphs"
+    if key == "(19)":
+        return f"(19) γ̇_d,max = {cond['worst']:g} ≥ γ̇_i,max = {cond['limit']:g}"
+    if key == "(32)":
+        return ("(32) infeasible for these gains" if cond.get("evaluated", True)
+                else "(32) not evaluated ((9) fails)")
+    necessary = cond.get("necessary", "")
+    if necessary.startswith("(20) fails for every gain"):
+        return "(20) fails for every gain"
+    if necessary:
+        return "(20) fails for every a, k at this b"
+    if cond.get("limit") is None:
+        return "(20) has no κ₁, κ₂"
+    return f"(20) max(‖x_TC(0)‖, γ̈_d,max) = {cond['worst']:.3g} ≥ {cond['limit']:.3g}"
 
 
 def evaluate_mission(log, plan, scenario) -> dict:
@@ -135,13 +260,12 @@ def evaluate_mission(log, plan, scenario) -> dict:
         above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
         stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
     transient = t >= min(10.0, t[-1])
-    bound4 = _violation(log.gamma_dot, 1 - c.gamma_dot_max, 1 + c.gamma_dot_max, t)
-    bound5 = _violation(gdd, -c.gamma_ddot_max, c.gamma_ddot_max, t)
-    bound5_after = _violation(gdd[transient], -c.gamma_ddot_max, c.gamma_ddot_max,
-                              t[transient])
-    gdd_d = np.gradient(log.gamma_dot_d, t)
-    bound17 = _violation(log.gamma_dot_d, 1 - c.gamma_dot_d_max, 1 + c.gamma_dot_d_max, t)
-    bound18 = _violation(gdd_d, -c.gamma_ddot_d_max, c.gamma_ddot_d_max, t)
+    bounds = {"bound_4": _bound(log.gamma_dot - 1.0, c.gamma_dot_max, t, names),
+              "bound_5": _bound(gdd, c.gamma_ddot_max, t, names),
+              "bound_5_after_transient": _bound(gdd[transient], c.gamma_ddot_max,
+                                                t[transient], names),
+              "bound_17": _bound(log.gamma_dot_d - 1.0, c.gamma_dot_d_max, t),
+              "bound_18": _bound(np.gradient(log.gamma_dot_d, t), c.gamma_ddot_d_max, t)}
     j_min = np.unravel_index(np.argmin(dist), dist.shape)
     # The target's virtual time at the end, from its true abscissa (known to the monitor).
     model = TargetModel(scenario.target)
@@ -154,16 +278,27 @@ def evaluate_mission(log, plan, scenario) -> dict:
     late = t >= min(settle_from, t[-1])
     pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
 
+    misses = [x["miss_distance"] for x in inter if x["miss_distance"] is not None]
+    worst_i = int(np.argmax([x["miss_distance"] if x["miss_distance"] is not None else np.inf
+                             for x in inter]))
+    monitoring = {"met": all(x["outcome"] == "intercepted" for x in inter),
+                  "worst": inter[worst_i]["miss_distance"],
+                  "vehicle": inter[worst_i]["vehicle"], "time": inter[worst_i]["time"],
+                  "limit": float(plan.epsilon),
+                  "outcomes": {x["vehicle"]: x["outcome"] for x in inter}}
+    safety = {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
+              "time": float(t[j_min[0]]),
+              "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
+              "limit": float(scenario.d_safe)}
     metrics = {
         "intercepts": inter,
-        "all_over_flown": all(x["over_flown"] for x in inter),
-        "worst_miss_distance": max((x["miss_distance"] for x in inter
-                                    if x["miss_distance"] is not None), default=None),
-        "min_separation": float(dist[j_min]),
-        "min_separation_time": float(t[j_min[0]]),
-        "min_separation_pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
+        "all_over_flown": monitoring["met"],
+        "worst_miss_distance": max(misses, default=None),
+        "min_separation": safety["worst"],
+        "min_separation_time": safety["time"],
+        "min_separation_pair": safety["pair"],
         "d_safe": float(scenario.d_safe),
-        "separation_ok": bool(dist[j_min] >= scenario.d_safe),
+        "separation_ok": safety["met"],
         "x_tc_initial": float(xtc[0]),
         "x_tc_max": float(xtc.max()),
         "x_tc_max_after_transient": float(xtc[transient].max()),
@@ -175,11 +310,7 @@ def evaluate_mission(log, plan, scenario) -> dict:
         "stays_coordinated_from": stays,
         "pace_error_max_after_speed_change": float(pace_error.max()) if pace_error.size else None,
         "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t_end).max()),
-        "bound_4": bound4,
-        "bound_5": bound5,
-        "bound_5_after_transient": bound5_after,
-        "bound_17": bound17,
-        "bound_18": bound18,
+        **bounds,
         "tracking_error_initial": track[0].tolist(),
         "tracking_error_max_after_transient": track[transient].max(axis=0).tolist(),
         "tracking_error_final": track[-1].tolist(),
@@ -187,23 +318,37 @@ def evaluate_mission(log, plan, scenario) -> dict:
                                     if log.saturation is not None else None),
         "graph_changes": int(len(log.graph_times)),
     }
+    diverged = not np.all(np.isfinite(log.gamma))
     failed = []
-    if not metrics["all_over_flown"]:
-        missed = [x["vehicle"] for x in inter if not x["over_flown"]]
-        failed.append(f"monitoring (Eq. 2): {', '.join(missed)} missed the target by more "
-                      f"than ε = {plan.epsilon} m")
-    if not metrics["separation_ok"]:
-        failed.append(f"safety (Eq. 1): {metrics['min_separation_pair'][0]}–"
-                      f"{metrics['min_separation_pair'][1]} came within "
-                      f"{metrics['min_separation']:.3f} m < d_safe = {scenario.d_safe} m")
-    if log.coordination and metrics["coordination_error_final"] > COORDINATED_TOLERANCE:
-        failed.append(f"coordination (Eq. 6): final max|γ_i − γ_j| = "
-                      f"{metrics['coordination_error_final']:.3f} s > "
-                      f"{COORDINATED_TOLERANCE} s")
-    if bound4["violated"]:
-        failed.append(f"bound (4) on γ̇_i exceeded by {bound4['worst_excess']:.3g}")
-    if not np.all(np.isfinite(log.gamma)):
+    if not monitoring["met"]:
+        parts = []
+        for x in inter:
+            if x["outcome"] == "missed":
+                parts.append(f"{x['vehicle']} missed by {x['miss_distance']:.3g} m at "
+                             f"t = {x['time']:.1f} s")
+            elif x["outcome"] == "not reached":
+                parts.append(f"{x['vehicle']} never reached γ = {x['scheduled_time']:g} s")
+        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts))
+    if not safety["met"]:
+        failed.append(f"safety (Eq. 1): {safety['pair'][0]}–{safety['pair'][1]} came within "
+                      f"{safety['worst']:.3f} m < d_safe = {scenario.d_safe:g} m at "
+                      f"t = {safety['time']:.1f} s")
+    if diverged:
         failed.append("numerics: the simulation diverged")
-    metrics["verdict"] = "success" if not failed else "failed: " + "; ".join(failed)
+    metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
+    if log.coordination and not diverged:
+        th = _theorem1_section(log, scenario, float(xtc[0]), bounds)
+        order = sorted(th["conditions"], key=lambda key: int(key.strip("()")))
+        outside = [_outside(k, th["conditions"][k]) for k in order
+                   if not th["conditions"][k]["holds"]]
+        theorem = ("inside Theorem 1's assumptions and conditions" if not outside
+                   else "outside Theorem 1: " + "; ".join(outside))
+    else:
+        th = None
+        theorem = ("Theorem 1 does not apply (no coordination)" if not log.coordination
+                   else "Theorem 1 not evaluated (the simulation diverged)")
+    metrics["theorem1"] = th
+    head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)
+    metrics["verdict"] = f"{head}; {theorem}"
     metrics["success"] = not failed
     return metrics

@@ -43,10 +43,12 @@ def uncoordinated(paper, paper_plan):
 
 def test_paper_mission_succeeds(coordinated, paper, paper_plan):
     log, m = coordinated
-    assert m["verdict"] == "success", m["verdict"]
-    # Every scheduled intercept within ε, in the order of the schedule.
+    assert m["success"] and m["verdict"].startswith("success — requirements met"), m["verdict"]
+    # Every scheduled intercept within ε at the instant γ_i = iΔ, in the order of the schedule.
     for x in m["intercepts"]:
+        assert x["outcome"] == "intercepted"
         assert x["miss_distance"] <= paper_plan.epsilon
+        assert x["closest_approach"]["distance"] <= x["miss_distance"]
     times = [x["time"] for x in m["intercepts"]]
     assert times == sorted(times)
     # The target sped up, so the later intercepts come early — and the UAVs still make them.
@@ -54,14 +56,19 @@ def test_paper_mission_succeeds(coordinated, paper, paper_plan):
     assert m["min_separation"] >= paper.d_safe
 
 
-def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated):
+def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated, paper):
     log, m = coordinated
-    assert m["coordination_error_initial"] >= 0.3
+    # The initial coordination error is small (0.03 s, so that |γ̈_i(0)| ≤ γ̈_i,max, bound (5))
+    # and shrinks within seconds.
+    assert m["coordination_error_initial"] == pytest.approx(0.03)
     assert m["coordinated_at"] is not None and m["coordinated_at"] <= 5.0
-    # After the speed-up every γ̇_i converges to γ̇_d, and γ̇_d to the target's pace 1.2.
+    err = log.gamma.max(axis=1) - log.gamma.min(axis=1)
+    assert np.max(err[(log.t >= 5.0) & (log.t < 70.0)]) < 0.5 * err[0]
+    # After the speed-up every γ̇_i converges to γ̇_d, and γ̇_d to the target's pace.
     late = log.t >= 120.0
+    pace = paper.target.speed_changes[-1].speed / paper.target.nominal_speed
     assert np.max(np.abs(log.gamma_dot[late] - log.gamma_dot_d[late, None])) < 0.02
-    assert abs(np.mean(log.gamma_dot_d[late]) - 1.2) < 0.02
+    assert abs(np.mean(log.gamma_dot_d[late]) - pace) < 0.02
     assert m["gamma_t_error_final"] < 0.2
     # The tracking error converges.
     assert max(m["tracking_error_initial"]) > 0.5
@@ -80,6 +87,10 @@ def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinat
     for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
         assert without["miss_distance"] > 4 * with_["miss_distance"]
         assert without["time"] > with_["time"] + 1.0
+        # The timing error: at the instant γ_i = iΔ the target is well ahead; the closest
+        # approach (the UAV passing near the target later) would hide most of it.
+        assert without["outcome"] == "missed"
+        assert without["miss_distance"] > without["closest_approach"]["distance"] + 0.5
 
 
 def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
@@ -125,7 +136,8 @@ def test_a_schedule_that_never_connects_is_a_failed_mission(paper):
     log = simulate(s, the_plan)
     m = evaluate_mission(log, the_plan, s)
     assert not m["success"]
-    assert "coordination" in m["verdict"]
+    assert "(9) μ = 0 on the recorded graphs" in m["verdict"]
+    assert "disconnected" in m["theorem1"]["conditions"]["(9)"]["reason"]
     assert np.all(log.graph_adjacency[:, 1, :] == 0)
 
 
@@ -143,7 +155,10 @@ def test_run_command_writes_mission_files(tmp_path, paper_plan, paper):
     with np.load(out / "mission.npz") as f:
         assert tuple(f.files) == ARRAYS
     report = json.loads((out / "mission.json").read_text())
-    assert report["verdict"] == "success" and report["scenario"]["name"] == "paper_3uav"
+    assert report["success"] and report["scenario"]["name"] == "paper_3uav"
+    assert report["verdict"] == report["metrics"]["verdict"]
+    assert report["metrics"]["requirements"]["met"] is True
+    assert report["metrics"]["theorem1"]["conditions"]["(5)"]["holds"] is True
     log = MissionLog.load(out / "mission.npz")
     assert log.gamma.shape[1] == 3
 
