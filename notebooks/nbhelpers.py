@@ -1,15 +1,19 @@
 """Small helpers shared by the notebooks (not part of the package).
 
-``QUICK`` is True when the test suite runs a notebook (tests/test_notebooks.py sets
-``DRAKE_MON_NOTEBOOK_TEST=1``), in the spirit of the ``running_as_notebook`` flag of Tedrake's
-underactuated notebooks: long work is shortened there, and only there.
+``QUICK`` is True when the test suite runs a notebook in its quick mode (tests/test_notebooks.py
+sets ``DRAKE_MON_NOTEBOOK_TEST=1``), in the spirit of the ``running_as_notebook`` flag of
+Tedrake's underactuated notebooks: long work is shortened there, and only there. The suite also
+runs every notebook once in full mode, as a user does.
 
-:func:`plan_cached` solves Problem 1 with the real planner and keeps the plan in
-``notebooks/plans/<scenario name>/`` together with the scenario it was made for. A full run of
-a notebook always re-plans (and refreshes the file); under the test suite a stored plan is used
-when it was made for exactly the same scenario and passes the planner's dense-sampling
-check again, so that each notebook runs in well under two
-minutes on the 2-core machine (the planner has its own tests).
+:func:`plan_cached` solves Problem 1 with the real planner. A run of a notebook never writes a
+tracked file: a full run plans afresh and keeps the plan in ``notebooks/out/plans/<name>/``
+(ignored by git); the quick mode uses the stored plan of ``notebooks/plans/<name>/`` when it was
+made for exactly the same scenario and passes the planner's dense-sampling check again, so that
+each notebook runs in seconds on the 2-core machine (the planner has its own tests), and plans
+(into ``notebooks/out/``) when it was not. The stored plans are refreshed only on request:
+``python notebooks/nbhelpers.py --store-plans`` runs every notebook with
+``DRAKE_MON_STORE_PLANS=1``, which makes :func:`plan_cached` plan and write
+``notebooks/plans/<name>/``.
 """
 
 from __future__ import annotations
@@ -21,17 +25,26 @@ import time
 from pathlib import Path
 
 QUICK = os.environ.get("DRAKE_MON_NOTEBOOK_TEST") == "1"
+STORE = os.environ.get("DRAKE_MON_STORE_PLANS") == "1"
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+STORED = HERE / "plans"
+"""Stored plans (tracked by git; written only with DRAKE_MON_STORE_PLANS=1)."""
+FRESH = HERE / "out" / "plans"
+"""Plans made by notebook runs (ignored by git)."""
+NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission")
 
 
 PLAN_INDEPENDENT = ("simulator", "network", "tracker", "t_final", "log_rate", "description")
 """Scenario fields that Problem 1 does not read: changing them keeps a stored plan."""
+ONLINE_VEHICLE_FIELDS = ("initial_gamma", "initial_pose_offset")
+"""Vehicle fields of the online systems only (initial virtual time and tracking error)."""
 
 
 def scenario_key(scenario) -> dict:
-    """What Problem 1 reads of the scenario, as plain JSON data (the target's true speed
-    changes and its sensor, the network, the tracker and the simulator are left out). A stored
+    """What Problem 1 reads of the scenario, as plain JSON data: the target's path and nominal
+    speed (not its true speed changes or its sensor), the vehicles without their online
+    initial errors, and of the coordination only γ̇_i,max (the planner's pace margin). A stored
     plan is in any case checked again against the whole scenario before it is used."""
     out = {}
     for f in dataclasses.fields(scenario):
@@ -45,46 +58,59 @@ def scenario_key(scenario) -> dict:
         out[f.name] = value
     target = out["target"]
     out["target"] = {"path": target["path"], "nominal_speed": target["nominal_speed"]}
+    out["vehicles"] = [{k: v for k, v in vehicle.items() if k not in ONLINE_VEHICLE_FIELDS}
+                       for vehicle in out["vehicles"]]
+    out["coordination"] = {"gamma_dot_max": out["coordination"]["gamma_dot_max"]}
     return json.loads(json.dumps(out))
 
 
+def _stored_plan(scenario, folder):
+    """The plan in ``folder`` if it was made for this scenario and passes the dense check."""
+    from drake_mon.files import read_json
+    from drake_mon.planning import load_plan
+    from drake_mon.planning.check import check_plan
+    from drake_mon.planning.planner import check_tolerance
+    from drake_mon.planning.problem import build_problem
+
+    if not (folder / "plan.npz").is_file() or not (folder / "plan.json").is_file():
+        return None
+    if read_json(folder / "plan.json").get("scenario_key") != scenario_key(scenario):
+        return None
+    stored = load_plan(folder / "plan.npz")
+    problem = build_problem(scenario)
+    stored.report = check_plan(problem, stored.control_points, scenario.planner.dense_samples,
+                               check_tolerance(problem, scenario.planner.tolerance))
+    return stored if stored.report.feasible else None
+
+
 def plan_cached(scenario, *, replan: bool | None = None):
-    """(plan, how): the plan of ``scenario`` and "planned in … s" or "stored plan".
+    """(plan, how): the plan of ``scenario`` and "planned in … s" or "stored plan …".
 
-    ``replan`` None means: re-plan unless QUICK and a plan for this scenario is stored.
+    ``replan`` None means: re-plan unless QUICK and a usable stored plan exists (see the module
+    doc). Writes only under ``notebooks/out/`` — or ``notebooks/plans/`` when
+    DRAKE_MON_STORE_PLANS=1.
     """
-    from drake_mon.files import read_json, write_json, write_npz
-    from drake_mon.planning import load_plan, plan
+    from drake_mon.files import write_json, write_npz
+    from drake_mon.planning import plan
 
-    folder = HERE / "plans" / scenario.name
-    key = scenario_key(scenario)
-    stored = folder / "plan.npz"
     if replan is None:
-        replan = not QUICK
-    if not replan and stored.is_file() and (folder / "plan.json").is_file():
-        meta = read_json(folder / "plan.json")
-        if meta.get("scenario_key") == key:
-            from drake_mon.planning.check import check_plan
-            from drake_mon.planning.planner import check_tolerance
-            from drake_mon.planning.problem import build_problem
-            stored_plan = load_plan(stored)
-            # Check the stored plan afresh against this scenario, as the planner does.
-            problem = build_problem(scenario)
-            stored_plan.report = check_plan(problem, stored_plan.control_points,
-                                            scenario.planner.dense_samples,
-                                            check_tolerance(problem, scenario.planner.tolerance))
-            if stored_plan.report.feasible:
-                return stored_plan, ("stored plan (made by a full run of this notebook), "
-                                     "checked again by dense sampling")
+        replan = not QUICK or STORE
+    if not replan:
+        stored = _stored_plan(scenario, STORED / scenario.name)
+        if stored is not None:
+            return stored, ("stored plan (notebooks/plans/, made by `python notebooks/"
+                            "nbhelpers.py --store-plans`), checked again by dense sampling")
     start = time.perf_counter()
     result = plan(scenario)
     seconds = time.perf_counter() - start
-    write_npz(stored, result.arrays())
+    folder = (STORED if STORE else FRESH) / scenario.name
+    write_npz(folder / "plan.npz", result.arrays())
     write_json(folder / "plan.json", {
         "solver": result.solver, "solver_status": result.solver_status,
-        "report": result.report.to_dict(), "scenario_key": key,
-        "note": "made by notebooks/nbhelpers.plan_cached; re-made by a full notebook run"})
-    return result, f"planned in {seconds:.1f} s"
+        "report": result.report.to_dict(), "scenario_key": scenario_key(scenario),
+        "note": "made by notebooks/nbhelpers.plan_cached"})
+    where = folder.relative_to(ROOT)
+    return result, f"planned in {seconds:.1f} s (kept in {where}/)"
 
 
 def show(fig, dpi: int = 90):
@@ -97,3 +123,46 @@ def show(fig, dpi: int = 90):
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     display(Image(data=buf.getvalue(), format="png"))
+
+
+def store_plans():
+    """Runs every notebook (quick mode) with DRAKE_MON_STORE_PLANS=1: the stored plans of
+    ``notebooks/plans/`` are made afresh by the current planner. The notebooks themselves are
+    not rewritten (their outputs are discarded)."""
+    import sys
+
+    import nbformat
+    from jupyter_client.manager import KernelManager
+    from nbclient import NotebookClient
+
+    class ThisPython(KernelManager):
+        def format_kernel_cmd(self, extra_arguments=None):
+            return [sys.executable, "-m", "ipykernel_launcher", "-f", self.connection_file]
+
+    env = dict(os.environ, DRAKE_MON_STORE_PLANS="1", DRAKE_MON_NOTEBOOK_TEST="1",
+               MPLBACKEND="Agg")
+    env["PYTHONPATH"] = os.pathsep.join([str(HERE), str(ROOT), env.get("PYTHONPATH", "")])
+    old = dict(os.environ)
+    os.environ.update(env)
+    try:
+        for name in NOTEBOOKS:
+            nb = nbformat.read(HERE / f"{name}.ipynb", as_version=4)
+            client = NotebookClient(nb, timeout=None, resources={"metadata": {"path": str(HERE)}})
+            client.kernel_manager_class = ThisPython
+            client.execute()
+            print(f"{name}: stored plans refreshed")
+    finally:
+        os.environ.clear()
+        os.environ.update(old)
+
+
+if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--store-plans", action="store_true",
+                        help="re-make the stored plans of notebooks/plans/")
+    if parser.parse_args().store_plans:
+        store_plans()
+    else:
+        parser.print_help()

@@ -1,13 +1,18 @@
 """The notebooks run from top to bottom without error (their key cells assert the claims they
-print), they are kept with their outputs stripped, and the README's commands are the Makefile's.
+print), they are kept with their outputs stripped, running them leaves the checkout as it was,
+and the README's commands are the Makefile's.
 
-Each notebook runs in a fresh kernel of this interpreter, in notebooks/, with the Agg backend and
-DRAKE_MON_NOTEBOOK_TEST=1 (``nbhelpers.QUICK``: shorter animations, a stored plan when one was
-made for the very same scenario).
+Each notebook runs in a fresh kernel of this interpreter, in notebooks/, with the Agg backend,
+twice: in quick mode (DRAKE_MON_NOTEBOOK_TEST=1, ``nbhelpers.QUICK``: shorter animations, a
+coarser gain map, a stored plan when one was made for the very same scenario) and in full mode,
+as a user runs it (planning afresh into the untracked notebooks/out/). The last test checks
+that ``git status`` is what it was before the notebooks ran.
 """
 
+import hashlib
 import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -26,13 +31,37 @@ NEEDS = {"02_verification": ["drake_mon.analysis.graphs", "drake_mon.analysis.th
 until they are all there."""
 
 
-def _kernel_env():
+def _kernel_env(mode):
     env = dict(os.environ)
     env["MPLBACKEND"] = "Agg"
-    env["DRAKE_MON_NOTEBOOK_TEST"] = "1"
+    env.pop("DRAKE_MON_STORE_PLANS", None)
+    if mode == "quick":
+        env["DRAKE_MON_NOTEBOOK_TEST"] = "1"
+    else:
+        env.pop("DRAKE_MON_NOTEBOOK_TEST", None)
     env["PYTHONPATH"] = os.pathsep.join([str(NOTEBOOKS), str(ROOT)]
                                         + env.get("PYTHONPATH", "").split(os.pathsep))
     return env
+
+
+def _git_state():
+    """``git status --porcelain`` and the content hash of every file it lists (None outside
+    a git checkout)."""
+    try:
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"],
+                                cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    paths = [line[3:].split(" -> ")[-1] for line in status.splitlines()]
+    hashes = {}
+    for path in paths:
+        full = ROOT / path
+        hashes[path] = hashlib.sha256(full.read_bytes()).hexdigest() if full.is_file() else None
+    return status, hashes
+
+
+GIT_BEFORE = _git_state()
+"""The checkout's state when this module was collected, before any notebook ran."""
 
 
 def test_the_three_notebooks_are_there():
@@ -50,8 +79,9 @@ def test_notebook_is_stored_without_outputs(name):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("mode", ["quick", "full"])
 @pytest.mark.parametrize("name", NAMES)
-def test_notebook_runs(name):
+def test_notebook_runs(name, mode):
     import importlib.util
 
     from nbclient import NotebookClient
@@ -66,7 +96,9 @@ def test_notebook_runs(name):
     # A kernel of this very interpreter, whatever kernels are installed elsewhere.
     client.kernel_manager_class = _this_python_kernel_manager()
     old = dict(os.environ)
-    os.environ.update(_kernel_env())
+    env = _kernel_env(mode)
+    os.environ.clear()
+    os.environ.update(env)
     try:
         client.execute()
     finally:
@@ -115,3 +147,13 @@ def test_readme_commands_are_the_makefiles():
         if command.startswith("drake-mon "):
             assert command in text, f"README does not show the demo's command {command!r}"
     assert "make test" in text
+
+
+def test_running_the_notebooks_left_the_checkout_as_it_was():
+    """Runs after the notebook tests (pytest keeps the order of a module): no tracked file was
+    rewritten, no untracked file appeared outside what git ignores (notebooks/out/)."""
+    if GIT_BEFORE is None:
+        pytest.skip("not a git checkout: git status is unavailable")
+    after = _git_state()
+    assert after == GIT_BEFORE, ("the test run (notebooks included) changed the checkout; "
+                                 "git status now:\n" + after[0])
