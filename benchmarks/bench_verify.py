@@ -34,7 +34,8 @@ print(json.dumps({"wall": wall, "timing": r["timing_seconds"],
                   "certified_rate": r["certified_rate"], "kind": r["certified_rate_kind"],
                   "solver": r["certified_rate_solver"], "exact_rate": r["exact_rate"],
                   "exact_ms": r.get("exact_mean_square_rate"),
-                  "lambda_closed_form": r["lambda_closed_form"], "stable": r["stable"]}))
+                  "lmi_32_feasible": r["lmi_32_feasible"], "lambda_tc": r["lambda_tc"],
+                  "stable": r["stable"]}))
 """
 
 
@@ -54,16 +55,16 @@ def main(argv=None):
         results = [run(SCENARIOS[key]) for _ in range(args.runs)]
         walls = [r["wall"] for r in results]
         r = results[0]
-        ratio = (r["certified_rate"] / r["lambda_closed_form"]
-                 if r["certified_rate"] and r["lambda_closed_form"] else None)
+        ratio = (r["certified_rate"] / r["lambda_tc"]
+                 if r["certified_rate"] and r["lambda_tc"] else None)
         phases = {k: statistics.median(x["timing"][k] for x in results)
                   for k in r["timing"]}
         rows.append({"scenario": key, "median_s": statistics.median(walls), "runs": walls,
                      "peak_rss_mb": max(x["peak_rss_mb"] for x in results), "phases": phases,
                      "certified_rate": r["certified_rate"], "kind": r["kind"],
                      "solver": r["solver"], "exact_rate": r["exact_rate"] or r["exact_ms"],
-                     "lambda_closed_form": r["lambda_closed_form"],
-                     "certified_over_closed_form": ratio})
+                     "lmi_32_feasible": r["lmi_32_feasible"], "lambda_tc": r["lambda_tc"],
+                     "certified_over_lambda_tc": ratio})
         print(json.dumps(rows[-1]), flush=True)
     return rows
 

@@ -137,8 +137,8 @@ def _snapshot(ax, log, plan, scenario, t_snap, title):
 def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
     """Fig. 6: snapshots with nominal positions shaded; second row without coordination.
 
-    Each row is drawn at its own intercept instants (the closest approaches of
-    ``metrics.intercepts``; the scheduled times where a vehicle never came near), so the
+    Each row is drawn at its own intercept instants (the clock times at which γ_i = iΔ, from
+    ``metrics.intercepts``; the scheduled times where γ_i never got there), so the
     coordinated row shows each fly-over and the other row where the UAVs are at those times.
     """
     rows = [(log, "with coordination")]

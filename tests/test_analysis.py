@@ -302,7 +302,7 @@ def test_lmi32_with_the_proofs_gains_holds_for_large_b_only_when_c3_beta_are_sea
     """Appendix B: a = b/n, k = γ̄_λ/(4bn), c̄₃ = k/a, β = 2c̄₃/γ̄_λ, δ < (n_l/n)/(4b) make (32)
     hold "for sufficiently large b". With those printed c̄₃, β it fails for every b (the Schur
     complement of M₃₃ in M₁₁ is c̄₃(1 − bk/(aγ̄)) − M₁₃²/M₃₃ < 0, M₁₃²/M₃₃ ≥ 2bc̄₃); with c̄₃ and β
-    searched it holds from b ≈ 11 on (μ = 1, T = 0.5, n = 3), and δ approaches the limit as b
+    searched it holds from b ≈ 11.5 on (μ = 1, T = 0.5, n = 3), and δ approaches the limit as b
     grows."""
     fractions = {}
     for b in (4.0, 10.0, 40.0, 400.0):
@@ -450,3 +450,25 @@ def test_verify_paper_bound_above_simulation(tmp_path):
     assert "b large enough" not in text and "(20) fails for every gain" in text
     assert r["certified_rate"] > 0
     assert (tmp_path / r["figure"]).stat().st_size > 10000
+
+
+def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path):
+    """Gains Theorem 1 covers on the paper's network (the proof's a = b/n, k = γ̄_λ/(4bn) at
+    b = 60): verify says (32) is feasible, with the certifying δ, and (19)/(20) at that δ."""
+    import dataclasses
+
+    from drake_mon.analysis.verify import verify
+    sc = load_scenario("diagrams/paper_3uav.yaml")
+    g = appendix_b_gains(3, 60.0, 0.36, 0.8)
+    sc = dataclasses.replace(sc, coordination=dataclasses.replace(
+        sc.coordination, a=g["a"], b=60.0, k=g["k"]))
+    r = verify(sc, simulate=False, samples=3)
+    assert r["lmi_32_feasible"] and r["lambda_tc"] > 0 and 0 < r["delta_fraction"] < 1
+    th = r["theorem1"]
+    assert r["delta"] == pytest.approx(r["lambda_tc"] / th["gamma_bar_lambda"])
+    msg = next(m for m in r["messages"] if m.startswith("(32) is feasible"))
+    assert f"at δ = {r['delta']:.4g}" in msg and "re-checked" in msg
+    at = next(m for m in r["messages"] if m.startswith("at that δ:"))
+    assert "(19) holds" in at and "(20) fails" in at and f"κ₁ = {r['kappa1']:.4g}" in at
+    assert r["condition_20"] is False and r["kappa1"] >= 1
+    assert r["certified_over_lambda_tc"] > 1  # the certificate is sharper than Theorem 1

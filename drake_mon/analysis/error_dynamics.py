@@ -19,10 +19,10 @@ Appendix A/B (S acts on this three-block vector):
 
 so that  ė = A_e(G) e + E γ̈_d  with E = −[0; 1_n; 1_{n−n_l}]. e is the x_TC of the bound
 (21)/(35) (its first two blocks are Eq. 10); :func:`drake_mon.metrics.x_tc_norm` computes ‖e‖
-from a mission log, the one definition used by the metrics and the analysis. The change of coordinates
-is checked, not assumed: the coordinated motion (γ_i equal, γ̇_i = χ_I,i = γ̇_d) must be
-invariant for every graph (residual in :attr:`ErrorDynamics.invariance_residual`), and the
-direction γ = 1 must be in the kernel of A(G).
+from a mission log, the one definition used by the metrics and the analysis. The change of
+coordinates is checked, not assumed: the coordinated motion (γ_i equal, γ̇_i = χ_I,i = γ̇_d)
+must be invariant for every graph (residual in :attr:`ErrorDynamics.invariance_residual`), and
+the direction γ = 1 must be in the kernel of A(G).
 
 :func:`paper_coordinates` gives the paper's x̄_TC = S x_TC of Appendix B (χ = bξ + Qz,
 z, ζ = χ_I − γ̇_d 1 − (k/a)CᵀQᵀχ).

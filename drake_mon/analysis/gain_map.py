@@ -165,10 +165,12 @@ def plot_gain_maps(rows: list[list[GainMap]], path) -> Path:
 
 def gain_map_command(args):
     """The CLI: ``drake-mon gain-map SCENARIO.yaml [SCENARIO.yaml …] -o DIR [--grid N]``."""
-    from drake_mon.errors import ScenarioError
+    from drake_mon.errors import DrakeMonError, ScenarioError
     from drake_mon.files import OutputDir, write_json
     from drake_mon.scenario import load_scenario
 
+    if not 2 <= args.grid <= 400:
+        raise DrakeMonError("--grid", f"must be between 2 and 400 points per axis, got {args.grid}")
     scenarios = [load_scenario(p) for p in args.scenarios]
     rows = []
     for s in scenarios:

@@ -254,8 +254,8 @@ class Lmi32:
 def _necessary(n, n_l, a, b, k, g):
     """The diagonal's necessary bounds on λ: [(bound, sentence)] (exact, no solver)."""
     def says(entry, expr, value, parts):
-        sign = "< 0" if value < 0 else ("= 0" if value == 0 else "")
-        return f"{entry} ≥ λD needs λ ≤ {expr} = {parts} {'= ' + format(value, '.3g') if value > 0 else sign}".rstrip()
+        tail = f"= {value:.3g}" if value > 0 else ("< 0" if value < 0 else "= 0")
+        return f"{entry} ≥ λD needs λ ≤ {expr} = {parts} {tail}"
 
     b1, b2, b3 = g - b * k / a, b - a / b * n, b * k / a * n_l / n
     return [
@@ -404,7 +404,7 @@ def lmi32_command(args):
                   + (f"; infeasible from λ = {best.lambda_infeasible:.4g} on (Farkas)"
                      if best.lambda_infeasible is not None else ""))
         else:
-            print(f"  (32) INFEASIBLE for every δ > 0: {best.reason}")
+            print(f"  (32) INFEASIBLE: {best.reason}")
         for f in args.delta_fraction or []:
             at = lmi32(n, n_l, a, b, k, args.mu, args.T, delta=f * dmax)
             eig = paper_choice_eigenvalues(n, n_l, a, b, k, args.mu, args.T, f * dmax)

@@ -206,9 +206,8 @@ def theorem1_messages(th, thb=None) -> list[str]:
                    f"{th.kappa1:.4g}, κ₂ = {th.kappa2:.4g}; (20) "
                    + ("holds" if th.condition_20 else "fails: " + th.condition_20_reason))
     else:
-        out.append(f"(32) is infeasible for the scenario's gains — no δ, c̄₃, β > 0 satisfy "
-                   f"it: {lmi.reason}. Theorem 1's bound (21) has no constants for these "
-                   "gains")
+        out.append(f"(32) is infeasible for the scenario's gains: {lmi.reason}. Theorem 1's "
+                   "bound (21) has no constants for these gains")
         if th.condition_20_necessary:
             out.append(th.condition_20_necessary)
     if thb is not None:
