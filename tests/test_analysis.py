@@ -310,7 +310,7 @@ def test_lmi32_with_the_proofs_gains_holds_for_large_b_only_when_c3_beta_are_sea
         th = theorem1(3, 1, g["a"], b, g["k"], 1.0, 0.5, **KW)
         gb = th.gamma_bar_lambda
         terms = lmi.lmi32_terms(3, 1, g["a"], b, g["k"], gb)
-        c3, beta = lmi.paper_choice(3, g["a"], b, g["k"], gb)
+        c3, beta = lmi.paper_choice(g["a"], g["k"], gb)
         M = terms.M(c3, beta)
         assert M[0, 0] - M[0, 2] ** 2 / M[2, 2] < 0
         for f in (0.01, 0.5, 0.99):

@@ -38,7 +38,7 @@ dual SDP and re-checked with numpy (:func:`farkas_certificate`). Necessary condi
 the diagonal give the bracket and, when they fail, the reason in plain words:
 λ ≤ γ̄_λ − bk/a (M₁₁), λ ≤ b − (a/b)n (M₂₂), λ ≤ (bk/a)(n_l/n) (M₃₃).
 
-Units: a [1/s²], b [1/s], k [1/s²]... as in :mod:`.theorem1`; λ_TC and γ̄_λ in 1/s.
+Units: a [1/s²], b [1/s], k [1/s²] (as in :mod:`.theorem1`); λ_TC and γ̄_λ [1/s].
 ``drake-mon lmi32`` is the command line (see :func:`lmi32_command`).
 """
 
@@ -118,7 +118,7 @@ def rate_of(terms: Lmi32Terms, c3: float, beta: float) -> float:
     return float(np.linalg.eigvalsh(h[:, None] * terms.M(c3, beta) * h[None, :])[0])
 
 
-def paper_choice(n: int, a: float, b: float, k: float, g: float) -> tuple[float, float]:
+def paper_choice(a: float, k: float, g: float) -> tuple[float, float]:
     """Appendix B's printed choice (c̄₃, β) = (k/a, 2c̄₃/γ̄_λ)."""
     c3 = k / a
     return c3, 2.0 * c3 / g
@@ -350,7 +350,7 @@ def paper_choice_eigenvalues(n, n_l, a, b, k, mu, T, delta):
     λ_TC = δγ̄_λ (numpy; the evaluation the package did before (32) became a program)."""
     g = gamma_bar_lambda(a, b, n, mu, T)
     terms = lmi32_terms(n, n_l, a, b, k, g)
-    c3, beta = paper_choice(n, a, b, k, g)
+    c3, beta = paper_choice(a, k, g)
     return np.linalg.eigvalsh(terms.matrix(c3, beta, delta * g))
 
 

@@ -264,7 +264,7 @@ def theorem1_of_run(log, scenario, x0_norm: float):
     Ts = graphs.window_grid(period, T_min, T_hi, count=8)
     T, mu, _ = best_T(lambda T: graphs.mu(sig, T), c.a, c.b, scenario.n, Ts)
     if T is None:
-        pe["reason"] = "μ(T) = 0 for every window on the record"
+        pe["reason"] = "μ(T) = 0 (or undefined) for every window that fits in the record"
         return pe, None
     pe.update(mu=mu, T=T)
     return pe, theorem1_for_scenario(scenario, mu, T, x0_norm)
