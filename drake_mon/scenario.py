@@ -4,9 +4,16 @@ A scenario holds everything a mission needs: the target's path and its true (unk
 UAVs) speed profile, the fleet with its limits, the planner's options (Problem 1), the network,
 the coordination gains (Eq. 13/14), the leaders' pace law (Eq. 23), the tracker (Problem 2) and
 the simulator. It follows the pattern of Drake's ``examples/hardware_sim``: one dataclass tree,
-loaded by :func:`load_scenario` with unknown keys as errors, then checked by
-:func:`validate_scenario`, which raises :class:`~drake_mon.errors.ScenarioError` naming the
-field at fault.
+loaded by :func:`load_scenario` (through :mod:`drake_mon.typed_yaml`: UTF-8, no duplicate or
+unknown keys, types as ``yaml_load_typed`` reads them, each error naming the full field path),
+then checked by :func:`validate_scenario`, which raises :class:`~drake_mon.errors.ScenarioError`
+naming the field at fault. Each dataclass states the rules of its fields in its ``validate``
+method (see :mod:`drake_mon.validation`); every number must be finite whatever its rule.
+
+Bounds beyond any mission of this model (``MAX_LENGTH`` and the others below) keep the
+arithmetic on the inputs — squares, t_f^k in the planner's cost, divisions — finite in double
+precision and the work a run asks for (simulator steps, sampled events, log size, planner
+size) bounded, so that a typo or a wrong unit is an error, not an overflow or a hang.
 
 Units: metres, seconds, radians throughout. Vehicle indices in arrays are 0-based in the order
 of ``vehicles``; the YAML refers to vehicles by ``name``.
@@ -19,12 +26,52 @@ from pathlib import Path
 
 import numpy as np
 
-from pydrake.common.yaml import yaml_load_typed
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from drake_mon.errors import ScenarioError
+from drake_mon import typed_yaml
+from drake_mon.validation import Fields, fmt, validate
 
 Optional = typing.Optional
+
+MAX_LENGTH = 1e6
+"""Largest coordinate, length or distance [m] (1000 km)."""
+MAX_TIME = 1e6
+"""Largest time or duration [s] (11.6 days)."""
+MAX_ANGLE = 100.0
+"""Largest magnitude of a heading or heading offset [rad] (about 16 turns)."""
+MIN_SPEED, MAX_SPEED = 1e-6, 1e3
+"""Range of the target's speeds and bound of the vehicles' [m/s] (times = lengths / speeds
+stay below 10¹²)."""
+MAX_TURN_RATE = 100.0
+"""Largest ω_max [rad/s]."""
+MAX_CURVATURE = 1e3
+"""Largest |curvature| of a path piece [1/m] (radius ≥ 1 mm)."""
+MIN_DURATION = 1e-6
+"""Shortest speed ramp or graph epoch [s]."""
+MAX_RATE = 1e4
+"""Largest sensor, network or log rate [Hz]."""
+MAX_GAIN = 1e4
+"""Largest coordination or tracker gain (each in its own unit)."""
+MAX_SEED = 2 ** 63 - 1
+"""Largest random seed (mission.npz stores it as int64)."""
+MAX_EVENTS = 10 ** 6
+"""Most updates of one sampled stream in a run (sensor samples, network updates, log
+samples): each costs a Python call, some 50 µs."""
+MAX_STEPS = 10 ** 6
+"""Most simulator steps a run may ask for by ``simulator.max_step_size``."""
+MAX_LOG_VALUES = 10 ** 7
+"""Most log samples × vehicles (the mission log holds ~10 float64 per vehicle and sample:
+at most ~800 MB)."""
+MAX_GRAPH_VALUES = 10 ** 8
+"""Most network updates × n² (the graph history, float64 adjacency per update, before
+compression: at most 800 MB)."""
+MAX_PLANNER_VARIABLES = 10 ** 5
+"""Most decision variables n·S·(N+1)·2 of Problem 1."""
+MIN_ACCURACY = 1e-8
+"""Smallest ``simulator.accuracy``: an error-controlled integrator asked for less takes ever
+smaller steps (measured on 20 s of the paper mission: radau3 2.6 s at 10⁻⁸, 258 s at 10⁻¹⁰)."""
+MAX_REALTIME_SECONDS = 3600.0
+"""Longest wall time a positive ``simulator.target_realtime_rate`` may pace a run to [s]."""
 
 
 @dataclasses.dataclass
@@ -36,6 +83,10 @@ class PathSegment:
 
     curvature: float = 0.0
     """Signed curvature [1/m]; positive turns left (counter-clockwise)."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("length", gt=0, le=MAX_LENGTH, unit="m")
+        f.number("curvature", ge=-MAX_CURVATURE, le=MAX_CURVATURE, unit="1/m")
 
 
 @dataclasses.dataclass
@@ -52,6 +103,11 @@ class PathConfig:
         default_factory=lambda: [PathSegment()])
     """The pieces in order; beyond the last one the path continues straight."""
 
+    def validate(self, f: Fields) -> None:
+        f.vector("start", 2, bound=MAX_LENGTH, unit="m", names="[x, y]")
+        f.number("heading", ge=-MAX_ANGLE, le=MAX_ANGLE, unit="rad")
+        f.require(len(self.segments) >= 1, "segments", "needs at least one piece, got none")
+
 
 @dataclasses.dataclass
 class SpeedChange:
@@ -65,6 +121,11 @@ class SpeedChange:
 
     ramp: float = 5.0
     """Duration of the ramp [s], > 0."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("time", ge=0, le=MAX_TIME, unit="s")
+        f.number("speed", ge=MIN_SPEED, le=MAX_SPEED, unit="m/s")
+        f.number("ramp", ge=MIN_DURATION, le=MAX_TIME, unit="s")
 
 
 @dataclasses.dataclass
@@ -88,6 +149,18 @@ class TargetConfig:
 
     sensor_smoothing: float = 0.8
     """θ of the sensor's critically damped α-β tracker on γ_t, in [0, 1) (0: no smoothing)."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("nominal_speed", ge=MIN_SPEED, le=MAX_SPEED, unit="m/s")
+        last = -math.inf
+        for j, ch in enumerate(self.speed_changes):
+            f.at("speed_changes", j).require(
+                ch.time >= last, "time", "speed changes must be in time order and not "
+                f"overlap (the previous ramp ends at {fmt(last)} s), got {ch.time}")
+            last = ch.time + ch.ramp
+        f.number("sensor_noise", ge=0, le=MAX_LENGTH, unit="m")
+        f.number("sensor_rate", gt=0, le=MAX_RATE, unit="Hz")
+        f.number("sensor_smoothing", ge=0, lt=1)
 
 
 @dataclasses.dataclass
@@ -125,6 +198,20 @@ class VehicleConfig:
         default_factory=lambda: [0.0, 0.0, 0.0])
     """Actual start pose minus planned start pose [dx m, dy m, dψ rad] (initial tracking error)."""
 
+    def validate(self, f: Fields) -> None:
+        f.text("name", empty=False)
+        f.vector("initial_position", 2, bound=MAX_LENGTH, unit="m", names="[x, y]")
+        f.number("initial_heading", ge=-MAX_ANGLE, le=MAX_ANGLE, unit="rad")
+        f.vector("final_position", 2, bound=MAX_LENGTH, unit="m", names="[x, y] or null")
+        f.number("final_heading", ge=-MAX_ANGLE, le=MAX_ANGLE, unit="rad")
+        f.number("intercept_time", gt=0, le=MAX_TIME, unit="s")
+        f.number("intercept_heading", ge=-MAX_ANGLE, le=MAX_ANGLE, unit="rad")
+        f.number("initial_gamma", ge=-MAX_TIME, le=MAX_TIME, unit="s")
+        offset = self.initial_pose_offset
+        f.require(len(offset) == 3, "initial_pose_offset", f"must be [dx, dy, dpsi], got {offset}")
+        for i, bound, unit in ((0, MAX_LENGTH, "m"), (1, MAX_LENGTH, "m"), (2, MAX_ANGLE, "rad")):
+            f.number("initial_pose_offset", ge=-bound, le=bound, unit=unit, index=i)
+
 
 @dataclasses.dataclass
 class VehicleLimits:
@@ -138,6 +225,13 @@ class VehicleLimits:
 
     omega_max: float = 0.5
     """Maximum turn rate |ω| [rad/s], > 0."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("v_min", gt=0, le=MAX_SPEED, unit="m/s")
+        f.number("v_max", le=MAX_SPEED, unit="m/s")
+        f.require(self.v_max > self.v_min, "v_max", f"must be > limits.v_min ({self.v_min} "
+                  f"m/s), got {self.v_max}")
+        f.number("omega_max", gt=0, le=MAX_TURN_RATE, unit="rad/s")
 
 
 @dataclasses.dataclass
@@ -204,6 +298,25 @@ class PlannerConfig:
     dense_samples: int = 20000
     """Samples per vehicle of the after-solve check of every constraint, ≥ 10⁴."""
 
+    def validate(self, f: Fields) -> None:
+        f.require(self.degree >= 3, "degree", f"N = {self.degree} is too small for the "
+                  "boundary conditions (position and heading at both ends of a segment need "
+                  f"N ≥ 3), got {self.degree}")
+        f.require(self.degree <= 20, "degree", f"N > 20 is numerically unsound; add segments, "
+                  f"got {self.degree}")
+        f.integer("segments", ge=1, le=1000)
+        f.integer("elevation", ge=0, le=20)
+        f.number("epsilon", ge=0, le=MAX_LENGTH, unit="m")
+        f.number("intercept_aim", gt=0, le=1)
+        f.number("intercept_weight", ge=0, le=1e9, unit="1/s³")
+        f.number("separation_margin", ge=0, le=MAX_LENGTH, unit="m")
+        f.one_of("solver", ("ipopt", "snopt"))
+        f.integer("max_iterations", ge=1, le=10 ** 6)
+        f.number("tolerance", gt=0, le=1)
+        f.number("optimality_tolerance", gt=0, le=1)
+        f.integer("ipopt_memory", ge=1, le=1000)
+        f.integer("dense_samples", ge=10 ** 4, le=10 ** 6)
+
 
 @dataclasses.dataclass
 class GraphEpoch:
@@ -214,6 +327,12 @@ class GraphEpoch:
 
     edges: list[list[str]] = dataclasses.field(default_factory=list)
     """Undirected links as pairs of vehicle names."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("duration", ge=MIN_DURATION, le=MAX_TIME, unit="s")
+        for e, edge in enumerate(self.edges):
+            f.require(len(edge) == 2 and edge[0] != edge[1], "edges", "an edge is a pair of "
+                      f"two different vehicle names, got {edge}", index=e)
 
 
 @dataclasses.dataclass
@@ -235,6 +354,12 @@ class NetworkConfig:
 
     dropout_probability: float = 0.0
     """Probability that a link of the topology loses its message at an update, in [0, 1)."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("rate", gt=0, le=MAX_RATE, unit="Hz")
+        f.one_of("topology", ("schedule", "random"))
+        f.number("edge_probability", ge=0, le=1)
+        f.number("dropout_probability", ge=0, lt=1)
 
 
 @dataclasses.dataclass
@@ -268,6 +393,12 @@ class CoordinationConfig:
     gamma_ddot_d_max: float = 0.1
     """γ̈_d,max of (18) [1/s]."""
 
+    def validate(self, f: Fields) -> None:
+        for name in ("a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_ddot_d_max"):
+            f.number(name, gt=0, le=MAX_GAIN)
+        f.number("gamma_dot_max", gt=0, lt=1)
+        f.number("gamma_dot_d_max", gt=0, lt=1)
+
 
 @dataclasses.dataclass
 class TrackerConfig:
@@ -281,6 +412,10 @@ class TrackerConfig:
 
     k_theta: float = 0.6
     """Heading gain K_θ [1/m]."""
+
+    def validate(self, f: Fields) -> None:
+        for name in ("k_x", "k_y", "k_theta"):
+            f.number(name, gt=0, le=MAX_GAIN)
 
 
 @dataclasses.dataclass
@@ -321,6 +456,73 @@ class Scenario:
     log_rate: float = 20.0
     """Rate of the mission log [Hz], ≥ 20."""
 
+    def validate(self, f: Fields) -> None:
+        f.text("name")
+        f.number("t_f", gt=0, le=MAX_TIME, unit="s")
+        f.number("delta", gt=0, le=MAX_TIME, unit="s")
+        f.number("d_safe", ge=0, le=MAX_LENGTH, unit="m")
+        f.integer("random_seed", ge=0, le=MAX_SEED)
+        f.number("t_final", gt=0, le=MAX_TIME, unit="s")
+        f.number("log_rate", ge=20, le=MAX_RATE, unit="Hz")
+        self._validate_fleet(f)
+        _validate_simulator(f.at("simulator"), self.duration(), self._duration_field())
+        self._validate_sizes(f)
+
+    def _duration_field(self) -> str:
+        return "t_f" if self.t_final is None else "t_final"
+
+    def _validate_fleet(self, f: Fields) -> None:
+        """The vehicles together: count, unique names, leaders, intercept times, edges."""
+        n, names = self.n, self.names
+        f.require(n >= 2, "vehicles", f"needs at least 2 vehicles, got {n}")
+        for i, v in enumerate(self.vehicles):
+            f.at("vehicles", i).require(names.count(v.name) == 1, "name",
+                                        f"names must be unique, got {v.name!r} twice")
+        n_l = len(self.leaders)
+        f.require(n_l >= 1, "vehicles", "needs at least one leader (leader: true), got none")
+        f.require(n_l < n, "vehicles",
+                  f"needs n_l < n (Problem 3), got {n_l} leaders among {n} vehicles")
+        for i, t in enumerate(self.intercept_times()):
+            v = f.at("vehicles", i)
+            v.require(0 < t <= self.t_f, "intercept_time",
+                      f"intercept at t = {t} s lies outside (0, t_f = {self.t_f} s]")
+            if t == self.t_f:
+                v.require(self.vehicles[i].final_position is None, "final_position",
+                          "must be null when the vehicle intercepts the target at t_f, got "
+                          f"{self.vehicles[i].final_position}")
+        known = set(names)
+        for j, epoch in enumerate(self.network.schedule):
+            for e, edge in enumerate(epoch.edges):
+                for name in edge:
+                    f.at("network").at("schedule", j).require(
+                        name in known, "edges", f"names no vehicle ({', '.join(names)}), got "
+                        f"{name!r}", index=e)
+
+    def _validate_sizes(self, f: Fields) -> None:
+        """The work a run asks for: sampled events, log and graph history, planner size."""
+        d, n = self.duration(), self.n
+        field = self._duration_field()
+        samples = d * self.log_rate
+        f.require(samples <= MAX_EVENTS and samples * n <= MAX_LOG_VALUES, field,
+                  f"the log would hold {samples:.3g} samples × {n} vehicles (at most "
+                  f"{fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × vehicles); "
+                  f"lower {field} or log_rate, got {d}")
+        sensor = d * self.target.sensor_rate
+        f.at("target").require(sensor <= MAX_EVENTS, "sensor_rate",
+                               f"{sensor:.3g} sensor samples in {field} = {d} s (at most "
+                               f"{fmt(MAX_EVENTS)}), got {self.target.sensor_rate}")
+        updates = d * self.network.rate
+        f.at("network").require(
+            updates <= MAX_EVENTS and updates * n * n <= MAX_GRAPH_VALUES, "rate",
+            f"{updates:.3g} network updates of {n} vehicles in {field} = {d} s (at most "
+            f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
+            f"{self.network.rate}")
+        p = self.planner
+        variables = n * p.segments * (p.degree + 1) * 2
+        f.at("planner").require(variables <= MAX_PLANNER_VARIABLES, "segments",
+                                f"Problem 1 would have {variables} variables n·S·(N+1)·2 "
+                                f"(at most {fmt(MAX_PLANNER_VARIABLES)}), got {p.segments}")
+
     # ----- derived quantities -----
     @property
     def n(self) -> int:
@@ -355,23 +557,39 @@ class Scenario:
                 for i, v in enumerate(self.vehicles)]
 
 
+def _validate_simulator(f: Fields, duration: float, duration_field: str) -> None:
+    """Drake's SimulatorConfig (its rules live here: it is a C++ struct)."""
+    sim = f.obj
+    f.require(sim.integration_scheme != "cenic", "integration_scheme", "cenic integrates a "
+              "MultibodyPlant and the mission diagram has none, got 'cenic'")
+    f.one_of("integration_scheme", tuple(s for s in GetIntegrationSchemes() if s != "cenic"))
+    f.number("max_step_size", gt=0, le=MAX_TIME, unit="s")
+    shortest = duration / MAX_STEPS
+    f.require(sim.max_step_size >= shortest, "max_step_size",
+              f"must be ≥ {duration_field}/{fmt(MAX_STEPS)} = {shortest:.3g} s (at most "
+              f"{fmt(MAX_STEPS)} steps), got {sim.max_step_size}")
+    f.number("accuracy", ge=MIN_ACCURACY, le=1)
+    f.require(sim.start_time == 0, "start_time",
+              f"must be 0 (a mission starts at t = 0), got {sim.start_time}")
+    f.number("target_realtime_rate", ge=0)
+    rate = sim.target_realtime_rate
+    f.require(rate == 0 or duration / rate <= MAX_REALTIME_SECONDS, "target_realtime_rate",
+              f"would pace {duration_field} = {duration} s to {duration / rate if rate else 0:.3g} "
+              f"s of wall time (at most {MAX_REALTIME_SECONDS:g} s; 0 runs as fast as possible), "
+              f"got {rate}")
+
+
 def load_scenario(path) -> Scenario:
-    """Reads a scenario YAML file; unknown keys and ill-typed values raise ScenarioError."""
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(str(path), "no such scenario file")
-    return parse_scenario(path.read_text(), source=str(path))
+    """Reads a scenario YAML file; raises FileFormatError for a file that is not one and
+    ScenarioError naming the field for ill-typed, unknown or invalid fields."""
+    scenario = typed_yaml.load_typed(Scenario, path=path, what="scenario")
+    validate_scenario(scenario)
+    return scenario
 
 
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Parses and validates scenario YAML text."""
-    import yaml
-
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=text)
-    except (RuntimeError, ValueError, TypeError, AssertionError, KeyError,
-            yaml.YAMLError) as e:
-        raise ScenarioError(source, f"invalid YAML for a scenario: {_one_line(e)}") from None
+    scenario = typed_yaml.load_typed(Scenario, text=text, where=source, what="scenario")
     validate_scenario(scenario)
     return scenario
 
@@ -398,148 +616,6 @@ def scenario_from_dict(data: dict) -> Scenario:
     return parse_scenario(yaml_dump(data), source="<dict>")
 
 
-def _one_line(e: Exception) -> str:
-    return " ".join(str(e).split())
-
-
-def _require(condition: bool, where: str, message: str):
-    if not condition:
-        raise ScenarioError(where, message)
-
-
-def _finite(x) -> bool:
-    return x is not None and math.isfinite(x)
-
-
 def validate_scenario(s: Scenario) -> None:
     """Checks every field; raises ScenarioError naming the first one at fault."""
-    _require(_finite(s.t_f) and s.t_f > 0, "t_f", f"must be > 0 s, got {s.t_f}")
-    _require(_finite(s.delta) and s.delta > 0, "delta", f"must be > 0 s, got {s.delta}")
-    _require(_finite(s.d_safe) and s.d_safe >= 0, "d_safe", f"must be ≥ 0 m, got {s.d_safe}")
-    _require(s.random_seed >= 0, "random_seed", "must be ≥ 0")
-    _require(s.t_final is None or (_finite(s.t_final) and s.t_final > 0), "t_final",
-             "must be > 0 s")
-    _require(_finite(s.log_rate) and s.log_rate >= 20, "log_rate", "must be ≥ 20 Hz")
-
-    lim = s.limits
-    _require(_finite(lim.v_min) and lim.v_min > 0, "limits.v_min",
-             f"must be > 0 m/s, got {lim.v_min}")
-    _require(_finite(lim.v_max) and lim.v_max > lim.v_min, "limits.v_max",
-             f"must be > limits.v_min ({lim.v_min} m/s), got {lim.v_max}")
-    _require(_finite(lim.omega_max) and lim.omega_max > 0, "limits.omega_max",
-             f"must be > 0 rad/s, got {lim.omega_max}")
-
-    c = s.coordination
-    for name in ("a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_ddot_d_max"):
-        value = getattr(c, name)
-        _require(_finite(value) and value > 0, f"coordination.{name}",
-                 f"must be > 0, got {value}")
-    _require(0 < c.gamma_dot_max < 1, "coordination.gamma_dot_max",
-             f"must lie in (0, 1), got {c.gamma_dot_max}")
-    _require(0 < c.gamma_dot_d_max < 1, "coordination.gamma_dot_d_max",
-             f"must lie in (0, 1), got {c.gamma_dot_d_max}")
-
-    tr = s.tracker
-    for name in ("k_x", "k_y", "k_theta"):
-        value = getattr(tr, name)
-        _require(_finite(value) and value > 0, f"tracker.{name}", f"must be > 0, got {value}")
-
-    _validate_target(s.target)
-    _validate_vehicles(s)
-    _validate_planner(s)
-    _validate_network(s)
-
-
-def _validate_target(t: TargetConfig) -> None:
-    _require(len(t.path.start) == 2, "target.path.start", "must be [x, y]")
-    _require(len(t.path.segments) >= 1, "target.path.segments", "needs at least one piece")
-    for j, seg in enumerate(t.path.segments):
-        _require(_finite(seg.length) and seg.length > 0, f"target.path.segments[{j}].length",
-                 f"must be > 0 m, got {seg.length}")
-        _require(_finite(seg.curvature), f"target.path.segments[{j}].curvature", "must be finite")
-    _require(_finite(t.nominal_speed) and t.nominal_speed > 0, "target.nominal_speed",
-             f"must be > 0 m/s, got {t.nominal_speed}")
-    last = -math.inf
-    for j, ch in enumerate(t.speed_changes):
-        where = f"target.speed_changes[{j}]"
-        _require(_finite(ch.speed) and ch.speed > 0, where + ".speed",
-                 f"must be > 0 m/s, got {ch.speed}")
-        _require(_finite(ch.ramp) and ch.ramp > 0, where + ".ramp", "must be > 0 s")
-        _require(_finite(ch.time) and ch.time >= last, where + ".time",
-                 "speed changes must be in time order and not overlap")
-        last = ch.time + ch.ramp
-    _require(_finite(t.sensor_noise) and t.sensor_noise >= 0, "target.sensor_noise",
-             "must be ≥ 0 m")
-    _require(_finite(t.sensor_rate) and t.sensor_rate > 0, "target.sensor_rate", "must be > 0 Hz")
-    _require(0 <= t.sensor_smoothing < 1, "target.sensor_smoothing", "must lie in [0, 1)")
-
-
-def _validate_vehicles(s: Scenario) -> None:
-    _require(s.n >= 2, "vehicles", f"needs at least 2 vehicles, got {s.n}")
-    names = s.names
-    for i, v in enumerate(s.vehicles):
-        where = f"vehicles[{i}]"
-        _require(bool(v.name) and names.count(v.name) == 1, where + ".name",
-                 f"names must be unique and non-empty, got {v.name!r}")
-        _require(len(v.initial_position) == 2, where + ".initial_position", "must be [x, y]")
-        _require(v.final_position is None or len(v.final_position) == 2,
-                 where + ".final_position", "must be [x, y] or null")
-        _require(len(v.initial_pose_offset) == 3, where + ".initial_pose_offset",
-                 "must be [dx, dy, dpsi]")
-        _require(_finite(v.initial_gamma), where + ".initial_gamma", "must be finite")
-    n_l = len(s.leaders)
-    _require(n_l >= 1, "vehicles", "needs at least one leader (leader: true)")
-    _require(n_l < s.n, "vehicles",
-             f"needs n_l < n (Problem 3): {n_l} leaders among {s.n} vehicles")
-    for i, t in enumerate(s.intercept_times()):
-        _require(_finite(t) and 0 < t <= s.t_f, f"vehicles[{i}].intercept_time",
-                 f"intercept at t = {t} s lies outside (0, t_f = {s.t_f} s]")
-        if t == s.t_f:
-            v = s.vehicles[i]
-            _require(v.final_position is None, f"vehicles[{i}].final_position",
-                     "must be null when the vehicle intercepts the target at t_f")
-
-
-def _validate_planner(s: Scenario) -> None:
-    p = s.planner
-    _require(p.degree >= 3, "planner.degree",
-             f"N = {p.degree} is too small for the boundary conditions (position and heading "
-             "at both ends of a segment need N ≥ 3)")
-    _require(p.degree <= 20, "planner.degree", "N > 20 is numerically unsound; add segments")
-    _require(p.segments >= 1, "planner.segments", "must be ≥ 1")
-    _require(0 <= p.elevation <= 20, "planner.elevation", "must lie in [0, 20]")
-    _require(_finite(p.epsilon) and p.epsilon >= 0, "planner.epsilon", "must be ≥ 0 m")
-    _require(_finite(p.separation_margin) and p.separation_margin >= 0,
-             "planner.separation_margin", "must be ≥ 0 m")
-    _require(_finite(p.intercept_aim) and 0 < p.intercept_aim <= 1, "planner.intercept_aim",
-             "must lie in (0, 1]")
-    _require(_finite(p.intercept_weight) and p.intercept_weight >= 0,
-             "planner.intercept_weight", "must be ≥ 0 1/s³")
-    _require(p.solver in ("ipopt", "snopt"), "planner.solver",
-             f"must be 'ipopt' or 'snopt', got {p.solver!r}")
-    _require(p.max_iterations >= 1, "planner.max_iterations", "must be ≥ 1")
-    _require(_finite(p.tolerance) and p.tolerance > 0, "planner.tolerance", "must be > 0")
-    _require(_finite(p.optimality_tolerance) and p.optimality_tolerance > 0,
-             "planner.optimality_tolerance", "must be > 0")
-    _require(p.ipopt_memory >= 1, "planner.ipopt_memory", "must be ≥ 1")
-    _require(p.dense_samples >= 10000, "planner.dense_samples", "must be ≥ 10⁴")
-
-
-def _validate_network(s: Scenario) -> None:
-    net = s.network
-    _require(_finite(net.rate) and net.rate > 0, "network.rate", "must be > 0 Hz")
-    _require(net.topology in ("schedule", "random"), "network.topology",
-             f"must be 'schedule' or 'random', got {net.topology!r}")
-    _require(0 <= net.edge_probability <= 1, "network.edge_probability", "must lie in [0, 1]")
-    _require(0 <= net.dropout_probability < 1, "network.dropout_probability",
-             "must lie in [0, 1)")
-    names = set(s.names)
-    for j, epoch in enumerate(net.schedule):
-        where = f"network.schedule[{j}]"
-        _require(_finite(epoch.duration) and epoch.duration > 0, where + ".duration",
-                 "must be > 0 s")
-        for e, edge in enumerate(epoch.edges):
-            _require(len(edge) == 2 and edge[0] != edge[1], f"{where}.edges[{e}]",
-                     "an edge is a pair of two different vehicle names")
-            for name in edge:
-                _require(name in names, f"{where}.edges[{e}]", f"unknown vehicle {name!r}")
+    validate(s)

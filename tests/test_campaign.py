@@ -101,7 +101,7 @@ def test_seeds_come_from_seed_sequence_spawn(tmp_path):
 
 
 @pytest.mark.parametrize("text, where", [
-    ("bogus: 1\n", "invalid YAML for a campaign"),
+    ("bogus: 1\n", "bogus: unknown field"),
     ("parameters:\n  - {field: network.nope, values: [1]}\n", "parameters[0].field"),
     ("parameters:\n  - {field: network.dropout_probability, values: [0.5, 1.0]}\n",
      "network.dropout_probability"),

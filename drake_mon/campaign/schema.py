@@ -32,6 +32,7 @@ Note for maintainers: no ``from __future__ import annotations`` here and builtin
 / ``dict[...]`` annotations, or ``yaml_load_typed`` cannot read the schema.
 """
 
+import copy
 import dataclasses
 import hashlib
 import itertools
@@ -42,15 +43,20 @@ import typing
 from pathlib import Path
 
 import numpy as np
-import yaml
-from pydrake.common.yaml import yaml_load_typed
 
-from drake_mon.errors import ScenarioError
-from drake_mon.scenario import load_scenario, scenario_from_dict, scenario_to_dict
+from drake_mon import typed_yaml
+from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.scenario import (MAX_SEED, MAX_TIME, load_scenario, scenario_from_dict,
+                                scenario_to_dict)
+from drake_mon.validation import Fields, fmt, validate
 
 Optional = typing.Optional
 
 DISTRIBUTIONS = ("grid", "uniform", "loguniform", "normal", "choice")
+
+MAX_RUNS = 10 ** 5
+"""Most runs of a campaign (``runs`` × grid settings), checked before anything is
+allocated: the parent holds every run's scenario in memory and writes one file per run."""
 
 
 @dataclasses.dataclass
@@ -85,6 +91,41 @@ class ParameterSpec:
     std: Optional[float] = None
     """Standard deviation of a normal distribution, ≥ 0."""
 
+    def grid_size(self) -> int:
+        """The number of grid values, without making them (0 unless a grid)."""
+        if self.distribution != "grid":
+            return 0
+        return int(self.linspace[2]) if len(self.linspace) == 3 else len(self.values)
+
+    def validate(self, f: Fields) -> None:
+        f.require(bool(self.field), "field", "must name a scenario field (e.g. "
+                  "network.dropout_probability), got ''")
+        f.one_of("distribution", DISTRIBUTIONS)
+        d = self.distribution
+        if d == "grid":
+            f.require(bool(self.values) != bool(self.linspace), None,
+                      "a grid needs exactly one of values or linspace, got "
+                      f"{'both' if self.values else 'neither'}")
+            if self.linspace:
+                f.require(len(self.linspace) == 3, "linspace",
+                          f"must be [start, stop, count], got {self.linspace}")
+                count = self.linspace[2]
+                f.require(count == int(count) and 1 <= count <= MAX_RUNS, "linspace",
+                          f"count must be an integer in [1, {fmt(MAX_RUNS)}], got {count:g}")
+        elif d == "choice":
+            f.require(bool(self.values), "values", "a choice needs values, got none")
+        elif d in ("uniform", "loguniform"):
+            for name in ("low", "high"):
+                f.require(f.value(name) is not None, name, f"{d} needs low and high, got null")
+            f.require(self.low <= self.high, "high",
+                      f"must be ≥ low ({self.low}), got {self.high}")
+            if d == "loguniform":
+                f.number("low", gt=0)
+        elif d == "normal":
+            for name in ("mean", "std"):
+                f.require(f.value(name) is not None, name, f"normal needs mean and std, got null")
+            f.number("std", ge=0)
+
     def grid(self) -> list:
         """The grid values (distribution "grid")."""
         if self.linspace:
@@ -107,6 +148,10 @@ class PlotConfig:
 
     mu_window: float = 5.0
     """T [s] of the PE condition (9) for the μ(T) axis (and the summary's ``mu_run``)."""
+
+    def validate(self, f: Fields) -> None:
+        f.integer("bins", ge=1, le=1000)
+        f.number("mu_window", gt=0, le=MAX_TIME, unit="s")
 
 
 @dataclasses.dataclass
@@ -148,6 +193,22 @@ class Campaign:
 
     plot: PlotConfig = dataclasses.field(default_factory=PlotConfig)
 
+    def validate(self, f: Fields) -> None:
+        f.text("name")
+        f.require(bool(self.base), "base", "a campaign needs a base scenario file, got ''")
+        f.integer("runs", ge=1, le=MAX_RUNS)
+        f.integer("master_seed", ge=0, le=MAX_SEED)
+        settings = math.prod(p.grid_size() for p in grid_parameters(self))
+        f.require(self.runs * settings <= MAX_RUNS, "runs",
+                  f"the campaign would have {self.runs * settings:,} runs ({self.runs} runs × "
+                  f"{settings:,} grid settings), at most {fmt(MAX_RUNS)}, got {self.runs}")
+        fields = [p.field for p in self.parameters]
+        for j, p in enumerate(self.parameters):
+            f.at("parameters", j).require(fields.count(p.field) == 1, "field",
+                                          f"is varied twice, got {p.field}")
+        f.at("plot").require(not self.plot.x or self.plot.x in fields, "x",
+                             f"must be a varied parameter, got {self.plot.x!r}")
+
 
 @dataclasses.dataclass
 class RunSpec:
@@ -173,22 +234,18 @@ def load_campaign(path) -> Campaign:
     """Reads and validates a campaign YAML file; relative ``base`` and ``plan`` paths are
     resolved against the file's folder (the returned Campaign holds absolute paths)."""
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(str(path), "no such campaign file")
-    return parse_campaign(path.read_text(), source=str(path), base_dir=path.parent)
+    campaign = typed_yaml.load_typed(Campaign, path=path, what="campaign")
+    return _resolve_and_validate(campaign, path.parent)
 
 
 def parse_campaign(text: str, source: str = "<string>", base_dir=".") -> Campaign:
-    try:
-        campaign = yaml_load_typed(schema=Campaign, data=text)
-    except (RuntimeError, ValueError, TypeError, AssertionError, KeyError,
-            yaml.YAMLError) as e:
-        raise ScenarioError(source, "invalid YAML for a campaign: "
-                            + " ".join(str(e).split())) from None
-    base_dir = Path(base_dir)
-    if not campaign.base:
-        raise ScenarioError("base", "a campaign needs a base scenario file")
-    campaign.base = str((base_dir / campaign.base).resolve())
+    campaign = typed_yaml.load_typed(Campaign, text=text, where=source, what="campaign")
+    return _resolve_and_validate(campaign, Path(base_dir))
+
+
+def _resolve_and_validate(campaign: Campaign, base_dir: Path) -> Campaign:
+    if campaign.base:
+        campaign.base = str((base_dir / campaign.base).resolve())
     if campaign.plan:
         campaign.plan = str((base_dir / campaign.plan).resolve())
     validate_campaign(campaign)
@@ -197,68 +254,43 @@ def parse_campaign(text: str, source: str = "<string>", base_dir=".") -> Campaig
 
 def base_scenario_dict(campaign: Campaign) -> dict:
     """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
-    data = scenario_to_dict(load_scenario(campaign.base))
-    for j, (field, value) in enumerate(campaign.fixed.items()):
-        for concrete in expand_field(data, field, f"fixed[{field}]"):
-            set_field(data, concrete, value)
+    try:
+        data = scenario_to_dict(load_scenario(campaign.base))
+    except DrakeMonError as e:
+        where = "" if e.where == campaign.base else f"{e.where}: "
+        raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
+    for field, value in campaign.fixed.items():
+        for concrete in expand_field(data, field, f"fixed.{field}"):
+            set_field(data, concrete, value, where=f"fixed.{field}")
     return data
 
 
 def validate_campaign(c: Campaign) -> None:
-    """Checks the campaign against its base scenario; raises ScenarioError naming the field."""
-    if c.runs < 1:
-        raise ScenarioError("runs", f"must be ≥ 1, got {c.runs}")
-    if c.master_seed < 0:
-        raise ScenarioError("master_seed", "must be ≥ 0")
-    if not (c.plot.mu_window > 0 and math.isfinite(c.plot.mu_window)):
-        raise ScenarioError("plot.mu_window", "must be > 0 s")
-    if c.plot.bins < 1:
-        raise ScenarioError("plot.bins", "must be ≥ 1")
+    """Checks the campaign (its fields, then against its base scenario: the fixed
+    overrides, the parameters' field paths, every grid setting); raises ScenarioError
+    naming the field."""
+    validate(c)
     if c.plan and not (Path(c.plan).is_file() or (Path(c.plan) / "plan.npz").is_file()):
-        raise ScenarioError("plan", f"no such plan file: {c.plan}")
+        raise ScenarioError("plan", f"no such plan file, got {c.plan}")
     base = base_scenario_dict(c)
     try:
-        scenario_from_dict(base)
+        base_scenario = scenario_from_dict(base)
     except ScenarioError as e:
         raise ScenarioError(f"fixed: {e.where}", e.message) from None
-    fields = [p.field for p in c.parameters]
     for j, p in enumerate(c.parameters):
-        where = f"parameters[{j}]"
-        expand_field(base, p.field, where + ".field")
-        if fields.count(p.field) > 1:
-            raise ScenarioError(where + ".field", f"{p.field} is varied twice")
-        if p.distribution not in DISTRIBUTIONS:
-            raise ScenarioError(where + ".distribution",
-                                f"must be one of {', '.join(DISTRIBUTIONS)}, got "
-                                f"{p.distribution!r}")
-        if p.distribution == "grid":
-            if bool(p.values) == bool(p.linspace):
-                raise ScenarioError(where, "a grid needs exactly one of values or linspace")
-            if p.linspace and (len(p.linspace) != 3 or p.linspace[2] < 1
-                               or p.linspace[2] != int(p.linspace[2])):
-                raise ScenarioError(where + ".linspace", "must be [start, stop, count ≥ 1]")
-        elif p.distribution == "choice":
-            if not p.values:
-                raise ScenarioError(where + ".values", "a choice needs values")
-        elif p.distribution in ("uniform", "loguniform"):
-            if p.low is None or p.high is None or not p.low <= p.high:
-                raise ScenarioError(where, f"{p.distribution} needs low ≤ high")
-            if p.distribution == "loguniform" and p.low <= 0:
-                raise ScenarioError(where + ".low", "loguniform needs low > 0")
-        elif p.distribution == "normal":
-            if p.mean is None or p.std is None or p.std < 0:
-                raise ScenarioError(where, "normal needs mean and std ≥ 0")
-    if c.plot.x and c.plot.x not in fields:
-        raise ScenarioError("plot.x", f"{c.plot.x!r} is not a varied parameter")
+        expand_field(base, p.field, f"parameters[{j}].field")
     # Every grid setting must be a valid scenario (random draws are checked per run, and an
-    # invalid draw is that run's recorded error).
+    # invalid draw is that run's recorded error). Applied to the typed base and validated
+    # (≈ 0.5 ms a setting; a round trip through YAML would cost 30 times more).
+    fields = [p.field for p in c.parameters]
+    concrete = {p.field: expand_field(base, p.field, p.field) for p in grid_parameters(c)}
     for setting in grid_settings(c):
-        data = json.loads(json.dumps(base))
-        for field, value in setting.items():
-            for concrete in expand_field(data, field, field):
-                set_field(data, concrete, value)
+        scenario = copy.deepcopy(base_scenario)
         try:
-            scenario_from_dict(data)
+            for field, value in setting.items():
+                for path in concrete[field]:
+                    set_field(scenario, path, value)
+            validate(scenario)
         except ScenarioError as e:
             j = fields.index(next(iter(setting))) if len(setting) == 1 else None
             where = f"parameters[{j}]" if j is not None else "parameters"
@@ -332,20 +364,25 @@ def path_name(path: list) -> str:
     return out
 
 
-def set_field(data: dict, concrete: str, value) -> None:
-    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``;
-    an integer field takes an integral value only."""
+def set_field(data, concrete: str, value, where: str | None = None) -> None:
+    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``
+    (plain data or a Scenario); an integer field takes an integral value only."""
     toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
     node = data
     for tok in toks[:-1]:
-        node = node[tok]
-    old = node[toks[-1]]
+        node = node[tok] if isinstance(node, (dict, list)) else getattr(node, tok)
+    last = toks[-1]
+    by_key = isinstance(node, (dict, list))
+    old = node[last] if by_key else getattr(node, last)
     value = float(value)
     if isinstance(old, int) and not isinstance(old, bool):
-        if value != int(value):
-            raise ScenarioError(concrete, f"is an integer field, got {value}")
+        if not value.is_integer():
+            raise ScenarioError(where or concrete, f"is an integer field, got {value}")
         value = int(value)
-    node[toks[-1]] = value
+    if by_key:
+        node[last] = value
+    else:
+        setattr(node, last, value)
 
 
 # ----------------------------------------------------------------------------------------

@@ -1,0 +1,193 @@
+"""Value rules of typed inputs: finite numbers, ranges, sizes and relations between fields.
+
+Every dataclass of a scenario or campaign states its own rules in a ``validate(self, f)``
+method next to its fields, with ``f`` a :class:`Fields` bound to the object and its path::
+
+    def validate(self, f: Fields) -> None:
+        f.number("v_min", gt=0, le=MAX_SPEED, unit="m/s")
+        f.require(self.v_max > self.v_min, "v_max", f"must be > limits.v_min, got {self.v_max}")
+
+so adding a field means adding its rule in one place. :func:`validate` walks a tree of such
+objects: for each field, first the rules its type annotation implies (a ``float`` is a finite
+number, an ``int`` an integer within int64, a ``str`` a string, lists and nested dataclasses
+recursively — these hold for every field, including ones without a rule), then the object's
+own ``validate``. The first violation raises :class:`~drake_mon.errors.ScenarioError` whose
+``where`` is the full field path (``vehicles[2].initial_pose_offset[0]``) and whose message
+ends with ``got VALUE``.
+"""
+
+from __future__ import annotations
+
+import math
+import typing
+
+from drake_mon.errors import ScenarioError
+from drake_mon.typed_yaml import optional_inner, schema_fields, show
+
+INT64 = 2 ** 63
+
+
+def _join(path: str, key) -> str:
+    if isinstance(key, int):
+        return f"{path}[{key}]"
+    return f"{path}.{key}" if path else str(key)
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def fmt(x) -> str:
+    """A bound for a message: 10⁶ rather than 1000000.0, 2⁶³ - 1 rather than its digits."""
+    sign = "-" if x < 0 else ""
+    if isinstance(x, int) and not isinstance(x, bool):
+        if abs(x) in (2 ** 63, 2 ** 63 - 1):
+            return sign + ("2⁶³" if abs(x) == 2 ** 63 else "2⁶³ - 1")
+        if abs(x) >= 10 ** 4 and str(abs(x)).rstrip("0") == "1":
+            return sign + "10" + str(len(str(abs(x))) - 1).translate(_SUPERSCRIPT)
+        return str(x)
+    x = float(x)
+    if x != 0 and math.isfinite(x):
+        e = math.log10(abs(x))
+        if abs(e) >= 4 and e == round(e):
+            return sign + "10" + str(int(round(e))).translate(_SUPERSCRIPT)
+    return f"{x:g}"
+
+
+def interval(gt=None, ge=None, lt=None, le=None, unit: str = "") -> str:
+    """'must be > 0 m', 'must lie in (0, 1)', 'must lie in [3, 20]', …"""
+    lo = (f"({fmt(gt)}" if gt is not None else f"[{fmt(ge)}") if (gt is not None or ge is not None) else None
+    hi = (f"{fmt(lt)})" if lt is not None else f"{fmt(le)}]") if (lt is not None or le is not None) else None
+    u = f" {unit}" if unit else ""
+    if lo and hi:
+        return f"must lie in {lo}, {hi}{u}"
+    if lo:
+        return f"must be {'>' if gt is not None else '≥'} {fmt(gt if gt is not None else ge)}{u}"
+    if hi:
+        return f"must be {'<' if lt is not None else '≤'} {fmt(lt if lt is not None else le)}{u}"
+    return "must be a number"
+
+
+class Fields:
+    """Rules about the fields of one object at ``path``; each check raises ScenarioError
+    naming the field's full path."""
+
+    def __init__(self, obj, path: str = ""):
+        self.obj = obj
+        self.path = path
+
+    def name(self, field: str | None = None, index: int | None = None) -> str:
+        out = self.path if field is None else _join(self.path, field)
+        return out if index is None else _join(out, index)
+
+    def fail(self, field, message: str, index: int | None = None):
+        raise ScenarioError(self.name(field, index) or "the document", message)
+
+    def require(self, ok: bool, field, message: str, index: int | None = None) -> None:
+        if not ok:
+            self.fail(field, message, index)
+
+    def at(self, field: str, index: int | None = None, obj=None) -> "Fields":
+        """The rules of a nested object (``obj`` defaults to the field's value)."""
+        if obj is None:
+            obj = getattr(self.obj, field)
+            if index is not None:
+                obj = obj[index]
+        return Fields(obj, self.name(field, index))
+
+    def value(self, field: str):
+        return getattr(self.obj, field)
+
+    def number(self, field: str, *, gt=None, ge=None, lt=None, le=None, unit: str = "",
+               index: int | None = None, value=None):
+        """A number within the bounds (None, for an Optional field, passes)."""
+        x = self.value(field) if value is None else value
+        if index is not None and value is None:
+            x = x[index]
+        if x is None:
+            return None
+        ok = ((gt is None or x > gt) and (ge is None or x >= ge)
+              and (lt is None or x < lt) and (le is None or x <= le))
+        self.require(ok, field, f"{interval(gt, ge, lt, le, unit)}, got {show(x)}", index)
+        return x
+
+    def integer(self, field: str, *, ge=None, le=None):
+        return self.number(field, ge=ge, le=le)
+
+    def one_of(self, field: str, choices) -> None:
+        x = self.value(field)
+        self.require(x in choices, field, "must be one of "
+                     f"{', '.join(repr(c) for c in choices)}, got {show(x)}")
+
+    def vector(self, field: str, size: int, *, bound: float, unit: str = "",
+               names: str = "") -> None:
+        """A list of ``size`` numbers of magnitude ≤ ``bound`` (None passes)."""
+        x = self.value(field)
+        if x is None:
+            return
+        self.require(len(x) == size, field, f"must be {names or f'{size} numbers'}, got "
+                     f"{show(x)}")
+        for i in range(size):
+            self.number(field, ge=-bound, le=bound, unit=unit, index=i)
+
+    def text(self, field: str, *, empty: bool = True) -> None:
+        """A string on one line of printable characters."""
+        x = self.value(field)
+        self.require(empty or bool(x), field, "must not be empty")
+        self.require(x.isprintable(), field, f"must be one line of printable text, got {show(x)}")
+
+
+def _generic(value, schema, path: str) -> None:
+    """The rules implied by a field's type annotation."""
+    inner = optional_inner(schema)
+    if inner is not None:
+        if value is None:
+            return
+        schema = inner
+    where = path or "the document"
+    if schema is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(where, f"must be a number, got {show(value)}")
+        if not math.isfinite(value):
+            raise ScenarioError(where, f"must be a finite number, got {show(value)}")
+        return
+    if schema is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(where, f"must be an integer, got {show(value)}")
+        if not -INT64 <= value < INT64:
+            raise ScenarioError(where, f"must fit in 64 bits, got {show(value)}")
+        return
+    if schema is str or schema is bool:
+        if type(value) is not schema:
+            raise ScenarioError(where, f"must be {'a string' if schema is str else 'true or false'}"
+                                f", got {show(value)}")
+        return
+    origin = typing.get_origin(schema)
+    if origin is list:
+        if not isinstance(value, list):
+            raise ScenarioError(where, f"must be a list, got {show(value)}")
+        (item,) = typing.get_args(schema)
+        for i, v in enumerate(value):
+            _generic(v, item, _join(path, i))
+        return
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ScenarioError(where, f"must be a mapping, got {show(value)}")
+        _, item = typing.get_args(schema)
+        for k, v in value.items():
+            _generic(v, item, _join(path, k))
+        return
+    if schema_fields(schema) is not None:
+        if not isinstance(value, schema):
+            raise ScenarioError(where, f"must be a {schema.__name__}, got {show(value)}")
+        validate(value, path)
+
+
+def validate(obj, path: str = "") -> None:
+    """Checks ``obj`` (a dataclass, or a pybind11 class with ``__fields__``) and everything
+    below it: each field's annotation rules (children's rules included), then ``obj``'s own
+    ``validate(Fields)`` if it has one."""
+    for name, schema in schema_fields(type(obj)).items():
+        _generic(getattr(obj, name), schema, _join(path, name))
+    own = getattr(obj, "validate", None)
+    if callable(own):
+        own(Fields(obj, path))
