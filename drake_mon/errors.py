@@ -4,6 +4,8 @@ Each carries the name of the field or constraint group at fault, so that the com
 end with one line that names it (and exit status 2) instead of a traceback.
 """
 
+import contextlib
+
 
 class DrakeMonError(Exception):
     """Base class: a problem the user can fix, reported as one line."""
@@ -26,3 +28,39 @@ class PlanningError(DrakeMonError):
 
 class FileFormatError(DrakeMonError):
     """A plan, log or campaign file that is missing, malformed or of another version."""
+
+
+class StageError(DrakeMonError):
+    """Drake, a solver or numpy failed on input that passed validation; ``where`` names the
+    stage (planning, simulation, …) and the message the fields most likely at fault."""
+
+
+def one_line(e) -> str:
+    """The text of an exception (or any object) on one line."""
+    return " ".join(str(e).split())
+
+
+STAGE_EXCEPTIONS = (RuntimeError, ArithmeticError, ValueError, MemoryError)
+"""What Drake (C++ exceptions arrive as RuntimeError), the solvers and numpy raise when the
+numbers defeat them; anything else escaping a stage is a bug, not bad input."""
+
+
+@contextlib.contextmanager
+def stage(name: str, suspects: str):
+    """Runs one stage of a command. An exception of :data:`STAGE_EXCEPTIONS` raised inside
+    becomes a :class:`StageError` naming the stage and ``suspects``, the fields most likely
+    at fault (e.g. ``"simulator.max_step_size, simulator.integration_scheme"``); a
+    DrakeMonError passes through, and so does everything after an interrupt."""
+    from drake_mon import interrupts
+
+    try:
+        yield
+    except DrakeMonError:
+        raise
+    except STAGE_EXCEPTIONS as e:
+        if interrupts.pending():
+            raise
+        kind = "out of memory" if isinstance(e, MemoryError) else type(e).__name__
+        text = one_line(e)
+        raise StageError(name, f"{kind}{': ' + text if text else ''} (most likely at fault: "
+                         f"{suspects})") from e

@@ -25,6 +25,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, VectorLogSink
 
+from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
 from drake_mon.scenario import Scenario
@@ -212,7 +213,20 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     simulator.Initialize()
     simulator.AdvanceTo(t_final)
     wall = _time.perf_counter() - start
-    return _collect_log(scenario, handles, context, seed, coordination, t_final, wall)
+    log = _collect_log(scenario, handles, context, seed, coordination, t_final, wall)
+    _check_finite(log)
+    return log
+
+
+def _check_finite(log: MissionLog) -> None:
+    """A run whose state left the reals (a step too large for the gains: the validated
+    inputs are all finite) is an error, not a mission; raises StageError naming when."""
+    bad = ~(np.isfinite(log.uav_state).all(axis=(1, 2)) & np.isfinite(log.gamma).all(axis=1))
+    if bad.any():
+        raise StageError("simulation", f"the state became NaN or infinite at t = "
+                         f"{log.t[np.argmax(bad)]:.3g} s (most likely at fault: "
+                         "simulator.max_step_size, simulator.integration_scheme, the "
+                         "coordination and tracker gains)")
 
 
 def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):

@@ -439,7 +439,7 @@ def verify_command(args):
     plan = None
     if getattr(args, "plan", None):
         from drake_mon.planning import load_plan
-        plan = load_plan(args.plan)
+        plan = load_plan(args.plan, scenario=scenario)
     report = verify(scenario, plan)
     with OutputDir(args.output) as out:
         fig = write_figure(report, out / "verify_bound.png")

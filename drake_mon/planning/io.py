@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from drake_mon import __version__
 from drake_mon.errors import FileFormatError
 from drake_mon.files import OutputDir, read_json, read_npz, write_json, write_npz
@@ -30,13 +32,23 @@ def save_plan(plan: Plan, scenario, out_dir) -> Path:
     return Path(out_dir) / "plan.npz"
 
 
-def load_plan(path) -> Plan:
+def load_plan(path, scenario=None) -> Plan:
     """Reads a plan from DIR/plan.npz (or DIR); the sidecar plan.json, when present, gives
-    the solver, its status and the report."""
+    the solver, its status and the report. Raises FileFormatError for a file that is not a
+    plan (or holds non-finite numbers) and, with ``scenario``, for a plan of another fleet
+    or mission duration."""
     path = Path(path)
     if path.is_dir():
         path = path / "plan.npz"
     arrays = read_npz(path, required=Plan.ARRAYS)
+    for name in Plan.ARRAYS:
+        a = arrays[name]
+        if a.dtype.kind not in "fiu":
+            raise FileFormatError(str(path), f"{name} must hold numbers, got {a.dtype}")
+        bad = a.size - np.count_nonzero(np.isfinite(a))
+        if bad:
+            raise FileFormatError(str(path), f"{name} must hold finite numbers, got {bad} "
+                                  "NaN or infinite")
     sidecar = path.with_suffix(".json")
     meta = read_json(sidecar) if sidecar.is_file() else {}
     cp = arrays["control_points"]
@@ -44,6 +56,14 @@ def load_plan(path) -> Plan:
         raise FileFormatError(str(path), f"control_points of shape {cp.shape} and "
                               f"segment_breaks of shape {arrays['segment_breaks'].shape} "
                               "do not describe a plan")
-    return Plan.from_arrays(arrays, solver=meta.get("solver", ""),
+    plan = Plan.from_arrays(arrays, solver=meta.get("solver", ""),
                             solver_status=meta.get("solver_status", ""),
                             report=PlanReport.from_dict(meta.get("report", {})))
+    if scenario is not None:
+        if plan.n != scenario.n:
+            raise FileFormatError(str(path), f"is a plan of {plan.n} vehicles, the scenario "
+                                  f"has {scenario.n}")
+        if not np.isclose(float(arrays["t_f"]), scenario.t_f):
+            raise FileFormatError(str(path), f"is a plan for t_f = {float(arrays['t_f']):g} "
+                                  f"s, the scenario has t_f = {scenario.t_f:g} s")
+    return plan
