@@ -511,12 +511,16 @@ def animate_command(args):
     log_path = Path(args.log)
     if not log_path.exists():
         raise FileFormatError(str(log_path), "no such file")
+    from drake_mon.files import OutputDir
+
     data = load_mission(log_path)
     out = Path(args.output) if getattr(args, "output", None) else data.directory
-    result = animate(data, out)
+    with OutputDir(out) as stage:  # both files or neither (an interrupt between them)
+        result = animate(data, stage)
+    gif, html = out / result.gif.name, out / result.html.name
     for note in result.notes:
         print(f"note: {note}")
-    print(f"wrote {result.gif} ({result.frames} frames, "
-          f"{result.gif.stat().st_size / 1e6:.2f} MB, {result.gif_seconds:.1f} s) and "
-          f"{result.html} ({result.html.stat().st_size / 1e6:.2f} MB, "
+    print(f"wrote {gif} ({result.frames} frames, "
+          f"{gif.stat().st_size / 1e6:.2f} MB, {result.gif_seconds:.1f} s) and "
+          f"{html} ({html.stat().st_size / 1e6:.2f} MB, "
           f"{result.html_seconds:.1f} s)")

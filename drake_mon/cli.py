@@ -1,24 +1,123 @@
 """The ``drake-mon`` command line: thin subcommands over the library.
 
-Every subcommand ends a failure with one line ``drake-mon: error: <field or constraint>:
-<message>`` on stderr and exit status 2, and leaves no partial files (see ``files.OutputDir``).
+Every subcommand ends a failure with one line on stderr and leaves no partial files (see
+``files.OutputDir``):
+
+* bad input (a file, a field, an option) or a stage that fails on input that passed
+  validation: ``drake-mon: error: FIELD.PATH: what is wrong, got VALUE``, exit status 2 (the
+  stage's message names the fields most likely at fault);
+* Ctrl-C anywhere, solver callbacks included: ``drake-mon: interrupted``, exit status 130
+  (SIGTERM: ``drake-mon: terminated``, 143) — see :mod:`drake_mon.interrupts`;
+* a bug: ``drake-mon: internal error: ...``, exit status 1 (``DRAKE_MON_TRACEBACK=1`` shows
+  the traceback instead).
+
+Inputs and output paths are checked before anything is computed.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 from pathlib import Path
 
-from drake_mon.errors import DrakeMonError
+from drake_mon import interrupts
+from drake_mon.errors import DrakeMonError, one_line, stage
+
+PLANNING_SUSPECTS = ("planner.solver, planner.max_iterations, planner.tolerance, the vehicles' "
+                     "positions and headings, limits")
+SIMULATION_SUSPECTS = ("simulator.integration_scheme, simulator.max_step_size, "
+                       "simulator.accuracy, the coordination and tracker gains")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors as one line (``drake-mon: error: ...``, exit 2)."""
+
+    def error(self, message):
+        raise DrakeMonError(self.prog, f"{message} (see {self.prog} --help)")
+
+
+def _seed(text: str) -> int:
+    from drake_mon.scenario import MAX_SEED
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not 0 <= value <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must lie in [0, 2⁶³ - 1], got {text}")
+    return value
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be ≥ 0, got {value}")
+    return value
+
+
+def check_output_dir(path, option: str = "-o") -> Path:
+    """Raises DrakeMonError naming ``option`` unless ``path`` is a folder or can be made one
+    (checked before any work, so that a typo does not cost a whole run)."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise DrakeMonError(option, f"exists and is not a directory, got {path}")
+    _check_parent(path, option)
+    return path
+
+
+def check_output_file(path, option: str = "-o", suffixes=None) -> Path:
+    path = Path(path)
+    if path.is_dir():
+        raise DrakeMonError(option, f"is a directory, not a file, got {path}")
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise DrakeMonError(option, f"must end in {', '.join(suffixes)}, got {path}")
+    _check_parent(path, option)
+    return path
+
+
+def _check_parent(path: Path, option: str) -> None:
+    ancestor = path.absolute().parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise DrakeMonError(option, f"{ancestor} is a file, so it cannot hold {path}")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise DrakeMonError(option, f"cannot write in {ancestor}, got {path}")
+
+
+def _load_scenario(path):
+    from drake_mon.scenario import load_scenario
+    return load_scenario(path)
+
+
+def _plan_for(scenario, plan_path):
+    """(plan, planned): the plan of ``--plan`` (checked against the scenario) or a new one."""
+    from drake_mon.planning import load_plan, plan
+
+    if plan_path:
+        return load_plan(plan_path, scenario=scenario), False
+    with stage("planning", PLANNING_SUSPECTS):
+        return plan(scenario), True
+
+
+def _simulate(scenario, the_plan, **kwargs):
+    from drake_mon.mission import simulate
+
+    with stage("simulation", SIMULATION_SUSPECTS):
+        return simulate(scenario, the_plan, **kwargs)
 
 
 def _cmd_plan(args):
-    from drake_mon.planning import plan, save_plan
-    from drake_mon.scenario import load_scenario
+    from drake_mon.planning import save_plan
 
-    scenario = load_scenario(args.scenario)
-    result = plan(scenario)
+    check_output_dir(args.output)
+    scenario = _load_scenario(args.scenario)
+    result, _ = _plan_for(scenario, None)
     save_plan(result, scenario, args.output)
     r = result.report
     print(f"planned {result.n} vehicles in {result.solve_seconds:.3f} s "
@@ -26,24 +125,18 @@ def _cmd_plan(args):
           f"{r.min_separation:.3f} m; wrote {Path(args.output) / 'plan.npz'}")
 
 
-def _plan_for(scenario, plan_path):
-    from drake_mon.planning import load_plan, plan
-
-    return (load_plan(plan_path), False) if plan_path else (plan(scenario), True)
-
-
 def _cmd_run(args):
     from drake_mon import figures
     from drake_mon.files import OutputDir, write_json, write_npz
     from drake_mon.metrics import evaluate_mission
-    from drake_mon.mission import simulate
     from drake_mon.planning import save_plan
-    from drake_mon.scenario import load_scenario, scenario_to_dict
+    from drake_mon.scenario import scenario_to_dict
 
-    scenario = load_scenario(args.scenario)
+    check_output_dir(args.output)
+    scenario = _load_scenario(args.scenario)
     the_plan, planned = _plan_for(scenario, args.plan)
     coordination = not args.no_coordination
-    log = simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
+    log = _simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
     result = evaluate_mission(log, the_plan, scenario)
     with OutputDir(args.output) as out:
         if planned:
@@ -55,7 +148,7 @@ def _cmd_run(args):
             "simulation_seconds": log.wall_seconds, "verdict": result["verdict"],
             "success": result["success"], "metrics": result})
         if not args.no_figures:
-            nominal = (simulate(scenario, the_plan, seed=args.seed, coordination=False)
+            nominal = (_simulate(scenario, the_plan, seed=args.seed, coordination=False)
                        if coordination else None)
             figures.save_all(out, log, the_plan, scenario, log_nominal=nominal)
     worst = result["worst_miss_distance"]
@@ -68,36 +161,46 @@ def _cmd_run(args):
 def _cmd_diagram(args):
     from drake_mon.diagram_picture import write_diagram_picture
     from drake_mon.mission import build_mission_diagram
-    from drake_mon.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
-    the_plan, _ = _plan_for(scenario, args.plan)
-    diagram, _ = build_mission_diagram(scenario, the_plan)
     output = Path(args.output) if args.output else Path(args.scenario).with_suffix(".svg")
+    check_output_file(output, suffixes=(".svg", ".png", ".dot"))
+    scenario = _load_scenario(args.scenario)
+    the_plan, _ = _plan_for(scenario, args.plan)
+    with stage("diagram", "the plan and the scenario's gains"):
+        diagram, _ = build_mission_diagram(scenario, the_plan)
     write_diagram_picture(diagram, output)
     print(f"wrote {output}")
 
 
 def _cmd_verify(args):
     from drake_mon.analysis.verify import verify_command
-    verify_command(args)
+
+    check_output_dir(args.output)
+    with stage("verification", "network, coordination, simulator.integration_scheme, "
+               "simulator.max_step_size"):
+        verify_command(args)
 
 
 def _cmd_animate(args):
     from drake_mon.animate import animate_command
+
+    if getattr(args, "output", None):
+        check_output_dir(args.output)
     animate_command(args)
 
 
 def _cmd_sweep(args):
     from drake_mon.campaign import sweep_command
+
+    check_output_dir(args.output)
     sweep_command(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="drake-mon",
         description="Continuous monitoring of a moving target by multiple UAVs (Drake).")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("plan", help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
     p.add_argument("scenario", help="scenario YAML file")
@@ -108,7 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--plan", help="an existing plan.npz")
-    p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
+    p.add_argument("--seed", type=_seed, help="random seed in [0, 2⁶³ - 1] (default: the "
+                   "scenario's)")
     p.add_argument("--no-coordination", action="store_true",
                    help="fly the nominal timing γ_i(t) = t (the ablation of Fig. 6)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -135,23 +239,62 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="a Monte-Carlo campaign")
     p.add_argument("campaign", help="campaign YAML file")
     p.add_argument("-o", "--output", required=True)
-    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--workers", type=_workers, default=None)
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.set_defaults(func=_cmd_sweep)
     return parser
 
 
-def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+def _say(text: str) -> None:
+    """One line on stderr, whatever the text holds (control characters escaped)."""
+    line = "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
     try:
-        args.func(args)
-    except DrakeMonError as e:
-        print(f"drake-mon: error: {e}", file=sys.stderr)
-        return e.exit_status
-    except KeyboardInterrupt:
-        print("drake-mon: interrupted", file=sys.stderr)
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):  # stderr closed
+        pass
+
+
+def main(argv=None) -> int:
+    with interrupts.installed():
+        try:
+            args = build_parser().parse_args(argv)
+            args.func(args)
+            interrupts.check()  # an interrupt that a callee caught is still an interrupt
+            return 0
+        except BaseException as e:  # noqa: BLE001 - every way out ends with one line
+            return _report(e)
+
+
+def _report(e: BaseException) -> int:
+    if interrupts.pending() or isinstance(e, KeyboardInterrupt):
+        if interrupts.signal_received() == signal.SIGTERM:
+            _say("drake-mon: terminated")
+            return 128 + signal.SIGTERM
+        _say("drake-mon: interrupted")
         return 130
-    return 0
+    if isinstance(e, SystemExit):  # --help, --version
+        return e.code if isinstance(e.code, int) else 0
+    if isinstance(e, DrakeMonError):
+        _say(f"drake-mon: error: {e}")
+        return e.exit_status
+    if isinstance(e, BrokenPipeError):  # stdout closed early (`drake-mon ... | head -1`)
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return 128 + signal.SIGPIPE
+    if isinstance(e, OSError):  # the machine, not the input: a full disk, a permission
+        where = e.filename if e.filename is not None else "drake-mon"
+        _say(f"drake-mon: error: {where}: {e.strerror or one_line(e)}")
+        return 2
+    if isinstance(e, MemoryError):
+        _say("drake-mon: error: out of memory")
+        return 2
+    if os.environ.get("DRAKE_MON_TRACEBACK"):
+        raise e
+    _say(f"drake-mon: internal error: {type(e).__name__}: {one_line(e)} (a bug in drake_mon; "
+         "run with DRAKE_MON_TRACEBACK=1 for the traceback)")
+    return 1
 
 
 if __name__ == "__main__":

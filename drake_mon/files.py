@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import __version__
+from drake_mon import __version__, interrupts
 from drake_mon.errors import FileFormatError
 
 
@@ -134,9 +134,11 @@ class OutputDir:
     def __exit__(self, exc_type, exc, tb):
         try:
             if exc_type is None:
-                self.final.mkdir(parents=True, exist_ok=True)
-                for item in sorted(self._stage.iterdir()):
-                    os.replace(item, self.final / item.name)
+                interrupts.check()  # nothing is published after Ctrl-C, even if it was caught
+                with interrupts.deferred():  # and a signal cannot split the moves
+                    self.final.mkdir(parents=True, exist_ok=True)
+                    for item in sorted(self._stage.iterdir()):
+                        os.replace(item, self.final / item.name)
         finally:
             shutil.rmtree(self._stage, ignore_errors=True)
         return False
