@@ -278,9 +278,9 @@ def _report(e: BaseException) -> int:
         _say(f"drake-mon: error: {e}")
         return e.exit_status
     if isinstance(e, BrokenPipeError):  # stdout closed early (`drake-mon ... | head -1`)
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
+        try:  # as the Python docs advise: no second error when stdout is flushed at exit
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except (OSError, ValueError):
             pass
         return 128 + signal.SIGPIPE
     if isinstance(e, OSError):  # the machine, not the input: a full disk, a permission
