@@ -22,7 +22,6 @@ of ``vehicles``; the YAML refers to vehicles by ``name``.
 import dataclasses
 import math
 import typing
-from pathlib import Path
 
 import numpy as np
 

@@ -102,7 +102,8 @@ schema of drake_mon has a variant), parsed by libyaml when PyYAML has it (10× f
 bounds the nesting depth)."""
 
 
-def _join(path: str, key) -> str:
+def join_path(path: str, key) -> str:
+    """'vehicles' + 0 -> 'vehicles[0]'; 'target' + 'path' -> 'target.path'."""
     if isinstance(key, int):
         return f"{path}[{key}]"
     return f"{path}.{key}" if path else str(key)
@@ -125,14 +126,14 @@ def _check_duplicates(node, path: str, seen: set) -> None:
                 continue
             key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
             if key is not None and key in first:
-                raise ScenarioError(_join(path, key), f"appears twice in one mapping (at "
+                raise ScenarioError(join_path(path, key), f"appears twice in one mapping (at "
                                     f"{first[key]} and {_place(key_node)}); keep one")
             if key is not None:
                 first[key] = _place(key_node)
-            _check_duplicates(value_node, _join(path, key), seen)
+            _check_duplicates(value_node, join_path(path, key), seen)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _check_duplicates(item, _join(path, i), seen)
+            _check_duplicates(item, join_path(path, i), seen)
 
 
 def parse(text: str, where: str):
@@ -231,23 +232,38 @@ def _primitive_ok(value, schema) -> bool:
     strings "true"/"false" -> bool) without raising."""
     if type(value) is schema:
         return True
-    if schema is float and type(value) is int:
-        try:
-            float(value)
-            return True
-        except OverflowError:
-            return False
     if schema is int and type(value) is float:
         return value.is_integer()
-    if schema in (float, int) and type(value) is str:
-        try:
-            schema(value)
-            return True
-        except ValueError:
-            return False
     if schema is bool and type(value) is str:
         return value in ("true", "false")
+    if (schema is float and type(value) is int) or (schema in (float, int)
+                                                    and type(value) is str):
+        try:
+            schema(value)  # an int too large for a float raises OverflowError
+            return True
+        except (OverflowError, ValueError):
+            return False
     return False
+
+
+def visit_items(value, schema, path: str, visit) -> bool:
+    """For a ``list[T]`` or ``dict[str, T]`` schema: checks that ``value`` is a list (a
+    mapping with string keys), calls ``visit(item, T, item_path)`` for each item and returns
+    True; returns False for any other schema."""
+    origin = typing.get_origin(schema)
+    if origin not in (list, dict):
+        return False
+    kind = list if origin is list else dict
+    if not isinstance(value, kind):
+        raise ScenarioError(path or "the document", f"must be a "
+                            f"{'list' if kind is list else 'mapping'}, got {show(value)}")
+    item_schema = typing.get_args(schema)[-1]
+    for key, item in (enumerate(value) if kind is list else value.items()):
+        if kind is dict and not isinstance(key, str):
+            raise ScenarioError(join_path(path, str(key)), f"a key must be a string, got "
+                                f"{show(key)}")
+        visit(item, item_schema, join_path(path, key))
+    return True
 
 
 class _Budget:
@@ -279,23 +295,9 @@ def check_structure(value, schema, path: str = "", budget: _Budget | None = None
                 describe(schema)
             raise ScenarioError(where, f"must be {kind}, got {show(value)}")
         return
-    origin = typing.get_origin(schema)
-    if origin is list:
-        if not isinstance(value, list):
-            raise ScenarioError(where, f"must be a list, got {show(value)}")
-        (item_schema,) = typing.get_args(schema)
-        for i, item in enumerate(value):
-            check_structure(item, item_schema, _join(path, i), budget)
-        return
-    if origin is dict:
-        if not isinstance(value, dict):
-            raise ScenarioError(where, f"must be a mapping, got {show(value)}")
-        _, item_schema = typing.get_args(schema)
-        for key, item in value.items():
-            if not isinstance(key, str):
-                raise ScenarioError(_join(path, str(key)), f"a key must be a string, got "
-                                    f"{show(key)}")
-            check_structure(item, item_schema, _join(path, key), budget)
+    if visit_items(value, schema, path,
+                   lambda item, item_schema, item_path:
+                   check_structure(item, item_schema, item_path, budget)):
         return
     fields = schema_fields(schema)
     if fields is None:  # pragma: no cover - a schema type this module does not know
@@ -305,9 +307,9 @@ def check_structure(value, schema, path: str = "", budget: _Budget | None = None
                             f"{show(value)}")
     for key, item in value.items():
         if not isinstance(key, str) or key not in fields:
-            raise ScenarioError(_join(path, str(key)), f"unknown field (a {schema.__name__} "
+            raise ScenarioError(join_path(path, str(key)), f"unknown field (a {schema.__name__} "
                                 f"has {', '.join(fields)})")
-        check_structure(item, fields[key], _join(path, key), budget)
+        check_structure(item, fields[key], join_path(path, key), budget)
 
 
 # ----------------------------------------------------------------------------------------

@@ -19,18 +19,11 @@ ends with ``got VALUE``.
 from __future__ import annotations
 
 import math
-import typing
 
 from drake_mon.errors import ScenarioError
-from drake_mon.typed_yaml import optional_inner, schema_fields, show
+from drake_mon.typed_yaml import join_path, optional_inner, schema_fields, show, visit_items
 
 INT64 = 2 ** 63
-
-
-def _join(path: str, key) -> str:
-    if isinstance(key, int):
-        return f"{path}[{key}]"
-    return f"{path}.{key}" if path else str(key)
 
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
@@ -76,8 +69,8 @@ class Fields:
         self.path = path
 
     def name(self, field: str | None = None, index: int | None = None) -> str:
-        out = self.path if field is None else _join(self.path, field)
-        return out if index is None else _join(out, index)
+        out = self.path if field is None else join_path(self.path, field)
+        return out if index is None else join_path(out, index)
 
     def fail(self, field, message: str, index: int | None = None):
         raise ScenarioError(self.name(field, index) or "the document", message)
@@ -161,20 +154,7 @@ def _generic(value, schema, path: str) -> None:
             raise ScenarioError(where, f"must be {'a string' if schema is str else 'true or false'}"
                                 f", got {show(value)}")
         return
-    origin = typing.get_origin(schema)
-    if origin is list:
-        if not isinstance(value, list):
-            raise ScenarioError(where, f"must be a list, got {show(value)}")
-        (item,) = typing.get_args(schema)
-        for i, v in enumerate(value):
-            _generic(v, item, _join(path, i))
-        return
-    if origin is dict:
-        if not isinstance(value, dict):
-            raise ScenarioError(where, f"must be a mapping, got {show(value)}")
-        _, item = typing.get_args(schema)
-        for k, v in value.items():
-            _generic(v, item, _join(path, k))
+    if visit_items(value, schema, path, _generic):
         return
     if schema_fields(schema) is not None:
         if not isinstance(value, schema):
@@ -187,7 +167,7 @@ def validate(obj, path: str = "") -> None:
     below it: each field's annotation rules (children's rules included), then ``obj``'s own
     ``validate(Fields)`` if it has one."""
     for name, schema in schema_fields(type(obj)).items():
-        _generic(getattr(obj, name), schema, _join(path, name))
+        _generic(getattr(obj, name), schema, join_path(path, name))
     own = getattr(obj, "validate", None)
     if callable(own):
         own(Fields(obj, path))

@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
-import copy
-import hashlib
 import os
 import signal
 import subprocess
@@ -29,29 +27,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "diagrams" / "paper_3uav.yaml"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cli_inputs import (PAPER_TEXT, campaign as _campaign, field_name as _path_name,  # noqa: E402
+                        mutated, nan_plan, offset_plan, paper, snapshot, write_files)
+
 TIMEOUT = 60.0
-
-
-def paper() -> dict:
-    return yaml.safe_load(PAPER.read_text())
-
-
-def _set(d, path, value):
-    node = d
-    for key in path[:-1]:
-        node = node[key]
-    node[path[-1]] = value
-    return d
-
-
-def _del(d, path):
-    node = d
-    for key in path[:-1]:
-        node = node[key]
-    del node[path[-1]]
-    return d
 
 
 class Case:
@@ -66,25 +46,10 @@ class Case:
 
 
 def scenario_case(name, family, path, value, needle=None, command="plan", extra=()):
-    d = _set(paper(), path, value) if path else value
+    d = mutated(path, value) if path else value
     needle = needle if needle is not None else _path_name(path)
     out = "out" if command != "diagram" else "out.svg"
     return Case(name, family, [command, "s.yaml", "-o", out, *extra], needle, {"s.yaml": d})
-
-
-def _path_name(path) -> str:
-    out = ""
-    for k in path:
-        out += f"[{k}]" if isinstance(k, int) else ("." if out else "") + k
-    return out
-
-
-def _campaign(**over):
-    c = {"name": "c", "base": "s.yaml",
-         "parameters": [{"field": "network.dropout_probability", "linspace": [0.0, 0.5, 2]}],
-         "runs": 1, "master_seed": 1}
-    c.update(over)
-    return c
 
 
 def sweep_case(name, family, campaign, needle, scenario=None, raw=None):
@@ -94,27 +59,13 @@ def sweep_case(name, family, campaign, needle, scenario=None, raw=None):
                 files)
 
 
-def _nan_plan(dirpath: Path):
-    """A plan.npz of the paper scenario's shape with a NaN control point."""
-    from drake_mon.planning.reference import offset_path_plan
-    from drake_mon.scenario import load_scenario
-    arrays = offset_path_plan(load_scenario(PAPER)).arrays()
-    arrays["control_points"] = np.array(arrays["control_points"])
-    arrays["control_points"][0, 0, 2, 0] = np.nan
-    np.savez(dirpath / "plan.npz", **arrays)
+def _two_vehicle_plan():
+    return {k: (v[:2] if np.ndim(v) and np.shape(v)[0] == 3 else v)
+            for k, v in offset_plan().items()}
 
 
-def _two_vehicle_plan(dirpath: Path):
-    from drake_mon.planning.reference import offset_path_plan
-    from drake_mon.scenario import load_scenario
-    arrays = offset_path_plan(load_scenario(PAPER)).arrays()
-    arrays = {k: (np.asarray(v)[:2] if np.ndim(v) and np.shape(v)[0] == 3 else v)
-              for k, v in arrays.items()}
-    np.savez(dirpath / "plan.npz", **arrays)
-
-
-def _bad_mission_npz(dirpath: Path):
-    np.savez(dirpath / "mission.npz", t=np.arange(3.0))
+def _bad_mission_npz():
+    return {"t": np.arange(3.0)}
 
 
 def cases() -> list:
@@ -231,7 +182,7 @@ def cases() -> list:
                 needle="network.schedule[0].weight"))
     # --- encodings and file structure ---------------------------------------------------
     rng = np.random.default_rng(0)
-    text = PAPER.read_text()
+    text = PAPER_TEXT
     files = {
         "random bytes": bytes(rng.integers(0, 256, 4000, dtype=np.uint8)),
         "UTF-16": text.encode("utf-16"),
@@ -312,13 +263,13 @@ def cases() -> list:
                   {"s.yaml": paper(), "p.npz": b"\x00garbage"}))
     C.append(Case("run --plan with NaN", "non-finite",
                   ["run", "s.yaml", "-o", "out", "--no-figures", "--plan", "plan.npz"],
-                  "plan.npz", {"s.yaml": paper(), "plan.npz": _nan_plan}))
+                  "plan.npz", {"s.yaml": paper(), "plan.npz": nan_plan}))
     C.append(Case("run --plan of 2 vehicles", "file",
                   ["run", "s.yaml", "-o", "out", "--no-figures", "--plan", "plan.npz"],
                   "plan", {"s.yaml": paper(), "plan.npz": _two_vehicle_plan}))
     C.append(Case("verify --plan with NaN", "non-finite",
                   ["verify", "s.yaml", "-o", "out", "--plan", "plan.npz"],
-                  "plan.npz", {"s.yaml": paper(), "plan.npz": _nan_plan}))
+                  "plan.npz", {"s.yaml": paper(), "plan.npz": nan_plan}))
     # --- campaigns ------------------------------------------------------------------------
     sw = sweep_case
     lin = lambda spec: _campaign(parameters=[dict(field="network.dropout_probability", **spec)])  # noqa: E731
@@ -346,7 +297,7 @@ def cases() -> list:
     C.append(sw("base missing", "file", _campaign(base="nope.yaml"), "base"))
     C.append(sw("base a directory", "file", _campaign(base="."), "base"))
     C.append(sw("base invalid", "file", _campaign(), "t_f",
-                scenario=_set(paper(), ["t_f"], -1.0)))
+                scenario=mutated(["t_f"], -1.0)))
     C.append(sw("base not UTF-8", "encoding", _campaign(), "base",
                 scenario=files["UTF-16"]))
     C.append(sw("unknown field path", "unknown key",
@@ -384,45 +335,17 @@ def cases() -> list:
                   "interrupted", {"s.yaml": paper()}, exit_status=130, interrupt_after=1.0))
     C.append(Case("Ctrl-C while run simulates", "interrupt",
                   ["run", "s.yaml", "-o", "out", "--plan", "plan.npz"], "interrupted",
-                  {"s.yaml": paper(), "plan.npz": _plan_of_paper}, exit_status=130,
+                  {"s.yaml": paper(), "plan.npz": offset_plan}, exit_status=130,
                   interrupt_after=0.8))
     C.append(Case("Ctrl-C while sweep runs", "interrupt",
                   ["sweep", "c.yaml", "-o", "out", "--workers", "0"], "interrupted",
-                  {"s.yaml": paper(), "c.yaml": _campaign(), "plan.npz": _plan_of_paper},
+                  {"s.yaml": paper(), "c.yaml": _campaign(), "plan.npz": offset_plan},
                   exit_status=130, interrupt_after=2.5, expect_output_absent=False,
                   progress=True))
     C.append(Case("Ctrl-C while verify runs", "interrupt",
                   ["verify", "s.yaml", "-o", "out"], "interrupted", {"s.yaml": paper()},
                   exit_status=130, interrupt_after=1.0))
     return C
-
-
-def _plan_of_paper(dirpath: Path):
-    from drake_mon.planning.reference import offset_path_plan
-    from drake_mon.scenario import load_scenario
-    np.savez(dirpath / "plan.npz", **offset_path_plan(load_scenario(PAPER)).arrays())
-
-
-def _write_files(d: Path, files: dict):
-    for name, content in files.items():
-        path = d / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if callable(content):
-            content(d)
-        elif isinstance(content, dict):
-            path.write_text(yaml.safe_dump(content, sort_keys=False, allow_unicode=True))
-        elif isinstance(content, bytes):
-            path.write_bytes(content)
-        else:
-            path.write_text(content)
-
-
-def _snapshot(d: Path) -> dict:
-    out = {}
-    for p in sorted(d.rglob("*")):
-        rel = str(p.relative_to(d))
-        out[rel] = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else "dir"
-    return out
 
 
 def _cpu_seconds(pid: int) -> float:
@@ -436,8 +359,8 @@ def _cpu_seconds(pid: int) -> float:
 def run_case(case: Case, python: str, env: dict) -> dict:
     with tempfile.TemporaryDirectory(prefix="probe_") as tmp:
         d = Path(tmp)
-        _write_files(d, case.files)
-        before = _snapshot(d)
+        write_files(d, case.files)
+        before = snapshot(d)
         start = time.perf_counter()
         proc = subprocess.Popen([python, "-m", "drake_mon.cli", *case.argv], cwd=d, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -454,7 +377,7 @@ def run_case(case: Case, python: str, env: dict) -> dict:
             out, err = proc.communicate()
             hang = True
         seconds = time.perf_counter() - start
-        after = _snapshot(d)
+        after = snapshot(d)
     err = err.decode(errors="replace")
     lines = err.strip().splitlines()
     problems = []

@@ -8,7 +8,6 @@ import signal
 import subprocess
 import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,46 +19,12 @@ from drake_mon.errors import DrakeMonError, StageError, stage
 from drake_mon.files import OutputDir, write_json
 from drake_mon.scenario import parse_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "diagrams" / "paper_3uav.yaml"
-PAPER_TEXT = PAPER.read_text()
+from cli_inputs import (PAPER_TEXT, ROOT, campaign, field_name, mutated, nan_plan,
+                        offset_plan, paper, snapshot, write_files)
+
 TIMEOUT = 300.0
 """Seconds a subprocess may take before it counts as hanging (generous for a loaded CI
 machine; the failing cases end in about a second)."""
-
-
-def paper() -> dict:
-    return yaml.safe_load(PAPER_TEXT)
-
-
-def mutated(path, value) -> dict:
-    d = paper()
-    node = d
-    for key in path[:-1]:
-        node = node[key]
-    node[path[-1]] = value
-    return d
-
-
-def campaign(**over) -> dict:
-    c = {"name": "c", "base": "s.yaml", "runs": 1, "master_seed": 1,
-         "parameters": [{"field": "network.dropout_probability", "linspace": [0.0, 0.5, 2]}]}
-    c.update(over)
-    return c
-
-
-def offset_plan(d: Path):
-    from drake_mon.planning.reference import offset_path_plan
-    from drake_mon.scenario import load_scenario
-    return offset_path_plan(load_scenario(PAPER)).arrays()
-
-
-def nan_plan(d: Path):
-    arrays = offset_plan(d)
-    arrays["control_points"] = np.array(arrays["control_points"])
-    arrays["control_points"][1, 2, 3, 0] = np.nan
-    return arrays
-
 
 S = ("plan", "s.yaml", "-o", "out")
 RUN = ("run", "s.yaml", "-o", "out", "--no-figures")
@@ -159,24 +124,6 @@ CASES = {
 }
 
 
-def _write(d: Path, files: dict):
-    for name, content in files.items():
-        path = d / name
-        if callable(content):
-            np.savez(path, **content(d))
-        elif isinstance(content, dict):
-            path.write_text(yaml.safe_dump(content, sort_keys=False, allow_unicode=True))
-        elif isinstance(content, bytes):
-            path.write_bytes(content)
-        else:
-            path.write_text(content)
-
-
-def _snapshot(d: Path) -> dict:
-    return {str(p.relative_to(d)): p.read_bytes() if p.is_file() else None
-            for p in sorted(d.rglob("*"))}
-
-
 def _env():
     return dict(os.environ, MPLBACKEND="Agg", PYTHONWARNINGS="default",
                 PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -187,6 +134,16 @@ def _drake_mon(argv, cwd, prelude=""):
     code = prelude + "import sys\nfrom drake_mon.cli import main\nsys.exit(main(sys.argv[1:]))\n"
     return subprocess.Popen([sys.executable, "-c", code, *argv], cwd=cwd, env=_env(),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _finish(proc):
+    """stderr of ``proc`` once it ended; fails the test if it did not end in TIMEOUT s."""
+    try:
+        return proc.communicate(timeout=TIMEOUT)[1]
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.communicate()
+        pytest.fail(f"no end after {TIMEOUT:.0f} s")
 
 
 def _assert_one_line(err: str, head: str, needle: str):
@@ -206,18 +163,13 @@ def test_every_family_is_in_the_table():
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_input_one_line_exit_2_no_files(case, tmp_path):
     family, argv, files, needle = CASES[case]
-    _write(tmp_path, files)
-    before = _snapshot(tmp_path)
+    write_files(tmp_path, files)
+    before = snapshot(tmp_path)
     proc = _drake_mon(argv, tmp_path)
-    try:
-        _, err = proc.communicate(timeout=TIMEOUT)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.communicate()
-        pytest.fail(f"{case}: no end after {TIMEOUT:.0f} s")
+    err = _finish(proc)
     assert proc.returncode == 2, err
     _assert_one_line(err, "drake-mon: error: ", needle)
-    assert _snapshot(tmp_path) == before  # nothing written, nothing damaged
+    assert snapshot(tmp_path) == before  # nothing written, nothing damaged
 
 
 # A profile hook that reports, on stdout, when the main thread calls into a C function of
@@ -238,21 +190,16 @@ sys.setprofile(_watch)
     ("AdvanceTo", ("run", "s.yaml", "-o", "out", "--plan", "plan.npz")),
 ])
 def test_interrupt_in_the_solver_or_simulator_exit_130_no_files(where, argv, tmp_path):
-    _write(tmp_path, {"s.yaml": paper(), "plan.npz": offset_plan})
-    before = _snapshot(tmp_path)
+    write_files(tmp_path, {"s.yaml": paper(), "plan.npz": offset_plan})
+    before = snapshot(tmp_path)
     proc = _drake_mon(argv, tmp_path, prelude=HOOK.format(name=where))
     line = proc.stdout.readline()
     assert line.strip() == f"inside {where}", (line, proc.stderr.read())
     proc.send_signal(signal.SIGINT)
-    try:
-        out, err = proc.communicate(timeout=TIMEOUT)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.communicate()
-        pytest.fail(f"no end after {TIMEOUT:.0f} s after SIGINT")
+    err = _finish(proc)
     assert proc.returncode == 130, err
     _assert_one_line(err, "drake-mon: interrupted", "interrupted")
-    assert _snapshot(tmp_path) == before  # no output folder, no staging folder left
+    assert snapshot(tmp_path) == before  # no output folder, no staging folder left
 
 
 def test_an_interrupt_caught_by_a_callee_still_publishes_nothing(tmp_path):
@@ -297,13 +244,6 @@ def _numeric_leaves(node, path=()):
 LEAVES = list(_numeric_leaves(paper()))
 
 
-def _name(path) -> str:
-    out = ""
-    for k in path:
-        out += f"[{k}]" if isinstance(k, int) else ("." if out else "") + k
-    return out
-
-
 HOSTILE = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.integers(min_value=-2 ** 80, max_value=2 ** 80),
@@ -325,7 +265,7 @@ def test_one_hostile_number_is_valid_or_named(path, value):
     except DrakeMonError as e:
         assert "\n" not in str(e)
         if _not_a_finite_number(value):  # a type or finiteness error names this very field
-            assert e.where == _name(path), (e, value)
+            assert e.where == field_name(path), (e, value)
         return
     assert value is None or not _not_a_finite_number(value), value  # None: an Optional field
 

@@ -123,7 +123,7 @@ class ParameterSpec:
                 f.number("low", gt=0)
         elif d == "normal":
             for name in ("mean", "std"):
-                f.require(f.value(name) is not None, name, f"normal needs mean and std, got null")
+                f.require(f.value(name) is not None, name, "normal needs mean and std, got null")
             f.number("std", ge=0)
 
     def grid(self) -> list:

@@ -1,0 +1,84 @@
+"""Inputs for the command-line tests and the bad-input probe: the paper scenario mutated,
+small campaigns, plan files, and a snapshot of a folder (to assert that nothing changed)."""
+
+import copy
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "diagrams" / "paper_3uav.yaml"
+PAPER_TEXT = PAPER.read_text()
+_PAPER = yaml.safe_load(PAPER_TEXT)
+
+
+def paper() -> dict:
+    """The paper scenario as plain data (a fresh copy)."""
+    return copy.deepcopy(_PAPER)
+
+
+def mutated(path, value, data=None) -> dict:
+    """The paper scenario (or ``data``) with the field at ``path`` (keys and list indices)
+    set to ``value``."""
+    d = paper() if data is None else data
+    node = d
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return d
+
+
+def field_name(path) -> str:
+    """('vehicles', 0, 'initial_heading') -> 'vehicles[0].initial_heading'."""
+    out = ""
+    for k in path:
+        out += f"[{k}]" if isinstance(k, int) else ("." if out else "") + k
+    return out
+
+
+def campaign(**over) -> dict:
+    """A two-run campaign over the scenario file s.yaml."""
+    c = {"name": "c", "base": "s.yaml", "runs": 1, "master_seed": 1,
+         "parameters": [{"field": "network.dropout_probability", "linspace": [0.0, 0.5, 2]}]}
+    c.update(over)
+    return c
+
+
+def offset_plan() -> dict:
+    """The arrays of the paper scenario's optimizer-free plan (plan.npz)."""
+    from drake_mon.planning.reference import offset_path_plan
+    from drake_mon.scenario import load_scenario
+    return {k: np.asarray(v) for k, v in offset_path_plan(load_scenario(PAPER)).arrays().items()}
+
+
+def nan_plan() -> dict:
+    """The same plan with one NaN control point."""
+    arrays = offset_plan()
+    arrays["control_points"] = arrays["control_points"].copy()
+    arrays["control_points"][1, 2, 3, 0] = np.nan
+    return arrays
+
+
+def write_files(d: Path, files: dict) -> None:
+    """name -> content: a dict (written as YAML), bytes, str, or a function returning the
+    arrays of an .npz file."""
+    for name, content in files.items():
+        path = Path(d) / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if callable(content):
+            with open(path, "wb") as f:
+                np.savez(f, **content())
+        elif isinstance(content, dict):
+            path.write_text(yaml.safe_dump(content, sort_keys=False, allow_unicode=True))
+        elif isinstance(content, bytes):
+            path.write_bytes(content)
+        else:
+            path.write_text(content)
+
+
+def snapshot(d: Path) -> dict:
+    """relative path -> SHA-256 of every file (None for a folder) under ``d``."""
+    return {str(p.relative_to(d)): hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file()
+            else None for p in sorted(Path(d).rglob("*"))}
