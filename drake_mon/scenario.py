@@ -36,8 +36,9 @@ MAX_LENGTH = 1e6
 """Largest coordinate, length or distance [m] (1000 km)."""
 MAX_TIME = 1e6
 """Largest time or duration [s] (11.6 days)."""
-MAX_ANGLE = 100.0
-"""Largest magnitude of a heading or heading offset [rad] (about 16 turns)."""
+MAX_ANGLE = 4 * math.pi
+"""Largest magnitude of a heading or heading offset [rad]: two turns either way, room for
+any heading written unwrapped, while a heading written in degrees (90) is caught."""
 MIN_SPEED, MAX_SPEED = 1e-6, 1e3
 """Range of the target's speeds and bound of the vehicles' [m/s] (times = lengths / speeds
 stay below 10¹²)."""
