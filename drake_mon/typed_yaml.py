@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import codecs
 import dataclasses
+import math
 import reprlib
 import types
 import typing
@@ -157,6 +158,9 @@ def parse(text: str, where: str):
         raise FileFormatError(where, f"is not valid YAML: {one_line(what)}{at}") from None
     except RecursionError:
         raise FileFormatError(where, "nests lists or mappings too deeply to be read") from None
+    except ValueError as e:  # e.g. an integer of more than 4300 digits
+        raise FileFormatError(where, f"holds a value that cannot be read: "
+                              f"{one_line(e).split(';')[0]}") from None
 
 
 # ----------------------------------------------------------------------------------------
@@ -189,8 +193,9 @@ def show(value, limit: int = 60) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
-        text = str(value)
-        return text if len(text) <= 30 else f"an integer of {len(text)} digits"
+        if value.bit_length() > 100:  # str() of a 10⁵-digit integer raises
+            return f"an integer of {int(value.bit_length() * math.log10(2)) + 1} digits"
+        return str(value)
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, dict):

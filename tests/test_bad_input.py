@@ -314,3 +314,17 @@ def test_a_scaled_field_plans_or_fails_with_one_line(path, factor, tmp_path_fact
     else:
         _assert_one_line(err, "drake-mon: error: ", ":")
         assert not (tmp / "out").exists()
+
+
+def test_a_sweep_interrupted_while_planning_records_no_run(tmp_path):
+    # The interrupted plan comes back from the worker as an error ("... SNOPT costs and
+    # constraints: KeyboardInterrupt"): recorded, it would be kept as every run's result.
+    write_files(tmp_path, {"s.yaml": paper(), "c.yaml": campaign()})
+    proc = _drake_mon(("sweep", "c.yaml", "-o", "out", "--workers", "0"), tmp_path,
+                      prelude=HOOK.format(name="Solve"))
+    assert proc.stdout.readline().strip() == "inside Solve", proc.stderr.read()
+    proc.send_signal(signal.SIGINT)
+    err = _finish(proc)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1] == "drake-mon: interrupted"
+    assert not list((tmp_path / "out" / "runs").glob("run_*")), "an interrupt was recorded"

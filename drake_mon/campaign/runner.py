@@ -43,6 +43,7 @@ from drake_mon.campaign.schema import (Campaign, base_scenario_dict, expand_runs
                                        load_campaign, planning_key)
 from drake_mon.campaign.threads import pin_threads
 from drake_mon.campaign.worker import plan_task, run_task
+from drake_mon import interrupts
 from drake_mon.errors import DrakeMonError, FileFormatError, ScenarioError
 from drake_mon.files import read_json, write_json, write_npz
 
@@ -497,6 +498,10 @@ def _execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
 
 
 def _write_record(folder, fp, run, key, result, bar):
+    # After Ctrl-C a result is no result: a run interrupted inside a solver comes back as
+    # an error ("Exception while evaluating SNOPT costs ...: KeyboardInterrupt") and would
+    # be kept as such on resume.
+    interrupts.check()
     record = {"run": run.index, "setting": run.setting, "seed": run.seed,
               "params": run.params, "plan_key": key, "fingerprint": fp,
               "status": result["status"]}
