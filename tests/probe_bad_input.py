@@ -1,4 +1,4 @@
-"""A hostile user's probe of the command line: ~130 malformed inputs to every subcommand.
+"""A hostile user's probe of the command line: ~180 malformed inputs to every subcommand.
 
 Not part of the suite (run by hand; it takes a few minutes)::
 
@@ -36,13 +36,15 @@ TIMEOUT = 60.0
 
 class Case:
     def __init__(self, name, family, argv, needle, files=None, exit_status=2,
-                 interrupt_after=None, expect_output_absent=True, progress=False):
+                 interrupt_after=None, expect_output_absent=True, progress=False,
+                 no_runs=False):
         self.name, self.family, self.argv, self.needle = name, family, argv, needle
         self.files = files or {}            # name -> bytes | str | dict (YAML) | callable(dir)
         self.exit_status = exit_status
         self.interrupt_after = interrupt_after   # seconds of child CPU time before SIGINT
         self.expect_output_absent = expect_output_absent
         self.progress = progress  # a sweep's progress lines may come before the last line
+        self.no_runs = no_runs  # a sweep that must not have recorded any run
 
 
 def scenario_case(name, family, path, value, needle=None, command="plan", extra=()):
@@ -198,6 +200,7 @@ def cases() -> list:
                        + "description: *i\n").encode(),
         "python tag": text.replace("t_f: 150.0", "t_f: !!python/object:os.system ls").encode(),
         "huge file": b"# " + b"x" * (40 * 2 ** 20) + b"\n",
+        "5000-digit integer": b"t_f: 1" + b"0" * 5000 + b"\n",
     }
     for kind, data in files.items():
         C.append(Case(f"plan {kind}", "encoding", ["plan", "s.yaml", "-o", "out"],
@@ -342,6 +345,11 @@ def cases() -> list:
                   {"s.yaml": paper(), "c.yaml": _campaign(), "plan.npz": offset_plan},
                   exit_status=130, interrupt_after=2.5, expect_output_absent=False,
                   progress=True))
+    C.append(Case("Ctrl-C while sweep plans", "interrupt",
+                  ["sweep", "c.yaml", "-o", "out", "--workers", "0"], "interrupted",
+                  {"s.yaml": paper(), "c.yaml": _campaign()}, exit_status=130,
+                  interrupt_after=1.0, expect_output_absent=False, progress=True,
+                  no_runs=True))
     C.append(Case("Ctrl-C while verify runs", "interrupt",
                   ["verify", "s.yaml", "-o", "out"], "interrupted", {"s.yaml": paper()},
                   exit_status=130, interrupt_after=1.0))
@@ -397,6 +405,8 @@ def run_case(case: Case, python: str, env: dict) -> dict:
     changed = sorted(k for k in set(before) | set(after)
                      if before.get(k) != after.get(k) and not k.startswith("out/runs")
                      and not (not case.expect_output_absent and k.startswith("out")))
+    if case.no_runs and any(k.startswith("out/runs/run_") for k in after):
+        problems.append("recorded runs")
     damaged = [k for k in before if before[k] != after.get(k)]
     if damaged:
         problems.append(f"damaged {damaged}")
