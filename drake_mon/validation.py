@@ -48,15 +48,14 @@ def fmt(x) -> str:
 
 def interval(gt=None, ge=None, lt=None, le=None, unit: str = "") -> str:
     """'must be > 0 m', 'must lie in (0, 1)', 'must lie in [3, 20]', …"""
-    lo = (f"({fmt(gt)}" if gt is not None else f"[{fmt(ge)}") if (gt is not None or ge is not None) else None
-    hi = (f"{fmt(lt)})" if lt is not None else f"{fmt(le)}]") if (lt is not None or le is not None) else None
     u = f" {unit}" if unit else ""
+    lo = (">", "(", gt) if gt is not None else ("≥", "[", ge) if ge is not None else None
+    hi = ("<", ")", lt) if lt is not None else ("≤", "]", le) if le is not None else None
     if lo and hi:
-        return f"must lie in {lo}, {hi}{u}"
-    if lo:
-        return f"must be {'>' if gt is not None else '≥'} {fmt(gt if gt is not None else ge)}{u}"
-    if hi:
-        return f"must be {'<' if lt is not None else '≤'} {fmt(lt if lt is not None else le)}{u}"
+        return f"must lie in {lo[1]}{fmt(lo[2])}, {fmt(hi[2])}{hi[1]}{u}"
+    if lo or hi:
+        sign, _, bound = lo or hi
+        return f"must be {sign} {fmt(bound)}{u}"
     return "must be a number"
 
 
@@ -79,22 +78,20 @@ class Fields:
         if not ok:
             self.fail(field, message, index)
 
-    def at(self, field: str, index: int | None = None, obj=None) -> "Fields":
-        """The rules of a nested object (``obj`` defaults to the field's value)."""
-        if obj is None:
-            obj = getattr(self.obj, field)
-            if index is not None:
-                obj = obj[index]
-        return Fields(obj, self.name(field, index))
+    def at(self, field: str, index: int | None = None) -> "Fields":
+        """The rules of the nested object ``field`` (or of its item ``index``)."""
+        obj = getattr(self.obj, field)
+        return Fields(obj if index is None else obj[index], self.name(field, index))
 
     def value(self, field: str):
         return getattr(self.obj, field)
 
     def number(self, field: str, *, gt=None, ge=None, lt=None, le=None, unit: str = "",
-               index: int | None = None, value=None):
-        """A number within the bounds (None, for an Optional field, passes)."""
-        x = self.value(field) if value is None else value
-        if index is not None and value is None:
+               index: int | None = None):
+        """A number (the item ``index`` of a list field) within the bounds; None, the
+        value of an unset Optional field, passes."""
+        x = self.value(field)
+        if index is not None:
             x = x[index]
         if x is None:
             return None
@@ -151,8 +148,8 @@ def _generic(value, schema, path: str) -> None:
         return
     if schema is str or schema is bool:
         if type(value) is not schema:
-            raise ScenarioError(where, f"must be {'a string' if schema is str else 'true or false'}"
-                                f", got {show(value)}")
+            kind = "a string" if schema is str else "true or false"
+            raise ScenarioError(where, f"must be {kind}, got {show(value)}")
         return
     if visit_items(value, schema, path, _generic):
         return
