@@ -126,14 +126,15 @@ def _cmd_plan(args):
 
 
 def _cmd_run(args):
+    check_output_dir(args.output)
+    scenario = _load_scenario(args.scenario)  # bad input fails before matplotlib loads
+
     from drake_mon import figures
     from drake_mon.files import OutputDir, write_json, write_npz
     from drake_mon.metrics import evaluate_mission
     from drake_mon.planning import save_plan
     from drake_mon.scenario import scenario_to_dict
 
-    check_output_dir(args.output)
-    scenario = _load_scenario(args.scenario)
     the_plan, planned = _plan_for(scenario, args.plan)
     coordination = not args.no_coordination
     log = _simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
