@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def fleet_scenario(n: int):
     from drake_mon.scenario import VehicleConfig, load_scenario
     s = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
+    s.t_final = s.t_f  # one fixed span for both engines (by default a run follows γ past t_f)
     if n == 3:
         return s
     vehicles = []

@@ -25,6 +25,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, VectorLogSink
 
+from drake_mon import horizon
 from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
@@ -200,9 +201,12 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
 
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
     gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
+    ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
+    horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
+    time has passed its intercept). The log's ``ending`` says when and why the run ended.
     """
     seed = scenario.random_seed if seed is None else int(seed)
-    t_final = scenario.duration() if t_final is None else float(t_final)
+    t_final = scenario.t_final if t_final is None else float(t_final)
     diagram, handles = build_mission_diagram(scenario, plan, seed=seed,
                                              coordination=coordination)
     simulator = Simulator(diagram)
@@ -211,9 +215,13 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     set_initial_conditions(scenario, plan, diagram, handles, context)
     start = _time.perf_counter()
     simulator.Initialize()
-    simulator.AdvanceTo(t_final)
+    # The horizon (issue 16): drake_mon.horizon advances the simulator to t_final, or by
+    # default to t_f and on, watching γ through any port that carries it.
+    ending = horizon.fly(simulator, scenario, plan, handles.logs["gamma"].get_input_port(),
+                         t_final)
     wall = _time.perf_counter() - start
-    log = _collect_log(scenario, handles, context, seed, coordination, t_final, wall)
+    log = _collect_log(scenario, handles, context, seed, coordination, ending.t_end, wall)
+    log.ending = ending
     _check_finite(log)
     return log
 
@@ -229,7 +237,7 @@ def _check_finite(log: MissionLog) -> None:
                          "coordination and tracker gains)")
 
 
-def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):
+def _collect_log(scenario, handles, context, seed, coordination, t_end, wall):
     n = scenario.n
 
     def data(name):
@@ -251,7 +259,7 @@ def _collect_log(scenario, handles, context, seed, coordination, t_final, wall):
         s = model.true.distance(t)  # the truth, as a perfect sensor would see it
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = None
-    graph_times, graph_adjacency = graph_history(handles.network, n, t_final)
+    graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
     c = scenario.coordination
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,

@@ -52,6 +52,9 @@ class MissionLog:
     saturation: np.ndarray | None = None
     """(K, n_l) PacePI saturation flags (+1/−1/0); kept in memory and summarized in the JSON."""
     wall_seconds: float = 0.0
+    ending: object = None
+    """When and why the run ended (a :class:`drake_mon.horizon.Ending`); kept in memory and
+    summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
 
     @property
     def n(self) -> int:

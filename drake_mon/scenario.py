@@ -451,7 +451,10 @@ class Scenario:
     """Drake's simulator and integrator settings."""
 
     t_final: Optional[float] = None
-    """Simulated duration [s]; None means t_f."""
+    """Simulated duration [s]: the run ends at t_final whether or not every intercept has
+    been reached by then. None (default): the horizon follows the virtual time — at least
+    t_f, then on until every vehicle's virtual time has passed its intercept by Δ/4, at most
+    :func:`drake_mon.horizon.longest` (see :mod:`drake_mon.horizon`)."""
 
     log_rate: float = 20.0
     """Rate of the mission log [Hz], ≥ 20."""
@@ -465,11 +468,31 @@ class Scenario:
         f.number("t_final", gt=0, le=MAX_TIME, unit="s")
         f.number("log_rate", ge=20, le=MAX_RATE, unit="Hz")
         self._validate_fleet(f)
-        _validate_simulator(f.at("simulator"), self.duration(), self._duration_field())
+        self._validate_horizon(f)
+        _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text())
         self._validate_sizes(f)
 
     def _duration_field(self) -> str:
         return "t_f" if self.t_final is None else "t_final"
+
+    def _validate_horizon(self, f: Fields) -> None:
+        """Without t_final, the longest default run (drake_mon.horizon) must be a duration."""
+        if self.t_final is not None:
+            return
+        from drake_mon.horizon import longest, slowest_pace
+        d = longest(self)
+        f.require(d <= MAX_TIME, "t_final", f"must be given: the longest default run, until "
+                  f"every intercept is passed at the slowest pace (4) and (17) allow "
+                  f"({slowest_pace(self):.3g}), would be {d:.3g} s (at most {fmt(MAX_TIME)} s), "
+                  "got None")
+
+    def _duration_text(self) -> str:
+        """The longest run in words, for the messages of the size rules."""
+        d = self.longest_duration()
+        if self.t_final is not None:
+            return f"t_final = {fmt(d)} s"
+        return (f"the longest default run (t_f = {fmt(self.t_f)} s, on until every intercept "
+                f"is passed; see drake_mon.horizon) = {d:.4g} s")
 
     def _validate_fleet(self, f: Fields) -> None:
         """The vehicles together: count, unique names, leaders, intercept times, edges."""
@@ -500,21 +523,21 @@ class Scenario:
 
     def _validate_sizes(self, f: Fields) -> None:
         """The work a run asks for: sampled events, log and graph history, planner size."""
-        d, n = self.duration(), self.n
-        field = self._duration_field()
+        d, n = self.longest_duration(), self.n
+        field, text = self._duration_field(), self._duration_text()
         samples = d * self.log_rate
         f.require(samples <= MAX_EVENTS and samples * n <= MAX_LOG_VALUES, field,
-                  f"the log would hold {samples:.3g} samples × {n} vehicles (at most "
-                  f"{fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × vehicles); "
-                  f"lower {field} or log_rate, got {d}")
+                  f"the log would hold {samples:.3g} samples × {n} vehicles in {text} (at "
+                  f"most {fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × "
+                  f"vehicles); lower {field} or log_rate, got {getattr(self, field)}")
         sensor = d * self.target.sensor_rate
         f.at("target").require(sensor <= MAX_EVENTS, "sensor_rate",
-                               f"{sensor:.3g} sensor samples in {field} = {d} s (at most "
+                               f"{sensor:.3g} sensor samples in {text} (at most "
                                f"{fmt(MAX_EVENTS)}), got {self.target.sensor_rate}")
         updates = d * self.network.rate
         f.at("network").require(
             updates <= MAX_EVENTS and updates * n * n <= MAX_GRAPH_VALUES, "rate",
-            f"{updates:.3g} network updates of {n} vehicles in {field} = {d} s (at most "
+            f"{updates:.3g} network updates of {n} vehicles in {text} (at most "
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
         p = self.planner
@@ -547,7 +570,15 @@ class Scenario:
                 for i, v in enumerate(self.vehicles)]
 
     def duration(self) -> float:
+        """t_final when given, else t_f [s]: how long a run lasts at least (a default run
+        may go on past t_f, up to :meth:`longest_duration`)."""
         return self.t_f if self.t_final is None else self.t_final
+
+    def longest_duration(self) -> float:
+        """The longest a run lasts [s]: t_final when given, else
+        :func:`drake_mon.horizon.longest` (the bounds on the work of a run use it)."""
+        from drake_mon.horizon import longest
+        return self.t_final if self.t_final is not None else longest(self)
 
     def intercept_headings(self) -> list[float]:
         """θ_i [rad]: each vehicle's ``intercept_heading``, or a uniform draw on [−π, π) from
@@ -557,7 +588,7 @@ class Scenario:
                 for i, v in enumerate(self.vehicles)]
 
 
-def _validate_simulator(f: Fields, duration: float, duration_field: str) -> None:
+def _validate_simulator(f: Fields, duration: float, duration_text: str) -> None:
     """Drake's SimulatorConfig (its rules live here: it is a C++ struct)."""
     sim = f.obj
     f.require(sim.integration_scheme != "cenic", "integration_scheme", "cenic integrates a "
@@ -566,16 +597,16 @@ def _validate_simulator(f: Fields, duration: float, duration_field: str) -> None
     f.number("max_step_size", gt=0, le=MAX_TIME, unit="s")
     shortest = duration / MAX_STEPS
     f.require(sim.max_step_size >= shortest, "max_step_size",
-              f"must be ≥ {duration_field}/{fmt(MAX_STEPS)} = {shortest:.3g} s (at most "
-              f"{fmt(MAX_STEPS)} steps), got {sim.max_step_size}")
+              f"must be ≥ {shortest:.3g} s (at most {fmt(MAX_STEPS)} steps in "
+              f"{duration_text}), got {sim.max_step_size}")
     f.number("accuracy", ge=MIN_ACCURACY, le=1)
     f.require(sim.start_time == 0, "start_time",
               f"must be 0 (a mission starts at t = 0), got {sim.start_time}")
     f.number("target_realtime_rate", ge=0)
     rate = sim.target_realtime_rate
     f.require(rate == 0 or duration / rate <= MAX_REALTIME_SECONDS, "target_realtime_rate",
-              f"would pace {duration_field} = {duration} s to {duration / rate if rate else 0:.3g} "
-              f"s of wall time (at most {MAX_REALTIME_SECONDS:g} s; 0 runs as fast as possible), "
+              f"would pace {duration_text} to {duration / rate if rate else 0:.3g} s of wall "
+              f"time (at most {MAX_REALTIME_SECONDS:g} s; 0 runs as fast as possible), "
               f"got {rate}")
 
 
