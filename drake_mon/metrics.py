@@ -20,13 +20,17 @@ scenario it came from), never inside a system:
   ``success — requirements met; outside Theorem 1: (5) |γ̈| = 1.06 > 0.1 at t = 0.0 s``.
 
 Intercept records carry an ``outcome`` (:data:`OUTCOMES`): "intercepted" (within ε at the
-instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log).
+instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log:
+no instant, so no miss distance). How long the run was flown, why it ended and whether the
+plans' continuation beyond t_f could be flown are in ``metrics["horizon"]``
+(:mod:`drake_mon.horizon`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from drake_mon import horizon
 from drake_mon.path import TargetModel
 
 COORDINATED_TOLERANCE = 0.05
@@ -120,20 +124,23 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``outcome`` (:data:`OUTCOMES`); ``time`` [s], the clock time at which γ_i(t) = iΔ;
     ``miss_distance`` [m], the distance to the target at that instant (the requirement,
     against ``epsilon``); ``heading_error`` [rad] against θ_i at that instant;
-    ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±Δ/4 of that instant (of the
-    scheduled time when it was not reached; None when the log has no sample there). The
-    fields that need the instant are None when the outcome is "not reached".
+    ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±m (m =
+    :func:`drake_mon.horizon.margin`, Δ/4) of that instant (None when the log has no sample
+    there); ``gamma_end`` [s], γ_i at the end of the log. An intercept that was not reached has
+    no instant, so neither a miss distance nor a closest approach near it (a distance taken at
+    the scheduled clock time would measure the schedule, not the intercept): its ``time``,
+    ``miss_distance``, ``heading_error`` and ``closest_approach`` are None.
     """
     out = []
     t = log.t
-    half = 0.25 * scenario.delta
+    half = horizon.margin(scenario)
     for i in range(log.n):
         T = float(plan.intercept_times[i])
         rec = {"vehicle": scenario.names[i], "scheduled_time": T, "outcome": "not reached",
                "time": None, "miss_distance": None, "heading_error": None,
-               "closest_approach": None, "epsilon": float(plan.epsilon)}
+               "closest_approach": None, "epsilon": float(plan.epsilon),
+               "gamma_end": float(log.gamma[-1, i])}
         hit = _crossing(t, log.gamma[:, i], T)
-        centre = T
         if hit is not None:
             centre, j, u = hit
             k = min(j + 1, len(t) - 1)
@@ -145,11 +152,11 @@ def intercepts(log, plan, scenario) -> list[dict]:
             rec.update(time=centre, miss_distance=miss,
                        heading_error=float(_wrap(psi - plan.intercept_headings[i])),
                        outcome="intercepted" if miss <= plan.epsilon else "missed")
-        window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
-        if len(window) >= 2:
-            rel = log.uav_state[window, i, :2] - log.target_position[window]
-            tc, dc = _closest_approach(t[window], rel)
-            rec["closest_approach"] = {"time": tc, "distance": dc}
+            window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
+            if len(window) >= 2:
+                rel = log.uav_state[window, i, :2] - log.target_position[window]
+                tc, dc = _closest_approach(t[window], rel)
+                rec["closest_approach"] = {"time": tc, "distance": dc}
         out.append(rec)
     return out
 
@@ -278,22 +285,31 @@ def evaluate_mission(log, plan, scenario) -> dict:
     late = t >= min(settle_from, t[-1])
     pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
 
-    misses = [x["miss_distance"] for x in inter if x["miss_distance"] is not None]
-    worst_i = int(np.argmax([x["miss_distance"] if x["miss_distance"] is not None else np.inf
-                             for x in inter]))
-    monitoring = {"met": all(x["outcome"] == "intercepted" for x in inter),
-                  "worst": inter[worst_i]["miss_distance"],
-                  "vehicle": inter[worst_i]["vehicle"], "time": inter[worst_i]["time"],
-                  "limit": float(plan.epsilon),
+    reached = [x for x in inter if x["outcome"] != "not reached"]
+    worst = max(reached, key=lambda x: x["miss_distance"], default=None)
+    counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
+    monitoring = {"met": counts["intercepted"] == len(inter),
+                  "worst": worst["miss_distance"] if worst else None,
+                  "vehicle": worst["vehicle"] if worst else None,
+                  "time": worst["time"] if worst else None,
+                  "limit": float(plan.epsilon), "counts": counts,
                   "outcomes": {x["vehicle"]: x["outcome"] for x in inter}}
+    ending = getattr(log, "ending", None)
+    beyond = horizon.beyond_t_f(log, plan, scenario)
+    horizon_section = {"t_end": float(t[-1]), "t_f": float(plan.t_f),
+                       "ended_by": ending.reason if ending else None,
+                       "explained": ending.explain() if ending else None,
+                       "margin": horizon.margin(scenario),
+                       "longest": horizon.longest(scenario), "beyond_t_f": beyond}
     safety = {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
               "time": float(t[j_min[0]]),
               "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
               "limit": float(scenario.d_safe)}
     metrics = {
         "intercepts": inter,
+        "intercept_counts": counts,
         "all_over_flown": monitoring["met"],
-        "worst_miss_distance": max(misses, default=None),
+        "worst_miss_distance": monitoring["worst"],
         "min_separation": safety["worst"],
         "min_separation_time": safety["time"],
         "min_separation_pair": safety["pair"],
@@ -317,18 +333,22 @@ def evaluate_mission(log, plan, scenario) -> dict:
         "pace_saturated_fraction": (float(np.mean(np.abs(log.saturation) > 0))
                                     if log.saturation is not None else None),
         "graph_changes": int(len(log.graph_times)),
+        "horizon": horizon_section,
     }
     diverged = not np.all(np.isfinite(log.gamma))
     failed = []
     if not monitoring["met"]:
         parts = []
-        for x in inter:
+        for i, x in enumerate(inter):
             if x["outcome"] == "missed":
                 parts.append(f"{x['vehicle']} missed by {x['miss_distance']:.3g} m at "
                              f"t = {x['time']:.1f} s")
             elif x["outcome"] == "not reached":
-                parts.append(f"{x['vehicle']} never reached γ = {x['scheduled_time']:g} s")
-        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts))
+                parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
+                             f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
+        why = f" ({ending.explain()})" if ending and counts["not reached"] else ""
+        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts)
+                      + why)
     if not safety["met"]:
         failed.append(f"safety (Eq. 1): {safety['pair'][0]}–{safety['pair'][1]} came within "
                       f"{safety['worst']:.3f} m < d_safe = {scenario.d_safe:g} m at "
@@ -349,6 +369,7 @@ def evaluate_mission(log, plan, scenario) -> dict:
                    else "Theorem 1 not evaluated (the simulation diverged)")
     metrics["theorem1"] = th
     head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)
-    metrics["verdict"] = f"{head}; {theorem}"
+    extension = horizon.beyond_t_f_phrase(beyond)
+    metrics["verdict"] = "; ".join(filter(None, [head, extension, theorem]))
     metrics["success"] = not failed
     return metrics

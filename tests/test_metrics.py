@@ -63,7 +63,10 @@ def test_intercept_not_reached_is_its_own_outcome():
     (x,) = metrics.intercepts(log, plan, scenario)
     assert x["outcome"] == "not reached"
     assert x["time"] is None and x["miss_distance"] is None and x["heading_error"] is None
-    assert x["closest_approach"] is not None  # near the scheduled time, beside it
+    # No instant, so no distance of any kind: one taken at the scheduled clock time would
+    # measure the schedule, and read as a miss.
+    assert x["closest_approach"] is None
+    assert x["gamma_end"] == pytest.approx(40.0)
 
 
 @pytest.fixture(scope="module")
@@ -162,5 +165,8 @@ def test_a_short_run_reports_intercepts_not_reached(paper):
     outcomes = [x["outcome"] for x in m["intercepts"]]
     assert outcomes[1:] == ["not reached", "not reached"]
     assert not m["requirements"]["met"] and not m["success"]
-    assert "uav2 never reached γ = 100 s" in m["verdict"]
+    assert ("uav2 not reached: γ_2 = 60.0 s < 100 s at the end, t = 60.0 s, uav3 not reached"
+            in m["verdict"])
+    assert "(the run ends at t_final = 60 s, as given)" in m["verdict"]
+    assert m["intercept_counts"] == {"intercepted": 1, "missed": 0, "not reached": 2}
     assert m["requirements"]["monitoring"]["outcomes"]["uav3"] == "not reached"
