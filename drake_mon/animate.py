@@ -17,7 +17,11 @@ ffmpeg). Each frame shows at clock time t:
   colour (the gap to the triangle is the coordination plus tracking error), and the planned
   paths as faint dotted lines;
 - the network links that work at t (``graph_adjacency`` in force), as dashed dark lines;
-- a clock: t, the leaders' estimate γ_t and the coordination error max|γ_i − γ_j|.
+- a clock: t, the leaders' estimate γ_t and the coordination error max|γ_i − γ_j|;
+- with the plan and the scenario, each vehicle's intercept (``metrics.intercepts``): from the
+  instant γ_i = iΔ on, a ring (intercepted) or a cross (missed) where the UAV was, and a line
+  of outcomes above the scene — the miss distance once an intercept is reached, "not reached"
+  on the last frame for one whose virtual time never got there (no miss distance).
 
 The HTML replay (:mod:`drake_mon.replay`) is the same scene in 3-D in Drake's Meshcat.
 
@@ -110,6 +114,14 @@ class MissionFiles:
         t = np.atleast_1d(t)
         idx = np.searchsorted(self.log.graph_times, t, side="right") - 1
         return self.log.graph_adjacency[np.clip(idx, 0, len(self.log.graph_times) - 1)]
+
+    def intercepts(self):
+        """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
+        miss distance), or None without the plan or the scenario."""
+        if self.plan is None or self.scenario is None:
+            return None
+        from drake_mon.metrics import intercepts
+        return intercepts(self.log, self.plan, self.scenario)
 
     def coordination_error(self):
         """(K,) max_ij |γ_i − γ_j| [s]."""
@@ -319,6 +331,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     path_pts = data.path_points()
     dense = (data.plan.evaluate(np.linspace(0.0, data.plan.t_f, 400))
              if data.plan is not None else None)
+    records = data.intercepts()
 
     fig = Figure(figsize=size, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
@@ -388,8 +401,14 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                            lw=0.6, zorder=7)
             ax.add_patch(body)
             layer["bodies"].append(body)
+        layer["intercepts"] = []
+        for i in range(n if records is not None else 0):
+            layer["intercepts"].append(ax.plot(
+                [], [], ls="none", marker="o" if records[i]["outcome"] == "intercepted"
+                else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(i),
+                mew=1.6, zorder=9)[0])
         dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
-            layer["footprints"] + layer["shades"] + layer["bodies"]
+            layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"]
         layers.append(layer)
 
     legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
@@ -410,6 +429,10 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     clock = fig.text(0.99, 0.955, "", fontsize=8.5, ha="right", va="center",
                      family="monospace")
     dynamic.append(clock)
+    status = fig.text(0.065, 0.91, "", fontsize=7, va="center")
+    dynamic.append(status)
+    spots = ([xy[sample_indices(log, [x["time"]])[0], i] if x["time"] is not None else None
+              for i, x in enumerate(records)] if records is not None else [])
 
     # The background: everything that does not change, rendered once (with the close-up's
     # limits of a frame, so that its box has its final shape).
@@ -420,12 +443,12 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     canvas.draw()
     background = np.asarray(canvas.buffer_rgba()).copy()
     for a in list(fig.texts) + list(fig.axes):
-        if a is not clock:
+        if a is not clock and a is not status:
             for child in (a.get_children() if hasattr(a, "get_children") else []):
                 if child not in dynamic:
                     child.set_visible(False)
     for t_ in fig.texts:
-        if t_ is not clock:
+        if t_ is not clock and t_ is not status:
             t_.set_visible(False)
     fig.patch.set_visible(False)
     fig.add_artist(_background_artist(background[::-1].copy()))
@@ -450,10 +473,16 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
             layer["links"].set_segments([[xy[k, a], xy[k, b]] for a, b in zip(ii, jj)])
             layer["target_trail"].set_data(target[:k + 1, 0], target[:k + 1, 1])
             layer["target"].set_data([target[k, 0]], [target[k, 1]])
+            for i, spot in enumerate(spots):
+                shown = spot is not None and times[f] >= records[i]["time"]
+                layer["intercepts"][i].set_data(*(([spot[0]], [spot[1]]) if shown
+                                                  else ([], [])))
         close.set_xlim(centers[f, 0] - half, centers[f, 0] + half)
         close.set_ylim(centers[f, 1] - half, centers[f, 1] + half)
         clock.set_text(f"t = {log.t[k]:6.1f} s   γ_t = {log.gamma_t[k]:6.1f} s   "
                        f"max|γi − γj| = {err[k]:5.2f} s")
+        if records is not None:
+            status.set_text(intercept_status(records, times[f], float(log.t[-1])))
         return []
 
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
@@ -466,6 +495,23 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     finally:
         tmp.unlink(missing_ok=True)
     return final
+
+
+def intercept_status(records, t: float, t_end: float) -> str:
+    """The line of intercept outcomes at clock time t: the miss distance of each intercept
+    reached by then ("missed" when beyond ε), "not reached" from the end of the log on for
+    one that never was, "…" for one still to come."""
+    parts = []
+    for x in records:
+        name = x["vehicle"]
+        if x["outcome"] == "not reached":
+            parts.append(f"{name} not reached" if t >= t_end else f"{name} …")
+        elif t >= x["time"]:
+            missed = "missed " if x["outcome"] == "missed" else ""
+            parts.append(f"{name} {missed}{x['miss_distance']:.2f} m")
+        else:
+            parts.append(f"{name} …")
+    return "intercepts: " + " · ".join(parts)
 
 
 @dataclasses.dataclass

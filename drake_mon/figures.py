@@ -138,8 +138,10 @@ def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
     """Fig. 6: snapshots with nominal positions shaded; second row without coordination.
 
     Each row is drawn at its own intercept instants (the clock times at which γ_i = iΔ, from
-    ``metrics.intercepts``; the scheduled times where γ_i never got there), so the
-    coordinated row shows each fly-over and the other row where the UAVs are at those times.
+    ``metrics.intercepts``), one column per vehicle, titled with the intercept's outcome: the
+    miss distance when it was reached, "not reached" with γ_i at the end of the log when it
+    was not (that snapshot is the log's last instant). ``times`` draws both rows at the given
+    clock times instead.
     """
     rows = [(log, "with coordination")]
     if log_nominal is not None:
@@ -149,16 +151,25 @@ def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
                              squeeze=False)
     for r, (lg, label) in enumerate(rows):
         if times is None:
-            row_times = [x["time"] if x["time"] is not None else T for x, T in
-                         zip(metrics.intercepts(lg, plan, scenario), plan.intercept_times)]
+            cells = [_intercept_cell(x, i, lg) for i, x in
+                     enumerate(metrics.intercepts(lg, plan, scenario))]
         else:
-            row_times = list(times)
-        for c, T in enumerate(row_times):
-            T = min(T, lg.t[-1])
-            _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}, t = {T:.1f} s")
+            cells = [(min(T, lg.t[-1]), f"t = {min(T, lg.t[-1]):.1f} s") for T in times]
+        for c, (T, what) in enumerate(cells):
+            _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}\n{what}")
     fig.suptitle("Fig. 6 — mission snapshots at the intercepts (shaded: nominal positions)")
     fig.tight_layout()
     return fig
+
+
+def _intercept_cell(x, i, log):
+    """(clock time, title) of the snapshot of intercept record ``x`` of vehicle i."""
+    if x["outcome"] == "not reached":
+        return float(log.t[-1]), (f"{x['vehicle']} not reached: γ_{i + 1} = "
+                                  f"{x['gamma_end']:.1f} s < {x['scheduled_time']:g} s at "
+                                  f"t = {log.t[-1]:.1f} s")
+    return x["time"], (f"{x['vehicle']} {x['outcome']} at t = {x['time']:.1f} s, "
+                       f"{x['miss_distance']:.2f} m")
 
 
 def fig7_tracking(log, plan, scenario):

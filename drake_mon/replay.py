@@ -17,7 +17,10 @@ The scene (metres, z up; the mission is planar, so the altitude is for the pictu
   along ψ_i, with its sensor cone and footprint (radius ``footprint_radius``, see
   :data:`drake_mon.animate.FOOTPRINT_RADIUS`) on the ground below it;
 - ``/drake_mon/nominal/<name>``: the nominal position p_i(t), a translucent sphere;
-- ``/drake_mon/links/<name>-<name>``: a dark rod between two UAVs while their link works.
+- ``/drake_mon/links/<name>-<name>``: a dark rod between two UAVs while their link works;
+- ``/drake_mon/intercepts/<name>``: with the plan and the scenario, a flat ring on the ground
+  where the UAV was at its intercept instant γ_i = iΔ, from that instant on — in the UAV's
+  colour when it was within ε, red when it missed; an intercept not reached has none.
 """
 
 from __future__ import annotations
@@ -135,6 +138,15 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
                              RigidTransform([0.0, 0.0, -ALTITUDE + 0.08]))
         if data.plan is not None:
             meshcat.SetObject(f"{root}/nominal/{name}", Sphere(0.3 * glyph), _rgba(c, 0.3))
+    records = data.intercepts() or []
+    reached = [(i, x) for i, x in enumerate(records) if x["time"] is not None]
+    for i, x in reached:
+        color = vehicle_color(i) if x["outcome"] == "intercepted" else TARGET_COLOR
+        k = sample_indices(log, [x["time"]])[0]
+        meshcat.SetObject(f"{root}/intercepts/{data.name(i)}",
+                          Cylinder(0.6 * footprint_radius, 0.08), _rgba(color, 0.8))
+        meshcat.SetTransform(f"{root}/intercepts/{data.name(i)}",
+                             RigidTransform([*log.uav_state[k, i, :2], 0.06]))
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
     for i, j in pairs:
         meshcat.SetObject(f"{root}/links/{data.name(i)}-{data.name(j)}",
@@ -176,6 +188,9 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
             if nominal is not None:
                 set_tf(f"{root}/nominal/{name}",
                        RigidTransform([nominal[i, f, 0], nominal[i, f, 1], ALTITUDE]), **kw)
+        for i, x in reached:
+            set_prop(f"{root}/intercepts/{data.name(i)}", "visible",
+                     bool(times[f] >= x["time"]), **kw)
         A = adjacency[f]
         for i, j in pairs:
             p = f"{root}/links/{data.name(i)}-{data.name(j)}"

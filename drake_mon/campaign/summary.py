@@ -2,7 +2,10 @@
 
 Columns, in order: ``run``, ``setting``, ``seed``, one column per varied field (concrete
 paths, e.g. ``vehicles[0].initial_gamma``), ``status`` ("ok" or "error"), ``verdict``,
-``success``, ``worst_miss_distance`` [m], ``min_separation`` [m],
+``success``, ``worst_miss_distance`` [m] (over the intercepts that were reached),
+``intercepted``, ``missed``, ``not_reached`` (how many of the run's intercepts had each
+outcome: a missed intercept was reached and judged, a not-reached one never got its instant),
+``t_end`` [s] (when the run ended; see :mod:`drake_mon.horizon`), ``min_separation`` [m],
 ``x_tc_max_after_transient``, ``bound_4_violated``, ``bound_5_violated``,
 ``bound_5_after_transient_violated``, ``all_over_flown``, ``separation_ok``,
 ``coordination_error_final`` [s], ``mu_setting`` (μ(T) of condition (9) for the expected graph
@@ -10,8 +13,10 @@ process of the run's network, T = ``plot.mu_window``), ``mu_run`` (μ(T) of the 
 actually had), ``plan_key``, ``error``. Rows are sorted by run; nothing in them depends on the
 workers or on timing, so the same campaign gives byte-identical files.
 
-The figure ``summary.png``: success rate and worst intercept miss (median, 90 % and max over
-the runs) against the x parameter (``plot.x``), with μ of each setting on a second axis.
+The figure ``summary.png``: success rate, the share of runs with an intercept missed and with
+one not reached, and the worst intercept miss (median, 90 % and max over the runs, reached
+intercepts only) against the x parameter (``plot.x``), with μ of each setting on a second
+axis.
 """
 
 from __future__ import annotations
@@ -26,7 +31,8 @@ import numpy as np
 from drake_mon.campaign.schema import Campaign, expand_field, grid_parameters
 from drake_mon.files import publish, read_json
 
-METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "min_separation",
+METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "intercepted",
+                  "missed", "not_reached", "t_end", "min_separation",
                   "x_tc_max_after_transient", "bound_4_violated", "bound_5_violated",
                   "bound_5_after_transient_violated", "all_over_flown", "separation_ok",
                   "coordination_error_final", "mu_setting", "mu_run", "plan_key", "error")
@@ -71,11 +77,16 @@ def summary_rows(campaign: Campaign, records: list, base: dict) -> list:
             set_field(scenario, field, value)
         m = rec.get("metrics") or {}
         ok = rec["status"] == "ok"
+        counts = m.get("intercept_counts") or {}
         row.update({
             "status": rec["status"],
             "verdict": m.get("verdict") if ok else "error",
             "success": bool(m.get("success")) if ok else False,
             "worst_miss_distance": m.get("worst_miss_distance"),
+            "intercepted": counts.get("intercepted"),
+            "missed": counts.get("missed"),
+            "not_reached": counts.get("not reached"),
+            "t_end": (m.get("horizon") or {}).get("t_end"),
             "min_separation": m.get("min_separation"),
             "x_tc_max_after_transient": m.get("x_tc_max_after_transient"),
             "bound_4_violated": (m.get("bound_4") or {}).get("violated") if ok else None,
@@ -209,6 +220,12 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     success = np.array([np.mean([bool(r["success"]) for r in g]) for _, g in groups])
     errors = np.array([sum(r["status"] != "ok" for r in g) for _, g in groups])
 
+    def share(g, column):
+        return 100 * np.mean([bool(r[column]) for r in g])
+
+    missed = np.array([share(g, "missed") for _, g in groups])
+    not_reached = np.array([share(g, "not_reached") for _, g in groups])
+
     def stat(g, fn):
         v = [r["worst_miss_distance"] for r in g if r["worst_miss_distance"] is not None]
         return fn(v) if v else np.nan
@@ -225,12 +242,15 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
     n = len(rows)
     fig.suptitle(f"{campaign.name}: {n} runs, {len(groups)} settings")
-    ax1.plot(xs, 100 * success, "o-", color="C0", label="success rate")
+    ax1.plot(xs, 100 * success, "o-", color="C0", label="succeeded")
+    ax1.plot(xs, missed, "v--", color="C3", ms=4, label="an intercept missed")
+    ax1.plot(xs, not_reached, "s:", color="0.45", ms=4, label="an intercept not reached")
+    ax1.legend(loc="center left", fontsize=8)
     for xv, e in zip(xs, errors):
         if e:
             ax1.annotate(f"{e} err", (xv, 0), textcoords="offset points", xytext=(0, 4),
                          ha="center", fontsize=7, color="C3")
-    ax1.set_ylabel("missions succeeded [%]", color="C0")
+    ax1.set_ylabel("runs [%]", color="C0")
     ax1.set_ylim(-5, 105)
     ax1.grid(True, alpha=0.3)
     if np.any(np.isfinite(mu_set)) or np.any(np.isfinite(mu_run)):
@@ -256,7 +276,7 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
         ax2.axhline(eps, color="0.3", lw=0.8, ls="--", label=f"ε = {eps:g} m")
     except Exception:  # noqa: BLE001 - the reference line is optional
         pass
-    ax2.set_ylabel("worst intercept miss [m]")
+    ax2.set_ylabel("worst miss of the reached intercepts [m]")
     ax2.set_xlabel(label)
     ax2.grid(True, alpha=0.3)
     ax2.legend(fontsize=8)
