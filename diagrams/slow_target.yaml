@@ -4,7 +4,7 @@
 # The shipped scenarios of the paper's kind speed the target up, so every intercept comes
 # early in clock time. Here the leaders see the target fall behind its nominal profile, slow
 # the fleet's pace γ̇_d towards 0.85 and the virtual times lag the clock: the last intercept,
-# scheduled at γ_4 = 140 s = t_f, is reached near t = 150 s. A run ending at t = t_f would
+# scheduled at γ_4 = 140 s = t_f, is reached near t = 154 s. A run ending at t = t_f would
 # stop short of it; by default the mission runs on until every vehicle's virtual time has
 # passed its intercept by Δ/4 (drake_mon.horizon), flying the plans' continuation beyond t_f
 # (each vehicle straight on at its end velocity), which the verdict checks for the vehicle
