@@ -18,7 +18,7 @@ The scene (metres, z up; the mission is planar, so the altitude is for the pictu
   :data:`drake_mon.animate.FOOTPRINT_RADIUS`) on the ground below it;
 - ``/drake_mon/nominal/<name>``: the nominal position p_i(t), a translucent sphere;
 - ``/drake_mon/links/<name>-<name>``: a dark rod between two UAVs while their link works;
-- ``/drake_mon/intercepts/<name>``: with the plan and the scenario, a flat ring on the ground
+- ``/drake_mon/intercepts/<name>``: with the plan and the scenario, a flat disc on the ground
   where the UAV was at its intercept instant γ_i = iΔ, from that instant on — in the UAV's
   colour when it was within ε, red when it missed; an intercept not reached has none.
 """

@@ -28,6 +28,7 @@ import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_mon import typed_yaml
+from drake_mon.horizon import longest, slowest_pace
 from drake_mon.validation import Fields, fmt, validate
 
 Optional = typing.Optional
@@ -479,7 +480,6 @@ class Scenario:
         """Without t_final, the longest default run (drake_mon.horizon) must be a duration."""
         if self.t_final is not None:
             return
-        from drake_mon.horizon import longest, slowest_pace
         d = longest(self)
         f.require(d <= MAX_TIME, "t_final", f"must be given: the longest default run, until "
                   f"every intercept is passed at the slowest pace (4) and (17) allow "
@@ -577,7 +577,6 @@ class Scenario:
     def longest_duration(self) -> float:
         """The longest a run lasts [s]: t_final when given, else
         :func:`drake_mon.horizon.longest` (the bounds on the work of a run use it)."""
-        from drake_mon.horizon import longest
         return self.t_final if self.t_final is not None else longest(self)
 
     def intercept_headings(self) -> list[float]:

@@ -150,6 +150,12 @@ def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path)
     assert animate.intercept_status(records, 139.0, 140.0).endswith("uav4 …")
     final = animate.intercept_status(records, 140.0, 140.0)
     assert final.endswith("uav4 not reached") and final.count(" m") == 3
+    # The replay marks the three intercepts reached, and none for uav4.
+    from drake_mon.replay import build_replay
+    meshcat = build_replay(data, fps=0.2)
+    assert [meshcat.HasPath(f"/drake_mon/intercepts/uav{i}") for i in range(1, 5)] == [
+        True, True, True, False]
+    del meshcat
 
 
 def test_run_that_hits_the_longest_default_run_says_so(slow, slow_plan, monkeypatch):

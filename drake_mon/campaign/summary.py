@@ -245,7 +245,7 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     ax1.plot(xs, 100 * success, "o-", color="C0", label="succeeded")
     ax1.plot(xs, missed, "v--", color="C3", ms=4, label="an intercept missed")
     ax1.plot(xs, not_reached, "s:", color="0.45", ms=4, label="an intercept not reached")
-    ax1.legend(loc="center left", fontsize=8)
+    handles = ax1.get_lines()
     for xv, e in zip(xs, errors):
         if e:
             ax1.annotate(f"{e} err", (xv, 0), textcoords="offset points", xytext=(0, 4),
@@ -255,6 +255,8 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     ax1.grid(True, alpha=0.3)
     if np.any(np.isfinite(mu_set)) or np.any(np.isfinite(mu_run)):
         ax_mu = ax1.twinx()
+        ax1.set_zorder(ax_mu.get_zorder() + 1)  # the shares of runs drawn over μ
+        ax1.patch.set_visible(False)
         T = campaign.plot.mu_window
         if np.any(np.isfinite(mu_set)):
             ax_mu.plot(xs, mu_set, "s--", color="C2", ms=4, label=f"μ({T:g} s), E[L(t)]")
@@ -263,10 +265,11 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
         ax_mu.set_ylabel("PE μ(T) of condition (9)", color="C2")
         top = np.nanmax(np.concatenate([mu_set, mu_run]))
         ax_mu.set_ylim(0, 1.05 * top if top > 0 else 1.0)
-        ax_mu.legend(loc="lower left", fontsize=8)
+        handles += ax_mu.get_lines()
     else:
         ax1.text(0.01, 0.02, "μ(T) not shown: drake_mon.analysis.graphs unavailable",
                  transform=ax1.transAxes, fontsize=7, color="0.4")
+    ax1.legend(handles=handles, loc="center left", fontsize=8)
     ax2.plot(xs, miss_med, "o-", color="C1", label="median")
     ax2.plot(xs, miss_p90, "v--", color="C1", alpha=0.7, label="90 %")
     ax2.plot(xs, miss_max, "x:", color="C3", label="max")
