@@ -46,6 +46,7 @@ def fleet_scenario(n: int, old: bool = False):
     """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring)."""
     from drake_mon.scenario import GraphEpoch, VehicleConfig, load_scenario
     s = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
+    s.t_final = s.t_f  # one fixed span for both engines (by default a run follows γ past t_f)
     if n == 3:
         return s
     vehicles = []

@@ -14,10 +14,11 @@ expressions: benchmarks/RESULTS.md, "Simulation"):
     uav             Uav: the fleet's Dubins cars
 
 and a VectorLogSink per fleet-wide signal of the mission log. ``simulate(scenario, plan,
-seed=...)`` runs it with Drake's Simulator (configured by ``scenario.simulator``) and returns a
-:class:`MissionLog`; :class:`Mission` holds the built diagram, its simulator and context for
-callers that drive the simulation themselves (a monitor that ends the run, a tracker whose
-plan changes at an event).
+seed=...)`` runs it with Drake's Simulator (configured by ``scenario.simulator``) over the
+horizon of :mod:`drake_mon.horizon` (t_final, or by default t_f and on until every γ_i has
+passed its intercept) and returns a :class:`MissionLog`; :class:`Mission` holds the built
+diagram, its simulator and context for callers that drive the simulation themselves (events
+that change the mission, a tracker whose plan changes at an event).
 
 Signals (all names are port names; n vehicles, n_l leaders):
 
@@ -27,7 +28,8 @@ Signals (all names are port names; n vehicles, n_l leaders):
     coordination.{gamma, gamma_dot} ─> tracker ─ command ─> uav ─ pose ─> tracker.pose
 
 Python runs while the diagram is built (the sequences of the sensors and of the network are
-computed then) and never during the simulation.
+computed then, for the longest the run can last) and never during the simulation, except for
+the default horizon's monitor past t_f (one port evaluation and one comparison per step).
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
+from drake_mon import horizon
+from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
 from drake_mon.scenario import Scenario
@@ -90,10 +94,12 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
     (no network, no pace law): the ablation of the paper's Fig. 6. The sensor and network
-    sequences cover [0, t_end] (default: the scenario's duration).
+    sequences cover [0, t_end] (default: the longest the scenario's run can last,
+    ``scenario.longest_duration()``: its t_final, or without one the longest default run of
+    :func:`drake_mon.horizon.longest`).
     """
     seed = scenario.random_seed if seed is None else int(seed)
-    t_end = scenario.duration() if t_end is None else float(t_end)
+    t_end = scenario.longest_duration() if t_end is None else float(t_end)
     n, leaders = scenario.n, scenario.leaders
     c = scenario.coordination
     model = TargetModel(scenario.target)
@@ -212,30 +218,43 @@ def graph_history(network: GraphProcess | None, n: int, t_end: float):
 class Mission:
     """A built mission: its Diagram, handles, Simulator and Context, initial conditions set.
 
-    ``run(t_final)`` advances the simulation and returns the log of [0, t_final]. Callers that
-    need more (a termination condition, events that change the mission) can use
-    ``simulator`` directly (e.g. ``simulator.set_monitor``) before ``run``.
+    ``run()`` flies the run (:func:`drake_mon.horizon.fly`) and returns its log. ``t_final``
+    (default: the scenario's) ends the run there; None flies the default horizon: t_f, then
+    on until every γ_i has passed its intercept by Δ/4, watched by a Simulator monitor on the
+    fleet's γ (the ``gamma`` output of ``coordination``), at most until
+    :func:`drake_mon.horizon.longest`. The sensor and network sequences are computed for the
+    longest the run can last. Callers that need more (events that change the mission, a
+    termination condition of their own) can use ``simulator`` directly before ``run``; a
+    monitor of their own needs an explicit ``t_final`` (the default horizon sets its own past
+    t_f and clears it at the end).
     """
 
     def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
                  coordination: bool = True, t_final: float | None = None):
         self.scenario, self.plan = scenario, plan
         self.seed = scenario.random_seed if seed is None else int(seed)
-        self.t_final = scenario.duration() if t_final is None else float(t_final)
+        self.t_final = scenario.t_final if t_final is None else float(t_final)
+        t_end = horizon.longest(scenario) if self.t_final is None else self.t_final
         self.diagram, self.handles = build_mission_diagram(
-            scenario, plan, seed=self.seed, coordination=coordination, t_end=self.t_final)
+            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end)
         self.simulator = Simulator(self.diagram)
         ApplySimulatorConfig(scenario.simulator, self.simulator)
         self.context = self.simulator.get_mutable_context()
         set_initial_conditions(scenario, plan, self.diagram, self.handles, self.context)
 
     def run(self) -> MissionLog:
+        """Flies the run and returns its log; ``log.ending`` says when and why it ended.
+        Raises StageError when the state left the reals."""
         start = _time.perf_counter()
         self.simulator.Initialize()
-        self.simulator.AdvanceTo(self.t_final)
+        ending = horizon.fly(self.simulator, self.scenario, self.plan,
+                             self.handles.coordination.GetOutputPort("gamma"), self.t_final)
         wall = _time.perf_counter() - start
-        return collect_log(self.scenario, self.handles, self.context, self.seed,
-                           float(self.context.get_time()), wall)
+        log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
+                          wall)
+        log.ending = ending
+        _check_finite(log)
+        return log
 
 
 def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
@@ -244,13 +263,28 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
 
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
     gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
+    ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
+    horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
+    time has passed its intercept). The log's ``ending`` says when and why the run ended.
     """
     return Mission(scenario, plan, seed=seed, coordination=coordination,
                    t_final=t_final).run()
 
 
-def collect_log(scenario, handles, context, seed, t_final, wall) -> MissionLog:
-    """The MissionLog of a simulated mission from its sinks (and the network's sequence)."""
+def _check_finite(log: MissionLog) -> None:
+    """A run whose state left the reals (a step too large for the gains: the validated
+    inputs are all finite) is an error, not a mission; raises StageError naming when."""
+    bad = ~(np.isfinite(log.uav_state).all(axis=(1, 2)) & np.isfinite(log.gamma).all(axis=1))
+    if bad.any():
+        raise StageError("simulation", f"the state became NaN or infinite at t = "
+                         f"{log.t[np.argmax(bad)]:.3g} s (most likely at fault: "
+                         "simulator.max_step_size, simulator.integration_scheme, the "
+                         "coordination and tracker gains)")
+
+
+def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
+    """The MissionLog of a simulated mission from its sinks (and the network's sequence);
+    ``t_end`` [s] is when the run ended (the graph history covers [0, t_end])."""
     n = scenario.n
 
     def data(name):
@@ -272,7 +306,7 @@ def collect_log(scenario, handles, context, seed, t_final, wall) -> MissionLog:
         s = model.true.distance(t)  # the truth, as a perfect sensor would see it
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = None
-    graph_times, graph_adjacency = graph_history(handles.network, n, t_final)
+    graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
     c = scenario.coordination
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
