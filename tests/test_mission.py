@@ -258,15 +258,21 @@ FIXTURES = Path(__file__).parent / "fixtures"
 
 @pytest.fixture(scope="module")
 def stored():
-    """The paper mission's log (sampled delivery) and plan as they were before the fleet-level
-    redesign (``source_commit`` in the file names the code that wrote it)."""
+    """The paper mission's log (sampled delivery), scenario and plan as they were before the
+    fleet-level redesign (``source_commit`` in the log names the code that wrote it; the
+    scenario is diagrams/paper_3uav.yaml of that commit, whose online values issue 11 has
+    since changed). The log spans [0, t_f], as every run did before the horizon followed γ."""
     with np.load(FIXTURES / "paper_mission_sampled.npz") as f:
         log = {k: f[k] for k in f.files}
-    return log, Plan.from_arrays(dict(np.load(FIXTURES / "paper_plan.npz")))
+    scenario = load_scenario(FIXTURES / "paper_mission_sampled.yaml")
+    scenario.t_final = scenario.t_f
+    c = scenario.coordination
+    assert [c.a, c.b, c.k, c.kp, c.ki] == [float(log[k]) for k in ("a", "b", "k", "kp", "ki")]
+    return log, scenario, Plan.from_arrays(dict(np.load(FIXTURES / "paper_plan.npz")))
 
 
-def test_redesigned_diagram_flies_the_stored_paper_mission(paper, stored):
-    log_before, the_plan = stored
+def test_redesigned_diagram_flies_the_stored_paper_mission(stored):
+    log_before, paper, the_plan = stored
     log = simulate(paper, the_plan)
     np.testing.assert_array_equal(log.t, log_before["t"])
     np.testing.assert_array_equal(log.graph_adjacency, log_before["graph_adjacency"])
@@ -279,13 +285,12 @@ def test_redesigned_diagram_flies_the_stored_paper_mission(paper, stored):
     np.testing.assert_array_equal(log.target_position, log_before["target_position"])
 
 
-def test_with_the_same_target_measurements_the_mission_is_unchanged(paper, stored,
-                                                                   monkeypatch):
+def test_with_the_same_target_measurements_the_mission_is_unchanged(stored, monkeypatch):
     """Fed the target positions the old sensor saw (the logged RK2 target), the redesigned
     diagram reproduces the stored log: γ within 1e-6 s (in fact bit for bit), positions within
     1e-4 m (in fact ~1e-10 m, the reference's polynomials being re-expanded)."""
     from drake_mon.path import TargetModel
-    log_before, the_plan = stored
+    log_before, paper, the_plan = stored
 
     def logged_target(self, t):
         return log_before["target_position"][np.rint(np.asarray(t) * paper.log_rate).astype(int)]
@@ -344,16 +349,26 @@ def _eq14_by_hand(scenario, log, samples, t_end):
     return out
 
 
-def test_continuous_delivery_is_eq14_exactly(paper, paper_plan):
+@pytest.mark.parametrize("initial_gamma", [None, (0.25, -0.15, 0.0)],
+                         ids=["paper", "large_initial_error"])
+def test_continuous_delivery_is_eq14_exactly(paper_plan, initial_gamma):
     """With ``network.delivery: continuous`` the log is Eq. 14 over its own graph sequence.
 
-    The shipped integrator (fixed-step RK2 at the 0.05 s log step) is itself ~3e-4 s off in
-    the first second's transient (|γ̈| ≈ 1); at a tight error-controlled RK3 the diagram and
-    the independent integration agree to ≤ 1e-4 s (measured 2e-10 s over 60 s)."""
+    The shipped integrator (fixed-step RK2 at the 0.05 s log step) is itself off Eq. 14 by its
+    own integration error in a transient; at a tight error-controlled RK3 the diagram and the
+    independent integration agree to ≤ 1e-4 s (measured 1.4e-10 s over 60 s on the paper
+    mission, 2.4e-10 s with the large initial error). Sampled delivery (dead reckoning) is off
+    Eq. 14 by ~d_i max|γ̈| Δt²/2 per update: 7.2e-5 s on the paper mission, whose |γ̈| stays
+    below 0.1 (bound (5)), too little to tell the two apart at 1e-4 s; with the initial errors
+    of the earlier paper scenario (0.25/−0.15/0 s, |γ̈| = 1.06 at t = 0) 3.6e-4 s, so there the
+    test also shows that it would catch sampled delivery."""
     from pydrake.systems.analysis import SimulatorConfig
     from drake_mon.mission import leader_sensors
     from drake_mon.path import TargetModel
     s = load_scenario("diagrams/paper_3uav.yaml")
+    if initial_gamma is not None:
+        for vehicle, gamma0 in zip(s.vehicles, initial_gamma):
+            vehicle.initial_gamma = gamma0
     s.network.delivery = "continuous"
     s.t_final = 60.0
     s.simulator = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-9,
@@ -363,10 +378,11 @@ def test_continuous_delivery_is_eq14_exactly(paper, paper_plan):
                for sensor in leader_sensors(s, TargetModel(s.target), s.random_seed)]
     by_hand = _eq14_by_hand(s, log, samples, 60.0)
     assert np.max(np.abs(log.gamma - by_hand)) <= 1e-4
-    # Sampled delivery (dead reckoning) is not Eq. 14: it differs by more than that.
-    s.network.delivery = "sampled"
-    sampled = simulate(s, paper_plan)
-    assert np.max(np.abs(sampled.gamma - by_hand)) > 2e-4
+    if initial_gamma is not None:
+        # Sampled delivery (dead reckoning) is not Eq. 14: it differs by more than that.
+        s.network.delivery = "sampled"
+        sampled = simulate(s, paper_plan)
+        assert np.max(np.abs(sampled.gamma - by_hand)) > 2e-4
 
 
 _MEMORY_PROBE = """
