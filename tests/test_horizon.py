@@ -107,6 +107,25 @@ def test_default_run_flies_past_t_f_until_every_intercept_is_reached(slow, slow_
         assert m["theorem1"]["conditions"][key]["holds"], key
 
 
+def test_replayed_sequences_cover_the_whole_default_run(slow, slow_plan, default_run):
+    """The mission replays the sensor and network sequences computed before the run; for a
+    default run they cover the longest it can last, so the run past t_f is the same as a run
+    told to end at that time from the start (whose sequences end there), bit for bit."""
+    log, _ = default_run
+    t_end = float(log.t[-1])
+    assert t_end > slow.t_f + 5.0
+    explicit = simulate(slow, slow_plan, t_final=t_end)
+    assert explicit.ending == horizon.Ending(t_end, "t_final")
+    for name in ("t", "gamma", "gamma_dot", "gamma_dot_d", "gamma_t", "uav_state",
+                 "graph_times", "graph_adjacency"):
+        np.testing.assert_array_equal(getattr(log, name), getattr(explicit, name), name)
+    # Past t_f the leaders' estimate still moves with each new sample, and the graph keeps
+    # switching (20 % dropouts): neither sequence ran out at t_f.
+    late = log.t > slow.t_f + 1.0
+    assert np.unique(log.gamma_t[late]).size > 5 * (t_end - slow.t_f - 1.0)
+    assert np.count_nonzero(log.graph_times > slow.t_f + 1.0) > 5
+
+
 def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path):
     """The same mission cut at t_final = t_f: the last intercept is "not reached" with no
     distance of any kind, the run exits 0 with a failed verdict, and the figures and the
