@@ -356,11 +356,17 @@ class NetworkConfig:
     dropout_probability: float = 0.0
     """Probability that a link of the topology loses its message at an update, in [0, 1)."""
 
+    delivery: str = "sampled"
+    """What a working link delivers: "sampled" (default) — at each update the neighbour's
+    (γ_j, γ̇_j) of that instant, dead-reckoned in between; "continuous" — the neighbour's
+    current γ_j while the link is up (Eq. 13/14 exactly, L(t) constant between updates)."""
+
     def validate(self, f: Fields) -> None:
         f.number("rate", gt=0, le=MAX_RATE, unit="Hz")
         f.one_of("topology", ("schedule", "random"))
         f.number("edge_probability", ge=0, le=1)
         f.number("dropout_probability", ge=0, lt=1)
+        f.one_of("delivery", ("sampled", "continuous"))
 
 
 @dataclasses.dataclass
