@@ -182,8 +182,9 @@ class PlannerConfig:
     """Plan with the limits shrunk so that the plan stays flyable at any pace γ̇ allowed by (4):
     v ∈ [v_min/(1−γ̇_max), v_max/(1+γ̇_max)], |ω| ≤ ω_max/(1+γ̇_max)."""
 
-    solver: str = "ipopt"
-    """"ipopt" (default) or "snopt"."""
+    solver: str = "sqp"
+    """"sqp" (default: exact-Hessian SQP on Drake's Clarabel), "ipopt" or "snopt" (Drake's
+    IpoptSolver and SnoptSolver, both quasi-Newton); see ``drake_mon.planning.planner``."""
 
     max_iterations: int = 3000
     """Solver iteration limit."""
@@ -515,8 +516,8 @@ def _validate_planner(s: Scenario) -> None:
              "must lie in (0, 1]")
     _require(_finite(p.intercept_weight) and p.intercept_weight >= 0,
              "planner.intercept_weight", "must be ≥ 0 1/s³")
-    _require(p.solver in ("ipopt", "snopt"), "planner.solver",
-             f"must be 'ipopt' or 'snopt', got {p.solver!r}")
+    _require(p.solver in ("sqp", "ipopt", "snopt"), "planner.solver",
+             f"must be 'sqp', 'ipopt' or 'snopt', got {p.solver!r}")
     _require(p.max_iterations >= 1, "planner.max_iterations", "must be ≥ 1")
     _require(_finite(p.tolerance) and p.tolerance > 0, "planner.tolerance", "must be > 0")
     _require(_finite(p.optimality_tolerance) and p.optimality_tolerance > 0,

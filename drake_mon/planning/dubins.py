@@ -63,14 +63,23 @@ class PieceChain:
         self.start = np.asarray(start, float)
         self.heading = float(heading)
         self.pieces = [(float(k), float(l)) for k, l in pieces if l > 1e-12]
-        pts, ths = [self.start], [self.heading]
+        # Piece ends in plain float math (chains are made by the thousand in the guess).
+        x, y, th = float(self.start[0]), float(self.start[1]), self.heading
+        pts, ths, breaks = [(x, y)], [th], [0.0]
         for kappa, ell in self.pieces:
-            p, th = self._advance(pts[-1], ths[-1], kappa, np.array([ell]))
-            pts.append(p[0])
-            ths.append(float(th[0]))
+            if abs(kappa) < 1e-12:
+                x, y = x + ell * math.cos(th), y + ell * math.sin(th)
+            else:
+                th1 = th + kappa * ell
+                x += (math.sin(th1) - math.sin(th)) / kappa
+                y -= (math.cos(th1) - math.cos(th)) / kappa
+                th = th1
+            pts.append((x, y))
+            ths.append(th)
+            breaks.append(breaks[-1] + ell)
         self._points = np.array(pts)
         self._headings = np.array(ths)
-        self.breaks = np.concatenate([[0.0], np.cumsum([l for _, l in self.pieces])])
+        self.breaks = np.array(breaks)
 
     @property
     def length(self) -> float:

@@ -139,3 +139,41 @@ def acceleration_cost(problem: PlanningProblem) -> np.ndarray:
     block = D2.T @ bernstein.gram_matrix(N - 2) @ D2 / h ** 3  # (N+1, N+1)
     seg = np.kron(block, np.eye(2))
     return np.kron(np.eye(S), seg)
+
+
+def nullspace_basis(A_eq: np.ndarray, tolerance: float = 1e-12):
+    """A sparse basis T (n × (n − m)) of the null space of the m × n ``A_eq`` (full row rank),
+    as a scipy CSC matrix: every z with A_eq z = A_eq z₀ is z₀ + T w.
+
+    Sparse elimination: each row in turn picks as its dependent variable the column, among its
+    nonzeros not taken yet, that appears in the fewest rows (ties: the largest coefficient);
+    the other columns are free, and T = [−A_B⁻¹ A_F; I] in that split. For Problem 1's rows
+    (continuity at a joint touches the six control points around it, a heading row one or two
+    segments) the dependent variables are the first control points of each segment and the
+    pinned or aligned end points, so each column of T touches one or two segments.
+    """
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spl
+
+    A = np.asarray(A_eq, float)
+    m, n = A.shape
+    nz = np.abs(A) > tolerance
+    counts = nz.sum(axis=0)
+    taken = np.zeros(n, bool)
+    basic = []
+    for r in range(m):
+        cols = np.flatnonzero(nz[r] & ~taken)
+        if len(cols) == 0:
+            raise ValueError(f"equality row {r} is dependent on the others")
+        key = np.lexsort((-np.abs(A[r, cols]), counts[cols]))
+        c = int(cols[key[0]])
+        taken[c] = True
+        basic.append(c)
+    free = np.flatnonzero(~taken)
+    lu = spl.splu(sp.csc_matrix(A[:, basic]))
+    TB = -lu.solve(A[:, free])
+    TB[np.abs(TB) < tolerance] = 0.0
+    T = np.zeros((n, len(free)))
+    T[basic] = TB
+    T[free, np.arange(len(free))] = 1.0
+    return sp.csc_matrix(T)

@@ -36,7 +36,11 @@ class PlanReport:
     timings: dict = dataclasses.field(default_factory=dict)
     """Wall time of each planning stage [s]: "guess", "build", "solve", "check", "total"."""
     iterations: int = -1
-    """Solver iterations (−1 when the solver does not report them)."""
+    """Solver iterations, summed over the cluster solves (0 when the solver does not report
+    them)."""
+    clusters: list = dataclasses.field(default_factory=list)
+    """One record per cluster solve, in order: {"vehicles": [names], "pair_segments",
+    "iterations", "status", "seconds"} (see ``drake_mon.planning.clusters``)."""
 
     @property
     def feasible(self) -> bool:
@@ -53,6 +57,7 @@ class PlanReport:
                 "worst": {k: str(v) for k, v in self.worst.items()},
                 "timings": {k: float(v) for k, v in self.timings.items()},
                 "iterations": int(self.iterations),
+                "clusters": list(self.clusters),
                 "feasible": bool(self.feasible)}
 
     @staticmethod
@@ -63,7 +68,8 @@ class PlanReport:
                           min_separation=float(d.get("min_separation", float("inf"))),
                           worst=dict(d.get("worst", {})),
                           timings={k: float(v) for k, v in d.get("timings", {}).items()},
-                          iterations=int(d.get("iterations", -1)))
+                          iterations=int(d.get("iterations", -1)),
+                          clusters=list(d.get("clusters", [])))
 
 
 @dataclasses.dataclass

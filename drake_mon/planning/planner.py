@@ -1,24 +1,38 @@
-"""``plan(scenario) -> Plan``: build Problem 1, solve it with IPOPT (or SNOPT), check it.
+"""``plan(scenario) -> Plan``: build Problem 1, solve it cluster by cluster, check it.
 
 Steps: the numbers of the problem and the reachability pre-check
-(:mod:`~drake_mon.planning.problem`), the initial guess (:mod:`~drake_mon.planning.guess`), the
-program (:mod:`~drake_mon.planning.transcription`), the solve, and the dense-sampling check of
-every constraint group (:mod:`~drake_mon.planning.check`). A solver failure or a failed check
-raises :class:`~drake_mon.errors.PlanningError` naming the violated groups at the returned point.
+(:mod:`~drake_mon.planning.problem`); the start, from a warm-start plan or the initial guess
+(:mod:`~drake_mon.planning.warm`, :mod:`~drake_mon.planning.guess`); the solve, each vehicle
+alone and then the clusters of vehicles that come near each other
+(:mod:`~drake_mon.planning.clusters`), each cluster's program (:mod:`~drake_mon.planning.nlp`)
+solved by the scenario's solver; and the dense-sampling check of every constraint group
+(:mod:`~drake_mon.planning.check`). A solver failure or a failed check raises
+:class:`~drake_mon.errors.PlanningError` naming the violated groups and vehicles at the
+returned point.
+
+Solvers (``planner.solver``):
+
+- ``sqp`` (default): exact-Hessian SQP on Drake's Clarabel (:mod:`~drake_mon.planning.sqp`);
+- ``ipopt``: Drake's ``IpoptSolver`` (limited-memory quasi-Newton: Drake passes no Hessian);
+- ``snopt``: Drake's ``SnoptSolver`` (quasi-Newton SQP).
 """
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
 from drake_mon.errors import PlanningError
-from drake_mon.planning.check import check_plan, describe_violations, sample_fleet
+from drake_mon.planning.check import check_plan, describe_violations
+from drake_mon.planning.clusters import plan_by_clusters
 from drake_mon.planning.guess import initial_guess
+from drake_mon.planning.nlp import build_row_program
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import PlanningProblem, build_problem
+from drake_mon.planning.sqp import SqpOptions, solve_sqp
 from drake_mon.planning.transcription import build_program
 from drake_mon.scenario import Scenario
 
@@ -35,10 +49,15 @@ gives IPOPT no Hessian: it runs its limited-memory quasi-Newton method."""
 
 SNOPT_OPTIONS = {}
 
+SOLVER_LABELS = {"sqp": "SQP", "ipopt": "IPOPT", "snopt": "SNOPT"}
+
+PROGRESS_AFTER = 2.0
+"""Seconds after which a plan reports its progress on stderr (at most once a second)."""
+
 
 def solver_options(scenario: Scenario, overrides=None) -> tuple:
-    """(solver, SolverOptions) for ``scenario.planner``; ``overrides`` adds or replaces
-    options of the chosen solver (the benchmark uses it)."""
+    """(solver, SolverOptions) of ``scenario.planner`` for IPOPT or SNOPT; ``overrides`` adds
+    or replaces options of the chosen solver (the benchmark uses it)."""
     p = scenario.planner
     opts = SolverOptions()
     if p.solver == "snopt":
@@ -52,21 +71,11 @@ def solver_options(scenario: Scenario, overrides=None) -> tuple:
         solver = IpoptSolver()
         values = {"tol": p.optimality_tolerance, "constr_viol_tol": p.tolerance,
                   "max_iter": p.max_iterations,
-                  "limited_memory_max_history": p.ipopt_memory, **IPOPT_OPTIONS, **(overrides or {})}
+                  "limited_memory_max_history": p.ipopt_memory, **IPOPT_OPTIONS,
+                  **(overrides or {})}
     for k, v in values.items():
         opts.SetOption(solver.solver_id(), k, v)
     return solver, opts
-
-
-def _status(result, solver_name) -> tuple:
-    """(status text, iterations) from the solver details."""
-    try:
-        d = result.get_solver_details()
-    except Exception:  # noqa: BLE001 - details are informative only
-        return str(result.get_solution_result()), -1
-    if solver_name == "ipopt":
-        return d.ConvertStatusToString(), -1
-    return f"info {d.info}", -1
 
 
 def check_tolerance(problem: PlanningProblem, tolerance: float) -> float:
@@ -77,104 +86,154 @@ def check_tolerance(problem: PlanningProblem, tolerance: float) -> float:
     return tolerance * max(1.0, float(np.abs(np.array(pts)).max()))
 
 
-SEPARATION_WINDOW = 20.0
-"""A pair's separation rows on a segment enter the program when the two vehicles come
-closer than d_safe + this [m] on it in the initial guess (or in a returned solution: the
-dense check covers every pair on every segment and adds the missing rows, then re-solves)."""
+class Progress:
+    """Progress lines on ``stream`` once a plan has run for ``after`` seconds, at most one a
+    second: ``drake-mon: planning uav1+uav2, SQP iteration 12: cost 3.207 m²/s³, worst row
+    violation 2.1e-04``."""
+
+    def __init__(self, stream=None, after: float = PROGRESS_AFTER):
+        self.stream = sys.stderr if stream is None else stream
+        self.after = after
+        self.t0 = time.perf_counter()
+        self.last = -np.inf
+
+    def due(self) -> bool:
+        now = time.perf_counter()
+        return now - self.t0 >= self.after and now - self.last >= 1.0
+
+    def report(self, what: str, iteration: int, cost: float, violation: float):
+        self.last = time.perf_counter()
+        print(f"drake-mon: planning {what}, iteration {iteration}: cost {cost:.4g} m²/s³, "
+              f"worst row violation {violation:.1e}", file=self.stream, flush=True)
 
 
-def separation_pairs(problem: PlanningProblem, control_points, window=SEPARATION_WINDOW,
-                     include=None):
-    """(i, j, segments) whose sampled distance on a segment is below d_safe + window."""
-    _, p, _, _ = sample_fleet(problem, control_points, 40 * problem.segments)
-    S = problem.segments
-    p = p.reshape(problem.n, S, -1, 2)
-    out = []
-    for i in range(problem.n):
-        for j in range(i + 1, problem.n):
-            d = np.linalg.norm(p[i] - p[j], axis=-1).min(axis=1)  # (S,)
-            segs = set(np.flatnonzero(d < problem.d_safe + window).tolist())
-            if include:
-                segs |= set(include.get((i, j), ()))
-            if segs:
-                out.append((i, j, tuple(sorted(segs))))
-    return out
+def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress):
+    """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`."""
+    p = scenario.planner
+    label = SOLVER_LABELS[p.solver]
+
+    def solve(vehicles, pairs, cps, fixed=()):
+        program = build_row_program(problem, list(vehicles) + list(fixed), pairs,
+                                    fixed={u: cps[u] for u in fixed})
+        what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
+        z0 = program.pack(cps)
+        if p.solver == "sqp":
+            def callback(it, cost, viol, _pred):
+                if progress is not None and progress.due():
+                    progress.report(what, it, cost, viol)
+            # A coupled cluster starts where its pairs come too near: its first steps are
+            # kept within a few separation distances (a single vehicle starts unbounded).
+            radius = 2.0 * (problem.d_safe + problem.separation_margin) if pairs else None
+            result = solve_sqp(program, z0, SqpOptions(
+                feasibility_tolerance=p.tolerance, max_iterations=p.max_iterations,
+                initial_radius=radius), callback=callback)
+            return program.unpack(result.z, cps.copy()), result.iterations, result.status
+        prog, z = build_program(program)
+        if progress is not None:
+            count = [0]
+
+            def visualize(x):
+                count[0] += 1
+                if progress.due():
+                    worst = max(float(rb.violation(rb.values(x)[0]).max(initial=0.0))
+                                for rb in program.rows)
+                    progress.report(what, count[0], program.cost(x), worst)
+            prog.AddVisualizationCallback(visualize, z)
+        solver, opts = solver_options(scenario, options)
+        result = solver.Solve(prog, z0, opts)
+        return (program.unpack(result.GetSolution(z), cps.copy()), -1,
+                _status(result, p.solver))
+
+    return solve
 
 
-def solve_problem(problem: PlanningProblem, scenario: Scenario, guess=None,
-                  options=None, max_rounds: int = 3) -> Plan:
-    """Solves a built problem from ``guess`` (default: :func:`initial_guess`) and checks the
-    result; raises PlanningError when the solver fails or the check finds a violation.
+def _status(result, solver_name) -> str:
+    """The solver's own status text."""
+    try:
+        d = result.get_solver_details()
+    except Exception:  # noqa: BLE001 - details are informative only
+        return str(result.get_solution_result())
+    if solver_name == "ipopt":
+        return d.ConvertStatusToString()
+    return f"info {d.info}"
 
-    Separation rows enter for the pairs and segments where the vehicles come near each other
-    (:func:`separation_pairs`); when the returned point violates separation elsewhere, those
-    rows are added and the program is solved again from that point (at most ``max_rounds``
-    solves)."""
-    timings = {"build": 0.0, "solve": 0.0, "check": 0.0}
+
+SUCCESS = {"sqp": ("converged",), "ipopt": ("Success", "Solved To Acceptable Level"),
+           "snopt": ("info 1",)}
+
+
+def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
+                  progress=None) -> Plan:
+    """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
+    result; raises PlanningError when a solve fails or the check finds a violation."""
+    timings = {}
     t0 = time.perf_counter()
-    if guess is None:
-        guess = initial_guess(problem)
+    if start is None:
+        start = initial_guess(problem)
     timings["guess"] = time.perf_counter() - t0
     p = scenario.planner
     tol = check_tolerance(problem, p.tolerance)
-    start, include = guess, {}
-    for round_ in range(max_rounds):
-        t1 = time.perf_counter()
-        pairs = separation_pairs(problem, start, include=include)
-        tr = build_program(problem, pairs=pairs)
-        tr.set_initial_guess(start)
-        solver, opts = solver_options(scenario, options)
-        t2 = time.perf_counter()
-        result = solver.Solve(tr.prog, None, opts)
-        t3 = time.perf_counter()
-        cps = tr.control_points(result)
-        report = check_plan(problem, cps, p.dense_samples, tol)
-        t4 = time.perf_counter()
-        timings["build"] += t2 - t1
-        timings["solve"] += t3 - t2
-        timings["check"] += t4 - t3
-        if report.margins["separation"] >= -tol or round_ == max_rounds - 1:
-            break
-        # Add every pair-segment that comes near in the returned point; solve again from it.
-        for i, j, segs in separation_pairs(problem, cps, window=0.5 * SEPARATION_WINDOW):
-            include.setdefault((i, j), set()).update(segs)
-        for i, j, segs in pairs:
-            include.setdefault((i, j), set()).update(segs)
-        start = cps
-    timings["total"] = time.perf_counter() - t0
-    timings["rounds"] = round_ + 1
+    solve = _cluster_solver(problem, scenario, options, progress)
+    t1 = time.perf_counter()
+    cps, log = plan_by_clusters(problem, start, solve, tol)
+    t2 = time.perf_counter()
+    report = check_plan(problem, cps, p.dense_samples, tol)
+    t3 = time.perf_counter()
+    timings.update(solve=t2 - t1, check=t3 - t2, total=t3 - t0,
+                   clusters=float(len(log)),
+                   largest_cluster=float(max(len(c.vehicles) for c in log)))
     report.timings = timings
-    name = p.solver
-    status, iterations = _status(result, name)
-    report.iterations = iterations
-    label = "IPOPT" if name == "ipopt" else "SNOPT"
-    if not result.is_success() or not report.feasible:
+    report.iterations = int(sum(max(c.iterations, 0) for c in log))
+    report.clusters = [{"vehicles": [problem.names[i] for i in c.vehicles],
+                        "fixed": [problem.names[i] for i in c.fixed],
+                        "pair_segments": c.pair_segments, "iterations": c.iterations,
+                        "status": c.status, "seconds": c.seconds} for c in log]
+    # A restoration solve (some vehicles fixed) may stop short: the joint solve after it
+    # is the one that must succeed.
+    failed = [c for c in log if not c.fixed and c.status not in SUCCESS[p.solver]]
+    label = SOLVER_LABELS[p.solver]
+    if failed or not report.feasible:
         what = describe_violations(report) or "none (the check passes)"
-        head = (f"{label} failed (status {status})" if not result.is_success()
-                else f"{label} returned {status} but the dense-sampling check fails")
+        if failed:
+            c = failed[-1]
+            names = "+".join(problem.names[i] for i in c.vehicles)
+            head = f"{label} failed on {names} (status {c.status})"
+        else:
+            head = f"{label} converged but the dense-sampling check fails"
         raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
-    ts = [t.intercept.time for t in problem.tasks]
+    status = "; ".join(sorted({c.status for c in log}))
     return Plan(control_points=cps, segment_breaks=problem.breaks.copy(), t_f=problem.t_f,
-                intercept_times=np.array(ts),
+                intercept_times=np.array([t.intercept.time for t in problem.tasks]),
                 intercept_headings=np.array([t.intercept.heading for t in problem.tasks]),
                 target_at_intercepts=np.array([t.intercept.target for t in problem.tasks]),
                 v_min=problem.limits.v_min, v_max=problem.limits.v_max,
                 omega_max=problem.limits.omega_max, d_safe=problem.d_safe,
-                epsilon=problem.epsilon, solve_seconds=timings["solve"], solver=name,
+                epsilon=problem.epsilon, solve_seconds=timings["solve"], solver=p.solver,
                 solver_status=status, report=report)
 
 
-def plan(scenario: Scenario, options=None) -> Plan:
+def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Plan:
     """Solves Problem 1 for ``scenario`` and returns the checked Plan.
+
+    ``warm_start``: a Plan of a nearby scenario (same fleet size, segments and degree) to
+    start from instead of the initial guess (see :func:`~drake_mon.planning.warm.warm_start`).
+    ``progress``: True reports on stderr once the plan has run for 2 s; a
+    :class:`Progress`, or False. ``options`` adds IPOPT/SNOPT solver options.
 
     Raises ScenarioError for a scenario the planner cannot take (an empty speed range with the
     pace margin, an unreachable intercept) and PlanningError when no feasible plan was found.
-    ``options`` adds solver options (see :func:`solver_options`).
     """
+    from drake_mon.planning.warm import adapt_plan
+
     t0 = time.perf_counter()
     problem = build_problem(scenario)
+    start = None if warm_start is None else adapt_plan(problem, warm_start)
     t1 = time.perf_counter()
-    result = solve_problem(problem, scenario, options=options)
+    if progress is True:
+        progress = Progress()
+    result = solve_problem(problem, scenario, start=start, options=options,
+                           progress=progress or None)
     result.report.timings["problem"] = t1 - t0
     result.report.timings["total"] += t1 - t0
+    result.report.timings["warm_start"] = float(warm_start is not None)
     return result

@@ -1,0 +1,147 @@
+"""Solve what decouples apart: vehicles couple only through separation (Eq. 1), and only
+where they come near each other.
+
+:func:`plan_by_clusters` plans every vehicle alone first, samples every pair densely, and
+couples only the pairs that come closer than the program's separation bound: the vehicles
+joined by such pairs form a cluster, which is re-solved together with separation rows on the
+pair-segments where its pairs come within a window of the bound, starting from the current
+trajectories. Rounds repeat until no pair violates the bound (a re-solved cluster may come near
+a vehicle outside it; the two clusters then merge). The work grows like the number of vehicles
+plus the number of close pairs, not like the number of pairs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from drake_mon.planning.check import sample_fleet
+from drake_mon.planning.problem import PlanningProblem
+
+SEPARATION_WINDOW = 20.0
+"""A coupled pair gets separation rows on every segment where its sampled distance is below
+the program's bound plus this [m] (rows near activity; the rounds add any that were missed)."""
+
+SAMPLES_PER_SEGMENT = 40
+"""Samples per segment of the pair check between rounds (the final check samples ≥ 10⁴ per
+vehicle)."""
+
+COUPLING_MARGIN = 0.0
+"""Pairs whose sampled distance is below the program's bound plus this [m] are coupled: a
+re-solved cluster moves its vehicles, and pairs just outside the bound would otherwise often
+need another round with a larger cluster."""
+
+MAX_ROUNDS = 8
+
+
+@dataclasses.dataclass
+class ClusterSolve:
+    """One solve of one cluster: which vehicles, how many separation pair-segments, and what
+    the solver reported."""
+
+    vehicles: tuple
+    pair_segments: int
+    iterations: int
+    status: str
+    seconds: float
+    fixed: tuple = ()
+    """Vehicles held fixed in this solve (the restoration pass before a joint solve)."""
+
+
+def pair_distances(problem: PlanningProblem, control_points: np.ndarray) -> np.ndarray:
+    """Smallest sampled distance (n, n, S) [m] of every pair on every segment (∞ on the
+    diagonal)."""
+    S = problem.segments
+    _, p, _, _ = sample_fleet(problem, control_points, SAMPLES_PER_SEGMENT * S)
+    p = p.reshape(problem.n, S, -1, 2)
+    d = np.full((problem.n, problem.n, S), np.inf)
+    for i in range(problem.n):
+        if i + 1 < problem.n:
+            dij = np.linalg.norm(p[i][None] - p[i + 1:], axis=-1).min(axis=-1)  # (n−i−1, S)
+            d[i, i + 1:] = dij
+            d[i + 1:, i] = dij
+    return d
+
+
+def _components(n: int, edges) -> list:
+    """Connected components (sorted tuples) of the graph on range(n) with ``edges``."""
+    parent = list(range(n))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for i, j in edges:
+        parent[find(i)] = find(j)
+    groups = {}
+    for a in range(n):
+        groups.setdefault(find(a), []).append(a)
+    return [tuple(g) for g in groups.values()]
+
+
+def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float):
+    """The fleet's control points from ``start`` (n, S, N+1, 2).
+
+    ``solve(vehicles, pairs, control_points, fixed)`` solves Problem 1 for the cluster
+    ``vehicles`` with separation rows on ``pairs`` [(i, j, segments)] from the current control
+    points, the vehicles ``fixed`` held where they are, and returns (control points of the
+    whole fleet with the cluster's replaced, iterations, status). Returns (control points,
+    [ClusterSolve]).
+    """
+    import time
+
+    cps = np.array(start, float)
+    bound = problem.d_safe + problem.separation_margin
+    log = []
+
+    def run(vehicles, pairs, fixed=()):
+        t0 = time.perf_counter()
+        nonlocal cps
+        cps, iterations, status = solve(list(vehicles), pairs, cps, tuple(fixed))
+        log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
+                                status, time.perf_counter() - t0, tuple(fixed)))
+
+    def restore(cluster, pairs):
+        """Each vehicle of the cluster in turn, planned around the others as they are: a
+        start that meets every pair's rows for the joint solve (which then only improves the
+        cost: the separation rows it linearizes are inner approximations)."""
+        for v in cluster:
+            own = [(i, j, s) for i, j, s in pairs if v in (i, j)]
+            others = sorted({i if j == v else j for i, j, _ in own})
+            if own:
+                run((v,), own, fixed=others)
+
+    for i in range(problem.n):
+        run((i,), [])
+    coupled = {}  # (i, j) -> segments with separation rows
+    for _ in range(MAX_ROUNDS):
+        d = pair_distances(problem, cps)
+        closest = d.min(axis=2)
+        if not (closest < bound - tolerance).any():
+            break
+        changed = set()
+        for i in range(problem.n):
+            for j in range(i + 1, problem.n):
+                if closest[i, j] >= bound + COUPLING_MARGIN and (i, j) not in coupled:
+                    continue
+                segs = coupled.setdefault((i, j), set())
+                near = set(np.flatnonzero(d[i, j] < bound + SEPARATION_WINDOW).tolist())
+                if not near <= segs:
+                    segs |= near
+                    changed.update((i, j))
+        resolved = 0
+        for cluster in _components(problem.n, coupled):
+            if len(cluster) < 2 or not changed.intersection(cluster):
+                continue
+            resolved += 1
+            members = set(cluster)
+            pairs = [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
+                     if i in members and j in members]
+            restore(cluster, pairs)
+            run(cluster, pairs)
+        if not resolved:  # nothing new to couple: the solver could not separate them
+            break
+    return cps, log

@@ -1,0 +1,49 @@
+"""Warm starts: a plan of a nearby scenario as the planner's start.
+
+A replan after a small change (a campaign point, a notebook edit) starts from the nearest
+stored plan instead of the initial guess. :func:`adapt_plan` makes a stored plan a start for the
+new problem: each vehicle's control points, moved by least squares onto the new problem's
+linear constraints (boundary poses, headings, continuity, the intercept position exactly);
+a vehicle whose moved curve breaks a heading row or lies elsewhere (another fleet size, grid or
+degree) starts from the initial guess instead.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_mon.planning import linear
+from drake_mon.planning.guess import initial_guess
+from drake_mon.planning.problem import PlanningProblem
+
+
+def adapt_plan(problem: PlanningProblem, plan) -> np.ndarray:
+    """Start control points (n, S, N+1, 2) for ``problem`` from ``plan`` (a Plan)."""
+    shape = (problem.n, problem.segments, problem.degree + 1, 2)
+    cold = None
+    out = np.empty(shape)
+    same_grid = (plan.control_points.shape == shape
+                 and np.allclose(plan.segment_breaks, problem.breaks))
+    for i, task in enumerate(problem.tasks):
+        z = None
+        if same_grid:
+            z = _project(problem, task, plan.control_points[i].reshape(-1))
+        if z is None:
+            if cold is None:
+                cold = initial_guess(problem)
+            out[i] = cold[i]
+        else:
+            out[i] = z.reshape(shape[1:])
+    return out
+
+
+def _project(problem: PlanningProblem, task, z0: np.ndarray):
+    """argmin ‖z − z0‖ subject to the vehicle's linear equalities (intercept exact); None when
+    the result breaks a heading inequality (a heading that turned by more than 90°)."""
+    A_eq, b_eq, A_in, b_in = linear.linear_constraints(problem, task, exact_intercept=True)
+    # z = z0 + A⁺(b − A z0): the least-norm correction.
+    dz = np.linalg.lstsq(A_eq, b_eq - A_eq @ z0, rcond=None)[0]
+    z = z0 + dz
+    if len(b_in) and np.any(A_in @ z < b_in - 1e-9):
+        return None
+    return z
