@@ -45,8 +45,6 @@ class ClusterSolve:
     iterations: int
     status: str
     seconds: float
-    fixed: tuple = ()
-    """Vehicles held fixed in this solve (the restoration pass before a joint solve)."""
 
 
 def pair_distances(problem: PlanningProblem, control_points: np.ndarray) -> np.ndarray:
@@ -85,11 +83,10 @@ def _components(n: int, edges) -> list:
 def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
-    ``solve(vehicles, pairs, control_points, fixed)`` solves Problem 1 for the cluster
-    ``vehicles`` with separation rows on ``pairs`` [(i, j, segments)] from the current control
-    points, the vehicles ``fixed`` held where they are, and returns (control points of the
-    whole fleet with the cluster's replaced, iterations, status). Returns (control points,
-    [ClusterSolve]).
+    ``solve(vehicles, pairs, control_points)`` solves Problem 1 for the cluster ``vehicles``
+    with separation rows on ``pairs`` [(i, j, segments)] from the current control points and
+    returns (control points of the whole fleet with the cluster's replaced, iterations,
+    status). Returns (control points, [ClusterSolve]).
     """
     import time
 
@@ -97,22 +94,12 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
     bound = problem.d_safe + problem.separation_margin
     log = []
 
-    def run(vehicles, pairs, fixed=()):
+    def run(vehicles, pairs):
         t0 = time.perf_counter()
         nonlocal cps
-        cps, iterations, status = solve(list(vehicles), pairs, cps, tuple(fixed))
+        cps, iterations, status = solve(list(vehicles), pairs, cps)
         log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
-                                status, time.perf_counter() - t0, tuple(fixed)))
-
-    def restore(cluster, pairs):
-        """Each vehicle of the cluster in turn, planned around the others as they are: a
-        start that meets every pair's rows for the joint solve (which then only improves the
-        cost: the separation rows it linearizes are inner approximations)."""
-        for v in cluster:
-            own = [(i, j, s) for i, j, s in pairs if v in (i, j)]
-            others = sorted({i if j == v else j for i, j, _ in own})
-            if own:
-                run((v,), own, fixed=others)
+                                status, time.perf_counter() - t0))
 
     for i in range(problem.n):
         run((i,), [])
@@ -140,7 +127,6 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
             members = set(cluster)
             pairs = [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
                      if i in members and j in members]
-            restore(cluster, pairs)
             run(cluster, pairs)
         if not resolved:  # nothing new to couple: the solver could not separate them
             break

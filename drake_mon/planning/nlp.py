@@ -51,10 +51,6 @@ class RowBlock:
     spread: np.ndarray
     """(K,) the typical range of each row's values [row units]: the SQP leaves a row out of a
     subproblem while its slack exceeds a fraction of this (:mod:`.sqp`)."""
-    convex: np.ndarray | None = None
-    """(K,) rows that are Bernstein coefficients of a pointwise-convex quadratic ‖L z(t)‖²
-    (speed², distance²) bounded from below: linearized at any scaled point α z they stay
-    inner approximations (:mod:`.sqp` uses it for points far inside the bound)."""
     scale: float = 1.0
 
     @property
@@ -138,15 +134,10 @@ def segment_indices(problem: PlanningProblem, offset: int, k: int) -> np.ndarray
     return offset + k * V + np.arange(V)
 
 
-def build_row_program(problem: PlanningProblem, vehicles, pairs=(), fixed=None) -> RowProgram:
+def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgram:
     """Problem 1 for the vehicles ``vehicles`` (indices into ``problem.tasks``), with the
-    separation rows of ``pairs``: (i, j, segments) with i, j in ``vehicles``.
-
-    ``fixed``: {vehicle: control points (S, N+1, 2)} of vehicles in ``vehicles`` that are
-    pinned to those trajectories (equalities z = z_fixed, no cost or rows of their own): the
-    others are planned around them."""
+    separation rows of ``pairs``: (i, j, segments) with i, j in ``vehicles``."""
     vehicles = list(vehicles)
-    fixed = fixed or {}
     N, S = problem.degree, problem.segments
     nv = linear.n_vars(problem)
     V = 2 * (N + 1)
@@ -160,12 +151,6 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), fixed=None) 
     for i in vehicles:
         task = problem.tasks[i]
         off = offsets[i]
-        if i in fixed:
-            eq_blocks.append(np.eye(nv))
-            eq_rhs.append(np.asarray(fixed[i], float).reshape(-1))
-            in_blocks.append(np.zeros((0, nv)))
-            in_rhs.append(np.zeros(0))
-            continue
         P = linear.intercept_position_map(problem, task)
         aim_cols = np.flatnonzero(np.abs(P).sum(axis=0))
         aim_seg = int(aim_cols[0] // V)
@@ -202,8 +187,7 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), fixed=None) 
                      lo=np.concatenate([np.full(K, lim.v_min ** 2), np.zeros(2 * K)]),
                      hi=np.concatenate([np.full(K, lim.v_max ** 2), np.full(2 * K, np.inf)]),
                      spread=np.concatenate([np.full(K, lim.v_max ** 2 - lim.v_min ** 2),
-                                            np.full(2 * K, 2.0 * lim.omega_max * lim.v_max ** 2)]),
-                     convex=np.arange(3 * K) < K)]
+                                            np.full(2 * K, 2.0 * lim.omega_max * lim.v_max ** 2)]))]
     pairs = [(i, j, tuple(segs)) for i, j, segs in pairs if segs]
     if pairs:
         sep = separation_forms(problem)
@@ -217,8 +201,7 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), fixed=None) 
         bound = (problem.d_safe + problem.separation_margin) ** 2 * scale
         rows.append(RowBlock(group="separation", H=sep, idx=np.array(idx), labels=labels,
                              lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
-                             spread=np.full(len(sep), bound), convex=np.ones(len(sep), bool),
-                             scale=scale))
+                             spread=np.full(len(sep), bound), scale=scale))
     return RowProgram(
         problem=problem, vehicles=vehicles, n_vars=nv * len(vehicles),
         cost_idx=np.array(cost_idx), cost_Q=np.array(cost_Q), cost_q=np.array(cost_q),

@@ -112,21 +112,17 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
     p = scenario.planner
     label = SOLVER_LABELS[p.solver]
 
-    def solve(vehicles, pairs, cps, fixed=()):
-        program = build_row_program(problem, list(vehicles) + list(fixed), pairs,
-                                    fixed={u: cps[u] for u in fixed})
+    def solve(vehicles, pairs, cps):
+        program = build_row_program(problem, vehicles, pairs)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
         z0 = program.pack(cps)
         if p.solver == "sqp":
             def callback(it, cost, viol, _pred):
                 if progress is not None and progress.due():
                     progress.report(what, it, cost, viol)
-            # A coupled cluster starts where its pairs come too near: its first steps are
-            # kept within a few separation distances (a single vehicle starts unbounded).
-            radius = 2.0 * (problem.d_safe + problem.separation_margin) if pairs else None
             result = solve_sqp(program, z0, SqpOptions(
-                feasibility_tolerance=p.tolerance, max_iterations=p.max_iterations,
-                initial_radius=radius), callback=callback)
+                feasibility_tolerance=p.tolerance, max_iterations=p.max_iterations),
+                callback=callback)
             return program.unpack(result.z, cps.copy()), result.iterations, result.status
         prog, z = build_program(program)
         if progress is not None:
@@ -185,12 +181,9 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     report.timings = timings
     report.iterations = int(sum(max(c.iterations, 0) for c in log))
     report.clusters = [{"vehicles": [problem.names[i] for i in c.vehicles],
-                        "fixed": [problem.names[i] for i in c.fixed],
                         "pair_segments": c.pair_segments, "iterations": c.iterations,
                         "status": c.status, "seconds": c.seconds} for c in log]
-    # A restoration solve (some vehicles fixed) may stop short: the joint solve after it
-    # is the one that must succeed.
-    failed = [c for c in log if not c.fixed and c.status not in SUCCESS[p.solver]]
+    failed = [c for c in log if c.status not in SUCCESS[p.solver]]
     label = SOLVER_LABELS[p.solver]
     if failed or not report.feasible:
         what = describe_violations(report) or "none (the check passes)"

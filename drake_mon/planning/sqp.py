@@ -276,9 +276,6 @@ class _Subproblem:
     def solve(self):
         result = self.solver.Solve(self.prog, None, self.options)
         if not result.is_success():
-            import os
-            if os.environ.get("SQPDEBUG"):
-                print("   QP fail", result.get_solution_result(), result.get_solver_details().status)
             return None
         w = result.GetSolution(self.w)
         self.last_w_step = float(np.abs(w).max(initial=0.0))
@@ -293,36 +290,6 @@ class _Subproblem:
                     yg[mask] += np.asarray(result.GetDualSolution(binding))
             y.append(yg)
         return d, s, y, float(result.get_optimal_cost())
-
-
-MAX_REFERENCE_SCALE = 10.0
-"""Largest scaling α of the linearization point of a convex row (see :func:`_linearize`)."""
-
-
-def _linearize(program: RowProgram, values, jacobians):
-    """The rows as the QP sees them: (values, Jacobians) per group.
-
-    A row that bounds a pointwise-convex quadratic q(z) = ‖L z(t)‖² from below (speed²,
-    distance²) and sits far inside its bound (two vehicles almost on top of each other) is
-    linearized at a scaled point α z rather than at z: q(z + d) ≈ (2α − α²) q(z) + α ∇q(z)·d,
-    α = √(lo / q) (at most MAX_REFERENCE_SCALE), the first-order model at the point where the
-    bound is met along z. The plain linearization asks such a row for a step of about
-    bound²/(2 distance) instead of bound − distance (in one dimension: x² ≥ b² linearized at
-    x₀ ≪ b asks x ≥ (b² + x₀²)/(2x₀)); the QP is a model either way, the step is judged on the
-    rows themselves."""
-    out_v, out_j = [], []
-    for rb, c, J in zip(program.rows, values, jacobians):
-        if rb.convex is None:
-            out_v.append(c)
-            out_j.append(J)
-            continue
-        far = rb.convex[None, :] & (c > 0.0) & (c < rb.lo[None, :])
-        a = np.ones_like(c)
-        a[far] = np.minimum(np.sqrt((rb.lo[None, :] / np.where(far, c, 1.0))[far]),
-                            MAX_REFERENCE_SCALE)
-        out_v.append((2.0 * a - a ** 2) * c)
-        out_j.append(a[:, :, None] * J)
-    return out_v, out_j
 
 
 def _feasible_start(program: RowProgram, z0: np.ndarray):
@@ -374,10 +341,9 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
     for it in range(1, opts.max_iterations + 1):
         qp.update(z, p.cost_gradient(z), hess.blocks(y), rho, radius)
         extra = None
-        lin_vals, lin_jacs = _linearize(p, vals, jacs)
-        for _ in range(6):
+        for _ in range(3):
             qp.select(vals, opts.row_window, extra)
-            qp.set_rows(lin_vals, lin_jacs, shift=None)
+            qp.set_rows(vals, jacs, shift=None)
             t0 = time.perf_counter()
             sol = qp.solve()
             qp_seconds += time.perf_counter() - t0
@@ -386,21 +352,13 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
                 break
             # A row left out must not be violated by the linearized step; if one is, it enters.
             lin = [v + np.einsum("bkv,bv->bk", J, sol[0][rb.idx])
-                   for rb, v, J in zip(p.rows, lin_vals, lin_jacs)]
+                   for rb, v, J in zip(p.rows, vals, jacs)]
             missed = [((l < rb.lo - opts.feasibility_tolerance) & ~m[0])
                       | ((l > rb.hi + opts.feasibility_tolerance) & ~m[1])
                       for l, rb, m in zip(lin, p.rows, qp.masks)]
-            if any(x.any() for x in missed):
-                extra = [x | m[0] | m[1] for x, m in zip(missed, qp.masks)]
-                continue
-            # Steering: while the linearized rows need their slacks and the point is
-            # infeasible, a larger penalty asks the step for more feasibility first.
-            if (float(sol[1].max(initial=0.0)) > opts.feasibility_tolerance
-                    and viol > opts.feasibility_tolerance and rho < RHO_MAX):
-                rho = min(10.0 * rho, RHO_MAX)
-                qp.update(z, p.cost_gradient(z), hess.blocks(y), rho, radius)
-                continue
-            break
+            if not any(x.any() for x in missed):
+                break
+            extra = [x | m[0] | m[1] for x, m in zip(missed, qp.masks)]
         if sol is None:
             failures += 1
             if failures >= 4:
@@ -413,7 +371,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         # The model's value at d = 0: the penalty on the rows as the QP linearized them.
         model0 = rho * sum(float(np.maximum(np.maximum(rb.lo - v, v - rb.hi).max(axis=1)
                                             - opts.feasibility_tolerance, 0.0).sum())
-                           for rb, v in zip(p.rows, lin_vals))
+                           for rb, v in zip(p.rows, vals))
         pred = model0 - model
         step = qp.last_w_step  # the trust region bounds the step's null-space coordinates
         if viol <= opts.feasibility_tolerance and pred <= opts.cost_tolerance * max(1.0, abs(f)):
@@ -422,16 +380,11 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         trial = z + d
         t_vals, t_jacs, t_f, t_viol = evaluate(trial)
         ratio = ((f + rho * viol) - (t_f + rho * t_viol)) / pred if pred > 0 else -1.0
-        import os
-        if os.environ.get("SQPDEBUG"):
-            worst = max(((float(rb.violation(v).max()), rb.labels[int(np.argmax(rb.violation(v)))]) for rb, v in zip(p.rows, vals)))
-            print(f"   worst {worst}")
-            print(f"   it {it} f {f:.5f} viol {viol:.2e} pred {pred:.2e} ratio {ratio:.2f} step {step:.2e} radius {radius:.2e} rho {rho:.1e} smax {s.max(initial=0):.1e} tf {t_f:.5f} tviol {t_viol:.2e}")
         if ratio < 0.1:
             # Second-order correction: the rows' curvature along d, moved into their bounds.
             shift = [tv - v - np.einsum("bkv,bv->bk", J, d[rb.idx])
-                     for rb, tv, v, J in zip(p.rows, t_vals, lin_vals, lin_jacs)]
-            qp.set_rows(lin_vals, lin_jacs, shift)
+                     for rb, tv, v, J in zip(p.rows, t_vals, vals, jacs)]
+            qp.set_rows(vals, jacs, shift)
             t0 = time.perf_counter()
             sol2 = qp.solve()
             qp_seconds += time.perf_counter() - t0
@@ -451,12 +404,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
             needs_slack = float(s.max(initial=0.0)) > opts.feasibility_tolerance
             block_sums = max((float(np.abs(yg).sum(axis=1).max(initial=0.0)) for yg in y),
                              default=0.0)
-            if needs_slack:
-                rho = min(2.0 * rho, RHO_MAX)
-            elif viol <= opts.feasibility_tolerance:  # feasible: ρ need only exceed the y
-                rho = max(1.0, 1.5 * block_sums)
-            else:
-                rho = max(rho, 1.5 * block_sums)
+            rho = min(2.0 * rho, RHO_MAX) if needs_slack else max(rho, 1.5 * block_sums)
             if callback is not None:
                 callback(it, f, viol, pred)
         else:
