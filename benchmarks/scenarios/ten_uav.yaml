@@ -88,7 +88,6 @@ planner:               # (chosen)
   segments: 10
   elevation: 2
   epsilon: 0.5         # m: inside a small sensor footprint
-  solver: ipopt
 network:
   rate: 10.0           # (chosen) Hz
   topology: schedule

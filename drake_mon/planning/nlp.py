@@ -52,6 +52,11 @@ class RowBlock:
     """(K,) the typical range of each row's values [row units]: the SQP leaves a row out of a
     subproblem while its slack exceeds a fraction of this (:mod:`.sqp`)."""
     scale: float = 1.0
+    curvature: bool = True
+    """Whether the rows' curvature enters the SQP's Hessian. False for the separation rows:
+    they bound ‖p_i − p_j‖² (pointwise convex) from below, so their term −y ∇²g of the
+    Lagrangian is negative semidefinite for y ≥ 0 and its PSD projection is zero; leaving
+    their pair-blocks out of the Hessian keeps the vehicles' blocks apart in the QP."""
 
     @property
     def blocks(self) -> int:
@@ -201,7 +206,8 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgra
         bound = (problem.d_safe + problem.separation_margin) ** 2 * scale
         rows.append(RowBlock(group="separation", H=sep, idx=np.array(idx), labels=labels,
                              lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
-                             spread=np.full(len(sep), bound), scale=scale))
+                             spread=np.full(len(sep), bound), scale=scale,
+                             curvature=False))
     return RowProgram(
         problem=problem, vehicles=vehicles, n_vars=nv * len(vehicles),
         cost_idx=np.array(cost_idx), cost_Q=np.array(cost_Q), cost_q=np.array(cost_q),

@@ -111,6 +111,7 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
     """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`."""
     p = scenario.planner
     label = SOLVER_LABELS[p.solver]
+    dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
 
     def solve(vehicles, pairs, cps):
         program = build_row_program(problem, vehicles, pairs)
@@ -120,9 +121,16 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
             def callback(it, cost, viol, _pred):
                 if progress is not None and progress.due():
                     progress.report(what, it, cost, viol)
+            y0 = None
+            if all(i in dynamics_multipliers for i in vehicles):
+                y0 = [np.concatenate([dynamics_multipliers[i] for i in vehicles])]
+                y0 += [np.zeros((rb.blocks, len(rb.H))) for rb in program.rows[1:]]
             result = solve_sqp(program, z0, SqpOptions(
                 feasibility_tolerance=p.tolerance, max_iterations=p.max_iterations),
-                callback=callback)
+                callback=callback, multipliers=y0)
+            S = problem.segments
+            for a, i in enumerate(vehicles):
+                dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
             return program.unpack(result.z, cps.copy()), result.iterations, result.status
         prog, z = build_program(program)
         if progress is not None:

@@ -62,10 +62,10 @@ class SqpOptions:
 
     feasibility_tolerance: float = 1e-6
     """Largest row violation of a converged point, in the rows' units."""
-    cost_tolerance: float = 1e-6
+    cost_tolerance: float = 1e-4
     """Converged when the model predicts a decrease below this fraction of max(1, |f|)."""
     max_iterations: int = 300
-    row_window: float = 0.25
+    row_window: float = 0.1
     """A row enters a subproblem while its slack is below this fraction of its spread (or when
     the step would violate it): rows far from their bounds stay out of the QPs."""
     initial_radius: float | None = None
@@ -105,7 +105,8 @@ class _Hessians:
             return keys[key]
 
         self.cost_slot = np.array([slot(ix) for ix in program.cost_idx])
-        self.row_slot = [np.array([slot(ix) for ix in rb.idx]) for rb in program.rows]
+        self.row_slot = [np.array([slot(ix) for ix in rb.idx]) if rb.curvature else None
+                         for rb in program.rows]
         self.program = program
         dims = sorted({len(ix) for ix in self.idx})
         # Slots grouped by dimension, so that each group is one batched eigendecomposition.
@@ -129,7 +130,8 @@ class _Hessians:
 
         add(self.cost_slot, p.cost_Q)
         for rb, slots, y in zip(p.rows, self.row_slot, multipliers):
-            add(slots, -rb.hessians(y))
+            if slots is not None:
+                add(slots, -rb.hessians(y))
         out = []
         for dim, members in self.groups:
             w, U = np.linalg.eigh(mats[dim])
@@ -310,11 +312,13 @@ def _feasible_start(program: RowProgram, z0: np.ndarray):
 
 
 def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = None,
-              callback=None) -> SqpResult:
+              callback=None, multipliers=None) -> SqpResult:
     """Solves ``program`` from z0 (see the module docstring).
 
-    ``callback(iteration, cost, violation, predicted_decrease)``, when given, is called after
-    every accepted step (progress reports).
+    ``multipliers``: initial row multipliers, one (B, K) array per row group (default zero),
+    e.g. those of an earlier solve of the same vehicles: the first subproblems then already
+    have the Lagrangian's curvature. ``callback(iteration, cost, violation,
+    predicted_decrease)``, when given, is called after every accepted step (progress reports).
     """
     opts = options or SqpOptions()
     p = program
@@ -334,7 +338,8 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         return list(vals), list(jacs), p.cost(x), viol
 
     vals, jacs, f, viol = evaluate(z)
-    y = [np.zeros((rb.blocks, len(rb.H))) for rb in p.rows]
+    y = ([np.zeros((rb.blocks, len(rb.H))) for rb in p.rows] if multipliers is None
+         else [np.asarray(m, float).copy() for m in multipliers])
     qp_seconds, qp_solves, failures, rejected = 0.0, 0, 0, 0
     status = "iteration limit"
     it = 0
