@@ -81,7 +81,6 @@ planner:               # (chosen) intercepts every 30 s fall on the breaks of 5 
   segments: 5
   elevation: 2
   epsilon: 0.5         # m
-  solver: snopt        # (chosen) SNOPT ~20 s here, IPOPT ~55 s (benchmarks/RESULTS.md)
 network:
   rate: 10.0           # (chosen) Hz
   topology: schedule

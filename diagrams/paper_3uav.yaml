@@ -87,8 +87,8 @@ planner:               # (chosen)
   segments: 6
   elevation: 4
   epsilon: 0.5         # m: inside a small sensor footprint
-  solver: snopt        # (chosen) SNOPT plans this in ~1.5 s, IPOPT (the package default,
-                       # L-BFGS without Hessian in Drake) in ~30 s: benchmarks/RESULTS.md
+  # solver: the default (exact-Hessian SQP on Clarabel) plans this in ~0.2 s;
+  # benchmarks/RESULTS.md compares IPOPT and SNOPT
 network:
   rate: 10.0           # (chosen) Hz
   topology: schedule

@@ -82,9 +82,8 @@ target:
 planner:               # (chosen) the intercepts every 35 s fall on the breaks of 4 segments
   degree: 7
   segments: 4
-  elevation: 2         # (chosen) as in diagrams/five_uav_two_leaders.yaml: SNOPT plans this in ~3 s
+  elevation: 2         # (chosen) as in diagrams/five_uav_two_leaders.yaml
   epsilon: 0.5         # m
-  solver: snopt        # (chosen) SNOPT, as the other shipped scenarios
 network:
   rate: 10.0           # (chosen) Hz
   topology: schedule

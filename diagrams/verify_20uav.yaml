@@ -134,7 +134,6 @@ planner:               # (chosen)
   segments: 6
   elevation: 4
   epsilon: 0.5         # m: inside a small sensor footprint
-  solver: ipopt
 tracker:               # (chosen) Kanayama gains
   k_x: 0.5
   k_y: 0.05

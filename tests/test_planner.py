@@ -159,7 +159,7 @@ def test_solver_failure_names_the_violated_groups():
     with pytest.raises(PlanningError) as info:
         plan(scenario)
     msg = str(info.value)
-    assert msg.startswith("planner: IPOPT failed (status")
+    assert msg.startswith("planner: IPOPT failed on uav1 (status")
     assert "violated at the returned point" in msg
 
 

@@ -51,6 +51,15 @@ SNOPT_OPTIONS = {}
 
 SOLVER_LABELS = {"sqp": "SQP", "ipopt": "IPOPT", "snopt": "SNOPT"}
 
+SQP_COST_TOLERANCE = 0.1
+"""The SQP stops when its model predicts a decrease below this × ``planner.optimality_
+tolerance`` × the cost (1e-4 by default; measured: the paper plan's cost then agrees with a
+1e-6 stop to 1e-5)."""
+
+SQP_MAX_ITERATIONS = 500
+"""Iterations of one SQP solve at most (``planner.max_iterations`` caps it further); an SQP
+iteration costs a QP, IPOPT's and SNOPT's limits count far cheaper iterations."""
+
 PROGRESS_AFTER = 2.0
 """Seconds after which a plan reports its progress on stderr (at most once a second)."""
 
@@ -126,7 +135,9 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 y0 = [np.concatenate([dynamics_multipliers[i] for i in vehicles])]
                 y0 += [np.zeros((rb.blocks, len(rb.H))) for rb in program.rows[1:]]
             result = solve_sqp(program, z0, SqpOptions(
-                feasibility_tolerance=p.tolerance, max_iterations=p.max_iterations),
+                feasibility_tolerance=p.tolerance,
+                cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
+                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS)),
                 callback=callback, multipliers=y0)
             S = problem.segments
             for a, i in enumerate(vehicles):
@@ -179,7 +190,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     tol = check_tolerance(problem, p.tolerance)
     solve = _cluster_solver(problem, scenario, options, progress)
     t1 = time.perf_counter()
-    cps, log = plan_by_clusters(problem, start, solve, tol)
+    cps, log = plan_by_clusters(problem, start, solve, tol,
+                                succeeded=lambda status: status in SUCCESS[p.solver])
     t2 = time.perf_counter()
     report = check_plan(problem, cps, p.dense_samples, tol)
     t3 = time.perf_counter()
