@@ -1,14 +1,24 @@
-"""Planner benchmark (not part of the test suite): Problem 1 for the paper, the 5-UAV and the
-10-UAV scenario, with Drake + IPOPT, Drake + SNOPT, and the same transcription written with
-CasADi Opti + IPOPT (exact Hessian, and L-BFGS like Drake's), from the same initial guess.
+"""Planner benchmark (not part of the test suite): Problem 1 for the paper, the 5-, 10- and
+20-UAV scenarios with drake_mon's three solver paths and a CasADi + IPOPT exact-Hessian peer.
 
-    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_planner.py [--runs 5] [--markdown]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_planner.py [--runs 3] [--scenarios ...]
 
-Each (scenario, method) runs in a fresh subprocess, so that its peak resident memory
-(``resource.getrusage``, the C++ solvers included) and its tracemalloc peak (Python only) are
-its own. Times are wall-clock medians over the runs: "total" is ``plan(scenario)`` end to end
-(guess, build, solve, dense check) for Drake and build + solve for CasADi; "solve" is the
-solver call alone.
+Methods, each run in a fresh subprocess (a warm process: imports and one small plan first, so
+that the figure is ``plan()`` itself):
+
+- ``drake_sqp``: ``plan(scenario)``, the default path (exact-Hessian SQP on Clarabel, cluster
+  decomposition); ``drake_ipopt`` and ``drake_snopt``: the same with ``planner.solver`` set.
+  "total" is ``plan()`` end to end (guess, solves, dense check); "solver" the time inside the
+  QP solver (SQP) or the NLP solver calls.
+- ``casadi_ipopt``: the same rows, bounds, cost and initial guess as one CasADi program for
+  the whole fleet (separation rows on the pair-segments that come within 20 m in the guess,
+  like the old planner), each row group one SX function mapped over its blocks in an MX
+  graph, sparse linear rows, ``nlpsol`` with ``expand``, IPOPT with the exact Hessian. Reported twice: "total" is building the
+  graph + solving (what a CasADi user waits), "solver" is IPOPT's own wall time including its
+  function evaluations (``t_wall_total`` of the solver stats).
+
+Figures are medians over the runs; "cost" is Σ_i ∫‖p̈_i‖² dt [m²/s³] of the returned plan, and
+"vs best" its ratio to the lowest cost any method found on the instance.
 """
 
 from __future__ import annotations
@@ -27,111 +37,127 @@ SCENARIOS = {
     "paper_3uav": ROOT / "diagrams/paper_3uav.yaml",
     "five_uav": ROOT / "diagrams/five_uav_two_leaders.yaml",
     "ten_uav": ROOT / "benchmarks/scenarios/ten_uav.yaml",
+    "twenty_uav": ROOT / "benchmarks/scenarios/twenty_uav.yaml",
 }
-METHODS = ("drake_ipopt", "drake_snopt", "casadi_ipopt", "casadi_ipopt_lbfgs")
+METHODS = ("drake_sqp", "drake_ipopt", "drake_snopt", "casadi_ipopt")
 
 
-def casadi_plan(scenario, hessian="exact"):
-    """The same transcription in CasADi Opti (same variables, rows, bounds, cost, guess)."""
+def acceleration_cost(problem, control_points) -> float:
+    from drake_mon.planning import linear
+    Q = linear.acceleration_cost(problem)
+    return float(sum(c.reshape(-1) @ Q @ c.reshape(-1) for c in control_points))
+
+
+def casadi_plan(scenario):
+    """The fleet's program (:func:`drake_mon.planning.nlp.build_row_program`) in CasADi SX."""
     import casadi as ca
     import numpy as np
 
-    from drake_mon.planning import linear
+    from drake_mon.planning.check import check_plan
+    from drake_mon.planning.clusters import pair_distances
     from drake_mon.planning.guess import initial_guess
-    from drake_mon.planning.planner import separation_pairs
+    from drake_mon.planning.nlp import build_row_program
+    from drake_mon.planning.planner import check_tolerance
     from drake_mon.planning.problem import build_problem
-    from drake_mon.planning.transcription import (
-        INTERCEPT_MARGIN, SEPARATION_SCALE_LENGTH, separation_forms, speed_turn_forms)
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     problem = build_problem(scenario)
     guess = initial_guess(problem)
-    N, S = problem.degree, problem.segments
-    V = 2 * (N + 1)
-    lim = problem.limits
-    opti = ca.Opti()
-    X = [opti.variable(linear.n_vars(problem)) for _ in range(problem.n)]
-    dyn = speed_turn_forms(problem)
-    K = dyn.shape[0] // 3
-    lb = np.concatenate([np.full(K, lim.v_min ** 2), np.zeros(2 * K)])
-    ub = np.concatenate([np.full(K, lim.v_max ** 2), np.full(2 * K, np.inf)])
-    Q = linear.acceleration_cost(problem)
-    cost = 0
-    for i, task in enumerate(problem.tasks):
-        x = X[i]
-        cost += ca.bilin(ca.DM(Q), x, x)
-        A_eq, b_eq, A_in, lb_in = linear.linear_constraints(problem, task)
-        opti.subject_to(ca.mtimes(ca.DM(A_eq), x) == ca.DM(b_eq))
-        opti.subject_to(ca.mtimes(ca.DM(A_in), x) >= ca.DM(lb_in))
-        P = linear.intercept_position_map(problem, task)
-        eps = problem.intercept_aim * problem.epsilon * (1 - INTERCEPT_MARGIN)
-        opti.subject_to(ca.sumsqr(ca.mtimes(ca.DM(P), x) - ca.DM(task.intercept.target))
-                        <= eps ** 2)
-        for k in range(S):
-            z = x[k * V:(k + 1) * V]
-            rows = ca.vertcat(*[ca.bilin(ca.DM(H), z, z) for H in dyn])
-            opti.subject_to(opti.bounded(ca.DM(lb), rows, ca.DM(ub)))
-        opti.set_initial(x, guess[i].reshape(-1))
-    sep = separation_forms(problem) / SEPARATION_SCALE_LENGTH ** 2
-    d2 = problem.d_safe ** 2 / SEPARATION_SCALE_LENGTH ** 2
-    for i, j, segs in separation_pairs(problem, guess):
-        for k in segs:
-            z = ca.vertcat(X[i][k * V:(k + 1) * V], X[j][k * V:(k + 1) * V])
-            rows = ca.vertcat(*[ca.bilin(ca.DM(H), z, z) for H in sep])
-            opti.subject_to(rows >= d2)
-    opti.minimize(cost)
+    d = pair_distances(problem, guess)
+    bound = problem.d_safe + problem.separation_margin
+    pairs = [(i, j, tuple(np.flatnonzero(d[i, j] < bound + 20.0).tolist()))
+             for i in range(problem.n) for j in range(i + 1, problem.n)]
+    prog = build_row_program(problem, range(problem.n), pairs)
+    # Measured on the paper scenario (build, IPOPT): MX with mapped SX blocks and expand
+    # 7.3 s, 0.64 s; plain SX 7.3 s, 0.69 s; MX without expand 3.1 s, 8.7 s.
+    z = ca.MX.sym("z", prog.n_vars)
+
+    def sparse_dm(A):
+        A = A.tocsc()
+        return ca.DM(ca.Sparsity(A.shape[0], A.shape[1], A.indptr.tolist(),
+                                 A.indices.tolist()), A.data)
+
+    V = prog.cost_idx.shape[1]
+    x, Qv, qv = ca.SX.sym("x", V), ca.SX.sym("Q", V * V), ca.SX.sym("q", V)
+    block_cost = ca.Function("cost", [x, Qv, qv], [
+        0.5 * ca.dot(x, ca.mtimes(ca.reshape(Qv, V, V), x)) + ca.dot(qv, x)])
+    Zc = ca.horzcat(*[z[ix.tolist()] for ix in prog.cost_idx])
+    cost = ca.sum2(block_cost.map(len(prog.cost_idx))(
+        Zc, ca.DM(prog.cost_Q.reshape(len(prog.cost_idx), -1).T), ca.DM(prog.cost_q.T)))
+    cost += prog.cost_constant
+    g = [ca.mtimes(sparse_dm(prog.A_eq), z), ca.mtimes(sparse_dm(prog.A_in), z)]
+    lbg = [prog.b_eq, prog.b_in]
+    ubg = [prog.b_eq, np.full(len(prog.b_in), np.inf)]
+    for ball in prog.balls:
+        r = ca.mtimes(ca.DM(ball.P), z[ball.cols.tolist()]) - ca.DM(ball.center)
+        g.append(ca.sumsqr(r))
+        lbg.append([-np.inf])
+        ubg.append([ball.radius ** 2])
+    for rb in prog.rows:
+        x = ca.SX.sym("x", rb.idx.shape[1])
+        H = ca.DM(rb.scale * rb.H.reshape(len(rb.H), -1))
+        rows = ca.Function(rb.group, [x], [ca.mtimes(H, ca.vec(ca.mtimes(x, x.T)))])
+        X = ca.horzcat(*[z[ix.tolist()] for ix in rb.idx])
+        g.append(ca.vec(rows.map(rb.blocks)(X)))
+        lbg.append(np.tile(rb.lo, rb.blocks))
+        ubg.append(np.tile(rb.hi, rb.blocks))
     p = scenario.planner
-    ipopt = {"print_level": 0, "sb": "yes", "tol": p.optimality_tolerance,
-             "constr_viol_tol": p.tolerance, "max_iter": p.max_iterations,
-             "mu_strategy": "monotone", "mu_init": 1e-2}
-    if hessian != "exact":
-        ipopt.update(hessian_approximation="limited-memory",
-                     limited_memory_max_history=p.ipopt_memory)
-    opti.solver("ipopt", {"print_time": False}, ipopt)
+    solver = ca.nlpsol("planner", "ipopt", {"x": z, "f": cost, "g": ca.vertcat(*g)},
+                       {"expand": True, "print_time": False, "record_time": True,
+                        "ipopt": {"print_level": 0, "sb": "yes", "tol": p.optimality_tolerance,
+                                  "constr_viol_tol": p.tolerance, "max_iter": p.max_iterations,
+                                  "mu_strategy": "monotone", "mu_init": 1e-2}})
     t1 = time.perf_counter()
-    sol = opti.solve()
+    sol = solver(x0=prog.pack(guess), lbg=np.concatenate([np.ravel(v) for v in lbg]),
+                 ubg=np.concatenate([np.ravel(v) for v in ubg]))
     t2 = time.perf_counter()
-    stats = sol.stats()
-    return {"total": t2 - t0, "solve": t2 - t1, "iterations": stats.get("iter_count", -1),
-            "status": stats.get("return_status", ""), "cost": float(sol.value(cost))}
+    stats = solver.stats()
+    cps = prog.unpack(np.asarray(sol["x"]).ravel(), guess.copy())
+    report = check_plan(problem, cps, p.dense_samples, check_tolerance(problem, p.tolerance))
+    return {"total": t2 - t0, "cpu": time.process_time() - c0, "build": t1 - t0,
+            "solve": t2 - t1,
+            "solver": float(stats.get("t_wall_total", t2 - t1)),
+            "iterations": int(stats.get("iter_count", -1)),
+            "status": stats.get("return_status", ""), "cost": acceleration_cost(problem, cps),
+            "feasible": bool(report.feasible), "min_separation": report.min_separation}
 
 
 def run_one(name: str, method: str) -> dict:
     import resource
-    import tracemalloc
 
     from drake_mon.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS[name])
-    tracemalloc.start()
     if method.startswith("drake"):
         from drake_mon.planning import plan
-        scenario.planner.solver = method.split("_")[1]
-        t0 = time.perf_counter()
-        result = plan(scenario)
-        total = time.perf_counter() - t0
-        import numpy as np
-        from drake_mon.planning import linear
         from drake_mon.planning.problem import build_problem
-        Q = linear.acceleration_cost(build_problem(scenario))
-        cost = float(sum(c.reshape(-1) @ Q @ c.reshape(-1) for c in result.control_points))
-        out = {"total": total, "solve": result.report.timings["solve"],
-               "rounds": result.report.timings.get("rounds", 1),
-               "status": result.solver_status, "cost": cost,
-               "min_separation": result.report.min_separation}
+        scenario.planner.solver = method.split("_")[1]
+        warm = load_scenario(SCENARIOS["paper_3uav"])  # a warm process: imports, caches
+        warm.planner.solver = scenario.planner.solver
+        plan(warm, progress=False)
+        c0, t0 = time.process_time(), time.perf_counter()
+        result = plan(scenario, progress=False)
+        total, cpu = time.perf_counter() - t0, time.process_time() - c0
+        r = result.report
+        out = {"total": total, "cpu": cpu, "solver": r.timings["solver"],
+               "guess": r.timings["guess"],
+               "check": r.timings["check"], "clusters": len(r.clusters),
+               "largest_cluster": int(r.timings["largest_cluster"]),
+               "iterations": r.iterations, "status": result.solver_status,
+               "cost": acceleration_cost(build_problem(scenario), result.control_points),
+               "feasible": bool(r.feasible), "min_separation": r.min_separation}
     else:
-        out = casadi_plan(scenario, "exact" if method == "casadi_ipopt" else "lbfgs")
-    _, peak = tracemalloc.get_traced_memory()
-    out["tracemalloc_peak_mb"] = peak / 2 ** 20
+        out = casadi_plan(scenario)
     out["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser()
-    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--scenarios", nargs="*", default=list(SCENARIOS))
     ap.add_argument("--methods", nargs="*", default=list(METHODS))
+    ap.add_argument("--timeout", type=float, default=900.0, help="seconds per run")
     ap.add_argument("--one", nargs=2, metavar=("SCENARIO", "METHOD"), help=argparse.SUPPRESS)
     ap.add_argument("--json", default=str(ROOT / "benchmarks/planner_results.json"))
     args = ap.parse_args(argv)
@@ -144,45 +170,60 @@ def main(argv=None):
         for method in args.methods:
             runs = []
             for r in range(args.runs):
-                proc = subprocess.run([sys.executable, __file__, "--one", name, method],
-                                      capture_output=True, text=True, env=env)
+                try:
+                    proc = subprocess.run([sys.executable, __file__, "--one", name, method],
+                                          capture_output=True, text=True, env=env,
+                                          timeout=args.timeout)
+                except subprocess.TimeoutExpired:
+                    runs.append({"error": f"no result in {args.timeout:.0f} s"})
+                    print(name, method, "run", r, runs[-1]["error"], flush=True)
+                    break
                 if proc.returncode != 0:
-                    runs.append({"error": proc.stderr.strip().splitlines()[-1:]})
+                    runs.append({"error": (proc.stderr.strip().splitlines() or ["?"])[-1]})
                     print(name, method, "run", r, "failed:", runs[-1]["error"], flush=True)
                     break
                 runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
                 print(name, method, "run", r, json.dumps(runs[-1]), flush=True)
             ok = [x for x in runs if "error" not in x]
+
+            def med(key):
+                vals = [x[key] for x in ok if key in x]
+                return statistics.median(vals) if vals else None
             results[(name, method)] = {
-                "runs": len(ok),
-                "total": statistics.median(x["total"] for x in ok) if ok else None,
-                "solve": statistics.median(x["solve"] for x in ok) if ok else None,
-                "maxrss_mb": max(x["maxrss_mb"] for x in ok) if ok else None,
-                "tracemalloc_peak_mb": max(x["tracemalloc_peak_mb"] for x in ok) if ok else None,
-                "cost": ok[-1]["cost"] if ok else None,
-                "status": ok[-1]["status"] if ok else str(runs[-1].get("error")),
-                "iterations": ok[-1].get("iterations") if ok else None,
-            }
+                "runs": len(ok), "total": med("total"), "cpu": med("cpu"), "solver": med("solver"),
+                "build": med("build"), "cost": ok[-1]["cost"] if ok else None,
+                "feasible": all(x["feasible"] for x in ok) if ok else None,
+                "maxrss_mb": max((x["maxrss_mb"] for x in ok), default=None),
+                "status": ok[-1]["status"] if ok else runs[-1].get("error"),
+                "clusters": ok[-1].get("clusters") if ok else None,
+                "largest_cluster": ok[-1].get("largest_cluster") if ok else None}
     Path(args.json).write_text(json.dumps({f"{k[0]}/{k[1]}": v for k, v in results.items()},
                                           indent=2) + "\n")
     print(markdown(results, args.scenarios, args.methods))
 
 
 def markdown(results, scenarios, methods) -> str:
-    def f(x, fmt="{:.2f}"):
+    def f(x, fmt="{:.3f}"):
         return "—" if x is None else fmt.format(x)
-    lines = ["| scenario | method | runs | median total [s] | median solve [s] | "
-             "total / CasADi | peak RSS [MB] | Python peak [MB] | cost | status |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | method | runs | total [s] | CPU [s] | solver [s] | total / peer solver | "
+             "cost | vs best | clusters (largest) | peak RSS [MB] | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in scenarios:
-        ref = results.get((name, "casadi_ipopt"), {}).get("total")
+        peer = results.get((name, "casadi_ipopt"), {}).get("solver")
+        costs = [results[(name, m)]["cost"] for m in methods
+                 if results[(name, m)]["cost"] is not None and results[(name, m)]["feasible"]]
+        best = min(costs) if costs else None
         for method in methods:
             r = results[(name, method)]
-            ratio = (r["total"] / ref) if (ref and r["total"]) else None
-            lines.append(f"| {name} | {method} | {r['runs']} | {f(r['total'], '{:.3f}')} | "
-                         f"{f(r['solve'], '{:.3f}')} | {f(ratio)}× | {f(r['maxrss_mb'], '{:.0f}')} | "
-                         f"{f(r['tracemalloc_peak_mb'], '{:.1f}')} | {f(r['cost'], '{:.3f}')} | "
-                         f"{r['status']} |")
+            ratio = r["total"] / peer if (peer and r["total"]) else None
+            rel = r["cost"] / best if (best and r["cost"] is not None) else None
+            cl = ("—" if r["clusters"] is None
+                  else f"{r['clusters']} ({r['largest_cluster']})")
+            lines.append(
+                f"| {name} | {method} | {r['runs']} | {f(r['total'])} | {f(r['cpu'])} | "
+                f"{f(r['solver'])} | "
+                f"{f(ratio, '{:.2f}')}× | {f(r['cost'], '{:.4f}')} | {f(rel, '{:.4f}')} | {cl} | "
+                f"{f(r['maxrss_mb'], '{:.0f}')} | {r['status']} |")
     return "\n".join(lines)
 
 

@@ -46,6 +46,8 @@ class ClusterSolve:
     iterations: int
     status: str
     seconds: float
+    pairs: tuple = ()
+    """The (i, j, segments) with separation rows in this solve."""
 
 
 def pair_distances(problem: PlanningProblem, control_points: np.ndarray) -> np.ndarray:
@@ -86,14 +88,16 @@ class _Failed(Exception):
 
 
 def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float,
-                     succeeded=lambda status: True):
+                     succeeded=lambda status: True, pairs=()):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
     ``solve(vehicles, pairs, control_points)`` solves Problem 1 for the cluster ``vehicles``
     with separation rows on ``pairs`` [(i, j, segments)] from the current control points and
     returns (control points of the whole fleet with the cluster's replaced, iterations,
     status). The rounds stop at the first solve whose status ``succeeded`` rejects (the log's
-    last entry). Returns (control points, [ClusterSolve]).
+    last entry). ``pairs`` [(i, j, segments)] are coupled from the first solve on (a warm
+    start passes those of the plan it starts from). Returns (control points,
+    [ClusterSolve]).
     """
     cps = np.array(start, float)
     bound = problem.d_safe + problem.separation_margin
@@ -104,22 +108,25 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
         nonlocal cps
         cps, iterations, status = solve(list(vehicles), pairs, cps)
         log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
-                                status, time.perf_counter() - t0))
+                                status, time.perf_counter() - t0, tuple(pairs)))
         if not succeeded(status):
             raise _Failed
 
+    coupled = {(min(i, j), max(i, j)): set(segs) for i, j, segs in pairs}
     try:
-        _rounds(problem, run, lambda: cps, bound, tolerance)
+        _rounds(problem, run, lambda: cps, bound, tolerance, coupled)
     except _Failed:
         pass
     return cps, log
 
 
-def _rounds(problem, run, current, bound, tolerance):
-    """Each vehicle alone, then the rounds of coupling (module docstring)."""
-    for i in range(problem.n):
-        run((i,), [])
-    coupled = {}  # (i, j) -> segments with separation rows
+def _rounds(problem, run, current, bound, tolerance, coupled):
+    """The clusters of ``coupled`` (each vehicle alone when there are none), then the rounds
+    of coupling (module docstring)."""
+    for cluster in _components(problem.n, coupled):
+        members = set(cluster)
+        run(cluster, [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
+                      if i in members and j in members])
     for _ in range(MAX_ROUNDS):
         d = pair_distances(problem, current())
         closest = d.min(axis=2)

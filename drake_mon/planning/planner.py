@@ -116,8 +116,11 @@ class Progress:
               f"worst row violation {violation:.1e}", file=self.stream, flush=True)
 
 
-def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress):
-    """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`."""
+def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress,
+                    timings):
+    """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`; adds the
+    seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
+    ``timings["solver"]``."""
     p = scenario.planner
     label = SOLVER_LABELS[p.solver]
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
@@ -139,6 +142,7 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
                 max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS)),
                 callback=callback, multipliers=y0)
+            timings["solver"] += result.qp_seconds
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
@@ -155,7 +159,9 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                     progress.report(what, count[0], program.cost(x), worst)
             prog.AddVisualizationCallback(visualize, z)
         solver, opts = solver_options(scenario, options)
+        t0 = time.perf_counter()
         result = solver.Solve(prog, z0, opts)
+        timings["solver"] += time.perf_counter() - t0
         return (program.unpack(result.GetSolution(z), cps.copy()), -1,
                 _status(result, p.solver))
 
@@ -178,20 +184,22 @@ SUCCESS = {"sqp": ("converged",), "ipopt": ("Success", "Solved To Acceptable Lev
 
 
 def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
-                  progress=None) -> Plan:
+                  progress=None, pairs=()) -> Plan:
     """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
-    result; raises PlanningError when a solve fails or the check finds a violation."""
-    timings = {}
+    result; raises PlanningError when a solve fails or the check finds a violation.
+    ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts)."""
+    timings = {"solver": 0.0}
     t0 = time.perf_counter()
     if start is None:
         start = initial_guess(problem)
     timings["guess"] = time.perf_counter() - t0
     p = scenario.planner
     tol = check_tolerance(problem, p.tolerance)
-    solve = _cluster_solver(problem, scenario, options, progress)
+    solve = _cluster_solver(problem, scenario, options, progress, timings)
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
-                                succeeded=lambda status: status in SUCCESS[p.solver])
+                                succeeded=lambda status: status in SUCCESS[p.solver],
+                                pairs=pairs)
     t2 = time.perf_counter()
     report = check_plan(problem, cps, p.dense_samples, tol)
     t3 = time.perf_counter()
@@ -201,6 +209,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     report.timings = timings
     report.iterations = int(sum(max(c.iterations, 0) for c in log))
     report.clusters = [{"vehicles": [problem.names[i] for i in c.vehicles],
+                        "pairs": [[problem.names[i], problem.names[j], [int(k) for k in s]]
+                                  for i, j, s in c.pairs],
                         "pair_segments": c.pair_segments, "iterations": c.iterations,
                         "status": c.status, "seconds": c.seconds} for c in log]
     failed = [c for c in log if c.status not in SUCCESS[p.solver]]
@@ -236,16 +246,18 @@ def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Pl
     Raises ScenarioError for a scenario the planner cannot take (an empty speed range with the
     pace margin, an unreachable intercept) and PlanningError when no feasible plan was found.
     """
-    from drake_mon.planning.warm import adapt_plan
+    from drake_mon.planning.warm import adapt_plan, coupled_pairs
 
     t0 = time.perf_counter()
     problem = build_problem(scenario)
-    start = None if warm_start is None else adapt_plan(problem, warm_start)
+    start, pairs = None, ()
+    if warm_start is not None:
+        start, pairs = adapt_plan(problem, warm_start), coupled_pairs(problem, warm_start)
     t1 = time.perf_counter()
     if progress is True:
         progress = Progress()
     result = solve_problem(problem, scenario, start=start, options=options,
-                           progress=progress or None)
+                           progress=progress or None, pairs=pairs)
     result.report.timings["problem"] = t1 - t0
     result.report.timings["total"] += t1 - t0
     result.report.timings["warm_start"] = float(warm_start is not None)

@@ -3,9 +3,12 @@
 A replan after a small change (a campaign point, a notebook edit) starts from the nearest
 stored plan instead of the initial guess. :func:`adapt_plan` makes a stored plan a start for the
 new problem: each vehicle's control points, moved by least squares onto the new problem's
-linear constraints (boundary poses, headings, continuity, the intercept position exactly);
-a vehicle whose moved curve breaks a heading row or lies elsewhere (another fleet size, grid or
-degree) starts from the initial guess instead.
+linear equalities (boundary poses, headings, continuity; the intercept ball is left to the
+solver, so an unchanged vehicle keeps its curve); a vehicle whose moved curve breaks a heading
+row or lies elsewhere (another fleet size, grid or degree) starts from the initial guess
+instead. :func:`coupled_pairs` hands the planner the
+pairs the stored plan kept apart with separation rows, so that they are coupled from the first
+solve instead of being planned apart and re-coupled.
 """
 
 from __future__ import annotations
@@ -38,12 +41,26 @@ def adapt_plan(problem: PlanningProblem, plan) -> np.ndarray:
 
 
 def _project(problem: PlanningProblem, task, z0: np.ndarray):
-    """argmin ‖z − z0‖ subject to the vehicle's linear equalities (intercept exact); None when
+    """argmin ‖z − z0‖ subject to the vehicle's linear equalities; None when
     the result breaks a heading inequality (a heading that turned by more than 90°)."""
-    A_eq, b_eq, A_in, b_in = linear.linear_constraints(problem, task, exact_intercept=True)
+    A_eq, b_eq, A_in, b_in = linear.linear_constraints(problem, task)
     # z = z0 + A⁺(b − A z0): the least-norm correction.
     dz = np.linalg.lstsq(A_eq, b_eq - A_eq @ z0, rcond=None)[0]
     z = z0 + dz
     if len(b_in) and np.any(A_in @ z < b_in - 1e-9):
         return None
     return z
+
+
+def coupled_pairs(problem: PlanningProblem, plan) -> list:
+    """The (i, j, segments) of ``plan``'s report that had separation rows, for the vehicles
+    of ``problem`` with the same names (others are left out)."""
+    index = {name: i for i, name in enumerate(problem.names)}
+    out = {}
+    for cluster in plan.report.clusters:
+        for a, b, segs in cluster.get("pairs", []):
+            if a in index and b in index:
+                key = tuple(sorted((index[a], index[b])))
+                out.setdefault(key, set()).update(int(k) for k in segs
+                                                  if 0 <= int(k) < problem.segments)
+    return [(i, j, tuple(sorted(s))) for (i, j), s in sorted(out.items()) if s]
