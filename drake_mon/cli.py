@@ -95,14 +95,16 @@ def _load_scenario(path):
     return load_scenario(path)
 
 
-def _plan_for(scenario, plan_path):
-    """(plan, planned): the plan of ``--plan`` (checked against the scenario) or a new one."""
+def _plan_for(scenario, plan_path, warm_start=None):
+    """(plan, planned): the plan of ``--plan`` (checked against the scenario) or a new one
+    (from the plan file ``warm_start`` when given)."""
     from drake_mon.planning import load_plan, plan
 
     if plan_path:
         return load_plan(plan_path, scenario=scenario), False
+    start = None if warm_start is None else load_plan(warm_start)
     with stage("planning", PLANNING_SUSPECTS):
-        return plan(scenario), True
+        return plan(scenario, warm_start=start), True
 
 
 def _simulate(scenario, the_plan, **kwargs):
@@ -117,7 +119,7 @@ def _cmd_plan(args):
 
     check_output_dir(args.output)
     scenario = _load_scenario(args.scenario)
-    result, _ = _plan_for(scenario, None)
+    result, _ = _plan_for(scenario, None, warm_start=args.warm_start)
     save_plan(result, scenario, args.output)
     r = result.report
     print(f"planned {result.n} vehicles in {result.solve_seconds:.3f} s "
@@ -216,6 +218,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
     p.add_argument("scenario", help="scenario YAML file")
     p.add_argument("-o", "--output", required=True, help="output directory")
+    p.add_argument("--warm-start", metavar="PLAN", help="start from this plan.npz (a plan of a "
+                   "nearby scenario) instead of the initial guess")
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("run", help="plan (unless --plan), simulate, write mission files and figures")

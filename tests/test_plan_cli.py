@@ -106,3 +106,20 @@ def test_plan_writes_npz_and_json(tmp_path, capsys):
     meta = json.loads((out / "plan.json").read_text())
     assert meta["solver"] == "ipopt" and meta["report"]["feasible"]
     assert meta["scenario"]["name"] == "small"
+
+
+def test_plan_with_a_warm_start(tmp_path):
+    """`drake-mon plan --warm-start` starts from a stored plan and writes the same plan."""
+    import json
+    import subprocess
+    import sys
+    cold, warm = tmp_path / "cold", tmp_path / "warm"
+    for out, extra in ((cold, []), (warm, ["--warm-start", str(tmp_path / "cold" / "plan.npz")])):
+        proc = subprocess.run([sys.executable, "-m", "drake_mon.cli", "plan",
+                               "diagrams/paper_3uav.yaml", "-o", str(out), *extra],
+                              capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+    a, b = (json.loads((d / "plan.json").read_text())["report"] for d in (cold, warm))
+    assert b["feasible"] and b["timings"]["warm_start"] == 1.0
+    assert b["iterations"] < a["iterations"]
+    assert [c["vehicles"] for c in b["clusters"]][0] == ["uav1", "uav2"]

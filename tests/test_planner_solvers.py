@@ -178,3 +178,24 @@ def test_infeasible_instance_names_the_vehicle_and_the_group(solver):
     assert re.match(rf"planner: {label} failed on uav\d", msg), msg
     assert re.search(r"violated at the returned point: .*(turn_rate|speed_min|speed_max)"
                      r" \(uav\d", msg), msg
+
+
+def test_campaign_points_start_from_the_nearest_cached_plan(paper_plans, tmp_path):
+    """A campaign point that changes a planning field is planned from the cached plan nearest
+    to it: the one whose curves pass nearest its required poses."""
+    import types
+
+    from drake_mon.campaign import runner
+    from drake_mon.planning import save_plan
+
+    scenario, cold = paper_plans["sqp"]
+    data = scenario_to_dict(scenario)
+    far = scenario_to_dict(scenario)
+    far["vehicles"][0]["initial_position"] = [-40.0, 30.0]
+    far_plan = plan(scenario_from_dict(far), progress=False)
+    save_plan(cold, scenario, tmp_path / "plans" / "near")
+    save_plan(far_plan, scenario_from_dict(far), tmp_path / "plans" / "far")
+    data["vehicles"][1]["intercept_heading"] = float(cold.intercept_headings[1]) + 0.05
+    warm = runner._warm_starts({"k": data}, types.SimpleNamespace(plans=tmp_path / "plans"))
+    np.testing.assert_array_equal(warm["k"]["arrays"]["control_points"], cold.control_points)
+    assert warm["k"]["report"]["clusters"] == cold.report.clusters

@@ -395,7 +395,8 @@ def _obtain_plans(fixed_plan, todo, keys, folder, pool):
         return plans
     print(f"drake-mon: planning {len(needed)} distinct plan(s) for {len(todo)} runs",
           file=sys.stderr)
-    futures = {pool.executor.submit(plan_task, {"scenario": s}): key
+    warm = _warm_starts(needed, folder)
+    futures = {pool.executor.submit(plan_task, {"scenario": s, "warm_start": warm.get(key)}): key
                for key, s in needed.items()}
     for future in cf.as_completed(futures):
         key = futures[future]
@@ -416,6 +417,28 @@ def _obtain_plans(fixed_plan, todo, keys, folder, pool):
     if pool.recreatable and getattr(pool.executor, "_broken", False):
         pool.recreate()
     return plans
+
+
+def _warm_starts(needed: dict, folder) -> dict:
+    """key -> {"arrays", "report"} of the cached plan nearest to each scenario to plan
+    (``planning.warm.nearest_plan``): a campaign point that changes a planning field starts
+    from the plan of the nearest point already planned."""
+    from drake_mon.planning.problem import build_problem
+    from drake_mon.planning.warm import nearest_plan
+    from drake_mon.scenario import scenario_from_dict
+
+    cached = [load_plan(f) for f in sorted(folder.plans.glob("*/plan.npz"))]
+    if not cached:
+        return {}
+    out = {}
+    for key, s in needed.items():
+        try:
+            best = nearest_plan(build_problem(scenario_from_dict(s)), cached)
+        except Exception:  # noqa: BLE001 - the planning task reports the scenario's error
+            continue
+        if best is not None:
+            out[key] = {"arrays": best.arrays(), "report": best.report.to_dict()}
+    return out
 
 
 def _save_plan(p, result, scenario: dict, out_dir: Path):

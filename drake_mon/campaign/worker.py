@@ -47,14 +47,19 @@ def _error(e: BaseException) -> dict:
 
 
 def plan_task(task: dict) -> dict:
-    """``{"scenario": dict}`` -> ``{"status": "ok", "arrays", "solver", "solver_status",
-    "report"}`` from ``drake_mon.planning.plan`` (or an error record)."""
+    """``{"scenario": dict, "warm_start": {"arrays", "report"} or None}`` -> ``{"status":
+    "ok", "arrays", "solver", "solver_status", "report"}`` from ``drake_mon.planning.plan``
+    (or an error record)."""
     start, cpu_start = time.perf_counter(), time.process_time()
     _pin()
     try:
         from drake_mon.planning import plan
+        from drake_mon.planning.plan import Plan, PlanReport
         from drake_mon.scenario import scenario_from_dict
-        result = plan(scenario_from_dict(task["scenario"]))
+        warm = task.get("warm_start")
+        warm = None if warm is None else Plan.from_arrays(
+            warm["arrays"], report=PlanReport.from_dict(warm["report"]))
+        result = plan(scenario_from_dict(task["scenario"]), warm_start=warm, progress=False)
         out = {"status": "ok", "arrays": result.arrays(), "solver": result.solver,
                "solver_status": result.solver_status, "report": result.report.to_dict()}
     except Exception as e:  # noqa: BLE001 - recorded for every run of this plan

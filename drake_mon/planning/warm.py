@@ -64,3 +64,31 @@ def coupled_pairs(problem: PlanningProblem, plan) -> list:
                 out.setdefault(key, set()).update(int(k) for k in segs
                                                   if 0 <= int(k) < problem.segments)
     return [(i, j, tuple(sorted(s))) for (i, j), s in sorted(out.items()) if s]
+
+
+def distance(problem: PlanningProblem, plan) -> float:
+    """How far ``plan`` is from solving ``problem`` [m]: the largest distance between a
+    required position of the problem (start, intercept target, final) and the plan's curve at
+    that time; ∞ for another fleet size, segment grid or degree."""
+    shape = (problem.n, problem.segments, problem.degree + 1, 2)
+    if plan.control_points.shape != shape or not np.allclose(plan.segment_breaks,
+                                                             problem.breaks):
+        return np.inf
+    worst = 0.0
+    for i, task in enumerate(problem.tasks):
+        for t, p, _ in task.waypoints(problem.t_f):
+            if p is not None:
+                q = plan.evaluate([t], vehicles=[i])[0, 0]
+                worst = max(worst, float(np.linalg.norm(q - p)))
+    return worst
+
+
+def nearest_plan(problem: PlanningProblem, plans):
+    """The plan of ``plans`` nearest to ``problem`` (:func:`distance`), or None when none
+    fits its grid."""
+    best, best_d = None, np.inf
+    for p in plans:
+        d = distance(problem, p)
+        if d < best_d:
+            best, best_d = p, d
+    return best
