@@ -2,9 +2,13 @@
 
 Modules: :mod:`.problem` (the numbers of Problem 1, limits with the pace margin, reachability
 pre-check), :mod:`.dubins` and :mod:`.guess` (the initial guess), :mod:`.linear` (the linear
-constraints and the cost as matrices), :mod:`.transcription` (the MathematicalProgram),
-:mod:`.check` (dense-sampling check, PlanReport), :mod:`.planner` (solve), :mod:`.io` (files),
-:mod:`.plan` (the Plan).
+constraints, the cost and the null-space basis as matrices), :mod:`.forms` (the nonlinear rows
+as quadratic forms), :mod:`.nlp` (a cluster's program as one row description),
+:mod:`.sqp` (the default solver: exact-Hessian SQP on Clarabel), :mod:`.transcription` (the
+same program as a MathematicalProgram for IPOPT and SNOPT), :mod:`.clusters` (solve what
+decouples apart), :mod:`.warm` (warm starts), :mod:`.check` (dense-sampling check,
+PlanReport), :mod:`.planner` (plan), :mod:`.io` (files), :mod:`.plan` (the Plan),
+:mod:`.reference` (an optimizer-free plan for tests and benchmarks).
 """
 
 from drake_mon.planning.io import load_plan, save_plan
