@@ -277,8 +277,9 @@ class PlannerConfig:
     """Plan with the limits shrunk so that the plan stays flyable at any pace γ̇ allowed by (4):
     v ∈ [v_min/(1−γ̇_max), v_max/(1+γ̇_max)], |ω| ≤ ω_max/(1+γ̇_max)."""
 
-    solver: str = "ipopt"
-    """"ipopt" (default) or "snopt"."""
+    solver: str = "sqp"
+    """"sqp" (default: exact-Hessian SQP on Drake's Clarabel), "ipopt" or "snopt" (Drake's
+    IpoptSolver and SnoptSolver, both quasi-Newton); see ``drake_mon.planning.planner``."""
 
     max_iterations: int = 3000
     """Solver iteration limit."""
@@ -311,7 +312,7 @@ class PlannerConfig:
         f.number("intercept_aim", gt=0, le=1)
         f.number("intercept_weight", ge=0, le=1e9, unit="1/s³")
         f.number("separation_margin", ge=0, le=MAX_LENGTH, unit="m")
-        f.one_of("solver", ("ipopt", "snopt"))
+        f.one_of("solver", ("sqp", "ipopt", "snopt"))
         f.integer("max_iterations", ge=1, le=10 ** 6)
         f.number("tolerance", gt=0, le=1)
         f.number("optimality_tolerance", gt=0, le=1)
