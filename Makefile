@@ -5,11 +5,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= out/paper_3uav
 
-.PHONY: demo test bench clean venv system-deps
+.PHONY: demo test bench mutation clean venv system-deps
 
 # Debian packages the test suite uses: Graphviz (diagram pictures), Chromium and its driver
 # (the offline replay seen in a real browser). Installed when missing and apt-get is usable
-# (root, as on CI); elsewhere the tests that need them say so and skip.
+# (root, as on CI); elsewhere the tests that need them say so and skip. On CI (DRAKE_MON_CI
+# set, as .ci/run does) a package that cannot be installed fails the target instead.
 APT_PACKAGES := graphviz
 system-deps:
 	@bash tests/install_chromium.sh
@@ -19,6 +20,8 @@ system-deps:
 	      || echo "warning: could not install $(APT_PACKAGES)"; \
 	  else echo "warning: $(APT_PACKAGES) missing and apt-get unavailable"; fi; \
 	fi
+	@if [ -n "$${DRAKE_MON_CI:-}" ] && [ "$${DRAKE_MON_CI}" != 0 ] && ! command -v dot >/dev/null 2>&1; then \
+	  echo "error: DRAKE_MON_CI is set and Graphviz 'dot' is missing" >&2; exit 1; fi
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
