@@ -87,12 +87,29 @@ def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinat
     assert all(x["miss_distance"] > 3 * paper_plan.epsilon for x in later)
     assert later[-1]["miss_distance"] > 10 * paper_plan.epsilon
     for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
-        assert without["miss_distance"] > 4 * with_["miss_distance"]
         assert without["time"] > with_["time"] + 1.0
         # The timing error: at the instant γ_i = iΔ the target is well ahead; the closest
         # approach (the UAV passing near the target later) would hide most of it.
         assert without["outcome"] == "missed"
         assert without["miss_distance"] > without["closest_approach"]["distance"] + 0.5
+
+
+def test_without_coordination_the_miss_is_how_far_the_target_ran_ahead(uncoordinated, paper):
+    """Flying the nominal timing γ_i = t, UAV i is over the target's nominal position
+    p_t(iΔ) at t = iΔ (within its tracking error and aim), while the target, sped up by 15 %
+    with a smoothstep ramp over [70, 100] s (which covers half the ramp's extra distance), has
+    run ahead along the road to s(t) = t + 0.15·15 + 0.15·(t − 100) for t ≥ 100 s: 2.25 m at
+    100 s and 9.75 m at 150 s, the chord along the road's bends computed from the path."""
+    from drake_mon.path import TargetPath
+
+    _, m = uncoordinated
+    road = TargetPath(paper.target.path)
+    for x, t in zip(m["intercepts"], (50.0, 100.0, 150.0)):
+        ahead = 0.0 if t <= 70.0 else 0.15 * 15.0 + 0.15 * (t - 100.0)
+        expected = float(np.linalg.norm(np.asarray(road.position(t + ahead))
+                                        - np.asarray(road.position(t))))
+        assert x["time"] == pytest.approx(t, abs=0.06)
+        assert x["miss_distance"] == pytest.approx(expected, abs=0.1), (t, expected)
 
 
 def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
