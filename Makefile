@@ -35,6 +35,10 @@ $(VENV)/.installed-test: $(VENV)/.installed
 	$(BIN)/python -m pip install -e ".[test]"
 	touch $@
 
+$(VENV)/.installed-mutation: $(VENV)/.installed-test
+	$(BIN)/python -m pip install -e ".[mutation]"
+	touch $@
+
 $(VENV)/.installed-bench: $(VENV)/.installed
 	$(BIN)/python -m pip install -e ".[bench,campaign]"
 	touch $@
@@ -50,6 +54,13 @@ test: $(VENV)/.installed-test system-deps
 
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_planner.py
+
+# Mutation testing (mutmut) of the laws, the planner's rows and check, the metrics and
+# Theorem 1, each module group against its own fast tests: out/mutation/results.json and a
+# table of scores and survivors (benchmarks/MUTATION.md). Not part of `make test`: about an
+# hour on two cores. GROUPS="check systems" runs some of the groups.
+mutation: $(VENV)/.installed-mutation
+	$(BIN)/python benchmarks/mutation.py $(GROUPS)
 
 clean:
 	rm -rf $(VENV) out

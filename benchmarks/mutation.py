@@ -31,7 +31,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "out" / "mutation"
+OUT = Path(os.environ.get("MUTATION_OUT", ROOT / "out" / "mutation")).resolve()
+"""The scratch folders and results (``MUTATION_OUT`` to run two sets of groups side by side)."""
 
 GROUPS = {
     # The program rows of Problem 1: the quadratic forms, the row program, the linear rows and
@@ -154,7 +155,7 @@ def run_group(name: str, group: dict, only=None, children: int = 1, tests_from=N
     return {"group": name, "mutate": group["mutate"],
             "tests": _existing_tests(group["tests"], work), "tests_from": tests_from,
             "returncode": done.returncode, "wall_s": round(wall, 1), "cpu_s": round(cpu, 1),
-            "counts": counts, "statuses": statuses, "log": str(log.relative_to(ROOT))}
+            "counts": counts, "statuses": statuses, "log": str(log)}
 
 
 def score(counts: dict) -> float:
@@ -169,7 +170,8 @@ def main(argv=None) -> int:
     ap.add_argument("--list", action="store_true", help="print the groups and exit")
     ap.add_argument("--only", type=Path, help="a file of mutant names: run only those")
     ap.add_argument("--children", type=int, default=1, help="mutmut worker processes")
-    ap.add_argument("--results", type=Path, default=OUT / "results.json")
+    ap.add_argument("--results", type=Path, default=None,
+                    help="results file (default: OUT/results.json)")
     ap.add_argument("--tests-from", metavar="REV",
                     help="use the tests/ of this git revision (e.g. the score before new tests)")
     args = ap.parse_args(argv)
@@ -183,6 +185,7 @@ def main(argv=None) -> int:
         print(f"error: unknown group(s) {unknown}; known: {list(GROUPS)}", file=sys.stderr)
         return 2
     only = set(args.only.read_text().split()) if args.only else None
+    args.results = args.results or OUT / "results.json"
     OUT.mkdir(parents=True, exist_ok=True)
     results = json.loads(args.results.read_text()) if args.results.is_file() else {}
     for name in names:
