@@ -1,0 +1,154 @@
+"""Theorem 1's constants (drake_mon/analysis/theorem1.py) written out by hand from Appendix B
+and the module's discrepancy notes, at a set of gains where (32) is feasible (the proof's own
+gains at b = 40) and where it is not (the paper's gains): every closed-form constant, both
+conditions and their reasons, the bound (21) and the choice of T. The SDP's answer (δ, c̄₃, β)
+is the input of the closed forms; the SDP itself is tested in test_analysis.py."""
+
+import math
+
+import numpy as np
+import pytest
+
+from drake_mon.analysis.error_dynamics import paper_coordinates
+from drake_mon.analysis.theorem1 import (appendix_b_gains, best_T, bound_21,
+                                         condition_20_for_no_gains, theorem1,
+                                         theorem1_for_scenario)
+
+N, N_L, MU, T = 3, 1, 1.0, 0.5
+BOUNDS = dict(gamma_dot_max=0.3, gamma_ddot_max=0.1, gamma_dot_d_max=0.25,
+              gamma_ddot_d_max=0.1)
+
+
+def _gamma_bar(a, b, n, mu, T):
+    r = a / b * n
+    return r * mu / (1 + r * T) ** 2
+
+
+@pytest.fixture(scope="module")
+def feasible():
+    g = appendix_b_gains(N, 40.0, MU, T)
+    return g, theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=0.02, **BOUNDS)
+
+
+def test_the_proofs_gains():
+    g = appendix_b_gains(N, 40.0, MU, T)
+    a = 40.0 / 3
+    assert g["a"] == pytest.approx(a) and g["b"] == 40.0
+    assert g["k"] == pytest.approx(_gamma_bar(a, 40.0, 3, MU, T) / (4 * 40.0 * 3))
+
+
+def test_closed_form_constants_by_hand(feasible):
+    g, th = feasible
+    a, b, k = g["a"], g["b"], g["k"]
+    assert th.lmi_32_feasible
+    gb = _gamma_bar(a, b, N, MU, T)
+    assert th.gamma_bar_lambda == pytest.approx(gb, rel=1e-12)
+    assert th.gamma_bar_lambda_as_printed == pytest.approx(gb / T, rel=1e-12)
+    c3, beta, delta = th.lmi.c3, th.lmi.beta, th.lmi.delta
+    assert (th.c3, th.c4, th.beta, th.delta) == (c3, c3, beta, delta)
+    lam = delta * gb
+    assert th.lambda_tc == pytest.approx(lam, rel=1e-9)
+    assert th.delta_max == pytest.approx(N_L / N / (4 * b))
+    assert th.lambda_tc_bound == pytest.approx(N_L / N / (4 * b) * gb)
+    c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
+    c2 = c3 / (2 * gb)
+    a2k2 = a ** 2 / k ** 2
+    w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / N_L)
+    eta = beta * math.sqrt(N) + 2 * a2k2 * (N / N_L) * math.sqrt(N - N_L)
+    eta_printed = beta * math.sqrt(N) + 2 * a2k2 * (N_L / N) * math.sqrt(N - N_L)
+    S = paper_coordinates(N, [0], a, b, k)
+    nS, nSi = np.linalg.norm(S, 2), np.linalg.norm(np.linalg.inv(S), 2)
+    kappa1 = nSi * math.sqrt(w_max / w_min) * nS
+    kappa2 = nSi * eta / (2 * lam * w_min)
+    kappa2_printed = nSi * math.sqrt(w_max / w_min) * eta_printed / (2 * gb * w_min)
+    for name, value in [("c1", c1), ("c2", c2), ("w_min", w_min), ("w_max", w_max),
+                        ("eta", eta), ("eta_as_printed", eta_printed), ("norm_S", nS),
+                        ("norm_S_inv", nSi), ("kappa1", kappa1), ("kappa2", kappa2),
+                        ("kappa2_as_printed", kappa2_printed)]:
+        assert getattr(th, name) == pytest.approx(value, rel=1e-9), name
+    # (19) holds (0.25 < 0.3); (20): max(0.02, 0.1) against the smaller of the two bounds.
+    rhs = min((0.3 - 0.25) / (kappa1 + kappa2), 0.1 / (3 * b * kappa1 + 3 * b * kappa2 + 1))
+    assert th.condition_19 and th.condition_20_lhs == 0.1
+    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9)
+    assert not th.condition_20
+    # Its gain-free necessary condition fails: 0.1 ≥ 0.3 − 0.25.
+    assert th.condition_20_necessary == ("(20) fails for every gain: max(‖x_TC(0)‖, γ̈_d,max) "
+                                         "= 0.1 ≥ γ̇_i,max − γ̇_d,max = 0.05 (κ₁ ≥ 1)")
+    assert th.condition_20_impossible
+    assert th.condition_20_reason.startswith(th.condition_20_necessary + "; (20) fails at the "
+                                             "certifying δ: max(‖x_TC(0)‖, γ̈_d,max) = 0.1 is "
+                                             "not below ")
+    s = th.summary()
+    assert s["lmi_32_feasible"] is True and s["condition_20_impossible"] is True
+    assert s["kappa1"] == th.kappa1 and s["lmi"] == th.lmi.summary() and s["n_l"] == N_L
+
+
+def test_condition_20_can_hold_with_small_errors_and_a_slow_desired_pace(feasible):
+    g, _ = feasible
+    # κ₁ ≈ 2.5e6 and κ₂ ≈ 6.4e12 here: (20) asks for errors below 1e-13.
+    loose = dict(gamma_dot_max=0.9, gamma_ddot_max=1e6, gamma_dot_d_max=0.1,
+                 gamma_ddot_d_max=1e-16)
+    th = theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=1e-16, **loose)
+    rhs = min(0.8 / (th.kappa1 + th.kappa2), 1e6 / (3 * 40 * (th.kappa1 + th.kappa2) + 1))
+    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9)
+    assert th.condition_20 and th.condition_20_reason == "" and th.condition_20_necessary == ""
+    assert not th.condition_20_impossible
+    # Just above the bound, it fails (and says so with both numbers).
+    th = theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=1.01 * rhs, **loose)
+    assert not th.condition_20 and th.condition_20_lhs == pytest.approx(1.01 * rhs)
+    assert f"is not below {rhs:.3g}" in th.condition_20_reason
+    # The second necessary bound: γ̈_i,max/(3b + 1) = 0.5/121.
+    th = theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=0.01,
+                  **dict(loose, gamma_ddot_max=0.5))
+    assert th.condition_20_necessary == ("(20) fails for every a, k at b = 40: max(‖x_TC(0)‖, "
+                                         "γ̈_d,max) = 0.01 ≥ γ̈_i,max/(3b + 1) = 0.00413 "
+                                         "(κ₁ ≥ 1, κ₂ > 0)")
+
+
+def test_where_32_is_infeasible_there_are_no_constants():
+    th = theorem1(3, 1, 1.75, 4.25, 0.6, MU, T, x0_norm=0.02, **BOUNDS)
+    assert not th.lmi_32_feasible
+    for name in ("c1", "c2", "c3", "c4", "beta", "delta", "lambda_tc", "w_min", "w_max", "eta",
+                 "kappa1", "kappa2", "kappa2_as_printed", "condition_20_rhs"):
+        assert getattr(th, name) is None, name
+    assert not th.condition_20
+    assert "(32) is infeasible, so there are no κ₁, κ₂: " + th.lmi.reason in \
+        th.condition_20_reason
+    # Still given: the gain-free numbers.
+    assert th.gamma_bar_lambda == pytest.approx(_gamma_bar(1.75, 4.25, 3, MU, T))
+    assert th.delta_max == pytest.approx(1 / 3 / 17.0)
+
+
+def test_condition_19_fails_when_the_desired_pace_may_exceed_the_vehicles():
+    th = theorem1(3, 1, 1.75, 4.25, 0.6, MU, T, x0_norm=0.0,
+                  **dict(BOUNDS, gamma_dot_d_max=0.3))
+    assert not th.condition_19 and th.condition_20_impossible
+    assert th.condition_20_reason.startswith("(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3")
+    assert condition_20_for_no_gains(0.0, 0.3, 0.3, 0.0) == \
+        "(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3"
+    assert condition_20_for_no_gains(0.01, 0.3, 0.25, 0.02) == ""
+    assert condition_20_for_no_gains(0.05, 0.3, 0.25, 0.02).startswith(
+        "(20) fails for every gain: max(‖x_TC(0)‖, γ̈_d,max) = 0.05 ≥ ")
+
+
+def test_bound_21_and_the_best_window():
+    t = np.array([0.0, 1.0, 4.0])
+    np.testing.assert_allclose(bound_21(t, 0.5, 0.1, 2.0, 3.0, 0.25),
+                               2.0 * 0.5 * np.exp(-0.25 * t) + 3.0 * 0.1)
+    # μ(T) = min(1, T/2): γ̄_λ(T) = rμ/(1+rT)² with r = (a/b)n = 1 is largest at T = 1
+    # among the grid (T/2/(1+T)² grows up to T = 1, then decreases).
+    Ts = [0.25, 0.5, 1.0, 2.0, 4.0]
+    T_best, mu, g = best_T(lambda T: min(1.0, T / 2), 1.0, 3.0, 3, Ts)
+    assert (T_best, mu) == (1.0, 0.5) and g == pytest.approx(0.5 / 4)
+    assert best_T(lambda T: 0.0, 1.0, 3.0, 3, Ts) == (None, 0.0, 0.0)
+
+
+def test_for_a_scenario_the_leaders_and_gains_are_the_scenarios():
+    from drake_mon.scenario import load_scenario
+    s = load_scenario("diagrams/five_uav_two_leaders.yaml")
+    th = theorem1_for_scenario(s, MU, T, 0.02)
+    c = s.coordination
+    assert (th.n, th.n_l, th.a, th.b, th.k) == (5, 2, c.a, c.b, c.k)
+    S = paper_coordinates(5, s.leaders, c.a, c.b, c.k)
+    assert th.norm_S == pytest.approx(np.linalg.norm(S, 2), rel=1e-12)
+    assert th.condition_19 == (c.gamma_dot_d_max < c.gamma_dot_max)
