@@ -59,7 +59,8 @@ GROUPS = {
     # The monitor's metrics.
     "metrics": {
         "mutate": ["drake_mon/metrics.py"],
-        "tests": ["tests/test_metrics.py", "tests/test_saturation.py"],
+        "tests": ["tests/test_metrics.py", "tests/test_metrics_by_hand.py",
+                  "tests/test_saturation.py"],
     },
     # Theorem 1's constants and conditions.
     "theorem1": {

@@ -1,0 +1,175 @@
+"""evaluate_mission on a hand-made three-vehicle log whose every figure is known in closed form:
+the coordination error 0.5e^{−t/4}, a pace bump of uav3 to 1.4 over [30, 31) s, uav2 swerving
+to 1 m of uav1 at t = 20 s, one intercept made, one missed by 3 m, one not reached. Each metric
+and each phrase of the verdict is checked against the value computed here."""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from drake_mon import metrics
+from drake_mon.mission_log import MissionLog
+from drake_mon.scenario import load_scenario
+
+LANES = [0.0, 3.0, 10.0]
+
+
+def _log():
+    t = np.arange(0.0, 60.0 + 1e-9, 0.05)
+    K = len(t)
+    E = np.exp(-t / 4)
+    gamma = np.stack([t + 0.3 * E, t - 0.2 * E, t], axis=1)
+    gamma_dot = np.stack([1 - 0.075 * E, 1 + 0.05 * E, np.ones(K)], axis=1)
+    bump = (t >= 30.0 - 1e-9) & (t < 31.0 - 1e-9)
+    gamma_dot[bump, 2] = 1.4
+    chi = np.stack([1.2 + 0.1 * E, np.full(K, 1.2), np.full(K, np.nan)], axis=1)
+    uav = np.zeros((K, 3, 3))
+    uav[:, :, 0] = t[:, None]
+    uav[:, 0, 1] = LANES[0]
+    uav[:, 1, 1] = LANES[1] - 2.0 * np.exp(-((t - 20.0) / 2.0) ** 2)
+    uav[:, 2, 1] = LANES[2]
+    log = MissionLog(t=t, gamma=gamma, gamma_dot=gamma_dot, chi_I=chi,
+                     gamma_dot_d=np.full(K, 1.2), gamma_t=t.copy(), uav_state=uav,
+                     uav_command=np.zeros((K, 3, 2)),
+                     target_position=np.stack([t, np.zeros(K)], axis=1),
+                     graph_times=np.zeros(1), graph_adjacency=(np.ones((3, 3)) - np.eye(3))[None],
+                     leaders=np.array([2]), a=1.75, b=4.25, k=0.6, kp=0.2, ki=0.05, seed=0,
+                     coordination=True)
+    return log, bump
+
+
+def _virtual_target(i, gamma):
+    gamma = np.asarray(gamma, float)
+    return ((gamma, np.full_like(gamma, LANES[i])), (np.ones_like(gamma), 0 * gamma),
+            (0 * gamma, 0 * gamma))
+
+
+PLAN = SimpleNamespace(intercept_times=np.array([20.0, 40.0, 70.0]),
+                       intercept_headings=np.array([0.0, 0.5, 0.0]), epsilon=0.5, t_f=150.0,
+                       virtual_target=_virtual_target)
+
+
+@pytest.fixture(scope="module")
+def evaluated():
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    log, bump = _log()
+    return scenario, log, bump, metrics.evaluate_mission(log, PLAN, scenario)
+
+
+def test_intercepts(evaluated):
+    _, log, _, m = evaluated
+    made, missed, late = m["intercepts"]
+    # uav1: γ = t + 0.3e^{−t/4} reaches 20 just before t = 20, over the target (same lane).
+    assert made["outcome"] == "intercepted" and made["vehicle"] == "uav1"
+    assert made["time"] == pytest.approx(20.0 - 0.3 * math.exp(-5.0), abs=1e-4)
+    assert made["miss_distance"] == pytest.approx(0.0, abs=1e-12)
+    assert made["heading_error"] == pytest.approx(0.0, abs=1e-12)
+    # uav2 passes 3 m beside the target, heading 0 where 0.5 rad was asked.
+    assert missed["outcome"] == "missed" and missed["miss_distance"] == pytest.approx(3.0)
+    assert missed["time"] == pytest.approx(40.0, abs=1e-4)
+    assert missed["heading_error"] == pytest.approx(-0.5)
+    # Its closest approach within ±Δ/4 = 12.5 s: at the window's first sample, where the
+    # swerve towards uav1 (around t = 20 s) has not quite died out.
+    first = log.t[log.t >= missed["time"] - 12.5][0]
+    assert missed["closest_approach"]["distance"] == pytest.approx(
+        3.0 - 2.0 * math.exp(-((first - 20.0) / 2.0) ** 2), abs=1e-12)
+    assert missed["closest_approach"]["time"] == pytest.approx(first)
+    assert late["outcome"] == "not reached" and late["gamma_end"] == pytest.approx(60.0)
+    assert m["intercept_counts"] == {"intercepted": 1, "missed": 1, "not reached": 1}
+    assert m["worst_miss_distance"] == pytest.approx(3.0)
+    assert not m["all_over_flown"]
+    mon = m["requirements"]["monitoring"]
+    assert mon["vehicle"] == "uav2" and mon["time"] == pytest.approx(40.0, abs=1e-4)
+    assert mon["outcomes"] == {"uav1": "intercepted", "uav2": "missed", "uav3": "not reached"}
+
+
+def test_separation(evaluated):
+    _, _, _, m = evaluated
+    assert m["min_separation"] == pytest.approx(1.0, abs=1e-12)
+    assert m["min_separation_time"] == pytest.approx(20.0)
+    assert m["min_separation_pair"] == ["uav1", "uav2"]
+    assert not m["separation_ok"] and m["d_safe"] == 1.5
+    s = m["requirements"]["safety"]
+    assert s == {"met": False, "worst": s["worst"], "time": s["time"], "pair": ["uav1", "uav2"],
+                 "limit": 1.5}
+
+
+def test_coordination_and_tracking(evaluated):
+    _, log, _, m = evaluated
+    t = log.t
+    assert m["coordination_error_initial"] == pytest.approx(0.5)
+    assert m["coordination_error_final"] == pytest.approx(0.5 * math.exp(-15.0))
+    # 0.5e^{−t/4} ≤ 0.05 from t = 4 ln 10 = 9.21 s: the next sample, 9.25 s.
+    assert m["coordinated_at"] == pytest.approx(9.25) == m["stays_coordinated_from"]
+    assert m["coordination_error_max_after_transient"] == pytest.approx(0.5 * math.exp(-2.5))
+    # ‖x_TC‖ = ‖[γ − mean γ; γ̇ − γ̇_d; χ_I − γ̇_d (followers)]‖.
+    xi = log.gamma - log.gamma.mean(axis=1, keepdims=True)
+    z = log.gamma_dot - 1.2
+    zeta = log.chi_I[:, :2] - 1.2
+    norm = np.sqrt((xi ** 2).sum(1) + (z ** 2).sum(1) + (zeta ** 2).sum(1))
+    np.testing.assert_allclose(metrics.x_tc_norm(log), norm, rtol=1e-12)
+    assert m["x_tc_initial"] == pytest.approx(norm[0]) and m["x_tc_final"] == pytest.approx(norm[-1])
+    assert m["x_tc_max"] == pytest.approx(norm.max())
+    assert m["x_tc_max_after_transient"] == pytest.approx(norm[t >= 10.0].max())
+    # Tracking: ‖(γ_i, lane_i) − (t, y_i)‖.
+    assert m["tracking_error_initial"] == pytest.approx([0.3, 0.2, 0.0], abs=1e-12)
+    assert m["tracking_error_final"] == pytest.approx([0.3 * math.exp(-15), 0.2 * math.exp(-15),
+                                                       0.0], abs=1e-12)
+    assert m["tracking_error_max_after_transient"] == pytest.approx(
+        [0.3 * math.exp(-2.5), math.hypot(0.2 * math.exp(-5), 2.0), 0.0], rel=1e-9)
+    # The target's virtual time is t (it speeds up only at 70 s): γ_1 is off by 0.3e^{−15}.
+    assert m["gamma_t_error_final"] == pytest.approx(0.3 * math.exp(-15.0), abs=1e-9)
+    # Pace after the last speed change: the run ends first, so only the last sample: 0.2.
+    assert m["pace_error_max_after_speed_change"] == pytest.approx(0.2, abs=1e-6)
+    assert m["pace_saturated_fraction"] is None and m["graph_changes"] == 1
+
+
+def test_bounds(evaluated):
+    _, log, bump, m = evaluated
+    t = log.t
+    b4 = m["bound_4"]
+    k0 = int(np.flatnonzero(bump)[0])
+    assert (b4["holds"], b4["violated"], b4["vehicle"]) == (False, True, "uav3")
+    assert b4["worst"] == pytest.approx(0.4) and b4["limit"] == 0.3
+    assert b4["worst_excess"] == pytest.approx(0.1)
+    assert b4["time"] == t[k0] == b4["first_time"]
+    assert b4["time_fraction"] == pytest.approx(bump.sum() * 0.05 / 60.0)
+    # γ̈ by central differences: ±0.4/0.1 = 4 at the two samples at each edge of the bump.
+    b5 = m["bound_5"]
+    assert b5["worst"] == pytest.approx(4.0) and b5["vehicle"] == "uav3"
+    # (Equal in exact arithmetic at k0 − 1 and k0; rounding of the sample times picks one.)
+    assert b5["time"] in (t[k0 - 1], t[k0]) and b5["first_time"] == t[k0 - 1]
+    assert b5["time_fraction"] == pytest.approx(4 * 0.05 / 60.0)
+    assert m["bound_5_after_transient"]["worst"] == pytest.approx(4.0)
+    b17, b18 = m["bound_17"], m["bound_18"]
+    assert b17["holds"] and b17["worst"] == pytest.approx(0.2) and b17["limit"] == 0.25
+    assert b17["first_time"] is None and b17["time_fraction"] == 0.0 and "vehicle" not in b17
+    assert b18["holds"] and b18["worst"] == pytest.approx(0.0, abs=1e-12)
+    assert b18["worst_excess"] == 0.0
+
+
+def test_verdict(evaluated):
+    _, log, bump, m = evaluated
+    t = log.t
+    k0 = int(np.flatnonzero(bump)[0])
+    assert not m["success"] and not m["requirements"]["met"]
+    monitoring = (f"failed — monitoring (Eq. 2, ε = 0.5 m): uav2 missed by 3 m at "
+                  f"t = {m['intercepts'][1]['time']:.1f} s, uav3 not reached: γ_3 = 60.0 s "
+                  f"< 70 s at the end, t = 60.0 s")
+    safety = "safety (Eq. 1): uav1–uav2 came within 1.000 m < d_safe = 1.5 m at t = 20.0 s"
+    assert m["verdict"].startswith(monitoring + "; " + safety + "; outside Theorem 1: ")
+    outside = m["verdict"].split("outside Theorem 1: ")[1].split("; ")
+    assert outside[0] == f"(4) |γ̇ − 1| = 0.4 > 0.3 at t = {t[k0]:.1f} s (uav3)"
+    assert outside[1] == f"(5) |γ̈| = 4 > 0.1 at t = {m['bound_5']['time']:.1f} s (uav3)"
+    # (17), (18) hold; (9) holds on the complete graph; the rest is Theorem 1's section.
+    th = m["theorem1"]["conditions"]
+    assert th["(17)"]["holds"] and th["(18)"]["holds"] and th["(9)"]["holds"]
+    assert th["(9)"]["worst"] == pytest.approx(m["theorem1"]["mu"]) and m["theorem1"]["mu"] > 0
+    assert th["(19)"] == {"holds": True, "worst": 0.25, "limit": 0.3, "time": None,
+                          "what": "γ̇_d,max < γ̇_i,max"}
+    assert not m["theorem1"]["inside"]
+    keys = [k for k in ("(4)", "(5)", "(9)", "(17)", "(18)", "(19)", "(20)", "(32)")
+            if not th[k]["holds"]]
+    assert len(outside) == len(keys) and keys[:2] == ["(4)", "(5)"]
