@@ -161,3 +161,26 @@ def test_the_mission_log_records_the_graphs_that_were_delivered():
     # 20 % of the 3 links lost at 200 updates: within 4σ.
     frac = lost / (complete * (len(data) - 1))
     assert abs(frac - 0.2) < 4 * math.sqrt(0.2 * 0.8 / (3 * (len(data) - 1)))
+
+
+@pytest.mark.parametrize("which", ["python", "sampled", "continuous"])
+def test_set_initial_is_update_0_having_just_happened(which):
+    """After set_initial, the messages at t = 0 are those of update 0 with the initial
+    virtual times (the continuous delivery forms S from the γ it is fed, R = 0)."""
+    cfg = NetworkConfig(rate=RATE, dropout_probability=0.3, schedule=SCHEDULE)
+    network = Network(cfg, NAMES, seed=11)
+    block = None if which == "python" else NetworkDelivery("net", network, 5.0, which)
+    system = network if block is None else block.system
+    context = system.CreateDefaultContext()
+    gamma0 = GAMMA + 0.0
+    (network if block is None else block).set_initial(context, gamma0, GAMMA_DOT)
+    system.GetInputPort("gamma").FixValue(context, gamma0)
+    system.GetInputPort("gamma_dot").FixValue(context, GAMMA_DOT)
+    m = system.GetOutputPort("messages").Eval(context)
+    A = network.adjacency_at(0)
+    assert A.sum() > 0
+    R = np.zeros(N) if which == "continuous" else A @ GAMMA_DOT
+    np.testing.assert_allclose(m, np.r_[A @ gamma0, R, A.sum(1), 0.0], atol=1e-12)
+    if block is None:
+        np.testing.assert_array_equal(system.GetOutputPort("adjacency").Eval(context),
+                                      A.ravel())
