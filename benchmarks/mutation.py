@@ -113,7 +113,7 @@ def prepare(name: str, group: dict, tests_from: str | None = None) -> Path:
              f"pytest_add_cli_args = [\"-p\", \"no:cacheprovider\", \"-q\"]\n"
              f"pytest_add_cli_args_test_selection = "
              f"{_toml_list(_existing_tests(group['tests'], work))}\n"
-             f"disable_mutation_types = {_toml_list(DISABLED)}\n"
+             f"disable_mutation_types = {_toml_list(group.get('disabled', DISABLED))}\n"
              "timeout_multiplier = 15.0\n"
              "timeout_constant = 5.0\n")
     (work / "pyproject.toml").write_text(text)
@@ -173,6 +173,8 @@ def main(argv=None) -> int:
     ap.add_argument("--children", type=int, default=1, help="mutmut worker processes")
     ap.add_argument("--results", type=Path, default=None,
                     help="results file (default: OUT/results.json)")
+    ap.add_argument("--all-types", action="store_true",
+                    help="mutate strings' case too (no mutation type left out)")
     ap.add_argument("--tests-from", metavar="REV",
                     help="use the tests/ of this git revision (e.g. the score before new tests)")
     args = ap.parse_args(argv)
@@ -186,6 +188,9 @@ def main(argv=None) -> int:
         print(f"error: unknown group(s) {unknown}; known: {list(GROUPS)}", file=sys.stderr)
         return 2
     only = set(args.only.read_text().split()) if args.only else None
+    if args.all_types:
+        for g in GROUPS.values():
+            g["disabled"] = []
     args.results = args.results or OUT / "results.json"
     OUT.mkdir(parents=True, exist_ok=True)
     results = json.loads(args.results.read_text()) if args.results.is_file() else {}
