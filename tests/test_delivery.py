@@ -49,7 +49,10 @@ def _decode(value, scale=1.0):
     return {j for j in range(N) if bits >> j & 1}
 
 
-@pytest.fixture(scope="module", params=[0.0, 0.3], ids=["no_dropouts", "dropouts_0.3"])
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture(params=[0.0, 0.3], ids=["no_dropouts", "dropouts_0.3"])
 def delivered(request):
     """Both networks fed the same senders, logged at every update."""
     cfg = NetworkConfig(rate=RATE, dropout_probability=request.param, schedule=SCHEDULE)

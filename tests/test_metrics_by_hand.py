@@ -51,7 +51,10 @@ PLAN = SimpleNamespace(intercept_times=np.array([20.0, 40.0, 70.0]),
                        virtual_target=_virtual_target)
 
 
-@pytest.fixture(scope="module")
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture
 def evaluated():
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     log, bump = _log()

@@ -19,7 +19,10 @@ PATH = "tests/fixtures/binding_2uav.yaml"
 SAMPLES = 40001
 
 
-@pytest.fixture(scope="module")
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture
 def binding():
     scenario = load_scenario(PATH)
     return scenario, plan(scenario, progress=False)

@@ -112,7 +112,10 @@ def test_separation_forms_are_the_bernstein_coefficients_of_the_squared_distance
                                atol=1e-9 * dist2.max())
 
 
-@pytest.fixture(scope="module")
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture
 def program():
     problem = small_problem()
     return problem, build_row_program(problem, [0, 1], pairs=[(0, 1, (0, 2))])

@@ -20,7 +20,10 @@ T_FINAL = 40.0
 OFFSETS = [[-8.0, 6.0, 1.2], [6.0, -8.0, -1.0], [-10.0, 0.0, 0.0]]
 
 
-@pytest.fixture(scope="module")
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture
 def saturating():
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     p = plan(scenario, progress=False)

@@ -24,7 +24,10 @@ def _gamma_bar(a, b, n, mu, T):
     return r * mu / (1 + r * T) ** 2
 
 
-@pytest.fixture(scope="module")
+# Function scope: mutmut (benchmarks/mutation.py) credits the code a fixture runs only to
+# the tests it runs for, so a module-scoped fixture would leave every test but the first
+# out of the mutants' test selection. The fixture is cheap enough to run per test.
+@pytest.fixture
 def feasible():
     g = appendix_b_gains(N, 40.0, MU, T)
     return g, theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=0.02, **BOUNDS)
