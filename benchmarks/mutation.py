@@ -54,7 +54,8 @@ GROUPS = {
     "systems": {
         "mutate": ["drake_mon/systems/*.py"],
         "tests": ["tests/test_systems.py", "tests/test_delivery.py",
-                  "tests/test_initial_states.py", "tests/test_saturation.py"],
+                  "tests/test_initial_states.py", "tests/test_pace_and_sensor.py",
+                  "tests/test_saturation.py"],
     },
     # The monitor's metrics.
     "metrics": {

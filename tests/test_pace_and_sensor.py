@@ -1,0 +1,99 @@
+"""The pace law (Eq. 23) for several leaders and at its anti-windup corners, and the leaders'
+α-β sensor of γ_t, step by step against the filter written out by hand."""
+
+import numpy as np
+import pytest
+
+from drake_mon.path import TargetModel
+from drake_mon.scenario import PathConfig, PathSegment, TargetConfig
+from drake_mon.systems.pace import PacePI
+from drake_mon.systems.target_timer import TargetSensor
+
+KP, KI, M = 0.5, 0.05, 0.25
+
+
+def _pace(count, integral, gamma, samples, t):
+    pace = PacePI("pace", KP, KI, M, count=count)
+    ctx = pace.CreateDefaultContext()
+    ctx.SetTime(t)
+    pace.set_state(ctx, integral)
+    pace.GetInputPort("gamma").FixValue(ctx, gamma)
+    pace.GetInputPort("gamma_t_sample").FixValue(ctx, np.ravel(samples))
+    return (pace.GetOutputPort("gamma_dot_d").Eval(ctx),
+            pace.EvalTimeDerivatives(ctx).CopyToVector(),
+            pace.GetOutputPort("saturated").Eval(ctx))
+
+
+def test_each_leader_has_its_own_sample_integral_and_saturation():
+    # Leader 0: γ̂_t(12) = 20 + 1.1·0.1 = 20.11, e = 0.21; leader 1: γ̂_t(12) = 30 − 0.5·0.3
+    # = 29.85, e = −0.15 (its sample is 0.3 s old, rate 0.5); leader 2: far behind.
+    samples = [[20.0, 1.1, 11.9], [30.0, 0.5, 12.3], [40.0, 1.0, 12.0]]
+    gamma = [19.9, 30.0, 30.0]
+    integral = [0.4, -1.0, 2.0]
+    out, di, sat = _pace(3, integral, gamma, samples, 12.0)
+    e = np.array([20.11 - 19.9, 29.85 - 30.0, 40.0 - 30.0])
+    u = 1 + KP * e + KI * np.array(integral)
+    np.testing.assert_allclose(out, np.clip(u, 1 - M, 1 + M), rtol=1e-12)
+    np.testing.assert_allclose(di, [e[0], e[1], 0.0], rtol=1e-12)  # leader 2 saturated high
+    np.testing.assert_array_equal(sat, [0.0, 0.0, 1.0])
+
+
+def test_saturated_the_integral_still_unwinds():
+    """Saturated high but behind no more (e < 0): the integral follows e, which brings u back
+    inside; saturated low and ahead no more (e > 0): likewise. Only winding further stops."""
+    # u = 1 + 0.5·(−0.1) + 0.05·20 = 1.95 > 1.25 with e = −0.1.
+    out, di, sat = _pace(1, [20.0], [10.1], [[10.0, 1.0, 5.0]], 5.0)
+    assert out[0] == 1 + M and sat[0] == 1.0
+    assert di[0] == pytest.approx(-0.1)
+    # u = 1 + 0.5·0.1 + 0.05·(−20) = 0.05 < 0.75 with e = 0.1.
+    out, di, sat = _pace(1, [-20.0], [9.9], [[10.0, 1.0, 5.0]], 5.0)
+    assert out[0] == 1 - M and sat[0] == -1.0
+    assert di[0] == pytest.approx(0.1)
+    # Saturated low and still ahead (e < 0): the integral stops.
+    out, di, sat = _pace(1, [-20.0], [10.1], [[10.0, 1.0, 5.0]], 5.0)
+    assert sat[0] == -1.0 and di[0] == 0.0
+
+
+def _road():
+    return TargetModel(TargetConfig(path=PathConfig(segments=[PathSegment(500.0, 0.0)]),
+                                    nominal_speed=2.0))
+
+
+def test_the_alpha_beta_filter_by_hand():
+    """On a straight road from the origin at a nominal 2 m/s, γ_t of a point x is x/2. The
+    filter with smoothing θ: α = 1 − θ², β = (1 − θ)²; predicted = γ̂ + T r̂, residual = γ_meas
+    − predicted, γ̂ ← predicted + α·residual, r̂ ← r̂ + (β/T)·residual."""
+    theta = 0.7
+    sensor = TargetSensor(_road(), rate=10.0, noise=0.0, seed=1, stream=0, smoothing=theta)
+    sample, internal = sensor.initial_sample(4.0)
+    # Before the first measurement: at the target's abscissa 4 m (γ = 2 s), nominal rate,
+    # stamped one period early.
+    assert sample == [2.0, 1.0, -0.1] and internal == [2.0, 4.0, 0.0]
+    alpha, beta = 1 - theta ** 2, (1 - theta) ** 2
+    g, r, t_prev = sample
+    for k, (t, x) in enumerate([(0.0, 4.0), (0.1, 4.3), (0.2, 4.5), (0.3, 5.1)]):
+        sample, internal = sensor.step(sample, internal, t, [x, 0.0])
+        T = t - t_prev
+        predicted = g + T * r
+        residual = x / 2.0 - predicted
+        g, r, t_prev = predicted + alpha * residual, r + beta / T * residual, t
+        np.testing.assert_allclose(sample, [g, r, t], rtol=1e-12, atol=1e-12)
+        assert internal[0] == pytest.approx(x / 2.0) and internal[2] == k + 1
+        assert internal[1] == pytest.approx(x, abs=1e-9)
+
+
+def test_sensor_noise_is_added_to_the_measured_position():
+    clean = TargetSensor(_road(), rate=10.0, noise=0.0, seed=1, stream=0)
+    noisy = TargetSensor(_road(), rate=10.0, noise=0.5, seed=1, stream=0)
+    s0, i0 = clean.initial_sample(10.0)
+    _, a = clean.step(s0, i0, 0.0, [10.0, 0.0])
+    _, b = noisy.step(s0, i0, 0.0, [10.0, 0.0])
+    # Along a straight road the measured γ_t moves by the along-road noise over 2 m/s.
+    dx = noisy._noise_of(0)[0] * 0.5
+    assert b[0] - a[0] == pytest.approx(dx / 2.0, abs=1e-9)
+    assert abs(dx) > 1e-6
+    # The same draw for the same (seed, stream, k); another k, another draw.
+    assert np.array_equal(noisy._noise_of(3), TargetSensor(_road(), 10.0, 0.5, 1, 0)._noise_of(3))
+    assert not np.array_equal(noisy._noise_of(3), noisy._noise_of(4))
+    times = noisy.sample_times(1.0)
+    np.testing.assert_allclose(times, np.arange(11) / 10.0)
