@@ -30,6 +30,7 @@ def _log():
     uav[:, 0, 1] = LANES[0]
     uav[:, 1, 1] = LANES[1] - 2.0 * np.exp(-((t - 20.0) / 2.0) ** 2)
     uav[:, 2, 1] = LANES[2]
+    uav[:, 1, 2] = 0.7  # uav2 flies its lane crabbed 0.7 rad (the heading is not a position)
     log = MissionLog(t=t, gamma=gamma, gamma_dot=gamma_dot, chi_I=chi,
                      gamma_dot_d=np.full(K, 1.2), gamma_t=t.copy(), uav_state=uav,
                      uav_command=np.zeros((K, 3, 2)),
@@ -69,10 +70,10 @@ def test_intercepts(evaluated):
     assert made["time"] == pytest.approx(20.0 - 0.3 * math.exp(-5.0), abs=1e-4)
     assert made["miss_distance"] == pytest.approx(0.0, abs=1e-12)
     assert made["heading_error"] == pytest.approx(0.0, abs=1e-12)
-    # uav2 passes 3 m beside the target, heading 0 where 0.5 rad was asked.
+    # uav2 passes 3 m beside the target, heading 0.7 where 0.5 rad was asked.
     assert missed["outcome"] == "missed" and missed["miss_distance"] == pytest.approx(3.0)
     assert missed["time"] == pytest.approx(40.0, abs=1e-4)
-    assert missed["heading_error"] == pytest.approx(-0.5)
+    assert missed["heading_error"] == pytest.approx(0.2)
     # Its closest approach within ±Δ/4 = 12.5 s: at the window's first sample, where the
     # swerve towards uav1 (around t = 20 s) has not quite died out.
     first = log.t[log.t >= missed["time"] - 12.5][0]
@@ -176,3 +177,31 @@ def test_verdict(evaluated):
     keys = [k for k in ("(4)", "(5)", "(9)", "(17)", "(18)", "(19)", "(20)", "(32)")
             if not th[k]["holds"]]
     assert len(outside) == len(keys) and keys[:2] == ["(4)", "(5)"]
+
+
+def test_closest_approach_of_a_crossing_and_beyond_a_segment():
+    """The crossing of test_metrics.py: relative motion (50 − t, 2(t + offset − 50)), closest
+    at t* = (50 + 4(50 − offset))/5 = 50 − 0.8·offset. And a polyline whose first segment,
+    continued, would pass 1 m from the target but turns away at (−1, 1): √2."""
+    from test_metrics import _crossing_log
+    for offset in (0.8, -1.5):
+        log, plan, scenario = _crossing_log(offset)
+        (x,) = metrics.intercepts(log, plan, scenario)
+        assert x["closest_approach"]["time"] == pytest.approx(50.0 - 0.8 * offset, abs=1e-9)
+    t = np.array([0.0, 1.0, 2.0])
+    rel = np.array([[-2.0, 1.0], [-1.0, 1.0], [-1.0, 3.0]])
+    assert metrics._closest_approach(t, rel) == pytest.approx((1.0, math.sqrt(2.0)))
+    rel = np.array([[-2.0, 1.0], [0.0, 1.0], [2.0, 1.0]])  # passes (0, 1) at t = 1
+    assert metrics._closest_approach(t, rel) == pytest.approx((1.0, 1.0))
+    rel = np.array([[-3.0, 1.0], [-1.0, 1.0], [3.0, 1.0]])  # (0, 1) at t = 1.25
+    assert metrics._closest_approach(t, rel) == pytest.approx((1.25, 1.0))
+
+
+def test_angles_wrap_to_minus_pi_pi_and_a_bound_at_its_limit_holds():
+    np.testing.assert_allclose(metrics._wrap([4.0, -4.0, 0.5, 7.0]),
+                               [4.0 - 2 * math.pi, 2 * math.pi - 4.0, 0.5, 7.0 - 2 * math.pi])
+    t = np.array([0.0, 1.0, 2.0])
+    at_limit = metrics._bound(np.array([0.3, 0.1, -0.3]), 0.3, t)
+    assert at_limit["holds"] and at_limit["worst"] == 0.3 and at_limit["first_time"] is None
+    over = metrics._bound(np.array([0.3, 0.30001, 0.1]), 0.3, t)
+    assert over["violated"] and over["first_time"] == 1.0 and over["time"] == 1.0

@@ -193,11 +193,14 @@ def test_a_pose_missed_by_a_known_amount(offsets, group, amount):
         assert report.margins[group] == pytest.approx(amount, abs=1e-9)
 
 
+def _free(task):
+    return VehicleTask(name=task.name, start=task.start, start_heading=task.start_heading,
+                       final=None, final_heading=None, intercept=task.intercept)
+
+
 def test_a_free_final_pose_is_not_checked():
-    free = task_for("b", B, final_offset=(5.0, 5.0), final_heading_offset=1.0)
-    free = VehicleTask(name=free.name, start=free.start, start_heading=free.start_heading,
-                       final=None, final_heading=None, intercept=free.intercept)
-    report = check([A, B], [task_for("a", A), free])
+    free = _free(task_for("b", B, final_offset=(5.0, 5.0), final_heading_offset=1.0))
+    report = check([A, B], [_free(task_for("a", A, final_offset=(1.0, 0.0))), free])
     assert report.feasible
     assert report.margins["final_position"] == 0.0 and report.margins["final_heading"] == 0.0
 
@@ -238,3 +241,54 @@ def test_several_violations_are_described_in_group_order():
     assert report.violated() == ["speed_max", "separation", "initial_position"]
     assert describe_violations(report) == ("speed_max (b, -0.5 m/s), separation (a-b, -2 m), "
                                            "initial_position (b, -1 m)")
+
+
+def test_turn_rate_of_a_turn_in_both_coordinates_and_at_low_speed():
+    """The same parabola turned by 90° (y = 2t, x = −0.6(t − 1)²): ω = (ẋÿ − ẏẍ)/‖ṗ‖² takes
+    its value from the ẏẍ term now; and at 0.5 m/s (below 1 m/s): y = 0.15(t − 1)², ω(1) =
+    2·0.15/0.5 = 0.6 rad/s."""
+    turned = Curve(lambda t: np.array([-0.6 * (t - 1.0) ** 2, 20.0 + 2.0 * t]),
+                   lambda t: np.array([-1.2 * (t - 1.0), 2.0]))
+    report = check([A, turned], [task_for("a", A), task_for("b", turned)])
+    _only(report, "turn_rate", -0.1, "b")
+    slow = Curve(lambda t: np.array([0.5 * t, 20.0 + 0.15 * (t - 1.0) ** 2]),
+                 lambda t: np.array([0.5, 0.3 * (t - 1.0)]))
+    report = check([A, slow], [task_for("a", A), task_for("b", slow)])
+    assert report.margins["turn_rate"] == pytest.approx(0.5 - 0.6, abs=1e-7)
+    assert report.worst["turn_rate"] == "b"
+    assert describe_violations(report) == ("speed_min (b, -0.5 m/s), "
+                                           "turn_rate (b, -0.1 rad/s)")
+
+
+def test_a_joint_that_breaks_c2_on_longer_segments():
+    """The same jumps on segments of h = 2 s (t_f = 4 s): N δ/h and N(N − 1) δ/h²."""
+    import dataclasses
+    problem = dataclasses.replace(problem_for([task_for("a", A), task_for("b", B)]), t_f=4.0,
+                                  breaks=np.linspace(0.0, 4.0, S + 1))
+    taus = np.linspace(0.0, 1.0, N + 1)
+    B_ = _basis(taus)
+    cp = np.zeros((2, S, N + 1, 2))
+    for i, f in enumerate([A, B]):
+        for k in range(S):
+            cp[i, k] = np.linalg.solve(B_, np.array([f(2.0 * k + 2.0 * t) for t in taus]))
+    delta = 0.01
+    for shift, jump in [([0.0, 1.0, 2.0], N * delta / 2.0),
+                        ([0.0, 0.0, 1.0], N * (N - 1) * delta / 4.0)]:
+        broken = cp.copy()
+        broken[0, 1, :3, 0] += delta * np.array(shift)
+        report = check_plan(problem, broken, SAMPLES, TOL)
+        assert report.margins["continuity"] == pytest.approx(-jump, rel=1e-9)
+
+
+def test_one_segment_has_no_joint_and_few_samples_are_rounded_up():
+    import dataclasses
+    problem = dataclasses.replace(problem_for([task_for("a", A), task_for("b", B)]),
+                                  segments=1, breaks=np.array([0.0, T_F]))
+    taus = np.linspace(0.0, 1.0, N + 1)
+    cp = np.stack([np.linalg.solve(_basis(taus), np.array([f(T_F * t) for t in taus]))[None]
+                   for f in (A, B)])
+    report = check_plan(problem, cp, SAMPLES, TOL)
+    assert report.margins["continuity"] == 0.0 and report.feasible
+    # At least two samples per segment, both ends: 2 samples asked for 2 segments give 4.
+    times, p, _, _ = sample_fleet(problem_for([task_for("a", A)]), control_points(A)[None], 2)
+    np.testing.assert_allclose(times, [0.0, 1.0, 1.0, 2.0])

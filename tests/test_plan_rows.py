@@ -150,6 +150,14 @@ def test_row_bounds_are_the_limits(program):
                                                     nv + 2 * V + np.arange(V)])
 
 
+def test_each_vehicle_starts_at_its_offset(program):
+    problem, prog = program
+    nv = linear.n_vars(problem)
+    assert prog.offset(0) == 0 and prog.offset(1) == nv
+    other = build_row_program(problem, [1])
+    assert other.offset(1) == 0 and other.n_vars == nv
+
+
 def _curves(problem):
     """Random C²-incoherent control points (n, S, N+1, 2): the rows are checked pointwise."""
     return RNG.normal(scale=4.0, size=(problem.n, problem.segments, problem.degree + 1, 2))

@@ -5,6 +5,7 @@ conditions and their reasons, the bound (21) and the choice of T. The SDP's answ
 is the input of the closed forms; the SDP itself is tested in test_analysis.py."""
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -68,12 +69,15 @@ def test_closed_form_constants_by_hand(feasible):
                         ("eta", eta), ("eta_as_printed", eta_printed), ("norm_S", nS),
                         ("norm_S_inv", nSi), ("kappa1", kappa1), ("kappa2", kappa2),
                         ("kappa2_as_printed", kappa2_printed)]:
-        assert getattr(th, name) == pytest.approx(value, rel=1e-9), name
+        assert getattr(th, name) == pytest.approx(value, rel=1e-9, abs=0), name
     # (19) holds (0.25 < 0.3); (20): max(0.02, 0.1) against the smaller of the two bounds.
     rhs = min((0.3 - 0.25) / (kappa1 + kappa2), 0.1 / (3 * b * kappa1 + 3 * b * kappa2 + 1))
     assert th.condition_19 and th.condition_20_lhs == 0.1
-    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9)
+    # (abs=0: pytest.approx's default absolute tolerance, 1e-12, would accept any value of
+    # this size, 1.3e-16.)
+    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9, abs=0)
     assert not th.condition_20
+    assert (th.mu, th.T, th.x0_norm, th.n, th.n_l) == (MU, T, 0.02, N, N_L)
     # Its gain-free necessary condition fails: 0.1 ≥ 0.3 − 0.25.
     assert th.condition_20_necessary == ("(20) fails for every gain: max(‖x_TC(0)‖, γ̈_d,max) "
                                          "= 0.1 ≥ γ̇_i,max − γ̇_d,max = 0.05 (κ₁ ≥ 1)")
@@ -93,7 +97,7 @@ def test_condition_20_can_hold_with_small_errors_and_a_slow_desired_pace(feasibl
                  gamma_ddot_d_max=1e-16)
     th = theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=1e-16, **loose)
     rhs = min(0.8 / (th.kappa1 + th.kappa2), 1e6 / (3 * 40 * (th.kappa1 + th.kappa2) + 1))
-    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9)
+    assert th.condition_20_rhs == pytest.approx(rhs, rel=1e-9, abs=0)
     assert th.condition_20 and th.condition_20_reason == "" and th.condition_20_necessary == ""
     assert not th.condition_20_impossible
     # Just above the bound, it fails (and says so with both numbers).
@@ -126,12 +130,16 @@ def test_condition_19_fails_when_the_desired_pace_may_exceed_the_vehicles():
     th = theorem1(3, 1, 1.75, 4.25, 0.6, MU, T, x0_norm=0.0,
                   **dict(BOUNDS, gamma_dot_d_max=0.3))
     assert not th.condition_19 and th.condition_20_impossible
-    assert th.condition_20_reason.startswith("(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3")
+    assert th.condition_20_reason.startswith("(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3; ")
+    assert th.condition_20_reason.count("(19) fails") == 1
     assert condition_20_for_no_gains(0.0, 0.3, 0.3, 0.0) == \
         "(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3"
     assert condition_20_for_no_gains(0.01, 0.3, 0.25, 0.02) == ""
     assert condition_20_for_no_gains(0.05, 0.3, 0.25, 0.02).startswith(
         "(20) fails for every gain: max(‖x_TC(0)‖, γ̈_d,max) = 0.05 ≥ ")
+    # At equality it fails too (0.25 = 0.5 − 0.25 exactly in binary).
+    assert condition_20_for_no_gains(0.25, 0.5, 0.25, 0.0).startswith("(20) fails for every gain")
+    assert condition_20_for_no_gains(0.2499, 0.5, 0.25, 0.0) == ""
 
 
 def test_bound_21_and_the_best_window():
@@ -144,6 +152,8 @@ def test_bound_21_and_the_best_window():
     T_best, mu, g = best_T(lambda T: min(1.0, T / 2), 1.0, 3.0, 3, Ts)
     assert (T_best, mu) == (1.0, 0.5) and g == pytest.approx(0.5 / 4)
     assert best_T(lambda T: 0.0, 1.0, 3.0, 3, Ts) == (None, 0.0, 0.0)
+    # A window with μ = 0 is passed over, not the end of the search.
+    assert best_T(lambda T: 0.0 if T < 0.3 else min(1.0, T / 2), 1.0, 3.0, 3, Ts)[0] == 1.0
 
 
 def test_for_a_scenario_the_leaders_and_gains_are_the_scenarios():
@@ -155,3 +165,56 @@ def test_for_a_scenario_the_leaders_and_gains_are_the_scenarios():
     S = paper_coordinates(5, s.leaders, c.a, c.b, c.k)
     assert th.norm_S == pytest.approx(np.linalg.norm(S, 2), rel=1e-12)
     assert th.condition_19 == (c.gamma_dot_d_max < c.gamma_dot_max)
+
+
+def _stub_lmi(c3, beta, delta, g):
+    return SimpleNamespace(feasible=True, c3=c3, beta=beta, delta=delta, lambda_tc=delta * g,
+                           reason="", summary=lambda: {})
+
+
+@pytest.mark.parametrize("a, b, k, c3, beta", [
+    (2.0, 1.0, 1.0, 1.0, 0.1),      # c̄₁ = c̄₃b/(2an) < c̄₃/(2n); w_min = β/2; w_max = (a²/k²)n/n_l
+    (2.0, 1.0, 1.0, 100.0, 40.0),   # w_min = a²/k²; w_max = c̄₂
+    (0.5, 1.0, 1.0, 1.0, 1000.0),   # c̄₁ = c̄₃/(2n); w_max = β/2
+])
+def test_closed_forms_wherever_each_term_is_the_active_one(monkeypatch, a, b, k, c3, beta):
+    """The closed forms at given (δ, c̄₃, β), (32)'s answer stubbed: gains and answers chosen so
+    that each term of the min and max of c̄₁, w_min, w_max is the one that counts."""
+    import drake_mon.analysis.theorem1 as mod
+    g = _gamma_bar(a, b, N, MU, T)
+    delta = 0.5 * N_L / N / (4 * b)
+    monkeypatch.setattr(mod, "lmi32", lambda *args, **kw: _stub_lmi(c3, beta, delta, g))
+    loose = dict(gamma_dot_max=0.9, gamma_ddot_max=5.0, gamma_dot_d_max=0.1,
+                 gamma_ddot_d_max=1e-3)
+    th = theorem1(N, N_L, a, b, k, MU, T, x0_norm=1e-3, **loose)
+    c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
+    c2 = c3 / (2 * g)
+    a2k2 = a * a / (k * k)
+    w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / N_L)
+    eta = beta * math.sqrt(N) + 2 * a2k2 * (N / N_L) * math.sqrt(N - N_L)
+    eta_printed = beta * math.sqrt(N) + 2 * a2k2 * (N_L / N) * math.sqrt(N - N_L)
+    S = paper_coordinates(N, [0], a, b, k)
+    nS, nSi = np.linalg.norm(S, 2), np.linalg.norm(np.linalg.inv(S), 2)
+    lam = delta * g
+    kappa1 = nSi * math.sqrt(w_max / w_min) * nS
+    kappa2 = nSi * eta / (2 * lam * w_min)
+    rhs = min(0.8 / (kappa1 + kappa2), 5.0 / (3 * b * kappa1 + 3 * b * kappa2 + 1))
+    expected = dict(c1=c1, c2=c2, c3=c3, c4=c3, beta=beta, delta=delta, lambda_tc=lam,
+                    w_min=w_min, w_max=w_max, eta=eta, eta_as_printed=eta_printed, kappa1=kappa1,
+                    kappa2=kappa2, condition_20_rhs=rhs,
+                    kappa2_as_printed=nSi * math.sqrt(w_max / w_min) * eta_printed
+                    / (2 * g * w_min))
+    for name, value in expected.items():
+        assert getattr(th, name) == pytest.approx(value, rel=1e-12, abs=0), name
+    assert th.condition_20 == (1e-3 < rhs)
+
+
+def test_an_asked_delta_is_the_one_evaluated(feasible):
+    g, th = feasible
+    half = 0.5 * th.delta_max
+    at = theorem1(N, N_L, g["a"], g["b"], g["k"], MU, T, x0_norm=0.02, delta=half, **BOUNDS)
+    assert at.lmi_32_feasible and at.delta == pytest.approx(half, rel=1e-9)
+    assert at.lambda_tc == pytest.approx(half * at.gamma_bar_lambda, rel=1e-9)
+    from drake_mon.scenario import load_scenario
+    s = load_scenario("diagrams/paper_3uav.yaml")
+    assert theorem1_for_scenario(s, MU, T, 0.02, delta=1e-4).lmi.requested_delta == 1e-4
