@@ -251,6 +251,13 @@ def test_turn_rate_of_a_turn_in_both_coordinates_and_at_low_speed():
                    lambda t: np.array([-1.2 * (t - 1.0), 2.0]))
     report = check([A, turned], [task_for("a", A), task_for("b", turned)])
     _only(report, "turn_rate", -0.1, "b")
+    # Turned by 45°: both products ẋÿ and ẏẍ are non-zero (1.2 and −1.2 at t = 1 s).
+    c, s_ = math.cos(math.pi / 4), math.sin(math.pi / 4)
+    rot = np.array([[c, -s_], [s_, c]])
+    diagonal = Curve(lambda t: rot @ np.array([2.0 * t, 0.6 * (t - 1.0) ** 2]) + [0.0, 20.0],
+                     lambda t: rot @ np.array([2.0, 1.2 * (t - 1.0)]))
+    report = check([A, diagonal], [task_for("a", A), task_for("b", diagonal)])
+    assert report.margins["turn_rate"] == pytest.approx(-0.1, abs=1e-7)
     slow = Curve(lambda t: np.array([0.5 * t, 20.0 + 0.15 * (t - 1.0) ** 2]),
                  lambda t: np.array([0.5, 0.3 * (t - 1.0)]))
     report = check([A, slow], [task_for("a", A), task_for("b", slow)])

@@ -132,6 +132,8 @@ def test_condition_19_fails_when_the_desired_pace_may_exceed_the_vehicles():
     assert not th.condition_19 and th.condition_20_impossible
     assert th.condition_20_reason.startswith("(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3; ")
     assert th.condition_20_reason.count("(19) fails") == 1
+    assert th.condition_20_reason.split("; ")[1].startswith(
+        "(20) fails for every a, k at b = 4.25: max(‖x_TC(0)‖, γ̈_d,max) = 0.1 ≥ ")
     assert condition_20_for_no_gains(0.0, 0.3, 0.3, 0.0) == \
         "(19) fails: γ̇_d,max = 0.3 ≥ γ̇_i,max = 0.3"
     assert condition_20_for_no_gains(0.01, 0.3, 0.25, 0.02) == ""
@@ -172,33 +174,37 @@ def _stub_lmi(c3, beta, delta, g):
                            reason="", summary=lambda: {})
 
 
+@pytest.mark.parametrize("n_l", [1, 2])
 @pytest.mark.parametrize("a, b, k, c3, beta", [
     (2.0, 1.0, 1.0, 1.0, 0.1),      # c̄₁ = c̄₃b/(2an) < c̄₃/(2n); w_min = β/2; w_max = (a²/k²)n/n_l
     (2.0, 1.0, 1.0, 100.0, 40.0),   # w_min = a²/k²; w_max = c̄₂
     (0.5, 1.0, 1.0, 1.0, 1000.0),   # c̄₁ = c̄₃/(2n); w_max = β/2
 ])
-def test_closed_forms_wherever_each_term_is_the_active_one(monkeypatch, a, b, k, c3, beta):
+def test_closed_forms_wherever_each_term_is_the_active_one(monkeypatch, a, b, k, c3, beta, n_l):
     """The closed forms at given (δ, c̄₃, β), (32)'s answer stubbed: gains and answers chosen so
     that each term of the min and max of c̄₁, w_min, w_max is the one that counts."""
     import drake_mon.analysis.theorem1 as mod
     g = _gamma_bar(a, b, N, MU, T)
-    delta = 0.5 * N_L / N / (4 * b)
+    delta = 0.5 * n_l / N / (4 * b)
     monkeypatch.setattr(mod, "lmi32", lambda *args, **kw: _stub_lmi(c3, beta, delta, g))
-    loose = dict(gamma_dot_max=0.9, gamma_ddot_max=5.0, gamma_dot_d_max=0.1,
+    # γ̈_i,max small enough that (20)'s second bound is the one that counts.
+    loose = dict(gamma_dot_max=0.9, gamma_ddot_max=0.05, gamma_dot_d_max=0.1,
                  gamma_ddot_d_max=1e-3)
-    th = theorem1(N, N_L, a, b, k, MU, T, x0_norm=1e-3, **loose)
+    th = theorem1(N, n_l, a, b, k, MU, T, x0_norm=1e-3, **loose)
+    assert th.n_l == n_l
     c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
     c2 = c3 / (2 * g)
     a2k2 = a * a / (k * k)
-    w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / N_L)
-    eta = beta * math.sqrt(N) + 2 * a2k2 * (N / N_L) * math.sqrt(N - N_L)
-    eta_printed = beta * math.sqrt(N) + 2 * a2k2 * (N_L / N) * math.sqrt(N - N_L)
-    S = paper_coordinates(N, [0], a, b, k)
+    w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / n_l)
+    eta = beta * math.sqrt(N) + 2 * a2k2 * (N / n_l) * math.sqrt(N - n_l)
+    eta_printed = beta * math.sqrt(N) + 2 * a2k2 * (n_l / N) * math.sqrt(N - n_l)
+    S = paper_coordinates(N, list(range(n_l)), a, b, k)
     nS, nSi = np.linalg.norm(S, 2), np.linalg.norm(np.linalg.inv(S), 2)
     lam = delta * g
     kappa1 = nSi * math.sqrt(w_max / w_min) * nS
     kappa2 = nSi * eta / (2 * lam * w_min)
-    rhs = min(0.8 / (kappa1 + kappa2), 5.0 / (3 * b * kappa1 + 3 * b * kappa2 + 1))
+    rhs = min(0.8 / (kappa1 + kappa2), 0.05 / (3 * b * kappa1 + 3 * b * kappa2 + 1))
+    assert rhs < 0.8 / (kappa1 + kappa2)
     expected = dict(c1=c1, c2=c2, c3=c3, c4=c3, beta=beta, delta=delta, lambda_tc=lam,
                     w_min=w_min, w_max=w_max, eta=eta, eta_as_printed=eta_printed, kappa1=kappa1,
                     kappa2=kappa2, condition_20_rhs=rhs,
