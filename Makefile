@@ -57,8 +57,8 @@ bench: $(VENV)/.installed-bench
 
 # Mutation testing (mutmut) of the laws, the planner's rows and check, the metrics and
 # Theorem 1, each module group against its own fast tests: out/mutation/results.json and a
-# table of scores and survivors (benchmarks/MUTATION.md). Not part of `make test`: about an
-# hour on two cores. GROUPS="check systems" runs some of the groups.
+# table of scores and survivors (benchmarks/MUTATION.md). Not part of `make test`: 40 min to
+# 3 h on two shared cores (5479 mutants). GROUPS="check systems" runs some of the groups.
 mutation: $(VENV)/.installed-mutation
 	$(BIN)/python benchmarks/mutation.py $(GROUPS)
 
