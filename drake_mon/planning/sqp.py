@@ -17,6 +17,11 @@ s_b ≥ 0 (one per row block: a vehicle-segment or a pair-segment) is
                ‖P(z + d) − p‖ ≤ r                                     (cones, exact)
                ‖d‖_∞ ≤ Δ                                              (trust region)
 
+As solved, the equalities are eliminated (d = T w with T a sparse null-space basis, see
+:class:`_Subproblem`, so the trust region bounds w) and only the rows near their bounds enter
+each QP (:attr:`SqpOptions.row_window`); a row the step would violate is added and the QP
+re-solved (at most twice).
+
 B is the Lagrangian Hessian ∇²f − Σ y_k ∇²g_k, assembled per block of variables (a vehicle's
 segment with its cost, a pair-segment) and projected onto the PSD cone block by block, so that
 the QP is convex. The step is accepted when the ℓ₁-of-blocks merit
