@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _plan(args, out: Path):
-    from drake_mon.campaign.runner import load_plan
+    from drake_mon.planning.io import load_plan
     from drake_mon.scenario import load_scenario
 
     scenario = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")

@@ -18,8 +18,6 @@ each notebook runs in seconds on the 2-core machine (the planner has its own tes
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import os
 import time
 from pathlib import Path
@@ -35,48 +33,17 @@ FRESH = HERE / "out" / "plans"
 NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission")
 
 
-PLAN_INDEPENDENT = ("simulator", "network", "tracker", "t_final", "log_rate", "description")
-"""Scenario fields that Problem 1 does not read: changing them keeps a stored plan."""
-ONLINE_VEHICLE_FIELDS = ("initial_gamma", "initial_pose_offset")
-"""Vehicle fields of the online systems only (initial virtual time and tracking error)."""
-
-
-def scenario_key(scenario) -> dict:
-    """What Problem 1 reads of the scenario, as plain JSON data: the target's path and nominal
-    speed (not its true speed changes or its sensor), the vehicles without their online
-    initial errors, and of the coordination only γ̇_i,max (the planner's pace margin). A stored
-    plan is in any case checked again against the whole scenario before it is used."""
-    out = {}
-    for f in dataclasses.fields(scenario):
-        if f.name in PLAN_INDEPENDENT:
-            continue
-        value = getattr(scenario, f.name)
-        if dataclasses.is_dataclass(value):
-            value = dataclasses.asdict(value)
-        elif isinstance(value, list):
-            value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for v in value]
-        out[f.name] = value
-    target = out["target"]
-    out["target"] = {"path": target["path"], "nominal_speed": target["nominal_speed"]}
-    out["vehicles"] = [{k: v for k, v in vehicle.items() if k not in ONLINE_VEHICLE_FIELDS}
-                       for vehicle in out["vehicles"]]
-    out["coordination"] = {"gamma_dot_max": out["coordination"]["gamma_dot_max"]}
-    return json.loads(json.dumps(out))
-
-
 def _stored_plan(scenario, folder):
-    """The plan in ``folder`` if it was made for this scenario and passes the dense check."""
-    from drake_mon.files import read_json
-    from drake_mon.planning import load_plan
+    """The plan in ``folder`` if it was saved for a scenario with the same planning key
+    (``drake_mon.planning.key``) and passes the dense check again."""
     from drake_mon.planning.check import check_plan
+    from drake_mon.planning.io import load_plan_for
     from drake_mon.planning.planner import check_tolerance
     from drake_mon.planning.problem import build_problem
 
-    if not (folder / "plan.npz").is_file() or not (folder / "plan.json").is_file():
+    stored = load_plan_for(folder, scenario)
+    if stored is None:
         return None
-    if read_json(folder / "plan.json").get("scenario_key") != scenario_key(scenario):
-        return None
-    stored = load_plan(folder / "plan.npz")
     problem = build_problem(scenario)
     stored.report = check_plan(problem, stored.control_points, scenario.planner.dense_samples,
                                check_tolerance(problem, scenario.planner.tolerance))
@@ -90,8 +57,7 @@ def plan_cached(scenario, *, replan: bool | None = None):
     doc). Writes only under ``notebooks/out/`` — or ``notebooks/plans/`` when
     DRAKE_MON_STORE_PLANS=1.
     """
-    from drake_mon.files import write_json, write_npz
-    from drake_mon.planning import plan
+    from drake_mon.planning import plan, save_plan
 
     if replan is None:
         replan = not QUICK or STORE
@@ -104,11 +70,7 @@ def plan_cached(scenario, *, replan: bool | None = None):
     result = plan(scenario)
     seconds = time.perf_counter() - start
     folder = (STORED if STORE else FRESH) / scenario.name
-    write_npz(folder / "plan.npz", result.arrays())
-    write_json(folder / "plan.json", {
-        "solver": result.solver, "solver_status": result.solver_status,
-        "report": result.report.to_dict(), "scenario_key": scenario_key(scenario),
-        "note": "made by notebooks/nbhelpers.plan_cached"})
+    save_plan(result, scenario, folder)
     where = folder.relative_to(ROOT)
     return result, f"planned in {seconds:.1f} s (kept in {where}/)"
 

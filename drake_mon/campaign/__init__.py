@@ -17,7 +17,7 @@ pydrake load.
 _EXPORTS = {
     "Campaign": "schema", "ParameterSpec": "schema", "PlotConfig": "schema",
     "RunSpec": "schema", "load_campaign": "schema", "parse_campaign": "schema",
-    "expand_runs": "schema", "planning_key": "schema",
+    "expand_runs": "schema", "planning_key": "drake_mon.planning.key",
     "run_campaign": "runner", "sweep_command": "runner", "CampaignResult": "runner",
     "CampaignRunsFailed": "runner",
     "read_summary": "summary", "write_summary": "summary", "summary_rows": "summary",
@@ -34,4 +34,6 @@ def __getattr__(name):
     if module is None:
         raise AttributeError(f"module 'drake_mon.campaign' has no attribute {name!r}")
     import importlib
-    return getattr(importlib.import_module(f"drake_mon.campaign.{module}"), name)
+    if "." not in module:
+        module = f"drake_mon.campaign.{module}"
+    return getattr(importlib.import_module(module), name)

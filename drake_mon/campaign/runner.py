@@ -40,12 +40,14 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from drake_mon.campaign.schema import (Campaign, base_scenario_dict, expand_runs, fingerprint,
-                                       load_campaign, planning_key)
+                                       load_campaign)
 from drake_mon.campaign.threads import pin_threads
 from drake_mon.campaign.worker import plan_task, run_task
 from drake_mon import interrupts
 from drake_mon.errors import DrakeMonError, FileFormatError, ScenarioError
 from drake_mon.files import read_json, write_json, write_npz
+from drake_mon.planning.io import load_plan, load_plan_for, save_plan
+from drake_mon.planning.key import planning_key
 
 CAMPAIGN_FORMAT = 1
 
@@ -339,22 +341,6 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
     return result
 
 
-def load_plan(path):
-    """A plan from ``plan.npz`` (or its folder): ``drake_mon.planning.load_plan`` when the
-    planner package provides it, else the arrays of ``Plan.ARRAYS`` read directly."""
-    try:
-        from drake_mon.planning.io import load_plan as planning_load_plan
-    except ImportError:
-        planning_load_plan = None
-    if planning_load_plan is not None:
-        return planning_load_plan(path)
-    from drake_mon.files import read_npz
-    from drake_mon.planning.plan import Plan
-    path = Path(path)
-    path = path / "plan.npz" if path.is_dir() else path
-    return Plan.from_arrays(read_npz(path, required=Plan.ARRAYS))
-
-
 def _fixed_plan(campaign: Campaign, plan, runs, keys):
     from drake_mon.planning.plan import Plan
 
@@ -387,9 +373,9 @@ def _obtain_plans(fixed_plan, todo, keys, folder, pool):
         key = keys[r.index]
         if key in plans or key in needed:
             continue
-        cached = folder.plans / key / "plan.npz"
-        if cached.is_file():
-            plans[key] = ("ok", load_plan(cached).arrays())
+        cached = load_plan_for(folder.plans / key, r.scenario)
+        if cached is not None:
+            plans[key] = ("ok", cached.arrays())
         else:
             needed[key] = r.scenario
     if not needed:
@@ -411,7 +397,7 @@ def _obtain_plans(fixed_plan, todo, keys, folder, pool):
             p = Plan.from_arrays(result["arrays"], solver=result["solver"],
                                  solver_status=result["solver_status"],
                                  report=PlanReport.from_dict(result["report"]))
-            _save_plan(p, result, needed[key], folder.plans / key)
+            save_plan(p, needed[key], folder.plans / key)
             plans[key] = ("ok", p.arrays())
         else:
             plans[key] = ("error", f"planning failed: {result['error']}")
@@ -440,17 +426,6 @@ def _warm_starts(needed: dict, folder) -> dict:
         if best is not None:
             out[key] = {"arrays": best.arrays(), "report": best.report.to_dict()}
     return out
-
-
-def _save_plan(p, result, scenario: dict, out_dir: Path):
-    """DIR/plans/<key>/plan.npz and plan.json, as ``planning.save_plan`` writes them (npz
-    first: the json marks a complete plan for ``load_plan``; the npz alone loads too)."""
-    from drake_mon.planning.plan import Plan
-    write_npz(out_dir / "plan.npz", p.arrays())
-    write_json(out_dir / "plan.json", {"scenario": scenario, "solver": p.solver,
-                                       "solver_status": p.solver_status,
-                                       "report": result["report"],
-                                       "arrays": list(Plan.ARRAYS)})
 
 
 def _execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):

@@ -454,38 +454,8 @@ def expand_runs(c: Campaign, base: dict | None = None) -> list:
 
 
 # ----------------------------------------------------------------------------------------
-# What the plan depends on
+# Fingerprint (what the plan depends on: drake_mon.planning.key.planning_key)
 # ----------------------------------------------------------------------------------------
-_ONLINE_TOP = {"name", "description", "network", "tracker", "simulator", "t_final",
-               "log_rate"}
-_ONLINE_COORDINATION = {"a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_dot_d_max",
-                        "gamma_ddot_d_max"}
-_ONLINE_TARGET = {"speed_changes", "sensor_noise", "sensor_rate", "sensor_smoothing"}
-_ONLINE_VEHICLE = {"initial_gamma", "initial_pose_offset"}
-
-
-def planning_view(data: dict) -> dict:
-    """The part of a scenario (plain data) that the plan depends on: everything but the
-    online fields (network, gains, tracker, simulator, the target's true speed and sensor,
-    initial γ and pose offsets; the random seed when every θ_i is given). Conservative: a
-    field not listed as online counts as planning-relevant."""
-    out = {k: v for k, v in data.items() if k not in _ONLINE_TOP}
-    out["coordination"] = {k: v for k, v in data["coordination"].items()
-                           if k not in _ONLINE_COORDINATION}
-    out["target"] = {k: v for k, v in data["target"].items() if k not in _ONLINE_TARGET}
-    out["vehicles"] = [{k: v for k, v in veh.items() if k not in _ONLINE_VEHICLE}
-                       for veh in data["vehicles"]]
-    if all(veh.get("intercept_heading") is not None for veh in data["vehicles"]):
-        out.pop("random_seed", None)
-    return out
-
-
-def planning_key(data: dict) -> str:
-    """A short hash of :func:`planning_view`: runs with the same key share one plan."""
-    text = json.dumps(planning_view(data), sort_keys=True, default=float)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
 def fingerprint(c: Campaign, base: dict) -> str:
     """A hash of everything that determines the campaign's runs (its folder must match)."""
     data = dataclasses.asdict(c)
