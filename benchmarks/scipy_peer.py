@@ -17,6 +17,7 @@ from scipy.integrate import solve_ivp
 from drake_mon import bernstein
 from drake_mon.mission import leader_sensors
 from drake_mon.path import TargetModel
+from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
 from drake_mon.systems.network import GraphProcess
 
 
@@ -125,9 +126,10 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
         v = np.clip(v_r * cos_e + tr.k_x * ex, lim.v_min, lim.v_max)
         w = np.clip(omega_r + v_r * (tr.k_y * ey + tr.k_theta * sin_e), -lim.omega_max,
                     lim.omega_max)
-        # Eq. 13 with the messages (coordination.py) and the pace law (pace.py).
+        # Eq. 13 with the messages (coordination.py) and the pace law (pace.py); the gains
+        # are read by the mission's own law functions from the scenario's config.
         S, R, d, t_k = msgs[:n], msgs[n:2 * n], msgs[2 * n:3 * n], msgs[3 * n]
-        e = d * g - S - R * (t - t_k)
+        e = neighbour_disagreement(g, S, R, d, t_k, t)
         gamma_t = samples[:, 0] + samples[:, 1] * (t - samples[:, 2])
         err = gamma_t - g[leaders]
         u = 1.0 + c.kp * err + c.ki * x[iint]
@@ -137,14 +139,15 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
         pace = np.empty(n)
         pace[leaders] = gdd_d
         pace[followers] = x[ichi]
+        gamma_ddot, chi_dot = coordination_law(g, gd, pace, e, c)
         out = np.empty_like(x)
         out[0] = model.true.speed(t)
         out[ix] = v * cs
         out[iy] = v * sn
         out[ipsi] = w
         out[ig] = gd
-        out[igd] = -c.b * (gd - pace) - c.a * e
-        out[ichi] = -c.k * e[followers]
+        out[igd] = gamma_ddot
+        out[ichi] = chi_dot[followers]
         out[iint] = np.where(wind, 0.0, err)
         return out
 

@@ -46,7 +46,7 @@ from drake_mon import horizon
 from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
-from drake_mon.scenario import Scenario
+from drake_mon.scenario import Scenario, scenario_to_dict
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
 from drake_mon.systems.network import GraphProcess
@@ -110,7 +110,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                       vehicles=range(n)).add_to(builder)
     uav = Uav("uav", n).add_to(builder)
     if coordination:
-        timing = TimeCoordination("coordination", n, leaders, c.a, c.b, c.k).add_to(builder)
+        timing = TimeCoordination("coordination", n, leaders, c).add_to(builder)
     else:
         timing = NominalTiming("coordination", n).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
@@ -132,7 +132,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
         sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                            "gamma_t_sample").add_to(builder)
-        pace = PacePI("pace", c.kp, c.ki, c.gamma_dot_d_max, len(leaders)).add_to(builder)
+        pace = PacePI("pace", c, len(leaders)).add_to(builder)
         pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
         pick.set_name("leaders")
         builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
@@ -307,7 +307,6 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = None
     graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
-    c = scenario.coordination
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
         gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
@@ -315,5 +314,5 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         uav_command=data("uav_command").reshape(K, n, 2),
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
-        a=c.a, b=c.b, k=c.k, kp=c.kp, ki=c.ki, seed=seed, coordination=coordination,
+        seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
         saturation=saturation, wall_seconds=wall)

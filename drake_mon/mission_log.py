@@ -9,7 +9,8 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
     uav_command (K, n, 2) [m/s, rad/s] v, ω as applied; target_position (K, 2) [m];
     graph_times (M,) [s] the times at which the set of working links changed, the first 0;
     graph_adjacency (M, n, n) the 0/1 symmetric adjacency in force from each of those times;
-    leaders (n_l,) int, 0-based; a, b, k, kp, ki () the gains; seed () the random seed.
+    leaders (n_l,) int, 0-based; seed () the random seed; scenario () the scenario flown
+    (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``).
 
 ``mission.json`` beside it holds the scenario, the metrics and the verdict.
 """
@@ -17,6 +18,7 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 
@@ -25,7 +27,7 @@ from drake_mon.files import read_npz
 
 ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
-          "a", "b", "k", "kp", "ki", "seed")
+          "seed", "scenario")
 
 
 @dataclasses.dataclass
@@ -42,12 +44,9 @@ class MissionLog:
     graph_times: np.ndarray
     graph_adjacency: np.ndarray
     leaders: np.ndarray
-    a: float
-    b: float
-    k: float
-    kp: float
-    ki: float
     seed: int
+    scenario: dict
+    """The scenario flown, as plain data (:func:`~drake_mon.scenario.scenario_to_dict`)."""
     coordination: bool = True
     saturation: np.ndarray | None = None
     """(K, n_l) PacePI saturation flags (+1/−1/0); kept in memory and summarized in the JSON."""
@@ -66,6 +65,8 @@ class MissionLog:
             value = getattr(self, name)
             if name in ("leaders", "seed"):
                 out[name] = np.asarray(value, dtype=np.int64)
+            elif name == "scenario":
+                out[name] = np.asarray(json.dumps(value, sort_keys=True))
             else:
                 out[name] = np.asarray(value, dtype=float)
         return out
@@ -73,8 +74,8 @@ class MissionLog:
     @staticmethod
     def load(path) -> "MissionLog":
         a = read_npz(path, required=ARRAYS)
-        scalars = {k: float(a[k]) for k in ("a", "b", "k", "kp", "ki")}
         try:
+            scenario = json.loads(str(a["scenario"]))
             return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
                               chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
                               gamma_t=a["gamma_t"], uav_state=a["uav_state"],
@@ -85,6 +86,6 @@ class MissionLog:
                               leaders=a["leaders"].astype(int), seed=int(a["seed"]),
                               coordination=bool(np.any(a["graph_adjacency"])
                                                 or not np.allclose(a["gamma_dot_d"], 1.0)),
-                              **scalars)
+                              scenario=scenario)
         except (KeyError, ValueError, TypeError) as e:
             raise FileFormatError(str(path), f"not a mission log ({e})") from None

@@ -11,7 +11,7 @@ from drake_mon.analysis.error_dynamics import CoordinationModel, paper_coordinat
 from drake_mon.analysis.linalg import expm
 from drake_mon.analysis import lmi32 as lmi
 from drake_mon.analysis.theorem1 import appendix_b_gains, gamma_bar_lambda, theorem1
-from drake_mon.scenario import load_scenario
+from drake_mon.scenario import CoordinationConfig, load_scenario
 
 
 def adj(n, edges):
@@ -103,7 +103,7 @@ def test_sampled_dropouts_worst_case_below_expected():
 def test_error_dynamics_from_blocks_match_appendix_a():
     """The blocks' error dynamics, in the paper's x̄_TC = S x_TC, are Eq. 30 (homogeneous part)."""
     n, leaders, a, b, k = 4, [0], 1.75, 4.25, 0.6
-    model = CoordinationModel(n, leaders, a, b, k)
+    model = CoordinationModel(n, leaders, CoordinationConfig(a=a, b=b, k=k))
     A = adj(n, [(0, 1), (1, 2), (2, 3), (0, 3)])
     ed = model.error_dynamics(A)
     assert ed.invariance_residual < 1e-12
@@ -129,7 +129,7 @@ def test_error_dynamics_from_blocks_match_appendix_a():
 
 
 def test_single_graph_rate_is_spectral_abscissa_and_cqlf_reaches_it():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
     exact = -cert.spectral_abscissa(ed.A)
     c = cert.best_common_rate([ed.A], ed.E, solver="clarabel")
@@ -144,7 +144,7 @@ def test_no_cqlf_for_chain_star_switching():
     """Two connected graphs, yet no common quadratic V: the SDP says so instead of a rate."""
     sc = load_scenario("diagrams/verify_5uav.yaml")
     c_ = sc.coordination
-    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    model = CoordinationModel(sc.n, sc.leaders, c_)
     s = graphs.schedule_signal(sc.network, sc.names)
     modes = [model.error_dynamics(A).A for A in s.adjacency]
     assert all(cert.spectral_abscissa(A) < 0 for A in modes)
@@ -156,7 +156,7 @@ def test_no_cqlf_for_chain_star_switching():
 
 
 def test_periodic_certificate_for_disconnected_modes():
-    model = CoordinationModel(4, [0], 1.75, 4.25, 0.6)
+    model = CoordinationModel(4, [0], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     dyn = [model.error_dynamics(A) for A in FOUR.adjacency]
     modes = [d.A for d in dyn]
     # Each mode is only marginally stable: no common quadratic Lyapunov function.
@@ -193,7 +193,7 @@ def test_periodic_certificate_five_uav_schedule():
     flow-exact P(t) certifies within the bisection tolerance of the exact rate."""
     sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
     c_ = sc.coordination
-    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    model = CoordinationModel(sc.n, sc.leaders, c_)
     s = graphs.schedule_signal(sc.network, sc.names)
     dyn = [model.error_dynamics(A) for A in s.adjacency]
     modes = [d.A for d in dyn]
@@ -205,7 +205,7 @@ def test_periodic_certificate_five_uav_schedule():
 
 
 def test_mean_square_certificate_paper_network():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     h, keep = 0.1, 0.8
     gp = cert.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
     assert sum(p for _, p in gp) == pytest.approx(1.0)
@@ -386,7 +386,7 @@ def test_tracker_sos_holds_on_small_set_fails_with_backward_equilibrium():
 
 
 def test_coordination_iss_sos_holds_below_rate_fails_above():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
     exact = -cert.spectral_abscissa(ed.A)
     ok = sos.coordination_iss([ed.A], ed.E, 0.5 * exact)

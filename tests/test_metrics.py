@@ -33,7 +33,7 @@ def _crossing_log(offset, v_uav=2.0, v_target=1.0, T=50.0):
                      uav_state=uav, uav_command=np.zeros((K, 1, 2)),
                      target_position=np.stack([v_target * t, np.zeros(K)], axis=1),
                      graph_times=np.zeros(1), graph_adjacency=np.zeros((1, 1, 1)),
-                     leaders=np.array([0]), a=1.0, b=1.0, k=1.0, kp=0.0, ki=0.0, seed=0,
+                     leaders=np.array([0]), seed=0, scenario={},
                      coordination=False)
     plan = SimpleNamespace(intercept_times=np.array([T]),
                            intercept_headings=np.array([math.pi / 2]), epsilon=0.5)

@@ -1,5 +1,6 @@
 """The whole mission diagram: the paper's claims, reproducibility, failures that are results."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -103,6 +104,21 @@ def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
     other = simulate(paper, paper_plan, seed=paper.random_seed + 1, t_final=20.0)
     assert not np.array_equal(other.graph_adjacency, first.graph_adjacency[:len(
         other.graph_adjacency)])
+
+
+def test_log_stores_the_scenario_flown(coordinated, paper, tmp_path):
+    """The log keeps the scenario (every gain, not five copied fields), in the npz as JSON."""
+    from drake_mon.files import write_npz
+    from drake_mon.scenario import scenario_from_dict, scenario_to_dict
+    log, _ = coordinated
+    assert log.scenario == scenario_to_dict(paper)
+    write_npz(tmp_path / "mission.npz", log.arrays())
+    with np.load(tmp_path / "mission.npz") as f:
+        stored = json.loads(str(f["scenario"]))
+    assert stored["coordination"] == dataclasses.asdict(paper.coordination)
+    back = MissionLog.load(tmp_path / "mission.npz")
+    assert scenario_from_dict(back.scenario).coordination == paper.coordination
+    assert back.scenario["tracker"] == dataclasses.asdict(paper.tracker)
 
 
 def test_log_has_the_documented_arrays(coordinated, paper):

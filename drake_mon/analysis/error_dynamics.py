@@ -55,15 +55,17 @@ class CoordinationModel:
     """The linear coordination dynamics of a scenario's fleet, from its TimeCoordination block.
 
     Args:
-      n: number of vehicles; leaders: 0-based leader indices; a, b, k: the gains of Eq. 13.
+        n: the number of vehicles.
+        leaders: 0-based leader indices.
+        config: the coordination gains (``scenario.coordination``), handed to the block.
     """
 
-    def __init__(self, n: int, leaders, a: float, b: float, k: float):
+    def __init__(self, n: int, leaders, config):
         self.n = int(n)
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
-        self.a, self.b, self.k = float(a), float(b), float(k)
-        self.block = TimeCoordination("coordination", self.n, self.leaders, a, b, k)
+        self.config = config
+        self.block = TimeCoordination("coordination", self.n, self.leaders, config)
         self.state = self.block.state_variables
         self.pace = Variable("gamma_dot_d")
         self.time = self.block.time_variable
@@ -121,11 +123,18 @@ class CoordinationModel:
         return np.concatenate([helmert_q(n) @ gamma0, gd0 - gamma_dot_d0, c0 - gamma_dot_d0])
 
 
-def model_for(scenario, a=None, b=None, k=None) -> CoordinationModel:
-    """The CoordinationModel of a scenario (its gains unless overridden)."""
-    c = scenario.coordination
-    return CoordinationModel(scenario.n, scenario.leaders, c.a if a is None else a,
-                             c.b if b is None else b, c.k if k is None else k)
+def model_for(scenario, **gains) -> CoordinationModel:
+    """The CoordinationModel of a scenario.
+
+    Args:
+        scenario: the Scenario.
+        **gains: coordination fields to override (e.g. ``a=0.5, k=2.0``).
+
+    Returns:
+        CoordinationModel: the model of the scenario's fleet and gains.
+    """
+    config = dataclasses.replace(scenario.coordination, **gains)
+    return CoordinationModel(scenario.n, scenario.leaders, config)
 
 
 def paper_coordinates(n: int, leaders, a: float, b: float, k: float) -> np.ndarray:

@@ -48,14 +48,23 @@ def neighbour_disagreement(gamma, gamma_sum, gamma_dot_sum, count, t_k, t):
     return count * gamma - gamma_sum - gamma_dot_sum * (t - t_k)
 
 
-def coordination_law(gamma, gamma_dot, pace, disagreement, a, b, k=None):
-    """(γ̈_i, χ̇_I,i) of Eq. 13 for any scalar type.
+def coordination_law(gamma, gamma_dot, pace, disagreement, gains, follower=True):
+    """(γ̈_i, χ̇_I,i) of Eq. 13 for any scalar type (symbolic, float, numpy arrays).
 
-    ``pace`` is γ̇_d for a leader, χ_I,i for a follower; ``disagreement`` is
-    Σ_{j∈N_i}(γ_i − γ_j); ``k`` is None for a leader (no integral state), the gain otherwise.
+    Args:
+        gamma: γ_i [s].
+        gamma_dot: γ̇_i [–].
+        pace: γ̇_d for a leader, χ_I,i for a follower [–].
+        disagreement: Σ_{j∈N_i}(γ_i − γ_j) [s].
+        gains: the coordination gains, a :class:`~drake_mon.scenario.CoordinationConfig`
+            (a [1/s²], b [1/s], k [1/s²]); the law reads its fields by name.
+        follower: False for a leader (no integral state).
+
+    Returns:
+        tuple: (γ̈_i [1/s], χ̇_I,i [1/s] or None for a leader).
     """
-    gamma_ddot = -b * (gamma_dot - pace) - a * disagreement
-    chi_dot = None if k is None else -k * disagreement
+    gamma_ddot = -gains.b * (gamma_dot - pace) - gains.a * disagreement
+    chi_dot = -gains.k * disagreement if follower else None
     return gamma_ddot, chi_dot
 
 
@@ -68,11 +77,19 @@ def message_layout(n: int) -> dict:
 class TimeCoordination(SymbolicBlock):
     """Eq. 13/14 for a fleet of ``n`` vehicles with 0-based ``leaders``.
 
-    State [γ (n), γ̇ (n), χ_I (followers)]. Gains a [1/s²], b [1/s], k [1/s²]. Inputs
-    ``messages`` (3n + 1), ``gamma_dot_d`` (n_l).
+    State [γ (n), γ̇ (n), χ_I (followers)]. Inputs ``messages`` (3n + 1), ``gamma_dot_d``
+    (n_l).
+
+    Args:
+        name: the system's name.
+        n: the number of vehicles.
+        leaders: 0-based indices of the leaders.
+        config: the coordination gains (``scenario.coordination``, a
+            :class:`~drake_mon.scenario.CoordinationConfig`), read by :func:`coordination_law`.
     """
 
-    def __init__(self, name: str, n: int, leaders, a: float, b: float, k: float):
+    def __init__(self, name: str, n: int, leaders, config):
+        self.config = config
         self.n = int(n)
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
@@ -91,8 +108,7 @@ class TimeCoordination(SymbolicBlock):
         for i in range(self.n):
             e = neighbour_disagreement(gamma[i], S[i], R[i], d[i], t_k, t)
             follower = i not in self.leaders
-            g2, c1 = coordination_law(gamma[i], gamma_dot[i], pace[i], e, a, b,
-                                      k if follower else None)
+            g2, c1 = coordination_law(gamma[i], gamma_dot[i], pace[i], e, config, follower)
             gamma_ddot.append(g2)
             if follower:
                 chi_dot.append(c1)

@@ -25,11 +25,22 @@ from pydrake.symbolic import (Variable, if_then_else, logical_and, logical_or,
 from drake_mon.systems.block import SymbolicBlock, variables
 
 
-def pace_law(gamma, gamma_t, integral, kp, ki, gamma_dot_d_max):
-    """(γ̇_d, İ, saturation flag) of the stabilizing Eq. 23, for symbolic scalars."""
+def pace_law(gamma, gamma_t, integral, gains):
+    """(γ̇_d, İ, saturation flag) of the stabilizing Eq. 23, for symbolic scalars.
+
+    Args:
+        gamma: the leader's γ_i [s].
+        gamma_t: its estimate γ̂_t of the target's virtual time [s].
+        integral: the integral state I [s²].
+        gains: a :class:`~drake_mon.scenario.CoordinationConfig`: k_p [1/s], k_i [1/s²] and
+            the saturation γ̇_d,max of (17) [–].
+
+    Returns:
+        tuple: (γ̇_d [–], İ [s], +1/−1/0 when saturated high/low/not).
+    """
     e = gamma_t - gamma
-    u = 1.0 + kp * e + ki * integral
-    hi, lo = 1.0 + gamma_dot_d_max, 1.0 - gamma_dot_d_max
+    u = 1.0 + gains.kp * e + gains.ki * integral
+    hi, lo = 1.0 + gains.gamma_dot_d_max, 1.0 - gains.gamma_dot_d_max
     gamma_dot_d = sym_min(sym_max(u, lo), hi)
     winding_up = logical_or(logical_and(u > hi, e > 0), logical_and(u < lo, e < 0))
     integral_dot = if_then_else(winding_up, 0.0, e)
@@ -38,11 +49,17 @@ def pace_law(gamma, gamma_t, integral, kp, ki, gamma_dot_d_max):
 
 
 class PacePI(SymbolicBlock):
-    """Eq. 23 (stabilizing sign) for ``count`` leaders, saturated to (17); gains k_p [1/s],
-    k_i [1/s²]."""
+    """Eq. 23 (stabilizing sign) for ``count`` leaders, saturated to (17).
 
-    def __init__(self, name: str, kp: float, ki: float, gamma_dot_d_max: float,
-                 count: int = 1):
+    Args:
+        name: the system's name.
+        config: ``scenario.coordination`` (k_p [1/s], k_i [1/s²], γ̇_d,max), read by
+            :func:`pace_law`.
+        count: the number of leaders.
+    """
+
+    def __init__(self, name: str, config, count: int = 1):
+        self.config = config
         self.count = int(count)
         t = Variable(name + "/t")
         gamma = variables(name + "/gamma", self.count)
@@ -52,7 +69,7 @@ class PacePI(SymbolicBlock):
         for j in range(self.count):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
             gamma_dot_d, integral_dot, saturated = pace_law(
-                gamma[j], g_hat + rate * (t - t_k), integral[j], kp, ki, gamma_dot_d_max)
+                gamma[j], g_hat + rate * (t - t_k), integral[j], config)
             out.append(gamma_dot_d)
             flags.append(saturated)
             dynamics.append(integral_dot)
