@@ -35,15 +35,15 @@ enter at the vehicle's intercept time. Pass ``footprint_radius=`` to draw anothe
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 import time as _time
 from pathlib import Path
 
 import numpy as np
 
 from drake_mon.errors import DrakeMonError, FileFormatError
-from drake_mon.files import publish
+from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.files import atomic_path, publish
+from drake_mon.metrics import coordination_error
 from drake_mon.mission_log import MissionLog
 
 FOOTPRINT_RADIUS = 3.0
@@ -54,19 +54,6 @@ MAX_FRAMES = 151
 
 GIF_FPS = 10
 """Default GIF playback rate [frames/s]: 10 mission seconds per second of GIF by default."""
-
-COLORS = ("#1f77b4", "#2ca02c", "#daa520", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
-          "#e377c2", "#bcbd22", "#7f7f7f")
-"""Vehicle colours: those of :mod:`drake_mon.figures` (tab:blue, tab:green, goldenrod, …)."""
-
-TARGET_COLOR = "#d62728"
-LINK_COLOR = "#404040"
-
-
-def vehicle_color(i: int) -> str:
-    """The colour of vehicle i (0-based), the same in the GIF, the replay and the figures."""
-    return COLORS[i % len(COLORS)]
-
 
 @dataclasses.dataclass
 class MissionFiles:
@@ -123,10 +110,6 @@ class MissionFiles:
         from drake_mon.metrics import intercepts
         return intercepts(self.log, self.plan, self.scenario)
 
-    def coordination_error(self):
-        """(K,) max_ij |γ_i − γ_j| [s]."""
-        g = self.log.gamma
-        return g.max(axis=1) - g.min(axis=1)
 
 
 def load_mission(log_path) -> MissionFiles:
@@ -224,14 +207,6 @@ def scene_bounds(data: MissionFiles, margin: float = 0.06):
     return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
-def _atomic_path(final: Path):
-    final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + final.stem + ".", suffix=final.suffix,
-                               dir=final.parent)
-    os.close(fd)
-    return Path(tmp)
-
-
 def _triangle(x, y, psi, length):
     """Vertices (3, 2) of a heading glyph centred at (x, y) pointing along ψ."""
     local = np.array([[0.6, 0.0], [-0.4, 0.35], [-0.4, -0.35]]) * length
@@ -322,7 +297,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     idx = sample_indices(log, times)
     nominal = data.nominal_positions(times)
     adjacency = data.adjacency_at(times)
-    err = data.coordination_error()
+    err = coordination_error(data.log)
     xy = log.uav_state[:, :, :2]
     psi = log.uav_state[:, :, 2]
     target = log.target_position
@@ -488,7 +463,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
                          cache_frame_data=False)
     final = Path(path)
-    tmp = _atomic_path(final)
+    tmp = atomic_path(final)
     try:
         anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
         publish(tmp, final)

@@ -22,15 +22,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_mon import metrics  # noqa: E402
+from drake_mon.colors import TARGET_COLOR, vehicle_color  # noqa: E402
 from drake_mon.path import TargetModel  # noqa: E402
 
-COLORS = ["tab:blue", "tab:green", "goldenrod", "tab:purple", "tab:orange", "tab:cyan",
-          "tab:brown", "tab:pink", "tab:olive", "tab:gray"]
-TARGET = "tab:red"
-
-
-def _color(i):
-    return COLORS[i % len(COLORS)]
 
 
 def _path_line(ax, scenario, t_end):
@@ -38,7 +32,7 @@ def _path_line(ax, scenario, t_end):
     s = np.linspace(0.0, max(model.true.distance(t_end), model.nominal_abscissa(t_end)) * 1.05,
                     400)
     p = model.path.position(s)
-    ax.plot(p[:, 0], p[:, 1], color=TARGET, lw=1, alpha=0.35, ls="--", label="target path")
+    ax.plot(p[:, 0], p[:, 1], color=TARGET_COLOR, lw=1, alpha=0.35, ls="--", label="target path")
 
 
 def fig3_trajectories(log, plan, scenario):
@@ -51,11 +45,12 @@ def fig3_trajectories(log, plan, scenario):
         p = plan.evaluate(tt)
         _path_line(ax, scenario, plan.t_f)
         pt = model.nominal_position(tt)
-        ax.plot(pt[:, 0], pt[:, 1], color=TARGET, lw=2, label="target")
-        ax.plot(*pt[-1], "o", color=TARGET, ms=8)
+        ax.plot(pt[:, 0], pt[:, 1], color=TARGET_COLOR, lw=2, label="target")
+        ax.plot(*pt[-1], "o", color=TARGET_COLOR, ms=8)
         for i in range(plan.n):
-            ax.plot(p[i, :, 0], p[i, :, 1], color=_color(i), lw=1.5, label=scenario.names[i])
-            ax.plot(*p[i, -1], ">", color=_color(i), ms=7)
+            ax.plot(p[i, :, 0], p[i, :, 1], color=vehicle_color(i), lw=1.5,
+                    label=scenario.names[i])
+            ax.plot(*p[i, -1], ">", color=vehicle_color(i), ms=7)
         ax.set_title(f"t = {T:.0f} s")
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
@@ -73,12 +68,12 @@ def fig4_speeds(log, plan, scenario):
     t = log.t
     v_nom, _, _ = plan.flat_outputs(t)
     target_speed = np.linalg.norm(np.gradient(log.target_position, t, axis=0), axis=1)
-    left.plot(t, target_speed, color=TARGET, label="target")
-    left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET)
+    left.plot(t, target_speed, color=TARGET_COLOR, label="target")
+    left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET_COLOR)
     for i in range(log.n):
         ax = left if i in set(log.leaders.tolist()) else right
-        ax.plot(t, log.uav_command[:, i, 0], color=_color(i), label=scenario.names[i])
-        ax.plot(t, v_nom[i], ":", color=_color(i))
+        ax.plot(t, log.uav_command[:, i, 0], color=vehicle_color(i), label=scenario.names[i])
+        ax.plot(t, v_nom[i], ":", color=vehicle_color(i))
     left.set_title("target and leader(s)")
     right.set_title("followers")
     for ax in (left, right):
@@ -96,10 +91,10 @@ def fig5_coordination(log, plan, scenario):
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(14, 4))
     t = log.t
     for i in range(log.n):
-        a.plot(t, log.gamma_dot[:, i], color=_color(i), label=scenario.names[i])
-        b.plot(t, log.gamma[:, i], color=_color(i), label=scenario.names[i])
+        a.plot(t, log.gamma_dot[:, i], color=vehicle_color(i), label=scenario.names[i])
+        b.plot(t, log.gamma[:, i], color=vehicle_color(i), label=scenario.names[i])
     a.plot(t, log.gamma_dot_d, "k--", lw=1, label=r"$\dot\gamma_d$")
-    b.plot(t, log.gamma_t, "--", color=TARGET, lw=1, label=r"$\gamma_t$")
+    b.plot(t, log.gamma_t, "--", color=TARGET_COLOR, lw=1, label=r"$\gamma_t$")
     a.set_ylabel(r"$\dot\gamma$")
     b.set_ylabel(r"$\gamma$ [s]")
     err = metrics.coordination_error(log)
@@ -121,14 +116,16 @@ def _snapshot(ax, log, plan, scenario, t_snap, title):
     t = log.t
     k = int(np.argmin(np.abs(t - t_snap)))
     _path_line(ax, scenario, t[-1])
-    ax.plot(log.target_position[: k + 1, 0], log.target_position[: k + 1, 1], color=TARGET, lw=2)
-    ax.plot(*log.target_position[k], "o", color=TARGET, ms=8)
+    ax.plot(log.target_position[: k + 1, 0], log.target_position[: k + 1, 1],
+            color=TARGET_COLOR, lw=2)
+    ax.plot(*log.target_position[k], "o", color=TARGET_COLOR, ms=8)
     nominal = plan.evaluate([t[k]])[:, 0]
     for i in range(log.n):
-        ax.plot(log.uav_state[: k + 1, i, 0], log.uav_state[: k + 1, i, 1], color=_color(i), lw=1)
-        ax.plot(*nominal[i], "o", color=_color(i), ms=14, alpha=0.25)
+        ax.plot(log.uav_state[: k + 1, i, 0], log.uav_state[: k + 1, i, 1],
+                color=vehicle_color(i), lw=1)
+        ax.plot(*nominal[i], "o", color=vehicle_color(i), ms=14, alpha=0.25)
         ax.plot(*log.uav_state[k, i, :2], marker=(3, 0, np.degrees(log.uav_state[k, i, 2]) - 90),
-                color=_color(i), ms=9, ls="none")
+                color=vehicle_color(i), ms=9, ls="none")
     ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")
     ax.grid(alpha=0.3)
@@ -177,7 +174,7 @@ def fig7_tracking(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(6, 4))
     err = metrics.tracking_error(log, plan)
     for i in range(log.n):
-        ax.plot(log.t, err[:, i], color=_color(i), label=scenario.names[i])
+        ax.plot(log.t, err[:, i], color=vehicle_color(i), label=scenario.names[i])
     ax.set_xlabel("t [s]")
     ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
     ax.set_title("Fig. 7 — virtual target tracking error")
@@ -192,9 +189,9 @@ def fig8_separation(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(6, 4))
     d, pairs = metrics.pairwise_distances(log)
     for c, (i, j) in enumerate(pairs):
-        ax.plot(log.t, d[:, c], color=_color(c),
+        ax.plot(log.t, d[:, c], color=vehicle_color(c),
                 label=f"{scenario.names[i]}–{scenario.names[j]}")
-    ax.axhline(scenario.d_safe, color=TARGET, lw=2, label=r"$d_{safe}$")
+    ax.axhline(scenario.d_safe, color=TARGET_COLOR, lw=2, label=r"$d_{safe}$")
     ax.set_yscale("log")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("distance [m]")

@@ -37,6 +37,24 @@ def publish(tmp, final) -> Path:
     return final
 
 
+def atomic_path(final) -> Path:
+    """A new empty temporary file beside ``final`` (same folder, same suffix), for a writer
+    that needs a file name (matplotlib, Meshcat); :func:`publish` then moves it into place.
+
+    Args:
+        final: the path the finished file will have (its folder is made if missing).
+
+    Returns:
+        Path: the temporary file (hidden: ``.<stem>.<random><suffix>``).
+    """
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + final.stem + ".", suffix=final.suffix,
+                               dir=final.parent)
+    os.close(fd)
+    return Path(tmp)
+
+
 def write_npz(path, arrays: dict) -> Path:
     """Writes ``arrays`` to ``path`` (.npz, uncompressed) atomically."""
     path = Path(path)

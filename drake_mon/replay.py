@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.animate import (FOOTPRINT_RADIUS, LINK_COLOR, TARGET_COLOR, _atomic_path,
-                               as_mission, sample_indices, scene_bounds, vehicle_color)
-from drake_mon.files import publish
+from drake_mon.animate import FOOTPRINT_RADIUS, as_mission, sample_indices, scene_bounds
+from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.files import atomic_path, publish
 
 ALTITUDE = FOOTPRINT_RADIUS
 """Flight altitude in the picture [m]: a 90° field of view then gives the footprint radius."""
@@ -227,7 +227,7 @@ def render_html(mission, path, *, fps: float = REPLAY_FPS,
     finally:
         del meshcat  # closes the localhost server
     final = Path(path)
-    tmp = _atomic_path(final)
+    tmp = atomic_path(final)
     try:
         tmp.write_text(html, encoding="utf-8")
         publish(tmp, final)

@@ -207,7 +207,7 @@ def test_periodic_certificate_five_uav_schedule():
 def test_mean_square_certificate_paper_network():
     model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     h, keep = 0.1, 0.8
-    gp = cert.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
+    gp = graphs.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
     assert sum(p for _, p in gp) == pytest.approx(1.0)
     trans = [expm(model.error_dynamics(A).A * h) for A, _ in gp]
     probs = [p for _, p in gp]

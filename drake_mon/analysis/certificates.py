@@ -37,7 +37,6 @@ of the form (21): ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} + κ₂ sup|γ̈_d| w
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 import time
 
@@ -455,24 +454,6 @@ def exact_periodic_rate(modes, durations) -> dict:
 # ----------------------------------------------------------------------------------------
 # Mean-square stability of an i.i.d. graph process
 # ----------------------------------------------------------------------------------------
-def enumerate_graphs(base_adjacency, p_keep):
-    """All subgraphs of ``base_adjacency`` with their probabilities when each edge is kept
-    independently with probability ``p_keep``: list of (adjacency, probability)."""
-    A0 = np.asarray(base_adjacency) > 0
-    n = A0.shape[0]
-    edges = [(i, j) for i in range(n) for j in range(i + 1, n) if A0[i, j]]
-    out = []
-    for keep in itertools.product([0, 1], repeat=len(edges)):
-        A = np.zeros((n, n))
-        k = 0
-        for (i, j), on in zip(edges, keep):
-            if on:
-                A[i, j] = A[j, i] = 1.0
-                k += 1
-        out.append((A, p_keep ** k * (1 - p_keep) ** (len(edges) - k)))
-    return out
-
-
 def exact_mean_square_rate(transitions, probabilities, h) -> dict:
     """−ln ρ(Σ p Φ⊗Φ)/(2h): the exact decay rate of E‖e‖ in the mean-square sense."""
     N = transitions[0].shape[0]

@@ -29,6 +29,7 @@ Vehicle indices are 0-based; times in seconds; Î¼ is dimensionless, in [0, 1] (â
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -321,3 +322,28 @@ def smallest_T(signal: GraphSignal, tol: float = 1e-3, T_max: float | None = Non
             lo = mid
     del n
     return hi, None
+
+
+def enumerate_graphs(base_adjacency, p_keep):
+    """All subgraphs of a graph with their probabilities when each edge is kept independently.
+
+    Args:
+        base_adjacency: (n, n) symmetric adjacency; its nonzero entries are the edges.
+        p_keep: the probability that an edge works.
+
+    Returns:
+        list: (adjacency (n, n) of 0/1, probability) of each of the 2^edges subgraphs.
+    """
+    A0 = np.asarray(base_adjacency) > 0
+    n = A0.shape[0]
+    edges = [(i, j) for i in range(n) for j in range(i + 1, n) if A0[i, j]]
+    out = []
+    for keep in itertools.product([0, 1], repeat=len(edges)):
+        A = np.zeros((n, n))
+        k = 0
+        for (i, j), on in zip(edges, keep):
+            if on:
+                A[i, j] = A[j, i] = 1.0
+                k += 1
+        out.append((A, p_keep ** k * (1 - p_keep) ** (len(edges) - k)))
+    return out

@@ -147,7 +147,7 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
                             "and no mean-square certificate is attempted")
         else:
             h = 1.0 / net.rate
-            graphs_p = cert.enumerate_graphs(base, keep)
+            graphs_p = graphs.enumerate_graphs(base, keep)
             trans, probs = [], []
             for A, p in graphs_p:
                 trans.append(expm(model.error_dynamics(A).A * h))

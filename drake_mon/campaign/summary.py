@@ -28,7 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mon.analysis.graphs import expected_signal, mu
 from drake_mon.campaign.schema import Campaign, expand_field, grid_parameters
+from drake_mon.errors import DrakeMonError
+from drake_mon.scenario import scenario_from_dict
 from drake_mon.files import publish, read_json
 
 METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "intercepted",
@@ -44,13 +47,12 @@ def _setting_mu(scenario: dict, T: float, cache: dict):
                      sort_keys=True)
     if key not in cache:
         try:
-            from drake_mon.analysis.graphs import expected_signal, mu
-            from drake_mon.scenario import scenario_from_dict
             s = scenario_from_dict(scenario)
+        except DrakeMonError:  # a run whose drawn scenario is invalid (recorded as its error)
+            cache[key] = None
+        else:
             value = float(mu(expected_signal(s.network, s.names), T))
             cache[key] = None if math.isnan(value) else value
-        except Exception:  # noqa: BLE001 - the module may not exist (yet); a diagnostic only
-            cache[key] = None
     return cache[key]
 
 

@@ -103,13 +103,11 @@ def run_task(task: dict) -> dict:
 
 
 def run_mu(log, t_end: float, T: float):
-    """μ(T) of condition (9) over the graphs the run's network actually applied (the
-    verification module's ``mu``); None when that module is not available or T > t_end."""
+    """μ(T) of condition (9) over the graphs the run's network actually applied
+    (:func:`drake_mon.analysis.graphs.mu`); None without coordination or when T > t_end."""
+    from drake_mon.analysis.graphs import mu, run_signal  # here: after the threads are pinned
+
     if not log.coordination:
-        return None
-    try:
-        from drake_mon.analysis.graphs import mu, run_signal
-    except ImportError:
         return None
     try:
         value = mu(run_signal(log.graph_times, log.graph_adjacency, t_end), T)
