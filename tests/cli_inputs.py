@@ -19,6 +19,19 @@ def paper() -> dict:
     return copy.deepcopy(_PAPER)
 
 
+def leaves(node, path=()):
+    """(path, value) of every number, bool and string of plain scenario data (None left out),
+    a path being the keys and list indices from the top."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from leaves(v, path + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from leaves(v, path + (i,))
+    elif node is not None:
+        yield path, node
+
+
 def mutated(path, value, data=None) -> dict:
     """The paper scenario (or ``data``) with the field at ``path`` (keys and list indices)
     set to ``value``."""

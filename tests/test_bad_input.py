@@ -19,7 +19,7 @@ from drake_mon.errors import DrakeMonError, StageError, stage
 from drake_mon.files import OutputDir, write_json
 from drake_mon.scenario import parse_scenario
 
-from cli_inputs import (PAPER_TEXT, ROOT, campaign, field_name, mutated, nan_plan,
+from cli_inputs import (PAPER_TEXT, ROOT, campaign, field_name, leaves, mutated, nan_plan,
                         offset_plan, paper, snapshot, write_files)
 
 TIMEOUT = 300.0
@@ -230,18 +230,8 @@ def test_a_stage_names_itself_and_its_suspects():
 # ----------------------------------------------------------------------------------------
 # Property-based: mutations of the paper scenario's numeric fields
 # ----------------------------------------------------------------------------------------
-def _numeric_leaves(node, path=()):
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _numeric_leaves(v, path + (k,))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            yield from _numeric_leaves(v, path + (i,))
-    elif isinstance(node, (int, float)) and not isinstance(node, bool):
-        yield path
-
-
-LEAVES = list(_numeric_leaves(paper()))
+LEAVES = [path for path, value in leaves(paper())
+          if isinstance(value, (int, float)) and not isinstance(value, bool)]
 
 
 HOSTILE = st.one_of(

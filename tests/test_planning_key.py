@@ -20,20 +20,10 @@ from drake_mon.planning.problem import build_problem
 from drake_mon.planning.reference import offset_path_plan
 from drake_mon.scenario import load_scenario, scenario_from_dict, scenario_to_dict
 
+from cli_inputs import leaves
+
 PAPER = "diagrams/paper_3uav.yaml"
 PAPER_ABS = str(Path(__file__).resolve().parents[1] / PAPER)
-
-
-def _leaves(data, path=()):
-    """(path, value) of every number, bool and string of the plain scenario data."""
-    if isinstance(data, dict):
-        for k, v in data.items():
-            yield from _leaves(v, path + (k,))
-    elif isinstance(data, list):
-        for k, v in enumerate(data):
-            yield from _leaves(v, path + (k,))
-    elif data is not None:
-        yield path, data
 
 
 def _changed(value):
@@ -86,7 +76,7 @@ def _check_every_field(scenario):
     returns (names of fields in the key, names of fields outside it)."""
     base_key, base_problem = planning_key(scenario), build_problem(scenario)
     inside, outside = [], []
-    for path, value in _leaves(scenario_to_dict(scenario)):
+    for path, value in leaves(scenario_to_dict(scenario)):
         if path[0] == "simulator":
             continue  # Drake's SimulatorConfig: checked below as a whole
         other = _set(scenario, path, _changed(value))

@@ -163,16 +163,33 @@ def cqlf_rate_of(P, modes) -> float:
     return min(_generalized_min(-(A.T @ P + P @ A), P) for A in modes) / 2.0
 
 
+def _bounded_p_program(N: int, count: int = 1):
+    """A MathematicalProgram with ``count`` symmetric N×N P_j and one scalar t,
+    I ⪯ P_j ⪯ tI for every j.
+
+    Args:
+        N: the size of each P_j.
+        count: how many P_j.
+
+    Returns:
+        tuple: (program, [P_j as SymmetricVariables], t) — the caller adds its decrease LMIs
+        and the cost (min t: the bound on the condition number of the P_j).
+    """
+    prog = MathematicalProgram()
+    Ps = [SymmetricVariable(prog, N, f"P{j}" if count > 1 else "P") for j in range(count)]
+    t = prog.NewContinuousVariables(1, "t")[0]
+    I = np.eye(N)
+    for P in Ps:
+        add_lmi(prog, [(P, lambda E: E)], -I)
+        F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
+        prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+    return prog, Ps, t
+
+
 def common_lyapunov(modes, rate: float, solver: str = "auto"):
     """One SDP: P with I ⪯ P ⪯ tI, A_iᵀP + PA_i + 2·rate·P ⪯ 0 ∀i, min t. Returns (P|None, …)."""
     N = modes[0].shape[0]
-    prog = MathematicalProgram()
-    P = SymmetricVariable(prog, N, "P")
-    t = prog.NewContinuousVariables(1, "t")[0]
-    I = np.eye(N)
-    add_lmi(prog, [(P, lambda E: E)], -I)
-    F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
-    prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+    prog, (P,), t = _bounded_p_program(N)
     for A in modes:
         add_lmi(prog, [(P, lambda E, A=A: -(np.transpose(A) @ E + E @ A + 2.0 * rate * E))],
              np.zeros((N, N)))
@@ -309,14 +326,7 @@ def periodic_p_of_t(Ps, plist, rate, j, s):
 def periodic_lyapunov(plist, rate, solver="auto"):
     """One SDP: nodes I ⪯ P_j ⪯ tI with Φ_jᵀP_{j+1}Φ_j ⪯ e^{−2·rate·h_j}P_j (cyclic), min t."""
     N, m = plist[0][0].shape[0], len(plist)
-    prog = MathematicalProgram()
-    Ps = [SymmetricVariable(prog, N, f"P{j}") for j in range(m)]
-    t = prog.NewContinuousVariables(1, "t")[0]
-    I = np.eye(N)
-    for P in Ps:
-        add_lmi(prog, [(P, lambda E: E)], -I)
-        F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
-        prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+    prog, Ps, t = _bounded_p_program(N, m)
     for j, (_, h, Phi) in enumerate(plist):
         rho2 = math.exp(-2 * rate * h)
         add_lmi(prog, [(Ps[j], lambda E, r=rho2: r * E),
@@ -494,13 +504,7 @@ def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=
                            time.perf_counter() - start,
                            message="the exact mean-square rate is ≤ 0: E‖e‖² does not decay")
     def solve(rate):
-        prog = MathematicalProgram()
-        P = SymmetricVariable(prog, N, "P")
-        t = prog.NewContinuousVariables(1, "t")[0]
-        I = np.eye(N)
-        add_lmi(prog, [(P, lambda E: E)], -I)
-        F = [np.zeros((N, N))] + [-E for E in P.E] + [I]
-        prog.AddLinearMatrixInequalityConstraint(F, np.concatenate([P.vars, [t]]))
+        prog, (P,), t = _bounded_p_program(N)
         rho2 = math.exp(-2 * rate * h)
 
         def decrease(E):  # ρ²E − sym(Σ p ΦᵀEΦ), through K acting on vec(E)
