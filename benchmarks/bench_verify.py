@@ -29,13 +29,13 @@ sc = load_scenario(sys.argv[1])
 t0 = time.perf_counter()
 r = verify(sc)
 wall = time.perf_counter() - t0
-print(json.dumps({"wall": wall, "timing": r["timing_seconds"],
+print(json.dumps({"wall": wall, "timing": r.timing_seconds,
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                  "certified_rate": r["certified_rate"], "kind": r["certified_rate_kind"],
-                  "solver": r["certified_rate_solver"], "exact_rate": r["exact_rate"],
-                  "exact_ms": r.get("exact_mean_square_rate"),
-                  "lmi_32_feasible": r["lmi_32_feasible"], "lambda_tc": r["lambda_tc"],
-                  "stable": r["stable"]}))
+                  "certified_rate": r.certified_rate, "kind": r.certified_rate_kind,
+                  "solver": r.certified_rate_solver, "exact_rate": r.exact_rate,
+                  "exact_ms": r.exact_mean_square_rate,
+                  "lmi_32_feasible": r.lmi_32_feasible, "lambda_tc": r.lambda_tc,
+                  "stable": r.stable}))
 """
 
 

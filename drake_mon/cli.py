@@ -176,7 +176,7 @@ def _cmd_diagram(args):
 
 
 def _cmd_verify(args):
-    from drake_mon.analysis.verify import verify_command
+    from drake_mon.commands.verify import verify_command
 
     check_output_dir(args.output)
     with stage("verification", "network, coordination, simulator.integration_scheme, "

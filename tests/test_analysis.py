@@ -405,33 +405,35 @@ def report_4uav():
 
 def test_verify_certified_between_closed_form_and_floquet(report_4uav):
     r = report_4uav
-    assert r["stable"] and r["mu"] > 0
-    assert 0.95 * r["exact_rate"] <= r["certified_rate"] <= r["exact_rate"] + 1e-9
-    assert r["certified_rate_kind"] == "periodic"
-    assert r["simulation"]["certified_bound_above_simulation"]
+    assert r.stable and r.mu > 0 and r.verdict == "stable"
+    assert 0.95 * r.exact_rate <= r.certified_rate <= r.exact_rate + 1e-9
+    assert r.certified_rate_kind == "periodic"
+    assert r.simulation.certified_bound_above_simulation is True
     # (32) is infeasible for these gains: no Theorem 1 constants, no bound (21) claimed.
-    assert r["lmi_32_feasible"] is False and r["lambda_tc"] is None
-    assert "theorem1_bound_above_simulation" not in r["simulation"]
-    assert any(m.startswith("(32) is infeasible for the scenario's gains") for m in r["messages"])
-    assert r["simulation"]["mu_of_run"] == pytest.approx(r["mu"], rel=1e-6)
+    assert r.lmi_32_feasible is False and r.lambda_tc is None
+    assert r.simulation.theorem1_bound_above_simulation is None
+    assert r.simulation.bound_theorem1 is None
+    assert any(m.startswith("(32) is infeasible for the scenario's gains") for m in r.messages)
+    assert r.simulation.mu_of_run == pytest.approx(r.mu, rel=1e-6)
 
 
 def test_verify_unstable_example_reported_unstable():
     from drake_mon.analysis.verify import verify
     r = verify(load_scenario("diagrams/unstable_example.yaml"))
-    assert r["mu"] > 0                      # the PE condition holds …
-    assert r["stable"] is False             # … but the law is unstable
-    assert r["exact_rate"] < 0 and r["certified_rate"] is None
+    assert r.mu > 0                         # the PE condition holds …
+    assert r.stable is False                # … but the law is unstable
+    assert r.verdict == "unstable" and r.floquet_spectral_radius > 1
+    assert r.exact_rate < 0 and r.certified_rate is None
     assert any(m.startswith("UNSTABLE although the PE condition (9) holds")
-               for m in r["messages"])
+               for m in r.messages)
 
 
 def test_verify_disconnected_schedule():
     from drake_mon.analysis.verify import verify
     r = verify(load_scenario("diagrams/verify_disconnected.yaml"))
-    assert r["mu"] == 0.0 and r["T"] is None and r["stable"] is False
+    assert r.mu == 0.0 and r.T is None and r.stable is False
     assert any("μ = 0 because the union of all graphs is disconnected" in m
-               for m in r["messages"])
+               for m in r.messages)
 
 
 def test_verify_paper_bound_above_simulation(tmp_path):
@@ -463,12 +465,13 @@ def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path
     sc = dataclasses.replace(sc, coordination=dataclasses.replace(
         sc.coordination, a=g["a"], b=60.0, k=g["k"]))
     r = verify(sc, simulate=False, samples=3)
-    assert r["lmi_32_feasible"] and r["lambda_tc"] > 0 and 0 < r["delta_fraction"] < 1
-    th = r["theorem1"]
-    assert r["delta"] == pytest.approx(r["lambda_tc"] / th["gamma_bar_lambda"])
-    msg = next(m for m in r["messages"] if m.startswith("(32) is feasible"))
-    assert f"at δ = {r['delta']:.4g}" in msg and "re-checked" in msg
-    at = next(m for m in r["messages"] if m.startswith("at that δ:"))
-    assert "(19) holds" in at and "(20) fails" in at and f"κ₁ = {r['kappa1']:.4g}" in at
-    assert r["condition_20"] is False and r["kappa1"] >= 1
-    assert r["certified_over_lambda_tc"] > 1  # the certificate is sharper than Theorem 1
+    assert r.lmi_32_feasible and r.lambda_tc > 0 and 0 < r.delta_fraction < 1
+    th = r.theorem1
+    assert r.delta == pytest.approx(r.lambda_tc / th["gamma_bar_lambda"])
+    msg = next(m for m in r.messages if m.startswith("(32) is feasible"))
+    assert f"at δ = {r.delta:.4g}" in msg and "re-checked" in msg
+    at = next(m for m in r.messages if m.startswith("at that δ:"))
+    assert "(19) holds" in at and "(20) fails" in at and f"κ₁ = {r.kappa1:.4g}" in at
+    assert r.condition_20 is False and r.kappa1 >= 1
+    assert r.certified_over_lambda_tc > 1  # the certificate is sharper than Theorem 1
+    assert r.simulation is None

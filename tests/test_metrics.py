@@ -151,7 +151,7 @@ def test_one_x_tc_norm_in_metrics_and_analysis(paper):
     two_blocks = np.sqrt((xi ** 2).sum(1) + (z ** 2).sum(1))
     assert np.all(x >= two_blocks) and np.any(x > two_blocks + 1e-6)
     report = verify(paper, plan, log=log, samples=2)
-    np.testing.assert_array_equal(report["_sim"]["x_tc_norm"], x)
+    np.testing.assert_array_equal(report.simulation.x_tc_norm, x)
     m = metrics.evaluate_mission(log, plan, paper)
     assert m["x_tc_initial"] == x[0] and m["x_tc_final"] == x[-1]
     import drake_mon.analysis.error_dynamics as ed

@@ -220,152 +220,281 @@ def theorem1_messages(th, thb=None) -> list[str]:
     return out
 
 
-def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
-           simulate: bool = True, log=None) -> dict:
-    """The verification report of a scenario (a dict; see the README's ``verify.json``).
+@dataclasses.dataclass
+class BoundCheck:
+    """A run's ‖x_TC(t)‖ against the bound (21) (step 4 of :func:`verify`).
 
-    ``plan``: the plan of the simulated run (default: the optimizer-free offset-path plan —
-    the coordination loop does not depend on the trajectories). ``log``: an existing
-    MissionLog to compare the bound with instead of simulating.
+    A bound that was not drawn (no Theorem 1 constants, no certificate with κ₁, κ₂) leaves
+    its fields None.
+    """
+
+    t: np.ndarray
+    """(K,) the run's log times [s]."""
+    x_tc_norm: np.ndarray
+    """(K,) ‖x_TC(t)‖ of the run (:func:`drake_mon.metrics.x_tc_norm`) [s]."""
+    sup_gamma_ddot_d_observed: float
+    """sup |γ̈_d| of the run [1/s], the input term of (21)."""
+    x_tc0_norm_run: float
+    """‖x_TC(0)‖ of the run [s]."""
+    bound_theorem1: np.ndarray | None = None
+    """(K,) bound (21) with Theorem 1's κ₁, κ₂, λ_TC (from (32))."""
+    theorem1_bound_above_simulation: bool | None = None
+    theorem1_min_ratio: float | None = None
+    """min over t of bound / ‖x_TC‖ (≥ 1 when the bound holds)."""
+    bound_certified: np.ndarray | None = None
+    """(K,) the same bound with the best certificate's κ₁, κ₂ and rate."""
+    certified_bound_above_simulation: bool | None = None
+    certified_min_ratio: float | None = None
+    mu_of_run: float | None = None
+    """μ(T) of (9) on the graphs the run had, at the report's T."""
+    T_min_of_run: float | None = None
+    """The smallest T with μ > 0 on the run's graphs [s] (None: no such T)."""
+
+    def summary(self) -> dict:
+        """The numbers (no arrays), for verify.json."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if not isinstance(getattr(self, f.name), np.ndarray)}
+
+
+VERDICTS = {"stable": "stable", "unstable": "UNSTABLE", "not certified":
+            "stability not certified"}
+"""``VerifyReport.verdict`` -> the word ``drake-mon verify`` prints."""
+
+
+@dataclasses.dataclass
+class VerifyReport:
+    """What :func:`verify` finds (``verify.json`` is :meth:`to_dict`; see the README).
+
+    Rates are in 1/s, T in s; None where a step does not apply.
+    """
+
+    scenario: str
+    n: int
+    n_leaders: int
+    mu: float = 0.0
+    """μ(T) of the PE condition (9) at the reported T."""
+    T: float | None = None
+    """The window T of (9) that maximizes Theorem 1's γ̄_λ [s]."""
+    T_min: float | None = None
+    """The smallest T with μ(T) > 0 [s] (None: (9) fails)."""
+    mu_kind: str = ""
+    mu_expected: float | None = None
+    """μ of the expected Laplacian (random processes only)."""
+    deterministic: bool = True
+    """The graph process is a fixed schedule (else i.i.d. random or with dropouts)."""
+    lmi_32_feasible: bool = False
+    lambda_tc: float | None = None
+    delta: float | None = None
+    delta_fraction: float | None = None
+    kappa1: float | None = None
+    kappa2: float | None = None
+    condition_19: bool = False
+    condition_20: bool = False
+    certified_rate: float | None = None
+    certified_rate_solver: str | None = None
+    certified_rate_kind: str | None = None
+    exact_rate: float | None = None
+    """The Floquet rate of a periodic schedule (negative: ‖x_TC‖ grows)."""
+    exact_rate_kind: str | None = None
+    exact_mean_square_rate: float | None = None
+    """The exact mean-square rate of an i.i.d. graph process."""
+    floquet_spectral_radius: float | None = None
+    certified_over_lambda_tc: float | None = None
+    stable: bool = False
+    """Something proves exponential stability (see the module docstring)."""
+    verdict: str = "not certified"
+    """"stable"; "unstable" (a schedule whose monodromy has ρ ≥ 1: proven not to decay);
+    "not certified" (neither proven)."""
+    certificates: list = dataclasses.field(default_factory=list)
+    sos: list = dataclasses.field(default_factory=list)
+    simulation: BoundCheck | None = None
+    messages: list = dataclasses.field(default_factory=list)
+    theorem1: dict | None = None
+    theorem1_appendix_b_gains: dict | None = None
+    paper_discrepancies: list = dataclasses.field(default_factory=list)
+    timing_seconds: dict = dataclasses.field(default_factory=dict)
+    """Wall time of each step [s]."""
+
+    def to_dict(self) -> dict:
+        """Plain data for verify.json (the simulation's arrays left out)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["simulation"] = None if self.simulation is None else self.simulation.summary()
+        return out
+
+
+def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
+           simulate: bool = True, log=None) -> VerifyReport:
+    """The verification report of a scenario: steps 1–4 of the module docstring.
+
+    Args:
+        scenario: the Scenario.
+        plan: the plan of the simulated run (default: the optimizer-free offset-path plan —
+            the coordination loop does not depend on the trajectories).
+        samples: seeded sample paths of a random graph process for (9).
+        solver: the SDP solver of the certificates ("auto", "clarabel", "scs", "csdp").
+        simulate: False skips step 4.
+        log: an existing MissionLog to compare the bound with instead of simulating.
+
+    Returns:
+        VerifyReport: the findings, the verdict and the messages.
     """
     start = time.perf_counter()
-    timing = {}
-    messages: list[str] = []
-    c = scenario.coordination
-    n, n_l = scenario.n, len(scenario.leaders)
+    report = VerifyReport(scenario=scenario.name, n=scenario.n,
+                          n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
+    timing = report.timing_seconds
 
-    # 1. PE condition (9).
-    t0 = time.perf_counter()
-    pe = pe_analysis(scenario, samples)
-    timing["pe"] = time.perf_counter() - t0
-    report = {"scenario": scenario.name, "n": n, "n_leaders": n_l, "mu": pe["mu"],
-              "T": pe["T"], "T_min": pe["T_min"], "mu_kind": pe["kind"],
-              "mu_expected": pe.get("mu_expected")}
-    if pe["T_min"] is None:
-        messages.append(f"PE condition (9) fails: μ = 0 because {pe['reason']}")
-    else:
-        messages.append(f"PE condition (9) holds ({pe['kind']}): μ(T) > 0 for every "
-                        f"T > {pe['T_min']:.3g} s; T = {pe['T']:.3g} s maximizes γ̄_λ, "
-                        f"μ(T) = {pe['mu']:.4g}")
-    if not pe["deterministic"]:
-        messages.append("for an i.i.d. dropout/random process (9) holds only on the sampled "
-                        "horizon: over [0, ∞) a run of lost links longer than any T occurs "
-                        "almost surely, so Theorem 1 is applied to the sampled worst case")
+    def timed(name, step, *args):
+        t0 = time.perf_counter()
+        out = step(*args)
+        timing[name] = time.perf_counter() - t0
+        return out
 
-    # 2. Theorem 1.
+    pe = timed("pe", _check_pe, scenario, samples, report)
     model = model_for(scenario)
-    x0 = model.initial_error([v.initial_gamma for v in scenario.vehicles])
-    x0_norm = float(np.linalg.norm(x0))
-    th = thb = None
-    report.update(lmi_32_feasible=False, lambda_tc=None, delta=None, delta_fraction=None,
-                  kappa1=None, kappa2=None, condition_19=c.gamma_dot_d_max < c.gamma_dot_max,
-                  condition_20=False)
-    if pe["mu"] > 0:
-        th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm)
-        gains = appendix_b_gains(n, c.b, pe["mu"], pe["T"])
-        thb = theorem1_for_scenario(dataclasses.replace(scenario, coordination=dataclasses.replace(
-            c, a=gains["a"], k=gains["k"])), pe["mu"], pe["T"], x0_norm)
-        report.update(lmi_32_feasible=th.lmi.feasible, lambda_tc=th.lambda_tc, delta=th.delta,
-                      delta_fraction=th.lmi.delta_fraction if th.lmi.feasible else None,
-                      kappa1=th.kappa1, kappa2=th.kappa2, condition_19=th.condition_19,
-                      condition_20=th.condition_20)
-        messages.extend(theorem1_messages(th, thb))
-    else:
-        messages.append("Theorem 1 does not apply (μ = 0)")
-
-    # 3. Certificates.
-    t0 = time.perf_counter()
-    cr = _certify(scenario, model, pe, solver, messages)
-    timing["certificates"] = time.perf_counter() - t0
-    report.update(certified_rate=cr["certified_rate"],
-                  certified_rate_solver=cr["certified_rate_solver"],
-                  certified_rate_kind=cr["certified_rate_kind"], exact_rate=cr["exact_rate"],
-                  exact_rate_kind=cr["exact_rate_kind"], stable=cr["stable"])
-    if "exact_mean_square_rate" in cr:
-        report["exact_mean_square_rate"] = cr["exact_mean_square_rate"]
-    if cr["stable"]:
-        rate_txt = (f"exact rate {cr['exact_rate']:.4g} 1/s" if cr["exact_rate"] is not None
-                    else f"exact mean-square rate {cr.get('exact_mean_square_rate'):.4g} 1/s")
-        messages.append(f"STABLE: {rate_txt}"
-                        + (f"; certified {cr['certified_rate']:.4g} 1/s "
-                           f"({cr['certified_rate_kind']}, {cr['certified_rate_solver']})"
-                           if cr["certified_rate"] else "; no certificate found"))
-        if th is not None and th.lambda_tc and cr["certified_rate"]:
-            report["certified_over_lambda_tc"] = cr["certified_rate"] / th.lambda_tc
-    elif pe["deterministic"]:
-        rho = cr["floquet_spectral_radius"]
-        if pe["mu"] > 0 and rho > 1 + 1e-12:
-            messages.append(
-                f"UNSTABLE although the PE condition (9) holds (μ = {pe['mu']:.3g}): the "
-                f"monodromy matrix of one schedule period has spectral radius {rho:.4g} > 1, "
-                f"so ‖x_TC‖ grows like e^{{{-cr['exact_rate']:.3g} t}}. No decay rate is "
-                "reported" + ("" if th is None else
-                              ("; (32) is infeasible for these gains, so Theorem 1 makes no "
-                               "claim" if not th.lmi.feasible else
-                               "; (32) is FEASIBLE for these gains — a contradiction with "
-                               "Theorem 1, please report it")) + ".")
-        else:
-            messages.append(f"NOT asymptotically stable: the Floquet spectral radius is "
-                            f"{rho:.6g} (≥ 1)")
-        report["certified_rate"] = None
-    else:
-        messages.append("stability not certified for this graph process")
-    report["certificates"] = [x.summary() for x in cr["certificates"]]
-
-    # SOS: tracker decrease and the ISS-type inequality.
-    t0 = time.perf_counter()
-    sos_out = []
-    v_r = _tracker_speed(scenario, plan)
-    tr = sos.tracker_decrease(scenario.tracker, scenario.limits, v_r, radius=1.0,
-                              heading_max=math.radians(45),
-                              omega_r_max=0.5 * scenario.limits.omega_max)
-    sos_out.append(tr.summary())
-    messages.append(f"tracker: {'a' if tr.holds else 'no'} strictly decreasing Lyapunov "
-                    f"function certified on ‖p‖ ≤ 1 m, |ψ| ≤ 45°, |ω_r| ≤ "
-                    f"{0.5 * scenario.limits.omega_max:g} rad/s at v_r = {v_r:.3g} m/s "
-                    f"(SOS, {tr.solver})")
-    iss = None
-    modes = cr.get("modes")
-    if modes is not None and model.n_error > MAX_SDP_STATES:
-        sos_out.append({"name": "coordination_iss", "holds": False,
-                        "reason": f"skipped: error dimension {model.n_error} > "
-                                  f"{MAX_SDP_STATES}"})
-    elif modes is not None and all(cert.spectral_abscissa(A) < 0 for A in modes):
-        rate = 0.5 * (cr["certified_rate"] or min(-cert.spectral_abscissa(A) for A in modes))
-        iss = sos.coordination_iss(modes, cr["E"], rate, solver=solver)
-        sos_out.append(iss.summary())
-        messages.append(f"ISS-type inequality V̇ ≤ −2λV + σ|γ̈_d|² with a common V at "
-                        f"λ = {rate:.3g} 1/s: " + (f"certified (σ = {iss.details['sigma']:.3g},"
-                                                 f" SOS, {iss.solver})" if iss.holds else
-                                                 "NOT certified (no common quadratic V)"))
-    else:
-        sos_out.append({"name": "coordination_iss", "holds": False,
-                        "reason": "a graph of the nominal topology is disconnected (or the law "
-                                  "is unstable): no common V can satisfy V̇ ≤ −2λV + σw²"})
-    report["sos"] = sos_out
-    timing["sos"] = time.perf_counter() - t0
-
-    # 4. Simulation and the bound (21).
-    t0 = time.perf_counter()
-    sim = None
-    if log is None and simulate and pe["deterministic"] and not cr["stable"]:
-        messages.append("simulation skipped: the closed loop is not asymptotically stable, "
-                        "there is no decay for a bound to describe")
-    elif simulate or log is not None:
-        sim = _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, messages)
-        report["simulation"] = {k: v for k, v in sim.items() if not isinstance(v, np.ndarray)}
-    timing["simulation"] = time.perf_counter() - t0
+    x0_norm = float(np.linalg.norm(model.initial_error(
+        [v.initial_gamma for v in scenario.vehicles])))
+    th = _check_theorem1(scenario, pe, x0_norm, report)
+    cr = timed("certificates", _check_stability, scenario, model, pe, th, solver, report)
+    timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
+    timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
+          x0_norm, pe, report)
     timing["total"] = time.perf_counter() - start
-    report["messages"] = messages
-    report["theorem1"] = th.summary() if th is not None else None
-    report["theorem1_appendix_b_gains"] = thb.summary() if thb is not None else None
-    report["paper_discrepancies"] = DISCREPANCIES
-    report["timing_seconds"] = timing
-    report["_sim"] = sim
     return report
 
 
-def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, messages) -> dict:
+def _check_pe(scenario, samples: int, report: VerifyReport) -> dict:
+    """Step 1: the PE condition (9); fills μ, T, T_min and says whether (9) holds."""
+    pe = pe_analysis(scenario, samples)
+    report.mu, report.T, report.T_min = pe["mu"], pe["T"], pe["T_min"]
+    report.mu_kind, report.mu_expected = pe["kind"], pe.get("mu_expected")
+    report.deterministic = pe["deterministic"]
+    if pe["T_min"] is None:
+        report.messages.append(f"PE condition (9) fails: μ = 0 because {pe['reason']}")
+    else:
+        report.messages.append(f"PE condition (9) holds ({pe['kind']}): μ(T) > 0 for every "
+                               f"T > {pe['T_min']:.3g} s; T = {pe['T']:.3g} s maximizes "
+                               f"γ̄_λ, μ(T) = {pe['mu']:.4g}")
+    if not pe["deterministic"]:
+        report.messages.append("for an i.i.d. dropout/random process (9) holds only on the "
+                               "sampled horizon: over [0, ∞) a run of lost links longer than "
+                               "any T occurs almost surely, so Theorem 1 is applied to the "
+                               "sampled worst case")
+    return pe
+
+
+def _check_theorem1(scenario, pe: dict, x0_norm: float, report: VerifyReport):
+    """Step 2: Theorem 1 with the scenario's gains and the proof's (Appendix B) gains;
+    returns the scenario's Theorem1 (None when μ = 0)."""
+    c = scenario.coordination
+    report.condition_19 = c.gamma_dot_d_max < c.gamma_dot_max
+    if not pe["mu"] > 0:
+        report.messages.append("Theorem 1 does not apply (μ = 0)")
+        return None
+    th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm)
+    gains = appendix_b_gains(scenario.n, c.b, pe["mu"], pe["T"])
+    thb = theorem1_for_scenario(dataclasses.replace(scenario, coordination=dataclasses.replace(
+        c, a=gains["a"], k=gains["k"])), pe["mu"], pe["T"], x0_norm)
+    report.lmi_32_feasible = th.lmi.feasible
+    report.lambda_tc, report.delta = th.lambda_tc, th.delta
+    report.delta_fraction = th.lmi.delta_fraction if th.lmi.feasible else None
+    report.kappa1, report.kappa2 = th.kappa1, th.kappa2
+    report.condition_19, report.condition_20 = th.condition_19, th.condition_20
+    report.messages.extend(theorem1_messages(th, thb))
+    report.theorem1 = th.summary()
+    report.theorem1_appendix_b_gains = thb.summary()
+    return th
+
+
+def _check_stability(scenario, model, pe: dict, th, solver: str, report: VerifyReport) -> dict:
+    """Step 3: the certificates and the exact rates; decides ``stable`` and ``verdict``."""
+    cr = _certify(scenario, model, pe, solver, report.messages)
+    report.certified_rate = cr["certified_rate"]
+    report.certified_rate_solver = cr["certified_rate_solver"]
+    report.certified_rate_kind = cr["certified_rate_kind"]
+    report.exact_rate, report.exact_rate_kind = cr["exact_rate"], cr["exact_rate_kind"]
+    report.exact_mean_square_rate = cr.get("exact_mean_square_rate")
+    report.floquet_spectral_radius = cr.get("floquet_spectral_radius")
+    report.stable = cr["stable"]
+    report.certificates = [x.summary() for x in cr["certificates"]]
+    if cr["stable"]:
+        report.verdict = "stable"
+        rate_txt = (f"exact rate {cr['exact_rate']:.4g} 1/s" if cr["exact_rate"] is not None
+                    else f"exact mean-square rate {cr.get('exact_mean_square_rate'):.4g} 1/s")
+        report.messages.append(
+            f"STABLE: {rate_txt}" + (f"; certified {cr['certified_rate']:.4g} 1/s "
+                                     f"({cr['certified_rate_kind']}, "
+                                     f"{cr['certified_rate_solver']})"
+                                     if cr["certified_rate"] else "; no certificate found"))
+        if th is not None and th.lambda_tc and cr["certified_rate"]:
+            report.certified_over_lambda_tc = cr["certified_rate"] / th.lambda_tc
+    elif pe["deterministic"]:
+        report.verdict = "unstable"
+        report.certified_rate = None
+        report.messages.append(_unstable_message(pe, cr, th))
+    else:
+        report.messages.append("stability not certified for this graph process")
+    return cr
+
+
+def _unstable_message(pe: dict, cr: dict, th) -> str:
+    """Why a periodic schedule does not decay (its monodromy has ρ ≥ 1)."""
+    rho = cr["floquet_spectral_radius"]
+    if not (pe["mu"] > 0 and rho > 1 + 1e-12):
+        return f"NOT asymptotically stable: the Floquet spectral radius is {rho:.6g} (≥ 1)"
+    claim = ("" if th is None else
+             "; (32) is infeasible for these gains, so Theorem 1 makes no claim"
+             if not th.lmi.feasible else
+             "; (32) is FEASIBLE for these gains — a contradiction with Theorem 1, please "
+             "report it")
+    return (f"UNSTABLE although the PE condition (9) holds (μ = {pe['mu']:.3g}): the "
+            f"monodromy matrix of one schedule period has spectral radius {rho:.4g} > 1, "
+            f"so ‖x_TC‖ grows like e^{{{-cr['exact_rate']:.3g} t}}. No decay rate is "
+            f"reported{claim}.")
+
+
+def _check_sos(scenario, plan, model, cr: dict, solver: str, report: VerifyReport) -> None:
+    """Step 3 (SOS): the tracker's decrease and the ISS-type inequality of the coordination."""
+    v_r = _tracker_speed(scenario, plan)
+    omega_r_max = 0.5 * scenario.limits.omega_max
+    tr = sos.tracker_decrease(scenario.tracker, scenario.limits, v_r, radius=1.0,
+                              heading_max=math.radians(45), omega_r_max=omega_r_max)
+    report.sos.append(tr.summary())
+    report.messages.append(f"tracker: {'a' if tr.holds else 'no'} strictly decreasing "
+                           f"Lyapunov function certified on ‖p‖ ≤ 1 m, |ψ| ≤ 45°, |ω_r| ≤ "
+                           f"{omega_r_max:g} rad/s at v_r = {v_r:.3g} m/s (SOS, {tr.solver})")
+    modes = cr.get("modes")
+    if modes is not None and model.n_error > MAX_SDP_STATES:
+        report.sos.append({"name": "coordination_iss", "holds": False,
+                           "reason": f"skipped: error dimension {model.n_error} > "
+                                     f"{MAX_SDP_STATES}"})
+    elif modes is not None and all(cert.spectral_abscissa(A) < 0 for A in modes):
+        rate = 0.5 * (cr["certified_rate"] or min(-cert.spectral_abscissa(A) for A in modes))
+        iss = sos.coordination_iss(modes, cr["E"], rate, solver=solver)
+        report.sos.append(iss.summary())
+        report.messages.append(
+            f"ISS-type inequality V̇ ≤ −2λV + σ|γ̈_d|² with a common V at λ = {rate:.3g} 1/s: "
+            + (f"certified (σ = {iss.details['sigma']:.3g}, SOS, {iss.solver})" if iss.holds
+               else "NOT certified (no common quadratic V)"))
+    else:
+        report.sos.append({"name": "coordination_iss", "holds": False,
+                           "reason": "a graph of the nominal topology is disconnected (or the "
+                                     "law is unstable): no common V can satisfy "
+                                     "V̇ ≤ −2λV + σw²"})
+
+
+def _check_simulation(scenario, plan, log, simulate: bool, model, th, cr: dict,
+                      x0_norm: float, pe: dict, report: VerifyReport) -> None:
+    """Step 4: a simulated run (or ``log``) against the bound (21)."""
+    if log is None and simulate and pe["deterministic"] and not cr["stable"]:
+        report.messages.append("simulation skipped: the closed loop is not asymptotically "
+                               "stable, there is no decay for a bound to describe")
+    elif simulate or log is not None:
+        report.simulation = _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm,
+                                                pe, report.messages)
+
+
+def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
+                        messages) -> BoundCheck:
     if log is None:
         from drake_mon.mission import simulate
         if plan is None:
@@ -378,97 +507,67 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe, message
     t = np.asarray(log.t)
     e = x_tc_norm(log)
     gdd = np.gradient(np.asarray(log.gamma_dot_d, float), t)
-    sup_gdd = float(np.max(np.abs(gdd)))
-    out = {"t": t, "x_tc_norm": e, "sup_gamma_ddot_d_observed": sup_gdd,
-           "x_tc0_norm_run": float(e[0])}
-    x0 = float(e[0])
+    out = BoundCheck(t=t, x_tc_norm=e, sup_gamma_ddot_d_observed=float(np.max(np.abs(gdd))),
+                     x_tc0_norm_run=float(e[0]))
+    x0, sup_gdd = out.x_tc0_norm_run, out.sup_gamma_ddot_d_observed
     if th is not None and th.lmi.feasible:
         b = bound_21(t, x0, sup_gdd, th.kappa1, th.kappa2, th.lambda_tc)
-        out["bound_theorem1"] = b
-        out["theorem1_bound_above_simulation"] = bool(np.all(b >= e))
-        out["theorem1_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
+        out.bound_theorem1 = b
+        out.theorem1_bound_above_simulation = bool(np.all(b >= e))
+        out.theorem1_min_ratio = float(np.min(b / np.maximum(e, 1e-300)))
     best = cr.get("best_certificate")
     if best is not None and best.kappa1 is not None and best.kappa2 is not None and cr["stable"]:
         b = bound_21(t, x0, sup_gdd, best.kappa1, best.kappa2, best.rate)
-        out["bound_certified"] = b
-        out["certified_bound_above_simulation"] = bool(np.all(b >= e * (1 - 1e-9)))
-        out["certified_min_ratio"] = float(np.min(b / np.maximum(e, 1e-300)))
+        out.bound_certified = b
+        out.certified_bound_above_simulation = bool(np.all(b >= e * (1 - 1e-9)))
+        out.certified_min_ratio = float(np.min(b / np.maximum(e, 1e-300)))
         if not pe["deterministic"]:
             messages.append("the certified bound uses a certificate for the nominal process; "
                             "for a sample path with dropouts it is indicative only")
     sig = graphs.run_signal(log.graph_times, log.graph_adjacency, float(t[-1]))
     if pe["T"] is not None:
-        out["mu_of_run"] = graphs.mu(sig, pe["T"])
-    tmin, _ = graphs.smallest_T(sig, tol=0.01)
-    out["T_min_of_run"] = tmin
-    if "theorem1_bound_above_simulation" in out:
-        messages.append("bound (21) with Theorem 1's constants (from (32)) "
-                        + ("lies above" if out["theorem1_bound_above_simulation"]
-                           else "is VIOLATED by") + " the simulated ‖x_TC(t)‖ (min ratio "
-                        f"{out['theorem1_min_ratio']:.3g})")
-    if "certified_bound_above_simulation" in out:
-        messages.append("bound with the certificate's constants "
-                        + ("lies above" if out["certified_bound_above_simulation"]
-                           else "is VIOLATED by") + " the simulated ‖x_TC(t)‖ (min ratio "
-                        f"{out['certified_min_ratio']:.3g})")
+        out.mu_of_run = graphs.mu(sig, pe["T"])
+    out.T_min_of_run, _ = graphs.smallest_T(sig, tol=0.01)
+    for name, check, ratio in (("bound (21) with Theorem 1's constants (from (32))",
+                                out.theorem1_bound_above_simulation, out.theorem1_min_ratio),
+                               ("bound with the certificate's constants",
+                                out.certified_bound_above_simulation, out.certified_min_ratio)):
+        if check is not None:
+            messages.append(f"{name} " + ("lies above" if check else "is VIOLATED by")
+                            + f" the simulated ‖x_TC(t)‖ (min ratio {ratio:.3g})")
     return out
 
 
-def write_figure(report: dict, path) -> Path | None:
-    """The bound(s) against the simulated ‖x_TC(t)‖ (log scale)."""
-    sim = report.get("_sim")
+def write_figure(report: VerifyReport, path) -> Path | None:
+    """The bound(s) against the simulated ‖x_TC(t)‖ (log scale).
+
+    Args:
+        report: a :func:`verify` report.
+        path: the PNG to write.
+
+    Returns:
+        Path | None: ``path``, or None when the report has no simulation.
+    """
+    sim = report.simulation
     if sim is None:
         return None
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.semilogy(sim["t"], np.maximum(sim["x_tc_norm"], 1e-12), label="simulated ‖x_TC(t)‖")
-    if "bound_theorem1" in sim:
-        ax.semilogy(sim["t"], sim["bound_theorem1"], "--",
+    ax.semilogy(sim.t, np.maximum(sim.x_tc_norm, 1e-12), label="simulated ‖x_TC(t)‖")
+    if sim.bound_theorem1 is not None:
+        ax.semilogy(sim.t, sim.bound_theorem1, "--",
                     label="bound (21), Theorem 1's κ₁, κ₂, λ_TC (from (32))")
-    if "bound_certified" in sim:
-        ax.semilogy(sim["t"], sim["bound_certified"], ":",
+    if sim.bound_certified is not None:
+        ax.semilogy(sim.t, sim.bound_certified, ":",
                     label="bound with the certificate's κ₁, κ₂, λ")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("‖x_TC‖")
-    ax.set_title(f"{report['scenario']}: bound vs simulation")
+    ax.set_title(f"{report.scenario}: bound vs simulation")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
-
-
-def verify_command(args):
-    """The CLI: ``drake-mon verify SCENARIO.yaml -o DIR [--plan PLAN]``."""
-    from drake_mon.files import OutputDir, write_json
-    from drake_mon.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario)
-    plan = None
-    if getattr(args, "plan", None):
-        from drake_mon.planning import load_plan
-        plan = load_plan(args.plan, scenario=scenario)
-    report = verify(scenario, plan)
-    with OutputDir(args.output) as out:
-        fig = write_figure(report, out / "verify_bound.png")
-        data = {k: v for k, v in report.items() if not k.startswith("_")}
-        data["figure"] = fig.name if fig else None
-        write_json(out / "verify.json", data)
-    if report["stable"]:
-        verdict = "stable"
-    elif any(m.startswith(("UNSTABLE", "NOT asymptotically")) for m in report["messages"]):
-        verdict = "UNSTABLE"
-    else:
-        verdict = "stability not certified"
-
-    def fmt(x):
-        return "none" if x is None else f"{x:.4g}"
-
-    print(f"verify {scenario.name}: {verdict}; μ = {fmt(report['mu'])} (T = {fmt(report['T'])} s); "
-          f"(32) {'feasible' if report['lmi_32_feasible'] else 'infeasible'}, λ_TC = "
-          f"{fmt(report['lambda_tc'])} 1/s; certified rate = "
-          f"{fmt(report['certified_rate'])} 1/s; exact rate = {fmt(report['exact_rate'])} 1/s; "
-          f"wrote {Path(args.output) / 'verify.json'}")
