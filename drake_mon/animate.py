@@ -123,9 +123,9 @@ def load_mission(log_path) -> MissionFiles:
     meta = {}
     if sidecar.is_file():
         try:
-            from drake_mon.files import read_json
+            from drake_mon.mission_files import read_mission_record
             from drake_mon.scenario import scenario_from_dict
-            meta = read_json(sidecar)
+            meta = read_mission_record(path.parent)
             if "scenario" in meta:
                 data.scenario = scenario_from_dict(meta["scenario"])
                 data.names = list(data.scenario.names)
@@ -525,23 +525,3 @@ def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
         t_html = _time.perf_counter() - start
     return AnimationResult(gif_path, html_path, t_gif, t_html,
                            len(frame_times(data.log, frames)), list(data.notes))
-
-
-def animate_command(args):
-    """``drake-mon animate DIR/mission.npz [-o OUT]``: writes OUT/mission.gif and mission.html."""
-    log_path = Path(args.log)
-    if not log_path.exists():
-        raise FileFormatError(str(log_path), "no such file")
-    from drake_mon.files import OutputDir
-
-    data = load_mission(log_path)
-    out = Path(args.output) if getattr(args, "output", None) else data.directory
-    with OutputDir(out) as stage:  # both files or neither (an interrupt between them)
-        result = animate(data, stage)
-    gif, html = out / result.gif.name, out / result.html.name
-    for note in result.notes:
-        print(f"note: {note}")
-    print(f"wrote {gif} ({result.frames} frames, "
-          f"{gif.stat().st_size / 1e6:.2f} MB, {result.gif_seconds:.1f} s) and "
-          f"{html} ({html.stat().st_size / 1e6:.2f} MB, "
-          f"{result.html_seconds:.1f} s)")

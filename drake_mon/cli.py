@@ -131,29 +131,20 @@ def _cmd_run(args):
     check_output_dir(args.output)
     scenario = _load_scenario(args.scenario)  # bad input fails before matplotlib loads
 
-    from drake_mon import figures
-    from drake_mon.files import OutputDir, write_json, write_npz
+    from drake_mon.files import OutputDir
     from drake_mon.metrics import evaluate_mission
+    from drake_mon.mission_files import save_mission
     from drake_mon.planning import save_plan
-    from drake_mon.scenario import scenario_to_dict
 
     the_plan, planned = _plan_for(scenario, args.plan)
-    coordination = not args.no_coordination
-    log = _simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
+    log = _simulate(scenario, the_plan, seed=args.seed, coordination=not args.no_coordination)
     result = evaluate_mission(log, the_plan, scenario)
     with OutputDir(args.output) as out:
         if planned:
             save_plan(the_plan, scenario, out)
-        write_npz(out / "mission.npz", log.arrays())
-        write_json(out / "mission.json", {
-            "scenario": scenario_to_dict(scenario), "seed": int(log.seed),
-            "coordination": coordination, "plan": "plan.npz" if planned else str(args.plan),
-            "simulation_seconds": log.wall_seconds, "verdict": result["verdict"],
-            "success": result["success"], "metrics": result})
-        if not args.no_figures:
-            nominal = (_simulate(scenario, the_plan, seed=args.seed, coordination=False)
-                       if coordination else None)
-            figures.save_all(out, log, the_plan, scenario, log_nominal=nominal)
+        save_mission(out, scenario, the_plan, log, result,
+                     plan_ref="plan.npz" if planned else str(args.plan),
+                     figures=not args.no_figures, simulate=_simulate)
     worst = result["worst_miss_distance"]
     print(f"{scenario.name}: {result['verdict']} (worst intercept miss "
           f"{worst if worst is None else round(worst, 3)} m, min separation "
@@ -185,17 +176,17 @@ def _cmd_verify(args):
 
 
 def _cmd_lmi32(args):
-    from drake_mon.analysis.lmi32 import lmi32_command
+    from drake_mon.commands.lmi32 import lmi32_command
     lmi32_command(args)
 
 
 def _cmd_gain_map(args):
-    from drake_mon.analysis.gain_map import gain_map_command
+    from drake_mon.commands.gain_map import gain_map_command
     gain_map_command(args)
 
 
 def _cmd_animate(args):
-    from drake_mon.animate import animate_command
+    from drake_mon.commands.animate import animate_command
 
     if getattr(args, "output", None):
         check_output_dir(args.output)
@@ -203,7 +194,7 @@ def _cmd_animate(args):
 
 
 def _cmd_sweep(args):
-    from drake_mon.campaign import sweep_command
+    from drake_mon.commands.sweep import sweep_command
 
     check_output_dir(args.output)
     sweep_command(args)

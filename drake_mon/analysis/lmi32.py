@@ -39,7 +39,7 @@ the diagonal give the bracket and, when they fail, the reason in plain words:
 λ ≤ γ̄_λ − bk/a (M₁₁), λ ≤ b − (a/b)n (M₂₂), λ ≤ (bk/a)(n_l/n) (M₃₃).
 
 Units: a [1/s²], b [1/s], k [1/s²] (as in :mod:`.theorem1`); λ_TC and γ̄_λ [1/s].
-``drake-mon lmi32`` is the command line (see :func:`lmi32_command`).
+``drake-mon lmi32`` is the command line (:mod:`drake_mon.commands.lmi32`).
 """
 
 from __future__ import annotations
@@ -352,63 +352,3 @@ def paper_choice_eigenvalues(n, n_l, a, b, k, mu, T, delta):
     terms = lmi32_terms(n, n_l, a, b, k, g)
     c3, beta = paper_choice(a, k, g)
     return np.linalg.eigvalsh(terms.matrix(c3, beta, delta * g))
-
-
-def _positive(name, value):
-    from drake_mon.errors import DrakeMonError
-    if not (value > 0 and math.isfinite(value)):
-        raise DrakeMonError(f"--{name}", f"must be a positive number, got {value:g}")
-
-
-def lmi32_command(args):
-    """The CLI: ``drake-mon lmi32 --n N --leaders NL --mu MU --T T (--a A --k K | --proof-gains)
-    --b B [B …] [--delta-fraction F …]`` — one block of lines per b (see README)."""
-    from drake_mon.errors import DrakeMonError
-
-    n, n_l = args.n, args.leaders
-    if not (n >= 2 and 1 <= n_l < n):
-        raise DrakeMonError("--leaders", f"needs 1 ≤ n_l < n (Problem 3), got n = {n}, "
-                            f"n_l = {n_l}")
-    if not 0 < args.mu <= 1:
-        raise DrakeMonError("--mu", f"must be in (0, 1] (condition (9)), got {args.mu:g}")
-    _positive("T", args.T)
-    if args.proof_gains == (args.a is not None or args.k is not None):
-        raise DrakeMonError("--a/--k", "give --a and --k, or --proof-gains (a = b/n, "
-                            "k = γ̄_λ/(4bn)), not both")
-    if not args.proof_gains and (args.a is None or args.k is None):
-        raise DrakeMonError("--a/--k", "both --a and --k are needed without --proof-gains")
-    for f in args.delta_fraction or []:
-        if not 0 < f:
-            raise DrakeMonError("--delta-fraction", f"must be > 0, got {f:g}")
-    for b in args.b:
-        _positive("b", b)
-        if args.proof_gains:
-            a = b / n
-            k = gamma_bar_lambda(a, b, n, args.mu, args.T) / (4 * b * n)
-        else:
-            a, k = args.a, args.k
-            _positive("a", a)
-            _positive("k", k)
-        g = gamma_bar_lambda(a, b, n, args.mu, args.T)
-        dmax = n_l / n / (4 * b)
-        print(f"n = {n}, n_l = {n_l}, μ = {args.mu:g}, T = {args.T:g} s, a = {a:.4g}, "
-              f"b = {b:.4g}, k = {k:.4g}: γ̄_λ = {g:.4g} 1/s, the paper's δ limit "
-              f"(n_l/n)/(4b) = {dmax:.4g}")
-        best = lmi32(n, n_l, a, b, k, args.mu, args.T)
-        if best.feasible:
-            print(f"  (32) FEASIBLE: largest λ_TC = {best.lambda_tc:.4g} 1/s at δ = "
-                  f"{best.delta:.4g} = {best.delta_fraction:.4g} × limit, c̄₃ = {best.c3:.4g}, "
-                  f"β = {best.beta:.4g}; eigenvalues of (32) there "
-                  f"{np.array2string(best.eigenvalues, precision=3)} (the smallest is 0 to "
-                  "rounding: the largest λ_TC is where the matrix becomes singular)"
-                  + (f"; infeasible from λ = {best.lambda_infeasible:.4g} on (Farkas)"
-                     if best.lambda_infeasible is not None else ""))
-        else:
-            print(f"  (32) INFEASIBLE: {best.reason}")
-        for f in args.delta_fraction or []:
-            at = lmi32(n, n_l, a, b, k, args.mu, args.T, delta=f * dmax)
-            eig = paper_choice_eigenvalues(n, n_l, a, b, k, args.mu, args.T, f * dmax)
-            print(f"  δ = {f:g} × limit: (32) {'feasible' if at.feasible else 'infeasible'} "
-                  f"with c̄₃, β searched ({at.reason}); with the printed c̄₃ = k/a, "
-                  f"β = 2c̄₃/γ̄_λ: smallest eigenvalue {eig[0]:.3g} "
-                  f"({'holds' if eig[0] >= 0 else 'fails'})")

@@ -18,7 +18,7 @@ _EXPORTS = {
     "Campaign": "schema", "ParameterSpec": "schema", "PlotConfig": "schema",
     "RunSpec": "schema", "load_campaign": "schema", "parse_campaign": "schema",
     "expand_runs": "schema", "planning_key": "drake_mon.planning.key",
-    "run_campaign": "runner", "sweep_command": "runner", "CampaignResult": "runner",
+    "run_campaign": "runner", "CampaignResult": "runner",
     "CampaignRunsFailed": "runner",
     "read_summary": "summary", "write_summary": "summary", "summary_rows": "summary",
     "plot_summary": "summary",

@@ -517,16 +517,3 @@ def _write_record(folder, fp, run, key, result, bar):
     record["worker"] = result.get("worker")
     write_json(folder.run_json(run.index), record)
     bar.update(record)
-
-
-def sweep_command(args):
-    """``drake-mon sweep CAMPAIGN.yaml -o DIR [--workers N] [--scheduler ADDRESS]``."""
-    if args.scheduler and args.workers is not None:
-        print("drake-mon: --workers is ignored with --scheduler (the cluster has its own)",
-              file=sys.stderr)
-    result = run_campaign(args.campaign, args.output, workers=args.workers,
-                          scheduler=args.scheduler, progress=True)
-    n_failed = result.n_runs - result.successes - result.errors
-    print(f"campaign: {result.n_runs} runs ({result.computed} run now, {result.resumed} "
-          f"resumed), {result.successes} successful missions, {n_failed} failed, "
-          f"{result.errors} errors, in {result.seconds:.1f} s; wrote {result.summary_csv}")

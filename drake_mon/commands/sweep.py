@@ -1,0 +1,25 @@
+"""``drake-mon sweep CAMPAIGN.yaml -o DIR [--workers N] [--scheduler ADDRESS]``: a campaign
+run (or resumed) by :func:`drake_mon.campaign.runner.run_campaign`."""
+
+from __future__ import annotations
+
+import sys
+
+from drake_mon.campaign.runner import run_campaign
+
+
+def sweep_command(args):
+    """Runs the campaign ``args.campaign`` into ``args.output`` and prints its counts.
+
+    Args:
+        args: the parsed command line (campaign, output, workers, scheduler).
+    """
+    if args.scheduler and args.workers is not None:
+        print("drake-mon: --workers is ignored with --scheduler (the cluster has its own)",
+              file=sys.stderr)
+    result = run_campaign(args.campaign, args.output, workers=args.workers,
+                          scheduler=args.scheduler, progress=True)
+    n_failed = result.n_runs - result.successes - result.errors
+    print(f"campaign: {result.n_runs} runs ({result.computed} run now, {result.resumed} "
+          f"resumed), {result.successes} successful missions, {n_failed} failed, "
+          f"{result.errors} errors, in {result.seconds:.1f} s; wrote {result.summary_csv}")

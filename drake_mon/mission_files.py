@@ -1,0 +1,90 @@
+"""The files of a flown mission: ``DIR/mission.npz`` and ``DIR/mission.json`` (one writer, one
+reader), beside :mod:`drake_mon.mission_log`, which owns the arrays of ``mission.npz``.
+
+``mission.json`` holds the scenario as flown, the seed, whether coordination ran, the plan it
+flew (``plan.npz`` beside it, or the path given), the simulation's wall time, the verdict, the
+success flag and the metrics of :func:`drake_mon.metrics.evaluate_mission`.
+:func:`mission_record` is the one place that decides its keys (a new key is one line there);
+:func:`save_mission` writes both files and, when asked, Figs. 3–8 — with the second,
+uncoordinated run that Fig. 6 compares against; :func:`read_mission_record` reads the JSON
+back (``drake_mon.animate.load_mission`` reads through it).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from drake_mon.files import read_json, write_json, write_npz
+
+MISSION_NPZ = "mission.npz"
+MISSION_JSON = "mission.json"
+
+
+def mission_record(scenario, log, metrics: dict, plan_ref: str) -> dict:
+    """The content of ``mission.json``.
+
+    Args:
+        scenario: the Scenario flown.
+        log: its MissionLog.
+        metrics: :func:`drake_mon.metrics.evaluate_mission` of the run.
+        plan_ref: the plan flown: ``"plan.npz"`` (written beside) or the path it was read from.
+
+    Returns:
+        dict: the record (plain data).
+    """
+    from drake_mon.scenario import scenario_to_dict
+
+    return {"scenario": scenario_to_dict(scenario), "seed": int(log.seed),
+            "coordination": bool(log.coordination), "plan": plan_ref,
+            "simulation_seconds": log.wall_seconds, "verdict": metrics["verdict"],
+            "success": metrics["success"], "metrics": metrics}
+
+
+def save_mission(out_dir, scenario, plan, log, metrics: dict, *, plan_ref: str,
+                 figures: bool = True, simulate=None) -> Path:
+    """Writes DIR/mission.npz, DIR/mission.json and (``figures``) Figs. 3–8.
+
+    Fig. 6 compares the run with the same mission flown without coordination (γ_i(t) = t);
+    that second run is simulated here, with the run's seed, when the run was coordinated.
+
+    Args:
+        out_dir: the folder DIR (a staging folder of :class:`~drake_mon.files.OutputDir`
+            when the files must appear together).
+        scenario: the Scenario flown.
+        plan: the Plan flown.
+        log: the run's MissionLog.
+        metrics: :func:`drake_mon.metrics.evaluate_mission` of the run.
+        plan_ref: see :func:`mission_record`.
+        figures: also draw the figures.
+        simulate: ``simulate(scenario, plan, seed=, coordination=)`` for the second run
+            (default :func:`drake_mon.mission.simulate`).
+
+    Returns:
+        Path: DIR/mission.npz.
+    """
+    out = Path(out_dir)
+    write_npz(out / MISSION_NPZ, log.arrays())
+    write_json(out / MISSION_JSON, mission_record(scenario, log, metrics, plan_ref))
+    if figures:
+        from drake_mon import figures as figs
+        if simulate is None:
+            from drake_mon.mission import simulate
+        nominal = (simulate(scenario, plan, seed=log.seed, coordination=False)
+                   if log.coordination else None)
+        figs.save_all(out, log, plan, scenario, log_nominal=nominal)
+    return out / MISSION_NPZ
+
+
+def read_mission_record(directory) -> dict:
+    """The ``mission.json`` of DIR.
+
+    Args:
+        directory: DIR.
+
+    Returns:
+        dict: its record (see :func:`mission_record`).
+
+    Raises:
+        FileFormatError: when it is missing or not JSON.
+    """
+    return read_json(Path(directory) / MISSION_JSON)
