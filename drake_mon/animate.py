@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import DrakeMonError, FileFormatError
+from drake_mon.errors import DrakeMonError
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
 from drake_mon.files import atomic_path, publish
 from drake_mon.metrics import coordination_error

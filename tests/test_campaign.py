@@ -18,7 +18,7 @@ import pytest
 from drake_mon.campaign import (expand_runs, load_campaign, parse_campaign, planning_key,
                                 run_campaign)
 from drake_mon.campaign.runner import CampaignRunsFailed
-from drake_mon.campaign.schema import base_scenario_dict
+from drake_mon.campaign.fields import base_scenario_dict
 from drake_mon.cli import main
 from drake_mon.errors import ScenarioError
 from drake_mon.files import write_npz
@@ -164,7 +164,7 @@ def test_one_worker_and_two_workers_give_identical_summaries(small, tmp_path):
 def test_plan_computed_once_per_planning_key(tmp_path, monkeypatch):
     """Runs that vary only online parameters share a plan; a planning field gives one plan
     per value; a resumed campaign reuses the cached plans."""
-    import drake_mon.campaign.runner as runner
+    import drake_mon.campaign.plans as plans
     calls = []
 
     def fake_plan_task(task):
@@ -174,7 +174,7 @@ def test_plan_computed_once_per_planning_key(tmp_path, monkeypatch):
         return {"status": "ok", "arrays": p.arrays(), "solver": "reference",
                 "solver_status": "ok", "report": p.report.to_dict()}
 
-    monkeypatch.setattr(runner, "plan_task", fake_plan_task)
+    monkeypatch.setattr(plans, "plan_task", fake_plan_task)
     text = (SMALL.replace("plan: plan.npz\n", "")
             .replace("  - field: vehicles[*].initial_gamma\n    distribution: uniform\n"
                      "    low: -1.0\n    high: 1.0\n",

@@ -185,7 +185,7 @@ def test_campaign_points_start_from_the_nearest_cached_plan(paper_plans, tmp_pat
     to it: the one whose curves pass nearest its required poses."""
     import types
 
-    from drake_mon.campaign import runner
+    from drake_mon.campaign import plans
     from drake_mon.planning import save_plan
 
     scenario, cold = paper_plans["sqp"]
@@ -196,6 +196,6 @@ def test_campaign_points_start_from_the_nearest_cached_plan(paper_plans, tmp_pat
     save_plan(cold, scenario, tmp_path / "plans" / "near")
     save_plan(far_plan, scenario_from_dict(far), tmp_path / "plans" / "far")
     data["vehicles"][1]["intercept_heading"] = float(cold.intercept_headings[1]) + 0.05
-    warm = runner._warm_starts({"k": data}, types.SimpleNamespace(plans=tmp_path / "plans"))
+    warm = plans.warm_starts({"k": data}, types.SimpleNamespace(plans=tmp_path / "plans"))
     np.testing.assert_array_equal(warm["k"]["arrays"]["control_points"], cold.control_points)
     assert warm["k"]["report"]["clusters"] == cold.report.clusters

@@ -185,7 +185,7 @@ def test_campaign_plan_cache_is_written_by_planning_io(tmp_path, monkeypatch, fi
     (tmp_path / "c.yaml").write_text(
         f"name: c\nbase: {PAPER_ABS}\nfixed: {{t_final: 15.0}}\nparameters:\n"
         f"  - field: {field}\n    values: [0.5, 0.6]\nruns: 1\nmaster_seed: 1\n")
-    import drake_mon.campaign.runner as runner
+    import drake_mon.campaign.plans as plans
     calls = []
 
     def fake_plan_task(task):
@@ -194,7 +194,7 @@ def test_campaign_plan_cache_is_written_by_planning_io(tmp_path, monkeypatch, fi
         return {"status": "ok", "arrays": p.arrays(), "solver": "reference",
                 "solver_status": "ok", "report": p.report.to_dict()}
 
-    monkeypatch.setattr(runner, "plan_task", fake_plan_task)
+    monkeypatch.setattr(plans, "plan_task", fake_plan_task)
     result = run_campaign(tmp_path / "c.yaml", tmp_path / "out", workers=0, progress=False)
     assert len(calls) == 1 and result.n_runs == 2
     (key,) = {row["plan_key"] for row in result.rows}

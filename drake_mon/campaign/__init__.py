@@ -1,8 +1,10 @@
-"""Monte-Carlo campaigns: ``drake-mon sweep CAMPAIGN.yaml -o DIR [--workers N] [--scheduler ADDR]``.
+"""Monte-Carlo campaigns (``drake-mon sweep CAMPAIGN.yaml -o DIR [--workers N]
+[--scheduler ADDR]``, :mod:`drake_mon.commands.sweep`).
 
-A campaign (:mod:`.schema`) is a base scenario, the parameters to vary (grids and random
-distributions), the number of runs and a master seed. The runner (:mod:`.runner`) expands it
-into a table of runs — each a concrete scenario and a simulation seed drawn from
+A campaign (:mod:`.schema`; its field paths :mod:`.fields`, its runs and seeds :mod:`.runs`,
+its :mod:`.fingerprint`) is a base scenario, the parameters to vary (grids and random
+distributions), the number of runs and a master seed. The runner (:mod:`.runner`, with
+:mod:`.pool`, :mod:`.folder`, :mod:`.plans`, :mod:`.scheduler`) expands it into a table of runs — each a concrete scenario and a simulation seed drawn from
 ``numpy.random.SeedSequence(master_seed).spawn`` — plans once per distinct planning-relevant
 part of the scenario, and executes the runs on any ``concurrent.futures.Executor``: a local
 process pool by default, a Dask distributed cluster with ``--scheduler``. Every finished run is
@@ -16,8 +18,8 @@ pydrake load.
 
 _EXPORTS = {
     "Campaign": "schema", "ParameterSpec": "schema", "PlotConfig": "schema",
-    "RunSpec": "schema", "load_campaign": "schema", "parse_campaign": "schema",
-    "expand_runs": "schema", "planning_key": "drake_mon.planning.key",
+    "RunSpec": "runs", "load_campaign": "schema", "parse_campaign": "schema",
+    "expand_runs": "runs", "planning_key": "drake_mon.planning.key",
     "run_campaign": "runner", "CampaignResult": "runner",
     "CampaignRunsFailed": "runner",
     "read_summary": "summary", "write_summary": "summary", "summary_rows": "summary",

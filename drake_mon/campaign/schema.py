@@ -28,26 +28,27 @@ from a generator seeded by a grandchild of the same ``child`` of
 ``.spawn(runs)[r]``, the same seeds and draws in every setting — common random numbers).
 Nothing depends on the number of workers or the order in which runs complete.
 
+The field paths are :mod:`.fields`, the expansion into runs and the seeding :mod:`.runs`, the
+fingerprint :mod:`.fingerprint`; which runs share a plan is
+:func:`drake_mon.planning.key.planning_key`.
+
 Note for maintainers: no ``from __future__ import annotations`` here and builtin ``list[...]``
 / ``dict[...]`` annotations, or ``yaml_load_typed`` cannot read the schema.
 """
 
 import copy
 import dataclasses
-import hashlib
-import itertools
-import json
 import math
-import re
 import typing
 from pathlib import Path
 
 import numpy as np
 
 from drake_mon import typed_yaml
-from drake_mon.errors import DrakeMonError, ScenarioError
-from drake_mon.scenario import (MAX_SEED, MAX_TIME, load_scenario, scenario_from_dict,
-                                scenario_to_dict)
+from drake_mon.campaign.fields import base_scenario_dict, expand_field, set_field
+from drake_mon.campaign.runs import grid_parameters, grid_settings
+from drake_mon.errors import ScenarioError
+from drake_mon.scenario import MAX_SEED, MAX_TIME, scenario_from_dict
 from drake_mon.validation import Fields, fmt, validate
 
 Optional = typing.Optional
@@ -211,23 +212,6 @@ class Campaign:
                              f"must be a varied parameter, got {self.plot.x!r}")
 
 
-@dataclasses.dataclass
-class RunSpec:
-    """One run of a campaign: its index, grid setting, parameter values and seed."""
-
-    index: int
-    setting: int
-    seed: int
-    params: dict
-    """Concrete field path -> value (every varied field, ``[*]`` expanded per vehicle)."""
-    scenario: dict
-    """The run's scenario as plain data (``scenario_to_dict``)."""
-
-    @property
-    def name(self) -> str:
-        return f"run_{self.index:06d}"
-
-
 # ----------------------------------------------------------------------------------------
 # Loading and validation
 # ----------------------------------------------------------------------------------------
@@ -251,19 +235,6 @@ def _resolve_and_validate(campaign: Campaign, base_dir: Path) -> Campaign:
         campaign.plan = str((base_dir / campaign.plan).resolve())
     validate_campaign(campaign)
     return campaign
-
-
-def base_scenario_dict(campaign: Campaign) -> dict:
-    """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
-    try:
-        data = scenario_to_dict(load_scenario(campaign.base))
-    except DrakeMonError as e:
-        where = "" if e.where == campaign.base else f"{e.where}: "
-        raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
-    for field, value in campaign.fixed.items():
-        for concrete in expand_field(data, field, f"fixed.{field}"):
-            set_field(data, concrete, value, where=f"fixed.{field}")
-    return data
 
 
 def validate_campaign(c: Campaign) -> None:
@@ -299,173 +270,3 @@ def validate_campaign(c: Campaign) -> None:
                 from None
 
 
-# ----------------------------------------------------------------------------------------
-# Field paths
-# ----------------------------------------------------------------------------------------
-_TOKEN = re.compile(r"^([A-Za-z_]\w*)((?:\[[^\]]+\])*)$")
-
-
-def _tokens(field: str, where: str):
-    out = []
-    for part in field.split("."):
-        m = _TOKEN.match(part)
-        if not m:
-            raise ScenarioError(where, f"{field!r} is not a field path (e.g. coordination.a, "
-                                "vehicles[*].initial_gamma)")
-        out.append(m.group(1))
-        out.extend(re.findall(r"\[([^\]]+)\]", m.group(2)))
-    return out
-
-
-def expand_field(data: dict, field: str, where: str) -> list:
-    """The concrete paths (``[*]`` and vehicle names replaced by indices) of ``field`` in the
-    scenario ``data``; raises ScenarioError if the field does not exist or is not a number."""
-    paths = [[]]
-    node_sets = [[data]]
-    for tok in _tokens(field, where):
-        new_paths, new_nodes = [], []
-        for path, (node,) in zip(paths, node_sets):
-            if isinstance(node, dict):
-                if tok not in node:
-                    raise ScenarioError(where, f"the scenario has no field {field!r} "
-                                        f"({tok!r} unknown)")
-                new_paths.append(path + [tok])
-                new_nodes.append([node[tok]])
-            elif isinstance(node, list):
-                if tok == "*":
-                    idx = list(range(len(node)))
-                elif re.fullmatch(r"-?\d+", tok):
-                    idx = [int(tok)]
-                else:
-                    idx = [k for k, item in enumerate(node)
-                           if isinstance(item, dict) and item.get("name") == tok]
-                    if not idx:
-                        raise ScenarioError(where, f"no item named {tok!r} in {field!r}")
-                for k in idx:
-                    if not -len(node) <= k < len(node):
-                        raise ScenarioError(where, f"index {k} out of range in {field!r} "
-                                            f"({len(node)} items)")
-                    k = k % len(node)
-                    new_paths.append(path + [k])
-                    new_nodes.append([node[k]])
-            else:
-                raise ScenarioError(where, f"{field!r}: {tok!r} is below a number")
-        paths, node_sets = new_paths, new_nodes
-    for (node,) in node_sets:
-        if isinstance(node, (dict, list, str)) or isinstance(node, bool):
-            raise ScenarioError(where, f"{field!r} is not a number field")
-    return [path_name(p) for p in paths]
-
-
-def path_name(path: list) -> str:
-    """['vehicles', 0, 'initial_gamma'] -> 'vehicles[0].initial_gamma'."""
-    out = ""
-    for tok in path:
-        out += f"[{tok}]" if isinstance(tok, int) else (("." if out else "") + tok)
-    return out
-
-
-def set_field(data, concrete: str, value, where: str | None = None) -> None:
-    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``
-    (plain data or a Scenario); an integer field takes an integral value only."""
-    toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
-    node = data
-    for tok in toks[:-1]:
-        node = node[tok] if isinstance(node, (dict, list)) else getattr(node, tok)
-    last = toks[-1]
-    by_key = isinstance(node, (dict, list))
-    old = node[last] if by_key else getattr(node, last)
-    value = float(value)
-    if isinstance(old, int) and not isinstance(old, bool):
-        if not value.is_integer():
-            raise ScenarioError(where or concrete, f"is an integer field, got {value}")
-        value = int(value)
-    if by_key:
-        node[last] = value
-    else:
-        setattr(node, last, value)
-
-
-# ----------------------------------------------------------------------------------------
-# Runs
-# ----------------------------------------------------------------------------------------
-def grid_parameters(c: Campaign) -> list:
-    return [p for p in c.parameters if p.distribution == "grid"]
-
-
-def grid_settings(c: Campaign) -> list:
-    """The Cartesian product of the grids, in order (the last grid varies fastest)."""
-    grids = grid_parameters(c)
-    if not grids:
-        return [{}]
-    return [dict(zip([p.field for p in grids], combo))
-            for combo in itertools.product(*[p.grid() for p in grids])]
-
-
-def _draw(p: ParameterSpec, rng, size: int) -> np.ndarray:
-    if p.distribution == "uniform":
-        return rng.uniform(p.low, p.high, size)
-    if p.distribution == "loguniform":
-        return np.exp(rng.uniform(math.log(p.low), math.log(p.high), size))
-    if p.distribution == "normal":
-        return rng.normal(p.mean, p.std, size)
-    return np.asarray(p.values, float)[rng.integers(0, len(p.values), size)]
-
-
-def run_seeds(c: Campaign, n_runs: int):
-    """(simulation seed, SeedSequence of the random draws) of each run index."""
-    root = np.random.SeedSequence(c.master_seed)
-    children = root.spawn(c.runs if c.common_seeds else n_runs)
-    out = []
-    for i in range(n_runs):
-        child = children[i % c.runs] if c.common_seeds else children[i]
-        draws = np.random.SeedSequence(child.entropy, spawn_key=child.spawn_key + (0,))
-        out.append((int(child.generate_state(1)[0]), draws))
-    return out
-
-
-def expand_runs(c: Campaign, base: dict | None = None) -> list:
-    """Every run of the campaign, in index order (see the module docstring)."""
-    base = base_scenario_dict(c) if base is None else base
-    settings = grid_settings(c)
-    n_runs = len(settings) * c.runs
-    seeds = run_seeds(c, n_runs)
-    random_specs = [p for p in c.parameters if p.distribution != "grid"]
-    runs = []
-    for s, setting in enumerate(settings):
-        for r in range(c.runs):
-            i = s * c.runs + r
-            seed, draw_seq = seeds[i]
-            data = json.loads(json.dumps(base))
-            params = {}
-            for field, value in setting.items():
-                for concrete in expand_field(data, field, field):
-                    set_field(data, concrete, value)
-                    params[concrete] = float(value)
-            rng = np.random.default_rng(draw_seq)
-            for p in random_specs:
-                concrete_paths = expand_field(data, p.field, p.field)
-                values = _draw(p, rng, len(concrete_paths))
-                for concrete, value in zip(concrete_paths, values):
-                    set_field(data, concrete, float(value))
-                    params[concrete] = float(value)
-            runs.append(RunSpec(index=i, setting=s, seed=seed, params=params, scenario=data))
-    return runs
-
-
-# ----------------------------------------------------------------------------------------
-# Fingerprint (what the plan depends on: drake_mon.planning.key.planning_key)
-# ----------------------------------------------------------------------------------------
-def fingerprint(c: Campaign, base: dict) -> str:
-    """A hash of everything that determines the campaign's runs (its folder must match)."""
-    data = dataclasses.asdict(c)
-    data.pop("plot")  # the figure does not change the runs
-    data.pop("name")
-    data.pop("description")
-    data["base"] = base
-    if c.plan:
-        p = Path(c.plan)
-        p = p / "plan.npz" if p.is_dir() else p
-        data["plan"] = hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file() else c.plan
-    text = json.dumps(data, sort_keys=True, default=float)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]

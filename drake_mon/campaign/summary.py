@@ -29,7 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.analysis.graphs import expected_signal, mu
-from drake_mon.campaign.schema import Campaign, expand_field, grid_parameters
+from drake_mon.campaign.fields import expand_field, set_field
+from drake_mon.campaign.runs import grid_parameters
+from drake_mon.campaign.schema import Campaign
 from drake_mon.errors import DrakeMonError
 from drake_mon.scenario import scenario_from_dict
 from drake_mon.files import publish, read_json
@@ -65,7 +67,6 @@ def param_columns(campaign: Campaign, base: dict) -> list:
 
 def summary_rows(campaign: Campaign, records: list, base: dict) -> list:
     """The rows of the summary from the run records (sorted by run)."""
-    from drake_mon.campaign.schema import set_field
 
     params = param_columns(campaign, base)
     cache = {}

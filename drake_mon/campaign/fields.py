@@ -1,0 +1,111 @@
+"""The field-path language of campaigns: ``network.dropout_probability``,
+``target.speed_changes[0].time``, ``vehicles[*].initial_gamma``,
+``vehicles[uav1].initial_pose_offset[2]`` — list items by index or, for ``vehicles``, by name or
+``*`` (every vehicle). :func:`expand_field` turns a path into the concrete paths of a scenario,
+:func:`set_field` sets one; :func:`base_scenario_dict` applies a campaign's ``fixed``
+overrides to its base scenario.
+"""
+
+from __future__ import annotations
+
+import re
+
+from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.scenario import load_scenario, scenario_to_dict
+
+
+def base_scenario_dict(campaign) -> dict:
+    """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
+    try:
+        data = scenario_to_dict(load_scenario(campaign.base))
+    except DrakeMonError as e:
+        where = "" if e.where == campaign.base else f"{e.where}: "
+        raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
+    for field, value in campaign.fixed.items():
+        for concrete in expand_field(data, field, f"fixed.{field}"):
+            set_field(data, concrete, value, where=f"fixed.{field}")
+    return data
+
+
+_TOKEN = re.compile(r"^([A-Za-z_]\w*)((?:\[[^\]]+\])*)$")
+
+
+def _tokens(field: str, where: str):
+    out = []
+    for part in field.split("."):
+        m = _TOKEN.match(part)
+        if not m:
+            raise ScenarioError(where, f"{field!r} is not a field path (e.g. coordination.a, "
+                                "vehicles[*].initial_gamma)")
+        out.append(m.group(1))
+        out.extend(re.findall(r"\[([^\]]+)\]", m.group(2)))
+    return out
+
+
+def expand_field(data: dict, field: str, where: str) -> list:
+    """The concrete paths (``[*]`` and vehicle names replaced by indices) of ``field`` in the
+    scenario ``data``; raises ScenarioError if the field does not exist or is not a number."""
+    paths = [[]]
+    node_sets = [[data]]
+    for tok in _tokens(field, where):
+        new_paths, new_nodes = [], []
+        for path, (node,) in zip(paths, node_sets):
+            if isinstance(node, dict):
+                if tok not in node:
+                    raise ScenarioError(where, f"the scenario has no field {field!r} "
+                                        f"({tok!r} unknown)")
+                new_paths.append(path + [tok])
+                new_nodes.append([node[tok]])
+            elif isinstance(node, list):
+                if tok == "*":
+                    idx = list(range(len(node)))
+                elif re.fullmatch(r"-?\d+", tok):
+                    idx = [int(tok)]
+                else:
+                    idx = [k for k, item in enumerate(node)
+                           if isinstance(item, dict) and item.get("name") == tok]
+                    if not idx:
+                        raise ScenarioError(where, f"no item named {tok!r} in {field!r}")
+                for k in idx:
+                    if not -len(node) <= k < len(node):
+                        raise ScenarioError(where, f"index {k} out of range in {field!r} "
+                                            f"({len(node)} items)")
+                    k = k % len(node)
+                    new_paths.append(path + [k])
+                    new_nodes.append([node[k]])
+            else:
+                raise ScenarioError(where, f"{field!r}: {tok!r} is below a number")
+        paths, node_sets = new_paths, new_nodes
+    for (node,) in node_sets:
+        if isinstance(node, (dict, list, str)) or isinstance(node, bool):
+            raise ScenarioError(where, f"{field!r} is not a number field")
+    return [path_name(p) for p in paths]
+
+
+def path_name(path: list) -> str:
+    """['vehicles', 0, 'initial_gamma'] -> 'vehicles[0].initial_gamma'."""
+    out = ""
+    for tok in path:
+        out += f"[{tok}]" if isinstance(tok, int) else (("." if out else "") + tok)
+    return out
+
+
+def set_field(data, concrete: str, value, where: str | None = None) -> None:
+    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``
+    (plain data or a Scenario); an integer field takes an integral value only."""
+    toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
+    node = data
+    for tok in toks[:-1]:
+        node = node[tok] if isinstance(node, (dict, list)) else getattr(node, tok)
+    last = toks[-1]
+    by_key = isinstance(node, (dict, list))
+    old = node[last] if by_key else getattr(node, last)
+    value = float(value)
+    if isinstance(old, int) and not isinstance(old, bool):
+        if not value.is_integer():
+            raise ScenarioError(where or concrete, f"is an integer field, got {value}")
+        value = int(value)
+    if by_key:
+        node[last] = value
+    else:
+        setattr(node, last, value)

@@ -1,0 +1,114 @@
+"""A campaign's plans: one per distinct planning key (:func:`drake_mon.planning.key.planning_key`)
+— the campaign's fixed plan, a plan cached in ``DIR/plans/<key>/`` (written and read by
+:mod:`drake_mon.planning.io`), or one planned now on a worker, warm-started from the nearest
+cached plan.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import sys
+from concurrent.futures.process import BrokenProcessPool
+
+import numpy as np
+
+from drake_mon.campaign.schema import Campaign
+from drake_mon.campaign.worker import plan_task
+from drake_mon.errors import ScenarioError
+from drake_mon.planning.io import load_plan, load_plan_for, save_plan
+
+
+def plan_arrays_hash(arrays: dict) -> str:
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        h.update(name.encode())
+        h.update(memoryview(np.ascontiguousarray(arrays[name], float)))
+    return h.hexdigest()[:16]
+
+
+def fixed_plan(campaign: Campaign, plan, runs, keys):
+    from drake_mon.planning.plan import Plan
+
+    source = plan if plan is not None else campaign.plan
+    if source is None:
+        return None
+    fixed = source if isinstance(source, Plan) else load_plan(source)
+    if len(set(keys)) > 1:
+        varied = sorted({field for r in runs for field in r.params})
+        raise ScenarioError("plan", "the campaign varies fields the plan depends on "
+                            f"({', '.join(varied)}), but gives one fixed plan; remove plan: "
+                            "to plan each setting")
+    n = len(runs[0].scenario["vehicles"])
+    if fixed.n != n:
+        raise ScenarioError("plan", f"the plan has {fixed.n} vehicles, the scenario {n}")
+    return fixed
+
+
+def obtain_plans(fixed_plan, todo, keys, folder, pool):
+    """key -> ("ok", arrays) or ("error", message) for every key of the runs to do: the
+    fixed plan, a plan cached in DIR/plans/<key>/, or one planned now on a worker (once per
+    key, in parallel) and cached."""
+    if fixed_plan is not None:
+        arrays = fixed_plan.arrays()
+        return {keys[r.index]: ("ok", arrays) for r in todo}
+    from drake_mon.planning.plan import Plan, PlanReport
+
+    plans, needed = {}, {}
+    for r in todo:
+        key = keys[r.index]
+        if key in plans or key in needed:
+            continue
+        cached = load_plan_for(folder.plans / key, r.scenario)
+        if cached is not None:
+            plans[key] = ("ok", cached.arrays())
+        else:
+            needed[key] = r.scenario
+    if not needed:
+        return plans
+    print(f"drake-mon: planning {len(needed)} distinct plan(s) for {len(todo)} runs",
+          file=sys.stderr)
+    warm = warm_starts(needed, folder)
+    futures = {pool.executor.submit(plan_task, {"scenario": s, "warm_start": warm.get(key)}): key
+               for key, s in needed.items()}
+    for future in cf.as_completed(futures):
+        key = futures[future]
+        try:
+            result = future.result()
+        except BrokenProcessPool as e:
+            result = {"status": "error", "error": f"the planning worker died ({e})"}
+        except Exception as e:  # noqa: BLE001
+            result = {"status": "error", "error": f"{type(e).__name__}: {e}"}
+        if result["status"] == "ok":
+            p = Plan.from_arrays(result["arrays"], solver=result["solver"],
+                                 solver_status=result["solver_status"],
+                                 report=PlanReport.from_dict(result["report"]))
+            save_plan(p, needed[key], folder.plans / key)
+            plans[key] = ("ok", p.arrays())
+        else:
+            plans[key] = ("error", f"planning failed: {result['error']}")
+    if pool.recreatable and getattr(pool.executor, "_broken", False):
+        pool.recreate()
+    return plans
+
+
+def warm_starts(needed: dict, folder) -> dict:
+    """key -> {"arrays", "report"} of the cached plan nearest to each scenario to plan
+    (``planning.warm.nearest_plan``): a campaign point that changes a planning field starts
+    from the plan of the nearest point already planned."""
+    from drake_mon.planning.problem import build_problem
+    from drake_mon.planning.warm import nearest_plan
+    from drake_mon.scenario import scenario_from_dict
+
+    cached = [load_plan(f) for f in sorted(folder.plans.glob("*/plan.npz"))]
+    if not cached:
+        return {}
+    out = {}
+    for key, s in needed.items():
+        try:
+            best = nearest_plan(build_problem(scenario_from_dict(s)), cached)
+        except Exception:  # noqa: BLE001 - the planning task reports the scenario's error
+            continue
+        if best is not None:
+            out[key] = {"arrays": best.arrays(), "report": best.report.to_dict()}
+    return out

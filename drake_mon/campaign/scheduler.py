@@ -1,0 +1,136 @@
+"""The crash-tolerant scheduler of a campaign: submits the runs (a few per worker in flight,
+so that an interrupted campaign loses only those), writes each result atomically to
+``DIR/runs/run_NNNNNN.json`` as it arrives, and retries one at a time the runs that were in
+flight when a local worker process died.
+"""
+
+from __future__ import annotations
+
+import collections
+import concurrent.futures as cf
+import sys
+from concurrent.futures.process import BrokenProcessPool
+
+from drake_mon import interrupts
+from drake_mon.campaign.worker import run_task
+from drake_mon.files import write_json, write_npz
+
+
+class Progress:
+    def __init__(self, total: int, initial: int, desc: str, enabled: bool):
+        self.bar = None
+        if enabled:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                tqdm = None
+            if tqdm is not None:
+                self.bar = tqdm(total=total, initial=initial, desc=desc, unit="run",
+                                file=sys.stderr, dynamic_ncols=True, mininterval=0.5,
+                                smoothing=0.1)
+        self.failed = 0
+        self.errors = 0
+
+    def update(self, record: dict):
+        if record["status"] != "ok":
+            self.errors += 1
+        elif not record["metrics"].get("success"):
+            self.failed += 1
+        if self.bar is not None:
+            self.bar.set_postfix(failed=self.failed, errors=self.errors, refresh=False)
+            self.bar.update(1)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
+    """Submits the runs (at most ``limit`` in flight) and writes each result as it arrives.
+
+    A local worker process that dies (segfault, out of memory) breaks the pool: the pool is
+    recreated and the runs that were in flight are retried one at a time; one that breaks the
+    pool while alone is recorded as failed.
+    """
+    pending = collections.deque()
+    for r in todo:
+        status, value = plans[keys[r.index]]
+        if status != "ok":
+            write_record(folder, fp, r, keys[r.index],
+                          {"status": "error", "error": value, "worker": None}, bar)
+            continue
+        pending.append(r)
+    suspects = collections.deque()  # runs in flight when a local worker died
+    alone = set()  # runs submitted on their own (a pool break is then theirs)
+    in_flight = {}
+
+    def task(r):
+        arrays = plans[keys[r.index]][1]
+        return {"index": r.index, "scenario": r.scenario, "seed": r.seed, "plan": arrays,
+                "coordination": campaign.coordination, "save_log": campaign.save_logs,
+                "mu_window": campaign.plot.mu_window}
+
+    while pending or suspects or in_flight:
+        if suspects:
+            if not in_flight:
+                r = suspects.popleft()
+                alone.add(r.index)
+                in_flight[pool.executor.submit(run_task, task(r))] = r
+        else:
+            while pending and len(in_flight) < limit:
+                r = pending.popleft()
+                in_flight[pool.executor.submit(run_task, task(r))] = r
+        finished, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+        broken = None
+        for future in sorted(finished, key=lambda f: in_flight[f].index):
+            r = in_flight.pop(future)
+            try:
+                result = future.result()
+            except BrokenProcessPool as e:
+                broken = broken or e
+                suspects.append(r)
+                continue
+            except Exception as e:  # noqa: BLE001 - e.g. a Dask worker killed, pickling
+                result = {"status": "error", "error": f"{type(e).__name__}: "
+                          f"{' '.join(str(e).split())}", "worker": None}
+            write_record(folder, fp, r, keys[r.index], result, bar)
+        if broken is not None:
+            suspects.extend(in_flight.values())  # they all failed with the pool
+            in_flight.clear()
+            for r in [r for r in suspects if not pool.recreatable or r.index in alone]:
+                suspects.remove(r)
+                write_record(folder, fp, r, keys[r.index],
+                              {"status": "error", "worker": None,
+                               "error": f"the worker process died running this run ({broken})"},
+                              bar)
+            if pool.recreatable:
+                pool.recreate()
+            elif suspects:
+                for r in list(suspects):
+                    suspects.remove(r)
+                    write_record(folder, fp, r, keys[r.index],
+                                  {"status": "error", "worker": None,
+                                   "error": f"the executor broke ({broken})"}, bar)
+
+
+def write_record(folder, fp, run, key, result, bar):
+    # After Ctrl-C a result is no result: a run interrupted inside a solver comes back as
+    # an error ("Exception while evaluating SNOPT costs ...: KeyboardInterrupt") and would
+    # be kept as such on resume.
+    interrupts.check()
+    record = {"run": run.index, "setting": run.setting, "seed": run.seed,
+              "params": run.params, "plan_key": key, "fingerprint": fp,
+              "status": result["status"]}
+    if result["status"] == "ok":
+        record["metrics"] = result["metrics"]
+        record["mu_run"] = result.get("mu_run")
+        if "log" in result:
+            write_npz(folder.runs / f"run_{run.index:06d}.npz", result["log"])
+            record["log"] = f"run_{run.index:06d}.npz"
+    else:
+        record["error"] = result.get("error", "unknown error")
+        if result.get("traceback"):
+            record["traceback"] = result["traceback"]
+    record["worker"] = result.get("worker")
+    write_json(folder.run_json(run.index), record)
+    bar.update(record)
