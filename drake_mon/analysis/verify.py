@@ -278,28 +278,42 @@ class VerifyReport:
     T_min: float | None = None
     """The smallest T with μ(T) > 0 [s] (None: (9) fails)."""
     mu_kind: str = ""
+    """How μ was found ("schedule (exact)", the worst case over sampled paths, …)."""
     mu_expected: float | None = None
     """μ of the expected Laplacian (random processes only)."""
     deterministic: bool = True
     """The graph process is a fixed schedule (else i.i.d. random or with dropouts)."""
     lmi_32_feasible: bool = False
+    """(32) holds for the scenario's gains at some δ (an SDP, re-checked)."""
     lambda_tc: float | None = None
+    """The largest decay rate λ_TC that (32) certifies [1/s]."""
     delta: float | None = None
+    """The δ at which it does [1/s]."""
     delta_fraction: float | None = None
+    """δ over the paper's limit (n_l/n)/(4b) [–]."""
     kappa1: float | None = None
+    """κ₁ of the bound (21) at that δ [–]."""
     kappa2: float | None = None
+    """κ₂ of the bound (21) at that δ [s]."""
     condition_19: bool = False
+    """(19): γ̇_d,max < γ̇_i,max."""
     condition_20: bool = False
+    """(20) at that δ."""
     certified_rate: float | None = None
+    """The best re-checked certificate's decay rate [1/s]."""
     certified_rate_solver: str | None = None
+    """The SDP solver that found it."""
     certified_rate_kind: str | None = None
+    """"common_quadratic", "periodic", "mean_square" or "stein_period"."""
     exact_rate: float | None = None
-    """The Floquet rate of a periodic schedule (negative: ‖x_TC‖ grows)."""
+    """The Floquet rate of a periodic schedule [1/s] (negative: ‖x_TC‖ grows)."""
     exact_rate_kind: str | None = None
     exact_mean_square_rate: float | None = None
-    """The exact mean-square rate of an i.i.d. graph process."""
+    """The exact mean-square rate of an i.i.d. graph process [1/s]."""
     floquet_spectral_radius: float | None = None
+    """ρ of the monodromy matrix of one schedule period [–] (< 1: stable)."""
     certified_over_lambda_tc: float | None = None
+    """certified_rate / λ_TC [–] (> 1: the certificate is sharper than Theorem 1)."""
     stable: bool = False
     """Something proves exponential stability (see the module docstring)."""
     verdict: str = "not certified"
