@@ -145,10 +145,10 @@ def _cmd_run(args):
         save_mission(out, scenario, the_plan, log, result,
                      plan_ref="plan.npz" if planned else str(args.plan),
                      figures=not args.no_figures, simulate=_simulate)
-    worst = result["worst_miss_distance"]
-    print(f"{scenario.name}: {result['verdict']} (worst intercept miss "
+    worst = result.worst_miss_distance
+    print(f"{scenario.name}: {result.verdict} (worst intercept miss "
           f"{worst if worst is None else round(worst, 3)} m, min separation "
-          f"{result['min_separation']:.3f} m, simulated in {log.wall_seconds:.2f} s); "
+          f"{result.min_separation:.3f} m, simulated in {log.wall_seconds:.2f} s); "
           f"wrote {args.output}/")
 
 

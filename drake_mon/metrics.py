@@ -22,11 +22,13 @@ scenario it came from), never inside a system:
 Intercept records carry an ``outcome`` (:data:`OUTCOMES`): "intercepted" (within ε at the
 instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log:
 no instant, so no miss distance). How long the run was flown, why it ended and whether the
-plans' continuation beyond t_f could be flown are in ``metrics["horizon"]``
+plans' continuation beyond t_f could be flown are in ``MissionMetrics.horizon``
 (:mod:`drake_mon.horizon`).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
@@ -39,6 +41,94 @@ COORDINATED_TOLERANCE = 0.05
 OUTCOMES = ("intercepted", "missed", "not reached")
 """The possible ``outcome`` of an intercept record."""
 
+
+
+@dataclasses.dataclass
+class MissionMetrics:
+    """The figures of one mission (:func:`evaluate_mission`); ``mission.json``'s "metrics" is
+    :meth:`to_dict`. Times are clock times [s], distances [m]; sections are plain dicts."""
+
+    intercepts: list
+    """One record per scheduled intercept (:func:`intercepts`): vehicle, outcome,
+    scheduled_time iΔ [s], time [s], miss_distance [m], heading_error [rad],
+    closest_approach {time [s], distance [m]}."""
+    intercept_counts: dict
+    """outcome -> how many intercepts had it (:data:`OUTCOMES`)."""
+    all_over_flown: bool
+    """Every intercept "intercepted" (the monitoring requirement, Eq. 2)."""
+    worst_miss_distance: float | None
+    """The largest miss of the intercepts reached [m] (None: none reached)."""
+    min_separation: float
+    """The smallest distance between two vehicles [m]."""
+    min_separation_time: float
+    """When it occurred [s]."""
+    min_separation_pair: list
+    """The two vehicles' names."""
+    d_safe: float
+    """The scenario's d_safe [m]."""
+    separation_ok: bool
+    """min_separation ≥ d_safe (the safety requirement, Eq. 1)."""
+    x_tc_initial: float
+    """‖x_TC(0)‖ [s] (:func:`x_tc_norm`)."""
+    x_tc_max: float
+    """max ‖x_TC(t)‖ [s]."""
+    x_tc_max_after_transient: float
+    """max ‖x_TC(t)‖ for t ≥ 10 s [s]."""
+    x_tc_final: float
+    """‖x_TC‖ at the end [s]."""
+    coordination_error_initial: float
+    """max_ij |γ_i − γ_j| at t = 0 [s] (:func:`coordination_error`)."""
+    coordination_error_max_after_transient: float
+    """Its maximum for t ≥ 10 s [s]."""
+    coordination_error_final: float
+    """Its value at the end [s]."""
+    coordinated_at: float | None
+    """The first time it is ≤ COORDINATED_TOLERANCE [s] (None: never)."""
+    stays_coordinated_from: float | None
+    """The time from which it stays ≤ COORDINATED_TOLERANCE to the end [s]."""
+    pace_error_max_after_speed_change: float | None
+    """max_i |γ̇_i − γ̇_d| from 20 s after the target's last speed change [–]."""
+    gamma_t_error_final: float
+    """max_i |γ_i − γ_t| at the end, γ_t from the target's true abscissa [s]."""
+    bound_4: dict
+    """Bound (4) |γ̇_i − 1| ≤ γ̇_i,max: worst value, when, which vehicle, violated."""
+    bound_5: dict
+    """Bound (5) |γ̈_i| ≤ γ̈_i,max [1/s]."""
+    bound_5_after_transient: dict
+    """Bound (5) for t ≥ 10 s."""
+    bound_17: dict
+    """Bound (17) |γ̇_d − 1| ≤ γ̇_d,max."""
+    bound_18: dict
+    """Bound (18) |γ̈_d| ≤ γ̈_d,max [1/s]."""
+    tracking_error_initial: list
+    """‖x_PF,i(0)‖ per vehicle [m]."""
+    tracking_error_max_after_transient: list
+    """max ‖x_PF,i(t)‖ for t ≥ 10 s per vehicle [m]."""
+    tracking_error_final: list
+    """‖x_PF,i‖ at the end per vehicle [m]."""
+    pace_saturated_fraction: float | None
+    """Share of log samples at which a leader's PacePI saturated [–] (None: no coordination)."""
+    graph_changes: int
+    """How many times the set of working links changed."""
+    horizon: dict
+    """How long the run was flown and why it ended (:mod:`drake_mon.horizon`)."""
+    requirements: dict
+    """{"met", "monitoring", "safety"}: the mission's requirements, judged."""
+    theorem1: dict | None
+    """Theorem 1's assumptions and conditions on the run (None without coordination)."""
+    verdict: str
+    """One line: requirements met or what failed, then what lay outside Theorem 1."""
+    success: bool
+    """The requirements were met."""
+    sim_wall_seconds: float | None = None
+    """Wall time of the simulation [s] (set by a campaign worker)."""
+
+    def to_dict(self) -> dict:
+        """Plain data, in field order (the "metrics" of mission.json and of a campaign run)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        if out["sim_wall_seconds"] is None:
+            del out["sim_wall_seconds"]
+        return out
 
 def x_tc_norm(log) -> np.ndarray:
     """‖x_TC(t)‖ (K,) with x_TC = [ξ; z; ζ'] = [Qγ; γ̇ − γ̇_d 1_n; χ_I − γ̇_d 1_{n−n_l}].
@@ -248,8 +338,17 @@ def _outside(key, cond) -> str:
     return f"(20) max(‖x_TC(0)‖, γ̈_d,max) = {cond['worst']:.3g} ≥ {cond['limit']:.3g}"
 
 
-def evaluate_mission(log, plan, scenario) -> dict:
-    """The metrics and verdict of a mission (the content of mission.json's "metrics")."""
+def evaluate_mission(log, plan, scenario) -> MissionMetrics:
+    """The metrics and verdict of a mission.
+
+    Args:
+        log: the run's MissionLog.
+        plan: the Plan flown.
+        scenario: the Scenario flown.
+
+    Returns:
+        MissionMetrics: every figure (``to_dict()`` is mission.json's "metrics").
+    """
     c = scenario.coordination
     xtc = x_tc_norm(log)
     err = coordination_error(log)
@@ -372,4 +471,4 @@ def evaluate_mission(log, plan, scenario) -> dict:
     extension = horizon.beyond_t_f_phrase(beyond)
     metrics["verdict"] = "; ".join(filter(None, [head, extension, theorem]))
     metrics["success"] = not failed
-    return metrics
+    return MissionMetrics(**metrics)

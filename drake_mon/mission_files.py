@@ -20,13 +20,13 @@ MISSION_NPZ = "mission.npz"
 MISSION_JSON = "mission.json"
 
 
-def mission_record(scenario, log, metrics: dict, plan_ref: str) -> dict:
+def mission_record(scenario, log, metrics, plan_ref: str) -> dict:
     """The content of ``mission.json``.
 
     Args:
         scenario: the Scenario flown.
         log: its MissionLog.
-        metrics: :func:`drake_mon.metrics.evaluate_mission` of the run.
+        metrics: the run's :class:`~drake_mon.metrics.MissionMetrics`.
         plan_ref: the plan flown: ``"plan.npz"`` (written beside) or the path it was read from.
 
     Returns:
@@ -36,11 +36,11 @@ def mission_record(scenario, log, metrics: dict, plan_ref: str) -> dict:
 
     return {"scenario": scenario_to_dict(scenario), "seed": int(log.seed),
             "coordination": bool(log.coordination), "plan": plan_ref,
-            "simulation_seconds": log.wall_seconds, "verdict": metrics["verdict"],
-            "success": metrics["success"], "metrics": metrics}
+            "simulation_seconds": log.wall_seconds, "verdict": metrics.verdict,
+            "success": metrics.success, "metrics": metrics.to_dict()}
 
 
-def save_mission(out_dir, scenario, plan, log, metrics: dict, *, plan_ref: str,
+def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
                  figures: bool = True, simulate=None) -> Path:
     """Writes DIR/mission.npz, DIR/mission.json and (``figures``) Figs. 3–8.
 
@@ -53,7 +53,7 @@ def save_mission(out_dir, scenario, plan, log, metrics: dict, *, plan_ref: str,
         scenario: the Scenario flown.
         plan: the Plan flown.
         log: the run's MissionLog.
-        metrics: :func:`drake_mon.metrics.evaluate_mission` of the run.
+        metrics: the run's :class:`~drake_mon.metrics.MissionMetrics`.
         plan_ref: see :func:`mission_record`.
         figures: also draw the figures.
         simulate: ``simulate(scenario, plan, seed=, coordination=)`` for the second run

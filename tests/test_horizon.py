@@ -73,15 +73,15 @@ def test_shipped_slow_target_has_its_last_intercept_after_t_f(slow):
 def test_default_run_flies_past_t_f_until_every_intercept_is_reached(slow, slow_plan,
                                                                      default_run):
     log, m = default_run
-    assert m["success"] and m["verdict"].startswith("success — requirements met"), m["verdict"]
+    assert m.success and m.verdict.startswith("success — requirements met"), m.verdict
     eps = slow_plan.epsilon
-    for x in m["intercepts"]:
+    for x in m.intercepts:
         assert x["outcome"] == "intercepted", x
         assert x["miss_distance"] <= eps and x["closest_approach"]["distance"] <= eps
-    assert m["intercept_counts"] == {"intercepted": 4, "missed": 0, "not reached": 0}
+    assert m.intercept_counts == {"intercepted": 4, "missed": 0, "not reached": 0}
     # The target is late, so is every intercept after the first; the last one comes after
     # t_f in clock time — a run ending at t_f would not have reached it.
-    times = [x["time"] for x in m["intercepts"]]
+    times = [x["time"] for x in m.intercepts]
     assert all(t > T + 1.0 for t, T in zip(times[1:], slow_plan.intercept_times[1:]))
     assert times[-1] > slow.t_f + 5.0
     assert np.interp(slow.t_f, log.t, log.gamma[:, 3]) < slow_plan.intercept_times[3] - 5.0
@@ -90,7 +90,7 @@ def test_default_run_flies_past_t_f_until_every_intercept_is_reached(slow, slow_
     assert log.ending == horizon.Ending(float(log.t[-1]), "intercepts passed")
     assert np.all(log.gamma[-1] >= goal) and not np.all(log.gamma[-2] >= goal)
     assert log.t[-1] < horizon.longest(slow)
-    h = m["horizon"]
+    h = m.horizon
     assert h["t_end"] == log.t[-1] and h["ended_by"] == "intercepts passed"
     assert "went on past t_f" in h["explained"]
     # The vehicles flew the plans' straight continuation beyond t_f: within their limits and
@@ -101,10 +101,10 @@ def test_default_run_flies_past_t_f_until_every_intercept_is_reached(slow, slow_
     s = beyond["speed"]
     assert slow.limits.v_min <= s["min"] <= s["max"] <= slow.limits.v_max
     assert beyond["separation"]["worst"] >= slow.d_safe
-    assert m["min_separation"] >= slow.d_safe
+    assert m.min_separation >= slow.d_safe
     # And inside the bounds Theorem 1 speaks of, slow-down and all.
     for key in ("(4)", "(5)", "(9)", "(17)", "(18)"):
-        assert m["theorem1"]["conditions"][key]["holds"], key
+        assert m.theorem1["conditions"][key]["holds"], key
 
 
 def test_replayed_sequences_cover_the_whole_default_run(slow, slow_plan, default_run):
@@ -184,8 +184,8 @@ def test_run_that_hits_the_longest_default_run_says_so(slow, slow_plan, monkeypa
     log = simulate(slow, slow_plan)
     assert log.ending == horizon.Ending(slow.t_f + 5.0, "longest")
     m = evaluate_mission(log, slow_plan, slow)
-    assert m["intercepts"][-1]["outcome"] == "not reached"
-    assert "to the longest default run, t = 145.00 s" in m["verdict"]
+    assert m.intercepts[-1]["outcome"] == "not reached"
+    assert "to the longest default run, t = 145.00 s" in m.verdict
 
 
 def test_campaign_over_the_slowdown_keeps_reached_missed_and_not_reached_apart(

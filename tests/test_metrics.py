@@ -91,11 +91,11 @@ def outside_run(paper):
 
 def test_verdict_names_every_assumption_that_failed(outside_run):
     s, plan, log, m = outside_run
-    th = m["theorem1"]
+    th = m.theorem1
     conds = th["conditions"]
     assert set(conds) == {"(4)", "(5)", "(9)", "(17)", "(18)", "(19)", "(20)", "(32)"}
-    head, _, theorem = m["verdict"].partition("; outside Theorem 1: ")
-    assert theorem, m["verdict"]
+    head, _, theorem = m.verdict.partition("; outside Theorem 1: ")
+    assert theorem, m.verdict
     named = [part.split(" ")[0] for part in theorem.split("; ")]
     assert named == sorted((k for k, v in conds.items() if not v["holds"]),
                            key=lambda k: int(k.strip("()")))
@@ -106,12 +106,12 @@ def test_verdict_names_every_assumption_that_failed(outside_run):
     k, i = np.unravel_index(np.argmax(np.abs(gdd)), gdd.shape)
     assert conds["(5)"]["worst"] == pytest.approx(abs(gdd[k, i]))
     assert conds["(5)"]["time"] == log.t[k] == 0.0 and conds["(5)"]["vehicle"] == "uav1"
-    assert f"(5) |γ̈| = {abs(gdd[k, i]):.3g} > 0.1 at t = 0.0 s (uav1)" in m["verdict"]
+    assert f"(5) |γ̈| = {abs(gdd[k, i]):.3g} > 0.1 at t = 0.0 s (uav1)" in m.verdict
     gdd_d = np.gradient(log.gamma_dot_d, log.t)
     assert conds["(18)"]["worst"] == pytest.approx(np.abs(gdd_d).max())
     # After the transient (5) is exceeded again at the end of the speed-up ramp.
-    assert m["bound_5_after_transient"]["violated"]
-    assert 70.0 < m["bound_5_after_transient"]["time"] < 90.0
+    assert m.bound_5_after_transient["violated"]
+    assert 70.0 < m.bound_5_after_transient["time"] < 90.0
     # (32) and (20) fail whatever the run: the paper's gains and γ̈ bounds.
     assert "M₁₁" in conds["(32)"]["reason"]
     assert conds["(20)"]["necessary"].startswith("(20) fails for every gain")
@@ -124,12 +124,12 @@ def test_shipped_paper_scenario_is_inside_the_bounds(paper):
     plan = offset_path_plan(paper)  # the coordination loop does not depend on the plan
     log = simulate(paper, plan)
     m = metrics.evaluate_mission(log, plan, paper)
-    conds = m["theorem1"]["conditions"]
+    conds = m.theorem1["conditions"]
     for key in ("(4)", "(5)", "(9)", "(17)", "(18)", "(19)"):
         assert conds[key]["holds"], (key, conds[key])
     assert conds["(5)"]["worst"] < 0.1 and conds["(18)"]["worst"] < 0.1
     assert not conds["(20)"]["holds"] and not conds["(32)"]["holds"]
-    assert m["verdict"].endswith("outside Theorem 1: (20) fails for every gain; (32) infeasible "
+    assert m.verdict.endswith("outside Theorem 1: (20) fails for every gain; (32) infeasible "
                                  "for these gains")
 
 
@@ -153,7 +153,7 @@ def test_one_x_tc_norm_in_metrics_and_analysis(paper):
     report = verify(paper, plan, log=log, samples=2)
     np.testing.assert_array_equal(report.simulation.x_tc_norm, x)
     m = metrics.evaluate_mission(log, plan, paper)
-    assert m["x_tc_initial"] == x[0] and m["x_tc_final"] == x[-1]
+    assert m.x_tc_initial == x[0] and m.x_tc_final == x[-1]
     import drake_mon.analysis.error_dynamics as ed
     assert not hasattr(ed, "error_norm_from_log")
 
@@ -162,11 +162,11 @@ def test_a_short_run_reports_intercepts_not_reached(paper):
     plan = offset_path_plan(paper)
     log = simulate(paper, plan, t_final=60.0)
     m = metrics.evaluate_mission(log, plan, paper)
-    outcomes = [x["outcome"] for x in m["intercepts"]]
+    outcomes = [x["outcome"] for x in m.intercepts]
     assert outcomes[1:] == ["not reached", "not reached"]
-    assert not m["requirements"]["met"] and not m["success"]
+    assert not m.requirements["met"] and not m.success
     assert ("uav2 not reached: γ_2 = 60.0 s < 100 s at the end, t = 60.0 s, uav3 not reached"
-            in m["verdict"])
-    assert "(the run ends at t_final = 60 s, as given)" in m["verdict"]
-    assert m["intercept_counts"] == {"intercepted": 1, "missed": 0, "not reached": 2}
-    assert m["requirements"]["monitoring"]["outcomes"]["uav3"] == "not reached"
+            in m.verdict)
+    assert "(the run ends at t_final = 60 s, as given)" in m.verdict
+    assert m.intercept_counts == {"intercepted": 1, "missed": 0, "not reached": 2}
+    assert m.requirements["monitoring"]["outcomes"]["uav3"] == "not reached"

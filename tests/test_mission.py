@@ -46,25 +46,25 @@ def uncoordinated(paper, paper_plan):
 
 def test_paper_mission_succeeds(coordinated, paper, paper_plan):
     log, m = coordinated
-    assert m["success"] and m["verdict"].startswith("success — requirements met"), m["verdict"]
+    assert m.success and m.verdict.startswith("success — requirements met"), m.verdict
     # Every scheduled intercept within ε at the instant γ_i = iΔ, in the order of the schedule.
-    for x in m["intercepts"]:
+    for x in m.intercepts:
         assert x["outcome"] == "intercepted"
         assert x["miss_distance"] <= paper_plan.epsilon
         assert x["closest_approach"]["distance"] <= x["miss_distance"]
-    times = [x["time"] for x in m["intercepts"]]
+    times = [x["time"] for x in m.intercepts]
     assert times == sorted(times)
     # The target sped up, so the later intercepts come early — and the UAVs still make them.
-    assert m["intercepts"][-1]["time"] < paper_plan.intercept_times[-1] - 5.0
-    assert m["min_separation"] >= paper.d_safe
+    assert m.intercepts[-1]["time"] < paper_plan.intercept_times[-1] - 5.0
+    assert m.min_separation >= paper.d_safe
 
 
 def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated, paper):
     log, m = coordinated
     # The initial coordination error is small (0.03 s, so that |γ̈_i(0)| ≤ γ̈_i,max, bound (5))
     # and shrinks within seconds.
-    assert m["coordination_error_initial"] == pytest.approx(0.03)
-    assert m["coordinated_at"] is not None and m["coordinated_at"] <= 5.0
+    assert m.coordination_error_initial == pytest.approx(0.03)
+    assert m.coordinated_at is not None and m.coordinated_at <= 5.0
     err = log.gamma.max(axis=1) - log.gamma.min(axis=1)
     assert np.max(err[(log.t >= 5.0) & (log.t < 70.0)]) < 0.5 * err[0]
     # After the speed-up every γ̇_i converges to γ̇_d, and γ̇_d to the target's pace.
@@ -72,22 +72,22 @@ def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated, pape
     pace = paper.target.speed_changes[-1].speed / paper.target.nominal_speed
     assert np.max(np.abs(log.gamma_dot[late] - log.gamma_dot_d[late, None])) < 0.02
     assert abs(np.mean(log.gamma_dot_d[late]) - pace) < 0.02
-    assert m["gamma_t_error_final"] < 0.2
+    assert m.gamma_t_error_final < 0.2
     # The tracking error converges.
-    assert max(m["tracking_error_initial"]) > 0.5
-    assert max(m["tracking_error_final"]) < 0.05
-    assert not m["bound_4"]["violated"]
+    assert max(m.tracking_error_initial) > 0.5
+    assert max(m.tracking_error_final) < 0.05
+    assert not m.bound_4["violated"]
 
 
 def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinated, paper_plan):
     _, m = uncoordinated
-    assert not m["success"]
+    assert not m.success
     # The target is ahead of its nominal profile after 70 s: flying the nominal timing, the
     # UAVs arrive late, and the later the intercept the larger the miss.
-    later = m["intercepts"][1:]
+    later = m.intercepts[1:]
     assert all(x["miss_distance"] > 3 * paper_plan.epsilon for x in later)
     assert later[-1]["miss_distance"] > 10 * paper_plan.epsilon
-    for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
+    for without, with_ in zip(later, coordinated[1].intercepts[1:]):
         assert without["miss_distance"] > 4 * with_["miss_distance"]
         assert without["time"] > with_["time"] + 1.0
         # The timing error: at the instant γ_i = iΔ the target is well ahead; the closest
@@ -153,9 +153,9 @@ def test_a_schedule_that_never_connects_is_a_failed_mission(paper):
     the_plan = offset_path_plan(s)
     log = simulate(s, the_plan)
     m = evaluate_mission(log, the_plan, s)
-    assert not m["success"]
-    assert "(9) μ = 0 on the recorded graphs" in m["verdict"]
-    assert "disconnected" in m["theorem1"]["conditions"]["(9)"]["reason"]
+    assert not m.success
+    assert "(9) μ = 0 on the recorded graphs" in m.verdict
+    assert "disconnected" in m.theorem1["conditions"]["(9)"]["reason"]
     assert np.all(log.graph_adjacency[:, 1, :] == 0)
 
 

@@ -91,8 +91,8 @@ def run_task(task: dict) -> dict:
         log = simulate(scenario, plan, seed=task["seed"],
                        coordination=task.get("coordination", True))
         metrics = evaluate_mission(log, plan, scenario)
-        metrics["sim_wall_seconds"] = float(log.wall_seconds)
-        out = {"status": "ok", "metrics": metrics,
+        metrics.sim_wall_seconds = float(log.wall_seconds)
+        out = {"status": "ok", "metrics": metrics.to_dict(),
                "mu_run": run_mu(log, float(log.t[-1]), task.get("mu_window", 5.0))}
         if task.get("save_log"):
             out["log"] = log.arrays()
