@@ -88,26 +88,47 @@ def _line(points_xy, z):
 
 def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = FOOTPRINT_RADIUS,
                  meshcat=None, scenario=None, plan=None):
-    """Builds the scene and its recording in ``meshcat`` (default: a new localhost-only
-    Meshcat); returns the Meshcat. The recording is published (the viewer plays it)."""
-    from pydrake.geometry import (Box, Cylinder, Meshcat, MeshcatAnimation, MeshcatParams,
-                                  Sphere)
-    from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+    """Builds the scene and its recording in Meshcat; the recording is published (the viewer
+    plays it).
+
+    Args:
+        mission: a MissionFiles, a MissionLog or the path of a mission log.
+        fps: keyframes per mission second.
+        footprint_radius: the drawn sensor footprint [m].
+        meshcat: the Meshcat to draw in (default: a new localhost-only one).
+        scenario, plan: when ``mission`` is a bare log (names, road, nominal positions).
+
+    Returns:
+        Meshcat: the Meshcat holding the scene.
+    """
+    from pydrake.geometry import Meshcat, MeshcatParams
 
     data = as_mission(mission, scenario, plan)
-    log = data.log
-    n = data.n
     if meshcat is None:
         meshcat = Meshcat(MeshcatParams(host="localhost"))
-    root = "/drake_mon"
-    meshcat.Delete(root)
-
+    meshcat.Delete(ROOT)
     xmin, xmax, ymin, ymax = scene_bounds(data)
     width = max(xmax - xmin, ymax - ymin)
     center = np.array([(xmin + xmax) / 2, (ymin + ymax) / 2, 0.0])
     glyph = max(2.0, 0.025 * width)
+    reached, pairs = _add_scene(meshcat, data, width, glyph, footprint_radius)
+    _set_camera(meshcat, center, width)
+    _record(meshcat, data, fps, glyph, reached, pairs)
+    return meshcat
 
-    # Static scene.
+
+ROOT = "/drake_mon"
+"""The Meshcat path of the scene."""
+
+
+def _add_scene(meshcat, data, width: float, glyph: float, footprint_radius: float):
+    """The static scene: the road, the plans and intercept discs, the target, the UAVs (body,
+    sensor cone, footprint, nominal position), the intercept marks and one link per pair.
+    Returns (the intercepts reached as (vehicle, record), the vehicle pairs)."""
+    from pydrake.geometry import Box, Cylinder, Sphere
+    from pydrake.math import RigidTransform
+
+    log, n, root = data.log, data.n, ROOT
     path_pts = data.path_points()
     ground = path_pts if path_pts is not None else log.target_position
     road_v, road_f = _ribbon(ground, max(1.0, 0.012 * width), 0.03)
@@ -151,8 +172,14 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
     for i, j in pairs:
         meshcat.SetObject(f"{root}/links/{data.name(i)}-{data.name(j)}",
                           Cylinder(0.06 * glyph, 1.0), _rgba(LINK_COLOR, 0.8))
+    return reached, pairs
 
-    # Camera: the whole scene from the south-west, above; the grid under the scene.
+
+def _set_camera(meshcat, center, width: float) -> None:
+    """The whole scene from the south-west, above; the grid under the scene."""
+    from pydrake.geometry import Meshcat
+    from pydrake.math import RigidTransform
+
     meshcat.SetCamera(Meshcat.PerspectiveCamera(fov=50.0, near=0.5, far=20.0 * width))
     eye = center + np.array([-0.1 * width, -0.6 * width, 0.5 * width])
     meshcat.SetCameraPose(eye, center)
@@ -161,7 +188,13 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
     meshcat.SetProperty("/Axes", "visible", False)
     meshcat.SetProperty("/Background", "visible", False)  # plain white, no backdrop box
 
-    # The recording: one keyframe every 1/fps mission seconds.
+
+def _record(meshcat, data, fps: float, glyph: float, reached, pairs) -> None:
+    """The recording: one keyframe every 1/fps mission seconds, looping; published."""
+    from pydrake.geometry import MeshcatAnimation
+    from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+    log, n, root = data.log, data.n, ROOT
     times = np.arange(log.t[0], log.t[-1] + 1e-9, 1.0 / fps)
     idx = sample_indices(log, times)
     xy = log.uav_state[:, :, :2]
@@ -214,7 +247,6 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
     recording.set_autoplay(True)
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    return meshcat
 
 
 def render_html(mission, path, *, fps: float = REPLAY_FPS,
