@@ -93,10 +93,19 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     """The mission Diagram and the handles of its blocks.
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
-    (no network, no pace law): the ablation of the paper's Fig. 6. The sensor and network
-    sequences cover [0, t_end] (default: the longest the scenario's run can last,
-    ``scenario.longest_duration()``: its t_final, or without one the longest default run of
-    :func:`drake_mon.horizon.longest`).
+    (no network, no pace law): the ablation of the paper's Fig. 6.
+
+    Args:
+        scenario: the Scenario.
+        plan: the Plan the Tracker follows.
+        seed: the seed of the network and the sensors (default: ``scenario.random_seed``).
+        coordination: False flies the nominal timing.
+        t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
+            the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
+            without one the longest default run of :func:`drake_mon.horizon.longest`).
+
+    Returns:
+        tuple: (Diagram, MissionHandles).
     """
     seed = scenario.random_seed if seed is None else int(seed)
     t_end = scenario.longest_duration() if t_end is None else float(t_end)
@@ -105,6 +114,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     model = TargetModel(scenario.target)
     builder = DiagramBuilder()
 
+    # Add the target, the tracker, the UAVs and the fleet's timing (Eq. 13, or γ_i(t) = t).
     target = Target("target", model).add_to(builder)
     tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
                       vehicles=range(n)).add_to(builder)
@@ -118,30 +128,52 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
     builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
+    # Add the network and the leaders' sensors and pace law.
     network = delivery = sensors = pace = None
     timers = []
     if coordination:
-        network = GraphProcess(scenario.network, scenario.names, seed)
-        delivery = NetworkDelivery("network", network, t_end,
-                                   scenario.network.delivery).add_to(builder)
-        builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
-        builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
-        builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
+        network, delivery, timers, sensors, pace = _add_network_and_pace(
+            builder, scenario, model, timing, seed, t_end)
 
-        timers = leader_sensors(scenario, model, seed)
-        samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
-        sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
-                           "gamma_t_sample").add_to(builder)
-        pace = PacePI("pace", c, len(leaders)).add_to(builder)
-        pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
-        pick.set_name("leaders")
-        builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
-        builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
-        builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
-                        pace.GetInputPort("gamma_t_sample"))
-        builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
+    # Add the logs.
+    logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors)
 
-    # ----- logging: one sink per fleet-wide signal -----
+    diagram = builder.Build()
+    diagram.set_name(f"mission:{scenario.name}")
+    handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
+                             pace, logs, coordination, t_end)
+    return diagram, handles
+
+
+def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float):
+    """The NetworkDelivery of the graph process between the timing's outputs and its
+    ``messages``, and the leaders' sensor samples feeding their PacePI, whose γ̇_d drives the
+    timing. Returns (network, delivery, timers, sensors, pace)."""
+    n, leaders = scenario.n, scenario.leaders
+    network = GraphProcess(scenario.network, scenario.names, seed)
+    delivery = NetworkDelivery("network", network, t_end,
+                               scenario.network.delivery).add_to(builder)
+    builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
+    builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
+
+    timers = leader_sensors(scenario, model, seed)
+    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
+                       "gamma_t_sample").add_to(builder)
+    pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
+    pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
+    pick.set_name("leaders")
+    builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
+    builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
+    builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                    pace.GetInputPort("gamma_t_sample"))
+    builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
+    return network, delivery, timers, sensors, pace
+
+
+def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, sensors) -> dict:
+    """One VectorLogSink per fleet-wide signal at ``scenario.log_rate``; name -> sink."""
     period = 1.0 / scenario.log_rate
     logs = {}
 
@@ -156,18 +188,13 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     log("uav_state", uav.GetOutputPort("pose"))
     log("uav_command", tracker.GetOutputPort("command"))
     log("target_position", target.GetOutputPort("target_position"))
-    if coordination:
+    if pace is not None:
         if scenario.followers:
             log("chi_I", timing.GetOutputPort("chi_I"))
         log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
         log("saturated", pace.GetOutputPort("saturated"))
         log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
-
-    diagram = builder.Build()
-    diagram.set_name(f"mission:{scenario.name}")
-    handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end)
-    return diagram, handles
+    return logs
 
 
 def initial_poses(scenario: Scenario, plan) -> np.ndarray:
