@@ -285,10 +285,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     """
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Polygon
 
     data = as_mission(mission, scenario, plan)
     log = data.log
@@ -308,99 +305,20 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
              if data.plan is not None else None)
     records = data.intercepts()
 
+    # Add the figure: the overview on the left, the close-up on the right, the title.
     fig = Figure(figsize=size, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
-    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
-    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
-    overview.set_xlim(xmin, xmax)
-    overview.set_ylim(ymin, ymax)
-    overview.set_aspect("equal", adjustable="box")
-    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
-    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
-    overview.tick_params(labelsize=7, pad=1)
-    overview.grid(True, color="0.9", lw=0.6)
-    close.set_aspect("equal", adjustable="box")
-    close.set_xticks([])
-    close.set_yticks([])
-    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
-                    pad=2)
-    bar = 10.0 ** np.floor(np.log10(half))
-    close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
-               transform=close.transAxes)
-    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
-    title = data.scenario.name if data.scenario is not None else "mission"
-    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+    overview, close = _gif_axes(fig, data, (xmin, xmax, ymin, ymax), half)
 
-    dynamic = []
-    layers = []
+    # Add the artists of each panel (what moves is collected in ``dynamic``).
+    dynamic, layers = [], []
     for ax, is_overview in ((overview, True), (close, False)):
-        layer = {}
         glyph = (0.03 * max(xmax - xmin, ymax - ymin)) if is_overview else 0.08 * half
-        layer["glyph"] = glyph
-        # The overview's fixed lines go into the background; the close-up moves.
-        fixed = []
-        if path_pts is not None:
-            fixed += ax.plot(path_pts[:, 0], path_pts[:, 1], color="0.6", lw=2.5, alpha=0.5,
-                             solid_capstyle="round", zorder=1)
-        if dense is not None:
-            for i in range(n):
-                fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
-                                 color=vehicle_color(i), alpha=0.7, zorder=1)
-            fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
-                                    data.plan.target_at_intercepts[:, 1], marker="x", s=22,
-                                    color="0.35", lw=1.0, zorder=2))
-        if not is_overview:
-            dynamic += fixed
-        links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
-                               alpha=0.9, zorder=3)
-        ax.add_collection(links)
-        layer["links"] = links
-        layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
-                                         zorder=4)
-        layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
-                                   color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
-        layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
-        for i in range(n):
-            c = vehicle_color(i)
-            layer["trails"].append(ax.plot([], [], color=c, lw=1.0, zorder=4)[0])
-            fp = Circle((0.0, 0.0), footprint_radius, facecolor=c, edgecolor=c, alpha=0.25,
-                        lw=0.8, zorder=5)
-            ax.add_patch(fp)
-            layer["footprints"].append(fp)
-            if nominal is not None:
-                sh = Circle((0.0, 0.0), 0.4 * glyph, facecolor=c, edgecolor="none",
-                            alpha=0.35, zorder=5)
-                ax.add_patch(sh)
-                layer["shades"].append(sh)
-            body = Polygon(np.zeros((3, 2)), closed=True, facecolor=c, edgecolor="k",
-                           lw=0.6, zorder=7)
-            ax.add_patch(body)
-            layer["bodies"].append(body)
-        layer["intercepts"] = []
-        for i in range(n if records is not None else 0):
-            layer["intercepts"].append(ax.plot(
-                [], [], ls="none", marker="o" if records[i]["outcome"] == "intercepted"
-                else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(i),
-                mew=1.6, zorder=9)[0])
-        dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
-            layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"]
-        layers.append(layer)
+        layers.append(_gif_layer(ax, data, is_overview, glyph, path_pts, dense, nominal,
+                                 records, footprint_radius, dynamic))
 
-    legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
-                     label="target")]
-    for i in range(n):
-        legend.append(Polygon(np.zeros((3, 2)), facecolor=vehicle_color(i), edgecolor="k",
-                              lw=0.6, label=data.name(i)
-                              + (" (leader)" if data.is_leader(i) else "")))
-    legend.append(Line2D([], [], color=LINK_COLOR, ls="--", lw=1.0, label="working link"))
-    if nominal is not None:
-        legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
-                             label="nominal $p_i(t)$"))
-        legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
-    legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
-                         label=f"footprint r = {footprint_radius:g} m"))
-    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
-                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+    # Add the legend, the clock and the status line.
+    _gif_legend(overview, data, nominal is not None, footprint_radius)
     clock = fig.text(0.99, 0.955, "", fontsize=8.5, ha="right", va="center",
                      family="monospace")
     dynamic.append(clock)
@@ -409,27 +327,13 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     spots = ([xy[sample_indices(log, [x["time"]])[0], i] if x["time"] is not None else None
               for i, x in enumerate(records)] if records is not None else [])
 
-    # The background: everything that does not change, rendered once (with the close-up's
+    # Render the background once: everything that does not change (with the close-up's
     # limits of a frame, so that its box has its final shape).
     close.set_xlim(centers[0, 0] - half, centers[0, 0] + half)
     close.set_ylim(centers[0, 1] - half, centers[0, 1] + half)
-    for a in dynamic:
-        a.set_visible(False)
-    canvas.draw()
-    background = np.asarray(canvas.buffer_rgba()).copy()
-    for a in list(fig.texts) + list(fig.axes):
-        if a is not clock and a is not status:
-            for child in (a.get_children() if hasattr(a, "get_children") else []):
-                if child not in dynamic:
-                    child.set_visible(False)
-    for t_ in fig.texts:
-        if t_ is not clock and t_ is not status:
-            t_.set_visible(False)
-    fig.patch.set_visible(False)
-    fig.add_artist(_background_artist(background[::-1].copy()))
-    for a in dynamic:
-        a.set_visible(True)
+    _freeze_background(fig, canvas, dynamic, keep=(clock, status))
 
+    # Draw each frame over it.
     def update(f):
         k = idx[f]
         A = np.triu(adjacency[f], 1)
@@ -470,6 +374,139 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     finally:
         tmp.unlink(missing_ok=True)
     return final
+
+
+def _gif_axes(fig, data, bounds, half: float):
+    """The overview (the whole scene, axes in m) and the close-up (2·half m wide, with a
+    scale bar) of the GIF, and its title; returns (overview, close)."""
+    xmin, xmax, ymin, ymax = bounds
+    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
+    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
+    overview.set_xlim(xmin, xmax)
+    overview.set_ylim(ymin, ymax)
+    overview.set_aspect("equal", adjustable="box")
+    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
+    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
+    overview.tick_params(labelsize=7, pad=1)
+    overview.grid(True, color="0.9", lw=0.6)
+    close.set_aspect("equal", adjustable="box")
+    close.set_xticks([])
+    close.set_yticks([])
+    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
+                    pad=2)
+    bar = 10.0 ** np.floor(np.log10(half))
+    close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
+               transform=close.transAxes)
+    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
+    title = data.scenario.name if data.scenario is not None else "mission"
+    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+    return overview, close
+
+
+def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nominal, records,
+               footprint_radius: float, dynamic: list) -> dict:
+    """One panel's artists: road, plans and intercept points (fixed in the overview, moving
+    with the close-up), links, the target and its trail, each UAV's trail, footprint,
+    nominal position and body, the intercept marks. Appends what moves to ``dynamic``;
+    returns the artists by name."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Circle, Polygon
+
+    n = data.n
+    layer = {"glyph": glyph}
+    # The overview's fixed lines go into the background; the close-up moves.
+    fixed = []
+    if path_pts is not None:
+        fixed += ax.plot(path_pts[:, 0], path_pts[:, 1], color="0.6", lw=2.5, alpha=0.5,
+                         solid_capstyle="round", zorder=1)
+    if dense is not None:
+        for i in range(n):
+            fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
+                             color=vehicle_color(i), alpha=0.7, zorder=1)
+        fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
+                                data.plan.target_at_intercepts[:, 1], marker="x", s=22,
+                                color="0.35", lw=1.0, zorder=2))
+    if not is_overview:
+        dynamic += fixed
+    links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
+                           alpha=0.9, zorder=3)
+    ax.add_collection(links)
+    layer["links"] = links
+    layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
+                                     zorder=4)
+    layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
+                               color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
+    layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
+    for i in range(n):
+        c = vehicle_color(i)
+        layer["trails"].append(ax.plot([], [], color=c, lw=1.0, zorder=4)[0])
+        fp = Circle((0.0, 0.0), footprint_radius, facecolor=c, edgecolor=c, alpha=0.25,
+                    lw=0.8, zorder=5)
+        ax.add_patch(fp)
+        layer["footprints"].append(fp)
+        if nominal is not None:
+            sh = Circle((0.0, 0.0), 0.4 * glyph, facecolor=c, edgecolor="none",
+                        alpha=0.35, zorder=5)
+            ax.add_patch(sh)
+            layer["shades"].append(sh)
+        body = Polygon(np.zeros((3, 2)), closed=True, facecolor=c, edgecolor="k",
+                       lw=0.6, zorder=7)
+        ax.add_patch(body)
+        layer["bodies"].append(body)
+    layer["intercepts"] = []
+    for i in range(n if records is not None else 0):
+        layer["intercepts"].append(ax.plot(
+            [], [], ls="none", marker="o" if records[i]["outcome"] == "intercepted"
+            else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(i),
+            mew=1.6, zorder=9)[0])
+    dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
+        layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"]
+    return layer
+
+
+def _gif_legend(overview, data, nominal: bool, footprint_radius: float) -> None:
+    """The legend of the overview: target, each vehicle (leaders marked), link, nominal
+    position and planned path (when there is a plan), footprint."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon
+
+    n = data.n
+    legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
+                     label="target")]
+    for i in range(n):
+        legend.append(Polygon(np.zeros((3, 2)), facecolor=vehicle_color(i), edgecolor="k",
+                              lw=0.6, label=data.name(i)
+                              + (" (leader)" if data.is_leader(i) else "")))
+    legend.append(Line2D([], [], color=LINK_COLOR, ls="--", lw=1.0, label="working link"))
+    if nominal:
+        legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
+                             label="nominal $p_i(t)$"))
+        legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
+    legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
+                         label=f"footprint r = {footprint_radius:g} m"))
+    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
+                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+
+
+def _freeze_background(fig, canvas, dynamic: list, keep) -> None:
+    """Renders everything but ``dynamic`` once, hides it and puts the picture behind the
+    figure: each frame then draws only what moves (``keep``: texts that change)."""
+    for a in dynamic:
+        a.set_visible(False)
+    canvas.draw()
+    background = np.asarray(canvas.buffer_rgba()).copy()
+    for a in list(fig.texts) + list(fig.axes):
+        if a not in keep:
+            for child in (a.get_children() if hasattr(a, "get_children") else []):
+                if child not in dynamic:
+                    child.set_visible(False)
+    for t_ in fig.texts:
+        if t_ not in keep:
+            t_.set_visible(False)
+    fig.patch.set_visible(False)
+    fig.add_artist(_background_artist(background[::-1].copy()))
+    for a in dynamic:
+        a.set_visible(True)
 
 
 def intercept_status(records, t: float, t_end: float) -> str:
