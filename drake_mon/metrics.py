@@ -152,7 +152,14 @@ def x_tc_norm(log) -> np.ndarray:
 
 
 def coordination_error(log) -> np.ndarray:
-    """max_ij |γ_i(t) − γ_j(t)| (K,) [s]."""
+    """The coordination error max_ij |γ_i(t) − γ_j(t)|.
+
+    Args:
+        log: a MissionLog.
+
+    Returns:
+        np.ndarray: (K,) [s].
+    """
     return log.gamma.max(axis=1) - log.gamma.min(axis=1)
 
 

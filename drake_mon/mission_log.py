@@ -60,6 +60,11 @@ class MissionLog:
         return self.gamma.shape[1]
 
     def arrays(self) -> dict:
+        """The arrays of ``mission.npz`` (:data:`ARRAYS`), as written.
+
+        Returns:
+            dict: name -> array (the scenario as a 0-d JSON string).
+        """
         out = {}
         for name in ARRAYS:
             value = getattr(self, name)
@@ -73,6 +78,17 @@ class MissionLog:
 
     @staticmethod
     def load(path) -> "MissionLog":
+        """Reads a mission log from ``mission.npz``.
+
+        Args:
+            path: the file.
+
+        Returns:
+            MissionLog: the log (``ending`` None, ``saturation`` None).
+
+        Raises:
+            FileFormatError: for a file that is not a mission log.
+        """
         a = read_npz(path, required=ARRAYS)
         try:
             scenario = json.loads(str(a["scenario"]))

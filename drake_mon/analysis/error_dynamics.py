@@ -75,7 +75,14 @@ class CoordinationModel:
         self.chi_index = 2 * self.n + np.arange(len(self.followers))
 
     def linearize(self, adjacency):
-        """(A, B) of ẋ = A x + B γ̇_d for a fixed graph (Jacobians of the block's dynamics)."""
+        """ẋ = A x + B γ̇_d for a fixed graph, from the Jacobians of the block's dynamics.
+
+        Args:
+            adjacency: (n, n) the graph's adjacency.
+
+        Returns:
+            tuple: (A (nx, nx) [1/s], B (nx,)).
+        """
         subs = continuous_coupling(self.block, adjacency)
         for v in self.block.input_variables.get("gamma_dot_d", []):
             subs[v] = self.pace + 0.0
@@ -105,7 +112,14 @@ class CoordinationModel:
         return Te, np.linalg.pinv(Te), g, v
 
     def error_dynamics(self, adjacency) -> ErrorDynamics:
-        """ė = A_e e + E γ̈_d for one graph, from the blocks' linearization."""
+        """ė = A_e e + E γ̈_d for one graph, from the block's linearization.
+
+        Args:
+            adjacency: (n, n) the graph's adjacency.
+
+        Returns:
+            ErrorDynamics: A_e, E and the invariance residual of the change of coordinates.
+        """
         A, B = self.linearize(adjacency)
         Te, Tp, g, v = self.transforms
         Ae = Te @ A @ Tp
@@ -115,7 +129,17 @@ class CoordinationModel:
         return ErrorDynamics(Ae, -g.copy(), np.asarray(adjacency, float), residual)
 
     def initial_error(self, gamma0, gamma_dot0=None, chi0=None, gamma_dot_d0: float = 1.0):
-        """e(0) for γ(0) = gamma0, γ̇(0) = 1, χ_I(0) = 1 (Eq. 13) unless given."""
+        """e(0) = [Qγ; γ̇ − γ̇_d 1; χ_I − γ̇_d 1] for the initial state of Eq. 13 unless given.
+
+        Args:
+            gamma0: (n,) γ(0) [s].
+            gamma_dot0: (n,) γ̇(0) (default 1).
+            chi0: (followers,) χ_I(0) (default 1).
+            gamma_dot_d0: γ̇_d(0).
+
+        Returns:
+            np.ndarray: e(0), of length 3n − n_l − 1.
+        """
         n = self.n
         gamma0 = np.asarray(gamma0, float)
         gd0 = np.ones(n) if gamma_dot0 is None else np.asarray(gamma_dot0, float)

@@ -48,7 +48,16 @@ switching-instant SDP 6–9 s a solve; N = 58 SCS 175 s a solve)."""
 
 
 def pe_analysis(scenario, samples: int = 10) -> dict:
-    """μ, T and the smallest T of (9) for the scenario's network (see module doc)."""
+    """μ, T and the smallest T of the PE condition (9) for the scenario's network.
+
+    Args:
+        scenario: the Scenario.
+        samples: seeded sample paths of a random process.
+
+    Returns:
+        dict: deterministic, mu, T, T_min, reason, kind (and the signal of a schedule, the
+        samples of a random process, mu_expected).
+    """
     net = scenario.network
     names = scenario.names
     c = scenario.coordination

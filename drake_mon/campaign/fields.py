@@ -15,7 +15,17 @@ from drake_mon.scenario import load_scenario, scenario_to_dict
 
 
 def base_scenario_dict(campaign) -> dict:
-    """The base scenario with the campaign's ``fixed`` overrides, as plain data."""
+    """The base scenario with the campaign's ``fixed`` overrides, as plain data.
+
+    Args:
+        campaign: the Campaign.
+
+    Returns:
+        dict: the scenario (:func:`~drake_mon.scenario.scenario_to_dict`).
+
+    Raises:
+        ScenarioError: naming ``base`` (an unreadable base) or ``fixed.FIELD``.
+    """
     try:
         data = scenario_to_dict(load_scenario(campaign.base))
     except DrakeMonError as e:
@@ -43,8 +53,19 @@ def _tokens(field: str, where: str):
 
 
 def expand_field(data: dict, field: str, where: str) -> list:
-    """The concrete paths (``[*]`` and vehicle names replaced by indices) of ``field`` in the
-    scenario ``data``; raises ScenarioError if the field does not exist or is not a number."""
+    """The concrete paths of ``field`` in the scenario ``data``.
+
+    Args:
+        data: the scenario as plain data.
+        field: a field path (``[*]`` and vehicle names allowed).
+        where: the name of the field for errors.
+
+    Returns:
+        list: the concrete paths (``[*]`` and names replaced by indices).
+
+    Raises:
+        ScenarioError: if the field does not exist or is not a number.
+    """
     paths = [[]]
     node_sets = [[data]]
     for tok in _tokens(field, where):
@@ -91,8 +112,15 @@ def path_name(path: list) -> str:
 
 
 def set_field(data, concrete: str, value, where: str | None = None) -> None:
-    """Sets a concrete path (as returned by :func:`expand_field`) in the scenario ``data``
-    (plain data or a Scenario); an integer field takes an integral value only."""
+    """Sets a concrete path in the scenario ``data``; an integer field takes an integral value
+    only.
+
+    Args:
+        data: the scenario, plain data or a Scenario.
+        concrete: a path as returned by :func:`expand_field`.
+        value: the number.
+        where: the name of the field for errors (default ``concrete``).
+    """
     toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
     node = data
     for tok in toks[:-1]:

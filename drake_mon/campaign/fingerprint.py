@@ -10,7 +10,15 @@ from pathlib import Path
 
 
 def fingerprint(c, base: dict) -> str:
-    """A hash of everything that determines the campaign's runs (its folder must match)."""
+    """A hash of everything that determines the campaign's runs (its folder must match).
+
+    Args:
+        c: the Campaign (its plot, name and description do not count).
+        base: the base scenario with the fixed overrides.
+
+    Returns:
+        str: 16 hexadecimal digits.
+    """
     data = dataclasses.asdict(c)
     data.pop("plot")  # the figure does not change the runs
     data.pop("name")

@@ -51,6 +51,19 @@ class Folder:
 
 
 def load_done(folder: Folder, n_runs: int, fp: str) -> dict:
+    """The finished runs in DIR/runs/.
+
+    Args:
+        folder: the Folder.
+        n_runs: the campaign's number of runs.
+        fp: its fingerprint.
+
+    Returns:
+        dict: run index -> its record.
+
+    Raises:
+        FileFormatError: for a file that is not a run of this campaign.
+    """
     done = {}
     for path in sorted(folder.runs.glob("run_*.json")):
         record = read_json(path)

@@ -28,6 +28,20 @@ def plan_arrays_hash(arrays: dict) -> str:
 
 
 def fixed_plan(campaign: Campaign, plan, runs, keys):
+    """The plan every run flies, when there is one (``plan=`` or the campaign's ``plan:``).
+
+    Args:
+        campaign: the Campaign.
+        plan: a Plan or a plan path given to run_campaign (or None).
+        runs: the RunSpecs.
+        keys: their planning keys.
+
+    Returns:
+        Plan | None: the plan, or None when each planning key is planned.
+
+    Raises:
+        ScenarioError: when the runs vary a field the plan depends on, or the fleet differs.
+    """
     from drake_mon.planning.plan import Plan
 
     source = plan if plan is not None else campaign.plan
@@ -46,9 +60,21 @@ def fixed_plan(campaign: Campaign, plan, runs, keys):
 
 
 def obtain_plans(fixed_plan, todo, keys, folder, pool):
-    """key -> ("ok", arrays) or ("error", message) for every key of the runs to do: the
-    fixed plan, a plan cached in DIR/plans/<key>/, or one planned now on a worker (once per
-    key, in parallel) and cached."""
+    """The plan of every planning key of the runs to do.
+
+    The fixed plan, a plan cached in DIR/plans/<key>/, or one planned now on a worker (once
+    per key, in parallel, warm-started by :func:`warm_starts`) and cached.
+
+    Args:
+        fixed_plan: the campaign's fixed Plan or None.
+        todo: the RunSpecs to run.
+        keys: the planning key of every run index.
+        folder: the campaign's Folder.
+        pool: the Pool whose executor plans.
+
+    Returns:
+        dict: key -> ("ok", plan arrays) or ("error", message).
+    """
     if fixed_plan is not None:
         arrays = fixed_plan.arrays()
         return {keys[r.index]: ("ok", arrays) for r in todo}
@@ -93,9 +119,17 @@ def obtain_plans(fixed_plan, todo, keys, folder, pool):
 
 
 def warm_starts(needed: dict, folder) -> dict:
-    """key -> {"arrays", "report"} of the cached plan nearest to each scenario to plan
-    (``planning.warm.nearest_plan``): a campaign point that changes a planning field starts
-    from the plan of the nearest point already planned."""
+    """The cached plan nearest to each scenario to plan (``planning.warm.nearest_plan``): a
+    campaign point that changes a planning field starts from the nearest point planned.
+
+    Args:
+        needed: key -> the scenario (plain data) to plan.
+        folder: the campaign's Folder (its ``plans`` folder).
+
+    Returns:
+        dict: key -> {"arrays", "report"} of the nearest cached plan (keys without one left
+        out).
+    """
     from drake_mon.planning.problem import build_problem
     from drake_mon.planning.warm import nearest_plan
     from drake_mon.scenario import scenario_from_dict

@@ -79,15 +79,28 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
                  scheduler: str | None = None, plan=None, progress: bool = True,
                  retry_failed: bool = False, max_in_flight: int | None = None,
                  runs_per_worker: int | None = RUNS_PER_WORKER) -> CampaignResult:
-    """Runs (or resumes) a campaign into ``out_dir``; returns a :class:`CampaignResult`.
+    """Runs (or resumes) a campaign into ``out_dir``.
 
-    ``campaign``: a :class:`~.schema.Campaign` or the path of its YAML file. ``plan``: a Plan
-    or a plan path used by every run (overrides the campaign's ``plan``). Runs already in
-    ``out_dir/runs`` are kept (``retry_failed=True`` redoes those that raised). Raises
-    :class:`CampaignRunsFailed` after writing the summary if any run raised.
-    ``runs_per_worker``: a local worker process is replaced after that many runs (None, the
-    default: never; missions leave nothing behind). ``max_in_flight``: runs submitted ahead
-    (default 2 per worker).
+    Runs already in ``out_dir/runs`` are kept.
+
+    Args:
+        campaign: a :class:`~.schema.Campaign` or the path of its YAML file.
+        out_dir: the campaign's folder DIR.
+        workers: local worker processes (default: the usable cores; 0: in this process).
+        executor: any ``concurrent.futures.Executor`` instead.
+        scheduler: the address of a Dask distributed scheduler instead.
+        plan: a Plan or a plan path used by every run (overrides the campaign's ``plan``).
+        progress: show a progress bar.
+        retry_failed: redo the runs that raised.
+        max_in_flight: runs submitted ahead (default 2 per worker).
+        runs_per_worker: a local worker process is replaced after that many runs (None, the
+            default: never; missions leave nothing behind).
+
+    Returns:
+        CampaignResult: the counts, the summary rows and the summary's path.
+
+    Raises:
+        CampaignRunsFailed: after writing the summary, if any run raised.
     """
     start = time.perf_counter()
     if not isinstance(campaign, Campaign):

@@ -37,7 +37,14 @@ def grid_parameters(c) -> list:
 
 
 def grid_settings(c) -> list:
-    """The Cartesian product of the grids, in order (the last grid varies fastest)."""
+    """The Cartesian product of the campaign's grids, in order (the last grid varies fastest).
+
+    Args:
+        c: the Campaign.
+
+    Returns:
+        list: one {field: value} per grid setting ([{}] without grids).
+    """
     grids = grid_parameters(c)
     if not grids:
         return [{}]
@@ -56,7 +63,15 @@ def _draw(p, rng, size: int) -> np.ndarray:
 
 
 def run_seeds(c, n_runs: int):
-    """(simulation seed, SeedSequence of the random draws) of each run index."""
+    """The seeds of every run (see :mod:`.schema`: SeedSequence(master_seed).spawn).
+
+    Args:
+        c: the Campaign.
+        n_runs: the number of runs.
+
+    Returns:
+        list: (simulation seed, SeedSequence of the random draws) of each run index.
+    """
     root = np.random.SeedSequence(c.master_seed)
     children = root.spawn(c.runs if c.common_seeds else n_runs)
     out = []
@@ -68,7 +83,16 @@ def run_seeds(c, n_runs: int):
 
 
 def expand_runs(c, base: dict | None = None) -> list:
-    """Every run of the campaign, in index order (see the module docstring)."""
+    """Every run of the campaign, in index order (see the module docstring).
+
+    Args:
+        c: the Campaign.
+        base: the base scenario with the fixed overrides (default:
+            :func:`.fields.base_scenario_dict`).
+
+    Returns:
+        list: the RunSpecs; run i of setting s has index s·runs + r.
+    """
     base = base_scenario_dict(c) if base is None else base
     settings = grid_settings(c)
     n_runs = len(settings) * c.runs

@@ -51,6 +51,17 @@ def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
     A local worker process that dies (segfault, out of memory) breaks the pool: the pool is
     recreated and the runs that were in flight are retried one at a time; one that breaks the
     pool while alone is recorded as failed.
+
+    Args:
+        campaign: the Campaign.
+        todo: the RunSpecs to run.
+        keys: the planning key of every run index.
+        plans: key -> ("ok", arrays) or ("error", message) (:func:`.plans.obtain_plans`).
+        folder: the campaign's Folder.
+        fp: the campaign's fingerprint.
+        pool: the Pool.
+        limit: runs in flight at most.
+        bar: the Progress.
     """
     pending = collections.deque()
     for r in todo:
@@ -114,6 +125,16 @@ def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
 
 
 def write_record(folder, fp, run, key, result, bar):
+    """Writes DIR/runs/run_NNNNNN.json (and its log) for one finished run.
+
+    Args:
+        folder: the campaign's Folder.
+        fp: the campaign's fingerprint.
+        run: the RunSpec.
+        key: its planning key.
+        result: what the worker returned (:func:`.worker.run_task`).
+        bar: the Progress.
+    """
     # After Ctrl-C a result is no result: a run interrupted inside a solver comes back as
     # an error ("Exception while evaluating SNOPT costs ...: KeyboardInterrupt") and would
     # be kept as such on resume.

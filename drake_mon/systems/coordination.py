@@ -44,7 +44,19 @@ from drake_mon.systems.block import SymbolicBlock, variables
 
 
 def neighbour_disagreement(gamma, gamma_sum, gamma_dot_sum, count, t_k, t):
-    """Σ_{j∈N_i}(γ_i − γ_j) as vehicle i forms it from its last messages (see above)."""
+    """Σ_{j∈N_i}(γ_i − γ_j) as vehicle i forms it from its last messages (module docstring).
+
+    Args:
+        gamma: γ_i(t) [s].
+        gamma_sum: S_i, the sum of the neighbours' γ_j(t_k) [s].
+        gamma_dot_sum: R_i, the sum of their γ̇_j(t_k) [–].
+        count: d_i, the number of neighbours.
+        t_k: the time of the last network update [s].
+        t: the time [s].
+
+    Returns:
+        The disagreement [s] (any scalar or array type).
+    """
     return count * gamma - gamma_sum - gamma_dot_sum * (t - t_k)
 
 
@@ -69,7 +81,14 @@ def coordination_law(gamma, gamma_dot, pace, disagreement, gains, follower=True)
 
 
 def message_layout(n: int) -> dict:
-    """Slices of S, R, d and t_k in the ``messages`` vector of an n-vehicle fleet."""
+    """Where S, R, d and t_k lie in the ``messages`` vector of an n-vehicle fleet.
+
+    Args:
+        n: the number of vehicles.
+
+    Returns:
+        dict: name -> slice.
+    """
     return {"gamma_sum": slice(0, n), "gamma_dot_sum": slice(n, 2 * n),
             "count": slice(2 * n, 3 * n), "t_k": slice(3 * n, 3 * n + 1)}
 
@@ -124,16 +143,29 @@ class TimeCoordination(SymbolicBlock):
         self.gamma, self.gamma_dot, self.chi = gamma, gamma_dot, chi
 
     def initial_state(self, gamma0):
-        """γ_i(0) = gamma0[i], γ̇_i(0) = 1, χ_I,i(0) = 1 (Eq. 13)."""
+        """The initial state of Eq. 13: γ_i(0) = gamma0[i], γ̇_i(0) = 1, χ_I,i(0) = 1.
+
+        Args:
+            gamma0: (n,) initial virtual times [s].
+
+        Returns:
+            np.ndarray: the state [γ, γ̇, χ_I].
+        """
         return np.concatenate([np.asarray(gamma0, float), np.ones(self.n),
                                np.ones(len(self.followers))])
 
 
 def continuous_coupling(block: TimeCoordination, adjacency) -> dict:
-    """The substitution {messages ↦ what continuous delivery over a fixed graph delivers}.
+    """The substitution {messages ↦ what continuous delivery over a fixed graph delivers}:
+    S = Aγ, R = 0, d = A1, t_k = t, which turns the block's dynamics into Eq. 13/14 with the
+    neighbours' current γ_j.
 
-    Returns a dict Variable → Expression that turns the block's dynamics into Eq. 13/14 with
-    the neighbours' current γ_j: S = Aγ, R = 0, d = A1, t_k = t.
+    Args:
+        block: the TimeCoordination.
+        adjacency: (n, n) the graph's adjacency.
+
+    Returns:
+        dict: Variable -> Expression.
     """
     A = np.asarray(adjacency, float)
     m = block.input_variables["messages"]
