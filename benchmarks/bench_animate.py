@@ -35,7 +35,8 @@ def main():
     parser.add_argument("dir", nargs="?")
     parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()
-    from drake_mon.animate import load_mission, render_gif
+    from drake_mon.animate import render_gif
+    from drake_mon.scene import load_mission
     from drake_mon.replay import render_html
 
     directory, source = _mission_dir(args.dir)

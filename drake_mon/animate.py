@@ -40,135 +40,19 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import DrakeMonError
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
 from drake_mon.files import atomic_path, publish
 from drake_mon.metrics import coordination_error
 from drake_mon.mission_log import MissionLog
-
-FOOTPRINT_RADIUS = 3.0
-"""Radius of the drawn sensor footprint [m] (chosen; see the module docstring)."""
+from drake_mon.replay import REPLAY_FPS, render_html
+from drake_mon.scene import (FOOTPRINT_RADIUS, MissionFiles, as_mission, sample_indices,
+                             scene_bounds)
 
 MAX_FRAMES = 151
 """Default GIF frame count: one frame per second of mission time, at most this many."""
 
 GIF_FPS = 10
 """Default GIF playback rate [frames/s]: 10 mission seconds per second of GIF by default."""
-
-@dataclasses.dataclass
-class MissionFiles:
-    """What the animation reads: the log, and what the sidecars beside it give.
-
-    ``scenario`` and ``plan`` are None when ``mission.json`` / ``plan.npz`` are missing or
-    unreadable; ``notes`` says what was left out and why.
-    """
-
-    log: MissionLog
-    scenario: object = None
-    plan: object = None
-    names: list = dataclasses.field(default_factory=list)
-    directory: Path | None = None
-    notes: list = dataclasses.field(default_factory=list)
-
-    @property
-    def n(self) -> int:
-        return self.log.n
-
-    def name(self, i: int) -> str:
-        return self.names[i] if i < len(self.names) else f"uav{i + 1}"
-
-    def is_leader(self, i: int) -> bool:
-        return int(i) in {int(x) for x in np.atleast_1d(self.log.leaders)}
-
-    def path_points(self, samples: int = 600):
-        """(P, 2) points of the target's known path, or None without a scenario."""
-        if self.scenario is None:
-            return None
-        from drake_mon.path import TargetModel
-        model = TargetModel(self.scenario.target)
-        reached = float(model.path.project(self.log.target_position[-1]))
-        s_end = max(reached, float(model.nominal_abscissa(self.log.t[-1]))) + 10.0
-        return np.asarray(model.path.position(np.linspace(0.0, s_end, samples)))
-
-    def nominal_positions(self, t):
-        """(n, len(t), 2) p_i(t) of the plan at clock times t, or None without a plan."""
-        if self.plan is None:
-            return None
-        return self.plan.evaluate(np.atleast_1d(t), 0)
-
-    def adjacency_at(self, t):
-        """(len(t), n, n) the adjacency of the working links in force at each time t."""
-        t = np.atleast_1d(t)
-        idx = np.searchsorted(self.log.graph_times, t, side="right") - 1
-        return self.log.graph_adjacency[np.clip(idx, 0, len(self.log.graph_times) - 1)]
-
-    def intercepts(self):
-        """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
-        miss distance), or None without the plan or the scenario."""
-        if self.plan is None or self.scenario is None:
-            return None
-        from drake_mon.metrics import intercepts
-        return intercepts(self.log, self.plan, self.scenario)
-
-
-
-def load_mission(log_path) -> MissionFiles:
-    """Reads ``DIR/mission.npz`` (or ``DIR``) and, when present, mission.json and plan.npz."""
-    path = Path(log_path)
-    if path.is_dir():
-        path = path / "mission.npz"
-    log = MissionLog.load(path)
-    data = MissionFiles(log=log, directory=path.parent)
-    sidecar = path.parent / "mission.json"
-    meta = {}
-    if sidecar.is_file():
-        try:
-            from drake_mon.mission_files import read_mission_record
-            from drake_mon.scenario import scenario_from_dict
-            meta = read_mission_record(path.parent)
-            if "scenario" in meta:
-                data.scenario = scenario_from_dict(meta["scenario"])
-                data.names = list(data.scenario.names)
-        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
-            data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
-    else:
-        data.notes.append(f"no {sidecar.name} beside the log: no vehicle names or path")
-    plan_path = path.parent / "plan.npz"
-    named = meta.get("plan") if isinstance(meta, dict) else None
-    if not plan_path.is_file() and isinstance(named, str) and named:
-        # `drake-mon run --plan P` names the plan it flew in mission.json.
-        for candidate in (path.parent / named, Path(named)):
-            if candidate.is_file():
-                plan_path = candidate
-                break
-    if plan_path.is_file():
-        try:
-            from drake_mon.planning import load_plan
-            data.plan = load_plan(plan_path)
-        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
-            data.notes.append(f"{plan_path}: plan not read ({e}); no nominal positions")
-    else:
-        data.notes.append(f"no {plan_path.name} beside the log: nominal positions not drawn")
-    if data.plan is not None and data.plan.n != log.n:
-        data.notes.append(f"{plan_path}: the plan has {data.plan.n} vehicles, the log "
-                          f"{log.n}; nominal positions not drawn")
-        data.plan = None
-    if len(data.names) != log.n:
-        data.names = [f"uav{i + 1}" for i in range(log.n)]
-    return data
-
-
-def as_mission(mission, scenario=None, plan=None) -> MissionFiles:
-    """A :class:`MissionFiles` from a path, a MissionFiles, or a MissionLog (+ scenario, plan)."""
-    if isinstance(mission, MissionFiles):
-        return mission
-    if isinstance(mission, MissionLog):
-        names = list(scenario.names) if scenario is not None else []
-        if len(names) != mission.n:
-            names = [f"uav{i + 1}" for i in range(mission.n)]
-        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names)
-    return load_mission(mission)
-
 
 def frame_times(log: MissionLog, frames: int | None = None) -> np.ndarray:
     """Clock times of the GIF's frames: ``frames`` evenly spaced over the log (default: one per
@@ -179,32 +63,6 @@ def frame_times(log: MissionLog, frames: int | None = None) -> np.ndarray:
     if frames < 1:
         raise ValueError("frames must be ≥ 1")
     return np.linspace(t0, t1, int(frames))
-
-
-def sample_indices(log: MissionLog, times) -> np.ndarray:
-    """Index of the log sample nearest to each time."""
-    idx = np.searchsorted(log.t, times)
-    idx = np.clip(idx, 1, len(log.t) - 1)
-    left = log.t[idx - 1]
-    right = log.t[idx]
-    return np.where(np.abs(times - left) <= np.abs(right - times), idx - 1, idx)
-
-
-def scene_bounds(data: MissionFiles, margin: float = 0.06):
-    """(xmin, xmax, ymin, ymax) [m] holding the flown paths, the target, and the path and the
-    plan over the logged time."""
-    pts = [data.log.uav_state[:, :, :2].reshape(-1, 2), data.log.target_position]
-    path = data.path_points(200)
-    if path is not None:
-        pts.append(path)
-    if data.plan is not None:  # the part of the plan that the log covers
-        t_end = min(float(data.log.t[-1]), data.plan.t_f)
-        pts.append(data.plan.evaluate(np.linspace(0, t_end, 200)).reshape(-1, 2))
-    p = np.concatenate(pts)
-    p = p[np.all(np.isfinite(p), axis=1)]
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    pad = margin * max(hi - lo) + FOOTPRINT_RADIUS
-    return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
 def _triangle(x, y, psi, length):
@@ -277,7 +135,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                scenario=None, plan=None) -> Path:
     """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
 
-    ``mission``: DIR, DIR/mission.npz, a :class:`MissionFiles` or a MissionLog (then pass
+    ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.scene.MissionFiles` or a MissionLog (then pass
     ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
     (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
@@ -541,8 +399,6 @@ def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
             footprint_radius: float = FOOTPRINT_RADIUS) -> AnimationResult:
     """Writes ``mission.gif`` and ``mission.html`` for a mission into ``out_dir`` (default: the
     log's folder) and returns their paths and render times."""
-    from drake_mon.replay import REPLAY_FPS, render_html
-
     data = as_mission(mission)
     out = Path(out_dir) if out_dir is not None else data.directory
     if out is None:

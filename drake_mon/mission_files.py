@@ -7,7 +7,7 @@ success flag and the metrics of :func:`drake_mon.metrics.evaluate_mission`.
 :func:`mission_record` is the one place that decides its keys (a new key is one line there);
 :func:`save_mission` writes both files and, when asked, Figs. 3–8 — with the second,
 uncoordinated run that Fig. 6 compares against; :func:`read_mission_record` reads the JSON
-back (``drake_mon.animate.load_mission`` reads through it).
+back (``drake_mon.scene.load_mission`` reads through it).
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from drake_mon import animate, replay
+from drake_mon import animate, replay, scene
 from drake_mon.cli import main
 from drake_mon.files import write_json, write_npz
 from drake_mon.mission import simulate
@@ -43,7 +43,7 @@ def mission_dir(tmp_path_factory):
 
 
 def test_load_mission_reads_the_sidecars(mission_dir):
-    data = animate.load_mission(mission_dir / "mission.npz")
+    data = scene.load_mission(mission_dir / "mission.npz")
     assert data.names == ["uav1", "uav2", "uav3"]
     assert data.is_leader(2) and not data.is_leader(0)
     assert data.plan is not None and data.scenario is not None
@@ -55,7 +55,7 @@ def test_load_mission_reads_the_sidecars(mission_dir):
 
 
 def test_adjacency_at_is_the_graph_in_force(mission_dir):
-    data = animate.load_mission(mission_dir)
+    data = scene.load_mission(mission_dir)
     log = data.log
     t = log.graph_times
     A = data.adjacency_at(t)
@@ -95,7 +95,7 @@ def test_gif_has_the_frames_and_size_asked_for(mission_dir, tmp_path):
 
 def test_gif_without_sidecars_still_draws(tmp_path):
     d = write_mission(tmp_path, t_final=8.0, with_sidecars=False)
-    data = animate.load_mission(d)
+    data = scene.load_mission(d)
     assert data.plan is None and data.scenario is None
     assert any("plan.npz" in note for note in data.notes)
     out = animate.render_gif(data, tmp_path / "bare.gif", frames=4)

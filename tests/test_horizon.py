@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
-from drake_mon import animate, figures, horizon
+from drake_mon import animate, figures, horizon, scene
 from drake_mon.campaign import run_campaign
 from drake_mon.campaign.summary import read_summary
 from drake_mon.cli import main
@@ -156,7 +156,7 @@ def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path)
     from drake_mon.mission_log import MissionLog
     log = MissionLog.load(out / "mission.npz")
     s = load_scenario(_short(tmp_path))
-    p = animate.load_mission(out).plan
+    p = scene.load_mission(out).plan
     fig = figures.fig6_snapshots(log, p, s)
     titles = [ax.get_title() for ax in fig.axes]
     assert "uav2 intercepted at t = " in titles[1]
@@ -164,7 +164,7 @@ def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path)
                               "t = 140.0 s")
     figures.plt.close(fig)
     # The animation's line of outcomes: nothing but "…" for uav4 until the log ends.
-    data = animate.load_mission(out)
+    data = scene.load_mission(out)
     records = data.intercepts()
     assert animate.intercept_status(records, 139.0, 140.0).endswith("uav4 …")
     final = animate.intercept_status(records, 140.0, 140.0)

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.animate import animate, load_mission
+from drake_mon.animate import animate
 from drake_mon.errors import FileFormatError
 from drake_mon.files import OutputDir
+from drake_mon.scene import load_mission
 
 
 def animate_command(args):
