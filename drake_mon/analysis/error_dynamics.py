@@ -55,15 +55,17 @@ class CoordinationModel:
     """The linear coordination dynamics of a scenario's fleet, from its TimeCoordination block.
 
     Args:
-      n: number of vehicles; leaders: 0-based leader indices; a, b, k: the gains of Eq. 13.
+        n: the number of vehicles.
+        leaders: 0-based leader indices.
+        config: the coordination gains (``scenario.coordination``), handed to the block.
     """
 
-    def __init__(self, n: int, leaders, a: float, b: float, k: float):
+    def __init__(self, n: int, leaders, config):
         self.n = int(n)
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
-        self.a, self.b, self.k = float(a), float(b), float(k)
-        self.block = TimeCoordination("coordination", self.n, self.leaders, a, b, k)
+        self.config = config
+        self.block = TimeCoordination("coordination", self.n, self.leaders, config)
         self.state = self.block.state_variables
         self.pace = Variable("gamma_dot_d")
         self.time = self.block.time_variable
@@ -73,7 +75,14 @@ class CoordinationModel:
         self.chi_index = 2 * self.n + np.arange(len(self.followers))
 
     def linearize(self, adjacency):
-        """(A, B) of ẋ = A x + B γ̇_d for a fixed graph (Jacobians of the block's dynamics)."""
+        """ẋ = A x + B γ̇_d for a fixed graph, from the Jacobians of the block's dynamics.
+
+        Args:
+            adjacency: (n, n) the graph's adjacency.
+
+        Returns:
+            tuple: (A (nx, nx) [1/s], B (nx,)).
+        """
         subs = continuous_coupling(self.block, adjacency)
         for v in self.block.input_variables.get("gamma_dot_d", []):
             subs[v] = self.pace + 0.0
@@ -103,7 +112,14 @@ class CoordinationModel:
         return Te, np.linalg.pinv(Te), g, v
 
     def error_dynamics(self, adjacency) -> ErrorDynamics:
-        """ė = A_e e + E γ̈_d for one graph, from the blocks' linearization."""
+        """ė = A_e e + E γ̈_d for one graph, from the block's linearization.
+
+        Args:
+            adjacency: (n, n) the graph's adjacency.
+
+        Returns:
+            ErrorDynamics: A_e, E and the invariance residual of the change of coordinates.
+        """
         A, B = self.linearize(adjacency)
         Te, Tp, g, v = self.transforms
         Ae = Te @ A @ Tp
@@ -113,7 +129,17 @@ class CoordinationModel:
         return ErrorDynamics(Ae, -g.copy(), np.asarray(adjacency, float), residual)
 
     def initial_error(self, gamma0, gamma_dot0=None, chi0=None, gamma_dot_d0: float = 1.0):
-        """e(0) for γ(0) = gamma0, γ̇(0) = 1, χ_I(0) = 1 (Eq. 13) unless given."""
+        """e(0) = [Qγ; γ̇ − γ̇_d 1; χ_I − γ̇_d 1] for the initial state of Eq. 13 unless given.
+
+        Args:
+            gamma0: (n,) γ(0) [s].
+            gamma_dot0: (n,) γ̇(0) (default 1).
+            chi0: (followers,) χ_I(0) (default 1).
+            gamma_dot_d0: γ̇_d(0).
+
+        Returns:
+            np.ndarray: e(0), of length 3n − n_l − 1.
+        """
         n = self.n
         gamma0 = np.asarray(gamma0, float)
         gd0 = np.ones(n) if gamma_dot0 is None else np.asarray(gamma_dot0, float)
@@ -121,11 +147,18 @@ class CoordinationModel:
         return np.concatenate([helmert_q(n) @ gamma0, gd0 - gamma_dot_d0, c0 - gamma_dot_d0])
 
 
-def model_for(scenario, a=None, b=None, k=None) -> CoordinationModel:
-    """The CoordinationModel of a scenario (its gains unless overridden)."""
-    c = scenario.coordination
-    return CoordinationModel(scenario.n, scenario.leaders, c.a if a is None else a,
-                             c.b if b is None else b, c.k if k is None else k)
+def model_for(scenario, **gains) -> CoordinationModel:
+    """The CoordinationModel of a scenario.
+
+    Args:
+        scenario: the Scenario.
+        **gains: coordination fields to override (e.g. ``a=0.5, k=2.0``).
+
+    Returns:
+        CoordinationModel: the model of the scenario's fleet and gains.
+    """
+    config = dataclasses.replace(scenario.coordination, **gains)
+    return CoordinationModel(scenario.n, scenario.leaders, config)
 
 
 def paper_coordinates(n: int, leaders, a: float, b: float, k: float) -> np.ndarray:
