@@ -11,7 +11,7 @@ from drake_mon.analysis.error_dynamics import CoordinationModel, paper_coordinat
 from drake_mon.analysis.linalg import expm
 from drake_mon.analysis import lmi32 as lmi
 from drake_mon.analysis.theorem1 import appendix_b_gains, gamma_bar_lambda, theorem1
-from drake_mon.scenario import load_scenario
+from drake_mon.scenario import CoordinationConfig, load_scenario
 
 
 def adj(n, edges):
@@ -103,7 +103,7 @@ def test_sampled_dropouts_worst_case_below_expected():
 def test_error_dynamics_from_blocks_match_appendix_a():
     """The blocks' error dynamics, in the paper's x̄_TC = S x_TC, are Eq. 30 (homogeneous part)."""
     n, leaders, a, b, k = 4, [0], 1.75, 4.25, 0.6
-    model = CoordinationModel(n, leaders, a, b, k)
+    model = CoordinationModel(n, leaders, CoordinationConfig(a=a, b=b, k=k))
     A = adj(n, [(0, 1), (1, 2), (2, 3), (0, 3)])
     ed = model.error_dynamics(A)
     assert ed.invariance_residual < 1e-12
@@ -129,7 +129,7 @@ def test_error_dynamics_from_blocks_match_appendix_a():
 
 
 def test_single_graph_rate_is_spectral_abscissa_and_cqlf_reaches_it():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
     exact = -cert.spectral_abscissa(ed.A)
     c = cert.best_common_rate([ed.A], ed.E, solver="clarabel")
@@ -144,7 +144,7 @@ def test_no_cqlf_for_chain_star_switching():
     """Two connected graphs, yet no common quadratic V: the SDP says so instead of a rate."""
     sc = load_scenario("diagrams/verify_5uav.yaml")
     c_ = sc.coordination
-    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    model = CoordinationModel(sc.n, sc.leaders, c_)
     s = graphs.schedule_signal(sc.network, sc.names)
     modes = [model.error_dynamics(A).A for A in s.adjacency]
     assert all(cert.spectral_abscissa(A) < 0 for A in modes)
@@ -156,7 +156,7 @@ def test_no_cqlf_for_chain_star_switching():
 
 
 def test_periodic_certificate_for_disconnected_modes():
-    model = CoordinationModel(4, [0], 1.75, 4.25, 0.6)
+    model = CoordinationModel(4, [0], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     dyn = [model.error_dynamics(A) for A in FOUR.adjacency]
     modes = [d.A for d in dyn]
     # Each mode is only marginally stable: no common quadratic Lyapunov function.
@@ -193,7 +193,7 @@ def test_periodic_certificate_five_uav_schedule():
     flow-exact P(t) certifies within the bisection tolerance of the exact rate."""
     sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
     c_ = sc.coordination
-    model = CoordinationModel(sc.n, sc.leaders, c_.a, c_.b, c_.k)
+    model = CoordinationModel(sc.n, sc.leaders, c_)
     s = graphs.schedule_signal(sc.network, sc.names)
     dyn = [model.error_dynamics(A) for A in s.adjacency]
     modes = [d.A for d in dyn]
@@ -205,9 +205,9 @@ def test_periodic_certificate_five_uav_schedule():
 
 
 def test_mean_square_certificate_paper_network():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     h, keep = 0.1, 0.8
-    gp = cert.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
+    gp = graphs.enumerate_graphs(np.ones((3, 3)) - np.eye(3), keep)
     assert sum(p for _, p in gp) == pytest.approx(1.0)
     trans = [expm(model.error_dynamics(A).A * h) for A, _ in gp]
     probs = [p for _, p in gp]
@@ -386,7 +386,7 @@ def test_tracker_sos_holds_on_small_set_fails_with_backward_equilibrium():
 
 
 def test_coordination_iss_sos_holds_below_rate_fails_above():
-    model = CoordinationModel(3, [2], 1.75, 4.25, 0.6)
+    model = CoordinationModel(3, [2], CoordinationConfig(a=1.75, b=4.25, k=0.6))
     ed = model.error_dynamics(np.ones((3, 3)) - np.eye(3))
     exact = -cert.spectral_abscissa(ed.A)
     ok = sos.coordination_iss([ed.A], ed.E, 0.5 * exact)
@@ -405,33 +405,35 @@ def report_4uav():
 
 def test_verify_certified_between_closed_form_and_floquet(report_4uav):
     r = report_4uav
-    assert r["stable"] and r["mu"] > 0
-    assert 0.95 * r["exact_rate"] <= r["certified_rate"] <= r["exact_rate"] + 1e-9
-    assert r["certified_rate_kind"] == "periodic"
-    assert r["simulation"]["certified_bound_above_simulation"]
+    assert r.stable and r.mu > 0 and r.verdict == "stable"
+    assert 0.95 * r.exact_rate <= r.certified_rate <= r.exact_rate + 1e-9
+    assert r.certified_rate_kind == "periodic"
+    assert r.simulation.certified_bound_above_simulation is True
     # (32) is infeasible for these gains: no Theorem 1 constants, no bound (21) claimed.
-    assert r["lmi_32_feasible"] is False and r["lambda_tc"] is None
-    assert "theorem1_bound_above_simulation" not in r["simulation"]
-    assert any(m.startswith("(32) is infeasible for the scenario's gains") for m in r["messages"])
-    assert r["simulation"]["mu_of_run"] == pytest.approx(r["mu"], rel=1e-6)
+    assert r.lmi_32_feasible is False and r.lambda_tc is None
+    assert r.simulation.theorem1_bound_above_simulation is None
+    assert r.simulation.bound_theorem1 is None
+    assert any(m.startswith("(32) is infeasible for the scenario's gains") for m in r.messages)
+    assert r.simulation.mu_of_run == pytest.approx(r.mu, rel=1e-6)
 
 
 def test_verify_unstable_example_reported_unstable():
     from drake_mon.analysis.verify import verify
     r = verify(load_scenario("diagrams/unstable_example.yaml"))
-    assert r["mu"] > 0                      # the PE condition holds …
-    assert r["stable"] is False             # … but the law is unstable
-    assert r["exact_rate"] < 0 and r["certified_rate"] is None
+    assert r.mu > 0                         # the PE condition holds …
+    assert r.stable is False                # … but the law is unstable
+    assert r.verdict == "unstable" and r.floquet_spectral_radius > 1
+    assert r.exact_rate < 0 and r.certified_rate is None
     assert any(m.startswith("UNSTABLE although the PE condition (9) holds")
-               for m in r["messages"])
+               for m in r.messages)
 
 
 def test_verify_disconnected_schedule():
     from drake_mon.analysis.verify import verify
     r = verify(load_scenario("diagrams/verify_disconnected.yaml"))
-    assert r["mu"] == 0.0 and r["T"] is None and r["stable"] is False
+    assert r.mu == 0.0 and r.T is None and r.stable is False
     assert any("μ = 0 because the union of all graphs is disconnected" in m
-               for m in r["messages"])
+               for m in r.messages)
 
 
 def test_verify_paper_bound_above_simulation(tmp_path):
@@ -463,12 +465,13 @@ def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path
     sc = dataclasses.replace(sc, coordination=dataclasses.replace(
         sc.coordination, a=g["a"], b=60.0, k=g["k"]))
     r = verify(sc, simulate=False, samples=3)
-    assert r["lmi_32_feasible"] and r["lambda_tc"] > 0 and 0 < r["delta_fraction"] < 1
-    th = r["theorem1"]
-    assert r["delta"] == pytest.approx(r["lambda_tc"] / th["gamma_bar_lambda"])
-    msg = next(m for m in r["messages"] if m.startswith("(32) is feasible"))
-    assert f"at δ = {r['delta']:.4g}" in msg and "re-checked" in msg
-    at = next(m for m in r["messages"] if m.startswith("at that δ:"))
-    assert "(19) holds" in at and "(20) fails" in at and f"κ₁ = {r['kappa1']:.4g}" in at
-    assert r["condition_20"] is False and r["kappa1"] >= 1
-    assert r["certified_over_lambda_tc"] > 1  # the certificate is sharper than Theorem 1
+    assert r.lmi_32_feasible and r.lambda_tc > 0 and 0 < r.delta_fraction < 1
+    th = r.theorem1
+    assert r.delta == pytest.approx(r.lambda_tc / th["gamma_bar_lambda"])
+    msg = next(m for m in r.messages if m.startswith("(32) is feasible"))
+    assert f"at δ = {r.delta:.4g}" in msg and "re-checked" in msg
+    at = next(m for m in r.messages if m.startswith("at that δ:"))
+    assert "(19) holds" in at and "(20) fails" in at and f"κ₁ = {r.kappa1:.4g}" in at
+    assert r.condition_20 is False and r.kappa1 >= 1
+    assert r.certified_over_lambda_tc > 1  # the certificate is sharper than Theorem 1
+    assert r.simulation is None

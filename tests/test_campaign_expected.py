@@ -100,7 +100,7 @@ def test_every_run_re_simulated_on_its_own_gives_the_summary(campaign):
         scenario = dataclasses.replace(base, network=network, vehicles=vehicles,
                                        t_final=T_FINAL)
         log = simulate(scenario, plan, seed=int(row["seed"]))
-        m = evaluate_mission(log, plan, scenario)
+        m = evaluate_mission(log, plan, scenario).to_dict()
         assert row["status"] == "ok"
         assert float(row["t_end"]) == pytest.approx(T_FINAL) == float(log.t[-1])
         assert float(row["min_separation"]) == m["min_separation"]

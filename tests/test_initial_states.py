@@ -3,6 +3,7 @@ followers' integral states (Eq. 13)."""
 
 import numpy as np
 
+from drake_mon.scenario import CoordinationConfig
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.uav import Uav
 
@@ -16,7 +17,7 @@ def test_uav_poses_are_set_per_vehicle():
 
 
 def test_coordination_starts_at_the_nominal_pace():
-    tc = TimeCoordination("tc", 4, [1, 3], 1.0, 2.0, 0.5)
+    tc = TimeCoordination("tc", 4, [1, 3], CoordinationConfig(a=1.0, b=2.0, k=0.5))
     x0 = tc.initial_state([0.1, -0.2, 0.0, 0.3])
     # γ(0), γ̇(0) = 1, χ_I(0) = 1 for the two followers.
     np.testing.assert_array_equal(x0, [0.1, -0.2, 0.0, 0.3, 1, 1, 1, 1, 1, 1])

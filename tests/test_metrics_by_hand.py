@@ -36,7 +36,7 @@ def _log():
                      uav_command=np.zeros((K, 3, 2)),
                      target_position=np.stack([t, np.zeros(K)], axis=1),
                      graph_times=np.zeros(1), graph_adjacency=(np.ones((3, 3)) - np.eye(3))[None],
-                     leaders=np.array([2]), a=1.75, b=4.25, k=0.6, kp=0.2, ki=0.05, seed=0,
+                     leaders=np.array([2]), seed=0, scenario={},
                      coordination=True)
     return log, bump
 
@@ -59,7 +59,7 @@ PLAN = SimpleNamespace(intercept_times=np.array([20.0, 40.0, 70.0]),
 def evaluated():
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     log, bump = _log()
-    return scenario, log, bump, metrics.evaluate_mission(log, PLAN, scenario)
+    return scenario, log, bump, metrics.evaluate_mission(log, PLAN, scenario).to_dict()
 
 
 def test_intercepts(evaluated):

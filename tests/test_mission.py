@@ -1,5 +1,6 @@
 """The whole mission diagram: the paper's claims, reproducibility, failures that are results."""
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -45,25 +46,25 @@ def uncoordinated(paper, paper_plan):
 
 def test_paper_mission_succeeds(coordinated, paper, paper_plan):
     log, m = coordinated
-    assert m["success"] and m["verdict"].startswith("success — requirements met"), m["verdict"]
+    assert m.success and m.verdict.startswith("success — requirements met"), m.verdict
     # Every scheduled intercept within ε at the instant γ_i = iΔ, in the order of the schedule.
-    for x in m["intercepts"]:
+    for x in m.intercepts:
         assert x["outcome"] == "intercepted"
         assert x["miss_distance"] <= paper_plan.epsilon
         assert x["closest_approach"]["distance"] <= x["miss_distance"]
-    times = [x["time"] for x in m["intercepts"]]
+    times = [x["time"] for x in m.intercepts]
     assert times == sorted(times)
     # The target sped up, so the later intercepts come early — and the UAVs still make them.
-    assert m["intercepts"][-1]["time"] < paper_plan.intercept_times[-1] - 5.0
-    assert m["min_separation"] >= paper.d_safe
+    assert m.intercepts[-1]["time"] < paper_plan.intercept_times[-1] - 5.0
+    assert m.min_separation >= paper.d_safe
 
 
 def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated, paper):
     log, m = coordinated
     # The initial coordination error is small (0.03 s, so that |γ̈_i(0)| ≤ γ̈_i,max, bound (5))
     # and shrinks within seconds.
-    assert m["coordination_error_initial"] == pytest.approx(0.03)
-    assert m["coordinated_at"] is not None and m["coordinated_at"] <= 5.0
+    assert m.coordination_error_initial == pytest.approx(0.03)
+    assert m.coordinated_at is not None and m.coordinated_at <= 5.0
     err = log.gamma.max(axis=1) - log.gamma.min(axis=1)
     assert np.max(err[(log.t >= 5.0) & (log.t < 70.0)]) < 0.5 * err[0]
     # After the speed-up every γ̇_i converges to γ̇_d, and γ̇_d to the target's pace.
@@ -71,22 +72,22 @@ def test_paper_mission_coordinates_quickly_and_tracks_the_pace(coordinated, pape
     pace = paper.target.speed_changes[-1].speed / paper.target.nominal_speed
     assert np.max(np.abs(log.gamma_dot[late] - log.gamma_dot_d[late, None])) < 0.02
     assert abs(np.mean(log.gamma_dot_d[late]) - pace) < 0.02
-    assert m["gamma_t_error_final"] < 0.2
+    assert m.gamma_t_error_final < 0.2
     # The tracking error converges.
-    assert max(m["tracking_error_initial"]) > 0.5
-    assert max(m["tracking_error_final"]) < 0.05
-    assert not m["bound_4"]["violated"]
+    assert max(m.tracking_error_initial) > 0.5
+    assert max(m.tracking_error_final) < 0.05
+    assert not m.bound_4["violated"]
 
 
 def test_without_coordination_the_later_intercepts_miss(uncoordinated, coordinated, paper_plan):
     _, m = uncoordinated
-    assert not m["success"]
+    assert not m.success
     # The target is ahead of its nominal profile after 70 s: flying the nominal timing, the
     # UAVs arrive late, and the later the intercept the larger the miss.
-    later = m["intercepts"][1:]
+    later = m.intercepts[1:]
     assert all(x["miss_distance"] > 3 * paper_plan.epsilon for x in later)
     assert later[-1]["miss_distance"] > 10 * paper_plan.epsilon
-    for without, with_ in zip(later, coordinated[1]["intercepts"][1:]):
+    for without, with_ in zip(later, coordinated[1].intercepts[1:]):
         assert without["time"] > with_["time"] + 1.0
         # The timing error: at the instant γ_i = iΔ the target is well ahead; the closest
         # approach (the UAV passing near the target later) would hide most of it.
@@ -104,7 +105,7 @@ def test_without_coordination_the_miss_is_how_far_the_target_ran_ahead(uncoordin
 
     _, m = uncoordinated
     road = TargetPath(paper.target.path)
-    for x, t in zip(m["intercepts"], (50.0, 100.0, 150.0)):
+    for x, t in zip(m.intercepts, (50.0, 100.0, 150.0)):
         ahead = 0.0 if t <= 70.0 else 0.15 * 15.0 + 0.15 * (t - 100.0)
         expected = float(np.linalg.norm(np.asarray(road.position(t + ahead))
                                         - np.asarray(road.position(t))))
@@ -120,6 +121,21 @@ def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
     other = simulate(paper, paper_plan, seed=paper.random_seed + 1, t_final=20.0)
     assert not np.array_equal(other.graph_adjacency, first.graph_adjacency[:len(
         other.graph_adjacency)])
+
+
+def test_log_stores_the_scenario_flown(coordinated, paper, tmp_path):
+    """The log keeps the scenario (every gain, not five copied fields), in the npz as JSON."""
+    from drake_mon.files import write_npz
+    from drake_mon.scenario import scenario_from_dict, scenario_to_dict
+    log, _ = coordinated
+    assert log.scenario == scenario_to_dict(paper)
+    write_npz(tmp_path / "mission.npz", log.arrays())
+    with np.load(tmp_path / "mission.npz") as f:
+        stored = json.loads(str(f["scenario"]))
+    assert stored["coordination"] == dataclasses.asdict(paper.coordination)
+    back = MissionLog.load(tmp_path / "mission.npz")
+    assert scenario_from_dict(back.scenario).coordination == paper.coordination
+    assert back.scenario["tracker"] == dataclasses.asdict(paper.tracker)
 
 
 def test_log_has_the_documented_arrays(coordinated, paper):
@@ -154,9 +170,9 @@ def test_a_schedule_that_never_connects_is_a_failed_mission(paper):
     the_plan = offset_path_plan(s)
     log = simulate(s, the_plan)
     m = evaluate_mission(log, the_plan, s)
-    assert not m["success"]
-    assert "(9) μ = 0 on the recorded graphs" in m["verdict"]
-    assert "disconnected" in m["theorem1"]["conditions"]["(9)"]["reason"]
+    assert not m.success
+    assert "(9) μ = 0 on the recorded graphs" in m.verdict
+    assert "disconnected" in m.theorem1["conditions"]["(9)"]["reason"]
     assert np.all(log.graph_adjacency[:, 1, :] == 0)
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from drake_mon.path import TargetModel
-from drake_mon.scenario import PathConfig, PathSegment, TargetConfig
+from drake_mon.scenario import CoordinationConfig, PathConfig, PathSegment, TargetConfig
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.target_timer import TargetSensor
 
@@ -13,7 +13,7 @@ KP, KI, M = 0.5, 0.05, 0.25
 
 
 def _pace(count, integral, gamma, samples, t):
-    pace = PacePI("pace", KP, KI, M, count=count)
+    pace = PacePI("pace", CoordinationConfig(kp=KP, ki=KI, gamma_dot_d_max=M), count=count)
     ctx = pace.CreateDefaultContext()
     ctx.SetTime(t)
     pace.set_state(ctx, integral)

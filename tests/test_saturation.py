@@ -90,7 +90,7 @@ def test_the_limits_bind(saturating):
 
 def test_after_saturating_the_vehicles_reach_their_targets(saturating):
     scenario, p, log = saturating
-    m = evaluate_mission(log, p, scenario)
+    m = evaluate_mission(log, p, scenario).to_dict()
     assert max(m["tracking_error_initial"]) > 8.0
     assert max(m["tracking_error_final"]) < 0.1
     # No command saturated over the last 10 s.

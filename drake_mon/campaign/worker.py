@@ -91,8 +91,8 @@ def run_task(task: dict) -> dict:
         log = simulate(scenario, plan, seed=task["seed"],
                        coordination=task.get("coordination", True))
         metrics = evaluate_mission(log, plan, scenario)
-        metrics["sim_wall_seconds"] = float(log.wall_seconds)
-        out = {"status": "ok", "metrics": metrics,
+        metrics.sim_wall_seconds = float(log.wall_seconds)
+        out = {"status": "ok", "metrics": metrics.to_dict(),
                "mu_run": run_mu(log, float(log.t[-1]), task.get("mu_window", 5.0))}
         if task.get("save_log"):
             out["log"] = log.arrays()
@@ -103,13 +103,11 @@ def run_task(task: dict) -> dict:
 
 
 def run_mu(log, t_end: float, T: float):
-    """μ(T) of condition (9) over the graphs the run's network actually applied (the
-    verification module's ``mu``); None when that module is not available or T > t_end."""
+    """μ(T) of condition (9) over the graphs the run's network actually applied
+    (:func:`drake_mon.analysis.graphs.mu`); None without coordination or when T > t_end."""
+    from drake_mon.analysis.graphs import mu, run_signal  # here: after the threads are pinned
+
     if not log.coordination:
-        return None
-    try:
-        from drake_mon.analysis.graphs import mu, run_signal
-    except ImportError:
         return None
     try:
         value = mu(run_signal(log.graph_times, log.graph_adjacency, t_end), T)
