@@ -39,6 +39,10 @@ ENDINGS = {
                          "at t = {t:.2f} s",
     "longest": "the run went on past t_f to the longest default run, t = {t:.2f} s, and some "
                "virtual time never passed its intercept by Δ/4",
+    "schedule passed": "the run went on until every vehicle had passed its last scheduled "
+                       "intercept by Δ/4, at t = {t:.2f} s (monitoring)",
+    "max_duration": "the run went on to the longest monitoring run, t = {t:.2f} s, and some "
+                    "vehicle never passed its last scheduled intercept by Δ/4",
 }
 """Why a run ended (:attr:`Ending.reason`) and how the verdict says it."""
 

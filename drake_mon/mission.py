@@ -79,6 +79,10 @@ class MissionHandles:
     logs: dict
     coordinated: bool
     t_end: float
+    replanner: object = None
+    """The Replanner (drake_mon.systems.replanner) of a monitoring mission that replans."""
+    target_time: object = None
+    """The output port of every vehicle's target virtual time τ_i (monitoring missions)."""
 
 
 def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
@@ -106,8 +110,13 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder = DiagramBuilder()
 
     target = Target("target", model).add_to(builder)
+    monitoring = scenario.monitoring
+    replans = coordination and monitoring is not None and monitoring.replan
+    room = None
+    if replans:  # the trackers read the plan from the Replanner (drake_mon.replanning)
+        room = max(plan.segments, monitoring.segments or monitoring.max_segments)
     tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
-                      vehicles=range(n)).add_to(builder)
+                      vehicles=range(n), switch_segments=room).add_to(builder)
     uav = Uav("uav", n).add_to(builder)
     if coordination:
         timing = TimeCoordination("coordination", n, leaders, c.a, c.b, c.k).add_to(builder)
@@ -118,7 +127,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
     builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
-    network = delivery = sensors = pace = None
+    network = delivery = sensors = pace = replanner = target_time = None
     timers = []
     if coordination:
         network = GraphProcess(scenario.network, scenario.names, seed)
@@ -137,8 +146,12 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         pick.set_name("leaders")
         builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
         builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
-        builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
-                        pace.GetInputPort("gamma_t_sample"))
+        if replans:
+            replanner, target_time = _add_replanner(builder, scenario, plan, room, timing,
+                                                    sensors, pace, tracker)
+        else:
+            builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                            pace.GetInputPort("gamma_t_sample"))
         builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
 
     # ----- logging: one sink per fleet-wide signal -----
@@ -162,12 +175,40 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
         log("saturated", pace.GetOutputPort("saturated"))
         log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
+    if monitoring is not None:
+        log("reference", tracker.GetOutputPort("reference"))
+        if replans:
+            log("target_time", target_time)
+            log("warp", replanner.GetOutputPort("warp"))
 
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
     handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end)
+                             pace, logs, coordination, t_end, replanner, target_time)
     return diagram, handles
+
+
+def _add_replanner(builder, scenario, plan, room, timing, sensors, pace, tracker):
+    """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
+    law; returns (replanner, the ``target_time`` port)."""
+    from drake_mon.replanning import warp_law_block
+    from drake_mon.systems.replanner import Replanner
+
+    replanner = builder.AddSystem(Replanner(scenario, plan, room))
+    replanner.set_name("replanner")
+    warp = warp_law_block("warp", scenario.n, len(scenario.leaders)).add_to(builder)
+    builder.Connect(replanner.GetOutputPort("plan_scale"), tracker.GetInputPort("plan_scale"))
+    builder.Connect(replanner.GetOutputPort("plan"), tracker.GetInputPort("plan"))
+    builder.Connect(replanner.GetOutputPort("warp"), warp.GetInputPort("warp"))
+    builder.Connect(sensors.GetOutputPort("gamma_t_sample"), warp.GetInputPort("gamma_t_sample"))
+    builder.Connect(timing.GetOutputPort("gamma"), warp.GetInputPort("gamma"))
+    builder.Connect(warp.GetOutputPort("gamma_t_sample"), pace.GetInputPort("gamma_t_sample"))
+    builder.Connect(timing.GetOutputPort("gamma"), replanner.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), replanner.GetInputPort("gamma_dot"))
+    builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                    replanner.GetInputPort("gamma_t_sample"))
+    builder.Connect(pace.GetOutputPort("saturated"), replanner.GetInputPort("saturated"))
+    return replanner, warp.GetOutputPort("target_time")
 
 
 def initial_poses(scenario: Scenario, plan) -> np.ndarray:
@@ -234,7 +275,7 @@ class Mission:
         self.scenario, self.plan = scenario, plan
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
-        t_end = horizon.longest(scenario) if self.t_final is None else self.t_final
+        t_end = scenario.longest_duration() if self.t_final is None else self.t_final
         self.diagram, self.handles = build_mission_diagram(
             scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end)
         self.simulator = Simulator(self.diagram)
@@ -247,8 +288,13 @@ class Mission:
         Raises StageError when the state left the reals."""
         start = _time.perf_counter()
         self.simulator.Initialize()
-        ending = horizon.fly(self.simulator, self.scenario, self.plan,
-                             self.handles.coordination.GetOutputPort("gamma"), self.t_final)
+        gamma = self.handles.coordination.GetOutputPort("gamma")
+        if self.scenario.monitoring is not None:
+            from drake_mon import replanning
+            ending = replanning.fly(self.simulator, self.scenario,
+                                    self.handles.target_time or gamma, self.t_final)
+        else:
+            ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma, self.t_final)
         wall = _time.perf_counter() - start
         log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
                           wall)
@@ -316,4 +362,21 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         a=c.a, b=c.b, k=c.k, kp=c.kp, ki=c.ki, seed=seed, coordination=coordination,
-        saturation=saturation, wall_seconds=wall)
+        saturation=saturation, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
+
+
+def _monitoring_log(scenario, handles, data) -> dict:
+    """The monitoring arrays and the replans of a monitoring mission (nothing otherwise)."""
+    if scenario.monitoring is None:
+        return {}
+    gamma = data("gamma")
+    out = {"reference": data("reference")}
+    if handles.replanner is not None:
+        out.update(target_time=data("target_time"), warp=data("warp"),
+                   replans=list(handles.replanner.records),
+                   plans_flown=list(handles.replanner.plans))
+    else:  # no replanning: the first plan's identity warp, τ_i = γ_i
+        K = len(gamma)
+        out.update(target_time=gamma.copy(), warp=np.tile([0.0, 0.0, 1.0], (K, 1)),
+                   replans=[])
+    return out

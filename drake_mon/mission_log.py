@@ -27,6 +27,9 @@ ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_sta
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
           "a", "b", "k", "kp", "ki", "seed")
 
+MONITORING_ARRAYS = ("target_time", "reference", "warp")
+"""Arrays of a monitoring mission's log, written and read when present."""
+
 
 @dataclasses.dataclass
 class MissionLog:
@@ -52,6 +55,18 @@ class MissionLog:
     saturation: np.ndarray | None = None
     """(K, n_l) PacePI saturation flags (+1/−1/0); kept in memory and summarized in the JSON."""
     wall_seconds: float = 0.0
+    target_time: np.ndarray | None = None
+    """(K, n) τ_i, each vehicle's target virtual time under the warp in force [s]
+    (monitoring missions, drake_mon.replanning); None otherwise."""
+    reference: np.ndarray | None = None
+    """(K, 6n) the trackers' reference p_i, p_i', p_i'' of the plan in force (monitoring)."""
+    warp: np.ndarray | None = None
+    """(K, 3) [γ_0, T_0, 1/r] of the plan in force (monitoring)."""
+    replans: list | None = None
+    """The replans of a monitoring run (drake_mon.systems.replanner records); in memory
+    and in mission.json."""
+    plans_flown: list | None = None
+    """(plan, warp, switch time) of each plan flown (in memory only)."""
     ending: object = None
     """When and why the run ended (a :class:`drake_mon.horizon.Ending`); kept in memory and
     summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
@@ -62,6 +77,9 @@ class MissionLog:
 
     def arrays(self) -> dict:
         out = {}
+        for name in MONITORING_ARRAYS:
+            if getattr(self, name) is not None:
+                out[name] = np.asarray(getattr(self, name), dtype=float)
         for name in ARRAYS:
             value = getattr(self, name)
             if name in ("leaders", "seed"):
@@ -85,6 +103,7 @@ class MissionLog:
                               leaders=a["leaders"].astype(int), seed=int(a["seed"]),
                               coordination=bool(np.any(a["graph_adjacency"])
                                                 or not np.allclose(a["gamma_dot_d"], 1.0)),
-                              **scalars)
+                              **scalars,
+                              **{k: a[k] for k in MONITORING_ARRAYS if k in a})
         except (KeyError, ValueError, TypeError) as e:
             raise FileFormatError(str(path), f"not a mission log ({e})") from None

@@ -426,6 +426,116 @@ class TrackerConfig:
             f.number(name, gt=0, le=MAX_GAIN)
 
 
+TRIGGERS = ("window", "coordination")
+"""The replanner's triggers (:mod:`drake_mon.replanning`)."""
+
+
+@dataclasses.dataclass
+class MonitoringConfig:
+    """Continuous monitoring over an open horizon: repeated intercepts and online replanning
+    (:mod:`drake_mon.replanning`). Times are virtual times of the target (its nominal clock,
+    η_t) unless they say clock."""
+
+    until: float = 600.0
+    """Intercepts are scheduled up to this virtual time [s] (≥ t_f): vehicle i over the
+    target at T_i (its first intercept, iΔ by default), then every ``period``."""
+
+    period: Optional[float] = None
+    """Time between two intercepts of one vehicle [s]; None: nΔ (the fleet takes turns)."""
+
+    repeat_heading: str = "path"
+    """Heading θ of the repeated intercepts: "path" (along the target's path there) or "same"
+    (the vehicle's first θ_i again)."""
+
+    replan: bool = True
+    """Replan online (False: the fleet flies the first plan and its straight continuation:
+    the ablation)."""
+
+    triggers: list[str] = dataclasses.field(default_factory=lambda: list(TRIGGERS))
+    """Which triggers replan: "window" (the window in force runs out: a vehicle has passed
+    the intercept it was planned for, or the fleet's virtual time is within ``lead`` of the
+    window's end) and "coordination" (γ̇_d saturated for ``saturation_time``
+    or |γ_t − γ_i| of a leader beyond ``gamma_error``)."""
+
+    tail: Optional[float] = None
+    """How far a replan's window reaches past the last intercept in it [s]; None: Δ/2."""
+
+    lead: float = 20.0
+    """Window trigger: replan when the fleet's mean virtual time is within this of the end
+    of the current window [s]."""
+
+    saturation_time: float = 4.0
+    """Coordination trigger: every leader's γ̇_d at its bound (17) at every check for this
+    long [clock s]."""
+
+    gamma_error: float = 1.5
+    """Coordination trigger: a leader's |γ̂_t − γ_i| (as its pace law sees it) beyond this [s]."""
+
+    holdoff: float = 2.0
+    """No coordination-triggered replan within this long after a plan switch [clock s]."""
+
+    check_period: float = 0.1
+    """Period of the replanner's checks [clock s] (its one Python callback)."""
+
+    latency: float = 0.5
+    """The new plan takes effect this long after the trigger [clock s]: the configured
+    worst-case solve time, so that the same seed gives the same log bit for bit. Rounded up
+    to the check grid."""
+
+    measured_latency: bool = False
+    """Use the measured solve time (rounded up to the check grid) instead of ``latency``:
+    honest timing, not reproducible bit for bit."""
+
+    min_lead: float = 3.0
+    """An intercept less than this ahead of the switch [virtual s] is left to the plan in
+    force (the new window plans the vehicle's next one)."""
+
+    min_rate: float = 0.75
+    """Smallest target rate γ̇_t the replanner plans for (a stopped target is planned as
+    one that creeps at this rate) [–]."""
+
+    max_rate: float = 2.0
+    """Largest target rate the replanner plans for [–]."""
+
+    segments: Optional[int] = None
+    """Bézier segments of a replan's window; None: as many as keep them as long as the
+    first plan's (t_f/planner.segments), at most ``max_segments``."""
+
+    max_segments: int = 12
+    """Most Bézier segments of a window (the trackers' plan input has room for this many)."""
+
+    match_curvature: bool = True
+    """Join the new plan C² (p'' continuous: curvature and turn rate too), not only C¹."""
+
+    max_duration: Optional[float] = None
+    """Longest run [clock s]; None: (until + Δ/4)/(1 − max(γ̇_i,max, γ̇_d,max)). The run ends
+    once every vehicle has passed its last scheduled intercept by Δ/4."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("until", gt=0, le=MAX_TIME, unit="s")
+        f.number("period", gt=0, le=MAX_TIME, unit="s")
+        f.one_of("repeat_heading", ("path", "same"))
+        for j, name in enumerate(self.triggers):
+            f.require(name in TRIGGERS, "triggers", f"must be one of {', '.join(TRIGGERS)}, "
+                      f"got {name!r}", index=j)
+        f.number("tail", gt=0, le=MAX_TIME, unit="s")
+        f.number("lead", gt=0, le=MAX_TIME, unit="s")
+        f.number("saturation_time", gt=0, le=MAX_TIME, unit="s")
+        f.number("gamma_error", gt=0, le=MAX_TIME, unit="s")
+        f.number("holdoff", ge=0, le=MAX_TIME, unit="s")
+        f.number("check_period", ge=1e-3, le=MAX_TIME, unit="s")
+        f.number("latency", ge=0, le=MAX_TIME, unit="s")
+        f.number("min_lead", ge=0, le=MAX_TIME, unit="s")
+        f.number("min_rate", gt=0, le=1, unit="")
+        f.number("max_rate", ge=1, le=10, unit="")
+        f.integer("segments", ge=1, le=1000)
+        f.integer("max_segments", ge=1, le=1000)
+        f.require(self.segments is None or self.segments <= self.max_segments, "segments",
+                  f"must be ≤ monitoring.max_segments ({self.max_segments}), got "
+                  f"{self.segments}")
+        f.number("max_duration", gt=0, le=MAX_TIME, unit="s")
+
+
 @dataclasses.dataclass
 class Scenario:
     """A whole mission."""
@@ -467,6 +577,10 @@ class Scenario:
     log_rate: float = 20.0
     """Rate of the mission log [Hz], ≥ 20."""
 
+    monitoring: Optional[MonitoringConfig] = None
+    """Continuous monitoring with repeated intercepts and online replanning; None (default):
+    the paper's single plan on [0, t_f]."""
+
     def validate(self, f: Fields) -> None:
         f.text("name")
         f.number("t_f", gt=0, le=MAX_TIME, unit="s")
@@ -476,16 +590,54 @@ class Scenario:
         f.number("t_final", gt=0, le=MAX_TIME, unit="s")
         f.number("log_rate", ge=20, le=MAX_RATE, unit="Hz")
         self._validate_fleet(f)
+        self._validate_monitoring(f)
         self._validate_horizon(f)
         _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text())
         self._validate_sizes(f)
+
+    def _validate_monitoring(self, f: Fields) -> None:
+        """The monitoring section against the rest of the scenario."""
+        m = self.monitoring
+        if m is None:
+            return
+        g = f.at("monitoring")
+        g.require(m.until >= self.t_f, "until", f"must be ≥ t_f = {fmt(self.t_f)} s (the first "
+                  f"plan's window), got {m.until}")
+        last = max(self.intercept_times())
+        period = self.monitoring_period()
+        g.require(period >= last - min(self.intercept_times()), "period", "must be ≥ the "
+                  f"spread of the first intercepts ({fmt(last - min(self.intercept_times()))} "
+                  f"s) so that each window holds one intercept per vehicle, got {period}")
+        g.require(m.max_rate > m.min_rate, "max_rate", f"must be > monitoring.min_rate "
+                  f"({m.min_rate}), got {m.max_rate}")
+        g.require(m.lead < self.t_f, "lead", f"must be < t_f = {fmt(self.t_f)} s (the first "
+                  f"window would be replanned at once), got {m.lead}")
+        if m.replan:
+            g.require(len(m.triggers) >= 1, "triggers", "needs at least one trigger when "
+                      "monitoring.replan is true, got none")
+        if m.max_duration is not None:
+            g.require(m.max_duration >= self.t_f, "max_duration", f"must be ≥ t_f = "
+                      f"{fmt(self.t_f)} s, got {m.max_duration}")
+
+    def monitoring_period(self) -> float:
+        """The monitoring section's intercept period [s] (nΔ unless given)."""
+        m = self.monitoring
+        return float(m.period) if m is not None and m.period is not None else \
+            self.n * float(self.delta)
+
+    def monitoring_duration(self) -> float:
+        """The longest run of a monitoring mission [clock s] (``monitoring.max_duration``)."""
+        m = self.monitoring
+        if m.max_duration is not None:
+            return float(m.max_duration)
+        return (float(m.until) + 0.25 * float(self.delta)) / slowest_pace(self)
 
     def _duration_field(self) -> str:
         return "t_f" if self.t_final is None else "t_final"
 
     def _validate_horizon(self, f: Fields) -> None:
         """Without t_final, the longest default run (drake_mon.horizon) must be a duration."""
-        if self.t_final is not None:
+        if self.t_final is not None or self.monitoring is not None:
             return
         d = longest(self)
         f.require(d <= MAX_TIME, "t_final", f"must be given: the longest default run, until "
@@ -584,7 +736,11 @@ class Scenario:
     def longest_duration(self) -> float:
         """The longest a run lasts [s]: t_final when given, else
         :func:`drake_mon.horizon.longest` (the bounds on the work of a run use it)."""
-        return self.t_final if self.t_final is not None else longest(self)
+        if self.t_final is not None:
+            return self.t_final
+        if self.monitoring is not None:
+            return self.monitoring_duration()
+        return longest(self)
 
     def intercept_headings(self) -> list[float]:
         """θ_i [rad]: each vehicle's ``intercept_heading``, or a uniform draw on [−π, π) from

@@ -2,7 +2,8 @@
 
 A vehicle's decision variables are its control points c[k, j, d] (segment k < S, Bernstein
 index j ≤ N, coordinate d ∈ {x, y}), flattened in that order: index (k(N+1) + j)·2 + d.
-Linear in them: C² continuity at the joints, the boundary positions, every heading (the end
+Linear in them: C² continuity at the joints, the boundary positions (and, for a replan, the
+start velocity and acceleration), every heading (the end
 tangent of a segment is parallel to (cos θ, sin θ): cross product 0, dot product ≥ 0), and the
 intercept's position as an affine map (the ε-ball around the target is the one quadratic
 constraint, added by the transcription).
@@ -92,11 +93,23 @@ def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_interc
     for d in range(2):
         eq_rows.append(unit(0, 0, d))
         eq_rhs.append(task.start[d])
-    cross, dot = _heading_rows(problem, 0, 0.0, task.start_heading)
-    eq_rows.append(cross)
-    eq_rhs.append(0.0)
-    in_rows.append(dot)
-    in_lb.append(0.0)
+    if task.start_velocity is None:
+        cross, dot = _heading_rows(problem, 0, 0.0, task.start_heading)
+        eq_rows.append(cross)
+        eq_rhs.append(0.0)
+        in_rows.append(dot)
+        in_lb.append(0.0)
+    else:
+        # Re-anchoring (optional): p'(0) = N (c₁ − c₀)/h, p''(0) = N(N−1)(c₂ − 2c₁ + c₀)/h²
+        # (the heading row would be dependent on these, so it is left out).
+        h = problem.h
+        for d in range(2):
+            eq_rows.append(unit(0, 1, d, 1.0, unit(0, 0, d, -1.0)))
+            eq_rhs.append(h * float(task.start_velocity[d]) / N)
+        if task.start_acceleration is not None:
+            for d in range(2):
+                eq_rows.append(unit(0, 2, d, 1.0, unit(0, 1, d, -2.0, unit(0, 0, d, 1.0))))
+                eq_rhs.append(h * h * float(task.start_acceleration[d]) / (N * (N - 1)))
 
     # Final pose where given.
     if task.final is not None:

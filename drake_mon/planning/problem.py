@@ -69,6 +69,13 @@ class VehicleTask:
     final: np.ndarray | None  # (2,) or None (free)
     final_heading: float | None
     intercept: Intercept
+    start_velocity: np.ndarray | None = None
+    """(2,) p'(0) [m/s] or None. Optional boundary condition of a replan (re-anchoring,
+    :mod:`drake_mon.replanning`): with it the start heading is implied (``start_heading``
+    must be its direction) and the plan joins the previous one C¹ at the switch."""
+    start_acceleration: np.ndarray | None = None
+    """(2,) p''(0) [m/s²] or None (needs ``start_velocity``): the join is then C², so the
+    curvature and the turn rate are continuous too."""
 
     def waypoints(self, t_f: float):
         """(time, position, heading or None) of every required pose, in time order."""

@@ -160,24 +160,43 @@ class Tracker(Block):
 
     In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω per vehicle) and
     ``reference`` (p_i, p_i', p_i'' at γ_i: 6 per vehicle). Both laws sit in this one
-    Diagram level.
+    Diagram level. With ``switch_segments`` the plan is not built in: the tracker has an
+    inputs ``plan_scale`` and ``plan`` (:func:`drake_mon.systems.plan_switch.plan_vectors`
+    of a plan of at most that many segments), so that a Replanner can switch it at its
+    events.
     """
 
-    def __init__(self, name: str, plan, gains, limits, vehicles=None):
+    def __init__(self, name: str, plan, gains, limits, vehicles=None,
+                 switch_segments: int | None = None):
         self.vehicles = list(range(plan.n)) if vehicles is None else [int(i) for i in vehicles]
         builder = DiagramBuilder()
-        self.reference = reference_law(name + "/reference", plan, self.vehicles)
-        self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
-        ref_in, ref_out = self.reference.add_to(builder)
-        ctrl_in, ctrl_out = self.control.add_to(builder)
         n = len(self.vehicles)
-        t_mid, h = plan_time_scale(plan)
-        scale = builder.AddSystem(AffineSystem(D=np.eye(n) / h, y0=np.full(n, -t_mid / h)))
-        scale.set_name(name + "/virtual_time")  # u = (γ − t_mid)/h, in C++
-        builder.Connect(scale.get_output_port(), ref_in["virtual_time"])
+        self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
+        if switch_segments is not None:
+            # The plan is an input (``plan``, drake_mon.systems.plan_switch): it can switch.
+            from drake_mon.systems.plan_switch import scale_law, switchable_reference_law
+            self.reference = switchable_reference_law(name + "/reference", n, plan.degree,
+                                                      switch_segments)
+            self.scale = scale_law(name + "/virtual_time", n)
+            ref_in, ref_out = self.reference.add_to(builder)
+            scale_in, scale_out = self.scale.add_to(builder)
+            builder.Connect(scale_out["virtual_time"], ref_in["virtual_time"])
+            gamma_in = scale_in["gamma"]
+            builder.ExportInput(scale_in["plan_scale"], "plan_scale")
+            builder.ExportInput(ref_in["plan"], "plan")
+        else:
+            self.reference = reference_law(name + "/reference", plan, self.vehicles)
+            ref_in, ref_out = self.reference.add_to(builder)
+            t_mid, h = plan_time_scale(plan)
+            scale = builder.AddSystem(AffineSystem(D=np.eye(n) / h,
+                                                   y0=np.full(n, -t_mid / h)))
+            scale.set_name(name + "/virtual_time")  # u = (γ − t_mid)/h, in C++
+            builder.Connect(scale.get_output_port(), ref_in["virtual_time"])
+            gamma_in = scale.get_input_port()
+        ctrl_in, ctrl_out = self.control.add_to(builder)
         builder.Connect(ref_out["reference"], ctrl_in["reference"])
         builder.ExportInput(ctrl_in["pose"], "pose")
-        builder.ExportInput(scale.get_input_port(), "gamma")
+        builder.ExportInput(gamma_in, "gamma")
         builder.ExportInput(ctrl_in["gamma_dot"], "gamma_dot")
         builder.ExportOutput(ctrl_out["command"], "command")
         builder.ExportOutput(ref_out["reference"], "reference")

@@ -1,0 +1,337 @@
+"""Continuous monitoring for as long as it takes: repeated intercepts and online replanning.
+
+The paper plans one intercept per vehicle on [0, t_f] and absorbs the target's speed changes
+by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario with a
+``monitoring`` section (:class:`drake_mon.scenario.MonitoringConfig`) asks for more:
+
+* **Repeated intercepts.** Vehicle i flies over the target at T_i (its first intercept, iΔ
+  by default), then again every ``period`` (nΔ by default: the fleet takes turns), up to the
+  virtual time ``until`` (:func:`schedule`). Intercept times are virtual times of the target
+  (places on its path: the target is at p_t(T) when its nominal clock η_t reads T).
+* **Replanning in the diagram** (:class:`drake_mon.systems.replanner.Replanner`). A replan
+  plans a window [γ_a, γ_a + H] of the fleet's virtual time from what the fleet knows when
+  it is triggered: the plan in force, each vehicle's virtual time and pace, and the target's
+  progress as the leaders measure it (γ̂_t and its rate r̂).
+* **The warp.** The fleet's virtual time γ (the coordination state: continuous, never reset)
+  and the target's virtual time T are tied by the warp of the plan in force,
+
+      T(γ) = T_0 + r (γ − γ_0),
+
+  the identity (γ_0 = T_0 = 0, r = 1) for the first plan. A replan anchored at γ_a sets
+  γ_0 = γ_a, T_0 = γ̂_t at the switch and r = r̂ clamped to [min_rate, max_rate]: the new plan
+  aims each intercept T at γ = γ_0 + (T − T_0)/r, with the target's position p_t(T), and the
+  leaders' pace law (Eq. 23) sees the target through the inverse map,
+  γ̂_t ↦ γ_0 + (γ̂_t − T_0)/r (:func:`warp_law`, in C++). So a target that stops or runs 40 %
+  fast is re-planned for at the rate it is measured at, and time coordination only has to
+  absorb what the measurement got wrong since the last replan.
+* **Re-anchoring** (:func:`window_problem`). Each vehicle's new plan starts on the plan in
+  force at γ_a: position, velocity p' (hence heading and speed) and, with
+  ``match_curvature`` (default), acceleration p'' (hence curvature and turn rate), through
+  the optional start boundary conditions of :mod:`drake_mon.planning.linear`. The reference
+  of every vehicle is therefore C² in its virtual time across the switch (C¹ without
+  ``match_curvature``); in clock time its velocity p'γ̇ is continuous as γ̇ is.
+* **Latency.** The new plan takes effect ``latency`` clock seconds after the trigger
+  (default: a configured worst case, so the same seed gives the same log bit for bit;
+  ``measured_latency: true`` uses the measured solve time instead), rounded up to the
+  check grid; γ_a is the fleet's virtual time predicted for the switch,
+  γ_i + γ̇_i·latency (mean over the vehicles).
+* **A failed replan** (infeasible window, solver failure) is logged with the planner's
+  message and changes nothing: the fleet keeps flying the plan in force (beyond its window
+  it continues straight, as every plan does), and the triggers may try again after
+  ``holdoff``.
+
+The intercepts of a monitoring run are judged (:func:`intercepts`) at the instant the
+vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, logged as
+``target_time``) reaches T_ik: the miss is the distance to the true target then.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+
+import numpy as np
+
+from drake_mon import horizon
+from drake_mon.errors import DrakeMonError
+from drake_mon.path import TargetModel
+from drake_mon.planning.plan import Plan
+from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, _locate,
+                                        check_reachability, planning_limits)
+from drake_mon.systems.block import SymbolicBlock, variables
+
+MIN_INTERCEPT_LEAD = 0.5
+"""A replan whose next intercept would come less than this after the switch [virtual s] is
+not tried (the plan in force flies that intercept)."""
+
+
+# ----- the schedule --------------------------------------------------------------------------
+def schedule(scenario) -> list[list[float]]:
+    """Per vehicle, its scheduled intercept times T_ik ≤ ``monitoring.until`` [s]."""
+    m = scenario.monitoring
+    period = scenario.monitoring_period()
+    out = []
+    for T in scenario.intercept_times():
+        count = int(math.floor((m.until - T) / period + 1e-9)) + 1
+        out.append([float(T + k * period) for k in range(max(count, 1))])
+    return out
+
+
+def intercept_time(scenario, vehicle: int, k: int) -> float:
+    """T_ik [s], also beyond ``until`` (a window plans each vehicle's next intercept)."""
+    return float(scenario.intercept_times()[vehicle] + k * scenario.monitoring_period())
+
+
+def intercept_heading(scenario, model: TargetModel, vehicle: int, k: int) -> float:
+    """θ of intercept k of a vehicle: its first θ_i for k = 0; then the path's heading at the
+    intercept place ("path") or θ_i again ("same")."""
+    first = float(scenario.intercept_headings()[vehicle])
+    if k == 0 or scenario.monitoring.repeat_heading == "same":
+        return first
+    s = model.nominal_abscissa(intercept_time(scenario, vehicle, k))
+    return float(model.path.heading(s))
+
+
+# ----- the warp ------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class Warp:
+    """T(γ) = T_0 + r (γ − γ_0): the target's virtual time at the fleet's virtual time γ."""
+
+    gamma0: float = 0.0
+    T0: float = 0.0
+    rate: float = 1.0
+
+    def target_time(self, gamma):
+        return self.T0 + self.rate * (np.asarray(gamma, float) - self.gamma0)
+
+    def fleet_time(self, T):
+        return self.gamma0 + (np.asarray(T, float) - self.T0) / self.rate
+
+    def vector(self) -> np.ndarray:
+        """The Replanner's ``warp`` output: [γ_0, T_0, 1/r]."""
+        return np.array([self.gamma0, self.T0, 1.0 / self.rate])
+
+    @staticmethod
+    def from_vector(v) -> "Warp":
+        return Warp(float(v[0]), float(v[1]), 1.0 / float(v[2]))
+
+
+def warp_law_block(name: str, n: int, n_l: int) -> SymbolicBlock:
+    """The warp in C++ (a SymbolicBlock). In ``gamma_t_sample`` (3 n_l: the leaders'
+    [γ̂_k, r̂_k, t_k]), ``warp`` ([γ_0, T_0, 1/r]), ``gamma`` (n); out ``gamma_t_sample``
+    (3 n_l: the samples in the fleet's virtual time, [γ_0 + (γ̂_k − T_0)/r, r̂_k/r, t_k], for
+    the pace law) and ``target_time`` (n: τ_i = T_0 + r(γ_i − γ_0))."""
+    sample = variables(name + "/gamma_t_sample", 3 * n_l)
+    warp = variables(name + "/warp", 3)
+    gamma = variables(name + "/gamma", n)
+    g0, T0, inv_r = warp
+    mapped = []
+    for j in range(n_l):
+        g, r, t_k = sample[3 * j:3 * j + 3]
+        mapped += [g0 + (g - T0) * inv_r, r * inv_r, t_k + 0.0 * g]
+    tau = [T0 + (g - g0) / inv_r for g in gamma]
+    return SymbolicBlock(name, inputs={"gamma_t_sample": sample, "warp": warp,
+                                       "gamma": gamma},
+                         outputs={"gamma_t_sample": mapped, "target_time": tau})
+
+
+# ----- one replan ----------------------------------------------------------------------------
+@dataclasses.dataclass
+class Anchor:
+    """Where a window starts: the fleet's virtual time γ_a and each vehicle's reference
+    p, p', p'' there on the plan in force (n, 2 each)."""
+
+    gamma: float
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
+    """The references of ``plan`` at γ_a (continued straight beyond its window)."""
+    g = np.array([gamma_a])
+    p, v, a = [], [], []
+    for i in range(plan.n):
+        (x, y), (dx, dy), (ddx, ddy) = plan.virtual_target(i, g)
+        p.append([x[0], y[0]])
+        v.append([dx[0], dy[0]])
+        a.append([ddx[0], ddy[0]])
+    return Anchor(float(gamma_a), np.array(p), np.array(v), np.array(a))
+
+
+def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
+                   match_curvature: bool = True):
+    """Problem 1 on the window that starts at the anchor, in the window's own time
+    t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
+
+    Vehicle i's intercept is its k-th (``next_index[i]``) at T_ik, planned at
+    γ = warp.fleet_time(T_ik) over the target's nominal position p_t(T_ik) with heading
+    :func:`intercept_heading`. H = the latest of them + ``tail`` (Δ/2 by default). Returns
+    (problem, intercepts), intercepts a list of dicts (vehicle, index, time T, gamma).
+    Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
+    the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
+    """
+    m, p = scenario.monitoring, scenario.planner
+    model = TargetModel(scenario.target)
+    tail = 0.5 * scenario.delta if m.tail is None else float(m.tail)
+    S = p.segments if m.segments is None else int(m.segments)
+    rows = []
+    for i in range(scenario.n):
+        k = int(next_index[i])
+        T = intercept_time(scenario, i, k)
+        G = float(warp.fleet_time(T))
+        while G < anchor.gamma:  # the new warp puts it in the past: it is not planned again
+            k += 1
+            T = intercept_time(scenario, i, k)
+            G = float(warp.fleet_time(T))
+        if G - anchor.gamma < MIN_INTERCEPT_LEAD:
+            raise DrakeMonError("monitoring", f"{scenario.names[i]}'s intercept {k + 1} at "
+                                f"T = {T:g} s would come {G - anchor.gamma:.2f} s after the "
+                                f"switch (< {MIN_INTERCEPT_LEAD} s): left to the plan in force")
+        rows.append({"vehicle": scenario.names[i], "index": k, "time": T, "gamma": G})
+    H = max(r["gamma"] for r in rows) - anchor.gamma + tail
+    if m.segments is None:  # segments as long as the first plan's
+        S = min(m.max_segments, max(1, int(math.ceil(H / (scenario.t_f / p.segments) - 1e-9))))
+    breaks = np.linspace(0.0, H, S + 1)
+    tasks = []
+    for i, r in enumerate(rows):
+        t = r["gamma"] - anchor.gamma
+        kseg, tau, on_break = _locate(t, breaks)
+        ic = Intercept(time=t, heading=intercept_heading(scenario, model, i, r["index"]),
+                       target=np.asarray(model.nominal_position(r["time"]), float).reshape(2),
+                       segment=kseg, tau=tau, on_break=on_break)
+        v = anchor.velocity[i]
+        tasks.append(VehicleTask(
+            name=scenario.names[i], start=anchor.position[i].copy(),
+            start_heading=float(math.atan2(v[1], v[0])), final=None, final_heading=None,
+            intercept=ic, start_velocity=v.copy(),
+            start_acceleration=anchor.acceleration[i].copy() if match_curvature else None))
+    problem = PlanningProblem(
+        n=scenario.n, degree=p.degree, segments=S, elevation=p.elevation, t_f=float(H),
+        breaks=breaks, limits=planning_limits(scenario), d_safe=float(scenario.d_safe),
+        epsilon=float(p.epsilon), tasks=tuple(tasks),
+        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
+        separation_margin=float(p.separation_margin))
+    check_reachability(problem)
+    return problem, rows
+
+
+def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
+    """The window's plan (solved in t' = γ − γ_a) on the fleet's virtual time γ."""
+    return dataclasses.replace(
+        plan, segment_breaks=plan.segment_breaks + gamma_a, t_f=float(plan.t_f + gamma_a),
+        intercept_times=plan.intercept_times + gamma_a,
+        target_at_intercepts=np.asarray(targets, float))
+
+
+def solve_window(scenario, anchor: Anchor, warp: Warp, next_index):
+    """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
+    DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned."""
+    from drake_mon.planning.planner import solve_problem
+
+    wall, cpu = _time.perf_counter(), _time.process_time()
+    problem, rows = window_problem(scenario, anchor, warp, next_index,
+                                   match_curvature=scenario.monitoring.match_curvature)
+    solved = solve_problem(problem, scenario)
+    plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
+    return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
+
+
+# ----- after the run -------------------------------------------------------------------------
+def intercepts(log, scenario) -> list[dict]:
+    """One record per scheduled intercept of a monitoring run, vehicle by vehicle, in time
+    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based)
+    and ``heading``. Intercept k of vehicle i is judged at the first clock time at which its
+    target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
+    it never does within the log."""
+    from drake_mon.metrics import _closest_approach, _crossing, _wrap
+
+    model = TargetModel(scenario.target)
+    t = log.t
+    half = horizon.margin(scenario)
+    eps = float(scenario.planner.epsilon)
+    out = []
+    for i, times in enumerate(schedule(scenario)):
+        for k, T in enumerate(times):
+            theta = intercept_heading(scenario, model, i, k)
+            rec = {"vehicle": scenario.names[i], "index": k, "scheduled_time": T,
+                   "heading": theta, "outcome": "not reached", "time": None,
+                   "miss_distance": None, "heading_error": None, "closest_approach": None,
+                   "epsilon": eps, "gamma_end": float(log.target_time[-1, i])}
+            hit = _crossing(t, log.target_time[:, i], T)
+            if hit is not None:
+                centre, j, u = hit
+                kk = min(j + 1, len(t) - 1)
+                p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[kk, i, :2]
+                q = (1 - u) * log.target_position[j] + u * log.target_position[kk]
+                psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[kk, i, 2]
+                                                         - log.uav_state[j, i, 2])
+                miss = float(np.linalg.norm(p - q))
+                rec.update(time=centre, miss_distance=miss,
+                           heading_error=float(_wrap(psi - theta)),
+                           outcome="intercepted" if miss <= eps else "missed")
+                window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
+                if len(window) >= 2:
+                    rel = log.uav_state[window, i, :2] - log.target_position[window]
+                    tc, dc = _closest_approach(t[window], rel)
+                    rec["closest_approach"] = {"time": tc, "distance": dc}
+            out.append(rec)
+    return out
+
+
+def tracking_error(log) -> np.ndarray:
+    """‖p_i(γ_i(t)) − p̂_i(t)‖ (K, n) [m] from the logged reference (the plan in force)."""
+    ref = log.reference.reshape(len(log.t), log.n, 6)[:, :, :2]
+    return np.linalg.norm(ref - log.uav_state[:, :, :2], axis=2)
+
+
+def summary(records) -> dict:
+    """The replans of a run in numbers (for mission.json and the benchmark)."""
+    solved = [r for r in records if r["outcome"] == "switched"]
+    seconds = [r["solve_seconds"] for r in records if r.get("solve_seconds") is not None]
+    triggers = {}
+    for r in records:
+        triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
+    return {"replans": len(records), "switched": len(solved),
+            "failed": sum(r["outcome"] == "failed" for r in records),
+            "triggers": triggers,
+            "solve_seconds_median": float(np.median(seconds)) if seconds else None,
+            "solve_seconds_max": float(np.max(seconds)) if seconds else None}
+
+
+def fly(simulator, scenario, target_time_port, t_final=None) -> horizon.Ending:
+    """Advances an initialized monitoring mission to the end of its run: ``t_final`` when
+    given; otherwise at least t_f, then on until every vehicle's target virtual time has
+    passed its last scheduled intercept by Δ/4 (a Simulator monitor on ``target_time``), at
+    most until :meth:`Scenario.monitoring_duration`."""
+    from pydrake.systems.analysis import SimulatorStatus
+    from pydrake.systems.framework import EventStatus
+
+    if t_final is not None:
+        simulator.AdvanceTo(float(t_final))
+        return horizon.Ending(float(t_final), "t_final")
+    goal = np.array([times[-1] for times in schedule(scenario)]) + horizon.margin(scenario)
+    system = target_time_port.get_system()
+    context = simulator.get_context()
+    simulator.AdvanceTo(float(scenario.t_f))
+    port_context = system.GetMyContextFromRoot(context)
+
+    def passed() -> bool:
+        return bool((target_time_port.Eval(port_context) >= goal).all())
+
+    def monitor(root_context):
+        if passed():
+            return EventStatus.ReachedTermination(system, "every intercept passed by Δ/4")
+        return EventStatus.Succeeded()
+
+    if passed():
+        return horizon.Ending(float(scenario.t_f), "t_f")
+    simulator.set_monitor(monitor)
+    try:
+        status = simulator.AdvanceTo(scenario.monitoring_duration())
+    finally:
+        simulator.clear_monitor()
+    done = status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
+    return horizon.Ending(float(context.get_time()),
+                          "schedule passed" if done else "max_duration")

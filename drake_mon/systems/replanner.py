@@ -1,0 +1,232 @@
+"""The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.replanning`).
+
+A LeafSystem whose only Python runs at its periodic check (``monitoring.check_period``,
+0.1 s by default: an unrestricted update event) and, when a trigger holds, the planner. What
+the rest of the diagram reads from it are state output ports, copied by Drake in C++:
+
+* ``plan_scale``, ``plan`` — the plan in force, in the layout of
+  :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs);
+* ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.replanning.Warp`: the
+  target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ).
+
+Inputs: ``gamma``, ``gamma_dot`` (n: the coordination state), ``gamma_t_sample`` (3 n_l: the
+leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) and ``saturated``
+(n_l: PacePI's flags). At each check t:
+
+1. a pending plan whose switch time has come becomes the plan in force (the trackers, the
+   pace law's warp and the window end switch together);
+2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached T_ik);
+3. the triggers (``monitoring.triggers``):
+   * ``window``: the window in force runs out — a vehicle has passed the intercept it was
+     planned for (so each vehicle always flies towards its next one), or the mean γ is
+     within ``lead`` of the window's end;
+   * ``saturation``: every leader's γ̇_d at its bound (17) at every check of the last
+     ``saturation_time`` s (at least ``holdoff`` after the last switch);
+   * ``gamma_error``: a leader's |γ̂_t − γ_i| as its pace law sees it (through the warp)
+     > ``gamma_error`` (at least ``holdoff`` after the last switch);
+   a trigger that holds while a vehicle's next intercept is less than ``min_lead`` ahead
+   waits until that intercept is passed (a switch there would move it);
+4. on a trigger: the switch time t_s = t + latency (rounded up to the check grid, at least
+   the next check), the
+   anchor γ_a = mean_i(γ_i + γ̇_i (t_s − t)), T_0 = mean over the leaders of
+   γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
+   (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
+   is logged and the plan in force stays.
+
+Every replan is one record in :attr:`records` (trigger time, trigger, solve seconds, window,
+outcome, message); the plans flown are in :attr:`plans`. Both are plain Python lists beside
+the context (Drake never rolls an unrestricted update back); a Replanner serves one run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_mon.errors import DrakeMonError
+from drake_mon.replanning import Warp, anchor_on, intercept_time, solve_window
+from drake_mon.systems.plan_switch import plan_vector_size, plan_vectors
+
+# Slots of the bookkeeping state.
+SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX = \
+    range(7)
+
+
+class Replanner(LeafSystem):
+    """Replans the fleet online; see the module docstring.
+
+    Args:
+      scenario: a Scenario with a ``monitoring`` section.
+      plan: the first plan (Problem 1 on [0, t_f]).
+      segments: room of the ``plan`` layout (≥ every plan's segments).
+    """
+
+    def __init__(self, scenario, plan, segments: int):
+        LeafSystem.__init__(self)
+        self.scenario, self.config = scenario, scenario.monitoring
+        self.n, self.leaders = scenario.n, list(scenario.leaders)
+        self.segments = int(segments)
+        self.period = float(self.config.check_period)
+        self.plans = [(plan, Warp(), 0.0)]
+        """(plan, warp, switch time) of every plan flown, the first at t = 0."""
+        self._planned = [plan]  # every plan made, by index (the state holds the index)
+        self.records: list[dict] = []
+        n, n_l = self.n, len(self.leaders)
+        size = plan_vector_size(n, plan.degree, self.segments)
+        self._gamma = self.DeclareVectorInputPort("gamma", n)
+        self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
+        self._sample = self.DeclareVectorInputPort("gamma_t_sample", 3 * n_l)
+        self._saturated = self.DeclareVectorInputPort("saturated", n_l)
+        scale, vec = plan_vectors(plan, self.segments)
+        self._scale_state = self.DeclareDiscreteState(BasicVector(scale))
+        self._plan_state = self.DeclareDiscreteState(BasicVector(vec))
+        self._warp_state = self.DeclareDiscreteState(BasicVector(Warp().vector()))
+        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0])
+        self._book = self.DeclareDiscreteState(BasicVector(book))
+        self._done = self.DeclareDiscreteState(n)
+        self._planned_index = self.DeclareDiscreteState(n)  # intercept k each plan aims at
+        self._pending = self.DeclareDiscreteState(2 + size + 3 + 1 + n)
+        self.DeclareStateOutputPort("plan_scale", self._scale_state)
+        self.DeclareStateOutputPort("plan", self._plan_state)
+        self.DeclareStateOutputPort("warp", self._warp_state)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._check)
+        self._size = size
+
+    # ----- the check ------------------------------------------------------------------------
+    def _check(self, context, state):
+        t = context.get_time()
+        xd = state.get_mutable_discrete_state()
+        book = np.array(xd.get_vector(self._book).value())
+        done = np.array(xd.get_vector(self._done).value())
+        warp = Warp.from_vector(xd.get_vector(self._warp_state).value())
+
+        if book[PENDING_TIME] >= 0 and t >= book[PENDING_TIME] - 1e-9:  # 1. switch
+            pend = np.array(xd.get_vector(self._pending).value())
+            xd.get_mutable_vector(self._scale_state).SetFromVector(pend[:2])
+            xd.get_mutable_vector(self._plan_state).SetFromVector(pend[2:2 + self._size])
+            w = pend[2 + self._size:5 + self._size]
+            xd.get_mutable_vector(self._warp_state).SetFromVector(w)
+            warp = Warp.from_vector(w)
+            book[WINDOW_END] = pend[5 + self._size]
+            xd.get_mutable_vector(self._planned_index).SetFromVector(pend[6 + self._size:])
+            book[PLAN_INDEX] = book[PENDING_INDEX]
+            book[PENDING_TIME] = -1.0
+            book[LAST_SWITCH] = t
+            book[SAT_SINCE] = -1.0
+            self.plans.append((self._planned[int(book[PLAN_INDEX])], warp, t))
+            self.records[-1]["outcome"] = "switched"
+
+        gamma = np.array(self._gamma.Eval(context))
+        tau = warp.target_time(gamma)  # 2. intercepts passed
+        for i in range(self.n):
+            while tau[i] >= intercept_time(self.scenario, i, int(done[i])):
+                done[i] += 1
+        xd.get_mutable_vector(self._done).SetFromVector(done)
+
+        trigger = None
+        if book[PENDING_TIME] < 0:  # 3. triggers
+            planned = np.array(xd.get_vector(self._planned_index).value())
+            trigger = self._trigger(context, t, gamma, warp, book, done > planned)
+        if trigger is not None:
+            latency = self.config.latency
+            imminent = self._imminent(context, t, gamma, warp, done, latency)
+            if imminent is None:
+                self._replan(context, xd, t, trigger, gamma, done, book)
+        xd.get_mutable_vector(self._book).SetFromVector(book)
+
+    def _trigger(self, context, t, gamma, warp, book, passed):
+        """The name of the trigger that holds at this check, or None. ``passed``: which
+        vehicles have passed the intercept the plan in force was made for."""
+        c = self.config
+        triggers = c.triggers
+        retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
+        if "window" in triggers and retry and (np.any(passed)
+                                               or gamma.mean() >= book[WINDOW_END] - c.lead):
+            return "window"
+        if "coordination" not in triggers:
+            return None
+        saturated = np.array(self._saturated.Eval(context))
+        if np.all(saturated != 0):
+            if book[SAT_SINCE] < 0:
+                book[SAT_SINCE] = t
+        else:
+            book[SAT_SINCE] = -1.0
+        settled = t - book[LAST_SWITCH] >= c.holdoff - 1e-9 and retry
+        if not settled:
+            return None
+        if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
+            return "saturation"
+        if self.pace_error(context, t, gamma, warp) > c.gamma_error:
+            return "gamma_error"
+        return None
+
+    def pace_error(self, context, t, gamma, warp) -> float:
+        """max over the leaders of |γ̂_t − γ_i| as the pace law sees it at t [s]."""
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        seen = warp.fleet_time(s[:, 0] + s[:, 1] * (t - s[:, 2]))
+        return float(np.max(np.abs(seen - gamma[self.leaders])))
+
+    def _switch_time(self, t, latency):
+        """t + latency rounded up to the check grid (at least the next check)."""
+        steps = max(1, math.ceil(latency / self.period - 1e-9))
+        return t + steps * self.period
+
+    def _imminent(self, context, t, gamma, warp, done, latency):
+        """The vehicle whose next intercept (under the warp in force) is less than
+        ``min_lead`` after the switch, or None."""
+        t_s = self._switch_time(t, latency)
+        gamma_dot = np.array(self._gamma_dot.Eval(context))
+        for i in range(self.n):
+            G = warp.fleet_time(intercept_time(self.scenario, i, int(done[i])))
+            if G - (gamma[i] + gamma_dot[i] * (t_s - t)) < self.config.min_lead:
+                return i
+        return None
+
+    def _replan(self, context, xd, t, trigger, gamma, done, book):
+        c = self.config
+        gamma_dot = np.array(self._gamma_dot.Eval(context))
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        plan_in_force = self._planned[int(book[PLAN_INDEX])]
+
+        def window_at(t_s):
+            gamma_a = float(np.mean(gamma + gamma_dot * (t_s - t)))
+            T0 = float(np.mean(s[:, 0] + s[:, 1] * (t_s - s[:, 2])))
+            rate = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
+            return anchor_on(plan_in_force, gamma_a), Warp(gamma_a, T0, rate)
+
+        t_s = self._switch_time(t, c.latency)
+        anchor, warp = window_at(t_s)
+        record = {"time": float(t), "trigger": trigger, "plan": len(self._planned),
+                  "switch_time": None, "latency": None, "solve_seconds": None,
+                  "solve_cpu_seconds": None, "window": None, "target_window": None,
+                  "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": ""}
+        self.records.append(record)
+        try:
+            plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+        except DrakeMonError as e:
+            record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
+            book[LAST_FAILURE] = t
+            return
+        if c.measured_latency:
+            # The switch comes when the solve is done (rounded up to the check grid); the
+            # window is anchored for that instant and solved again (the switch keeps the
+            # first solve's time: the second, of the same problem, is not slower).
+            t_s = self._switch_time(t, wall)
+            anchor, warp = window_at(t_s)
+            plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
+        scale, vec = plan_vectors(plan, self.segments)
+        xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
+            [scale, vec, warp.vector(), [float(plan.segment_breaks[-1])],
+             [float(r["index"]) for r in rows]]))
+        book[PENDING_TIME] = t_s
+        book[PENDING_INDEX] = len(self._planned)
+        self._planned.append(plan)
+        record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
+                      solve_cpu_seconds=cpu, outcome="planned",
+                      window=[float(plan.segment_breaks[0]), float(plan.segment_breaks[-1])],
+                      target_window=[float(warp.target_time(plan.segment_breaks[0])),
+                                     float(warp.target_time(plan.segment_breaks[-1]))],
+                      intercepts=rows, segments=int(plan.segments),
+                      timings={k: float(v) for k, v in plan.report.timings.items()})
