@@ -5,7 +5,7 @@
 # - it stops for 40 s (t ≈ 205–245 s clock): the fleet cannot fly slower than
 #   1 − γ̇_d,max = 0.75, so without replanning its virtual time runs ~30 s ahead of the
 #   target's and every later intercept falls ~30 m ahead of it;
-# - later it runs 40 % fast for ~100 s (t ≈ 390–495 s): beyond Remark 4 (γ̇_d ≤ 1.25), the
+# - later it runs 40 % fast for 75 s (t ≈ 390–470 s): beyond Remark 4 (γ̇_d ≤ 1.25), the
 #   fleet falls behind at 0.15 s per second.
 #
 # With replanning (monitoring.replan: true) the Replanner re-anchors the plans on the plan in
@@ -61,7 +61,7 @@ target:
     - {time: 203.0, speed: 0.000001, ramp: 4.0}   # stops ...
     - {time: 243.0, speed: 1.0, ramp: 4.0}        # ... for 40 s
     - {time: 390.0, speed: 1.4, ramp: 5.0}        # runs 40 % fast ...
-    - {time: 490.0, speed: 1.0, ramp: 5.0}        # ... for ~100 s
+    - {time: 465.0, speed: 1.0, ramp: 5.0}        # ... for 75 s
   sensor_noise: 0.05
   sensor_rate: 10.0
   sensor_smoothing: 0.95
@@ -96,7 +96,7 @@ monitoring:
   triggers: [window, coordination]
   lead: 20.0           # replan 20 s before the window runs out
   saturation_time: 4.0 # ... or when γ̇_d has sat at its bound for 4 s
-  gamma_error: 3.0     # ... or when a leader is 3 s off the target
+  gamma_error: 0.75    # ... or when a leader is 0.75 s off the target
   holdoff: 4.0
   latency: 0.5         # the new plan takes effect 0.5 s after its trigger (deterministic)
 log_rate: 20.0

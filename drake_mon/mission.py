@@ -112,11 +112,9 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
-    room = None
-    if replans:  # the trackers read the plan from the Replanner (drake_mon.replanning)
-        room = max(plan.segments, monitoring.segments or monitoring.max_segments)
+    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
     tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
-                      vehicles=range(n), switch_segments=room).add_to(builder)
+                      vehicles=range(n), switchable=replans).add_to(builder)
     uav = Uav("uav", n).add_to(builder)
     if coordination:
         timing = TimeCoordination("coordination", n, leaders, c.a, c.b, c.k).add_to(builder)
@@ -147,7 +145,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
         builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
         if replans:
-            replanner, target_time = _add_replanner(builder, scenario, plan, room, timing,
+            replanner, target_time = _add_replanner(builder, scenario, plan, timing,
                                                     sensors, pace, tracker)
         else:
             builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
@@ -188,13 +186,13 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     return diagram, handles
 
 
-def _add_replanner(builder, scenario, plan, room, timing, sensors, pace, tracker):
+def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
     """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
     from drake_mon.replanning import warp_law_block
     from drake_mon.systems.replanner import Replanner
 
-    replanner = builder.AddSystem(Replanner(scenario, plan, room))
+    replanner = builder.AddSystem(Replanner(scenario, plan))
     replanner.set_name("replanner")
     warp = warp_law_block("warp", scenario.n, len(scenario.leaders)).add_to(builder)
     builder.Connect(replanner.GetOutputPort("plan_scale"), tracker.GetInputPort("plan_scale"))

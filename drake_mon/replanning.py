@@ -47,8 +47,10 @@ vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, log
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
+import os
 import time as _time
 
 import numpy as np
@@ -233,9 +235,32 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index):
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature)
-    solved = solve_problem(problem, scenario)
+    with one_blas_thread():
+        solved = solve_problem(problem, scenario)
     plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """OpenBLAS on one thread while a replan solves (the planner's matrices are small: on the
+    shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower), the
+    process's setting restored afterwards."""
+    from drake_mon.campaign.threads import THREAD_VARIABLES, pin_threads, thread_info
+
+    env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
+    before = thread_info().get("openblas")
+    pin_threads(1)
+    try:
+        yield
+    finally:
+        if before is not None and before != 1:
+            pin_threads(before)
+        for v, value in env.items():
+            if value is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = value
 
 
 # ----- after the run -------------------------------------------------------------------------

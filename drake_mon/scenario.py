@@ -502,7 +502,7 @@ class MonitoringConfig:
     first plan's (t_f/planner.segments), at most ``max_segments``."""
 
     max_segments: int = 12
-    """Most Bézier segments of a window (the trackers' plan input has room for this many)."""
+    """Most Bézier segments of a window (bounds the planner's work)."""
 
     match_curvature: bool = True
     """Join the new plan C² (p'' continuous: curvature and turn rate too), not only C¹."""

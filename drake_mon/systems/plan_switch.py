@@ -2,24 +2,34 @@
 
 The Tracker of a single plan (:mod:`drake_mon.systems.tracker`) writes the plan's coefficients
 into its symbolic expressions as constants, so the plan is fixed when the diagram is built.
-For online replanning (:mod:`drake_mon.replanning`) the same law takes the plan as an input
-vector instead, ``plan`` (:func:`plan_vector`), which the Replanner holds in its discrete state
-and hands over through a state output port: Drake copies it in C++, so switching plans costs
-nothing between replans, and a new plan takes effect at the Replanner's event.
+For online replanning (:mod:`drake_mon.replanning`) the same law takes the plan as input
+vectors instead, which the Replanner holds in its discrete state and hands over through state
+output ports: Drake copies them in C++, so a plan switch costs nothing between the
+Replanner's events and takes effect at one.
 
-The inputs, for n vehicles, degree N and room for S_L segments (R = S_L + 2 regions: before
-the plan | segment 0 … S_L−1 | after the plan): ``plan_scale`` = [t_mid, 1/h] and
+A plan of S segments has R = S + 2 regions (before the plan | segment 0 … S−1 | after the
+plan, where it continues straight at its end velocity, as :meth:`Plan.virtual_target` does).
+The law holds a window of ``WINDOW`` = 3 consecutive regions r₀ … r₀+2 — the one the fleet's
+virtual time is in and its neighbours — and the Replanner slides the window at its periodic
+check when the fleet moves on (segments last tens of seconds, the check comes every 0.1 s):
+a SymbolicVectorSystem costs ~0.17 µs per input variable and evaluation to fill its
+environment, so the whole plan as input (R = 8: 393 variables for 3 vehicles) cost ~100 µs
+per evaluation, the window (147 variables) ~35 µs (benchmarks/RESULTS.md, "Replanning").
 
-    ``plan`` = [1/h, bounds (R − 1), then per vehicle R × 2 × (N + 1) power coefficients]
+Inputs, for n vehicles and degree N: ``plan_scale`` = [t_mid, 1/h] (u = (γ − t_mid)/h, the
+scaled virtual time, formed by :func:`scale_law`) and
 
-with u = (γ − t_mid)/h the scaled virtual time, ``bounds`` the start of regions 1 … R−1 in u
-(a plan of S < S_L segments pads them with 1e30: never reached), and region r of vehicle i
-holding x(u) = Σ_j a_j u^j, then y(u). The derivatives in virtual time are
-p' = (1/h) Σ_j j a_j u^(j−1), p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2). Outside the plan the curve
-continues straight at the end velocity, as :meth:`Plan.virtual_target` does.
+    ``plan`` = [1/h, b₀, b₁, then per vehicle WINDOW × 2 × (N + 1) power coefficients]
+
+with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions (1e30 when the window
+reaches past the plan's last region) and region w of vehicle i holding x(u) = Σ_j a_j u^j,
+then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
+p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 from pydrake.symbolic import if_then_else, pow as sym_pow
@@ -32,21 +42,51 @@ PAD = 1e30
 """Region bound of unused segments (never reached by u)."""
 
 
-def plan_vector_size(n: int, degree: int, segments: int) -> int:
-    """Length of the ``plan`` input for n vehicles, degree N, room for ``segments``."""
-    R = segments + 2
-    return 1 + (R - 1) + n * R * 2 * (degree + 1)
+WINDOW = 3
+"""Regions of a plan the reference law holds at a time."""
 
 
-def plan_vectors(plan, segments: int | None = None):
-    """(``plan_scale``, ``plan``): the two inputs of :func:`switchable_reference_law` for
-    ``plan`` (a Plan on any [γ_0, γ_0 + H]), with room for ``segments`` ≥ plan.segments
-    (default: the plan's)."""
+def plan_vector_size(n: int, degree: int) -> int:
+    """Length of the ``plan`` input for n vehicles of degree N."""
+    return 1 + (WINDOW - 1) + n * WINDOW * 2 * (degree + 1)
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanRegions:
+    """A plan in the law's terms: ``scale`` [t_mid, 1/h], ``bounds`` (R − 1: the start of
+    regions 1 … R−1 in u) and ``coefficients`` (n, R, 2, N + 1) in u."""
+
+    scale: np.ndarray
+    bounds: np.ndarray
+    coefficients: np.ndarray
+
+    @property
+    def regions(self) -> int:
+        return self.coefficients.shape[1]
+
+    def region_of(self, gamma: float) -> int:
+        """The region of virtual time γ."""
+        u = (float(gamma) - self.scale[0]) * self.scale[1]
+        return int(np.searchsorted(self.bounds, u, side="right"))
+
+    def window_start(self, gamma: float) -> int:
+        """r₀ of the window around γ's region."""
+        return int(np.clip(self.region_of(gamma) - 1, 0, self.regions - WINDOW))
+
+    def window(self, r0: int) -> np.ndarray:
+        """The ``plan`` input holding regions r₀ … r₀ + 2."""
+        b = np.full(WINDOW - 1, PAD)
+        inner = self.bounds[r0:r0 + WINDOW - 1]
+        b[:len(inner)] = inner
+        return np.concatenate([[self.scale[1]], b,
+                               self.coefficients[:, r0:r0 + WINDOW].reshape(-1)])
+
+
+def plan_regions(plan) -> PlanRegions:
+    """The regions of ``plan`` (a Plan on any [γ_0, γ_0 + H]), at least WINDOW of them (a
+    one-segment plan repeats its end region)."""
     N, S, n = plan.degree, plan.segments, plan.n
-    S_L = S if segments is None else int(segments)
-    if S_L < S:
-        raise ValueError(f"the layout holds {S_L} segments, the plan has {S}")
-    R = S_L + 2
+    R = max(S + 2, WINDOW)
     breaks = np.asarray(plan.segment_breaks, float)
     t_mid = 0.5 * (breaks[0] + breaks[-1])
     h = (breaks[-1] - breaks[0]) / S
@@ -70,8 +110,7 @@ def plan_vectors(plan, segments: int | None = None):
         for r in rows:
             coeffs[:, r, :, 0] = p + v * (t_mid - t_edge)
             coeffs[:, r, :, 1] = v * h
-    return (np.array([t_mid, 1.0 / h]),
-            np.concatenate([[1.0 / h], bounds, coeffs.reshape(-1)]))
+    return PlanRegions(np.array([t_mid, 1.0 / h]), bounds, coeffs)
 
 
 def scale_law(name: str, n: int) -> SymbolicLaw:
@@ -83,18 +122,18 @@ def scale_law(name: str, n: int) -> SymbolicLaw:
                        outputs={"virtual_time": [(g - scale[0]) * scale[1] for g in gamma]})
 
 
-def switchable_reference_law(name: str, n: int, degree: int, segments: int) -> SymbolicLaw:
+def switchable_reference_law(name: str, n: int, degree: int) -> SymbolicLaw:
     """p_i, p_i', p_i'' of every vehicle at u_i from the ``plan`` input (layout above).
 
     In ``virtual_time`` (n: u_i from :func:`scale_law`), ``plan``
     (:func:`plan_vector_size`); out ``reference`` (6n: [x, y, x', y', x'', y''] per
     vehicle, as the Tracker's fixed-plan law). Each polynomial by Horner's rule in u (the
-    coefficients are variables here, so the power form of the fixed-plan law would cost
-    a product per term and variable).
+    coefficients are variables here, so the power form of the fixed-plan law would cost a
+    product per term).
     """
-    N, R = int(degree), int(segments) + 2
+    N, R = int(degree), WINDOW
     u = variables(name + "/u", n)
-    plan = variables(name + "/plan", plan_vector_size(n, N, segments))
+    plan = variables(name + "/plan", plan_vector_size(n, N))
     inv_h = plan[0]
     bounds = plan[1:R]
     coeffs = plan[R:].reshape(n, R, 2, N + 1)

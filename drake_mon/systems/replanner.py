@@ -5,7 +5,8 @@ A LeafSystem whose only Python runs at its periodic check (``monitoring.check_pe
 the rest of the diagram reads from it are state output ports, copied by Drake in C++:
 
 * ``plan_scale``, ``plan`` — the plan in force, in the layout of
-  :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs);
+  :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs: the window of three regions
+  of the plan around the fleet's mean γ, slid at the check when the fleet moves on);
 * ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.replanning.Warp`: the
   target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ).
 
@@ -47,11 +48,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.errors import DrakeMonError
 from drake_mon.replanning import Warp, anchor_on, intercept_time, solve_window
-from drake_mon.systems.plan_switch import plan_vector_size, plan_vectors
+from drake_mon.systems.plan_switch import plan_regions
 
 # Slots of the bookkeeping state.
-SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX = \
-    range(7)
+(SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
+ REGION) = range(8)
 
 
 class Replanner(LeafSystem):
@@ -60,39 +61,37 @@ class Replanner(LeafSystem):
     Args:
       scenario: a Scenario with a ``monitoring`` section.
       plan: the first plan (Problem 1 on [0, t_f]).
-      segments: room of the ``plan`` layout (≥ every plan's segments).
     """
 
-    def __init__(self, scenario, plan, segments: int):
+    def __init__(self, scenario, plan):
         LeafSystem.__init__(self)
         self.scenario, self.config = scenario, scenario.monitoring
         self.n, self.leaders = scenario.n, list(scenario.leaders)
-        self.segments = int(segments)
         self.period = float(self.config.check_period)
         self.plans = [(plan, Warp(), 0.0)]
         """(plan, warp, switch time) of every plan flown, the first at t = 0."""
         self._planned = [plan]  # every plan made, by index (the state holds the index)
+        self._regions = [plan_regions(plan)]
         self.records: list[dict] = []
         n, n_l = self.n, len(self.leaders)
-        size = plan_vector_size(n, plan.degree, self.segments)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
         self._sample = self.DeclareVectorInputPort("gamma_t_sample", 3 * n_l)
         self._saturated = self.DeclareVectorInputPort("saturated", n_l)
-        scale, vec = plan_vectors(plan, self.segments)
-        self._scale_state = self.DeclareDiscreteState(BasicVector(scale))
-        self._plan_state = self.DeclareDiscreteState(BasicVector(vec))
+        first = self._regions[0]
+        r0 = first.window_start(0.0)
+        self._scale_state = self.DeclareDiscreteState(BasicVector(first.scale))
+        self._plan_state = self.DeclareDiscreteState(BasicVector(first.window(r0)))
         self._warp_state = self.DeclareDiscreteState(BasicVector(Warp().vector()))
-        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0])
+        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0)])
         self._book = self.DeclareDiscreteState(BasicVector(book))
         self._done = self.DeclareDiscreteState(n)
         self._planned_index = self.DeclareDiscreteState(n)  # intercept k each plan aims at
-        self._pending = self.DeclareDiscreteState(2 + size + 3 + 1 + n)
+        self._pending = self.DeclareDiscreteState(3 + 1 + n)  # warp, window end, indices
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
         self.DeclareStateOutputPort("warp", self._warp_state)
         self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._check)
-        self._size = size
 
     # ----- the check ------------------------------------------------------------------------
     def _check(self, context, state):
@@ -104,21 +103,26 @@ class Replanner(LeafSystem):
 
         if book[PENDING_TIME] >= 0 and t >= book[PENDING_TIME] - 1e-9:  # 1. switch
             pend = np.array(xd.get_vector(self._pending).value())
-            xd.get_mutable_vector(self._scale_state).SetFromVector(pend[:2])
-            xd.get_mutable_vector(self._plan_state).SetFromVector(pend[2:2 + self._size])
-            w = pend[2 + self._size:5 + self._size]
-            xd.get_mutable_vector(self._warp_state).SetFromVector(w)
-            warp = Warp.from_vector(w)
-            book[WINDOW_END] = pend[5 + self._size]
-            xd.get_mutable_vector(self._planned_index).SetFromVector(pend[6 + self._size:])
+            warp = Warp.from_vector(pend[:3])
+            xd.get_mutable_vector(self._warp_state).SetFromVector(pend[:3])
+            book[WINDOW_END] = pend[3]
+            xd.get_mutable_vector(self._planned_index).SetFromVector(pend[4:])
             book[PLAN_INDEX] = book[PENDING_INDEX]
             book[PENDING_TIME] = -1.0
             book[LAST_SWITCH] = t
             book[SAT_SINCE] = -1.0
+            book[REGION] = -1.0  # the window of the new plan is set below
+            regions = self._regions[int(book[PLAN_INDEX])]
+            xd.get_mutable_vector(self._scale_state).SetFromVector(regions.scale)
             self.plans.append((self._planned[int(book[PLAN_INDEX])], warp, t))
             self.records[-1]["outcome"] = "switched"
 
         gamma = np.array(self._gamma.Eval(context))
+        regions = self._regions[int(book[PLAN_INDEX])]  # the trackers' window of the plan
+        r0 = regions.window_start(float(np.mean(gamma)))
+        if r0 != book[REGION]:
+            xd.get_mutable_vector(self._plan_state).SetFromVector(regions.window(r0))
+            book[REGION] = r0
         tau = warp.target_time(gamma)  # 2. intercepts passed
         for i in range(self.n):
             while tau[i] >= intercept_time(self.scenario, i, int(done[i])):
@@ -216,13 +220,13 @@ class Replanner(LeafSystem):
             t_s = self._switch_time(t, wall)
             anchor, warp = window_at(t_s)
             plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
-        scale, vec = plan_vectors(plan, self.segments)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
-            [scale, vec, warp.vector(), [float(plan.segment_breaks[-1])],
+            [warp.vector(), [float(plan.segment_breaks[-1])],
              [float(r["index"]) for r in rows]]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
         self._planned.append(plan)
+        self._regions.append(plan_regions(plan))
         record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
                       solve_cpu_seconds=cpu, outcome="planned",
                       window=[float(plan.segment_breaks[0]), float(plan.segment_breaks[-1])],

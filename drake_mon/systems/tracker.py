@@ -160,23 +160,21 @@ class Tracker(Block):
 
     In ``pose``, ``gamma``, ``gamma_dot``; out ``command`` (v, ω per vehicle) and
     ``reference`` (p_i, p_i', p_i'' at γ_i: 6 per vehicle). Both laws sit in this one
-    Diagram level. With ``switch_segments`` the plan is not built in: the tracker has an
-    inputs ``plan_scale`` and ``plan`` (:func:`drake_mon.systems.plan_switch.plan_vectors`
-    of a plan of at most that many segments), so that a Replanner can switch it at its
-    events.
+    Diagram level. With ``switchable`` the plan is not built in: the tracker has inputs
+    ``plan_scale`` and ``plan`` (:mod:`drake_mon.systems.plan_switch`; ``plan`` only gives
+    the degree), so that a Replanner can switch plans at its events.
     """
 
     def __init__(self, name: str, plan, gains, limits, vehicles=None,
-                 switch_segments: int | None = None):
+                 switchable: bool = False):
         self.vehicles = list(range(plan.n)) if vehicles is None else [int(i) for i in vehicles]
         builder = DiagramBuilder()
         n = len(self.vehicles)
         self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
-        if switch_segments is not None:
+        if switchable:
             # The plan is an input (``plan``, drake_mon.systems.plan_switch): it can switch.
             from drake_mon.systems.plan_switch import scale_law, switchable_reference_law
-            self.reference = switchable_reference_law(name + "/reference", n, plan.degree,
-                                                      switch_segments)
+            self.reference = switchable_reference_law(name + "/reference", n, plan.degree)
             self.scale = scale_law(name + "/virtual_time", n)
             ref_in, ref_out = self.reference.add_to(builder)
             scale_in, scale_out = self.scale.add_to(builder)
