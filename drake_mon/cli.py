@@ -139,6 +139,9 @@ def _cmd_run(args):
 
     the_plan, planned = _plan_for(scenario, args.plan)
     coordination = not args.no_coordination
+    if args.no_replanning and scenario.monitoring is not None:
+        from drake_mon.replanning import without_replanning
+        scenario = without_replanning(scenario)
     log = _simulate(scenario, the_plan, seed=args.seed, coordination=coordination)
     result = evaluate_mission(log, the_plan, scenario)
     with OutputDir(args.output) as out:
@@ -149,7 +152,8 @@ def _cmd_run(args):
             "scenario": scenario_to_dict(scenario), "seed": int(log.seed),
             "coordination": coordination, "plan": "plan.npz" if planned else str(args.plan),
             "simulation_seconds": log.wall_seconds, "verdict": result["verdict"],
-            "success": result["success"], "metrics": result})
+            "success": result["success"], "metrics": result,
+            **_replanning_section(log)})
         if not args.no_figures:
             nominal = (_simulate(scenario, the_plan, seed=args.seed, coordination=False)
                        if coordination else None)
@@ -159,6 +163,14 @@ def _cmd_run(args):
           f"{worst if worst is None else round(worst, 3)} m, min separation "
           f"{result['min_separation']:.3f} m, simulated in {log.wall_seconds:.2f} s); "
           f"wrote {args.output}/")
+
+
+def _replanning_section(log) -> dict:
+    """mission.json's "replanning" (every replan of a monitoring run), or nothing."""
+    if getattr(log, "replans", None) is None:
+        return {}
+    from drake_mon.replanning import replans_json
+    return {"replanning": replans_json(log.replans)}
 
 
 def _cmd_diagram(args):
@@ -230,6 +242,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "scenario's)")
     p.add_argument("--no-coordination", action="store_true",
                    help="fly the nominal timing γ_i(t) = t (the ablation of Fig. 6)")
+    p.add_argument("--no-replanning", action="store_true",
+                   help="with a monitoring section: fly the first plan only (the ablation of "
+                   "online replanning)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=_cmd_run)
 

@@ -9,6 +9,9 @@ One function per figure; each returns a matplotlib ``Figure``. ``save_all`` writ
 * Fig. 6 — mission snapshots with the nominal positions shaded, with and without coordination;
 * Fig. 7 — tracking error ‖x_PF,i‖;
 * Fig. 8 — pairwise distances against d_safe.
+
+A monitoring run (repeated intercepts, plans that switch) gets the figures of
+:mod:`drake_mon.monitoring_figures` instead.
 """
 
 from __future__ import annotations
@@ -219,6 +222,9 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
     directory = Path(directory)
     paths = []
     items = list(FIGURES.items()) + [("fig6_snapshots", None)]
+    if getattr(log, "target_time", None) is not None and scenario.monitoring is not None:
+        from drake_mon import monitoring_figures  # plans that switch: drake_mon.replanning
+        items = list(monitoring_figures.FIGURES.items())
     for name, fn in items:
         if fn is None:
             fig = fig6_snapshots(log, plan, scenario, log_nominal)

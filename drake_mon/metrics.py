@@ -248,6 +248,13 @@ def _outside(key, cond) -> str:
     return f"(20) max(‖x_TC(0)‖, γ̈_d,max) = {cond['worst']:.3g} ≥ {cond['limit']:.3g}"
 
 
+def _label(record) -> str:
+    """'uav2' for the paper's intercepts, 'uav2 #3' for the k-th of a monitoring run."""
+    if "index" in record:
+        return f"{record['vehicle']} #{record['index'] + 1}"
+    return record["vehicle"]
+
+
 def evaluate_mission(log, plan, scenario) -> dict:
     """The metrics and verdict of a mission (the content of mission.json's "metrics")."""
     c = scenario.coordination
@@ -255,8 +262,14 @@ def evaluate_mission(log, plan, scenario) -> dict:
     err = coordination_error(log)
     gdd = gamma_ddot(log)
     dist, pairs = pairwise_distances(log)
-    track = tracking_error(log, plan)
-    inter = intercepts(log, plan, scenario)
+    monitored = getattr(log, "target_time", None) is not None and scenario.monitoring
+    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
+        from drake_mon import replanning
+        track = replanning.tracking_error(log)
+        inter = replanning.intercepts(log, scenario)
+    else:
+        track = tracking_error(log, plan)
+        inter = intercepts(log, plan, scenario)
     names = scenario.names
     t = log.t
 
@@ -293,9 +306,12 @@ def evaluate_mission(log, plan, scenario) -> dict:
                   "vehicle": worst["vehicle"] if worst else None,
                   "time": worst["time"] if worst else None,
                   "limit": float(plan.epsilon), "counts": counts,
-                  "outcomes": {x["vehicle"]: x["outcome"] for x in inter}}
+                  "outcomes": {_label(x): x["outcome"] for x in inter}}
     ending = getattr(log, "ending", None)
-    beyond = horizon.beyond_t_f(log, plan, scenario)
+    beyond = (horizon.beyond_t_f(log, plan, scenario) if not monitored else
+              {"flown": False, "holds": True, "speed": None, "separation": None,
+               "gamma_max": float(np.max(log.gamma[-1])), "t_f": float(plan.t_f),
+               "note": "monitoring: each plan is replaced before it runs out"})
     horizon_section = {"t_end": float(t[-1]), "t_f": float(plan.t_f),
                        "ended_by": ending.reason if ending else None,
                        "explained": ending.explain() if ending else None,
@@ -341,8 +357,11 @@ def evaluate_mission(log, plan, scenario) -> dict:
         parts = []
         for i, x in enumerate(inter):
             if x["outcome"] == "missed":
-                parts.append(f"{x['vehicle']} missed by {x['miss_distance']:.3g} m at "
+                parts.append(f"{_label(x)} missed by {x['miss_distance']:.3g} m at "
                              f"t = {x['time']:.1f} s")
+            elif x["outcome"] == "not reached" and "index" in x:
+                parts.append(f"{_label(x)} not reached: τ = {x['gamma_end']:.1f} s < "
+                             f"{x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
             elif x["outcome"] == "not reached":
                 parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
                              f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
@@ -356,6 +375,9 @@ def evaluate_mission(log, plan, scenario) -> dict:
     if diverged:
         failed.append("numerics: the simulation diverged")
     metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
+    if monitored and getattr(log, "replans", None) is not None:
+        from drake_mon import replanning
+        metrics["replanning"] = replanning.summary(log.replans)
     if log.coordination and not diverged:
         th = _theorem1_section(log, scenario, float(xtc[0]), bounds)
         order = sorted(th["conditions"], key=lambda key: int(key.strip("()")))

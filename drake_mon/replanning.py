@@ -311,6 +311,30 @@ def tracking_error(log) -> np.ndarray:
     return np.linalg.norm(ref - log.uav_state[:, :, :2], axis=2)
 
 
+def without_replanning(scenario):
+    """The scenario with ``monitoring.replan`` false (the ablation)."""
+    return dataclasses.replace(scenario, monitoring=dataclasses.replace(
+        scenario.monitoring, replan=False))
+
+
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency",
+               "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
+               "segments", "intercepts", "plan")
+"""The fields of a replan in mission.json (in this order)."""
+
+
+def replans_json(records) -> dict:
+    """mission.json's "replanning": the summary and every replan (time [s] of the trigger,
+    trigger, outcome "switched" / "failed" (with the planner's message) / "planned" (the
+    run ended before the switch), switch time and latency [s], solve seconds (wall and
+    CPU), window [γ_a, γ_a + H] in the fleet's virtual time and in the target's, the target
+    rate planned for, segments and the intercepts planned)."""
+    out = []
+    for r in records:
+        out.append({k: r.get(k) for k in JSON_FIELDS})
+    return {**summary(records), "records": out}
+
+
 def summary(records) -> dict:
     """The replans of a run in numbers (for mission.json and the benchmark)."""
     solved = [r for r in records if r["outcome"] == "switched"]
