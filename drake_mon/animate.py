@@ -23,6 +23,11 @@ ffmpeg). Each frame shows at clock time t:
   of outcomes above the scene — the miss distance once an intercept is reached, "not reached"
   on the last frame for one whose virtual time never got there (no miss distance).
 
+A monitoring run (``monitoring`` section, :mod:`drake_mon.replanning`) draws every scheduled
+intercept (ring or cross, in the vehicle's colour), the shaded disc at the reference of the
+plan in force, the fleet's positions at each plan switch (small dark diamonds, from the switch
+on) and "replan k (trigger)" beside the intercept count for 5 s after each switch.
+
 The HTML replay (:mod:`drake_mon.replay`) is the same scene in 3-D in Drake's Meshcat.
 
 Sensor footprint: the paper gives no sensor model. The footprint is drawn as a disc of radius
@@ -82,6 +87,14 @@ class MissionFiles:
     names: list = dataclasses.field(default_factory=list)
     directory: Path | None = None
     notes: list = dataclasses.field(default_factory=list)
+    replans: list | None = None
+    """The replans of a monitoring run (mission.json's "replanning" records), or None."""
+
+    @property
+    def monitoring(self) -> bool:
+        """A monitoring run: repeated intercepts, plans that switch (drake_mon.replanning)."""
+        return (self.scenario is not None and self.scenario.monitoring is not None
+                and self.log.target_time is not None)
 
     @property
     def n(self) -> int:
@@ -105,6 +118,11 @@ class MissionFiles:
 
     def nominal_positions(self, t):
         """(n, len(t), 2) p_i(t) of the plan at clock times t, or None without a plan."""
+        if self.monitoring and self.log.reference is not None:
+            # the reference of the plan in force at each frame
+            k = sample_indices(self.log, np.atleast_1d(t))
+            ref = self.log.reference.reshape(len(self.log.t), self.n, 6)[k, :, :2]
+            return np.transpose(ref, (1, 0, 2))
         if self.plan is None:
             return None
         return self.plan.evaluate(np.atleast_1d(t), 0)
@@ -118,6 +136,9 @@ class MissionFiles:
     def intercepts(self):
         """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
         miss distance), or None without the plan or the scenario."""
+        if self.monitoring:
+            from drake_mon.replanning import intercepts as monitored
+            return monitored(self.log, self.scenario)
         if self.plan is None or self.scenario is None:
             return None
         from drake_mon.metrics import intercepts
@@ -146,6 +167,8 @@ def load_mission(log_path) -> MissionFiles:
             if "scenario" in meta:
                 data.scenario = scenario_from_dict(meta["scenario"])
                 data.names = list(data.scenario.names)
+            if isinstance(meta.get("replanning"), dict):
+                data.replans = list(meta["replanning"].get("records", []))
         except (DrakeMonError, KeyError, TypeError, ValueError) as e:
             data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
     else:
@@ -183,7 +206,8 @@ def as_mission(mission, scenario=None, plan=None) -> MissionFiles:
         names = list(scenario.names) if scenario is not None else []
         if len(names) != mission.n:
             names = [f"uav{i + 1}" for i in range(mission.n)]
-        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names)
+        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names,
+                            replans=mission.replans)
     return load_mission(mission)
 
 
@@ -330,8 +354,12 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     centers, half = zoom_window(data, times, footprint_radius)
     path_pts = data.path_points()
     dense = (data.plan.evaluate(np.linspace(0.0, data.plan.t_f, 400))
-             if data.plan is not None else None)
+             if data.plan is not None and not data.monitoring else None)
     records = data.intercepts()
+    owner = ([data.names.index(x["vehicle"]) if x["vehicle"] in data.names else 0
+              for x in records] if records is not None else [])
+    switches = [r for r in (data.replans or []) if r.get("outcome") == "switched"]
+    switch_at = np.array([r["switch_time"] for r in switches], float)
 
     fig = Figure(figsize=size, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
@@ -402,13 +430,17 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
             ax.add_patch(body)
             layer["bodies"].append(body)
         layer["intercepts"] = []
-        for i in range(n if records is not None else 0):
+        for r in range(len(records) if records is not None else 0):
             layer["intercepts"].append(ax.plot(
-                [], [], ls="none", marker="o" if records[i]["outcome"] == "intercepted"
-                else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(i),
-                mew=1.6, zorder=9)[0])
+                [], [], ls="none", marker="o" if records[r]["outcome"] == "intercepted"
+                else "X", ms=9 if is_overview else 12, mfc="none",
+                mec=vehicle_color(owner[r]), mew=1.6, zorder=9)[0])
+        # Plan switches (monitoring): the fleet's positions at each switch, from then on.
+        layer["switches"], = ax.plot([], [], ls="none", marker="D", ms=3, color="0.25",
+                                     zorder=6)
         dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
-            layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"]
+            layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"] + \
+            [layer["switches"]]
         layers.append(layer)
 
     legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
@@ -431,8 +463,10 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     dynamic.append(clock)
     status = fig.text(0.065, 0.91, "", fontsize=7, va="center")
     dynamic.append(status)
-    spots = ([xy[sample_indices(log, [x["time"]])[0], i] if x["time"] is not None else None
-              for i, x in enumerate(records)] if records is not None else [])
+    spots = ([xy[sample_indices(log, [x["time"]])[0], owner[r]] if x["time"] is not None
+              else None for r, x in enumerate(records)] if records is not None else [])
+    switch_xy = (xy[sample_indices(log, switch_at)].reshape(-1, 2) if len(switches)
+                 else np.zeros((0, 2)))
 
     # The background: everything that does not change, rendered once (with the close-up's
     # limits of a frame, so that its box has its final shape).
@@ -473,16 +507,19 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
             layer["links"].set_segments([[xy[k, a], xy[k, b]] for a, b in zip(ii, jj)])
             layer["target_trail"].set_data(target[:k + 1, 0], target[:k + 1, 1])
             layer["target"].set_data([target[k, 0]], [target[k, 1]])
-            for i, spot in enumerate(spots):
-                shown = spot is not None and times[f] >= records[i]["time"]
-                layer["intercepts"][i].set_data(*(([spot[0]], [spot[1]]) if shown
+            for r, spot in enumerate(spots):
+                shown = spot is not None and times[f] >= records[r]["time"]
+                layer["intercepts"][r].set_data(*(([spot[0]], [spot[1]]) if shown
                                                   else ([], [])))
+            m = int(np.searchsorted(switch_at, times[f], side="right")) * n
+            layer["switches"].set_data(switch_xy[:m, 0], switch_xy[:m, 1])
         close.set_xlim(centers[f, 0] - half, centers[f, 0] + half)
         close.set_ylim(centers[f, 1] - half, centers[f, 1] + half)
         clock.set_text(f"t = {log.t[k]:6.1f} s   γ_t = {log.gamma_t[k]:6.1f} s   "
                        f"max|γi − γj| = {err[k]:5.2f} s")
         if records is not None:
-            status.set_text(intercept_status(records, times[f], float(log.t[-1])))
+            status.set_text(intercept_status(records, times[f], float(log.t[-1]))
+                            + replan_status(switches, times[f]))
         return []
 
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
@@ -497,10 +534,31 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     return final
 
 
+def replan_status(switches, t: float, shown: float = 5.0) -> str:
+    """'  ·  replan 4 (gamma_error) at t = 206.9 s' for ``shown`` seconds after each plan
+    switch of a monitoring run, else ''."""
+    recent = [r for r in switches if r["switch_time"] <= t < r["switch_time"] + shown]
+    if not recent:
+        return ""
+    r = recent[-1]
+    return (f"   |   replan {switches.index(r) + 1} ({r['trigger']}) at "
+            f"t = {r['switch_time']:.1f} s")
+
+
 def intercept_status(records, t: float, t_end: float) -> str:
     """The line of intercept outcomes at clock time t: the miss distance of each intercept
     reached by then ("missed" when beyond ε), "not reached" from the end of the log on for
-    one that never was, "…" for one still to come."""
+    one that never was, "…" for one still to come. A monitoring run's many intercepts are
+    counted instead, with the latest one reached."""
+    if records and "index" in records[0]:
+        reached = sorted((x for x in records if x["time"] is not None and t >= x["time"]),
+                         key=lambda x: x["time"])
+        within = sum(x["outcome"] == "intercepted" for x in reached)
+        line = f"intercepts: {within}/{len(reached)} within ε of {len(records)}"
+        if reached:
+            x = reached[-1]
+            line += f", last {x['vehicle']} #{x['index'] + 1} {x['miss_distance']:.2f} m"
+        return line
     parts = []
     for x in records:
         name = x["vehicle"]

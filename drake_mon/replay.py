@@ -139,13 +139,20 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
         if data.plan is not None:
             meshcat.SetObject(f"{root}/nominal/{name}", Sphere(0.3 * glyph), _rgba(c, 0.3))
     records = data.intercepts() or []
-    reached = [(i, x) for i, x in enumerate(records) if x["time"] is not None]
-    for i, x in reached:
+    names = [data.name(i) for i in range(n)]
+    reached = []  # (meshcat label, record)
+    for r, x in enumerate(records):
+        if x["time"] is None:
+            continue
+        # A monitoring run has several intercepts per vehicle ("index"), the paper one.
+        i = names.index(x["vehicle"]) if x["vehicle"] in names else r
+        label = data.name(i) + (f"_{x['index'] + 1}" if "index" in x else "")
         color = vehicle_color(i) if x["outcome"] == "intercepted" else TARGET_COLOR
         k = sample_indices(log, [x["time"]])[0]
-        meshcat.SetObject(f"{root}/intercepts/{data.name(i)}",
+        reached.append((label, x))
+        meshcat.SetObject(f"{root}/intercepts/{label}",
                           Cylinder(0.6 * footprint_radius, 0.08), _rgba(color, 0.8))
-        meshcat.SetTransform(f"{root}/intercepts/{data.name(i)}",
+        meshcat.SetTransform(f"{root}/intercepts/{label}",
                              RigidTransform([*log.uav_state[k, i, :2], 0.06]))
     pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
     for i, j in pairs:
@@ -188,8 +195,8 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
             if nominal is not None:
                 set_tf(f"{root}/nominal/{name}",
                        RigidTransform([nominal[i, f, 0], nominal[i, f, 1], ALTITUDE]), **kw)
-        for i, x in reached:
-            set_prop(f"{root}/intercepts/{data.name(i)}", "visible",
+        for label, x in reached:
+            set_prop(f"{root}/intercepts/{label}", "visible",
                      bool(times[f] >= x["time"]), **kw)
         A = adjacency[f]
         for i, j in pairs:
