@@ -152,10 +152,10 @@ def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     # Too short: lengthen it to the cruise speed a quarter into the feasible range.
     v = v_lo + 0.25 * (v_hi - v_lo)
     candidates = []
-    for chain in [_wider(p0, h0, p1, h1, v / w, v * T)] + [
+    for candidate in [_wider(p0, h0, p1, h1, v / w, v * T)] + [
             _detour(p0, h0, p1, h1, f * v / w, v * T, left) for f in DETOUR_WIDENING]:
-        if chain is not None:
-            candidates.append((chain, chain.length / T))
+        if candidate is not None:  # (not ``chain``: the fallback below is the Dubins path)
+            candidates.append((candidate, candidate.length / T))
     looped = _loops(p0, h0, p1, h1, T, v_lo, v_hi, w, left)
     if looped is not None:
         candidates.append(looped)

@@ -1,0 +1,313 @@
+"""Online replanning (drake_mon.replanning, drake_mon.systems.replanner): the monitoring
+section, the re-anchored join, each trigger on constructed inputs, the long mission with and
+without replanning (one run each, shared by a module-scoped fixture), a replan that cannot be
+planned, and reproducibility."""
+
+import dataclasses
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from drake_mon import replanning
+from drake_mon.errors import ScenarioError
+from drake_mon.metrics import evaluate_mission, pairwise_distances
+from drake_mon.mission import Mission
+from drake_mon.planning import load_plan
+from drake_mon.planning.planner import solve_problem
+from drake_mon.scenario import load_scenario, parse_scenario
+from drake_mon.systems.block import SymbolicBlock
+from drake_mon.systems.plan_switch import plan_regions, switchable_reference_law
+from drake_mon.systems.replanner import Replanner
+
+ROOT = Path(__file__).resolve().parents[1]
+LONG = ROOT / "diagrams" / "long_watch.yaml"
+PAPER_PLAN = ROOT / "notebooks" / "plans" / "paper_3uav"
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario(LONG)
+
+
+@pytest.fixture(scope="module")
+def first_plan(scenario):
+    from drake_mon.planning import plan
+    return plan(scenario, progress=False)
+
+
+@pytest.fixture(scope="module")
+def long_runs(scenario, first_plan):
+    """The long mission with replanning and without (the ablation)."""
+    with_replans = Mission(scenario, first_plan).run()
+    without = Mission(replanning.without_replanning(scenario), first_plan).run()
+    return with_replans, without
+
+
+# ----- the scenario section -------------------------------------------------------------------
+def _with_monitoring(text_extra: str) -> str:
+    base = LONG.read_text()
+    head, _, tail = base.partition("monitoring:\n")
+    rest = tail.split("log_rate:")[1]
+    return head + "monitoring:\n" + text_extra + "log_rate:" + rest
+
+
+@pytest.mark.parametrize("extra, field", [
+    ("  until: 100.0\n", "monitoring.until"),
+    ("  period: 20.0\n", "monitoring.period"),
+    ("  triggers: [window, nope]\n", "monitoring.triggers[1]"),
+    ("  replan: true\n  triggers: []\n", "monitoring.triggers"),
+    ("  latency: -1.0\n", "monitoring.latency"),
+    ("  min_rate: 0.9\n  max_rate: 0.95\n", "monitoring.max_rate"),
+    ("  lead: 200.0\n", "monitoring.lead"),
+    ("  repeat_heading: sideways\n", "monitoring.repeat_heading"),
+    ("  segments: 20\n  max_segments: 8\n", "monitoring.segments"),
+])
+def test_monitoring_rules_name_the_field(extra, field):
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(_with_monitoring(extra))
+    assert e.value.where == field, str(e.value)
+
+
+def test_schedule_repeats_every_n_delta(scenario):
+    s = replanning.schedule(scenario)
+    assert s == [[50.0, 200.0, 350.0, 500.0], [100.0, 250.0, 400.0, 550.0],
+                 [150.0, 300.0, 450.0, 600.0]]
+    # the repeated intercepts fly along the path there; the first keeps θ_i
+    model = replanning.TargetModel(scenario.target)
+    assert replanning.intercept_heading(scenario, model, 0, 0) == \
+        scenario.intercept_headings()[0]
+    s200 = model.nominal_abscissa(200.0)
+    assert replanning.intercept_heading(scenario, model, 0, 1) == \
+        pytest.approx(float(model.path.heading(s200)))
+
+
+# ----- the tracker's switchable plan and the warp ----------------------------------------------
+def test_switchable_reference_equals_the_plan():
+    plan = load_plan(PAPER_PLAN)
+    law = switchable_reference_law("r", plan.n, plan.degree)
+    from drake_mon.systems.plan_switch import scale_law
+    block = SymbolicBlock("r", law=law)
+    scale = SymbolicBlock("s", law=scale_law("s", plan.n))
+    ctx, sctx = block.CreateDefaultContext(), scale.CreateDefaultContext()
+    regions = plan_regions(plan)
+    scale.GetInputPort("plan_scale").FixValue(sctx, regions.scale)
+    worst = 0.0
+    for g in np.linspace(-20.0, 180.0, 81):  # before, on and after the plan
+        gamma = np.array([g, g + 0.07, g - 0.05])
+        scale.GetInputPort("gamma").FixValue(sctx, gamma)
+        block.GetInputPort("virtual_time").FixValue(
+            ctx, scale.GetOutputPort("virtual_time").Eval(sctx))
+        block.GetInputPort("plan").FixValue(ctx, regions.window(regions.window_start(g)))
+        y = block.GetOutputPort("reference").Eval(ctx)
+        for i in range(3):
+            (x, yy), (dx, dy), (ddx, ddy) = plan.virtual_target(i, np.array([gamma[i]]))
+            ref = np.array([x[0], yy[0], dx[0], dy[0], ddx[0], ddy[0]])
+            worst = max(worst, float(np.abs(ref - y[6 * i:6 * i + 6]).max()))
+    assert worst < 1e-8
+
+
+def test_warp_maps_the_target_to_the_fleet_and_back():
+    w = replanning.Warp(gamma0=210.0, T0=205.0, rate=0.8)
+    assert w.fleet_time(w.target_time(250.0)) == pytest.approx(250.0)
+    block = replanning.warp_law_block("w", 3, 1)
+    ctx = block.CreateDefaultContext()
+    block.GetInputPort("warp").FixValue(ctx, w.vector())
+    block.GetInputPort("gamma_t_sample").FixValue(ctx, [207.0, 0.4, 12.5])
+    block.GetInputPort("gamma").FixValue(ctx, [210.0, 215.0, 220.0])
+    sample = block.GetOutputPort("gamma_t_sample").Eval(ctx)
+    np.testing.assert_allclose(sample, [210.0 + 2.0 / 0.8, 0.4 / 0.8, 12.5])
+    np.testing.assert_allclose(block.GetOutputPort("target_time").Eval(ctx),
+                               [205.0, 209.0, 213.0])
+
+
+# ----- the join ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("match_curvature", [True, False])
+def test_a_replan_joins_the_plan_in_force(scenario, first_plan, match_curvature):
+    gamma_a = 61.3
+    anchor = replanning.anchor_on(first_plan, gamma_a)
+    warp = replanning.Warp(gamma_a, gamma_a - 0.4, 1.1)
+    problem, rows = replanning.window_problem(scenario, anchor, warp, [1, 0, 0],
+                                              match_curvature=match_curvature)
+    assert [r["index"] for r in rows] == [1, 0, 0]
+    assert rows[0]["gamma"] == pytest.approx(gamma_a + (200.0 - (gamma_a - 0.4)) / 1.1)
+    new = replanning.shifted(solve_problem(problem, scenario), gamma_a,
+                             [t.intercept.target for t in problem.tasks])
+    for i in range(scenario.n):
+        for r, (name, tol) in enumerate((("position", 1e-6), ("velocity", 1e-6),
+                                         ("acceleration", 1e-6))):
+            got = new.evaluate([gamma_a], r)[i, 0]
+            want = (anchor.position, anchor.velocity, anchor.acceleration)[r][i]
+            if r == 2 and not match_curvature:
+                continue
+            assert np.linalg.norm(got - want) < tol * max(1.0, np.linalg.norm(want)), name
+        # heading and speed follow from the velocity
+        v = new.evaluate([gamma_a], 1)[i, 0]
+        assert np.hypot(*v) == pytest.approx(np.hypot(*anchor.velocity[i]), rel=1e-6)
+    # the intercepts sit where the warp puts them, within the planned aim
+    for i, r in enumerate(rows):
+        p = new.evaluate([r["gamma"]])[i, 0]
+        target = replanning.TargetModel(scenario.target).nominal_position(r["time"])
+        assert np.linalg.norm(p - target) <= scenario.planner.intercept_aim * \
+            scenario.planner.epsilon + 1e-6
+
+
+# ----- each trigger on constructed inputs -------------------------------------------------------
+def _replanner_run(scenario, plan, gamma, saturated, sample, t_end):
+    """A Replanner alone with fixed inputs, simulated to t_end; returns its records."""
+    system = Replanner(scenario, plan)
+    sim = Simulator(system)
+    ctx = sim.get_mutable_context()
+    system.GetInputPort("gamma").FixValue(ctx, np.asarray(gamma, float))
+    system.GetInputPort("gamma_dot").FixValue(ctx, np.ones(scenario.n))
+    system.GetInputPort("gamma_t_sample").FixValue(ctx, np.asarray(sample, float))
+    system.GetInputPort("saturated").FixValue(ctx, np.asarray(saturated, float))
+    sim.AdvanceTo(t_end)
+    return system.records
+
+
+def _with(scenario, **monitoring):
+    return dataclasses.replace(scenario, monitoring=dataclasses.replace(
+        scenario.monitoring, **monitoring))
+
+
+def test_window_trigger_fires_when_a_vehicle_passed_its_intercept(scenario, first_plan):
+    quiet = _with(scenario, triggers=["window"])
+    g = [30.0, 30.0, 30.0]
+    assert _replanner_run(quiet, first_plan, g, [0.0], [30.0, 1.0, 0.0], 6.0) == []
+    g = [50.2, 50.2, 50.2]  # uav1 past its intercept at 50 s
+    records = _replanner_run(quiet, first_plan, g, [0.0], [50.2, 1.0, 0.0], 0.05)
+    assert [r["trigger"] for r in records] == ["window"]
+    assert records[0]["time"] == 0.0
+    assert [x["index"] for x in records[0]["intercepts"]] == [1, 0, 0]
+
+
+def test_window_trigger_fires_before_the_window_runs_out(scenario, first_plan):
+    early = _with(scenario, triggers=["window"], lead=140.0)  # window [0, 150]
+    assert _replanner_run(early, first_plan, [9.0] * 3, [0.0], [9.0, 1.0, 0.0], 3.0) == []
+    records = _replanner_run(early, first_plan, [10.05] * 3, [0.0], [10.05, 1.0, 0.0], 0.05)
+    assert [r["trigger"] for r in records] == ["window"]
+
+
+def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
+    c = scenario.monitoring  # saturation_time 4 s, holdoff 4 s
+    coordination = _with(scenario, triggers=["coordination"])
+    g = [20.0] * 3
+    assert _replanner_run(coordination, first_plan, g, [0.0], [20.0, 0.0, 0.0], 9.0) == []
+    records = _replanner_run(coordination, first_plan, g, [-1.0], [20.0, 0.0, 0.0], 9.0)
+    assert records[0]["trigger"] == "saturation"
+    assert records[0]["time"] == pytest.approx(c.saturation_time)
+
+
+def test_gamma_error_trigger_fires_beyond_its_threshold(scenario, first_plan):
+    c = scenario.monitoring  # gamma_error 0.75 s, holdoff 4 s
+    coordination = _with(scenario, triggers=["coordination"])
+    g = [20.0] * 3
+    below = [20.0 + 0.9 * c.gamma_error, 0.0, 0.0]  # the target held 0.68 s ahead
+    assert _replanner_run(coordination, first_plan, g, [0.0], below, 9.0) == []
+    above = [20.0 + 1.1 * c.gamma_error, 0.0, 0.0]
+    records = _replanner_run(coordination, first_plan, g, [0.0], above, 9.0)
+    assert records[0]["trigger"] == "gamma_error"
+    assert records[0]["time"] == pytest.approx(c.holdoff)  # armed after the holdoff
+
+
+def test_a_trigger_waits_while_an_intercept_is_imminent(scenario, first_plan):
+    quiet = _with(scenario, triggers=["window"], lead=140.0)
+    g = [48.5] * 3  # uav1's intercept at 50 s is 1.5 s ahead (< min_lead = 3 s)
+    assert _replanner_run(quiet, first_plan, g, [0.0], [48.5, 1.0, 0.0], 2.0) == []
+
+
+# ----- the long mission --------------------------------------------------------------------------
+def test_long_watch_meets_every_intercept_with_replanning(scenario, long_runs, first_plan):
+    log, _ = long_runs
+    result = evaluate_mission(log, first_plan, scenario)
+    inter = result["intercepts"]
+    assert len(inter) == 12
+    assert all(x["outcome"] == "intercepted" for x in inter), [
+        (x["vehicle"], x["index"], x["miss_distance"]) for x in inter]
+    assert max(x["miss_distance"] for x in inter) <= scenario.planner.epsilon
+    assert result["min_separation"] >= scenario.d_safe
+    assert result["success"]
+    # the run lasts past 600 s of clock time, until the last intercept is passed
+    assert log.t[-1] >= 600.0 and log.ending.reason == "schedule passed"
+    # both triggers replanned, and every replan switched in this run
+    summary = result["replanning"]
+    assert summary["failed"] == 0 and summary["switched"] == summary["replans"]
+    assert {"window", "gamma_error"} <= set(summary["triggers"])
+
+
+def test_long_watch_misses_by_far_more_than_epsilon_without(scenario, long_runs, first_plan):
+    _, log = long_runs
+    inter = replanning.intercepts(log, scenario)
+    eps = scenario.planner.epsilon
+    first = [x for x in inter if x["index"] == 0]
+    later = [x for x in inter if x["index"] > 0]
+    assert all(x["outcome"] == "intercepted" for x in first)  # the first plan's own
+    reached = [x for x in later if x["miss_distance"] is not None]
+    assert reached and min(x["miss_distance"] for x in reached) > 10 * eps
+    assert log.replans == []
+
+
+def test_the_join_is_continuous_in_the_flown_reference(long_runs):
+    """At every switch the trackers' reference moves by no more than its speed allows in
+    one log step (no jump of the virtual target)."""
+    log, _ = long_runs
+    ref = log.reference.reshape(len(log.t), log.n, 6)
+    dt = log.t[1] - log.t[0]
+    for r in log.replans:
+        k = int(np.searchsorted(log.t, r["switch_time"] - 1e-9))
+        step = np.linalg.norm(ref[k, :, :2] - ref[k - 1, :, :2], axis=1)
+        speed = np.linalg.norm(ref[k - 1, :, 2:4], axis=1) * np.abs(log.gamma_dot[k - 1])
+        assert np.all(step <= speed * dt * 1.05 + 1e-3), (r["switch_time"], step, speed * dt)
+        dv = np.linalg.norm(ref[k, :, 2:4] - ref[k - 1, :, 2:4], axis=1)
+        assert np.all(dv <= 0.02), (r["switch_time"], dv)
+
+
+def test_latency_is_the_configured_worst_case(scenario, long_runs):
+    log, _ = long_runs
+    for r in log.replans:
+        assert r["latency"] == pytest.approx(scenario.monitoring.latency)
+        assert r["switch_time"] == pytest.approx(r["time"] + scenario.monitoring.latency)
+
+
+# ----- a replan that cannot be planned -----------------------------------------------------------
+def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, first_plan):
+    # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
+    # time: no window can keep them d_safe apart.
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    mission = Mission(bad, first_plan, t_final=105.0)
+    log = mission.run()
+    failed = [r for r in log.replans if r["outcome"] == "failed"]
+    assert failed and len(failed) == len(log.replans)
+    assert failed[0]["time"] == pytest.approx(50.0, abs=0.2)
+    assert failed[0]["message"].startswith("planner: ")
+    assert "SQP failed" in failed[0]["message"] and "separation" in failed[0]["message"]
+    # retried no more often than the holdoff allows
+    times = [r["time"] for r in failed]
+    assert np.all(np.diff(times) >= bad.monitoring.holdoff - 1e-9)
+    # the fleet flew the first plan throughout: its reference is the first plan's
+    ref = log.reference.reshape(len(log.t), log.n, 6)
+    for i in range(log.n):
+        (x, y), _, _ = first_plan.virtual_target(i, log.gamma[:, i])
+        assert np.max(np.hypot(ref[:, i, 0] - x, ref[:, i, 1] - y)) < 1e-8
+    assert len(mission.handles.replanner.plans) == 1
+    # and uav2 still meets its intercept at 100 s on it
+    inter = [x for x in replanning.intercepts(log, bad) if x["scheduled_time"] == 100.0]
+    assert inter[0]["outcome"] == "intercepted"
+
+
+# ----- reproducibility ---------------------------------------------------------------------------
+def test_same_seed_same_log(scenario, first_plan):
+    logs = [Mission(scenario, first_plan, t_final=110.0).run() for _ in range(2)]
+    a, b = (lg.arrays() for lg in logs)
+    assert a.keys() == b.keys() and "target_time" in a
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+    strip = [[{k: v for k, v in r.items() if k not in ("solve_seconds", "solve_cpu_seconds",
+                                                        "timings")} for r in lg.replans]
+             for lg in logs]
+    assert len(strip[0]) == 2 and pickle.dumps(strip[0]) == pickle.dumps(strip[1])
