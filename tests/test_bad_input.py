@@ -43,6 +43,8 @@ CASES = {
     "nan_plan_file": ("non-finite", RUN + ("--plan", "plan.npz"),
                       {"s.yaml": paper(), "plan.npz": nan_plan}, "plan.npz"),
     "overflow_t_f": ("overflow", S, {"s.yaml": mutated(["t_f"], 1e308)}, "t_f"),
+    "monitoring_until_before_t_f": ("wrong value", RUN, {"s.yaml": mutated(
+        ["monitoring"], {"until": 100.0, "triggers": ["window"]})}, "monitoring.until"),
     "overflow_omega_max": ("overflow", S, {"s.yaml": mutated(["limits", "omega_max"], 1e308)},
                            "limits.omega_max"),
     "overflow_seed": ("overflow", RUN, {"s.yaml": mutated(["random_seed"], 2 ** 70)},

@@ -192,8 +192,8 @@ def test_window_trigger_fires_before_the_window_runs_out(scenario, first_plan):
 
 
 def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
-    c = scenario.monitoring  # saturation_time 4 s, holdoff 4 s
-    coordination = _with(scenario, triggers=["coordination"])
+    c = scenario.monitoring  # saturation_time 4 s
+    coordination = _with(scenario, triggers=["coordination"], holdoff=0.0)
     g = [20.0] * 3
     assert _replanner_run(coordination, first_plan, g, [0.0], [20.0, 0.0, 0.0], 9.0) == []
     records = _replanner_run(coordination, first_plan, g, [-1.0], [20.0, 0.0, 0.0], 9.0)
@@ -202,7 +202,7 @@ def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
 
 
 def test_gamma_error_trigger_fires_beyond_its_threshold(scenario, first_plan):
-    c = scenario.monitoring  # gamma_error 0.75 s, holdoff 4 s
+    c = scenario.monitoring  # gamma_error 0.75 s, holdoff 8 s
     coordination = _with(scenario, triggers=["coordination"])
     g = [20.0] * 3
     below = [20.0 + 0.9 * c.gamma_error, 0.0, 0.0]  # the target held 0.68 s ahead

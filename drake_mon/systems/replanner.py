@@ -1,7 +1,8 @@
 """The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.replanning`).
 
 A LeafSystem whose only Python runs at its periodic check (``monitoring.check_period``,
-0.1 s by default: an unrestricted update event) and, when a trigger holds, the planner. What
+0.1 s by default: a discrete update event of its own state — an unrestricted update would have
+Drake copy the whole diagram's state at every check) and, when a trigger holds, the planner. What
 the rest of the diagram reads from it are state output ports, copied by Drake in C++:
 
 * ``plan_scale``, ``plan`` — the plan in force, in the layout of
@@ -36,7 +37,7 @@ leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) a
 
 Every replan is one record in :attr:`records` (trigger time, trigger, solve seconds, window,
 outcome, message); the plans flown are in :attr:`plans`. Both are plain Python lists beside
-the context (Drake never rolls an unrestricted update back); a Replanner serves one run.
+the context (Drake never rolls a discrete update back); a Replanner serves one run.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.errors import DrakeMonError
-from drake_mon.replanning import Warp, anchor_on, intercept_time, solve_window
+from drake_mon.replanning import Warp, anchor_on, solve_window
 from drake_mon.systems.plan_switch import plan_regions
 
 # Slots of the bookkeeping state.
@@ -68,6 +69,8 @@ class Replanner(LeafSystem):
         self.scenario, self.config = scenario, scenario.monitoring
         self.n, self.leaders = scenario.n, list(scenario.leaders)
         self.period = float(self.config.check_period)
+        self._first = np.array(scenario.intercept_times(), float)  # T_i0 [s]
+        self._every = float(scenario.monitoring_period())  # T_ik = T_i0 + k·period
         self.plans = [(plan, Warp(), 0.0)]
         """(plan, warp, switch time) of every plan flown, the first at t = 0."""
         self._planned = [plan]  # every plan made, by index (the state holds the index)
@@ -91,12 +94,11 @@ class Replanner(LeafSystem):
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
         self.DeclareStateOutputPort("warp", self._warp_state)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._check)
+        self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._check)
 
     # ----- the check ------------------------------------------------------------------------
-    def _check(self, context, state):
+    def _check(self, context, xd):
         t = context.get_time()
-        xd = state.get_mutable_discrete_state()
         book = np.array(xd.get_vector(self._book).value())
         done = np.array(xd.get_vector(self._done).value())
         warp = Warp.from_vector(xd.get_vector(self._warp_state).value())
@@ -119,15 +121,17 @@ class Replanner(LeafSystem):
 
         gamma = np.array(self._gamma.Eval(context))
         regions = self._regions[int(book[PLAN_INDEX])]  # the trackers' window of the plan
-        r0 = regions.window_start(float(np.mean(gamma)))
+        r0 = regions.window_start(float(gamma.sum()) / self.n)
         if r0 != book[REGION]:
             xd.get_mutable_vector(self._plan_state).SetFromVector(regions.window(r0))
             book[REGION] = r0
         tau = warp.target_time(gamma)  # 2. intercepts passed
-        for i in range(self.n):
-            while tau[i] >= intercept_time(self.scenario, i, int(done[i])):
-                done[i] += 1
-        xd.get_mutable_vector(self._done).SetFromVector(done)
+        passed = tau >= self._first + done * self._every
+        if passed.any():
+            for i in np.flatnonzero(passed):
+                while tau[i] >= self._first[i] + done[i] * self._every:
+                    done[i] += 1
+            xd.get_mutable_vector(self._done).SetFromVector(done)
 
         trigger = None
         if book[PENDING_TIME] < 0:  # 3. triggers
@@ -146,8 +150,8 @@ class Replanner(LeafSystem):
         c = self.config
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
-        if "window" in triggers and retry and (np.any(passed)
-                                               or gamma.mean() >= book[WINDOW_END] - c.lead):
+        if "window" in triggers and retry and (passed.any() or gamma.sum() / self.n
+                                               >= book[WINDOW_END] - c.lead):
             return "window"
         if "coordination" not in triggers:
             return None
@@ -182,11 +186,9 @@ class Replanner(LeafSystem):
         ``min_lead`` after the switch, or None."""
         t_s = self._switch_time(t, latency)
         gamma_dot = np.array(self._gamma_dot.Eval(context))
-        for i in range(self.n):
-            G = warp.fleet_time(intercept_time(self.scenario, i, int(done[i])))
-            if G - (gamma[i] + gamma_dot[i] * (t_s - t)) < self.config.min_lead:
-                return i
-        return None
+        G = warp.fleet_time(self._first + done * self._every)
+        close = np.flatnonzero(G - (gamma + gamma_dot * (t_s - t)) < self.config.min_lead)
+        return int(close[0]) if len(close) else None
 
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
