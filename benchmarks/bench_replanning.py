@@ -168,9 +168,11 @@ def bench_fleet(n: int) -> dict:
                       "triggers": replanning.summary(rec)["triggers"],
                       "switched_wall": stats(switched, "solve_seconds"),
                       "switched_cpu": stats(switched, "solve_cpu_seconds")}
-    # Failed replans carry no solve time in the record: time them from the run's CPU budget.
-    planning_wall = sum(r["solve_seconds"] for r in switched)
-    planning_cpu = sum(r["solve_cpu_seconds"] for r in switched)
+    failed = [r for r in rec if r["outcome"] == "failed"]
+    out["replans"]["failed_wall"] = stats(failed, "solve_seconds")
+    out["replans"]["failed_cpu"] = stats(failed, "solve_cpu_seconds")
+    planning_wall = sum(r["solve_seconds"] for r in rec)
+    planning_cpu = sum(r["solve_cpu_seconds"] for r in rec)
     out["with_replanning"].update(planning_wall=planning_wall, planning_cpu=planning_cpu)
     inter = replanning.intercepts(log, scenario)
     d, _ = pairwise_distances(log)
@@ -213,10 +215,14 @@ def main(argv=None):
             print(f"  replan solve (switched): median {sw['median']:.3f} s wall / "
                   f"{sc['median']:.3f} s CPU, worst {sw['max']:.3f} s wall / "
                   f"{sc['max']:.3f} s CPU")
+        if rp["failed_cpu"]:
+            fc = rp["failed_cpu"]
+            print(f"  failed replans: median {fc['median']:.3f} s CPU, worst {fc['max']:.3f} s "
+                  f"CPU ({fc['count']} of them)")
         sim_wall = wr["wall"] - wr["planning_wall"]
         sim_cpu = wr["cpu"] - wr["planning_cpu"]
         print(f"  whole run to t = {wr['t_end']:.1f} s: {wr['wall']:.2f} s wall, "
-              f"{wr['cpu']:.2f} s CPU; without the switched replans' solves "
+              f"{wr['cpu']:.2f} s CPU; without the replans' solves "
               f"{sim_wall:.2f} s wall, {sim_cpu:.2f} s CPU")
         print(f"  peer, no replanning: {wo['wall']:.2f} s wall, {wo['cpu']:.2f} s CPU "
               f"(ratio of CPU with/without: {wr['cpu'] / wo['cpu']:.2f}, simulation only "

@@ -338,7 +338,7 @@ def replans_json(records) -> dict:
 def summary(records) -> dict:
     """The replans of a run in numbers (for mission.json and the benchmark)."""
     solved = [r for r in records if r["outcome"] == "switched"]
-    seconds = [r["solve_seconds"] for r in records if r.get("solve_seconds") is not None]
+    seconds = [r["solve_seconds"] for r in solved if r.get("solve_seconds") is not None]
     triggers = {}
     for r in records:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
@@ -346,7 +346,9 @@ def summary(records) -> dict:
             "failed": sum(r["outcome"] == "failed" for r in records),
             "triggers": triggers,
             "solve_seconds_median": float(np.median(seconds)) if seconds else None,
-            "solve_seconds_max": float(np.max(seconds)) if seconds else None}
+            "solve_seconds_max": float(np.max(seconds)) if seconds else None,
+            "solve_seconds_total": float(sum(r["solve_seconds"] for r in records
+                                             if r.get("solve_seconds") is not None))}
 
 
 def fly(simulator, scenario, target_time_port, t_final=None) -> horizon.Ending:

@@ -32,7 +32,8 @@ STORED = HERE / "plans"
 """Stored plans (tracked by git; written only with DRAKE_MON_STORE_PLANS=1)."""
 FRESH = HERE / "out" / "plans"
 """Plans made by notebook runs (ignored by git)."""
-NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission")
+NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission",
+             "04_long_watch")
 
 
 PLAN_INDEPENDENT = ("simulator", "network", "tracker", "t_final", "log_rate", "description")

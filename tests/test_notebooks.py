@@ -23,7 +23,8 @@ nbclient = pytest.importorskip("nbclient")
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
-NAMES = ["01_paper_reproduction", "02_verification", "03_your_own_mission"]
+NAMES = ["01_paper_reproduction", "02_verification", "03_your_own_mission",
+         "04_long_watch"]
 NEEDS = {"02_verification": ["drake_mon.analysis.graphs", "drake_mon.analysis.theorem1",
                              "drake_mon.analysis.certificates",
                              "drake_mon.analysis.error_dynamics", "drake_mon.analysis.verify"]}
@@ -64,7 +65,7 @@ GIT_BEFORE = _git_state()
 """The checkout's state when this module was collected, before any notebook ran."""
 
 
-def test_the_three_notebooks_are_there():
+def test_the_notebooks_are_there():
     assert sorted(p.stem for p in NOTEBOOKS.glob("*.ipynb")) == NAMES
 
 

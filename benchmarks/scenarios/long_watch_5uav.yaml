@@ -94,7 +94,7 @@ monitoring:
   lead: 20.0           # replan 20 s before the window runs out
   saturation_time: 4.0 # ... or when γ̇_d has sat at its bound for 4 s
   gamma_error: 0.75    # ... or when a leader is 0.75 s off the target
-  holdoff: 4.0
+  holdoff: 8.0
   latency: 0.5         # the new plan takes effect 0.5 s after its trigger (deterministic)
 log_rate: 20.0
 simulator:

@@ -43,6 +43,7 @@ the context (Drake never rolls a discrete update back); a Replanner serves one r
 from __future__ import annotations
 
 import math
+import time as _time
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
@@ -209,10 +210,13 @@ class Replanner(LeafSystem):
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": ""}
         self.records.append(record)
+        wall0, cpu0 = _time.perf_counter(), _time.process_time()
         try:
             plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
         except DrakeMonError as e:
             record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
+            record.update(solve_seconds=_time.perf_counter() - wall0,
+                          solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
             return
         if c.measured_latency:
