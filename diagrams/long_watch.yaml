@@ -94,11 +94,16 @@ monitoring:
   until: 600.0         # intercepts at 50, 100, …, 600 s of the target's virtual time
   replan: true
   triggers: [window, coordination]
-  lead: 20.0           # replan 20 s before the window runs out
-  saturation_time: 4.0 # ... or when γ̇_d has sat at its bound for 4 s
-  gamma_error: 0.75    # ... or when a leader is 0.75 s off the target
-  holdoff: 8.0
-  latency: 0.5         # the new plan takes effect 0.5 s after its trigger (deterministic)
+  # window: replan after each intercept (every vehicle always flies towards its next one)
+  # and 20 s before the window runs out
+  lead: 20.0
+  saturation_time: 4.0 # coordination: γ̇_d at its bound for 4 s ...
+  gamma_error: 0.75    # ... or a leader 0.75 s off the target (its pace law's error)
+  holdoff: 8.0         # at most one coordination replan per 8 s (6 during the stop)
+  latency: 0.5         # the new plan takes effect 0.5 s after its trigger: a configured
+                       # worst case, so the same seed gives the same log bit for bit
+                       # (measured_latency: true uses the measured solve time instead)
+  min_rate: 0.75       # a stopped target is planned for as one at 0.75 of its speed
 log_rate: 20.0
 simulator:
   integration_scheme: runge_kutta2

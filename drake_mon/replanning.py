@@ -319,7 +319,7 @@ def without_replanning(scenario):
 
 JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
-               "segments", "intercepts", "plan")
+               "segments", "intercepts", "plan", "timings")
 """The fields of a replan in mission.json (in this order)."""
 
 

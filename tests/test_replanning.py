@@ -311,3 +311,13 @@ def test_same_seed_same_log(scenario, first_plan):
                                                         "timings")} for r in lg.replans]
              for lg in logs]
     assert len(strip[0]) == 2 and pickle.dumps(strip[0]) == pickle.dumps(strip[1])
+
+
+def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan):
+    measured = _with(scenario, measured_latency=True, triggers=["window"])
+    log = Mission(measured, first_plan, t_final=52.0).run()
+    (r,) = log.replans
+    period = measured.monitoring.check_period
+    steps = max(1, int(np.ceil(r["solve_seconds_first"] / period - 1e-9)))
+    assert r["latency"] == pytest.approx(steps * period)
+    assert r["outcome"] == "switched"

@@ -213,19 +213,20 @@ class Replanner(LeafSystem):
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         try:
             plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+            if c.measured_latency:
+                # The switch comes when the solve is done (rounded up to the check grid);
+                # the window is anchored for that instant and solved again (the switch keeps
+                # the first solve's time: the second, of the same problem, is not slower).
+                t_s = self._switch_time(t, wall)
+                record["solve_seconds_first"] = wall
+                anchor, warp = window_at(t_s)
+                plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
         except DrakeMonError as e:
             record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
             record.update(solve_seconds=_time.perf_counter() - wall0,
                           solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
             return
-        if c.measured_latency:
-            # The switch comes when the solve is done (rounded up to the check grid); the
-            # window is anchored for that instant and solved again (the switch keeps the
-            # first solve's time: the second, of the same problem, is not slower).
-            t_s = self._switch_time(t, wall)
-            anchor, warp = window_at(t_s)
-            plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [float(plan.segment_breaks[-1])],
              [float(r["index"]) for r in rows]]))
