@@ -36,8 +36,10 @@ NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission",
              "04_long_watch")
 
 
-PLAN_INDEPENDENT = ("simulator", "network", "tracker", "t_final", "log_rate", "description")
-"""Scenario fields that Problem 1 does not read: changing them keeps a stored plan."""
+PLAN_INDEPENDENT = ("simulator", "network", "tracker", "t_final", "log_rate", "description",
+                    "monitoring")
+"""Scenario fields that Problem 1 does not read: changing them keeps a stored plan (the first
+plan of a monitoring run is Problem 1 on [0, t_f]; its replans are made online)."""
 ONLINE_VEHICLE_FIELDS = ("initial_gamma", "initial_pose_offset")
 """Vehicle fields of the online systems only (initial virtual time and tracking error)."""
 
