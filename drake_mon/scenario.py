@@ -475,7 +475,8 @@ class MonitoringConfig:
     """No coordination-triggered replan within this long after a plan switch [clock s]."""
 
     check_period: float = 0.1
-    """Period of the replanner's checks [clock s] (its one Python callback)."""
+    """Period of the replanner's checks [clock s] (its one Python callback, ~0.2 ms each;
+    benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
 
     latency: float = 0.5
     """The new plan takes effect this long after the trigger [clock s]: the configured

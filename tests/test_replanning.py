@@ -283,7 +283,7 @@ def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, f
     log = mission.run()
     failed = [r for r in log.replans if r["outcome"] == "failed"]
     assert failed and len(failed) == len(log.replans)
-    assert failed[0]["time"] == pytest.approx(50.0, abs=0.2)
+    assert failed[0]["time"] == pytest.approx(50.0, abs=bad.monitoring.check_period + 0.1)
     assert failed[0]["message"].startswith("planner: ")
     assert "SQP failed" in failed[0]["message"] and "separation" in failed[0]["message"]
     # retried no more often than the holdoff allows
