@@ -13,7 +13,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_mon import replanning
 from drake_mon.errors import ScenarioError
-from drake_mon.metrics import evaluate_mission, pairwise_distances
+from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import Mission
 from drake_mon.planning import load_plan
 from drake_mon.planning.planner import solve_problem

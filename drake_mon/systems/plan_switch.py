@@ -32,7 +32,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from pydrake.symbolic import if_then_else, pow as sym_pow
+from pydrake.symbolic import if_then_else
 from scipy.special import comb
 
 from drake_mon import bernstein
