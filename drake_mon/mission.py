@@ -194,7 +194,11 @@ def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
 
     replanner = builder.AddSystem(Replanner(scenario, plan))
     replanner.set_name("replanner")
-    warp = warp_law_block("warp", scenario.n, len(scenario.leaders)).add_to(builder)
+    blend = float(scenario.monitoring.pace_blend)
+    warp = warp_law_block("warp", scenario.n, len(scenario.leaders), blend).add_to(builder)
+    if blend > 0:
+        builder.Connect(replanner.GetOutputPort("pace_offset"),
+                        warp.GetInputPort("pace_offset"))
     builder.Connect(replanner.GetOutputPort("plan_scale"), tracker.GetInputPort("plan_scale"))
     builder.Connect(replanner.GetOutputPort("plan"), tracker.GetInputPort("plan"))
     builder.Connect(replanner.GetOutputPort("warp"), warp.GetInputPort("warp"))

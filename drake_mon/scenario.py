@@ -483,6 +483,11 @@ class MonitoringConfig:
     worst-case solve time, so that the same seed gives the same log bit for bit. Rounded up
     to the check grid."""
 
+    pace_blend: float = 5.0
+    """Over this long after a switch [clock s] the leaders' pace law fades from the old warp's
+    view of the target to the new one (its error is continuous, γ̇_d ramps); 0: it sees the
+    new warp at once (γ̇_d steps at a switch)."""
+
     measured_latency: bool = False
     """Use the measured solve time (rounded up to the check grid) instead of ``latency``:
     honest timing, not reproducible bit for bit."""
@@ -526,6 +531,7 @@ class MonitoringConfig:
         f.number("holdoff", ge=0, le=MAX_TIME, unit="s")
         f.number("check_period", ge=1e-3, le=MAX_TIME, unit="s")
         f.number("latency", ge=0, le=MAX_TIME, unit="s")
+        f.number("pace_blend", ge=0, le=MAX_TIME, unit="s")
         f.number("min_lead", ge=0, le=MAX_TIME, unit="s")
         f.number("min_rate", gt=0, le=1, unit="")
         f.number("max_rate", ge=1, le=10, unit="")

@@ -109,6 +109,20 @@ def test_switchable_reference_equals_the_plan():
     assert worst < 1e-8
 
 
+def test_the_pace_blend_fades_the_jump_of_a_switch():
+    block = replanning.warp_law_block("w", 2, 1, blend=5.0)
+    ctx = block.CreateDefaultContext()
+    block.GetInputPort("warp").FixValue(ctx, replanning.Warp().vector())
+    block.GetInputPort("gamma").FixValue(ctx, [0.0, 0.0])
+    block.GetInputPort("gamma_t_sample").FixValue(ctx, [100.0, 1.0, 100.0])
+    block.GetInputPort("pace_offset").FixValue(ctx, [2.0, 100.0])  # δ = 2 s at t_s = 100
+    seen = []
+    for t in (100.0, 102.5, 105.0, 107.0):
+        ctx.SetTime(t)
+        seen.append(block.GetOutputPort("gamma_t_sample").Eval(ctx)[0])
+    np.testing.assert_allclose(seen, [100.0 + 2.0, 100.0 + 1.0, 100.0, 100.0])
+
+
 def test_warp_maps_the_target_to_the_fleet_and_back():
     w = replanning.Warp(gamma0=210.0, T0=205.0, rate=0.8)
     assert w.fleet_time(w.target_time(250.0)) == pytest.approx(250.0)
@@ -263,6 +277,8 @@ def test_the_join_is_continuous_in_the_flown_reference(long_runs):
         assert np.all(step <= speed * dt * 1.05 + 1e-3), (r["switch_time"], step, speed * dt)
         dv = np.linalg.norm(ref[k, :, 2:4] - ref[k - 1, :, 2:4], axis=1)
         assert np.all(dv <= 0.02), (r["switch_time"], dv)
+        # the pace law fades to the new warp (pace_blend): γ̇_d does not step at a switch
+        assert abs(log.gamma_dot_d[k] - log.gamma_dot_d[k - 1]) <= 0.01, r["switch_time"]
 
 
 def test_latency_is_the_configured_worst_case(scenario, long_runs):

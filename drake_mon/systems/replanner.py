@@ -9,7 +9,9 @@ the rest of the diagram reads from it are state output ports, copied by Drake in
   :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs: the window of three regions
   of the plan around the fleet's mean γ, slid at the check when the fleet moves on);
 * ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.replanning.Warp`: the
-  target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ).
+  target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ);
+* ``pace_offset`` — [δ_ℓ, t_s]: the jump the last switch made in what each leader's pace law
+  sees, faded out over ``monitoring.pace_blend`` seconds by the warp block.
 
 Inputs: ``gamma``, ``gamma_dot`` (n: the coordination state), ``gamma_t_sample`` (3 n_l: the
 leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) and ``saturated``
@@ -95,6 +97,10 @@ class Replanner(LeafSystem):
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
         self.DeclareStateOutputPort("warp", self._warp_state)
+        # [δ_ℓ (n_l), t_s]: the jump in the leaders' view at the last switch (see warp_law_block)
+        self._offset_state = self.DeclareDiscreteState(
+            BasicVector(np.concatenate([np.zeros(n_l), [-np.inf]])))
+        self.DeclareStateOutputPort("pace_offset", self._offset_state)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._check)
 
     # ----- the check ------------------------------------------------------------------------
@@ -106,7 +112,10 @@ class Replanner(LeafSystem):
 
         if book[PENDING_TIME] >= 0 and t >= book[PENDING_TIME] - 1e-9:  # 1. switch
             pend = np.array(xd.get_vector(self._pending).value())
+            old_view = self._view(context, t, warp, xd)
             warp = Warp.from_vector(pend[:3])
+            xd.get_mutable_vector(self._offset_state).SetFromVector(np.concatenate(
+                [old_view - self._view(context, t, warp, None), [t]]))
             xd.get_mutable_vector(self._warp_state).SetFromVector(pend[:3])
             book[WINDOW_END] = pend[3]
             xd.get_mutable_vector(self._planned_index).SetFromVector(pend[4:])
@@ -170,6 +179,17 @@ class Replanner(LeafSystem):
         if self.pace_error(context, t, gamma, warp) > c.gamma_error:
             return "gamma_error"
         return None
+
+    def _view(self, context, t, warp, xd):
+        """What each leader's pace law sees of the target at t (fleet virtual time [s]):
+        through ``warp``, plus the fading offset of the last switch when ``xd`` is given."""
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        seen = warp.fleet_time(s[:, 0] + s[:, 1] * (t - s[:, 2]))
+        blend = float(self.config.pace_blend)
+        if xd is not None and blend > 0:
+            off = np.array(xd.get_vector(self._offset_state).value())
+            seen = seen + off[:-1] * max(0.0, 1.0 - (t - off[-1]) / blend)
+        return seen
 
     def pace_error(self, context, t, gamma, warp) -> float:
         """max over the leaders of |γ̂_t − γ_i| as the pace law sees it at t [s]."""
