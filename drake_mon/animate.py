@@ -40,176 +40,24 @@ enter at the vehicle's intercept time. Pass ``footprint_radius=`` to draw anothe
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
 import time as _time
 from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import DrakeMonError, FileFormatError
-from drake_mon.files import publish
+from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.files import atomic_path, publish
+from drake_mon.metrics import coordination_error
 from drake_mon.mission_log import MissionLog
-
-FOOTPRINT_RADIUS = 3.0
-"""Radius of the drawn sensor footprint [m] (chosen; see the module docstring)."""
+from drake_mon.replay import REPLAY_FPS, render_html
+from drake_mon.scene import (FOOTPRINT_RADIUS, MissionFiles, as_mission, sample_indices,
+                             scene_bounds)
 
 MAX_FRAMES = 151
 """Default GIF frame count: one frame per second of mission time, at most this many."""
 
 GIF_FPS = 10
 """Default GIF playback rate [frames/s]: 10 mission seconds per second of GIF by default."""
-
-COLORS = ("#1f77b4", "#2ca02c", "#daa520", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
-          "#e377c2", "#bcbd22", "#7f7f7f")
-"""Vehicle colours: those of :mod:`drake_mon.figures` (tab:blue, tab:green, goldenrod, …)."""
-
-TARGET_COLOR = "#d62728"
-LINK_COLOR = "#404040"
-
-
-def vehicle_color(i: int) -> str:
-    """The colour of vehicle i (0-based), the same in the GIF, the replay and the figures."""
-    return COLORS[i % len(COLORS)]
-
-
-@dataclasses.dataclass
-class MissionFiles:
-    """What the animation reads: the log, and what the sidecars beside it give.
-
-    ``scenario`` and ``plan`` are None when ``mission.json`` / ``plan.npz`` are missing or
-    unreadable; ``notes`` says what was left out and why.
-    """
-
-    log: MissionLog
-    scenario: object = None
-    plan: object = None
-    names: list = dataclasses.field(default_factory=list)
-    directory: Path | None = None
-    notes: list = dataclasses.field(default_factory=list)
-    replans: list | None = None
-    """The replans of a monitoring run (mission.json's "replanning" records), or None."""
-
-    @property
-    def monitoring(self) -> bool:
-        """A monitoring run: repeated intercepts, plans that switch (drake_mon.replanning)."""
-        return (self.scenario is not None and self.scenario.monitoring is not None
-                and self.log.target_time is not None)
-
-    @property
-    def n(self) -> int:
-        return self.log.n
-
-    def name(self, i: int) -> str:
-        return self.names[i] if i < len(self.names) else f"uav{i + 1}"
-
-    def is_leader(self, i: int) -> bool:
-        return int(i) in {int(x) for x in np.atleast_1d(self.log.leaders)}
-
-    def path_points(self, samples: int = 600):
-        """(P, 2) points of the target's known path, or None without a scenario."""
-        if self.scenario is None:
-            return None
-        from drake_mon.path import TargetModel
-        model = TargetModel(self.scenario.target)
-        reached = float(model.path.project(self.log.target_position[-1]))
-        s_end = max(reached, float(model.nominal_abscissa(self.log.t[-1]))) + 10.0
-        return np.asarray(model.path.position(np.linspace(0.0, s_end, samples)))
-
-    def nominal_positions(self, t):
-        """(n, len(t), 2) p_i(t) of the plan at clock times t, or None without a plan."""
-        if self.monitoring and self.log.reference is not None:
-            # the reference of the plan in force at each frame
-            k = sample_indices(self.log, np.atleast_1d(t))
-            ref = self.log.reference.reshape(len(self.log.t), self.n, 6)[k, :, :2]
-            return np.transpose(ref, (1, 0, 2))
-        if self.plan is None:
-            return None
-        return self.plan.evaluate(np.atleast_1d(t), 0)
-
-    def adjacency_at(self, t):
-        """(len(t), n, n) the adjacency of the working links in force at each time t."""
-        t = np.atleast_1d(t)
-        idx = np.searchsorted(self.log.graph_times, t, side="right") - 1
-        return self.log.graph_adjacency[np.clip(idx, 0, len(self.log.graph_times) - 1)]
-
-    def intercepts(self):
-        """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
-        miss distance), or None without the plan or the scenario."""
-        if self.monitoring:
-            from drake_mon.replanning import intercepts as monitored
-            return monitored(self.log, self.scenario)
-        if self.plan is None or self.scenario is None:
-            return None
-        from drake_mon.metrics import intercepts
-        return intercepts(self.log, self.plan, self.scenario)
-
-    def coordination_error(self):
-        """(K,) max_ij |γ_i − γ_j| [s]."""
-        g = self.log.gamma
-        return g.max(axis=1) - g.min(axis=1)
-
-
-def load_mission(log_path) -> MissionFiles:
-    """Reads ``DIR/mission.npz`` (or ``DIR``) and, when present, mission.json and plan.npz."""
-    path = Path(log_path)
-    if path.is_dir():
-        path = path / "mission.npz"
-    log = MissionLog.load(path)
-    data = MissionFiles(log=log, directory=path.parent)
-    sidecar = path.parent / "mission.json"
-    meta = {}
-    if sidecar.is_file():
-        try:
-            from drake_mon.files import read_json
-            from drake_mon.scenario import scenario_from_dict
-            meta = read_json(sidecar)
-            if "scenario" in meta:
-                data.scenario = scenario_from_dict(meta["scenario"])
-                data.names = list(data.scenario.names)
-            if isinstance(meta.get("replanning"), dict):
-                data.replans = list(meta["replanning"].get("records", []))
-        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
-            data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
-    else:
-        data.notes.append(f"no {sidecar.name} beside the log: no vehicle names or path")
-    plan_path = path.parent / "plan.npz"
-    named = meta.get("plan") if isinstance(meta, dict) else None
-    if not plan_path.is_file() and isinstance(named, str) and named:
-        # `drake-mon run --plan P` names the plan it flew in mission.json.
-        for candidate in (path.parent / named, Path(named)):
-            if candidate.is_file():
-                plan_path = candidate
-                break
-    if plan_path.is_file():
-        try:
-            from drake_mon.planning import load_plan
-            data.plan = load_plan(plan_path)
-        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
-            data.notes.append(f"{plan_path}: plan not read ({e}); no nominal positions")
-    else:
-        data.notes.append(f"no {plan_path.name} beside the log: nominal positions not drawn")
-    if data.plan is not None and data.plan.n != log.n:
-        data.notes.append(f"{plan_path}: the plan has {data.plan.n} vehicles, the log "
-                          f"{log.n}; nominal positions not drawn")
-        data.plan = None
-    if len(data.names) != log.n:
-        data.names = [f"uav{i + 1}" for i in range(log.n)]
-    return data
-
-
-def as_mission(mission, scenario=None, plan=None) -> MissionFiles:
-    """A :class:`MissionFiles` from a path, a MissionFiles, or a MissionLog (+ scenario, plan)."""
-    if isinstance(mission, MissionFiles):
-        return mission
-    if isinstance(mission, MissionLog):
-        names = list(scenario.names) if scenario is not None else []
-        if len(names) != mission.n:
-            names = [f"uav{i + 1}" for i in range(mission.n)]
-        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names,
-                            replans=mission.replans)
-    return load_mission(mission)
-
 
 def frame_times(log: MissionLog, frames: int | None = None) -> np.ndarray:
     """Clock times of the GIF's frames: ``frames`` evenly spaced over the log (default: one per
@@ -220,40 +68,6 @@ def frame_times(log: MissionLog, frames: int | None = None) -> np.ndarray:
     if frames < 1:
         raise ValueError("frames must be ≥ 1")
     return np.linspace(t0, t1, int(frames))
-
-
-def sample_indices(log: MissionLog, times) -> np.ndarray:
-    """Index of the log sample nearest to each time."""
-    idx = np.searchsorted(log.t, times)
-    idx = np.clip(idx, 1, len(log.t) - 1)
-    left = log.t[idx - 1]
-    right = log.t[idx]
-    return np.where(np.abs(times - left) <= np.abs(right - times), idx - 1, idx)
-
-
-def scene_bounds(data: MissionFiles, margin: float = 0.06):
-    """(xmin, xmax, ymin, ymax) [m] holding the flown paths, the target, and the path and the
-    plan over the logged time."""
-    pts = [data.log.uav_state[:, :, :2].reshape(-1, 2), data.log.target_position]
-    path = data.path_points(200)
-    if path is not None:
-        pts.append(path)
-    if data.plan is not None:  # the part of the plan that the log covers
-        t_end = min(float(data.log.t[-1]), data.plan.t_f)
-        pts.append(data.plan.evaluate(np.linspace(0, t_end, 200)).reshape(-1, 2))
-    p = np.concatenate(pts)
-    p = p[np.all(np.isfinite(p), axis=1)]
-    lo, hi = p.min(axis=0), p.max(axis=0)
-    pad = margin * max(hi - lo) + FOOTPRINT_RADIUS
-    return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
-
-
-def _atomic_path(final: Path):
-    final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + final.stem + ".", suffix=final.suffix,
-                               dir=final.parent)
-    os.close(fd)
-    return Path(tmp)
 
 
 def _triangle(x, y, psi, length):
@@ -326,7 +140,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                scenario=None, plan=None) -> Path:
     """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
 
-    ``mission``: DIR, DIR/mission.npz, a :class:`MissionFiles` or a MissionLog (then pass
+    ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.scene.MissionFiles` or a MissionLog (then pass
     ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
     (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
@@ -334,10 +148,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     """
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Polygon
 
     data = as_mission(mission, scenario, plan)
     log = data.log
@@ -346,7 +157,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     idx = sample_indices(log, times)
     nominal = data.nominal_positions(times)
     adjacency = data.adjacency_at(times)
-    err = data.coordination_error()
+    err = coordination_error(data.log)
     xy = log.uav_state[:, :, :2]
     psi = log.uav_state[:, :, 2]
     target = log.target_position
@@ -361,103 +172,20 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     switches = [r for r in (data.replans or []) if r.get("outcome") == "switched"]
     switch_at = np.array([r["switch_time"] for r in switches], float)
 
+    # Add the figure: the overview on the left, the close-up on the right, the title.
     fig = Figure(figsize=size, dpi=dpi)
     canvas = FigureCanvasAgg(fig)
-    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
-    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
-    overview.set_xlim(xmin, xmax)
-    overview.set_ylim(ymin, ymax)
-    overview.set_aspect("equal", adjustable="box")
-    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
-    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
-    overview.tick_params(labelsize=7, pad=1)
-    overview.grid(True, color="0.9", lw=0.6)
-    close.set_aspect("equal", adjustable="box")
-    close.set_xticks([])
-    close.set_yticks([])
-    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
-                    pad=2)
-    bar = 10.0 ** np.floor(np.log10(half))
-    close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
-               transform=close.transAxes)
-    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
-    title = data.scenario.name if data.scenario is not None else "mission"
-    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+    overview, close = _gif_axes(fig, data, (xmin, xmax, ymin, ymax), half)
 
-    dynamic = []
-    layers = []
+    # Add the artists of each panel (what moves is collected in ``dynamic``).
+    dynamic, layers = [], []
     for ax, is_overview in ((overview, True), (close, False)):
-        layer = {}
         glyph = (0.03 * max(xmax - xmin, ymax - ymin)) if is_overview else 0.08 * half
-        layer["glyph"] = glyph
-        # The overview's fixed lines go into the background; the close-up moves.
-        fixed = []
-        if path_pts is not None:
-            fixed += ax.plot(path_pts[:, 0], path_pts[:, 1], color="0.6", lw=2.5, alpha=0.5,
-                             solid_capstyle="round", zorder=1)
-        if dense is not None:
-            for i in range(n):
-                fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
-                                 color=vehicle_color(i), alpha=0.7, zorder=1)
-            fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
-                                    data.plan.target_at_intercepts[:, 1], marker="x", s=22,
-                                    color="0.35", lw=1.0, zorder=2))
-        if not is_overview:
-            dynamic += fixed
-        links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
-                               alpha=0.9, zorder=3)
-        ax.add_collection(links)
-        layer["links"] = links
-        layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
-                                         zorder=4)
-        layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
-                                   color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
-        layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
-        for i in range(n):
-            c = vehicle_color(i)
-            layer["trails"].append(ax.plot([], [], color=c, lw=1.0, zorder=4)[0])
-            fp = Circle((0.0, 0.0), footprint_radius, facecolor=c, edgecolor=c, alpha=0.25,
-                        lw=0.8, zorder=5)
-            ax.add_patch(fp)
-            layer["footprints"].append(fp)
-            if nominal is not None:
-                sh = Circle((0.0, 0.0), 0.4 * glyph, facecolor=c, edgecolor="none",
-                            alpha=0.35, zorder=5)
-                ax.add_patch(sh)
-                layer["shades"].append(sh)
-            body = Polygon(np.zeros((3, 2)), closed=True, facecolor=c, edgecolor="k",
-                           lw=0.6, zorder=7)
-            ax.add_patch(body)
-            layer["bodies"].append(body)
-        layer["intercepts"] = []
-        for r in range(len(records) if records is not None else 0):
-            layer["intercepts"].append(ax.plot(
-                [], [], ls="none", marker="o" if records[r]["outcome"] == "intercepted"
-                else "X", ms=9 if is_overview else 12, mfc="none",
-                mec=vehicle_color(owner[r]), mew=1.6, zorder=9)[0])
-        # Plan switches (monitoring): the fleet's positions at each switch, from then on.
-        layer["switches"], = ax.plot([], [], ls="none", marker="D", ms=3, color="0.25",
-                                     zorder=6)
-        dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
-            layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"] + \
-            [layer["switches"]]
-        layers.append(layer)
+        layers.append(_gif_layer(ax, data, is_overview, glyph, path_pts, dense, nominal,
+                                 records, footprint_radius, dynamic, owner))
 
-    legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
-                     label="target")]
-    for i in range(n):
-        legend.append(Polygon(np.zeros((3, 2)), facecolor=vehicle_color(i), edgecolor="k",
-                              lw=0.6, label=data.name(i)
-                              + (" (leader)" if data.is_leader(i) else "")))
-    legend.append(Line2D([], [], color=LINK_COLOR, ls="--", lw=1.0, label="working link"))
-    if nominal is not None:
-        legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
-                             label="nominal $p_i(t)$"))
-        legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
-    legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
-                         label=f"footprint r = {footprint_radius:g} m"))
-    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
-                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+    # Add the legend, the clock and the status line.
+    _gif_legend(overview, data, nominal is not None, footprint_radius)
     clock = fig.text(0.99, 0.955, "", fontsize=8.5, ha="right", va="center",
                      family="monospace")
     dynamic.append(clock)
@@ -468,27 +196,13 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     switch_xy = (xy[sample_indices(log, switch_at)].reshape(-1, 2) if len(switches)
                  else np.zeros((0, 2)))
 
-    # The background: everything that does not change, rendered once (with the close-up's
+    # Render the background once: everything that does not change (with the close-up's
     # limits of a frame, so that its box has its final shape).
     close.set_xlim(centers[0, 0] - half, centers[0, 0] + half)
     close.set_ylim(centers[0, 1] - half, centers[0, 1] + half)
-    for a in dynamic:
-        a.set_visible(False)
-    canvas.draw()
-    background = np.asarray(canvas.buffer_rgba()).copy()
-    for a in list(fig.texts) + list(fig.axes):
-        if a is not clock and a is not status:
-            for child in (a.get_children() if hasattr(a, "get_children") else []):
-                if child not in dynamic:
-                    child.set_visible(False)
-    for t_ in fig.texts:
-        if t_ is not clock and t_ is not status:
-            t_.set_visible(False)
-    fig.patch.set_visible(False)
-    fig.add_artist(_background_artist(background[::-1].copy()))
-    for a in dynamic:
-        a.set_visible(True)
+    _freeze_background(fig, canvas, dynamic, keep=(clock, status))
 
+    # Draw each frame over it.
     def update(f):
         k = idx[f]
         A = np.triu(adjacency[f], 1)
@@ -525,13 +239,149 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
                          cache_frame_data=False)
     final = Path(path)
-    tmp = _atomic_path(final)
+    tmp = atomic_path(final)
     try:
         anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
         publish(tmp, final)
     finally:
         tmp.unlink(missing_ok=True)
     return final
+
+
+def _gif_axes(fig, data, bounds, half: float):
+    """The overview (the whole scene, axes in m) and the close-up (2·half m wide, with a
+    scale bar) of the GIF, and its title; returns (overview, close)."""
+    xmin, xmax, ymin, ymax = bounds
+    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
+    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
+    overview.set_xlim(xmin, xmax)
+    overview.set_ylim(ymin, ymax)
+    overview.set_aspect("equal", adjustable="box")
+    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
+    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
+    overview.tick_params(labelsize=7, pad=1)
+    overview.grid(True, color="0.9", lw=0.6)
+    close.set_aspect("equal", adjustable="box")
+    close.set_xticks([])
+    close.set_yticks([])
+    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
+                    pad=2)
+    bar = 10.0 ** np.floor(np.log10(half))
+    close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
+               transform=close.transAxes)
+    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
+    title = data.scenario.name if data.scenario is not None else "mission"
+    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+    return overview, close
+
+
+def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nominal, records,
+               footprint_radius: float, dynamic: list, owner=()) -> dict:
+    """One panel's artists: road, plans and intercept points (fixed in the overview, moving
+    with the close-up), links, the target and its trail, each UAV's trail, footprint,
+    nominal position and body, the intercept marks. Appends what moves to ``dynamic``;
+    returns the artists by name."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Circle, Polygon
+
+    n = data.n
+    layer = {"glyph": glyph}
+    # The overview's fixed lines go into the background; the close-up moves.
+    fixed = []
+    if path_pts is not None:
+        fixed += ax.plot(path_pts[:, 0], path_pts[:, 1], color="0.6", lw=2.5, alpha=0.5,
+                         solid_capstyle="round", zorder=1)
+    if dense is not None:
+        for i in range(n):
+            fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
+                             color=vehicle_color(i), alpha=0.7, zorder=1)
+        fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
+                                data.plan.target_at_intercepts[:, 1], marker="x", s=22,
+                                color="0.35", lw=1.0, zorder=2))
+    if not is_overview:
+        dynamic += fixed
+    links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
+                           alpha=0.9, zorder=3)
+    ax.add_collection(links)
+    layer["links"] = links
+    layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
+                                     zorder=4)
+    layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
+                               color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
+    layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
+    for i in range(n):
+        c = vehicle_color(i)
+        layer["trails"].append(ax.plot([], [], color=c, lw=1.0, zorder=4)[0])
+        fp = Circle((0.0, 0.0), footprint_radius, facecolor=c, edgecolor=c, alpha=0.25,
+                    lw=0.8, zorder=5)
+        ax.add_patch(fp)
+        layer["footprints"].append(fp)
+        if nominal is not None:
+            sh = Circle((0.0, 0.0), 0.4 * glyph, facecolor=c, edgecolor="none",
+                        alpha=0.35, zorder=5)
+            ax.add_patch(sh)
+            layer["shades"].append(sh)
+        body = Polygon(np.zeros((3, 2)), closed=True, facecolor=c, edgecolor="k",
+                       lw=0.6, zorder=7)
+        ax.add_patch(body)
+        layer["bodies"].append(body)
+    layer["intercepts"] = []
+    for r in range(len(records) if records is not None else 0):  # owner[r]: its vehicle
+        layer["intercepts"].append(ax.plot(
+            [], [], ls="none", marker="o" if records[r]["outcome"] == "intercepted"
+            else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(owner[r]),
+            mew=1.6, zorder=9)[0])
+    # Plan switches (monitoring): the fleet's positions at each switch, from then on.
+    layer["switches"], = ax.plot([], [], ls="none", marker="D", ms=3, color="0.25", zorder=6)
+    dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
+        layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"] + \
+        [layer["switches"]]
+    return layer
+
+
+def _gif_legend(overview, data, nominal: bool, footprint_radius: float) -> None:
+    """The legend of the overview: target, each vehicle (leaders marked), link, nominal
+    position and planned path (when there is a plan), footprint."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Polygon
+
+    n = data.n
+    legend = [Line2D([], [], marker="*", ms=9, color=TARGET_COLOR, mec="k", mew=0.5, ls="none",
+                     label="target")]
+    for i in range(n):
+        legend.append(Polygon(np.zeros((3, 2)), facecolor=vehicle_color(i), edgecolor="k",
+                              lw=0.6, label=data.name(i)
+                              + (" (leader)" if data.is_leader(i) else "")))
+    legend.append(Line2D([], [], color=LINK_COLOR, ls="--", lw=1.0, label="working link"))
+    if nominal:
+        legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
+                             label="nominal $p_i(t)$"))
+        legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
+    legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
+                         label=f"footprint r = {footprint_radius:g} m"))
+    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
+                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+
+
+def _freeze_background(fig, canvas, dynamic: list, keep) -> None:
+    """Renders everything but ``dynamic`` once, hides it and puts the picture behind the
+    figure: each frame then draws only what moves (``keep``: texts that change)."""
+    for a in dynamic:
+        a.set_visible(False)
+    canvas.draw()
+    background = np.asarray(canvas.buffer_rgba()).copy()
+    for a in list(fig.texts) + list(fig.axes):
+        if a not in keep:
+            for child in (a.get_children() if hasattr(a, "get_children") else []):
+                if child not in dynamic:
+                    child.set_visible(False)
+    for t_ in fig.texts:
+        if t_ not in keep:
+            t_.set_visible(False)
+    fig.patch.set_visible(False)
+    fig.add_artist(_background_artist(background[::-1].copy()))
+    for a in dynamic:
+        a.set_visible(True)
 
 
 def replan_status(switches, t: float, shown: float = 5.0) -> str:
@@ -587,8 +437,6 @@ def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
             footprint_radius: float = FOOTPRINT_RADIUS) -> AnimationResult:
     """Writes ``mission.gif`` and ``mission.html`` for a mission into ``out_dir`` (default: the
     log's folder) and returns their paths and render times."""
-    from drake_mon.replay import REPLAY_FPS, render_html
-
     data = as_mission(mission)
     out = Path(out_dir) if out_dir is not None else data.directory
     if out is None:
@@ -608,23 +456,3 @@ def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
         t_html = _time.perf_counter() - start
     return AnimationResult(gif_path, html_path, t_gif, t_html,
                            len(frame_times(data.log, frames)), list(data.notes))
-
-
-def animate_command(args):
-    """``drake-mon animate DIR/mission.npz [-o OUT]``: writes OUT/mission.gif and mission.html."""
-    log_path = Path(args.log)
-    if not log_path.exists():
-        raise FileFormatError(str(log_path), "no such file")
-    from drake_mon.files import OutputDir
-
-    data = load_mission(log_path)
-    out = Path(args.output) if getattr(args, "output", None) else data.directory
-    with OutputDir(out) as stage:  # both files or neither (an interrupt between them)
-        result = animate(data, stage)
-    gif, html = out / result.gif.name, out / result.html.name
-    for note in result.notes:
-        print(f"note: {note}")
-    print(f"wrote {gif} ({result.frames} frames, "
-          f"{gif.stat().st_size / 1e6:.2f} MB, {result.gif_seconds:.1f} s) and "
-          f"{html} ({html.stat().st_size / 1e6:.2f} MB, "
-          f"{result.html_seconds:.1f} s)")

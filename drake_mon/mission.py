@@ -46,7 +46,7 @@ from drake_mon import horizon
 from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
-from drake_mon.scenario import Scenario
+from drake_mon.scenario import Scenario, scenario_to_dict
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
 from drake_mon.systems.network import GraphProcess
@@ -97,10 +97,19 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     """The mission Diagram and the handles of its blocks.
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
-    (no network, no pace law): the ablation of the paper's Fig. 6. The sensor and network
-    sequences cover [0, t_end] (default: the longest the scenario's run can last,
-    ``scenario.longest_duration()``: its t_final, or without one the longest default run of
-    :func:`drake_mon.horizon.longest`).
+    (no network, no pace law): the ablation of the paper's Fig. 6.
+
+    Args:
+        scenario: the Scenario.
+        plan: the Plan the Tracker follows.
+        seed: the seed of the network and the sensors (default: ``scenario.random_seed``).
+        coordination: False flies the nominal timing.
+        t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
+            the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
+            without one the longest default run of :func:`drake_mon.horizon.longest`).
+
+    Returns:
+        tuple: (Diagram, MissionHandles).
     """
     seed = scenario.random_seed if seed is None else int(seed)
     t_end = scenario.longest_duration() if t_end is None else float(t_end)
@@ -109,6 +118,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     model = TargetModel(scenario.target)
     builder = DiagramBuilder()
 
+    # Add the target, the tracker, the UAVs and the fleet's timing (Eq. 13, or γ_i(t) = t).
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
@@ -117,7 +127,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                       vehicles=range(n), switchable=replans).add_to(builder)
     uav = Uav("uav", n).add_to(builder)
     if coordination:
-        timing = TimeCoordination("coordination", n, leaders, c.a, c.b, c.k).add_to(builder)
+        timing = TimeCoordination("coordination", n, leaders, c).add_to(builder)
     else:
         timing = NominalTiming("coordination", n).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
@@ -125,65 +135,54 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
     builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
+    # Add the network and the leaders' sensors and pace law.
     network = delivery = sensors = pace = replanner = target_time = None
     timers = []
     if coordination:
-        network = GraphProcess(scenario.network, scenario.names, seed)
-        delivery = NetworkDelivery("network", network, t_end,
-                                   scenario.network.delivery).add_to(builder)
-        builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
-        builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
-        builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
+        network, delivery, timers, sensors, pace = _add_network_and_pace(
+            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans)
+    if replans:  # the Replanner and the warp between the sensors and the pace law
+        replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
+                                                pace, tracker)
 
-        timers = leader_sensors(scenario, model, seed)
-        samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
-        sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
-                           "gamma_t_sample").add_to(builder)
-        pace = PacePI("pace", c.kp, c.ki, c.gamma_dot_d_max, len(leaders)).add_to(builder)
-        pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
-        pick.set_name("leaders")
-        builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
-        builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
-        if replans:
-            replanner, target_time = _add_replanner(builder, scenario, plan, timing,
-                                                    sensors, pace, tracker)
-        else:
-            builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
-                            pace.GetInputPort("gamma_t_sample"))
-        builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
-
-    # ----- logging: one sink per fleet-wide signal -----
-    period = 1.0 / scenario.log_rate
-    logs = {}
-
-    def log(name, port):
-        sink = builder.AddSystem(VectorLogSink(port.size(), period))
-        sink.set_name(f"log/{name}")
-        builder.Connect(port, sink.get_input_port())
-        logs[name] = sink
-
-    log("gamma", timing.GetOutputPort("gamma"))
-    log("gamma_dot", timing.GetOutputPort("gamma_dot"))
-    log("uav_state", uav.GetOutputPort("pose"))
-    log("uav_command", tracker.GetOutputPort("command"))
-    log("target_position", target.GetOutputPort("target_position"))
-    if coordination:
-        if scenario.followers:
-            log("chi_I", timing.GetOutputPort("chi_I"))
-        log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
-        log("saturated", pace.GetOutputPort("saturated"))
-        log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
-    if monitoring is not None:
-        log("reference", tracker.GetOutputPort("reference"))
-        if replans:
-            log("target_time", target_time)
-            log("warp", replanner.GetOutputPort("warp"))
+    # Add the logs.
+    logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors,
+                     replanner, target_time)
 
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
     handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
                              pace, logs, coordination, t_end, replanner, target_time)
     return diagram, handles
+
+
+def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float,
+                          connect_sensors: bool = True):
+    """The NetworkDelivery of the graph process between the timing's outputs and its
+    ``messages``, and the leaders' sensor samples feeding their PacePI, whose γ̇_d drives the
+    timing. Returns (network, delivery, timers, sensors, pace)."""
+    n, leaders = scenario.n, scenario.leaders
+    network = GraphProcess(scenario.network, scenario.names, seed)
+    delivery = NetworkDelivery("network", network, t_end,
+                               scenario.network.delivery).add_to(builder)
+    builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
+    builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
+
+    timers = leader_sensors(scenario, model, seed)
+    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
+                       "gamma_t_sample").add_to(builder)
+    pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
+    pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
+    pick.set_name("leaders")
+    builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
+    builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
+    if connect_sensors:  # (with replanning, through the warp: _add_replanner)
+        builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                        pace.GetInputPort("gamma_t_sample"))
+    builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
+    return network, delivery, timers, sensors, pace
 
 
 def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
@@ -211,6 +210,37 @@ def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
                     replanner.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("saturated"), replanner.GetInputPort("saturated"))
     return replanner, warp.GetOutputPort("target_time")
+
+
+def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, sensors,
+              replanner=None, target_time=None) -> dict:
+    """One VectorLogSink per fleet-wide signal at ``scenario.log_rate``; name -> sink."""
+    period = 1.0 / scenario.log_rate
+    logs = {}
+
+    def log(name, port):
+        sink = builder.AddSystem(VectorLogSink(port.size(), period))
+        sink.set_name(f"log/{name}")
+        builder.Connect(port, sink.get_input_port())
+        logs[name] = sink
+
+    log("gamma", timing.GetOutputPort("gamma"))
+    log("gamma_dot", timing.GetOutputPort("gamma_dot"))
+    log("uav_state", uav.GetOutputPort("pose"))
+    log("uav_command", tracker.GetOutputPort("command"))
+    log("target_position", target.GetOutputPort("target_position"))
+    if pace is not None:
+        if scenario.followers:
+            log("chi_I", timing.GetOutputPort("chi_I"))
+        log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
+        log("saturated", pace.GetOutputPort("saturated"))
+        log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
+    if scenario.monitoring is not None:
+        log("reference", tracker.GetOutputPort("reference"))
+        if replanner is not None:
+            log("target_time", target_time)
+            log("warp", replanner.GetOutputPort("warp"))
+    return logs
 
 
 def initial_poses(scenario: Scenario, plan) -> np.ndarray:
@@ -355,7 +385,6 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = None
     graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
-    c = scenario.coordination
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
         gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
@@ -363,7 +392,7 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         uav_command=data("uav_command").reshape(K, n, 2),
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
-        a=c.a, b=c.b, k=c.k, kp=c.kp, ki=c.ki, seed=seed, coordination=coordination,
+        seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
         saturation=saturation, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
 
 
@@ -382,3 +411,4 @@ def _monitoring_log(scenario, handles, data) -> dict:
         out.update(target_time=gamma.copy(), warp=np.tile([0.0, 0.0, 1.0], (K, 1)),
                    replans=[])
     return out
+

@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 from drake_mon import metrics, replanning
-from drake_mon.figures import TARGET, _color, _path_line, plt
+from drake_mon.colors import TARGET_COLOR as TARGET, vehicle_color as _color
+from drake_mon.figures import _path_line, plt
 
 TRIGGER_COLORS = {"window": "tab:gray", "saturation": "tab:orange", "gamma_error": "tab:red"}
 

@@ -237,17 +237,17 @@ def test_a_trigger_waits_while_an_intercept_is_imminent(scenario, first_plan):
 def test_long_watch_meets_every_intercept_with_replanning(scenario, long_runs, first_plan):
     log, _ = long_runs
     result = evaluate_mission(log, first_plan, scenario)
-    inter = result["intercepts"]
+    inter = result.intercepts
     assert len(inter) == 12
     assert all(x["outcome"] == "intercepted" for x in inter), [
         (x["vehicle"], x["index"], x["miss_distance"]) for x in inter]
     assert max(x["miss_distance"] for x in inter) <= scenario.planner.epsilon
-    assert result["min_separation"] >= scenario.d_safe
-    assert result["success"]
+    assert result.min_separation >= scenario.d_safe
+    assert result.success
     # the run lasts past 600 s of clock time, until the last intercept is passed
     assert log.t[-1] >= 600.0 and log.ending.reason == "schedule passed"
     # both triggers replanned, and every replan switched in this run
-    summary = result["replanning"]
+    summary = result.replanning
     assert summary["failed"] == 0 and summary["switched"] == summary["replans"]
     assert {"window", "gamma_error"} <= set(summary["triggers"])
 
@@ -322,7 +322,7 @@ def test_same_seed_same_log(scenario, first_plan):
     a, b = (lg.arrays() for lg in logs)
     assert a.keys() == b.keys() and "target_time" in a
     for k in a:
-        assert np.array_equal(a[k], b[k], equal_nan=True), k
+        assert np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"), k
     strip = [[{k: v for k, v in r.items() if k not in ("solve_seconds", "solve_cpu_seconds",
                                                         "timings")} for r in lg.replans]
              for lg in logs]
