@@ -23,6 +23,11 @@ ffmpeg). Each frame shows at clock time t:
   of outcomes above the scene — the miss distance once an intercept is reached, "not reached"
   on the last frame for one whose virtual time never got there (no miss distance).
 
+A monitoring run (``monitoring`` section, :mod:`drake_mon.replanning`) draws every scheduled
+intercept (ring or cross, in the vehicle's colour), the shaded disc at the reference of the
+plan in force, the fleet's positions at each plan switch (small dark diamonds, from the switch
+on) and "replan k (trigger)" beside the intercept count for 5 s after each switch.
+
 The HTML replay (:mod:`drake_mon.replay`) is the same scene in 3-D in Drake's Meshcat.
 
 Sensor footprint: the paper gives no sensor model. The footprint is drawn as a disc of radius
@@ -160,8 +165,12 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     centers, half = zoom_window(data, times, footprint_radius)
     path_pts = data.path_points()
     dense = (data.plan.evaluate(np.linspace(0.0, data.plan.t_f, 400))
-             if data.plan is not None else None)
+             if data.plan is not None and not data.monitoring else None)
     records = data.intercepts()
+    owner = ([data.names.index(x["vehicle"]) if x["vehicle"] in data.names else 0
+              for x in records] if records is not None else [])
+    switches = [r for r in (data.replans or []) if r.get("outcome") == "switched"]
+    switch_at = np.array([r["switch_time"] for r in switches], float)
 
     # Add the figure: the overview on the left, the close-up on the right, the title.
     fig = Figure(figsize=size, dpi=dpi)
@@ -173,7 +182,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     for ax, is_overview in ((overview, True), (close, False)):
         glyph = (0.03 * max(xmax - xmin, ymax - ymin)) if is_overview else 0.08 * half
         layers.append(_gif_layer(ax, data, is_overview, glyph, path_pts, dense, nominal,
-                                 records, footprint_radius, dynamic))
+                                 records, footprint_radius, dynamic, owner))
 
     # Add the legend, the clock and the status line.
     _gif_legend(overview, data, nominal is not None, footprint_radius)
@@ -182,8 +191,10 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     dynamic.append(clock)
     status = fig.text(0.065, 0.91, "", fontsize=7, va="center")
     dynamic.append(status)
-    spots = ([xy[sample_indices(log, [x["time"]])[0], i] if x["time"] is not None else None
-              for i, x in enumerate(records)] if records is not None else [])
+    spots = ([xy[sample_indices(log, [x["time"]])[0], owner[r]] if x["time"] is not None
+              else None for r, x in enumerate(records)] if records is not None else [])
+    switch_xy = (xy[sample_indices(log, switch_at)].reshape(-1, 2) if len(switches)
+                 else np.zeros((0, 2)))
 
     # Render the background once: everything that does not change (with the close-up's
     # limits of a frame, so that its box has its final shape).
@@ -210,16 +221,19 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
             layer["links"].set_segments([[xy[k, a], xy[k, b]] for a, b in zip(ii, jj)])
             layer["target_trail"].set_data(target[:k + 1, 0], target[:k + 1, 1])
             layer["target"].set_data([target[k, 0]], [target[k, 1]])
-            for i, spot in enumerate(spots):
-                shown = spot is not None and times[f] >= records[i]["time"]
-                layer["intercepts"][i].set_data(*(([spot[0]], [spot[1]]) if shown
+            for r, spot in enumerate(spots):
+                shown = spot is not None and times[f] >= records[r]["time"]
+                layer["intercepts"][r].set_data(*(([spot[0]], [spot[1]]) if shown
                                                   else ([], [])))
+            m = int(np.searchsorted(switch_at, times[f], side="right")) * n
+            layer["switches"].set_data(switch_xy[:m, 0], switch_xy[:m, 1])
         close.set_xlim(centers[f, 0] - half, centers[f, 0] + half)
         close.set_ylim(centers[f, 1] - half, centers[f, 1] + half)
         clock.set_text(f"t = {log.t[k]:6.1f} s   γ_t = {log.gamma_t[k]:6.1f} s   "
                        f"max|γi − γj| = {err[k]:5.2f} s")
         if records is not None:
-            status.set_text(intercept_status(records, times[f], float(log.t[-1])))
+            status.set_text(intercept_status(records, times[f], float(log.t[-1]))
+                            + replan_status(switches, times[f]))
         return []
 
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
@@ -262,7 +276,7 @@ def _gif_axes(fig, data, bounds, half: float):
 
 
 def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nominal, records,
-               footprint_radius: float, dynamic: list) -> dict:
+               footprint_radius: float, dynamic: list, owner=()) -> dict:
     """One panel's artists: road, plans and intercept points (fixed in the overview, moving
     with the close-up), links, the target and its trail, each UAV's trail, footprint,
     nominal position and body, the intercept marks. Appends what moves to ``dynamic``;
@@ -312,13 +326,16 @@ def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nomin
         ax.add_patch(body)
         layer["bodies"].append(body)
     layer["intercepts"] = []
-    for i in range(n if records is not None else 0):
+    for r in range(len(records) if records is not None else 0):  # owner[r]: its vehicle
         layer["intercepts"].append(ax.plot(
-            [], [], ls="none", marker="o" if records[i]["outcome"] == "intercepted"
-            else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(i),
+            [], [], ls="none", marker="o" if records[r]["outcome"] == "intercepted"
+            else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(owner[r]),
             mew=1.6, zorder=9)[0])
+    # Plan switches (monitoring): the fleet's positions at each switch, from then on.
+    layer["switches"], = ax.plot([], [], ls="none", marker="D", ms=3, color="0.25", zorder=6)
     dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
-        layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"]
+        layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"] + \
+        [layer["switches"]]
     return layer
 
 
@@ -367,10 +384,31 @@ def _freeze_background(fig, canvas, dynamic: list, keep) -> None:
         a.set_visible(True)
 
 
+def replan_status(switches, t: float, shown: float = 5.0) -> str:
+    """'  ·  replan 4 (gamma_error) at t = 206.9 s' for ``shown`` seconds after each plan
+    switch of a monitoring run, else ''."""
+    recent = [r for r in switches if r["switch_time"] <= t < r["switch_time"] + shown]
+    if not recent:
+        return ""
+    r = recent[-1]
+    return (f"   |   replan {switches.index(r) + 1} ({r['trigger']}) at "
+            f"t = {r['switch_time']:.1f} s")
+
+
 def intercept_status(records, t: float, t_end: float) -> str:
     """The line of intercept outcomes at clock time t: the miss distance of each intercept
     reached by then ("missed" when beyond ε), "not reached" from the end of the log on for
-    one that never was, "…" for one still to come."""
+    one that never was, "…" for one still to come. A monitoring run's many intercepts are
+    counted instead, with the latest one reached."""
+    if records and "index" in records[0]:
+        reached = sorted((x for x in records if x["time"] is not None and t >= x["time"]),
+                         key=lambda x: x["time"])
+        within = sum(x["outcome"] == "intercepted" for x in reached)
+        line = f"intercepts: {within}/{len(reached)} within ε of {len(records)}"
+        if reached:
+            x = reached[-1]
+            line += f", last {x['vehicle']} #{x['index'] + 1} {x['miss_distance']:.2f} m"
+        return line
     parts = []
     for x in records:
         name = x["vehicle"]

@@ -137,6 +137,9 @@ def _cmd_run(args):
     from drake_mon.planning import save_plan
 
     the_plan, planned = _plan_for(scenario, args.plan)
+    if args.no_replanning and scenario.monitoring is not None:
+        from drake_mon.replanning import without_replanning
+        scenario = without_replanning(scenario)
     log = _simulate(scenario, the_plan, seed=args.seed, coordination=not args.no_coordination)
     result = evaluate_mission(log, the_plan, scenario)
     with OutputDir(args.output) as out:
@@ -221,6 +224,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "scenario's)")
     p.add_argument("--no-coordination", action="store_true",
                    help="fly the nominal timing γ_i(t) = t (the ablation of Fig. 6)")
+    p.add_argument("--no-replanning", action="store_true",
+                   help="with a monitoring section: fly the first plan only (the ablation of "
+                   "online replanning)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=_cmd_run)
 

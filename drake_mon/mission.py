@@ -79,6 +79,10 @@ class MissionHandles:
     logs: dict
     coordinated: bool
     t_end: float
+    replanner: object = None
+    """The Replanner (drake_mon.systems.replanner) of a monitoring mission that replans."""
+    target_time: object = None
+    """The output port of every vehicle's target virtual time τ_i (monitoring missions)."""
 
 
 def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
@@ -116,8 +120,11 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
 
     # Add the target, the tracker, the UAVs and the fleet's timing (Eq. 13, or γ_i(t) = t).
     target = Target("target", model).add_to(builder)
+    monitoring = scenario.monitoring
+    replans = coordination and monitoring is not None and monitoring.replan
+    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
     tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
-                      vehicles=range(n)).add_to(builder)
+                      vehicles=range(n), switchable=replans).add_to(builder)
     uav = Uav("uav", n).add_to(builder)
     if coordination:
         timing = TimeCoordination("coordination", n, leaders, c).add_to(builder)
@@ -129,23 +136,28 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
     # Add the network and the leaders' sensors and pace law.
-    network = delivery = sensors = pace = None
+    network = delivery = sensors = pace = replanner = target_time = None
     timers = []
     if coordination:
         network, delivery, timers, sensors, pace = _add_network_and_pace(
-            builder, scenario, model, timing, seed, t_end)
+            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans)
+    if replans:  # the Replanner and the warp between the sensors and the pace law
+        replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
+                                                pace, tracker)
 
     # Add the logs.
-    logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors)
+    logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors,
+                     replanner, target_time)
 
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
     handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end)
+                             pace, logs, coordination, t_end, replanner, target_time)
     return diagram, handles
 
 
-def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float):
+def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float,
+                          connect_sensors: bool = True):
     """The NetworkDelivery of the graph process between the timing's outputs and its
     ``messages``, and the leaders' sensor samples feeding their PacePI, whose γ̇_d drives the
     timing. Returns (network, delivery, timers, sensors, pace)."""
@@ -166,13 +178,42 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     pick.set_name("leaders")
     builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
     builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
-    builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
-                    pace.GetInputPort("gamma_t_sample"))
+    if connect_sensors:  # (with replanning, through the warp: _add_replanner)
+        builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                        pace.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
     return network, delivery, timers, sensors, pace
 
 
-def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, sensors) -> dict:
+def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
+    """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
+    law; returns (replanner, the ``target_time`` port)."""
+    from drake_mon.replanning import warp_law_block
+    from drake_mon.systems.replanner import Replanner
+
+    replanner = builder.AddSystem(Replanner(scenario, plan))
+    replanner.set_name("replanner")
+    blend = float(scenario.monitoring.pace_blend)
+    warp = warp_law_block("warp", scenario.n, len(scenario.leaders), blend).add_to(builder)
+    if blend > 0:
+        builder.Connect(replanner.GetOutputPort("pace_offset"),
+                        warp.GetInputPort("pace_offset"))
+    builder.Connect(replanner.GetOutputPort("plan_scale"), tracker.GetInputPort("plan_scale"))
+    builder.Connect(replanner.GetOutputPort("plan"), tracker.GetInputPort("plan"))
+    builder.Connect(replanner.GetOutputPort("warp"), warp.GetInputPort("warp"))
+    builder.Connect(sensors.GetOutputPort("gamma_t_sample"), warp.GetInputPort("gamma_t_sample"))
+    builder.Connect(timing.GetOutputPort("gamma"), warp.GetInputPort("gamma"))
+    builder.Connect(warp.GetOutputPort("gamma_t_sample"), pace.GetInputPort("gamma_t_sample"))
+    builder.Connect(timing.GetOutputPort("gamma"), replanner.GetInputPort("gamma"))
+    builder.Connect(timing.GetOutputPort("gamma_dot"), replanner.GetInputPort("gamma_dot"))
+    builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
+                    replanner.GetInputPort("gamma_t_sample"))
+    builder.Connect(pace.GetOutputPort("saturated"), replanner.GetInputPort("saturated"))
+    return replanner, warp.GetOutputPort("target_time")
+
+
+def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, sensors,
+              replanner=None, target_time=None) -> dict:
     """One VectorLogSink per fleet-wide signal at ``scenario.log_rate``; name -> sink."""
     period = 1.0 / scenario.log_rate
     logs = {}
@@ -194,6 +235,11 @@ def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, s
         log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
         log("saturated", pace.GetOutputPort("saturated"))
         log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
+    if scenario.monitoring is not None:
+        log("reference", tracker.GetOutputPort("reference"))
+        if replanner is not None:
+            log("target_time", target_time)
+            log("warp", replanner.GetOutputPort("warp"))
     return logs
 
 
@@ -261,7 +307,7 @@ class Mission:
         self.scenario, self.plan = scenario, plan
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
-        t_end = horizon.longest(scenario) if self.t_final is None else self.t_final
+        t_end = scenario.longest_duration() if self.t_final is None else self.t_final
         self.diagram, self.handles = build_mission_diagram(
             scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end)
         self.simulator = Simulator(self.diagram)
@@ -274,8 +320,13 @@ class Mission:
         Raises StageError when the state left the reals."""
         start = _time.perf_counter()
         self.simulator.Initialize()
-        ending = horizon.fly(self.simulator, self.scenario, self.plan,
-                             self.handles.coordination.GetOutputPort("gamma"), self.t_final)
+        gamma = self.handles.coordination.GetOutputPort("gamma")
+        if self.scenario.monitoring is not None:
+            from drake_mon import replanning
+            ending = replanning.fly(self.simulator, self.scenario,
+                                    self.handles.target_time or gamma, self.t_final)
+        else:
+            ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma, self.t_final)
         wall = _time.perf_counter() - start
         log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
                           wall)
@@ -342,4 +393,22 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
-        saturation=saturation, wall_seconds=wall)
+        saturation=saturation, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
+
+
+def _monitoring_log(scenario, handles, data) -> dict:
+    """The monitoring arrays and the replans of a monitoring mission (nothing otherwise)."""
+    if scenario.monitoring is None:
+        return {}
+    gamma = data("gamma")
+    out = {"reference": data("reference")}
+    if handles.replanner is not None:
+        out.update(target_time=data("target_time"), warp=data("warp"),
+                   replans=list(handles.replanner.records),
+                   plans_flown=list(handles.replanner.plans))
+    else:  # no replanning: the first plan's identity warp, τ_i = γ_i
+        K = len(gamma)
+        out.update(target_time=gamma.copy(), warp=np.tile([0.0, 0.0, 1.0], (K, 1)),
+                   replans=[])
+    return out
+

@@ -37,7 +37,16 @@ def mission_record(scenario, log, metrics, plan_ref: str) -> dict:
     return {"scenario": scenario_to_dict(scenario), "seed": int(log.seed),
             "coordination": bool(log.coordination), "plan": plan_ref,
             "simulation_seconds": log.wall_seconds, "verdict": metrics.verdict,
-            "success": metrics.success, "metrics": metrics.to_dict()}
+            "success": metrics.success, "metrics": metrics.to_dict(),
+            **_replanning_section(log)}
+
+
+def _replanning_section(log) -> dict:
+    """mission.json's "replanning" (every replan of a monitoring run), or nothing."""
+    if getattr(log, "replans", None) is None:
+        return {}
+    from drake_mon.replanning import replans_json
+    return {"replanning": replans_json(log.replans)}
 
 
 def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
@@ -70,7 +79,7 @@ def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
         if simulate is None:
             from drake_mon.mission import simulate
         nominal = (simulate(scenario, plan, seed=log.seed, coordination=False)
-                   if log.coordination else None)
+                   if log.coordination and scenario.monitoring is None else None)
         figs.save_all(out, log, plan, scenario, log_nominal=nominal)
     return out / MISSION_NPZ
 

@@ -36,6 +36,14 @@ class MissionFiles:
     names: list = dataclasses.field(default_factory=list)
     directory: Path | None = None
     notes: list = dataclasses.field(default_factory=list)
+    replans: list | None = None
+    """The replans of a monitoring run (mission.json's "replanning" records), or None."""
+
+    @property
+    def monitoring(self) -> bool:
+        """A monitoring run: repeated intercepts, plans that switch (drake_mon.replanning)."""
+        return (self.scenario is not None and self.scenario.monitoring is not None
+                and self.log.target_time is not None)
 
     @property
     def n(self) -> int:
@@ -59,6 +67,11 @@ class MissionFiles:
 
     def nominal_positions(self, t):
         """(n, len(t), 2) p_i(t) of the plan at clock times t, or None without a plan."""
+        if self.monitoring and self.log.reference is not None:
+            # the reference of the plan in force at each frame
+            k = sample_indices(self.log, np.atleast_1d(t))
+            ref = self.log.reference.reshape(len(self.log.t), self.n, 6)[k, :, :2]
+            return np.transpose(ref, (1, 0, 2))
         if self.plan is None:
             return None
         return self.plan.evaluate(np.atleast_1d(t), 0)
@@ -72,6 +85,9 @@ class MissionFiles:
     def intercepts(self):
         """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
         miss distance), or None without the plan or the scenario."""
+        if self.monitoring:
+            from drake_mon.replanning import intercepts as monitored
+            return monitored(self.log, self.scenario)
         if self.plan is None or self.scenario is None:
             return None
         from drake_mon.metrics import intercepts
@@ -96,6 +112,8 @@ def load_mission(log_path) -> MissionFiles:
             if "scenario" in meta:
                 data.scenario = scenario_from_dict(meta["scenario"])
                 data.names = list(data.scenario.names)
+            if isinstance(meta.get("replanning"), dict):
+                data.replans = list(meta["replanning"].get("records", []))
         except (DrakeMonError, KeyError, TypeError, ValueError) as e:
             data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
     else:
@@ -133,7 +151,8 @@ def as_mission(mission, scenario=None, plan=None) -> MissionFiles:
         names = list(scenario.names) if scenario is not None else []
         if len(names) != mission.n:
             names = [f"uav{i + 1}" for i in range(mission.n)]
-        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names)
+        return MissionFiles(log=mission, scenario=scenario, plan=plan, names=names,
+                            replans=mission.replans)
     return load_mission(mission)
 
 

@@ -1,0 +1,172 @@
+"""Plans that switch at events: the Tracker's reference law with the plan as an input.
+
+The Tracker of a single plan (:mod:`drake_mon.systems.tracker`) writes the plan's coefficients
+into its symbolic expressions as constants, so the plan is fixed when the diagram is built.
+For online replanning (:mod:`drake_mon.replanning`) the same law takes the plan as input
+vectors instead, which the Replanner holds in its discrete state and hands over through state
+output ports: Drake copies them in C++, so a plan switch costs nothing between the
+Replanner's events and takes effect at one.
+
+A plan of S segments has R = S + 2 regions (before the plan | segment 0 … S−1 | after the
+plan, where it continues straight at its end velocity, as :meth:`Plan.virtual_target` does).
+The law holds a window of ``WINDOW`` = 3 consecutive regions r₀ … r₀+2 — the one the fleet's
+virtual time is in and its neighbours — and the Replanner slides the window at its periodic
+check when the fleet moves on (segments last tens of seconds, the check comes every 0.1 s):
+a SymbolicVectorSystem costs ~0.17 µs per input variable and evaluation to fill its
+environment, so the whole plan as input (R = 8: 393 variables for 3 vehicles) cost ~100 µs
+per evaluation, the window (147 variables) ~35 µs (benchmarks/RESULTS.md, "Replanning").
+
+Inputs, for n vehicles and degree N: ``plan_scale`` = [t_mid, 1/h] (u = (γ − t_mid)/h, the
+scaled virtual time, formed by :func:`scale_law`) and
+
+    ``plan`` = [1/h, b₀, b₁, then per vehicle WINDOW × 2 × (N + 1) power coefficients]
+
+with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions (1e30 when the window
+reaches past the plan's last region) and region w of vehicle i holding x(u) = Σ_j a_j u^j,
+then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
+p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+from pydrake.symbolic import if_then_else
+from scipy.special import comb
+
+from drake_mon import bernstein
+from drake_mon.systems.block import SymbolicLaw, variables
+
+PAD = 1e30
+"""Region bound of unused segments (never reached by u)."""
+
+
+WINDOW = 3
+"""Regions of a plan the reference law holds at a time."""
+
+
+def plan_vector_size(n: int, degree: int) -> int:
+    """Length of the ``plan`` input for n vehicles of degree N."""
+    return 1 + (WINDOW - 1) + n * WINDOW * 2 * (degree + 1)
+
+
+@dataclasses.dataclass(frozen=True)
+class PlanRegions:
+    """A plan in the law's terms: ``scale`` [t_mid, 1/h], ``bounds`` (R − 1: the start of
+    regions 1 … R−1 in u) and ``coefficients`` (n, R, 2, N + 1) in u."""
+
+    scale: np.ndarray
+    bounds: np.ndarray
+    coefficients: np.ndarray
+
+    @property
+    def regions(self) -> int:
+        return self.coefficients.shape[1]
+
+    def region_of(self, gamma: float) -> int:
+        """The region of virtual time γ."""
+        u = (float(gamma) - self.scale[0]) * self.scale[1]
+        return int(np.searchsorted(self.bounds, u, side="right"))
+
+    def window_start(self, gamma: float) -> int:
+        """r₀ of the window around γ's region."""
+        return int(np.clip(self.region_of(gamma) - 1, 0, self.regions - WINDOW))
+
+    def window(self, r0: int) -> np.ndarray:
+        """The ``plan`` input holding regions r₀ … r₀ + 2."""
+        b = np.full(WINDOW - 1, PAD)
+        inner = self.bounds[r0:r0 + WINDOW - 1]
+        b[:len(inner)] = inner
+        return np.concatenate([[self.scale[1]], b,
+                               self.coefficients[:, r0:r0 + WINDOW].reshape(-1)])
+
+
+def plan_regions(plan) -> PlanRegions:
+    """The regions of ``plan`` (a Plan on any [γ_0, γ_0 + H]), at least WINDOW of them (a
+    one-segment plan repeats its end region)."""
+    N, S, n = plan.degree, plan.segments, plan.n
+    R = max(S + 2, WINDOW)
+    breaks = np.asarray(plan.segment_breaks, float)
+    t_mid = 0.5 * (breaks[0] + breaks[-1])
+    h = (breaks[-1] - breaks[0]) / S
+    bounds = np.full(R - 1, PAD)
+    bounds[:S + 1] = (breaks - t_mid) / h
+    M = bernstein.bernstein_to_monomial(N)
+    m = np.arange(N + 1)
+    coeffs = np.zeros((n, R, 2, N + 1))
+    for k in range(S):
+        h_k = breaks[k + 1] - breaks[k]
+        alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k  # τ = α u + β
+        to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
+                * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
+        for i in range(n):
+            for d in range(2):
+                coeffs[i, k + 1, d] = to_u @ (M @ plan.control_points[i, k, :, d])
+    for at_end, rows in ((False, [0]), (True, range(S + 1, R))):
+        t_edge = breaks[-1] if at_end else breaks[0]
+        p = plan.evaluate([t_edge], 0)[:, 0]
+        v = plan.evaluate([t_edge], 1)[:, 0]
+        for r in rows:
+            coeffs[:, r, :, 0] = p + v * (t_mid - t_edge)
+            coeffs[:, r, :, 1] = v * h
+    return PlanRegions(np.array([t_mid, 1.0 / h]), bounds, coeffs)
+
+
+def scale_law(name: str, n: int) -> SymbolicLaw:
+    """u_i = (γ_i − t_mid)/h. In ``gamma`` (n), ``plan_scale`` ([t_mid, 1/h]); out
+    ``virtual_time`` (n)."""
+    gamma = variables(name + "/gamma", n)
+    scale = variables(name + "/plan_scale", 2)
+    return SymbolicLaw(name, inputs={"gamma": gamma, "plan_scale": scale},
+                       outputs={"virtual_time": [(g - scale[0]) * scale[1] for g in gamma]})
+
+
+def switchable_reference_law(name: str, n: int, degree: int) -> SymbolicLaw:
+    """p_i, p_i', p_i'' of every vehicle at u_i from the ``plan`` input (layout above).
+
+    In ``virtual_time`` (n: u_i from :func:`scale_law`), ``plan``
+    (:func:`plan_vector_size`); out ``reference`` (6n: [x, y, x', y', x'', y''] per
+    vehicle, as the Tracker's fixed-plan law). Each polynomial by Horner's rule in u (the
+    coefficients are variables here, so the power form of the fixed-plan law would cost a
+    product per term).
+    """
+    N, R = int(degree), WINDOW
+    u = variables(name + "/u", n)
+    plan = variables(name + "/plan", plan_vector_size(n, N))
+    inv_h = plan[0]
+    bounds = plan[1:R]
+    coeffs = plan[R:].reshape(n, R, 2, N + 1)
+    out = []
+    for i in range(n):
+        def region(r):
+            res = []
+            for d in range(2):
+                a = coeffs[i, r, d]
+                p = a[N]
+                for j in range(N - 1, -1, -1):
+                    p = p * u[i] + a[j]
+                p1 = N * a[N]
+                for j in range(N - 1, 0, -1):
+                    p1 = p1 * u[i] + j * a[j]
+                p2 = N * (N - 1) * a[N]
+                for j in range(N - 1, 1, -1):
+                    p2 = p2 * u[i] + j * (j - 1) * a[j]
+                res.append([p, inv_h * p1, inv_h * inv_h * p2])
+            return res
+
+        regions = [region(r) for r in range(R)]
+
+        def tree(lo, hi):
+            if hi - lo == 1:
+                return regions[lo]
+            mid = (lo + hi) // 2
+            left, right = tree(lo, mid), tree(mid, hi)
+            below = u[i] < bounds[mid - 1]
+            return [[if_then_else(below, left[d][k], right[d][k]) for k in range(3)]
+                    for d in range(2)]
+
+        (x, dx, ddx), (y, dy, ddy) = tree(0, R)
+        out += [x, y, dx, dy, ddx, ddy]
+    return SymbolicLaw(name, inputs={"virtual_time": u, "plan": plan},
+                       outputs={"reference": out})
