@@ -100,46 +100,10 @@ def reference_costs(n: int, repeats: int = 3000) -> dict:
 
 def _whole_plan_law(n, degree, R):
     """The switchable law holding all R regions (the first design, kept for the figure)."""
-    from pydrake.symbolic import if_then_else
-    from drake_mon.systems.block import SymbolicBlock, SymbolicLaw, variables
+    from drake_mon.systems.block import SymbolicBlock
+    from drake_mon.systems.plan_switch import switchable_reference_law
 
-    N = degree
-    u = variables("w/u", n)
-    plan = variables("w/plan", 1 + (R - 1) + n * R * 2 * (N + 1))
-    inv_h, bounds = plan[0], plan[1:R]
-    coeffs = plan[R:].reshape(n, R, 2, N + 1)
-    out = []
-    for i in range(n):
-        regions = []
-        for r in range(R):
-            res = []
-            for d in range(2):
-                a = coeffs[i, r, d]
-                p = a[N]
-                for j in range(N - 1, -1, -1):
-                    p = p * u[i] + a[j]
-                p1 = N * a[N]
-                for j in range(N - 1, 0, -1):
-                    p1 = p1 * u[i] + j * a[j]
-                p2 = N * (N - 1) * a[N]
-                for j in range(N - 1, 1, -1):
-                    p2 = p2 * u[i] + j * (j - 1) * a[j]
-                res.append([p, inv_h * p1, inv_h * inv_h * p2])
-            regions.append(res)
-
-        def tree(lo, hi):
-            if hi - lo == 1:
-                return regions[lo]
-            mid = (lo + hi) // 2
-            left, right = tree(lo, mid), tree(mid, hi)
-            below = u[i] < bounds[mid - 1]
-            return [[if_then_else(below, left[d][k], right[d][k]) for k in range(3)]
-                    for d in range(2)]
-
-        (x, dx, ddx), (y, dy, ddy) = tree(0, R)
-        out += [x, y, dx, dy, ddx, ddy]
-    return SymbolicBlock("w", law=SymbolicLaw("w", inputs={"virtual_time": u, "plan": plan},
-                                              outputs={"reference": out}))
+    return SymbolicBlock("w", law=switchable_reference_law("w", n, degree, regions=R))
 
 
 def bench_fleet(n: int) -> dict:

@@ -234,7 +234,6 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``miss_distance``, ``heading_error`` and ``closest_approach`` are None.
     """
     out = []
-    t = log.t
     half = horizon.margin(scenario)
     for i in range(log.n):
         T = float(plan.intercept_times[i])
@@ -242,25 +241,51 @@ def intercepts(log, plan, scenario) -> list[dict]:
                "time": None, "miss_distance": None, "heading_error": None,
                "closest_approach": None, "epsilon": float(plan.epsilon),
                "gamma_end": float(log.gamma[-1, i])}
-        hit = _crossing(t, log.gamma[:, i], T)
-        if hit is not None:
-            centre, j, u = hit
-            k = min(j + 1, len(t) - 1)
-            p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[k, i, :2]
-            q = (1 - u) * log.target_position[j] + u * log.target_position[k]
-            psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[k, i, 2]
-                                                     - log.uav_state[j, i, 2])
-            miss = float(np.linalg.norm(p - q))
-            rec.update(time=centre, miss_distance=miss,
-                       heading_error=float(_wrap(psi - plan.intercept_headings[i])),
-                       outcome="intercepted" if miss <= plan.epsilon else "missed")
-            window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
-            if len(window) >= 2:
-                rel = log.uav_state[window, i, :2] - log.target_position[window]
-                tc, dc = _closest_approach(t[window], rel)
-                rec["closest_approach"] = {"time": tc, "distance": dc}
+        rec.update(judge_intercept(log, i, log.gamma[:, i], T, plan.intercept_headings[i],
+                                   plan.epsilon, half))
         out.append(rec)
     return out
+
+
+def judge_intercept(log, i: int, virtual_time, T: float, heading: float, epsilon: float,
+                    half: float) -> dict:
+    """Vehicle i's intercept at virtual time T, judged at the first clock time at which
+    ``virtual_time`` (K,) reaches T (linear interpolation between samples).
+
+    Args:
+        log: the mission log (``t``, ``uav_state``, ``target_position``).
+        i: the vehicle's index.
+        virtual_time: the vehicle's virtual time at each sample [s] (γ_i, or the target
+            virtual time τ_i of a monitoring run).
+        T: the intercept's virtual time [s].
+        heading: the planned heading θ at the intercept [rad].
+        epsilon: the sensor radius ε of Eq. 2 [m].
+        half: the half-width of the window searched for the closest approach [s].
+
+    Returns:
+        {} when T is never reached; otherwise ``time`` [s], ``miss_distance`` [m] at that
+        instant, ``heading_error`` [rad], ``outcome`` ("intercepted" within ε, else
+        "missed") and ``closest_approach`` ({``time``, ``distance``} within ±half, or None).
+    """
+    t = log.t
+    hit = _crossing(t, virtual_time, T)
+    if hit is None:
+        return {}
+    centre, j, u = hit
+    k = min(j + 1, len(t) - 1)
+    p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[k, i, :2]
+    q = (1 - u) * log.target_position[j] + u * log.target_position[k]
+    psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[k, i, 2] - log.uav_state[j, i, 2])
+    miss = float(np.linalg.norm(p - q))
+    rec = {"time": centre, "miss_distance": miss, "heading_error": float(_wrap(psi - heading)),
+           "outcome": "intercepted" if miss <= epsilon else "missed",
+           "closest_approach": None}
+    window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
+    if len(window) >= 2:
+        rel = log.uav_state[window, i, :2] - log.target_position[window]
+        tc, dc = _closest_approach(t[window], rel)
+        rec["closest_approach"] = {"time": tc, "distance": dc}
+    return rec
 
 
 def _bound(values, limit, t, names=None) -> dict:

@@ -287,10 +287,9 @@ def intercepts(log, scenario) -> list[dict]:
     and ``heading``. Intercept k of vehicle i is judged at the first clock time at which its
     target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
     it never does within the log."""
-    from drake_mon.metrics import _closest_approach, _crossing, _wrap
+    from drake_mon.metrics import judge_intercept
 
     model = TargetModel(scenario.target)
-    t = log.t
     half = horizon.margin(scenario)
     eps = float(scenario.planner.epsilon)
     out = []
@@ -301,23 +300,7 @@ def intercepts(log, scenario) -> list[dict]:
                    "heading": theta, "outcome": "not reached", "time": None,
                    "miss_distance": None, "heading_error": None, "closest_approach": None,
                    "epsilon": eps, "gamma_end": float(log.target_time[-1, i])}
-            hit = _crossing(t, log.target_time[:, i], T)
-            if hit is not None:
-                centre, j, u = hit
-                kk = min(j + 1, len(t) - 1)
-                p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[kk, i, :2]
-                q = (1 - u) * log.target_position[j] + u * log.target_position[kk]
-                psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[kk, i, 2]
-                                                         - log.uav_state[j, i, 2])
-                miss = float(np.linalg.norm(p - q))
-                rec.update(time=centre, miss_distance=miss,
-                           heading_error=float(_wrap(psi - theta)),
-                           outcome="intercepted" if miss <= eps else "missed")
-                window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
-                if len(window) >= 2:
-                    rel = log.uav_state[window, i, :2] - log.target_position[window]
-                    tc, dc = _closest_approach(t[window], rel)
-                    rec["closest_approach"] = {"time": tc, "distance": dc}
+            rec.update(judge_intercept(log, i, log.target_time[:, i], T, theta, eps, half))
             out.append(rec)
     return out
 

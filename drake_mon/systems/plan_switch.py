@@ -46,9 +46,9 @@ WINDOW = 3
 """Regions of a plan the reference law holds at a time."""
 
 
-def plan_vector_size(n: int, degree: int) -> int:
-    """Length of the ``plan`` input for n vehicles of degree N."""
-    return 1 + (WINDOW - 1) + n * WINDOW * 2 * (degree + 1)
+def plan_vector_size(n: int, degree: int, regions: int = WINDOW) -> int:
+    """Length of the ``plan`` input for n vehicles of degree N holding ``regions`` regions."""
+    return 1 + (regions - 1) + n * regions * 2 * (degree + 1)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -122,18 +122,20 @@ def scale_law(name: str, n: int) -> SymbolicLaw:
                        outputs={"virtual_time": [(g - scale[0]) * scale[1] for g in gamma]})
 
 
-def switchable_reference_law(name: str, n: int, degree: int) -> SymbolicLaw:
+def switchable_reference_law(name: str, n: int, degree: int,
+                             regions: int = WINDOW) -> SymbolicLaw:
     """p_i, p_i', p_i'' of every vehicle at u_i from the ``plan`` input (layout above).
 
     In ``virtual_time`` (n: u_i from :func:`scale_law`), ``plan``
     (:func:`plan_vector_size`); out ``reference`` (6n: [x, y, x', y', x'', y''] per
     vehicle, as the Tracker's fixed-plan law). Each polynomial by Horner's rule in u (the
     coefficients are variables here, so the power form of the fixed-plan law would cost a
-    product per term).
+    product per term). ``regions`` is how many regions the law holds: :data:`WINDOW` in the
+    mission (more only in benchmarks/bench_replanning.py's whole-plan variant).
     """
-    N, R = int(degree), WINDOW
+    N, R = int(degree), int(regions)
     u = variables(name + "/u", n)
-    plan = variables(name + "/plan", plan_vector_size(n, N))
+    plan = variables(name + "/plan", plan_vector_size(n, N, R))
     inv_h = plan[0]
     bounds = plan[1:R]
     coeffs = plan[R:].reshape(n, R, 2, N + 1)
