@@ -11,8 +11,8 @@
 # With replanning (monitoring.replan: true) the Replanner re-anchors the plans on the plan in
 # force (position, velocity and acceleration continuous: C²) and re-times them to the target's
 # measured progress whenever the window runs out or coordination is no longer enough; each new
-# plan takes effect `latency` = 0.5 s (the configured worst-case solve time: same seed, same
-# log, bit for bit) after its trigger. `drake-mon run diagrams/long_watch.yaml` flies it and
+# plan takes effect `latency` = 0.5 s (a configured bound on the solve time: same seed, same
+# log, bit for bit; a slower solve is flagged `late` in its record) after its trigger. `drake-mon run diagrams/long_watch.yaml` flies it and
 # logs every replan in mission.json; `--no-replanning` flies the ablation.
 # Everything not given here is as in paper_3uav.yaml (chosen values, see there).
 name: long_watch
@@ -99,10 +99,11 @@ monitoring:
   lead: 20.0
   saturation_time: 4.0 # coordination: γ̇_d at its bound for 4 s ...
   gamma_error: 0.75    # ... or a leader 0.75 s off the target (its pace law's error)
-  holdoff: 8.0         # at most one coordination replan per 8 s (6 during the stop)
+  holdoff: 8.0         # at most one coordination replan per 8 s (5 during the stop)
   latency: 0.5         # the new plan takes effect 0.5 s after its trigger: a configured
-                       # worst case, so the same seed gives the same log bit for bit
-                       # (measured_latency: true uses the measured solve time instead)
+                       # bound, so the same seed gives the same log bit for bit (a solve
+                       # that takes longer is flagged `late`; measured_latency: true
+                       # waits for it instead)
   min_rate: 0.75       # a stopped target is planned for as one at 0.75 of its speed
 log_rate: 20.0
 simulator:

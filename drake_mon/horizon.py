@@ -165,8 +165,9 @@ def beyond_t_f(log, plan, scenario) -> dict:
 
 
 def beyond_t_f_phrase(check: dict) -> str:
-    """What the verdict says when :func:`beyond_t_f` fails ("" when it holds)."""
-    if check["holds"]:
+    """What the verdict says when :func:`beyond_t_f` fails ("" when it holds or was not
+    checked)."""
+    if check["holds"] is not False:
         return ""
     parts = []
     s = check["speed"]

@@ -449,9 +449,10 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
                   "outcomes": {_label(x): x["outcome"] for x in inter}}
     ending = getattr(log, "ending", None)
     beyond = (horizon.beyond_t_f(log, plan, scenario) if not monitored else
-              {"flown": False, "holds": True, "speed": None, "separation": None,
+              {"flown": None, "holds": None, "speed": None, "separation": None,
                "gamma_max": float(np.max(log.gamma[-1])), "t_f": float(plan.t_f),
-               "note": "monitoring: each plan is replaced before it runs out"})
+               "note": "not checked in a monitoring run: the plans in force change, and what "
+                       "was flown is judged by the separation (Eq. 1) and every intercept"})
     horizon_section = {"t_end": float(t[-1]), "t_f": float(plan.t_f),
                        "ended_by": ending.reason if ending else None,
                        "explained": ending.explain() if ending else None,

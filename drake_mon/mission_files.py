@@ -38,15 +38,19 @@ def mission_record(scenario, log, metrics, plan_ref: str) -> dict:
             "coordination": bool(log.coordination), "plan": plan_ref,
             "simulation_seconds": log.wall_seconds, "verdict": metrics.verdict,
             "success": metrics.success, "metrics": metrics.to_dict(),
-            **_replanning_section(log)}
+            **_replanning_section(scenario, log)}
 
 
-def _replanning_section(log) -> dict:
-    """mission.json's "replanning" (every replan of a monitoring run), or nothing."""
+def _replanning_section(scenario, log) -> dict:
+    """mission.json's "replanning" (every replan of a monitoring run), or nothing.
+    ``active`` says whether the Replanner flew: ``monitoring.replan`` and coordination on
+    (``--no-coordination`` flies the first plan only, whatever the scenario asks)."""
     if getattr(log, "replans", None) is None:
         return {}
     from drake_mon.replanning import replans_json
-    return {"replanning": replans_json(log.replans)}
+    active = bool(log.coordination and scenario.monitoring is not None
+                  and scenario.monitoring.replan)
+    return {"replanning": {"active": active, **replans_json(log.replans)}}
 
 
 def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,

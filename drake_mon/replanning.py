@@ -31,10 +31,14 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   of every vehicle is therefore C² in its virtual time across the switch (C¹ without
   ``match_curvature``); in clock time its velocity p'γ̇ is continuous as γ̇ is.
 * **Latency.** The new plan takes effect ``latency`` clock seconds after the trigger
-  (default: a configured worst case, so the same seed gives the same log bit for bit;
-  ``measured_latency: true`` uses the measured solve time instead), rounded up to the
-  check grid; γ_a is the fleet's virtual time predicted for the switch,
-  γ_i + γ̇_i·latency (mean over the vehicles).
+  (default: a configured bound, so the same seed gives the same log bit for bit), rounded
+  up to the check grid; γ_a is the fleet's virtual time predicted for the switch,
+  γ_i + γ̇_i·latency (mean over the vehicles). A solve that takes longer than that is
+  flagged ``late`` in its record (and counted in the summary): its switch came before the
+  plan could have existed. ``measured_latency: true`` waits for such a solve instead (the
+  switch at the end of the solve, on the check grid; honest timing, not reproducible).
+  Vehicles still short of γ_a at the switch fly on along the plan they were flying until
+  they reach it (:func:`~drake_mon.systems.plan_switch.plan_regions`, ``before``).
 * **A failed replan** (infeasible window, solver failure) is logged with the planner's
   message and changes nothing: the fleet keeps flying the plan in force (beyond its window
   it continues straight, as every plan does), and the triggers may try again after
@@ -59,7 +63,7 @@ from drake_mon import horizon
 from drake_mon.errors import DrakeMonError
 from drake_mon.path import TargetModel
 from drake_mon.planning.plan import Plan
-from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, _locate,
+from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, locate,
                                         check_reachability, planning_limits)
 from pydrake.symbolic import Variable, max as sym_max
 
@@ -216,7 +220,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     tasks = []
     for i, r in enumerate(rows):
         t = r["gamma"] - anchor.gamma
-        kseg, tau, on_break = _locate(t, breaks)
+        kseg, tau, on_break = locate(t, breaks)
         ic = Intercept(time=t, heading=intercept_heading(scenario, model, i, r["index"]),
                        target=np.asarray(model.nominal_position(r["time"]), float).reshape(2),
                        segment=kseg, tau=tau, on_break=on_break)
@@ -263,7 +267,7 @@ def one_blas_thread():
     """OpenBLAS on one thread while a replan solves (the planner's matrices are small: on the
     shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower), the
     process's setting restored afterwards."""
-    from drake_mon.campaign.threads import THREAD_VARIABLES, pin_threads, thread_info
+    from drake_mon.threads import THREAD_VARIABLES, pin_threads, thread_info
 
     env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
     before = thread_info().get("openblas")
@@ -317,7 +321,7 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency", "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
 """The fields of a replan in mission.json (in this order)."""
@@ -326,8 +330,9 @@ JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency"
 def replans_json(records) -> dict:
     """mission.json's "replanning": the summary and every replan (time [s] of the trigger,
     trigger, outcome "switched" / "failed" (with the planner's message) / "planned" (the
-    run ended before the switch), switch time and latency [s], solve seconds (wall and
-    CPU), window [γ_a, γ_a + H] in the fleet's virtual time and in the target's, the target
+    run ended before the switch), switch time and latency [s], ``late`` (the solve took
+    longer than the latency it was granted: the switch came before the plan could have
+    existed), solve seconds (wall and CPU), window [γ_a, γ_a + H] in the fleet's virtual time and in the target's, the target
     rate planned for, segments and the intercepts planned)."""
     out = []
     for r in records:
@@ -344,6 +349,7 @@ def summary(records) -> dict:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
     return {"replans": len(records), "switched": len(solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
+            "late": sum(bool(r.get("late")) for r in records),
             "triggers": triggers,
             "solve_seconds_median": float(np.median(seconds)) if seconds else None,
             "solve_seconds_max": float(np.max(seconds)) if seconds else None,

@@ -479,9 +479,9 @@ class MonitoringConfig:
     benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
 
     latency: float = 0.5
-    """The new plan takes effect this long after the trigger [clock s]: the configured
-    worst-case solve time, so that the same seed gives the same log bit for bit. Rounded up
-    to the check grid."""
+    """The new plan takes effect this long after the trigger [clock s]: the configured bound
+    on the solve time, so that the same seed gives the same log bit for bit. Rounded up to
+    the check grid. A solve that takes longer is flagged ``late`` in its replan record."""
 
     pace_blend: float = 5.0
     """Over this long after a switch [clock s] the leaders' pace law fades from the old warp's
@@ -489,8 +489,8 @@ class MonitoringConfig:
     new warp at once (γ̇_d steps at a switch)."""
 
     measured_latency: bool = False
-    """Use the measured solve time (rounded up to the check grid) instead of ``latency``:
-    honest timing, not reproducible bit for bit."""
+    """When a solve takes longer than ``latency``, switch when it is done (rounded up to the
+    check grid) instead of at ``latency``: honest timing, not reproducible bit for bit."""
 
     min_lead: float = 3.0
     """An intercept less than this ahead of the switch [virtual s] is left to the plan in

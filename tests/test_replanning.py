@@ -270,15 +270,31 @@ def test_the_join_is_continuous_in_the_flown_reference(long_runs):
     log, _ = long_runs
     ref = log.reference.reshape(len(log.t), log.n, 6)
     dt = log.t[1] - log.t[0]
-    for r in log.replans:
+    warp = log.warp
+    # κ of the reference in its virtual time: (x'y'' − y'x'')/‖p'‖³ [1/m]
+    kappa = ((ref[:, :, 2] * ref[:, :, 5] - ref[:, :, 3] * ref[:, :, 4])
+             / np.linalg.norm(ref[:, :, 2:4], axis=2) ** 3)
+    switched = [r for r in log.replans if r["outcome"] == "switched"]
+    assert switched
+    for r in switched:
+        # The sample at t_s is logged before the switch at t_s takes effect: the switch lies
+        # between samples k and k + 1.
         k = int(np.searchsorted(log.t, r["switch_time"] - 1e-9))
-        step = np.linalg.norm(ref[k, :, :2] - ref[k - 1, :, :2], axis=1)
-        speed = np.linalg.norm(ref[k - 1, :, 2:4], axis=1) * np.abs(log.gamma_dot[k - 1])
+        assert log.t[k] == pytest.approx(r["switch_time"])
+        assert np.any(warp[k + 1] != warp[k]) and np.all(warp[k] == warp[k - 1])
+        step = np.linalg.norm(ref[k + 1, :, :2] - ref[k, :, :2], axis=1)
+        speed = np.linalg.norm(ref[k, :, 2:4], axis=1) * np.abs(log.gamma_dot[k])
         assert np.all(step <= speed * dt * 1.05 + 1e-3), (r["switch_time"], step, speed * dt)
-        dv = np.linalg.norm(ref[k, :, 2:4] - ref[k - 1, :, 2:4], axis=1)
+        dv = np.linalg.norm(ref[k + 1, :, 2:4] - ref[k, :, 2:4], axis=1)
         assert np.all(dv <= 0.02), (r["switch_time"], dv)
+        # C²: the curvature steps little more at the switch than between the samples before
+        # it (measured ≤ 2.6e-3 1/m; a vehicle flying a straight continuation behind the
+        # anchor stepped by 0.017–0.052 1/m)
+        before = np.abs(np.diff(kappa[k - 5:k + 1], axis=0)).max(axis=0)
+        jump = np.abs(kappa[k + 1] - kappa[k])
+        assert np.all(jump <= 3 * before + 5e-3), (r["switch_time"], jump, before)
         # the pace law fades to the new warp (pace_blend): γ̇_d does not step at a switch
-        assert abs(log.gamma_dot_d[k] - log.gamma_dot_d[k - 1]) <= 0.01, r["switch_time"]
+        assert abs(log.gamma_dot_d[k + 1] - log.gamma_dot_d[k]) <= 0.01, r["switch_time"]
 
 
 def test_latency_is_the_configured_worst_case(scenario, long_runs):
@@ -286,6 +302,7 @@ def test_latency_is_the_configured_worst_case(scenario, long_runs):
     for r in log.replans:
         assert r["latency"] == pytest.approx(scenario.monitoring.latency)
         assert r["switch_time"] == pytest.approx(r["time"] + scenario.monitoring.latency)
+        assert r["late"] is (r["solve_seconds"] > r["latency"])
 
 
 # ----- a replan that cannot be planned -----------------------------------------------------------
@@ -330,10 +347,30 @@ def test_same_seed_same_log(scenario, first_plan):
 
 
 def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan):
-    measured = _with(scenario, measured_latency=True, triggers=["window"])
+    # latency 0: every solve takes longer than the latency granted, so the switch waits for it
+    measured = _with(scenario, measured_latency=True, latency=0.0, triggers=["window"])
     log = Mission(measured, first_plan, t_final=52.0).run()
     (r,) = log.replans
     period = measured.monitoring.check_period
-    steps = max(1, int(np.ceil(r["solve_seconds_first"] / period - 1e-9)))
+    steps = max(1, int(np.ceil(r["solve_seconds"] / period - 1e-9)))
     assert r["latency"] == pytest.approx(steps * period)
+    assert r["latency"] >= r["solve_seconds"] and r["late"] is False
     assert r["outcome"] == "switched"
+
+
+def test_a_solve_slower_than_its_latency_is_flagged_late(scenario, first_plan):
+    fixed = _with(scenario, latency=0.0, triggers=["window"])  # one check period: 0.1 s
+    log = Mission(fixed, first_plan, t_final=52.0).run()
+    (r,) = log.replans
+    assert r["latency"] == pytest.approx(fixed.monitoring.check_period)
+    assert r["late"] is (r["solve_seconds"] > r["latency"])
+    assert replanning.summary(log.replans)["late"] == int(r["late"])
+
+
+def test_without_coordination_the_record_says_the_replanner_did_not_fly(scenario, first_plan):
+    from drake_mon.mission_files import _replanning_section
+    on = Mission(scenario, first_plan, t_final=52.0).run()
+    off = Mission(scenario, first_plan, t_final=52.0, coordination=False).run()
+    assert on.replans and _replanning_section(scenario, on)["replanning"]["active"] is True
+    section = _replanning_section(scenario, off)["replanning"]
+    assert section["active"] is False and section["replans"] == 0

@@ -11,7 +11,7 @@ import multiprocessing
 import os
 import sys
 
-from drake_mon.campaign.threads import pin_threads
+from drake_mon.threads import pin_threads
 from drake_mon.errors import DrakeMonError
 
 

@@ -18,7 +18,7 @@ import threading
 import time
 import traceback
 
-from drake_mon.campaign.threads import pin_threads
+from drake_mon.threads import pin_threads
 
 _LOCAL = threading.local()
 

@@ -117,7 +117,7 @@ class PlanningProblem:
         return [t.name for t in self.tasks]
 
 
-def _locate(t: float, breaks: np.ndarray):
+def locate(t: float, breaks: np.ndarray):
     S = len(breaks) - 1
     h = breaks[1] - breaks[0]
     k_real = t / h
@@ -141,7 +141,7 @@ def build_problem(scenario: Scenario) -> PlanningProblem:
     tasks = []
     for i, v in enumerate(scenario.vehicles):
         t = float(times[i])
-        k, tau, on_break = _locate(t, breaks)
+        k, tau, on_break = locate(t, breaks)
         ic = Intercept(time=t, heading=float(headings[i]),
                        target=np.asarray(target.nominal_position(t), float).reshape(2),
                        segment=k, tau=tau, on_break=on_break)

@@ -82,9 +82,33 @@ class PlanRegions:
                                self.coefficients[:, r0:r0 + WINDOW].reshape(-1)])
 
 
-def plan_regions(plan) -> PlanRegions:
+def _power_in_u(plan, k: int, t_mid: float, h: float) -> np.ndarray:
+    """(n, 2, N + 1): segment k of ``plan`` as polynomials in u = (γ − t_mid)/h."""
+    N = plan.degree
+    breaks = np.asarray(plan.segment_breaks, float)
+    M = bernstein.bernstein_to_monomial(N)
+    m = np.arange(N + 1)
+    h_k = breaks[k + 1] - breaks[k]
+    alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k  # τ = α u + β
+    to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
+            * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
+    tau_power = np.einsum("vw,iwd->idv", M, plan.control_points[:, k])  # in τ
+    return np.einsum("uv,idv->idu", to_u, tau_power)
+
+
+def plan_regions(plan, before=None) -> PlanRegions:
     """The regions of ``plan`` (a Plan on any [γ_0, γ_0 + H]), at least WINDOW of them (a
-    one-segment plan repeats its end region)."""
+    one-segment plan repeats its end region).
+
+    Args:
+        plan: the plan (:class:`~drake_mon.planning.plan.Plan`).
+        before: the plan in force when ``plan`` replaces it at γ_0, or None. Given, the
+            region before ``plan`` is ``before``'s own segment at γ_0, so a vehicle whose
+            virtual time is still short of the anchor γ_0 at the switch flies on along the
+            plan it was flying (position, velocity and curvature continuous) until it
+            reaches γ_0, where the new plan joins that one to second order. None (the first
+            plan): the straight continuation of :meth:`Plan.virtual_target`.
+    """
     N, S, n = plan.degree, plan.segments, plan.n
     R = max(S + 2, WINDOW)
     breaks = np.asarray(plan.segment_breaks, float)
@@ -92,18 +116,17 @@ def plan_regions(plan) -> PlanRegions:
     h = (breaks[-1] - breaks[0]) / S
     bounds = np.full(R - 1, PAD)
     bounds[:S + 1] = (breaks - t_mid) / h
-    M = bernstein.bernstein_to_monomial(N)
-    m = np.arange(N + 1)
     coeffs = np.zeros((n, R, 2, N + 1))
     for k in range(S):
-        h_k = breaks[k + 1] - breaks[k]
-        alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k  # τ = α u + β
-        to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
-                * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
-        for i in range(n):
-            for d in range(2):
-                coeffs[i, k + 1, d] = to_u @ (M @ plan.control_points[i, k, :, d])
-    for at_end, rows in ((False, [0]), (True, range(S + 1, R))):
+        coeffs[:, k + 1] = _power_in_u(plan, k, t_mid, h)
+    edges = ((True, range(S + 1, R)),)
+    old = None if before is None else np.asarray(before.segment_breaks, float)
+    if old is not None and before.degree == N and old[0] <= breaks[0] <= old[-1]:
+        k = int(np.clip(np.searchsorted(old, breaks[0], side="right") - 1, 0, len(old) - 2))
+        coeffs[:, 0] = _power_in_u(before, k, t_mid, h)
+    else:
+        edges = ((False, [0]),) + edges
+    for at_end, rows in edges:
         t_edge = breaks[-1] if at_end else breaks[0]
         p = plan.evaluate([t_edge], 0)[:, 0]
         v = plan.evaluate([t_edge], 1)[:, 0]

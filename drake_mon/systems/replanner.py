@@ -218,10 +218,16 @@ class Replanner(LeafSystem):
         plan_in_force = self._planned[int(book[PLAN_INDEX])]
 
         def window_at(t_s):
-            gamma_a = float(np.mean(gamma + gamma_dot * (t_s - t)))
+            # The warp ties the fleet's mean virtual time to the target's; the new plans
+            # start where the most advanced vehicle will be, so that every vehicle is still
+            # on the plan in force at the switch (plan_regions' ``before``) and joins the new
+            # one where it starts, to second order.
+            predicted = gamma + gamma_dot * (t_s - t)
+            gamma_a = float(np.mean(predicted))
             T0 = float(np.mean(s[:, 0] + s[:, 1] * (t_s - s[:, 2])))
             rate = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
-            return anchor_on(plan_in_force, gamma_a), Warp(gamma_a, T0, rate)
+            return (anchor_on(plan_in_force, float(np.max(predicted))),
+                    Warp(gamma_a, T0, rate))
 
         t_s = self._switch_time(t, c.latency)
         anchor, warp = window_at(t_s)
@@ -233,14 +239,10 @@ class Replanner(LeafSystem):
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         try:
             plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
-            if c.measured_latency:
-                # The switch comes when the solve is done (rounded up to the check grid);
-                # the window is anchored for that instant and solved again (the switch keeps
-                # the first solve's time: the second, of the same problem, is not slower).
+            if c.measured_latency and wall > c.latency:
+                # The window was anchored for the configured latency (the prediction); the
+                # switch waits until the solve is done (rounded up to the check grid).
                 t_s = self._switch_time(t, wall)
-                record["solve_seconds_first"] = wall
-                anchor, warp = window_at(t_s)
-                plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
         except DrakeMonError as e:
             record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
             record.update(solve_seconds=_time.perf_counter() - wall0,
@@ -253,9 +255,9 @@ class Replanner(LeafSystem):
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
         self._planned.append(plan)
-        self._regions.append(plan_regions(plan))
+        self._regions.append(plan_regions(plan, before=plan_in_force))
         record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
-                      solve_cpu_seconds=cpu, outcome="planned",
+                      solve_cpu_seconds=cpu, outcome="planned", late=bool(wall > t_s - t),
                       window=[float(plan.segment_breaks[0]), float(plan.segment_breaks[-1])],
                       target_window=[float(warp.target_time(plan.segment_breaks[0])),
                                      float(warp.target_time(plan.segment_breaks[-1]))],

@@ -1,8 +1,8 @@
-"""Pin a worker process's BLAS and OpenMP thread pools to one thread.
+"""Pin a process's BLAS and OpenMP thread pools to one thread.
 
 A campaign runs one mission per worker process and as many workers as cores; a BLAS or
 OpenMP pool inside a worker (IPOPT was seen using more than one core) would oversubscribe
-the machine. :func:`pin_threads` sets the usual environment variables — honoured by
+the machine; the Replanner pins the pools while it solves (:mod:`drake_mon.replanning`). :func:`pin_threads` sets the usual environment variables — honoured by
 libraries loaded afterwards (in a fresh worker, numpy and pydrake load after it) — and calls
 the thread-setting functions of the OpenBLAS and OpenMP runtimes already loaded in the
 process (found in ``/proc/self/maps``), so it also works in a process that imported numpy
