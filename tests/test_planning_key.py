@@ -202,3 +202,15 @@ def test_campaign_plan_cache_is_written_by_planning_io(tmp_path, monkeypatch, fi
     assert meta["planning_key"] == key and meta["drake_mon_version"]
     assert meta["solver"] == "reference"
 
+
+
+def test_the_monitoring_section_is_outside_the_first_plans_key():
+    """A monitoring scenario: the first plan is Problem 1 on [0, t_f]; the monitoring fields
+    steer only the replans (each solves its own window), so the key leaves them out and
+    every other field is still judged against build_problem."""
+    scenario = load_scenario("diagrams/long_watch.yaml")
+    inside, outside = _check_every_field(scenario)
+    monitoring = [f for f in inside + outside if f.startswith("monitoring.")]
+    assert len(monitoring) >= 15
+    assert all(f in outside for f in monitoring), [f for f in monitoring if f in inside]
+    assert "t_f" in inside and "planner.epsilon" in inside

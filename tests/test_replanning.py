@@ -231,6 +231,9 @@ def test_a_trigger_waits_while_an_intercept_is_imminent(scenario, first_plan):
     quiet = _with(scenario, triggers=["window"], lead=140.0)
     g = [48.5] * 3  # uav1's intercept at 50 s is 1.5 s ahead (< min_lead = 3 s)
     assert _replanner_run(quiet, first_plan, g, [0.0], [48.5, 1.0, 0.0], 2.0) == []
+    # the same trigger with the intercept 5 s ahead (> min_lead) fires at once
+    records = _replanner_run(quiet, first_plan, [45.0] * 3, [0.0], [45.0, 1.0, 0.0], 0.05)
+    assert [r["trigger"] for r in records] == ["window"] and records[0]["time"] == 0.0
 
 
 # ----- the long mission --------------------------------------------------------------------------
