@@ -15,7 +15,10 @@ the rest of the diagram reads from it are state output ports, copied by Drake in
 
 Inputs: ``gamma``, ``gamma_dot`` (n: the coordination state), ``gamma_t_sample`` (3 n_l: the
 leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) and ``saturated``
-(n_l: PacePI's flags). At each check t:
+(n_l: PacePI's flags). ``gamma`` and ``gamma_dot`` are read from the coordination state
+directly, not through the lossy network: the Replanner is a central planner that knows every
+vehicle's virtual time (a ground station with a reliable link, or the fleet's consensus
+value), while the target is known only as the leaders measure it. At each check t:
 
 1. a pending plan whose switch time has come becomes the plan in force (the trackers, the
    pace law's warp and the window end switch together);
@@ -31,8 +34,10 @@ leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) a
    a trigger that holds while a vehicle's next intercept is less than ``min_lead`` ahead
    waits until that intercept is passed (a switch there would move it);
 4. on a trigger: the switch time t_s = t + latency (rounded up to the check grid, at least
-   the next check), the
-   anchor γ_a = mean_i(γ_i + γ̇_i (t_s − t)), T_0 = mean over the leaders of
+   the next check), the warp's
+   γ_0 = mean_i(γ_i + γ̇_i (t_s − t)), the new plans' start γ_a = max_i(γ_i + γ̇_i (t_s − t))
+   (every vehicle is still on the plan in force at the switch and joins the new one where
+   it starts), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
    (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
    is logged and the plan in force stays.
