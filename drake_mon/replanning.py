@@ -17,9 +17,10 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
 
       T(γ) = T_0 + r (γ − γ_0),
 
-  the identity (γ_0 = T_0 = 0, r = 1) for the first plan. A replan anchored at γ_a sets
-  γ_0 = γ_a, T_0 = γ̂_t at the switch and r = r̂ clamped to [min_rate, max_rate]: the new plan
-  aims each intercept T at γ = γ_0 + (T − T_0)/r, with the target's position p_t(T), and the
+  the identity (γ_0 = T_0 = 0, r = 1) for the first plan. A replan sets γ_0 to the fleet's
+  mean γ predicted for the switch (its plans start at γ_a, the most advanced vehicle's),
+  T_0 = γ̂_t at the switch and r = r̂ clamped to [min_rate, max_rate]: the new plan aims
+  each intercept T at γ = γ_0 + (T − T_0)/r, with the target's position p_t(T), and the
   leaders' pace law (Eq. 23) sees the target through the inverse map,
   γ̂_t ↦ γ_0 + (γ̂_t − T_0)/r (:func:`warp_law`, in C++). So a target that stops or runs 40 %
   fast is re-planned for at the rate it is measured at, and time coordination only has to
