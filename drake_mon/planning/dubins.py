@@ -176,14 +176,19 @@ def dubins_path(start, start_heading, end, end_heading, radius) -> PieceChain:
     b = _mod2pi(end_heading - theta)
     kinds = {"L": 1.0 / radius, "S": 0.0, "R": -1.0 / radius}
     best = None
-    for word, (t, p, q) in _words(d, a, b).items():
+    # The words in order of length (t + p + q)·radius, shortest first: the first whose end
+    # pose checks out is the shortest path, and the longer words' chains are never built
+    # (the guess calls this by the thousand; measured: 5.5 chains per call before).
+    words = sorted(_words(d, a, b).items(), key=lambda w: sum(w[1]))
+    for word, (t, p, q) in words:
         chain = PieceChain(start, start_heading,
                            [(kinds[c], x * radius) for c, x in zip(word, (t, p, q))])
         pe, he = chain.end_pose()
-        ok = (np.linalg.norm(pe - end) < 1e-6 * max(1.0, D) + 1e-6
+        ok = (math.hypot(pe[0] - end[0], pe[1] - end[1]) < 1e-6 * max(1.0, D) + 1e-6
               and abs(math.remainder(he - end_heading, TWO_PI)) < 1e-6)
-        if ok and (best is None or chain.length < best.length):
+        if ok:
             best = chain
+            break
     if best is None:  # numerically degenerate: a straight line (the guess is only a guess)
         best = PieceChain(start, start_heading, [(0.0, D)])
     return best
