@@ -180,7 +180,7 @@ def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
 
 
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
-                   match_curvature: bool = True):
+                   match_curvature: bool = True, skip=()):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -190,6 +190,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     (problem, intercepts), intercepts a list of dicts (vehicle, index, time T, gamma).
     Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
     the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
+    ``skip``: vehicles whose next intercept is given up (they plan the one after it).
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -197,7 +198,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     S = p.segments if m.segments is None else int(m.segments)
     rows = []
     for i in range(scenario.n):
-        k = int(next_index[i])
+        k = int(next_index[i]) + (1 if i in skip else 0)
         T = intercept_time(scenario, i, k)
         G = float(warp.fleet_time(T))
         while G < anchor.gamma:  # the new warp puts it in the past: it is not planned again
@@ -244,16 +245,19 @@ def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
         target_at_intercepts=np.asarray(targets, float))
 
 
-def solve_window(scenario, anchor: Anchor, warp: Warp, next_index):
+def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
-    DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned."""
+    DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
+    ``skip``: see :func:`window_problem`."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
-                                   match_curvature=scenario.monitoring.match_curvature)
+                                   match_curvature=scenario.monitoring.match_curvature,
+                                   skip=skip)
     with one_blas_thread():
-        solved = solve_problem(problem, scenario)
+        solved = solve_problem(problem, scenario,
+                               accept_stalled=scenario.monitoring.accept_stalled)
     plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
 
@@ -334,7 +338,7 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "switch_time", "latency",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
 """The fields of a replan in mission.json (in this order)."""

@@ -513,6 +513,17 @@ class MonitoringConfig:
     match_curvature: bool = True
     """Join the new plan C² (p'' continuous: curvature and turn rate too), not only C¹."""
 
+    skip_after_failure: bool = True
+    """A replan that fails right after a failed one (no switch between them) is tried once
+    more giving up the next intercept of the vehicle nearest to it (logged as ``skipped``):
+    one intercept lost instead of a cascade of failed replans while the fleet flies on
+    beyond the plan in force."""
+
+    accept_stalled: bool = True
+    """Accept a replan whose SQP stalled when its point passes the dense-sampling check of
+    every constraint group and holds the join (a feasible plan, not a converged optimum;
+    :func:`drake_mon.planning.planner.solve_problem`); false: such a replan fails."""
+
     max_duration: Optional[float] = None
     """Longest run [clock s]; None: (until + Δ/4)/(1 − max(γ̇_i,max, γ̇_d,max)). The run ends
     once every vehicle has passed its last scheduled intercept by Δ/4."""

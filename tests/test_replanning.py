@@ -292,7 +292,8 @@ def test_latency_is_the_configured_worst_case(scenario, long_runs):
 def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, first_plan):
     # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
     # time: no window can keep them d_safe apart.
-    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0,
+                skip_after_failure=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     mission = Mission(bad, first_plan, t_final=105.0)
@@ -337,3 +338,88 @@ def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan):
     steps = max(1, int(np.ceil(r["solve_seconds_first"] / period - 1e-9)))
     assert r["latency"] == pytest.approx(steps * period)
     assert r["outcome"] == "switched"
+
+
+# ----- failed replans: stalled-but-feasible, and the cascade breaker -----------------------------
+def _window(scenario, first_plan, gamma_a=61.3):
+    anchor = replanning.anchor_on(first_plan, gamma_a)
+    warp = replanning.Warp(gamma_a, gamma_a - 0.4, 1.1)
+    return replanning.window_problem(scenario, anchor, warp, [1, 0, 0])[0]
+
+
+def _stalled_at_start(monkeypatch):
+    """solve_sqp replaced by one that returns its start point with status "stalled"."""
+    from drake_mon.planning import planner, sqp
+
+    def fake(program, z0, options=None, callback=None, multipliers=None):
+        return sqp.SqpResult(z=np.array(z0, float), cost=0.0, violation=0.0, iterations=1,
+                             qp_solves=1, status="stalled", qp_seconds=0.0,
+                             multipliers=[np.zeros((len(z0), 1))])
+
+    monkeypatch.setattr(planner, "solve_sqp", fake)
+
+
+def test_a_stalled_replan_is_accepted_only_when_the_check_passes(scenario, first_plan,
+                                                                  monkeypatch):
+    from drake_mon.errors import PlanningError
+
+    problem = _window(scenario, first_plan)
+    good = solve_problem(problem, scenario).control_points  # converged: feasible
+    _stalled_at_start(monkeypatch)
+    # a stalled solve at a feasible point: refused by default, accepted for replans
+    with pytest.raises(PlanningError, match="status stalled"):
+        solve_problem(problem, scenario, start=good)
+    plan = solve_problem(problem, scenario, start=good, accept_stalled=True)
+    assert plan.solver_status == "stalled (accepted: the dense check passes)"
+    assert plan.report.feasible
+    np.testing.assert_array_equal(plan.control_points, good)
+    # ... never at an infeasible one: uav2 flown on uav1's curve (separation 0)
+    bad = good.copy()
+    bad[1] = good[0]
+    with pytest.raises(PlanningError, match="separation"):
+        solve_problem(problem, scenario, start=bad, accept_stalled=True)
+    # ... nor when the join is broken (a start velocity the dense check does not see)
+    task = problem.tasks[0]
+    moved = dataclasses.replace(problem, tasks=(dataclasses.replace(
+        task, start_velocity=task.start_velocity * 1.05),) + problem.tasks[1:])
+    with pytest.raises(PlanningError, match="status stalled"):
+        solve_problem(moved, scenario, start=good, accept_stalled=True)
+
+
+def test_a_skipped_intercept_is_replaced_by_the_next_one(scenario, first_plan):
+    gamma_a = 61.3
+    anchor = replanning.anchor_on(first_plan, gamma_a)
+    warp = replanning.Warp(gamma_a, gamma_a, 1.0)
+    _, rows = replanning.window_problem(scenario, anchor, warp, [1, 0, 0])
+    _, skipped = replanning.window_problem(scenario, anchor, warp, [1, 0, 0], skip=(1,))
+    assert [r["index"] for r in rows] == [1, 0, 0]
+    assert [r["index"] for r in skipped] == [1, 1, 0]
+    period = scenario.monitoring_period()
+    assert skipped[1]["time"] == pytest.approx(rows[1]["time"] + period)
+    assert skipped[0] == rows[0] and skipped[2] == rows[2]
+    # the Replanner gives up the intercept that comes first after the anchor
+    system = Replanner(scenario, first_plan)
+    assert system._nearest(warp, gamma_a, np.array([1.0, 0.0, 0.0])) == 1  # uav2 at 100 s
+    assert system._nearest(warp, gamma_a, np.array([1.0, 1.0, 0.0])) == 2  # uav3 at 150 s
+
+
+def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_plan):
+    # The infeasible schedule above (uav1's second intercept is uav3's first), with the
+    # cascade breaker: once uav2 has passed its 100-s intercept, the vehicle nearest to its
+    # next intercept is uav1 or uav3 at 150 s; giving that one up leaves a feasible window.
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    log = Mission(bad, first_plan, t_final=105.0).run()
+    outcomes = [r["outcome"] for r in log.replans]
+    assert outcomes[:-1] == ["failed"] * (len(outcomes) - 1) and len(outcomes) >= 3
+    last = log.replans[-1]
+    assert last["outcome"] in ("switched", "planned") and last["time"] > 100.0
+    skipped = last["skipped"]
+    assert skipped["vehicle"] in ("uav1", "uav3")
+    assert "separation" in skipped["first_failure"]
+    planned = {x["vehicle"]: x["index"] for x in last["intercepts"]}
+    assert planned[skipped["vehicle"]] == skipped["index"] + 1
+    # the first failure is never retried with a skip (no failure before it)
+    assert log.replans[0]["skipped"] is None
+    assert replanning.replans_json(log.replans)["records"][-1]["skipped"] == skipped

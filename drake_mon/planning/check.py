@@ -115,6 +115,23 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
     return report
 
 
+def start_join_error(problem: PlanningProblem, control_points: np.ndarray) -> float:
+    """Largest mismatch of the start conditions a replan re-anchors on: |p'(0) − v_0| [m/s]
+    and |p''(0) − a_0| [m/s²] over the vehicles that have them (0 when none has); the dense
+    check does not see these (they are linear equalities the solver holds)."""
+    N, h = problem.degree, problem.h
+    worst = 0.0
+    for i, task in enumerate(problem.tasks):
+        cp = np.asarray(control_points[i, 0], float)
+        if task.start_velocity is not None:
+            v = N * (cp[1] - cp[0]) / h
+            worst = max(worst, float(np.abs(v - task.start_velocity).max()))
+        if task.start_acceleration is not None:
+            a = N * (N - 1) * (cp[2] - 2 * cp[1] + cp[0]) / h ** 2
+            worst = max(worst, float(np.abs(a - task.start_acceleration).max()))
+    return worst
+
+
 def describe_violations(report: PlanReport) -> str:
     """'separation (uav1-uav3, -0.42 m), speed_min (uav2, -0.05 m/s)' for the violated groups."""
     units = {"speed_min": "m/s", "speed_max": "m/s", "turn_rate": "rad/s", "separation": "m",

@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
 from drake_mon.errors import PlanningError
-from drake_mon.planning.check import check_plan, describe_violations
+from drake_mon.planning.check import check_plan, describe_violations, start_join_error
 from drake_mon.planning.clusters import plan_by_clusters
 from drake_mon.planning.guess import initial_guess
 from drake_mon.planning.nlp import build_row_program
@@ -183,11 +183,22 @@ SUCCESS = {"sqp": ("converged",), "ipopt": ("Success", "Solved To Acceptable Lev
            "snopt": ("info 1",)}
 
 
+ACCEPTABLE_FAILURES = ("stalled",)
+"""Solver statuses that ``accept_stalled`` lets through when the returned point passes every
+check (the SQP's trust region collapsed at a feasible, not yet optimal point)."""
+
+
 def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
-                  progress=None, pairs=()) -> Plan:
+                  progress=None, pairs=(), accept_stalled: bool = False) -> Plan:
     """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
     result; raises PlanningError when a solve fails or the check finds a violation.
-    ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts)."""
+    ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts).
+
+    ``accept_stalled`` (replans): a solve that ended "stalled" (ACCEPTABLE_FAILURES) is
+    accepted when its point passes the dense-sampling check of every constraint group at the
+    planner's tolerance and holds the start conditions (:func:`~drake_mon.planning.check.
+    start_join_error` within that tolerance): a feasible plan, though not a converged
+    optimum; its ``solver_status`` says so. Never an infeasible one."""
     timings = {"solver": 0.0}
     t0 = time.perf_counter()
     if start is None:
@@ -215,7 +226,10 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                         "status": c.status, "seconds": c.seconds} for c in log]
     failed = [c for c in log if c.status not in SUCCESS[p.solver]]
     label = SOLVER_LABELS[p.solver]
-    if failed or not report.feasible:
+    accepted = (accept_stalled and failed and report.feasible
+                and all(c.status in ACCEPTABLE_FAILURES for c in failed)
+                and start_join_error(problem, cps) <= tol)
+    if (failed and not accepted) or not report.feasible:
         what = describe_violations(report) or "none (the check passes)"
         if failed:
             c = failed[-1]
@@ -225,6 +239,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
             head = f"{label} converged but the dense-sampling check fails"
         raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
     status = "; ".join(sorted({c.status for c in log}))
+    if accepted:
+        status += " (accepted: the dense check passes)"
     return Plan(control_points=cps, segment_breaks=problem.breaks.copy(), t_f=problem.t_f,
                 intercept_times=np.array([t.intercept.time for t in problem.tasks]),
                 intercept_headings=np.array([t.intercept.heading for t in problem.tasks]),

@@ -59,6 +59,10 @@ from drake_mon.systems.plan_switch import plan_regions
  REGION) = range(8)
 
 
+def _message(e) -> str:
+    return f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
+
+
 class Replanner(LeafSystem):
     """Replans the fleet online; see the module docstring.
 
@@ -211,6 +215,12 @@ class Replanner(LeafSystem):
         close = np.flatnonzero(G - (gamma + gamma_dot * (t_s - t)) < self.config.min_lead)
         return int(close[0]) if len(close) else None
 
+    def _nearest(self, warp, gamma_a, done) -> int:
+        """The vehicle whose next intercept (under ``warp``) comes first after γ_a."""
+        G = warp.fleet_time(self._first + done * self._every)
+        ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
+        return int(np.argmin(ahead))
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -228,11 +238,27 @@ class Replanner(LeafSystem):
         record = {"time": float(t), "trigger": trigger, "plan": len(self._planned),
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
-                  "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": ""}
+                  "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
+                  "skipped": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        skip = ()
         try:
-            plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+            try:
+                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+            except DrakeMonError as e:
+                # The cascade breaker: a window that fails again after a failed replan gives
+                # up the nearest vehicle's next intercept (the vehicle that cannot make it
+                # in time is the one with the least time left) and is tried once more.
+                if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
+                    raise
+                skip = (self._nearest(warp, anchor.gamma, done),)
+                record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
+                                     "index": int(done[skip[0]]),
+                                     "first_failure": _message(e)}
+                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
+                                                     skip=skip)
+                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             if c.measured_latency:
                 # The switch comes when the solve is done (rounded up to the check grid);
                 # the window is anchored for that instant and solved again (the switch keeps
@@ -240,9 +266,9 @@ class Replanner(LeafSystem):
                 t_s = self._switch_time(t, wall)
                 record["solve_seconds_first"] = wall
                 anchor, warp = window_at(t_s)
-                plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done)
+                plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done, skip=skip)
         except DrakeMonError as e:
-            record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
+            record["message"] = _message(e)
             record.update(solve_seconds=_time.perf_counter() - wall0,
                           solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
