@@ -29,7 +29,9 @@ p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
+import functools
 
 import numpy as np
 from pydrake.symbolic import if_then_else
@@ -64,14 +66,20 @@ class PlanRegions:
     def regions(self) -> int:
         return self.coefficients.shape[1]
 
+    @functools.cached_property
+    def _lookup(self):
+        """(t_mid, 1/h, bounds as a list): the Replanner looks a region up at every check,
+        in plain floats (bisect) rather than numpy's per-call overhead on a few numbers."""
+        return float(self.scale[0]), float(self.scale[1]), [float(b) for b in self.bounds]
+
     def region_of(self, gamma: float) -> int:
         """The region of virtual time γ."""
-        u = (float(gamma) - self.scale[0]) * self.scale[1]
-        return int(np.searchsorted(self.bounds, u, side="right"))
+        t_mid, inv_h, bounds = self._lookup
+        return bisect.bisect_right(bounds, (float(gamma) - t_mid) * inv_h)
 
     def window_start(self, gamma: float) -> int:
         """r₀ of the window around γ's region."""
-        return int(np.clip(self.region_of(gamma) - 1, 0, self.regions - WINDOW))
+        return min(max(self.region_of(gamma) - 1, 0), self.regions - WINDOW)
 
     def window(self, r0: int) -> np.ndarray:
         """The ``plan`` input holding regions r₀ … r₀ + 2."""
