@@ -38,7 +38,10 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
 * **A failed replan** (infeasible window, solver failure) is logged with the planner's
   message and changes nothing: the fleet keeps flying the plan in force (beyond its window
   it continues straight, as every plan does), and the triggers may try again after
-  ``holdoff``.
+  ``holdoff``. A stalled SQP whose point passes the dense check and holds the join is a
+  feasible plan and is accepted (``accept_stalled``); a replan that fails right after a
+  failed one is tried once more with the nearest vehicle's next intercept given up
+  (``skip_after_failure``, ``skip`` of :func:`window_problem`, logged as ``skipped``).
 
 The intercepts of a monitoring run are judged (:func:`intercepts`) at the instant the
 vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, logged as

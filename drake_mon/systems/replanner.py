@@ -35,7 +35,9 @@ leaders' raw sensor samples [γ̂_k, r̂_k, t_k] in the target's virtual time) a
    anchor γ_a = mean_i(γ_i + γ̇_i (t_s − t)), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
    (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
-   is logged and the plan in force stays.
+   is logged and the plan in force stays. A failure right after a failed replan (no switch
+   since) is retried once giving up the next intercept of the vehicle nearest to it
+   (``skip_after_failure``; the record's ``skipped``).
 
 Every replan is one record in :attr:`records` (trigger time, trigger, solve seconds, window,
 outcome, message); the plans flown are in :attr:`plans`. Both are plain Python lists beside
