@@ -95,6 +95,9 @@ monitoring:
   saturation_time: 4.0 # ... or when γ̇_d has sat at its bound for 4 s
   gamma_error: 0.75    # ... or when a leader is 0.75 s off the target
   holdoff: 8.0
+  min_lead: 8.0        # a trigger waits while an intercept is < 8 s ahead (default 3 s): with
+                       # 5 vehicles an intercept every 30 s, and re-timing one 2.5–5 s ahead
+                       # made the window infeasible (issue 14b: 4 → 1 failed replans, 15 → 16/20)
   latency: 0.5         # the new plan takes effect 0.5 s after its trigger (deterministic)
 log_rate: 20.0
 simulator:
