@@ -43,7 +43,10 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
 * **A failed replan** (infeasible window, solver failure) is logged with the planner's
   message and changes nothing: the fleet keeps flying the plan in force (beyond its window
   it continues straight, as every plan does), and the triggers may try again after
-  ``holdoff``.
+  ``holdoff``. A stalled SQP whose point passes the dense check and holds the join is a
+  feasible plan and is accepted (``accept_stalled``); a replan that fails right after a
+  failed one is tried once more with the nearest vehicle's next intercept given up
+  (``skip_after_failure``, ``skip`` of :func:`window_problem`, logged as ``skipped``).
 
 The intercepts of a monitoring run are judged (:func:`intercepts`) at the instant the
 vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, logged as
@@ -185,7 +188,7 @@ def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
 
 
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
-                   match_curvature: bool = True):
+                   match_curvature: bool = True, skip=()):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -195,6 +198,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     (problem, intercepts), intercepts a list of dicts (vehicle, index, time T, gamma).
     Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
     the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
+    ``skip``: vehicles whose next intercept is given up (they plan the one after it).
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -202,7 +206,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     S = p.segments if m.segments is None else int(m.segments)
     rows = []
     for i in range(scenario.n):
-        k = int(next_index[i])
+        k = int(next_index[i]) + (1 if i in skip else 0)
         T = intercept_time(scenario, i, k)
         G = float(warp.fleet_time(T))
         while G < anchor.gamma:  # the new warp puts it in the past: it is not planned again
@@ -249,16 +253,19 @@ def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
         target_at_intercepts=np.asarray(targets, float))
 
 
-def solve_window(scenario, anchor: Anchor, warp: Warp, next_index):
+def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
-    DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned."""
+    DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
+    ``skip``: see :func:`window_problem`."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
-                                   match_curvature=scenario.monitoring.match_curvature)
+                                   match_curvature=scenario.monitoring.match_curvature,
+                                   skip=skip)
     with one_blas_thread():
-        solved = solve_problem(problem, scenario)
+        solved = solve_problem(problem, scenario,
+                               accept_stalled=scenario.monitoring.accept_stalled)
     plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
 
@@ -322,7 +329,8 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "switch_time", "latency", "late",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "switch_time", "latency",
+               "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
 """The fields of a replan in mission.json (in this order)."""

@@ -40,7 +40,9 @@ value), while the target is known only as the leaders measure it. At each check 
    it starts), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
    (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
-   is logged and the plan in force stays.
+   is logged and the plan in force stays. A failure right after a failed replan (no switch
+   since) is retried once giving up the next intercept of the vehicle nearest to it
+   (``skip_after_failure``; the record's ``skipped``).
 
 Every replan is one record in :attr:`records` (trigger time, trigger, solve seconds, window,
 outcome, message); the plans flown are in :attr:`plans`. Both are plain Python lists beside
@@ -62,6 +64,10 @@ from drake_mon.systems.plan_switch import plan_regions
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
  REGION) = range(8)
+
+
+def _message(e) -> str:
+    return f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
 
 
 class Replanner(LeafSystem):
@@ -216,6 +222,12 @@ class Replanner(LeafSystem):
         close = np.flatnonzero(G - (gamma + gamma_dot * (t_s - t)) < self.config.min_lead)
         return int(close[0]) if len(close) else None
 
+    def _nearest(self, warp, gamma_a, done) -> int:
+        """The vehicle whose next intercept (under ``warp``) comes first after γ_a."""
+        G = warp.fleet_time(self._first + done * self._every)
+        ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
+        return int(np.argmin(ahead))
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -239,17 +251,33 @@ class Replanner(LeafSystem):
         record = {"time": float(t), "trigger": trigger, "plan": len(self._planned),
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
-                  "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": ""}
+                  "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
+                  "skipped": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        skip = ()
         try:
-            plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+            try:
+                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+            except DrakeMonError as e:
+                # The cascade breaker: a window that fails again after a failed replan gives
+                # up the nearest vehicle's next intercept (the vehicle that cannot make it
+                # in time is the one with the least time left) and is tried once more.
+                if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
+                    raise
+                skip = (self._nearest(warp, anchor.gamma, done),)
+                record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
+                                     "index": int(done[skip[0]]),
+                                     "first_failure": _message(e)}
+                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
+                                                     skip=skip)
+                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             if c.measured_latency and wall > c.latency:
                 # The window was anchored for the configured latency (the prediction); the
                 # switch waits until the solve is done (rounded up to the check grid).
                 t_s = self._switch_time(t, wall)
         except DrakeMonError as e:
-            record["message"] = f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
+            record["message"] = _message(e)
             record.update(solve_seconds=_time.perf_counter() - wall0,
                           solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
