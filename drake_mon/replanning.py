@@ -106,6 +106,23 @@ def intercept_heading(scenario, model: TargetModel, vehicle: int, k: int) -> flo
 
 
 # ----- the warp ------------------------------------------------------------------------------
+def warp_target_time(gamma, gamma0, T0, inv_r):
+    """T(γ) = T_0 + r (γ − γ_0) with r = 1/inv_r [s]. Scalar-type generic (floats, arrays,
+    symbolic Expressions): :class:`Warp` and :func:`warp_law_block` evaluate this one map."""
+    return T0 + (gamma - gamma0) / inv_r
+
+
+def warp_fleet_time(T, gamma0, T0, inv_r):
+    """γ(T) = γ_0 + (T − T_0)/r, the inverse of :func:`warp_target_time` [s] (generic)."""
+    return gamma0 + (T - T0) * inv_r
+
+
+def blend_fade(t, t_s, blend, maximum=max):
+    """b(t) = max(0, 1 − (t − t_s)/blend): the weight of a switch's pace offset δ at t
+    (``maximum``: ``max`` for floats, ``pydrake.symbolic.max`` for Expressions)."""
+    return maximum(0.0, 1.0 - (t - t_s) / float(blend))
+
+
 @dataclasses.dataclass(frozen=True)
 class Warp:
     """T(γ) = T_0 + r (γ − γ_0): the target's virtual time at the fleet's virtual time γ."""
@@ -115,10 +132,10 @@ class Warp:
     rate: float = 1.0
 
     def target_time(self, gamma):
-        return self.T0 + self.rate * (np.asarray(gamma, float) - self.gamma0)
+        return warp_target_time(np.asarray(gamma, float), self.gamma0, self.T0, 1.0 / self.rate)
 
     def fleet_time(self, T):
-        return self.gamma0 + (np.asarray(T, float) - self.T0) / self.rate
+        return warp_fleet_time(np.asarray(T, float), self.gamma0, self.T0, 1.0 / self.rate)
 
     def vector(self) -> np.ndarray:
         """The Replanner's ``warp`` output: [γ_0, T_0, 1/r]."""
@@ -148,16 +165,16 @@ def warp_law_block(name: str, n: int, n_l: int, blend: float = 0.0) -> SymbolicB
     inputs = {"gamma_t_sample": sample, "warp": warp, "gamma": gamma}
     if blend > 0:
         offset = variables(name + "/pace_offset", n_l + 1)
-        fade = sym_max(0.0, 1.0 - (t - offset[n_l]) / float(blend))
+        fade = blend_fade(t, offset[n_l], blend, sym_max)
         inputs["pace_offset"] = offset
     mapped = []
     for j in range(n_l):
         g, r, t_k = sample[3 * j:3 * j + 3]
-        seen = g0 + (g - T0) * inv_r
+        seen = warp_fleet_time(g, g0, T0, inv_r)
         if blend > 0:
             seen = seen + offset[j] * fade
         mapped += [seen, r * inv_r, t_k + 0.0 * g]
-    tau = [T0 + (g - g0) / inv_r for g in gamma]
+    tau = [warp_target_time(g, g0, T0, inv_r) for g in gamma]
     return SymbolicBlock(name, inputs=inputs,
                          outputs={"gamma_t_sample": mapped, "target_time": tau},
                          time=t if blend > 0 else None)

@@ -463,3 +463,32 @@ def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_
     # the first failure is never retried with a skip (no failure before it)
     assert log.replans[0]["skipped"] is None
     assert replanning.replans_json(log.replans)["records"][-1]["skipped"] == skipped
+
+
+def test_the_replanners_view_of_the_target_is_the_pace_laws(scenario, first_plan):
+    """One law, one place: what the Replanner's gamma_error trigger judges (and the offset it
+    sets at a switch) is what the warp block hands PacePI, fade included."""
+    n_l = len(scenario.leaders)
+    system = Replanner(scenario, first_plan)
+    ctx = system.CreateDefaultContext()
+    sample = np.tile([203.0, 0.8, 199.5], n_l)  # γ̂_k, r̂_k, t_k per leader
+    system.GetInputPort("gamma_t_sample").FixValue(ctx, sample)
+    warp = replanning.Warp(180.0, 190.0, 0.9)
+    offset = np.concatenate([np.linspace(0.3, -0.2, n_l), [200.0]])  # δ_ℓ, t_s
+    ctx.get_mutable_discrete_state(system._offset_state).SetFromVector(offset)
+    block = replanning.warp_law_block("w", scenario.n, n_l, blend=scenario.monitoring.pace_blend)
+    bctx = block.CreateDefaultContext()
+    block.GetInputPort("gamma_t_sample").FixValue(bctx, sample)
+    block.GetInputPort("warp").FixValue(bctx, warp.vector())
+    block.GetInputPort("gamma").FixValue(bctx, np.zeros(scenario.n))
+    block.GetInputPort("pace_offset").FixValue(bctx, offset)
+    for t in (200.0, 201.5, 204.0, 207.0):
+        bctx.SetTime(t)
+        mapped = np.array(block.GetOutputPort("gamma_t_sample").Eval(bctx)).reshape(-1, 3)
+        # the pace law's estimate: the mapped sample dead-reckoned at its mapped rate
+        seen_by_pace = mapped[:, 0] + mapped[:, 1] * (t - mapped[:, 2])
+        view = system._view(ctx, t, warp, ctx.get_discrete_state())
+        np.testing.assert_allclose(view, seen_by_pace, rtol=0, atol=1e-9)
+    # and without the offset, the plain map through the warp
+    fleet = warp.fleet_time(203.0 + 0.8 * (207.0 - 199.5))
+    np.testing.assert_allclose(system._view(ctx, 207.0, warp, None), fleet, atol=1e-12)

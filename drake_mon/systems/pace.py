@@ -25,6 +25,14 @@ from pydrake.symbolic import (Variable, if_then_else, logical_and, logical_or,
 from drake_mon.systems.block import SymbolicBlock, variables
 
 
+def measured_target_time(g_hat, rate, t_k, t):
+    """The leader's estimate of the target's virtual time at t [s]: its last sample γ̂_k
+    (taken at t_k) dead-reckoned at the measured rate r̂_k, γ̂_k + r̂_k (t − t_k). Scalar-type
+    generic (floats, numpy arrays, symbolic Expressions): the pace law in the diagram and
+    the Replanner's triggers evaluate this one expression."""
+    return g_hat + rate * (t - t_k)
+
+
 def pace_law(gamma, gamma_t, integral, gains):
     """(γ̇_d, İ, saturation flag) of the stabilizing Eq. 23, for symbolic scalars.
 
@@ -69,7 +77,7 @@ class PacePI(SymbolicBlock):
         for j in range(self.count):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
             gamma_dot_d, integral_dot, saturated = pace_law(
-                gamma[j], g_hat + rate * (t - t_k), integral[j], config)
+                gamma[j], measured_target_time(g_hat, rate, t_k, t), integral[j], config)
             out.append(gamma_dot_d)
             flags.append(saturated)
             dynamics.append(integral_dot)

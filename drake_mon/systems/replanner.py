@@ -58,7 +58,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.errors import DrakeMonError
-from drake_mon.replanning import Warp, anchor_on, solve_window
+from drake_mon.replanning import Warp, anchor_on, blend_fade, solve_window
+from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
 # Slots of the bookkeeping state.
@@ -157,7 +158,7 @@ class Replanner(LeafSystem):
         trigger = None
         if book[PENDING_TIME] < 0:  # 3. triggers
             planned = np.array(xd.get_vector(self._planned_index).value())
-            trigger = self._trigger(context, t, gamma, warp, book, done > planned)
+            trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned)
         if trigger is not None:
             latency = self.config.latency
             imminent = self._imminent(context, t, gamma, warp, done, latency)
@@ -165,7 +166,7 @@ class Replanner(LeafSystem):
                 self._replan(context, xd, t, trigger, gamma, done, book)
         xd.get_mutable_vector(self._book).SetFromVector(book)
 
-    def _trigger(self, context, t, gamma, warp, book, passed):
+    def _trigger(self, context, xd, t, gamma, warp, book, passed):
         """The name of the trigger that holds at this check, or None. ``passed``: which
         vehicles have passed the intercept the plan in force was made for."""
         c = self.config
@@ -187,26 +188,28 @@ class Replanner(LeafSystem):
             return None
         if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
             return "saturation"
-        if self.pace_error(context, t, gamma, warp) > c.gamma_error:
+        if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
             return "gamma_error"
         return None
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
-        through ``warp``, plus the fading offset of the last switch when ``xd`` is given."""
+        through ``warp``, plus the fading offset of the last switch when ``xd`` is given —
+        the laws of PacePI and the warp block (:func:`~drake_mon.systems.pace.
+        measured_target_time`, :func:`~drake_mon.replanning.warp_fleet_time`,
+        :func:`~drake_mon.replanning.blend_fade`), evaluated here on floats."""
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
-        seen = warp.fleet_time(s[:, 0] + s[:, 1] * (t - s[:, 2]))
+        seen = warp.fleet_time(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t))
         blend = float(self.config.pace_blend)
         if xd is not None and blend > 0:
             off = np.array(xd.get_vector(self._offset_state).value())
-            seen = seen + off[:-1] * max(0.0, 1.0 - (t - off[-1]) / blend)
+            seen = seen + off[:-1] * blend_fade(t, off[-1], blend)
         return seen
 
-    def pace_error(self, context, t, gamma, warp) -> float:
-        """max over the leaders of |γ̂_t − γ_i| as the pace law sees it at t [s]."""
-        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
-        seen = warp.fleet_time(s[:, 0] + s[:, 1] * (t - s[:, 2]))
-        return float(np.max(np.abs(seen - gamma[self.leaders])))
+    def pace_error(self, context, t, gamma, warp, xd=None) -> float:
+        """max over the leaders of |γ̂_t − γ_i| as the pace law sees it at t [s] (with the
+        fading offset of the last switch when ``xd`` is given)."""
+        return float(np.max(np.abs(self._view(context, t, warp, xd) - gamma[self.leaders])))
 
     def _switch_time(self, t, latency):
         """t + latency rounded up to the check grid (at least the next check)."""
@@ -241,7 +244,7 @@ class Replanner(LeafSystem):
             # one where it starts, to second order.
             predicted = gamma + gamma_dot * (t_s - t)
             gamma_a = float(np.mean(predicted))
-            T0 = float(np.mean(s[:, 0] + s[:, 1] * (t_s - s[:, 2])))
+            T0 = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t_s)))
             rate = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
             return (anchor_on(plan_in_force, float(np.max(predicted))),
                     Warp(gamma_a, T0, rate))
