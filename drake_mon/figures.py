@@ -172,17 +172,22 @@ def _intercept_cell(x, i, log):
                        f"{x['miss_distance']:.2f} m")
 
 
+def tracking_error_axes(ax, t, err, names, title, **line):
+    """‖x_PF,i(t)‖ per vehicle on ``ax`` (Fig. 7's axes; ``line``: plot keywords)."""
+    for i, name in enumerate(names):
+        ax.plot(t, err[:, i], color=vehicle_color(i), label=name, **line)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def fig7_tracking(log, plan, scenario):
     """Fig. 7: ‖x_PF,i(t)‖."""
     fig, ax = plt.subplots(figsize=(6, 4))
-    err = metrics.tracking_error(log, plan)
-    for i in range(log.n):
-        ax.plot(log.t, err[:, i], color=vehicle_color(i), label=scenario.names[i])
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
-    ax.set_title("Fig. 7 — virtual target tracking error")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    tracking_error_axes(ax, log.t, metrics.tracking_error(log, plan), scenario.names,
+                        "Fig. 7 — virtual target tracking error")
     fig.tight_layout()
     return fig
 

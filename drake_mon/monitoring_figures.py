@@ -20,7 +20,7 @@ import numpy as np
 
 from drake_mon import metrics, replanning
 from drake_mon.colors import TARGET_COLOR as TARGET, vehicle_color as _color
-from drake_mon.figures import _path_line, plt
+from drake_mon.figures import _path_line, plt, tracking_error_axes
 
 TRIGGER_COLORS = {"window": "tab:gray", "saturation": "tab:orange", "gamma_error": "tab:red"}
 
@@ -108,16 +108,11 @@ def monitoring_timeline(log, plan, scenario):
 
 def fig7_tracking(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(8, 4))
-    err = replanning.tracking_error(log)
-    for i in range(log.n):
-        ax.plot(log.t, err[:, i], color=_color(i), label=scenario.names[i], lw=0.8)
+    tracking_error_axes(ax, log.t, replanning.tracking_error(log), scenario.names,
+                        "tracking error against the plan in force (lines: plan switches)",
+                        lw=0.8)
     mark_replans(ax, log)
     ax.set_yscale("log")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
-    ax.set_title("tracking error against the plan in force (lines: plan switches)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
 
