@@ -205,3 +205,167 @@ def test_angles_wrap_to_minus_pi_pi_and_a_bound_at_its_limit_holds():
     assert at_limit["holds"] and at_limit["worst"] == 0.3 and at_limit["first_time"] is None
     over = metrics._bound(np.array([0.3, 0.30001, 0.1]), 0.3, t)
     assert over["violated"] and over["first_time"] == 1.0 and over["time"] == 1.0
+
+
+# --- Added for the full mutation run of metrics (benchmarks/MUTATION.md) ---------------------
+
+
+def _plain_log(gamma_offset=None, gamma_dot=None, adjacency=None, saturation=None,
+               coordination=True, t_end=60.0):
+    """A log on t ∈ [0, t_end] (0.05 s): γ_i = t + gamma_offset(t)[:, i], γ̇ = gamma_dot(t)
+    (γ̇_d = 1.2), χ_I = 1.2; uav1 dips from y = 4 onto the target (t, 0) at 20 s, uav2 from
+    y = −4 at 40 s, uav3 closes in from 10 m behind it at 55 s, all with heading 0."""
+    t = np.arange(0.0, t_end + 1e-9, 0.05)
+    K = len(t)
+    off = np.zeros((K, 3)) if gamma_offset is None else gamma_offset(t)
+    gd = np.full((K, 3), 1.2) if gamma_dot is None else gamma_dot(t)
+    dip = [np.exp(-((t - T) / 2.0) ** 2) for T in (20.0, 40.0, 55.0)]
+    uav = np.zeros((K, 3, 3))
+    uav[:, :, 0] = t[:, None]
+    uav[:, 0, 1] = 4.0 * (1 - dip[0])
+    uav[:, 1, 1] = -4.0 * (1 - dip[1])
+    uav[:, 2, 0] = t - 10.0 * (1 - dip[2])
+    adj = (np.ones((3, 3)) - np.eye(3)) if adjacency is None else adjacency
+    log = MissionLog(t=t, gamma=t[:, None] + off, gamma_dot=gd,
+                     chi_I=np.stack([np.full(K, 1.2), np.full(K, 1.2), np.full(K, np.nan)], 1),
+                     gamma_dot_d=np.full(K, 1.2), gamma_t=t.copy(), uav_state=uav,
+                     uav_command=np.zeros((K, 3, 2)),
+                     target_position=np.stack([t, np.zeros(K)], axis=1),
+                     graph_times=np.zeros(1), graph_adjacency=adj[None],
+                     leaders=np.array([2]), seed=0, scenario={}, coordination=coordination)
+    log.saturation = saturation(K) if saturation is not None else None
+    return log
+
+
+PLAN_MADE = SimpleNamespace(intercept_times=np.array([20.0, 40.0, 55.0]),
+                            intercept_headings=np.zeros(3), epsilon=0.5, t_f=150.0,
+                            virtual_target=_virtual_target)
+
+
+def test_a_run_that_meets_every_requirement_and_saturated_a_tenth_of_the_time():
+    """Every intercept made (miss 0), the closest pair 4 m apart (> d_safe = 1.5 m: met), the
+    fleet coordinated from the first sample, the pace PI saturated on 10 % of the samples."""
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+
+    def saturation(K):
+        s = np.zeros((K, 1))
+        s[: K // 10] = 1.0
+        s[K // 10: K // 5: 7] = -1.0
+        return s
+
+    log = _plain_log(saturation=saturation)
+    K = len(log.t)
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    assert m["intercept_counts"] == {"intercepted": 3, "missed": 0, "not reached": 0}
+    assert m["success"] is True and m["requirements"]["met"] is True
+    assert m["verdict"].startswith("success — requirements met; ")
+    safety = m["requirements"]["safety"]
+    assert safety["met"] is True and safety["worst"] == pytest.approx(4.0, abs=1e-9)
+    assert m["separation_ok"] is True
+    # err ≡ 0: coordinated at the first sample and from it on (not the second, 0.05 s).
+    assert m["coordinated_at"] == 0.0 and m["stays_coordinated_from"] == 0.0
+    expected = (K // 10 + len(range(K // 10, K // 5, 7))) / K
+    assert m["pace_saturated_fraction"] == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_fleet_never_coordinated_on_graphs_that_never_connect():
+    """No link ever (μ = 0): (9) fails, (32) is not evaluated and (20) has no κ₁, κ₂; the
+    coordination error 1 + e^{−t/4} never comes within 0.05 s."""
+    from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_of_run
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    c = scenario.coordination
+
+    def offset(t):
+        o = np.zeros((len(t), 3))
+        o[:, 0] = 1.0 + np.exp(-t / 4)
+        return o
+
+    log = _plain_log(gamma_offset=offset, adjacency=np.zeros((3, 3)))
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    assert m["coordinated_at"] is None and m["stays_coordinated_from"] is None
+    assert m["coordination_error_initial"] == pytest.approx(2.0)
+    # ‖x_TC(0)‖ by hand: ξ = γ − mean γ = (4/3, −2/3, −2/3) at t = 0, γ̇ − γ̇_d = 0, χ_I − γ̇_d = 0.
+    x0 = math.sqrt((4 / 3) ** 2 + 2 * (2 / 3) ** 2)
+    assert m["x_tc_initial"] == pytest.approx(x0, rel=1e-12)
+    pe, _ = theorem1_of_run(log, scenario, x0)
+    th = m["theorem1"]
+    assert th["mu"] == 0.0 and th["T"] is None and not th["inside"]
+    cond = th["conditions"]
+    assert cond["(9)"] == {"holds": False, "worst": 0.0, "T": None, "time": None,
+                           "what": "μ(T) > 0 on the recorded graphs",
+                           "reason": pe["reason"] or ""}
+    assert cond["(9)"]["reason"]  # the search says why there is no T
+    assert cond["(32)"] == {"holds": False, "time": None, "what": "(32) feasible",
+                            "evaluated": False, "reason": "(9) fails on the recorded graphs"}
+    necessary = condition_20_for_no_gains(x0, c.gamma_dot_max, c.gamma_dot_d_max,
+                                          c.gamma_ddot_d_max)
+    assert cond["(20)"] == {
+        "holds": False, "worst": pytest.approx(max(x0, c.gamma_ddot_d_max), rel=1e-12),
+        "limit": None, "time": 0.0,
+        "what": "max(‖x_TC(0)‖, γ̈_d,max) < min((γ̇_i,max − γ̇_d,max)/(κ₁ + κ₂), "
+                "γ̈_i,max/(3bκ₁ + 3bκ₂ + 1))",
+        "reason": "; ".join(filter(None, [necessary, "no κ₁, κ₂: (9) fails"])),
+        "necessary": necessary}
+    assert cond["(19)"]["holds"] and cond["(4)"]["what"] == "|γ̇_i − 1| ≤ γ̇_i,max"
+    assert [cond[k]["what"] for k in ("(5)", "(17)", "(18)")] == [
+        "|γ̈_i| ≤ γ̈_i,max", "|γ̇_d − 1| ≤ γ̇_d,max", "|γ̈_d| ≤ γ̈_d,max"]
+    phrase20 = ("(20) fails for every gain" if necessary.startswith("(20) fails for every gain")
+                else "(20) fails for every a, k at this b" if necessary
+                else "(20) has no κ₁, κ₂")
+    assert m["verdict"].endswith("outside Theorem 1: (9) μ = 0 on the recorded graphs; "
+                                 f"{phrase20}; (32) not evaluated ((9) fails)")
+
+
+def test_pace_error_is_taken_20_s_after_the_last_speed_change_ends():
+    """uav3's pace is off γ̇_d = 1.2 by 0.7 over [20, 20.5) s, 0.5 over [26, 27) s and 0.3
+    over [35, 35.5) s: with a change at 10 s ramped over 5 s the pace error counts from
+    35 s (0.3), with none from 20 s (0.7)."""
+    import dataclasses
+
+    def pace(t):
+        g = np.full((len(t), 3), 1.2)
+        for lo, hi, v in ((20.0, 20.5, 1.9), (26.0, 27.0, 1.7), (35.0, 35.5, 1.5)):
+            g[(t >= lo - 1e-9) & (t < hi - 1e-9), 2] = v
+        return g
+
+    log = _plain_log(gamma_dot=pace)
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    change = scenario.target.speed_changes[0]
+    scenario.target.speed_changes = [dataclasses.replace(change, time=10.0, ramp=5.0)]
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    assert m["pace_error_max_after_speed_change"] == pytest.approx(0.3, abs=1e-12)
+    scenario.target.speed_changes = []
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    assert m["pace_error_max_after_speed_change"] == pytest.approx(0.7, abs=1e-12)
+
+
+def test_a_fleet_that_leaves_the_tolerance_at_the_last_sample_does_not_stay_coordinated():
+    def offset(t):
+        o = np.zeros((len(t), 3))
+        o[-1, 0] = 0.1
+        return o
+
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    m = metrics.evaluate_mission(_plain_log(gamma_offset=offset), PLAN_MADE,
+                                 scenario).to_dict()
+    assert m["coordinated_at"] == 0.0 and m["stays_coordinated_from"] is None
+    assert m["coordination_error_final"] == pytest.approx(0.1)
+
+
+def test_a_diverged_run_and_a_run_without_coordination_skip_theorem_1():
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+
+    def offset(t):
+        o = np.zeros((len(t), 3))
+        o[-1, 1] = np.nan
+        return o
+
+    m = metrics.evaluate_mission(_plain_log(gamma_offset=offset), PLAN_MADE,
+                                 scenario).to_dict()
+    assert m["success"] is False and m["theorem1"] is None
+    assert m["verdict"].startswith("failed — numerics: the simulation diverged")
+    assert m["verdict"].endswith("Theorem 1 not evaluated (the simulation diverged)")
+    m = metrics.evaluate_mission(_plain_log(coordination=False), PLAN_MADE,
+                                 scenario).to_dict()
+    assert m["success"] is True and m["theorem1"] is None
+    assert m["verdict"].endswith("; Theorem 1 does not apply (no coordination)")

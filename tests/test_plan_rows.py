@@ -353,3 +353,165 @@ def test_the_paper_problem_numbers():
            for t in problem.tasks]
     assert got == [(50.0, 2, 0.0, True), (100.0, 4, 0.0, True), (150.0, 5, 1.0, True)]
     assert problem.tasks[2].final is None and problem.tasks[0].final_heading == 1.2
+
+
+# --- Added for the full mutation run of planning_rows (benchmarks/MUTATION.md) ---------------
+
+
+def test_heading_rows_at_an_interior_intercept_are_the_velocity_times_h_over_N():
+    """Vehicle a meets the target inside segment 1 (τ = 0.25, t = 5 s): its heading rows are
+    (h/N)(cos θ ẏ − sin θ ẋ) = 0 and (h/N)(cos θ ẋ + sin θ ẏ) ≥ 0 with the velocity of the
+    curve at t (from its monomials), not a control-point difference."""
+    problem = small_problem()
+    N, h = problem.degree, problem.h
+    task = problem.tasks[0]
+    ic = task.intercept
+    assert (ic.segment, ic.tau, ic.on_break) == (1, 0.25, False)
+    cp = _curves(problem)[0]
+    x, y = monomials(cp[ic.segment], h)
+    vx, vy = x.deriv()(h * ic.tau), y.deriv()(h * ic.tau)
+    c, s = math.cos(ic.heading), math.sin(ic.heading)
+    A_eq, b_eq, A_in, lb_in = linear.linear_constraints(problem, task)
+    z = cp.reshape(-1)
+    # The intercept's rows are the last equality (cross) and the last inequality (dot).
+    assert (A_eq[-1] @ z) == pytest.approx(h / N * (c * vy - s * vx), rel=1e-9)
+    assert (A_in[-1] @ z) == pytest.approx(h / N * (c * vx + s * vy), rel=1e-9)
+    assert b_eq[-1] == 0.0 and lb_in[-1] == 0.0
+    # The rows touch segment 1 only, every one of its control points (not two of them).
+    nv = linear.n_vars(problem)
+    V = 2 * (N + 1)
+    cols = np.flatnonzero(A_in[-1])
+    assert cols.min() >= V and cols.max() < 2 * V and len(cols) == V and nv == 3 * V
+
+
+@pytest.mark.parametrize("t, expected", [
+    (5.0, (1, 0.25, False)), (11.0, (2, 0.75, False)), (0.5, (0, 0.125, False)),
+    (0.0, (0, 0.0, True)), (4.0, (1, 0.0, True)), (8.0, (2, 0.0, True)),
+    (12.0, (2, 1.0, True)), (4.0 + 1e-10, (1, 0.0, True)), (4.0 + 4e-6, (1, 1e-6, False))])
+def test_locate_gives_the_segment_and_tau_of_a_time(t, expected):
+    """Breaks 0, 4, 8, 12 s: the later segment on a break, S−1 and τ = 1 at t_f, a time within
+    1e-9 segments of a break snapped onto it."""
+    from drake_mon.planning.problem import locate
+    k, tau, on_break = locate(t, np.linspace(0.0, 12.0, 4))
+    assert (k, on_break) == (expected[0], expected[2])
+    assert isinstance(k, int) and tau == pytest.approx(expected[1], rel=1e-6, abs=1e-15)
+
+
+def _task(final=None, final_heading=None, t_ic=5.0, target=(7.0, 4.0)):
+    return VehicleTask(name="a", start=np.array([1.0, 2.0]), start_heading=0.3, final=final,
+                       final_heading=final_heading,
+                       intercept=Intercept(time=t_ic, heading=0.7, target=np.array(target),
+                                           segment=1, tau=0.25, on_break=False))
+
+
+@pytest.mark.parametrize("final, final_heading, t_ic, expected", [
+    ((20.0, 2.0), 0.1, 5.0, [(0.0, (1, 2), 0.3), (5.0, (7, 4), 0.7), (12.0, (20, 2), 0.1)]),
+    ((20.0, 2.0), None, 5.0, [(0.0, (1, 2), 0.3), (5.0, (7, 4), 0.7), (12.0, (20, 2), None)]),
+    (None, 0.1, 5.0, [(0.0, (1, 2), 0.3), (5.0, (7, 4), 0.7), (12.0, None, 0.1)]),
+    (None, None, 5.0, [(0.0, (1, 2), 0.3), (5.0, (7, 4), 0.7)]),
+    # An intercept at t_f is the last pose: the final pose is not added again.
+    ((20.0, 2.0), 0.1, 12.0, [(0.0, (1, 2), 0.3), (12.0, (7, 4), 0.7)]),
+    (None, 0.1, 12.0, [(0.0, (1, 2), 0.3), (12.0, (7, 4), 0.7)]),
+])
+def test_waypoints_are_the_required_poses_in_time_order(final, final_heading, t_ic, expected):
+    task = _task(None if final is None else np.array(final), final_heading, t_ic)
+    got = [(t, None if p is None else tuple(p), th) for t, p, th in task.waypoints(12.0)]
+    assert got == [(t, None if p is None else tuple(map(float, p)), th)
+                   for t, p, th in expected]
+
+
+def _reach_problem(target, final, t_ic=10.0):
+    """One vehicle from (0, 0) at 0 s, over `target` at t_ic, at `final` at 20 s; v_max 2.5
+    m/s, the miss allowance intercept_aim·ε = 0.2 · 0.8 = 0.16 m (intercept_aim/ε = 0.25)."""
+    task = VehicleTask(name="a", start=np.zeros(2), start_heading=0.0,
+                       final=np.array(final, float), final_heading=None,
+                       intercept=Intercept(time=t_ic, heading=0.0, target=np.array(target, float),
+                                           segment=0, tau=0.5, on_break=False))
+    return PlanningProblem(n=1, degree=5, segments=2, elevation=0, t_f=20.0,
+                           breaks=np.linspace(0.0, 20.0, 3),
+                           limits=PlanningLimits(0.7, 2.5, 0.4), d_safe=3.0, epsilon=0.8,
+                           tasks=(task,), intercept_weight=0.0, intercept_aim=0.2)
+
+
+def test_reachability_allows_the_miss_allowance_and_names_the_leg_that_is_too_long():
+    from drake_mon.errors import ScenarioError
+    from drake_mon.planning.problem import check_reachability
+    # Start → intercept: 25 m (v_max · 10 s) + the 0.16 m allowance + 0.5e-9 relative: inside
+    # the 1e-9 tolerance; intercept → final: exactly 25 m. Reachable.
+    d = 25.0 * (1 + 0.5e-9) + 0.16
+    check_reachability(_reach_problem((d, 0.0), (d + 25.0, 0.0)))
+    # 25.2 m to the intercept: 0.04 m more than the allowance covers (it would fit if the
+    # allowance were intercept_aim/ε = 0.25 m).
+    with pytest.raises(ScenarioError) as err:
+        check_reachability(_reach_problem((25.2, 0.0), (50.0, 0.0)))
+    assert err.value.where == "vehicles[0].intercept_time"
+    assert err.value.message == (
+        "unreachable: a cannot fly from its start at t = 0 s to its intercept point "
+        "(25.2, 0.0) m at t = 10 s: 25.2 m in 10 s needs 2.52 m/s > the plan's v_max 2.50 m/s")
+    # The last leg, 1.5 × v_max: 37.5 m in 10 s.
+    with pytest.raises(ScenarioError) as err:
+        check_reachability(_reach_problem((20.0, 0.0), (57.5, 3.0)))
+    assert err.value.where == "vehicles[0].final_position"
+    assert err.value.message == (
+        "unreachable: a cannot fly from its intercept point at t = 10 s to its final position "
+        "(57.5, 3.0) m at t = 20 s: 37.6 m in 10 s needs 3.76 m/s > the plan's v_max 2.50 m/s")
+    # A leg shorter than a second: the speed it needs is distance / time, 2 m in 0.5 s.
+    with pytest.raises(ScenarioError) as err:
+        check_reachability(_reach_problem((2.0, 0.0), (20.0, 0.0), t_ic=0.5))
+    assert "2.0 m in 0.5 s needs 4.00 m/s" in err.value.message
+
+
+def test_planning_limits_without_the_pace_margin_and_an_empty_speed_range():
+    from drake_mon.errors import ScenarioError
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    scenario.planner.pace_margin = False
+    assert planning_limits(scenario) == PlanningLimits(0.8, 3.0, 0.6)
+    # γ̇_max = 0.5, v ∈ [1, 3]: v_min/(1 − γ̇_max) = 2 = v_max/(1 + γ̇_max), an empty range.
+    scenario.planner.pace_margin = True
+    scenario.coordination.gamma_dot_max = 0.5
+    scenario.limits.v_min, scenario.limits.v_max = 1.0, 3.0
+    with pytest.raises(ScenarioError) as err:
+        planning_limits(scenario)
+    assert err.value.where == "limits"
+    assert err.value.message == (
+        "with the pace margin (coordination.gamma_dot_max = 0.5) the speed range of the plan "
+        "is empty: v_min/(1−γ̇_max) = 2.000 m/s ≥ v_max/(1+γ̇_max) = 2.000 m/s")
+
+
+def test_build_problem_takes_the_planner_weights_from_the_scenario():
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    scenario.planner.intercept_weight = 3.0
+    scenario.planner.separation_margin = 0.75
+    problem = build_problem(scenario)
+    assert problem.intercept_weight == 3.0 and problem.separation_margin == 0.75
+    assert problem.epsilon == 0.5
+
+
+def test_an_exact_intercept_program_has_the_position_as_two_equality_rows():
+    """ε = 0: no ball; the intercept position is two rows of A_eq (P z = p_t) and the aiming
+    term is left out of the cost (it would be zero on the feasible set)."""
+    import dataclasses
+    problem = dataclasses.replace(small_problem(), epsilon=0.0)
+    assert problem.intercept_weight > 0
+    prog = build_row_program(problem, [0, 1])
+    assert prog.balls == []
+    cp = _curves(problem)
+    z = prog.pack(cp)
+    residual = prog.A_eq @ z - prog.b_eq
+    h = problem.h
+    start = 0
+    for i, task in enumerate(problem.tasks):
+        n_lin = linear.linear_constraints(problem, task)[0].shape[0]
+        ic = task.intercept
+        x, y = monomials(cp[i, ic.segment], h)
+        miss = np.array([x(h * ic.tau), y(h * ic.tau)]) - ic.target
+        np.testing.assert_allclose(residual[start + n_lin:start + n_lin + 2], miss, rtol=1e-9)
+        start += n_lin + 2
+    assert prog.A_eq.shape[0] == start == len(prog.b_eq)
+    energy = 0.0
+    for i in range(problem.n):
+        for k in range(problem.segments):
+            x, y = monomials(cp[i, k], h)
+            a2 = (x.deriv(2) ** 2 + y.deriv(2) ** 2).integ()
+            energy += a2(h) - a2(0.0)
+    assert prog.cost(z) == pytest.approx(energy, rel=1e-9)
