@@ -211,14 +211,14 @@ def test_angles_wrap_to_minus_pi_pi_and_a_bound_at_its_limit_holds():
 
 
 def _plain_log(gamma_offset=None, gamma_dot=None, adjacency=None, saturation=None,
-               coordination=True, t_end=60.0):
+               coordination=True, t_end=60.0, gamma_dot_d=1.2):
     """A log on t ∈ [0, t_end] (0.05 s): γ_i = t + gamma_offset(t)[:, i], γ̇ = gamma_dot(t)
-    (γ̇_d = 1.2), χ_I = 1.2; uav1 dips from y = 4 onto the target (t, 0) at 20 s, uav2 from
+    (default γ̇_d), χ_I = γ̇_d; uav1 dips from y = 4 onto the target (t, 0) at 20 s, uav2 from
     y = −4 at 40 s, uav3 closes in from 10 m behind it at 55 s, all with heading 0."""
     t = np.arange(0.0, t_end + 1e-9, 0.05)
     K = len(t)
     off = np.zeros((K, 3)) if gamma_offset is None else gamma_offset(t)
-    gd = np.full((K, 3), 1.2) if gamma_dot is None else gamma_dot(t)
+    gd = np.full((K, 3), gamma_dot_d) if gamma_dot is None else gamma_dot(t)
     dip = [np.exp(-((t - T) / 2.0) ** 2) for T in (20.0, 40.0, 55.0)]
     uav = np.zeros((K, 3, 3))
     uav[:, :, 0] = t[:, None]
@@ -227,8 +227,9 @@ def _plain_log(gamma_offset=None, gamma_dot=None, adjacency=None, saturation=Non
     uav[:, 2, 0] = t - 10.0 * (1 - dip[2])
     adj = (np.ones((3, 3)) - np.eye(3)) if adjacency is None else adjacency
     log = MissionLog(t=t, gamma=t[:, None] + off, gamma_dot=gd,
-                     chi_I=np.stack([np.full(K, 1.2), np.full(K, 1.2), np.full(K, np.nan)], 1),
-                     gamma_dot_d=np.full(K, 1.2), gamma_t=t.copy(), uav_state=uav,
+                     chi_I=np.stack([np.full(K, gamma_dot_d), np.full(K, gamma_dot_d),
+                                     np.full(K, np.nan)], 1),
+                     gamma_dot_d=np.full(K, gamma_dot_d), gamma_t=t.copy(), uav_state=uav,
                      uav_command=np.zeros((K, 3, 2)),
                      target_position=np.stack([t, np.zeros(K)], axis=1),
                      graph_times=np.zeros(1), graph_adjacency=adj[None],
@@ -254,8 +255,18 @@ def test_a_run_that_meets_every_requirement_and_saturated_a_tenth_of_the_time():
         return s
 
     log = _plain_log(saturation=saturation)
+    log.ending = SimpleNamespace(reason="t_end", explain=lambda: "the run ended at t_end")
     K = len(log.t)
     m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    mon = m["requirements"]["monitoring"]
+    assert mon["met"] and mon["limit"] == 0.5 and mon["worst"] == pytest.approx(0.0, abs=1e-12)
+    assert mon["counts"] == {"intercepted": 3, "missed": 0, "not reached": 0}
+    # Δ/4 = 12.5 s of margin; the horizon section reports the log's end and the ending.
+    hz = m["horizon"]
+    assert {k: hz[k] for k in ("t_end", "t_f", "ended_by", "explained", "margin")} == {
+        "t_end": 60.0, "t_f": 150.0, "ended_by": "t_end", "explained": "the run ended at t_end",
+        "margin": 12.5}
+    assert hz["longest"] > 150.0 and hz["beyond_t_f"]["gamma_max"] == pytest.approx(60.0)
     assert m["intercept_counts"] == {"intercepted": 3, "missed": 0, "not reached": 0}
     assert m["success"] is True and m["requirements"]["met"] is True
     assert m["verdict"].startswith("success — requirements met; ")
@@ -274,13 +285,15 @@ def test_a_fleet_never_coordinated_on_graphs_that_never_connect():
     from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_of_run
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     c = scenario.coordination
+    # γ̇ = γ̇_d = 1.25 and γ̇_max = γ̇_d,max = 0.2: (4) and (17) fail by 0.05, (19) at a tie.
+    c.gamma_dot_max = c.gamma_dot_d_max = 0.2
 
     def offset(t):
         o = np.zeros((len(t), 3))
         o[:, 0] = 1.0 + np.exp(-t / 4)
         return o
 
-    log = _plain_log(gamma_offset=offset, adjacency=np.zeros((3, 3)))
+    log = _plain_log(gamma_offset=offset, adjacency=np.zeros((3, 3)), gamma_dot_d=1.25)
     m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
     assert m["coordinated_at"] is None and m["stays_coordinated_from"] is None
     assert m["coordination_error_initial"] == pytest.approx(2.0)
@@ -306,14 +319,18 @@ def test_a_fleet_never_coordinated_on_graphs_that_never_connect():
                 "γ̈_i,max/(3bκ₁ + 3bκ₂ + 1))",
         "reason": "; ".join(filter(None, [necessary, "no κ₁, κ₂: (9) fails"])),
         "necessary": necessary}
-    assert cond["(19)"]["holds"] and cond["(4)"]["what"] == "|γ̇_i − 1| ≤ γ̇_i,max"
+    assert cond["(19)"] == {"holds": False, "worst": 0.2, "limit": 0.2, "time": None,
+                            "what": "γ̇_d,max < γ̇_i,max"}
+    assert cond["(4)"]["what"] == "|γ̇_i − 1| ≤ γ̇_i,max"
     assert [cond[k]["what"] for k in ("(5)", "(17)", "(18)")] == [
         "|γ̈_i| ≤ γ̈_i,max", "|γ̇_d − 1| ≤ γ̇_d,max", "|γ̈_d| ≤ γ̈_d,max"]
     phrase20 = ("(20) fails for every gain" if necessary.startswith("(20) fails for every gain")
                 else "(20) fails for every a, k at this b" if necessary
                 else "(20) has no κ₁, κ₂")
-    assert m["verdict"].endswith("outside Theorem 1: (9) μ = 0 on the recorded graphs; "
-                                 f"{phrase20}; (32) not evaluated ((9) fails)")
+    assert m["verdict"].endswith(
+        "outside Theorem 1: (4) |γ̇ − 1| = 0.25 > 0.2 at t = 0.0 s (uav1); "
+        "(9) μ = 0 on the recorded graphs; (17) |γ̇_d − 1| = 0.25 > 0.2 at t = 0.0 s; "
+        f"(19) γ̇_d,max = 0.2 ≥ γ̇_i,max = 0.2; {phrase20}; (32) not evaluated ((9) fails)")
 
 
 def test_pace_error_is_taken_20_s_after_the_last_speed_change_ends():
@@ -337,6 +354,12 @@ def test_pace_error_is_taken_20_s_after_the_last_speed_change_ends():
     scenario.target.speed_changes = []
     m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
     assert m["pace_error_max_after_speed_change"] == pytest.approx(0.7, abs=1e-12)
+    # The paper's change (70 s, ramp 30 s) settles at 120 s, after the run: the last sample
+    # alone counts (0), not the one before it (0.4).
+    log.gamma_dot[-2, 2] = 1.6
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    assert m["pace_error_max_after_speed_change"] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_a_fleet_that_leaves_the_tolerance_at_the_last_sample_does_not_stay_coordinated():
@@ -369,3 +392,27 @@ def test_a_diverged_run_and_a_run_without_coordination_skip_theorem_1():
                                  scenario).to_dict()
     assert m["success"] is True and m["theorem1"] is None
     assert m["verdict"].endswith("; Theorem 1 does not apply (no coordination)")
+
+
+def test_the_theorem_1_section_reports_theorem1_of_run(evaluated):
+    """(20) and (32) on the complete graph are theorem1_of_run's answer, field by field; the
+    verdict's phrase for (20); (5) after the transient names its vehicle."""
+    from drake_mon.analysis.theorem1 import theorem1_of_run
+    scenario, log, _, m = evaluated
+    assert m["bound_5_after_transient"]["vehicle"] == "uav3"
+    pe, th = theorem1_of_run(log, scenario, m["x_tc_initial"])
+    cond = m["theorem1"]["conditions"]
+    assert m["theorem1"]["T"] == pe["T"] is not None
+    assert cond["(9)"]["T"] == pe["T"]
+    assert cond["(32)"] == {"holds": th.lmi.feasible, "time": None, "what": "(32) feasible",
+                            "lambda_tc": th.lambda_tc, "delta": th.delta,
+                            "reason": th.lmi.reason}
+    what20 = ("max(‖x_TC(0)‖, γ̈_d,max) < min((γ̇_i,max − γ̇_d,max)/(κ₁ + κ₂), "
+              "γ̈_i,max/(3bκ₁ + 3bκ₂ + 1))")
+    assert cond["(20)"] == {"holds": th.condition_20, "worst": th.condition_20_lhs,
+                            "limit": th.condition_20_rhs, "time": 0.0, "what": what20,
+                            "kappa1": th.kappa1, "kappa2": th.kappa2,
+                            "reason": th.condition_20_reason,
+                            "necessary": th.condition_20_necessary}
+    assert th.condition_20_necessary.startswith("(20) fails for every gain")
+    assert m["verdict"].endswith("; (20) fails for every gain; (32) infeasible for these gains")
