@@ -225,6 +225,7 @@ def _plain_log(gamma_offset=None, gamma_dot=None, adjacency=None, saturation=Non
     uav[:, 0, 1] = 4.0 * (1 - dip[0])
     uav[:, 1, 1] = -4.0 * (1 - dip[1])
     uav[:, 2, 0] = t - 10.0 * (1 - dip[2])
+    uav[:, 0, 2] = 0.01 * (t - 20.0)  # uav1 turns slowly through heading 0 at its intercept
     adj = (np.ones((3, 3)) - np.eye(3)) if adjacency is None else adjacency
     log = MissionLog(t=t, gamma=t[:, None] + off, gamma_dot=gd,
                      chi_I=np.stack([np.full(K, gamma_dot_d), np.full(K, gamma_dot_d),
@@ -268,6 +269,12 @@ def test_a_run_that_meets_every_requirement_and_saturated_a_tenth_of_the_time():
         "margin": 12.5}
     assert hz["longest"] > 150.0 and hz["beyond_t_f"]["gamma_max"] == pytest.approx(60.0)
     assert m["intercept_counts"] == {"intercepted": 3, "missed": 0, "not reached": 0}
+    # uav1's heading 0.01(t − 20) is interpolated to the crossing γ_1 = 20 at t = 20 s: 0
+    # (the sample before it, −0.0005 rad, and the one after are not).
+    made = m["intercepts"][0]
+    assert made["time"] == pytest.approx(20.0, abs=1e-9)
+    assert made["heading_error"] == pytest.approx(0.0, abs=1e-9)
+    assert [x["epsilon"] for x in m["intercepts"]] == [0.5, 0.5, 0.5]
     assert m["success"] is True and m["requirements"]["met"] is True
     assert m["verdict"].startswith("success — requirements met; ")
     safety = m["requirements"]["safety"]
@@ -416,3 +423,19 @@ def test_the_theorem_1_section_reports_theorem1_of_run(evaluated):
                             "necessary": th.condition_20_necessary}
     assert th.condition_20_necessary.startswith("(20) fails for every gain")
     assert m["verdict"].endswith("; (20) fails for every gain; (32) infeasible for these gains")
+
+
+def test_the_first_crossing_of_a_sampled_signal_and_a_short_bound():
+    """_crossing interpolates between the last sample below the level and the first one at or
+    above it; a signal that starts above it crosses at t[0]. _bound's time fraction is the
+    time outside over the run's duration (t[−1] − t[0]), for a run of half a second too."""
+    t = np.array([0.0, 1.0, 2.0])
+    assert metrics._crossing(t, np.array([0.0, 1.0, 3.0]), 0.5) == (0.5, 0, 0.5)
+    assert metrics._crossing(t, np.array([0.0, 1.0, 3.0]), 2.0) == (1.5, 1, 0.5)
+    assert metrics._crossing(t, np.array([0.5, 1.0, 3.0]), 0.2) == (0.0, 0, 0.0)
+    assert metrics._crossing(t, np.array([0.0, 1.0, 3.0]), 4.0) is None
+    # Outside on the first of three samples 0.25 s apart: 0.25 s of 0.5 s.
+    for start in (0.0, 1.0):
+        b = metrics._bound(np.array([0.5, 0.1, 0.0]), 0.3, start + np.array([0.0, 0.25, 0.5]))
+        assert b["time_fraction"] == pytest.approx(0.5, rel=1e-12)
+        assert b["first_time"] == start and b["worst_excess"] == pytest.approx(0.2)
