@@ -338,6 +338,14 @@ def test_a_fleet_never_coordinated_on_graphs_that_never_connect():
         "outside Theorem 1: (4) |γ̇ − 1| = 0.25 > 0.2 at t = 0.0 s (uav1); "
         "(9) μ = 0 on the recorded graphs; (17) |γ̇_d − 1| = 0.25 > 0.2 at t = 0.0 s; "
         f"(19) γ̇_d,max = 0.2 ≥ γ̇_i,max = 0.2; {phrase20}; (32) not evaluated ((9) fails)")
+    assert phrase20 == "(20) fails for every a, k at this b"  # (19) fails: "necessary" says so
+    # With γ̇_max = 5 nothing but the missing gains fails (20): max(‖x_TC(0)‖, γ̈_d,max) =
+    # 1.49 < 5 − 0.25.
+    c.gamma_dot_max, c.gamma_dot_d_max = 5.0, 0.25
+    m = metrics.evaluate_mission(log, PLAN_MADE, scenario).to_dict()
+    cond = m["theorem1"]["conditions"]
+    assert cond["(20)"]["necessary"] == "" and cond["(20)"]["reason"] == "no κ₁, κ₂: (9) fails"
+    assert m["verdict"].endswith("(20) has no κ₁, κ₂; (32) not evaluated ((9) fails)")
 
 
 def test_pace_error_is_taken_20_s_after_the_last_speed_change_ends():
@@ -439,3 +447,12 @@ def test_the_first_crossing_of_a_sampled_signal_and_a_short_bound():
         b = metrics._bound(np.array([0.5, 0.1, 0.0]), 0.3, start + np.array([0.0, 0.25, 0.5]))
         assert b["time_fraction"] == pytest.approx(0.5, rel=1e-12)
         assert b["first_time"] == start and b["worst_excess"] == pytest.approx(0.2)
+
+
+def test_to_dict_keeps_the_wall_time_only_when_it_was_measured(evaluated):
+    scenario, log, _, m = evaluated
+    assert "sim_wall_seconds" not in m and "replanning" not in m
+    mm = metrics.evaluate_mission(log, PLAN, scenario)
+    mm.sim_wall_seconds = 1.5
+    d = mm.to_dict()
+    assert d["sim_wall_seconds"] == 1.5 and "replanning" not in d
