@@ -456,3 +456,39 @@ def test_to_dict_keeps_the_wall_time_only_when_it_was_measured(evaluated):
     mm.sim_wall_seconds = 1.5
     d = mm.to_dict()
     assert d["sim_wall_seconds"] == 1.5 and "replanning" not in d
+
+
+def test_an_intercept_between_the_last_two_samples_and_a_two_sample_window():
+    """judge_intercept interpolates position and heading between the samples around the
+    crossing, the last two included; a ±half window with two samples has a closest approach."""
+    t = np.array([0.0, 1.0, 2.0])
+    state = np.zeros((3, 1, 3))
+    state[:, 0, 0] = [0.0, 1.0, 2.0]
+    state[:, 0, 2] = [0.0, 0.2, 0.4]
+    log = SimpleNamespace(t=t, uav_state=state, target_position=np.array([[1.5, 0.0]] * 3))
+    rec = metrics.judge_intercept(log, 0, t.copy(), 1.5, 0.0, 0.1, 12.5)
+    assert rec["time"] == 1.5 and rec["outcome"] == "intercepted"
+    assert rec["miss_distance"] == pytest.approx(0.0, abs=1e-15)
+    assert rec["heading_error"] == pytest.approx(0.3, abs=1e-15)
+    # Samples at 0, 1, 20 s and a window of ±1 s around 0.5 s: two samples, closest at 1 s
+    # where the vehicle is over the target's (1, 0) ... the relative motion passes 0 at t = 1.
+    t = np.array([0.0, 1.0, 20.0])
+    state = np.zeros((3, 1, 3))
+    state[:, 0, 0] = [0.0, 1.0, 20.0]
+    log = SimpleNamespace(t=t, uav_state=state, target_position=np.array([[1.0, 0.5]] * 3))
+    rec = metrics.judge_intercept(log, 0, t.copy(), 0.5, 0.0, 1.0, 1.0)
+    assert rec["closest_approach"] == {"time": pytest.approx(1.0), "distance": pytest.approx(0.5)}
+
+
+def test_the_phrases_of_a_failed_condition_20_and_a_run_inside_theorem_1(monkeypatch):
+    assert metrics._outside("(20)", {"necessary": "", "limit": 0.05, "worst": 0.524}) == \
+        "(20) max(‖x_TC(0)‖, γ̈_d,max) = 0.524 ≥ 0.05"
+    assert metrics._outside("(20)", {"necessary": "", "limit": None}) == "(20) has no κ₁, κ₂"
+    # Every condition holding (the section stubbed): the verdict says so.
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    inside = {"inside": True, "mu": 0.5, "T": 1.0,
+              "conditions": {k: {"holds": True} for k in ("(4)", "(9)", "(20)")}}
+    monkeypatch.setattr(metrics, "_theorem1_section", lambda *a: inside)
+    m = metrics.evaluate_mission(_plain_log(), PLAN_MADE, scenario).to_dict()
+    assert m["verdict"] == ("success — requirements met; "
+                            "inside Theorem 1's assumptions and conditions")
