@@ -418,7 +418,8 @@ def test_the_theorem_1_section_reports_theorem1_of_run(evaluated):
     pe, th = theorem1_of_run(log, scenario, m["x_tc_initial"])
     cond = m["theorem1"]["conditions"]
     assert m["theorem1"]["T"] == pe["T"] is not None
-    assert cond["(9)"]["T"] == pe["T"]
+    assert cond["(9)"]["T"] == pe["T"] and cond["(9)"]["reason"] == (pe["reason"] or "")
+    assert pe["reason"] is None or pe["reason"] == ""  # μ > 0 on the complete graph: no reason
     assert cond["(32)"] == {"holds": th.lmi.feasible, "time": None, "what": "(32) feasible",
                             "lambda_tc": th.lambda_tc, "delta": th.delta,
                             "reason": th.lmi.reason}
