@@ -515,3 +515,35 @@ def test_an_exact_intercept_program_has_the_position_as_two_equality_rows():
             a2 = (x.deriv(2) ** 2 + y.deriv(2) ** 2).integ()
             energy += a2(h) - a2(0.0)
     assert prog.cost(z) == pytest.approx(energy, rel=1e-9)
+
+
+@pytest.mark.parametrize("with_acceleration", [True, False])
+def test_re_anchored_start_rows_are_the_velocity_and_acceleration_at_t0(with_acceleration):
+    """A replan's start (drake_mon.replanning): p'(0) = v₀ and p''(0) = a₀ as rows
+    c₁ − c₀ = h v₀/N and c₂ − 2c₁ + c₀ = h² a₀/(N(N−1)) in place of the start heading; each
+    row's value on any curve is (h/N) p'(0) or h²/(N(N−1)) p''(0) from its monomials."""
+    import dataclasses
+    problem = small_problem()
+    N, h = problem.degree, problem.h
+    v0, a0 = np.array([1.3, -0.4]), np.array([0.05, 0.02])
+    task = dataclasses.replace(problem.tasks[0], start_velocity=v0,
+                               start_acceleration=a0 if with_acceleration else None)
+    A_eq, b_eq, A_in, lb_in = linear.linear_constraints(problem, task)
+    # Continuity 3 orders × 2 coordinates × 2 joints, start position 2, velocity 2,
+    # acceleration 2 (when given), intercept cross 1; the only inequality: the intercept dot.
+    n_start = 4 if with_acceleration else 2
+    assert A_eq.shape[0] == 12 + 2 + n_start + 1 and A_in.shape[0] == 1
+    cp = _curves(problem)[0]
+    z = cp.reshape(-1)
+    x, y = monomials(cp[0], h)
+    v = np.array([x.deriv()(0.0), y.deriv()(0.0)])
+    np.testing.assert_allclose(A_eq[14:16] @ z, h / N * v, rtol=1e-9)
+    np.testing.assert_allclose(b_eq[14:16], h / N * v0, rtol=1e-15)
+    # The rows touch c₀ and c₁ of segment 0 only.
+    assert set(np.flatnonzero(A_eq[14])) == {linear.index(problem, 0, 0, 0),
+                                             linear.index(problem, 0, 1, 0)}
+    if with_acceleration:
+        a = np.array([x.deriv(2)(0.0), y.deriv(2)(0.0)])
+        np.testing.assert_allclose(A_eq[16:18] @ z, h * h / (N * (N - 1)) * a, rtol=1e-9)
+        np.testing.assert_allclose(b_eq[16:18], h * h / (N * (N - 1)) * a0, rtol=1e-15)
+        assert set(np.flatnonzero(A_eq[17])) == {linear.index(problem, 0, j, 1) for j in range(3)}
