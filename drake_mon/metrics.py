@@ -290,18 +290,22 @@ def judge_intercept(log, i: int, virtual_time, T: float, heading: float, epsilon
 
 def _bound(values, limit, t, names=None) -> dict:
     """The bound |values| ≤ limit over the run: whether it held, the worst value, when it
-    happened (and for which vehicle), the fraction of time it was exceeded, the first time."""
+    happened (and for which vehicle), the fraction of time it was exceeded, the first time.
+    A single sample (a run shorter than the transient, for the after-transient bounds) spans
+    no time: its fraction is 1 when it is outside, else 0."""
     a = np.abs(np.asarray(values, float))
     k, i = (np.unravel_index(int(np.argmax(a)), a.shape) if a.ndim > 1
             else (int(np.argmax(a)), None))
     worst = float(a[k] if i is None else a[k, i])
     bad = a > limit + 1e-9
     rows = bad.any(axis=1) if a.ndim > 1 else bad
-    dt = np.gradient(t)
+    span = float(t[-1] - t[0])
+    fraction = (float(np.sum(rows * np.gradient(t)) / span) if len(t) > 1 and span > 0
+                else float(np.mean(rows)))
     out = {"holds": not bool(rows.any()), "worst": worst, "limit": float(limit),
            "time": float(t[k]), "violated": bool(rows.any()),
            "worst_excess": max(worst - float(limit), 0.0),
-           "time_fraction": float(np.sum(rows * dt) / max(t[-1] - t[0], 1e-12)),
+           "time_fraction": fraction,
            "first_time": float(t[np.nonzero(rows)[0][0]]) if rows.any() else None}
     if i is not None and names is not None:
         out["vehicle"] = names[int(i)]

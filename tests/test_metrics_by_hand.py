@@ -493,3 +493,17 @@ def test_the_phrases_of_a_failed_condition_20_and_a_run_inside_theorem_1(monkeyp
     m = metrics.evaluate_mission(_plain_log(), PLAN_MADE, scenario).to_dict()
     assert m["verdict"] == ("success — requirements met; "
                             "inside Theorem 1's assumptions and conditions")
+
+
+def test_a_run_shorter_than_the_transient_is_evaluated():
+    """A log that ends before 10 s (e.g. ``t_final: 5``): the after-transient bound is taken
+    on its last sample alone (it raised ValueError in np.gradient before; found by mutation
+    testing, evaluate_mission__mutmut_55)."""
+    scenario = load_scenario("diagrams/paper_3uav.yaml")
+    log = _plain_log(t_end=5.0)
+    result = metrics.evaluate_mission(log, PLAN_MADE, scenario)
+    after = result.bound_5_after_transient
+    assert after["time"] == pytest.approx(5.0) and after["time_fraction"] in (0.0, 1.0)
+    assert all(x["outcome"] == "not reached" for x in result.intercepts)
+    one = metrics._bound(np.array([0.5]), 0.3, np.array([5.0]))
+    assert one["time_fraction"] == 1.0 and one["violated"] and one["first_time"] == 5.0
