@@ -440,25 +440,26 @@ def test_reachability_allows_the_miss_allowance_and_names_the_leg_that_is_too_lo
     # the 1e-9 tolerance; intercept → final: exactly 25 m. Reachable.
     d = 25.0 * (1 + 0.5e-9) + 0.16
     check_reachability(_reach_problem((d, 0.0), (d + 25.0, 0.0)))
+    def refused(*args, **kwargs):
+        with pytest.raises(ScenarioError) as err:
+            check_reachability(_reach_problem(*args, **kwargs))
+        return err.value
+
     # 25.2 m to the intercept: 0.04 m more than the allowance covers (it would fit if the
     # allowance were intercept_aim/ε = 0.25 m).
-    with pytest.raises(ScenarioError) as err:
-        check_reachability(_reach_problem((25.2, 0.0), (50.0, 0.0)))
-    assert err.value.where == "vehicles[0].intercept_time"
-    assert err.value.message == (
+    e = refused((25.2, 0.0), (50.0, 0.0))
+    assert e.where == "vehicles[0].intercept_time"
+    assert e.message == (
         "unreachable: a cannot fly from its start at t = 0 s to its intercept point "
         "(25.2, 0.0) m at t = 10 s: 25.2 m in 10 s needs 2.52 m/s > the plan's v_max 2.50 m/s")
     # The last leg, 1.5 × v_max: 37.5 m in 10 s.
-    with pytest.raises(ScenarioError) as err:
-        check_reachability(_reach_problem((20.0, 0.0), (57.5, 3.0)))
-    assert err.value.where == "vehicles[0].final_position"
-    assert err.value.message == (
+    e = refused((20.0, 0.0), (57.5, 3.0))
+    assert e.where == "vehicles[0].final_position"
+    assert e.message == (
         "unreachable: a cannot fly from its intercept point at t = 10 s to its final position "
         "(57.5, 3.0) m at t = 20 s: 37.6 m in 10 s needs 3.76 m/s > the plan's v_max 2.50 m/s")
     # A leg shorter than a second: the speed it needs is distance / time, 2 m in 0.5 s.
-    with pytest.raises(ScenarioError) as err:
-        check_reachability(_reach_problem((2.0, 0.0), (20.0, 0.0), t_ic=0.5))
-    assert "2.0 m in 0.5 s needs 4.00 m/s" in err.value.message
+    assert "2.0 m in 0.5 s needs 4.00 m/s" in refused((2.0, 0.0), (20.0, 0.0), t_ic=0.5).message
 
 
 def test_planning_limits_without_the_pace_margin_and_an_empty_speed_range():

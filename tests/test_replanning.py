@@ -300,7 +300,7 @@ def test_the_join_is_continuous_in_the_flown_reference(long_runs):
         assert abs(log.gamma_dot_d[k + 1] - log.gamma_dot_d[k]) <= 0.01, r["switch_time"]
 
 
-def test_latency_is_the_configured_worst_case(scenario, long_runs):
+def test_latency_is_the_configured_bound(scenario, long_runs):
     log, _ = long_runs
     for r in log.replans:
         assert r["latency"] == pytest.approx(scenario.monitoring.latency)
@@ -350,25 +350,43 @@ def test_same_seed_same_log(scenario, first_plan):
     assert len(strip[0]) == 2 and pickle.dumps(strip[0]) == pickle.dumps(strip[1])
 
 
-def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan):
-    # latency 0: every solve takes longer than the latency granted, so the switch waits for it
-    measured = _with(scenario, measured_latency=True, latency=0.0, triggers=["window"])
-    log = Mission(measured, first_plan, t_final=52.0).run()
-    (r,) = log.replans
-    period = measured.monitoring.check_period
-    steps = max(1, int(np.ceil(r["solve_seconds"] / period - 1e-9)))
-    assert r["latency"] == pytest.approx(steps * period)
-    assert r["latency"] >= r["solve_seconds"] and r["late"] is False
-    assert r["outcome"] == "switched"
+def _solves_taking(monkeypatch, seconds):
+    """The Replanner's solves, each reporting ``seconds`` of wall time (the plan is real)."""
+    import drake_mon.systems.replanner as module
+    real = module.solve_window
+
+    def timed(*args, **kwargs):
+        plan, rows, _, cpu = real(*args, **kwargs)
+        return plan, rows, float(seconds), cpu
+
+    monkeypatch.setattr(module, "solve_window", timed)
 
 
-def test_a_solve_slower_than_its_latency_is_flagged_late(scenario, first_plan):
-    fixed = _with(scenario, latency=0.0, triggers=["window"])  # one check period: 0.1 s
+@pytest.mark.parametrize("seconds, late", [(1.23, True), (0.31, False)])
+def test_a_solve_slower_than_its_latency_is_flagged_late(scenario, first_plan, monkeypatch,
+                                                         seconds, late):
+    _solves_taking(monkeypatch, seconds)
+    fixed = _with(scenario, triggers=["window"])  # latency 0.5 s
     log = Mission(fixed, first_plan, t_final=52.0).run()
     (r,) = log.replans
-    assert r["latency"] == pytest.approx(fixed.monitoring.check_period)
-    assert r["late"] is (r["solve_seconds"] > r["latency"])
-    assert replanning.summary(log.replans)["late"] == int(r["late"])
+    assert r["latency"] == pytest.approx(0.5)  # the switch keeps the configured latency
+    assert r["switch_time"] == pytest.approx(r["time"] + 0.5)
+    assert r["late"] is late and r["outcome"] == "switched"
+    assert replanning.summary(log.replans)["late"] == int(late)
+
+
+@pytest.mark.parametrize("seconds, latency", [(1.23, 1.3), (0.31, 0.5)])
+def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan, monkeypatch,
+                                                          seconds, latency):
+    """A solve longer than the configured latency: the switch waits for it (on the check
+    grid, 0.1 s); a shorter one switches at the configured latency."""
+    _solves_taking(monkeypatch, seconds)
+    measured = _with(scenario, measured_latency=True, triggers=["window"])
+    log = Mission(measured, first_plan, t_final=52.0).run()
+    (r,) = log.replans
+    assert r["latency"] == pytest.approx(latency)
+    assert r["switch_time"] == pytest.approx(r["time"] + latency)
+    assert r["late"] is False and r["outcome"] == "switched"
 
 
 def test_without_coordination_the_record_says_the_replanner_did_not_fly(scenario, first_plan):
