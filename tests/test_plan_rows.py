@@ -214,17 +214,23 @@ def test_the_speed_rows_of_a_straight_flight_are_its_speed_squared(program):
     np.testing.assert_allclose(sep, 25.0 / SEPARATION_SCALE_LENGTH ** 2, rtol=1e-12)
 
 
-def test_cost_is_acceleration_energy_plus_aiming(program):
-    problem, prog = program
-    cp = _curves(problem)
-    z = prog.pack(cp)
-    h = problem.h
-    energy = 0.0
+def _acceleration_energy(problem, cp):
+    """Σ_i ∫‖p̈_i‖² dt [m²/s³] from the curves' monomials."""
+    h, energy = problem.h, 0.0
     for i in range(problem.n):
         for k in range(problem.segments):
             x, y = monomials(cp[i, k], h)
             a2 = (x.deriv(2) ** 2 + y.deriv(2) ** 2).integ()
             energy += a2(h) - a2(0.0)
+    return energy
+
+
+def test_cost_is_acceleration_energy_plus_aiming(program):
+    problem, prog = program
+    cp = _curves(problem)
+    z = prog.pack(cp)
+    h = problem.h
+    energy = _acceleration_energy(problem, cp)
     aim = 0.0
     for i, task in enumerate(problem.tasks):
         ic = task.intercept
@@ -509,12 +515,7 @@ def test_an_exact_intercept_program_has_the_position_as_two_equality_rows():
         np.testing.assert_allclose(residual[start + n_lin:start + n_lin + 2], miss, rtol=1e-9)
         start += n_lin + 2
     assert prog.A_eq.shape[0] == start == len(prog.b_eq)
-    energy = 0.0
-    for i in range(problem.n):
-        for k in range(problem.segments):
-            x, y = monomials(cp[i, k], h)
-            a2 = (x.deriv(2) ** 2 + y.deriv(2) ** 2).integ()
-            energy += a2(h) - a2(0.0)
+    energy = _acceleration_energy(problem, cp)
     assert prog.cost(z) == pytest.approx(energy, rel=1e-9)
 
 
