@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mon import progress
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
 from drake_mon.files import atomic_path, publish
 from drake_mon.metrics import coordination_error
@@ -137,7 +138,7 @@ def zoom_window(data: MissionFiles, times, footprint_radius: float = FOOTPRINT_R
 
 def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                dpi: int = 80, size=(8.8, 4.2), footprint_radius: float = FOOTPRINT_RADIUS,
-               scenario=None, plan=None) -> Path:
+               scenario=None, plan=None, on_frame=None) -> Path:
     """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
 
     ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.scene.MissionFiles` or a MissionLog (then pass
@@ -145,6 +146,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
     (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
     target. What changes from frame to frame is drawn over a background rendered once.
+    ``on_frame(i, n)`` is called after frame i of n is drawn (progress).
     """
     from matplotlib.animation import FuncAnimation
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -241,7 +243,8 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     final = Path(path)
     tmp = atomic_path(final)
     try:
-        anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
+        anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi,
+                  progress_callback=on_frame)
         publish(tmp, final)
     finally:
         tmp.unlink(missing_ok=True)
@@ -443,16 +446,22 @@ def animate(mission, out_dir=None, *, gif: bool = True, html: bool = True,
         raise ValueError("out_dir is required for a mission that was not read from a file")
     gif_path = html_path = None
     t_gif = t_html = 0.0
-    if gif:
-        start = _time.perf_counter()
-        gif_path = render_gif(data, out / "mission.gif", frames=frames, fps=fps,
-                              footprint_radius=footprint_radius)
-        t_gif = _time.perf_counter() - start
-    if html:
-        start = _time.perf_counter()
-        html_path = render_html(data, out / "mission.html",
-                                fps=REPLAY_FPS if replay_fps is None else replay_fps,
-                                footprint_radius=footprint_radius)
-        t_html = _time.perf_counter() - start
-    return AnimationResult(gif_path, html_path, t_gif, t_html,
-                           len(frame_times(data.log, frames)), list(data.notes))
+    count = len(frame_times(data.log, frames))
+    # The bar counts the GIF's frames, then the replay as one more step.
+    with progress.Bar(count * gif + html, "animate: mission.gif", unit="frame",
+                      leave=False) as bar:
+        if gif:
+            start = _time.perf_counter()
+            gif_path = render_gif(data, out / "mission.gif", frames=frames, fps=fps,
+                                  footprint_radius=footprint_radius,
+                                  on_frame=lambda i, n: bar.update(1))
+            t_gif = _time.perf_counter() - start
+        if html:
+            bar.describe("animate: mission.html")
+            start = _time.perf_counter()
+            html_path = render_html(data, out / "mission.html",
+                                    fps=REPLAY_FPS if replay_fps is None else replay_fps,
+                                    footprint_radius=footprint_radius)
+            t_html = _time.perf_counter() - start
+            bar.update(1)
+    return AnimationResult(gif_path, html_path, t_gif, t_html, count, list(data.notes))

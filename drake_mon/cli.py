@@ -102,9 +102,11 @@ def _plan_for(scenario, plan_path, warm_start=None):
 
     if plan_path:
         return load_plan(plan_path, scenario=scenario), False
+    from drake_mon import progress
+
     start = None if warm_start is None else load_plan(warm_start)
     with stage("planning", PLANNING_SUSPECTS):
-        return plan(scenario, warm_start=start), True
+        return plan(scenario, warm_start=start, progress=progress.enabled()), True
 
 
 def _simulate(scenario, the_plan, **kwargs):
@@ -159,7 +161,10 @@ def _cmd_diagram(args):
     from drake_mon.diagram_picture import write_diagram_picture
     from drake_mon.mission import build_mission_diagram
 
-    output = Path(args.output) if args.output else Path(args.scenario).with_suffix(".svg")
+    # Default: out/<scenario name>.svg under the current directory — never beside the
+    # scenario, where it would overwrite a committed picture (diagrams/paper_3uav.svg).
+    output = (Path(args.output) if args.output
+              else Path("out") / Path(args.scenario).with_suffix(".svg").name)
     check_output_file(output, suffixes=(".svg", ".png", ".dot"))
     scenario = _load_scenario(args.scenario)
     the_plan, _ = _plan_for(scenario, args.plan)
@@ -208,15 +213,23 @@ def build_parser() -> argparse.ArgumentParser:
         prog="drake-mon",
         description="Continuous monitoring of a moving target by multiple UAVs (Drake).")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    # Every subcommand that can take more than a few seconds draws progress on stderr when
+    # stderr is a terminal; --progress draws it anyway (a log file, a CI job).
+    slow = _Parser(add_help=False)
+    slow.add_argument("--progress", action="store_true",
+                      help="show progress on stderr even when it is not a terminal "
+                      "(default: only on a terminal)")
 
-    p = sub.add_parser("plan", help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
+    p = sub.add_parser("plan", parents=[slow],
+                       help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
     p.add_argument("scenario", help="scenario YAML file")
     p.add_argument("-o", "--output", required=True, help="output directory")
     p.add_argument("--warm-start", metavar="PLAN", help="start from this plan.npz (a plan of a "
                    "nearby scenario) instead of the initial guess")
     p.set_defaults(func=_cmd_plan)
 
-    p = sub.add_parser("run", help="plan (unless --plan), simulate, write mission files and figures")
+    p = sub.add_parser("run", parents=[slow],
+                       help="plan (unless --plan), simulate, write mission files and figures")
     p.add_argument("scenario")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--plan", help="an existing plan.npz")
@@ -230,14 +243,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=_cmd_run)
 
-    p = sub.add_parser("diagram", help="write the mission diagram's Graphviz picture")
+    p = sub.add_parser("diagram", parents=[slow],
+                       help="write the mission diagram's Graphviz picture")
     p.add_argument("scenario")
     p.add_argument("-o", "--output", help="output file (.svg, .png or .dot); "
-                   "default: next to the scenario, same name, .svg")
+                   "default: out/SCENARIO.svg in the current directory")
     p.add_argument("--plan", help="an existing plan.npz")
     p.set_defaults(func=_cmd_diagram)
 
-    p = sub.add_parser("verify", help="PE condition, Theorem 1 and SDP/SOS certificates")
+    p = sub.add_parser("verify", parents=[slow],
+                       help="PE condition, Theorem 1 and SDP/SOS certificates")
     p.add_argument("scenario")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--plan", help="an existing plan.npz (for the simulated bound)")
@@ -258,19 +273,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also test these δ, as fractions of the paper's limit (n_l/n)/(4b)")
     p.set_defaults(func=_cmd_lmi32)
 
-    p = sub.add_parser("gain-map", help="where Theorem 1 ((32), (20)) covers the gains (a, b) "
+    p = sub.add_parser("gain-map", parents=[slow],
+                       help="where Theorem 1 ((32), (20)) covers the gains (a, b) "
                        "of each scenario's network")
     p.add_argument("scenarios", nargs="+", help="scenario YAML file(s)")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--grid", type=int, default=41, help="grid points per axis (default 41)")
     p.set_defaults(func=_cmd_gain_map)
 
-    p = sub.add_parser("animate", help="mission.gif and mission.html from a mission log")
+    p = sub.add_parser("animate", parents=[slow],
+                       help="mission.gif and mission.html from a mission log")
     p.add_argument("log", help="DIR/mission.npz")
     p.add_argument("-o", "--output", help="output directory (default: the log's)")
     p.set_defaults(func=_cmd_animate)
 
-    p = sub.add_parser("sweep", help="a Monte-Carlo campaign")
+    p = sub.add_parser("sweep", parents=[slow], help="a Monte-Carlo campaign")
     p.add_argument("campaign", help="campaign YAML file")
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--workers", type=_workers, default=None)
@@ -292,6 +309,8 @@ def main(argv=None) -> int:
     with interrupts.installed():
         try:
             args = build_parser().parse_args(argv)
+            from drake_mon import progress
+            progress.configure(True if getattr(args, "progress", False) else None)
             args.func(args)
             interrupts.check()  # an interrupt that a callee caught is still an interrupt
             return 0

@@ -25,8 +25,31 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from drake_mon import metrics  # noqa: E402
-from drake_mon.colors import TARGET_COLOR, vehicle_color  # noqa: E402
+from drake_mon.colors import (FLEET_COLOR, LIMIT_STYLE, TARGET_COLOR,  # noqa: E402
+                              pair_style, vehicle_color)
 from drake_mon.path import TargetModel  # noqa: E402
+
+
+def log_axis(ax, axis: str = "y") -> None:
+    """A log scale whose ticks read as numbers: 0.01, 0.1, 1 (not 10⁻²) at each decade, and,
+    when the data span less than two decades, at 2× and 5× too (never a lone "6×10⁻¹")."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    getattr(ax, f"set_{axis}scale")("log")
+    ax.relim()
+    ax.autoscale_view()
+    which = ax.yaxis if axis == "y" else ax.xaxis
+    lo, hi = (ax.get_ylim() if axis == "y" else ax.get_xlim())
+    subs = (1.0,) if hi / max(lo, 1e-300) > 100 else (1.0, 2.0, 5.0)
+    which.set_major_locator(LogLocator(base=10, subs=subs))
+    which.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.4g}"))
+    which.set_minor_formatter(NullFormatter())
+
+
+def limit_line(ax, value: float, label: str) -> None:
+    """A requirement's limit (ε, d_safe) as a horizontal line, in the style of every figure
+    (:data:`drake_mon.colors.LIMIT_STYLE`)."""
+    ax.axhline(value, label=label, **LIMIT_STYLE)
 
 
 
@@ -48,17 +71,17 @@ def fig3_trajectories(log, plan, scenario):
         p = plan.evaluate(tt)
         _path_line(ax, scenario, plan.t_f)
         pt = model.nominal_position(tt)
-        ax.plot(pt[:, 0], pt[:, 1], color=TARGET_COLOR, lw=2, label="target")
-        ax.plot(*pt[-1], "o", color=TARGET_COLOR, ms=8)
+        ax.plot(pt[:, 0], pt[:, 1], color=TARGET_COLOR, lw=2, label="target (nominal)")
+        ax.plot(*pt[-1], "o", color=TARGET_COLOR, ms=8, label="target at t")
         for i in range(plan.n):
             ax.plot(p[i, :, 0], p[i, :, 1], color=vehicle_color(i), lw=1.5,
-                    label=scenario.names[i])
-            ax.plot(*p[i, -1], ">", color=vehicle_color(i), ms=7)
+                    label=f"{scenario.names[i]} (planned)")
+            ax.plot(*p[i, -1], "o", color=vehicle_color(i), ms=5)
         ax.set_title(f"t = {T:.0f} s")
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
         ax.grid(alpha=0.3)
-    axes[0][0].set_ylabel("y [m]")
     axes[0][0].legend(fontsize=7, loc="best")
     fig.suptitle("Fig. 3 — nominal trajectories at the intercept instants")
     fig.tight_layout()
@@ -72,18 +95,19 @@ def fig4_speeds(log, plan, scenario):
     v_nom, _, _ = plan.flat_outputs(t)
     target_speed = np.linalg.norm(np.gradient(log.target_position, t, axis=0), axis=1)
     left.plot(t, target_speed, color=TARGET_COLOR, label="target")
-    left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET_COLOR)
+    left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET_COLOR,
+              label="target (nominal)")
     for i in range(log.n):
         ax = left if i in set(log.leaders.tolist()) else right
         ax.plot(t, log.uav_command[:, i, 0], color=vehicle_color(i), label=scenario.names[i])
-        ax.plot(t, v_nom[i], ":", color=vehicle_color(i))
+        ax.plot(t, v_nom[i], ":", color=vehicle_color(i), label=f"{scenario.names[i]} (nominal)")
     left.set_title("target and leader(s)")
     right.set_title("followers")
     for ax in (left, right):
         ax.set_xlabel("t [s]")
+        ax.set_ylabel("speed [m/s]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    left.set_ylabel("speed [m/s]  (dotted: nominal)")
+        ax.legend(fontsize=7, ncol=2)
     fig.suptitle("Fig. 4 — speed profiles")
     fig.tight_layout()
     return fig
@@ -96,15 +120,18 @@ def fig5_coordination(log, plan, scenario):
     for i in range(log.n):
         a.plot(t, log.gamma_dot[:, i], color=vehicle_color(i), label=scenario.names[i])
         b.plot(t, log.gamma[:, i], color=vehicle_color(i), label=scenario.names[i])
-    a.plot(t, log.gamma_dot_d, "k--", lw=1, label=r"$\dot\gamma_d$")
-    b.plot(t, log.gamma_t, "--", color=TARGET_COLOR, lw=1, label=r"$\gamma_t$")
-    a.set_ylabel(r"$\dot\gamma$")
-    b.set_ylabel(r"$\gamma$ [s]")
+    a.plot(t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=1,
+           label=r"$\dot\gamma_d$ (leaders' desired pace)")
+    b.plot(t, log.gamma_t, "--", color=TARGET_COLOR, lw=1, label=r"$\gamma_t$ (target)")
+    a.set_ylabel(r"pace $\dot\gamma$ [s/s]")
+    b.set_ylabel(r"virtual time $\gamma$ [s]")
     err = metrics.coordination_error(log)
-    c.semilogy(t, np.maximum(err, 1e-6), "k", label=r"max$_{ij}|\gamma_i-\gamma_j|$")
-    c.semilogy(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color="tab:gray",
-               label=r"$\|x_{TC}\|$")
-    c.set_ylabel("coordination error")
+    c.plot(t, np.maximum(err, 1e-6), color=FLEET_COLOR,
+           label=r"max$_{ij}|\gamma_i-\gamma_j|$ [s]")
+    c.plot(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color=FLEET_COLOR, alpha=0.4,
+           label=r"$\|x_{TC}\|$ (35): s and s/s")
+    log_axis(c)
+    c.set_ylabel("coordination error [s]")
     for ax, title in zip((a, b, c), ("pace", "virtual time", "coordination error")):
         ax.set_title(title)
         ax.set_xlabel("t [s]")
@@ -131,7 +158,26 @@ def _snapshot(ax, log, plan, scenario, t_snap, title):
                 color=vehicle_color(i), ms=9, ls="none")
     ax.set_title(title, fontsize=9)
     ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)
+
+
+def _snapshot_legend(fig, scenario) -> None:
+    """Fig. 6's legend (below the panels): each UAV's colour, what the marks mean."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=vehicle_color(i), marker=(3, 0, -90), ms=8, lw=1,
+                      label=f"{name} (▲ heading, line: flown)")
+               for i, name in enumerate(scenario.names)]
+    handles += [Line2D([], [], color="0.5", marker="o", ms=12, alpha=0.3, ls="none",
+                       label="nominal position $p_i(t)$ (shaded, vehicle's colour)"),
+                Line2D([], [], color=TARGET_COLOR, marker="o", ms=7, lw=2,
+                       label="target now and its trail"),
+                Line2D([], [], color=TARGET_COLOR, lw=1, alpha=0.35, ls="--",
+                       label="target path ahead")]
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4), fontsize=8,
+               frameon=False)
 
 
 def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
@@ -158,7 +204,9 @@ def fig6_snapshots(log, plan, scenario, log_nominal=None, times=None):
         for c, (T, what) in enumerate(cells):
             _snapshot(axes[r][c], lg, plan, scenario, T, f"{label}\n{what}")
     fig.suptitle("Fig. 6 — mission snapshots at the intercepts (shaded: nominal positions)")
-    fig.tight_layout()
+    rows_of_legend = -(-(scenario.n + 3) // 4)
+    fig.tight_layout(rect=(0, 0.035 * rows_of_legend / len(rows), 1, 1))
+    _snapshot_legend(fig, scenario)
     return fig
 
 
@@ -197,10 +245,10 @@ def fig8_separation(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(6, 4))
     d, pairs = metrics.pairwise_distances(log)
     for c, (i, j) in enumerate(pairs):
-        ax.plot(log.t, d[:, c], color=vehicle_color(c),
-                label=f"{scenario.names[i]}–{scenario.names[j]}")
-    ax.axhline(scenario.d_safe, color=TARGET_COLOR, lw=2, label=r"$d_{safe}$")
-    ax.set_yscale("log")
+        ax.plot(log.t, d[:, c], lw=1.5, label=f"{scenario.names[i]}–{scenario.names[j]}",
+                **pair_style(i, j))
+    limit_line(ax, scenario.d_safe, rf"$d_{{safe}}$ = {scenario.d_safe:g} m")
+    log_axis(ax)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("distance [m]")
     ax.set_title("Fig. 8 — inter-vehicle distances")

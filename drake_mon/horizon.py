@@ -26,6 +26,7 @@ demands at the pace flown against the vehicle limits, and its separation against
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import numpy as np
@@ -78,18 +79,42 @@ def longest(scenario) -> float:
     return max(float(scenario.t_f), float(late))
 
 
-def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None) -> Ending:
+@contextlib.contextmanager
+def watched(simulator, on_step):
+    """While open, ``on_step(context)`` (a progress bar's :meth:`monitor
+    <drake_mon.progress.SimulationBar.monitor>`) is called after every step of
+    ``simulator``; None installs nothing (no monitor, no per-step cost)."""
+    if on_step is None:
+        yield
+        return
+
+    def monitor(root_context):
+        on_step(root_context)
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    try:
+        yield
+    finally:
+        simulator.clear_monitor()
+
+
+def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None,
+        on_step=None) -> Ending:
     """Advances an initialized ``simulator`` of the mission to the end of the run.
 
     ``gamma_port`` is a port of the simulated diagram's subsystems carrying (γ_1 … γ_n);
     it is read only past t_f, by the monitor. ``t_final`` None: the default horizon;
-    otherwise the run ends at t_final.
+    otherwise the run ends at t_final. ``on_step(context)``, when given, is called after
+    every step (progress).
     """
     if t_final is not None:
-        simulator.AdvanceTo(float(t_final))
+        with watched(simulator, on_step):
+            simulator.AdvanceTo(float(t_final))
         return Ending(float(t_final), "t_final")
     t_f = float(scenario.t_f)
-    simulator.AdvanceTo(t_f)
+    with watched(simulator, on_step):
+        simulator.AdvanceTo(t_f)
     goal = np.asarray(plan.intercept_times, float) + margin(scenario)
     system = gamma_port.get_system()
     context = simulator.get_context()
@@ -104,6 +129,8 @@ def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None) -> 
         return Ending(t_f, "t_f")
 
     def monitor(root_context):
+        if on_step is not None:
+            on_step(root_context)
         if passed():
             return EventStatus.ReachedTermination(system, "every intercept passed by Δ/4")
         return EventStatus.Succeeded()

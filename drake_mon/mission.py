@@ -42,7 +42,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
-from drake_mon import horizon
+from drake_mon import horizon, progress
 from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
@@ -303,8 +303,10 @@ class Mission:
     """
 
     def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
-                 coordination: bool = True, t_final: float | None = None):
+                 coordination: bool = True, t_final: float | None = None,
+                 progress: bool | None = None):
         self.scenario, self.plan = scenario, plan
+        self.progress = progress
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
         t_end = scenario.longest_duration() if self.t_final is None else self.t_final
@@ -321,12 +323,18 @@ class Mission:
         start = _time.perf_counter()
         self.simulator.Initialize()
         gamma = self.handles.coordination.GetOutputPort("gamma")
-        if self.scenario.monitoring is not None:
-            from drake_mon import replanning
-            ending = replanning.fly(self.simulator, self.scenario,
-                                    self.handles.target_time or gamma, self.t_final)
-        else:
-            ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma, self.t_final)
+        t_max = self.scenario.longest_duration() if self.t_final is None else self.t_final
+        with progress.SimulationBar(t_max, f"{self.scenario.name}: simulating",
+                                    self.handles.replanner, enabled=self.progress) as bar:
+            on_step = bar.monitor if bar.active else None
+            if self.scenario.monitoring is not None:
+                from drake_mon import replanning
+                ending = replanning.fly(self.simulator, self.scenario,
+                                        self.handles.target_time or gamma, self.t_final,
+                                        on_step=on_step)
+            else:
+                ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma,
+                                     self.t_final, on_step=on_step)
         wall = _time.perf_counter() - start
         log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
                           wall)
@@ -336,7 +344,7 @@ class Mission:
 
 
 def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
-             t_final: float | None = None) -> MissionLog:
+             t_final: float | None = None, progress: bool | None = None) -> MissionLog:
     """Builds the mission diagram, simulates it with Drake's Simulator and returns its log.
 
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
@@ -344,9 +352,11 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
     horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
     time has passed its intercept). The log's ``ending`` says when and why the run ended.
+    ``progress``: a bar of the simulated time on stderr (None: as :mod:`drake_mon.progress`
+    is configured, off unless the command line turned it on); it does not change the run.
     """
     return Mission(scenario, plan, seed=seed, coordination=coordination,
-                   t_final=t_final).run()
+                   t_final=t_final, progress=progress).run()
 
 
 def _check_finite(log: MissionLog) -> None:

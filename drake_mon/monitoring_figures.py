@@ -2,8 +2,9 @@
 
 :func:`drake_mon.figures.save_all` draws these instead of the paper's figures when the log is
 a monitoring run's (its plans switch, so the figures that draw one plan do not apply). Every
-replan is marked: a vertical line at its switch (or, for a failed replan, a dotted grey line
-at its trigger), coloured by its trigger.
+replan is marked: a light grey vertical line at its switch (or, for a failed replan, a dotted
+one at its trigger), its line style (and, in the plane, its marker) telling the trigger
+(:data:`drake_mon.colors.TRIGGER_STYLES`), in the legend.
 
 * ``monitoring_overview`` — the whole mission in the plane: the target's path and trail, each
   UAV's flown path, every scheduled intercept (ring: within ε, cross: missed) and the fleet's
@@ -19,22 +20,29 @@ from __future__ import annotations
 import numpy as np
 
 from drake_mon import metrics, replanning
-from drake_mon.colors import TARGET_COLOR as TARGET, vehicle_color as _color
-from drake_mon.figures import _path_line, plt, tracking_error_axes
+from drake_mon.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
+                              TRIGGER_STYLES, vehicle_color as _color)
+from drake_mon.figures import _path_line, limit_line, log_axis, plt, tracking_error_axes
 
-TRIGGER_COLORS = {"window": "tab:gray", "saturation": "tab:orange", "gamma_error": "tab:red"}
+
+def _trigger_style(r: dict) -> tuple[str, dict]:
+    """(legend name, style) of replan record ``r``: by its trigger when it switched."""
+    if r["outcome"] == "switched":
+        return f"plan switch ({r['trigger']})", TRIGGER_STYLES.get(r["trigger"],
+                                                                    TRIGGER_STYLES["window"])
+    return f"{r['outcome']} replan", TRIGGER_STYLES["failed"]
 
 
-def mark_replans(ax, log, label: bool = False) -> None:
-    """Vertical lines at the replans of ``log`` (switch: solid, failed: dotted)."""
+def mark_replans(ax, log, label: bool = True) -> None:
+    """Vertical lines at the replans of ``log``: at the switch, in the line style of its
+    trigger; a replan that did not switch (failed, skipped) dotted at its trigger time.
+    ``label``: name each kind once in the legend."""
     seen = set()
     for r in log.replans or []:
-        c = TRIGGER_COLORS.get(r["trigger"], "k")
-        switched = r["outcome"] == "switched"
-        t = r["switch_time"] if switched else r["time"]
-        name = f"replan ({r['trigger']})" if switched else "failed replan"
-        ax.axvline(t, color=c if switched else "0.6", lw=0.8, ls="-" if switched else ":",
-                   alpha=0.7, label=name if label and name not in seen else None)
+        name, style = _trigger_style(r)
+        t = r["switch_time"] if r["outcome"] == "switched" else r["time"]
+        ax.axvline(t, color=REPLAN_COLOR, lw=0.9, ls=style["ls"], alpha=0.8, zorder=0,
+                   label=name if label and name not in seen else None)
         seen.add(name)
 
 
@@ -46,25 +54,32 @@ def monitoring_overview(log, plan, scenario):
     for i in range(log.n):
         ax.plot(log.uav_state[:, i, 0], log.uav_state[:, i, 1], color=_color(i), lw=0.8,
                 label=scenario.names[i])
+    seen = set()
     for x in replanning.intercepts(log, scenario):
         if x["time"] is None:
             continue
         i = scenario.names.index(x["vehicle"])
         k = int(np.argmin(np.abs(log.t - x["time"])))
-        ax.plot(*log.uav_state[k, i, :2], "o" if x["outcome"] == "intercepted" else "X",
-                mfc="none", mec=_color(i), ms=10, mew=1.5)
+        hit = x["outcome"] == "intercepted"
+        name = "intercept within ε (vehicle's colour)" if hit else "intercept missed"
+        ax.plot(*log.uav_state[k, i, :2], "o" if hit else "X", mfc="none", mec=_color(i),
+                ms=10, mew=1.5, ls="none", label=None if name in seen else name)
+        seen.add(name)
     for r in log.replans or []:
         if r["outcome"] == "switched":
+            name, style = _trigger_style(r)
             k = int(np.argmin(np.abs(log.t - r["switch_time"])))
-            ax.plot(log.uav_state[k, :, 0], log.uav_state[k, :, 1], "D", ms=3,
-                    color=TRIGGER_COLORS.get(r["trigger"], "k"))
+            ax.plot(log.uav_state[k, :, 0], log.uav_state[k, :, 1], style["marker"], ms=4,
+                    mfc="white", mec=FLEET_COLOR, mew=0.8, ls="none",
+                    label=None if name in seen else f"fleet at a {name}")
+            seen.add(name)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("monitoring: flown paths, intercepts (○ within ε, ✕ missed), "
-                 "fleet at each plan switch (◆)", fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title("monitoring: flown paths, every scheduled intercept, the fleet at each plan "
+                 "switch", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -77,31 +92,37 @@ def monitoring_timeline(log, plan, scenario):
         if x["time"] is None:
             continue
         i = scenario.names.index(x["vehicle"])
-        a.semilogy(x["time"], max(x["miss_distance"], 1e-4), "o" if x["outcome"] ==
-                   "intercepted" else "X", color=_color(i))
-    a.axhline(eps, color=TARGET, lw=1.5, label="ε")
-    a.set_ylabel("miss [m]")
-    a.set_title("intercept miss distances (each vehicle's colour)")
+        a.plot(x["time"], max(x["miss_distance"], 1e-4), "o" if x["outcome"] ==
+               "intercepted" else "X", color=_color(i), ls="none")
+    for i, name in enumerate(scenario.names):  # one entry per vehicle for the marks
+        a.plot([], [], "o", color=_color(i), ls="none", label=f"{name}'s intercepts")
+    limit_line(a, eps, f"ε = {eps:g} m (above: missed)")
+    log_axis(a)
+    a.set_ylabel("miss distance [m]")
+    a.set_title("intercept miss distances (○ within ε, ✕ missed)")
     b.plot(log.t, log.gamma_t, "--", color=TARGET, lw=1, label=r"$\hat\gamma_t$ (leaders)")
     for i in range(log.n):
         b.plot(log.t, log.target_time[:, i], color=_color(i), lw=0.8,
                label=rf"$\tau_{i + 1}$ ({scenario.names[i]})")
     b.set_ylabel("target virtual time [s]")
     for i in range(log.n):
-        c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8)
-    c.plot(log.t, log.gamma_dot_d, "k--", lw=0.8, label=r"$\dot\gamma_d$")
-    c.set_ylabel(r"$\dot\gamma$")
+        c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8,
+               label=rf"$\dot\gamma_{i + 1}$")
+    c.plot(log.t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=0.8, label=r"$\dot\gamma_d$")
+    c.set_ylabel(r"pace $\dot\gamma$ [s/s]")
     dist, _ = metrics.pairwise_distances(log)
-    d.semilogy(log.t, dist.min(axis=1), "k", lw=0.8, label="least pairwise distance")
-    d.axhline(scenario.d_safe, color=TARGET, lw=1.5, label=r"$d_{safe}$")
+    d.plot(log.t, dist.min(axis=1), color=FLEET_COLOR, lw=0.8, label="least pairwise distance")
+    limit_line(d, scenario.d_safe, rf"$d_{{safe}}$ = {scenario.d_safe:g} m")
+    log_axis(d)
     d.set_ylabel("distance [m]")
     d.set_xlabel("t [s]")
     for k, ax in enumerate(axes):
         mark_replans(ax, log, label=(k == 0))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
-    fig.suptitle(f"{scenario.name}: {len([r for r in log.replans or [] if r['outcome'] == 'switched'])} "
-                 "plan switches (vertical lines, by trigger)")
+        ax.legend(fontsize=7, loc="best", ncol=2)
+    switches = sum(r["outcome"] == "switched" for r in log.replans or [])
+    fig.suptitle(f"{scenario.name}: {switches} plan switches (grey vertical lines, line "
+                 "style by trigger)")
     fig.tight_layout()
     return fig
 
@@ -109,10 +130,11 @@ def monitoring_timeline(log, plan, scenario):
 def fig7_tracking(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(8, 4))
     tracking_error_axes(ax, log.t, replanning.tracking_error(log), scenario.names,
-                        "tracking error against the plan in force (lines: plan switches)",
+                        "tracking error against the plan in force (grey lines: plan switches)",
                         lw=0.8)
     mark_replans(ax, log)
-    ax.set_yscale("log")
+    ax.legend(fontsize=7, loc="best", ncol=2)
+    log_axis(ax)
     fig.tight_layout()
     return fig
 

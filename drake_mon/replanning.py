@@ -383,27 +383,32 @@ def summary(records) -> dict:
                                              if r.get("solve_seconds") is not None))}
 
 
-def fly(simulator, scenario, target_time_port, t_final=None) -> horizon.Ending:
+def fly(simulator, scenario, target_time_port, t_final=None, on_step=None) -> horizon.Ending:
     """Advances an initialized monitoring mission to the end of its run: ``t_final`` when
     given; otherwise at least t_f, then on until every vehicle's target virtual time has
     passed its last scheduled intercept by Δ/4 (a Simulator monitor on ``target_time``), at
-    most until :meth:`Scenario.monitoring_duration`."""
+    most until :meth:`Scenario.monitoring_duration`. ``on_step(context)``, when given, is
+    called after every step (progress)."""
     from pydrake.systems.analysis import SimulatorStatus
     from pydrake.systems.framework import EventStatus
 
     if t_final is not None:
-        simulator.AdvanceTo(float(t_final))
+        with horizon.watched(simulator, on_step):
+            simulator.AdvanceTo(float(t_final))
         return horizon.Ending(float(t_final), "t_final")
     goal = np.array([times[-1] for times in schedule(scenario)]) + horizon.margin(scenario)
     system = target_time_port.get_system()
     context = simulator.get_context()
-    simulator.AdvanceTo(float(scenario.t_f))
+    with horizon.watched(simulator, on_step):
+        simulator.AdvanceTo(float(scenario.t_f))
     port_context = system.GetMyContextFromRoot(context)
 
     def passed() -> bool:
         return bool((target_time_port.Eval(port_context) >= goal).all())
 
     def monitor(root_context):
+        if on_step is not None:
+            on_step(root_context)
         if passed():
             return EventStatus.ReachedTermination(system, "every intercept passed by Δ/4")
         return EventStatus.Succeeded()

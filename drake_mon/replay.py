@@ -101,11 +101,9 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
     Returns:
         Meshcat: the Meshcat holding the scene.
     """
-    from pydrake.geometry import Meshcat, MeshcatParams
-
     data = as_mission(mission, scenario, plan)
     if meshcat is None:
-        meshcat = Meshcat(MeshcatParams(host="localhost"))
+        meshcat = quiet_meshcat()
     meshcat.Delete(ROOT)
     xmin, xmax, ymin, ymax = scene_bounds(data)
     width = max(xmax - xmin, ymax - ymin)
@@ -119,6 +117,25 @@ def build_replay(mission, *, fps: float = REPLAY_FPS, footprint_radius: float = 
 
 ROOT = "/drake_mon"
 """The Meshcat path of the scene."""
+
+
+def quiet_meshcat():
+    """A localhost-only Meshcat, made without Drake's "Meshcat listening for connections at
+    http://localhost:7000" line: the replay is written as a file and the server is closed
+    before :func:`render_html` returns, so there is nothing to open (the line reads as if
+    there were). Drake logs it at INFO through the Python logger ``drake``; that logger is
+    raised to WARNING while the Meshcat is made, so warnings still show."""
+    import logging
+
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    logger = logging.getLogger("drake")
+    level = logger.level
+    logger.setLevel(max(logging.WARNING, level))
+    try:
+        return Meshcat(MeshcatParams(host="localhost"))
+    finally:
+        logger.setLevel(level)
 
 
 def _add_scene(meshcat, data, width: float, glyph: float, footprint_radius: float):

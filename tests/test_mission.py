@@ -245,7 +245,7 @@ def test_committed_diagram_picture_is_up_to_date(paper):
     diagram, _ = build_mission_diagram(paper, offset_path_plan(paper))
     assert stamped_digest("diagrams/paper_3uav.svg") == dot_digest(graphviz_source(diagram)), (
         "diagrams/paper_3uav.svg is out of date: run "
-        "`drake-mon diagram diagrams/paper_3uav.yaml`")
+        "`drake-mon diagram diagrams/paper_3uav.yaml -o diagrams/paper_3uav.svg`")
 
 
 def test_diagram_names_every_system_and_port(paper):

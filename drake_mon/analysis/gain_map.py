@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mon import progress
 from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_for_scenario
 
 
@@ -64,8 +65,9 @@ class GainMap:
 
 
 def gain_map(scenario, mu: float, T: float, x0_norm: float, a_values, b_values,
-             k: float | None = None) -> GainMap:
-    """(32) and (20) at every (a, b) of the grid, at the scenario's k unless ``k`` is given."""
+             k: float | None = None, bar=None) -> GainMap:
+    """(32) and (20) at every (a, b) of the grid, at the scenario's k unless ``k`` is given;
+    ``bar`` (a :class:`drake_mon.progress.Bar`) advances by one per row of the grid."""
     c = scenario.coordination
     k = c.k if k is None else float(k)
     a_values, b_values = np.asarray(a_values, float), np.asarray(b_values, float)
@@ -82,6 +84,8 @@ def gain_map(scenario, mu: float, T: float, x0_norm: float, a_values, b_values,
             c20[i, j] = th.condition_20
             if th.lmi.feasible:
                 lam[i, j], frac[i, j] = th.lambda_tc, th.lmi.delta_fraction
+        if bar is not None:
+            bar.update(len(a_values))
     return GainMap(scenario.name, scenario.n, len(scenario.leaders), k, float(mu), float(T),
                    float(x0_norm), a_values, b_values, feasible, lam, frac, c20,
                    (c.a, c.b, c.k), condition_20_for_no_gains(
@@ -103,7 +107,10 @@ def scenario_gain_maps(scenario, grid: int = 41, a_range=(1e-2, 1e4), b_range=(1
     b_values = np.geomspace(*b_range, grid)
     k_sup = pe["mu"] / (scenario.n * pe["T"] ** 2)
     ks = [scenario.coordination.k] + [f * k_sup for f in k_factors]
-    return [gain_map(scenario, pe["mu"], pe["T"], x0, a_values, b_values, k) for k in ks]
+    with progress.Bar(len(ks) * grid * grid, f"gain map of {scenario.name}", unit="point",
+                      leave=False) as bar:
+        return [gain_map(scenario, pe["mu"], pe["T"], x0, a_values, b_values, k, bar)
+                for k in ks]
 
 
 def plot_gain_maps(rows: list[list[GainMap]], path) -> Path:

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from drake_mon import progress
 from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
@@ -366,21 +367,26 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
                           n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
     timing = report.timing_seconds
 
+    bar = progress.Bar(4, "verify", unit="step", leave=False)  # quiet unless configured
+
     def timed(name, step, *args):
+        bar.describe(f"verify: {name}")
         t0 = time.perf_counter()
         out = step(*args)
         timing[name] = time.perf_counter() - t0
+        bar.update(1)
         return out
 
-    pe = timed("pe", _check_pe, scenario, samples, report)
-    model = model_for(scenario)
-    x0_norm = float(np.linalg.norm(model.initial_error(
-        [v.initial_gamma for v in scenario.vehicles])))
-    th = _check_theorem1(scenario, pe, x0_norm, report)
-    cr = timed("certificates", _check_stability, scenario, model, pe, th, solver, report)
-    timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
-    timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
-          x0_norm, pe, report)
+    with bar:
+        pe = timed("pe", _check_pe, scenario, samples, report)
+        model = model_for(scenario)
+        x0_norm = float(np.linalg.norm(model.initial_error(
+            [v.initial_gamma for v in scenario.vehicles])))
+        th = _check_theorem1(scenario, pe, x0_norm, report)
+        cr = timed("certificates", _check_stability, scenario, model, pe, th, solver, report)
+        timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
+        timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
+              x0_norm, pe, report)
     timing["total"] = time.perf_counter() - start
     return report
 

@@ -76,7 +76,7 @@ class CampaignResult:
 
 
 def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None,
-                 scheduler: str | None = None, plan=None, progress: bool = True,
+                 scheduler: str | None = None, plan=None, progress: bool | None = None,
                  retry_failed: bool = False, max_in_flight: int | None = None,
                  runs_per_worker: int | None = RUNS_PER_WORKER) -> CampaignResult:
     """Runs (or resumes) a campaign into ``out_dir``.
@@ -90,7 +90,8 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
         executor: any ``concurrent.futures.Executor`` instead.
         scheduler: the address of a Dask distributed scheduler instead.
         plan: a Plan or a plan path used by every run (overrides the campaign's ``plan``).
-        progress: show a progress bar.
+        progress: show a progress bar (None: as :mod:`drake_mon.progress` is configured —
+            on a terminal from the command line, off in library use).
         retry_failed: redo the runs that raised.
         max_in_flight: runs submitted ahead (default 2 per worker).
         runs_per_worker: a local worker process is replaced after that many runs (None, the

@@ -8,26 +8,20 @@ from __future__ import annotations
 
 import collections
 import concurrent.futures as cf
-import sys
 from concurrent.futures.process import BrokenProcessPool
 
-from drake_mon import interrupts
+from drake_mon import interrupts, progress
 from drake_mon.campaign.worker import run_task
 from drake_mon.files import write_json, write_npz
 
 
 class Progress:
-    def __init__(self, total: int, initial: int, desc: str, enabled: bool):
-        self.bar = None
-        if enabled:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                tqdm = None
-            if tqdm is not None:
-                self.bar = tqdm(total=total, initial=initial, desc=desc, unit="run",
-                                file=sys.stderr, dynamic_ncols=True, mininterval=0.5,
-                                smoothing=0.1)
+    """The campaign's bar (:class:`drake_mon.progress.Bar`): runs done over all runs (a
+    resumed campaign starts at the runs found), with the missions that failed their
+    requirements and the runs that raised; its rate and ETA are tqdm's."""
+
+    def __init__(self, total: int, initial: int, desc: str, enabled: bool | None):
+        self.bar = progress.Bar(total, desc, unit="run", initial=initial, enabled=enabled)
         self.failed = 0
         self.errors = 0
 
@@ -36,13 +30,10 @@ class Progress:
             self.errors += 1
         elif not record["metrics"].get("success"):
             self.failed += 1
-        if self.bar is not None:
-            self.bar.set_postfix(failed=self.failed, errors=self.errors, refresh=False)
-            self.bar.update(1)
+        self.bar.update(1, failed=self.failed, errors=self.errors)
 
     def close(self):
-        if self.bar is not None:
-            self.bar.close()
+        self.bar.close()
 
 
 def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):

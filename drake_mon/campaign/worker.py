@@ -89,7 +89,8 @@ def run_task(task: dict) -> dict:
         scenario = _scenario(json.dumps(task["scenario"], sort_keys=True))
         plan = Plan.from_arrays(task["plan"])
         log = simulate(scenario, plan, seed=task["seed"],
-                       coordination=task.get("coordination", True))
+                       coordination=task.get("coordination", True),
+                       progress=False)  # the campaign's bar counts runs
         metrics = evaluate_mission(log, plan, scenario)
         metrics.sim_wall_seconds = float(log.wall_seconds)
         out = {"status": "ok", "metrics": metrics.to_dict(),

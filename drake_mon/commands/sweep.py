@@ -18,7 +18,7 @@ def sweep_command(args):
         print("drake-mon: --workers is ignored with --scheduler (the cluster has its own)",
               file=sys.stderr)
     result = run_campaign(args.campaign, args.output, workers=args.workers,
-                          scheduler=args.scheduler, progress=True)
+                          scheduler=args.scheduler)
     n_failed = result.n_runs - result.successes - result.errors
     print(f"campaign: {result.n_runs} runs ({result.computed} run now, {result.resumed} "
           f"resumed), {result.successes} successful missions, {n_failed} failed, "
