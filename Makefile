@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= out/paper_3uav
 
-.PHONY: demo test bench mutation clean venv system-deps
+.PHONY: demo test docs notebooks bench mutation clean venv system-deps
 
 # Debian packages the test suite uses: Graphviz (diagram pictures), Chromium and its driver
 # (the offline replay seen in a real browser). Installed when missing and apt-get is usable
@@ -35,6 +35,14 @@ $(VENV)/.installed-test: $(VENV)/.installed
 	$(BIN)/python -m pip install -e ".[test]"
 	touch $@
 
+$(VENV)/.installed-docs: $(VENV)/.installed
+	$(BIN)/python -m pip install -e ".[docs]"
+	touch $@
+
+$(VENV)/.installed-notebooks: $(VENV)/.installed
+	$(BIN)/python -m pip install -e ".[notebooks]"
+	touch $@
+
 $(VENV)/.installed-mutation: $(VENV)/.installed-test
 	$(BIN)/python -m pip install -e ".[mutation]"
 	touch $@
@@ -51,6 +59,16 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed-test system-deps
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+
+# The API reference from the docstrings (pdoc), every warning an error: out/api/index.html.
+# tests/test_docs.py builds it too, so `make test` (and CI) fails on a broken docstring.
+docs: $(VENV)/.installed-docs
+	$(BIN)/python docs/build_api.py out/api
+
+# JupyterLab on notebooks/ (the `notebooks` extra). Headless, one notebook:
+#   .venv/bin/jupyter execute notebooks/01_paper_reproduction.ipynb
+notebooks: $(VENV)/.installed-notebooks
+	$(BIN)/jupyter lab notebooks/
 
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_planner.py

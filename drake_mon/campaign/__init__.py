@@ -38,4 +38,6 @@ def __getattr__(name):
     import importlib
     if "." not in module:
         module = f"drake_mon.campaign.{module}"
-    return getattr(importlib.import_module(module), name)
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # loaded once (and visible to pdoc's `make docs`)
+    return value
