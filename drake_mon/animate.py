@@ -267,8 +267,8 @@ def _gif_axes(fig, data, bounds, half: float):
     close.set_aspect("equal", adjustable="box")
     close.set_xticks([])
     close.set_yticks([])
-    close.set_title(f"close-up on the target ({2 * half:.0f} m wide)", fontsize=7.5,
-                    pad=2)
+    close.set_title(f"close-up on the target ({2 * half:.0f} m wide, marks as in the legend)",
+                    fontsize=7.5, pad=2)
     bar = 10.0 ** np.floor(np.log10(half))
     close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
                transform=close.transAxes)
@@ -310,7 +310,8 @@ def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nomin
     layer["target_trail"], = ax.plot([], [], color=TARGET_COLOR, lw=1.0, alpha=0.6,
                                      zorder=4)
     layer["target"], = ax.plot([], [], marker="*", ms=11 if is_overview else 13,
-                               color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8)
+                               color=TARGET_COLOR, mec="k", mew=0.5, ls="none", zorder=8,
+                               label="target")  # the same marks as the overview's legend
     layer["trails"], layer["bodies"], layer["footprints"], layer["shades"] = [], [], [], []
     for i in range(n):
         c = vehicle_color(i)

@@ -592,7 +592,7 @@ def write_figure(report: VerifyReport, path) -> Path | None:
         ax.semilogy(sim.t, sim.bound_certified, ":",
                     label="bound with the certificate's κ₁, κ₂, λ")
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("‖x_TC‖")
+    ax.set_ylabel("‖x_TC‖ [s] (35)")
     ax.set_title(f"{report.scenario}: bound vs simulation")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)

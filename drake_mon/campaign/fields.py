@@ -137,3 +137,51 @@ def set_field(data, concrete: str, value, where: str | None = None) -> None:
         node[last] = value
     else:
         setattr(node, last, value)
+
+
+def field_unit(field: str) -> str:
+    """The unit of a scenario field path, from its docstring in :mod:`drake_mon.scenario`
+    (the first ``[...]``: ``network.rate`` -> "Hz"); "–" for a field whose docstring gives
+    none (a probability, a count) or that is not a dataclass field.
+
+    Args:
+        field: a dotted path of the campaign language (list indices allowed).
+
+    Returns:
+        str: the unit, for an axis label.
+    """
+    import dataclasses
+    import typing
+
+    from drake_mon import scenario as module
+
+    cls, doc = module.Scenario, ""
+    for name in re.sub(r"\[[^\]]*\]", "", field).split("."):
+        if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+            return "–"
+        hints = typing.get_type_hints(cls)
+        if name not in hints:
+            return "–"
+        doc = _attribute_docs(cls).get(name, "")
+        cls = hints[name]
+        for arg in typing.get_args(cls) or ():  # Optional[X], list[X]
+            if dataclasses.is_dataclass(arg):
+                cls = arg
+    m = re.search(r"\[([^\]\s][^\]]*)\]", doc)
+    return m.group(1) if m else "–"
+
+
+def _attribute_docs(cls) -> dict:
+    """{field: the string literal that follows it} in the class body of ``cls``."""
+    import ast
+    import inspect
+    import textwrap
+
+    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
+    out = {}
+    for a, b in zip(body, body[1:]):
+        if (isinstance(a, ast.AnnAssign) and isinstance(a.target, ast.Name)
+                and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant)
+                and isinstance(b.value.value, str)):
+            out[a.target.id] = b.value.value
+    return out

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.analysis.graphs import expected_signal, mu
-from drake_mon.campaign.fields import expand_field, set_field
+from drake_mon.campaign.fields import expand_field, field_unit, set_field
 from drake_mon.campaign.runs import grid_parameters
 from drake_mon.campaign.schema import Campaign
 from drake_mon.errors import DrakeMonError
@@ -194,23 +194,23 @@ def group_rows(campaign: Campaign, rows: list):
     """(x label, [(x, rows of the group)]): by grid value, or in quantile bins of a random x."""
     spec = x_parameter(campaign)
     if spec is None:
-        return "all runs", [(0.0, rows)]
+        return "all runs [–]", [(0.0, rows)]
     x = _x_values(spec, rows)
     if spec.distribution == "grid" or spec.distribution == "choice":
         groups = []
         for value in sorted(set(x[~np.isnan(x)].tolist())):
             groups.append((value, [r for r, xv in zip(rows, x) if xv == value]))
-        return spec.field, groups
+        return f"{spec.field} [{field_unit(spec.field)}]", groups
     edges = np.unique(np.nanquantile(x, np.linspace(0, 1, campaign.plot.bins + 1)))
     if len(edges) < 2:
-        return spec.field, [(float(np.nanmean(x)), rows)]
+        return f"{spec.field} [{field_unit(spec.field)}]", [(float(np.nanmean(x)), rows)]
     which = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, len(edges) - 2)
     groups = []
     for b in range(len(edges) - 1):
         members = [r for r, w in zip(rows, which) if w == b]
         if members:
             groups.append((0.5 * (edges[b] + edges[b + 1]), members))
-    return spec.field + " (binned)", groups
+    return f"{spec.field} [{field_unit(spec.field)}] (binned)", groups
 
 
 def plot_summary(campaign: Campaign, rows: list, path) -> Path:
@@ -265,7 +265,7 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
             ax_mu.plot(xs, mu_set, "s--", color="C2", ms=4, label=f"μ({T:g} s), E[L(t)]")
         if np.any(np.isfinite(mu_run)):
             ax_mu.plot(xs, mu_run, "^:", color="C4", ms=4, label=f"μ({T:g} s), runs (mean)")
-        ax_mu.set_ylabel("PE μ(T) of condition (9)", color="C2")
+        ax_mu.set_ylabel("PE μ(T) of condition (9) [–]", color="C2")
         top = np.nanmax(np.concatenate([mu_set, mu_run]))
         ax_mu.set_ylim(0, 1.05 * top if top > 0 else 1.0)
         handles += ax_mu.get_lines()
