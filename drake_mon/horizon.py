@@ -88,9 +88,11 @@ def watched(simulator, on_step):
         yield
         return
 
+    succeeded = EventStatus.Succeeded()  # made once: the monitor runs after every step
+
     def monitor(root_context):
         on_step(root_context)
-        return EventStatus.Succeeded()
+        return succeeded
 
     simulator.set_monitor(monitor)
     try:

@@ -44,6 +44,15 @@ def enabled() -> bool:
     return _enabled
 
 
+def _width() -> int:
+    import os
+
+    try:
+        return os.get_terminal_size(sys.stderr.fileno()).columns
+    except (OSError, ValueError, AttributeError):
+        return 0
+
+
 class Bar:
     """A tqdm bar on stderr when bars are on (:func:`enabled`, or ``enabled=True``), else
     nothing. Usable as a context manager; ``leave=False`` erases it when it closes.
@@ -64,9 +73,13 @@ class Bar:
         self.bar = None
         if on:
             from tqdm import tqdm
+            # A terminal that reports no width (a fresh pseudo-terminal) gets 100 columns:
+            # tqdm would draw nothing at all in 0.
+            sized = _width() > 0
             self.bar = tqdm(total=total, initial=initial, desc=desc, unit=unit,
-                            file=sys.stderr, dynamic_ncols=True, mininterval=MIN_INTERVAL,
-                            smoothing=0.1, leave=leave, bar_format=fmt)
+                            file=sys.stderr, dynamic_ncols=sized, ncols=None if sized else 100,
+                            mininterval=MIN_INTERVAL, smoothing=0.1, leave=leave,
+                            bar_format=fmt)
 
     @property
     def active(self) -> bool:
