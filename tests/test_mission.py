@@ -286,6 +286,36 @@ def test_diagram_command_writes_a_stamped_svg(tmp_path, paper, paper_plan):
                      "--plan", str(tmp_path / "plan" / "plan.npz")]) == 2
 
 
+@pytest.mark.skipif(__import__("shutil").which("dot") is None,
+                    reason="Graphviz 'dot' is not installed (make test installs it with apt-get)")
+def test_diagram_without_o_writes_into_out_and_leaves_git_status_clean(tmp_path, paper,
+                                                                        paper_plan, monkeypatch):
+    """`drake-mon diagram diagrams/paper_3uav.yaml` from the repository's root, as the README
+    says it: the picture goes to out/paper_3uav.svg (ignored), never over the committed
+    diagrams/paper_3uav.svg."""
+    from drake_mon.planning import save_plan
+
+    root = Path(__file__).resolve().parents[1]
+
+    def status():
+        return subprocess.run(["git", "status", "--porcelain", "--untracked-files=all"],
+                              cwd=root, capture_output=True, text=True, check=True).stdout
+
+    save_plan(paper_plan, paper, tmp_path / "plan")
+    committed = (root / "diagrams" / "paper_3uav.svg").read_bytes()
+    before = status()
+    written = root / "out" / "paper_3uav.svg"
+    monkeypatch.chdir(root)
+    try:
+        assert cli.main(["diagram", "diagrams/paper_3uav.yaml", "--plan",
+                         str(tmp_path / "plan" / "plan.npz")]) == 0
+        assert stamped_digest(written) == stamped_digest("diagrams/paper_3uav.svg")
+        assert status() == before
+        assert (root / "diagrams" / "paper_3uav.svg").read_bytes() == committed
+    finally:
+        written.unlink(missing_ok=True)
+
+
 FIXTURES = Path(__file__).parent / "fixtures"
 
 
