@@ -6,6 +6,9 @@
 2. Whole mission: the paper mission flown with and without its bar, alternating in one
    process; medians. The bar draws to /dev/null, so the figure is its cost, not the terminal's.
 
+Times are CPU seconds of this process (``time.process_time``): on the shared machine the wall
+time of one run varies by 2× with the load, its CPU time far less.
+
     python benchmarks/bench_progress.py [REPEATS]
 """
 
@@ -43,10 +46,10 @@ def per_step(repeats: int) -> dict:
         for kind in out:
             sim = simulator()
             bar = SimulationBar(20.0, enabled=kind == "bar")
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             with watched(sim, bar.monitor if bar.active else None):
                 sim.AdvanceTo(20.0)
-            out[kind].append((time.perf_counter() - t0) / sim.get_num_steps_taken() * 1e6)
+            out[kind].append((time.process_time() - t0) / sim.get_num_steps_taken() * 1e6)
             bar.close()
     return {k: statistics.median(v) for k, v in out.items()}
 
@@ -67,9 +70,9 @@ def main(repeats: int = 5) -> None:
         for _ in range(repeats):
             for on in (False, True):
                 mission = Mission(scenario, the_plan, progress=on)
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 mission.run()
-                times[on].append(time.perf_counter() - t0)
+                times[on].append(time.process_time() - t0)
                 steps = mission.simulator.get_num_steps_taken()
     finally:
         sys.stderr.close()
