@@ -69,9 +69,9 @@ def main(repeats: int = 5) -> None:
         step = per_step(repeats)
         for _ in range(repeats):
             for on in (False, True):
-                mission = Mission(scenario, the_plan, progress=on)
+                mission = Mission(scenario, the_plan)
                 t0 = time.process_time()
-                mission.run()
+                mission.run(progress=on)
                 times[on].append(time.process_time() - t0)
                 steps = mission.simulator.get_num_steps_taken()
     finally:

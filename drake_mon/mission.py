@@ -42,10 +42,11 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
-from drake_mon import horizon, progress
+from drake_mon import horizon
 from drake_mon.errors import StageError
 from drake_mon.mission_log import MissionLog
 from drake_mon.path import TargetModel
+from drake_mon.progress import SimulationBar
 from drake_mon.scenario import Scenario, scenario_to_dict
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
@@ -303,10 +304,8 @@ class Mission:
     """
 
     def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
-                 coordination: bool = True, t_final: float | None = None,
-                 progress: bool | None = None):
+                 coordination: bool = True, t_final: float | None = None):
         self.scenario, self.plan = scenario, plan
-        self.progress = progress
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
         t_end = scenario.longest_duration() if self.t_final is None else self.t_final
@@ -317,15 +316,15 @@ class Mission:
         self.context = self.simulator.get_mutable_context()
         set_initial_conditions(scenario, plan, self.diagram, self.handles, self.context)
 
-    def run(self) -> MissionLog:
+    def run(self, progress: bool | None = None) -> MissionLog:
         """Flies the run and returns its log; ``log.ending`` says when and why it ended.
-        Raises StageError when the state left the reals."""
+        Raises StageError when the state left the reals. ``progress``: see :func:`simulate`."""
         start = _time.perf_counter()
         self.simulator.Initialize()
         gamma = self.handles.coordination.GetOutputPort("gamma")
         t_max = self.scenario.longest_duration() if self.t_final is None else self.t_final
-        with progress.SimulationBar(t_max, f"{self.scenario.name}: simulating",
-                                    self.handles.replanner, enabled=self.progress) as bar:
+        with SimulationBar(t_max, f"{self.scenario.name}: simulating",
+                           self.handles.replanner, enabled=progress) as bar:
             on_step = bar.monitor if bar.active else None
             if self.scenario.monitoring is not None:
                 from drake_mon import replanning
@@ -356,7 +355,7 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     is configured, off unless the command line turned it on); it does not change the run.
     """
     return Mission(scenario, plan, seed=seed, coordination=coordination,
-                   t_final=t_final, progress=progress).run()
+                   t_final=t_final).run(progress=progress)
 
 
 def _check_finite(log: MissionLog) -> None:

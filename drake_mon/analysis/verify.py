@@ -367,7 +367,9 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
                           n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
     timing = report.timing_seconds
 
-    bar = progress.Bar(4, "verify", unit="step", leave=False)  # quiet unless configured
+    # Quiet unless drake_mon.progress is configured (the command line on a terminal): the
+    # step now running and how many are done (no total: a step count that others extend).
+    bar = progress.Bar(None, "verify", unit="step", leave=False)
 
     def timed(name, step, *args):
         bar.describe(f"verify: {name}")
@@ -377,16 +379,16 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
         bar.update(1)
         return out
 
-    with bar:
-        pe = timed("pe", _check_pe, scenario, samples, report)
-        model = model_for(scenario)
-        x0_norm = float(np.linalg.norm(model.initial_error(
-            [v.initial_gamma for v in scenario.vehicles])))
-        th = _check_theorem1(scenario, pe, x0_norm, report)
-        cr = timed("certificates", _check_stability, scenario, model, pe, th, solver, report)
-        timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
-        timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
-              x0_norm, pe, report)
+    pe = timed("pe", _check_pe, scenario, samples, report)
+    model = model_for(scenario)
+    x0_norm = float(np.linalg.norm(model.initial_error(
+        [v.initial_gamma for v in scenario.vehicles])))
+    th = _check_theorem1(scenario, pe, x0_norm, report)
+    cr = timed("certificates", _check_stability, scenario, model, pe, th, solver, report)
+    timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
+    timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
+          x0_norm, pe, report)
+    bar.close()
     timing["total"] = time.perf_counter() - start
     return report
 
