@@ -323,7 +323,8 @@ class Mission:
         self.simulator.Initialize()
         gamma = self.handles.coordination.GetOutputPort("gamma")
         t_max = self.scenario.longest_duration() if self.t_final is None else self.t_final
-        with SimulationBar(t_max, f"{self.scenario.name}: simulating",
+        what = "simulating" if self.handles.coordinated else "simulating without coordination"
+        with SimulationBar(t_max, f"{self.scenario.name}: {what}",
                            self.handles.replanner, enabled=progress) as bar:
             on_step = bar.monitor if bar.active else None
             if self.scenario.monitoring is not None:
