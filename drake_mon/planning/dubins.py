@@ -55,6 +55,54 @@ def _words(d, a, b):
     return out
 
 
+def _free_heading_words(start, start_heading, end, radius):
+    """The chains of the free-final-heading problem's candidate words: CS (turn towards the
+    end point, then straight; one per turn direction) and CC (a turn, then the opposite turn
+    through the end point; up to two per first turn direction). Its shortest paths are of
+    these types (Bui, Souères, Boissonnat & Laumond 1994); CC is the short one when the end
+    point is within about two turning radii of the start, where CS turns nearly a full circle
+    or (end point inside the turning circle) does not exist.
+
+    CC, for a first turn of direction s (+1 left, −1 right): the first circle's centre is
+    c₁ = p₀ + s r n(h₀), n(h) = (−sin h, cos h). After turning t the heading is h₁ = h₀ + s t,
+    and the second circle (direction −s) is tangent to the first there, centre
+    c₂ = c₁ − 2 s r n(h₁), on the circle of radius 2r about c₁. The end point on the second
+    circle means ‖p − c₂‖ = r: c₂ is an intersection of the circles (c₁, 2r) and (p, r)
+    (r ≤ ‖p − c₁‖ ≤ 3r), which gives h₁ (hence t), and the second turn u is the angle the
+    second circle sweeps, in its direction, from the tangent point to p.
+    """
+    x0, y0 = float(start[0]), float(start[1])
+    px, py = float(end[0]), float(end[1])
+    sh, ch = math.sin(start_heading), math.cos(start_heading)
+    out = []
+    for s in (1.0, -1.0):
+        cx, cy = x0 - s * radius * sh, y0 + s * radius * ch
+        dx, dy = px - cx, py - cy
+        dist = math.hypot(dx, dy)
+        phi0 = math.atan2(y0 - cy, x0 - cx)  # polar angle of the start on the first circle
+        # CS: the tangent from the first circle to the end point.
+        if dist >= radius:
+            phi_t = math.atan2(dy, dx) - s * math.acos(radius / dist)
+            turn = _mod2pi(s * (phi_t - phi0))
+            straight = math.sqrt(max(dist * dist - radius * radius, 0.0))
+            out.append([(s / radius, turn * radius), (0.0, straight)])
+        # CC: c₂ at distance 2r from c₁ and r from the end point.
+        if radius <= dist <= 3.0 * radius and dist > 0:
+            # Law of cosines in the triangle (c₁, p, c₂): the angle at c₁ between c₁→p and c₁→c₂.
+            cos_a = (4.0 * radius * radius + dist * dist - radius * radius) / (4.0 * radius * dist)
+            alpha = math.acos(min(1.0, max(-1.0, cos_a)))
+            base = math.atan2(dy, dx)
+            for sign in (1.0, -1.0):
+                psi = base + sign * alpha  # polar angle of c₂ about c₁
+                c2x, c2y = cx + 2.0 * radius * math.cos(psi), cy + 2.0 * radius * math.sin(psi)
+                # The tangent point is the midpoint of c₁c₂, at polar angle psi on circle 1.
+                t = _mod2pi(s * (psi - phi0))
+                # On circle 2 (direction −s) the tangent point is at polar angle psi + π.
+                u = _mod2pi(-s * (math.atan2(py - c2y, px - c2x) - (psi + math.pi)))
+                out.append([(s / radius, t * radius), (-s / radius, u * radius)])
+    return out
+
+
 class PieceChain:
     """A planar curve made of constant-curvature pieces [(curvature 1/m, length m)] from a
     start pose; evaluated exactly at arc lengths."""
@@ -141,35 +189,21 @@ class PieceChain:
 
 def dubins_path(start, start_heading, end, end_heading, radius) -> PieceChain:
     """The shortest curve of curvature ≤ 1/radius from (start, start_heading) to
-    (end, end_heading); ``end_heading`` None means free (the straight-line-ish CS path)."""
+    (end, end_heading); ``end_heading`` None means free (the shortest CS or CC path, see
+    :func:`_free_heading_words`)."""
     start = np.asarray(start, float)
     end = np.asarray(end, float)
     delta = end - start
     D = float(np.hypot(*delta))
     if end_heading is None:
-        # Free final heading: turn towards the end point, then fly straight (a CS path).
-        best = None
-        for side in (1.0, -1.0):
-            c = start + side * radius * np.array([-math.sin(start_heading),
-                                                  math.cos(start_heading)])
-            dc = end - c
-            dist = float(np.hypot(*dc))
-            if dist < radius:
-                continue
-            # Tangent from the circle to the end point.
-            beta = math.acos(radius / dist)
-            phi_t = math.atan2(dc[1], dc[0]) - side * beta  # angle of the tangent point
-            phi_0 = math.atan2(start[1] - c[1], start[0] - c[0])
-            turn = _mod2pi(side * (phi_t - phi_0))
-            straight = math.sqrt(max(dist * dist - radius * radius, 0.0))
-            chain = PieceChain(start, start_heading,
-                               [(side / radius, turn * radius), (0.0, straight)])
-            if np.linalg.norm(chain.end_pose()[0] - end) < 1e-6 * max(1.0, D) + 1e-6:
-                if best is None or chain.length < best.length:
-                    best = chain
-        if best is None:
-            best = PieceChain(start, start_heading, [(0.0, D)])
-        return best
+        # Free final heading: the shortest CS or CC word that reaches the end point.
+        for pieces in sorted(_free_heading_words(start, start_heading, end, radius),
+                             key=lambda w: w[0][1] + w[1][1]):
+            chain = PieceChain(start, start_heading, pieces)
+            pe = chain.end_pose()[0]
+            if math.hypot(pe[0] - end[0], pe[1] - end[1]) < 1e-6 * max(1.0, D) + 1e-6:
+                return chain
+        return PieceChain(start, start_heading, [(0.0, D)])  # numerically degenerate
     d = D / radius
     theta = math.atan2(delta[1], delta[0]) if D > 0 else 0.0
     a = _mod2pi(start_heading - theta)
