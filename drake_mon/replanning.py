@@ -58,7 +58,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import math
-import os
 import time as _time
 
 import numpy as np
@@ -289,24 +288,13 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
 
 @contextlib.contextmanager
 def one_blas_thread():
-    """OpenBLAS on one thread while a replan solves (the planner's matrices are small: on the
-    shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower), the
-    process's setting restored afterwards."""
-    from drake_mon.threads import THREAD_VARIABLES, pin_threads, thread_info
+    """BLAS and OpenMP on one thread while a replan solves (the planner's matrices are small:
+    on the shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower),
+    every pool's setting restored afterwards (``threadpoolctl.threadpool_limits``)."""
+    from threadpoolctl import threadpool_limits
 
-    env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
-    before = thread_info().get("openblas")
-    pin_threads(1)
-    try:
+    with threadpool_limits(limits=1):
         yield
-    finally:
-        if before is not None and before != 1:
-            pin_threads(before)
-        for v, value in env.items():
-            if value is None:
-                os.environ.pop(v, None)
-            else:
-                os.environ[v] = value
 
 
 # ----- after the run -------------------------------------------------------------------------

@@ -33,6 +33,8 @@ import itertools
 import math
 
 import numpy as np
+import scipy.sparse
+from scipy.sparse import csgraph
 
 from drake_mon.systems.network import GraphProcess
 
@@ -57,10 +59,9 @@ def helmert_q(n: int) -> np.ndarray:
 
 
 def laplacian(adjacency) -> np.ndarray:
-    """L = D − A of a symmetric 0/1 (or weighted) adjacency; the diagonal of A is ignored."""
-    A = np.array(adjacency, float)
-    np.fill_diagonal(A, 0.0)
-    return np.diag(A.sum(axis=1)) - A
+    """L = D − A of a symmetric 0/1 (or weighted) adjacency; the diagonal of A is ignored
+    (``scipy.sparse.csgraph.laplacian``)."""
+    return np.asarray(csgraph.laplacian(np.array(adjacency, float)), float) + 0.0
 
 
 def reduced_laplacian(L, Q=None) -> np.ndarray:
@@ -71,24 +72,16 @@ def reduced_laplacian(L, Q=None) -> np.ndarray:
 
 
 def components(adjacency) -> list[list[int]]:
-    """The connected components of a graph (0-based vertex lists, sorted)."""
-    A = np.asarray(adjacency) > 0
-    n = A.shape[0]
-    seen, out = np.zeros(n, bool), []
-    for s in range(n):
-        if seen[s]:
-            continue
-        stack, comp = [s], []
-        seen[s] = True
-        while stack:
-            v = stack.pop()
-            comp.append(v)
-            for w in np.flatnonzero(A[v]):
-                if not seen[w]:
-                    seen[w] = True
-                    stack.append(w)
-        out.append(sorted(comp))
-    return out
+    """The connected components of an undirected graph (dense or scipy.sparse adjacency,
+    nonzero = linked): 0-based vertex lists, each sorted, ordered by their smallest vertex
+    (``scipy.sparse.csgraph.connected_components``). The one connected-components routine of
+    the package (the planner's clusters use it too)."""
+    if not scipy.sparse.issparse(adjacency):
+        adjacency = np.asarray(adjacency) != 0
+    count, labels = csgraph.connected_components(adjacency, directed=False)
+    order = np.argsort(labels, kind="stable")
+    split = np.split(order, np.cumsum(np.bincount(labels, minlength=count))[:-1])
+    return sorted((c.tolist() for c in split), key=lambda c: c[0])
 
 
 # ----------------------------------------------------------------------------------------
@@ -209,7 +202,9 @@ def run_signal(graph_times, graph_adjacency, t_end: float) -> GraphSignal:
 # μ(T)
 # ----------------------------------------------------------------------------------------
 def _lbar_batch(adjacency, Q) -> np.ndarray:
-    """Q L_j Qᵀ for a stack of adjacencies (m, n, n), vectorized."""
+    """Q L_j Qᵀ for a stack of adjacencies (m, n, n), vectorized (:func:`laplacian` of each,
+    written over the stack: csgraph.laplacian takes one graph at a time, and a sampled signal
+    has thousands of pieces)."""
     A = np.array(adjacency, float)
     idx = np.arange(A.shape[1])
     A[:, idx, idx] = 0.0

@@ -1,42 +1,24 @@
-"""The small dense linear algebra the certificates need, in numpy (scipy is not a dependency).
+"""The small dense linear algebra the certificates need, on scipy.linalg (a dependency).
 
-* :func:`expm` — matrix exponential, scaling and squaring with the [13/13] Padé approximant
-  (Higham 2005, the algorithm behind scipy.linalg.expm, without its lower-degree shortcuts);
+* :func:`expm` — the matrix exponential, ``scipy.linalg.expm`` (Al-Mohy & Higham 2009);
 * :func:`sqrtm_psd` — the symmetric square root of a symmetric positive semidefinite matrix;
 * :func:`generalized_eigvalsh` — eigenvalues of F x = λ P x for symmetric F and P ≻ 0,
-  ascending, by a Cholesky reduction.
+  ascending: ``scipy.linalg.eigh(F, P)`` (LAPACK ``sygvd``).
+
+Issue 28 replaced the hand-written [13/13] Padé expm and Cholesky reduction here: on the shipped
+scenarios the certificates and rates are unchanged to 1e-9 (tests/test_analysis_reference.py),
+the two agree to 6·10⁻¹⁶ relative on random matrices of size 8–58. Measured per call (shared
+2-core machine, load 4.5): expm 83/383/1513 µs (scipy) against 154/211/417 µs (the Padé code)
+at sizes 8/28/58, generalized eigenvalues 58/186/363 µs against 108/251/471 µs; the analysis
+calls these tens of times around SDP solves of seconds, so the difference does not show.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+import scipy.linalg
 
-_PADE13 = (64764752532480000., 32382376266240000., 7771770303897600., 1187353796428800.,
-           129060195264000., 10559470521600., 670442572800., 33522128640., 1323241920.,
-           40840800., 960960., 16380., 182., 1.)
-
-
-def expm(A) -> np.ndarray:
-    """e^A for a square real matrix."""
-    A = np.asarray(A, float)
-    n = A.shape[0]
-    norm = np.linalg.norm(A, 1)
-    s = max(0, int(math.ceil(math.log2(norm / 5.371920351148152))) if norm > 0 else 0)
-    A = A / (2.0 ** s)
-    b = _PADE13
-    I = np.eye(n)
-    A2 = A @ A
-    A4 = A2 @ A2
-    A6 = A4 @ A2
-    U = A @ (A6 @ (b[13] * A6 + b[11] * A4 + b[9] * A2)
-             + b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * I)
-    V = A6 @ (b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 + b[2] * A2 + b[0] * I
-    R = np.linalg.solve(V - U, V + U)
-    for _ in range(s):
-        R = R @ R
-    return R
+expm = scipy.linalg.expm
 
 
 def sym(M) -> np.ndarray:
@@ -50,7 +32,6 @@ def sqrtm_psd(P) -> np.ndarray:
 
 
 def generalized_eigvalsh(F, P) -> np.ndarray:
-    """Ascending eigenvalues of P^{-1/2} F P^{-1/2} (P symmetric positive definite)."""
-    L = np.linalg.cholesky(sym(P))
-    Li = np.linalg.inv(L)
-    return np.linalg.eigvalsh(sym(Li @ sym(F) @ Li.T))
+    """Ascending eigenvalues of F x = λ P x, i.e. of P^{-1/2} F P^{-1/2} (P symmetric positive
+    definite; raises numpy.linalg.LinAlgError when it is not)."""
+    return scipy.linalg.eigh(sym(F), sym(P), eigvals_only=True)

@@ -16,7 +16,9 @@ import dataclasses
 import time
 
 import numpy as np
+import scipy.sparse
 
+from drake_mon.analysis.graphs import components
 from drake_mon.planning.check import sample_fleet
 from drake_mon.planning.problem import PlanningProblem
 
@@ -66,21 +68,13 @@ def pair_distances(problem: PlanningProblem, control_points: np.ndarray) -> np.n
 
 
 def _components(n: int, edges) -> list:
-    """Connected components (sorted tuples) of the graph on range(n) with ``edges``."""
-    parent = list(range(n))
-
-    def find(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for i, j in edges:
-        parent[find(i)] = find(j)
-    groups = {}
-    for a in range(n):
-        groups.setdefault(find(a), []).append(a)
-    return [tuple(g) for g in groups.values()]
+    """Connected components (sorted tuples) of the graph on range(n) with ``edges``
+    (:func:`drake_mon.analysis.graphs.components`)."""
+    edges = list(edges)
+    rows = [i for i, _ in edges]
+    cols = [j for _, j in edges]
+    adjacency = scipy.sparse.coo_matrix((np.ones(len(edges)), (rows, cols)), shape=(n, n))
+    return [tuple(c) for c in components(adjacency)]
 
 
 class _Failed(Exception):
