@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
-from drake_mon.files import atomic_path, publish
+from drake_mon.files import atomic_file
 from drake_mon.metrics import coordination_error
 from drake_mon.mission_log import MissionLog
 from drake_mon.replay import REPLAY_FPS, render_html
@@ -239,12 +239,8 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
                          cache_frame_data=False)
     final = Path(path)
-    tmp = atomic_path(final)
-    try:
+    with atomic_file(final) as tmp:
         anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi)
-        publish(tmp, final)
-    finally:
-        tmp.unlink(missing_ok=True)
     return final
 
 

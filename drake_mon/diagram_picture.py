@@ -7,15 +7,13 @@ tell whether a committed picture is out of date without needing ``dot`` itself.
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 from drake_mon.errors import DrakeMonError
-from drake_mon.files import publish
+from drake_mon.files import atomic_file
 
 _STAMP = re.compile(r"<!-- drake_mon dot-sha256: ([0-9a-f]{64}) -->")
 
@@ -78,12 +76,6 @@ def write_diagram_picture(diagram, output, max_depth: int = 1) -> Path:
     else:
         raise DrakeMonError("diagram", f"unknown picture format {output.suffix!r} "
                             "(use .svg, .png or .dot)")
-    output.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + output.name, dir=output.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(payload)
-        return publish(tmp, output)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(output) as tmp:
+        tmp.write_bytes(payload)
+    return output

@@ -8,6 +8,7 @@ collects all files of one command and only moves them in when the command has su
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -26,20 +27,33 @@ def _umask() -> int:
     return mask
 
 
+def _fsync_folder(folder) -> None:
+    """Flushes a folder's entries (a rename into it) to disk."""
+    fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def publish(tmp, final) -> Path:
     """Moves a finished temporary file into place: ordinary permissions (0666 less the
-    umask, not mkstemp's 0600), flushed to disk, renamed atomically."""
+    umask, not mkstemp's 0600), flushed to disk, renamed atomically, and the folder flushed
+    after the rename (without that a crash right after it can lose the new entry on some
+    filesystems)."""
     tmp, final = Path(tmp), Path(final)
     os.chmod(tmp, 0o666 & ~_umask())
     with open(tmp, "rb") as f:
         os.fsync(f.fileno())
     os.replace(tmp, final)
+    _fsync_folder(final.parent)
     return final
 
 
 def atomic_path(final) -> Path:
     """A new empty temporary file beside ``final`` (same folder, same suffix), for a writer
-    that needs a file name (matplotlib, Meshcat); :func:`publish` then moves it into place.
+    that needs a file name (matplotlib, Meshcat, pyarrow); :func:`publish` then moves it into
+    place. Every atomic write of the package goes through it, most by :func:`atomic_file`.
 
     Args:
         final: the path the finished file will have (its folder is made if missing).
@@ -55,18 +69,25 @@ def atomic_path(final) -> Path:
     return Path(tmp)
 
 
+@contextlib.contextmanager
+def atomic_file(final):
+    """``with atomic_file(path) as tmp:`` write ``tmp`` (an :func:`atomic_path`); on success it
+    is published as ``path`` (:func:`publish`), on any exception removed and ``path`` left as it
+    was."""
+    final = Path(final)
+    tmp = atomic_path(final)
+    try:
+        yield tmp
+        publish(tmp, final)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_npz(path, arrays: dict) -> Path:
     """Writes ``arrays`` to ``path`` (.npz, uncompressed) atomically."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name, suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
-        publish(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **{k: np.asarray(v) for k, v in arrays.items()})
     return path
 
 
@@ -91,18 +112,11 @@ def _jsonable(x):
 def write_json(path, data: dict) -> Path:
     """Writes ``data`` as indented JSON atomically; adds ``drake_mon_version``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     data = dict(data)
     data.setdefault("drake_mon_version", __version__)
     text = json.dumps(_jsonable(data), indent=2, sort_keys=False, allow_nan=False) + "\n"
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name, suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        publish(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
     return path
 
 
@@ -156,7 +170,11 @@ class OutputDir:
                 with interrupts.deferred():  # and a signal cannot split the moves
                     self.final.mkdir(parents=True, exist_ok=True)
                     for item in sorted(self._stage.iterdir()):
+                        if item.is_file():  # (figures are saved into the stage directly)
+                            with open(item, "rb") as f:
+                                os.fsync(f.fileno())
                         os.replace(item, self.final / item.name)
+                    _fsync_folder(self.final)
         finally:
             shutil.rmtree(self._stage, ignore_errors=True)
         return False

@@ -31,7 +31,7 @@ import numpy as np
 
 from drake_mon.scene import FOOTPRINT_RADIUS, as_mission, sample_indices, scene_bounds
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
-from drake_mon.files import atomic_path, publish
+from drake_mon.files import atomic_file
 
 ALTITUDE = FOOTPRINT_RADIUS
 """Flight altitude in the picture [m]: a 90° field of view then gives the footprint radius."""
@@ -266,10 +266,6 @@ def render_html(mission, path, *, fps: float = REPLAY_FPS,
     finally:
         del meshcat  # closes the localhost server
     final = Path(path)
-    tmp = atomic_path(final)
-    try:
+    with atomic_file(final) as tmp:
         tmp.write_text(html, encoding="utf-8")
-        publish(tmp, final)
-    finally:
-        tmp.unlink(missing_ok=True)
     return final

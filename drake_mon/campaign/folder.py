@@ -37,8 +37,9 @@ class Folder:
                                     "use a new output folder")
         else:
             write_json(meta, header)
-        # Temporary files of a sweep that was killed while writing (atomic writes).
-        for tmp in self.runs.glob(".run_*.tmp"):
+        # Temporary files of a sweep that was killed while writing (atomic writes:
+        # files.atomic_path's ".run_<index>.<random>.json", and the ".run_*.tmp" of before).
+        for tmp in self.runs.glob(".run_*"):
             tmp.unlink(missing_ok=True)
 
     def run_json(self, index: int) -> Path:

@@ -34,7 +34,7 @@ from drake_mon.campaign.runs import grid_parameters
 from drake_mon.campaign.schema import Campaign
 from drake_mon.errors import DrakeMonError
 from drake_mon.scenario import scenario_from_dict
-from drake_mon.files import publish, read_json
+from drake_mon.files import atomic_file, read_json
 
 METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "intercepted",
                   "missed", "not_reached", "t_end", "min_separation",
@@ -119,25 +119,17 @@ def _cell(value):
 
 def write_summary(campaign: Campaign, rows: list, out_dir) -> Path:
     """Writes DIR/summary.csv, DIR/summary.parquet (when pyarrow is installed) and
-    DIR/summary.png; returns the path of the CSV. All written atomically."""
-    import os
-    import tempfile
-
+    DIR/summary.png; returns the path of the CSV. All written atomically
+    (:func:`drake_mon.files.atomic_file`)."""
     out_dir = Path(out_dir)
     columns = list(rows[0].keys()) if rows else ["run", "setting", "seed",
                                                  *METRIC_COLUMNS]
     path = out_dir / "summary.csv"
-    fd, tmp = tempfile.mkstemp(prefix=".summary.csv", suffix=".tmp", dir=out_dir)
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            writer = csv.writer(f, lineterminator="\n")
-            writer.writerow(columns)
-            for row in rows:
-                writer.writerow([_cell(row[c]) for c in columns])
-        publish(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as f:
+        writer = csv.writer(f, lineterminator="\n")
+        writer.writerow(columns)
+        for row in rows:
+            writer.writerow([_cell(row[c]) for c in columns])
     _write_parquet(rows, columns, out_dir / "summary.parquet")
     if rows:
         plot_summary(campaign, rows, out_dir / "summary.png")
@@ -151,9 +143,8 @@ def _write_parquet(rows, columns, path: Path):
     except ImportError:
         return None
     data = {c: [row[c] for row in rows] for c in columns}
-    tmp = path.with_name("." + path.name + ".tmp")
-    pq.write_table(pa.table(data), tmp)
-    tmp.replace(path)
+    with atomic_file(path) as tmp:
+        pq.write_table(pa.table(data), tmp)
     return path
 
 
@@ -288,10 +279,11 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     ax2.legend(fontsize=8)
     fig.tight_layout()
     path = Path(path)
-    tmp = path.with_name("." + path.name + ".tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
+    try:
+        with atomic_file(path) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     return path
 
 
