@@ -38,6 +38,21 @@ class _Backend:
 
 NUMPY = _Backend(np.sin, np.cos, np.where)
 SYMBOLIC = _Backend(symbolic.sin, symbolic.cos, symbolic.if_then_else)
+MATH = _Backend(math.sin, math.cos, lambda condition, a, b: a if condition else b)
+"""Plain floats (the fastest for one point at a time)."""
+
+
+def arc_pose(x0: float, y0: float, heading0: float, kappa: float, ds, ops=NUMPY):
+    """(x, y, heading) at arc length ``ds`` [m] (float, array or symbolic, per ``ops``) along
+    the constant-curvature piece of curvature ``kappa`` [1/m] leaving (x0, y0) [m] with
+    ``heading0`` [rad]: ψ = ψ₀ + κ ds, x = x₀ + (sin ψ − sin ψ₀)/κ, y = y₀ − (cos ψ − cos ψ₀)/κ
+    (a straight line for |κ| < 1e-12). The arc geometry of the package: the target's path
+    here and the planner's Dubins chains (:class:`drake_mon.planning.dubins.PieceChain`)."""
+    if abs(kappa) < 1e-12:
+        return x0 + ds * math.cos(heading0), y0 + ds * math.sin(heading0), heading0 + 0.0 * ds
+    heading = heading0 + kappa * ds
+    return (x0 + (ops.sin(heading) - math.sin(heading0)) / kappa,
+            y0 - (ops.cos(heading) - math.cos(heading0)) / kappa, heading)
 
 
 class TargetPath:
@@ -73,10 +88,7 @@ class TargetPath:
 
     @staticmethod
     def _advance(p, th, kappa, ds):
-        if abs(kappa) < 1e-12:
-            return p + ds * np.array([math.cos(th), math.sin(th)])
-        return p + np.array([math.sin(th + kappa * ds) - math.sin(th),
-                             -(math.cos(th + kappa * ds) - math.cos(th))]) / kappa
+        return np.array(arc_pose(float(p[0]), float(p[1]), th, kappa, ds, MATH)[:2])
 
     @property
     def length(self) -> float:
@@ -94,13 +106,7 @@ class TargetPath:
             p0, th0, kappa = self.piece_points[P], self.piece_headings[P], 0.0
         else:
             p0, th0, kappa = self.piece_points[j], self.piece_headings[j], self.curvatures[j]
-        if abs(kappa) < 1e-12:
-            c, s_ = math.cos(th0), math.sin(th0)
-            return p0[0] + ds * c, p0[1] + ds * s_, th0 + 0.0 * ds
-        th = th0 + kappa * ds
-        x = p0[0] + (ops.sin(th) - math.sin(th0)) / kappa
-        y = p0[1] - (ops.cos(th) - math.cos(th0)) / kappa
-        return x, y, th
+        return arc_pose(p0[0], p0[1], th0, kappa, ds, ops)
 
     def pose(self, s, ops=NUMPY):
         """(x, y, heading) at arc length s [m] (array or symbolic)."""
@@ -172,9 +178,7 @@ class TargetPath:
         if sweep < 0 and abs(kappa) * ell > math.pi:
             sweep += 2 * math.pi  # a long arc: prefer the forward reading
         u = min(max(sweep * abs(r), 0.0), ell)
-        th = th0 + kappa * u
-        qx = x0 + (math.sin(th) - math.sin(th0)) / kappa
-        qy = y0 - (math.cos(th) - math.cos(th0)) / kappa
+        qx, qy, _ = arc_pose(x0, y0, th0, kappa, u, MATH)
         return s0 + u, math.hypot(px - qx, py - qy)
 
 

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from drake_mon.path import MATH, arc_pose
+
 TWO_PI = 2.0 * math.pi
 
 
@@ -105,7 +107,7 @@ def _free_heading_words(start, start_heading, end, radius):
 
 class PieceChain:
     """A planar curve made of constant-curvature pieces [(curvature 1/m, length m)] from a
-    start pose; evaluated exactly at arc lengths."""
+    start pose; evaluated exactly at arc lengths (:func:`drake_mon.path.arc_pose`)."""
 
     def __init__(self, start, heading: float, pieces):
         self.start = np.asarray(start, float)
@@ -115,13 +117,7 @@ class PieceChain:
         x, y, th = float(self.start[0]), float(self.start[1]), self.heading
         pts, ths, breaks = [(x, y)], [th], [0.0]
         for kappa, ell in self.pieces:
-            if abs(kappa) < 1e-12:
-                x, y = x + ell * math.cos(th), y + ell * math.sin(th)
-            else:
-                th1 = th + kappa * ell
-                x += (math.sin(th1) - math.sin(th)) / kappa
-                y -= (math.cos(th1) - math.cos(th)) / kappa
-                th = th1
+            x, y, th = arc_pose(x, y, th, kappa, ell, MATH)
             pts.append((x, y))
             ths.append(th)
             breaks.append(breaks[-1] + ell)
@@ -135,13 +131,7 @@ class PieceChain:
 
     @staticmethod
     def _advance(p, th, kappa, ds):
-        ds = np.asarray(ds, float)
-        if abs(kappa) < 1e-12:
-            return (p[None, :] + ds[:, None] * np.array([math.cos(th), math.sin(th)])[None, :],
-                    th + 0.0 * ds)
-        th1 = th + kappa * ds
-        x = p[0] + (np.sin(th1) - math.sin(th)) / kappa
-        y = p[1] - (np.cos(th1) - math.cos(th)) / kappa
+        x, y, th1 = arc_pose(p[0], p[1], th, kappa, np.asarray(ds, float))
         return np.stack([x, y], axis=-1), th1
 
     def end_pose(self):
