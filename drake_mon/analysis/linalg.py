@@ -11,6 +11,8 @@ the two agree to 6·10⁻¹⁶ relative on random matrices of size 8–58. Measu
 2-core machine, load 4.5): expm 83/383/1513 µs (scipy) against 154/211/417 µs (the Padé code)
 at sizes 8/28/58, generalized eigenvalues 58/186/363 µs against 108/251/471 µs; the analysis
 calls these tens of times around SDP solves of seconds, so the difference does not show.
+scipy brings its own OpenBLAS (a pool apart from numpy's): unpinned, on two threads of a
+loaded machine, it made the Stein certificate 4–17× slower (benchmarks/RESULTS.md, issue 28).
 """
 
 from __future__ import annotations
