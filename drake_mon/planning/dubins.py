@@ -61,9 +61,10 @@ def _free_heading_words(start, start_heading, end, radius):
     """The chains of the free-final-heading problem's candidate words: CS (turn towards the
     end point, then straight; one per turn direction) and CC (a turn, then the opposite turn
     through the end point; up to two per first turn direction). Its shortest paths are of
-    these types (Bui, Souères, Boissonnat & Laumond 1994); CC is the short one when the end
-    point is within about two turning radii of the start, where CS turns nearly a full circle
-    or (end point inside the turning circle) does not exist.
+    these types (Bui, Boissonnat, Souères & Laumond 1994, "Shortest path synthesis for Dubins
+    non-holonomic robot"); CC is the short one when the end point is within about two turning
+    radii of the start, where CS turns nearly a full circle or (end point inside the turning
+    circle) does not exist.
 
     CC, for a first turn of direction s (+1 left, −1 right): the first circle's centre is
     c₁ = p₀ + s r n(h₀), n(h) = (−sin h, cos h). After turning t the heading is h₁ = h₀ + s t,
