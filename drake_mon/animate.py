@@ -47,7 +47,7 @@ import numpy as np
 
 from drake_mon import progress
 from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
-from drake_mon.files import atomic_path, publish
+from drake_mon.files import atomic_file
 from drake_mon.metrics import coordination_error
 from drake_mon.mission_log import MissionLog
 from drake_mon.replay import REPLAY_FPS, render_html
@@ -241,13 +241,9 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     anim = FuncAnimation(fig, update, frames=len(times), blit=False, repeat=False,
                          cache_frame_data=False)
     final = Path(path)
-    tmp = atomic_path(final)
-    try:
+    with atomic_file(final) as tmp:
         anim.save(str(tmp), writer=_canvas_pillow_writer(fps), dpi=dpi,
                   progress_callback=on_frame)
-        publish(tmp, final)
-    finally:
-        tmp.unlink(missing_ok=True)
     return final
 
 
