@@ -230,6 +230,25 @@ def test_the_pattern_matcher():
 
 # --- the pages and the API reference -------------------------------------------------------
 
+def test_every_command_line_option_is_in_docs_cli():
+    """docs/cli.md names every subcommand and every long option of each (a new option is a
+    few words in its row of the table)."""
+    import argparse
+
+    text = (DOCS / "cli.md").read_text()
+    sub = next(a for a in cli.build_parser()._actions
+               if isinstance(a, argparse._SubParsersAction))
+    missing = []
+    for name, parser in sub.choices.items():
+        if f"drake-mon {name}" not in text:
+            missing.append(name)
+        for action in parser._actions:
+            missing += [f"{name} {o}" for o in action.option_strings
+                        if o.startswith("--") and o != "--help" and o not in text]
+    assert not missing, f"docs/cli.md does not mention: {missing}"
+
+
+
 def test_readme_links_every_docs_page_and_each_links_back():
     readme = (ROOT / "README.md").read_text()
     pages = sorted(p.name for p in DOCS.glob("*.md"))
