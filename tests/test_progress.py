@@ -86,6 +86,17 @@ def test_a_run_is_quiet_in_a_pipe_unless_asked(plan_file, tmp_path):
             assert np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"), k
 
 
+def test_a_sweep_shows_runs_and_failures_on_a_terminal(plan_file, tmp_path):
+    (tmp_path / "c.yaml").write_text(
+        f"name: bar\nbase: {PAPER}\nplan: {plan_file}\nfixed: {{t_final: 8.0}}\n"
+        "parameters:\n  - field: network.dropout_probability\n    values: [0.0, 0.5]\n"
+        "runs: 1\nmaster_seed: 2\n")
+    status, shown = _run_on_a_terminal(["sweep", str(tmp_path / "c.yaml"), "-o",
+                                        str(tmp_path / "out"), "--workers", "0"])
+    assert status == 0, shown
+    assert "2/2" in shown and "failed=" in shown and "errors=0" in shown and "run/s" in shown
+
+
 def test_configure_follows_the_terminal():
     assert progress.configure(None, stream=io.StringIO()) is False
     master, slave = pty.openpty()
