@@ -128,7 +128,7 @@ def fig5_coordination(log, plan, scenario):
     err = metrics.coordination_error(log)
     c.plot(t, np.maximum(err, 1e-6), color=FLEET_COLOR,
            label=r"max$_{ij}|\gamma_i-\gamma_j|$ [s]")
-    c.plot(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color=FLEET_COLOR, alpha=0.4,
+    c.plot(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color=FLEET_COLOR, alpha=0.5, ls="--",
            label=r"$\|x_{TC}\|$ (35): s and s/s")
     log_axis(c)
     c.set_ylabel("coordination error [s]")

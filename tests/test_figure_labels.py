@@ -2,7 +2,7 @@
 and a y label with a unit in brackets (or shares the axis with one that has), and a legend
 (its own or the figure's) wherever it draws more than one series; the colours keep one
 meaning: a vehicle's colour is that vehicle's in every figure, and no pair, limit or replan
-line takes a vehicle's colour and style.
+line takes a vehicle's colour and style, and no two labelled lines of one axes look alike.
 
 Checked on matplotlib's objects, not on pixels: ``Figure.savefig`` (and the GIF writer's
 ``Animation.save``) are wrapped to hand each figure to :func:`problems` just before it is
@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.animation  # noqa: E402
+import matplotlib.colors  # noqa: E402
 import matplotlib.figure  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
@@ -69,6 +70,16 @@ def problems(fig) -> list[str]:
                 out.append(f"{name}: no {which} label")
             elif "[" not in label or "]" not in label:
                 out.append(f"{name}: {which} label {label!r} has no unit in brackets")
+        styles = {}
+        for ln in ax.lines:  # no two meanings in one look
+            if ln.get_label().startswith("_"):
+                continue
+            look = (matplotlib.colors.to_hex(ln.get_color()), ln.get_alpha(),
+                    str(ln.get_linestyle()),
+                    str(ln.get_marker()), str(getattr(ln, "get_gapcolor", lambda: None)()))
+            styles.setdefault(look, set()).add(ln.get_label())
+        out += [f"{name}: {sorted(labels)} drawn alike {look}"
+                for look, labels in styles.items() if len(labels) > 1]
         if len(_series(ax)) > 1:
             legends = [leg for leg in [ax.get_legend(), *fig.legends] if leg is not None]
             # A legend in another panel counts when it names every series labelled here
@@ -197,6 +208,9 @@ def test_the_checker_finds_what_is_missing():
     ax.set_ylabel("d [m]")
     ax.legend(["a", "b"])
     assert problems(fig) == []
+    ax.plot([0, 1], [0.5, 0.5], color=ax.lines[0].get_color(), label="c")
+    ax.lines[0].set_label("a")
+    assert any("drawn alike" in p for p in problems(fig))
 
 
 def test_colours_keep_one_meaning():
