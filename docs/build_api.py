@@ -18,7 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-ROLE = re.compile(r":(?:func|mod|class|meth|attr|data|obj|exc):`~?(?:[^`<]*?<([^>`]+)>|([^`]+))`")
+ROLE = re.compile(r":(?:func|mod|class|meth|attr|data|obj|exc):"
+                  r"`~?(?:[^`<]*?<([^>`]+)>|([^`]+))`")
 """A Sphinx cross-reference (``:func:`name```, ``:meth:`text <target>```): the docstrings
 use them, pdoc does not read them; each becomes a backticked name, which pdoc links."""
 

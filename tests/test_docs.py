@@ -148,7 +148,8 @@ def outputs(tmp_path_factory):
         "mission.json": [js(tmp / d / "mission.json") for d in ("paper", "watch")],
         "verify.json": [js(tmp / "verify" / "verify.json")],
         "gain_map.json": [js(tmp / "gain" / "gain_map.json")],
-        "runs/run_NNNNNN.json": [js(p) for p in sorted((tmp / "sweep" / "runs").glob("run_*.json"))],
+        "runs/run_NNNNNN.json": [js(p) for p in
+                                 sorted((tmp / "sweep" / "runs").glob("run_*.json"))],
         "summary.csv": [columns(tmp / "sweep" / "summary.csv")],
     }
 
