@@ -278,8 +278,10 @@ class PlannerConfig:
     v ∈ [v_min/(1−γ̇_max), v_max/(1+γ̇_max)], |ω| ≤ ω_max/(1+γ̇_max)."""
 
     solver: str = "sqp"
-    """"sqp" (default: exact-Hessian SQP on Drake's Clarabel), "ipopt" or "snopt" (Drake's
-    IpoptSolver and SnoptSolver, both quasi-Newton); see ``drake_mon.planning.planner``."""
+    """"sqp" (default: exact-Hessian SQP on Drake's Clarabel), "ipopt" (IPOPT with the exact
+    Hessian and MUMPS through cyipopt: the extra ``drake-mon[ipopt]``), "ipopt_drake" or
+    "snopt" (Drake's IpoptSolver and SnoptSolver, both quasi-Newton); see
+    ``drake_mon.planning.planner``."""
 
     max_iterations: int = 3000
     """Solver iteration limit."""
@@ -294,8 +296,8 @@ class PlannerConfig:
     stops the quasi-Newton solver sooner on a slightly costlier plan."""
 
     ipopt_memory: int = 20
-    """IPOPT's ``limited_memory_max_history``: quasi-Newton pairs kept (Drake gives IPOPT no
-    Hessian), ≥ 1."""
+    """IPOPT's ``limited_memory_max_history`` for ``solver: ipopt_drake``: quasi-Newton pairs
+    kept (Drake gives IPOPT no Hessian), ≥ 1."""
 
     dense_samples: int = 20000
     """Samples per vehicle of the after-solve check of every constraint, ≥ 10⁴."""
@@ -312,7 +314,7 @@ class PlannerConfig:
         f.number("intercept_aim", gt=0, le=1)
         f.number("intercept_weight", ge=0, le=1e9, unit="1/s³")
         f.number("separation_margin", ge=0, le=MAX_LENGTH, unit="m")
-        f.one_of("solver", ("sqp", "ipopt", "snopt"))
+        f.one_of("solver", ("sqp", "ipopt", "ipopt_drake", "snopt"))
         f.integer("max_iterations", ge=1, le=10 ** 6)
         f.number("tolerance", gt=0, le=1)
         f.number("optimality_tolerance", gt=0, le=1)

@@ -208,10 +208,12 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgra
                              lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
                              spread=np.full(len(sep), bound), scale=scale,
                              curvature=False))
+    A_eq, A_in = sp.block_diag(eq_blocks, format="csr"), sp.block_diag(in_blocks, format="csr")
+    A_eq.eliminate_zeros()  # block_diag of dense blocks stores their zeros
+    A_in.eliminate_zeros()
     return RowProgram(
         problem=problem, vehicles=vehicles, n_vars=nv * len(vehicles),
         cost_idx=np.array(cost_idx), cost_Q=np.array(cost_Q), cost_q=np.array(cost_q),
         cost_constant=const,
-        A_eq=sp.block_diag(eq_blocks, format="csr"), b_eq=np.concatenate(eq_rhs),
-        A_in=sp.block_diag(in_blocks, format="csr"), b_in=np.concatenate(in_rhs),
+        A_eq=A_eq, b_eq=np.concatenate(eq_rhs), A_in=A_in, b_in=np.concatenate(in_rhs),
         balls=balls, rows=rows)

@@ -13,7 +13,10 @@ returned point.
 Solvers (``planner.solver``):
 
 - ``sqp`` (default): exact-Hessian SQP on Drake's Clarabel (:mod:`~drake_mon.planning.sqp`);
-- ``ipopt``: Drake's ``IpoptSolver`` (limited-memory quasi-Newton: Drake passes no Hessian);
+- ``ipopt``: IPOPT with the exact Lagrangian Hessian and MUMPS, through ``cyipopt``
+  (:mod:`~drake_mon.planning.ipopt`; the extra ``drake-mon[ipopt]``);
+- ``ipopt_drake``: Drake's ``IpoptSolver`` (limited-memory quasi-Newton: Drake passes no
+  Hessian), on the ``MathematicalProgram`` of :mod:`~drake_mon.planning.transcription`;
 - ``snopt``: Drake's ``SnoptSolver`` (quasi-Newton SQP).
 """
 
@@ -25,10 +28,11 @@ import time
 import numpy as np
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
-from drake_mon.errors import PlanningError
+from drake_mon.errors import PlanningError, ScenarioError
 from drake_mon.planning.check import check_plan, describe_violations, start_join_error
 from drake_mon.planning.clusters import plan_by_clusters
 from drake_mon.planning.guess import initial_guess
+from drake_mon.planning import ipopt as exact_ipopt
 from drake_mon.planning.nlp import build_row_program
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import PlanningProblem, build_problem
@@ -49,7 +53,8 @@ gives IPOPT no Hessian: it runs its limited-memory quasi-Newton method."""
 
 SNOPT_OPTIONS = {}
 
-SOLVER_LABELS = {"sqp": "SQP", "ipopt": "IPOPT", "snopt": "SNOPT"}
+SOLVER_LABELS = {"sqp": "SQP", "ipopt": "IPOPT", "ipopt_drake": "IPOPT (Drake, L-BFGS)",
+                 "snopt": "SNOPT"}
 
 SQP_COST_TOLERANCE = 0.1
 """The SQP stops when its model predicts a decrease below this × ``planner.optimality_
@@ -65,8 +70,9 @@ PROGRESS_AFTER = 2.0
 
 
 def solver_options(scenario: Scenario, overrides=None) -> tuple:
-    """(solver, SolverOptions) of ``scenario.planner`` for IPOPT or SNOPT; ``overrides`` adds
-    or replaces options of the chosen solver (the benchmark uses it)."""
+    """(solver, SolverOptions) of ``scenario.planner`` for Drake's IPOPT (``ipopt_drake``) or
+    SNOPT; ``overrides`` adds or replaces options of the chosen solver (the benchmark uses
+    it)."""
     p = scenario.planner
     opts = SolverOptions()
     if p.solver == "snopt":
@@ -120,9 +126,14 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                     timings):
     """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`; adds the
     seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
-    ``timings["solver"]``."""
+    ``timings["solver"]`` (exact-Hessian IPOPT: the time in IPOPT itself, and its callbacks'
+    in ``timings["evaluations"]``)."""
     p = scenario.planner
     label = SOLVER_LABELS[p.solver]
+    if p.solver == "ipopt" and not exact_ipopt.available():
+        raise ScenarioError("planner.solver", "'ipopt' (IPOPT with the exact Hessian) needs "
+                            "cyipopt: pip install 'drake-mon[ipopt]' (or cyipopt-wheels); "
+                            "'ipopt_drake' runs Drake's IpoptSolver (L-BFGS) without it")
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
 
     def solve(vehicles, pairs, cps):
@@ -146,6 +157,16 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
+            return program.unpack(result.z, cps.copy()), result.iterations, result.status
+        if p.solver == "ipopt":
+            def on_iteration(it, cost, viol):
+                if progress is not None and progress.due():
+                    progress.report(what, it, cost, viol)
+            result = exact_ipopt.solve_ipopt(
+                program, z0, tolerance=p.tolerance, optimality_tolerance=p.optimality_tolerance,
+                max_iterations=p.max_iterations, options=options, callback=on_iteration)
+            timings["solver"] += result.ipopt_seconds
+            timings["evaluations"] = timings.get("evaluations", 0.0) + result.evaluation_seconds
             return program.unpack(result.z, cps.copy()), result.iterations, result.status
         prog, z = build_program(program)
         if progress is not None:
@@ -174,12 +195,13 @@ def _status(result, solver_name) -> str:
         d = result.get_solver_details()
     except Exception:  # noqa: BLE001 - details are informative only
         return str(result.get_solution_result())
-    if solver_name == "ipopt":
+    if solver_name == "ipopt_drake":
         return d.ConvertStatusToString()
     return f"info {d.info}"
 
 
-SUCCESS = {"sqp": ("converged",), "ipopt": ("Success", "Solved To Acceptable Level"),
+SUCCESS = {"sqp": ("converged",), "ipopt": exact_ipopt.SUCCESS,
+           "ipopt_drake": ("Success", "Solved To Acceptable Level"),
            "snopt": ("info 1",)}
 
 
