@@ -107,18 +107,21 @@ def test_report_is_feasible_and_complete(planned):
     assert p.solver == scenario.planner.solver and p.solve_seconds > 0
 
 
-def test_ipopt_plans_a_small_mission():
-    """IPOPT (the package default) on a 2-UAV, 50 s mission; the shipped scenarios use SNOPT."""
+@pytest.mark.parametrize("solver, status", [("ipopt", "Solve_Succeeded"),
+                                            ("ipopt_drake", "Success")])
+def test_ipopt_plans_a_small_mission(solver, status):
+    """IPOPT on a 2-UAV, 50 s mission: with the exact Hessian (cyipopt, ``ipopt``) and as
+    Drake's L-BFGS ``IpoptSolver`` (``ipopt_drake``)."""
     import yaml
     from drake_mon.scenario import parse_scenario
     d = yaml.safe_load(open("diagrams/paper_3uav.yaml"))
     d["t_f"], d["delta"] = 50.0, 25.0
     d["vehicles"] = [dict(d["vehicles"][0]), dict(d["vehicles"][2])]
     del d["vehicles"][0]["final_position"], d["vehicles"][0]["final_heading"]
-    d["planner"].update(solver="ipopt", segments=2, degree=6, elevation=2)
+    d["planner"].update(solver=solver, segments=2, degree=6, elevation=2)
     scenario = parse_scenario(yaml.safe_dump(d))
     p = plan(scenario)
-    assert p.solver == "ipopt" and p.solver_status == "Success"
+    assert p.solver == solver and p.solver_status == status
     assert p.report.feasible, p.report.margins
     assert p.report.min_separation >= scenario.d_safe
     miss = np.linalg.norm(

@@ -1,6 +1,6 @@
-"""The planner's solver paths: the exact-Hessian SQP (default), IPOPT and SNOPT agree, the
-cluster decomposition couples the pairs that need it, warm starts, the null-space basis, and
-the one-line errors of an infeasible instance."""
+"""The planner's solver paths: the exact-Hessian SQP (default), exact-Hessian IPOPT and SNOPT
+agree, the cluster decomposition couples the pairs that need it, warm starts, the null-space
+basis, and the one-line errors of an infeasible instance."""
 
 import io
 import re
@@ -40,13 +40,16 @@ def paper_plans():
 
 def test_paper_plans_agree_across_solvers(paper_plans):
     """The three paths reach the same local optimum: costs within 1 % of the best, every plan
-    checked by dense sampling, and the default (SQP) no costlier than the others."""
+    checked by dense sampling, the default (SQP) no costlier than quasi-Newton SNOPT and
+    within its stopping tolerance (10⁻⁴ of the cost) of exact-Hessian IPOPT, which stops
+    tighter (measured: 0.006 % below the SQP)."""
     costs = {s: acceleration_cost(*paper_plans[s]) for s in paper_plans}
     best = min(costs.values())
     for s, (_, p) in paper_plans.items():
         assert p.report.feasible, (s, p.report.margins)
         assert costs[s] <= 1.01 * best, costs
-    assert costs["sqp"] <= min(costs["ipopt"], costs["snopt"]) * (1 + 1e-6), costs
+    assert costs["sqp"] <= costs["snopt"] * (1 + 1e-6), costs
+    assert abs(costs["sqp"] - costs["ipopt"]) <= 1e-4 * costs["sqp"], costs
     sqp = paper_plans["sqp"][1]
     assert sqp.solver == "sqp" and sqp.solver_status == "converged"
 

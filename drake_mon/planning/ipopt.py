@@ -36,12 +36,19 @@ OPTIONS = {
     "print_level": 0,
     "sb": "yes",
     "linear_solver": "mumps",
-    # Measured on the paper and 5-UAV scenarios: from the planner's good starts the monotone
-    # barrier update from a small μ takes fewer iterations than "adaptive".
-    "mu_strategy": "monotone",
-    "mu_init": 1e-2,
+    # Measured on the paper, 5- and 10-UAV scenarios: fewer iterations than the monotone
+    # update from μ = 10⁻² (69 / 131 / 237 against 103 / 182 / 360 at the same tolerance),
+    # and on one ten_uav vehicle the monotone update ends in a local optimum 4× costlier.
+    "mu_strategy": "adaptive",
 }
 """IPOPT options beyond tolerance and iteration limit (which come from the scenario)."""
+
+TOLERANCE_FACTOR = 1e-2
+"""IPOPT's ``tol`` is this × ``planner.optimality_tolerance``. The costs are small numbers
+(10⁻²–1 m²/s³ per vehicle) and IPOPT's ``tol`` bounds the scaled dual infeasibility
+absolutely: at 10⁻³ (the quasi-Newton solvers' setting) IPOPT stopped ten_uav's single-vehicle
+solves 3–150 % above the SQP's costs, at 10⁻⁵ within 0.1 % for ~30 % more iterations
+(Newton converges fast near the optimum)."""
 
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -235,7 +242,7 @@ def solve_ipopt(program: RowProgram, z0: np.ndarray, tolerance: float = 1e-6,
     n = program.n_vars
     problem = cyipopt.Problem(n=n, m=nlp.m, problem_obj=nlp, lb=np.full(n, -INFINITY),
                               ub=np.full(n, INFINITY), cl=cl, cu=cu)
-    values = {"tol": optimality_tolerance, "constr_viol_tol": tolerance,
+    values = {"tol": TOLERANCE_FACTOR * optimality_tolerance, "constr_viol_tol": tolerance,
               "max_iter": max_iterations, **OPTIONS, **(options or {})}
     for k, v in values.items():
         problem.add_option(k, v)
