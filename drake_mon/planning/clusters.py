@@ -35,6 +35,15 @@ Measured on the ten-UAV benchmark: 1 m couples the whole fleet into one cluster 
 
 MAX_ROUNDS = 8
 
+MAX_COUPLED = 4
+"""Clusters of up to this many vehicles are solved as one program; larger ones by priority
+planning (:func:`_priority_sweep`), a few vehicles at a time against the others' plans. Measured
+on twenty_uav: one 18-vehicle program takes ~50 ms (unloaded) to 0.7 s (loaded) per SQP
+iteration; see benchmarks/RESULTS.md ("Issue 23")."""
+
+PRIORITY_WINDOW = 3
+"""Vehicles solved together in each step of a priority sweep (:func:`_priority_sweep`)."""
+
 
 @dataclasses.dataclass
 class ClusterSolve:
@@ -48,13 +57,22 @@ class ClusterSolve:
     seconds: float
     pairs: tuple = ()
     """The (i, j, segments) with separation rows in this solve."""
+    obstacles: tuple = ()
+    """The (i, j, segments) with separation rows of vehicle i from vehicle j's plan held
+    fixed (a priority sweep's solves)."""
+    discarded: bool = False
+    """A failed solve of a priority sweep: its point was not taken, the cluster was solved as
+    one program instead."""
 
 
-def pair_distances(problem: PlanningProblem, control_points: np.ndarray) -> np.ndarray:
+def pair_distances(problem: PlanningProblem, control_points: np.ndarray,
+                   samples: int | None = None) -> np.ndarray:
     """Smallest sampled distance (n, n, S) [m] of every pair on every segment (∞ on the
-    diagonal)."""
+    diagonal), at ``samples`` per vehicle (default :data:`SAMPLES_PER_SEGMENT` per segment;
+    the dense check's number gives the check's own samples)."""
     S = problem.segments
-    _, p, _, _ = sample_fleet(problem, control_points, SAMPLES_PER_SEGMENT * S)
+    samples = SAMPLES_PER_SEGMENT * S if samples is None else samples
+    _, p, _, _ = sample_fleet(problem, control_points, samples)
     p = p.reshape(problem.n, S, -1, 2)
     d = np.full((problem.n, problem.n, S), np.inf)
     for i in range(problem.n):
@@ -88,50 +106,116 @@ class _Failed(Exception):
 
 
 def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float,
-                     succeeded=lambda status: True, pairs=()):
+                     succeeded=lambda status: True, pairs=(), max_coupled=None, judge=None):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
-    ``solve(vehicles, pairs, control_points)`` solves Problem 1 for the cluster ``vehicles``
-    with separation rows on ``pairs`` [(i, j, segments)] from the current control points and
-    returns (control points of the whole fleet with the cluster's replaced, iterations,
-    status). The rounds stop at the first solve whose status ``succeeded`` rejects (the log's
-    last entry). ``pairs`` [(i, j, segments)] are coupled from the first solve on (a warm
-    start passes those of the plan it starts from). Returns (control points,
-    [ClusterSolve]).
+    ``solve(vehicles, pairs, control_points, obstacles=())`` solves Problem 1 for the cluster
+    ``vehicles`` with separation rows on ``pairs`` [(i, j, segments)] and, for ``obstacles``
+    [(i, j, segments)], separation rows of vehicle i from vehicle j's current plan held fixed,
+    from the current control points, and returns (control points of the whole fleet with the
+    cluster's replaced, iterations, status). The rounds stop at the first solve whose status
+    ``succeeded`` rejects (the log's last entry). ``pairs`` [(i, j, segments)] are coupled
+    from the first solve on (a warm start passes those of the plan it starts from).
+
+    A cluster of more than ``max_coupled`` vehicles (default :data:`MAX_COUPLED`; None or 0
+    means no limit) is solved by priority planning (:func:`_priority_sweep`) instead of as one
+    program. ``judge(control_points)``, when given, is the dense pair check: (n, n, S) smallest
+    distances [m] at the final check's sampling; once the rounds' coarse sampling finds no
+    pair too near, pair-segments the judge finds too near are coupled and the rounds go on.
+    Returns (control points, [ClusterSolve]).
     """
     cps = np.array(start, float)
     bound = problem.d_safe + problem.separation_margin
     log = []
+    limit = MAX_COUPLED if max_coupled is None else (max_coupled or problem.n)
 
-    def run(vehicles, pairs):
+    def run(vehicles, pairs, obstacles=(), strict=True):
         t0 = time.perf_counter()
         nonlocal cps
-        cps, iterations, status = solve(list(vehicles), pairs, cps)
+        out, iterations, status = (solve(list(vehicles), pairs, cps, obstacles) if obstacles
+                                   else solve(list(vehicles), pairs, cps))
+        ok = succeeded(status)
         log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
-                                status, time.perf_counter() - t0, tuple(pairs)))
-        if not succeeded(status):
+                                status, time.perf_counter() - t0, tuple(pairs),
+                                tuple(obstacles), discarded=not (ok or strict)))
+        if ok or strict:
+            cps = out
+        if strict and not ok:
             raise _Failed
+        return ok
 
     coupled = {(min(i, j), max(i, j)): set(segs) for i, j, segs in pairs}
     try:
-        _rounds(problem, run, lambda: cps, bound, tolerance, coupled)
+        _rounds(problem, run, lambda: cps, bound, tolerance, coupled, limit, judge)
     except _Failed:
         pass
     return cps, log
 
 
-def _rounds(problem, run, current, bound, tolerance, coupled):
+def priority(problem: PlanningProblem, vehicles) -> list:
+    """The vehicles in priority order: the earlier intercept first (it has less time to give
+    way), then the fleet's order."""
+    return sorted(vehicles, key=lambda i: (problem.tasks[i].intercept.time, i))
+
+
+def _pairs_within(coupled, members):
+    return [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
+            if i in members and j in members and segs]
+
+
+def _solve_cluster(problem, run, cluster, coupled, limit, changed):
+    """Re-solves ``cluster``: as one program up to ``limit`` vehicles, else by a priority sweep
+    (:func:`_priority_sweep`); a sweep whose solve fails falls back to the one program."""
+    members = set(cluster)
+    if len(cluster) <= limit or not _priority_sweep(problem, run, cluster, coupled, changed,
+                                                    PRIORITY_WINDOW):
+        run(cluster, _pairs_within(coupled, members))
+
+
+def _priority_sweep(problem, run, cluster, coupled, changed, window: int) -> bool:
+    """Priority planning of a cluster over a sliding window: in :func:`priority` order
+    v_0, v_1, …, the vehicles v_k … v_{k+W−1} (W = ``window``) are solved as one program with
+    their coupled pair-segments as separation rows, and with separation rows from the current
+    (final) plans of the vehicles before v_k that they share coupled pair-segments with
+    (moving obstacles); then v_k is final and the window moves on by one. So each vehicle is
+    final after a solve that saw the next W − 1 vehicles' needs (a vehicle planned only for
+    itself can park on a later vehicle's intercept), and every coupled pair-segment is held at
+    the last solve of the later vehicle of its pair, against the final plan of the earlier.
+    The sweep starts at the first window that holds a vehicle of ``changed`` (the windows
+    before it see the same problem as before). Returns False at the first failed solve."""
+    order = priority(problem, cluster)
+    first = min(order.index(v) for v in changed if v in order)
+    for k in range(max(0, first - window + 1), max(1, len(order) - window + 1)):
+        members = order[k:k + window]
+        inside = set(members)
+        pairs = _pairs_within(coupled, inside)
+        obstacles = [(u, w, tuple(sorted(coupled.get((min(u, w), max(u, w)), ()))))
+                     for u in members for w in order[:k]]
+        obstacles = [o for o in obstacles if o[2]]
+        if not pairs and not obstacles:
+            continue
+        if not run(members, pairs, obstacles, strict=False):
+            return False
+    return True
+
+
+def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=None):
     """The clusters of ``coupled`` (each vehicle alone when there are none), then the rounds
     of coupling (module docstring)."""
+    limit = limit or problem.n
     for cluster in _components(problem.n, coupled):
-        members = set(cluster)
-        run(cluster, [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
-                      if i in members and j in members])
+        _solve_cluster(problem, run, cluster, coupled, limit, set(cluster))
     for _ in range(MAX_ROUNDS):
         d = pair_distances(problem, current())
         closest = d.min(axis=2)
         if not (closest < bound - tolerance).any():
-            break
+            if judge is None:
+                break
+            # The coarse sampling sees no pair too near: the judge's dense sampling decides.
+            d = judge(current())
+            closest = d.min(axis=2)
+            if not (closest < bound - tolerance).any():
+                break
         changed = set()
         for i in range(problem.n):
             for j in range(i + 1, problem.n):
@@ -147,9 +231,6 @@ def _rounds(problem, run, current, bound, tolerance, coupled):
             if len(cluster) < 2 or not changed.intersection(cluster):
                 continue
             resolved += 1
-            members = set(cluster)
-            pairs = [(i, j, tuple(sorted(segs))) for (i, j), segs in sorted(coupled.items())
-                     if i in members and j in members]
-            run(cluster, pairs)
+            _solve_cluster(problem, run, cluster, coupled, limit, changed)
         if not resolved:  # nothing new to couple: the solver could not separate them
             break

@@ -86,9 +86,12 @@ class IpoptResult:
         return self.status in SUCCESS
 
 
-def _pattern(H: np.ndarray):
-    """(K, V) mask: the variables each form's gradient can depend on."""
-    return np.abs(H).sum(axis=2) > 0
+def _pattern(rb):
+    """(K, V) mask: the variables each row's gradient can depend on, in any block."""
+    mask = np.abs(rb.H).sum(axis=2) > 0
+    if rb.linear is not None:
+        mask |= np.abs(rb.linear).sum(axis=0) > 0
+    return mask
 
 
 class ExactHessianNLP:
@@ -117,7 +120,7 @@ class ExactHessianNLP:
             cols.append(ball.cols)
         self.jac_masks = []
         for rb, r0 in zip(p.rows, self.row_offsets):
-            mask = _pattern(rb.H)  # (K, V)
+            mask = _pattern(rb)  # (K, V)
             k, u = np.nonzero(mask)
             b = np.arange(rb.blocks)[:, None]
             rows.append((r0 + b * len(rb.H) + k[None, :]).reshape(-1))

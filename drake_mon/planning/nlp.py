@@ -36,11 +36,14 @@ order of the dynamics rows' (the solvers then need less of their own scaling).""
 
 @dataclasses.dataclass
 class RowBlock:
-    """Rows lo_k ≤ scale · z[idx_b]ᵀ H_k z[idx_b] ≤ hi_k, k < K, for every block b < B.
+    """Rows lo_k ≤ scale · (z_bᵀ H_k z_b + 2 l_bkᵀ z_b + c_bk) ≤ hi_k, z_b = z[idx_b], k < K,
+    for every block b < B.
 
     All blocks share the forms H (K, V, V) (one segment's dynamics, or one pair-segment's
     separation); ``idx`` (B, V) holds each block's variables and ``labels`` (B,) names it
-    ("dynamics[uav1, 3]", "separation[uav1-uav2, 0]")."""
+    ("dynamics[uav1, 3]", "separation[uav1-uav2, 0]"). The affine part l, c (``linear``,
+    ``constant``; none for pure forms) is that of a form whose other variables are fixed: the
+    separation from another vehicle's fixed plan (an obstacle, :func:`build_row_program`)."""
 
     group: str
     H: np.ndarray
@@ -57,6 +60,10 @@ class RowBlock:
     they bound ‖p_i − p_j‖² (pointwise convex) from below, so their term −y ∇²g of the
     Lagrangian is negative semidefinite for y ≥ 0 and its PSD projection is zero; leaving
     their pair-blocks out of the Hessian keeps the vehicles' blocks apart in the QP."""
+    linear: np.ndarray | None = None
+    """(B, K, V) l_bk, or None."""
+    constant: np.ndarray | None = None
+    """(B, K) c_bk, or None."""
 
     @property
     def blocks(self) -> int:
@@ -66,7 +73,11 @@ class RowBlock:
         """Row values (B, K) and Jacobians (B, K, V) with respect to each block's variables."""
         Zb = z[self.idx]
         HZ = np.einsum("kuv,bv->bku", self.H, Zb)
-        return self.scale * np.einsum("bku,bu->bk", HZ, Zb), 2.0 * self.scale * HZ
+        if self.linear is None:
+            return self.scale * np.einsum("bku,bu->bk", HZ, Zb), 2.0 * self.scale * HZ
+        G = HZ + self.linear
+        value = np.einsum("bku,bu->bk", HZ + 2.0 * self.linear, Zb) + self.constant
+        return self.scale * value, 2.0 * self.scale * G
 
     def violation(self, values: np.ndarray) -> np.ndarray:
         """The largest bound violation of each block (B,), ≥ 0."""
@@ -139,9 +150,14 @@ def segment_indices(problem: PlanningProblem, offset: int, k: int) -> np.ndarray
     return offset + k * V + np.arange(V)
 
 
-def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgram:
+def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=(),
+                      fixed=None) -> RowProgram:
     """Problem 1 for the vehicles ``vehicles`` (indices into ``problem.tasks``), with the
-    separation rows of ``pairs``: (i, j, segments) with i, j in ``vehicles``."""
+    separation rows of ``pairs``: (i, j, segments) with i, j in ``vehicles``; and of
+    ``obstacles``: (i, j, segments) with i in ``vehicles`` and j a vehicle outside them whose
+    plan is held fixed at ``fixed[j]`` (control points (S, N+1, 2)): a moving obstacle. Its
+    rows are the separation forms with j's variables fixed, ‖p_i − p_j‖² ≥ (d_safe + margin)²
+    as a quadratic of z_i with an affine part (:class:`RowBlock`)."""
     vehicles = list(vehicles)
     N, S = problem.degree, problem.segments
     nv = linear.n_vars(problem)
@@ -208,6 +224,9 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgra
                              lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
                              spread=np.full(len(sep), bound), scale=scale,
                              curvature=False))
+    obstacles = [(i, j, tuple(segs)) for i, j, segs in obstacles if segs]
+    if obstacles:
+        rows.append(_obstacle_rows(problem, offsets, obstacles, fixed))
     A_eq, A_in = sp.block_diag(eq_blocks, format="csr"), sp.block_diag(in_blocks, format="csr")
     A_eq.eliminate_zeros()  # block_diag of dense blocks stores their zeros
     A_in.eliminate_zeros()
@@ -217,3 +236,27 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=()) -> RowProgra
         cost_constant=const,
         A_eq=A_eq, b_eq=np.concatenate(eq_rhs), A_in=A_in, b_in=np.concatenate(in_rhs),
         balls=balls, rows=rows)
+
+
+def _obstacle_rows(problem: PlanningProblem, offsets: dict, obstacles, fixed) -> RowBlock:
+    """The separation rows of vehicle i from the fixed plan of vehicle j on the given
+    segments: with x = [z_i, c_j], xᵀHx = z_iᵀH_ii z_i + 2 (H_ij c_j)ᵀ z_i + c_jᵀH_jj c_j."""
+    sep = separation_forms(problem)
+    V = 2 * (problem.degree + 1)
+    H_ii, H_ij, H_jj = sep[:, :V, :V], sep[:, :V, V:], sep[:, V:, V:]
+    scale = 1.0 / SEPARATION_SCALE_LENGTH ** 2
+    idx, labels, lin, const = [], [], [], []
+    for i, j, segs in obstacles:
+        cj = np.asarray(fixed[j], float)
+        for k in segs:
+            c = cj[k].reshape(-1)
+            idx.append(segment_indices(problem, offsets[i], k))
+            lin.append(np.einsum("kuv,v->ku", H_ij, c))
+            const.append(np.einsum("u,kuv,v->k", c, H_jj, c))
+            labels.append(f"separation[{problem.names[i]}-{problem.names[j]} (fixed), {k}]")
+    bound = (problem.d_safe + problem.separation_margin) ** 2 * scale
+    K = len(sep)
+    return RowBlock(group="obstacle", H=np.ascontiguousarray(H_ii), idx=np.array(idx),
+                    labels=labels, lo=np.full(K, bound), hi=np.full(K, np.inf),
+                    spread=np.full(K, bound), scale=scale, curvature=False,
+                    linear=np.array(lin), constant=np.array(const))

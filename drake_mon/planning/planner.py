@@ -30,7 +30,7 @@ from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
 from drake_mon.errors import PlanningError, ScenarioError
 from drake_mon.planning.check import check_plan, describe_violations, start_join_error
-from drake_mon.planning.clusters import plan_by_clusters
+from drake_mon.planning.clusters import pair_distances, plan_by_clusters
 from drake_mon.planning.guess import initial_guess
 from drake_mon.planning import ipopt as exact_ipopt
 from drake_mon.planning.nlp import build_row_program
@@ -124,7 +124,8 @@ class Progress:
 
 def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress,
                     timings):
-    """``solve(vehicles, pairs, control_points)`` for :func:`plan_by_clusters`; adds the
+    """``solve(vehicles, pairs, control_points, obstacles=())`` for :func:`plan_by_clusters`;
+    adds the
     seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
     ``timings["solver"]`` (exact-Hessian IPOPT: the time in IPOPT itself, and its callbacks'
     in ``timings["evaluations"]``)."""
@@ -136,8 +137,8 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                             "'ipopt_drake' runs Drake's IpoptSolver (L-BFGS) without it")
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
 
-    def solve(vehicles, pairs, cps):
-        program = build_row_program(problem, vehicles, pairs)
+    def solve(vehicles, pairs, cps, obstacles=()):
+        program = build_row_program(problem, vehicles, pairs, obstacles, cps)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
         z0 = program.pack(cps)
         if p.solver == "sqp":
@@ -232,7 +233,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
-                                pairs=pairs)
+                                pairs=pairs,
+                                judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
     report = check_plan(problem, cps, p.dense_samples, tol)
     t3 = time.perf_counter()
@@ -245,8 +247,11 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                         "pairs": [[problem.names[i], problem.names[j], [int(k) for k in s]]
                                   for i, j, s in c.pairs],
                         "pair_segments": c.pair_segments, "iterations": c.iterations,
-                        "status": c.status, "seconds": c.seconds} for c in log]
-    failed = [c for c in log if c.status not in SUCCESS[p.solver]]
+                        "status": c.status, "seconds": c.seconds,
+                        "obstacles": [[problem.names[i], problem.names[j], [int(k) for k in s]]
+                                      for i, j, s in c.obstacles],
+                        "discarded": c.discarded} for c in log]
+    failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded]
     label = SOLVER_LABELS[p.solver]
     accepted = (accept_stalled and failed and report.feasible
                 and all(c.status in ACCEPTABLE_FAILURES for c in failed)

@@ -160,6 +160,7 @@ class _Subproblem:
         self.h = hessians
         self.T = T
         self.Tr = T.tocsr()
+        self.Tr.sum_duplicates()  # sorted, unique column indices per row (:meth:`_restrict`)
         prog = self.prog = MathematicalProgram()
         nw = T.shape[1]
         self.w = prog.NewContinuousVariables(nw, "w")
@@ -214,10 +215,18 @@ class _Subproblem:
             self.options.SetOption(self.solver.solver_id(), name, value)
 
     def _restrict(self, ix):
-        """(w-columns, dense rows of T) reached by the z-variables ``ix``."""
-        rows = self.Tr[ix]
-        supp = np.unique(rows.indices)
-        return supp, rows[:, supp].toarray()
+        """(w-columns, dense rows of T) reached by the z-variables ``ix``. Read from T's CSR
+        arrays directly: scipy's fancy row and column indexing cost ~1 ms a call, and a
+        20-vehicle program has thousands of blocks (measured: 16 of 84 s on twenty_uav)."""
+        Tr = self.Tr
+        ix = np.asarray(ix)
+        starts, counts = Tr.indptr[ix], Tr.indptr[ix + 1] - Tr.indptr[ix]
+        first = np.repeat(starts - np.concatenate([[0], np.cumsum(counts)[:-1]]), counts)
+        pos = first + np.arange(int(counts.sum()))
+        supp, col = np.unique(Tr.indices[pos], return_inverse=True)
+        M = np.zeros((len(ix), len(supp)))
+        M[np.repeat(np.arange(len(ix)), counts), col] = Tr.data[pos]
+        return supp, M
 
     def step(self, w: np.ndarray) -> np.ndarray:
         return self.T @ w

@@ -35,38 +35,44 @@ class QuadraticForms:
     J @ gradient) with J the exact Jacobian, computed with plain numpy.
     """
 
-    def __init__(self, H: np.ndarray, blocks: int, scale: float = 1.0):
+    def __init__(self, H: np.ndarray, blocks: int, scale: float = 1.0, linear=None,
+                 constant=None):
         self.H = np.ascontiguousarray(H * scale)
         self.blocks = blocks
         self.K, self.V, _ = H.shape
         self.rows = self.K * blocks
         self._diag = np.arange(blocks)
+        # The affine part s(2 l_bkᵀ z_b + c_bk) of a form with fixed variables (an obstacle).
+        self.L = (np.zeros((blocks, self.K, self.V)) if linear is None
+                  else scale * np.asarray(linear, float).reshape(blocks, self.K, self.V))
+        self.c = (np.zeros((blocks, self.K)) if constant is None
+                  else scale * np.asarray(constant, float).reshape(blocks, self.K))
 
     def _forms(self, z):
+        """Z (b, V), half the gradient (b, K, V): H_k z_b + l_bk, and the values (b, K)."""
         Z = np.asarray(z, float).reshape(self.blocks, self.V)
         HZ = np.einsum("kuv,bv->bku", self.H, Z)  # (b, K, V): H_k z_b
-        return Z, HZ
+        value = np.einsum("bku,bu->bk", HZ + 2.0 * self.L, Z) + self.c
+        return Z, HZ + self.L, value
 
     def values_and_jacobian(self, z):
         """Value (rows,) and the dense Jacobian (rows, blocks·V)."""
-        Z, HZ = self._forms(z)
+        _, G, value = self._forms(z)
         J = np.zeros((self.blocks, self.K, self.blocks, self.V))
-        J[self._diag, :, self._diag, :] = 2.0 * HZ
-        return np.einsum("bku,bu->bk", HZ, Z).reshape(-1), J.reshape(self.rows, -1)
+        J[self._diag, :, self._diag, :] = 2.0 * G
+        return value.reshape(-1), J.reshape(self.rows, -1)
 
     def __call__(self, z):
         if z.dtype == object:
             x = ExtractValue(z).reshape(-1)
             grad = ExtractGradient(z)
-            Z, HZ = self._forms(x)
-            value = np.einsum("bku,bu->bk", HZ, Z).reshape(-1)
-            # J @ grad with J block diagonal (blocks of 2 H z_b), block by block and without
-            # BLAS (whose threads only cost time at these sizes).
-            dvalue = np.einsum("bku,buc->bkc", 2.0 * HZ,
+            _, G, value = self._forms(x)
+            # J @ grad with J block diagonal (blocks of 2 (H z_b + l_b)), block by block and
+            # without BLAS (whose threads only cost time at these sizes).
+            dvalue = np.einsum("bku,buc->bkc", 2.0 * G,
                                grad.reshape(self.blocks, self.V, -1)).reshape(self.rows, -1)
-            return InitializeAutoDiff(value, dvalue).reshape(-1)
-        Z, HZ = self._forms(z)
-        return np.einsum("bku,bu->bk", HZ, Z).reshape(-1)
+            return InitializeAutoDiff(value.reshape(-1), dvalue).reshape(-1)
+        return self._forms(z)[2].reshape(-1)
 
 
 def build_program(program: RowProgram):
@@ -93,7 +99,9 @@ def build_program(program: RowProgram):
             z[ball.cols], QuadraticConstraint.HessianType.kPositiveSemidefinite)
     for rb in program.rows:
         forms = QuadraticForms(rb.H, 1, rb.scale)
-        for ix, label in zip(rb.idx, rb.labels):
+        for b, (ix, label) in enumerate(zip(rb.idx, rb.labels)):
+            if rb.linear is not None:  # an obstacle's rows: each block its own affine part
+                forms = QuadraticForms(rb.H, 1, rb.scale, rb.linear[b], rb.constant[b])
             binding = prog.AddConstraint(forms, rb.lo, rb.hi, z[ix])
             binding.evaluator().set_description(label)
     return prog, z
