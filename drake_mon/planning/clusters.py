@@ -44,6 +44,10 @@ iteration; see benchmarks/RESULTS.md ("Issue 23")."""
 PRIORITY_WINDOW = 3
 """Vehicles solved together in each step of a priority sweep (:func:`_priority_sweep`)."""
 
+OBSTACLE_WINDOW = 20.0
+"""A priority sweep's window gets separation rows from an earlier vehicle's plan on every
+segment where they come within the program's bound plus this [m]."""
+
 
 @dataclasses.dataclass
 class ClusterSolve:
@@ -163,32 +167,55 @@ def _pairs_within(coupled, members):
             if i in members and j in members and segs]
 
 
-def _solve_cluster(problem, run, cluster, coupled, limit, changed):
+def _solve_cluster(problem, run, cluster, coupled, limit, changed, current, bound):
     """Re-solves ``cluster``: as one program up to ``limit`` vehicles, else by a priority sweep
     (:func:`_priority_sweep`); a sweep whose solve fails falls back to the one program."""
     members = set(cluster)
     if len(cluster) <= limit or not _priority_sweep(problem, run, cluster, coupled, changed,
-                                                    PRIORITY_WINDOW):
+                                                    PRIORITY_WINDOW, current, bound):
         run(cluster, _pairs_within(coupled, members))
 
 
-def _priority_sweep(problem, run, cluster, coupled, changed, window: int) -> bool:
+def _near_segments(problem, control_points, members, others, bound) -> dict:
+    """{(i, j): segments} (i < j) where a vehicle of ``members`` and one of ``others`` come
+    within ``bound`` + :data:`OBSTACLE_WINDOW` at the rounds' coarse sampling."""
+    S = problem.segments
+    _, p, _, _ = sample_fleet(problem, control_points, SAMPLES_PER_SEGMENT * S)
+    p = p.reshape(problem.n, S, -1, 2)
+    out = {}
+    others = [w for w in others if w not in members]
+    if not others:
+        return out
+    for u in members:
+        d = np.linalg.norm(p[u][None] - p[others], axis=-1).min(axis=-1)  # (len(others), S)
+        for w, dw in zip(others, d):
+            near = np.flatnonzero(dw < bound + OBSTACLE_WINDOW)
+            if len(near):
+                out[(min(u, w), max(u, w))] = set(near.tolist())
+    return out
+
+
+def _priority_sweep(problem, run, cluster, coupled, changed, window: int, current,
+                    bound) -> bool:
     """Priority planning of a cluster over a sliding window: in :func:`priority` order
     v_0, v_1, …, the vehicles v_k … v_{k+W−1} (W = ``window``) are solved as one program with
     their coupled pair-segments as separation rows, and with separation rows from the current
-    (final) plans of the vehicles before v_k that they share coupled pair-segments with
-    (moving obstacles); then v_k is final and the window moves on by one. So each vehicle is
-    final after a solve that saw the next W − 1 vehicles' needs (a vehicle planned only for
-    itself can park on a later vehicle's intercept), and every coupled pair-segment is held at
-    the last solve of the later vehicle of its pair, against the final plan of the earlier.
-    The sweep starts at the first window that holds a vehicle of ``changed`` (the windows
-    before it see the same problem as before). Returns False at the first failed solve."""
+    (final) plans of the vehicles before v_k that come near them (moving obstacles: the
+    pair-segments within the coupling window at the current plans join ``coupled``); then v_k
+    is final and the window moves on by one. So each vehicle is final after a solve that saw
+    the next W − 1 vehicles' needs (a vehicle planned only for itself can park on a later
+    vehicle's intercept), and every coupled pair-segment is held at the last solve of the
+    later vehicle of its pair, against the final plan of the earlier. The sweep starts at the
+    first window that holds a vehicle of ``changed`` (the windows before it see the same
+    problem as before). Returns False at the first failed solve."""
     order = priority(problem, cluster)
     first = min(order.index(v) for v in changed if v in order)
     for k in range(max(0, first - window + 1), max(1, len(order) - window + 1)):
         members = order[k:k + window]
-        inside = set(members)
-        pairs = _pairs_within(coupled, inside)
+        for key, segs in _near_segments(problem, current(), members, order[:k],
+                                        bound).items():
+            coupled.setdefault(key, set()).update(segs)
+        pairs = _pairs_within(coupled, set(members))
         obstacles = [(u, w, tuple(sorted(coupled.get((min(u, w), max(u, w)), ()))))
                      for u in members for w in order[:k]]
         obstacles = [o for o in obstacles if o[2]]
@@ -204,7 +231,7 @@ def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=
     of coupling (module docstring)."""
     limit = limit or problem.n
     for cluster in _components(problem.n, coupled):
-        _solve_cluster(problem, run, cluster, coupled, limit, set(cluster))
+        _solve_cluster(problem, run, cluster, coupled, limit, set(cluster), current, bound)
     for _ in range(MAX_ROUNDS):
         d = pair_distances(problem, current())
         closest = d.min(axis=2)
@@ -231,6 +258,6 @@ def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=
             if len(cluster) < 2 or not changed.intersection(cluster):
                 continue
             resolved += 1
-            _solve_cluster(problem, run, cluster, coupled, limit, changed)
+            _solve_cluster(problem, run, cluster, coupled, limit, changed, current, bound)
         if not resolved:  # nothing new to couple: the solver could not separate them
             break

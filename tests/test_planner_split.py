@@ -1,0 +1,157 @@
+"""Clusters that stay small (planning/clusters.py): the obstacle rows of a fixed plan, the
+priority sweep of a large cluster, and the dense pair check as the judge of the rounds."""
+
+import numpy as np
+import pytest
+import yaml
+
+from drake_mon.errors import PlanningError
+from drake_mon.planning import clusters, planner
+from drake_mon.planning.check import check_plan
+from drake_mon.planning.clusters import pair_distances, plan_by_clusters, priority
+from drake_mon.planning.guess import initial_guess
+from drake_mon.planning.nlp import build_row_program
+from drake_mon.planning.problem import build_problem
+from drake_mon.scenario import load_scenario, parse_scenario
+
+PAPER = "diagrams/paper_3uav.yaml"
+
+
+def test_obstacle_rows_are_the_separation_rows_with_one_plan_fixed():
+    """Vehicle 0's rows against vehicle 1's fixed plan equal the coupled program's
+    separation rows of the pair at the same point, value and Jacobian (vehicle 0's part)."""
+    problem = build_problem(load_scenario(PAPER))
+    rng = np.random.default_rng(1)
+    cps = initial_guess(problem) + rng.normal(0.0, 0.3, (problem.n, problem.segments,
+                                                         problem.degree + 1, 2))
+    segs = (0, 2, 3)
+    coupled = build_row_program(problem, [0, 1], [(0, 1, segs)])
+    alone = build_row_program(problem, [0], obstacles=[(0, 1, segs)], fixed=cps)
+    sep, obs = coupled.rows[1], alone.rows[1]
+    assert obs.group == "obstacle" and obs.blocks == len(segs)
+    assert obs.labels[0] == "separation[uav1-uav2 (fixed), 0]"
+    v_c, J_c = sep.values(coupled.pack(cps))
+    v_o, J_o = obs.values(alone.pack(cps))
+    np.testing.assert_allclose(v_o, v_c, rtol=1e-12, atol=1e-12)
+    V = obs.idx.shape[1]
+    np.testing.assert_allclose(J_o, J_c[:, :, :V], rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(obs.lo, sep.lo)
+
+
+def test_priority_is_the_intercept_order():
+    problem = build_problem(load_scenario("benchmarks/scenarios/ten_uav.yaml"))
+    order = priority(problem, range(problem.n))
+    times = [problem.tasks[i].intercept.time for i in order]
+    assert times == sorted(times) and sorted(order) == list(range(problem.n))
+
+
+def _near_miss():
+    """Two vehicles flying head-on along parallel lines 1 m apart at 3 m/s, passing each
+    other in the middle of a 50 s segment, between two of the rounds' coarse samples (40 per
+    segment: 0.64 s, 3.8 m from the pass) and well inside d_safe = 1.5 m."""
+    d = yaml.safe_load(open(PAPER))
+    d["t_f"], d["delta"] = 100.0, 50.0
+    d["vehicles"] = [dict(d["vehicles"][0]), dict(d["vehicles"][2])]
+    for v in d["vehicles"]:
+        v.pop("final_position", None)
+        v.pop("final_heading", None)
+    d["planner"].update(segments=2, degree=6)
+    problem = build_problem(parse_scenario(yaml.safe_dump(d)))
+    N = problem.degree
+    s = np.linspace(0.0, 1.0, N + 1)[:, None]
+    a0 = np.array([-75.0, 0.0]) + s * [150.0, 0.0]
+    b0 = np.array([75.0, 1.0]) + s * [-150.0, 0.0]
+    cps = np.zeros((2, 2, N + 1, 2))
+    cps[0, 0], cps[1, 0] = a0, b0
+    cps[0, 1], cps[1, 1] = a0 + [150.0, 0.0], b0 - [150.0, 0.0]
+    return problem, cps
+
+
+def _stub(separate: bool, calls: list):
+    """A cluster solver that keeps every plan, except that a coupled solve (or one with
+    obstacles) moves the second vehicle 5 m aside when ``separate``."""
+    def solve(vehicles, pairs, cps, obstacles=()):
+        calls.append((tuple(vehicles), tuple(pairs), tuple(obstacles)))
+        out = cps.copy()
+        if separate and (pairs or obstacles):
+            out[1, :, :, 1] += 5.0
+        return out, 1, "converged"
+    return solve
+
+
+def test_the_judge_catches_a_near_miss_between_coarse_samples():
+    problem, cps = _near_miss()
+    bound = problem.d_safe + problem.separation_margin
+    dense = pair_distances(problem, cps, 20000)[0, 1].min()
+    assert pair_distances(problem, cps)[0, 1].min() > bound + 1.0  # the coarse rounds miss it
+    assert dense < problem.d_safe
+    # Without the judge the rounds see nothing to couple ...
+    calls = []
+    out, log = plan_by_clusters(problem, cps, _stub(True, calls), 1e-6)
+    assert all(len(c.vehicles) == 1 for c in log)
+    assert not check_plan(problem, out, 20000, 1e-6).feasible
+    # ... with it they couple the pair on the segment of the pass and separate it.
+    calls = []
+    out, log = plan_by_clusters(problem, cps, _stub(True, calls), 1e-6,
+                                judge=lambda c: pair_distances(problem, c, 20000))
+    coupled = [c for c in log if len(c.vehicles) == 2]
+    assert len(coupled) == 1 and 0 in coupled[0].pairs[0][2]
+    assert pair_distances(problem, out, 20000)[0, 1].min() >= bound
+
+
+def test_the_planner_never_accepts_a_plan_the_check_rejects(monkeypatch):
+    """A cluster solver that reports success but never separates the near-miss pair: the
+    rounds couple it (the judge), re-solve, find it still too near, and the planner raises,
+    naming the separation violated at the returned point."""
+    problem, cps = _near_miss()
+    calls = []
+    monkeypatch.setattr(planner, "_cluster_solver", lambda *a: _stub(False, calls))
+    scenario = load_scenario(PAPER)
+    with pytest.raises(PlanningError) as info:
+        planner.solve_problem(problem, scenario, start=cps)
+    assert "separation (uav1-uav3" in str(info.value)
+    assert any(len(v) == 2 for v, _, _ in calls)  # the judge coupled the pair
+
+
+def test_a_large_cluster_is_solved_by_the_priority_sweep():
+    """Forced split (clusters of more than 1 vehicle split, a window of 2) on the paper's
+    coupled pair uav1-uav2: the second in priority order is solved with the first's plan as
+    an obstacle or both in one window, never more than the window, and the plan passes the
+    dense check at a cost within 5 % of the coupled solve's."""
+    from drake_mon.planning import plan
+
+    scenario = load_scenario(PAPER)
+    coupled = plan(scenario, progress=False)
+    saved = clusters.MAX_COUPLED, clusters.PRIORITY_WINDOW
+    try:
+        clusters.MAX_COUPLED, clusters.PRIORITY_WINDOW = 1, 1
+        split = plan(scenario, progress=False)
+    finally:
+        clusters.MAX_COUPLED, clusters.PRIORITY_WINDOW = saved
+    assert split.report.feasible, split.report.margins
+    assert split.report.min_separation >= scenario.d_safe
+    sweep = [c for c in split.report.clusters if c["obstacles"]]
+    assert sweep and all(len(c["vehicles"]) == 1 for c in split.report.clusters)
+    assert sweep[0]["vehicles"] == ["uav2"] and sweep[0]["obstacles"][0][1] == "uav1"
+    from drake_mon.planning import linear
+    Q = linear.acceleration_cost(build_problem(scenario))
+    cost = [float(sum(c.reshape(-1) @ Q @ c.reshape(-1) for c in p.control_points))
+            for p in (coupled, split)]
+    assert cost[1] <= 1.05 * cost[0], cost
+
+
+@pytest.mark.slow
+def test_twenty_uav_with_split_clusters_passes_the_dense_pair_check():
+    """twenty_uav (one 18-vehicle cluster when coupled): the default splits it; the plan
+    passes the dense check of every group, no solved program has more than
+    MAX_COUPLED vehicles, and every pair keeps d_safe at 20000 samples."""
+    from drake_mon.planning import plan
+
+    scenario = load_scenario("benchmarks/scenarios/twenty_uav.yaml")
+    p = plan(scenario, progress=False)
+    assert p.report.feasible, p.report.margins
+    assert max(len(c["vehicles"]) for c in p.report.clusters) <= clusters.MAX_COUPLED
+    assert any(c["obstacles"] for c in p.report.clusters)
+    problem = build_problem(scenario)
+    d = pair_distances(problem, p.control_points, 20000)
+    assert d.min() >= scenario.d_safe
