@@ -1,5 +1,5 @@
-"""Planner benchmark (not part of the test suite): Problem 1 for the paper, the 5-, 10- and
-20-UAV scenarios with drake_mon's three solver paths and a CasADi + IPOPT exact-Hessian peer.
+"""Planner benchmark (not part of the test suite): Problem 1 for the paper, the 5-, 10-, 20- and
+50-UAV scenarios with drake_mon's solver paths and a CasADi + IPOPT exact-Hessian peer.
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_planner.py [--runs 3] [--scenarios ...]
 
@@ -7,9 +7,13 @@ Methods, each run in a fresh subprocess (a warm process: imports and one small p
 that the figure is ``plan()`` itself):
 
 - ``drake_sqp``: ``plan(scenario)``, the default path (exact-Hessian SQP on Clarabel, cluster
-  decomposition); ``drake_ipopt`` and ``drake_snopt``: the same with ``planner.solver`` set.
-  "total" is ``plan()`` end to end (guess, solves, dense check); "solver" the time inside the
-  QP solver (SQP) or the NLP solver calls.
+  decomposition, clusters of more than ``clusters.MAX_COUPLED`` vehicles split by the priority
+  sweep); ``drake_sqp_coupled``: the same with every cluster solved as one program (the
+  planner before issue 23); ``drake_ipopt`` (exact-Hessian IPOPT through cyipopt),
+  ``drake_ipopt_drake`` (Drake's L-BFGS IpoptSolver) and ``drake_snopt``: the default path
+  with ``planner.solver`` set. "total" is ``plan()`` end to end (guess, solves, dense check);
+  "solver" the time inside the QP solver (SQP), inside IPOPT itself apart from the callbacks
+  (exact IPOPT; "evaluations" is the callbacks' time), or the NLP solver calls (Drake's).
 - ``casadi_ipopt``: the same rows, bounds, cost and initial guess as one CasADi program for
   the whole fleet (separation rows on the pair-segments that come within 20 m in the guess,
   like the old planner), each row group one SX function mapped over its blocks in an MX
@@ -38,8 +42,10 @@ SCENARIOS = {
     "five_uav": ROOT / "diagrams/five_uav_two_leaders.yaml",
     "ten_uav": ROOT / "benchmarks/scenarios/ten_uav.yaml",
     "twenty_uav": ROOT / "benchmarks/scenarios/twenty_uav.yaml",
+    "fifty_uav": ROOT / "benchmarks/scenarios/fifty_uav.yaml",
 }
-METHODS = ("drake_sqp", "drake_ipopt", "drake_snopt", "casadi_ipopt")
+METHODS = ("drake_sqp", "drake_sqp_coupled", "drake_ipopt", "drake_ipopt_drake", "drake_snopt",
+           "casadi_ipopt")
 
 
 def acceleration_cost(problem, control_points) -> float:
@@ -129,9 +135,12 @@ def run_one(name: str, method: str) -> dict:
 
     scenario = load_scenario(SCENARIOS[name])
     if method.startswith("drake"):
-        from drake_mon.planning import plan
+        from drake_mon.planning import clusters, plan
         from drake_mon.planning.problem import build_problem
-        scenario.planner.solver = method.split("_")[1]
+        solver = method[len("drake_"):]
+        if solver == "sqp_coupled":
+            solver, clusters.MAX_COUPLED = "sqp", 0  # 0: no limit, every cluster coupled
+        scenario.planner.solver = solver
         warm = load_scenario(SCENARIOS["paper_3uav"])  # a warm process: imports, caches
         warm.planner.solver = scenario.planner.solver
         plan(warm, progress=False)
@@ -140,7 +149,7 @@ def run_one(name: str, method: str) -> dict:
         total, cpu = time.perf_counter() - t0, time.process_time() - c0
         r = result.report
         out = {"total": total, "cpu": cpu, "solver": r.timings["solver"],
-               "guess": r.timings["guess"],
+               "evaluations": r.timings.get("evaluations"), "guess": r.timings["guess"],
                "check": r.timings["check"], "clusters": len(r.clusters),
                "largest_cluster": int(r.timings["largest_cluster"]),
                "iterations": r.iterations, "status": result.solver_status,
@@ -149,6 +158,7 @@ def run_one(name: str, method: str) -> dict:
     else:
         out = casadi_plan(scenario)
     out["maxrss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    out["load"] = os.getloadavg()[0]
     return out
 
 
@@ -191,6 +201,8 @@ def main(argv=None):
                 return statistics.median(vals) if vals else None
             results[(name, method)] = {
                 "runs": len(ok), "total": med("total"), "cpu": med("cpu"), "solver": med("solver"),
+                "evaluations": med("evaluations"), "iterations": med("iterations"),
+                "load": med("load"),
                 "build": med("build"), "cost": ok[-1]["cost"] if ok else None,
                 "feasible": all(x["feasible"] for x in ok) if ok else None,
                 "maxrss_mb": max((x["maxrss_mb"] for x in ok), default=None),
@@ -205,9 +217,10 @@ def main(argv=None):
 def markdown(results, scenarios, methods) -> str:
     def f(x, fmt="{:.3f}"):
         return "—" if x is None else fmt.format(x)
-    lines = ["| scenario | method | runs | total [s] | CPU [s] | solver [s] | total / peer solver | "
-             "cost | vs best | clusters (largest) | peak RSS [MB] | status |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | method | runs | total [s] | CPU [s] | solver [s] | evaluations [s] | "
+             "iterations | total / peer solver | cost | vs best | clusters (largest) | "
+             "peak RSS [MB] | load | status |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in scenarios:
         peer = results.get((name, "casadi_ipopt"), {}).get("solver")
         costs = [results[(name, m)]["cost"] for m in methods
@@ -221,9 +234,10 @@ def markdown(results, scenarios, methods) -> str:
                   else f"{r['clusters']} ({r['largest_cluster']})")
             lines.append(
                 f"| {name} | {method} | {r['runs']} | {f(r['total'])} | {f(r['cpu'])} | "
-                f"{f(r['solver'])} | "
+                f"{f(r['solver'])} | {f(r.get('evaluations'))} | "
+                f"{f(r.get('iterations'), '{:.0f}')} | "
                 f"{f(ratio, '{:.2f}')}× | {f(r['cost'], '{:.4f}')} | {f(rel, '{:.4f}')} | {cl} | "
-                f"{f(r['maxrss_mb'], '{:.0f}')} | {r['status']} |")
+                f"{f(r['maxrss_mb'], '{:.0f}')} | {f(r.get('load'), '{:.1f}')} | {r['status']} |")
     return "\n".join(lines)
 
 

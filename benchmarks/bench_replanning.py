@@ -106,7 +106,7 @@ def _whole_plan_law(n, degree, R):
     return SymbolicBlock("w", law=switchable_reference_law("w", n, degree, regions=R))
 
 
-def bench_fleet(n: int) -> dict:
+def bench_fleet(n: int, solver=None) -> dict:
     from drake_mon import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
@@ -114,7 +114,10 @@ def bench_fleet(n: int) -> dict:
     from drake_mon.scenario import load_scenario
 
     scenario = load_scenario(SCENARIOS[n])
-    out = {"n": n, "scenario": SCENARIOS[n].name, "load_before": _load()}
+    if solver is not None:
+        scenario.planner.solver = solver
+    out = {"n": n, "scenario": SCENARIOS[n].name, "solver": scenario.planner.solver,
+           "load_before": _load()}
     first, w, c = _timed(lambda: plan(scenario, progress=False))
     out["first_plan"] = {"wall": w, "cpu": c}
     log, w, c = _timed(lambda: Mission(scenario, first).run())
@@ -158,6 +161,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[3, 5], choices=sorted(SCENARIOS))
     ap.add_argument("--json", help="also write the results here")
+    ap.add_argument("--solver", choices=("sqp", "ipopt", "ipopt_drake", "snopt"),
+                    help="planner.solver of the first plan and the replans (default: the "
+                         "scenario's)")
     args = ap.parse_args(argv)
     results = {"reference_law": {n: reference_costs(n) for n in args.sizes}, "fleets": []}
     for n, cost in results["reference_law"].items():
@@ -166,11 +172,12 @@ def main(argv=None):
               f"plan ({cost['whole_plan_inputs']} inputs) {cost['whole_plan_us']:.1f} µs "
               "per evaluation")
     for n in args.sizes:
-        r = bench_fleet(n)
+        r = bench_fleet(n, args.solver)
         results["fleets"].append(r)
         rp, wr, wo = r["replans"], r["with_replanning"], r["without_replanning"]
         sw, sc = rp["switched_wall"], rp["switched_cpu"]
-        print(f"\n{n} UAVs ({r['scenario']}), load {r['load_before']} → {r['load_after']}")
+        print(f"\n{n} UAVs ({r['scenario']}, solver {r['solver']}), load {r['load_before']} → "
+              f"{r['load_after']}")
         print(f"  first plan {r['first_plan']['wall']:.2f} s wall, "
               f"{r['first_plan']['cpu']:.2f} s CPU")
         print(f"  replans: {rp['count']} ({rp['switched']} switched, {rp['failed']} failed; "

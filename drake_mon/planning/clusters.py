@@ -44,9 +44,11 @@ iteration; see benchmarks/RESULTS.md ("Issue 23")."""
 PRIORITY_WINDOW = 3
 """Vehicles solved together in each step of a priority sweep (:func:`_priority_sweep`)."""
 
-OBSTACLE_WINDOW = 20.0
+OBSTACLE_WINDOW = 5.0
 """A priority sweep's window gets separation rows from an earlier vehicle's plan on every
-segment where they come within the program's bound plus this [m]."""
+segment where they come within the program's bound plus this [m]. Measured on twenty_uav
+(SQP): 5 m and 20 m give the same plan and time; IPOPT, which keeps every row in its KKT
+system, pays for each (20 m: 440 s, 1532 iterations, loaded)."""
 
 
 @dataclasses.dataclass
