@@ -197,7 +197,7 @@ def main(argv=None):
             ok = [x for x in runs if "error" not in x]
 
             def med(key):
-                vals = [x[key] for x in ok if key in x]
+                vals = [x[key] for x in ok if x.get(key) is not None]
                 return statistics.median(vals) if vals else None
             results[(name, method)] = {
                 "runs": len(ok), "total": med("total"), "cpu": med("cpu"), "solver": med("solver"),

@@ -35,11 +35,14 @@ Measured on the ten-UAV benchmark: 1 m couples the whole fleet into one cluster 
 
 MAX_ROUNDS = 8
 
-MAX_COUPLED = 4
+MAX_COUPLED = 8
 """Clusters of up to this many vehicles are solved as one program; larger ones by priority
-planning (:func:`_priority_sweep`), a few vehicles at a time against the others' plans. Measured
-on twenty_uav: one 18-vehicle program takes ~50 ms (unloaded) to 0.7 s (loaded) per SQP
-iteration; see benchmarks/RESULTS.md ("Issue 23")."""
+planning (:func:`_priority_sweep`), a few vehicles at a time against the others' plans.
+Measured (SQP, CPU seconds under load): twenty_uav's 18-vehicle program takes ~0.7 s per SQP
+iteration and the sweep halves the plan's time at 4.6 % more cost; but splitting ten_uav's
+8-vehicle cluster took 25 s instead of 2 s at 24 % more cost, and five_uav's 5-vehicle one
+0.6 s instead of 0.5 s: up to 8 vehicles the coupled program is both faster and cheaper (see
+benchmarks/RESULTS.md, "Issue 23")."""
 
 PRIORITY_WINDOW = 3
 """Vehicles solved together in each step of a priority sweep (:func:`_priority_sweep`)."""
