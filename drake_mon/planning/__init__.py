@@ -4,9 +4,10 @@ Modules: :mod:`.problem` (the numbers of Problem 1, limits with the pace margin,
 pre-check), :mod:`.dubins` and :mod:`.guess` (the initial guess), :mod:`.linear` (the linear
 constraints, the cost and the null-space basis as matrices), :mod:`.forms` (the nonlinear rows
 as quadratic forms), :mod:`.nlp` (a cluster's program as one row description),
-:mod:`.sqp` (the default solver: exact-Hessian SQP on Clarabel), :mod:`.transcription` (the
-same program as a MathematicalProgram for IPOPT and SNOPT), :mod:`.clusters` (solve what
-decouples apart), :mod:`.warm` (warm starts), :mod:`.check` (dense-sampling check,
+:mod:`.sqp` (the default solver: exact-Hessian SQP on Clarabel), :mod:`.ipopt` (IPOPT with
+the exact Hessian through cyipopt), :mod:`.transcription` (the same program as a
+MathematicalProgram for Drake's IPOPT and SNOPT), :mod:`.clusters` (solve what decouples
+apart; large clusters by priority planning), :mod:`.warm` (warm starts), :mod:`.check` (dense-sampling check,
 PlanReport), :mod:`.planner` (plan), :mod:`.io` (files), :mod:`.plan` (the Plan),
 :mod:`.reference` (an optimizer-free plan for tests and benchmarks).
 """
