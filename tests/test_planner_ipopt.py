@@ -124,3 +124,22 @@ def test_solver_ipopt_without_cyipopt_names_the_field(monkeypatch):
         plan(scenario, progress=False)
     assert str(info.value).startswith("planner.solver: 'ipopt'")
     assert "ipopt_drake" in str(info.value)
+
+
+def test_progress_lines_carry_ipopt_iterations():
+    """Progress on the stream from IPOPT's intermediate callback: its iteration, objective
+    and primal infeasibility, one line a second at most (here: after 0 s, the first)."""
+    import io
+    import re
+
+    from drake_mon.planning.planner import Progress
+
+    scenario = load_scenario(PAPER)
+    scenario.planner.solver = "ipopt"
+    stream = io.StringIO()
+    plan(scenario, progress=Progress(stream=stream, after=0.0))
+    lines = stream.getvalue().splitlines()
+    assert lines
+    assert all(re.match(r"drake-mon: planning uav\d(\+uav\d)*, IPOPT, iteration \d+: cost "
+                        r"[0-9.e+-]+ m²/s³, worst row violation [0-9.e+-]+$", s)
+               for s in lines), lines
