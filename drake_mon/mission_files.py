@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.files import read_json, write_json, write_npz
+from drake_mon.file_fields import JsonFields, sidecar
+from drake_mon.files import write_json, write_npz
 
 MISSION_NPZ = "mission.npz"
 MISSION_JSON = "mission.json"
@@ -89,7 +90,9 @@ def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
 
 
 def read_mission_record(directory) -> dict:
-    """The ``mission.json`` of DIR.
+    """The ``mission.json`` of DIR, checked: UTF-8 JSON, an object whose ``scenario`` (when
+    present) is an object, ``plan`` a string, ``seed`` a number, ``metrics`` an object and
+    ``replanning`` an object whose ``records`` is a list of objects.
 
     Args:
         directory: DIR.
@@ -98,6 +101,19 @@ def read_mission_record(directory) -> dict:
         dict: its record (see :func:`mission_record`).
 
     Raises:
-        FileFormatError: when it is missing or not JSON.
+        FileFormatError: naming ``DIR/mission.json`` and the key at fault.
     """
-    return read_json(Path(directory) / MISSION_JSON)
+    path = Path(directory) / MISSION_JSON
+    record = sidecar(path, "mission record")
+    j = JsonFields(record, path)
+    j.get("scenario", "object")
+    j.get("plan", "string")
+    j.get("seed", "number")
+    j.get("metrics", "object")
+    replanning = j.get("replanning", "object")
+    if replanning is not None:
+        r = j.at("replanning", replanning)
+        records = r.get("records", "list", [])
+        for k in range(len(records)):
+            r.at("records", records).get(k, "object")
+    return record

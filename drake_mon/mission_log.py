@@ -22,7 +22,7 @@ import json
 
 import numpy as np
 
-from drake_mon.errors import FileFormatError
+from drake_mon.file_fields import ArrayFields, json_kind, short
 from drake_mon.files import read_npz
 
 ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
@@ -105,22 +105,80 @@ class MissionLog:
             MissionLog: the log (``ending`` None, ``saturation`` None).
 
         Raises:
-            FileFormatError: for a file that is not a mission log.
+            FileFormatError: naming the file and the array at fault (:func:`check_log_arrays`).
         """
-        a = read_npz(path, required=ARRAYS)
-        try:
-            scenario = json.loads(str(a["scenario"]))
-            return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
-                              chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
-                              gamma_t=a["gamma_t"], uav_state=a["uav_state"],
-                              uav_command=a["uav_command"],
-                              target_position=a["target_position"],
-                              graph_times=a["graph_times"],
-                              graph_adjacency=a["graph_adjacency"],
-                              leaders=a["leaders"].astype(int), seed=int(a["seed"]),
-                              coordination=bool(np.any(a["graph_adjacency"])
-                                                or not np.allclose(a["gamma_dot_d"], 1.0)),
-                              scenario=scenario,
-                              **{k: a[k] for k in MONITORING_ARRAYS if k in a})
-        except (KeyError, ValueError, TypeError) as e:
-            raise FileFormatError(str(path), f"not a mission log ({e})") from None
+        a = read_npz(path)
+        scenario = check_log_arrays(a, path)
+        return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
+                          chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
+                          gamma_t=a["gamma_t"], uav_state=a["uav_state"],
+                          uav_command=a["uav_command"],
+                          target_position=a["target_position"],
+                          graph_times=a["graph_times"],
+                          graph_adjacency=a["graph_adjacency"],
+                          leaders=a["leaders"].astype(int), seed=int(a["seed"]),
+                          coordination=bool(np.any(a["graph_adjacency"])
+                                            or not np.allclose(a["gamma_dot_d"], 1.0)),
+                          scenario=scenario,
+                          **{k: a[k] for k in MONITORING_ARRAYS if k in a})
+
+
+def check_log_arrays(a: dict, source) -> dict:
+    """Checks the arrays of a ``mission.npz`` (the module's table: every array present with
+    its dtype and a shape consistent in K ≥ 2, n ≥ 2, n_l, M ≥ 1; t increasing and finite,
+    every signal finite except chi_I, gamma_t and the monitoring arrays (NaN allowed, never
+    ±inf); graph_times never decreasing from t[0] within the log; the adjacency 0/1 and
+    symmetric; leaders distinct indices in [0, n); seed in [0, 2⁶³ − 1]; scenario the JSON
+    text of an object, at most :data:`MAX_SCENARIO_TEXT` characters; K·n at most
+    ``MAX_LOG_VALUES``). Returns the scenario as plain data.
+
+    Raises:
+        FileFormatError: naming ``source: ARRAY``.
+    """
+    from drake_mon.scenario import MAX_LOG_VALUES, MAX_TIME
+
+    f = ArrayFields(a, source)
+    f.present(ARRAYS)
+    f.array("t", ("K",), minimum={"K": 2})
+    f.increasing("t")
+    f.within("t", ge=0, le=MAX_TIME)
+    f.array("gamma", ("K", "n"), minimum={"n": 2})
+    f.require(f.dims["K"] * f.dims["n"] <= MAX_LOG_VALUES, "gamma",
+              f"holds {f.dims['K']} samples × {f.dims['n']} vehicles (at most "
+              f"{MAX_LOG_VALUES:,}), got shape {a['gamma'].shape}")
+    for name, shape, nan_ok in (("gamma_dot", ("K", "n"), False), ("chi_I", ("K", "n"), True),
+                                ("gamma_dot_d", ("K",), False), ("gamma_t", ("K",), True),
+                                ("uav_state", ("K", "n", 3), False),
+                                ("uav_command", ("K", "n", 2), False),
+                                ("target_position", ("K", 2), False)):
+        f.array(name, shape, nan_ok=nan_ok)
+    f.array("graph_times", ("M",), minimum={"M": 1})
+    f.increasing("graph_times", strict=False)
+    f.within("graph_times", ge=float(a["t"][0]), le=float(a["t"][-1]))
+    adj = f.array("graph_adjacency", ("M", "n", "n"), kind="b")
+    asymmetric = np.flatnonzero((adj != np.swapaxes(adj, 1, 2)).any(axis=(1, 2)))
+    f.require(not asymmetric.size, "graph_adjacency", "must be symmetric (links work both "
+              f"ways), got an asymmetric matrix at index {asymmetric[:1].tolist()}")
+    leaders = f.array("leaders", ("n_l",), kind="i", minimum={"n_l": 0})
+    f.within("leaders", ge=0, lt=f.dims["n"])
+    f.require(len(set(leaders.tolist())) == leaders.size, "leaders",
+              f"must be distinct vehicle indices, got {short(leaders.tolist())}")
+    f.scalar("seed", ge=0, le=2 ** 63 - 1, kind="i")
+    f.array("target_time", ("K", "n"), optional=True, nan_ok=True)
+    f.array("reference", ("K", "6n"), optional=True, nan_ok=True)
+    f.array("warp", ("K", 3), optional=True, nan_ok=True)
+    text = f.array("scenario", (), kind="U").item()
+    f.require(len(text) <= MAX_SCENARIO_TEXT, "scenario", f"holds {len(text):,} characters "
+              f"(at most {MAX_SCENARIO_TEXT:,}), got more")
+    try:
+        scenario = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as e:
+        f.fail("scenario", f"must be the JSON text of the scenario flown, got {short(text)} "
+               f"({short(e, 60)})")
+    f.require(isinstance(scenario, dict), "scenario", "must be the JSON text of the scenario "
+              f"flown (an object), got {json_kind(scenario)}")
+    return scenario
+
+
+MAX_SCENARIO_TEXT = 10 ** 7
+"""Most characters of the scenario stored in a mission log."""

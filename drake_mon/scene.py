@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import DrakeMonError
+from drake_mon.errors import DrakeMonError, FileFormatError
 from drake_mon.mission_log import MissionLog
 
 FOOTPRINT_RADIUS = 3.0
@@ -105,17 +105,21 @@ def load_mission(log_path) -> MissionFiles:
     sidecar = path.parent / "mission.json"
     meta = {}
     if sidecar.is_file():
-        try:
-            from drake_mon.mission_files import read_mission_record
-            from drake_mon.scenario import scenario_from_dict
-            meta = read_mission_record(path.parent)
-            if "scenario" in meta:
+        from drake_mon.mission_files import read_mission_record
+        from drake_mon.scenario import scenario_from_dict
+        meta = read_mission_record(path.parent)  # a malformed record is an error
+        if "scenario" in meta:
+            try:  # a scenario of another version is a note: the log alone still animates
                 data.scenario = scenario_from_dict(meta["scenario"])
-                data.names = list(data.scenario.names)
-            if isinstance(meta.get("replanning"), dict):
-                data.replans = list(meta["replanning"].get("records", []))
-        except (DrakeMonError, KeyError, TypeError, ValueError) as e:
-            data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
+            except DrakeMonError as e:
+                data.notes.append(f"{sidecar}: scenario not read ({e}); no names or path")
+        if data.scenario is not None and data.scenario.n != log.n:
+            raise FileFormatError(f"{sidecar}: scenario", f"has {data.scenario.n} vehicles, "
+                                  f"the log {path.name} has {log.n}")
+        if data.scenario is not None:
+            data.names = list(data.scenario.names)
+        if isinstance(meta.get("replanning"), dict):
+            data.replans = list(meta["replanning"].get("records", []))
     else:
         data.notes.append(f"no {sidecar.name} beside the log: no vehicle names or path")
     plan_path = path.parent / "plan.npz"

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 
 from drake_mon import __version__
-from drake_mon.errors import FileFormatError
-from drake_mon.files import OutputDir, read_json, read_npz, write_json, write_npz
+from drake_mon.file_fields import sidecar as read_sidecar
+from drake_mon.files import OutputDir, read_npz, write_json, write_npz
 from drake_mon.planning.key import planning_key
 from drake_mon.planning.plan import Plan, PlanReport
+from drake_mon.planning.plan_file import check_plan_arrays, check_plan_fits, check_plan_sidecar
 from drake_mon.scenario import scenario_to_dict
 
 
@@ -65,36 +65,21 @@ def load_plan(path, scenario=None) -> Plan:
         Plan: the plan.
 
     Raises:
-        FileFormatError: for a file that is not a plan (or holds non-finite numbers) and,
-            with ``scenario``, for a plan of another fleet or mission duration.
+        FileFormatError: naming the file and the array (or the sidecar's key) at fault, for
+            a file that breaks a rule of :mod:`drake_mon.planning.plan_file` and, with
+            ``scenario``, for a plan that does not fit it (refused, never flown).
     """
     path = _npz_path(path)
-    arrays = read_npz(path, required=Plan.ARRAYS)
-    for name in Plan.ARRAYS:
-        a = arrays[name]
-        if a.dtype.kind not in "fiu":
-            raise FileFormatError(str(path), f"{name} must hold numbers, got {a.dtype}")
-        bad = a.size - np.count_nonzero(np.isfinite(a))
-        if bad:
-            raise FileFormatError(str(path), f"{name} must hold finite numbers, got {bad} "
-                                  "NaN or infinite")
+    arrays = read_npz(path)
+    check_plan_arrays(arrays, path)
     sidecar = path.with_suffix(".json")
-    meta = read_json(sidecar) if sidecar.is_file() else {}
-    cp = arrays["control_points"]
-    if cp.ndim != 4 or cp.shape[-1] != 2 or arrays["segment_breaks"].shape != (cp.shape[1] + 1,):
-        raise FileFormatError(str(path), f"control_points of shape {cp.shape} and "
-                              f"segment_breaks of shape {arrays['segment_breaks'].shape} "
-                              "do not describe a plan")
+    meta = check_plan_sidecar(read_sidecar(sidecar, "plan record"), sidecar) \
+        if sidecar.is_file() else {}
     plan = Plan.from_arrays(arrays, solver=meta.get("solver", ""),
                             solver_status=meta.get("solver_status", ""),
                             report=PlanReport.from_dict(meta.get("report", {})))
     if scenario is not None:
-        if plan.n != scenario.n:
-            raise FileFormatError(str(path), f"is a plan of {plan.n} vehicles, the scenario "
-                                  f"has {scenario.n}")
-        if not np.isclose(float(arrays["t_f"]), scenario.t_f):
-            raise FileFormatError(str(path), f"is a plan for t_f = {float(arrays['t_f']):g} "
-                                  f"s, the scenario has t_f = {scenario.t_f:g} s")
+        check_plan_fits(plan, scenario, path)
     return plan
 
 
@@ -102,7 +87,9 @@ def stored_planning_key(path):
     """The planning key recorded in DIR/plan.json beside DIR/plan.npz (``path``: either, or
     DIR); None when there is no plan.json or it records none (a plan written before keys)."""
     sidecar = _npz_path(path).with_suffix(".json")
-    return read_json(sidecar).get("planning_key") if sidecar.is_file() else None
+    if not sidecar.is_file():
+        return None
+    return check_plan_sidecar(read_sidecar(sidecar, "plan record"), sidecar)["planning_key"]
 
 
 def load_plan_for(path, scenario):
