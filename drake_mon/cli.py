@@ -17,6 +17,7 @@ Inputs and output paths are checked before anything is computed.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -24,6 +25,10 @@ from pathlib import Path
 
 from drake_mon import interrupts
 from drake_mon.errors import DrakeMonError, one_line, stage
+
+MAX_TIME = 1e6
+"""Largest time of an option [s] (drake_mon.scenario.MAX_TIME, not imported here: parsing
+stays free of Drake)."""
 
 PLANNING_SUSPECTS = ("planner.solver, planner.max_iterations, planner.tolerance, the vehicles' "
                      "positions and headings, limits")
@@ -50,14 +55,55 @@ def _seed(text: str) -> int:
     return value
 
 
-def _workers(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be ≥ 0, got {value}")
-    return value
+MAX_WORKERS = 1024
+"""Most local worker processes of ``sweep --workers``."""
+LMI_MAX_VEHICLES = 100
+"""Largest ``lmi32 --n`` (the SDP's matrices grow as n²; 100 vehicles take seconds)."""
+LMI_MIN_GAIN, LMI_MAX_GAIN = 1e-6, 1e4
+"""Range of ``lmi32 --a, --k, --b`` (the scenario's gains are at most 10⁴; below 10⁻⁶ the
+rate bound γ̄_λ underflows to nothing the solver can tell from 0)."""
+LMI_MAX_DELTA_FRACTION = 1e3
+"""Largest ``lmi32 --delta-fraction`` (a multiple of the paper's δ limit)."""
+MAX_VALUES_PER_OPTION = 100
+"""Most values of an option that takes several (``lmi32 --b``, ``--delta-fraction``)."""
+
+
+def bounded(kind=float, *, gt=None, ge=None, lt=None, le=None, unit: str = ""):
+    """An argparse ``type`` that reads a number like a scenario field: an integer (``kind``
+    int: no fraction, no exponent) or a finite float, within the bounds; the error names
+    the option (argparse prefixes it) and quotes the text in at most ~40 characters."""
+    from drake_mon.validation import interval
+
+    def parse(text: str):
+        shown = text if len(text) <= 40 else text[:39] + "…"
+        try:
+            value = int(text) if kind is int else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"must be {'an integer' if kind is int else 'a number'}, got {shown!r}") \
+                from None
+        if kind is float and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {shown}")
+        if not ((gt is None or value > gt) and (ge is None or value >= ge)
+                and (lt is None or value < lt) and (le is None or value <= le)):
+            raise argparse.ArgumentTypeError(f"{interval(gt, ge, lt, le, unit)}, got {shown}")
+        return value
+
+    parse.__name__ = "integer" if kind is int else "number"
+    return parse
+
+
+_workers = bounded(int, ge=0, le=MAX_WORKERS)
+
+
+class _AtMost(argparse.Action):
+    """Stores the values of an ``nargs`` option, at most :data:`MAX_VALUES_PER_OPTION`."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if len(values) > MAX_VALUES_PER_OPTION:
+            parser.error(f"argument {option_string}: at most {MAX_VALUES_PER_OPTION} values, "
+                         f"got {len(values)}")
+        setattr(namespace, self.dest, values)
 
 
 def check_output_dir(path, option: str = "-o") -> Path:
@@ -245,16 +291,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("lmi32", help="Appendix B's matrix inequality (32) as an SDP: is it "
                        "feasible, and with which λ_TC?")
-    p.add_argument("--n", type=int, required=True, help="number of vehicles")
-    p.add_argument("--leaders", type=int, required=True, help="number of leaders n_l")
-    p.add_argument("--mu", type=float, required=True, help="μ of condition (9)")
-    p.add_argument("--T", type=float, required=True, help="the window T of (9) [s]")
-    p.add_argument("--a", type=float, help="coupling gain a [1/s²]")
-    p.add_argument("--k", type=float, help="integral gain k [1/s²]")
-    p.add_argument("--b", type=float, nargs="+", required=True, help="damping gain(s) b [1/s]")
+    gain = bounded(ge=LMI_MIN_GAIN, le=LMI_MAX_GAIN)
+    p.add_argument("--n", type=bounded(int, ge=2, le=LMI_MAX_VEHICLES), required=True,
+                   help=f"number of vehicles (2 … {LMI_MAX_VEHICLES})")
+    p.add_argument("--leaders", type=bounded(int, ge=1, le=LMI_MAX_VEHICLES - 1),
+                   required=True, help="number of leaders n_l (1 ≤ n_l < n)")
+    p.add_argument("--mu", type=bounded(gt=0, le=1), required=True,
+                   help="μ of condition (9), in (0, 1]")
+    p.add_argument("--T", type=bounded(gt=0, le=MAX_TIME, unit="s"), required=True,
+                   help="the window T of (9) [s]")
+    p.add_argument("--a", type=gain, help="coupling gain a [1/s²] (10⁻⁶ … 10⁴)")
+    p.add_argument("--k", type=gain, help="integral gain k [1/s²] (10⁻⁶ … 10⁴)")
+    p.add_argument("--b", type=gain, nargs="+", action=_AtMost, required=True,
+                   help="damping gain(s) b [1/s] (10⁻⁶ … 10⁴)")
     p.add_argument("--proof-gains", action="store_true",
                    help="Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b")
-    p.add_argument("--delta-fraction", type=float, nargs="*",
+    p.add_argument("--delta-fraction", type=bounded(gt=0, le=LMI_MAX_DELTA_FRACTION),
+                   nargs="*", action=_AtMost,
                    help="also test these δ, as fractions of the paper's limit (n_l/n)/(4b)")
     p.set_defaults(func=_cmd_lmi32)
 
@@ -262,7 +315,8 @@ def build_parser() -> argparse.ArgumentParser:
                        "of each scenario's network")
     p.add_argument("scenarios", nargs="+", help="scenario YAML file(s)")
     p.add_argument("-o", "--output", required=True)
-    p.add_argument("--grid", type=int, default=41, help="grid points per axis (default 41)")
+    p.add_argument("--grid", type=bounded(int, ge=2, le=400), default=41,
+                   help="grid points per axis, 2 … 400 (default 41)")
     p.set_defaults(func=_cmd_gain_map)
 
     p = sub.add_parser("animate", help="mission.gif and mission.html from a mission log")
@@ -273,7 +327,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="a Monte-Carlo campaign")
     p.add_argument("campaign", help="campaign YAML file")
     p.add_argument("-o", "--output", required=True)
-    p.add_argument("--workers", type=_workers, default=None)
+    p.add_argument("--workers", type=_workers, default=None,
+                   help=f"local worker processes, 0 … {MAX_WORKERS} (0: in this process)")
     p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
     p.set_defaults(func=_cmd_sweep)
     return parser

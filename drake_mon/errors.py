@@ -12,10 +12,22 @@ class DrakeMonError(Exception):
 
     exit_status = 2
 
+    MAX_WHERE, MAX_MESSAGE = 160, 480
+    """Longest ``where`` and ``message`` [characters]: the rules quote a value in at most ~80
+    characters; this is the net under them (a 2 MiB field name or value from a file never
+    reaches the terminal whole), cut in the middle with "…"."""
+
     def __init__(self, where: str, message: str):
-        self.where = where
-        self.message = message
-        super().__init__(f"{where}: {message}")
+        self.where = _clip(str(where), self.MAX_WHERE)
+        self.message = _clip(str(message), self.MAX_MESSAGE)
+        super().__init__(f"{self.where}: {self.message}")
+
+
+def _clip(text: str, limit: int) -> str:
+    if len(text) <= limit:
+        return text
+    head = (limit - 1) * 2 // 3
+    return text[:head] + "…" + text[len(text) - (limit - 1 - head):]
 
 
 class ScenarioError(DrakeMonError):

@@ -73,6 +73,9 @@ MIN_ACCURACY = 1e-8
 smaller steps (measured on 20 s of the paper mission: radau3 2.6 s at 10⁻⁸, 258 s at 10⁻¹⁰)."""
 MAX_REALTIME_SECONDS = 3600.0
 """Longest wall time a positive ``simulator.target_realtime_rate`` may pace a run to [s]."""
+MAX_INTERCEPTS = 10 ** 4
+"""Most intercepts a monitoring section schedules (n × the intercepts of each vehicle up to
+``monitoring.until``): each one is a replan window of the planner (0.1–1 s each)."""
 
 
 @dataclasses.dataclass
@@ -612,6 +615,7 @@ class Scenario:
         self._validate_horizon(f)
         _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text())
         self._validate_sizes(f)
+        self._validate_monitoring_sizes(f)
 
     def _validate_monitoring(self, f: Fields) -> None:
         """The monitoring section against the rest of the scenario."""
@@ -636,6 +640,28 @@ class Scenario:
         if m.max_duration is not None:
             g.require(m.max_duration >= self.t_f, "max_duration", f"must be ≥ t_f = "
                       f"{fmt(self.t_f)} s, got {m.max_duration}")
+
+    def _validate_monitoring_sizes(self, f: Fields) -> None:
+        """The work a monitoring section asks for, counted from its fields before anything
+        is scheduled: intercepts (replan windows) and the replanner's checks."""
+        m = self.monitoring
+        if m is None:
+            return
+        g = f.at("monitoring")
+        period = self.monitoring_period()
+        count = sum((m.until - T) / period + 1 for T in self.intercept_times())
+        g.require(count <= MAX_INTERCEPTS, "period" if m.period is not None else "until",
+                  f"would schedule {count:.3g} intercepts ({self.n} vehicles every "
+                  f"{fmt(period)} s up to until = {fmt(m.until)} s; at most "
+                  f"{fmt(MAX_INTERCEPTS)}), got {m.period if m.period is not None else m.until}")
+        d = self.longest_duration()
+        checks = d / m.check_period
+        g.require(checks <= MAX_EVENTS, "check_period", f"would check {checks:.3g} times in "
+                  f"{d:.4g} s (at most {fmt(MAX_EVENTS)}), got {m.check_period}")
+        g.require(m.check_period <= m.lead, "check_period", f"must be ≤ monitoring.lead = "
+                  f"{fmt(m.lead)} s (the window trigger needs a check within its lead; a "
+                  f"longer period may never check before a window runs out), got "
+                  f"{m.check_period}")
 
     def monitoring_period(self) -> float:
         """The monitoring section's intercept period [s] (nΔ unless given)."""

@@ -18,7 +18,10 @@ ends with ``got VALUE``.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
+import typing
 
 from drake_mon.errors import ScenarioError
 from drake_mon.typed_yaml import join_path, optional_inner, schema_fields, show, visit_items
@@ -97,7 +100,8 @@ class Fields:
             return None
         ok = ((gt is None or x > gt) and (ge is None or x >= ge)
               and (lt is None or x < lt) and (le is None or x <= le))
-        self.require(ok, field, f"{interval(gt, ge, lt, le, unit)}, got {show(x)}", index)
+        if not ok:  # the message only when it is needed (a campaign checks 10⁵ settings)
+            self.fail(field, f"{interval(gt, ge, lt, le, unit)}, got {show(x)}", index)
         return x
 
     def integer(self, field: str, *, ge=None, le=None):
@@ -105,8 +109,9 @@ class Fields:
 
     def one_of(self, field: str, choices) -> None:
         x = self.value(field)
-        self.require(x in choices, field, "must be one of "
-                     f"{', '.join(repr(c) for c in choices)}, got {show(x)}")
+        if x not in choices:
+            self.fail(field, f"must be one of {', '.join(repr(c) for c in choices)}, got "
+                      f"{show(x)}")
 
     def vector(self, field: str, size: int, *, bound: float, unit: str = "",
                names: str = "") -> None:
@@ -114,8 +119,8 @@ class Fields:
         x = self.value(field)
         if x is None:
             return
-        self.require(len(x) == size, field, f"must be {names or f'{size} numbers'}, got "
-                     f"{show(x)}")
+        if len(x) != size:
+            self.fail(field, f"must be {names or f'{size} numbers'}, got {show(x)}")
         for i in range(size):
             self.number(field, ge=-bound, le=bound, unit=unit, index=i)
 
@@ -123,7 +128,8 @@ class Fields:
         """A string on one line of printable characters."""
         x = self.value(field)
         self.require(empty or bool(x), field, "must not be empty")
-        self.require(x.isprintable(), field, f"must be one line of printable text, got {show(x)}")
+        if not x.isprintable():
+            self.fail(field, f"must be one line of printable text, got {show(x)}")
 
 
 def _generic(value, schema, path: str) -> None:
@@ -168,3 +174,128 @@ def validate(obj, path: str = "") -> None:
     own = getattr(obj, "validate", None)
     if callable(own):
         own(Fields(obj, path))
+
+
+def _dataclass_types(obj, out=None) -> set:
+    """The dataclass types of the objects of a tree."""
+    out = set() if out is None else out
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        out.add(type(obj))
+        for f in dataclasses.fields(obj):
+            _dataclass_types(getattr(obj, f.name), out)
+    elif isinstance(obj, (list, tuple)):
+        for item in obj:
+            _dataclass_types(item, out)
+    elif isinstance(obj, dict):
+        for item in obj.values():
+            _dataclass_types(item, out)
+    return out
+
+
+@contextlib.contextmanager
+def _recording_reads(types, reads: set):
+    """Records (id(object), attribute) of every attribute read on instances of ``types``."""
+    saved = {t: t.__dict__.get("__getattribute__") for t in types}
+
+    def getattribute(self, name, _get=object.__getattribute__):
+        reads.add((id(self), name))
+        return _get(self, name)
+
+    for t in types:
+        t.__getattribute__ = getattribute
+    try:
+        yield
+    finally:
+        for t, old in saved.items():
+            if old is None:
+                del t.__getattribute__
+            else:
+                t.__getattribute__ = old
+
+
+class ChangeValidator:
+    """Checks a valid tree ``obj`` after some of its fields change, by the rules that can
+    see the change — the same verdict as :func:`validate` of the whole tree, at a fraction
+    of the cost (a campaign checks its 10⁵ grid settings this way).
+
+    :meth:`check` takes the changed fields (each a list of attribute names and list indices
+    from the top, e.g. ``["vehicles", 0, "initial_gamma"]``) and a function that sets them,
+    and runs (1) each field's annotation rules, then (2) the own ``validate`` of every object
+    on the way to a field, innermost first — an object's rules read only the fields below
+    it, so no other object's verdict can change — skipping an object whose rules did not
+    read any of the changed fields when they ran on the valid tree (its run would repeat
+    that run read for read, hence pass). The reads are recorded once per set of changed
+    fields, by attribute access on the tree's dataclasses; an object whose rules reach a
+    changed field through a non-dataclass (Drake's SimulatorConfig) is never skipped.
+    """
+
+    def __init__(self, obj):
+        self.obj = obj
+        self._readers = {}  # frozenset of changed keys -> [(path, object, needed)]
+
+    def _path_objects(self, tokens):
+        """(owners [(path, object)] on the way, the changed key (None through a
+        non-dataclass), and the leaf: its holder, token, schema and path)."""
+        node, schema, path = self.obj, type(self.obj), ""
+        owners = [(path, node)]
+        key = None
+        for depth, tok in enumerate(tokens):
+            holder = node
+            inner = optional_inner(schema)
+            schema = inner if inner is not None else schema
+            fields = schema_fields(schema)
+            if fields is not None:
+                key = (id(node), tok) if dataclasses.is_dataclass(node) else None
+                schema = fields[tok]
+                node = getattr(node, tok)
+            else:  # list[T] or dict[str, T]
+                schema = typing.get_args(schema)[-1]
+                node = node[tok]
+            path = join_path(path, tok)
+            if depth < len(tokens) - 1 and node is not None and \
+                    schema_fields(optional_inner(schema) or schema) is not None:
+                owners.append((path, node))
+        return owners, key, (holder, tok, schema, path)
+
+    def check(self, changes, apply) -> None:
+        """Sets the fields ``changes`` by calling ``apply()`` (the caller undoes it
+        afterwards) and checks the tree."""
+        signature = tuple(tuple(t) for t in changes)
+        known = self._readers.get(signature)
+        if known is None:  # recorded on the valid tree, before the change
+            plan, keys, leaves = [], [], []
+            for tokens in changes:
+                owners, key, leaf = self._path_objects(tokens)
+                plan.extend(owners)
+                keys.append(key)
+                leaves.append(leaf)
+            known = self._readers[signature] = (leaves, self._who_reads(plan, keys))
+        leaves, readers = known
+        apply()
+        for holder, tok, schema, path in leaves:
+            value = holder[tok] if isinstance(holder, (list, dict)) else getattr(holder, tok)
+            _generic(value, schema, path)
+        for path, owner in readers:
+            owner.validate(Fields(owner, path))
+
+    def _who_reads(self, plan, keys):
+        """The owners (innermost first, each once) whose rules read one of ``keys`` (or
+        must run regardless: a key None) as they run on the tree now."""
+        seen, order = set(), []
+        for path, owner in sorted(plan, key=lambda po: -len(po[0])):
+            if path not in seen and callable(getattr(owner, "validate", None)):
+                seen.add(path)
+                order.append((path, owner))
+        if None in keys:
+            return order
+        types = _dataclass_types(self.obj)
+        out = []
+        for path, owner in order:
+            reads = set()
+            with _recording_reads(types, reads):
+                owner.validate(Fields(owner, path))
+            if reads.intersection(keys):
+                out.append((path, owner))
+        return out
+
+

@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 
 from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.file_fields import short
 from drake_mon.scenario import load_scenario, scenario_to_dict
 
 
@@ -45,7 +46,7 @@ def _tokens(field: str, where: str):
     for part in field.split("."):
         m = _TOKEN.match(part)
         if not m:
-            raise ScenarioError(where, f"{field!r} is not a field path (e.g. coordination.a, "
+            raise ScenarioError(where, f"{short(field)!r} is not a field path (e.g. coordination.a, "
                                 "vehicles[*].initial_gamma)")
         out.append(m.group(1))
         out.extend(re.findall(r"\[([^\]]+)\]", m.group(2)))
@@ -73,8 +74,8 @@ def expand_field(data: dict, field: str, where: str) -> list:
         for path, (node,) in zip(paths, node_sets):
             if isinstance(node, dict):
                 if tok not in node:
-                    raise ScenarioError(where, f"the scenario has no field {field!r} "
-                                        f"({tok!r} unknown)")
+                    raise ScenarioError(where, f"the scenario has no field {short(field)!r} "
+                                        f"({short(tok)!r} unknown)")
                 new_paths.append(path + [tok])
                 new_nodes.append([node[tok]])
             elif isinstance(node, list):
@@ -86,20 +87,24 @@ def expand_field(data: dict, field: str, where: str) -> list:
                     idx = [k for k, item in enumerate(node)
                            if isinstance(item, dict) and item.get("name") == tok]
                     if not idx:
-                        raise ScenarioError(where, f"no item named {tok!r} in {field!r}")
+                        raise ScenarioError(where, f"no item named {short(tok)!r} in {short(field)!r}")
                 for k in idx:
                     if not -len(node) <= k < len(node):
-                        raise ScenarioError(where, f"index {k} out of range in {field!r} "
+                        raise ScenarioError(where, f"index {k} out of range in {short(field)!r} "
                                             f"({len(node)} items)")
                     k = k % len(node)
                     new_paths.append(path + [k])
                     new_nodes.append([node[k]])
+            elif node is None:
+                raise ScenarioError(where, f"the base scenario has no {path_name(path)} "
+                                    f"section (it is null), so {short(field)} cannot be set; "
+                                    f"add the section to the base or to fixed")
             else:
-                raise ScenarioError(where, f"{field!r}: {tok!r} is below a number")
+                raise ScenarioError(where, f"{short(field)}: {short(tok)} is below a number")
         paths, node_sets = new_paths, new_nodes
     for (node,) in node_sets:
         if isinstance(node, (dict, list, str)) or isinstance(node, bool):
-            raise ScenarioError(where, f"{field!r} is not a number field")
+            raise ScenarioError(where, f"{short(field)!r} is not a number field")
     return [path_name(p) for p in paths]
 
 
@@ -111,28 +116,53 @@ def path_name(path: list) -> str:
     return out
 
 
-def set_field(data, concrete: str, value, where: str | None = None) -> None:
+def field_tokens(concrete: str) -> list:
+    """'vehicles[0].initial_gamma' -> ['vehicles', 0, 'initial_gamma'] (a concrete path)."""
+    return [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
+
+
+def _walk(data, toks):
+    node = data
+    for tok in toks:
+        node = node[tok] if isinstance(node, (dict, list)) else getattr(node, tok)
+    return node
+
+
+def get_field(data, tokens: list):
+    """The value at ``tokens`` (:func:`field_tokens`) of plain data or a Scenario."""
+    return _walk(data, tokens)
+
+
+def short_setting(setting: dict, limit: int = 80) -> str:
+    """A grid setting {field: value} for a message, at most ``limit`` characters."""
+    text = "{" + ", ".join(f"{k}: {v:g}" if isinstance(v, float) else f"{k}: {v}"
+                           for k, v in setting.items()) + "}"
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
+def set_field(data, concrete, value, where: str | None = None, exact: bool = False) -> None:
     """Sets a concrete path in the scenario ``data``; an integer field takes an integral value
     only.
 
     Args:
         data: the scenario, plain data or a Scenario.
-        concrete: a path as returned by :func:`expand_field`.
+        concrete: a path as returned by :func:`expand_field` (or its :func:`field_tokens`).
         value: the number.
         where: the name of the field for errors (default ``concrete``).
+        exact: store ``value`` as it is (to undo a change).
     """
-    toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
-    node = data
-    for tok in toks[:-1]:
-        node = node[tok] if isinstance(node, (dict, list)) else getattr(node, tok)
+    toks = field_tokens(concrete) if isinstance(concrete, str) else concrete
+    node = _walk(data, toks[:-1])
     last = toks[-1]
     by_key = isinstance(node, (dict, list))
-    old = node[last] if by_key else getattr(node, last)
-    value = float(value)
-    if isinstance(old, int) and not isinstance(old, bool):
-        if not value.is_integer():
-            raise ScenarioError(where or concrete, f"is an integer field, got {value}")
-        value = int(value)
+    if not exact:
+        old = node[last] if by_key else getattr(node, last)
+        value = float(value)
+        if isinstance(old, int) and not isinstance(old, bool):
+            if not value.is_integer():
+                raise ScenarioError(where or path_name(toks), f"is an integer field, got "
+                                    f"{value}")
+            value = int(value)
     if by_key:
         node[last] = value
     else:

@@ -45,11 +45,12 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon import typed_yaml
-from drake_mon.campaign.fields import base_scenario_dict, expand_field, set_field
+from drake_mon.campaign.fields import (base_scenario_dict, expand_field, field_tokens, get_field,
+                                      set_field, short_setting)
 from drake_mon.campaign.runs import grid_parameters, grid_settings
 from drake_mon.errors import ScenarioError
 from drake_mon.scenario import MAX_SEED, MAX_TIME, scenario_from_dict
-from drake_mon.validation import Fields, fmt, validate
+from drake_mon.validation import Fields, fmt, ChangeValidator, validate
 
 Optional = typing.Optional
 
@@ -252,21 +253,30 @@ def validate_campaign(c: Campaign) -> None:
     for j, p in enumerate(c.parameters):
         expand_field(base, p.field, f"parameters[{j}].field")
     # Every grid setting must be a valid scenario (random draws are checked per run, and an
-    # invalid draw is that run's recorded error). Applied to the typed base and validated
-    # (≈ 0.5 ms a setting; a round trip through YAML would cost 30 times more).
+    # invalid draw is that run's recorded error). Each setting is applied in place to one
+    # typed copy of the base and checked by the rules that can see the fields it changes
+    # (ChangeValidator: the rules that read the changed fields, 10⁵ settings in seconds), then undone; the
+    # scenario of each run is built only when the run is.
     fields = [p.field for p in c.parameters]
-    concrete = {p.field: expand_field(base, p.field, p.field) for p in grid_parameters(c)}
+    concrete = {p.field: [field_tokens(path) for path in expand_field(base, p.field, p.field)]
+                for p in grid_parameters(c)}
+    scenario = copy.deepcopy(base_scenario)
+    checker = ChangeValidator(scenario)
     for setting in grid_settings(c):
-        scenario = copy.deepcopy(base_scenario)
-        try:
+        changed = [tokens for field in setting for tokens in concrete[field]]
+        old = [get_field(scenario, tokens) for tokens in changed]
+
+        def apply(setting=setting):
             for field, value in setting.items():
-                for path in concrete[field]:
-                    set_field(scenario, path, value)
-            validate(scenario)
+                for tokens in concrete[field]:
+                    set_field(scenario, tokens, value, where=field)
+        try:
+            checker.check(changed, apply)
         except ScenarioError as e:
             j = fields.index(next(iter(setting))) if len(setting) == 1 else None
             where = f"parameters[{j}]" if j is not None else "parameters"
-            raise ScenarioError(f"{where} (setting {setting})", f"{e.where}: {e.message}") \
-                from None
-
-
+            raise ScenarioError(f"{where} (setting {short_setting(setting)})",
+                                f"{e.where}: {e.message}") from None
+        finally:
+            for tokens, value in zip(changed, old):
+                set_field(scenario, tokens, value, exact=True)

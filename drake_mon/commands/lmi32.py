@@ -17,6 +17,15 @@ def _positive(name, value):
         raise DrakeMonError(f"--{name}", f"must be a positive number, got {value:g}")
 
 
+def _computed(name, value, what, gains) -> float:
+    """A derived number (γ̄_λ, k of --proof-gains, the δ limit) must be a positive finite
+    float: gains whose arithmetic overflows or underflows are refused naming ``name``."""
+    if not (math.isfinite(value) and value > 1e-300):
+        raise DrakeMonError(name, f"{what} = {value:g} is not a positive finite number "
+                            f"for {gains} (choose gains nearer 1)")
+    return value
+
+
 def lmi32_command(args):
     """The CLI: ``drake-mon lmi32 --n N --leaders NL --mu MU --T T (--a A --k K | --proof-gains)
     --b B [B …] [--delta-fraction F …]`` — one block of lines per b (see README)."""
@@ -46,8 +55,10 @@ def lmi32_command(args):
             a, k = args.a, args.k
             _positive("a", a)
             _positive("k", k)
-        g = gamma_bar_lambda(a, b, n, args.mu, args.T)
-        dmax = n_l / n / (4 * b)
+        gains = f"a = {a:g}, b = {b:g}, k = {k:g}, T = {args.T:g} s"
+        g = _computed("--b", gamma_bar_lambda(a, b, n, args.mu, args.T), "γ̄_λ", gains)
+        _computed("--b" if args.proof_gains else "--k", k, "k", gains)
+        dmax = _computed("--b", n_l / n / (4 * b), "the δ limit", gains)
         print(f"n = {n}, n_l = {n_l}, μ = {args.mu:g}, T = {args.T:g} s, a = {a:.4g}, "
               f"b = {b:.4g}, k = {k:.4g}: γ̄_λ = {g:.4g} 1/s, the paper's δ limit "
               f"(n_l/n)/(4b) = {dmax:.4g}")
