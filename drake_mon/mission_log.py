@@ -125,7 +125,7 @@ class MissionLog:
 
 def check_log_arrays(a: dict, source) -> dict:
     """Checks the arrays of a ``mission.npz`` (the module's table: every array present with
-    its dtype and a shape consistent in K ≥ 2, n ≥ 2, n_l, M ≥ 1; t increasing and finite,
+    its dtype and a shape consistent in K ≥ 2, n ≥ 2, 1 ≤ n_l < n, M ≥ 1; t increasing and finite,
     every signal finite except chi_I, gamma_t and the monitoring arrays (NaN allowed, never
     ±inf); graph_times never decreasing from t[0] within the log; the adjacency 0/1 and
     symmetric; leaders distinct indices in [0, n); seed in [0, 2⁶³ − 1]; scenario the JSON
@@ -159,7 +159,8 @@ def check_log_arrays(a: dict, source) -> dict:
     asymmetric = np.flatnonzero((adj != np.swapaxes(adj, 1, 2)).any(axis=(1, 2)))
     f.require(not asymmetric.size, "graph_adjacency", "must be symmetric (links work both "
               f"ways), got an asymmetric matrix at index {asymmetric[:1].tolist()}")
-    leaders = f.array("leaders", ("n_l",), kind="i", minimum={"n_l": 0})
+    leaders = f.array("leaders", ("n_l",), kind="i", minimum={"n_l": 1},
+                      maximum={"n_l": f.dims["n"] - 1})
     f.within("leaders", ge=0, lt=f.dims["n"])
     f.require(len(set(leaders.tolist())) == leaders.size, "leaders",
               f"must be distinct vehicle indices, got {short(leaders.tolist())}")

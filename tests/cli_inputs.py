@@ -95,3 +95,50 @@ def snapshot(d: Path) -> dict:
     """relative path -> SHA-256 of every file (None for a folder) under ``d``."""
     return {str(p.relative_to(d)): hashlib.sha256(p.read_bytes()).hexdigest() if p.is_file()
             else None for p in sorted(Path(d).rglob("*"))}
+
+
+_CACHE = {}
+
+
+def _cached(key, make):
+    if key not in _CACHE:
+        _CACHE[key] = make()
+    return {k: np.array(v, copy=True) for k, v in _CACHE[key].items()}
+
+
+def good_plan() -> dict:
+    """The arrays of a good plan.npz (the paper scenario's offset plan; a fresh copy)."""
+    return _cached("plan", offset_plan)
+
+
+def good_log() -> dict:
+    """The arrays of a good mission.npz: 3 s of the paper mission flown on the offset plan
+    (simulated once per process; a fresh copy)."""
+    def make():
+        from drake_mon.mission import simulate
+        from drake_mon.planning.reference import offset_path_plan
+        from drake_mon.scenario import load_scenario
+        scenario = load_scenario(PAPER)
+        scenario.t_final = 3.0
+        return simulate(scenario, offset_path_plan(scenario)).arrays()
+    return _cached("log", make)
+
+
+def changed(base, **changes):
+    """A function returning ``base()`` with each named array replaced: by ``value``, by
+    ``value(arrays)`` when callable, or removed when None (one field broken at a time)."""
+    def make():
+        arrays = base()
+        for name, value in changes.items():
+            if value is None:
+                arrays.pop(name)
+            else:
+                arrays[name] = np.asarray(value(arrays) if callable(value) else value)
+        return arrays
+    return make
+
+
+def every_log_array(arrays, f) -> dict:
+    """``arrays`` with ``f`` applied to every array of K samples (the first axis)."""
+    K = arrays["t"].shape[0]
+    return {k: (f(v) if v.ndim and v.shape[0] == K else v) for k, v in arrays.items()}

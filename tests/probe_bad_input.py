@@ -28,8 +28,9 @@ import numpy as np
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cli_inputs import (PAPER_TEXT, campaign as _campaign, field_name as _path_name,  # noqa: E402
-                        mutated, nan_plan, offset_plan, paper, snapshot, write_files)
+from cli_inputs import (PAPER_TEXT, campaign as _campaign, changed,  # noqa: E402
+                        field_name as _path_name, good_log, good_plan, mutated, nan_plan,
+                        offset_plan, paper, snapshot, write_files)
 
 TIMEOUT = 60.0
 
@@ -37,7 +38,7 @@ TIMEOUT = 60.0
 class Case:
     def __init__(self, name, family, argv, needle, files=None, exit_status=2,
                  interrupt_after=None, expect_output_absent=True, progress=False,
-                 no_runs=False):
+                 no_runs=False, in_process=False):
         self.name, self.family, self.argv, self.needle = name, family, argv, needle
         self.files = files or {}            # name -> bytes | str | dict (YAML) | callable(dir)
         self.exit_status = exit_status
@@ -45,6 +46,7 @@ class Case:
         self.expect_output_absent = expect_output_absent
         self.progress = progress  # a sweep's progress lines may come before the last line
         self.no_runs = no_runs  # a sweep that must not have recorded any run
+        self.in_process = in_process  # also run through cli.main by tests/test_bad_files.py
 
 
 def scenario_case(name, family, path, value, needle=None, command="plan", extra=()):
@@ -353,7 +355,349 @@ def cases() -> list:
     C.append(Case("Ctrl-C while verify runs", "interrupt",
                   ["verify", "s.yaml", "-o", "out"], "interrupted", {"s.yaml": paper()},
                   exit_status=130, interrupt_after=1.0))
+    return C + issue24_cases()
+
+
+# ----------------------------------------------------------------------------------------
+# Issue 24: plan files, mission logs, their sidecars, command-line numbers, work bounds,
+# message lengths. Each case ends before any heavy work; ``in_process`` marks the ones
+# tests/test_bad_files.py runs through cli.main in `make test`.
+# ----------------------------------------------------------------------------------------
+RUN_PLAN = ["run", "s.yaml", "-o", "out", "--no-figures", "--plan", "plan.npz"]
+WARM = ["plan", "s.yaml", "-o", "out", "--warm-start", "plan.npz"]
+BIG = "x" * (2 * 2 ** 20)
+"""A 2 MiB string: no message may echo it whole."""
+
+
+def _plan_case(name, family, changes, needle, argv=RUN_PLAN, scenario=None, extra=None):
+    files = {"s.yaml": scenario if scenario is not None else paper(),
+             "plan.npz": changed(good_plan, **changes)}
+    files.update(extra or {})
+    return Case(name, family, argv, needle, files, in_process=True)
+
+
+def _breaks(f):
+    return lambda a: f(a["segment_breaks"].copy())
+
+
+def _cp(f):
+    return lambda a: f(a["control_points"].copy())
+
+
+def _set(index, value):
+    def f(x):
+        x[index] = value
+        return x
+    return f
+
+
+def plan_file_cases() -> list:
+    C = []
+    for name in ("control_points", "segment_breaks", "t_f", "intercept_times",
+                 "intercept_headings", "target_at_intercepts", "v_min", "v_max", "omega_max",
+                 "d_safe", "epsilon", "solve_seconds"):
+        C.append(_plan_case(f"plan file without {name}", "plan file", {name: None}, name))
+    nan, inf = float("nan"), float("inf")
+    broken = [
+        ("control_points of text", {"control_points": lambda a: a["control_points"].astype(str)},
+         "control_points"),
+        ("control_points complex", {"control_points": lambda a: a["control_points"] + 0j},
+         "control_points"),
+        ("control_points 3-d", {"control_points": _cp(lambda x: x[0])}, "control_points"),
+        ("zero segments", {"control_points": _cp(lambda x: x[:, :0]),
+                           "segment_breaks": [0.0]}, "control_points"),
+        ("degree 1", {"control_points": _cp(lambda x: x[:, :, :2])}, "control_points"),
+        ("degree 25", {"control_points": _cp(lambda x: np.concatenate([x] * 4, axis=2)[:, :, :26])},
+         "control_points"),
+        ("last coordinate not 2", {"control_points": _cp(lambda x: np.concatenate([x, x[..., :1]], -1))},
+         "control_points"),
+        ("control point NaN", {"control_points": _cp(_set((1, 2, 3, 0), nan))}, "control_points"),
+        ("control point inf", {"control_points": _cp(_set((0, 0, 0, 1), inf))}, "control_points"),
+        ("control point 1e300", {"control_points": _cp(_set((2, 1, 1, 0), 1e300))},
+         "control_points"),
+        ("t_f of shape (2,)", {"t_f": [150.0, 150.0]}, "t_f"),
+        ("t_f NaN", {"t_f": nan}, "t_f"), ("t_f -1", {"t_f": -1.0}, "t_f"),
+        ("t_f 1e300", {"t_f": 1e300}, "t_f"), ("t_f text", {"t_f": "150"}, "t_f"),
+        ("decreasing breaks", {"segment_breaks": _breaks(lambda b: b[[0, 1, 2, 4, 3, 5, 6]]
+                                                          if b.size == 7 else b[::-1])},
+         "segment_breaks"),
+        ("breaks ending at 15 of 150", {"segment_breaks": _breaks(lambda b: b / 10)},
+         "segment_breaks"),
+        ("breaks from 1 s", {"segment_breaks": _breaks(lambda b: np.r_[1.0, b[1:]])},
+         "segment_breaks"),
+        ("zero-length segment", {"segment_breaks": _breaks(lambda b: np.r_[b[:3], b[2], b[4:]])},
+         "segment_breaks"),
+        ("one break too many", {"segment_breaks": _breaks(lambda b: np.r_[b, b[-1] + 1])},
+         "segment_breaks"),
+        ("breaks NaN", {"segment_breaks": _breaks(_set(2, nan))}, "segment_breaks"),
+        ("intercept_times of 2", {"intercept_times": lambda a: a["intercept_times"][:2]},
+         "intercept_times"),
+        ("intercept beyond t_f", {"intercept_times": lambda a: a["intercept_times"] * 10},
+         "intercept_times"),
+        ("intercept heading NaN", {"intercept_headings": lambda a: a["intercept_headings"] * nan},
+         "intercept_headings"),
+        ("intercept heading 100 rad", {"intercept_headings": lambda a: a["intercept_headings"] + 100},
+         "intercept_headings"),
+        ("target_at_intercepts (3, 3)", {"target_at_intercepts": np.zeros((3, 3))},
+         "target_at_intercepts"),
+        ("v_min > v_max", {"v_min": 5.0}, "v_max"), ("v_min 0", {"v_min": 0.0}, "v_min"),
+        ("v_max of shape (2,)", {"v_max": [3.0, 3.0]}, "v_max"),
+        ("epsilon -1", {"epsilon": -1.0}, "epsilon"), ("omega_max 0", {"omega_max": 0.0},
+                                                      "omega_max"),
+        ("d_safe -1", {"d_safe": -1.0}, "d_safe"),
+        ("solve_seconds NaN", {"solve_seconds": nan}, "solve_seconds"),
+    ]
+    for name, changes, needle in broken:
+        C.append(_plan_case(f"plan file {name}", "plan file", changes, needle))
+    for name, changes, needle in (broken[3], broken[4], broken[15], broken[26]):
+        C.append(_plan_case(f"warm start {name[0]}", "plan file", changes, needle, argv=WARM))
+    sidecars = [
+        ("a JSON list", b"[1, 2]\n", "plan.json"), ("not UTF-8", "{\"solver\": \"caf\xe9\"}".encode("latin-1"),
+                                                   "plan.json"),
+        ("not JSON", b"{solver: 1", "plan.json"), ("empty", b"", "plan.json"),
+        ("nested 10^5 deep", b"[" * 100000 + b"]" * 100000, "plan.json"),
+        ("solver a number", b'{"solver": 5}', "plan.json: solver"),
+        ("solver_status a list", b'{"solver_status": [1]}', "plan.json: solver_status"),
+        ("report a list", b'{"report": []}', "plan.json: report"),
+        ("report.margins a list", b'{"report": {"margins": [1]}}', "report.margins"),
+        ("a margin a string", b'{"report": {"margins": {"speed_min": "x"}}}',
+         "report.margins.speed_min"),
+        ("report.iterations a string", b'{"report": {"iterations": "many"}}',
+         "report.iterations"),
+        ("planning_key a number", b'{"planning_key": 7}', "plan.json: planning_key"),
+    ]
+    for name, data, needle in sidecars:
+        C.append(_plan_case(f"plan.json {name}", "plan sidecar", {}, needle,
+                            extra={"plan.json": data}))
+    C.append(_plan_case("warm start plan.json a list", "plan sidecar", {}, "plan.json",
+                        argv=WARM, extra={"plan.json": b"[]"}))
+    fits = [
+        ("t_f 200 s", mutated(["t_f"], 200.0), "t_f"),
+        ("limits.v_max 2.9", mutated(["limits", "v_max"], 2.9), "v_max"),
+        ("limits.v_min 0.9", mutated(["limits", "v_min"], 0.9), "v_min"),
+        ("limits.omega_max 0.5", mutated(["limits", "omega_max"], 0.5), "omega_max"),
+        ("d_safe 2", mutated(["d_safe"], 2.0), "d_safe"),
+        ("planner.epsilon 0.1", mutated(["planner", "epsilon"], 0.1), "epsilon"),
+    ]
+    for name, scenario, needle in fits:
+        C.append(_plan_case(f"plan for another scenario: {name}", "plan fit", {},
+                            f"plan.npz: {needle}", scenario=scenario))
+    C.append(_plan_case("plan far beyond v_max", "plan fit",
+                        {"control_points": _cp(lambda x: 5 * x)}, "plan.npz: control_points"))
+    C.append(_plan_case("plan of 4 vehicles", "plan fit",
+                        {k: (lambda a, k=k: np.concatenate([a[k], a[k][:1]]))
+                         for k in ("control_points", "intercept_times", "intercept_headings",
+                                   "target_at_intercepts")}, "plan.npz: control_points"))
     return C
+
+
+def _log_case(name, family, changes, needle, record=None):
+    files = {"mission.npz": changed(good_log, **changes)}
+    if record is not None:
+        files["mission.json"] = record
+    return Case(name, family, ["animate", "mission.npz", "-o", "out"], needle, files,
+                in_process=True)
+
+
+def mission_log_cases() -> list:
+    from cli_inputs import every_log_array
+    C = []
+    for name in ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
+                 "uav_command", "target_position", "graph_times", "graph_adjacency",
+                 "leaders", "seed", "scenario"):
+        C.append(_log_case(f"log without {name}", "mission log", {name: None}, name))
+    nan, inf = float("nan"), float("inf")
+
+    def whole(f):
+        def make():
+            return f(good_log())
+        return make
+
+    def with_all(f):
+        return whole(lambda a: every_log_array(a, f))
+
+    def a(name, f):
+        return {name: lambda arrays: f(arrays[name].copy())}
+
+    broken = [
+        ("uav_state (K, n, 2)", a("uav_state", lambda x: x[..., :2]), "uav_state"),
+        ("uav_command (K, n)", a("uav_command", lambda x: x[..., 0]), "uav_command"),
+        ("gamma of 4 vehicles", a("gamma", lambda x: np.c_[x, x[:, :1]]), "gamma"),
+        ("infinite last time", a("t", _set(-1, inf)), "t"),
+        ("t decreasing", a("t", lambda x: x[::-1]), "t"),
+        ("t repeated", a("t", _set(1, 0.0)), "t"), ("t text", a("t", lambda x: x.astype(str)), "t"),
+        ("t negative", a("t", lambda x: x - 5), "t"),
+        ("uav_state NaN", a("uav_state", _set((3, 1, 0), nan)), "uav_state"),
+        ("chi_I inf", a("chi_I", _set((2, 0), inf)), "chi_I"),
+        ("gamma_dot_d of (K, 2)", a("gamma_dot_d", lambda x: np.c_[x, x]), "gamma_dot_d"),
+        ("target_position (K, 3)", a("target_position", lambda x: np.c_[x, x[:, :1]]),
+         "target_position"),
+        ("leaders out of range", {"leaders": np.array([5])}, "leaders"),
+        ("leaders repeated", {"leaders": np.array([2, 2])}, "leaders"),
+        ("leaders float", {"leaders": np.array([2.0])}, "leaders"),
+        ("seed -1", {"seed": np.int64(-1)}, "seed"), ("seed of shape (2,)", {"seed": [1, 2]}, "seed"),
+        ("scenario not JSON", {"scenario": np.asarray("{nope")}, "scenario"),
+        ("scenario a JSON list", {"scenario": np.asarray("[1, 2]")}, "scenario"),
+        ("scenario a number", {"scenario": np.float64(3.0)}, "scenario"),
+        ("adjacency holds 2", a("graph_adjacency", lambda x: np.full_like(x, 2.0)),
+         "graph_adjacency"),
+        ("adjacency asymmetric", a("graph_adjacency", lambda x: np.triu(np.ones_like(x))),
+         "graph_adjacency"),
+        ("graph_times decreasing", {"graph_times": np.array([0.0, 2.0, 1.0]),
+                                    "graph_adjacency": lambda arr: np.repeat(
+                                        arr["graph_adjacency"][:1], 3, axis=0)}, "graph_times"),
+        ("graph_times beyond the log", {"graph_times": np.array([0.0, 99.0]),
+                                        "graph_adjacency": lambda arr: np.repeat(
+                                            arr["graph_adjacency"][:1], 2, axis=0)},
+         "graph_times"),
+        ("graph_times empty", {"graph_times": np.zeros(0),
+                               "graph_adjacency": lambda arr: arr["graph_adjacency"][:0]},
+         "graph_times"),
+        ("warp of (K, 2)", {"warp": lambda arr: np.zeros((arr["t"].size, 2))}, "warp"),
+        ("reference of (K, 5n)", {"reference": lambda arr: np.zeros((arr["t"].size, 15))},
+         "reference"),
+    ]
+    for name, changes, needle in broken:
+        C.append(_log_case(f"log {name}", "mission log", changes, needle))
+    for name, make, needle in (
+            ("zero-length log", with_all(lambda x: x[:0]), "t"),
+            ("one-sample log", with_all(lambda x: x[:1]), "t"),
+            ("all-NaN log", with_all(lambda x: x * nan if x.dtype.kind == "f" and x.ndim > 1
+                                     else x), "gamma"),
+    ):
+        C.append(Case(f"log {name}", "mission log", ["animate", "mission.npz", "-o", "out"],
+                      needle, {"mission.npz": make}, in_process=True))
+    records = [
+        ("a JSON list", b"[]", "mission.json"),
+        ("not UTF-8", '{"plan": "caf\xe9"}'.encode("latin-1"), "mission.json"),
+        ("not JSON", b"{", "mission.json"),
+        ("replanning.records a string", b'{"replanning": {"records": "none"}}',
+         "replanning.records"),
+        ("replanning a list", b'{"replanning": []}', "mission.json: replanning"),
+        ("a record a number", b'{"replanning": {"records": [1]}}', "replanning.records[0]"),
+        ("scenario a list", b'{"scenario": []}', "mission.json: scenario"),
+        ("plan a number", b'{"plan": 3}', "mission.json: plan"),
+    ]
+    for name, data, needle in records:
+        C.append(_log_case(f"mission.json {name}", "mission sidecar", {}, needle, record=data))
+    two = paper()
+    two["vehicles"] = two["vehicles"][1:]
+    import json as _json
+    C.append(_log_case("mission.json of another fleet", "mission sidecar", {},
+                       "mission.json: scenario",
+                       record=_json.dumps({"scenario": _resolved(two)}).encode()))
+    return C
+
+
+def _resolved(data):
+    """Plain scenario data as the program writes it (every field, defaults filled in)."""
+    from drake_mon.scenario import parse_scenario, scenario_to_dict
+    return scenario_to_dict(parse_scenario(yaml.safe_dump(data)))
+
+
+LMI = ["lmi32", "--n", "3", "--leaders", "1", "--mu", "1", "--T", "1"]
+
+
+def _lmi(argv_tail, needle, base=None):
+    return Case(f"lmi32 {' '.join(argv_tail)}"[:80], "lmi32", (base or LMI) + argv_tail,
+                needle, in_process=True)
+
+
+def option_cases() -> list:
+    C = []
+    ak = ["--a", "1", "--k", "1"]
+    lmi_base = ["lmi32", "--leaders", "1", "--mu", "1", "--T", "1", "--b", "1"] + ak
+    for n in ("1e400", str(10 ** 30), "1", "abc", "3.5", "-2"):
+        C.append(_lmi(["--n", n], "--n", base=lmi_base))
+    C += [
+        _lmi(["--b", "1"] + ak + ["--leaders", "0"], "--leaders"),
+        _lmi(["--b", "1", "--a", "1", "--k", "1"], "--leaders",
+             base=["lmi32", "--n", "3", "--leaders", "3", "--mu", "1", "--T", "1"]),
+        _lmi(["--b", "1"] + ak, "--mu", base=["lmi32", "--n", "3", "--leaders", "1", "--mu",
+                                              "0", "--T", "1"]),
+        _lmi(["--b", "1"] + ak, "--mu", base=["lmi32", "--n", "3", "--leaders", "1", "--mu",
+                                              "1.5", "--T", "1"]),
+        _lmi(["--b", "1"] + ak, "--mu", base=["lmi32", "--n", "3", "--leaders", "1", "--mu",
+                                              "nan", "--T", "1"]),
+        _lmi(["--b", "1"] + ak, "--T", base=["lmi32", "--n", "3", "--leaders", "1", "--mu",
+                                             "1", "--T", "inf"]),
+        _lmi(["--b", "1"] + ak, "--T", base=["lmi32", "--n", "3", "--leaders", "1", "--mu",
+                                             "1", "--T", "-1"]),
+        _lmi(["--b", "1", "--a", "1e300", "--k", "1e-300"], "--a"),
+        _lmi(["--b", "1", "--a", "1", "--k", "1e-300"], "--k"),
+        _lmi(["--b", "1e-320"] + ak, "--b"), _lmi(["--b", "nan"] + ak, "--b"),
+        _lmi(["--b", "1", "1e400"] + ak, "--b"),
+        _lmi(["--b", "1"] + ak + ["--delta-fraction", "inf"], "--delta-fraction"),
+        _lmi(["--b", "1"] + ak + ["--delta-fraction", "0"], "--delta-fraction"),
+        _lmi(["--b", "1"] + ak + ["--delta-fraction", "-1"], "--delta-fraction"),
+        _lmi(["--b"] + ["1"] * 101 + ak, "--b"),
+        _lmi(["--b", "1", "--proof-gains", "--a", "1"], "--a/--k"),
+        _lmi(["--b", "1"], "--a/--k"),
+        _lmi(["--b", "1e-6", "--proof-gains"], "--b",
+             base=["lmi32", "--n", "100", "--leaders", "1", "--mu", "1e-300", "--T", "1e6"]),
+    ]
+    for grid in ("1", str(10 ** 6), "1e3"):
+        C.append(Case(f"gain-map --grid {grid}", "gain-map",
+                      ["gain-map", "s.yaml", "-o", "out", "--grid", grid], "--grid",
+                      {"s.yaml": paper()}, in_process=True))
+    for workers in (str(10 ** 6), "1.5", "inf"):
+        C.append(Case(f"sweep --workers {workers}", "range",
+                      ["sweep", "c.yaml", "-o", "out", "--workers", workers], "--workers",
+                      {"s.yaml": paper(), "c.yaml": _campaign()}, in_process=True))
+    return C
+
+
+def _monitoring(**fields):
+    d = paper()
+    d["monitoring"] = {"until": 1000.0, **fields}
+    return d
+
+
+def size_cases() -> list:
+    C = []
+    same = _monitoring(period=1e-6)
+    for v in same["vehicles"]:
+        v["intercept_time"] = 100.0
+    C.append(scenario_case("monitoring.period 1e-6 (3·10⁹ intercepts)", "size", None, same,
+                           needle="monitoring.period"))
+    C.append(scenario_case("run monitoring.period 1e-6", "size", None, same,
+                           needle="monitoring.period", command="run", extra=["--no-figures"]))
+    C.append(scenario_case("monitoring.check_period beyond lead", "size", None,
+                           _monitoring(check_period=30.0), needle="monitoring.check_period"))
+    C.append(scenario_case("monitoring.check_period longer than the mission", "size", None,
+                           _monitoring(check_period=5000.0), needle="monitoring.check_period"))
+    C.append(scenario_case("monitoring.check_period 1e-3 for 1100 s", "size", None,
+                           _monitoring(check_period=1e-3), needle="monitoring.check_period"))
+    for c in C:
+        c.in_process = True
+    lin = lambda field, spec: _campaign(parameters=[dict(field=field, **spec)])  # noqa: E731
+    C += [
+        sweep_case("campaign monitoring.* on a base without monitoring", "campaign",
+                   lin("monitoring.until", {"values": [700.0]}), "parameters[0].field"),
+        sweep_case("campaign field name of 2 MiB", "message", lin(BIG, {"values": [1.0]}),
+                   "parameters[0].field"),
+        sweep_case("campaign fixed key of 2 MiB", "message", _campaign(fixed={BIG: 1.0}),
+                   "fixed"),
+        sweep_case("campaign 10⁵-point grid, the last value invalid", "campaign",
+                   lin("network.dropout_probability", {"linspace": [0.0, 1.0, 10 ** 5]}),
+                   "parameters[0]"),
+    ]
+    for c in C[-4:]:
+        c.in_process = True
+    named = mutated(["network", "schedule"], [{"duration": 1.0, "edges": [["uav1", BIG]]}])
+    C.append(scenario_case("edge naming a 2 MiB vehicle", "message", None, named,
+                           needle="network.schedule[0].edges[0]"))
+    C.append(scenario_case("t_f a 2 MiB string", "message", ["t_f"], BIG))
+    C.append(scenario_case("vehicle name of 2 MiB with a newline", "message",
+                           ["vehicles", 0, "name"], BIG + "\n"))
+    for c in C[-3:]:
+        c.in_process = True
+    return C
+
+
+def issue24_cases() -> list:
+    """The cases of issue 24 (all of them end before any heavy work)."""
+    return plan_file_cases() + mission_log_cases() + option_cases() + size_cases()
 
 
 def _cpu_seconds(pid: int) -> float:
