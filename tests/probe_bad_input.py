@@ -33,6 +33,11 @@ from cli_inputs import (PAPER_TEXT, campaign as _campaign, changed,  # noqa: E40
                         offset_plan, paper, snapshot, write_files)
 
 TIMEOUT = 60.0
+MAX_LINE = 700
+"""Longest error line [characters] (values are quoted in at most ~80; errors clip the field
+to 160 and the message to 480)."""
+MAX_RSS_MB = 1500
+"""Largest peak resident memory of a case [MB] (a Drake import alone is ~300 MB)."""
 
 
 class Case:
@@ -700,6 +705,17 @@ def issue24_cases() -> list:
     return plan_file_cases() + mission_log_cases() + option_cases() + size_cases()
 
 
+def _peak_rss_mb(pid: int, last: float) -> float:
+    """VmHWM of a running process [MB] (``last`` when it is gone)."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return max(last, int(line.split()[1]) / 1024)
+    except (OSError, ValueError, IndexError):
+        pass
+    return last
+
+
 def _cpu_seconds(pid: int) -> float:
     try:
         fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -716,11 +732,23 @@ def run_case(case: Case, python: str, env: dict) -> dict:
         start = time.perf_counter()
         proc = subprocess.Popen([python, "-m", "drake_mon.cli", *case.argv], cwd=d, env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        peak = 0.0
         if case.interrupt_after is not None:
             while proc.poll() is None and _cpu_seconds(proc.pid) < case.interrupt_after:
                 time.sleep(0.02)
             if proc.poll() is None:
                 proc.send_signal(signal.SIGINT)
+        watching = [True]
+
+        def watch():  # the peak memory, sampled until the process ends
+            nonlocal peak
+            while watching[0] and proc.poll() is None:
+                peak = _peak_rss_mb(proc.pid, peak)
+                time.sleep(0.05)
+
+        import threading
+        watcher = threading.Thread(target=watch, daemon=True)
+        watcher.start()
         try:
             out, err = proc.communicate(timeout=TIMEOUT)
             hang = False
@@ -728,6 +756,8 @@ def run_case(case: Case, python: str, env: dict) -> dict:
             proc.kill()
             out, err = proc.communicate()
             hang = True
+        watching[0] = False
+        watcher.join()
         seconds = time.perf_counter() - start
         after = snapshot(d)
     err = err.decode(errors="replace")
@@ -745,7 +775,11 @@ def run_case(case: Case, python: str, env: dict) -> dict:
     if not lines or not lines[-1].startswith(head):
         problems.append("not the one-line form")
     if case.needle not in err:
-        problems.append(f"does not name {case.needle!r}")
+        problems.append(f"does not name {case.needle[:60]!r}")
+    if lines and len(lines[-1]) > MAX_LINE:
+        problems.append(f"a line of {len(lines[-1])} characters")
+    if peak > MAX_RSS_MB:
+        problems.append(f"peak memory {peak:.0f} MB")
     changed = sorted(k for k in set(before) | set(after)
                      if before.get(k) != after.get(k) and not k.startswith("out/runs")
                      and not (not case.expect_output_absent and k.startswith("out")))
@@ -758,13 +792,14 @@ def run_case(case: Case, python: str, env: dict) -> dict:
         problems.append(f"wrote {changed[:3]}")
     return {"name": case.name, "family": case.family, "ok": not problems,
             "problems": problems, "stderr": err, "seconds": seconds,
-            "exit": proc.returncode}
+            "exit": proc.returncode, "peak_mb": peak}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="")
+    ap.add_argument("--issue24", action="store_true", help="only the cases of issue 24")
     ap.add_argument("--python", default=sys.executable)
     ap.add_argument("--source", help="a source tree to put first on PYTHONPATH")
     ap.add_argument("-v", "--verbose", action="store_true")
@@ -773,7 +808,8 @@ def main(argv=None) -> int:
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONWARNINGS="default")
     if args.source:
         env["PYTHONPATH"] = str(Path(args.source).resolve())
-    selected = [c for c in cases() if args.only in c.name]
+    pool = issue24_cases() if args.issue24 else cases()
+    selected = [c for c in pool if args.only in c.name]
     with cf.ThreadPoolExecutor(args.jobs) as ex:
         results = list(ex.map(lambda c: run_case(c, args.python, env), selected))
     by_family = {}
@@ -794,6 +830,12 @@ def main(argv=None) -> int:
     for fam, (ok, n) in sorted(by_family.items()):
         print(f"  {fam}: {ok}/{n}")
     passed = sum(r["ok"] for r in results)
+    if results:
+        seconds = sorted(r["seconds"] for r in results)
+        peaks = sorted(r["peak_mb"] for r in results)
+        print(f"seconds per case: median {seconds[len(seconds) // 2]:.1f}, longest "
+              f"{seconds[-1]:.1f}; peak memory: median {peaks[len(peaks) // 2]:.0f} MB, largest "
+              f"{peaks[-1]:.0f} MB")
     print(f"{passed} of {len(results)} inputs end as promised "
           f"({len(results) - passed} do not)")
     return 0 if passed == len(results) else 1

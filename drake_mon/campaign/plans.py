@@ -40,7 +40,9 @@ def fixed_plan(campaign: Campaign, plan, runs, keys):
         Plan | None: the plan, or None when each planning key is planned.
 
     Raises:
-        ScenarioError: when the runs vary a field the plan depends on, or the fleet differs.
+        ScenarioError: when the runs vary a field the plan depends on.
+        FileFormatError: when the plan does not fit the runs' scenario (fleet, t_f, limits,
+            d_safe, ε, speed: :func:`drake_mon.planning.plan_file.check_plan_fits`).
     """
     from drake_mon.planning.plan import Plan
 
@@ -53,9 +55,12 @@ def fixed_plan(campaign: Campaign, plan, runs, keys):
         raise ScenarioError("plan", "the campaign varies fields the plan depends on "
                             f"({', '.join(varied)}), but gives one fixed plan; remove plan: "
                             "to plan each setting")
-    n = len(runs[0].scenario["vehicles"])
-    if fixed.n != n:
-        raise ScenarioError("plan", f"the plan has {fixed.n} vehicles, the scenario {n}")
+    from drake_mon.planning.plan_file import check_plan_fits
+    from drake_mon.scenario import scenario_from_dict
+
+    # the runs share one planning key: the plan must fit their scenario (plan_file's policy)
+    check_plan_fits(fixed, scenario_from_dict(runs[0].scenario),
+                    "plan" if isinstance(source, Plan) else source)
     return fixed
 
 
