@@ -106,15 +106,58 @@ def write_json(path, data: dict) -> Path:
     return path
 
 
-def read_npz(path, required=()) -> dict:
+def npz_sizes(path) -> dict:
+    """name -> (shape, dtype) of every array of an .npz, read from the headers alone (nothing
+    is decompressed or allocated)."""
+    import zipfile
+
+    out = {}
+    with zipfile.ZipFile(path) as z:
+        for info in z.infolist():
+            if not info.filename.endswith(".npy"):
+                continue
+            with z.open(info) as f:
+                version = np.lib.format.read_magic(f)
+                read = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0)
+                shape, _, dtype = read(f)
+            out[info.filename[:-4]] = (shape, dtype)
+    return out
+
+
+def read_npz(path, required=(), max_bytes: int | None = None) -> dict:
+    """The arrays of an .npz file (no pickles).
+
+    Args:
+        path: the file.
+        required: names that must be present.
+        max_bytes: the most bytes all arrays together may take once loaded, checked from
+            the headers before anything is read (a file of huge or highly compressed
+            arrays is refused, not loaded).
+
+    Raises:
+        FileFormatError: naming the file (and the largest array when it is too large).
+    """
     path = Path(path)
     if not path.is_file():
         raise FileFormatError(str(path), "no such file")
     try:
+        sizes = npz_sizes(path) if max_bytes is not None else {}
+        total = sum(int(np.prod(shape, dtype=float)) * dtype.itemsize
+                    for shape, dtype in sizes.values())
+        if max_bytes is not None and total > max_bytes:
+            name, (shape, _) = max(sizes.items(), key=lambda kv: np.prod(kv[1][0], dtype=float)
+                                   * kv[1][1].itemsize)
+            raise FileFormatError(f"{path}: {name}", f"the arrays would take {total / 1e6:.4g} "
+                                  f"MB (at most {max_bytes / 1e6:g} MB), got shape {shape}")
         with np.load(path, allow_pickle=False) as f:
             arrays = {k: f[k] for k in f.files}
+    except FileFormatError:
+        raise
     except Exception as e:  # noqa: BLE001 - any unreadable file is a format error
-        raise FileFormatError(str(path), f"not a readable .npz file ({e})") from None
+        text = " ".join(str(e).split())
+        raise FileFormatError(str(path), f"not a readable .npz file "
+                              f"({text if len(text) <= 80 else text[:79] + '…'})") from None
     missing = [k for k in required if k not in arrays]
     if missing:
         raise FileFormatError(str(path), f"missing arrays {missing}")

@@ -107,7 +107,7 @@ class MissionLog:
         Raises:
             FileFormatError: naming the file and the array at fault (:func:`check_log_arrays`).
         """
-        a = read_npz(path)
+        a = read_npz(path, max_bytes=MAX_LOG_BYTES)
         scenario = check_log_arrays(a, path)
         return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
                           chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
@@ -183,3 +183,8 @@ def check_log_arrays(a: dict, source) -> dict:
 
 MAX_SCENARIO_TEXT = 10 ** 7
 """Most characters of the scenario stored in a mission log."""
+
+MAX_LOG_BYTES = 2 * 10 ** 9
+"""Most bytes of the arrays of a mission log, checked from its headers before loading: the
+largest log the scenario's bounds allow (10⁷ samples × vehicles, ~17 float64 each with the
+monitoring arrays) takes ~1.4 GB."""

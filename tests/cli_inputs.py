@@ -75,12 +75,14 @@ def nan_plan() -> dict:
 
 
 def write_files(d: Path, files: dict) -> None:
-    """name -> content: a dict (written as YAML), bytes, str, or a function returning the
-    arrays of an .npz file."""
+    """name -> content: a dict (written as YAML), bytes, str, a function returning the
+    arrays of an .npz file, or an object whose ``make()`` returns the bytes."""
     for name, content in files.items():
         path = Path(d) / name
         path.parent.mkdir(parents=True, exist_ok=True)
-        if callable(content):
+        if hasattr(content, "make"):  # bytes computed when written
+            path.write_bytes(content.make())
+        elif callable(content):
             with open(path, "wb") as f:
                 np.savez(f, **content())
         elif isinstance(content, dict):
@@ -142,3 +144,21 @@ def every_log_array(arrays, f) -> dict:
     """``arrays`` with ``f`` applied to every array of K samples (the first axis)."""
     K = arrays["t"].shape[0]
     return {k: (f(v) if v.ndim and v.shape[0] == K else v) for k, v in arrays.items()}
+
+
+def npz_claiming(arrays: dict, name: str, shape) -> bytes:
+    """An .npz of ``arrays`` whose array ``name`` has a header claiming ``shape`` (float64)
+    and no data: a file that would take any amount of memory if it were loaded."""
+    import io
+    import zipfile
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for key, value in arrays.items():
+            member = io.BytesIO()
+            if key == name:
+                np.lib.format.write_array_header_2_0(
+                    member, {"descr": "<f8", "fortran_order": False, "shape": tuple(shape)})
+            else:
+                np.lib.format.write_array(member, np.asarray(value), allow_pickle=False)
+            z.writestr(key + ".npy", member.getvalue())
+    return out.getvalue()

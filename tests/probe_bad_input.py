@@ -29,7 +29,7 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cli_inputs import (PAPER_TEXT, campaign as _campaign, changed,  # noqa: E402
-                        field_name as _path_name, good_log, good_plan, mutated, nan_plan,
+                        field_name as _path_name, good_log, good_plan, mutated, nan_plan, npz_claiming,
                         offset_plan, paper, snapshot, write_files)
 
 TIMEOUT = 60.0
@@ -396,6 +396,13 @@ def _set(index, value):
     return f
 
 
+class lambda_bytes:
+    """File content computed when the case is written (write_files: bytes)."""
+
+    def __init__(self, make):
+        self.make = make
+
+
 def plan_file_cases() -> list:
     C = []
     for name in ("control_points", "segment_breaks", "t_f", "intercept_times",
@@ -487,6 +494,10 @@ def plan_file_cases() -> list:
     for name, scenario, needle in fits:
         C.append(_plan_case(f"plan for another scenario: {name}", "plan fit", {},
                             f"plan.npz: {needle}", scenario=scenario))
+    C.append(Case("plan file claiming 10¹² control points", "plan file", RUN_PLAN,
+                  "plan.npz: control_points", {"s.yaml": paper(), "plan.npz": lambda_bytes(
+                      lambda: npz_claiming(good_plan(), "control_points", (10 ** 6, 10 ** 5, 8, 2)))},
+                  in_process=True))
     C.append(_plan_case("plan far beyond v_max", "plan fit",
                         {"control_points": _cp(lambda x: 5 * x)}, "plan.npz: control_points"))
     C.append(_plan_case("plan of 4 vehicles", "plan fit",
@@ -572,6 +583,11 @@ def mission_log_cases() -> list:
     ):
         C.append(Case(f"log {name}", "mission log", ["animate", "mission.npz", "-o", "out"],
                       needle, {"mission.npz": make}, in_process=True))
+    C.append(Case("log claiming 10¹⁰ samples", "mission log",
+                  ["animate", "mission.npz", "-o", "out"], "mission.npz: uav_state",
+                  {"mission.npz": lambda_bytes(lambda: npz_claiming(good_log(), "uav_state",
+                                                                    (10 ** 10, 3, 3)))},
+                  in_process=True))
     records = [
         ("a JSON list", b"[]", "mission.json"),
         ("not UTF-8", '{"plan": "caf\xe9"}'.encode("latin-1"), "mission.json"),

@@ -16,7 +16,8 @@ from drake_mon.file_fields import sidecar as read_sidecar
 from drake_mon.files import OutputDir, read_npz, write_json, write_npz
 from drake_mon.planning.key import planning_key
 from drake_mon.planning.plan import Plan, PlanReport
-from drake_mon.planning.plan_file import check_plan_arrays, check_plan_fits, check_plan_sidecar
+from drake_mon.planning.plan_file import (MAX_PLAN_BYTES, check_plan_arrays, check_plan_fits,
+                                         check_plan_sidecar)
 from drake_mon.scenario import scenario_to_dict
 
 
@@ -70,7 +71,7 @@ def load_plan(path, scenario=None) -> Plan:
             ``scenario``, for a plan that does not fit it (refused, never flown).
     """
     path = _npz_path(path)
-    arrays = read_npz(path)
+    arrays = read_npz(path, max_bytes=MAX_PLAN_BYTES)
     check_plan_arrays(arrays, path)
     sidecar = path.with_suffix(".json")
     meta = check_plan_sidecar(read_sidecar(sidecar, "plan record"), sidecar) \
