@@ -613,7 +613,7 @@ class Scenario:
         self._validate_fleet(f)
         self._validate_monitoring(f)
         self._validate_horizon(f)
-        _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text())
+        _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text)
         self._validate_sizes(f)
         self._validate_monitoring_sizes(f)
 
@@ -651,14 +651,16 @@ class Scenario:
         period = self.monitoring_period()
         count = sum((m.until - T) / period + 1 for T in self.intercept_times())
         g.require(count <= MAX_INTERCEPTS, "period" if m.period is not None else "until",
-                  f"would schedule {count:.3g} intercepts ({self.n} vehicles every "
+                  lambda: f"would schedule {count:.3g} intercepts ({self.n} vehicles every "
                   f"{fmt(period)} s up to until = {fmt(m.until)} s; at most "
                   f"{fmt(MAX_INTERCEPTS)}), got {m.period if m.period is not None else m.until}")
         d = self.longest_duration()
         checks = d / m.check_period
-        g.require(checks <= MAX_EVENTS, "check_period", f"would check {checks:.3g} times in "
+        g.require(checks <= MAX_EVENTS, "check_period",
+                  lambda: f"would check {checks:.3g} times in "
                   f"{d:.4g} s (at most {fmt(MAX_EVENTS)}), got {m.check_period}")
-        g.require(m.check_period <= m.lead, "check_period", f"must be ≤ monitoring.lead = "
+        g.require(m.check_period <= m.lead, "check_period",
+                  lambda: f"must be ≤ monitoring.lead = "
                   f"{fmt(m.lead)} s (the window trigger needs a check within its lead; a "
                   f"longer period may never check before a window runs out), got "
                   f"{m.check_period}")
@@ -684,7 +686,8 @@ class Scenario:
         if self.t_final is not None or self.monitoring is not None:
             return
         d = longest(self)
-        f.require(d <= MAX_TIME, "t_final", f"must be given: the longest default run, until "
+        f.require(d <= MAX_TIME, "t_final",
+                  lambda: f"must be given: the longest default run, until "
                   f"every intercept is passed at the slowest pace (4) and (17) allow "
                   f"({slowest_pace(self):.3g}), would be {d:.3g} s (at most {fmt(MAX_TIME)} s), "
                   "got None")
@@ -727,26 +730,28 @@ class Scenario:
     def _validate_sizes(self, f: Fields) -> None:
         """The work a run asks for: sampled events, log and graph history, planner size."""
         d, n = self.longest_duration(), self.n
-        field, text = self._duration_field(), self._duration_text()
+        field, text = self._duration_field(), self._duration_text  # messages built on failure
         samples = d * self.log_rate
         f.require(samples <= MAX_EVENTS and samples * n <= MAX_LOG_VALUES, field,
-                  f"the log would hold {samples:.3g} samples × {n} vehicles in {text} (at "
+                  lambda: f"the log would hold {samples:.3g} samples × {n} vehicles in "
+                  f"{text()} (at "
                   f"most {fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × "
                   f"vehicles); lower {field} or log_rate, got {getattr(self, field)}")
         sensor = d * self.target.sensor_rate
         f.at("target").require(sensor <= MAX_EVENTS, "sensor_rate",
-                               f"{sensor:.3g} sensor samples in {text} (at most "
+                               lambda: f"{sensor:.3g} sensor samples in {text()} (at most "
                                f"{fmt(MAX_EVENTS)}), got {self.target.sensor_rate}")
         updates = d * self.network.rate
         f.at("network").require(
             updates <= MAX_EVENTS and updates * n * n <= MAX_GRAPH_VALUES, "rate",
-            f"{updates:.3g} network updates of {n} vehicles in {text} (at most "
+            lambda: f"{updates:.3g} network updates of {n} vehicles in {text()} (at most "
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
         p = self.planner
         variables = n * p.segments * (p.degree + 1) * 2
         f.at("planner").require(variables <= MAX_PLANNER_VARIABLES, "segments",
-                                f"Problem 1 would have {variables} variables n·S·(N+1)·2 "
+                                lambda: f"Problem 1 would have {variables} variables "
+                                f"n·S·(N+1)·2 "
                                 f"(at most {fmt(MAX_PLANNER_VARIABLES)}), got {p.segments}")
 
     # ----- derived quantities -----
@@ -794,8 +799,9 @@ class Scenario:
                 for i, v in enumerate(self.vehicles)]
 
 
-def _validate_simulator(f: Fields, duration: float, duration_text: str) -> None:
-    """Drake's SimulatorConfig (its rules live here: it is a C++ struct)."""
+def _validate_simulator(f: Fields, duration: float, duration_text) -> None:
+    """Drake's SimulatorConfig (its rules live here: it is a C++ struct); ``duration_text()``
+    says the run's duration in words (called only for a message)."""
     sim = f.obj
     f.require(sim.integration_scheme != "cenic", "integration_scheme", "cenic integrates a "
               "MultibodyPlant and the mission diagram has none, got 'cenic'")
@@ -803,15 +809,16 @@ def _validate_simulator(f: Fields, duration: float, duration_text: str) -> None:
     f.number("max_step_size", gt=0, le=MAX_TIME, unit="s")
     shortest = duration / MAX_STEPS
     f.require(sim.max_step_size >= shortest, "max_step_size",
-              f"must be ≥ {shortest:.3g} s (at most {fmt(MAX_STEPS)} steps in "
-              f"{duration_text}), got {sim.max_step_size}")
+              lambda: f"must be ≥ {shortest:.3g} s (at most {fmt(MAX_STEPS)} steps in "
+              f"{duration_text()}), got {sim.max_step_size}")
     f.number("accuracy", ge=MIN_ACCURACY, le=1)
     f.require(sim.start_time == 0, "start_time",
               f"must be 0 (a mission starts at t = 0), got {sim.start_time}")
     f.number("target_realtime_rate", ge=0)
     rate = sim.target_realtime_rate
     f.require(rate == 0 or duration / rate <= MAX_REALTIME_SECONDS, "target_realtime_rate",
-              f"would pace {duration_text} to {duration / rate if rate else 0:.3g} s of wall "
+              lambda: f"would pace {duration_text()} to "
+              f"{duration / rate if rate else 0:.3g} s of wall "
               f"time (at most {MAX_REALTIME_SECONDS:g} s; 0 runs as fast as possible), "
               f"got {rate}")
 

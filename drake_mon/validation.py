@@ -66,25 +66,38 @@ class Fields:
     """Rules about the fields of one object at ``path``; each check raises ScenarioError
     naming the field's full path."""
 
-    def __init__(self, obj, path: str = ""):
+    def __init__(self, obj, path: str = "", _parent=None, _field=None, _index=None):
         self.obj = obj
-        self.path = path
+        self._path = path
+        self._parent, self._field, self._index = _parent, _field, _index
+
+    @property
+    def path(self) -> str:
+        """The object's full field path (built only when a message needs it)."""
+        if self._parent is not None:
+            self._path = self._parent.name(self._field, self._index)
+            self._parent = None
+        return self._path
 
     def name(self, field: str | None = None, index: int | None = None) -> str:
         out = self.path if field is None else join_path(self.path, field)
         return out if index is None else join_path(out, index)
 
-    def fail(self, field, message: str, index: int | None = None):
-        raise ScenarioError(self.name(field, index) or "the document", message)
+    def fail(self, field, message, index: int | None = None):
+        """Raises ScenarioError naming the field; ``message`` is a string or a function
+        returning it (built only when the rule fails)."""
+        raise ScenarioError(self.name(field, index) or "the document",
+                            message() if callable(message) else message)
 
-    def require(self, ok: bool, field, message: str, index: int | None = None) -> None:
+    def require(self, ok: bool, field, message, index: int | None = None) -> None:
         if not ok:
             self.fail(field, message, index)
 
     def at(self, field: str, index: int | None = None) -> "Fields":
         """The rules of the nested object ``field`` (or of its item ``index``)."""
         obj = getattr(self.obj, field)
-        return Fields(obj if index is None else obj[index], self.name(field, index))
+        return Fields(obj if index is None else obj[index], _parent=self, _field=field,
+                      _index=index)
 
     def value(self, field: str):
         return getattr(self.obj, field)

@@ -1,4 +1,4 @@
-"""A hostile user's probe of the command line: ~180 malformed inputs to every subcommand.
+"""A hostile user's probe of the command line: ~340 malformed inputs to every subcommand.
 
 Not part of the suite (run by hand; it takes a few minutes)::
 
@@ -8,8 +8,11 @@ Each case writes its input files into a fresh folder, runs ``python -m drake_mon
 subprocess and passes when the command ends as the README promises: exit status 2 (130 for
 an interrupt), exactly one line on stderr of the form ``drake-mon: error: ...`` (or
 ``drake-mon: interrupted``) that names the field (the case's needle), no traceback, no new or
-changed files in the output path, files already there intact, and an end within the timeout
-(a hang fails). The summary line counts the passes; ``-v`` prints every failure's stderr.
+changed files in the output path, files already there intact, a line of at most MAX_LINE
+characters, a peak memory of at most MAX_RSS_MB, and an end within the timeout (a hang
+fails). The summary line counts the passes; ``-v`` prints every failure's stderr;
+``--issue24`` runs only the cases of issue 24 (files read back, command-line numbers, work
+bounds, long values), which tests/test_bad_files.py also runs in process.
 """
 
 from __future__ import annotations

@@ -39,7 +39,7 @@ checked at other samples, not for one of another vehicle)."""
 SPEED_SAMPLES = 16
 """Samples per segment and vehicle of the speed check of a flown plan."""
 
-MAX_PLAN_BYTES = 16 * 2 ** 20
+MAX_PLAN_BYTES = 16 * 10 ** 6
 """Most bytes of the arrays of a plan file, checked from its headers before loading (the
 largest plan of the planner's bounds, 10⁵ control-point numbers, takes 0.8 MB)."""
 
