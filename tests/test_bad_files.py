@@ -29,7 +29,8 @@ from drake_mon.planning.plan import Plan
 from drake_mon.planning.plan_file import check_plan_arrays, check_plan_fits, check_plan_sidecar
 
 import probe_bad_input as probe
-from cli_inputs import PAPER, campaign, good_log, good_plan, mutated, paper, snapshot, write_files
+from cli_inputs import (PAPER, ROOT, campaign, good_log, good_plan, mutated, paper, snapshot,
+                        write_files)
 
 MAX_LINE = DrakeMonError.MAX_WHERE + DrakeMonError.MAX_MESSAGE + 40
 """Longest error line: the clipped field and message and "drake-mon: error: "."""
@@ -37,9 +38,12 @@ MAX_LINE = DrakeMonError.MAX_WHERE + DrakeMonError.MAX_MESSAGE + 40
 CASES = {c.name: c for c in probe.issue24_cases() if c.in_process}
 
 
-def test_the_probe_holds_at_least_80_cases_of_issue_24():
+def test_the_probe_holds_at_least_80_cases_of_issue_24_and_the_readme_counts_them():
     assert len(probe.issue24_cases()) >= 80
     assert len(CASES) >= 80
+    readme = (ROOT / "README.md").read_text()
+    assert f"feeds {len(probe.cases())} malformed inputs" in readme
+    assert f"{len(probe.issue24_cases())} of them (issue 24)" in readme
     assert {c.family for c in CASES.values()} >= {
         "plan file", "plan sidecar", "plan fit", "mission log", "mission sidecar", "lmi32",
         "gain-map", "size", "campaign", "message"}
