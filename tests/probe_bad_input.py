@@ -375,6 +375,8 @@ RUN_PLAN = ["run", "s.yaml", "-o", "out", "--no-figures", "--plan", "plan.npz"]
 WARM = ["plan", "s.yaml", "-o", "out", "--warm-start", "plan.npz"]
 BIG = "x" * (2 * 2 ** 20)
 """A 2 MiB string: no message may echo it whole."""
+LONG = "y" * 20000
+"""A 20 kB string, the same in process (PyYAML takes seconds to read 2 MiB)."""
 
 
 def _plan_case(name, family, changes, needle, argv=RUN_PLAN, scenario=None, extra=None):
@@ -698,24 +700,27 @@ def size_cases() -> list:
     C += [
         sweep_case("campaign monitoring.* on a base without monitoring", "campaign",
                    lin("monitoring.until", {"values": [700.0]}), "parameters[0].field"),
-        sweep_case("campaign field name of 2 MiB", "message", lin(BIG, {"values": [1.0]}),
-                   "parameters[0].field"),
-        sweep_case("campaign fixed key of 2 MiB", "message", _campaign(fixed={BIG: 1.0}),
-                   "fixed"),
         sweep_case("campaign 10⁵-point grid, the last value invalid", "campaign",
                    lin("network.dropout_probability", {"linspace": [0.0, 1.0, 10 ** 5]}),
                    "parameters[0]"),
     ]
-    for c in C[-4:]:
+    for c in C[-2:]:
         c.in_process = True
-    named = mutated(["network", "schedule"], [{"duration": 1.0, "edges": [["uav1", BIG]]}])
-    C.append(scenario_case("edge naming a 2 MiB vehicle", "message", None, named,
-                           needle="network.schedule[0].edges[0]"))
-    C.append(scenario_case("t_f a 2 MiB string", "message", ["t_f"], BIG))
-    C.append(scenario_case("vehicle name of 2 MiB with a newline", "message",
-                           ["vehicles", 0, "name"], BIG + "\n"))
-    for c in C[-3:]:
-        c.in_process = True
+    # Long values: 2 MiB by hand (PyYAML reads them for seconds), 20 kB in process.
+    for size, text, in_process in (("2 MiB", BIG, False), ("20 kB", LONG, True)):
+        named = mutated(["network", "schedule"], [{"duration": 1.0, "edges": [["uav1", text]]}])
+        for case in (
+                sweep_case(f"campaign field name of {size}", "message",
+                           lin(text, {"values": [1.0]}), "parameters[0].field"),
+                sweep_case(f"campaign fixed key of {size}", "message",
+                           _campaign(fixed={text: 1.0}), "fixed"),
+                scenario_case(f"edge naming a vehicle of {size}", "message", None, named,
+                              needle="network.schedule[0].edges[0]"),
+                scenario_case(f"t_f a string of {size}", "message", ["t_f"], text),
+                scenario_case(f"vehicle name of {size} with a newline", "message",
+                              ["vehicles", 0, "name"], text + "\n")):
+            case.in_process = in_process
+            C.append(case)
     return C
 
 
