@@ -59,9 +59,10 @@ MAX_WORKERS = 1024
 """Most local worker processes of ``sweep --workers``."""
 LMI_MAX_VEHICLES = 100
 """Largest ``lmi32 --n`` (the SDP's matrices grow as n²; 100 vehicles take seconds)."""
-LMI_MIN_GAIN, LMI_MAX_GAIN = 1e-6, 1e4
-"""Range of ``lmi32 --a, --k, --b`` (the scenario's gains are at most 10⁴; below 10⁻⁶ the
-rate bound γ̄_λ underflows to nothing the solver can tell from 0)."""
+LMI_MIN_GAIN, LMI_MAX_GAIN = 1e-9, 1e4
+"""Range of ``lmi32 --a, --k, --b``: at most the scenario's gain bound (10⁴); at least 10⁻⁹,
+the order of the SDP solvers' tolerances, below which a gain cannot be told from 0 (and
+10⁻³²⁰, a subnormal, made γ̄_λ NaN)."""
 LMI_MAX_DELTA_FRACTION = 1e3
 """Largest ``lmi32 --delta-fraction`` (a multiple of the paper's δ limit)."""
 MAX_VALUES_PER_OPTION = 100
@@ -300,10 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="μ of condition (9), in (0, 1]")
     p.add_argument("--T", type=bounded(gt=0, le=MAX_TIME, unit="s"), required=True,
                    help="the window T of (9) [s]")
-    p.add_argument("--a", type=gain, help="coupling gain a [1/s²] (10⁻⁶ … 10⁴)")
-    p.add_argument("--k", type=gain, help="integral gain k [1/s²] (10⁻⁶ … 10⁴)")
+    p.add_argument("--a", type=gain, help="coupling gain a [1/s²] (10⁻⁹ … 10⁴)")
+    p.add_argument("--k", type=gain, help="integral gain k [1/s²] (10⁻⁹ … 10⁴)")
     p.add_argument("--b", type=gain, nargs="+", action=_AtMost, required=True,
-                   help="damping gain(s) b [1/s] (10⁻⁶ … 10⁴)")
+                   help="damping gain(s) b [1/s] (10⁻⁹ … 10⁴)")
     p.add_argument("--proof-gains", action="store_true",
                    help="Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b")
     p.add_argument("--delta-fraction", type=bounded(gt=0, le=LMI_MAX_DELTA_FRACTION),

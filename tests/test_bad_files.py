@@ -247,7 +247,7 @@ def test_cli_time_bound_is_the_scenarios():
     (float, {"gt": 0, "le": 1}, "nan", "must be a finite number, got nan"),
     (float, {"gt": 0, "le": 1}, "1e400", "must be a finite number, got 1e400"),
     (float, {"gt": 0, "le": 1}, "0", "must lie in (0, 1], got 0"),
-    (float, {"ge": 1e-6, "le": 1e4}, "1e-320", "must lie in [10⁻⁶, 10⁴], got 1e-320"),
+    (float, {"ge": 1e-9, "le": 1e4}, "1e-320", "must lie in [10⁻⁹, 10⁴], got 1e-320"),
     (int, {"ge": 2, "le": 100}, "1e3", "must be an integer, got '1e3'"),
     (int, {"ge": 2, "le": 100}, str(10 ** 400), "must lie in [2, 100], got " + "1" + "0" * 38
      + "…"),
