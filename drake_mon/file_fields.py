@@ -94,9 +94,10 @@ class ArrayFields:
         value, rest = divmod(size - offset, factor)
         self.require(rest == 0, name, f"must have shape {shape_text}, got {size} for {spec}")
         lo, hi = minimum.get(symbol, 0), maximum.get(symbol)
-        self.require(value >= lo and (hi is None or value <= hi), name,
-                     f"needs {symbol} {interval(ge=lo, le=hi)[5:]} in shape {shape_text}, "
-                     f"got {symbol} = {value}")
+        if not (value >= lo and (hi is None or value <= hi)):
+            bound = f"≥ {lo}" if hi is None else f"in [{lo}, {hi}]"
+            self.fail(name, f"must have shape {shape_text} with {symbol} {bound}, got "
+                      f"{symbol} = {value} (shape {self.arrays[name].shape})")
         self.dims[symbol] = value
         self._bound_by[symbol] = f"from {name}"
 
@@ -112,7 +113,7 @@ class ArrayFields:
             if optional:
                 return None
             self.fail(name, "missing (the file is not complete)")
-        a = self.arrays[name]
+        a = self.arrays[name] = np.asarray(self.arrays[name])
         kinds, what = _KINDS[kind]
         self.require(a.dtype.kind in kinds, name, f"must hold {what}, got dtype {a.dtype}")
         shape_text = "(" + ", ".join(str(s) for s in shape) + ("," if len(shape) == 1 else "") \
