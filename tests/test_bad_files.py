@@ -216,7 +216,11 @@ def test_a_plan_far_beyond_v_max_is_refused_and_one_within_the_slack_flown():
     speed = np.linalg.norm(plan.evaluate(np.linspace(0, 150, 2001), derivative=1), axis=-1)
     top = speed.max()
     assert top <= scenario.limits.v_max * SPEED_SLACK
-    # scaled about the start so that the fastest sample is 1.5 v_max
+    check_plan_fits(plan, scenario, "plan.npz")
+    within = dict(arrays, control_points=arrays["control_points"] * 1.05 *
+                  scenario.limits.v_max / top)  # the fastest sample at 1.05 v_max: flown
+    check_plan_fits(Plan.from_arrays(within), scenario, "plan.npz")
+    # scaled about the origin so that the fastest sample is 1.5 v_max: refused
     factor = 1.5 * scenario.limits.v_max / top
     arrays["control_points"] = arrays["control_points"] * factor
     with pytest.raises(FileFormatError, match=r"plan.npz: control_points: vehicle uav\d flies "
