@@ -56,8 +56,30 @@ from drake_mon.systems.target import Target
 from drake_mon.systems.target_timer import TargetSensor
 from drake_mon.systems.tracker import Tracker
 from drake_mon.systems.uav import Uav
+from drake_mon.systems.vectorized import (VectorizedTimeCoordination, VectorizedTracker,
+                                          VectorizedUav)
 
 SENSOR_STREAM = 10  # noise stream of leader ℓ's sensor: SENSOR_STREAM + ℓ
+
+ENGINES = ("auto", "symbolic", "vectorized")
+"""How the per-vehicle blocks (tracker, UAVs, time coordination) are evaluated: "symbolic"
+(SymbolicVectorSystems, Drake's C++ expression interpreter), "vectorized" (one numpy
+LeafSystem per block for the whole fleet, :mod:`drake_mon.systems.vectorized`) or "auto":
+vectorized from :data:`VECTORIZED_FROM` vehicles on. Both evaluate the same law functions."""
+
+VECTORIZED_FROM = 10
+"""The fleet size from which "auto" flies the vectorized blocks (benchmarks/RESULTS.md,
+"Issue 22": the symbolic blocks cost ≈ 10 µs per vehicle and evaluation, the vectorized ones
+a fixed ≈ 40 µs plus ≈ 0.3 µs per vehicle)."""
+
+
+def resolve_engine(engine: str, n: int) -> str:
+    """"symbolic" or "vectorized" for ``engine`` (one of :data:`ENGINES`) and n vehicles."""
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    if engine == "auto":
+        return "vectorized" if n >= VECTORIZED_FROM else "symbolic"
+    return engine
 
 
 @dataclasses.dataclass
@@ -93,7 +115,8 @@ def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
-                          coordination: bool = True, t_end: float | None = None):
+                          coordination: bool = True, t_end: float | None = None,
+                          engine: str = "auto"):
     """The mission Diagram and the handles of its blocks.
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
@@ -107,6 +130,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
             the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
             without one the longest default run of :func:`drake_mon.horizon.longest`).
+        engine: how the tracker, UAVs and time coordination are evaluated (:data:`ENGINES`).
 
     Returns:
         tuple: (Diagram, MissionHandles).
@@ -123,11 +147,18 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
     # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
-    tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
-                      vehicles=range(n), switchable=replans).add_to(builder)
-    uav = Uav("uav", n).add_to(builder)
+    if resolve_engine(engine, n) == "vectorized":
+        tracker = VectorizedTracker("tracker", plan, scenario.tracker, scenario.limits,
+                                    switchable=replans).add_to(builder)
+        uav = VectorizedUav("uav", n).add_to(builder)
+        coordination_block = VectorizedTimeCoordination
+    else:
+        tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
+                          vehicles=range(n), switchable=replans).add_to(builder)
+        uav = Uav("uav", n).add_to(builder)
+        coordination_block = TimeCoordination
     if coordination:
-        timing = TimeCoordination("coordination", n, leaders, c).add_to(builder)
+        timing = coordination_block("coordination", n, leaders, c).add_to(builder)
     else:
         timing = NominalTiming("coordination", n).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
@@ -303,17 +334,68 @@ class Mission:
     """
 
     def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
-                 coordination: bool = True, t_final: float | None = None):
+                 coordination: bool = True, t_final: float | None = None,
+                 engine: str = "auto"):
         self.scenario, self.plan = scenario, plan
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
+        self.coordination = bool(coordination)
+        self.engine = resolve_engine(engine, scenario.n)
         t_end = scenario.longest_duration() if self.t_final is None else self.t_final
         self.diagram, self.handles = build_mission_diagram(
-            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end)
+            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end,
+            engine=self.engine)
+        self.shape = shape_key(scenario, plan, coordination=self.coordination,
+                               t_final=self.t_final, engine=self.engine)
         self.simulator = Simulator(self.diagram)
         ApplySimulatorConfig(scenario.simulator, self.simulator)
         self.context = self.simulator.get_mutable_context()
         set_initial_conditions(scenario, plan, self.diagram, self.handles, self.context)
+        self.runs = 0
+
+    def reset(self, scenario: Scenario | None = None, plan=None, *, seed: int | None = None,
+              t_final: float | None = None):
+        """Re-arms the built diagram for another run, as if it had just been built for
+        ``scenario``, ``plan`` and ``seed`` (each default: the current one): the Context back
+        to its defaults (``SetDefaultContext``) at t = 0, the logs emptied, the sensor and
+        network sequences of the new seed (and noise, dropout, schedule) replayed, the
+        vectorized blocks' gains and plan set as Context parameters, the initial conditions
+        set. The log of the next run is that of a fresh build bit for bit.
+
+        Raises ValueError when the new run needs another diagram (:func:`shape_key`: other
+        vehicles, blocks, baked gains or plan, horizon, or a network linking other pairs)."""
+        scenario = self.scenario if scenario is None else scenario
+        plan = self.plan if plan is None else plan
+        seed = scenario.random_seed if seed is None else int(seed)
+        t_final = scenario.t_final if t_final is None else float(t_final)
+        key = shape_key(scenario, plan, coordination=self.coordination, t_final=t_final,
+                        engine=self.engine)
+        if key != self.shape:
+            raise ValueError("this run needs another mission diagram")
+        h, context = self.handles, self.context
+        if h.delivery is not None:
+            network = GraphProcess(scenario.network, scenario.names, seed)
+            h.delivery.set_network(network)  # raises ValueError (before any change) if not
+            h.network = network
+        if h.sensors is not None:
+            h.timers = leader_sensors(scenario, TargetModel(scenario.target), seed)
+            h.sensors.set_values(np.hstack([timer.sample_sequence(h.t_end)
+                                            for timer in h.timers]))
+        self.diagram.SetDefaultContext(context)
+        context.SetTime(0.0)
+        for sink in h.logs.values():
+            sink.FindMutableLog(context).Clear()
+
+        def sub(block):
+            return self.diagram.GetMutableSubsystemContext(block.system, context)
+
+        if self.engine == "vectorized":
+            h.tracker.set_gains(sub(h.tracker), scenario.tracker, scenario.limits)
+            h.tracker.set_plan(sub(h.tracker), plan)
+            if self.coordination:
+                h.coordination.set_gains(sub(h.coordination), scenario.coordination)
+        set_initial_conditions(scenario, plan, self.diagram, h, context)
+        self.scenario, self.plan, self.seed, self.t_final = scenario, plan, seed, t_final
 
     def run(self) -> MissionLog:
         """Flies the run and returns its log; ``log.ending`` says when and why it ended.
@@ -328,6 +410,7 @@ class Mission:
         else:
             ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma, self.t_final)
         wall = _time.perf_counter() - start
+        self.runs += 1
         log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
                           wall)
         log.ending = ending
@@ -336,17 +419,112 @@ class Mission:
 
 
 def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
-             t_final: float | None = None) -> MissionLog:
-    """Builds the mission diagram, simulates it with Drake's Simulator and returns its log.
+             t_final: float | None = None, engine: str = "auto",
+             reuse: bool = True) -> MissionLog:
+    """Simulates the mission with Drake's Simulator and returns its log.
 
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
     gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
     ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
     horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
     time has passed its intercept). The log's ``ending`` says when and why the run ended.
+    ``engine``: :data:`ENGINES`.
+
+    With ``reuse`` (the default) the diagram of an earlier call of the same shape
+    (:func:`shape_key`) is re-armed (:meth:`Mission.reset`) instead of built again: the
+    same log bit for bit, without the build, and nothing new for pydrake to keep
+    (:data:`REUSED` missions are kept, the oldest dropped first).
     """
-    return Mission(scenario, plan, seed=seed, coordination=coordination,
-                   t_final=t_final).run()
+    t_final = scenario.t_final if t_final is None else float(t_final)
+    engine = resolve_engine(engine, scenario.n)
+    if not reuse:
+        return Mission(scenario, plan, seed=seed, coordination=coordination,
+                       t_final=t_final, engine=engine).run()
+    key = shape_key(scenario, plan, coordination=coordination, t_final=t_final,
+                    engine=engine)
+    mission = _REUSABLE.pop(key, None)
+    if mission is not None:
+        try:
+            mission.reset(scenario, plan, seed=seed, t_final=t_final)
+        except ValueError:  # a network linking other pairs: a diagram of its own
+            mission = None
+    if mission is None:
+        mission = Mission(scenario, plan, seed=seed, coordination=coordination,
+                          t_final=t_final, engine=engine)
+    try:
+        return mission.run()
+    finally:
+        _REUSABLE[key] = mission  # most recently used last
+        while len(_REUSABLE) > REUSED:
+            _REUSABLE.pop(next(iter(_REUSABLE)))
+
+
+REUSED = 4
+"""How many built missions :func:`simulate` keeps for reuse (of distinct shapes)."""
+
+_REUSABLE: dict = {}
+
+_NOT_BUILT_IN = ("name", "description", "planner", "t_final", "d_safe", "random_seed")
+"""Scenario fields the diagram does not hold (``t_final`` enters through the horizon)."""
+
+_NOT_BUILT_IN_VEHICLE = ("initial_position", "initial_heading", "final_position",
+                         "final_heading", "intercept_time", "intercept_heading",
+                         "initial_gamma", "initial_pose_offset")
+"""Vehicle fields the diagram does not hold (initial conditions are set, not built)."""
+
+_REPLAYED = {"target": ("sensor_noise", "sensor_smoothing"),
+             "network": ("topology", "schedule", "edge_probability", "dropout_probability"),
+             "coordination": ("gamma_dot_max", "gamma_ddot_max", "gamma_ddot_d_max")}
+"""Fields that only change the replayed sequences (or the horizon, whose length is part of
+the shape)."""
+
+_PARAMETERS = {"coordination": ("a", "b", "k"), "tracker": ("k_x", "k_y", "k_theta"),
+               "limits": ("v_min", "v_max", "omega_max")}
+"""Fields that are Context parameters of the vectorized blocks (built into the symbolic)."""
+
+
+def shape_key(scenario: Scenario, plan, *, coordination: bool = True,
+              t_final: float | None = None, engine: str = "auto") -> str:
+    """What a mission diagram is built from, as text: two runs with the same key fly the
+    same diagram (:meth:`Mission.reset`). The scenario without the fields a run sets
+    (seed, initial conditions, the sequences' noise and dropouts, and — with the vectorized
+    blocks — the gains and limits), the plan (its shape only with the vectorized blocks,
+    whose tracker reads it from a parameter), the horizon the sequences cover, the engine.
+    A mission that replans (a Python Replanner with records of its own) is never reused."""
+    import hashlib
+    import json
+
+    engine = resolve_engine(engine, scenario.n)
+    data = scenario_to_dict(scenario)
+    for k in _NOT_BUILT_IN:
+        data.pop(k, None)
+    for v in data["vehicles"]:
+        for k in _NOT_BUILT_IN_VEHICLE:
+            v.pop(k, None)
+    fields = dict(_REPLAYED)
+    if engine == "vectorized":
+        for section, names in _PARAMETERS.items():
+            fields[section] = fields.get(section, ()) + names
+    for section, names in fields.items():
+        for k in names:
+            data[section].pop(k, None)
+    horizon_end = scenario.longest_duration() if t_final is None else float(t_final)
+    if engine == "vectorized" and not _replans(scenario, coordination):
+        plan_part = [plan.n, plan.segments, plan.degree]
+    else:
+        digest = hashlib.sha256()
+        for a in (plan.control_points, plan.segment_breaks):
+            digest.update(np.ascontiguousarray(a, float).tobytes())
+        plan_part = digest.hexdigest()
+    key = json.dumps([data, plan_part, bool(coordination), repr(horizon_end), engine],
+                     sort_keys=True)
+    if _replans(scenario, coordination):
+        key += f"#{id(object())}:{_time.perf_counter_ns()}"  # unique: never reused
+    return key
+
+
+def _replans(scenario, coordination: bool) -> bool:
+    return bool(coordination and scenario.monitoring is not None and scenario.monitoring.replan)
 
 
 def _check_finite(log: MissionLog) -> None:
@@ -365,8 +543,8 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
     ``t_end`` [s] is when the run ended (the graph history covers [0, t_end])."""
     n = scenario.n
 
-    def data(name):
-        return handles.logs[name].FindLog(context).data().T
+    def data(name):  # a copy: the log's storage is the Context's, emptied for a reuse
+        return np.array(handles.logs[name].FindLog(context).data().T)
 
     t = handles.logs["gamma"].FindLog(context).sample_times().copy()
     K = len(t)

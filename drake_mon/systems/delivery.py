@@ -47,15 +47,12 @@ class NetworkDelivery(Block):
         if delivery not in DELIVERIES:
             raise ValueError(f"delivery must be one of {DELIVERIES}, got {delivery!r}")
         n, self.n, self.delivery, self.network = network.n, network.n, delivery, network
-        self.period = network.period
-        K = len(network.update_times(t_end))
-        links = network.link_sequence(K)  # (K, n(n−1)/2) bool over all pairs
-        used = np.flatnonzero(links.any(axis=0))  # pairs that are ever linked
+        self.period, self.t_end = network.period, float(t_end)
+        used, values = self._table(network)
+        self.used = used
         iu = network.pairs
         rows_i, rows_j = iu[0][used], iu[1][used]
         L = len(used)
-        self.times = np.arange(K) * self.period
-        values = np.column_stack([links[:, used].astype(float), self.times])  # (K, L + 1)
         # [links; t_k] → vec(A) (row-major n²) and [d; t_k].
         e = np.arange(L)
         to_adjacency = scipy.sparse.csc_matrix(
@@ -64,6 +61,7 @@ class NetworkDelivery(Block):
         to_count = scipy.sparse.csc_matrix(
             (np.r_[np.ones(2 * L), 1.0], (np.r_[rows_i, rows_j, n], np.r_[e, e, L])),
             shape=(n + 1, L + 1))
+        self._maps = (to_adjacency, to_count)
         self._first = (to_adjacency @ values[0], to_count @ values[0])
 
         builder = DiagramBuilder()
@@ -116,6 +114,28 @@ class NetworkDelivery(Block):
             builder.ExportOutput(self.holds["messages"].get_output_port(), "messages")
         self.system = builder.Build()
         self.system.set_name(name)
+
+    def _table(self, network):
+        """(used pairs, values (K, L + 1)): the links of the pairs ever linked over
+        [0, t_end], then t_k."""
+        K = len(network.update_times(self.t_end))
+        links = network.link_sequence(K)  # (K, n(n−1)/2) bool over all pairs
+        used = np.flatnonzero(links.any(axis=0))  # pairs that are ever linked
+        times = np.arange(K) * self.period
+        return used, np.column_stack([links[:, used].astype(float), times])  # (K, L + 1)
+
+    def set_network(self, network):
+        """Replays ``network``'s graph sequence (another seed or dropout probability of the
+        same vehicles and rate) from the next run on. Raises ValueError when it links other
+        pairs than the built one (the gains that form A and d are the diagram's)."""
+        if network.n != self.n or network.period != self.period:
+            raise ValueError("the network's vehicles or rate differ from the built one's")
+        used, values = self._table(network)
+        if not np.array_equal(used, self.used):
+            raise ValueError("the network links other pairs than the built one")
+        self.graphs.set_values(values)
+        self.network = network
+        self._first = (self._maps[0] @ values[0], self._maps[1] @ values[0])
 
     def set_initial(self, context, gamma0, gamma_dot0):
         """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""

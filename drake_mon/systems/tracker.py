@@ -33,18 +33,19 @@ Ports (n vehicles, vehicle i at the slices 3i…, i, 2i…, 6i…): in ``pose`` 
 from __future__ import annotations
 
 import numpy as np
-from pydrake.symbolic import (cos, if_then_else, max as sym_max, min as sym_min, pow as sym_pow,
-                              sin, sqrt)
+from pydrake.symbolic import if_then_else, pow as sym_pow
 from scipy.special import comb
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import AffineSystem
 
 from drake_mon import bernstein
 from drake_mon.systems.block import Block, SymbolicLaw, variables
+from drake_mon.systems.scalar import cos, maximum, minimum, sin, sqrt
 
 
 def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
-    """(v, ω) of the tracking law above, for any scalar type.
+    """(v, ω) of the tracking law above, for any scalar type: symbolic, AutoDiffXd, float,
+    or numpy arrays with one entry per vehicle (:mod:`drake_mon.systems.scalar`).
 
     ``reference`` = [x, y, x', y', x'', y''] of the plan at γ_i; ``gains`` has k_x, k_y,
     k_theta; ``limits`` has v_min, v_max, omega_max. γ̈_i does not enter: ω_r only needs the
@@ -62,8 +63,8 @@ def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
                          + gains.k_y * sqrt(speed_squared) * ey  # v_r K_y e_y / γ̇
                          + gains.k_theta * (dyr * c - dxr * s))  # v_r K_θ sin e_θ / γ̇
     if saturate:
-        v = sym_min(sym_max(v, limits.v_min), limits.v_max)
-        omega = sym_min(sym_max(omega, -limits.omega_max), limits.omega_max)
+        v = minimum(maximum(v, limits.v_min), limits.v_max)
+        omega = minimum(maximum(omega, -limits.omega_max), limits.omega_max)
     return v, omega
 
 

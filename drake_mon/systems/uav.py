@@ -15,13 +15,12 @@ grows with its expressions only. Altitude is controlled separately and not model
 from __future__ import annotations
 
 import numpy as np
-from pydrake.symbolic import cos, sin
-
 from drake_mon.systems.block import SymbolicBlock, variables
+from drake_mon.systems.scalar import cos, sin
 
 
 def dubins_dynamics(pose, command):
-    """[ẋ, ẏ, ψ̇] of the Dubins car, for any scalar type."""
+    """[ẋ, ẏ, ψ̇] of the Dubins car, for any scalar type (numpy arrays: the fleet at once)."""
     x, y, psi = pose
     v, omega = command
     return [v * cos(psi), v * sin(psi), omega]
