@@ -1,16 +1,21 @@
-"""Benchmark: simulating the mission diagram, against a scipy ``solve_ivp`` peer.
+"""Benchmark: simulating the mission diagram, against two numpy peers.
 
-    .venv/bin/python benchmarks/bench_simulation.py [--runs 3] [--sizes 3 10 30 100]
-                                                    [--plan P] [--old-fleet]
+    .venv/bin/python benchmarks/bench_simulation.py [--runs 3] [--sizes 3 10 30 100 300]
+                                                    [--plan P] [--old-fleet] [--engine E]
 
-For each fleet size it runs ``simulate`` (the Drake diagram) and ``scipy_peer.simulate_scipy``
-(the same closed loop as one vectorized numpy right-hand side), each ``--runs`` times, in one
-fresh subprocess per size (the two engines in the same process, alternating, so that both
-see the same load), and reports the median wall time of the simulation (``simulate`` as a
-user calls it: building the diagram, simulating, collecting the log), the median of the
-integration alone (``AdvanceTo``), Drake's counters (derivative evaluations, steps, discrete
-updates, publishes), the ratio Drake/scipy, the peak resident memory, and how far the two
-logs are apart. The machine's load average is printed beside each row.
+For each fleet size it runs the Drake diagram (``Mission``: built, run, then re-armed with
+``Mission.reset`` and run again) and the two peers of ``scipy_peer`` (the same closed loop as
+one vectorized numpy right-hand side, integrated by ``solve_ivp`` RK45 at rtol 1e-6 restarted
+at every update — the weak peer — and by fixed-step RK2 at the log step, the diagram's own
+integrator and step — the strong peer), each ``--runs`` times, in one fresh subprocess per
+size (the engines in the same process, alternating, so that all see the same load), and
+reports the median wall time of a fresh simulation (``Mission(...)`` + ``run()``: building
+the diagram, simulating, collecting the log), of the build alone, of a re-run of the built
+diagram (``reset`` + ``run``, bit for bit the fresh run's log: checked), of the integration
+alone (``AdvanceTo``), Drake's counters (derivative evaluations, steps, discrete updates,
+publishes), the ratios Drake/peer, the peak resident memory, and how far the logs are apart.
+The machine's load average is printed beside each row. ``--engine`` chooses the diagram's
+per-vehicle blocks (``drake_mon.mission.ENGINES``, default auto).
 
 n = 3 is the paper scenario with its plan (``--plan``, default the stored
 tests/fixtures/paper_plan.npz). Larger fleets widen it into a formation that is flyable
@@ -103,27 +108,35 @@ def plan_limits(plan):
     return float(speed.min()), float(speed.max()), float(np.abs(turn).max())
 
 
-def one(n: int, runs: int, plan_path=None, old: bool = False) -> dict:
+def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto") -> dict:
     """Runs in a subprocess: ``runs`` simulations of size n with each engine, alternating."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
-    from drake_mon.mission import Mission
+    from drake_mon.mission import Mission, resolve_engine
     from drake_mon.planning.plan import Plan
-    from scipy_peer import simulate_scipy
+    from scipy_peer import simulate_rk2, simulate_scipy
     s = fleet_scenario(n, old)
     if n == 3:
         path = plan_path or ROOT / "tests" / "fixtures" / "paper_plan.npz"
         the_plan = Plan.from_arrays(dict(np.load(path)))
     else:
         the_plan = fleet_plan(s, old)
-    walls = {"drake": [], "scipy": []}
+    walls = {"drake": [], "build": [], "rerun": [], "scipy": [], "rk2": []}
     integrate, counters, drake_log, scipy_log = [], {}, None, None
+    rerun_identical = True
     for _ in range(runs):
         w0 = time.perf_counter()
-        mission = Mission(s, the_plan)
+        mission = Mission(s, the_plan, engine=engine)
+        walls["build"].append(time.perf_counter() - w0)
         log = mission.run()
         walls["drake"].append(time.perf_counter() - w0)
         integrate.append(log.wall_seconds)
+        w0 = time.perf_counter()
+        mission.reset()
+        again = mission.run()
+        walls["rerun"].append(time.perf_counter() - w0)
+        rerun_identical &= all(np.array_equal(getattr(log, k), getattr(again, k))
+                               for k in ("t", "uav_state", "uav_command", "gamma", "gamma_dot"))
         integrator = mission.simulator.get_integrator()
         counters = {"derivative_evaluations": integrator.get_num_derivative_evaluations(),
                     "steps": integrator.get_num_steps_taken(),
@@ -135,7 +148,11 @@ def one(n: int, runs: int, plan_path=None, old: bool = False) -> dict:
         w0 = time.perf_counter()
         scipy_log = simulate_scipy(s, the_plan)
         walls["scipy"].append(time.perf_counter() - w0)
+        w0 = time.perf_counter()
+        rk2_log = simulate_rk2(s, the_plan)
+        walls["rk2"].append(time.perf_counter() - w0)
     gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+    rk2_gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - rk2_log["uav_state"][..., :2])))
     gamma_gap = float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"])))
     command = drake_log.uav_command
     lim = s.limits
@@ -143,10 +160,14 @@ def one(n: int, runs: int, plan_path=None, old: bool = False) -> dict:
     saturated = ((command[..., 0] <= lim.v_min + 1e-9) | (command[..., 0] >= lim.v_max - 1e-9)
                  | (np.abs(command[..., 1]) >= lim.omega_max - 1e-9))
     v_lo, v_hi, w_hi = plan_limits(the_plan)
-    return {"n": n, "drake_s": statistics.median(walls["drake"]),
+    return {"n": n, "engine": resolve_engine(engine, n),
+            "drake_s": statistics.median(walls["drake"]),
+            "build_s": statistics.median(walls["build"]),
+            "rerun_s": statistics.median(walls["rerun"]), "rerun_identical": rerun_identical,
             "drake_integrate_s": statistics.median(integrate),
-            "scipy_s": statistics.median(walls["scipy"]), "drake_all": walls["drake"],
-            "scipy_all": walls["scipy"], "counters": counters,
+            "scipy_s": statistics.median(walls["scipy"]),
+            "rk2_s": statistics.median(walls["rk2"]), "all": walls, "counters": counters,
+            "max_position_gap_rk2_m": rk2_gap,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "max_position_gap_m": gap, "max_gamma_gap_s": gamma_gap,
             "saturated_fraction_after_10s": float(saturated[after].mean()),
@@ -157,7 +178,8 @@ def one(n: int, runs: int, plan_path=None, old: bool = False) -> dict:
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=3)
-    parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100, 300])
+    parser.add_argument("--engine", default="auto", help="the diagram's per-vehicle blocks")
     parser.add_argument("--one", type=int, metavar="N")
     parser.add_argument("--plan", help="plan.npz of the paper scenario "
                         "(default: tests/fixtures/paper_plan.npz)")
@@ -165,30 +187,35 @@ def main():
                         help="the previous benchmark's side-by-side fleet")
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet)))
+        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine)))
         return
     rows = []
     for n in args.sizes:
         load = os.getloadavg()[0]
         extra = (["--plan", args.plan] if args.plan else []) + (
-            ["--old-fleet"] if args.old_fleet else [])
+            ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine]
         proc = subprocess.run([sys.executable, __file__, "--one", str(n), "--runs",
                                str(args.runs)] + extra, capture_output=True, text=True,
                               check=True)
         row = json.loads(proc.stdout.strip().splitlines()[-1])
         row["load_before"], row["load_after"] = load, os.getloadavg()[0]
         row["ratio"] = row["drake_s"] / row["scipy_s"]
+        row["ratio_rk2"] = row["drake_s"] / row["rk2_s"]
+        row["ratio_rk2_rerun"] = row["rerun_s"] / row["rk2_s"]
         rows.append(row)
         print(json.dumps(row), flush=True)
-    print("\n| n | Drake median [s] | of which AdvanceTo [s] | scipy median [s] | Drake/scipy | "
-          "s per vehicle | derivative evaluations | peak RSS [MB] | max position gap [m] | "
-          "load (1 min) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("\n| n | engine | Drake fresh [s] | build [s] | AdvanceTo [s] | re-run [s] | "
+          "numpy RK2 [s] | scipy RK45 [s] | Drake/RK2 (fresh, re-run) | Drake/RK45 | "
+          "gap to RK2 [m] | gap to RK45 [m] | peak RSS [MB] | load (1 min) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['n']} | {r['drake_s']:.3f} | {r['drake_integrate_s']:.3f} | "
-              f"{r['scipy_s']:.3f} | {r['ratio']:.2f} | {r['drake_s'] / r['n']:.4f} | "
-              f"{r['counters']['derivative_evaluations']} | {r['peak_rss_mb']:.0f} | "
-              f"{r['max_position_gap_m']:.1e} | {r['load_before']:.1f}–{r['load_after']:.1f} |")
+        print(f"| {r['n']} | {r['engine']} | {r['drake_s']:.3f} | {r['build_s']:.3f} | "
+              f"{r['drake_integrate_s']:.3f} | {r['rerun_s']:.3f}"
+              f"{'' if r['rerun_identical'] else ' (NOT identical)'} | {r['rk2_s']:.3f} | "
+              f"{r['scipy_s']:.3f} | {r['ratio_rk2']:.2f}, {r['ratio_rk2_rerun']:.2f} | "
+              f"{r['ratio']:.2f} | {r['max_position_gap_rk2_m']:.1e} | "
+              f"{r['max_position_gap_m']:.1e} | {r['peak_rss_mb']:.0f} | "
+              f"{r['load_before']:.1f}–{r['load_after']:.1f} |")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,13 @@
-"""The peer of the simulation benchmark: the same closed loop with scipy's ``solve_ivp``.
+"""The peers of the simulation benchmark: the same closed loop in plain numpy and scipy.
 
 Benchmark-only code. It integrates the mission written as one vectorized numpy right-hand side
 (the way one would without Drake): Target, Dubins UAVs, Kanayama tracking of p_i(γ_i), Eq. 13
 with the network's messages (sampled delivery), the leaders' PacePI, and the sampled parts
-(network updates and the leaders' sensor samples at their rates) between which ``solve_ivp``
-(RK45) is restarted. It draws the same graph sequence and sensor samples as the Drake mission
+(network updates and the leaders' sensor samples at their rates). Two integrations of that one
+right-hand side: :func:`simulate_scipy`, ``solve_ivp`` (RK45) restarted at every update (the
+weak peer), and :func:`simulate_rk2`, a fixed-step RK2 (Heun, as Drake's
+``RungeKutta2Integrator``) at the log step, the shipped integrator of the diagram (the
+strong peer: a plain loop, no restart cost). It draws the same graph sequence and sensor samples as the Drake mission
 (the pure functions GraphProcess and TargetSensor), so both simulations fly the same mission;
 the benchmark checks that their logs agree.
 """
@@ -71,7 +74,34 @@ class _PlanTable:
 
 
 def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
-    """Simulates the mission; returns a dict with t, gamma, gamma_dot, uav_state (20 Hz)."""
+    """Simulates the mission with RK45; returns a dict with t, gamma, gamma_dot, uav_state
+    (20 Hz)."""
+    return _closed_loop(scenario, plan, seed, "rk45", rtol, atol)
+
+
+def simulate_rk2(scenario, plan, seed=None):
+    """Simulates the mission with fixed-step RK2 at the log step (``scenario.log_rate``);
+    returns what :func:`simulate_scipy` returns."""
+    return _closed_loop(scenario, plan, seed, "rk2")
+
+
+def _rk2(rhs, t0, t1, x, h, args):
+    """Heun's method from t0 to t1 in steps of h; (times, states (len, dim)) at each step's
+    start, and the state at t1."""
+    steps = max(1, int(round((t1 - t0) / h)))
+    h = (t1 - t0) / steps
+    times, states = [], []
+    for k in range(steps):
+        t = t0 + k * h
+        times.append(t)
+        states.append(x)
+        k1 = rhs(t, x, *args)
+        k2 = rhs(t + h, x + h * k1, *args)
+        x = x + 0.5 * h * (k1 + k2)
+    return np.array(times), np.array(states), x
+
+
+def _closed_loop(scenario, plan, seed, method, rtol=1e-6, atol=1e-8):
     seed = scenario.random_seed if seed is None else seed
     n = scenario.n
     leaders = np.array(scenario.leaders)
@@ -163,6 +193,11 @@ def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
         if t_next <= t_k + 1e-12:
             logs.append((np.array([t_k]), x[:, None]))
             break
+        if method == "rk2":
+            times, states, x = _rk2(rhs, t_k, t_next, x, 1.0 / scenario.log_rate,
+                                    (msgs, samples.copy()))
+            logs.append((times, states.T))
+            continue
         inside = log_times[(log_times >= t_k - 1e-9) & (log_times < t_next - 1e-9)]
         sol = solve_ivp(rhs, (t_k, t_next), x, method="RK45", rtol=rtol, atol=atol,
                         t_eval=np.clip(np.append(inside, t_next), t_k, t_next),

@@ -72,7 +72,12 @@ def test_tracking_law_saturates():
     gains = TrackerConfig()
     lim = VehicleLimits(v_min=0.8, v_max=3.0, omega_max=0.6)
     v, w = kanayama_law([0.0, 0.0, 0.0], [100.0, 100.0, 1.0, 0.0, 0.0, 1.0], 1.0, gains, lim)
-    assert float(v.Evaluate()) == 3.0 and float(w.Evaluate()) == 0.6
+    assert float(v) == 3.0 and float(w) == 0.6  # floats in, floats out
+    v, w = kanayama_law(np.zeros((3, 2)), np.array([[100.0, 0.0]] * 2 + [[1.0, 1.0]]
+                                                   + [[0.0, 0.0]] * 2 + [[1.0, 0.0]]),
+                        np.ones(2), gains, lim)  # numpy: one entry per vehicle
+    np.testing.assert_array_equal(v, [3.0, 1.0])
+    assert w[0] == 0.6 and abs(w[1]) < 0.6
 
 
 @pytest.fixture(scope="module")
