@@ -143,6 +143,24 @@ def test_run_twice_gives_identical_summaries(small, tmp_path):
     assert (tmp_path / "again" / "summary.png").stat().st_size > 0
 
 
+def test_runs_are_identical_with_and_without_diagram_reuse(small, tmp_path, monkeypatch):
+    """A worker re-arms its mission diagram for every run of the same shape (here all four:
+    they differ in seed, dropout probability and initial virtual times); building each run's
+    diagram afresh gives the same summary byte for byte."""
+    from drake_mon import mission
+    from drake_mon.campaign import worker
+    path, reference, _ = small
+    monkeypatch.setattr(mission, "_REUSABLE", {})
+    run_campaign(path, tmp_path / "reused", workers=0, progress=False)
+    assert [m.runs for m in mission._REUSABLE.values()] == [4]  # one diagram, four runs
+    assert (tmp_path / "reused" / "summary.csv").read_bytes() == reference
+    monkeypatch.setattr(mission, "_REUSABLE", {})
+    monkeypatch.setattr(worker, "REUSE", False)
+    run_campaign(path, tmp_path / "fresh", workers=0, progress=False)
+    assert mission._REUSABLE == {}
+    assert (tmp_path / "fresh" / "summary.csv").read_bytes() == reference
+
+
 def test_one_worker_and_two_workers_give_identical_summaries(small, tmp_path):
     path, reference, _ = small
     for workers in (1, 2):

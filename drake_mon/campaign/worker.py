@@ -2,7 +2,9 @@
 
 Tasks are plain data (the scenario as a dict, a seed, the plan's arrays) and so are their
 results, so they travel to any executor — a local process pool or a Dask cluster — and the
-worker builds its own Diagram. Neither function raises for a failing mission: an exception
+worker builds its own Diagram, once per shape: the runs of a campaign that differ in seeds,
+sequences, initial conditions (and, for the vectorized blocks, gains and plan) re-run the
+worker's diagram (:func:`drake_mon.mission.simulate` with ``reuse``; :data:`REUSE`). Neither function raises for a failing mission: an exception
 becomes ``{"status": "error", "error": ..., "traceback": ...}`` so that the run is recorded,
 not lost. Each call first pins BLAS/OpenMP to one thread (:func:`.threads.pin_threads`).
 """
@@ -21,6 +23,10 @@ import traceback
 from drake_mon.threads import pin_threads
 
 _LOCAL = threading.local()
+
+REUSE = True
+"""Whether a run re-arms the worker's built mission of the same shape (the same records bit
+for bit as building it afresh; tests/test_campaign.py compares both)."""
 
 
 def _pin(again: bool = False):
@@ -89,7 +95,8 @@ def run_task(task: dict) -> dict:
         scenario = _scenario(json.dumps(task["scenario"], sort_keys=True))
         plan = Plan.from_arrays(task["plan"])
         log = simulate(scenario, plan, seed=task["seed"],
-                       coordination=task.get("coordination", True))
+                       coordination=task.get("coordination", True),
+                       reuse=task.get("reuse", REUSE))
         metrics = evaluate_mission(log, plan, scenario)
         metrics.sim_wall_seconds = float(log.wall_seconds)
         out = {"status": "ok", "metrics": metrics.to_dict(),
