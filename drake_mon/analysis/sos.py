@@ -43,8 +43,8 @@ from pydrake.symbolic import (Expression, Monomial, Polynomial, SinCos, Substitu
                               Variables)
 
 from drake_mon.analysis.certificates import solve_program
-from drake_mon.systems.tracker import kanayama_law
-from drake_mon.systems.uav import dubins_dynamics
+from drake_mon.systems import tracker as _tracker, uav as _uav  # the simulated laws, read
+# through their modules at each use (tests/test_vectorized.py perturbs them there)
 
 
 @dataclasses.dataclass
@@ -93,8 +93,9 @@ def tracker_closed_loop(gains, v_r: float):
     # The plan at the reference: position 0, heading 0, p'' = (0, w S²/γ̇) so that
     # ω_r = γ̇ (x'y'' − y'x'')/‖p'‖² = w.
     reference = [0.0, 0.0, S, 0.0, 0.0, w * S * S / v_r]
-    v, omega = kanayama_law([px, py, psi], reference, v_r, gains, None, saturate=False)
-    xdot, ydot, psidot = dubins_dynamics([px, py, psi], [v, omega])
+    v, omega = _tracker.kanayama_law([px, py, psi], reference, v_r, gains, None,
+                                     saturate=False)
+    xdot, ydot, psidot = _uav.dubins_dynamics([px, py, psi], [v, omega])
     # Relative motion in the reference frame (translating at v_r along x, turning at w).
     f = [xdot - v_r - w * (-py), ydot - w * px, psidot - w]
     subs = {psi: SinCos(s, c)}
