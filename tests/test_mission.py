@@ -432,29 +432,36 @@ def rss_mb():
 s = load_scenario("diagrams/paper_3uav.yaml")
 s.t_final = 1.0
 plan = Plan.from_arrays(dict(np.load(sys.argv[1])))
-# A mission's pydrake objects (builder, ports, diagram) form reference cycles, freed by the
-# cyclic garbage collector: collect every 20 missions so that RSS shows what stays behind,
-# not when the collector last ran. Flat after the first ~20 missions (measured).
+reuse, collect = sys.argv[2] == "reuse", sys.argv[3] == "collect"
+# A built mission's pydrake objects (builder, ports, diagram) form reference cycles, freed by
+# the cyclic garbage collector: without reuse, collect every 20 missions so that RSS shows
+# what stays behind, not when the collector last ran (flat after the first ~20 missions,
+# measured). With reuse (simulate's default) the caller need not collect at all.
 for seed in range(40):
-    simulate(s, plan, seed=seed)
-gc.collect()
+    simulate(s, plan, seed=seed, reuse=reuse)
+if collect:
+    gc.collect()
 before = rss_mb()
 for seed in range(40, 240):
-    log = simulate(s, plan, seed=seed)
-    if seed % 20 == 0:
+    log = simulate(s, plan, seed=seed, reuse=reuse)
+    if collect and seed % 20 == 0:
         gc.collect()
-gc.collect()
+if collect:
+    gc.collect()
 assert log.t[-1] == 1.0
 print(rss_mb() - before)
 """
 
 
-def test_two_hundred_missions_in_one_process_do_not_grow_memory():
-    """Nothing of a mission stays behind: no Python-subclassed system (pydrake never frees
-    them) is built per mission. Before the redesign each mission kept ~3.5 MB (700 MB for
-    these 200). A fresh process, so that the measure is the missions' alone."""
+@pytest.mark.parametrize("mode", [("reuse", "never collect"), ("build", "collect")])
+def test_two_hundred_missions_in_one_process_do_not_grow_memory(mode):
+    """Nothing of a mission stays behind. Re-armed (``simulate``'s reuse) the caller never
+    needs to collect; built afresh, no Python-subclassed system (pydrake never frees them) is
+    built per paper mission and the cyclic collector frees the rest. Before the redesign each
+    mission kept ~3.5 MB (700 MB for these 200). A fresh process, so that the measure is the
+    missions' alone."""
     run = subprocess.run([sys.executable, "-c", _MEMORY_PROBE,
-                          str(FIXTURES / "paper_plan.npz")],
+                          str(FIXTURES / "paper_plan.npz"), *mode],
                          capture_output=True, text=True, check=True)
     grown = float(run.stdout.strip().splitlines()[-1])
     assert grown < 8.0, f"RSS grew by {grown:.1f} MB over 200 missions"
