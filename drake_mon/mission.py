@@ -28,8 +28,15 @@ Signals (all names are port names; n vehicles, n_l leaders):
     coordination.{gamma, gamma_dot} ─> tracker ─ command ─> uav ─ pose ─> tracker.pose
 
 Python runs while the diagram is built (the sequences of the sensors and of the network are
-computed then, for the longest the run can last) and never during the simulation, except for
-the default horizon's monitor past t_f (one port evaluation and one comparison per step).
+computed then, for the longest the run can last) and, during the simulation, only in the
+vectorized blocks (``engine``: from :data:`VECTORIZED_FROM` vehicles on, one numpy call per
+block and evaluation for the whole fleet) and the default horizon's monitor past t_f (one
+port evaluation and one comparison per step).
+
+A built :class:`Mission` is re-run with :meth:`Mission.reset` (another seed, sequences,
+initial conditions; with the vectorized blocks other gains, limits and plan of the same
+shape) and gives a fresh build's log bit for bit; :func:`simulate` reuses the diagrams of
+earlier calls by their :func:`shape_key`.
 """
 
 from __future__ import annotations
