@@ -189,3 +189,30 @@ def test_simulation_and_analysis_evaluate_the_same_law(paper, monkeypatch):
     fleet.GetInputPort("command").FixValue(ctx, np.tile([1.0, 0.1], n))
     xdot = fleet.EvalTimeDerivatives(ctx).CopyToVector().reshape(n, 3)
     np.testing.assert_allclose(xdot[:, 1], np.sin(pose[:, 2]) + 0.02, rtol=0, atol=1e-12)
+
+
+def test_vectorized_switchable_tracker_is_the_symbolic_one(paper):
+    """With the plan as an input (the Replanner's window), the vectorized tracker's outputs
+    are the symbolic switchable tracker's, before, on and after the plan."""
+    from drake_mon.systems.plan_switch import plan_regions
+    s, plan = paper
+    regions = plan_regions(plan)
+    blocks = [Tracker("t", plan, s.tracker, s.limits, switchable=True),
+              VectorizedTracker("t", plan, s.tracker, s.limits, switchable=True)]
+    contexts = [b.CreateDefaultContext() for b in blocks]
+    worst = 0.0
+    for g in np.linspace(-20.0, 180.0, 41):
+        gamma = np.array([g, g + 0.07, g - 0.05])
+        p = np.array([plan.virtual_target(i, np.array([gamma[i]]))[0] for i in range(3)])
+        pose = np.column_stack([p[:, 0, 0] + 0.2, p[:, 1, 0] - 0.1, [0.3, 0.5, 0.7]])
+        outs = []
+        for block, ctx in zip(blocks, contexts):
+            block.GetInputPort("pose").FixValue(ctx, pose.reshape(-1))
+            block.GetInputPort("gamma").FixValue(ctx, gamma)
+            block.GetInputPort("gamma_dot").FixValue(ctx, [1.0, 1.05, 0.95])
+            block.GetInputPort("plan_scale").FixValue(ctx, regions.scale)
+            block.GetInputPort("plan").FixValue(ctx, regions.window(regions.window_start(g)))
+            outs.append(np.concatenate([block.GetOutputPort("command").Eval(ctx),
+                                        block.GetOutputPort("reference").Eval(ctx)]))
+        worst = max(worst, float(np.abs(outs[0] - outs[1]).max()))
+    assert worst < 1e-9
