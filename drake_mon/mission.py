@@ -321,9 +321,12 @@ def graph_history(network: GraphProcess | None, n: int, t_end: float):
     changed = np.ones(len(times), bool)
     changed[1:] = np.any(links[1:] != links[:-1], axis=1)
     A = np.zeros((int(changed.sum()), n, n))
-    i, j = network.pairs
-    A[:, i, j] = links[changed]
-    return times[changed], A + np.transpose(A, (0, 2, 1))
+    used = np.flatnonzero(links.any(axis=0))  # both triangles, only the pairs ever linked:
+    i, j = network.pairs[0][used], network.pairs[1][used]  # no (M, n, n) temporaries (n = 100:
+    kept = links[changed][:, used]  # 3.3 → 0.8 s, benchmarks/RESULTS.md "Issue 22")
+    A[:, i, j] = kept
+    A[:, j, i] = kept
+    return times[changed], A
 
 
 class Mission:
