@@ -443,11 +443,12 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     With ``reuse`` (the default) the diagram of an earlier call of the same shape
     (:func:`shape_key`) is re-armed (:meth:`Mission.reset`) instead of built again: the
     same log bit for bit, without the build, and nothing new for pydrake to keep
-    (:data:`REUSED` missions are kept, the oldest dropped first).
+    (:data:`REUSED` missions are kept, the oldest dropped first; a mission in use is out of
+    the store, so threads never share one). A mission that replans is always built afresh.
     """
     t_final = scenario.t_final if t_final is None else float(t_final)
     engine = resolve_engine(engine, scenario.n)
-    if not reuse:
+    if not reuse or _replans(scenario, coordination):  # a Replanner keeps records: fresh
         return Mission(scenario, plan, seed=seed, coordination=coordination,
                        t_final=t_final, engine=engine).run()
     key = shape_key(scenario, plan, coordination=coordination, t_final=t_final,
