@@ -76,8 +76,8 @@ vectorized from :data:`VECTORIZED_FROM` vehicles on. Both evaluate the same law 
 
 VECTORIZED_FROM = 10
 """The fleet size from which "auto" flies the vectorized blocks (benchmarks/RESULTS.md,
-"Issue 22": the symbolic blocks cost ≈ 10 µs per vehicle and evaluation, the vectorized ones
-a fixed ≈ 40 µs plus ≈ 0.3 µs per vehicle)."""
+"Issue 22": the 150 s formation mission in one process at load 4–5, symbolic vs vectorized,
+n = 3 0.90 vs 2.35 s, n = 10 2.20 vs 2.36 s, n = 30 7.85 vs 3.67 s)."""
 
 
 def resolve_engine(engine: str, n: int) -> str:
