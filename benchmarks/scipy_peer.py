@@ -7,8 +7,8 @@ with the network's messages (sampled delivery), the leaders' PacePI, and the sam
 right-hand side: :func:`simulate_scipy`, ``solve_ivp`` (RK45) restarted at every update (the
 weak peer), and :func:`simulate_rk2`, a fixed-step RK2 (Heun, as Drake's
 ``RungeKutta2Integrator``) at the log step, the shipped integrator of the diagram (the
-strong peer: a plain loop, no restart cost). It draws the same graph sequence and sensor samples as the Drake mission
-(the pure functions GraphProcess and TargetSensor), so both simulations fly the same mission;
+strong peer: a plain loop, no restart cost). It draws the same graph sequence and sensor
+samples as the Drake mission (the pure functions GraphProcess and TargetSensor), so both simulations fly the same mission;
 the benchmark checks that their logs agree.
 """
 
