@@ -4,7 +4,8 @@ Tasks are plain data (the scenario as a dict, a seed, the plan's arrays) and so 
 results, so they travel to any executor — a local process pool or a Dask cluster — and the
 worker builds its own Diagram, once per shape: the runs of a campaign that differ in seeds,
 sequences, initial conditions (and, for the vectorized blocks, gains and plan) re-run the
-worker's diagram (:func:`drake_mon.mission.simulate` with ``reuse``; :data:`REUSE`). Neither function raises for a failing mission: an exception
+worker's diagram (:func:`drake_mon.mission.simulate` with ``reuse``; :data:`REUSE`).
+Neither function raises for a failing mission: an exception
 becomes ``{"status": "error", "error": ..., "traceback": ...}`` so that the run is recorded,
 not lost. Each call first pins BLAS/OpenMP to one thread (:func:`.threads.pin_threads`).
 """
