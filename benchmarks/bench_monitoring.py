@@ -1,0 +1,199 @@
+"""Benchmark: continuous monitoring on generated missions nobody tuned (issue 20).
+
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_monitoring.py [--seeds S …] [--json F]
+
+For each seed of :data:`monitoring_scenarios.SEEDS` (30 fixed seeds; ``--seeds`` picks some)
+it generates the scenario (:func:`monitoring_scenarios.generate`), plans the first window,
+flies the whole monitoring mission with replanning at the default settings (``Mission.run``,
+as ``drake-mon run`` does) and judges every scheduled intercept against the oracle
+(:func:`monitoring_scenarios.oracle`: the target's true future says which were reachable at
+all). Per scenario and in total:
+
+* intercepts **met** (within ε), **missed** (reachable by the oracle, flown, not met),
+  **unreachable** (the oracle cannot meet it: reported apart, never counted as met or missed),
+  **not reached** (the run ended before the vehicle's virtual time got there);
+* replans **switched** (hard intercepts), **relaxed** (switched to a relaxed plan),
+  **failed**, and intercepts **reassigned**;
+* the least separation (against d_safe), the replan solve times (median / p95 / max, wall, by
+  fleet size), the run's wall and CPU time.
+
+The load average is printed with every scenario. Results are written as JSON (``--json``)
+after every scenario, so a run cut short keeps what it measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import monitoring_scenarios as ms  # noqa: E402
+
+
+def _load():
+    return "%.2f %.2f %.2f" % os.getloadavg()
+
+
+def judge(scenario, log, oracle_rows):
+    """The per-intercept verdicts of a run with the oracle's: a list of dicts (the records of
+    :func:`drake_mon.replanning.intercepts` plus ``reachable`` and ``verdict``: met / missed /
+    unreachable / not reached)."""
+    from drake_mon import replanning
+
+    out = []
+    for rec, o in zip(replanning.intercepts(log, scenario), oracle_rows):
+        assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
+        if rec["outcome"] == "intercepted":
+            verdict = "met"
+        elif not o["reachable"]:
+            verdict = "unreachable"
+        elif rec["outcome"] == "not reached":
+            verdict = "not reached"
+        else:
+            verdict = "missed"
+        out.append({**rec, "reachable": o["reachable"], "clock_time": o["clock_time"],
+                    "verdict": verdict})
+    return out
+
+
+def run_seed(seed: int, small: bool = False) -> dict:
+    from drake_mon import replanning
+    from drake_mon.metrics import pairwise_distances
+    from drake_mon.mission import Mission
+    from drake_mon.planning import plan
+
+    scenario = ms.scenario(seed, small)
+    out = {"seed": seed, "n": scenario.n, "leaders": len(scenario.leaders),
+           "description": scenario.description, "load_before": _load()}
+    w0, c0 = time.perf_counter(), time.process_time()
+    oracle_rows = ms.oracle(scenario)
+    out["oracle_seconds"] = time.perf_counter() - w0
+    w0, c0 = time.perf_counter(), time.process_time()
+    try:
+        first = plan(scenario, progress=False)
+    except Exception as e:  # noqa: BLE001 - a first plan that fails is a result
+        out.update(first_plan_error=str(e), load_after=_load())
+        return out
+    w1, c1 = time.perf_counter(), time.process_time()
+    log = Mission(scenario, first).run()
+    w2, c2 = time.perf_counter(), time.process_time()
+    verdicts = judge(scenario, log, oracle_rows)
+    rec = log.replans or []
+    d, _ = pairwise_distances(log)
+    counts = {v: sum(x["verdict"] == v for x in verdicts)
+              for v in ("met", "missed", "unreachable", "not reached")}
+    misses = [x["miss_distance"] for x in verdicts if x["verdict"] == "missed"]
+    solve = [r["solve_seconds"] for r in rec if r.get("solve_seconds") is not None]
+    out.update(
+        first_plan_seconds=w1 - w0, run_wall=w2 - w1, run_cpu=c2 - c1, t_end=float(log.t[-1]),
+        intercepts=counts, scheduled=len(verdicts), reachable=sum(x["reachable"]
+                                                                   for x in verdicts),
+        worst_miss=max(misses) if misses else None,
+        missed=[{k: x[k] for k in ("vehicle", "index", "scheduled_time", "miss_distance",
+                                   "closest_approach")} for x in verdicts
+                if x["verdict"] in ("missed", "not reached")],
+        replans=len(rec),
+        switched=sum(r["outcome"] == "switched" and not r.get("relaxed") for r in rec),
+        relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
+        failed=sum(r["outcome"] == "failed" for r in rec),
+        reassigned=sum(len(r.get("reassigned") or []) for r in rec),
+        failures=[{"time": r["time"], "message": r["message"]} for r in rec
+                  if r["outcome"] == "failed"],
+        solve_seconds=solve, min_separation=float(d.min()), d_safe=float(scenario.d_safe),
+        load_after=_load())
+    return out
+
+
+def _pct(values, q):
+    return float(np.percentile(values, q)) if values else float("nan")
+
+
+def table(results) -> str:
+    """The RESULTS.md table: one row per scenario and the total."""
+    head = ("| seed | n (leaders) | met / reachable | missed | unreachable | not reached | "
+            "replans switched / relaxed / failed | reassigned | least sep. [m] | "
+            "solve median / p95 / max [s] | run wall / CPU [s] | load |")
+    lines = [head, "|" + "---|" * 12]
+    tot = {"met": 0, "reach": 0, "missed": 0, "unr": 0, "nr": 0, "sw": 0, "rel": 0, "fail": 0,
+           "re": 0}
+    solves = {}
+    for r in results:
+        if "first_plan_error" in r:
+            lines.append(f"| {r['seed']} | {r['n']} ({r['leaders']}) | first plan failed: "
+                         f"{r['first_plan_error'][:80]} |" + " |" * 10)
+            continue
+        c = r["intercepts"]
+        s = r["solve_seconds"]
+        solves.setdefault("3–4" if r["n"] <= 4 else str(r["n"]), []).extend(s)
+        tot["met"] += c["met"]
+        tot["reach"] += r["reachable"]
+        tot["missed"] += c["missed"]
+        tot["unr"] += c["unreachable"]
+        tot["nr"] += c["not reached"]
+        tot["sw"] += r["switched"]
+        tot["rel"] += r["relaxed"]
+        tot["fail"] += r["failed"]
+        tot["re"] += r["reassigned"]
+        lines.append(
+            f"| {r['seed']} | {r['n']} ({r['leaders']}) | {c['met']} / {r['reachable']} | "
+            f"{c['missed']} | {c['unreachable']} | {c['not reached']} | {r['switched']} / "
+            f"{r['relaxed']} / {r['failed']} | {r['reassigned']} | "
+            f"{r['min_separation']:.2f} | {_pct(s, 50):.3f} / {_pct(s, 95):.3f} / "
+            f"{max(s) if s else float('nan'):.3f} | {r['run_wall']:.1f} / {r['run_cpu']:.1f} | "
+            f"{r['load_before'].split()[0]} |")
+    share = 100.0 * tot["met"] / max(tot["reach"], 1)
+    allsolve = [x for v in solves.values() for x in v]
+    lines.append(
+        f"| **total** | {len(results)} runs | **{tot['met']} / {tot['reach']} "
+        f"({share:.1f} %)** | {tot['missed']} | {tot['unr']} | {tot['nr']} | {tot['sw']} / "
+        f"{tot['rel']} / **{tot['fail']}** | {tot['re']} | "
+        f"{min((r['min_separation'] for r in results if 'min_separation' in r), default=float('nan')):.2f} | "
+        f"{_pct(allsolve, 50):.3f} / {_pct(allsolve, 95):.3f} / "
+        f"{max(allsolve) if allsolve else float('nan'):.3f} | | |")
+    by = "; ".join(f"{k} UAVs: median {_pct(v, 50):.3f} s, p95 {_pct(v, 95):.3f} s "
+                   f"({len(v)} solves)" for k, v in sorted(solves.items()))
+    return "\n".join(lines) + "\n\nReplan solve time (wall) by fleet size: " + by + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(ms.SEEDS))
+    ap.add_argument("--small", action="store_true", help="the short missions of the tests")
+    ap.add_argument("--json", help="write the results here (after every scenario)")
+    ap.add_argument("--table", help="read results from this JSON and print the table only")
+    args = ap.parse_args(argv)
+    if args.table:
+        print(table(json.loads(Path(args.table).read_text())))
+        return
+    results = []
+    for seed in args.seeds:
+        r = run_seed(seed, args.small)
+        results.append(r)
+        if "first_plan_error" in r:
+            print(f"seed {seed}: first plan failed: {r['first_plan_error']}", flush=True)
+        else:
+            c = r["intercepts"]
+            print(f"seed {seed} ({r['n']} UAVs): met {c['met']}/{r['reachable']} reachable, "
+                  f"missed {c['missed']}, unreachable {c['unreachable']}, not reached "
+                  f"{c['not reached']}; replans {r['switched']}/{r['relaxed']}/{r['failed']} "
+                  f"(switched/relaxed/failed), reassigned {r['reassigned']}; least sep "
+                  f"{r['min_separation']:.2f} m; run {r['run_wall']:.1f} s wall "
+                  f"{r['run_cpu']:.1f} s CPU; load {r['load_before']} → {r['load_after']}",
+                  flush=True)
+        if args.json:
+            Path(args.json).write_text(json.dumps(results, indent=1, default=float))
+    print()
+    print(table(results))
+
+
+if __name__ == "__main__":
+    main()
