@@ -204,8 +204,36 @@ def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
     return Anchor(float(gamma_a), np.array(p), np.array(v), np.array(a))
 
 
+NEAR_SEGMENT = 0.75
+"""A window's segments are at most this share of the time to its nearest intercept."""
+
+MIN_SEGMENT = 5.0
+"""…but not shorter than this [virtual s] (``max_segments`` caps the count anyway)."""
+
+RELAXED_RADIUS = 1.0e3
+"""A relaxed window's intercept ball [m]: far beyond any miss a window can make, so that only
+the miss penalty acts (the program keeps its one cone per vehicle)."""
+
+
+def relaxed_problem(problem: PlanningProblem, weight: float) -> PlanningProblem:
+    """The same window with soft intercepts: the ball of radius ε replaced by RELAXED_RADIUS
+    and the miss penalized by ``weight`` Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]; the vehicle
+    limits, separation, the intercept headings and the join stay hard."""
+    return dataclasses.replace(problem, epsilon=RELAXED_RADIUS, intercept_aim=1.0,
+                               intercept_weight=float(weight))
+
+
+def planned_misses(plan: Plan, targets) -> list:
+    """‖p_i(t_i) − p_t(T_i)‖ of each vehicle's planned intercept [m] (plan on its own time)."""
+    out = []
+    for i in range(plan.n):
+        (x, y), _, _ = plan.virtual_target(i, np.array([float(plan.intercept_times[i])]))
+        out.append(float(np.hypot(x[0] - targets[i][0], y[0] - targets[i][1])))
+    return out
+
+
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
-                   match_curvature: bool = True, skip=()):
+                   match_curvature: bool = True, skip=(), relaxed: bool = False):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -216,6 +244,10 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
     the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
     ``skip``: vehicles whose next intercept is given up (they plan the one after it).
+    ``relaxed``: the intercepts soft (:func:`relaxed_problem`); an intercept closer than
+    MIN_INTERCEPT_LEAD to the anchor is then passed over for the vehicle's next one instead
+    of raising, and the reachability pre-check is not made (the relaxed window is what
+    handles unreachable ones).
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -226,7 +258,11 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         k = int(next_index[i]) + (1 if i in skip else 0)
         T = intercept_time(scenario, i, k)
         G = float(warp.fleet_time(T))
-        while G < anchor.gamma:  # the new warp puts it in the past: it is not planned again
+        # In the past under the new warp: not planned again. Relaxed, one closer than
+        # MIN_INTERCEPT_LEAD is not planned either (the join holds p, p', p'' there, so over
+        # < 0.5 s the new plan flies where the plan in force did) and the next one is.
+        least = MIN_INTERCEPT_LEAD if relaxed else 0.0
+        while G < anchor.gamma + least:
             k += 1
             T = intercept_time(scenario, i, k)
             G = float(warp.fleet_time(T))
@@ -236,8 +272,15 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
                                 f"switch (< {MIN_INTERCEPT_LEAD} s): left to the plan in force")
         rows.append({"vehicle": scenario.names[i], "index": k, "time": T, "gamma": G})
     H = max(r["gamma"] for r in rows) - anchor.gamma + tail
-    if m.segments is None:  # segments as long as the first plan's
-        S = min(m.max_segments, max(1, int(math.ceil(H / (scenario.t_f / p.segments) - 1e-9))))
+    if m.segments is None:
+        # Segments as long as the first plan's, and shorter than NEAR_SEGMENT of the time to
+        # the nearest intercept: one segment of degree N holding the join (p, p', p'') and
+        # an intercept (p, heading) has too few free coefficients left to lose or gain time
+        # along the way (measured: a window whose intercept came 17 s after the join failed
+        # with 9 segments of 17.7 s and converged with 12 of 13.2 s).
+        nearest = min(r["gamma"] for r in rows) - anchor.gamma
+        h = min(scenario.t_f / p.segments, max(NEAR_SEGMENT * nearest, MIN_SEGMENT))
+        S = min(m.max_segments, max(1, int(math.ceil(H / h - 1e-9))))
     breaks = np.linspace(0.0, H, S + 1)
     tasks = []
     for i, r in enumerate(rows):
@@ -258,6 +301,8 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         epsilon=float(p.epsilon), tasks=tuple(tasks),
         intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
         separation_margin=float(p.separation_margin))
+    if relaxed:
+        return relaxed_problem(problem, m.relax_weight), rows
     check_reachability(problem)
     return problem, rows
 
@@ -270,20 +315,27 @@ def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
         target_at_intercepts=np.asarray(targets, float))
 
 
-def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
+def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
+                 relaxed: bool = False):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
-    ``skip``: see :func:`window_problem`."""
+    ``skip``, ``relaxed``: see :func:`window_problem`; a relaxed window's rows carry each
+    intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
-                                   skip=skip)
+                                   skip=skip, relaxed=relaxed)
     with one_blas_thread():
         solved = solve_problem(problem, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled)
-    plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
+    targets = [t.intercept.target for t in problem.tasks]
+    if relaxed:
+        for r, miss in zip(rows, planned_misses(solved, targets)):
+            r["planned_miss"] = miss
+        solved = dataclasses.replace(solved, epsilon=float(scenario.planner.epsilon))
+    plan = shifted(solved, anchor.gamma, targets)
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
 
 
@@ -346,7 +398,8 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "switch_time", "latency",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "switch_time",
+               "latency",
                "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
@@ -374,6 +427,7 @@ def summary(records) -> dict:
     for r in records:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
     return {"replans": len(records), "switched": len(solved),
+            "relaxed": sum(bool(r.get("relaxed")) for r in solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
             "late": sum(bool(r.get("late")) for r in records),
             "triggers": triggers,

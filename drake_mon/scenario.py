@@ -474,6 +474,19 @@ class MonitoringConfig:
     holdoff: float = 2.0
     """No coordination-triggered replan within this long after a plan switch [clock s]."""
 
+    drift: Optional[float] = 1.0
+    """Coordination trigger on the prediction: replan when the clock time at which the
+    target will reach some vehicle's next intercept, predicted at the leaders' measured
+    rate (clamped to [min_rate, max_rate]), differs from the plan's prediction (at the
+    warp's rate) by more than the plan absorbs: max(``drift``, ``drift_share`` ×
+    γ̇_d,max × the time to go) [clock s] (at least ``holdoff`` after the last switch). It
+    catches a target that slows, stops or sprints as soon as the leaders measure it. None:
+    off."""
+
+    drift_share: float = 0.2
+    """The share of the pace law's authority γ̇_d,max over the time to go that the drift
+    trigger leaves to coordination [–]."""
+
     check_period: float = 0.1
     """Period of the replanner's checks [clock s] (its one Python callback, ~0.2 ms each;
     benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
@@ -519,6 +532,19 @@ class MonitoringConfig:
     one intercept lost instead of a cascade of failed replans while the fleet flies on
     beyond the plan in force."""
 
+    relax: bool = True
+    """A window that cannot be planned with hard intercepts (infeasible, or the solver
+    stalls) is solved again with the intercepts soft (their miss penalized by
+    ``relax_weight``; vehicle limits, separation and the join hard): the fleet gets the
+    flyable plan that comes closest, logged as ``relaxed`` with each intercept's planned miss
+    (:func:`drake_mon.replanning.solve_window`). ``skip_after_failure`` then applies only
+    when the relaxed window fails too."""
+
+    relax_weight: float = 100.0
+    """Weight w of a relaxed window's miss penalty w Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³] (the cost
+    is the acceleration energy ∫‖p̈‖² dt, a few m²/s³ per window: a 1 m miss costs more than
+    any smoothness it buys)."""
+
     accept_stalled: bool = True
     """Accept a replan whose SQP stalled when its point passes the dense-sampling check of
     every constraint group and holds the join (a feasible plan, not a converged optimum;
@@ -552,6 +578,9 @@ class MonitoringConfig:
                   f"must be ≤ monitoring.max_segments ({self.max_segments}), got "
                   f"{self.segments}")
         f.number("max_duration", gt=0, le=MAX_TIME, unit="s")
+        f.number("relax_weight", gt=0, le=1e9, unit="1/s³")
+        f.number("drift", gt=0, le=MAX_TIME, unit="s")
+        f.number("drift_share", ge=0, le=1, unit="")
 
 
 @dataclasses.dataclass

@@ -68,7 +68,10 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
             min_sep = min(min_sep, d)
             pair_slack.append(d - problem.d_safe)
             pair_labels.append(f"{names[i]}-{names[j]}")
-    record("separation", pair_slack, pair_labels)
+    if pair_slack:
+        record("separation", pair_slack, pair_labels)
+    else:  # one vehicle: no pair to keep apart
+        margins["separation"], worst["separation"] = math.inf, ""
 
     # Boundary conditions and intercepts, from the curves themselves.
     N, S = problem.degree, problem.segments

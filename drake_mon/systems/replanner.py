@@ -31,6 +31,10 @@ value), while the target is known only as the leaders measure it. At each check 
      ``saturation_time`` s (at least ``holdoff`` after the last switch);
    * ``gamma_error``: a leader's |γ̂_t − γ_i| as its pace law sees it (through the warp)
      > ``gamma_error`` (at least ``holdoff`` after the last switch);
+   * ``drift``: the target's arrival at a vehicle's next intercept, predicted at the
+     leaders' measured rate, has drifted from the plan's by more than the plan absorbs
+     (``monitoring.drift``, :meth:`Replanner.drift`; at least ``holdoff`` after the last
+     switch);
    a trigger that holds while a vehicle's next intercept is less than ``min_lead`` ahead
    waits until that intercept is passed (a switch there would move it);
 4. on a trigger: the switch time t_s = t + latency (rounded up to the check grid, at least
@@ -158,7 +162,7 @@ class Replanner(LeafSystem):
         trigger = None
         if book[PENDING_TIME] < 0:  # 3. triggers
             planned = np.array(xd.get_vector(self._planned_index).value())
-            trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned)
+            trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned, done)
         if trigger is not None:
             latency = self.config.latency
             imminent = self._imminent(context, t, gamma, warp, done, latency)
@@ -166,9 +170,10 @@ class Replanner(LeafSystem):
                 self._replan(context, xd, t, trigger, gamma, done, book)
         xd.get_mutable_vector(self._book).SetFromVector(book)
 
-    def _trigger(self, context, xd, t, gamma, warp, book, passed):
+    def _trigger(self, context, xd, t, gamma, warp, book, passed, done):
         """The name of the trigger that holds at this check, or None. ``passed``: which
-        vehicles have passed the intercept the plan in force was made for."""
+        vehicles have passed the intercept the plan in force was made for; ``done``: the
+        intercepts each vehicle has passed."""
         c = self.config
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
@@ -190,7 +195,25 @@ class Replanner(LeafSystem):
             return "saturation"
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
             return "gamma_error"
+        if c.drift is not None and self.drift(context, t, warp, done) > 0:
+            return "drift"
         return None
+
+    def drift(self, context, t, warp, done) -> float:
+        """How far (clock s) the worst vehicle's next intercept has drifted beyond what the
+        plan absorbs: the target's arrival there predicted at the leaders' measured rate
+        r̂ (clamped to [min_rate, max_rate]) against the warp's rate r, minus
+        max(drift, drift_share γ̇_d,max × time to go); > 0 triggers (``monitoring.drift``)."""
+        c = self.config
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
+        measured = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
+        ahead = np.maximum(self._first + done * self._every - seen, 0.0)
+        planned = ahead / warp.rate
+        drift = np.abs(ahead / measured - planned)
+        absorbed = np.maximum(c.drift, c.drift_share
+                              * self.scenario.coordination.gamma_dot_d_max * planned)
+        return float(np.max(drift - absorbed))
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -255,19 +278,31 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None}
+                  "skipped": None, "relaxed": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         skip = ()
         try:
             try:
-                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+                try:
+                    plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+                except DrakeMonError as e:
+                    # Hard intercepts cannot be planned: the flyable plan that comes closest.
+                    if not c.relax:
+                        raise
+                    record["relaxed"] = {"first_failure": _message(e)}
+                    plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
+                                                         relaxed=True)
+                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
+                    record["relaxed"]["planned_miss"] = {
+                        f"{r['vehicle']}[{r['index']}]": r["planned_miss"] for r in rows}
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
                 # up the nearest vehicle's next intercept (the vehicle that cannot make it
                 # in time is the one with the least time left) and is tried once more.
                 if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
                     raise
+                record["relaxed"] = None
                 skip = (self._nearest(warp, anchor.gamma, done),)
                 record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
                                      "index": int(done[skip[0]]),
