@@ -21,8 +21,9 @@ typed loader as a file):
   virtual time; everything else (triggers, holdoffs, rates) at the defaults.
 
 The same seed gives the same scenario (numpy's PCG64 on the seed). ``SEEDS`` is the fixed
-list of the benchmark (benchmarks/bench_monitoring.py); ``SMALL_SEEDS`` draws short
-(``until`` 200–260 s) missions for the tests.
+list of the benchmark (benchmarks/bench_monitoring.py); ``small`` draws short missions for the
+tests (``until`` 200–260 s, the events from 1.5 Δ on, inside the first plan's horizon), and
+``SMALL_SEEDS`` are three of them with 3–4 UAVs and at least one event.
 
 The oracle (:func:`oracle`) says which scheduled intercepts the fleet could have met at all,
 given the target's true future (the simulation knows it): intercept k of vehicle i asks the
@@ -44,8 +45,9 @@ import numpy as np
 SEEDS = tuple(range(2001, 2031))
 """The benchmark's 30 scenarios."""
 
-SMALL_SEEDS = (11, 12, 13)
-"""Short missions for ``make test``."""
+SMALL_SEEDS = (23, 27, 30)
+"""Short missions for ``make test``: 3 UAVs each, a slow, a stop and a sprint (the first three
+small seeds from 11 on with one event of each kind)."""
 
 
 def _events(rng, t_from: float, t_to: float):
@@ -107,7 +109,7 @@ def generate(seed: int, small: bool = False) -> dict:
         if i in leaders:
             v["leader"] = True
         vehicles.append(v)
-    changes, kinds = _events(rng, t_f, until - 40.0)
+    changes, kinds = _events(rng, 1.5 * delta if small else t_f, until - 40.0)
     return {
         "name": f"monitoring_{seed}",
         "description": (f"generated (seed {seed}): {n} UAVs, {n_l} leader(s), Δ = {delta} s, "

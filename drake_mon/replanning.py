@@ -64,7 +64,7 @@ import time as _time
 import numpy as np
 
 from drake_mon import horizon
-from drake_mon.errors import DrakeMonError
+from drake_mon.errors import DrakeMonError, ScenarioError
 from drake_mon.path import TargetModel
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, locate,
@@ -315,6 +315,26 @@ def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
         target_at_intercepts=np.asarray(targets, float))
 
 
+def too_early(problem: PlanningProblem, rows) -> None:
+    """Raises ScenarioError when a vehicle cannot reach its intercept pose in the window's
+    time even at best (:func:`drake_mon.planning.reach.intercept_window`: the Dubins path of
+    the tightest turn flown at v_max, from the join's pose, under the plan's limits): such a
+    window is not solved with hard intercepts at all."""
+    from drake_mon.planning.reach import intercept_window
+
+    lim = problem.limits
+    for i, (task, row) in enumerate(zip(problem.tasks, rows)):
+        ic = task.intercept
+        w = intercept_window(task.start, task.start_heading, ic.target, ic.heading, lim.v_min,
+                             lim.v_max, lim.omega_max, problem.intercept_aim * problem.epsilon)
+        if w.decide(ic.time) is False:
+            raise ScenarioError(
+                f"vehicles[{i}]", f"unreachable: {task.name} cannot be over its intercept "
+                f"{row['index'] + 1} (T = {row['time']:g} s) {ic.time:.2f} s after the switch: "
+                f"it needs at least {w.earliest_bound:.2f} s (speed ≤ {lim.v_max:.2f} m/s, "
+                f"turn radius ≥ {lim.v_min / lim.omega_max:.2f} m)")
+
+
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                  relaxed: bool = False):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
@@ -327,6 +347,8 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
                                    skip=skip, relaxed=relaxed)
+    if not relaxed:
+        too_early(problem, rows)
     with one_blas_thread():
         solved = solve_problem(problem, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled)

@@ -9,6 +9,9 @@ Dubins paths (:func:`drake_mon.planning.dubins.dubins_path`):
   r_min = v_min/ω_max, and none is flown faster than v_max, so T ≥ L(r_min)/v_max is
   necessary (``earliest_bound``); the Dubins path of radius r_max = v_max/ω_max flown at v_max
   (turn rate ω_max exactly) arrives at L(r_max)/v_max (``earliest_flown``): sufficient.
+* a **constructed** flight (:func:`constant_speed_witness`): a Dubins path of some radius
+  ρ with k loiter circles, flown at the constant speed its length asks; it exists ⇒ T is
+  reachable;
 * **late** arrival costs nothing but loiters: once the vehicle can arrive at T_1 along a
   path of length ℓ_1, it can arrive at every T ∈ [T_1, ℓ_1/v_min] by flying slower (a slower
   speed only loosens the curvature bound), and later still by inserting loiter circles of
@@ -46,13 +49,44 @@ class Window:
     loiter_free: bool
     """Whether every T ≥ earliest_flown is reachable (the condition above)."""
 
+    witness: object = None
+    """``witness(T)``: a constant-speed flight arriving at T, or None (see
+    :func:`constant_speed_witness`)."""
+
     def decide(self, T: float):
-        """True / False when the bounds decide T, None when only a solve can."""
+        """True / False when the bounds or a constructed flight decide T, None when only a
+        solve can."""
         if T < self.earliest_bound - 1e-9:
             return False
         if T >= self.earliest_flown and self.loiter_free:
             return True
+        if self.witness is not None and self.witness(T) is not None:
+            return True
         return None
+
+
+RADII = 24
+"""Turn radii tried by :func:`constant_speed_witness` (geometric, r_min … 8 r_max)."""
+
+LOOPS = 6
+"""Loiter circles tried by :func:`constant_speed_witness` (0 … LOOPS − 1)."""
+
+
+def constant_speed_witness(p0, h0, p1, h1, T, v_min, v_max, omega_max):
+    """A flight of constant speed v arriving at T: the Dubins path of turn radius ρ with k
+    loiter circles of radius ρ inserted (length ℓ = L(ρ) + 2πkρ), flown at v = ℓ/T, with
+    v ∈ [v_min, v_max] and ρ ≥ v/ω_max (the turn rate holds). Returns (v, ρ, k) or None
+    when no radius on the grid and no k < LOOPS gives one (sufficient, not necessary)."""
+    r_min, r_max = v_min / omega_max, v_max / omega_max
+    for rho in np.geomspace(r_min, 8.0 * r_max, RADII):
+        L = dubins_path(p0, h0, p1, h1, float(rho)).length
+        for k in range(LOOPS):
+            v = (L + 2.0 * math.pi * k * rho) / T
+            if v > v_max:
+                break
+            if v >= v_min and rho * omega_max >= v * (1.0 - 1e-9):
+                return float(v), float(rho), k
+    return None
 
 
 def intercept_window(p0, h0, p1, h1, v_min, v_max, omega_max, epsilon=0.0) -> Window:
@@ -62,7 +96,10 @@ def intercept_window(p0, h0, p1, h1, v_min, v_max, omega_max, epsilon=0.0) -> Wi
     lb = max(tight - epsilon, 0.0) / v_max
     flown = wide / v_max
     free = wide / v_min - wide / v_max >= 2.0 * math.pi / omega_max
-    return Window(lb, flown, wide, bool(free))
+
+    def witness(T):
+        return constant_speed_witness(p0, h0, p1, h1, T, v_min, v_max, omega_max)
+    return Window(lb, flown, wide, bool(free), witness)
 
 
 def leg_problem(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario):
@@ -84,10 +121,12 @@ def leg_problem(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario):
         epsilon=float(epsilon), tasks=(task,), intercept_aim=float(p.intercept_aim))
 
 
-def leg_reachable(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario):
+def leg_reachable(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario,
+                  use_planner: bool = True):
     """(reachable, how) for flying (p0, h0) → (p1, h1) in T seconds: "dubins bound" (T is
-    below the earliest possible arrival), "dubins" (the flown Dubins path and loiters
-    suffice), "planner" / "planner failed: …" (the bounds left it open)."""
+    below the earliest possible arrival), "dubins" (the flown Dubins path and loiters, or a
+    constructed constant-speed flight, suffice), "planner" / "planner failed: …" (the
+    bounds left it open; without ``use_planner``: (None, "undecided …"))."""
     from drake_mon.errors import DrakeMonError
     from drake_mon.planning.planner import solve_problem
 
@@ -98,6 +137,8 @@ def leg_reachable(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario)
     if verdict is not None:
         return verdict, ("dubins" if verdict else
                          f"dubins bound: {T:.1f} s < earliest {w.earliest_bound:.1f} s")
+    if not use_planner:
+        return None, "undecided by the bounds"
     try:
         solve_problem(leg_problem(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon,
                                   scenario), scenario, accept_stalled=True)

@@ -1,0 +1,228 @@
+"""Monitoring that holds on missions nobody tuned (issue 20): relaxed windows, reachability
+decided before solving (against a brute-force Dubins search), the drift trigger, the scenario
+generator and oracle, and small generated missions flown with every reachable intercept met."""
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_mon import replanning
+from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.planning.check import check_plan, start_join_error
+from drake_mon.planning.dubins import dubins_path
+from drake_mon.planning.reach import intercept_window, leg_reachable
+from drake_mon.replanning import Warp, anchor_on, solve_window
+from drake_mon.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import monitoring_scenarios as ms  # noqa: E402
+
+LONG = ROOT / "diagrams" / "long_watch.yaml"
+V_MIN, V_MAX, W_MAX = 0.8, 3.0, 0.6
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario(LONG)
+
+
+@pytest.fixture(scope="module")
+def first_plan(scenario):
+    from drake_mon.planning import plan
+    return plan(scenario, progress=False)
+
+
+# ----- relaxed windows -----------------------------------------------------------------------
+def test_relaxed_window_when_the_target_stops_before_an_intercept(scenario, first_plan):
+    """The target stopped 3 s before uav1's intercept (T = 50 s): the fleet is at γ_a = 47 s
+    but the target at T_0 = 44 s, so the intercept comes 6 s after the switch 3 m ahead —
+    too close to fly at the plan's v_min with the join held. Hard: no plan. Relaxed: a plan
+    that passes the dense check of the hard rows and the join, with uav1's planned miss."""
+    anchor = anchor_on(first_plan, 47.0)
+    warp = Warp(47.0, 44.0, 1.0)
+    with pytest.raises(DrakeMonError, match="uav1"):
+        solve_window(scenario, anchor, warp, [0, 0, 0])
+    plan, rows, _, _ = solve_window(scenario, anchor, warp, [0, 0, 0], relaxed=True)
+    assert plan.epsilon == scenario.planner.epsilon
+    problem, _ = replanning.window_problem(scenario, anchor, warp, [0, 0, 0])
+    cps = plan.control_points
+    report = check_plan(problem, cps, scenario.planner.dense_samples, 1e-6)
+    hard = {"speed_min", "speed_max", "turn_rate", "separation", "initial_position",
+            "initial_heading", "intercept_heading", "continuity"}
+    assert all(report.margins[g] >= -1e-6 for g in hard), report.margins
+    assert report.margins["intercept_position"] < 0  # uav1 misses: the window was infeasible
+    assert start_join_error(problem, cps) <= 1e-6
+    miss = {r["vehicle"]: r["planned_miss"] for r in rows}
+    assert set(miss) == {"uav1", "uav2", "uav3"} and rows[0]["index"] == 0
+    # the planned miss is the plan's own: its position at the intercept's γ against p_t(T)
+    (x, y), _, _ = plan.virtual_target(0, np.array([rows[0]["gamma"]]))
+    target = problem.tasks[0].intercept.target
+    assert miss["uav1"] == pytest.approx(math.hypot(x[0] - target[0], y[0] - target[1]),
+                                         abs=1e-9)
+    assert 0.5 < miss["uav1"] < 6.0  # more than ε, less than the 6 m the target is away
+    assert miss["uav2"] < 1e-3 and miss["uav3"] < 1e-3  # the others keep their intercepts
+
+
+def test_relaxed_problem_keeps_the_hard_rows_and_only_softens_the_intercepts(
+        scenario, first_plan):
+    anchor = anchor_on(first_plan, 30.0)
+    hard, _ = replanning.window_problem(scenario, anchor, Warp(30.0, 30.0, 1.0), [0, 0, 0])
+    soft, _ = replanning.window_problem(scenario, anchor, Warp(30.0, 30.0, 1.0), [0, 0, 0],
+                                        relaxed=True)
+    assert soft.limits == hard.limits and soft.d_safe == hard.d_safe
+    assert soft.tasks is hard.tasks or all(
+        a.intercept.time == b.intercept.time and a.intercept.heading == b.intercept.heading
+        and np.array_equal(a.start_velocity, b.start_velocity)
+        for a, b in zip(soft.tasks, hard.tasks))
+    assert soft.breaks.tolist() == hard.breaks.tolist()
+    assert soft.epsilon == replanning.RELAXED_RADIUS
+    assert soft.intercept_weight == scenario.monitoring.relax_weight
+
+
+def test_window_unreachable_before_solving_names_the_vehicle(scenario, first_plan):
+    """uav1 has flown 2 s past its intercept place (T = 50 s) when the target turns out to
+    be 5 s behind: the intercept comes 3 s after the switch, 2 m behind the vehicle. The
+    straight-line check passes (2 m in 3 s), but turning around takes a circle of the plan's
+    tightest radius: said before any solve, naming the vehicle and the time it needs."""
+    anchor = anchor_on(first_plan, 52.0)
+    with pytest.raises(ScenarioError, match=r"uav1 cannot be over its intercept 1 \(T = 50 s\)"
+                                            r" 3.00 s after the switch: it needs at least"):
+        solve_window(scenario, anchor, Warp(52.0, 47.0, 1.0), [0, 0, 0])
+
+
+# ----- reachability against a brute-force Dubins search --------------------------------------
+def brute_force(p0, h0, p1, h1, T, radii=400, loops=8):
+    """Every constant-speed flight of a fine grid: a Dubins path of radius ρ (400 radii from
+    v_min/ω to 10 v_max/ω) with k < 8 loiter circles of radius ρ, flown at v = ℓ/T:
+    reachable when one has v ∈ [v_min, v_max] and ρω ≥ v. Returns (found, shortest ℓ)."""
+    shortest = math.inf
+    for rho in np.linspace(V_MIN / W_MAX, 10 * V_MAX / W_MAX, radii):
+        L = dubins_path(p0, h0, p1, h1, rho).length
+        shortest = min(shortest, L)
+        for k in range(loops):
+            v = (L + 2 * math.pi * k * rho) / T
+            if V_MIN <= v <= V_MAX and rho * W_MAX >= v:
+                return True, shortest
+    return False, shortest
+
+
+CASES = {
+    # name: (start pose, intercept pose, T, expected)
+    "direct": (([0.0, 0.0], 0.0), ([20.0, 5.0], 0.3), 12.0, True),
+    "only with a loiter": (([0.0, 0.0], 0.0), ([5.0, 0.0], 0.0), 30.0, True),
+    "not at all (too far)": (([0.0, 0.0], 0.0), ([100.0, 0.0], 0.0), 20.0, False),
+    "not at all (behind, too soon)": (([0.0, 0.0], 0.0), ([-3.0, 0.0], 0.0), 3.0, False),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_reachability_matches_a_brute_force_dubins_search(name):
+    (p0, h0), (p1, h1), T, expected = CASES[name]
+    w = intercept_window(p0, h0, p1, h1, V_MIN, V_MAX, W_MAX)
+    decided = w.decide(T)
+    found, _ = brute_force(p0, h0, p1, h1, T)
+    assert decided is expected
+    if expected:
+        assert found  # the brute force finds a flight too
+    else:
+        assert not found
+        # and the bound is sound: no flight of the brute force arrives before it
+        assert not brute_force(p0, h0, p1, h1, w.earliest_bound * 0.999)[0]
+
+
+def test_loiter_case_needs_the_loiter():
+    """5 m ahead with 30 s to lose: no Dubins path without a circle is slow enough."""
+    w = intercept_window([0, 0], 0.0, [5, 0], 0.0, V_MIN, V_MAX, W_MAX)
+    v, rho, k = w.witness(30.0)
+    assert k >= 1 and V_MIN <= v <= V_MAX and rho * W_MAX >= v - 1e-12
+    assert not brute_force([0, 0], 0.0, [5, 0], 0.0, 30.0, loops=1)[0]
+
+
+def test_reachable_only_by_another_vehicle():
+    """Two vehicles, one intercept 12 s away: the scheduled one 60 m off cannot make it (its
+    earliest arrival is 20 s), the other 15 m off can; both decisions match the brute force."""
+    pose, T = ([40.0, 0.0], 0.0), 12.0
+    far = intercept_window([-20.0, 0.0], 0.0, *pose, V_MIN, V_MAX, W_MAX)
+    near = intercept_window([25.0, 2.0], 0.0, *pose, V_MIN, V_MAX, W_MAX)
+    assert far.decide(T) is False and far.earliest_bound == pytest.approx(20.0, rel=1e-6)
+    assert near.decide(T) is True
+    assert not brute_force([-20.0, 0.0], 0.0, *pose, T)[0]
+    assert brute_force([25.0, 2.0], 0.0, *pose, T)[0]
+
+
+def test_random_legs_agree_with_the_brute_force():
+    """On 40 random legs the decisions that the bounds make agree with the brute force."""
+    rng = np.random.default_rng(5)
+    decided = 0
+    for _ in range(40):
+        p1 = rng.uniform(-30, 30, 2)
+        h0, h1 = rng.uniform(-math.pi, math.pi, 2)
+        T = float(rng.uniform(2, 40))
+        verdict = intercept_window([0, 0], h0, p1, h1, V_MIN, V_MAX, W_MAX).decide(T)
+        if verdict is None:
+            continue
+        decided += 1
+        assert verdict == brute_force([0, 0], h0, p1, h1, T, radii=150)[0]
+    assert decided >= 30
+
+
+def test_leg_reachable_asks_the_planner_between_the_bounds(scenario):
+    """A leg the bounds leave open (6 m ahead, 7 s: slower than the straight line at v_min
+    would be, too short for a circle) is decided by a solve of that leg."""
+    w = intercept_window([0, 0], 0.0, [6, 0], 0.0, V_MIN, V_MAX, W_MAX)
+    assert w.decide(9.0) is None
+    ok, how = leg_reachable([0, 0], 0.0, [6, 0], 0.0, 9.0, V_MIN, V_MAX, W_MAX, 0.5, scenario)
+    assert how.startswith("planner")
+    assert leg_reachable([0, 0], 0.0, [6, 0], 0.0, 9.0, V_MIN, V_MAX, W_MAX, 0.5, scenario,
+                         use_planner=False) == (None, "undecided by the bounds")
+
+
+# ----- the generator and the oracle ----------------------------------------------------------
+def test_generated_scenarios_follow_the_issue_ranges():
+    for seed in ms.SEEDS[:10]:
+        s = ms.scenario(seed)
+        assert ms.generate(seed) == ms.generate(seed)  # same seed, same scenario
+        assert 3 <= s.n <= 6 and 1 <= len(s.leaders) <= 2
+        assert 400.0 <= s.monitoring.until <= 600.0
+        assert all(abs(p.curvature) <= 0.04 for p in s.target.path.segments)
+        assert s.network.topology == "random" and 0.05 <= s.network.dropout_probability <= 0.25
+        ch = s.target.speed_changes
+        assert 2 <= len(ch) <= 6 and len(ch) % 2 == 0
+        for a, b in zip(ch[0::2], ch[1::2]):
+            assert b.speed == 1.0 and a.time >= s.t_f
+            slow, stop, sprint = 0.5 <= a.speed <= 0.9, a.speed < 1e-5, 1.1 <= a.speed <= 1.4
+            assert slow or stop or sprint
+            held = b.time - a.time - a.ramp
+            assert (10 <= held <= 40) if stop else (20 <= held <= 100)
+
+
+def test_oracle_true_clock_times_and_verdicts():
+    s = ms.scenario(ms.SEEDS[0])
+    from drake_mon.path import TargetModel
+    model = TargetModel(s.target)
+    rows = ms.oracle(s)
+    assert len(rows) == sum(len(x) for x in replanning.schedule(s))
+    for r in rows:
+        # the true target is at the intercept's nominal place at the clock time given
+        s_true = float(model.true.distance(np.float64(r["clock_time"])))
+        assert s_true == pytest.approx(r["scheduled_time"] * s.target.nominal_speed, abs=1e-6)
+    assert all(r["reachable"] for r in rows)  # 3 m/s vehicles, a ≤ 1.4 m/s target
+
+
+# ----- small generated missions --------------------------------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", ms.SMALL_SEEDS)
+def test_small_generated_mission_meets_every_reachable_intercept(seed):
+    import bench_monitoring as bm
+    r = bm.run_seed(seed, small=True)
+    assert "first_plan_error" not in r
+    assert r["intercepts"]["missed"] == 0, r["missed"]
+    assert r["intercepts"]["not reached"] == 0
+    assert r["intercepts"]["met"] == r["reachable"] == r["scheduled"]
+    assert r["failed"] == 0, r["failures"]
+    assert r["min_separation"] >= r["d_safe"]
