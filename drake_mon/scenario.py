@@ -509,9 +509,12 @@ class MonitoringConfig:
     """An intercept less than this ahead of the switch [virtual s] is left to the plan in
     force (the new window plans the vehicle's next one)."""
 
-    min_rate: float = 0.75
+    min_rate: float = 0.4
     """Smallest target rate γ̇_t the replanner plans for (a stopped target is planned as
-    one that creeps at this rate) [–]."""
+    one that creeps at this rate) [–]. 0.4 (issue 20; it was 0.75): a target slowed to
+    50 % was planned for at 0.75 and left coordination (pace ≥ 1 − γ̇_d,max) short, with a
+    saturation replan every few seconds at the same clamped rate; lower still makes the
+    windows of a stop long for ``max_segments``."""
 
     max_rate: float = 2.0
     """Largest target rate the replanner plans for [–]."""
