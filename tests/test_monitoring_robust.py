@@ -2,6 +2,7 @@
 decided before solving (against a brute-force Dubins search), the drift trigger, the scenario
 generator and oracle, and small generated missions flown with every reachable intercept met."""
 
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -226,3 +227,25 @@ def test_small_generated_mission_meets_every_reachable_intercept(seed):
     assert r["intercepts"]["met"] == r["reachable"] == r["scheduled"]
     assert r["failed"] == 0, r["failures"]
     assert r["min_separation"] >= r["d_safe"]
+
+
+def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_plan):
+    """period = 100 s puts uav1's second intercept (150 s) on uav3's first, at the same place
+    and time: no window keeps them d_safe apart with hard intercepts (test_replanning's
+    failure cases). Relaxed, the replan switches: the plan keeps the separation, the two
+    intercepts share the miss (together ≥ d_safe: the vehicles are that far apart), and the record
+    names them with their planned misses and the hard window's failure."""
+    from drake_mon.mission import Mission
+    bad = dataclasses.replace(scenario, monitoring=dataclasses.replace(
+        scenario.monitoring, period=100.0, triggers=["window"], holdoff=10.0))
+    log = Mission(bad, first_plan, t_final=60.0).run()
+    rec = log.replans[0]
+    assert rec["outcome"] in ("switched", "planned") and rec["relaxed"]
+    assert "separation" in rec["relaxed"]["first_failure"]
+    miss = rec["relaxed"]["planned_miss"]
+    assert set(miss) == {"uav1[1]", "uav2[0]", "uav3[0]"}
+    d_safe = bad.d_safe
+    assert miss["uav1[1]"] + miss["uav3[0]"] >= d_safe - 1e-3
+    assert miss["uav2[0]"] < 1e-3
+    assert replanning.summary(log.replans)["failed"] == 0
+    assert replanning.replans_json(log.replans)["records"][0]["relaxed"] == rec["relaxed"]

@@ -313,7 +313,7 @@ def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, f
     # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
     # time: no window can keep them d_safe apart.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0,
-                skip_after_failure=False)
+                skip_after_failure=False, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     mission = Mission(bad, first_plan, t_final=105.0)
@@ -465,7 +465,7 @@ def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_
     # The infeasible schedule above (uav1's second intercept is uav3's first), with the
     # cascade breaker: once uav2 has passed its 100-s intercept, the vehicle nearest to its
     # next intercept is uav1 or uav3 at 150 s; giving that one up leaves a feasible window.
-    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     log = Mission(bad, first_plan, t_final=105.0).run()
