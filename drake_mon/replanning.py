@@ -40,8 +40,19 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   switch at the end of the solve, on the check grid; honest timing, not reproducible).
   Vehicles still short of γ_a at the switch fly on along the plan they were flying until
   they reach it (:func:`~drake_mon.systems.plan_switch.plan_regions`, ``before``).
-* **A failed replan** (infeasible window, solver failure) is logged with the planner's
-  message and changes nothing: the fleet keeps flying the plan in force (beyond its window
+* **Relaxed replans** (``relax``, default true; issue 20). A window that cannot be planned
+  with hard intercepts — unreachable before solving (:func:`too_early`, the Dubins bound of
+  :mod:`drake_mon.planning.reach` from the join's pose), infeasible, or a stalled solver —
+  is solved again with the intercepts soft (:func:`relaxed_problem`: the miss penalized by
+  ``relax_weight``; the vehicle limits, separation, the intercept headings and the join
+  hard), so the fleet always gets the flyable plan that comes closest; its record's
+  ``relaxed`` holds the hard window's failure and each intercept's planned miss.
+* **Window segments** are as long as the first plan's but at most NEAR_SEGMENT of the time
+  to the window's nearest intercept (one segment holding the join and an intercept cannot
+  lose or gain time; :func:`window_problem`).
+* **A failed replan** (the relaxed window too cannot be planned: no plan satisfies the
+  vehicle limits from the join; the message names the vehicle and the constraint) is logged
+  with the planner's message and changes nothing: the fleet keeps flying the plan in force (beyond its window
   it continues straight, as every plan does), and the triggers may try again after
   ``holdoff``. A stalled SQP whose point passes the dense check and holds the join is a
   feasible plan and is accepted (``accept_stalled``); a replan that fails right after a

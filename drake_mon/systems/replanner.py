@@ -43,8 +43,10 @@ value), while the target is known only as the leaders measure it. At each check 
    (every vehicle is still on the plan in force at the switch and joins the new one where
    it starts), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
-   (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
-   is logged and the plan in force stays. A failure right after a failed replan (no switch
+   (:func:`drake_mon.replanning.solve_window`); a window that cannot be planned with hard
+   intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
+   ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
+   stays. A failure right after a failed replan (no switch
    since) is retried once giving up the next intercept of the vehicle nearest to it
    (``skip_after_failure``; the record's ``skipped``).
 
