@@ -16,26 +16,15 @@ from drake_mon.planning.check import check_plan, start_join_error
 from drake_mon.planning.dubins import dubins_path
 from drake_mon.planning.reach import intercept_window, leg_reachable
 from drake_mon.replanning import Warp, anchor_on, solve_window
-from drake_mon.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import monitoring_scenarios as ms  # noqa: E402
 
-LONG = ROOT / "diagrams" / "long_watch.yaml"
+from test_replanning import first_plan, scenario  # noqa: E402,F401 (long_watch, its plan)
+
 V_MIN, V_MAX, W_MAX = 0.8, 3.0, 0.6
-
-
-@pytest.fixture(scope="module")
-def scenario():
-    return load_scenario(LONG)
-
-
-@pytest.fixture(scope="module")
-def first_plan(scenario):
-    from drake_mon.planning import plan
-    return plan(scenario, progress=False)
 
 
 # ----- relaxed windows -----------------------------------------------------------------------
@@ -249,3 +238,22 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
     assert miss["uav2[0]"] < 1e-3
     assert replanning.summary(log.replans)["failed"] == 0
     assert replanning.replans_json(log.replans)["records"][0]["relaxed"] == rec["relaxed"]
+
+
+# ----- the drift trigger ---------------------------------------------------------------------
+def test_drift_trigger_fires_when_the_measured_rate_moves_the_next_intercept(scenario,
+                                                                              first_plan):
+    """The fleet at γ = 20 s under the identity warp; the leader measures the target at
+    γ̂_t = 20 s. At the planned rate (1.0) nothing triggers; slowed to 0.9, uav1's intercept
+    30 s ahead comes 3.3 s later — beyond max(drift = 1 s, 0.2 × 0.25 × 30 s = 1.5 s): a
+    drift replan at the first check. At 0.97 (0.93 s later) it is absorbed."""
+    from test_replanning import _replanner_run, _with
+    c = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=1.0, drift_share=0.2,
+              gamma_error=100.0)
+    g = [20.0] * 3
+    for rate, fires in ((1.0, False), (0.97, False), (0.9, True)):
+        records = _replanner_run(c, first_plan, g, [0.0], [20.0, rate, 0.0], 1.0)
+        triggers = [r["trigger"] for r in records]
+        assert (triggers[:1] == ["drift"]) is fires, (rate, triggers)
+        if fires:
+            assert records[0]["time"] == 0.0

@@ -207,7 +207,8 @@ def test_window_trigger_fires_before_the_window_runs_out(scenario, first_plan):
 
 def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
     c = scenario.monitoring  # saturation_time 4 s
-    coordination = _with(scenario, triggers=["coordination"], holdoff=0.0)
+    # (drift off: the constructed sample is a stopped target, which the drift trigger catches)
+    coordination = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=None)
     g = [20.0] * 3
     assert _replanner_run(coordination, first_plan, g, [0.0], [20.0, 0.0, 0.0], 9.0) == []
     records = _replanner_run(coordination, first_plan, g, [-1.0], [20.0, 0.0, 0.0], 9.0)
