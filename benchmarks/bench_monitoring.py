@@ -15,7 +15,8 @@ all). Per scenario and in total:
 * replans **switched** (hard intercepts), **relaxed** (switched to a relaxed plan),
   **failed**, and intercepts **reassigned**;
 * the least separation (against d_safe), the replan solve times (median / p95 / max, wall, by
-  fleet size), the run's wall and CPU time.
+  fleet size), the run's wall and CPU time;
+* per change of the target's speed, the delay to the first replan after it.
 
 The load average is printed with every scenario. Results are written as JSON (``--json``)
 after every scenario, so a run cut short keeps what it measured.
@@ -65,6 +66,19 @@ def judge(scenario, log, oracle_rows):
     return out
 
 
+def event_delays(scenario, records) -> list:
+    """Per change of the target's speed (each event's start and end), the clock seconds from
+    the start of its ramp to the first replan triggered after it (None: none before the next
+    change)."""
+    starts = [float(c.time) for c in scenario.target.speed_changes]
+    out = []
+    for j, t0 in enumerate(starts):
+        t1 = starts[j + 1] if j + 1 < len(starts) else float("inf")
+        after = [r["time"] for r in records if t0 <= r["time"] < t1]
+        out.append(min(after) - t0 if after else None)
+    return out
+
+
 def run_seed(seed: int, small: bool = False) -> dict:
     from drake_mon import replanning
     from drake_mon.metrics import pairwise_distances
@@ -108,6 +122,7 @@ def run_seed(seed: int, small: bool = False) -> dict:
         reassigned=sum(len(r.get("reassigned") or []) for r in rec),
         failures=[{"time": r["time"], "message": r["message"]} for r in rec
                   if r["outcome"] == "failed"],
+        event_replan_delay=event_delays(scenario, rec),
         solve_seconds=solve, min_separation=float(d.min()), d_safe=float(scenario.d_safe),
         load_after=_load())
     return out
