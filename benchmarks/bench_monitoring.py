@@ -47,13 +47,16 @@ def _load():
 def judge(scenario, log, oracle_rows):
     """The per-intercept verdicts of a run with the oracle's: a list of dicts (the records of
     :func:`drake_mon.replanning.intercepts` plus ``reachable`` and ``verdict``: met / missed /
-    unreachable / not reached)."""
+    unreachable / not reached). Counted per scheduled instant: an instant is met when some
+    vehicle is within ε of the target then (``covered_by``), the scheduled one or another."""
     from drake_mon import replanning
 
     out = []
     for rec, o in zip(replanning.intercepts(log, scenario), oracle_rows):
         assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
         if rec["outcome"] == "intercepted":
+            verdict = "met"
+        elif rec.get("covered_by"):  # another vehicle was over the target at that instant
             verdict = "met"
         elif not o["reachable"]:
             verdict = "unreachable"
@@ -120,6 +123,8 @@ def run_seed(seed: int, small: bool = False) -> dict:
         relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
         failed=sum(r["outcome"] == "failed" for r in rec),
         reassigned=sum(len(r.get("reassigned") or []) for r in rec),
+        covered_by_another=sum(x["verdict"] == "met" and x["outcome"] != "intercepted"
+                               for x in verdicts),
         failures=[{"time": r["time"], "message": r["message"]} for r in rec
                   if r["outcome"] == "failed"],
         event_replan_delay=event_delays(scenario, rec),

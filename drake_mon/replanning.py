@@ -397,8 +397,8 @@ def one_blas_thread():
 # ----- after the run -------------------------------------------------------------------------
 def intercepts(log, scenario) -> list[dict]:
     """One record per scheduled intercept of a monitoring run, vehicle by vehicle, in time
-    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based)
-    and ``heading``. Intercept k of vehicle i is judged at the first clock time at which its
+    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based),
+    ``heading`` and the fleet's cover of that instant (:func:`covered`). Intercept k of vehicle i is judged at the first clock time at which its
     target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
     it never does within the log."""
     from drake_mon.metrics import judge_intercept
@@ -415,8 +415,24 @@ def intercepts(log, scenario) -> list[dict]:
                    "miss_distance": None, "heading_error": None, "closest_approach": None,
                    "epsilon": eps, "gamma_end": float(log.target_time[-1, i])}
             rec.update(judge_intercept(log, i, log.target_time[:, i], T, theta, eps, half))
+            rec.update(covered(log, rec["time"], eps, scenario.names))
             out.append(rec)
     return out
+
+
+def covered(log, t, epsilon: float, names) -> dict:
+    """Whether the fleet, not only the scheduled vehicle, is over the target at clock time t:
+    ``fleet_miss`` (the least distance of any vehicle to the target then [m]) and
+    ``covered_by`` (the nearest vehicle's name when within ε, else None); both None when t
+    is None (the instant was never reached)."""
+    if t is None:
+        return {"fleet_miss": None, "covered_by": None}
+    rel = [np.hypot(np.interp(t, log.t, log.uav_state[:, i, 0] - log.target_position[:, 0]),
+                    np.interp(t, log.t, log.uav_state[:, i, 1] - log.target_position[:, 1]))
+           for i in range(log.n)]
+    j = int(np.argmin(rel))
+    return {"fleet_miss": float(rel[j]),
+            "covered_by": names[j] if rel[j] <= epsilon else None}
 
 
 def tracking_error(log) -> np.ndarray:

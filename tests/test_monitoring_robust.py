@@ -257,3 +257,19 @@ def test_drift_trigger_fires_when_the_measured_rate_moves_the_next_intercept(sce
         assert (triggers[:1] == ["drift"]) is fires, (rate, triggers)
         if fires:
             assert records[0]["time"] == 0.0
+
+
+def test_an_instant_is_covered_by_whichever_vehicle_is_over_the_target():
+    """replanning.covered: the nearest vehicle at that clock time, within ε or not."""
+    from types import SimpleNamespace
+    t = np.array([0.0, 1.0, 2.0])
+    target = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
+    uav = np.zeros((3, 2, 3))
+    uav[:, 0, :2] = target + [0.0, 3.0]  # the scheduled vehicle 3 m off
+    uav[:, 1, :2] = target + [0.3, 0.0]  # another one 0.3 m ahead of the target
+    log = SimpleNamespace(t=t, uav_state=uav, target_position=target, n=2)
+    assert replanning.covered(log, 1.5, 0.5, ["a", "b"]) == {
+        "fleet_miss": pytest.approx(0.3), "covered_by": "b"}
+    assert replanning.covered(log, 1.5, 0.2, ["a", "b"])["covered_by"] is None
+    assert replanning.covered(log, None, 0.5, ["a", "b"]) == {"fleet_miss": None,
+                                                              "covered_by": None}
