@@ -244,7 +244,8 @@ def planned_misses(plan: Plan, targets) -> list:
 
 
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
-                   match_curvature: bool = True, skip=(), relaxed: bool = False):
+                   match_curvature: bool = True, skip=(), relaxed: bool = False,
+                   refine: int = 1):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -258,7 +259,8 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     ``relaxed``: the intercepts soft (:func:`relaxed_problem`); an intercept closer than
     MIN_INTERCEPT_LEAD to the anchor is then passed over for the vehicle's next one instead
     of raising, and the reachability pre-check is not made (the relaxed window is what
-    handles unreachable ones).
+    handles unreachable ones). ``refine``: that many times the segments (and the cap
+    ``max_segments``), for the retry of a window that failed.
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -292,6 +294,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         nearest = min(r["gamma"] for r in rows) - anchor.gamma
         h = min(scenario.t_f / p.segments, max(NEAR_SEGMENT * nearest, MIN_SEGMENT))
         S = min(m.max_segments, max(1, int(math.ceil(H / h - 1e-9))))
+    S *= int(refine)
     breaks = np.linspace(0.0, H, S + 1)
     tasks = []
     for i, r in enumerate(rows):
@@ -347,17 +350,17 @@ def too_early(problem: PlanningProblem, rows) -> None:
 
 
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
-                 relaxed: bool = False):
+                 relaxed: bool = False, refine: int = 1):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
-    ``skip``, ``relaxed``: see :func:`window_problem`; a relaxed window's rows carry each
-    intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
+    ``skip``, ``relaxed``, ``refine``: see :func:`window_problem`; a relaxed window's rows
+    carry each intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
-                                   skip=skip, relaxed=relaxed)
+                                   skip=skip, relaxed=relaxed, refine=refine)
     if not relaxed:
         too_early(problem, rows)
     with one_blas_thread():
@@ -447,8 +450,8 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "switch_time",
-               "latency",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "refined",
+               "switch_time", "latency",
                "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")

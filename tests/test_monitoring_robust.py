@@ -273,3 +273,13 @@ def test_an_instant_is_covered_by_whichever_vehicle_is_over_the_target():
     assert replanning.covered(log, 1.5, 0.2, ["a", "b"])["covered_by"] is None
     assert replanning.covered(log, None, 0.5, ["a", "b"]) == {"fleet_miss": None,
                                                               "covered_by": None}
+
+
+def test_a_refined_window_has_twice_the_segments(scenario, first_plan):
+    anchor = anchor_on(first_plan, 30.0)
+    warp = Warp(30.0, 30.0, 1.0)
+    base, _ = replanning.window_problem(scenario, anchor, warp, [0, 0, 0])
+    fine, _ = replanning.window_problem(scenario, anchor, warp, [0, 0, 0], refine=2)
+    assert fine.segments == 2 * base.segments and fine.t_f == base.t_f
+    # and segments stay shorter than 3/4 of the time to the nearest intercept (20 s here)
+    assert base.h <= replanning.NEAR_SEGMENT * 20.0 + 1e-9

@@ -68,6 +68,11 @@ from drake_mon.replanning import Warp, anchor_on, blend_fade, solve_window
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
+REFINE = 2
+"""A window that fails with hard intercepts is retried with this many times the segments,
+hard and then relaxed (measured on a generated mission, seed 2001: a window that must lose
+time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s with 16)."""
+
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
  REGION) = range(8)
@@ -256,6 +261,30 @@ class Replanner(LeafSystem):
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
+    def _solve(self, anchor, warp, done, record):
+        """The window's plan and intercepts: with hard intercepts; when that fails (and
+        ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
+        must lose time often needs them; the record's ``refined`` keeps the first failure),
+        then relaxed on that grid (the record's ``relaxed``: the first failure and each
+        intercept's planned miss). Raises DrakeMonError when the last of them fails."""
+        try:
+            return solve_window(self.scenario, anchor, warp, done)[:2]
+        except DrakeMonError as e:
+            if not self.config.relax:
+                raise
+            first = {"first_failure": _message(e)}
+        try:
+            plan, rows = solve_window(self.scenario, anchor, warp, done, refine=REFINE)[:2]
+            record["refined"] = first
+            return plan, rows
+        except DrakeMonError:
+            record["relaxed"] = first
+        plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                                  refine=REFINE)[:2]
+        first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
+                                 for r in rows}
+        return plan, rows
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -280,24 +309,14 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None}
+                  "skipped": None, "relaxed": None, "refined": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         skip = ()
         try:
             try:
-                try:
-                    plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
-                except DrakeMonError as e:
-                    # Hard intercepts cannot be planned: the flyable plan that comes closest.
-                    if not c.relax:
-                        raise
-                    record["relaxed"] = {"first_failure": _message(e)}
-                    plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
-                                                         relaxed=True)
-                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
-                    record["relaxed"]["planned_miss"] = {
-                        f"{r['vehicle']}[{r['index']}]": r["planned_miss"] for r in rows}
+                plan, rows = self._solve(anchor, warp, done, record)
+                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
                 # up the nearest vehicle's next intercept (the vehicle that cannot make it
