@@ -218,7 +218,8 @@ def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
 
 def test_gamma_error_trigger_fires_beyond_its_threshold(scenario, first_plan):
     c = scenario.monitoring  # gamma_error 0.75 s, holdoff 8 s
-    coordination = _with(scenario, triggers=["coordination"])
+    # (drift off: the constructed sample is a stopped target, which the drift trigger catches)
+    coordination = _with(scenario, triggers=["coordination"], drift=None)
     g = [20.0] * 3
     below = [20.0 + 0.9 * c.gamma_error, 0.0, 0.0]  # the target held 0.68 s ahead
     assert _replanner_run(coordination, first_plan, g, [0.0], below, 9.0) == []
