@@ -14,8 +14,9 @@ all). Per scenario and in total:
   **not reached** (the run ended before the vehicle's virtual time got there);
 * replans **switched** (hard intercepts), **relaxed** (switched to a relaxed plan),
   **failed**, and intercepts **reassigned**;
-* the least separation (against d_safe), the replan solve times (median / p95 / max, wall, by
-  fleet size), the run's wall and CPU time;
+* the least separation (against d_safe), the replan solve times (median / p95 / max, CPU —
+  ``time.process_time``, which the other jobs on a shared machine do not inflate — and wall,
+  by fleet size), the run's wall and CPU time;
 * per change of the target's speed, the delay to the first replan after it.
 
 The load average is printed with every scenario. Results are written as JSON (``--json``)
@@ -110,6 +111,8 @@ def run_seed(seed: int, small: bool = False) -> dict:
               for v in ("met", "missed", "unreachable", "not reached")}
     misses = [x["miss_distance"] for x in verdicts if x["verdict"] == "missed"]
     solve = [r["solve_seconds"] for r in rec if r.get("solve_seconds") is not None]
+    solve_cpu = [r["solve_cpu_seconds"] for r in rec
+                 if r.get("solve_cpu_seconds") is not None]
     out.update(
         first_plan_seconds=w1 - w0, run_wall=w2 - w1, run_cpu=c2 - c1, t_end=float(log.t[-1]),
         intercepts=counts, scheduled=len(verdicts), reachable=sum(x["reachable"]
@@ -128,7 +131,7 @@ def run_seed(seed: int, small: bool = False) -> dict:
         failures=[{"time": r["time"], "message": r["message"]} for r in rec
                   if r["outcome"] == "failed"],
         event_replan_delay=event_delays(scenario, rec),
-        solve_seconds=solve, min_separation=float(d.min()), d_safe=float(scenario.d_safe),
+        solve_seconds=solve, solve_cpu_seconds=solve_cpu, min_separation=float(d.min()), d_safe=float(scenario.d_safe),
         load_after=_load())
     return out
 
@@ -141,7 +144,7 @@ def table(results) -> str:
     """The RESULTS.md table: one row per scenario and the total."""
     head = ("| seed | n (leaders) | met / reachable | missed | unreachable | not reached | "
             "replans switched / relaxed / failed | reassigned | least sep. [m] | "
-            "solve median / p95 / max [s] | run wall / CPU [s] | load |")
+            "solve CPU median / p95 / max [s] | run wall / CPU [s] | load |")
     lines = [head, "|" + "---|" * 12]
     tot = {"met": 0, "reach": 0, "missed": 0, "unr": 0, "nr": 0, "sw": 0, "rel": 0, "fail": 0,
            "re": 0}
@@ -152,7 +155,7 @@ def table(results) -> str:
                          f"{r['first_plan_error'][:80]} |" + " |" * 10)
             continue
         c = r["intercepts"]
-        s = r["solve_seconds"]
+        s = r.get("solve_cpu_seconds") or r["solve_seconds"]
         solves.setdefault("3–4" if r["n"] <= 4 else str(r["n"]), []).extend(s)
         tot["met"] += c["met"]
         tot["reach"] += r["reachable"]
@@ -181,7 +184,7 @@ def table(results) -> str:
         f"{max(allsolve) if allsolve else float('nan'):.3f} | | |")
     by = "; ".join(f"{k} UAVs: median {_pct(v, 50):.3f} s, p95 {_pct(v, 95):.3f} s "
                    f"({len(v)} solves)" for k, v in sorted(solves.items()))
-    return "\n".join(lines) + "\n\nReplan solve time (wall) by fleet size: " + by + "\n"
+    return "\n".join(lines) + "\n\nReplan solve time (CPU) by fleet size: " + by + "\n"
 
 
 def main(argv=None):
