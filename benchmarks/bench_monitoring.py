@@ -131,7 +131,8 @@ def run_seed(seed: int, small: bool = False) -> dict:
         failures=[{"time": r["time"], "message": r["message"]} for r in rec
                   if r["outcome"] == "failed"],
         event_replan_delay=event_delays(scenario, rec),
-        solve_seconds=solve, solve_cpu_seconds=solve_cpu, min_separation=float(d.min()), d_safe=float(scenario.d_safe),
+        solve_seconds=solve, solve_cpu_seconds=solve_cpu, min_separation=float(d.min()),
+        d_safe=float(scenario.d_safe),
         load_after=_load())
     return out
 
