@@ -71,7 +71,9 @@ from drake_mon.systems.plan_switch import plan_regions
 REFINE = 2
 """A window that fails with hard intercepts is retried with this many times the segments,
 hard and then relaxed (measured on a generated mission, seed 2001: a window that must lose
-time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s with 16)."""
+time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s with 16;
+on long_watch a window at t = 560 s stalled with separation violated on 7 and 14 segments,
+hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
@@ -265,8 +267,9 @@ class Replanner(LeafSystem):
         """The window's plan and intercepts: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
-        then relaxed on that grid (the record's ``relaxed``: the first failure and each
-        intercept's planned miss). Raises DrakeMonError when the last of them fails."""
+        then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
+        (the record's ``relaxed``: the first failure and each intercept's planned miss).
+        Raises DrakeMonError when the last of them fails."""
         try:
             return solve_window(self.scenario, anchor, warp, done)[:2]
         except DrakeMonError as e:
@@ -279,8 +282,13 @@ class Replanner(LeafSystem):
             return plan, rows
         except DrakeMonError:
             record["relaxed"] = first
-        plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                                  refine=REFINE)[:2]
+        try:
+            plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                                      refine=REFINE)[:2]
+        except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
+            plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                                      refine=REFINE + 1)[:2]
+            first["refine"] = REFINE + 1
         first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
                                  for r in rows}
         return plan, rows
