@@ -172,7 +172,8 @@ def table(results) -> str:
             f"{c['missed']} | {c['unreachable']} | {c['not reached']} | {r['switched']} / "
             f"{r['relaxed']} / {r['failed']} | {r['reassigned']} | "
             f"{r['min_separation']:.2f} | {_pct(s, 50):.3f} / {_pct(s, 95):.3f} / "
-            f"{max(s) if s else float('nan'):.3f} | {r['run_wall']:.1f} / {r['run_cpu']:.1f} | "
+            f"{max(s) if s else float('nan'):.3f}{'' if r.get('solve_cpu_seconds') else ' (wall)'}"
+            f" | {r['run_wall']:.1f} / {r['run_cpu']:.1f} | "
             f"{r['load_before'].split()[0]} |")
     share = 100.0 * tot["met"] / max(tot["reach"], 1)
     allsolve = [x for v in solves.values() for x in v]
