@@ -264,34 +264,34 @@ class Replanner(LeafSystem):
         return int(np.argmin(ahead))
 
     def _solve(self, anchor, warp, done, record):
-        """The window's plan and intercepts: with hard intercepts; when that fails (and
+        """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
         then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails."""
         try:
-            return solve_window(self.scenario, anchor, warp, done)[:2]
+            return solve_window(self.scenario, anchor, warp, done)
         except DrakeMonError as e:
             if not self.config.relax:
                 raise
             first = {"first_failure": _message(e)}
         try:
-            plan, rows = solve_window(self.scenario, anchor, warp, done, refine=REFINE)[:2]
+            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE)
             record["refined"] = first
-            return plan, rows
+            return out
         except DrakeMonError:
             record["relaxed"] = first
         try:
-            plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                                      refine=REFINE)[:2]
+            out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                               refine=REFINE)
         except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
-            plan, rows = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                                      refine=REFINE + 1)[:2]
+            out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                               refine=REFINE + 1)
             first["refine"] = REFINE + 1
         first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
-                                 for r in rows}
-        return plan, rows
+                                 for r in out[1]}
+        return out
 
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
@@ -323,8 +323,9 @@ class Replanner(LeafSystem):
         skip = ()
         try:
             try:
-                plan, rows = self._solve(anchor, warp, done, record)
-                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
+                plan, rows, wall, cpu = self._solve(anchor, warp, done, record)
+                if record["refined"] or record["relaxed"]:  # retries: all of their time
+                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
                 # up the nearest vehicle's next intercept (the vehicle that cannot make it
