@@ -292,12 +292,17 @@ def test_the_join_is_continuous_in_the_flown_reference(long_runs):
         assert np.all(step <= speed * dt * 1.05 + 1e-3), (r["switch_time"], step, speed * dt)
         dv = np.linalg.norm(ref[k + 1, :, 2:4] - ref[k, :, 2:4], axis=1)
         assert np.all(dv <= 0.02), (r["switch_time"], dv)
-        # C²: the curvature steps little more at the switch than between the samples before
+        # C²: the curvature steps little more at the switch than between the samples around
         # it (measured ≤ 2.6e-3 1/m; a vehicle flying a straight continuation behind the
-        # anchor stepped by 0.017–0.052 1/m)
+        # anchor stepped by 0.017–0.052 1/m and then stayed flat). Around: before it and,
+        # since C² leaves the curvature's rate free at the join, after it (issue 20: the
+        # relaxed plan at t = 560.5 s turns uav3 at κ' ≈ 0.6 1/(m s) from the switch on,
+        # 0.030 1/m per sample, continuously: 0.031, 0.028, 0.025 after)
         before = np.abs(np.diff(kappa[k - 5:k + 1], axis=0)).max(axis=0)
+        after = np.abs(np.diff(kappa[k + 1:k + 4], axis=0)).max(axis=0)
         jump = np.abs(kappa[k + 1] - kappa[k])
-        assert np.all(jump <= 3 * before + 5e-3), (r["switch_time"], jump, before)
+        assert np.all(jump <= 3 * np.maximum(before, after) + 5e-3), (
+            r["switch_time"], jump, before, after)
         # the pace law fades to the new warp (pace_blend): γ̇_d does not step at a switch
         assert abs(log.gamma_dot_d[k + 1] - log.gamma_dot_d[k]) <= 0.01, r["switch_time"]
 
