@@ -186,7 +186,9 @@ def table(results) -> str:
         f"{max(allsolve) if allsolve else float('nan'):.3f} | | |")
     by = "; ".join(f"{k} UAVs: median {_pct(v, 50):.3f} s, p95 {_pct(v, 95):.3f} s "
                    f"({len(v)} solves)" for k, v in sorted(solves.items()))
-    return "\n".join(lines) + "\n\nReplan solve time (CPU) by fleet size: " + by + "\n"
+    kind = "CPU" if all(r.get("solve_cpu_seconds") for r in results
+                        if "first_plan_error" not in r) else "CPU, wall where marked"
+    return "\n".join(lines) + f"\n\nReplan solve time ({kind}) by fleet size: " + by + "\n"
 
 
 def main(argv=None):
