@@ -351,8 +351,12 @@ def test_same_seed_same_log(scenario, first_plan):
     assert a.keys() == b.keys() and "target_time" in a
     for k in a:
         assert np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"), k
-    strip = [[{k: v for k, v in r.items() if k not in ("solve_seconds", "solve_cpu_seconds",
-                                                        "timings")} for r in lg.replans]
+    # The log is bit for bit; of the records, what the machine measured is left out: the
+    # solve's wall and CPU seconds, their timings and ``late`` (wall > latency), a wall-clock
+    # observation that flips with the machine's load (the flown log does not depend on it
+    # unless ``measured_latency`` is on).
+    wall_clock = ("solve_seconds", "solve_cpu_seconds", "timings", "late")
+    strip = [[{k: v for k, v in r.items() if k not in wall_clock} for r in lg.replans]
              for lg in logs]
     assert len(strip[0]) == 2 and pickle.dumps(strip[0]) == pickle.dumps(strip[1])
 
