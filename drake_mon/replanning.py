@@ -40,8 +40,19 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   switch at the end of the solve, on the check grid; honest timing, not reproducible).
   Vehicles still short of γ_a at the switch fly on along the plan they were flying until
   they reach it (:func:`~drake_mon.systems.plan_switch.plan_regions`, ``before``).
-* **A failed replan** (infeasible window, solver failure) is logged with the planner's
-  message and changes nothing: the fleet keeps flying the plan in force (beyond its window
+* **Relaxed replans** (``relax``, default true; issue 20). A window that cannot be planned
+  with hard intercepts — unreachable before solving (:func:`too_early`, the Dubins bound of
+  :mod:`drake_mon.planning.reach` from the join's pose), infeasible, or a stalled solver —
+  is solved again with the intercepts soft (:func:`relaxed_problem`: the miss penalized by
+  ``relax_weight``; the vehicle limits, separation, the intercept headings and the join
+  hard), so the fleet always gets the flyable plan that comes closest; its record's
+  ``relaxed`` holds the hard window's failure and each intercept's planned miss.
+* **Window segments** are as long as the first plan's but at most NEAR_SEGMENT of the time
+  to the window's nearest intercept (one segment holding the join and an intercept cannot
+  lose or gain time; :func:`window_problem`).
+* **A failed replan** (the relaxed window too cannot be planned: no plan satisfies the
+  vehicle limits from the join; the message names the vehicle and the constraint) is logged
+  with the planner's message and changes nothing: the fleet keeps flying the plan in force (beyond its window
   it continues straight, as every plan does), and the triggers may try again after
   ``holdoff``. A stalled SQP whose point passes the dense check and holds the join is a
   feasible plan and is accepted (``accept_stalled``); a replan that fails right after a
@@ -63,7 +74,7 @@ import time as _time
 import numpy as np
 
 from drake_mon import horizon
-from drake_mon.errors import DrakeMonError
+from drake_mon.errors import DrakeMonError, ScenarioError
 from drake_mon.path import TargetModel
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, locate,
@@ -203,8 +214,37 @@ def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
     return Anchor(float(gamma_a), np.array(p), np.array(v), np.array(a))
 
 
+NEAR_SEGMENT = 0.75
+"""A window's segments are at most this share of the time to its nearest intercept."""
+
+MIN_SEGMENT = 5.0
+"""…but not shorter than this [virtual s] (``max_segments`` caps the count anyway)."""
+
+RELAXED_RADIUS = 1.0e3
+"""A relaxed window's intercept ball [m]: far beyond any miss a window can make, so that only
+the miss penalty acts (the program keeps its one cone per vehicle)."""
+
+
+def relaxed_problem(problem: PlanningProblem, weight: float) -> PlanningProblem:
+    """The same window with soft intercepts: the ball of radius ε replaced by RELAXED_RADIUS
+    and the miss penalized by ``weight`` Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]; the vehicle
+    limits, separation, the intercept headings and the join stay hard."""
+    return dataclasses.replace(problem, epsilon=RELAXED_RADIUS, intercept_aim=1.0,
+                               intercept_weight=float(weight))
+
+
+def planned_misses(plan: Plan, targets) -> list:
+    """‖p_i(t_i) − p_t(T_i)‖ of each vehicle's planned intercept [m] (plan on its own time)."""
+    out = []
+    for i in range(plan.n):
+        (x, y), _, _ = plan.virtual_target(i, np.array([float(plan.intercept_times[i])]))
+        out.append(float(np.hypot(x[0] - targets[i][0], y[0] - targets[i][1])))
+    return out
+
+
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
-                   match_curvature: bool = True, skip=()):
+                   match_curvature: bool = True, skip=(), relaxed: bool = False,
+                   refine: int = 1):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -215,6 +255,11 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
     the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
     ``skip``: vehicles whose next intercept is given up (they plan the one after it).
+    ``relaxed``: the intercepts soft (:func:`relaxed_problem`); an intercept closer than
+    MIN_INTERCEPT_LEAD to the anchor is then passed over for the vehicle's next one instead
+    of raising, and the reachability pre-check is not made (the relaxed window is what
+    handles unreachable ones). ``refine``: that many times the segments (and the cap
+    ``max_segments``), for the retry of a window that failed.
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -225,7 +270,11 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         k = int(next_index[i]) + (1 if i in skip else 0)
         T = intercept_time(scenario, i, k)
         G = float(warp.fleet_time(T))
-        while G < anchor.gamma:  # the new warp puts it in the past: it is not planned again
+        # In the past under the new warp: not planned again. Relaxed, one closer than
+        # MIN_INTERCEPT_LEAD is not planned either (the join holds p, p', p'' there, so over
+        # < 0.5 s the new plan flies where the plan in force did) and the next one is.
+        least = MIN_INTERCEPT_LEAD if relaxed else 0.0
+        while G < anchor.gamma + least:
             k += 1
             T = intercept_time(scenario, i, k)
             G = float(warp.fleet_time(T))
@@ -235,8 +284,16 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
                                 f"switch (< {MIN_INTERCEPT_LEAD} s): left to the plan in force")
         rows.append({"vehicle": scenario.names[i], "index": k, "time": T, "gamma": G})
     H = max(r["gamma"] for r in rows) - anchor.gamma + tail
-    if m.segments is None:  # segments as long as the first plan's
-        S = min(m.max_segments, max(1, int(math.ceil(H / (scenario.t_f / p.segments) - 1e-9))))
+    if m.segments is None:
+        # Segments as long as the first plan's, and shorter than NEAR_SEGMENT of the time to
+        # the nearest intercept: one segment of degree N holding the join (p, p', p'') and
+        # an intercept (p, heading) has too few free coefficients left to lose or gain time
+        # along the way (measured: a window whose intercept came 17 s after the join failed
+        # with 9 segments of 17.7 s and converged with 12 of 13.2 s).
+        nearest = min(r["gamma"] for r in rows) - anchor.gamma
+        h = min(scenario.t_f / p.segments, max(NEAR_SEGMENT * nearest, MIN_SEGMENT))
+        S = min(m.max_segments, max(1, int(math.ceil(H / h - 1e-9))))
+    S *= int(refine)
     breaks = np.linspace(0.0, H, S + 1)
     tasks = []
     for i, r in enumerate(rows):
@@ -257,6 +314,8 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         epsilon=float(p.epsilon), tasks=tuple(tasks),
         intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
         separation_margin=float(p.separation_margin))
+    if relaxed:
+        return relaxed_problem(problem, m.relax_weight), rows
     check_reachability(problem)
     return problem, rows
 
@@ -269,20 +328,49 @@ def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
         target_at_intercepts=np.asarray(targets, float))
 
 
-def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
+def too_early(problem: PlanningProblem, rows) -> None:
+    """Raises ScenarioError when a vehicle cannot reach its intercept pose in the window's
+    time even at best (:func:`drake_mon.planning.reach.intercept_window`: the Dubins path of
+    the tightest turn flown at v_max, from the join's pose, under the plan's limits): such a
+    window is not solved with hard intercepts at all."""
+    from drake_mon.planning.reach import intercept_window
+
+    lim = problem.limits
+    for i, (task, row) in enumerate(zip(problem.tasks, rows)):
+        ic = task.intercept
+        w = intercept_window(task.start, task.start_heading, ic.target, ic.heading, lim.v_min,
+                             lim.v_max, lim.omega_max, problem.intercept_aim * problem.epsilon)
+        if w.decide(ic.time) is False:
+            raise ScenarioError(
+                f"vehicles[{i}]", f"unreachable: {task.name} cannot be over its intercept "
+                f"{row['index'] + 1} (T = {row['time']:g} s) {ic.time:.2f} s after the switch: "
+                f"it needs at least {w.earliest_bound:.2f} s (speed ≤ {lim.v_max:.2f} m/s, "
+                f"turn radius ≥ {lim.v_min / lim.omega_max:.2f} m)")
+
+
+def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
+                 relaxed: bool = False, refine: int = 1):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
-    ``skip``: see :func:`window_problem`."""
+    ``skip``, ``relaxed``, ``refine``: see :func:`window_problem`; a relaxed window's rows
+    carry each intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
-                                   skip=skip)
+                                   skip=skip, relaxed=relaxed, refine=refine)
+    if not relaxed:
+        too_early(problem, rows)
     with one_blas_thread():
         solved = solve_problem(problem, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled)
-    plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
+    targets = [t.intercept.target for t in problem.tasks]
+    if relaxed:
+        for r, miss in zip(rows, planned_misses(solved, targets)):
+            r["planned_miss"] = miss
+        solved = dataclasses.replace(solved, epsilon=float(scenario.planner.epsilon))
+    plan = shifted(solved, anchor.gamma, targets)
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
 
 
@@ -300,8 +388,8 @@ def one_blas_thread():
 # ----- after the run -------------------------------------------------------------------------
 def intercepts(log, scenario) -> list[dict]:
     """One record per scheduled intercept of a monitoring run, vehicle by vehicle, in time
-    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based)
-    and ``heading``. Intercept k of vehicle i is judged at the first clock time at which its
+    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based),
+    ``heading`` and the fleet's cover of that instant (:func:`covered`). Intercept k of vehicle i is judged at the first clock time at which its
     target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
     it never does within the log."""
     from drake_mon.metrics import judge_intercept
@@ -318,8 +406,24 @@ def intercepts(log, scenario) -> list[dict]:
                    "miss_distance": None, "heading_error": None, "closest_approach": None,
                    "epsilon": eps, "gamma_end": float(log.target_time[-1, i])}
             rec.update(judge_intercept(log, i, log.target_time[:, i], T, theta, eps, half))
+            rec.update(covered(log, rec["time"], eps, scenario.names))
             out.append(rec)
     return out
+
+
+def covered(log, t, epsilon: float, names) -> dict:
+    """Whether the fleet, not only the scheduled vehicle, is over the target at clock time t:
+    ``fleet_miss`` (the least distance of any vehicle to the target then [m]) and
+    ``covered_by`` (the nearest vehicle's name when within ε, else None); both None when t
+    is None (the instant was never reached)."""
+    if t is None:
+        return {"fleet_miss": None, "covered_by": None}
+    rel = [np.hypot(np.interp(t, log.t, log.uav_state[:, i, 0] - log.target_position[:, 0]),
+                    np.interp(t, log.t, log.uav_state[:, i, 1] - log.target_position[:, 1]))
+           for i in range(log.n)]
+    j = int(np.argmin(rel))
+    return {"fleet_miss": float(rel[j]),
+            "covered_by": names[j] if rel[j] <= epsilon else None}
 
 
 def tracking_error(log) -> np.ndarray:
@@ -334,7 +438,8 @@ def without_replanning(scenario):
         scenario.monitoring, replan=False))
 
 
-JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "switch_time", "latency",
+JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "refined",
+               "switch_time", "latency",
                "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
@@ -362,6 +467,7 @@ def summary(records) -> dict:
     for r in records:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
     return {"replans": len(records), "switched": len(solved),
+            "relaxed": sum(bool(r.get("relaxed")) for r in solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
             "late": sum(bool(r.get("late")) for r in records),
             "triggers": triggers,

@@ -207,7 +207,8 @@ def test_window_trigger_fires_before_the_window_runs_out(scenario, first_plan):
 
 def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
     c = scenario.monitoring  # saturation_time 4 s
-    coordination = _with(scenario, triggers=["coordination"], holdoff=0.0)
+    # (drift off: the constructed sample is a stopped target, which the drift trigger catches)
+    coordination = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=None)
     g = [20.0] * 3
     assert _replanner_run(coordination, first_plan, g, [0.0], [20.0, 0.0, 0.0], 9.0) == []
     records = _replanner_run(coordination, first_plan, g, [-1.0], [20.0, 0.0, 0.0], 9.0)
@@ -217,7 +218,8 @@ def test_saturation_trigger_fires_after_saturation_time(scenario, first_plan):
 
 def test_gamma_error_trigger_fires_beyond_its_threshold(scenario, first_plan):
     c = scenario.monitoring  # gamma_error 0.75 s, holdoff 8 s
-    coordination = _with(scenario, triggers=["coordination"])
+    # (drift off: the constructed sample is a stopped target, which the drift trigger catches)
+    coordination = _with(scenario, triggers=["coordination"], drift=None)
     g = [20.0] * 3
     below = [20.0 + 0.9 * c.gamma_error, 0.0, 0.0]  # the target held 0.68 s ahead
     assert _replanner_run(coordination, first_plan, g, [0.0], below, 9.0) == []
@@ -290,12 +292,17 @@ def test_the_join_is_continuous_in_the_flown_reference(long_runs):
         assert np.all(step <= speed * dt * 1.05 + 1e-3), (r["switch_time"], step, speed * dt)
         dv = np.linalg.norm(ref[k + 1, :, 2:4] - ref[k, :, 2:4], axis=1)
         assert np.all(dv <= 0.02), (r["switch_time"], dv)
-        # C²: the curvature steps little more at the switch than between the samples before
+        # C²: the curvature steps little more at the switch than between the samples around
         # it (measured ≤ 2.6e-3 1/m; a vehicle flying a straight continuation behind the
-        # anchor stepped by 0.017–0.052 1/m)
+        # anchor stepped by 0.017–0.052 1/m and then stayed flat). Around: before it and,
+        # since C² leaves the curvature's rate free at the join, after it (issue 20: the
+        # relaxed plan at t = 560.5 s turns uav3 at κ' ≈ 0.6 1/(m s) from the switch on,
+        # 0.030 1/m per sample, continuously: 0.031, 0.028, 0.025 after)
         before = np.abs(np.diff(kappa[k - 5:k + 1], axis=0)).max(axis=0)
+        after = np.abs(np.diff(kappa[k + 1:k + 4], axis=0)).max(axis=0)
         jump = np.abs(kappa[k + 1] - kappa[k])
-        assert np.all(jump <= 3 * before + 5e-3), (r["switch_time"], jump, before)
+        assert np.all(jump <= 3 * np.maximum(before, after) + 5e-3), (
+            r["switch_time"], jump, before, after)
         # the pace law fades to the new warp (pace_blend): γ̇_d does not step at a switch
         assert abs(log.gamma_dot_d[k + 1] - log.gamma_dot_d[k]) <= 0.01, r["switch_time"]
 
@@ -313,7 +320,7 @@ def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, f
     # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
     # time: no window can keep them d_safe apart.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0,
-                skip_after_failure=False)
+                skip_after_failure=False, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     mission = Mission(bad, first_plan, t_final=105.0)
@@ -344,8 +351,12 @@ def test_same_seed_same_log(scenario, first_plan):
     assert a.keys() == b.keys() and "target_time" in a
     for k in a:
         assert np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f"), k
-    strip = [[{k: v for k, v in r.items() if k not in ("solve_seconds", "solve_cpu_seconds",
-                                                        "timings")} for r in lg.replans]
+    # The log is bit for bit; of the records, what the machine measured is left out: the
+    # solve's wall and CPU seconds, their timings and ``late`` (wall > latency), a wall-clock
+    # observation that flips with the machine's load (the flown log does not depend on it
+    # unless ``measured_latency`` is on).
+    wall_clock = ("solve_seconds", "solve_cpu_seconds", "timings", "late")
+    strip = [[{k: v for k, v in r.items() if k not in wall_clock} for r in lg.replans]
              for lg in logs]
     assert len(strip[0]) == 2 and pickle.dumps(strip[0]) == pickle.dumps(strip[1])
 
@@ -465,7 +476,7 @@ def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_
     # The infeasible schedule above (uav1's second intercept is uav3's first), with the
     # cascade breaker: once uav2 has passed its 100-s intercept, the vehicle nearest to its
     # next intercept is uav1 or uav3 at 150 s; giving that one up leaves a feasible window.
-    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     log = Mission(bad, first_plan, t_final=105.0).run()

@@ -31,6 +31,10 @@ value), while the target is known only as the leaders measure it. At each check 
      ``saturation_time`` s (at least ``holdoff`` after the last switch);
    * ``gamma_error``: a leader's |γ̂_t − γ_i| as its pace law sees it (through the warp)
      > ``gamma_error`` (at least ``holdoff`` after the last switch);
+   * ``drift``: the target's arrival at a vehicle's next intercept, predicted at the
+     leaders' measured rate, has drifted from the plan's by more than the plan absorbs
+     (``monitoring.drift``, :meth:`Replanner.drift`; at least ``holdoff`` after the last
+     switch);
    a trigger that holds while a vehicle's next intercept is less than ``min_lead`` ahead
    waits until that intercept is passed (a switch there would move it);
 4. on a trigger: the switch time t_s = t + latency (rounded up to the check grid, at least
@@ -39,8 +43,10 @@ value), while the target is known only as the leaders measure it. At each check 
    (every vehicle is still on the plan in force at the switch and joins the new one where
    it starts), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
-   (:func:`drake_mon.replanning.solve_window`); success makes it the pending plan, failure
-   is logged and the plan in force stays. A failure right after a failed replan (no switch
+   (:func:`drake_mon.replanning.solve_window`); a window that cannot be planned with hard
+   intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
+   ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
+   stays. A failure right after a failed replan (no switch
    since) is retried once giving up the next intercept of the vehicle nearest to it
    (``skip_after_failure``; the record's ``skipped``).
 
@@ -61,6 +67,13 @@ from drake_mon.errors import DrakeMonError
 from drake_mon.replanning import Warp, anchor_on, blend_fade, solve_window
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
+
+REFINE = 2
+"""A window that fails with hard intercepts is retried with this many times the segments,
+hard and then relaxed (measured on a generated mission, seed 2001: a window that must lose
+time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s with 16;
+on long_watch a window at t = 560 s stalled with separation violated on 7 and 14 segments,
+hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
@@ -158,7 +171,7 @@ class Replanner(LeafSystem):
         trigger = None
         if book[PENDING_TIME] < 0:  # 3. triggers
             planned = np.array(xd.get_vector(self._planned_index).value())
-            trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned)
+            trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned, done)
         if trigger is not None:
             latency = self.config.latency
             imminent = self._imminent(context, t, gamma, warp, done, latency)
@@ -166,9 +179,10 @@ class Replanner(LeafSystem):
                 self._replan(context, xd, t, trigger, gamma, done, book)
         xd.get_mutable_vector(self._book).SetFromVector(book)
 
-    def _trigger(self, context, xd, t, gamma, warp, book, passed):
+    def _trigger(self, context, xd, t, gamma, warp, book, passed, done):
         """The name of the trigger that holds at this check, or None. ``passed``: which
-        vehicles have passed the intercept the plan in force was made for."""
+        vehicles have passed the intercept the plan in force was made for; ``done``: the
+        intercepts each vehicle has passed."""
         c = self.config
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
@@ -190,7 +204,25 @@ class Replanner(LeafSystem):
             return "saturation"
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
             return "gamma_error"
+        if c.drift is not None and self.drift(context, t, warp, done) > 0:
+            return "drift"
         return None
+
+    def drift(self, context, t, warp, done) -> float:
+        """How far (clock s) the worst vehicle's next intercept has drifted beyond what the
+        plan absorbs: the target's arrival there predicted at the leaders' measured rate
+        r̂ (clamped to [min_rate, max_rate]) against the warp's rate r, minus
+        max(drift, drift_share γ̇_d,max × time to go); > 0 triggers (``monitoring.drift``)."""
+        c = self.config
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
+        measured = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
+        ahead = np.maximum(self._first + done * self._every - seen, 0.0)
+        planned = ahead / warp.rate
+        drift = np.abs(ahead / measured - planned)
+        absorbed = np.maximum(c.drift, c.drift_share
+                              * self.scenario.coordination.gamma_dot_d_max * planned)
+        return float(np.max(drift - absorbed))
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -231,6 +263,36 @@ class Replanner(LeafSystem):
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
+    def _solve(self, anchor, warp, done, record):
+        """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
+        ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
+        must lose time often needs them; the record's ``refined`` keeps the first failure),
+        then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
+        (the record's ``relaxed``: the first failure and each intercept's planned miss).
+        Raises DrakeMonError when the last of them fails."""
+        try:
+            return solve_window(self.scenario, anchor, warp, done)
+        except DrakeMonError as e:
+            if not self.config.relax:
+                raise
+            first = {"first_failure": _message(e)}
+        try:
+            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE)
+            record["refined"] = first
+            return out
+        except DrakeMonError:
+            record["relaxed"] = first
+        try:
+            out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                               refine=REFINE)
+        except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
+            out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
+                               refine=REFINE + 1)
+            first["refine"] = REFINE + 1
+        first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
+                                 for r in out[1]}
+        return out
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -255,19 +317,22 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None}
+                  "skipped": None, "relaxed": None, "refined": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         skip = ()
         try:
             try:
-                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done)
+                plan, rows, wall, cpu = self._solve(anchor, warp, done, record)
+                if record["refined"] or record["relaxed"]:  # retries: all of their time
+                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
                 # up the nearest vehicle's next intercept (the vehicle that cannot make it
                 # in time is the one with the least time left) and is tried once more.
                 if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
                     raise
+                record["relaxed"] = None
                 skip = (self._nearest(warp, anchor.gamma, done),)
                 record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
                                      "index": int(done[skip[0]]),
