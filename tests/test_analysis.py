@@ -254,7 +254,8 @@ def test_lmi32_counterexample_is_feasible_and_agrees_with_the_eigenvalues():
     r = lmi.lmi32(**COUNTER)
     assert r.feasible and r.lambda_tc > 0 and r.c3 > 0 and r.beta > 0
     g = lmi.gamma_bar_lambda(COUNTER["a"], COUNTER["b"], 3, 1.0, 0.1)
-    terms = lmi.lmi32_terms(3, 1, COUNTER["a"], COUNTER["b"], COUNTER["k"], g)
+    assert r.k_lambda == pytest.approx(math.exp(g * 0.1))  # k_λ = e^{γ̄_λT}
+    terms = lmi.lmi32_terms(3, 1, COUNTER["a"], COUNTER["b"], COUNTER["k"], g, r.k_lambda)
     # At the returned (δ, c̄₃, β) the matrix of (32) is PSD (its smallest eigenvalue is zero to
     # rounding: λ_TC is the largest λ these c̄₃, β prove) ...
     M = terms.matrix(r.c3, r.beta, r.lambda_tc)
@@ -280,36 +281,39 @@ def test_lmi32_infeasible_with_delta_near_its_limit():
     assert not near.feasible and near.lambda_infeasible is not None
     assert "M₃₃" in near.reason  # exceeds the diagonal's bound (bk/a)(n_l/n)
     # With the proof's gains at b = 20 the diagonal allows δ up to the limit, yet the couplings
-    # do not: the largest δ is 0.89 of it, and at 0.99 infeasibility is proved by a Farkas
-    # certificate Z ⪰ 0, re-checked here with numpy.
+    # do not: the largest δ is 0.63 of it (0.89 with the paper's k_λ = 1), and at 0.99
+    # infeasibility is proved by a Farkas certificate Z ⪰ 0, re-checked here with numpy.
     g = appendix_b_gains(3, 20.0, 1.0, 0.5)
     near = lmi.lmi32(3, 1, g["a"], 20.0, g["k"], 1.0, 0.5, delta=0.99 / 3 / 80)
     assert not near.feasible and "Farkas" in near.reason
     gb = lmi.gamma_bar_lambda(g["a"], 20.0, 3, 1.0, 0.5)
-    terms = lmi.lmi32_terms(3, 1, g["a"], 20.0, g["k"], gb)
+    terms = lmi.lmi32_terms(3, 1, g["a"], 20.0, g["k"], gb, near.k_lambda)
     cert_ = lmi.farkas_certificate(terms, 0.99 / 3 / 80 * gb)
     Z = cert_["Z"]
     assert np.linalg.eigvalsh(Z)[0] >= -1e-12
     S0, Sc, Sb = terms.pencil(0.99 / 3 / 80 * gb)
     assert np.sum(Z * S0) < 0 and np.sum(Z * Sc) <= 0 and np.sum(Z * Sb) <= 0
     best = lmi.lmi32(3, 1, g["a"], 20.0, g["k"], 1.0, 0.5)
-    assert best.feasible and 0.85 < best.delta_fraction < 0.95
+    assert best.feasible and 0.6 < best.delta_fraction < 0.66
     assert best.lambda_infeasible is not None
     assert best.lambda_tc <= best.lambda_infeasible <= best.lambda_tc * 1.01
+    paper_k = lmi.lmi32(3, 1, g["a"], 20.0, g["k"], 1.0, 0.5, k_lambda=1.0)
+    assert paper_k.feasible and 0.85 < paper_k.delta_fraction < 0.95
 
 
 def test_lmi32_with_the_proofs_gains_holds_for_large_b_only_when_c3_beta_are_searched():
     """Appendix B: a = b/n, k = γ̄_λ/(4bn), c̄₃ = k/a, β = 2c̄₃/γ̄_λ, δ < (n_l/n)/(4b) make (32)
     hold "for sufficiently large b". With those printed c̄₃, β it fails for every b (the Schur
     complement of M₃₃ in M₁₁ is c̄₃(1 − bk/(aγ̄)) − M₁₃²/M₃₃ < 0, M₁₃²/M₃₃ ≥ 2bc̄₃); with c̄₃ and β
-    searched it holds from b ≈ 11.5 on (μ = 1, T = 0.5, n = 3), and δ approaches the limit as b
+    searched it holds from b ≈ 17.1 on (μ = 1, T = 0.5, n = 3; from b ≈ 11.4 with the paper's
+    k_λ = 1, from b ≈ 7.0 with the printed γ̄_λ and k_λ = 1), and δ approaches the limit as b
     grows."""
     fractions = {}
     for b in (4.0, 10.0, 40.0, 400.0):
         g = appendix_b_gains(3, b, 1.0, 0.5)
         th = theorem1(3, 1, g["a"], b, g["k"], 1.0, 0.5, **KW)
         gb = th.gamma_bar_lambda
-        terms = lmi.lmi32_terms(3, 1, g["a"], b, g["k"], gb)
+        terms = lmi.lmi32_terms(3, 1, g["a"], b, g["k"], gb, th.k_lambda)
         c3, beta = lmi.paper_choice(g["a"], g["k"], gb)
         M = terms.M(c3, beta)
         assert M[0, 0] - M[0, 2] ** 2 / M[2, 2] < 0
@@ -319,6 +323,13 @@ def test_lmi32_with_the_proofs_gains_holds_for_large_b_only_when_c3_beta_are_sea
         fractions[b] = th.lmi.delta_fraction if th.lmi.feasible else None
     assert fractions[4.0] is None and fractions[10.0] is None
     assert 0.9 < fractions[40.0] < fractions[400.0] < 1.0
+    # The threshold in b under each form of the constants (the README's figures).
+    def feasible_at(b, **form):
+        gb = lmi.gamma_bar_lambda(b / 3, b, 3, 1.0, 0.5, as_printed=form.get("as_printed", False))
+        return lmi.lmi32(3, 1, b / 3, b, gb / (12 * b), 1.0, 0.5, **form).feasible
+    assert not feasible_at(17.0) and feasible_at(17.3)
+    assert not feasible_at(11.3, k_lambda=1.0) and feasible_at(11.5, k_lambda=1.0)
+    assert not feasible_at(6.9, as_printed=True) and feasible_at(7.1, as_printed=True)
 
 
 def test_theorem1_constants_at_the_certifying_delta():
@@ -328,7 +339,8 @@ def test_theorem1_constants_at_the_certifying_delta():
     assert th.c3 == th.lmi.c3 and th.beta == th.lmi.beta and th.c4 == th.c3
     assert th.lambda_tc == pytest.approx(th.delta * th.gamma_bar_lambda)
     assert th.lambda_tc < th.lambda_tc_bound
-    assert th.c2 == pytest.approx(th.c3 / (2 * th.gamma_bar_lambda))
+    assert th.c2 == pytest.approx(th.k_lambda ** 2 * th.c3 / (2 * th.gamma_bar_lambda))
+    assert th.k_lambda == pytest.approx(math.exp(th.gamma_bar_lambda * 0.5)) and th.k_lambda > 1
     assert th.kappa1 >= 1 and th.kappa2 > 0 and th.condition_19
     # (20) with the paper's bounds cannot hold whatever the gains: γ̈_d,max = 0.1 is not below
     # γ̇_i,max − γ̇_d,max = 0.05 and κ₁ ≥ 1.
@@ -351,7 +363,8 @@ def test_lmi32_matches_brute_force_on_random_gains():
         g = lmi.gamma_bar_lambda(a, b, n, mu, T)
         k = 10 ** rng.uniform(-3, -0.5) * (a / b) * g  # below the diagonal's bound bk/a < γ̄
         r = lmi.lmi32(n, 1, a, b, k, mu, T)
-        brute = _brute_force_rate(lmi.lmi32_terms(n, 1, a, b, k, g), g, count=90)
+        brute = _brute_force_rate(lmi.lmi32_terms(n, 1, a, b, k, g, r.k_lambda), g,
+                                  count=90)
         if r.feasible:
             assert brute <= r.lambda_tc * (1 + 2e-3)
         else:
@@ -447,7 +460,7 @@ def test_verify_paper_bound_above_simulation(tmp_path):
         assert key in r
     assert r["exact_rate"] is None          # a random dropout process is not periodic
     assert r["lmi_32_feasible"] is False and r["condition_20"] is False
-    assert r["theorem1"]["lmi"]["reason"].startswith("M₁₁ ≥ λD needs λ ≤ γ̄_λ − bk/a")
+    assert r["theorem1"]["lmi"]["reason"].startswith("M₁₁ ≥ λD needs λ ≤ γ̄_λ/k_λ² − bk/a")
     text = " ".join(r["messages"])
     assert "b large enough" not in text and "(20) fails for every gain" in text
     assert r["certified_rate"] > 0

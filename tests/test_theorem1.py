@@ -55,7 +55,9 @@ def test_closed_form_constants_by_hand(feasible):
     assert th.delta_max == pytest.approx(N_L / N / (4 * b))
     assert th.lambda_tc_bound == pytest.approx(N_L / N / (4 * b) * gb)
     c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
-    c2 = c3 / (2 * gb)
+    # Khalil's Lemma 4.14 with k_λ = e^{γ̄_λT} (the PE window's bound; discrepancy 11).
+    assert th.k_lambda == pytest.approx(math.exp(gb * T), rel=1e-12)
+    c2 = math.exp(2 * gb * T) * c3 / (2 * gb)
     a2k2 = a ** 2 / k ** 2
     w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / N_L)
     eta = beta * math.sqrt(N) + 2 * a2k2 * (N / N_L) * math.sqrt(N - N_L)
@@ -193,7 +195,7 @@ def test_closed_forms_wherever_each_term_is_the_active_one(monkeypatch, a, b, k,
     th = theorem1(N, n_l, a, b, k, MU, T, x0_norm=1e-3, **loose)
     assert th.n_l == n_l
     c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
-    c2 = c3 / (2 * g)
+    c2 = math.exp(2 * g * T) * c3 / (2 * g)  # k_λ² c̄₃/(2γ̄_λ), k_λ = e^{γ̄_λT}
     a2k2 = a * a / (k * k)
     w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / n_l)
     eta = beta * math.sqrt(N) + 2 * a2k2 * (N / n_l) * math.sqrt(N - n_l)

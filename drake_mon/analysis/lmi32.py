@@ -5,7 +5,8 @@ Appendix B bounds V̇ of V = χᵀPχ + (β/2)zᵀz + (a²/k²)ζᵀ(CᵀQᵀQC)
 
     M(c̄₃, β) − λ_TC D(c̄₃, β) ⪰ 0,        D = 2W̄ = diag(c̄₃/γ̄_λ, β, 2(a²/k²)(n/n_l)),     (32)
 
-with c̄₂ = c̄₃/(2γ̄_λ) (c̄₄ = c̄₃, see below) and
+with c̄₂ = k_λ²c̄₃/(2γ̄_λ) (c̄₄ = c̄₃, see below; k_λ = e^{γ̄_λT} of :func:`k_lambda_of`, the
+paper's k_λ = 1 with ``k_lambda=1``: in M and D below γ̄_λ stands for γ̄_λ/k_λ²) and
 
     M = [[c̄₃ − (bk/a)c̄₃/γ̄_λ,  −((a/b)nc̄₃/γ̄_λ + βkb/a + β(a/b)n),  −(bc̄₃/γ̄_λ + 2b)],
          [        ·          ,          β(b − (a/b)n)            ,         −βb      ],
@@ -61,6 +62,18 @@ def gamma_bar_lambda(a: float, b: float, n: int, mu: float, T: float,
     return value / T if as_printed else value
 
 
+def k_lambda_of(gamma_bar: float, T: float) -> float:
+    """k_λ = e^{γ̄_λT} ≥ 1: the constant of ‖Φ(t, τ)‖ ≤ k_λe^{−γ̄_λ(t−τ)} for φ̇ = −(a/b)L̄(t)φ
+    (28) under the PE condition (9).
+
+    (9) bounds the contraction over one window: ‖Φ(t + T, t)‖ ≤ √(1 − 2γ̄_λT) ≤ e^{−γ̄_λT}
+    (the cited lemma), and L̄(t) ⪰ 0 makes Φ non-expansive, ‖Φ(t, τ)‖ ≤ 1. For t − τ = mT + r
+    (0 ≤ r < T): ‖Φ(t, τ)‖ ≤ e^{−γ̄_λmT} ≤ e^{γ̄_λT}e^{−γ̄_λ(t−τ)}. k_λ = 1 (the paper) would
+    need decay over every interval, which a switching graph does not give: an initial φ in
+    the null space of one graph's L̄ does not move while that graph is in force."""
+    return float(math.exp(gamma_bar * T)) if gamma_bar > 0 else 1.0
+
+
 @dataclasses.dataclass(frozen=True)
 class Lmi32Terms:
     """M = c̄₃Mc + βMb + M0 and D = c̄₃Dc + βDb + D0 (the diagonal that multiplies λ in (32))."""
@@ -87,8 +100,14 @@ class Lmi32Terms:
         return (self.M0 - lam * self.D0, self.Mc - lam * self.Dc, self.Mb - lam * self.Db)
 
 
-def lmi32_terms(n: int, n_l: int, a: float, b: float, k: float, g: float) -> Lmi32Terms:
-    """The affine pieces of M and D of (32) for γ̄_λ = g (M as printed, see theorem1 item 7)."""
+def lmi32_terms(n: int, n_l: int, a: float, b: float, k: float, g: float,
+                k_lambda: float = 1.0) -> Lmi32Terms:
+    """The affine pieces of M and D of (32) for γ̄_λ = g (M as printed, see theorem1 item 7).
+
+    ``k_lambda`` is the constant of Khalil's Lemma 4.14 (‖Φ(t, τ)‖ ≤ k_λe^{−γ̄_λ(t−τ)}): every
+    g below comes from c̄₂ = k_λ²c̄₄/(2γ̄_λ) with c̄₄ = c̄₃, so it is g/k_λ² (the paper: k_λ = 1).
+    """
+    g = g / (k_lambda * k_lambda)
     p = a / b * n
     Mc = np.array([[1.0 - b * k / (a * g), -p / g, -b / g],
                    [-p / g, 0.0, 0.0],
@@ -237,6 +256,10 @@ class Lmi32:
     solves: int
     requested_delta: float | None = None
     """The δ asked for (feasibility at that δ only), or None (the largest δ was searched)."""
+    k_lambda: float = 1.0
+    """The constant of Khalil's Lemma 4.14 used in c̄₂ = k_λ²c̄₃/(2γ̄_λ) (:func:`k_lambda_of`)."""
+    as_printed: bool = False
+    """Solved with the paper's printed γ̄_λ (extra 1/T) and k_λ = 1."""
 
     @property
     def delta_fraction(self) -> float:
@@ -252,14 +275,15 @@ class Lmi32:
 
 
 def _necessary(n, n_l, a, b, k, g):
-    """The diagonal's necessary bounds on λ: [(bound, sentence)] (exact, no solver)."""
+    """The diagonal's necessary bounds on λ: [(bound, sentence)] (exact, no solver); ``g`` is
+    γ̄_λ/k_λ² (the c̄₂ of (32))."""
     def says(entry, expr, value, parts):
         tail = f"= {value:.3g}" if value > 0 else ("< 0" if value < 0 else "= 0")
         return f"{entry} ≥ λD needs λ ≤ {expr} = {parts} {tail}"
 
     b1, b2, b3 = g - b * k / a, b - a / b * n, b * k / a * n_l / n
     return [
-        (b1, says("M₁₁", "γ̄_λ − bk/a", b1, f"{g:.3g} − {b * k / a:.3g}")),
+        (b1, says("M₁₁", "γ̄_λ/k_λ² − bk/a", b1, f"{g:.3g} − {b * k / a:.3g}")),
         (b2, says("M₂₂", "b − (a/b)n", b2, f"{b:.3g} − {a / b * n:.3g}")),
         (b3, says("M₃₃", "(bk/a)(n_l/n)", b3, f"{b * k / a:.3g}·{n_l}/{n}")),
     ]
@@ -271,20 +295,29 @@ PROBE = 1e-6
 
 def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *,
           delta: float | None = None, solver: str = "clarabel", rel_tol: float = 1e-3,
-          max_solves: int = 40) -> Lmi32:
+          max_solves: int = 40, k_lambda: float | None = None,
+          as_printed: bool = False) -> Lmi32:
     """Solves (32) over δ, c̄₃, β for these gains and PE constants (see the module doc).
 
     ``delta``: test feasibility at this δ only (c̄₃, β still searched); default: the largest δ.
+    ``k_lambda``: the constant of Khalil's Lemma 4.14 (default :func:`k_lambda` = e^{γ̄_λT},
+    what the PE switched system needs; the paper takes 1). ``as_printed``: the paper's
+    constants as printed — γ̄_λ with its extra 1/T (theorem1 discrepancy 1) and, unless
+    ``k_lambda`` is given, k_λ = 1 (discrepancy 11) — for the "printed-formula" figures.
     """
-    g = gamma_bar_lambda(a, b, n, mu, T)
+    g = gamma_bar_lambda(a, b, n, mu, T, as_printed=as_printed)
+    if k_lambda is not None:
+        k_lam = float(k_lambda)
+    else:
+        k_lam = 1.0 if as_printed else k_lambda_of(g, T)
     dmax = n_l / n / (4.0 * b)
     empty = dict(c3=None, beta=None, gamma_bar_lambda=g, eigenvalues=None,
-                 requested_delta=delta)
+                 requested_delta=delta, k_lambda=k_lam, as_printed=as_printed)
     if not (g > 0):
         return Lmi32(False, 0.0, 0.0, dmax, lambda_infeasible=None,
                      reason="γ̄_λ = 0 (μ = 0): (9) fails", solver="", solves=0, **empty)
-    terms = lmi32_terms(n, n_l, a, b, k, g)
-    nec = _necessary(n, n_l, a, b, k, g)
+    terms = lmi32_terms(n, n_l, a, b, k, g, k_lam)
+    nec = _necessary(n, n_l, a, b, k, g / (k_lam * k_lam))
     hi, why = min(nec, key=lambda x: x[0])
     if delta is not None and delta * g > hi:
         return Lmi32(False, 0.0, 0.0, dmax, lambda_infeasible=delta * g,
@@ -294,7 +327,7 @@ def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *
                      reason=why, solver="", solves=0, **empty)
 
     def solve(lam):
-        return feasible_point(terms, lam, g, solver)
+        return feasible_point(terms, lam, g / (k_lam * k_lam), solver)
 
     def proved(x):
         return rate_of(terms, *x)
@@ -315,7 +348,8 @@ def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *
         return Lmi32(True, lam, delta, dmax, c3, beta, g,
                      np.linalg.eigvalsh(terms.matrix(c3, beta, lam)), None,
                      f"feasible at δ = {delta:.4g} (c̄₃ = {c3:.4g}, β = {beta:.4g}; the point "
-                     f"proves λ up to {proved(x):.4g} 1/s)", name, 1, requested_delta=delta)
+                     f"proves λ up to {proved(x):.4g} 1/s)", name, 1, requested_delta=delta,
+                     k_lambda=k_lam, as_printed=as_printed)
 
     # One trial near λ = 0 first: when even that fails, (32) is infeasible for every δ above it.
     probe = PROBE * hi
@@ -342,13 +376,15 @@ def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *
                  np.linalg.eigvalsh(terms.matrix(c3, beta, lam)),
                  up if fk and fk["proved"] else None,
                  f"largest λ_TC = {lam:.4g} 1/s (δ = {lam / g:.4g}, {lam / g / dmax:.3g} of "
-                 f"(n_l/n)/(4b)); limited by {limit}", name, solves)
+                 f"(n_l/n)/(4b)); limited by {limit}", name, solves, k_lambda=k_lam,
+                 as_printed=as_printed)
 
 
-def paper_choice_eigenvalues(n, n_l, a, b, k, mu, T, delta):
+def paper_choice_eigenvalues(n, n_l, a, b, k, mu, T, delta, k_lambda: float = 1.0):
     """Eigenvalues of the matrix of (32) at Appendix B's printed c̄₃ = k/a, β = 2c̄₃/γ̄_λ and
-    λ_TC = δγ̄_λ (numpy; the evaluation the package did before (32) became a program)."""
+    λ_TC = δγ̄_λ (numpy; the evaluation the package did before (32) became a program), with
+    the paper's k_λ = 1 unless given."""
     g = gamma_bar_lambda(a, b, n, mu, T)
-    terms = lmi32_terms(n, n_l, a, b, k, g)
+    terms = lmi32_terms(n, n_l, a, b, k, g, k_lambda)
     c3, beta = paper_choice(a, k, g)
     return np.linalg.eigvalsh(terms.matrix(c3, beta, delta * g))

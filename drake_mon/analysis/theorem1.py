@@ -43,6 +43,16 @@ Discrepancies in the paper resolved here (each is also listed in :data:`DISCREPA
    (M ⪰ 0 implies the exact quadratic form is ⪰ 0), kept as printed.
 10. The bound on V̇ before (32) prints its ‖χ‖² coefficient as c̄₃ − 2(bk/a)c̄₃/γ_λ; with
     2(kb/a)‖P‖ ≤ 2(kb/a)c̄₂ = (kb/a)c̄₃/γ̄_λ it is c̄₃ − (bk/a)c̄₃/γ̄_λ, as in M.
+11. k_λ. Appendix B applies Khalil's Lemma 4.14 with k_λ = 1 (c̄₂ = c̄₄/(2γ̄_λ)), i.e.
+    ‖Φ(t, τ)‖ ≤ e^{−γ̄_λ(t−τ)} over every interval. A switching graph does not give that: an
+    initial φ in the null space of one graph's L̄ does not decay while that graph is in force
+    (on the 5-UAV schedule ‖φ(2)‖ = ‖φ(0)‖). The PE condition bounds the contraction over a
+    window T, which gives k_λ = e^{γ̄_λT} (:func:`~drake_mon.analysis.lmi32.k_lambda_of`),
+    used here in c̄₂ = k_λ²c̄₃/(2γ̄_λ), hence in (32), κ₁, κ₂ and (21).
+
+Figures "as printed" (``lmi_as_printed``, ``lambda_tc_as_printed``) solve (32) with the
+paper's printed γ̄_λ (extra 1/T) and k_λ = 1: they are reported beside the corrected ones
+wherever the two differ.
 """
 
 from __future__ import annotations
@@ -53,7 +63,7 @@ import math
 import numpy as np
 
 from drake_mon.analysis.error_dynamics import paper_coordinates
-from drake_mon.analysis.lmi32 import Lmi32, gamma_bar_lambda, lmi32
+from drake_mon.analysis.lmi32 import Lmi32, gamma_bar_lambda, k_lambda_of, lmi32
 
 DISCREPANCIES = [
     "γ̄_λ: printed with an extra 1/T (units 1/s², exceeds the true rate of (28) for a constant "
@@ -72,6 +82,9 @@ DISCREPANCIES = [
     "(conservative)",
     "V̇ bound: ‖χ‖² coefficient printed c̄₃ − 2(bk/a)c̄₃/γ_λ; 2(kb/a)c̄₂ = (kb/a)c̄₃/γ̄_λ gives "
     "M₁₁ = c̄₃ − (bk/a)c̄₃/γ̄_λ",
+    "k_λ = 1 in Khalil's Lemma 4.14 (c̄₂ = c̄₄/(2γ̄_λ)) does not hold for switching graphs (a "
+    "null-space initial condition of one graph's L̄ does not decay over that graph's interval); "
+    "the PE window gives k_λ = e^{γ̄_λT}, used in c̄₂ = k_λ²c̄₃/(2γ̄_λ), (32), κ₁, κ₂ and (21)",
 ]
 
 
@@ -98,8 +111,12 @@ class Theorem1:
     T: float
     gamma_bar_lambda: float
     gamma_bar_lambda_as_printed: float
+    k_lambda: float
+    """k_λ of Khalil's Lemma 4.14 for the PE switched system, e^{γ̄_λT} (discrepancy 11)."""
     lmi: Lmi32
     """(32) solved: feasibility, the largest λ_TC, its δ, c̄₃, β (see :mod:`.lmi32`)."""
+    lmi_as_printed: Lmi32 | None
+    """(32) solved with the paper's printed γ̄_λ and k_λ = 1 (the printed-formula figure)."""
     c1: float | None
     c2: float | None
     c3: float | None
@@ -145,27 +162,37 @@ class Theorem1:
         out = {}
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
-            out[f.name] = v.summary() if f.name == "lmi" else (
+            out[f.name] = v.summary() if isinstance(v, Lmi32) else (
                 v.tolist() if isinstance(v, np.ndarray) else v)
         out["lmi_32_feasible"] = self.lmi_32_feasible
         out["condition_20_impossible"] = self.condition_20_impossible
+        printed = self.lmi_as_printed
+        out["lmi_32_feasible_as_printed"] = None if printed is None else printed.feasible
+        out["lambda_tc_as_printed"] = (None if printed is None or not printed.feasible
+                                       else printed.lambda_tc)
         return out
 
 
 def theorem1(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *,
              gamma_dot_max: float, gamma_ddot_max: float, gamma_dot_d_max: float,
              gamma_ddot_d_max: float, x0_norm: float, leaders=None, delta: float | None = None,
-             solver: str = "clarabel") -> Theorem1:
+             solver: str = "clarabel", k_lambda: float | None = None,
+             as_printed: bool = True) -> Theorem1:
     """Theorem 1's constants for these gains and PE constants (μ, T).
 
     ``x0_norm`` is ‖x_TC(0)‖ (the three-block error of (35)); ``leaders`` the 0-based leader
     indices (default: the first n_l, the paper's numbering) — only S depends on them.
     ``delta``: evaluate at this δ (c̄₃, β searched); default: the largest δ (32) certifies.
+    ``k_lambda``: Khalil's constant (default e^{γ̄_λT}, discrepancy 11; 1 is the paper's).
+    ``as_printed``: also solve (32) with the printed γ̄_λ and k_λ = 1 (``lmi_as_printed``).
     """
     leaders = list(range(n_l)) if leaders is None else list(leaders)
     g = gamma_bar_lambda(a, b, n, mu, T)
     g_printed = gamma_bar_lambda(a, b, n, mu, T, as_printed=True)
-    res = lmi32(n, n_l, a, b, k, mu, T, delta=delta, solver=solver)
+    k_lam = k_lambda_of(g, T) if k_lambda is None else float(k_lambda)
+    res = lmi32(n, n_l, a, b, k, mu, T, delta=delta, solver=solver, k_lambda=k_lam)
+    printed = (lmi32(n, n_l, a, b, k, mu, T, solver=solver, as_printed=True) if as_printed
+               else None)
     delta_max = n_l / n / (4 * b)
     S = paper_coordinates(n, leaders, a, b, k)
     sv = np.linalg.svd(S, compute_uv=False)
@@ -181,7 +208,7 @@ def theorem1(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float
         beta = res.beta
         lam = res.lambda_tc
         c1 = min(c3 / (2 * n), c3 * b / (2 * a * n))
-        c2 = c3 / (2 * g)
+        c2 = k_lam * k_lam * c3 / (2 * g)
         a2k2 = a * a / (k * k)
         w_min = min(c1, beta / 2, a2k2)
         w_max = max(c2, beta / 2, a2k2 * n / n_l)
@@ -215,7 +242,8 @@ def theorem1(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float
                        f"is not below {rhs:.3g} (κ₁ = {consts['kappa1']:.3g}, "
                        f"κ₂ = {consts['kappa2']:.3g})")
     return Theorem1(n=n, n_l=n_l, a=a, b=b, k=k, mu=mu, T=T, gamma_bar_lambda=g,
-                    gamma_bar_lambda_as_printed=g_printed, lmi=res, delta_max=delta_max,
+                    gamma_bar_lambda_as_printed=g_printed, k_lambda=k_lam, lmi=res,
+                    lmi_as_printed=printed, delta_max=delta_max,
                     lambda_tc_bound=delta_max * g, norm_S=nS, norm_S_inv=nSi,
                     x0_norm=float(x0_norm), condition_19=c19, condition_20=c20,
                     condition_20_lhs=lhs, condition_20_rhs=rhs,
