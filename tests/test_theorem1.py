@@ -226,3 +226,46 @@ def test_an_asked_delta_is_the_one_evaluated(feasible):
     from drake_mon.scenario import load_scenario
     s = load_scenario("diagrams/paper_3uav.yaml")
     assert theorem1_for_scenario(s, MU, T, 0.02, delta=1e-4).lmi.requested_delta == 1e-4
+
+
+def test_k_lambda_is_needed_on_a_switching_schedule():
+    """Khalil's Lemma 4.14 needs ‖Φ(t, τ)‖ ≤ k_λe^{−γ̄_λ(t−τ)} for φ̇ = −(a/b)L̄(t)φ (28). On the
+    5-UAV schedule an initial φ in the null space of the first graph's L̄ does not move over
+    that graph's 2 s, so k_λ = 1 (the paper) fails; k_λ = e^{γ̄_λT} (the PE window's bound) holds
+    for every (t, τ) of a grid over two periods."""
+    from drake_mon.analysis import graphs
+    from drake_mon.analysis.lmi32 import k_lambda_of
+    from drake_mon.analysis.linalg import expm
+    from drake_mon.scenario import load_scenario
+
+    sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
+    sig = graphs.schedule_signal(sc.network, sc.names)
+    c = sc.coordination
+    n = sc.n
+    Ts = np.linspace(2.0, 8.0, 13)
+    T, mu, gb = best_T(lambda t: graphs.mu(sig, t), c.a, c.b, n, Ts)
+    assert gb > 0
+    k_lam = k_lambda_of(gb, T)
+    assert k_lam == pytest.approx(math.exp(gb * T)) and k_lam > 1
+    Q = graphs.helmert_q(n)
+    Lbars = [graphs.reduced_laplacian(graphs.laplacian(A), Q) for A in sig.adjacency]
+    w, V = np.linalg.eigh(Lbars[0])
+    phi0 = V[:, 0]
+    assert w[0] == pytest.approx(0.0, abs=1e-12)  # the first graph alone is disconnected
+    phi2 = expm(-(c.a / c.b) * Lbars[0] * sig.durations[0]) @ phi0
+    ratio = np.linalg.norm(phi2) / np.linalg.norm(phi0)
+    assert ratio == pytest.approx(1.0, abs=1e-9)
+    assert ratio > math.exp(-gb * sig.durations[0])  # k_λ = 1 is violated
+    assert ratio <= k_lam * math.exp(-gb * sig.durations[0])
+    # ‖Φ(t, τ)‖e^{γ̄_λ(t−τ)} ≤ k_λ over a grid of (τ, t) on two periods (steps of 0.25 s).
+    h = 0.25
+    epoch = [int(np.searchsorted(sig.times, (s * h) % sig.period, side="right")) - 1
+             for s in range(int(2 * sig.period / h))]
+    steps = [expm(-(c.a / c.b) * Lbars[j] * h) for j in epoch]
+    worst = 0.0
+    for i in range(len(steps)):
+        Phi = np.eye(n - 1)
+        for j in range(i, len(steps)):
+            Phi = steps[j] @ Phi
+            worst = max(worst, np.linalg.norm(Phi, 2) * math.exp(gb * (j - i + 1) * h))
+    assert 1.0 < worst <= k_lam
