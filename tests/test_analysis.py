@@ -465,6 +465,15 @@ def test_verify_paper_bound_above_simulation(tmp_path):
     assert "b large enough" not in text and "(20) fails for every gain" in text
     assert r["certified_rate"] > 0
     assert (tmp_path / r["figure"]).stat().st_size > 10000
+    # The figure says why Theorem 1's bound is missing (PNG text chunk written with it).
+    from PIL import Image
+    with Image.open(tmp_path / r["figure"]) as im:
+        assert im.info["Description"].startswith("no bound: (32) infeasible for these gains")
+    # Both forms of γ̄_λ are recorded, the one used and the printed one (an extra 1/T).
+    assert r["gamma_bar_lambda_as_printed"] == pytest.approx(r["gamma_bar_lambda"] / r["T"])
+    assert r["k_lambda"] == pytest.approx(math.exp(r["gamma_bar_lambda"] * r["T"]))
+    assert r["lmi_32_feasible_as_printed"] is not None
+    assert any("the printed form with 1/T gives" in m for m in r["messages"])
 
 
 def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path):

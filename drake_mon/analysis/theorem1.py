@@ -177,7 +177,7 @@ def theorem1(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float
              gamma_dot_max: float, gamma_ddot_max: float, gamma_dot_d_max: float,
              gamma_ddot_d_max: float, x0_norm: float, leaders=None, delta: float | None = None,
              solver: str = "clarabel", k_lambda: float | None = None,
-             as_printed: bool = True) -> Theorem1:
+             as_printed: bool = False) -> Theorem1:
     """Theorem 1's constants for these gains and PE constants (μ, T).
 
     ``x0_norm`` is ‖x_TC(0)‖ (the three-block error of (35)); ``leaders`` the 0-based leader

@@ -202,7 +202,10 @@ def _tracker_speed(scenario, plan):
 
 def theorem1_messages(th, thb=None) -> list[str]:
     """Plain-text findings on Theorem 1 for the scenario's gains (and the proof's gains)."""
-    out = []
+    out = [f"Theorem 1 is evaluated with γ̄_λ = (a/b)nμ/(1 + (a/b)nT)² = "
+           f"{th.gamma_bar_lambda:.4g} 1/s (the cited lemma; the printed form with 1/T gives "
+           f"{th.gamma_bar_lambda_as_printed:.4g}) and k_λ = e^{{γ̄_λT}} = {th.k_lambda:.4g} "
+           "(the paper takes 1)"]
     lmi = th.lmi
     if lmi.feasible:
         inside = lmi.delta < lmi.delta_max
@@ -219,6 +222,11 @@ def theorem1_messages(th, thb=None) -> list[str]:
                    "bound (21) has no constants for these gains")
         if th.condition_20_necessary:
             out.append(th.condition_20_necessary)
+    printed = th.lmi_as_printed
+    if printed is not None and printed.feasible != lmi.feasible:
+        out.append("with the printed γ̄_λ and k_λ = 1, (32) would be "
+                   + (f"feasible (λ_TC = {printed.lambda_tc:.4g} 1/s)" if printed.feasible
+                      else "infeasible") + ": the verdict above does not rest on them")
     if thb is not None:
         lb = thb.lmi
         out.append(f"with the proof's gains a = b/n = {thb.a:.4g}, k = γ̄_λ/(4bn) = "
@@ -304,6 +312,16 @@ class VerifyReport:
     """κ₁ of the bound (21) at that δ [–]."""
     kappa2: float | None = None
     """κ₂ of the bound (21) at that δ [s]."""
+    gamma_bar_lambda: float | None = None
+    """γ̄_λ of (28) used throughout [1/s]: (a/b)nμ/(1 + (a/b)nT)² (the cited lemma's form)."""
+    gamma_bar_lambda_as_printed: float | None = None
+    """γ̄_λ as Appendix B prints it (an extra 1/T) [1/s²·s]: reported, not used."""
+    k_lambda: float | None = None
+    """Khalil's Lemma 4.14 constant used in c̄₂, κ₁, κ₂ and (21), e^{γ̄_λT} [–] (paper: 1)."""
+    lmi_32_feasible_as_printed: bool | None = None
+    """(32) with the printed γ̄_λ and k_λ = 1 (the printed-formula figure)."""
+    lambda_tc_as_printed: float | None = None
+    """The largest λ_TC of (32) with the printed γ̄_λ and k_λ = 1 [1/s] (null: infeasible)."""
     condition_19: bool = False
     """(19): γ̇_d,max < γ̇_i,max."""
     condition_20: bool = False
@@ -413,7 +431,7 @@ def _check_theorem1(scenario, pe: dict, x0_norm: float, report: VerifyReport):
     if not pe["mu"] > 0:
         report.messages.append("Theorem 1 does not apply (μ = 0)")
         return None
-    th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm)
+    th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm, as_printed=True)
     gains = appendix_b_gains(scenario.n, c.b, pe["mu"], pe["T"])
     thb = theorem1_for_scenario(dataclasses.replace(scenario, coordination=dataclasses.replace(
         c, a=gains["a"], k=gains["k"])), pe["mu"], pe["T"], x0_norm)
@@ -421,6 +439,13 @@ def _check_theorem1(scenario, pe: dict, x0_norm: float, report: VerifyReport):
     report.lambda_tc, report.delta = th.lambda_tc, th.delta
     report.delta_fraction = th.lmi.delta_fraction if th.lmi.feasible else None
     report.kappa1, report.kappa2 = th.kappa1, th.kappa2
+    report.gamma_bar_lambda = th.gamma_bar_lambda
+    report.gamma_bar_lambda_as_printed = th.gamma_bar_lambda_as_printed
+    report.k_lambda = th.k_lambda
+    if th.lmi_as_printed is not None:
+        report.lmi_32_feasible_as_printed = th.lmi_as_printed.feasible
+        report.lambda_tc_as_printed = (th.lmi_as_printed.lambda_tc
+                                       if th.lmi_as_printed.feasible else None)
     report.condition_19, report.condition_20 = th.condition_19, th.condition_20
     report.messages.extend(theorem1_messages(th, thb))
     report.theorem1 = th.summary()
@@ -561,6 +586,22 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
     return out
 
 
+def no_bound_text(report: VerifyReport) -> str:
+    """What the figure says about the bound (21) it cannot draw ("" when it draws it)."""
+    sim = report.simulation
+    if sim is None or sim.bound_theorem1 is not None:
+        return ""
+    if report.theorem1 is None:
+        why = "no bound (21): Theorem 1 does not apply (μ = 0)"
+    elif not report.lmi_32_feasible:
+        why = "no bound: (32) infeasible for these gains"
+    else:
+        why = "no bound (21) drawn"
+    if sim.bound_certified is None:
+        return why
+    return why + "\n(the certificate's bound is drawn instead)"
+
+
 def write_figure(report: VerifyReport, path) -> Path | None:
     """The bound(s) against the simulated ‖x_TC(t)‖ (log scale).
 
@@ -587,10 +628,16 @@ def write_figure(report: VerifyReport, path) -> Path | None:
                     label="bound with the certificate's κ₁, κ₂, λ")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("‖x_TC‖")
-    ax.set_title(f"{report.scenario}: bound vs simulation")
+    note = no_bound_text(report)
+    if note:
+        ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center", va="center",
+                fontsize=10, bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85})
+    ax.set_title(f"{report.scenario}: bound vs simulation"
+                 + (" (no bound drawn)" if sim.bound_theorem1 is None
+                    and sim.bound_certified is None else ""))
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
     plt.close(fig)
     return Path(path)
