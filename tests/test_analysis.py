@@ -497,3 +497,87 @@ def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path
     assert r.condition_20 is False and r.kappa1 >= 1
     assert r.certified_over_lambda_tc > 1  # the certificate is sharper than Theorem 1
     assert r.simulation is None
+
+
+def test_lossy_five_uav_certified_within_10_percent_of_exact_mean_square_rate():
+    """The shipped 5-UAV scenario (two disconnected graphs alternating every 2 s, 30 % i.i.d.
+    packet loss per link and update): verify's periodic Markov-jump certificate against an
+    exact mean-square rate computed here by other means — the second-moment recursion
+    X ↦ Σ_G p(G) Φ_G X Φ_Gᵀ iterated update by update (no Kronecker operator), Φ from scipy —
+    and a Monte-Carlo estimate of E‖e‖² on link sequences drawn by the mission's own
+    GraphProcess."""
+    import scipy.linalg
+
+    from drake_mon.analysis.verify import markov_jump_steps
+    from drake_mon.systems.network import GraphProcess
+
+    sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
+    model = CoordinationModel(sc.n, sc.leaders, sc.coordination)
+    steps, why = markov_jump_steps(sc, model)
+    assert why == "" and [c for *_, c, _ in steps] == [20, 20]
+    ex = cert.exact_periodic_mean_square_rate(steps)
+    c = cert.best_periodic_mean_square_rate(steps)
+    assert ex["period"] == pytest.approx(4.0)
+    # Independent: enumerate each epoch's link losses by hand, iterate the recursion.
+    h, keep = 0.1, 1.0 - sc.network.dropout_probability
+    index = {name: i for i, name in enumerate(sc.names)}
+    epochs = []
+    for epoch in sc.network.schedule:
+        edges = [(index[a], index[b]) for a, b in epoch.edges]
+        pairs = []
+        for mask in range(2 ** len(edges)):
+            A = np.zeros((sc.n, sc.n))
+            on = 0
+            for bit, (i, j) in enumerate(edges):
+                if mask >> bit & 1:
+                    A[i, j] = A[j, i] = 1.0
+                    on += 1
+            p = keep ** on * (1 - keep) ** (len(edges) - on)
+            pairs.append((scipy.linalg.expm(model.error_dynamics(A).A * h), p))
+        epochs.append((pairs, int(round(epoch.duration / h))))
+
+    def one_period(X):
+        for pairs, count in epochs:
+            for _ in range(count):
+                X = sum(p * Phi @ X @ Phi.T for Phi, p in pairs)
+        return X
+
+    X = np.eye(model.n_error)
+    for _ in range(200):  # power iteration to the dominant mode of the period map
+        X = one_period(X)
+        X = X / np.trace(X)
+    exact = -math.log(np.trace(one_period(X)) / np.trace(X)) / (2 * 4.0)
+    assert ex["rate"] == pytest.approx(exact, rel=1e-6)
+    assert 0.9 * exact <= c.rate <= exact * (1 + 1e-9)
+    assert c.kind == "periodic_mean_square" and c.margin >= 0
+    # Monte Carlo: E‖e_k‖² over 300 sample paths of the mission's link process.
+    e0 = model.initial_error([v.initial_gamma for v in sc.vehicles], gamma_dot0=np.ones(sc.n) * 1.05)
+    cache = {}
+    K = 80
+    finals = []
+    for seed in range(300):
+        A_seq = GraphProcess(sc.network, sc.names, seed).adjacency_sequence(K)
+        e = e0.copy()
+        for A in A_seq:
+            key = A.tobytes()
+            if key not in cache:
+                cache[key] = scipy.linalg.expm(model.error_dynamics(A).A * h)
+            e = cache[key] @ e
+        finals.append(e @ e)
+    X = np.outer(e0, e0)
+    for _ in range(K // 40):
+        X = one_period(X)
+    predicted = np.trace(X)
+    mc = np.mean(finals)
+    sem = np.std(finals) / math.sqrt(len(finals))
+    assert abs(mc - predicted) <= 4 * sem + 1e-3 * predicted
+    assert predicted < 0.6 * (e0 @ e0)  # it decays
+
+
+def test_verify_certifies_the_shipped_lossy_five_uav_scenario():
+    from drake_mon.analysis.verify import verify
+    r = verify(load_scenario("diagrams/five_uav_two_leaders.yaml"), simulate=False, samples=2)
+    assert r.verdict == "stable" and r.stable
+    assert r.certified_rate_kind == "periodic_mean_square"
+    assert 0.9 * r.exact_mean_square_rate <= r.certified_rate <= r.exact_mean_square_rate
+    assert r.mean_square_period == pytest.approx(4.0) and r.mean_square_spectral_radius < 1

@@ -492,22 +492,84 @@ def ms_rate_of(P, K, h) -> float:
     return -math.log(rho2) / (2 * h) if rho2 > 0 else math.inf
 
 
+def periodic_mean_square_operator(steps):
+    """The second-moment map of one period of a periodic Markov-jump process (i.i.d. links
+    within each update, a schedule across updates).
+
+    ``steps`` is [(transitions, probabilities, count)] in time order: ``count`` consecutive
+    network updates, each drawing one Φ of ``transitions`` with its probability. Returns
+    (K, K_forward): vec(E[ΨᵀPΨ]) = K vec(P) for the product Ψ over the period (what a
+    period-sampled V(e) = eᵀPe needs), and vec(E[e eᵀ] after one period) = K_forward vec(X)
+    (the second-moment recursion X ↦ Σ p ΦXΦᵀ, applied update by update).
+    """
+    K = K_forward = None
+    for transitions, probabilities, count in steps:
+        step = np.linalg.matrix_power(_ms_operator(transitions, probabilities), int(count))
+        fwd = np.linalg.matrix_power(_ms_forward(transitions, probabilities), int(count))
+        K = step if K is None else K @ step  # E[Ψ₁ᵀ(Ψ₂ᵀPΨ₂)Ψ₁]: the earlier map outside
+        K_forward = fwd if K_forward is None else fwd @ K_forward
+    return K, K_forward
+
+
+def _ms_forward(transitions, probabilities):
+    N = transitions[0].shape[0]
+    K = np.zeros((N * N, N * N))
+    for Phi, p in zip(transitions, probabilities):
+        K += p * np.kron(Phi, Phi)  # vec(ΦXΦᵀ) = (Φ⊗Φ) vec(X)
+    return K
+
+
+def exact_periodic_mean_square_rate(steps) -> dict:
+    """The exact mean-square rate −ln ρ(K)/(2·period) [1/s] of a periodic Markov-jump process,
+    ``steps`` = [(transitions, probabilities, count, h [s])] over one period (K of
+    :func:`periodic_mean_square_operator`, period = Σ count·h): E‖e‖² decays like
+    ρ^{t/period}. Returns rate, spectral_radius, period and both operators."""
+    K, K_forward = periodic_mean_square_operator([(t, p, c) for t, p, c, _ in steps])
+    period = float(sum(c * h for _, _, c, h in steps))
+    rho = float(np.max(np.abs(np.linalg.eigvals(K_forward))))
+    return {"rate": -math.log(rho) / (2 * period) if rho > 0 else math.inf,
+            "spectral_radius": rho, "period": period, "operator": K, "forward": K_forward}
+
+
 def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=0.02,
                           max_solves=14) -> Certificate:
     """Bisection on ρ for Σ p Φᵀ P Φ ⪯ ρ² P, I ⪯ P ⪯ tI; rate = −ln ρ / h (re-checked)."""
-    start = time.perf_counter()
-    N = transitions[0].shape[0]
     K = _ms_operator(transitions, probabilities)
     hi = exact_mean_square_rate(transitions, probabilities, h)["rate"]
+    return _best_mean_square_of_operator(
+        K, h, hi, "mean_square", solver, rel_tol, max_solves,
+        f"E[V] decays at 2λ for the i.i.d. process of {len(transitions)} graphs per {h:g} s "
+        "update")
+
+
+def best_periodic_mean_square_rate(steps, solver="auto", rel_tol=0.02,
+                                   max_solves=14) -> Certificate:
+    """A period-sampled quadratic V(e) = eᵀPe in the mean square for a periodic Markov-jump
+    process (``steps`` = [(transitions, probabilities, count, h)], one schedule period):
+    E[ΨᵀPΨ] ⪯ e^{−2λ·period}P with Ψ the product of the period's transition matrices, so
+    E[V] decays by e^{−2λ·period} over every period (bisection on λ, re-checked)."""
+    ex = exact_periodic_mean_square_rate(steps)
+    return _best_mean_square_of_operator(
+        ex["operator"], ex["period"], ex["rate"], "periodic_mean_square", solver, rel_tol,
+        max_solves, f"E[V] over each {ex['period']:g} s period of {sum(c for *_, c, _ in steps)} "
+        "updates with i.i.d. link losses (period-sampled P)")
+
+
+def _best_mean_square_of_operator(K, h, hi, kind, solver, rel_tol, max_solves,
+                                  message) -> Certificate:
+    """Bisection for the largest λ with K(P) ⪯ e^{−2λh}P, I ⪯ P ⪯ tI (K acting on vec(P))."""
+    start = time.perf_counter()
+    N = int(round(math.sqrt(K.shape[0])))
     if not hi > 0:
-        return Certificate("mean_square", 0.0, -math.inf, None, "", "not attempted", 0,
+        return Certificate(kind, 0.0, -math.inf, None, "", "not attempted", 0,
                            time.perf_counter() - start,
                            message="the exact mean-square rate is ≤ 0: E‖e‖² does not decay")
+
     def solve(rate):
         prog, (P,), t = _bounded_p_program(N)
         rho2 = math.exp(-2 * rate * h)
 
-        def decrease(E):  # ρ²E − sym(Σ p ΦᵀEΦ), through K acting on vec(E)
+        def decrease(E):  # ρ²E − sym(K(E)), through K acting on vec(E)
             R = np.einsum("ij,kj->ki", K, E.reshape(len(E), -1, order="F"))
             R = R.reshape(E.shape, order="F")
             return rho2 * E - 0.5 * (R + np.transpose(R, (0, 2, 1)))
@@ -521,12 +583,10 @@ def best_mean_square_rate(transitions, probabilities, h, solver="auto", rel_tol=
                                       max_solves)
     seconds = time.perf_counter() - start
     if best is None:
-        return Certificate("mean_square", 0.0, -math.inf, None, last[0], last[1], solves,
+        return Certificate(kind, 0.0, -math.inf, None, last[0], last[1], solves,
                            seconds, message="no trial rate was certified")
     rate, Pv, name, status = best
     margin = 2 * (ms_rate_of(Pv, K, h) - rate) * h
     w = np.linalg.eigvalsh(Pv)
-    return Certificate("mean_square", rate, margin, Pv, name, status, solves, seconds,
-                       float(math.sqrt(w[-1] / w[0])), None,
-                       message=(f"E[V] decays at 2λ for the i.i.d. process of "
-                                f"{len(transitions)} graphs per {h:g} s update"))
+    return Certificate(kind, rate, margin, Pv, name, status, solves, seconds,
+                       float(math.sqrt(w[-1] / w[0])), None, message=message)

@@ -139,35 +139,25 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
         out["modes"] = modes
         out["E"] = E
     else:
-        keep = 1.0 - net.dropout_probability
-        base = None
-        if net.topology == "random":
-            base = np.ones((n, n)) - np.eye(n)
-            keep = net.edge_probability * keep
-        elif len(net.schedule) <= 1:
-            base = graphs.schedule_signal(net, scenario.names).adjacency[0]
-        links = int(np.sum(base > 0) // 2) if base is not None else None
-        if base is None:
-            messages.append("a multi-graph schedule with dropouts is periodic only in "
-                            "distribution: no certificate is implemented for it")
-        elif links > MAX_ENUMERATED_LINKS:
-            messages.append(f"the i.i.d. graph process has {links} links (> "
-                            f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated "
-                            "and no mean-square certificate is attempted")
+        h = 1.0 / net.rate
+        steps, why = markov_jump_steps(scenario, model)
+        if steps is None:
+            messages.append(why)
         else:
-            h = 1.0 / net.rate
-            graphs_p = graphs.enumerate_graphs(base, keep)
-            trans, probs = [], []
-            for A, p in graphs_p:
-                trans.append(expm(model.error_dynamics(A).A * h))
-                probs.append(p)
-            ex = cert.exact_mean_square_rate(trans, probs, h)
-            out["exact_rate"] = None  # not periodic
+            ex = cert.exact_periodic_mean_square_rate(steps)
+            out["exact_rate"] = None  # not a deterministic schedule
             out["exact_mean_square_rate"] = ex["rate"]
-            c = cert.best_mean_square_rate(trans, probs, h, solver=solver)
+            out["mean_square_spectral_radius"] = ex["spectral_radius"]
+            out["mean_square_period"] = ex["period"]
+            if len(steps) == 1 and steps[0][2] == 1:
+                c = cert.best_mean_square_rate(steps[0][0], steps[0][1], h, solver=solver)
+            else:
+                c = cert.best_periodic_mean_square_rate(steps, solver=solver)
             out["certificates"].append(c)
             out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
-            out["stability_kind"] = "mean square (E‖x_TC‖² decays), i.i.d. graph process"
+            out["stability_kind"] = ("mean square (E‖x_TC‖² decays), "
+                                     + ("i.i.d. graph process" if len(steps) == 1 else
+                                        "periodic schedule with i.i.d. link losses"))
         # The nominal topology's modes (no dropouts), for the ISS SOS.
         nominal = graphs.schedule_signal(net, scenario.names) if net.topology == "schedule" \
             else None
@@ -182,6 +172,40 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
         out["certified_rate_kind"] = best.kind
         out["best_certificate"] = best
     return out
+
+
+def markov_jump_steps(scenario, model):
+    """The scenario's random graph process as a periodic Markov-jump system of the error
+    dynamics: ([(transitions Φ_G = e^{A(G)h}, probabilities, count, h)] over one period, "") —
+    each network update (h = 1/rate) draws a graph G of the nominal graph in force, every
+    link kept independently — or (None, why) when its graphs are too many to enumerate.
+
+    Random topology: one step (every pair linked with probability p_edge(1 − p_drop)). A
+    schedule with dropouts: one entry per epoch of the nominal schedule, ``count`` updates
+    each (the schedule as the Network applies it on the update grid)."""
+    net = scenario.network
+    n = scenario.n
+    h = 1.0 / net.rate
+    keep = 1.0 - net.dropout_probability
+    if net.topology == "random":
+        epochs = [(np.ones((n, n)) - np.eye(n), 1)]
+        keep = net.edge_probability * keep
+    else:
+        sig = graphs.schedule_signal(net, scenario.names)
+        epochs = [(A, max(1, int(round(d / h)))) for A, d in zip(sig.adjacency, sig.durations)]
+    links = max(int(np.sum(A > 0) // 2) for A, _ in epochs)
+    if links > MAX_ENUMERATED_LINKS:
+        return None, (f"the i.i.d. graph process has {links} links in a graph (> "
+                      f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated and "
+                      "no mean-square certificate is attempted")
+    steps = []
+    for A, count in epochs:
+        trans, probs = [], []
+        for G, p in graphs.enumerate_graphs(A, keep):
+            trans.append(expm(model.error_dynamics(G).A * h))
+            probs.append(p)
+        steps.append((trans, probs, count, h))
+    return steps, ""
 
 
 def _distinct(modes):
@@ -336,7 +360,13 @@ class VerifyReport:
     """The Floquet rate of a periodic schedule [1/s] (negative: ‖x_TC‖ grows)."""
     exact_rate_kind: str | None = None
     exact_mean_square_rate: float | None = None
-    """The exact mean-square rate of an i.i.d. graph process [1/s]."""
+    """The exact mean-square rate of a random graph process [1/s]: i.i.d. graphs, or a
+    schedule with i.i.d. link losses (a periodic Markov-jump system, second-moment recursion
+    over one period)."""
+    mean_square_spectral_radius: float | None = None
+    """ρ of the second-moment map of one period (< 1: mean-square stable) [–]."""
+    mean_square_period: float | None = None
+    """The period of that map [s] (one network update for an i.i.d. process)."""
     floquet_spectral_radius: float | None = None
     """ρ of the monodromy matrix of one schedule period [–] (< 1: stable)."""
     certified_over_lambda_tc: float | None = None
@@ -461,6 +491,8 @@ def _check_stability(scenario, model, pe: dict, th, solver: str, report: VerifyR
     report.certified_rate_kind = cr["certified_rate_kind"]
     report.exact_rate, report.exact_rate_kind = cr["exact_rate"], cr["exact_rate_kind"]
     report.exact_mean_square_rate = cr.get("exact_mean_square_rate")
+    report.mean_square_spectral_radius = cr.get("mean_square_spectral_radius")
+    report.mean_square_period = cr.get("mean_square_period")
     report.floquet_spectral_radius = cr.get("floquet_spectral_radius")
     report.stable = cr["stable"]
     report.certificates = [x.summary() for x in cr["certificates"]]
