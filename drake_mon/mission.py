@@ -234,6 +234,7 @@ def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, s
             log("chi_I", timing.GetOutputPort("chi_I"))
         log("gamma_dot_d", pace.GetOutputPort("gamma_dot_d"))
         log("saturated", pace.GetOutputPort("saturated"))
+        log("pace_state", pace.GetOutputPort("state"))
         log("gamma_t_sample", sensors.GetOutputPort("gamma_t_sample"))
     if scenario.monitoring is not None:
         log("reference", tracker.GetOutputPort("reference"))
@@ -263,6 +264,8 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
                                    handles.coordination.initial_state(gamma0))
     handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
     handles.target.set_state(sub(handles.target), [0.0])
+    if handles.pace is not None:
+        handles.pace.set_state(sub(handles.pace), handles.pace.initial_state())
     if handles.sensors is not None:
         handles.sensors.set_initial(sub(handles.sensors), np.concatenate(
             [timer.initial_sample(0.0)[0] for timer in handles.timers]))
@@ -378,12 +381,13 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         gamma_dot_d = data("gamma_dot_d").mean(axis=1)
         gamma_t = data("gamma_t_sample")[:, 0::3].mean(axis=1)
         saturation = data("saturated")
+        pace_state = data("pace_state")
     else:
         model = TargetModel(scenario.target)
         gamma_dot_d = np.ones(K)
         s = model.true.distance(t)  # the truth, as a perfect sensor would see it
         gamma_t = model.eta_t(model.normalized_abscissa(s))
-        saturation = None
+        saturation = pace_state = None
     graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
@@ -393,7 +397,7 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
-        saturation=saturation, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
+        saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
 
 
 def _monitoring_log(scenario, handles, data) -> dict:

@@ -29,8 +29,10 @@ ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_sta
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
           "seed", "scenario")
 
-MONITORING_ARRAYS = ("target_time", "reference", "warp")
-"""Arrays of a monitoring mission's log, written and read when present."""
+MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
+"""Arrays written and read when present: a monitoring mission's, and the PacePI state
+``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
+assumption checks (drake_mon.assumptions) evaluate the pace law on."""
 
 
 @dataclasses.dataclass
@@ -61,6 +63,9 @@ class MissionLog:
     """(K, 6n) the trackers' reference p_i, p_i', p_i'' of the plan in force (monitoring)."""
     warp: np.ndarray | None = None
     """(K, 3) [γ_0, T_0, 1/r] of the plan in force (monitoring)."""
+    pace_state: np.ndarray | None = None
+    """(K, n_l or 2n_l) the PacePI state: I per leader [s²], then γ̇_d per leader when the
+    pace law is rate-limited (None without coordination)."""
     replans: list | None = None
     """The replans of a monitoring run (drake_mon.systems.replanner records); in memory
     and in mission.json."""

@@ -401,9 +401,20 @@ class CoordinationConfig:
     gamma_ddot_d_max: float = 0.1
     """γ̈_d,max of (18) [1/s]."""
 
+    pace_law: str = "paper"
+    """What the leaders fly (drake_mon.systems.pace): "paper" — Eq. 23's output, which jumps
+    at every sensor sample (so (18) fails); "rate_limited" — Eq. 23's output through a
+    first-order filter whose rate is clipped to γ̈_d,max, so (17) and (18) hold by
+    construction."""
+
+    pace_bandwidth: float = 2.0
+    """ω of the rate-limited pace law [1/s] (its filter's bandwidth; ignored by "paper")."""
+
     def validate(self, f: Fields) -> None:
-        for name in ("a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_ddot_d_max"):
+        for name in ("a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_ddot_d_max",
+                     "pace_bandwidth"):
             f.number(name, gt=0, le=MAX_GAIN)
+        f.one_of("pace_law", ("paper", "rate_limited"))
         f.number("gamma_dot_max", gt=0, lt=1)
         f.number("gamma_dot_d_max", gt=0, lt=1)
 

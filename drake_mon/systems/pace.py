@@ -5,22 +5,34 @@ speeds up a leader that is already ahead of the target (γ_i > γ_t), which is u
 block uses the stabilizing sign (the paper's form with negative gains):
 
     e = γ̂_t(t) − γ_i,     u = 1 + k_p e + k_i I,     İ = e,
-    γ̇_d = clamp(u, 1 − γ̇_d,max, 1 + γ̇_d,max)                         (the bound (17))
+    v = clamp(u, 1 − γ̇_d,max, 1 + γ̇_d,max)                              (the bound (17))
 
 with conditional integration (İ = 0 while u is saturated and e pushes it further) as
 anti-windup. γ̂_t(t) = γ̂_k + r̂_k (t − t_k) extrapolates the leader's latest sensor sample
-(TargetTimer's ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k]) at its estimated rate, so γ̇_d is
-continuous between measurements and does not kick γ̈_i at every sample.
+(TargetTimer's ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k]) at its estimated rate. What the leader
+flies, γ̇_d, depends on ``coordination.pace_law``:
+
+* ``"paper"`` — γ̇_d = v, Eq. 23 as printed. γ̂_t is continuous between samples, but at each
+  sample the new estimate differs from the extrapolated one, so γ̇_d *jumps* by k_p times
+  that difference at every sensor sample: γ̈_d is unbounded there and (18) cannot hold
+  (:mod:`drake_mon.assumptions` reports each jump).
+* ``"rate_limited"`` — γ̇_d is a state that follows v through a first-order filter whose
+  rate is clipped to (18): d(γ̇_d)/dt = clamp(ω(v − γ̇_d), −γ̈_d,max, γ̈_d,max), γ̇_d(0) = 1,
+  ω = ``pace_bandwidth``. γ̇_d is continuous and |γ̈_d| ≤ γ̈_d,max by construction, and it
+  stays inside (17) because it only moves towards v, which is.
 
 One system holds the laws of ``count`` leaders (each its own integral and sample). Ports: in
 ``gamma`` (the leaders' γ_i, n_l), ``gamma_t_sample`` (3 n_l); out ``gamma_dot_d`` (n_l) and
-``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside). State: I [s²] (n_l).
+``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside) and ``state`` (for the
+log). State: I [s²] (n_l), then, rate-limited, γ̇_d (n_l). :func:`pace_law` is scalar-type generic: the block builds it
+from symbolic Expressions, the assumption checks evaluate it on numpy arrays.
 """
 
 from __future__ import annotations
 
-from pydrake.symbolic import (Variable, if_then_else, logical_and, logical_or,
-                              max as sym_max, min as sym_min)
+import numpy as np
+from pydrake.symbolic import (Expression, Formula, Variable, if_then_else, logical_and,
+                              logical_or, max as sym_max, min as sym_min)
 
 from drake_mon.systems.block import SymbolicBlock, variables
 
@@ -33,27 +45,62 @@ def measured_target_time(g_hat, rate, t_k, t):
     return g_hat + rate * (t - t_k)
 
 
-def pace_law(gamma, gamma_t, integral, gains):
-    """(γ̇_d, İ, saturation flag) of the stabilizing Eq. 23, for symbolic scalars.
+PACE_LAWS = ("paper", "rate_limited")
+"""The choices of ``coordination.pace_law`` (module docstring)."""
+
+
+def _symbolic(*xs) -> bool:
+    return any(isinstance(x, (Expression, Variable, Formula)) for x in xs)
+
+
+def _clamp(x, lo, hi):
+    if _symbolic(x):
+        return sym_min(sym_max(x, lo), hi)
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def _where(condition, a, b):
+    if _symbolic(condition, a, b):
+        return if_then_else(condition, a, b)
+    return np.where(condition, a, b)
+
+
+def _and(p, q):
+    return logical_and(p, q) if _symbolic(p, q) else np.logical_and(p, q)
+
+
+def _or(p, q):
+    return logical_or(p, q) if _symbolic(p, q) else np.logical_or(p, q)
+
+
+def pace_law(gamma, gamma_t, integral, gains, flown=None):
+    """(γ̇_d, İ, saturation flag, d(γ̇_d)/dt or None) of the stabilizing Eq. 23 for any scalar
+    type (symbolic Expressions for the block, floats or numpy arrays for the checks).
 
     Args:
         gamma: the leader's γ_i [s].
         gamma_t: its estimate γ̂_t of the target's virtual time [s].
         integral: the integral state I [s²].
-        gains: a :class:`~drake_mon.scenario.CoordinationConfig`: k_p [1/s], k_i [1/s²] and
-            the saturation γ̇_d,max of (17) [–].
+        gains: a :class:`~drake_mon.scenario.CoordinationConfig`: k_p [1/s], k_i [1/s²],
+            γ̇_d,max of (17), γ̈_d,max of (18) [1/s], ``pace_law``, ``pace_bandwidth`` [1/s].
+        flown: the rate-limited law's state γ̇_d (None for the paper's law).
 
     Returns:
-        tuple: (γ̇_d [–], İ [s], +1/−1/0 when saturated high/low/not).
+        tuple: (γ̇_d [–], İ [s], +1/−1/0 when u is saturated high/low/not, the rate-limited
+        law's d(γ̇_d)/dt [1/s] or None for the paper's law).
     """
     e = gamma_t - gamma
     u = 1.0 + gains.kp * e + gains.ki * integral
     hi, lo = 1.0 + gains.gamma_dot_d_max, 1.0 - gains.gamma_dot_d_max
-    gamma_dot_d = sym_min(sym_max(u, lo), hi)
-    winding_up = logical_or(logical_and(u > hi, e > 0), logical_and(u < lo, e < 0))
-    integral_dot = if_then_else(winding_up, 0.0, e)
-    saturated = if_then_else(u > hi, 1.0, if_then_else(u < lo, -1.0, 0.0))
-    return gamma_dot_d, integral_dot, saturated
+    v = _clamp(u, lo, hi)
+    winding_up = _or(_and(u > hi, e > 0), _and(u < lo, e < 0))
+    integral_dot = _where(winding_up, 0.0, e)
+    saturated = _where(u > hi, 1.0, _where(u < lo, -1.0, 0.0))
+    if getattr(gains, "pace_law", "paper") == "paper":
+        return v, integral_dot, saturated, None
+    limit = gains.gamma_ddot_d_max
+    rate = _clamp(gains.pace_bandwidth * (v - flown), -limit, limit)
+    return flown, integral_dot, saturated, rate
 
 
 class PacePI(SymbolicBlock):
@@ -69,18 +116,30 @@ class PacePI(SymbolicBlock):
     def __init__(self, name: str, config, count: int = 1):
         self.config = config
         self.count = int(count)
+        self.rate_limited = getattr(config, "pace_law", "paper") == "rate_limited"
         t = Variable(name + "/t")
         gamma = variables(name + "/gamma", self.count)
         sample = variables(name + "/gamma_t_sample", 3 * self.count)
         integral = variables(name + "/integral", self.count)
-        out, flags, dynamics = [], [], []
+        flown = variables(name + "/gamma_dot_d", self.count) if self.rate_limited else []
+        out, flags, dynamics, filters = [], [], [], []
         for j in range(self.count):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
-            gamma_dot_d, integral_dot, saturated = pace_law(
-                gamma[j], measured_target_time(g_hat, rate, t_k, t), integral[j], config)
+            gamma_dot_d, integral_dot, saturated, pace_rate = pace_law(
+                gamma[j], measured_target_time(g_hat, rate, t_k, t), integral[j], config,
+                flown[j] if self.rate_limited else None)
             out.append(gamma_dot_d)
             flags.append(saturated)
             dynamics.append(integral_dot)
+            if self.rate_limited:
+                filters.append(pace_rate)
         super().__init__(name, inputs={"gamma": gamma, "gamma_t_sample": sample},
-                         outputs={"gamma_dot_d": out, "saturated": flags},
-                         state=integral, dynamics=dynamics, time=t)
+                         outputs={"gamma_dot_d": out, "saturated": flags,
+                                  "state": list(integral) + list(flown)},
+                         state=np.concatenate([integral, flown]), dynamics=dynamics + filters,
+                         time=t)
+
+    def initial_state(self):
+        """I(0) = 0 and, rate-limited, γ̇_d(0) = 1 (the nominal pace)."""
+        return np.concatenate([np.zeros(self.count),
+                               np.ones(self.count if self.rate_limited else 0)])
