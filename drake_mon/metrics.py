@@ -10,8 +10,9 @@ scenario it came from), never inside a system:
   approach near it is reported beside it (a timing error hides in the closest approach); and
   safety (Eq. 1): the minimum pairwise distance against d_safe;
 * **Theorem 1's assumptions and conditions**, each with its worst value and when: the bounds
-  (4) on γ̇_i, (5) on γ̈_i (γ̈ from the logged γ̇ by central differences), (17), (18) on γ̇_d
-  and γ̈_d, the PE condition (9) on the graphs the run had, the matrix inequality (32) and the
+  (4) on γ̇_i, (5) on γ̈_i, (17), (18) on γ̇_d and γ̈_d — from the laws (Eq. 13, Eq. 23) on
+  the logged state, one-sided at every event (:mod:`drake_mon.assumptions`; a jump of γ̇_d
+  violates (18)), the PE condition (9) on the graphs the run had, the matrix inequality (32) and the
   conditions (19), (20) (:func:`drake_mon.analysis.theorem1.theorem1_of_run`);
 * coordination (Eq. 6): max_ij |γ_i − γ_j| and ‖x_TC(t)‖ (:func:`x_tc_norm`, the one
   definition the metrics and the analysis use);
@@ -312,6 +313,54 @@ def _bound(values, limit, t, names=None) -> dict:
     return out
 
 
+def assumption_bounds(log, scenario, gdd=None) -> dict:
+    """bound_4, bound_5, bound_5_after_transient, bound_17, bound_18 of a run.
+
+    From the laws on the logged state, one-sided at every event (:mod:`drake_mon.assumptions`;
+    ``method`` "laws"): independent of ``log_rate``, and a jump of γ̇_d is a violation of (18)
+    (``jump``: its largest size, when, how many). Where the laws cannot be evaluated on the log
+    (``assumptions.applicable``), from the log's samples and central differences (``method``
+    "finite differences of the log", with the reason)."""
+    from drake_mon import assumptions
+
+    c = scenario.coordination
+    names = scenario.names
+    why = assumptions.applicable(log, scenario)
+    if not why:
+        v = assumptions.law_values(log, scenario)
+        tt = v["t"]
+        late = tt >= min(10.0, float(log.t[-1]))
+        out = {"bound_4": _bound(v["gamma_dot"] - 1.0, c.gamma_dot_max, tt, names),
+               "bound_5": _bound(v["gamma_ddot"], c.gamma_ddot_max, tt, names),
+               "bound_5_after_transient": _bound(v["gamma_ddot"][late], c.gamma_ddot_max,
+                                                 tt[late], names),
+               "bound_17": _bound(v["gamma_dot_d"] - 1.0, c.gamma_dot_d_max, tt),
+               "bound_18": _bound(v["gamma_ddot_d"], c.gamma_ddot_d_max, tt)}
+        jump = assumptions.jump_summary(*v["jumps"])
+        out["bound_18"]["jump"] = jump
+        if jump is not None:
+            out["bound_18"].update(holds=False, violated=True)
+            first = out["bound_18"]["first_time"]
+            out["bound_18"]["first_time"] = (jump["first_time"] if first is None
+                                             else min(first, jump["first_time"]))
+        for b in out.values():
+            b["method"] = "laws (Eq. 13, Eq. 23) at every event, one-sided"
+        return out
+    t = log.t
+    gdd = gamma_ddot(log) if gdd is None else gdd
+    transient = t >= min(10.0, t[-1])
+    out = {"bound_4": _bound(log.gamma_dot - 1.0, c.gamma_dot_max, t, names),
+           "bound_5": _bound(gdd, c.gamma_ddot_max, t, names),
+           "bound_5_after_transient": _bound(gdd[transient], c.gamma_ddot_max, t[transient],
+                                             names),
+           "bound_17": _bound(log.gamma_dot_d - 1.0, c.gamma_dot_d_max, t),
+           "bound_18": _bound(np.gradient(log.gamma_dot_d, t), c.gamma_ddot_d_max, t)}
+    for b in out.values():
+        b["method"] = f"finite differences of the log ({why})"
+    out["bound_18"]["jump"] = None
+    return out
+
+
 def _theorem1_section(log, scenario, x_tc0, bounds) -> dict:
     """Theorem 1's assumptions and conditions for this run, keyed by equation number."""
     from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_of_run
@@ -358,6 +407,10 @@ _SYMBOL = {"(4)": "|γ̇ − 1|", "(5)": "|γ̈|", "(17)": "|γ̇_d − 1|", "(1
 
 def _outside(key, cond) -> str:
     """One short phrase for a condition that failed (the JSON has the details)."""
+    if key == "(18)" and cond.get("jump"):
+        j = cond["jump"]
+        return (f"(18) γ̇_d jumps (by up to {j['size']:.3g} at t = {j['time']:.1f} s, "
+                f"{j['count']} jumps, the first at t = {j['first_time']:.2f} s)")
     if key in _SYMBOL:
         who = f" ({cond['vehicle']})" if "vehicle" in cond else ""
         return (f"{key} {_SYMBOL[key]} = {cond['worst']:.3g} > {cond['limit']:g} at "
@@ -424,12 +477,7 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
         above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
         stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
     transient = t >= min(10.0, t[-1])
-    bounds = {"bound_4": _bound(log.gamma_dot - 1.0, c.gamma_dot_max, t, names),
-              "bound_5": _bound(gdd, c.gamma_ddot_max, t, names),
-              "bound_5_after_transient": _bound(gdd[transient], c.gamma_ddot_max,
-                                                t[transient], names),
-              "bound_17": _bound(log.gamma_dot_d - 1.0, c.gamma_dot_d_max, t),
-              "bound_18": _bound(np.gradient(log.gamma_dot_d, t), c.gamma_ddot_d_max, t)}
+    bounds = assumption_bounds(log, scenario, gdd)
     j_min = np.unravel_index(np.argmin(dist), dist.shape)
     # The target's virtual time at the end, from its true abscissa (known to the monitor).
     model = TargetModel(scenario.target)
