@@ -102,6 +102,9 @@ coordination:
   k: 0.6               # (paper)
   kp: 0.2              # (chosen, Theorem 1) pace law Eq. 23, stabilizing sign
   ki: 0.05             # (chosen, Theorem 1)
+  pace_law: rate_limited  # (chosen, Theorem 1) Eq. 23 through a filter whose rate is clipped
+  pace_bandwidth: 2.0     # to γ̈_d,max: the printed law's γ̇_d jumps at every 10 Hz sample,
+                          # which (18) forbids; 2 1/s follows the PI within 0.5 s
   gamma_dot_max: 0.3   # (paper) γ̇_i,max
   gamma_ddot_max: 0.1  # (paper) γ̈_i,max
   gamma_dot_d_max: 0.25   # (paper) γ̇_d,max

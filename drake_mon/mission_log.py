@@ -10,7 +10,9 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
     graph_times (M,) [s] the times at which the set of working links changed, the first 0;
     graph_adjacency (M, n, n) the 0/1 symmetric adjacency in force from each of those times;
     leaders (n_l,) int, 0-based; seed () the random seed; scenario () the scenario flown
-    (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``).
+    (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``);
+    pace_state (K, n_l or 2n_l) the PacePI state (I [s²], then the rate-limited γ̇_d) when
+    coordinated.
 
 ``mission.json`` beside it holds the scenario, the metrics and the verdict.
 """
@@ -86,9 +88,6 @@ class MissionLog:
             dict: name -> array (the scenario as a 0-d JSON string).
         """
         out = {}
-        for name in MONITORING_ARRAYS:
-            if getattr(self, name) is not None:
-                out[name] = np.asarray(getattr(self, name), dtype=float)
         for name in ARRAYS:
             value = getattr(self, name)
             if name in ("leaders", "seed"):
@@ -97,6 +96,9 @@ class MissionLog:
                 out[name] = np.asarray(json.dumps(value, sort_keys=True))
             else:
                 out[name] = np.asarray(value, dtype=float)
+        for name in MONITORING_ARRAYS:
+            if getattr(self, name) is not None:
+                out[name] = np.asarray(getattr(self, name), dtype=float)
         return out
 
     @staticmethod

@@ -79,6 +79,7 @@ def outside_run(paper):
     """The paper mission with the scenario's previous online values (visible initial
     coordination error, fast ramp, faster pace law): outside (5) and (18)."""
     s = copy.deepcopy(paper)
+    s.coordination.pace_law = "paper"  # Eq. 23 as printed: γ̇_d jumps at every sample
     for v, g in zip(s.vehicles, (0.25, -0.15, 0.0)):
         v.initial_gamma = g
     s.coordination.kp, s.coordination.ki = 0.3, 0.03
@@ -100,15 +101,19 @@ def test_verdict_names_every_assumption_that_failed(outside_run):
     assert named == sorted((k for k, v in conds.items() if not v["holds"]),
                            key=lambda k: int(k.strip("()")))
     assert {"(5)", "(18)", "(20)", "(32)"} <= set(named)
-    # Each with its worst value and when: |γ̈| = 1.06 at t = 0 (the initial offsets, a·Σ|Δγ|),
-    # recomputed here from the log.
-    gdd = np.gradient(log.gamma_dot, log.t, axis=0)
-    k, i = np.unravel_index(np.argmax(np.abs(gdd)), gdd.shape)
-    assert conds["(5)"]["worst"] == pytest.approx(abs(gdd[k, i]))
-    assert conds["(5)"]["time"] == log.t[k] == 0.0 and conds["(5)"]["vehicle"] == "uav1"
-    assert f"(5) |γ̈| = {abs(gdd[k, i]):.3g} > 0.1 at t = 0.0 s (uav1)" in m.verdict
-    gdd_d = np.gradient(log.gamma_dot_d, log.t)
-    assert conds["(18)"]["worst"] == pytest.approx(np.abs(gdd_d).max())
+    # Each with its worst value and when: |γ̈_1(0⁺)| = a|Σ_j(γ_1 − γ_j)| by Eq. 13 (uav1 a
+    # follower, γ̇ = χ_I = 1 at t = 0) over the links of update 0 — from the law, not from
+    # differences of the log (which read 1.06 at a 20 Hz log).
+    from drake_mon.systems.network import GraphProcess
+    A0 = GraphProcess(s.network, s.names, s.random_seed).adjacency_at(0)
+    g0 = np.array([v.initial_gamma for v in s.vehicles])
+    by_hand = s.coordination.a * abs(A0[0].sum() * g0[0] - A0[0] @ g0)
+    assert conds["(5)"]["worst"] == pytest.approx(by_hand, rel=1e-9)
+    assert conds["(5)"]["time"] == 0.0 and conds["(5)"]["vehicle"] == "uav1"
+    assert f"(5) |γ̈| = {by_hand:.3g} > 0.1 at t = 0.0 s (uav1)" in m.verdict
+    # The paper's pace law: γ̇_d jumps at every sensor sample, reported as such.
+    assert conds["(18)"]["jump"]["count"] > 1000 and conds["(18)"]["jump"]["first_time"] == 0.1
+    assert "(18) γ̇_d jumps" in m.verdict
     # After the transient (5) is exceeded again at the end of the speed-up ramp.
     assert m.bound_5_after_transient["violated"]
     assert 70.0 < m.bound_5_after_transient["time"] < 90.0

@@ -141,7 +141,10 @@ def test_log_stores_the_scenario_flown(coordinated, paper, tmp_path):
 def test_log_has_the_documented_arrays(coordinated, paper):
     log, _ = coordinated
     a = log.arrays()
-    assert tuple(a) == ARRAYS
+    assert tuple(a) == ARRAYS + ("pace_state",)
+    # I and, rate-limited (the shipped paper scenario), γ̇_d per leader.
+    assert a["pace_state"].shape == (len(log.t), 2 * len(paper.leaders))
+    np.testing.assert_allclose(a["pace_state"][:, 1], log.gamma_dot_d, rtol=0, atol=1e-12)
     K, n = len(log.t), paper.n
     assert np.allclose(np.diff(log.t), 1.0 / paper.log_rate)
     shapes = {"gamma": (K, n), "gamma_dot": (K, n), "chi_I": (K, n), "gamma_dot_d": (K,),
@@ -188,7 +191,7 @@ def test_run_command_writes_mission_files(tmp_path, paper_plan, paper):
                             "fig4_speeds.png", "fig5_coordination.png", "fig6_snapshots.png",
                             "fig7_tracking.png", "fig8_separation.png"])
     with np.load(out / "mission.npz") as f:
-        assert tuple(f.files) == ARRAYS
+        assert tuple(f.files) == ARRAYS + ("pace_state",)
     report = json.loads((out / "mission.json").read_text())
     assert report["success"] and report["scenario"]["name"] == "paper_3uav"
     assert report["verdict"] == report["metrics"]["verdict"]
@@ -254,7 +257,7 @@ def test_diagram_names_every_system_and_port(paper):
     assert len(set(names)) == len(names)
     blocks = {"target": ([], ["target_position", "target_heading", "target_speed"]),
               "target_timers": ([], ["gamma_t_sample"]),
-              "pace": (["gamma", "gamma_t_sample"], ["gamma_dot_d", "saturated"]),
+              "pace": (["gamma", "gamma_t_sample"], ["gamma_dot_d", "saturated", "state"]),
               "network": (["gamma", "gamma_dot"], ["messages"]),
               "coordination": (["messages", "gamma_dot_d"], ["gamma", "gamma_dot", "chi_I"]),
               "tracker": (["pose", "gamma", "gamma_dot"], ["command", "reference"]),
@@ -267,7 +270,7 @@ def test_diagram_names_every_system_and_port(paper):
         assert [system.get_output_port(i).get_name()
                 for i in range(system.num_output_ports())] == outputs, name
     # The cost of a mission does not grow with n in systems: the same diagram for 3 or 30.
-    assert len(names) == 17
+    assert len(names) == 18  # 17 + the log of the PacePI state (the assumption checks)
 
 
 @pytest.mark.skipif(__import__("shutil").which("dot") is None,
@@ -351,20 +354,33 @@ def _eq14_by_hand(scenario, log, samples, t_end):
     T = 1.0 / scenario.network.rate
     hi, lo = 1.0 + c.gamma_dot_d_max, 1.0 - c.gamma_dot_d_max
 
+    filtered = c.pace_law == "rate_limited"
+    n_l = len(leaders)
+
     def rhs(t, x, L, sample):
-        g, gd, chi, integral = x[:n], x[n:2 * n], x[2 * n:2 * n + len(followers)], x[-len(leaders):]
+        g, gd, chi = x[:n], x[n:2 * n], x[2 * n:2 * n + len(followers)]
+        integral = x[2 * n + len(followers):2 * n + len(followers) + n_l]
         e = sample[:, 0] + sample[:, 1] * (t - sample[:, 2]) - g[leaders]
         u = 1.0 + c.kp * e + c.ki * integral
         pace = np.empty(n)
-        pace[leaders] = np.clip(u, lo, hi)
+        v = np.clip(u, lo, hi)
+        if filtered:  # γ̇_d follows v at a rate clipped to γ̈_d,max
+            y = x[-n_l:]
+            pace[leaders] = y
+            y_dot = np.clip(c.pace_bandwidth * (v - y), -c.gamma_ddot_d_max,
+                            c.gamma_ddot_d_max)
+        else:
+            pace[leaders] = v
+            y_dot = np.zeros(0)
         pace[followers] = chi
         coupling = L @ g
         wind = ((u > hi) & (e > 0)) | ((u < lo) & (e < 0))
         return np.concatenate([gd, -c.b * (gd - pace) - c.a * coupling,
-                               -c.k * coupling[followers], np.where(wind, 0.0, e)])
+                               -c.k * coupling[followers], np.where(wind, 0.0, e), y_dot])
 
     x = np.concatenate([[v.initial_gamma for v in scenario.vehicles], np.ones(n),
-                        np.ones(len(followers)), np.zeros(len(leaders))])
+                        np.ones(len(followers)), np.zeros(n_l),
+                        np.ones(n_l if filtered else 0)])
     K = int(round(t_end / T))
     out = np.empty((len(log.t), n))
     for k in range(K):
