@@ -1,17 +1,19 @@
 """Benchmark: the whole ``verify`` (PE, Theorem 1, certificates, SOS, simulated run and bound)
-for the paper scenario and for 5, 10 and 20 vehicles; median of ≥ 3 runs and peak memory.
+for the paper scenario, the lossy 5-UAV scenario and 5, 10, 20 and 50 vehicles; median of ≥ 3
+runs and peak memory.
 
     .venv/bin/python benchmarks/bench_verify.py [--runs 3] [--only paper,5]
 
 Each scenario runs in a fresh child process (peak RSS from ``resource.getrusage`` of the
 child); the simulation uses the optimizer-free offset-path plan (verify's default), so the
-planner is not timed. Goals: paper ≤ 2 s, 20 vehicles ≤ 60 s.
+planner is not timed. Goals: paper ≤ 2 s, 20 vehicles ≤ 60 s, 50 vehicles ≤ 30 s (issue 21).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -19,7 +21,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = {"paper": "diagrams/paper_3uav.yaml", "5": "diagrams/verify_5uav.yaml",
-             "10": "diagrams/verify_10uav.yaml", "20": "diagrams/verify_20uav.yaml"}
+             "10": "diagrams/verify_10uav.yaml", "20": "diagrams/verify_20uav.yaml",
+             "50": "diagrams/verify_50uav.yaml", "lossy5": "diagrams/five_uav_two_leaders.yaml"}
 
 CHILD = r"""
 import json, resource, sys, time
@@ -52,6 +55,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     rows = []
     for key in args.only.split(","):
+        load_before = os.getloadavg()[0]
         results = [run(SCENARIOS[key]) for _ in range(args.runs)]
         walls = [r["wall"] for r in results]
         r = results[0]
@@ -64,7 +68,8 @@ def main(argv=None):
                      "certified_rate": r["certified_rate"], "kind": r["kind"],
                      "solver": r["solver"], "exact_rate": r["exact_rate"] or r["exact_ms"],
                      "lmi_32_feasible": r["lmi_32_feasible"], "lambda_tc": r["lambda_tc"],
-                     "certified_over_lambda_tc": ratio})
+                     "certified_over_lambda_tc": ratio,
+                     "load_1min": [load_before, os.getloadavg()[0]]})
         print(json.dumps(rows[-1]), flush=True)
     return rows
 

@@ -98,7 +98,10 @@ class CoordinationModel:
 
     @functools.cached_property
     def transforms(self):
-        """(T_e, T_e⁺, g, v): e = T_e x − g γ̇_d; T_e T_e⁺ = I; T_e v = 0 (v: γ = 1)."""
+        """(T_e, T_e⁺, g, v): e = T_e x − g γ̇_d; T_e T_e⁺ = I; T_e v = 0 (v: γ = 1).
+
+        T_e's rows are orthonormal (QQᵀ = I, then identities), so its pseudo-inverse is T_eᵀ
+        (checked; a numerical pinv of the 148 × 199 matrix of 50 vehicles cost 0.6–1.6 s)."""
         n, m = self.n, len(self.followers)
         Q = helmert_q(n)
         Te = np.zeros((self.n_error, self.nx))
@@ -109,7 +112,8 @@ class CoordinationModel:
         g = np.concatenate([np.zeros(n - 1), np.ones(n + m)])
         v = np.zeros(self.nx)
         v[self.gamma_index] = 1.0
-        return Te, np.linalg.pinv(Te), g, v
+        assert np.allclose(Te @ Te.T, np.eye(self.n_error), atol=1e-12)
+        return Te, Te.T.copy(), g, v
 
     def error_dynamics(self, adjacency) -> ErrorDynamics:
         """ė = A_e e + E γ̈_d for one graph, from the block's linearization.
