@@ -269,3 +269,40 @@ def test_k_lambda_is_needed_on_a_switching_schedule():
             Phi = steps[j] @ Phi
             worst = max(worst, np.linalg.norm(Phi, 2) * math.exp(gb * (j - i + 1) * h))
     assert 1.0 < worst <= k_lam
+
+
+@pytest.mark.slow
+def test_bound_21_lies_above_a_simulated_run_where_32_holds(tmp_path):
+    """The proof's gains at b = 60 on the paper mission (rate-limited pace law: (18) holds):
+    (32) is feasible with k_λ = e^{γ̄_λT}, and the bound (21) with those κ₁, κ₂, λ_TC lies
+    above the simulated ‖x_TC(t)‖ (a step of 0.01 s: b·h must stay inside RK2's region)."""
+    import dataclasses
+
+    from pydrake.systems.analysis import SimulatorConfig
+
+    from drake_mon.analysis.verify import verify
+    from drake_mon.mission import simulate
+    from drake_mon.planning.reference import offset_path_plan
+    from drake_mon.scenario import load_scenario
+
+    sc = load_scenario("diagrams/paper_3uav.yaml")
+    g = appendix_b_gains(3, 60.0, 0.36, 0.8)
+    sc = dataclasses.replace(
+        sc, t_final=30.0, simulator=SimulatorConfig(integration_scheme="runge_kutta2",
+                                                     max_step_size=0.01,
+                                                     use_error_control=False),
+        coordination=dataclasses.replace(sc.coordination, a=g["a"], b=60.0, k=g["k"]))
+    assert sc.coordination.pace_law == "rate_limited"
+    log = simulate(sc, offset_path_plan(sc), t_final=30.0)
+    r = verify(sc, samples=3, log=log)
+    assert r.lmi_32_feasible and r.k_lambda > 1
+    sim = r.simulation
+    assert sim.gamma_dot_d_jump is None
+    assert sim.sup_gamma_ddot_d_observed <= sc.coordination.gamma_ddot_d_max
+    assert sim.bound_theorem1 is not None and sim.theorem1_bound_above_simulation
+    assert np.all(sim.bound_theorem1 >= sim.x_tc_norm)
+    # The bound with the paper's k_λ = 1 has smaller constants; the corrected one is the
+    # larger (c̄₂ grows by k_λ²).
+    th1 = r.theorem1
+    assert th1["c2"] == pytest.approx(th1["k_lambda"] ** 2 * th1["c3"]
+                                      / (2 * th1["gamma_bar_lambda"]))

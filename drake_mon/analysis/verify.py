@@ -35,7 +35,7 @@ from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import expm
-from drake_mon.metrics import x_tc_norm
+from drake_mon.metrics import assumption_bounds, x_tc_norm
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
 
@@ -274,7 +274,8 @@ class BoundCheck:
     x_tc_norm: np.ndarray
     """(K,) ‖x_TC(t)‖ of the run (:func:`drake_mon.metrics.x_tc_norm`) [s]."""
     sup_gamma_ddot_d_observed: float
-    """sup |γ̈_d| of the run [1/s], the input term of (21)."""
+    """sup |γ̈_d| of the run [1/s], the input term of (21): from the pace law on the run's state
+    (:func:`drake_mon.metrics.assumption_bounds`), between jumps if γ̇_d jumps."""
     x_tc0_norm_run: float
     """‖x_TC(0)‖ of the run [s]."""
     bound_theorem1: np.ndarray | None = None
@@ -290,6 +291,8 @@ class BoundCheck:
     """μ(T) of (9) on the graphs the run had, at the report's T."""
     T_min_of_run: float | None = None
     """The smallest T with μ > 0 on the run's graphs [s] (None: no such T)."""
+    gamma_dot_d_jump: dict | None = None
+    """The largest jump of γ̇_d, when, how many (None: γ̇_d continuous, (18) can hold)."""
 
     def summary(self) -> dict:
         """The numbers (no arrays), for verify.json."""
@@ -586,9 +589,15 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
         log = simulate(scenario, plan)
     t = np.asarray(log.t)
     e = x_tc_norm(log)
-    gdd = np.gradient(np.asarray(log.gamma_dot_d, float), t)
-    out = BoundCheck(t=t, x_tc_norm=e, sup_gamma_ddot_d_observed=float(np.max(np.abs(gdd))),
-                     x_tc0_norm_run=float(e[0]))
+    b18 = assumption_bounds(log, scenario)["bound_18"]  # from the pace law, one-sided
+    out = BoundCheck(t=t, x_tc_norm=e, sup_gamma_ddot_d_observed=float(b18["worst"]),
+                     x_tc0_norm_run=float(e[0]), gamma_dot_d_jump=b18.get("jump"))
+    if b18.get("jump"):
+        j = b18["jump"]
+        messages.append(f"γ̇_d jumps {j['count']} times (up to {j['size']:.3g}, the paper's "
+                        "pace law at its sensor samples): (18), a hypothesis of (21), fails; "
+                        "the bounds below use sup|γ̈_d| between the jumps "
+                        f"({b18['worst']:.3g} 1/s) and are indicative only")
     x0, sup_gdd = out.x_tc0_norm_run, out.sup_gamma_ddot_d_observed
     if th is not None and th.lmi.feasible:
         b = bound_21(t, x0, sup_gdd, th.kappa1, th.kappa2, th.lambda_tc)
