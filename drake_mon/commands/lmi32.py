@@ -8,7 +8,8 @@ import math
 
 import numpy as np
 
-from drake_mon.analysis.lmi32 import gamma_bar_lambda, lmi32, paper_choice_eigenvalues
+from drake_mon.analysis.lmi32 import (gamma_bar_lambda, k_lambda_of, lmi32,
+                                      paper_choice_eigenvalues)
 from drake_mon.errors import DrakeMonError
 
 
@@ -49,7 +50,8 @@ def lmi32_command(args):
         g = gamma_bar_lambda(a, b, n, args.mu, args.T)
         dmax = n_l / n / (4 * b)
         print(f"n = {n}, n_l = {n_l}, μ = {args.mu:g}, T = {args.T:g} s, a = {a:.4g}, "
-              f"b = {b:.4g}, k = {k:.4g}: γ̄_λ = {g:.4g} 1/s, the paper's δ limit "
+              f"b = {b:.4g}, k = {k:.4g}: γ̄_λ = {g:.4g} 1/s, k_λ = e^{{γ̄_λT}} = "
+              f"{k_lambda_of(g, args.T):.4g} (the paper: 1), the paper's δ limit "
               f"(n_l/n)/(4b) = {dmax:.4g}")
         best = lmi32(n, n_l, a, b, k, args.mu, args.T)
         if best.feasible:
