@@ -95,6 +95,8 @@ coordination:
   k: 0.6               # (paper)
   kp: 0.2              # (chosen) as in the paper scenario
   ki: 0.05             # (chosen)
+  pace_law: rate_limited  # (chosen) as in the paper scenario: the printed law's γ̇_d jumps at
+  pace_bandwidth: 2.0     # every sensor sample, outside (18)
   gamma_dot_max: 0.3   # (paper)
   gamma_ddot_max: 0.1  # (paper)
   gamma_dot_d_max: 0.25   # (paper)

@@ -93,11 +93,16 @@ def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
-                          coordination: bool = True, t_end: float | None = None):
+                          coordination: bool = True, t_end: float | None = None,
+                          vehicles: bool = True):
     """The mission Diagram and the handles of its blocks.
 
     With ``coordination=False`` every vehicle flies its plan's nominal timing γ_i(t) = t
-    (no network, no pace law): the ablation of the paper's Fig. 6.
+    (no network, no pace law): the ablation of the paper's Fig. 6. With ``vehicles=False``
+    the diagram holds the time-coordination loop only — sensors, pace law, network,
+    coordination — without the target, trackers and UAVs, which do not feed back into it
+    (the sensors replay the target's exogenous trajectory): what ``drake-mon verify`` needs
+    of a run, at a fraction of the cost for large fleets (the trackers dominate it).
 
     Args:
         scenario: the Scenario.
@@ -107,6 +112,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
             the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
             without one the longest default run of :func:`drake_mon.horizon.longest`).
+        vehicles: False leaves out the target, the trackers and the UAVs.
 
     Returns:
         tuple: (Diagram, MissionHandles).
@@ -119,21 +125,25 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder = DiagramBuilder()
 
     # Add the target, the tracker, the UAVs and the fleet's timing (Eq. 13, or γ_i(t) = t).
-    target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
-    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
-    tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
-                      vehicles=range(n), switchable=replans).add_to(builder)
-    uav = Uav("uav", n).add_to(builder)
+    if replans and not vehicles:
+        raise ValueError("a replanning mission needs its vehicles (vehicles=False)")
     if coordination:
         timing = TimeCoordination("coordination", n, leaders, c).add_to(builder)
     else:
         timing = NominalTiming("coordination", n).add_to(builder)
-    builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
-    builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
-    builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
-    builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
+    target = tracker = uav = None
+    if vehicles:
+        target = Target("target", model).add_to(builder)
+        # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
+        tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
+                          vehicles=range(n), switchable=replans).add_to(builder)
+        uav = Uav("uav", n).add_to(builder)
+        builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
+        builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
+        builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
+        builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
     # Add the network and the leaders' sensors and pace law.
     network = delivery = sensors = pace = replanner = target_time = None
@@ -226,9 +236,10 @@ def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, s
 
     log("gamma", timing.GetOutputPort("gamma"))
     log("gamma_dot", timing.GetOutputPort("gamma_dot"))
-    log("uav_state", uav.GetOutputPort("pose"))
-    log("uav_command", tracker.GetOutputPort("command"))
-    log("target_position", target.GetOutputPort("target_position"))
+    if uav is not None:
+        log("uav_state", uav.GetOutputPort("pose"))
+        log("uav_command", tracker.GetOutputPort("command"))
+        log("target_position", target.GetOutputPort("target_position"))
     if pace is not None:
         if scenario.followers:
             log("chi_I", timing.GetOutputPort("chi_I"))
@@ -262,8 +273,9 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
     gamma0 = np.array([v.initial_gamma for v in scenario.vehicles], float)
     handles.coordination.set_state(sub(handles.coordination),
                                    handles.coordination.initial_state(gamma0))
-    handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
-    handles.target.set_state(sub(handles.target), [0.0])
+    if handles.uav is not None:
+        handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
+        handles.target.set_state(sub(handles.target), [0.0])
     if handles.pace is not None:
         handles.pace.set_state(sub(handles.pace), handles.pace.initial_state())
     if handles.sensors is not None:
@@ -306,13 +318,15 @@ class Mission:
     """
 
     def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
-                 coordination: bool = True, t_final: float | None = None):
+                 coordination: bool = True, t_final: float | None = None,
+                 vehicles: bool = True):
         self.scenario, self.plan = scenario, plan
         self.seed = scenario.random_seed if seed is None else int(seed)
         self.t_final = scenario.t_final if t_final is None else float(t_final)
         t_end = scenario.longest_duration() if self.t_final is None else self.t_final
         self.diagram, self.handles = build_mission_diagram(
-            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end)
+            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end,
+            vehicles=vehicles)
         self.simulator = Simulator(self.diagram)
         ApplySimulatorConfig(scenario.simulator, self.simulator)
         self.context = self.simulator.get_mutable_context()
@@ -334,12 +348,12 @@ class Mission:
         log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
                           wall)
         log.ending = ending
-        _check_finite(log)
+        _check_finite(log, vehicles=self.handles.uav is not None)
         return log
 
 
 def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
-             t_final: float | None = None) -> MissionLog:
+             t_final: float | None = None, vehicles: bool = True) -> MissionLog:
     """Builds the mission diagram, simulates it with Drake's Simulator and returns its log.
 
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
@@ -347,15 +361,19 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
     horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
     time has passed its intercept). The log's ``ending`` says when and why the run ended.
+    ``vehicles=False`` flies the time-coordination loop alone (:func:`build_mission_diagram`):
+    the log's ``uav_state``, ``uav_command`` and ``target_position`` are then NaN.
     """
     return Mission(scenario, plan, seed=seed, coordination=coordination,
-                   t_final=t_final).run()
+                   t_final=t_final, vehicles=vehicles).run()
 
 
-def _check_finite(log: MissionLog) -> None:
+def _check_finite(log: MissionLog, vehicles: bool = True) -> None:
     """A run whose state left the reals (a step too large for the gains: the validated
     inputs are all finite) is an error, not a mission; raises StageError naming when."""
-    bad = ~(np.isfinite(log.uav_state).all(axis=(1, 2)) & np.isfinite(log.gamma).all(axis=1))
+    bad = ~np.isfinite(log.gamma).all(axis=1)
+    if vehicles:
+        bad |= ~np.isfinite(log.uav_state).all(axis=(1, 2))
     if bad.any():
         raise StageError("simulation", f"the state became NaN or infinite at t = "
                          f"{log.t[np.argmax(bad)]:.3g} s (most likely at fault: "
@@ -389,12 +407,15 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = pace_state = None
     graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
+    flown = "uav_state" in handles.logs  # (False: the coordination loop alone)
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
         gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
-        uav_state=data("uav_state").reshape(K, n, 3),
-        uav_command=data("uav_command").reshape(K, n, 2),
-        target_position=data("target_position"), graph_times=graph_times,
+        uav_state=data("uav_state").reshape(K, n, 3) if flown else np.full((K, n, 3), np.nan),
+        uav_command=(data("uav_command").reshape(K, n, 2) if flown
+                     else np.full((K, n, 2), np.nan)),
+        target_position=data("target_position") if flown else np.full((K, 2), np.nan),
+        graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
         saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data))

@@ -474,3 +474,18 @@ def test_two_hundred_missions_in_one_process_do_not_grow_memory():
                          capture_output=True, text=True, check=True)
     grown = float(run.stdout.strip().splitlines()[-1])
     assert grown < 8.0, f"RSS grew by {grown:.1f} MB over 200 missions"
+
+
+def test_coordination_loop_alone_is_the_missions_coordination(paper):
+    """``vehicles=False`` (what verify flies) leaves the target, trackers and UAVs out; the
+    coordination loop does not depend on them, so γ, γ̇, χ_I, γ̇_d and the pace state are the
+    full mission's, and the vehicle arrays are NaN."""
+    plan = offset_path_plan(paper)
+    full = simulate(paper, plan, t_final=20.0)
+    alone = simulate(paper, plan, t_final=20.0, vehicles=False)
+    for name in ("t", "gamma", "gamma_dot", "gamma_dot_d", "pace_state"):
+        np.testing.assert_allclose(getattr(alone, name), getattr(full, name), rtol=0,
+                                   atol=1e-12, err_msg=name)
+    np.testing.assert_allclose(alone.chi_I[:, paper.followers], full.chi_I[:, paper.followers],
+                               rtol=0, atol=1e-12)
+    assert np.isnan(alone.uav_state).all() and np.isnan(alone.target_position).all()

@@ -586,7 +586,8 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
             messages.append("the simulated run flies the optimizer-free offset-path plan "
                             "(the coordination loop does not depend on the trajectories); "
                             "pass --plan for a planned mission")
-        log = simulate(scenario, plan)
+        # The coordination loop alone: the trackers and UAVs do not feed back into it.
+        log = simulate(scenario, plan, vehicles=scenario.monitoring is not None)
     t = np.asarray(log.t)
     e = x_tc_norm(log)
     b18 = assumption_bounds(log, scenario)["bound_18"]  # from the pace law, one-sided
