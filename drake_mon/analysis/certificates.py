@@ -406,7 +406,8 @@ def best_periodic_rate(modes, durations, E=None, pieces=2, solver="auto", rel_to
                                "between nodes")
 
 
-def stein_period_certificate(modes, durations, fraction: float = 0.9) -> Certificate:
+def stein_period_certificate(modes, durations, fraction: float = 0.9,
+                             exact: dict | None = None) -> Certificate:
     """A period-sampled quadratic Lyapunov function from the Stein equation (no SDP).
 
     For large fleets the SDPs above cost minutes (measured: 20 vehicles, N = 58, the
@@ -416,10 +417,11 @@ def stein_period_certificate(modes, durations, fraction: float = 0.9) -> Certifi
     ΦᵀPΦ ⪯ e^{−2λ·period}P: V(e) = eᵀPe decays by e^{−2λ·period} over every period. The rate
     reported is re-checked from P (generalized eigenvalue), and
     κ₁ = √cond(P) · e^{Σ_j max(ν_j + λ, 0)τ_j} covers the growth within a period
-    (ν_j the logarithmic norm of A_j). No κ₂.
+    (ν_j the logarithmic norm of A_j). No κ₂. ``exact``: :func:`exact_periodic_rate` of
+    these modes when the caller has it (its monodromy and rate are reused).
     """
     start = time.perf_counter()
-    ex = exact_periodic_rate(modes, durations)
+    ex = exact_periodic_rate(modes, durations) if exact is None else exact
     if not ex["rate"] > 0:
         return Certificate("stein_period", 0.0, -math.inf, None, "numpy", "not attempted", 0,
                            time.perf_counter() - start,

@@ -119,8 +119,8 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
                             "certificates are skipped (minutes per solve here); the "
                             "certificate is a period-sampled V from the Stein equation")
             if out["stable"]:
-                out["certificates"].append(cert.stein_period_certificate(modes,
-                                                                         sig.durations))
+                out["certificates"].append(cert.stein_period_certificate(
+                    modes, sig.durations, exact=ex))
         elif all(cert.spectral_abscissa(A) < 0 for A in distinct):
             cq = cert.best_common_rate(distinct, E, solver=solver)
             out["certificates"].append(cq)
