@@ -55,10 +55,8 @@ vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, log
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
-import os
 import time as _time
 
 import numpy as np
@@ -72,6 +70,7 @@ from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask,
 from pydrake.symbolic import Variable, max as sym_max
 
 from drake_mon.systems.block import SymbolicBlock, variables
+from drake_mon.threads import one_blas_thread
 
 MIN_INTERCEPT_LEAD = 0.5
 """A replan whose next intercept would come less than this after the switch [virtual s] is
@@ -285,28 +284,6 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=()):
                                accept_stalled=scenario.monitoring.accept_stalled)
     plan = shifted(solved, anchor.gamma, [t.intercept.target for t in problem.tasks])
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
-
-
-@contextlib.contextmanager
-def one_blas_thread():
-    """OpenBLAS on one thread while a replan solves (the planner's matrices are small: on the
-    shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower), the
-    process's setting restored afterwards."""
-    from drake_mon.threads import THREAD_VARIABLES, pin_threads, thread_info
-
-    env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
-    before = thread_info().get("openblas")
-    pin_threads(1)
-    try:
-        yield
-    finally:
-        if before is not None and before != 1:
-            pin_threads(before)
-        for v, value in env.items():
-            if value is None:
-                os.environ.pop(v, None)
-            else:
-                os.environ[v] = value
 
 
 # ----- after the run -------------------------------------------------------------------------

@@ -9,6 +9,7 @@ process (found in ``/proc/self/maps``), so it also works in a process that impor
 first. It imports nothing but the standard library; idempotent.
 """
 
+import contextlib
 import ctypes
 import os
 
@@ -74,3 +75,25 @@ def thread_info() -> dict:
         except OSError:
             continue
     return info
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """OpenBLAS on one thread inside the block, the process's setting restored afterwards.
+
+    For work on small matrices: on the shared 2-core machine a threaded BLAS made a replan's
+    initial-guess solves 3–4× slower (drake_mon.replanning), and verify's eigenvalues of a
+    148 × 148 monodromy 34× slower (1.1 s against 0.033 s at load 17)."""
+    env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
+    before = thread_info().get("openblas")
+    pin_threads(1)
+    try:
+        yield
+    finally:
+        if before is not None and before != 1:
+            pin_threads(before)
+        for v, value in env.items():
+            if value is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = value

@@ -36,6 +36,7 @@ from drake_mon.analysis import sos
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import expm
 from drake_mon.metrics import assumption_bounds, x_tc_norm
+from drake_mon.threads import one_blas_thread
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
 
@@ -412,6 +413,11 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
     Returns:
         VerifyReport: the findings, the verdict and the messages.
     """
+    with one_blas_thread():  # small matrices: a threaded BLAS only oversubscribes
+        return _verify(scenario, plan, samples, solver, simulate, log)
+
+
+def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
     start = time.perf_counter()
     report = VerifyReport(scenario=scenario.name, n=scenario.n,
                           n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
