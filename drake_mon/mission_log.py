@@ -175,6 +175,7 @@ def check_log_arrays(a: dict, source) -> dict:
     f.array("target_time", ("K", "n"), optional=True, nan_ok=True)
     f.array("reference", ("K", "6n"), optional=True, nan_ok=True)
     f.array("warp", ("K", 3), optional=True, nan_ok=True)
+    f.array("pace_state", ("K", "P"), optional=True)  # P = n_l or 2n_l (the PacePI state)
     text = f.array("scenario", (), kind="U").item()
     f.require(len(text) <= MAX_SCENARIO_TEXT, "scenario", f"holds {len(text):,} characters "
               f"(at most {MAX_SCENARIO_TEXT:,}), got more")

@@ -94,7 +94,7 @@ def _variants(arrays):
             yield name, "NaN", with_(bad)
 
 
-NAN_ALLOWED = {"chi_I", "gamma_t", *MONITORING_ARRAYS}
+NAN_ALLOWED = {"chi_I", "gamma_t", *MONITORING_ARRAYS} - {"pace_state"}
 """Arrays of a log where NaN is a value (followers' χ_I, the leaders' estimate before the
 first sample)."""
 
@@ -132,6 +132,9 @@ def test_plan_breaks_must_span_zero_to_t_f():
 @pytest.mark.parametrize("name, how, arrays", list(_variants(good_log())),
                          ids=lambda v: v if isinstance(v, str) else "")
 def test_mission_log_broken_in_one_field_is_refused_naming_it(name, how, arrays):
+    if how == "missing" and name == "pace_state":
+        check_log_arrays(arrays, "mission.npz")  # optional: a log written before it existed
+        return
     if how == "NaN" and name in NAN_ALLOWED:
         check_log_arrays(arrays, "mission.npz")  # a NaN there is a value
         return
