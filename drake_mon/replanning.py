@@ -66,7 +66,6 @@ vehicle's target virtual time τ_i(t) = T(γ_i(t)) (under the warp in force, log
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import time as _time
@@ -82,6 +81,7 @@ from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask,
 from pydrake.symbolic import Variable, max as sym_max
 
 from drake_mon.systems.block import SymbolicBlock, variables
+from drake_mon.threads import one_blas_thread
 
 MIN_INTERCEPT_LEAD = 0.5
 """A replan whose next intercept would come less than this after the switch [virtual s] is
@@ -372,17 +372,6 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
         solved = dataclasses.replace(solved, epsilon=float(scenario.planner.epsilon))
     plan = shifted(solved, anchor.gamma, targets)
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
-
-
-@contextlib.contextmanager
-def one_blas_thread():
-    """BLAS and OpenMP on one thread while a replan solves (the planner's matrices are small:
-    on the shared 2-core machine a threaded BLAS made the initial guess's solves 3–4× slower),
-    every pool's setting restored afterwards (``threadpoolctl.threadpool_limits``)."""
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1):
-        yield
 
 
 # ----- after the run -------------------------------------------------------------------------

@@ -11,6 +11,7 @@ already loaded in the process with ``threadpoolctl.threadpool_limits``. Found he
 (``libgomp``); tests/test_threads.py checks that all of them end at one thread. Idempotent.
 """
 
+import contextlib
 import os
 
 from threadpoolctl import threadpool_info, threadpool_limits
@@ -36,3 +37,15 @@ def thread_info() -> dict:
             "openmp" if pool["user_api"] == "openmp" else pool["internal_api"])
         info[key] = max(info.get(key, 0), int(pool["num_threads"]))
     return info
+
+
+@contextlib.contextmanager
+def one_blas_thread():
+    """BLAS and OpenMP on one thread inside the block, every pool's setting restored afterwards
+    (``threadpoolctl.threadpool_limits``).
+
+    For work on small matrices: on the shared 2-core machine a threaded BLAS made a replan's
+    initial-guess solves 3–4× slower (drake_mon.replanning), and verify's eigenvalues of a
+    148 × 148 monodromy 34× slower (1.1 s against 0.033 s at load 17)."""
+    with threadpool_limits(limits=1):
+        yield

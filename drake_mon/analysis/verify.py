@@ -36,7 +36,8 @@ from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import expm
-from drake_mon.metrics import x_tc_norm
+from drake_mon.metrics import assumption_bounds, x_tc_norm
+from drake_mon.threads import one_blas_thread
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
 
@@ -120,8 +121,8 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
                             "certificates are skipped (minutes per solve here); the "
                             "certificate is a period-sampled V from the Stein equation")
             if out["stable"]:
-                out["certificates"].append(cert.stein_period_certificate(modes,
-                                                                         sig.durations))
+                out["certificates"].append(cert.stein_period_certificate(
+                    modes, sig.durations, exact=ex))
         elif all(cert.spectral_abscissa(A) < 0 for A in distinct):
             cq = cert.best_common_rate(distinct, E, solver=solver)
             out["certificates"].append(cq)
@@ -140,35 +141,25 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
         out["modes"] = modes
         out["E"] = E
     else:
-        keep = 1.0 - net.dropout_probability
-        base = None
-        if net.topology == "random":
-            base = np.ones((n, n)) - np.eye(n)
-            keep = net.edge_probability * keep
-        elif len(net.schedule) <= 1:
-            base = graphs.schedule_signal(net, scenario.names).adjacency[0]
-        links = int(np.sum(base > 0) // 2) if base is not None else None
-        if base is None:
-            messages.append("a multi-graph schedule with dropouts is periodic only in "
-                            "distribution: no certificate is implemented for it")
-        elif links > MAX_ENUMERATED_LINKS:
-            messages.append(f"the i.i.d. graph process has {links} links (> "
-                            f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated "
-                            "and no mean-square certificate is attempted")
+        h = 1.0 / net.rate
+        steps, why = markov_jump_steps(scenario, model)
+        if steps is None:
+            messages.append(why)
         else:
-            h = 1.0 / net.rate
-            graphs_p = graphs.enumerate_graphs(base, keep)
-            trans, probs = [], []
-            for A, p in graphs_p:
-                trans.append(expm(model.error_dynamics(A).A * h))
-                probs.append(p)
-            ex = cert.exact_mean_square_rate(trans, probs, h)
-            out["exact_rate"] = None  # not periodic
+            ex = cert.exact_periodic_mean_square_rate(steps)
+            out["exact_rate"] = None  # not a deterministic schedule
             out["exact_mean_square_rate"] = ex["rate"]
-            c = cert.best_mean_square_rate(trans, probs, h, solver=solver)
+            out["mean_square_spectral_radius"] = ex["spectral_radius"]
+            out["mean_square_period"] = ex["period"]
+            if len(steps) == 1 and steps[0][2] == 1:
+                c = cert.best_mean_square_rate(steps[0][0], steps[0][1], h, solver=solver)
+            else:
+                c = cert.best_periodic_mean_square_rate(steps, solver=solver)
             out["certificates"].append(c)
             out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
-            out["stability_kind"] = "mean square (E‖x_TC‖² decays), i.i.d. graph process"
+            out["stability_kind"] = ("mean square (E‖x_TC‖² decays), "
+                                     + ("i.i.d. graph process" if len(steps) == 1 else
+                                        "periodic schedule with i.i.d. link losses"))
         # The nominal topology's modes (no dropouts), for the ISS SOS.
         nominal = graphs.schedule_signal(net, scenario.names) if net.topology == "schedule" \
             else None
@@ -183,6 +174,40 @@ def _certify(scenario, model, pe, solver, messages) -> dict:
         out["certified_rate_kind"] = best.kind
         out["best_certificate"] = best
     return out
+
+
+def markov_jump_steps(scenario, model):
+    """The scenario's random graph process as a periodic Markov-jump system of the error
+    dynamics: ([(transitions Φ_G = e^{A(G)h}, probabilities, count, h)] over one period, "") —
+    each network update (h = 1/rate) draws a graph G of the nominal graph in force, every
+    link kept independently — or (None, why) when its graphs are too many to enumerate.
+
+    Random topology: one step (every pair linked with probability p_edge(1 − p_drop)). A
+    schedule with dropouts: one entry per epoch of the nominal schedule, ``count`` updates
+    each (the schedule as the Network applies it on the update grid)."""
+    net = scenario.network
+    n = scenario.n
+    h = 1.0 / net.rate
+    keep = 1.0 - net.dropout_probability
+    if net.topology == "random":
+        epochs = [(np.ones((n, n)) - np.eye(n), 1)]
+        keep = net.edge_probability * keep
+    else:
+        sig = graphs.schedule_signal(net, scenario.names)
+        epochs = [(A, max(1, int(round(d / h)))) for A, d in zip(sig.adjacency, sig.durations)]
+    links = max(int(np.sum(A > 0) // 2) for A, _ in epochs)
+    if links > MAX_ENUMERATED_LINKS:
+        return None, (f"the i.i.d. graph process has {links} links in a graph (> "
+                      f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated and "
+                      "no mean-square certificate is attempted")
+    steps = []
+    for A, count in epochs:
+        trans, probs = [], []
+        for G, p in graphs.enumerate_graphs(A, keep):
+            trans.append(expm(model.error_dynamics(G).A * h))
+            probs.append(p)
+        steps.append((trans, probs, count, h))
+    return steps, ""
 
 
 def _distinct(modes):
@@ -203,7 +228,10 @@ def _tracker_speed(scenario, plan):
 
 def theorem1_messages(th, thb=None) -> list[str]:
     """Plain-text findings on Theorem 1 for the scenario's gains (and the proof's gains)."""
-    out = []
+    out = [f"Theorem 1 is evaluated with γ̄_λ = (a/b)nμ/(1 + (a/b)nT)² = "
+           f"{th.gamma_bar_lambda:.4g} 1/s (the cited lemma; the printed form with 1/T gives "
+           f"{th.gamma_bar_lambda_as_printed:.4g}) and k_λ = e^{{γ̄_λT}} = {th.k_lambda:.4g} "
+           "(the paper takes 1)"]
     lmi = th.lmi
     if lmi.feasible:
         inside = lmi.delta < lmi.delta_max
@@ -220,6 +248,11 @@ def theorem1_messages(th, thb=None) -> list[str]:
                    "bound (21) has no constants for these gains")
         if th.condition_20_necessary:
             out.append(th.condition_20_necessary)
+    printed = th.lmi_as_printed
+    if printed is not None and printed.feasible != lmi.feasible:
+        out.append("with the printed γ̄_λ and k_λ = 1, (32) would be "
+                   + (f"feasible (λ_TC = {printed.lambda_tc:.4g} 1/s)" if printed.feasible
+                      else "infeasible") + ": the verdict above does not rest on them")
     if thb is not None:
         lb = thb.lmi
         out.append(f"with the proof's gains a = b/n = {thb.a:.4g}, k = γ̄_λ/(4bn) = "
@@ -243,7 +276,8 @@ class BoundCheck:
     x_tc_norm: np.ndarray
     """(K,) ‖x_TC(t)‖ of the run (:func:`drake_mon.metrics.x_tc_norm`) [s]."""
     sup_gamma_ddot_d_observed: float
-    """sup |γ̈_d| of the run [1/s], the input term of (21)."""
+    """sup |γ̈_d| of the run [1/s], the input term of (21): from the pace law on the run's state
+    (:func:`drake_mon.metrics.assumption_bounds`), between jumps if γ̇_d jumps."""
     x_tc0_norm_run: float
     """‖x_TC(0)‖ of the run [s]."""
     bound_theorem1: np.ndarray | None = None
@@ -259,6 +293,8 @@ class BoundCheck:
     """μ(T) of (9) on the graphs the run had, at the report's T."""
     T_min_of_run: float | None = None
     """The smallest T with μ > 0 on the run's graphs [s] (None: no such T)."""
+    gamma_dot_d_jump: dict | None = None
+    """The largest jump of γ̇_d, when, how many (None: γ̇_d continuous, (18) can hold)."""
 
     def summary(self) -> dict:
         """The numbers (no arrays), for verify.json."""
@@ -305,6 +341,16 @@ class VerifyReport:
     """κ₁ of the bound (21) at that δ [–]."""
     kappa2: float | None = None
     """κ₂ of the bound (21) at that δ [s]."""
+    gamma_bar_lambda: float | None = None
+    """γ̄_λ of (28) used throughout [1/s]: (a/b)nμ/(1 + (a/b)nT)² (the cited lemma's form)."""
+    gamma_bar_lambda_as_printed: float | None = None
+    """γ̄_λ as Appendix B prints it (an extra 1/T) [1/s²·s]: reported, not used."""
+    k_lambda: float | None = None
+    """Khalil's Lemma 4.14 constant used in c̄₂, κ₁, κ₂ and (21), e^{γ̄_λT} [–] (paper: 1)."""
+    lmi_32_feasible_as_printed: bool | None = None
+    """(32) with the printed γ̄_λ and k_λ = 1 (the printed-formula figure)."""
+    lambda_tc_as_printed: float | None = None
+    """The largest λ_TC of (32) with the printed γ̄_λ and k_λ = 1 [1/s] (null: infeasible)."""
     condition_19: bool = False
     """(19): γ̇_d,max < γ̇_i,max."""
     condition_20: bool = False
@@ -319,7 +365,13 @@ class VerifyReport:
     """The Floquet rate of a periodic schedule [1/s] (negative: ‖x_TC‖ grows)."""
     exact_rate_kind: str | None = None
     exact_mean_square_rate: float | None = None
-    """The exact mean-square rate of an i.i.d. graph process [1/s]."""
+    """The exact mean-square rate of a random graph process [1/s]: i.i.d. graphs, or a
+    schedule with i.i.d. link losses (a periodic Markov-jump system, second-moment recursion
+    over one period)."""
+    mean_square_spectral_radius: float | None = None
+    """ρ of the second-moment map of one period (< 1: mean-square stable) [–]."""
+    mean_square_period: float | None = None
+    """The period of that map [s] (one network update for an i.i.d. process)."""
     floquet_spectral_radius: float | None = None
     """ρ of the monodromy matrix of one schedule period [–] (< 1: stable)."""
     certified_over_lambda_tc: float | None = None
@@ -362,6 +414,11 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
     Returns:
         VerifyReport: the findings, the verdict and the messages.
     """
+    with one_blas_thread():  # small matrices: a threaded BLAS only oversubscribes
+        return _verify(scenario, plan, samples, solver, simulate, log)
+
+
+def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
     start = time.perf_counter()
     report = VerifyReport(scenario=scenario.name, n=scenario.n,
                           n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
@@ -421,7 +478,7 @@ def _check_theorem1(scenario, pe: dict, x0_norm: float, report: VerifyReport):
     if not pe["mu"] > 0:
         report.messages.append("Theorem 1 does not apply (μ = 0)")
         return None
-    th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm)
+    th = theorem1_for_scenario(scenario, pe["mu"], pe["T"], x0_norm, as_printed=True)
     gains = appendix_b_gains(scenario.n, c.b, pe["mu"], pe["T"])
     thb = theorem1_for_scenario(dataclasses.replace(scenario, coordination=dataclasses.replace(
         c, a=gains["a"], k=gains["k"])), pe["mu"], pe["T"], x0_norm)
@@ -429,6 +486,13 @@ def _check_theorem1(scenario, pe: dict, x0_norm: float, report: VerifyReport):
     report.lambda_tc, report.delta = th.lambda_tc, th.delta
     report.delta_fraction = th.lmi.delta_fraction if th.lmi.feasible else None
     report.kappa1, report.kappa2 = th.kappa1, th.kappa2
+    report.gamma_bar_lambda = th.gamma_bar_lambda
+    report.gamma_bar_lambda_as_printed = th.gamma_bar_lambda_as_printed
+    report.k_lambda = th.k_lambda
+    if th.lmi_as_printed is not None:
+        report.lmi_32_feasible_as_printed = th.lmi_as_printed.feasible
+        report.lambda_tc_as_printed = (th.lmi_as_printed.lambda_tc
+                                       if th.lmi_as_printed.feasible else None)
     report.condition_19, report.condition_20 = th.condition_19, th.condition_20
     report.messages.extend(theorem1_messages(th, thb))
     report.theorem1 = th.summary()
@@ -444,6 +508,8 @@ def _check_stability(scenario, model, pe: dict, th, solver: str, report: VerifyR
     report.certified_rate_kind = cr["certified_rate_kind"]
     report.exact_rate, report.exact_rate_kind = cr["exact_rate"], cr["exact_rate_kind"]
     report.exact_mean_square_rate = cr.get("exact_mean_square_rate")
+    report.mean_square_spectral_radius = cr.get("mean_square_spectral_radius")
+    report.mean_square_period = cr.get("mean_square_period")
     report.floquet_spectral_radius = cr.get("floquet_spectral_radius")
     report.stable = cr["stable"]
     report.certificates = [x.summary() for x in cr["certificates"]]
@@ -537,9 +603,15 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
         log = simulate(scenario, plan)
     t = np.asarray(log.t)
     e = x_tc_norm(log)
-    gdd = np.gradient(np.asarray(log.gamma_dot_d, float), t)
-    out = BoundCheck(t=t, x_tc_norm=e, sup_gamma_ddot_d_observed=float(np.max(np.abs(gdd))),
-                     x_tc0_norm_run=float(e[0]))
+    b18 = assumption_bounds(log, scenario)["bound_18"]  # from the pace law, one-sided
+    out = BoundCheck(t=t, x_tc_norm=e, sup_gamma_ddot_d_observed=float(b18["worst"]),
+                     x_tc0_norm_run=float(e[0]), gamma_dot_d_jump=b18.get("jump"))
+    if b18.get("jump"):
+        j = b18["jump"]
+        messages.append(f"γ̇_d jumps {j['count']} times (up to {j['size']:.3g}, the paper's "
+                        "pace law at its sensor samples): (18), a hypothesis of (21), fails; "
+                        "the bounds below use sup|γ̈_d| between the jumps "
+                        f"({b18['worst']:.3g} 1/s) and are indicative only")
     x0, sup_gdd = out.x_tc0_norm_run, out.sup_gamma_ddot_d_observed
     if th is not None and th.lmi.feasible:
         b = bound_21(t, x0, sup_gdd, th.kappa1, th.kappa2, th.lambda_tc)
@@ -569,6 +641,22 @@ def _simulate_and_bound(scenario, plan, log, model, th, cr, x0_norm, pe,
     return out
 
 
+def no_bound_text(report: VerifyReport) -> str:
+    """What the figure says about the bound (21) it cannot draw ("" when it draws it)."""
+    sim = report.simulation
+    if sim is None or sim.bound_theorem1 is not None:
+        return ""
+    if report.theorem1 is None:
+        why = "no bound (21): Theorem 1 does not apply (μ = 0)"
+    elif not report.lmi_32_feasible:
+        why = "no bound: (32) infeasible for these gains"
+    else:
+        why = "no bound (21) drawn"
+    if sim.bound_certified is None:
+        return why
+    return why + "\n(the certificate's bound is drawn instead)"
+
+
 def write_figure(report: VerifyReport, path) -> Path | None:
     """The bound(s) against the simulated ‖x_TC(t)‖ (log scale).
 
@@ -595,10 +683,16 @@ def write_figure(report: VerifyReport, path) -> Path | None:
                     label="bound with the certificate's κ₁, κ₂, λ")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("‖x_TC‖ [s] (35)")
-    ax.set_title(f"{report.scenario}: bound vs simulation")
+    note = no_bound_text(report)
+    if note:
+        ax.text(0.5, 0.5, note, transform=ax.transAxes, ha="center", va="center",
+                fontsize=10, bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85})
+    ax.set_title(f"{report.scenario}: bound vs simulation"
+                 + (" (no bound drawn)" if sim.bound_theorem1 is None
+                    and sim.bound_certified is None else ""))
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
     plt.close(fig)
     return Path(path)
