@@ -53,6 +53,10 @@ MAX_RATE = 1e4
 """Largest sensor, network or log rate [Hz]."""
 MAX_GAIN = 1e4
 """Largest coordination or tracker gain (each in its own unit)."""
+MAX_DELAY = 10.0
+"""Largest communication delay [s]: ten times the exact delay margin of the paper's network
+(drake_mon.analysis.delay; about 1 s at its gains), so any delay beyond it is a run that
+diverges, and the delay line of a run stays a few hundred messages long."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
@@ -338,6 +342,23 @@ class GraphEpoch:
 
 
 @dataclasses.dataclass
+class DelayConfig:
+    """The communication delay of every message (beyond the paper's assumption 2): a message
+    sent at update t_k reaches its neighbour at t_k + τ_k and is used from then on."""
+
+    seconds: float = 0.0
+    """The delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
+
+    def validate(self, f: Fields) -> None:
+        f.number("seconds", ge=0, le=MAX_DELAY, unit="s")
+
+    @property
+    def bound(self) -> float:
+        """The largest delay of any message [s]."""
+        return float(self.seconds)
+
+
+@dataclasses.dataclass
 class NetworkConfig:
     """The communication network: a switching topology times independent packet dropouts."""
 
@@ -361,6 +382,11 @@ class NetworkConfig:
     """What a working link delivers: "sampled" (default) — at each update the neighbour's
     (γ_j, γ̇_j) of that instant, dead-reckoned in between; "continuous" — the neighbour's
     current γ_j while the link is up (Eq. 13/14 exactly, L(t) constant between updates)."""
+
+    delay: DelayConfig = dataclasses.field(default_factory=DelayConfig)
+    """The communication delay (``{seconds: τ}``); none by default (the paper's assumption 2). Sampled: the
+    message of t_k (stamped t_k) is used from t_k + τ on, dead-reckoned as without delay;
+    continuous: the neighbour's γ_j(t − τ)."""
 
     def validate(self, f: Fields) -> None:
         f.number("rate", gt=0, le=MAX_RATE, unit="Hz")

@@ -20,6 +20,24 @@ products are evaluated at the updates only.
 at every evaluation from the current virtual times (R = 0): Eq. 13/14 exactly, with L(t)
 piecewise constant between updates (an O(n²) product per evaluation, in C++).
 
+``delay`` = τ > 0 (``network.delay``, beyond the paper's assumption 2): the message sent at t
+over the links in force at t reaches the neighbours at t + τ and is used from then on, by a
+delay line of C++ primitives (:func:`delay_line`: a ``DiscreteTimeDelay`` of m periods and,
+when τ is not a multiple of the period, a ``ZeroOrderHold`` with offset τ − m·period).
+
+* sampled: the message of update t_k, [A_k γ(t_k), A_k γ̇(t_k), d_k, t_k], stamped t_k, is in
+  force over [t_k + τ, t_{k+1} + τ); the vehicles dead-reckon it from its stamp as without
+  delay (coordination.py), so a constant pace is predicted exactly.
+* continuous: the neighbours' delayed virtual times γ_j(t − τ) (Eq. 13 with delayed
+  neighbour terms, the system of drake_mon.analysis.delay). Drake has no continuous
+  transport delay; the messages [A γ(s), A γ̇(s), d, s + τ] are sampled every
+  δ = period/q ≤ :data:`FINE_PERIOD` and delayed by τ, and dead reckoning from the stamp
+  s + τ gives γ_j(s) + γ̇_j(s)(t − τ − s): γ_j(t − τ) to within max|γ̈| δ²/2 (5e-6 s at the
+  paper's bound (5)). The links of a sample are those in force when it is sent.
+
+Before the first message arrives (t < τ) the vehicles use the message of t = 0, i.e. each
+neighbour's history is taken as γ_j(0) + t (the coordinated start at unit pace, t < 0).
+
 Inputs ``gamma``, ``gamma_dot`` (n); output ``messages`` (3n + 1). The graph history of a run
 is the graph process's, reconstructed after the run (``mission.graph_history``).
 """
@@ -30,23 +48,69 @@ import numpy as np
 import scipy.sparse
 from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (ConstantVectorSource, LinearTransformDensity,
-                                        Multiplexer, SparseMatrixGain, ZeroOrderHold)
+from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay,
+                                        LinearTransformDensity, Multiplexer, SparseMatrixGain,
+                                        TrajectorySource, ZeroOrderHold)
+from pydrake.trajectories import PiecewisePolynomial
 
 from drake_mon.systems.block import Block
-from drake_mon.systems.sequence import Sequence
+from drake_mon.systems.sequence import Sequence, table
 
 DELIVERIES = ("sampled", "continuous")
+FINE_PERIOD = 0.01
+"""Longest sample period δ [s] of continuous delivery with a delay (module docstring)."""
+
+
+def delay_split(tau: float, period: float) -> tuple:
+    """τ = m·period + r with 0 ≤ r < period (r = 0 within 1e-9·period): (m, r)."""
+    m = int(np.floor(tau / period + 1e-9))
+    r = tau - m * period
+    return m, (0.0 if r <= 1e-9 * period else r)
+
+
+def delay_line(builder, port, period: float, tau: float, name: str) -> list:
+    """Systems that sample ``port`` at k·period and hold each sample from k·period + τ on,
+    until the next one arrives: a ``ZeroOrderHold`` (m = 0) or a ``DiscreteTimeDelay`` of m
+    periods, then, when r > 0, a ``ZeroOrderHold`` with offset r (τ = m·period + r).
+
+    Returns the systems in order (the last one's output port is the delayed signal); every
+    one holds discrete state, set with :func:`set_delay_line`.
+    """
+    m, r = delay_split(tau, period)
+    size = port.size()
+    first = DiscreteTimeDelay(period, m, size) if m else ZeroOrderHold(period, size)
+    chain = [builder.AddSystem(first)]
+    chain[0].set_name(f"{name}/delay" if m else f"{name}/sample")
+    if r > 0.0:
+        chain.append(builder.AddSystem(ZeroOrderHold(period, size, r)))
+        chain[-1].set_name(f"{name}/arrival")
+    builder.Connect(port, chain[0].get_input_port())
+    if len(chain) > 1:
+        builder.Connect(chain[0].get_output_port(), chain[1].get_input_port())
+    return chain
+
+
+def set_delay_line(system, chain, context, value) -> None:
+    """Every slot of a :func:`delay_line` (inside ``system``) holds ``value``."""
+    value = np.asarray(value, float)
+    for part in chain:
+        sub = system.GetMutableSubsystemContext(part, context)
+        slots = sub.get_discrete_state_vector().size() // len(value)
+        sub.SetDiscreteState(np.tile(value, slots))
 
 
 class NetworkDelivery(Block):
     """The messages of ``network`` (a GraphProcess, or a Network) over [0, t_end], sampled or
     continuous."""
 
-    def __init__(self, name: str, network, t_end: float, delivery: str = "sampled"):
+    def __init__(self, name: str, network, t_end: float, delivery: str = "sampled",
+                 delay: float = 0.0):
         if delivery not in DELIVERIES:
             raise ValueError(f"delivery must be one of {DELIVERIES}, got {delivery!r}")
+        if not delay >= 0.0:
+            raise ValueError(f"delay must be ≥ 0, got {delay!r}")
         n, self.n, self.delivery, self.network = network.n, network.n, delivery, network
+        self.delay = float(delay)
         self.period = network.period
         K = len(network.update_times(t_end))
         links = network.link_sequence(K)  # (K, n(n−1)/2) bool over all pairs
@@ -65,6 +129,10 @@ class NetworkDelivery(Block):
             (np.r_[np.ones(2 * L), 1.0], (np.r_[rows_i, rows_j, n], np.r_[e, e, L])),
             shape=(n + 1, L + 1))
         self._first = (to_adjacency @ values[0], to_count @ values[0])
+        self._first_links = values[0]
+        if self.delay > 0.0:
+            self._build_delayed(name, values, to_adjacency, to_count)
+            return
 
         builder = DiagramBuilder()
         hold = delivery == "continuous"
@@ -117,9 +185,71 @@ class NetworkDelivery(Block):
         self.system = builder.Build()
         self.system.set_name(name)
 
+    def _build_delayed(self, name, values, to_adjacency, to_count):
+        """The delayed delivery (module docstring): messages formed at every sample of the
+        delay line's period, [A γ, A γ̇, d, stamp], delayed by τ."""
+        n, h = self.n, self.period
+        builder = DiagramBuilder()
+        continuous = self.delivery == "continuous"
+        self.holds = {}
+        if continuous:  # links held from t_k − δ/2 so that the sample at t_k sees A_k
+            q = int(np.ceil(h / FINE_PERIOD - 1e-9))
+            self.sample_period = h / q
+            times = np.r_[0.0, self.times[1:] - 0.5 * self.sample_period]
+            source = builder.AddSystem(_clock(times[-1] + h, 0.0))
+            source.set_name(name + "/clock")
+            lookup = builder.AddSystem(table(times, values))
+            lookup.set_name(name + "/graphs")
+            builder.Connect(source.get_output_port(), lookup.get_input_port())
+            hold = builder.AddSystem(ZeroOrderHold(h, values.shape[1],
+                                                   h - 0.5 * self.sample_period))
+            hold.set_name(name + "/links_hold")
+            builder.Connect(lookup.get_output_port(), hold.get_input_port())
+            self.holds["links"] = hold
+            links = hold.get_output_port()
+        else:
+            self.sample_period = h
+            self.graphs = Sequence(name + "/graphs", h, values, "links", hold=False)
+            self.graphs.add_to(builder)
+            links = self.graphs.GetOutputPort("links")
+        adjacency = builder.AddSystem(SparseMatrixGain(to_adjacency))
+        adjacency.set_name(name + "/adjacency")
+        count = builder.AddSystem(SparseMatrixGain(to_count[:n] if continuous else to_count))
+        count.set_name(name + "/degree")
+        for gain in (adjacency, count):
+            builder.Connect(links, gain.get_input_port())
+        sizes = [n, n, n, 1] if continuous else [n, n, n + 1]
+        mux = builder.AddSystem(Multiplexer(sizes))
+        mux.set_name(name + "/sample")
+        for k, label in enumerate(("sum_gamma", "sum_gamma_dot")):
+            ltd = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian, n, n))
+            ltd.set_name(f"{name}/{label}")
+            builder.Connect(adjacency.get_output_port(), ltd.get_input_port(1))
+            builder.ExportInput(ltd.get_input_port(0), label[4:])
+            builder.Connect(ltd.get_output_port(0), mux.get_input_port(k))
+        builder.Connect(count.get_output_port(), mux.get_input_port(2))
+        if continuous:  # the stamp s + τ: dead reckoning then predicts γ_j(t − τ)
+            stamp = builder.AddSystem(_clock(self.times[-1] + h, self.delay))
+            stamp.set_name(name + "/stamp")
+            builder.Connect(stamp.get_output_port(), mux.get_input_port(3))
+        self.line = delay_line(builder, mux.get_output_port(0), self.sample_period,
+                               self.delay, name + "/messages")
+        builder.ExportOutput(self.line[-1].get_output_port(), "messages")
+        self.system = builder.Build()
+        self.system.set_name(name)
+
     def set_initial(self, context, gamma0, gamma_dot0):
         """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""
         A0, count0 = self._first
+        if self.delay > 0.0:
+            A0 = A0.reshape(self.n, self.n)
+            first = np.concatenate([A0 @ np.asarray(gamma0, float),
+                                    A0 @ np.asarray(gamma_dot0, float), count0])
+            if self.delivery == "continuous":
+                first[-1] = self.delay  # γ_j(0) + (t − τ) before the first arrival
+                self._set(context, "links", self._first_links)
+            set_delay_line(self.system, self.line, context, first)
+            return
         if self.delivery == "continuous":
             self._set(context, "adjacency", A0)
             self._set(context, "count", count0)
@@ -130,6 +260,13 @@ class NetworkDelivery(Block):
 
     def _set(self, context, key, value):
         self.system.GetMutableSubsystemContext(self.holds[key], context).SetDiscreteState(value)
+
+
+def _clock(t_end: float, offset: float) -> TrajectorySource:
+    """A source of t + offset on [0, t_end] [s]."""
+    t_end = max(float(t_end), 1.0)
+    return TrajectorySource(PiecewisePolynomial.FirstOrderHold(
+        [0.0, t_end], [[offset, t_end + offset]]))
 
 
 def _sink_for_unused(builder, name, n):
