@@ -74,3 +74,27 @@ def thread_info() -> dict:
         except OSError:
             continue
     return info
+
+
+class pinned:
+    """``with pinned(1): …`` runs the block with BLAS/OpenMP pinned to ``n`` threads and then
+    restores the OpenBLAS count and the environment found (small dense eigenproblems run
+    many times slower on a pool of threads when the machine is loaded)."""
+
+    def __init__(self, n: int = 1):
+        self.n = n
+
+    def __enter__(self):
+        self._env = {var: os.environ.get(var) for var in THREAD_VARIABLES}
+        self._openblas = thread_info().get("openblas")
+        return pin_threads(self.n)
+
+    def __exit__(self, *exc):
+        if self._openblas is not None:
+            pin_threads(self._openblas)
+        for var, value in self._env.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
+        return False

@@ -1,0 +1,563 @@
+"""Communication delay: the exact delay margin per graph and a Lyapunov–Krasovskii certificate.
+
+With a delay τ on every message and continuous delivery (``network.delay``,
+:mod:`drake_mon.systems.delivery`), vehicle i forms Σ_{j∈N_i}(γ_i(t) − γ_j(t − τ)): Eq. 13
+with delayed neighbour terms. For a fixed graph G it is a linear delay system
+
+    ẋ = A₀ x + A₁ x(t − τ) + B γ̇_d,      x = [γ (n), γ̇ (n), χ_I (followers)],
+
+read, like every analysis here, from the mission's own TimeCoordination block
+(:class:`~drake_mon.analysis.error_dynamics.CoordinationModel`): its dynamics with the
+``messages`` input replaced by what continuous delivery with a delay puts there (S = A γ^τ,
+R = 0, d = A1, t_k = t, with γ^τ fresh variables standing for γ(t − τ)); A₀ and A₁ are the
+Jacobians in x and in γ^τ (constant: checked), and A₀ + A₁ is the undelayed A(G).
+
+A common shift of all γ_i changes nothing, so s = 0 is a root of det(sI − A₀ − A₁e^{−sτ}) for
+every τ (the mode the error coordinates e = [Qγ; γ̇ − γ̇_d1; χ_I − γ̇_d1] remove). Writing
+γ(t − τ) = γ(t) − ∫_{t−τ}^t γ̇ gives the same dynamics in e exactly (no shift mode):
+
+    ė = A_e e + F ∫_{t−τ}^t e(s) ds − τ γ̇_d b,     F = −T_e A₁ D T_e⁺,   b = T_e A₁ v,
+
+with A_e = T_e A(G) T_e⁺ (error_dynamics.py), D the map γ̇ ↦ γ-slots and v the direction
+γ = 1. The constant term is the price of an uncompensated delay: at pace γ̇_d each vehicle
+sees its neighbours τγ̇_d behind, and the fleet settles at an offset e_∞ = τγ̇_d (A_e +
+τF)⁻¹b, not at e = 0 (sampled delivery dead-reckons from the message's stamp and has no such
+offset). Stability is that of the homogeneous part, which this module analyses:
+
+* :func:`delay_margin` — the exact τ*(G): the smallest τ > 0 at which a characteristic root
+  reaches the imaginary axis. For θ = ωτ ∈ (0, 2π) the eigenvalues of M(θ) = A₀ + A₁e^{−iθ}
+  are swept; an eigenvalue iω (ω > 0) of M(θ) is a root at τ = θ/ω. Crossings are located by
+  sign changes of Re λ along matched eigenvalue branches and refined by bisection; a root
+  crossing at s = 0 (det(A_e + τF) = 0) is checked separately.
+* :func:`rightmost_root` — the exact decay rate −max Re s (s ≠ 0) at a given τ, by a Chebyshev
+  collocation of the delay system's infinitesimal generator (Breda, Maset & Vermiglio): an
+  independent check of τ* (it changes sign there) and the "exact" curve of the figure.
+* :func:`lk_certificate` — a delay-dependent Lyapunov–Krasovskii functional for the reduced
+  system, common to all graphs given (so valid under arbitrary switching among them) and for a
+  time-varying delay 0 ≤ τ(t) ≤ τ̄ with |τ̇| ≤ μ < 1:
+
+      V = [e; w]ᵀP[e; w] + ∫_{t−τ(t)}^t e^{2α(s−t)} eᵀSe ds
+          + ∫_{−τ̄}^0 ∫_{t+θ}^t e^{2α(s−t)} eᵀZe ds dθ,            w = ∫_{t−τ(t)}^t e,
+
+  and Jensen's inequality ∫_{t−τ}^t eᵀZe ≥ wᵀZw/τ̄. V̇ + 2αV ≤ ηᵀΦη with η = [e; (1 − τ̇)
+  e(t − τ); w]; Φ ≺ 0, P ≻ 0, S, Z ⪰ 0 is an LMI, solved with Drake's MathematicalProgram
+  (Clarabel, or SCS). It proves ‖e(t)‖ ≤ c e^{−αt} for every switching sequence of the
+  graphs and every such delay. The solver's P, S, Z are re-checked with numpy (eigenvalues of
+  Φ and P), never taken on the solver's word.
+* :func:`certified_delay` bisects on τ̄ (at α → 0⁺) for the largest τ̄ certified; and
+  :func:`certified_rate` bisects on α at a given τ̄.
+
+Times in s, rates in 1/s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+import scipy.linalg
+from pydrake.solvers import MathematicalProgram
+from pydrake.symbolic import Evaluate, Jacobian
+from scipy.optimize import linear_sum_assignment
+
+from drake_mon.analysis.certificates import SymmetricVariable, add_lmi, solve_program
+from drake_mon.analysis.error_dynamics import CoordinationModel
+from drake_mon.systems.block import variables
+from drake_mon.systems.coordination import continuous_coupling, message_layout
+from drake_mon.threads import pinned
+
+
+TIME_VARYING_RATE = 0.5
+"""|τ̇| ≤ μ of the time-varying-delay certificate verify reports (chosen: a delay that changes
+by at most half a second per second)."""
+
+
+# --------------------------------------------------------------------------------------
+# The delay system of one graph, from the block
+# --------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class DelaySystem:
+    """ẋ = A0 x + A1 x(t − τ) (full state) and ė = Ae e + F ∫_{t−τ}^t e (error coordinates)
+    for one graph; ``bias`` b of the constant term −τγ̇_d b."""
+
+    A0: np.ndarray
+    A1: np.ndarray
+    Ae: np.ndarray
+    F: np.ndarray
+    bias: np.ndarray
+    adjacency: np.ndarray
+
+
+def delay_system(model: CoordinationModel, adjacency) -> DelaySystem:
+    """The delay system of ``model``'s TimeCoordination block over the fixed graph
+    ``adjacency`` (module docstring).
+
+    Args:
+        model: the CoordinationModel (its ``block`` is the simulated law).
+        adjacency: (n, n) the graph.
+
+    Returns:
+        DelaySystem.
+    """
+    block, n = model.block, model.n
+    A = np.asarray(adjacency, float)
+    delayed = variables("gamma_delayed", n)
+    subs = continuous_coupling(block, A)
+    S = block.input_variables["messages"][message_layout(n)["gamma_sum"]]
+    for i in range(n):
+        subs[S[i]] = sum((A[i, j] * delayed[j] for j in range(n) if A[i, j] != 0.0),
+                         0.0 * block.gamma[i])
+    for v in block.input_variables.get("gamma_dot_d", []):
+        subs[v] = model.pace + 0.0
+    f = np.array([e.Substitute(subs) for e in block.dynamics], dtype=object)
+    A0 = np.asarray(Evaluate(Jacobian(f, model.state)), float)  # raises if not constant
+    A1 = np.zeros_like(A0)
+    A1[:, model.gamma_index] = np.asarray(Evaluate(Jacobian(f, delayed)), float)
+    Te, Tp, _, v = model.transforms
+    D = np.zeros_like(A0)
+    D[model.gamma_index, model.gamma_dot_index] = 1.0
+    Ae = Te @ (A0 + A1) @ Tp
+    F = -Te @ A1 @ D @ Tp
+    return DelaySystem(A0, A1, Ae, F, Te @ A1 @ v, A)
+
+
+def characteristic_residual(ds: DelaySystem, s: complex, tau: float) -> float:
+    """σ_min(sI − A0 − A1 e^{−sτ}) / (1 + ‖A0‖ + ‖A1‖): ~0 at a characteristic root."""
+    M = s * np.eye(len(ds.A0)) - ds.A0 - ds.A1 * np.exp(-s * tau)
+    scale = 1.0 + np.linalg.norm(ds.A0, 2) + np.linalg.norm(ds.A1, 2)
+    return float(np.linalg.svd(M, compute_uv=False)[-1] / scale)
+
+
+# --------------------------------------------------------------------------------------
+# The exact delay margin
+# --------------------------------------------------------------------------------------
+def _eig(ds: DelaySystem, theta: float) -> np.ndarray:
+    return np.linalg.eigvals(ds.A0 + ds.A1 * np.exp(-1j * theta))
+
+
+def _match(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Index array p with b[p[k]] the continuation of a[k]."""
+    _, cols = linear_sum_assignment(np.abs(a[:, None] - b[None, :]))
+    return cols
+
+
+def _refine(ds, lo, hi, lam_lo, lam_hi, iterations=60):
+    """Bisection on θ for the zero of Re λ(θ) along the branch through lam_lo … lam_hi."""
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        ev = _eig(ds, mid)
+        lam = ev[np.argmin(np.abs(ev - lam_lo))]
+        if np.sign(lam.real) == np.sign(lam_lo.real):
+            lo, lam_lo = mid, lam
+        else:
+            hi, lam_hi = mid, lam
+        if hi - lo < 1e-14:
+            break
+    return 0.5 * (lo + hi), 0.5 * (lam_lo + lam_hi)
+
+
+def delay_margin(ds: DelaySystem, grid: int = 512) -> dict:
+    """The exact delay margin τ* of one graph: the delay system is exponentially stable
+    (apart from the shift root s = 0) for 0 ≤ τ < τ* and has a root on the imaginary axis at
+    τ*. ``tau_star`` is inf when no root ever crosses, 0 when the undelayed system is not
+    stable.
+
+    Args:
+        ds: the DelaySystem.
+        grid: points of the θ sweep over (0, 2π).
+
+    Returns:
+        dict: tau_star [s], omega [rad/s] of the crossing (0 for a root crossing at s = 0),
+        the crossings found (τ, ω), and the residual of the crossing root.
+    """
+    if np.max(np.linalg.eigvals(ds.Ae).real) >= 0.0:
+        return {"tau_star": 0.0, "omega": None, "crossings": [], "residual": 0.0,
+                "message": "the graph's undelayed error dynamics are not stable"}
+    crossings = []
+    thetas = np.linspace(0.0, 2.0 * np.pi, grid + 1)[1:-1]
+    prev = _eig(ds, thetas[0])
+    for k in range(1, len(thetas)):
+        cur = _eig(ds, thetas[k])
+        p = _match(prev, cur)
+        for a in range(len(prev)):
+            la, lb = prev[a], cur[p[a]]
+            if np.sign(la.real) != np.sign(lb.real) and min(la.imag, lb.imag) > 1e-9:
+                theta, lam = _refine(ds, thetas[k - 1], thetas[k], la, lb)
+                if lam.imag > 1e-9:
+                    crossings.append((theta / lam.imag, float(lam.imag)))
+        prev = cur
+    # A real root through s = 0: det(Ae + τF) = 0 for real τ > 0.
+    with np.errstate(all="ignore"):
+        w = scipy.linalg.eigvals(ds.Ae, -ds.F)
+    for tau in w[np.isfinite(w)]:
+        if abs(tau.imag) <= 1e-9 * max(1.0, abs(tau)) and tau.real > 0:
+            crossings.append((float(tau.real), 0.0))
+    if not crossings:
+        return {"tau_star": math.inf, "omega": None, "crossings": [], "residual": 0.0}
+    crossings.sort()
+    tau, omega = crossings[0]
+    return {"tau_star": float(tau), "omega": float(omega), "crossings": crossings,
+            "residual": characteristic_residual(ds, 1j * omega, tau)}
+
+
+# --------------------------------------------------------------------------------------
+# The exact decay rate (rightmost root) at one delay
+# --------------------------------------------------------------------------------------
+def _cheb(N: int):
+    """Chebyshev points x_j = cos(jπ/N) and the differentiation matrix (Trefethen)."""
+    x = np.cos(np.pi * np.arange(N + 1) / N)
+    c = np.r_[2.0, np.ones(N - 1), 2.0] * (-1.0) ** np.arange(N + 1)
+    X = np.tile(x, (N + 1, 1)).T
+    dX = X - X.T
+    Dm = np.outer(c, 1.0 / c) / (dX + np.eye(N + 1))
+    Dm -= np.diag(Dm.sum(axis=1))
+    return x, Dm
+
+
+def rightmost_root(ds: DelaySystem, tau: float, N: int = 24) -> complex:
+    """The rightmost characteristic root s ≠ 0 of the delay system at delay τ (exact decay
+    rate −Re s), from the spectrum of a Chebyshev collocation of its infinitesimal generator
+    with N + 1 nodes on [−τ, 0], refined by Newton's method on det.
+
+    Args:
+        ds: the DelaySystem.
+        tau: the delay [s].
+        N: collocation degree.
+
+    Returns:
+        complex: the root [1/s].
+    """
+    if tau <= 0.0:
+        ev = np.linalg.eigvals(ds.Ae)
+        return complex(ev[np.argmax(ev.real)])
+    nx = len(ds.A0)
+    _, Dm = _cheb(N)
+    Dm = Dm * (2.0 / tau)  # nodes θ_j = τ(x_j − 1)/2: θ_0 = 0, θ_N = −τ
+    G = np.kron(Dm, np.eye(nx))
+    G[:nx, :] = 0.0
+    G[:nx, :nx] = ds.A0
+    G[:nx, -nx:] = ds.A1
+    ev = np.linalg.eigvals(G)
+    ev = np.delete(ev, np.argmin(np.abs(ev)))  # the shift root s = 0
+    ev = ev[np.abs(ev) < 1e6]
+    s = complex(ev[np.argmax(ev.real)])
+    return _newton(ds, s, tau)
+
+
+def _newton(ds, s, tau, iterations=20):
+    """Newton on the smallest eigenvalue of the characteristic matrix (polishes a root)."""
+    I = np.eye(len(ds.A0))
+    for _ in range(iterations):
+        M = s * I - ds.A0 - ds.A1 * np.exp(-s * tau)
+        dM = I + tau * ds.A1 * np.exp(-s * tau)
+        ev, V = np.linalg.eig(M)
+        k = np.argmin(np.abs(ev))
+        W = np.linalg.inv(V)
+        d = (W[k] @ dM @ V[:, k])
+        if d == 0:
+            break
+        step = ev[k] / d
+        s = s - step
+        if abs(step) < 1e-13 * max(1.0, abs(s)):
+            break
+    return complex(s)
+
+
+def exact_rate(ds: DelaySystem, tau: float) -> float:
+    """−Re of the rightmost root s ≠ 0 at delay τ [1/s] (> 0: decays)."""
+    return -rightmost_root(ds, tau).real
+
+
+# --------------------------------------------------------------------------------------
+# The Lyapunov–Krasovskii certificate
+# --------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class DelayCertificate:
+    """A re-checked LK certificate for the constant delay ``tau`` (``mu`` None) or delays
+    0 ≤ τ(t) ≤ ``tau`` with |τ̇| ≤ ``mu``, and decay rate ``rate``; ``margin`` =
+    −λ_max(Φ)/λ_max(P) over the graphs (> 0: it holds)."""
+
+    tau: float
+    rate: float
+    mu: float | None
+    feasible: bool
+    margin: float
+    P: np.ndarray | None
+    S: np.ndarray | None
+    Z: np.ndarray | None
+    R: np.ndarray | None
+    solver: str
+    status: str
+
+
+def _phi_parts(Ae, F, tau, rate, rate_of_change, wirtinger):
+    """The linear maps (P, S, Z, R) ↦ Φ of one graph and one vertex τ̇ = ``rate_of_change``,
+    each acting on a stack of basis matrices (k, ·, ·) → (k, 3m, 3m); η = [e; e(t−τ); w]."""
+    m = len(Ae)
+    I, O = np.eye(m), np.zeros((m, m))
+    Pi1 = np.block([[I, O, O], [O, O, I]])
+    Pi2 = np.block([[Ae, O, F], [I, -(1.0 - rate_of_change) * I, O]])
+    Pd = np.hstack([Ae, O, F])  # ė
+    Pa = np.hstack([I, -I, O])  # e − e(t−τ) = ∫ė
+    Pb = np.hstack([I, I, -(2.0 / tau) * I])  # Wirtinger's Ω (constant τ)
+    decay = math.exp(-2.0 * rate * tau)
+
+    def congruence(L, E, Rm):
+        return np.matmul(np.matmul(L.T, E), Rm)
+
+    def of_P(E):
+        X = congruence(Pi1, E, Pi2)
+        return X + np.transpose(X, (0, 2, 1)) + 2.0 * rate * congruence(Pi1, E, Pi1)
+
+    def place(E, blocks):
+        out = np.zeros((E.shape[0], 3 * m, 3 * m))
+        for (r, c), w in blocks.items():
+            out[:, r * m:(r + 1) * m, c * m:(c + 1) * m] += w * E
+        return out
+
+    def of_S(E):
+        return place(E, {(0, 0): 1.0, (1, 1): -(1.0 - rate_of_change) * decay})
+
+    def of_Z(E):
+        return place(E, {(0, 0): tau, (2, 2): -decay / tau})
+
+    def of_R(E):
+        out = tau * congruence(Pd, E, Pd) - (decay / tau) * congruence(Pa, E, Pa)
+        if wirtinger:
+            out -= (3.0 * decay / tau) * congruence(Pb, E, Pb)
+        return out
+
+    return of_P, of_S, of_Z, of_R
+
+
+def _vertices(mu):
+    return [0.0] if mu is None else [-float(mu), float(mu)]
+
+
+def _phi(Ae, F, tau, rate, mu, P, S, Z, R):
+    """Φ at every vertex of τ̇ (numpy)."""
+    out = []
+    for v in _vertices(mu):
+        parts = _phi_parts(Ae, F, tau, rate, v, mu is None)
+        out.append(sum(f(X[None])[0] for f, X in zip(parts, (P, S, Z, R))))
+    return out
+
+
+def lk_certificate(systems, tau: float, rate: float = 0.0, mu: float | None = None,
+                   solver: str = "auto") -> DelayCertificate:
+    """Searches a common LK functional (module docstring) for the graphs of ``systems`` (a
+    list of DelaySystem, or of (Ae, F) pairs) and decay rate ``rate``: for the constant delay
+    ``tau`` (``mu`` None: Wirtinger's bound on the ė term), or for every delay
+    0 ≤ τ(t) ≤ ``tau`` with |τ̇| ≤ ``mu`` < 1 (Jensen's bounds, the LMI at τ̇ = ±μ). The
+    answer is re-checked with numpy.
+
+    Returns:
+        DelayCertificate (``feasible`` only if the re-check passes).
+    """
+    pairs = [(s.Ae, s.F) if isinstance(s, DelaySystem) else s for s in systems]
+    m = len(pairs[0][0])
+    tau = max(float(tau), 1e-9)
+    prog = MathematicalProgram()
+    P = SymmetricVariable(prog, 2 * m, "P")
+    S = SymmetricVariable(prog, m, "S")
+    Z = SymmetricVariable(prog, m, "Z")
+    R = SymmetricVariable(prog, m, "R")
+    add_lmi(prog, [(P, lambda E: E)], -np.eye(2 * m))  # P ⪰ I (scale)
+    for X in (S, Z, R):
+        add_lmi(prog, [(X, lambda E: E)], np.zeros((m, m)))
+    eps = 1e-6
+    for Ae, F in pairs:
+        for v in _vertices(mu):
+            parts = _phi_parts(Ae, F, tau, rate, v, mu is None)
+            add_lmi(prog, [(X, lambda E, f=f: -f(E)) for X, f in zip((P, S, Z, R), parts)],
+                    -eps * np.eye(3 * m))
+    result, name, status = solve_program(prog, solver, 3 * m * len(pairs), eps=1e-9)
+    if not result.is_success():
+        return DelayCertificate(tau, rate, mu, False, -math.inf, None, None, None, None,
+                                name, status)
+    values = [X.value(result) for X in (P, S, Z, R)]
+    margin = _recheck(pairs, tau, rate, mu, *values)
+    return DelayCertificate(tau, rate, mu, margin > 0.0, margin, *values, name, status)
+
+
+def _recheck(pairs, tau, rate, mu, P, S, Z, R) -> float:
+    """−λ_max(Φ)/λ_max(P) over the graphs and vertices, −inf when P ⊁ 0 or S, Z, R ⋡ 0
+    (numpy only)."""
+    lp = np.linalg.eigvalsh(P)
+    if lp[0] <= 0 or any(np.linalg.eigvalsh(X)[0] < -1e-12 * lp[-1] for X in (S, Z, R)):
+        return -math.inf
+    worst = max(np.linalg.eigvalsh(Phi)[-1] for Ae, F in pairs
+                for Phi in _phi(Ae, F, tau, rate, mu, P, S, Z, R))
+    return float(-worst / lp[-1])
+
+
+def certified_delay(systems, hi: float, rate: float = 0.0, mu: float | None = None,
+                    rel_tol: float = 2e-3, solver: str = "auto") -> DelayCertificate | None:
+    """The largest τ̄ ≤ ``hi`` (e.g. the smallest τ* of the graphs) that the LK functional
+    certifies at decay ``rate``, by bisection; None when even τ̄ → 0 fails.
+
+    Returns:
+        the certificate at the largest certified τ̄.
+    """
+    first = lk_certificate(systems, (1.0 - rel_tol) * hi, rate, mu, solver)
+    if first.feasible:
+        return first
+    lo = 0.01 * hi
+    best = lk_certificate(systems, lo, rate, mu, solver)
+    if not best.feasible:
+        return None
+    hi = (1.0 - rel_tol) * hi
+    while hi - lo > rel_tol * hi:
+        mid = math.sqrt(lo * hi)
+        c = lk_certificate(systems, mid, rate, mu, solver)
+        if c.feasible:
+            lo, best = mid, c
+        else:
+            hi = mid
+    return best
+
+
+def certified_rate(systems, tau: float, hi: float, mu: float | None = None,
+                   fractions=(0.95, 0.9, 0.8, 0.65, 0.5, 0.3, 0.1),
+                   solver: str = "auto") -> float:
+    """The largest decay rate α ≤ ``hi`` [1/s] the LK functional certifies at delay bound τ̄,
+    from a ladder of fractions of ``hi`` (e.g. the exact rate, which no certificate exceeds):
+    the first of ``fractions`` that is certified, times ``hi`` (0.0 when none)."""
+    for f in fractions:
+        if lk_certificate(systems, tau, f * hi, mu, solver).feasible:
+            return f * hi
+    return 0.0
+
+
+# --------------------------------------------------------------------------------------
+# A scenario's delay margin (what verify reports)
+# --------------------------------------------------------------------------------------
+def graph_margins(model, adjacencies, names, solver: str = "auto",
+                  rel_tol: float = 5e-3) -> list[dict]:
+    """τ*, τ_cert (constant delay, Wirtinger) and their ratio for each graph; graphs that a
+    permutation of the followers (or of the leaders) maps onto an earlier one share its
+    values (their delay systems are orthogonally similar).
+
+    Returns:
+        list of dicts: edges, connected, tau_star, omega, crossing_residual,
+        exact_rate_below/above (at 0.95/1.05 τ*, the independent check), tau_cert, ratio
+        and the DelaySystem under "system".
+    """
+    from drake_mon.analysis import graphs
+
+    out = []
+    for A in adjacencies:
+        ds = delay_system(model, A)
+        entry = {"edges": _edges(A, names), "connected": len(graphs.components(A)) == 1,
+                 "system": ds}
+        twin = next((e for e in out if _isomorphic(A, e["system"].adjacency, model.leaders)),
+                    None)
+        if twin is not None:
+            entry.update({k: v for k, v in twin.items() if k not in entry})
+        elif entry["connected"]:
+            dm = delay_margin(ds)
+            tau_star = dm["tau_star"]
+            entry.update(tau_star=tau_star, omega=dm["omega"], crossing_residual=dm["residual"])
+            if math.isfinite(tau_star) and tau_star > 0:
+                entry["exact_rate_below"] = exact_rate(ds, 0.95 * tau_star)
+                entry["exact_rate_above"] = exact_rate(ds, 1.05 * tau_star)
+                c = certified_delay([ds], tau_star, rel_tol=rel_tol, solver=solver)
+                entry["tau_cert"] = c.tau if c is not None else 0.0
+                entry["ratio"] = entry["tau_cert"] / tau_star
+                entry["certificate"] = c
+        out.append(entry)
+    return out
+
+
+def _isomorphic(A, B, leaders) -> bool:
+    """Whether a permutation that maps leaders to leaders maps graph A onto B (n ≤ 7)."""
+    import itertools
+
+    n = len(A)
+    if n > 7 or sorted(A.sum(axis=0)) != sorted(B.sum(axis=0)):
+        return bool(np.array_equal(A, B))
+    lead = set(leaders)
+    for p in itertools.permutations(range(n)):
+        if all((p[i] in lead) == (i in lead) for i in range(n)) and \
+                np.array_equal(A[np.ix_(p, p)], B):
+            return True
+    return False
+
+
+def delay_analysis(scenario, solver: str = "auto", curve_points: int = 4) -> dict:
+    """The delay margin of a scenario's network at its coordination gains: the exact τ* and
+    the certified τ_cert of each graph of the schedule, the certificate common to the
+    schedule's graphs (arbitrary switching among them), and the decay rate against τ (exact:
+    the slowest graph's rightmost root; certified: the common functional's rate).
+
+    Returns:
+        dict (floats, lists and strings only).
+    """
+    from drake_mon.analysis import graphs
+    from drake_mon.analysis.error_dynamics import model_for
+
+    with pinned(1):
+        return _delay_analysis(scenario, solver, curve_points)
+
+
+def _delay_analysis(scenario, solver, curve_points):
+    from drake_mon.analysis import graphs
+    from drake_mon.analysis.error_dynamics import model_for
+
+    start = time.perf_counter()
+    model = model_for(scenario)
+    net = scenario.network
+    schedule = _distinct(graphs.schedule_signal(net, scenario.names).adjacency)
+    per_graph = graph_margins(model, schedule, scenario.names, solver)
+    flown = float(net.delay.seconds)
+    out = {"model": "continuous delivery: the neighbours' γ_j(t − τ) (drake_mon.analysis.delay)",
+           "delay_flown": flown,
+           "graphs": [{k: v for k, v in e.items() if k not in ("system", "certificate")}
+                      for e in per_graph]}
+    connected = all(e["connected"] for e in per_graph)
+    finite = [e["tau_star"] for e in per_graph if math.isfinite(e.get("tau_star", math.inf))]
+    if not connected or not finite:
+        out.update(tau_star=min(finite, default=None), tau_cert=0.0, ratio=None,
+                   inside_certified_margin=flown == 0.0,
+                   message=("a graph of the schedule is disconnected: no delay is certified "
+                            "under arbitrary switching" if not connected else
+                            "no graph of the schedule has a finite delay margin"))
+        out["seconds"] = time.perf_counter() - start
+        return out
+    systems = [e["system"] for e in per_graph]
+    hi = min(finite)
+    if len(systems) == 1:
+        c = per_graph[0].get("certificate")
+    else:
+        c = certified_delay(systems, hi, solver=solver)
+    out.update(tau_star=hi, tau_cert=c.tau if c is not None else 0.0,
+               certificate_margin=c.margin if c is not None else None,
+               solver=c.solver if c is not None else None)
+    out["ratio"] = out["tau_cert"] / hi
+    tv = certified_delay(systems, hi, mu=TIME_VARYING_RATE, rel_tol=0.02, solver=solver)
+    out["tau_cert_time_varying"] = tv.tau if tv is not None else 0.0
+    out["time_varying_rate"] = TIME_VARYING_RATE
+    out["inside_certified_margin"] = bool(flown <= out["tau_cert"])
+    out["exact_rate_flown"] = min(exact_rate(ds, flown) for ds in systems)
+    taus = np.linspace(0.1, 1.0, curve_points) * out["tau_cert"] if c is not None else []
+    exact = [min(exact_rate(ds, t) for ds in systems) for t in taus]
+    out["curve"] = {"tau": [float(t) for t in taus], "exact_rate": exact,
+                    "certified_rate": [certified_rate(systems, t, max(x, 1e-6), solver=solver)
+                                       for t, x in zip(taus, exact)]}
+    out["seconds"] = time.perf_counter() - start
+    return out
+
+
+def _distinct(mats):
+    out = []
+    for A in mats:
+        if not any(np.array_equal(A, B) for B in out):
+            out.append(A)
+    return out
+
+
+def _edges(A, names) -> list:
+    i, j = np.nonzero(np.triu(A))
+    return [[names[a], names[b]] for a, b in zip(i, j)]
