@@ -125,11 +125,14 @@ class MissionMetrics:
     replanning: dict | None = None
     """A monitoring run's replans in numbers (:func:`drake_mon.replanning.summary`); None
     otherwise."""
+    delay: dict | None = None
+    """The communication delay flown against the network's delay margin
+    (:func:`drake_mon.analysis.delay.delay_section`); None without a delay."""
 
     def to_dict(self) -> dict:
         """Plain data, in field order (the "metrics" of mission.json and of a campaign run)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        for name in ("sim_wall_seconds", "replanning"):
+        for name in ("sim_wall_seconds", "replanning", "delay"):
             if out[name] is None:
                 del out[name]
         return out
@@ -537,6 +540,9 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     metrics["theorem1"] = th
     head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)
     extension = horizon.beyond_t_f_phrase(beyond)
-    metrics["verdict"] = "; ".join(filter(None, [head, extension, theorem]))
+    from drake_mon.analysis.delay import delay_phrase, delay_section
+    metrics["delay"] = delay_section(scenario) if log.coordination else None
+    metrics["verdict"] = "; ".join(filter(None, [head, extension,
+                                                 delay_phrase(metrics["delay"]), theorem]))
     metrics["success"] = not failed
     return MissionMetrics(**metrics)

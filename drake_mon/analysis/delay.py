@@ -53,6 +53,7 @@ Times in s, rates in 1/s.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -394,9 +395,11 @@ def _recheck(pairs, tau, rate, mu, P, S, Z, R) -> float:
 
 
 def certified_delay(systems, hi: float, rate: float = 0.0, mu: float | None = None,
-                    rel_tol: float = 2e-3, solver: str = "auto") -> DelayCertificate | None:
+                    rel_tol: float = 5e-3, solver: str = "auto",
+                    lo: float = 0.01) -> DelayCertificate | None:
     """The largest τ̄ ≤ ``hi`` (e.g. the smallest τ* of the graphs) that the LK functional
-    certifies at decay ``rate``, by bisection; None when even τ̄ → 0 fails.
+    certifies at decay ``rate``: (1 − rel_tol)·hi if it is certified, else a bisection (on
+    log τ̄) down to ``lo``·hi; None when even that fails.
 
     Returns:
         the certificate at the largest certified τ̄.
@@ -404,7 +407,7 @@ def certified_delay(systems, hi: float, rate: float = 0.0, mu: float | None = No
     first = lk_certificate(systems, (1.0 - rel_tol) * hi, rate, mu, solver)
     if first.feasible:
         return first
-    lo = 0.01 * hi
+    lo = lo * hi
     best = lk_certificate(systems, lo, rate, mu, solver)
     if not best.feasible:
         return None
@@ -536,7 +539,8 @@ def _delay_analysis(scenario, solver, curve_points):
                certificate_margin=c.margin if c is not None else None,
                solver=c.solver if c is not None else None)
     out["ratio"] = out["tau_cert"] / hi
-    tv = certified_delay(systems, hi, mu=TIME_VARYING_RATE, rel_tol=0.02, solver=solver)
+    tv = certified_delay(systems, hi, mu=TIME_VARYING_RATE, rel_tol=0.05, lo=0.1,
+                         solver=solver)
     out["tau_cert_time_varying"] = tv.tau if tv is not None else 0.0
     out["time_varying_rate"] = TIME_VARYING_RATE
     out["inside_certified_margin"] = bool(flown <= out["tau_cert"])
@@ -561,3 +565,73 @@ def _distinct(mats):
 def _edges(A, names) -> list:
     i, j = np.nonzero(np.triu(A))
     return [[names[a], names[b]] for a, b in zip(i, j)]
+
+
+# --------------------------------------------------------------------------------------
+# What a run's verdict says about the delay it flew
+# --------------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=32)
+def _margins_of(n, leaders, gains, schedule_key, names, solver):
+    from drake_mon.analysis.error_dynamics import CoordinationModel
+    from drake_mon.scenario import CoordinationConfig
+
+    model = CoordinationModel(n, list(leaders), CoordinationConfig(**dict(gains)))
+    mats = [np.array(m, float).reshape(n, n) for m in schedule_key]
+    with pinned(1):
+        per_graph = graph_margins(model, mats, list(names), solver)
+        connected = all(e["connected"] for e in per_graph)
+        finite = [e["tau_star"] for e in per_graph
+                  if math.isfinite(e.get("tau_star", math.inf))]
+        if not connected or not finite:
+            return {"tau_star": min(finite, default=None), "tau_cert": 0.0}
+        if len(per_graph) == 1:
+            c = per_graph[0].get("certificate")
+        else:
+            c = certified_delay([e["system"] for e in per_graph], min(finite), solver=solver)
+    return {"tau_star": min(finite), "tau_cert": c.tau if c is not None else 0.0}
+
+
+def margin_summary(scenario, solver: str = "auto") -> dict:
+    """τ* (the smallest over the schedule's graphs) and τ_cert (common to them, constant
+    delay) of a scenario's network at its gains; cached per fleet, gains and schedule (a
+    campaign evaluates many runs of one network).
+
+    Returns:
+        dict: tau_star [s] (None: no connected graph with a finite margin), tau_cert [s].
+    """
+    from drake_mon.analysis import graphs
+
+    net = scenario.network
+    schedule = _distinct(graphs.schedule_signal(net, scenario.names).adjacency)
+    gains = tuple(sorted(dataclasses.asdict(scenario.coordination).items()))
+    key = tuple(tuple(np.asarray(A, float).ravel().tolist()) for A in schedule)
+    return dict(_margins_of(scenario.n, tuple(scenario.leaders), gains, key,
+                            tuple(scenario.names), solver))
+
+
+def delay_section(scenario) -> dict | None:
+    """The delay flown against the delay margin of the scenario's network (None without
+    a delay): a run's ``metrics["delay"]``."""
+    tau = float(scenario.network.delay.seconds)
+    if tau == 0.0:
+        return None
+    m = margin_summary(scenario)
+    return {"delay": tau, "delivery": scenario.network.delivery, **m,
+            "inside_certified_margin": bool(tau <= m["tau_cert"]),
+            "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
+
+
+def delay_phrase(section: dict | None) -> str:
+    """The verdict's words about the delay (empty without one)."""
+    if section is None:
+        return ""
+    tau, cert, star = section["delay"], section["tau_cert"], section["tau_star"]
+    margins = (f"τ_cert = {cert:.3g} s, τ* = {star:.3g} s" if star is not None
+               else "no delay margin (a graph of the schedule is disconnected)")
+    where = ("inside the certified delay margin" if section["inside_certified_margin"]
+             else "beyond the exact delay margin" if not section["below_exact_margin"]
+             else "outside the certified delay margin")
+    model = "" if section["delivery"] == "continuous" else \
+        " (margins of the continuous-delivery model; sampled messages are dead-reckoned)"
+    return f"delay τ = {tau:.3g} s flown (beyond the paper's assumption 2): {where} " \
+           f"({margins}){model}"

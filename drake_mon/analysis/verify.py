@@ -335,6 +335,10 @@ class VerifyReport:
     theorem1: dict | None = None
     theorem1_appendix_b_gains: dict | None = None
     paper_discrepancies: list = dataclasses.field(default_factory=list)
+    delay_margin: dict | None = None
+    """Communication delay (:mod:`.delay`): the exact margin τ* of each graph of the
+    schedule, the Lyapunov–Krasovskii τ_cert common to them (constant and time-varying
+    delay), the ratio, and the decay rate against τ (None: not computed)."""
     timing_seconds: dict = dataclasses.field(default_factory=dict)
     """Wall time of each step [s]."""
 
@@ -381,8 +385,62 @@ def verify(scenario, plan=None, *, samples: int = 10, solver: str = "auto",
     timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
     timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
           x0_norm, pe, report)
+    timed("delay_margin", _check_delay, scenario, model, solver, report)
     timing["total"] = time.perf_counter() - start
     return report
+
+
+def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
+    """Step 5 (beyond the paper): the delay margin of the schedule's graphs (:mod:`.delay`);
+    the LK certificate only up to MAX_SDP_STATES error states."""
+    from drake_mon.analysis import delay
+    if model.n_error > MAX_SDP_STATES:
+        report.messages.append(f"error dimension {model.n_error} > {MAX_SDP_STATES}: the "
+                               "delay margin is not computed (its LK certificate is an SDP)")
+        return
+    dm = delay.delay_analysis(scenario, solver)
+    report.delay_margin = dm
+    if dm.get("ratio") is not None:
+        report.messages.append(
+            f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = {dm['tau_star']:.4g} s "
+            f"(smallest over the schedule's graphs), certified τ_cert = {dm['tau_cert']:.4g} s "
+            f"(ratio {dm['ratio']:.3g}; {dm['tau_cert_time_varying']:.3g} s for a delay "
+            f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}); the delay flown, "
+            f"{dm['delay_flown']:g} s, is {'inside' if dm['inside_certified_margin'] else 'outside'}"
+            " the certified margin")
+    else:
+        report.messages.append(f"delay margin: {dm.get('message')}")
+
+
+def write_delay_figure(report: VerifyReport, path) -> Path | None:
+    """The decay rate against the delay: exact (rightmost root of the slowest graph) and
+    certified (the common LK functional), with τ_cert and τ* marked.
+
+    Returns:
+        Path | None: ``path``, or None without a delay margin.
+    """
+    dm = report.delay_margin
+    if not dm or not dm.get("curve") or not dm["curve"]["tau"]:
+        return None
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    c = dm["curve"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(c["tau"], c["exact_rate"], "o-", label="exact (rightmost root, slowest graph)")
+    ax.plot(c["tau"], c["certified_rate"], "s--", label="certified (LK functional, Wirtinger)")
+    ax.axvline(dm["tau_cert"], color="tab:green", ls=":", label=f"τ_cert = {dm['tau_cert']:.3g} s")
+    ax.axvline(dm["tau_star"], color="tab:red", ls=":", label=f"τ* = {dm['tau_star']:.3g} s")
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("delay τ [s]")
+    ax.set_ylabel("decay rate of ‖x_TC‖ [1/s]")
+    ax.set_title(f"{report.scenario}: decay rate against communication delay")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
 
 
 def _check_pe(scenario, samples: int, report: VerifyReport) -> dict:

@@ -1,11 +1,12 @@
-"""``drake-mon verify SCENARIO.yaml -o DIR [--plan PLAN]``: DIR/verify.json and
-DIR/verify_bound.png from :func:`drake_mon.analysis.verify.verify`."""
+"""``drake-mon verify SCENARIO.yaml -o DIR [--plan PLAN]``: DIR/verify.json,
+DIR/verify_bound.png and DIR/verify_delay.png (decay rate against delay) from
+:func:`drake_mon.analysis.verify.verify`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.analysis.verify import VERDICTS, verify, write_figure
+from drake_mon.analysis.verify import VERDICTS, verify, write_delay_figure, write_figure
 from drake_mon.files import OutputDir, write_json
 from drake_mon.scenario import load_scenario
 
@@ -26,6 +27,8 @@ def verify_command(args) -> None:
         fig = write_figure(report, out / "verify_bound.png")
         data = report.to_dict()
         data["figure"] = fig.name if fig else None
+        delay_fig = write_delay_figure(report, out / "verify_delay.png")
+        data["delay_figure"] = delay_fig.name if delay_fig else None
         write_json(out / "verify.json", data)
 
     def fmt(x):
@@ -36,4 +39,12 @@ def verify_command(args) -> None:
           f"{'feasible' if report.lmi_32_feasible else 'infeasible'}, λ_TC = "
           f"{fmt(report.lambda_tc)} 1/s; certified rate = {fmt(report.certified_rate)} 1/s; "
           f"exact rate = {fmt(report.exact_rate)} 1/s; "
+          f"{_delay_words(report.delay_margin)}"
           f"wrote {Path(args.output) / 'verify.json'}")
+
+
+def _delay_words(dm) -> str:
+    if not dm or dm.get("ratio") is None:
+        return ""
+    return (f"delay margin τ* = {dm['tau_star']:.4g} s, certified {dm['tau_cert']:.4g} s "
+            f"(ratio {dm['ratio']:.3g}); ")
