@@ -240,7 +240,8 @@ def rightmost_root(ds: DelaySystem, tau: float, N: int = 24) -> complex:
     G[:nx, :] = 0.0
     G[:nx, :nx] = ds.A0
     G[:nx, -nx:] = ds.A1
-    ev = np.linalg.eigvals(G)
+    with pinned(1):  # a pool of BLAS threads is 20× slower here on a loaded machine
+        ev = np.linalg.eigvals(G)
     ev = np.delete(ev, np.argmin(np.abs(ev)))  # the shift root s = 0
     ev = ev[np.abs(ev) < 1e6]
     s = complex(ev[np.argmax(ev.real)])

@@ -59,6 +59,11 @@ from drake_mon.systems.sequence import Sequence, table
 DELIVERIES = ("sampled", "continuous")
 FINE_PERIOD = 0.01
 """Longest sample period δ [s] of continuous delivery with a delay (module docstring)."""
+ARRIVAL_LAG = 1e-9
+"""[s] added to the offset of an arrival hold: Drake finds a periodic event's next time as
+offset + (⌊(t − offset)/period⌋ + 1)·period from the end t of the last step, so an arrival
+that falls within rounding after another event's time (a log sample at t_k + τ) would be
+skipped; 1 ns later it never does."""
 
 
 def delay_split(tau: float, period: float) -> tuple:
@@ -71,7 +76,8 @@ def delay_split(tau: float, period: float) -> tuple:
 def delay_line(builder, port, period: float, tau: float, name: str) -> list:
     """Systems that sample ``port`` at k·period and hold each sample from k·period + τ on,
     until the next one arrives: a ``ZeroOrderHold`` (m = 0) or a ``DiscreteTimeDelay`` of m
-    periods, then, when r > 0, a ``ZeroOrderHold`` with offset r (τ = m·period + r).
+    periods, then, when r > 0, a ``ZeroOrderHold`` with offset r (τ = m·period + r; plus
+    :data:`ARRIVAL_LAG`).
 
     Returns the systems in order (the last one's output port is the delayed signal); every
     one holds discrete state, set with :func:`set_delay_line`.
@@ -82,7 +88,7 @@ def delay_line(builder, port, period: float, tau: float, name: str) -> list:
     chain = [builder.AddSystem(first)]
     chain[0].set_name(f"{name}/delay" if m else f"{name}/sample")
     if r > 0.0:
-        chain.append(builder.AddSystem(ZeroOrderHold(period, size, r)))
+        chain.append(builder.AddSystem(ZeroOrderHold(period, size, r + ARRIVAL_LAG)))
         chain[-1].set_name(f"{name}/arrival")
     builder.Connect(port, chain[0].get_input_port())
     if len(chain) > 1:

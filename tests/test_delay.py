@@ -1,0 +1,286 @@
+"""Communication delay: delivery (τ = 0 unchanged bit for bit; a delay of k update periods
+against an independent method-of-steps integration of the delayed Eq. 13), the exact delay
+margin (a two-vehicle case against its characteristic equation solved by hand; the sweep
+against the rightmost root of an independent spectral discretization), the LK certificate
+(never above τ* on random small graphs) and runs just below and above τ*."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from drake_mon.analysis import delay as dl
+from drake_mon.analysis.error_dynamics import CoordinationModel
+from drake_mon.mission import simulate
+from drake_mon.planning import plan
+from drake_mon.scenario import CoordinationConfig, DelayConfig, load_scenario
+
+GAINS = CoordinationConfig()  # the paper's a = 1.75, b = 4.25, k = 0.6
+COMPLETE3 = np.ones((3, 3)) - np.eye(3)
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return load_scenario("diagrams/paper_3uav.yaml")
+
+
+def _with(scenario, **network):
+    return dataclasses.replace(scenario, network=dataclasses.replace(scenario.network,
+                                                                     **network))
+
+
+def _delayed(scenario, tau, **network):
+    return _with(scenario, delay=DelayConfig(seconds=tau), **network)
+
+
+# ---------------------------------------------------------------------------------------
+# Delivery
+# ---------------------------------------------------------------------------------------
+def test_zero_delay_reproduces_the_log_bit_for_bit(paper):
+    p = plan(paper)
+    today = simulate(paper, p)
+    zero = simulate(_delayed(paper, 0.0), p)
+    for name in ("t", "gamma", "gamma_dot", "chi_I", "uav_state", "uav_command"):
+        np.testing.assert_array_equal(getattr(zero, name), getattr(today, name), err_msg=name)
+    # … and a delay changes the run (the field is read).
+    delayed = simulate(_delayed(paper, 0.25), p, t_final=20.0)
+    assert np.abs(delayed.gamma - today.gamma[:len(delayed.gamma)]).max() > 1e-6
+
+
+def _method_of_steps(n, leaders, adjacency, gains, tau, gamma0, pace, t_end, delivery, h):
+    """Eq. 13 with delayed neighbour terms, integrated interval by interval with scipy on
+    its own (the law written out here, the history from the dense output of earlier
+    intervals; before t = 0 each γ_j(θ) = γ_j(0) + θ).
+
+    continuous: Σ_j a_ij (γ_i(t) − γ_j(t − τ)).
+    sampled: the message of t_k, (γ_j(t_k), γ̇_j(t_k)), in force over [t_k + τ, t_{k+1} + τ),
+    dead-reckoned: Σ_j a_ij (γ_i(t) − γ_j(t_k) − γ̇_j(t_k)(t − t_k)).
+    """
+    A = np.asarray(adjacency, float)
+    d = A.sum(axis=1)
+    followers = [i for i in range(n) if i not in leaders]
+    nf = len(followers)
+    pieces = []  # (t0, t1, dense solution)
+
+    def history(t):
+        if t <= 0.0:
+            return np.asarray(gamma0, float) + t, np.ones(n)
+        for t0, t1, sol in pieces:
+            if t0 - 1e-12 <= t <= t1 + 1e-12:
+                y = sol(t)
+                return y[:n], y[n:2 * n]
+        raise AssertionError(t)
+
+    def rhs(t, y, received):
+        g, gd, chi = y[:n], y[n:2 * n], y[2 * n:]
+        if delivery == "continuous":
+            others = history(t - tau)[0]
+        else:
+            tk, gk, gdk = received
+            others = gk + gdk * (t - tk)
+        e = d * g - A @ others
+        p = np.full(n, float(pace))
+        p[followers] = chi
+        return np.concatenate([gd, -gains.b * (gd - p) - gains.a * e,
+                               -gains.k * e[followers]])
+
+    y = np.concatenate([gamma0, np.ones(n), np.ones(nf)])
+    if delivery == "continuous":
+        breaks = np.arange(0.0, t_end + tau, tau)
+    else:  # arrivals t_k + τ, the first message (of t = 0) in force from 0
+        breaks = np.r_[0.0, np.arange(tau, t_end + h, h)]
+    breaks = breaks[breaks < t_end]
+    breaks = np.r_[breaks, t_end]
+    for t0, t1 in zip(breaks[:-1], breaks[1:]):
+        tk = max(0.0, round((t0 - tau) / h) * h) if delivery == "sampled" else None
+        received = (tk, *history(tk)) if delivery == "sampled" else None
+        sol = solve_ivp(rhs, (t0, t1), y, args=(received,), method="DOP853", rtol=1e-11,
+                        atol=1e-12, dense_output=True)
+        pieces.append((t0, t1, sol.sol))
+        y = sol.y[:, -1]
+    return lambda t: np.array([history(s)[0] for s in t])
+
+
+@pytest.mark.parametrize("delivery", ["sampled", "continuous"])
+def test_a_delay_of_k_updates_matches_the_method_of_steps(paper, delivery):
+    h = 1.0 / paper.network.rate
+    tau = 3 * h
+    s = _delayed(paper, tau, dropout_probability=0.0, delivery=delivery)
+    gamma0 = [0.3, -0.2, 0.0]
+    t, x, _, model = dl.simulate_coordination(s, delay=tau, delivery=delivery, t_end=12.0,
+                                              pace=1.1, gamma0=gamma0, accuracy=1e-10)
+    reference = _method_of_steps(3, model.leaders, COMPLETE3, s.coordination, tau, gamma0,
+                                 1.1, 12.0, delivery, h)
+    gamma = reference(t)
+    err = np.abs(x[:, :3] - gamma).max()
+    assert err < 1e-4, err
+    # The delay matters at this size: without it the runs differ by far more.
+    undelayed = dl.simulate_coordination(s, delay=0.0, delivery=delivery, t_end=12.0,
+                                         pace=1.1, gamma0=gamma0, accuracy=1e-10)[1]
+    assert np.abs(undelayed[:, :3] - gamma).max() > 100 * err
+
+
+def test_a_delay_that_is_not_a_multiple_of_the_period_arrives_at_t_k_plus_tau(paper):
+    """Sampled delivery, τ = 0.23 s with updates every 0.1 s: the held message changes
+    exactly at t_k + τ (DiscreteTimeDelay of 2 periods + a hold with offset 0.03 s)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import VectorLogSink
+
+    from drake_mon.systems.delivery import NetworkDelivery
+    from drake_mon.systems.network import GraphProcess
+    from drake_mon.systems.sequence import clock
+
+    net = GraphProcess(dataclasses.replace(paper.network, dropout_probability=0.0),
+                       paper.names, 0)
+    b = DiagramBuilder()
+    d = NetworkDelivery("network", net, 3.0, "sampled", 0.23).add_to(b)
+    src = b.AddSystem(clock(3.0))
+    from pydrake.systems.primitives import MatrixGain
+    fan = b.AddSystem(MatrixGain(np.ones((3, 1))))  # every γ_j(t) = t, γ̇_j = t as well
+    b.Connect(src.get_output_port(), fan.get_input_port())
+    b.Connect(fan.get_output_port(), d.GetInputPort("gamma"))
+    b.Connect(fan.get_output_port(), d.GetInputPort("gamma_dot"))
+    sink = b.AddSystem(VectorLogSink(10, 0.01))
+    b.Connect(d.GetOutputPort("messages"), sink.get_input_port())
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    d.set_initial(diagram.GetMutableSubsystemContext(d.system, sim.get_mutable_context()),
+                  np.zeros(3), np.ones(3))
+    sim.AdvanceTo(2.0)
+    log = sink.FindLog(sim.get_context())
+    t, m = log.sample_times(), log.data().T
+    stamp = m[:, -1]
+    # In force: the last t_k with t_k + τ < t (a sink samples at t what held just before
+    # the update at t; the integrator uses the new message from t on).
+    for ti, si in zip(t[1:], stamp[1:]):
+        k = math.floor((ti - 0.23) / 0.1 - 1e-6)
+        expected = 0.0 if k < 0 else k * 0.1
+        assert si == pytest.approx(expected, abs=1e-12), (ti, si)
+        assert m[t.tolist().index(ti), 0] == pytest.approx(2 * expected, abs=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# The exact margin
+# ---------------------------------------------------------------------------------------
+def _two_vehicle_margin(a, b, k):
+    """Leader 1 and follower 2 on one link: the characteristic equation of the delayed
+    Eq. 13, derived by hand, is (s² + bs + a)(s³ + bs² + as + bk) = a(as + bk) e^{−2sτ}.
+    A root s = iω needs |P(iω)| = |Q(iω)| (a polynomial in ω, solved by numpy) and then
+    2ωτ = −arg(P/Q) (mod 2π)."""
+    P = np.polymul([1.0, b, a], [1.0, b, a, b * k])  # in s
+    Q = np.array([a * a, a * b * k])
+
+    def at(poly, w):
+        return np.polyval(poly, 1j * w)
+
+    # |P(iω)|² − |Q(iω)|² as a polynomial in ω: P(iω) has coefficients c_j i^j.
+    def in_omega(poly):
+        deg = len(poly) - 1
+        return np.array([c * (1j) ** (deg - j) for j, c in enumerate(poly)])
+
+    Pw, Qw = in_omega(P), in_omega(Q)
+    diff = np.polysub(np.polymul(Pw, np.conj(Pw)), np.polymul(Qw, np.conj(Qw))).real
+    taus = []
+    for w in np.roots(diff):
+        if abs(w.imag) < 1e-9 and w.real > 1e-9:
+            w = w.real
+            phase = -np.angle(at(P, w) / at(Q, w))
+            taus.append((phase % (2 * np.pi)) / (2 * w))
+    return min(taus)
+
+
+@pytest.mark.parametrize("a,b,k", [(1.75, 4.25, 0.6), (0.8, 2.0, 0.3), (3.0, 1.5, 1.2)])
+def test_two_vehicle_margin_against_its_characteristic_equation(a, b, k):
+    model = CoordinationModel(2, [0], CoordinationConfig(a=a, b=b, k=k))
+    ds = dl.delay_system(model, np.array([[0.0, 1.0], [1.0, 0.0]]))
+    dm = dl.delay_margin(ds)
+    assert dm["tau_star"] == pytest.approx(_two_vehicle_margin(a, b, k), rel=1e-9)
+    assert dm["residual"] < 1e-12
+
+
+def test_the_delayed_system_is_the_block_and_its_margin_is_where_the_rightmost_root_crosses():
+    model = CoordinationModel(3, [2], GAINS)
+    ds = dl.delay_system(model, COMPLETE3)
+    A, _ = model.linearize(COMPLETE3)
+    np.testing.assert_array_equal(ds.A0 + ds.A1, A)  # no delay: today's A(G)
+    np.testing.assert_allclose(ds.Ae, model.error_dynamics(COMPLETE3).A, atol=1e-14)
+    tau = dl.delay_margin(ds)["tau_star"]
+    assert tau == pytest.approx(1.0804, abs=1e-4)  # the paper's gains, complete graph
+    assert dl.exact_rate(ds, 0.99 * tau) > 0 > dl.exact_rate(ds, 1.01 * tau)
+    assert abs(dl.rightmost_root(ds, tau).real) < 1e-9
+    # The reduced (distributed-delay) form has the same roots bar s = 0.
+    s = dl.rightmost_root(ds, 0.5)
+    m = len(ds.Ae)
+    M = s * np.eye(m) - ds.Ae - ds.F * (1 - np.exp(-0.5 * s)) / s
+    assert np.linalg.svd(M, compute_uv=False)[-1] < 1e-9
+
+
+def _random_case(rng):
+    n = int(rng.integers(2, 4))
+    while True:
+        A = np.triu((rng.random((n, n)) < 0.6).astype(float), 1)
+        A = A + A.T
+        from drake_mon.analysis.graphs import components
+        if len(components(A)) == 1:
+            break
+    leaders = sorted(rng.choice(n, size=int(rng.integers(1, n + 1)), replace=False).tolist())
+    gains = CoordinationConfig(a=float(rng.uniform(0.5, 3.0)), b=float(rng.uniform(1.0, 6.0)),
+                               k=float(rng.uniform(0.1, 1.0)))
+    return CoordinationModel(n, leaders, gains), A
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_certificate_never_exceeds_the_exact_margin(seed):
+    model, A = _random_case(np.random.default_rng([26, seed]))
+    ds = dl.delay_system(model, A)
+    dm = dl.delay_margin(ds)
+    tau = dm["tau_star"]
+    assert math.isfinite(tau) and tau > 0
+    assert dl.exact_rate(ds, 0.98 * tau) > 0 > dl.exact_rate(ds, 1.02 * tau)
+    assert not dl.lk_certificate([ds], 1.01 * tau).feasible
+    assert not dl.lk_certificate([ds], 1.01 * tau, mu=0.5).feasible
+    c = dl.certified_delay([ds], tau, rel_tol=0.05)
+    assert c is not None and 0 < c.tau <= tau and c.margin > 0
+    # The certified rate at τ_cert/2 never exceeds the exact one.
+    exact = dl.exact_rate(ds, 0.5 * c.tau)
+    assert dl.certified_rate([ds], 0.5 * c.tau, 1.2 * exact, fractions=(1.0, 0.95)) == 0.0 \
+        or exact > 0
+
+
+def test_switching_certificate_covers_each_graph_and_is_below_the_smallest_margin():
+    model = CoordinationModel(3, [2], GAINS)
+    path = np.array([[0, 1, 0], [1, 0, 1], [0, 1, 0]], float)
+    systems = [dl.delay_system(model, A) for A in (COMPLETE3, path)]
+    stars = [dl.delay_margin(ds)["tau_star"] for ds in systems]
+    c = dl.certified_delay(systems, min(stars), rel_tol=0.05)
+    assert 0 < c.tau <= min(stars)
+    for ds in systems:  # the common functional holds for each graph
+        assert dl.lk_certificate([ds], c.tau).feasible
+
+
+# ---------------------------------------------------------------------------------------
+# Runs below and above the margin
+# ---------------------------------------------------------------------------------------
+def test_a_run_just_below_the_margin_stays_bounded_and_one_above_diverges(paper):
+    s = _with(paper, dropout_probability=0.0, delivery="continuous")
+    model = CoordinationModel(3, paper.leaders, paper.coordination)
+    ds = dl.delay_system(model, COMPLETE3)
+    tau_star = dl.delay_margin(ds)["tau_star"]
+    gamma0 = [0.3, -0.2, 0.0]
+    deviations = {}
+    for f in (0.9, 1.2):
+        tau = f * tau_star
+        t, _, e, _ = dl.simulate_coordination(s, delay=tau, t_end=60.0, gamma0=gamma0,
+                                              accuracy=1e-7)
+        dev = np.linalg.norm(e - dl.settled_error(ds, tau), axis=1)
+        late = t > 20.0
+        rate = -np.polyfit(t[late], np.log(dev[late]), 1)[0]
+        deviations[f] = (dev, rate)
+        assert rate == pytest.approx(dl.exact_rate(ds, tau), abs=2e-3)
+    below, above = deviations[0.9][0], deviations[1.2][0]
+    assert below[-1] < below[0] and below[-200:].max() < below[:200].max()
+    t_late = t[t > 20.0]
+    assert above[-1] > 2.0 * above[t > 20.0][0] and t_late[-1] - t_late[0] > 30.0
