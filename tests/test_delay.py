@@ -257,8 +257,8 @@ def test_switching_certificate_covers_each_graph_and_is_below_the_smallest_margi
     stars = [dl.delay_margin(ds)["tau_star"] for ds in systems]
     c = dl.certified_delay(systems, min(stars), rel_tol=0.05)
     assert 0 < c.tau <= min(stars)
-    for ds in systems:  # the common functional holds for each graph
-        assert dl.lk_certificate([ds], c.tau).feasible
+    for ds in systems:  # the common functional (its P, S, Z, R) holds for each graph
+        assert dl._recheck([(ds.Ae, ds.F)], c.tau, 0.0, None, c.P, c.S, c.Z, c.R) > 0
 
 
 # ---------------------------------------------------------------------------------------

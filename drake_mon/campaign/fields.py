@@ -31,9 +31,10 @@ def base_scenario_dict(campaign) -> dict:
     except DrakeMonError as e:
         where = "" if e.where == campaign.base else f"{e.where}: "
         raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
-    for field, value in campaign.fixed.items():
-        for concrete in expand_field(data, field, f"fixed.{field}"):
-            set_field(data, concrete, value, where=f"fixed.{field}")
+    for name in ("fixed", "fixed_choices"):
+        for field, value in getattr(campaign, name).items():
+            for concrete in expand_field(data, field, f"{name}.{field}"):
+                set_field(data, concrete, value, where=f"{name}.{field}")
     return data
 
 

@@ -174,6 +174,10 @@ class Campaign:
     """Overrides of the base scenario applied to every run: field path -> value
     (e.g. ``{t_final: 20.0}``)."""
 
+    fixed_choices: dict[str, str] = dataclasses.field(default_factory=dict)
+    """Overrides with a text value, applied like ``fixed`` (e.g.
+    ``{network.delivery: continuous}``)."""
+
     parameters: list[ParameterSpec] = dataclasses.field(default_factory=list)
     """The varied fields."""
 

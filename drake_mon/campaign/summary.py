@@ -242,7 +242,13 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
                                    for r in g]) if any(r["mu_run"] is not None for r in g)
                        else np.nan for _, g in groups])
 
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
+    delay = _delay_margins(campaign) if campaign.plot.x == DELAY_FIELD or (
+        x_parameter(campaign) is not None and x_parameter(campaign).field == DELAY_FIELD) \
+        else None
+    if delay is None:
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
+    else:  # a campaign over the communication delay: also ‖x_TC‖, and τ_cert, τ* marked
+        fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
     n = len(rows)
     fig.suptitle(f"{campaign.name}: {n} runs, {len(groups)} settings")
     ax1.plot(xs, 100 * success, "o-", color="C0", label="succeeded")
@@ -286,6 +292,11 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     ax2.set_xlabel(label)
     ax2.grid(True, alpha=0.3)
     ax2.legend(fontsize=8)
+    if delay is not None:
+        _plot_delay(ax3, xs, groups, delay, label)
+        for ax in (ax1, ax2):
+            _mark_margins(ax, delay)
+        ax2.set_xlabel("")
     fig.tight_layout()
     path = Path(path)
     tmp = path.with_name("." + path.name + ".tmp.png")
@@ -293,6 +304,45 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     plt.close(fig)
     tmp.replace(path)
     return path
+
+
+DELAY_FIELD = "network.delay.seconds"
+
+
+def _delay_margins(campaign: Campaign) -> dict | None:
+    """τ* and τ_cert of the base scenario's network (drake_mon.analysis.delay), or None."""
+    try:
+        from drake_mon.analysis.delay import margin_summary
+        from drake_mon.campaign.fields import base_scenario_dict
+        return margin_summary(scenario_from_dict(base_scenario_dict(campaign)))
+    except Exception:  # noqa: BLE001 - the marks are optional
+        return None
+
+
+def _mark_margins(ax, delay: dict) -> None:
+    if delay.get("tau_cert"):
+        ax.axvline(delay["tau_cert"], color="tab:green", ls=":", lw=1.2,
+                   label=f"τ_cert = {delay['tau_cert']:.3g} s")
+    if delay.get("tau_star"):
+        ax.axvline(delay["tau_star"], color="tab:red", ls=":", lw=1.2,
+                   label=f"τ* = {delay['tau_star']:.3g} s")
+
+
+def _plot_delay(ax, xs, groups, delay: dict, label: str) -> None:
+    """‖x_TC‖ after the transient (median and max over the runs) against the delay."""
+    def stat(g, fn):
+        v = [r["x_tc_max_after_transient"] for r in g
+             if r["x_tc_max_after_transient"] is not None]
+        return fn(v) if v else np.nan
+
+    ax.semilogy(xs, [stat(g, np.median) for _, g in groups], "o-", color="C0",
+                label="max ‖x_TC‖ after the transient, median")
+    ax.semilogy(xs, [stat(g, np.max) for _, g in groups], "x:", color="C3", label="… max")
+    _mark_margins(ax, delay)
+    ax.set_ylabel("‖x_TC‖ [–]")
+    ax.set_xlabel(label + " [s]")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
 
 
 def load_records(out_dir) -> list:
