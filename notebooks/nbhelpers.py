@@ -31,7 +31,7 @@ STORED = HERE / "plans"
 FRESH = HERE / "out" / "plans"
 """Plans made by notebook runs (ignored by git)."""
 NOTEBOOKS = ("01_paper_reproduction", "02_verification", "03_your_own_mission",
-             "04_long_watch")
+             "04_long_watch", "05_delay")
 
 
 def _stored_plan(scenario, folder):

@@ -24,7 +24,7 @@ nbclient = pytest.importorskip("nbclient")
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 NAMES = ["01_paper_reproduction", "02_verification", "03_your_own_mission",
-         "04_long_watch"]
+         "04_long_watch", "05_delay"]
 NEEDS = {"02_verification": ["drake_mon.analysis.graphs", "drake_mon.analysis.theorem1",
                              "drake_mon.analysis.certificates",
                              "drake_mon.analysis.error_dynamics", "drake_mon.analysis.verify"]}

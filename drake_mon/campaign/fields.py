@@ -33,7 +33,8 @@ def base_scenario_dict(campaign) -> dict:
         raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
     for name in ("fixed", "fixed_choices"):
         for field, value in getattr(campaign, name).items():
-            for concrete in expand_field(data, field, f"{name}.{field}"):
+            for concrete in expand_field(data, field, f"{name}.{field}",
+                                         text=name == "fixed_choices"):
                 set_field(data, concrete, value, where=f"{name}.{field}")
     return data
 
@@ -53,7 +54,7 @@ def _tokens(field: str, where: str):
     return out
 
 
-def expand_field(data: dict, field: str, where: str) -> list:
+def expand_field(data: dict, field: str, where: str, text: bool = False) -> list:
     """The concrete paths of ``field`` in the scenario ``data``.
 
     Args:
@@ -99,7 +100,10 @@ def expand_field(data: dict, field: str, where: str) -> list:
                 raise ScenarioError(where, f"{field!r}: {tok!r} is below a number")
         paths, node_sets = new_paths, new_nodes
     for (node,) in node_sets:
-        if isinstance(node, (dict, list, str)) or isinstance(node, bool):
+        if text:  # a text field (fixed_choices)
+            if not isinstance(node, str):
+                raise ScenarioError(where, f"{field!r} is not a text field")
+        elif isinstance(node, (dict, list, str)) or isinstance(node, bool):
             raise ScenarioError(where, f"{field!r} is not a number field")
     return [path_name(p) for p in paths]
 
@@ -119,7 +123,7 @@ def set_field(data, concrete: str, value, where: str | None = None) -> None:
     Args:
         data: the scenario, plain data or a Scenario.
         concrete: a path as returned by :func:`expand_field`.
-        value: the number.
+        value: the number (text for a text field).
         where: the name of the field for errors (default ``concrete``).
     """
     toks = [int(t) if re.fullmatch(r"-?\d+", t) else t for t in _tokens(concrete, concrete)]
@@ -129,7 +133,7 @@ def set_field(data, concrete: str, value, where: str | None = None) -> None:
     last = toks[-1]
     by_key = isinstance(node, (dict, list))
     old = node[last] if by_key else getattr(node, last)
-    value = float(value)
+    value = str(value) if isinstance(old, str) else float(value)
     if isinstance(old, int) and not isinstance(old, bool):
         if not value.is_integer():
             raise ScenarioError(where or concrete, f"is an integer field, got {value}")
