@@ -70,6 +70,10 @@ from drake_mon.systems.coordination import continuous_coupling, message_layout
 from drake_mon.threads import pinned
 
 
+MAX_CERTIFIED_STATES = 8
+"""verify's LK certificates up to this error dimension (3 vehicles: 7; measured: a 5-vehicle
+LMI, 12 states, takes Clarabel seconds a solve here and a bisection dozens of solves); above
+it, the exact margins only."""
 TIME_VARYING_RATE = 0.5
 """|τ̇| ≤ μ of the time-varying-delay certificate verify reports (chosen: a delay that changes
 by at most half a second per second)."""
@@ -439,7 +443,7 @@ def certified_rate(systems, tau: float, hi: float, mu: float | None = None,
 # A scenario's delay margin (what verify reports)
 # --------------------------------------------------------------------------------------
 def graph_margins(model, adjacencies, names, solver: str = "auto",
-                  rel_tol: float = 5e-3) -> list[dict]:
+                  rel_tol: float = 5e-3, certify: bool = True) -> list[dict]:
     """τ*, τ_cert (constant delay, Wirtinger) and their ratio for each graph; graphs that a
     permutation of the followers (or of the leaders) maps onto an earlier one share its
     values (their delay systems are orthogonally similar).
@@ -464,9 +468,10 @@ def graph_margins(model, adjacencies, names, solver: str = "auto",
             dm = delay_margin(ds)
             tau_star = dm["tau_star"]
             entry.update(tau_star=tau_star, omega=dm["omega"], crossing_residual=dm["residual"])
-            if math.isfinite(tau_star) and tau_star > 0:
+            if math.isfinite(tau_star) and tau_star > 0 and certify:  # (the cross-check)
                 entry["exact_rate_below"] = exact_rate(ds, 0.95 * tau_star)
                 entry["exact_rate_above"] = exact_rate(ds, 1.05 * tau_star)
+            if math.isfinite(tau_star) and tau_star > 0 and certify:
                 c = certified_delay([ds], tau_star, rel_tol=rel_tol, solver=solver)
                 entry["tau_cert"] = c.tau if c is not None else 0.0
                 entry["ratio"] = entry["tau_cert"] / tau_star
@@ -514,7 +519,8 @@ def _delay_analysis(scenario, solver, curve_points):
     model = model_for(scenario)
     net = scenario.network
     schedule = _distinct(graphs.schedule_signal(net, scenario.names).adjacency)
-    per_graph = graph_margins(model, schedule, scenario.names, solver)
+    certify = model.n_error <= MAX_CERTIFIED_STATES
+    per_graph = graph_margins(model, schedule, scenario.names, solver, certify=certify)
     flown = float(net.delay.seconds)
     out = {"model": "continuous delivery: the neighbours' γ_j(t − τ) (drake_mon.analysis.delay)",
            "delay_flown": flown,
@@ -532,6 +538,13 @@ def _delay_analysis(scenario, solver, curve_points):
         return out
     systems = [e["system"] for e in per_graph]
     hi = min(finite)
+    if not certify:
+        out.update(tau_star=hi, tau_cert=None, ratio=None,
+                   inside_certified_margin=flown == 0.0,
+                   message=f"error dimension {model.n_error} > {MAX_CERTIFIED_STATES}: exact "
+                           "margins only, no LK certificate")
+        out["seconds"] = time.perf_counter() - start
+        return out
     if len(systems) == 1:
         c = per_graph[0].get("certificate")
     else:
@@ -578,13 +591,16 @@ def _margins_of(n, leaders, gains, schedule_key, names, solver):
 
     model = CoordinationModel(n, list(leaders), CoordinationConfig(**dict(gains)))
     mats = [np.array(m, float).reshape(n, n) for m in schedule_key]
+    certify = model.n_error <= MAX_CERTIFIED_STATES
     with pinned(1):
-        per_graph = graph_margins(model, mats, list(names), solver)
+        per_graph = graph_margins(model, mats, list(names), solver, certify=certify)
         connected = all(e["connected"] for e in per_graph)
         finite = [e["tau_star"] for e in per_graph
                   if math.isfinite(e.get("tau_star", math.inf))]
         if not connected or not finite:
             return {"tau_star": min(finite, default=None), "tau_cert": 0.0}
+        if not certify:
+            return {"tau_star": min(finite), "tau_cert": None}
         if len(per_graph) == 1:
             c = per_graph[0].get("certificate")
         else:
@@ -618,7 +634,7 @@ def delay_section(scenario) -> dict | None:
         return None
     m = margin_summary(scenario)
     return {"delay": tau, "delivery": scenario.network.delivery, **m,
-            "inside_certified_margin": bool(tau <= m["tau_cert"]),
+            "inside_certified_margin": bool(m["tau_cert"] is not None and tau <= m["tau_cert"]),
             "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
 
 
@@ -627,8 +643,9 @@ def delay_phrase(section: dict | None) -> str:
     if section is None:
         return ""
     tau, cert, star = section["delay"], section["tau_cert"], section["tau_star"]
-    margins = (f"τ_cert = {cert:.3g} s, τ* = {star:.3g} s" if star is not None
-               else "no delay margin (a graph of the schedule is disconnected)")
+    margins = ("no delay margin (a graph of the schedule is disconnected)" if star is None
+               else f"τ* = {star:.3g} s, not certified (fleet too large for the LMI)"
+               if cert is None else f"τ_cert = {cert:.3g} s, τ* = {star:.3g} s")
     where = ("inside the certified delay margin" if section["inside_certified_margin"]
              else "beyond the exact delay margin" if not section["below_exact_margin"]
              else "outside the certified delay margin")

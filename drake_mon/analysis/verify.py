@@ -394,10 +394,6 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
     """Step 5 (beyond the paper): the delay margin of the schedule's graphs (:mod:`.delay`);
     the LK certificate only up to MAX_SDP_STATES error states."""
     from drake_mon.analysis import delay
-    if model.n_error > MAX_SDP_STATES:
-        report.messages.append(f"error dimension {model.n_error} > {MAX_SDP_STATES}: the "
-                               "delay margin is not computed (its LK certificate is an SDP)")
-        return
     dm = delay.delay_analysis(scenario, solver)
     report.delay_margin = dm
     if dm.get("ratio") is not None:
@@ -408,6 +404,10 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
             f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}); the delay flown, "
             f"{dm['delay_flown']:g} s, is {'inside' if dm['inside_certified_margin'] else 'outside'}"
             " the certified margin")
+    elif dm.get("tau_star") is not None:
+        report.messages.append(f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = "
+                               f"{dm['tau_star']:.4g} s (smallest over the schedule's "
+                               f"graphs); {dm.get('message')}")
     else:
         report.messages.append(f"delay margin: {dm.get('message')}")
 
