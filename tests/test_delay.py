@@ -218,6 +218,19 @@ def test_the_delayed_system_is_the_block_and_its_margin_is_where_the_rightmost_r
     assert np.linalg.svd(M, compute_uv=False)[-1] < 1e-9
 
 
+@pytest.mark.parametrize("tau", [0.1, 0.3, 1.0])
+def test_an_uncompensated_delay_slows_the_fleet_to_its_closed_form_pace(tau):
+    """At equilibrium the followers' integrators need Σ_j a_ij(γ_i(t) − γ_j(t − τ)) = 0 and the
+    disagreements sum to aτΣd·c over the fleet, so the common pace is
+    c = γ̇_d n_l b / (n_l b + a τ Σ_i d_i)."""
+    model = CoordinationModel(3, [2], GAINS)
+    e = dl.settled_error(dl.delay_system(model, COMPLETE3), tau, pace=1.0)
+    pace = 1.0 + e[model.n - 1:2 * model.n - 1]
+    closed = GAINS.b / (GAINS.b + GAINS.a * tau * COMPLETE3.sum())
+    np.testing.assert_allclose(pace, closed, rtol=1e-12)
+    np.testing.assert_allclose(1.0 + e[2 * model.n - 1:], closed, rtol=1e-12)  # χ_I too
+
+
 def _random_case(rng):
     n = int(rng.integers(2, 4))
     while True:
