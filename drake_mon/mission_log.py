@@ -10,7 +10,9 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
     graph_times (M,) [s] the times at which the set of working links changed, the first 0;
     graph_adjacency (M, n, n) the 0/1 symmetric adjacency in force from each of those times;
     leaders (n_l,) int, 0-based; seed () the random seed; scenario () the scenario flown
-    (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``).
+    (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``);
+    pace_state (K, n_l or 2n_l) the PacePI state (I [s²], then the rate-limited γ̇_d) when
+    coordinated.
 
 ``mission.json`` beside it holds the scenario, the metrics and the verdict.
 """
@@ -29,8 +31,10 @@ ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_sta
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
           "seed", "scenario")
 
-MONITORING_ARRAYS = ("target_time", "reference", "warp")
-"""Arrays of a monitoring mission's log, written and read when present."""
+MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
+"""Arrays written and read when present: a monitoring mission's, and the PacePI state
+``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
+assumption checks (drake_mon.assumptions) evaluate the pace law on."""
 
 
 @dataclasses.dataclass
@@ -61,6 +65,9 @@ class MissionLog:
     """(K, 6n) the trackers' reference p_i, p_i', p_i'' of the plan in force (monitoring)."""
     warp: np.ndarray | None = None
     """(K, 3) [γ_0, T_0, 1/r] of the plan in force (monitoring)."""
+    pace_state: np.ndarray | None = None
+    """(K, n_l or 2n_l) the PacePI state: I per leader [s²], then γ̇_d per leader when the
+    pace law is rate-limited (None without coordination)."""
     replans: list | None = None
     """The replans of a monitoring run (drake_mon.systems.replanner records); in memory
     and in mission.json."""
@@ -81,9 +88,6 @@ class MissionLog:
             dict: name -> array (the scenario as a 0-d JSON string).
         """
         out = {}
-        for name in MONITORING_ARRAYS:
-            if getattr(self, name) is not None:
-                out[name] = np.asarray(getattr(self, name), dtype=float)
         for name in ARRAYS:
             value = getattr(self, name)
             if name in ("leaders", "seed"):
@@ -92,6 +96,9 @@ class MissionLog:
                 out[name] = np.asarray(json.dumps(value, sort_keys=True))
             else:
                 out[name] = np.asarray(value, dtype=float)
+        for name in MONITORING_ARRAYS:
+            if getattr(self, name) is not None:
+                out[name] = np.asarray(getattr(self, name), dtype=float)
         return out
 
     @staticmethod

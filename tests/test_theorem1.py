@@ -55,7 +55,9 @@ def test_closed_form_constants_by_hand(feasible):
     assert th.delta_max == pytest.approx(N_L / N / (4 * b))
     assert th.lambda_tc_bound == pytest.approx(N_L / N / (4 * b) * gb)
     c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
-    c2 = c3 / (2 * gb)
+    # Khalil's Lemma 4.14 with k_λ = e^{γ̄_λT} (the PE window's bound; discrepancy 11).
+    assert th.k_lambda == pytest.approx(math.exp(gb * T), rel=1e-12)
+    c2 = math.exp(2 * gb * T) * c3 / (2 * gb)
     a2k2 = a ** 2 / k ** 2
     w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / N_L)
     eta = beta * math.sqrt(N) + 2 * a2k2 * (N / N_L) * math.sqrt(N - N_L)
@@ -193,7 +195,7 @@ def test_closed_forms_wherever_each_term_is_the_active_one(monkeypatch, a, b, k,
     th = theorem1(N, n_l, a, b, k, MU, T, x0_norm=1e-3, **loose)
     assert th.n_l == n_l
     c1 = min(c3 / (2 * N), c3 * b / (2 * a * N))
-    c2 = c3 / (2 * g)
+    c2 = math.exp(2 * g * T) * c3 / (2 * g)  # k_λ² c̄₃/(2γ̄_λ), k_λ = e^{γ̄_λT}
     a2k2 = a * a / (k * k)
     w_min, w_max = min(c1, beta / 2, a2k2), max(c2, beta / 2, a2k2 * N / n_l)
     eta = beta * math.sqrt(N) + 2 * a2k2 * (N / n_l) * math.sqrt(N - n_l)
@@ -224,3 +226,83 @@ def test_an_asked_delta_is_the_one_evaluated(feasible):
     from drake_mon.scenario import load_scenario
     s = load_scenario("diagrams/paper_3uav.yaml")
     assert theorem1_for_scenario(s, MU, T, 0.02, delta=1e-4).lmi.requested_delta == 1e-4
+
+
+def test_k_lambda_is_needed_on_a_switching_schedule():
+    """Khalil's Lemma 4.14 needs ‖Φ(t, τ)‖ ≤ k_λe^{−γ̄_λ(t−τ)} for φ̇ = −(a/b)L̄(t)φ (28). On the
+    5-UAV schedule an initial φ in the null space of the first graph's L̄ does not move over
+    that graph's 2 s, so k_λ = 1 (the paper) fails; k_λ = e^{γ̄_λT} (the PE window's bound) holds
+    for every (t, τ) of a grid over two periods."""
+    from drake_mon.analysis import graphs
+    from drake_mon.analysis.lmi32 import k_lambda_of
+    from drake_mon.analysis.linalg import expm
+    from drake_mon.scenario import load_scenario
+
+    sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
+    sig = graphs.schedule_signal(sc.network, sc.names)
+    c = sc.coordination
+    n = sc.n
+    Ts = np.linspace(2.0, 8.0, 13)
+    T, mu, gb = best_T(lambda t: graphs.mu(sig, t), c.a, c.b, n, Ts)
+    assert gb > 0
+    k_lam = k_lambda_of(gb, T)
+    assert k_lam == pytest.approx(math.exp(gb * T)) and k_lam > 1
+    Q = graphs.helmert_q(n)
+    Lbars = [graphs.reduced_laplacian(graphs.laplacian(A), Q) for A in sig.adjacency]
+    w, V = np.linalg.eigh(Lbars[0])
+    phi0 = V[:, 0]
+    assert w[0] == pytest.approx(0.0, abs=1e-12)  # the first graph alone is disconnected
+    phi2 = expm(-(c.a / c.b) * Lbars[0] * sig.durations[0]) @ phi0
+    ratio = np.linalg.norm(phi2) / np.linalg.norm(phi0)
+    assert ratio == pytest.approx(1.0, abs=1e-9)
+    assert ratio > math.exp(-gb * sig.durations[0])  # k_λ = 1 is violated
+    assert ratio <= k_lam * math.exp(-gb * sig.durations[0])
+    # ‖Φ(t, τ)‖e^{γ̄_λ(t−τ)} ≤ k_λ over a grid of (τ, t) on two periods (steps of 0.25 s).
+    h = 0.25
+    epoch = [int(np.searchsorted(sig.times, (s * h) % sig.period, side="right")) - 1
+             for s in range(int(2 * sig.period / h))]
+    steps = [expm(-(c.a / c.b) * Lbars[j] * h) for j in epoch]
+    worst = 0.0
+    for i in range(len(steps)):
+        Phi = np.eye(n - 1)
+        for j in range(i, len(steps)):
+            Phi = steps[j] @ Phi
+            worst = max(worst, np.linalg.norm(Phi, 2) * math.exp(gb * (j - i + 1) * h))
+    assert 1.0 < worst <= k_lam
+
+
+@pytest.mark.slow
+def test_bound_21_lies_above_a_simulated_run_where_32_holds(tmp_path):
+    """The proof's gains at b = 60 on the paper mission (rate-limited pace law: (18) holds):
+    (32) is feasible with k_λ = e^{γ̄_λT}, and the bound (21) with those κ₁, κ₂, λ_TC lies
+    above the simulated ‖x_TC(t)‖ (a step of 0.01 s: b·h must stay inside RK2's region)."""
+    import dataclasses
+
+    from pydrake.systems.analysis import SimulatorConfig
+
+    from drake_mon.analysis.verify import verify
+    from drake_mon.mission import simulate
+    from drake_mon.planning.reference import offset_path_plan
+    from drake_mon.scenario import load_scenario
+
+    sc = load_scenario("diagrams/paper_3uav.yaml")
+    g = appendix_b_gains(3, 60.0, 0.36, 0.8)
+    sc = dataclasses.replace(
+        sc, t_final=30.0, simulator=SimulatorConfig(integration_scheme="runge_kutta2",
+                                                     max_step_size=0.01,
+                                                     use_error_control=False),
+        coordination=dataclasses.replace(sc.coordination, a=g["a"], b=60.0, k=g["k"]))
+    assert sc.coordination.pace_law == "rate_limited"
+    log = simulate(sc, offset_path_plan(sc), t_final=30.0)
+    r = verify(sc, samples=3, log=log)
+    assert r.lmi_32_feasible and r.k_lambda > 1
+    sim = r.simulation
+    assert sim.gamma_dot_d_jump is None
+    assert sim.sup_gamma_ddot_d_observed <= sc.coordination.gamma_ddot_d_max
+    assert sim.bound_theorem1 is not None and sim.theorem1_bound_above_simulation
+    assert np.all(sim.bound_theorem1 >= sim.x_tc_norm)
+    # The bound with the paper's k_λ = 1 has smaller constants; the corrected one is the
+    # larger (c̄₂ grows by k_λ²).
+    th1 = r.theorem1
+    assert th1["c2"] == pytest.approx(th1["k_lambda"] ** 2 * th1["c3"]
+                                      / (2 * th1["gamma_bar_lambda"]))
