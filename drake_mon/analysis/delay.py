@@ -428,7 +428,7 @@ def certified_delay(systems, hi: float, rate: float = 0.0, mu: float | None = No
 
 
 def certified_rate(systems, tau: float, hi: float, mu: float | None = None,
-                   fractions=(0.95, 0.9, 0.8, 0.65, 0.5, 0.3, 0.1),
+                   fractions=(0.9, 0.75, 0.5, 0.25, 0.1),
                    solver: str = "auto") -> float:
     """The largest decay rate α ≤ ``hi`` [1/s] the LK functional certifies at delay bound τ̄,
     from a ladder of fractions of ``hi`` (e.g. the exact rate, which no certificate exceeds):
