@@ -65,6 +65,7 @@ from scipy.optimize import linear_sum_assignment
 
 from drake_mon.analysis.certificates import SymmetricVariable, add_lmi, solve_program
 from drake_mon.analysis.error_dynamics import CoordinationModel
+from drake_mon.analysis.linalg import distinct
 from drake_mon.systems.block import variables
 from drake_mon.systems.coordination import continuous_coupling, message_layout
 from drake_mon.threads import pinned
@@ -518,7 +519,7 @@ def _delay_analysis(scenario, solver, curve_points):
     start = time.perf_counter()
     model = model_for(scenario)
     net = scenario.network
-    schedule = _distinct(graphs.schedule_signal(net, scenario.names).adjacency)
+    schedule = distinct(graphs.schedule_signal(net, scenario.names).adjacency)
     certify = model.n_error <= MAX_CERTIFIED_STATES
     per_graph = graph_margins(model, schedule, scenario.names, solver, certify=certify)
     flown = float(net.delay.seconds)
@@ -568,14 +569,6 @@ def _delay_analysis(scenario, solver, curve_points):
     return out
 
 
-def _distinct(mats):
-    out = []
-    for A in mats:
-        if not any(np.array_equal(A, B) for B in out):
-            out.append(A)
-    return out
-
-
 def _edges(A, names) -> list:
     i, j = np.nonzero(np.triu(A))
     return [[names[a], names[b]] for a, b in zip(i, j)]
@@ -586,7 +579,6 @@ def _edges(A, names) -> list:
 # --------------------------------------------------------------------------------------
 @functools.lru_cache(maxsize=32)
 def _margins_of(n, leaders, gains, schedule_key, names, solver):
-    from drake_mon.analysis.error_dynamics import CoordinationModel
     from drake_mon.scenario import CoordinationConfig
 
     model = CoordinationModel(n, list(leaders), CoordinationConfig(**dict(gains)))
@@ -619,7 +611,7 @@ def margin_summary(scenario, solver: str = "auto") -> dict:
     from drake_mon.analysis import graphs
 
     net = scenario.network
-    schedule = _distinct(graphs.schedule_signal(net, scenario.names).adjacency)
+    schedule = distinct(graphs.schedule_signal(net, scenario.names).adjacency)
     gains = tuple(sorted(dataclasses.asdict(scenario.coordination).items()))
     key = tuple(tuple(np.asarray(A, float).ravel().tolist()) for A in schedule)
     return dict(_margins_of(scenario.n, tuple(scenario.leaders), gains, key,

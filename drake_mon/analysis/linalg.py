@@ -54,3 +54,12 @@ def generalized_eigvalsh(F, P) -> np.ndarray:
     L = np.linalg.cholesky(sym(P))
     Li = np.linalg.inv(L)
     return np.linalg.eigvalsh(sym(Li @ sym(F) @ Li.T))
+
+
+def distinct(matrices) -> list:
+    """The matrices without repeats (exact equality), in order of first appearance."""
+    out = []
+    for A in matrices:
+        if not any(np.array_equal(A, B) for B in out):
+            out.append(A)
+    return out

@@ -34,7 +34,7 @@ from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
 from drake_mon.analysis.error_dynamics import model_for
-from drake_mon.analysis.linalg import expm
+from drake_mon.analysis.linalg import distinct, expm
 from drake_mon.metrics import assumption_bounds, x_tc_norm
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
@@ -208,12 +208,7 @@ def markov_jump_steps(scenario, model):
     return steps, ""
 
 
-def _distinct(modes):
-    out = []
-    for A in modes:
-        if not any(np.array_equal(A, B) for B in out):
-            out.append(A)
-    return out
+_distinct = distinct
 
 
 def _tracker_speed(scenario, plan):
