@@ -9,6 +9,7 @@ process (found in ``/proc/self/maps``), so it also works in a process that impor
 first. It imports nothing but the standard library; idempotent.
 """
 
+import contextlib
 import ctypes
 import os
 
@@ -76,25 +77,23 @@ def thread_info() -> dict:
     return info
 
 
-class pinned:
-    """``with pinned(1): …`` runs the block with BLAS/OpenMP pinned to ``n`` threads and then
-    restores the OpenBLAS count and the environment found (small dense eigenproblems run
-    many times slower on a pool of threads when the machine is loaded)."""
+@contextlib.contextmanager
+def one_blas_thread():
+    """OpenBLAS on one thread inside the block, the process's setting restored afterwards.
 
-    def __init__(self, n: int = 1):
-        self.n = n
-
-    def __enter__(self):
-        self._env = {var: os.environ.get(var) for var in THREAD_VARIABLES}
-        self._openblas = thread_info().get("openblas")
-        return pin_threads(self.n)
-
-    def __exit__(self, *exc):
-        if self._openblas is not None:
-            pin_threads(self._openblas)
-        for var, value in self._env.items():
+    For work on small matrices: on the shared 2-core machine a threaded BLAS made a replan's
+    initial-guess solves 3–4× slower (drake_mon.replanning), and verify's eigenvalues of a
+    148 × 148 monodromy 34× slower (1.1 s against 0.033 s at load 17)."""
+    env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
+    before = thread_info().get("openblas")
+    pin_threads(1)
+    try:
+        yield
+    finally:
+        if before is not None and before != 1:
+            pin_threads(before)
+        for v, value in env.items():
             if value is None:
-                os.environ.pop(var, None)
+                os.environ.pop(v, None)
             else:
-                os.environ[var] = value
-        return False
+                os.environ[v] = value

@@ -68,7 +68,7 @@ from drake_mon.analysis.error_dynamics import CoordinationModel
 from drake_mon.analysis.linalg import distinct
 from drake_mon.systems.block import variables
 from drake_mon.systems.coordination import continuous_coupling, message_layout
-from drake_mon.threads import pinned
+from drake_mon.threads import one_blas_thread
 
 
 MAX_CERTIFIED_STATES = 8
@@ -245,7 +245,7 @@ def rightmost_root(ds: DelaySystem, tau: float, N: int = 24) -> complex:
     G[:nx, :] = 0.0
     G[:nx, :nx] = ds.A0
     G[:nx, -nx:] = ds.A1
-    with pinned(1):  # a pool of BLAS threads is 20× slower here on a loaded machine
+    with one_blas_thread():  # a pool of BLAS threads is 20× slower here on a loaded machine
         ev = np.linalg.eigvals(G)
     ev = np.delete(ev, np.argmin(np.abs(ev)))  # the shift root s = 0
     ev = ev[np.abs(ev) < 1e6]
@@ -508,7 +508,7 @@ def delay_analysis(scenario, solver: str = "auto", curve_points: int = 4) -> dic
     from drake_mon.analysis import graphs
     from drake_mon.analysis.error_dynamics import model_for
 
-    with pinned(1):
+    with one_blas_thread():
         return _delay_analysis(scenario, solver, curve_points)
 
 
@@ -584,7 +584,7 @@ def _margins_of(n, leaders, gains, schedule_key, names, solver):
     model = CoordinationModel(n, list(leaders), CoordinationConfig(**dict(gains)))
     mats = [np.array(m, float).reshape(n, n) for m in schedule_key]
     certify = model.n_error <= MAX_CERTIFIED_STATES
-    with pinned(1):
+    with one_blas_thread():
         per_graph = graph_margins(model, mats, list(names), solver, certify=certify)
         connected = all(e["connected"] for e in per_graph)
         finite = [e["tau_star"] for e in per_graph
