@@ -297,3 +297,24 @@ def test_a_run_just_below_the_margin_stays_bounded_and_one_above_diverges(paper)
     assert below[-1] < below[0] and below[-200:].max() < below[:200].max()
     t_late = t[t > 20.0]
     assert above[-1] > 2.0 * above[t > 20.0][0] and t_late[-1] - t_late[0] > 30.0
+
+
+def test_the_delay_campaign_marks_the_margins_and_draws_x_tc(tmp_path):
+    """campaign_delay.yaml: its summary figure has the third panel (‖x_TC‖ against τ) and
+    the margins of its base network (continuous delivery, no dropouts) are τ* and τ_cert."""
+    import matplotlib.image
+
+    from drake_mon.campaign import summary
+    from drake_mon.campaign.schema import load_campaign
+
+    campaign = load_campaign("diagrams/campaign_delay.yaml")
+    margins = summary._delay_margins(campaign)
+    assert margins["tau_star"] == pytest.approx(1.0804, abs=1e-4)
+    assert 0.8 * margins["tau_star"] <= margins["tau_cert"] <= margins["tau_star"]
+    rows = [{"network.delay.seconds": tau, "status": "ok", "success": tau == 0.0,
+             "missed": tau > 0, "not_reached": False, "worst_miss_distance": 10 * tau,
+             "mu_setting": None, "mu_run": None, "x_tc_max_after_transient": 0.1 + tau}
+            for tau in (0.0, 0.5, 1.0, 1.3) for _ in range(2)]
+    path = summary.plot_summary(campaign, rows, tmp_path / "summary.png")
+    height = matplotlib.image.imread(path).shape[0]
+    assert height > 1000  # three panels (9.5 in at 110 dpi), not two (7 in)
