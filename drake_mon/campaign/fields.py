@@ -32,9 +32,11 @@ def base_scenario_dict(campaign) -> dict:
     except DrakeMonError as e:
         where = "" if e.where == campaign.base else f"{e.where}: "
         raise ScenarioError("base", f"{campaign.base}: {where}{e.message}") from None
-    for field, value in campaign.fixed.items():
-        for concrete in expand_field(data, field, f"fixed.{field}"):
-            set_field(data, concrete, value, where=f"fixed.{field}")
+    for name in ("fixed", "fixed_choices"):
+        for field, value in getattr(campaign, name).items():
+            for concrete in expand_field(data, field, f"{name}.{field}",
+                                         text=name == "fixed_choices"):
+                set_field(data, concrete, value, where=f"{name}.{field}")
     return data
 
 
@@ -53,7 +55,7 @@ def _tokens(field: str, where: str):
     return out
 
 
-def expand_field(data: dict, field: str, where: str) -> list:
+def expand_field(data: dict, field: str, where: str, text: bool = False) -> list:
     """The concrete paths of ``field`` in the scenario ``data``.
 
     Args:
@@ -103,7 +105,10 @@ def expand_field(data: dict, field: str, where: str) -> list:
                 raise ScenarioError(where, f"{short(field)}: {short(tok)} is below a number")
         paths, node_sets = new_paths, new_nodes
     for (node,) in node_sets:
-        if isinstance(node, (dict, list, str)) or isinstance(node, bool):
+        if text:  # a text field (fixed_choices)
+            if not isinstance(node, str):
+                raise ScenarioError(where, f"{short(field)!r} is not a text field")
+        elif isinstance(node, (dict, list, str)) or isinstance(node, bool):
             raise ScenarioError(where, f"{short(field)!r} is not a number field")
     return [path_name(p) for p in paths]
 
@@ -147,7 +152,7 @@ def set_field(data, concrete, value, where: str | None = None, exact: bool = Fal
     Args:
         data: the scenario, plain data or a Scenario.
         concrete: a path as returned by :func:`expand_field` (or its :func:`field_tokens`).
-        value: the number.
+        value: the number (text for a text field).
         where: the name of the field for errors (default ``concrete``).
         exact: store ``value`` as it is (to undo a change).
     """
@@ -157,7 +162,7 @@ def set_field(data, concrete, value, where: str | None = None, exact: bool = Fal
     by_key = isinstance(node, (dict, list))
     if not exact:
         old = node[last] if by_key else getattr(node, last)
-        value = float(value)
+        value = str(value) if isinstance(old, str) else float(value)
         if isinstance(old, int) and not isinstance(old, bool):
             if not value.is_integer():
                 raise ScenarioError(where or path_name(toks), f"is an integer field, got "
