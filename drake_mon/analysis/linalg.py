@@ -37,3 +37,12 @@ def generalized_eigvalsh(F, P) -> np.ndarray:
     """Ascending eigenvalues of F x = λ P x, i.e. of P^{-1/2} F P^{-1/2} (P symmetric positive
     definite; raises numpy.linalg.LinAlgError when it is not)."""
     return scipy.linalg.eigh(sym(F), sym(P), eigvals_only=True)
+
+
+def distinct(matrices) -> list:
+    """The matrices without repeats (exact equality), in order of first appearance."""
+    out = []
+    for A in matrices:
+        if not any(np.array_equal(A, B) for B in out):
+            out.append(A)
+    return out

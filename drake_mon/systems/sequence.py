@@ -29,11 +29,11 @@ from pydrake.trajectories import PiecewisePolynomial
 from drake_mon.systems.block import Block
 
 
-def held_rows(period: float, values) -> PiecewisePolynomial:
-    """Row k of ``values`` (K, m) held on [(k − ½)·period, (k + ½)·period) (the last row on
-    to +∞ in effect: a trajectory holds its end value beyond its end)."""
+def held_rows(period: float, values, shift: float = 0.0) -> PiecewisePolynomial:
+    """Row k of ``values`` (K, m) held on [(k − ½)·period, (k + ½)·period) + ``shift`` (the
+    last row on to +∞ in effect: a trajectory holds its end value beyond its end)."""
     values = np.atleast_2d(np.asarray(values, float))
-    breaks = (np.arange(len(values) + 1) - 0.5) * float(period)
+    breaks = (np.arange(len(values) + 1) - 0.5) * float(period) + float(shift)
     return PiecewisePolynomial.ZeroOrderHold(breaks, np.vstack([values, values[-1:]]).T)
 
 
