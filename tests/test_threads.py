@@ -41,9 +41,13 @@ def test_pin_threads_covers_every_pool_found_here():
 def test_one_blas_thread_pins_and_restores():
     with threadpool_limits(limits=None):
         threadpool_limits(limits=2)
+        # Each pool as it is now: 2, or 1 for a single-threaded build (the OpenBLAS 0.3.15
+        # that cyipopt-wheels bundles stays at 1 — loaded once a planner test ran IPOPT).
+        before = _pools()
+        assert any(n == 2 for _, _, n in before), before
         with one_blas_thread():
             assert all(n == 1 for _, _, n in _pools())
             assert np.linalg.solve(np.eye(3) * 2.0, np.ones(3)) == pytest.approx(0.5)
-        assert all(n == 2 for _, _, n in _pools())
+        assert _pools() == before
         assert thread_info()["openblas"] == 2
 
