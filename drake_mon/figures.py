@@ -18,47 +18,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from drake_mon import metrics  # noqa: E402
-from drake_mon.colors import (FLEET_COLOR, LIMIT_STYLE, TARGET_COLOR,  # noqa: E402
-                              pair_style, vehicle_color)
-from drake_mon.path import TargetModel  # noqa: E402
-
-
-def log_axis(ax, axis: str = "y") -> None:
-    """A log scale whose ticks read as numbers: 0.01, 0.1, 1 (not 10⁻²) at each decade, and,
-    when the data span less than two decades, at 2× and 5× too (never a lone "6×10⁻¹")."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
-    getattr(ax, f"set_{axis}scale")("log")
-    ax.relim()
-    ax.autoscale_view()
-    which = ax.yaxis if axis == "y" else ax.xaxis
-    lo, hi = (ax.get_ylim() if axis == "y" else ax.get_xlim())
-    subs = (1.0,) if hi / max(lo, 1e-300) > 100 else (1.0, 2.0, 5.0)
-    which.set_major_locator(LogLocator(base=10, subs=subs))
-    which.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.4g}"))
-    which.set_minor_formatter(NullFormatter())
-
-
-def limit_line(ax, value: float, label: str) -> None:
-    """A requirement's limit (ε, d_safe) as a horizontal line, in the style of every figure
-    (:data:`drake_mon.colors.LIMIT_STYLE`)."""
-    ax.axhline(value, label=label, **LIMIT_STYLE)
-
-
-
-def _path_line(ax, scenario, t_end):
-    model = TargetModel(scenario.target)
-    s = np.linspace(0.0, max(model.true.distance(t_end), model.nominal_abscissa(t_end)) * 1.05,
-                    400)
-    p = model.path.position(s)
-    ax.plot(p[:, 0], p[:, 1], color=TARGET_COLOR, lw=1, alpha=0.35, ls="--", label="target path")
+from drake_mon import metrics, monitoring_figures
+from drake_mon.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
+from drake_mon.colors import FLEET_COLOR, TARGET_COLOR, pair_style, vehicle_color
+from drake_mon.path import TargetModel
 
 
 def fig3_trajectories(log, plan, scenario):
@@ -69,7 +34,7 @@ def fig3_trajectories(log, plan, scenario):
     for ax, T in zip(axes[0], times):
         tt = np.linspace(0.0, T, 600)
         p = plan.evaluate(tt)
-        _path_line(ax, scenario, plan.t_f)
+        path_line(ax, scenario, plan.t_f)
         pt = model.nominal_position(tt)
         ax.plot(pt[:, 0], pt[:, 1], color=TARGET_COLOR, lw=2, label="target (nominal)")
         ax.plot(*pt[-1], "o", color=TARGET_COLOR, ms=8, label="target at t")
@@ -145,7 +110,7 @@ def fig5_coordination(log, plan, scenario):
 def _snapshot(ax, log, plan, scenario, t_snap, title):
     t = log.t
     k = int(np.argmin(np.abs(t - t_snap)))
-    _path_line(ax, scenario, t[-1])
+    path_line(ax, scenario, t[-1])
     ax.plot(log.target_position[: k + 1, 0], log.target_position[: k + 1, 1],
             color=TARGET_COLOR, lw=2)
     ax.plot(*log.target_position[k], "o", color=TARGET_COLOR, ms=8)
@@ -220,17 +185,6 @@ def _intercept_cell(x, i, log):
                        f"{x['miss_distance']:.2f} m")
 
 
-def tracking_error_axes(ax, t, err, names, title, **line):
-    """‖x_PF,i(t)‖ per vehicle on ``ax`` (Fig. 7's axes; ``line``: plot keywords)."""
-    for i, name in enumerate(names):
-        ax.plot(t, err[:, i], color=vehicle_color(i), label=name, **line)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-
-
 def fig7_tracking(log, plan, scenario):
     """Fig. 7: ‖x_PF,i(t)‖."""
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -273,7 +227,7 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
     paths = []
     items = list(FIGURES.items()) + [("fig6_snapshots", None)]
     if getattr(log, "target_time", None) is not None and scenario.monitoring is not None:
-        from drake_mon import monitoring_figures  # plans that switch: drake_mon.replanning
+        # plans that switch (drake_mon.replanning): the monitoring figures instead
         items = list(monitoring_figures.FIGURES.items())
     for name, fn in items:
         if fn is None:

@@ -22,7 +22,7 @@ import numpy as np
 from drake_mon import metrics, replanning
 from drake_mon.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
                               TRIGGER_STYLES, vehicle_color as _color)
-from drake_mon.figures import _path_line, limit_line, log_axis, plt, tracking_error_axes
+from drake_mon.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
 
 
 def _trigger_style(r: dict) -> tuple[str, dict]:
@@ -48,7 +48,7 @@ def mark_replans(ax, log, label: bool = True) -> None:
 
 def monitoring_overview(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(9, 6))
-    _path_line(ax, scenario, log.t[-1])
+    path_line(ax, scenario, log.t[-1])
     ax.plot(log.target_position[:, 0], log.target_position[:, 1], color=TARGET, lw=2,
             label="target")
     for i in range(log.n):

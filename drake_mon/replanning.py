@@ -74,6 +74,7 @@ import numpy as np
 
 from drake_mon import horizon
 from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.interception import judge_intercept
 from drake_mon.path import TargetModel
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, locate,
@@ -381,8 +382,6 @@ def intercepts(log, scenario) -> list[dict]:
     ``heading`` and the fleet's cover of that instant (:func:`covered`). Intercept k of vehicle i is judged at the first clock time at which its
     target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
     it never does within the log."""
-    from drake_mon.metrics import judge_intercept
-
     model = TargetModel(scenario.target)
     half = horizon.margin(scenario)
     eps = float(scenario.planner.epsilon)
