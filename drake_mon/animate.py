@@ -136,6 +136,35 @@ def zoom_window(data: MissionFiles, times, footprint_radius: float = FOOTPRINT_R
     return centers, float(half)
 
 
+def _marked_spots(log, records, owner, switch_at):
+    """Where each intercept is marked (the owner's position at its time, None when never
+    reached) and where the fleet was at each plan switch ((n·switches, 2))."""
+    xy = log.uav_state[:, :, :2]
+    spots = ([xy[sample_indices(log, [x["time"]])[0], owner[r]] if x["time"] is not None
+              else None for r, x in enumerate(records)] if records is not None else [])
+    switch_xy = (xy[sample_indices(log, switch_at)].reshape(-1, 2) if len(switch_at)
+                 else np.zeros((0, 2)))
+    return spots, switch_xy
+
+
+def _move_vehicles(layer, log, k: int, nominal, footprint_radius: float) -> None:
+    """One panel's vehicles at log sample k: trails, bodies, footprints (brighter while the
+    target is inside) and the nominal positions' shades (``nominal`` (n, 2) or None)."""
+    xy = log.uav_state[:, :, :2]
+    psi = log.uav_state[:, :, 2]
+    target = log.target_position
+    g = layer["glyph"]
+    for i in range(xy.shape[1]):
+        layer["trails"][i].set_data(xy[:k + 1, i, 0], xy[:k + 1, i, 1])
+        layer["bodies"][i].set_xy(_triangle(xy[k, i, 0], xy[k, i, 1], psi[k, i], g))
+        fp = layer["footprints"][i]
+        fp.center = (xy[k, i, 0], xy[k, i, 1])
+        inside = np.hypot(*(target[k] - xy[k, i])) <= footprint_radius
+        fp.set_alpha(0.55 if inside else 0.18)
+        if nominal is not None:
+            layer["shades"][i].center = (nominal[i, 0], nominal[i, 1])
+
+
 def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                dpi: int = 80, size=(8.8, 4.2), footprint_radius: float = FOOTPRINT_RADIUS,
                scenario=None, plan=None, on_frame=None) -> Path:
@@ -161,7 +190,6 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     adjacency = data.adjacency_at(times)
     err = coordination_error(data.log)
     xy = log.uav_state[:, :, :2]
-    psi = log.uav_state[:, :, 2]
     target = log.target_position
     xmin, xmax, ymin, ymax = scene_bounds(data)
     centers, half = zoom_window(data, times, footprint_radius)
@@ -193,10 +221,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     dynamic.append(clock)
     status = fig.text(0.065, 0.91, "", fontsize=7, va="center")
     dynamic.append(status)
-    spots = ([xy[sample_indices(log, [x["time"]])[0], owner[r]] if x["time"] is not None
-              else None for r, x in enumerate(records)] if records is not None else [])
-    switch_xy = (xy[sample_indices(log, switch_at)].reshape(-1, 2) if len(switches)
-                 else np.zeros((0, 2)))
+    spots, switch_xy = _marked_spots(log, records, owner, switch_at)
 
     # Render the background once: everything that does not change (with the close-up's
     # limits of a frame, so that its box has its final shape).
@@ -209,17 +234,10 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
         k = idx[f]
         A = np.triu(adjacency[f], 1)
         ii, jj = np.nonzero(A)
+        m = int(np.searchsorted(switch_at, times[f], side="right")) * n
         for layer in layers:
-            g = layer["glyph"]
-            for i in range(n):
-                layer["trails"][i].set_data(xy[:k + 1, i, 0], xy[:k + 1, i, 1])
-                layer["bodies"][i].set_xy(_triangle(xy[k, i, 0], xy[k, i, 1], psi[k, i], g))
-                fp = layer["footprints"][i]
-                fp.center = (xy[k, i, 0], xy[k, i, 1])
-                inside = np.hypot(*(target[k] - xy[k, i])) <= footprint_radius
-                fp.set_alpha(0.55 if inside else 0.18)
-                if nominal is not None:
-                    layer["shades"][i].center = (nominal[i, f, 0], nominal[i, f, 1])
+            _move_vehicles(layer, log, k, nominal[:, f] if nominal is not None else None,
+                           footprint_radius)
             layer["links"].set_segments([[xy[k, a], xy[k, b]] for a, b in zip(ii, jj)])
             layer["target_trail"].set_data(target[:k + 1, 0], target[:k + 1, 1])
             layer["target"].set_data([target[k, 0]], [target[k, 1]])
@@ -227,7 +245,6 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                 shown = spot is not None and times[f] >= records[r]["time"]
                 layer["intercepts"][r].set_data(*(([spot[0]], [spot[1]]) if shown
                                                   else ([], [])))
-            m = int(np.searchsorted(switch_at, times[f], side="right")) * n
             layer["switches"].set_data(switch_xy[:m, 0], switch_xy[:m, 1])
         close.set_xlim(centers[f, 0] - half, centers[f, 0] + half)
         close.set_ylim(centers[f, 1] - half, centers[f, 1] + half)

@@ -89,25 +89,12 @@ def law_values(log, scenario, sensors=None) -> dict:
         ``gamma_ddot`` (M, n), ``gamma_dot_d`` (M, n_l), ``gamma_ddot_d`` (M, n_l); and
         ``jumps``: (times (J,), sizes (J, n_l)) of γ̇_d(τ⁺) − γ̇_d(τ⁻) at every τ > 0.
     """
-    from drake_mon.mission import leader_sensors
-    from drake_mon.path import TargetModel
-
     c = scenario.coordination
     t_log = np.asarray(log.t, float)
-    t_end = float(t_log[-1])
     n, leaders = log.n, [int(i) for i in np.atleast_1d(log.leaders)]
     followers = [i for i in range(n) if i not in leaders]
     n_l = len(leaders)
-    if sensors is None:
-        sensors = leader_sensors(scenario, TargetModel(scenario.target), int(log.seed))
-    network = GraphProcess(scenario.network, scenario.names, int(log.seed))
-    sensor_times = sensors[0].sample_times(t_end)
-    update_times = network.update_times(t_end)
-    events = np.unique(np.round(np.concatenate([sensor_times, update_times]), 12))
-    # Sensor samples in force: index k from t_k on (the initial sample before k = 0).
-    samples = np.stack([s.sample_sequence(t_end) for s in sensors], axis=1)  # (Ks, n_l, 3)
-    initial = np.array([s.initial_sample(0.0)[0] for s in sensors])
-    samples = np.concatenate([initial[None], samples])  # row k + 1 is sample k
+    network, sensor_times, update_times, events, samples = _events(log, scenario, sensors)
 
     # The continuous state at the events.
     gamma_dot = _interpolate(t_log, log.gamma_dot, events)
@@ -167,8 +154,33 @@ def law_values(log, scenario, sensors=None) -> dict:
         gamma_ddot, _ = coordination_law(gamma, gamma_dot, pace, disagreement, c)
         return v, gamma_ddot_d, gamma_ddot
 
-    plus = evaluate(+1)
-    minus = evaluate(-1)
+    return _one_sided(events, gamma_dot, evaluate(+1), evaluate(-1))
+
+
+def _events(log, scenario, sensors):
+    """The events of a run and what the laws read at them: the mission's Network (its graph
+    process), the sensor sample times, the update times, the events (their union, sorted) and
+    the leaders' sensor samples in force ((K + 1, n_l, 3): row k + 1 is sample k, row 0 the
+    initial sample before k = 0)."""
+    from drake_mon.mission import leader_sensors
+    from drake_mon.path import TargetModel
+
+    t_end = float(np.asarray(log.t, float)[-1])
+    if sensors is None:
+        sensors = leader_sensors(scenario, TargetModel(scenario.target), int(log.seed))
+    network = GraphProcess(scenario.network, scenario.names, int(log.seed))
+    sensor_times = sensors[0].sample_times(t_end)
+    update_times = network.update_times(t_end)
+    events = np.unique(np.round(np.concatenate([sensor_times, update_times]), 12))
+    samples = np.stack([s.sample_sequence(t_end) for s in sensors], axis=1)  # (Ks, n_l, 3)
+    initial = np.array([s.initial_sample(0.0)[0] for s in sensors])
+    samples = np.concatenate([initial[None], samples])
+    return network, sensor_times, update_times, events, samples
+
+
+def _one_sided(events, gamma_dot, plus, minus) -> dict:
+    """The law values of both sides merged in time order (τ⁺ at every event, τ⁻ at every
+    τ > 0) and the jumps of γ̇_d between them (the dict :func:`law_values` returns)."""
     later = events > 0
     jumps = plus[0][later] - minus[0][later]
     order = np.argsort(np.concatenate([events, events[later]]), kind="stable")

@@ -374,6 +374,131 @@ def _label(record) -> str:
     return record["vehicle"]
 
 
+def _judged_intercepts(log, plan, scenario, monitored):
+    """The tracking error ‖x_PF,i‖ and the intercept records: against the plan flown, or, in a
+    monitoring run, against the plan in force and every scheduled intercept."""
+    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
+        from drake_mon import replanning
+        return replanning.tracking_error(log), replanning.intercepts(log, scenario)
+    return tracking_error(log, plan), intercepts(log, plan, scenario)
+
+
+def _monitoring_requirement(inter, plan) -> dict:
+    """Eq. 2 over the intercept records: met when every one was intercepted; the worst miss."""
+    reached = [x for x in inter if x["outcome"] != "not reached"]
+    worst = max(reached, key=lambda x: x["miss_distance"], default=None)
+    counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
+    return {"met": counts["intercepted"] == len(inter),
+            "worst": worst["miss_distance"] if worst else None,
+            "vehicle": worst["vehicle"] if worst else None,
+            "time": worst["time"] if worst else None,
+            "limit": float(plan.epsilon), "counts": counts,
+            "outcomes": {_label(x): x["outcome"] for x in inter}}
+
+
+def _safety_requirement(log, scenario) -> dict:
+    """Eq. 1: the minimum pairwise distance, when and which pair, against d_safe."""
+    dist, pairs = pairwise_distances(log)
+    j_min = np.unravel_index(np.argmin(dist), dist.shape)
+    names = scenario.names
+    return {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
+            "time": float(log.t[j_min[0]]),
+            "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
+            "limit": float(scenario.d_safe)}
+
+
+def _horizon_section(log, plan, scenario, monitored) -> dict:
+    """How long the run was flown, why it ended, and the plans' continuation beyond t_f."""
+    ending = getattr(log, "ending", None)
+    beyond = (horizon.beyond_t_f(log, plan, scenario) if not monitored else
+              {"flown": None, "holds": None, "speed": None, "separation": None,
+               "gamma_max": float(np.max(log.gamma[-1])), "t_f": float(plan.t_f),
+               "note": "not checked in a monitoring run: the plans in force change, and what "
+                       "was flown is judged by the separation (Eq. 1) and every intercept"})
+    return {"t_end": float(log.t[-1]), "t_f": float(plan.t_f),
+            "ended_by": ending.reason if ending else None,
+            "explained": ending.explain() if ending else None,
+            "margin": horizon.margin(scenario),
+            "longest": horizon.longest(scenario), "beyond_t_f": beyond}
+
+
+def _coordination_figures(log, scenario, xtc, err, transient) -> dict:
+    """Coordination (Eq. 6) over the run: ‖x_TC‖ and max |γ_i − γ_j| at the start, after the
+    transient and at the end; when the fleet first was, and stays, coordinated; the pace error
+    after the target's last speed change; γ's error against the target's true virtual time."""
+    t = log.t
+    coordinated = np.nonzero(err <= COORDINATED_TOLERANCE)[0]
+    # The first time after which the fleet stays coordinated.
+    stays = None
+    if len(coordinated) and err[-1] <= COORDINATED_TOLERANCE:
+        above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
+        stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
+    # The target's virtual time at the end, from its true abscissa (known to the monitor).
+    model = TargetModel(scenario.target)
+    true_gamma_t_end = float(model.eta_t(model.normalized_abscissa(
+        model.true.distance(t[-1]))))
+    # Pace convergence after the target's last speed change.
+    changes = scenario.target.speed_changes
+    settle_from = (changes[-1].time + changes[-1].ramp + 20.0) if changes else 20.0
+    late = t >= min(settle_from, t[-1])
+    pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
+    return {
+        "x_tc_initial": float(xtc[0]),
+        "x_tc_max": float(xtc.max()),
+        "x_tc_max_after_transient": float(xtc[transient].max()),
+        "x_tc_final": float(xtc[-1]),
+        "coordination_error_initial": float(err[0]),
+        "coordination_error_max_after_transient": float(err[transient].max()),
+        "coordination_error_final": float(err[-1]),
+        "coordinated_at": float(t[coordinated[0]]) if len(coordinated) else None,
+        "stays_coordinated_from": stays,
+        "pace_error_max_after_speed_change": float(pace_error.max()) if pace_error.size else None,
+        "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t_end).max()),
+    }
+
+
+def _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged) -> list:
+    """One sentence per requirement not met (monitoring, safety, numerics), naming what failed."""
+    t = log.t
+    ending = getattr(log, "ending", None)
+    failed = []
+    if not monitoring["met"]:
+        parts = []
+        for i, x in enumerate(inter):
+            if x["outcome"] == "missed":
+                parts.append(f"{_label(x)} missed by {x['miss_distance']:.3g} m at "
+                             f"t = {x['time']:.1f} s")
+            elif x["outcome"] == "not reached" and "index" in x:
+                parts.append(f"{_label(x)} not reached: τ = {x['gamma_end']:.1f} s < "
+                             f"{x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
+            elif x["outcome"] == "not reached":
+                parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
+                             f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
+        why = f" ({ending.explain()})" if ending and monitoring["counts"]["not reached"] else ""
+        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts)
+                      + why)
+    if not safety["met"]:
+        failed.append(f"safety (Eq. 1): {safety['pair'][0]}–{safety['pair'][1]} came within "
+                      f"{safety['worst']:.3f} m < d_safe = {scenario.d_safe:g} m at "
+                      f"t = {safety['time']:.1f} s")
+    if diverged:
+        failed.append("numerics: the simulation diverged")
+    return failed
+
+
+def _theorem1_verdict(log, scenario, x_tc0, bounds, diverged):
+    """Theorem 1's section (None without coordination or after divergence) and its phrase."""
+    if log.coordination and not diverged:
+        th = _theorem1_section(log, scenario, x_tc0, bounds)
+        order = sorted(th["conditions"], key=lambda key: int(key.strip("()")))
+        outside = [_outside(k, th["conditions"][k]) for k in order
+                   if not th["conditions"][k]["holds"]]
+        return th, ("inside Theorem 1's assumptions and conditions" if not outside
+                    else "outside Theorem 1: " + "; ".join(outside))
+    return None, ("Theorem 1 does not apply (no coordination)" if not log.coordination
+                  else "Theorem 1 not evaluated (the simulation diverged)")
+
+
 def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     """The metrics and verdict of a mission.
 
@@ -389,69 +514,18 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     Returns:
         MissionMetrics: every figure (``to_dict()`` is mission.json's "metrics").
     """
-    c = scenario.coordination
     xtc = x_tc_norm(log)
     err = coordination_error(log)
-    gdd = gamma_ddot(log)
-    dist, pairs = pairwise_distances(log)
     monitored = getattr(log, "target_time", None) is not None and scenario.monitoring
-    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
-        from drake_mon import replanning
-        track = replanning.tracking_error(log)
-        inter = replanning.intercepts(log, scenario)
-    else:
-        track = tracking_error(log, plan)
-        inter = intercepts(log, plan, scenario)
-    names = scenario.names
-    t = log.t
-
-    coordinated = np.nonzero(err <= COORDINATED_TOLERANCE)[0]
-    # The first time after which the fleet stays coordinated.
-    stays = None
-    if len(coordinated) and err[-1] <= COORDINATED_TOLERANCE:
-        above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
-        stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
-    transient = t >= min(10.0, t[-1])
-    bounds = assumption_bounds(log, scenario, gdd)
-    j_min = np.unravel_index(np.argmin(dist), dist.shape)
-    # The target's virtual time at the end, from its true abscissa (known to the monitor).
-    model = TargetModel(scenario.target)
-    true_gamma_t_end = float(model.eta_t(model.normalized_abscissa(
-        model.true.distance(t[-1]))))
-
-    # Pace convergence after the target's last speed change.
-    changes = scenario.target.speed_changes
-    settle_from = (changes[-1].time + changes[-1].ramp + 20.0) if changes else 20.0
-    late = t >= min(settle_from, t[-1])
-    pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
-
-    reached = [x for x in inter if x["outcome"] != "not reached"]
-    worst = max(reached, key=lambda x: x["miss_distance"], default=None)
-    counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
-    monitoring = {"met": counts["intercepted"] == len(inter),
-                  "worst": worst["miss_distance"] if worst else None,
-                  "vehicle": worst["vehicle"] if worst else None,
-                  "time": worst["time"] if worst else None,
-                  "limit": float(plan.epsilon), "counts": counts,
-                  "outcomes": {_label(x): x["outcome"] for x in inter}}
-    ending = getattr(log, "ending", None)
-    beyond = (horizon.beyond_t_f(log, plan, scenario) if not monitored else
-              {"flown": None, "holds": None, "speed": None, "separation": None,
-               "gamma_max": float(np.max(log.gamma[-1])), "t_f": float(plan.t_f),
-               "note": "not checked in a monitoring run: the plans in force change, and what "
-                       "was flown is judged by the separation (Eq. 1) and every intercept"})
-    horizon_section = {"t_end": float(t[-1]), "t_f": float(plan.t_f),
-                       "ended_by": ending.reason if ending else None,
-                       "explained": ending.explain() if ending else None,
-                       "margin": horizon.margin(scenario),
-                       "longest": horizon.longest(scenario), "beyond_t_f": beyond}
-    safety = {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
-              "time": float(t[j_min[0]]),
-              "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
-              "limit": float(scenario.d_safe)}
+    track, inter = _judged_intercepts(log, plan, scenario, monitored)
+    transient = log.t >= min(10.0, log.t[-1])
+    bounds = assumption_bounds(log, scenario, gamma_ddot(log))
+    monitoring = _monitoring_requirement(inter, plan)
+    safety = _safety_requirement(log, scenario)
+    horizon_section = _horizon_section(log, plan, scenario, monitored)
     metrics = {
         "intercepts": inter,
-        "intercept_counts": counts,
+        "intercept_counts": monitoring["counts"],
         "all_over_flown": monitoring["met"],
         "worst_miss_distance": monitoring["worst"],
         "min_separation": safety["worst"],
@@ -459,17 +533,7 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
         "min_separation_pair": safety["pair"],
         "d_safe": float(scenario.d_safe),
         "separation_ok": safety["met"],
-        "x_tc_initial": float(xtc[0]),
-        "x_tc_max": float(xtc.max()),
-        "x_tc_max_after_transient": float(xtc[transient].max()),
-        "x_tc_final": float(xtc[-1]),
-        "coordination_error_initial": float(err[0]),
-        "coordination_error_max_after_transient": float(err[transient].max()),
-        "coordination_error_final": float(err[-1]),
-        "coordinated_at": float(t[coordinated[0]]) if len(coordinated) else None,
-        "stays_coordinated_from": stays,
-        "pace_error_max_after_speed_change": float(pace_error.max()) if pace_error.size else None,
-        "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t_end).max()),
+        **_coordination_figures(log, scenario, xtc, err, transient),
         **bounds,
         "tracking_error_initial": track[0].tolist(),
         "tracking_error_max_after_transient": track[transient].max(axis=0).tolist(),
@@ -480,46 +544,15 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
         "horizon": horizon_section,
     }
     diverged = not np.all(np.isfinite(log.gamma))
-    failed = []
-    if not monitoring["met"]:
-        parts = []
-        for i, x in enumerate(inter):
-            if x["outcome"] == "missed":
-                parts.append(f"{_label(x)} missed by {x['miss_distance']:.3g} m at "
-                             f"t = {x['time']:.1f} s")
-            elif x["outcome"] == "not reached" and "index" in x:
-                parts.append(f"{_label(x)} not reached: τ = {x['gamma_end']:.1f} s < "
-                             f"{x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
-            elif x["outcome"] == "not reached":
-                parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
-                             f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
-        why = f" ({ending.explain()})" if ending and counts["not reached"] else ""
-        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts)
-                      + why)
-    if not safety["met"]:
-        failed.append(f"safety (Eq. 1): {safety['pair'][0]}–{safety['pair'][1]} came within "
-                      f"{safety['worst']:.3f} m < d_safe = {scenario.d_safe:g} m at "
-                      f"t = {safety['time']:.1f} s")
-    if diverged:
-        failed.append("numerics: the simulation diverged")
+    failed = _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged)
     metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
     if monitored and getattr(log, "replans", None) is not None:
         from drake_mon import replanning
         metrics["replanning"] = replanning.summary(log.replans)
-    if log.coordination and not diverged:
-        th = _theorem1_section(log, scenario, float(xtc[0]), bounds)
-        order = sorted(th["conditions"], key=lambda key: int(key.strip("()")))
-        outside = [_outside(k, th["conditions"][k]) for k in order
-                   if not th["conditions"][k]["holds"]]
-        theorem = ("inside Theorem 1's assumptions and conditions" if not outside
-                   else "outside Theorem 1: " + "; ".join(outside))
-    else:
-        th = None
-        theorem = ("Theorem 1 does not apply (no coordination)" if not log.coordination
-                   else "Theorem 1 not evaluated (the simulation diverged)")
-    metrics["theorem1"] = th
+    metrics["theorem1"], theorem = _theorem1_verdict(log, scenario, float(xtc[0]), bounds,
+                                                     diverged)
     head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)
-    extension = horizon.beyond_t_f_phrase(beyond)
+    extension = horizon.beyond_t_f_phrase(horizon_section["beyond_t_f"])
     from drake_mon.analysis.delay import delay_phrase, delay_section
     metrics["delay"] = delay_section(scenario) if log.coordination else None
     metrics["verdict"] = "; ".join(filter(None, [head, extension,

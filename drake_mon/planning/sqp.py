@@ -325,6 +325,42 @@ def _feasible_start(program: RowProgram, z0: np.ndarray):
     return sp.block_diag(blocks, format="csc"), z
 
 
+def _working_set_step(p: RowProgram, qp, vals, jacs, opts: SqpOptions):
+    """The QP step over a working set of rows: the rows near their bounds
+    (``opts.row_window``), then, up to twice more, also every row left out that the
+    linearized step would violate. Returns (the QP's solution or None, seconds in the QP
+    solver, QP solves)."""
+    seconds, solves, extra, sol = 0.0, 0, None, None
+    for _ in range(3):
+        qp.select(vals, opts.row_window, extra)
+        qp.set_rows(vals, jacs, shift=None)
+        t0 = time.perf_counter()
+        sol = qp.solve()
+        seconds += time.perf_counter() - t0
+        solves += 1
+        if sol is None:
+            break
+        # A row left out must not be violated by the linearized step; if one is, it enters.
+        lin = [v + np.einsum("bkv,bv->bk", J, sol[0][rb.idx])
+               for rb, v, J in zip(p.rows, vals, jacs)]
+        missed = [((l < rb.lo - opts.feasibility_tolerance) & ~m[0])
+                  | ((l > rb.hi + opts.feasibility_tolerance) & ~m[1])
+                  for l, rb, m in zip(lin, p.rows, qp.masks)]
+        if not any(x.any() for x in missed):
+            break
+        extra = [x | m[0] | m[1] for x, m in zip(missed, qp.masks)]
+    return sol, seconds, solves
+
+
+def _penalty(rho: float, slack, y, tolerance: float) -> float:
+    """The merit's penalty weight after an accepted step: doubled (to RHO_MAX) while the QP
+    needed slack, else at least 1.5 × the largest block sum of the multipliers."""
+    needs_slack = float(slack.max(initial=0.0)) > tolerance
+    block_sums = max((float(np.abs(yg).sum(axis=1).max(initial=0.0)) for yg in y),
+                     default=0.0)
+    return min(2.0 * rho, RHO_MAX) if needs_slack else max(rho, 1.5 * block_sums)
+
+
 def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = None,
               callback=None, multipliers=None) -> SqpResult:
     """Solves ``program`` from z0 (see the module docstring).
@@ -359,25 +395,9 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
     it = 0
     for it in range(1, opts.max_iterations + 1):
         qp.update(z, p.cost_gradient(z), hess.blocks(y), rho, radius)
-        extra = None
-        for _ in range(3):
-            qp.select(vals, opts.row_window, extra)
-            qp.set_rows(vals, jacs, shift=None)
-            t0 = time.perf_counter()
-            sol = qp.solve()
-            qp_seconds += time.perf_counter() - t0
-            qp_solves += 1
-            if sol is None:
-                break
-            # A row left out must not be violated by the linearized step; if one is, it enters.
-            lin = [v + np.einsum("bkv,bv->bk", J, sol[0][rb.idx])
-                   for rb, v, J in zip(p.rows, vals, jacs)]
-            missed = [((l < rb.lo - opts.feasibility_tolerance) & ~m[0])
-                      | ((l > rb.hi + opts.feasibility_tolerance) & ~m[1])
-                      for l, rb, m in zip(lin, p.rows, qp.masks)]
-            if not any(x.any() for x in missed):
-                break
-            extra = [x | m[0] | m[1] for x, m in zip(missed, qp.masks)]
+        sol, seconds, solves = _working_set_step(p, qp, vals, jacs, opts)
+        qp_seconds += seconds
+        qp_solves += solves
         if sol is None:
             failures += 1
             if failures >= 4:
@@ -420,10 +440,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
             y = y_qp
             if ratio > 0.5 and step > 0.99 * radius:
                 radius *= 3.0
-            needs_slack = float(s.max(initial=0.0)) > opts.feasibility_tolerance
-            block_sums = max((float(np.abs(yg).sum(axis=1).max(initial=0.0)) for yg in y),
-                             default=0.0)
-            rho = min(2.0 * rho, RHO_MAX) if needs_slack else max(rho, 1.5 * block_sums)
+            rho = _penalty(rho, s, y, opts.feasibility_tolerance)
             if callback is not None:
                 callback(it, f, viol, pred)
         else:
