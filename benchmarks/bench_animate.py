@@ -35,9 +35,9 @@ def main():
     parser.add_argument("dir", nargs="?")
     parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()
-    from drake_mon.animate import render_gif
-    from drake_mon.scene import load_mission
-    from drake_mon.replay import render_html
+    from drake_mon.viz.animate import render_gif
+    from drake_mon.viz.scene import load_mission
+    from drake_mon.viz.replay import render_html
 
     directory, source = _mission_dir(args.dir)
     data = load_mission(directory)

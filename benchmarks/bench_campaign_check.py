@@ -1,5 +1,5 @@
 """Issue 24: how long a campaign's grid settings take to check, per setting, in place by the
-rules that read the changed fields (:class:`drake_mon.validation.ChangeValidator`, what
+rules that read the changed fields (:class:`drake_mon.scenario.validation.ChangeValidator`, what
 ``validate_campaign`` does) against the former way (a deep copy of the base scenario per
 setting, validated whole), in the same process, alternating, medians of ``--repeats``.
 
@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT))
 
 from drake_mon.campaign.fields import expand_field, field_tokens, get_field, set_field  # noqa: E402
 from drake_mon.scenario import load_scenario, scenario_to_dict  # noqa: E402
-from drake_mon.validation import ChangeValidator, validate  # noqa: E402
+from drake_mon.scenario.validation import ChangeValidator, validate  # noqa: E402
 
 FIELDS = {"network.dropout_probability": (0.0, 0.9), "coordination.a": (0.1, 10.0),
           "t_final": (20.0, 4.0e4), "vehicles[*].initial_gamma": (0.0, 10.0)}

@@ -73,7 +73,7 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=3, help="seeded variants per family")
     ap.add_argument("--families", nargs="*", default=["near", "short"])
     args = ap.parse_args(argv)
-    from drake_mon.errors import PlanningError
+    from drake_mon.util.errors import PlanningError
     from drake_mon.planning import dubins, guess, linear, plan
     from drake_mon.planning.problem import build_problem
     from drake_mon.scenario import load_scenario

@@ -47,10 +47,10 @@ def _load():
 
 def judge(scenario, log, oracle_rows):
     """The per-intercept verdicts of a run with the oracle's: a list of dicts (the records of
-    :func:`drake_mon.replanning.intercepts` plus ``reachable`` and ``verdict``: met / missed /
+    :func:`drake_mon.mission.replanning.intercepts` plus ``reachable`` and ``verdict``: met / missed /
     unreachable / not reached). Counted per scheduled instant: an instant is met when some
     vehicle is within ε of the target then (``covered_by``), the scheduled one or another."""
-    from drake_mon import replanning
+    from drake_mon.mission import replanning
 
     out = []
     for rec, o in zip(replanning.intercepts(log, scenario), oracle_rows):
@@ -84,7 +84,7 @@ def event_delays(scenario, records) -> list:
 
 
 def run_seed(seed: int, small: bool = False) -> dict:
-    from drake_mon import replanning
+    from drake_mon.mission import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan

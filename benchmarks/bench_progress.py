@@ -1,8 +1,8 @@
 """What a progress bar costs a simulated run (issue 25).
 
 1. Per step: a trivial diagram (an integrator, RK2 at 1 ms) advanced 20 s with no monitor, with
-   the bar's monitor (:meth:`drake_mon.progress.SimulationBar.monitor` through
-   :func:`drake_mon.horizon.watched`), alternating; medians of µs per step.
+   the bar's monitor (:meth:`drake_mon.util.progress.SimulationBar.monitor` through
+   :func:`drake_mon.mission.horizon.watched`), alternating; medians of µs per step.
 2. Whole mission: the paper mission flown with and without its bar, alternating in one
    process; medians. The bar draws to /dev/null, so the figure is its cost, not the terminal's.
 
@@ -28,8 +28,8 @@ def per_step(repeats: int) -> dict:
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantVectorSource, Integrator
 
-    from drake_mon.horizon import watched
-    from drake_mon.progress import SimulationBar
+    from drake_mon.mission.horizon import watched
+    from drake_mon.util.progress import SimulationBar
 
     def simulator():
         b = DiagramBuilder()

@@ -1,4 +1,4 @@
-"""Benchmark: online replanning over a long mission (drake_mon.replanning).
+"""Benchmark: online replanning over a long mission (drake_mon.mission.replanning).
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_replanning.py [--sizes 3 5] [--json F]
 
@@ -107,7 +107,7 @@ def _whole_plan_law(n, degree, R):
 
 
 def bench_fleet(n: int, solver=None) -> dict:
-    from drake_mon import replanning
+    from drake_mon.mission import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan

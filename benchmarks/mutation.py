@@ -59,7 +59,7 @@ GROUPS = {
     },
     # The monitor's metrics.
     "metrics": {
-        "mutate": ["drake_mon/metrics.py"],
+        "mutate": ["drake_mon/metrics/__init__.py"],
         "tests": ["tests/test_metrics.py", "tests/test_metrics_by_hand.py",
                   "tests/test_saturation.py"],
     },

@@ -6,7 +6,7 @@
 # the fleet's pace γ̇_d towards 0.85 and the virtual times lag the clock: the last intercept,
 # scheduled at γ_4 = 140 s = t_f, is reached near t = 154 s. A run ending at t = t_f would
 # stop short of it; by default the mission runs on until every vehicle's virtual time has
-# passed its intercept by Δ/4 (drake_mon.horizon), flying the plans' continuation beyond t_f
+# passed its intercept by Δ/4 (drake_mon.mission.horizon), flying the plans' continuation beyond t_f
 # (each vehicle straight on at its end velocity), which the verdict checks for the vehicle
 # limits and d_safe.
 #

@@ -7,7 +7,7 @@ Every subcommand ends a failure with one line on stderr and leaves no partial fi
   validation: ``drake-mon: error: FIELD.PATH: what is wrong, got VALUE``, exit status 2 (the
   stage's message names the fields most likely at fault);
 * Ctrl-C anywhere, solver callbacks included: ``drake-mon: interrupted``, exit status 130
-  (SIGTERM: ``drake-mon: terminated``, 143) — see :mod:`drake_mon.interrupts`;
+  (SIGTERM: ``drake-mon: terminated``, 143) — see :mod:`drake_mon.util.interrupts`;
 * a bug: ``drake-mon: internal error: ...``, exit status 1 (``DRAKE_MON_TRACEBACK=1`` shows
   the traceback instead).
 
@@ -23,8 +23,8 @@ import signal
 import sys
 from pathlib import Path
 
-from drake_mon import interrupts
-from drake_mon.errors import DrakeMonError, one_line, stage
+from drake_mon.util import interrupts
+from drake_mon.util.errors import DrakeMonError, one_line, stage
 
 MAX_TIME = 1e6
 """Largest time of an option [s] (drake_mon.scenario.MAX_TIME, not imported here: parsing
@@ -73,7 +73,7 @@ def bounded(kind=float, *, gt=None, ge=None, lt=None, le=None, unit: str = ""):
     """An argparse ``type`` that reads a number like a scenario field: an integer (``kind``
     int: no fraction, no exponent) or a finite float, within the bounds; the error names
     the option (argparse prefixes it) and quotes the text in at most ~40 characters."""
-    from drake_mon.validation import interval
+    from drake_mon.scenario.validation import interval
 
     def parse(text: str):
         shown = text if len(text) <= 40 else text[:39] + "…"
@@ -149,7 +149,7 @@ def _plan_for(scenario, plan_path, warm_start=None):
 
     if plan_path:
         return load_plan(plan_path, scenario=scenario), False
-    from drake_mon import progress
+    from drake_mon.util import progress
 
     start = None if warm_start is None else load_plan(warm_start)
     with stage("planning", PLANNING_SUSPECTS):
@@ -180,14 +180,14 @@ def _cmd_run(args):
     check_output_dir(args.output)
     scenario = _load_scenario(args.scenario)  # bad input fails before matplotlib loads
 
-    from drake_mon.files import OutputDir
+    from drake_mon.util.files import OutputDir
     from drake_mon.metrics import evaluate_mission
-    from drake_mon.mission_files import save_mission
+    from drake_mon.mission.files import save_mission
     from drake_mon.planning import save_plan
 
     the_plan, planned = _plan_for(scenario, args.plan)
     if args.no_replanning and scenario.monitoring is not None:
-        from drake_mon.replanning import without_replanning
+        from drake_mon.mission.replanning import without_replanning
         scenario = without_replanning(scenario)
     log = _simulate(scenario, the_plan, seed=args.seed, coordination=not args.no_coordination)
     result = evaluate_mission(log, the_plan, scenario)
@@ -205,7 +205,7 @@ def _cmd_run(args):
 
 
 def _cmd_diagram(args):
-    from drake_mon.diagram_picture import write_diagram_picture
+    from drake_mon.viz.diagram_picture import write_diagram_picture
     from drake_mon.mission import build_mission_diagram
 
     # Default: out/<scenario name>.svg under the current directory — never beside the
@@ -365,7 +365,7 @@ def main(argv=None) -> int:
     with interrupts.installed():
         try:
             args = build_parser().parse_args(argv)
-            from drake_mon import progress
+            from drake_mon.util import progress
             progress.configure(True if getattr(args, "progress", False) else None)
             args.func(args)
             interrupts.check()  # an interrupt that a callee caught is still an interrupt

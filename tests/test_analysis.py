@@ -451,7 +451,7 @@ def test_verify_disconnected_schedule():
 
 def test_verify_paper_bound_above_simulation(tmp_path):
     from drake_mon.cli import main
-    from drake_mon.files import read_json
+    from drake_mon.util.files import read_json
     assert main(["verify", "diagrams/paper_3uav.yaml", "-o", str(tmp_path)]) == 0
     r = read_json(tmp_path / "verify.json")
     for key in ("mu", "T", "lmi_32_feasible", "lambda_tc", "delta", "kappa1", "kappa2",

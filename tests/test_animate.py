@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from drake_mon import animate, replay, scene
+from drake_mon.viz import animate, replay, scene
 from drake_mon.cli import main
-from drake_mon.files import write_json, write_npz
+from drake_mon.util.files import write_json, write_npz
 from drake_mon.mission import simulate
 from drake_mon.scenario import load_scenario, scenario_to_dict
 

@@ -1,4 +1,4 @@
-"""Theorem 1's assumptions (4), (5), (17), (18) judged from the laws (drake_mon/assumptions.py):
+"""Theorem 1's assumptions (4), (5), (17), (18) judged from the laws (drake_mon/metrics/assumptions.py):
 t = 0⁺ against a hand computation of Eq. 13 and Eq. 23, verdicts and worst values that do not
 depend on log_rate, a γ̇_d jump reported as a violation of (18), and the rate-limited pace law
 that meets (17) and (18) by construction."""
@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_mon import assumptions
+from drake_mon.metrics import assumptions
 from drake_mon.metrics import assumption_bounds
 from drake_mon.mission import leader_sensors, simulate
 from drake_mon.path import TargetModel

@@ -7,7 +7,7 @@
   bounded length.
 * Each loader is fed files broken one field at a time, generated from a good file: every
   array removed, given another dtype, another number of dimensions, another size, a NaN;
-  every rule of :mod:`drake_mon.planning.plan_file` and :func:`drake_mon.mission_log.check_log_arrays`
+  every rule of :mod:`drake_mon.planning.plan_file` and :func:`drake_mon.mission.log.check_log_arrays`
   names the array at fault.
 * The plan-fit policy (refused), the bounded command-line types, the work counted before it
   is allocated, the campaign's in-place check (same verdict as validating each setting whole)
@@ -23,8 +23,8 @@ import pytest
 import yaml
 
 from drake_mon import cli
-from drake_mon.errors import DrakeMonError, FileFormatError, ScenarioError
-from drake_mon.mission_log import ARRAYS as LOG_ARRAYS, MONITORING_ARRAYS, check_log_arrays
+from drake_mon.util.errors import DrakeMonError, FileFormatError, ScenarioError
+from drake_mon.mission.log import ARRAYS as LOG_ARRAYS, MONITORING_ARRAYS, check_log_arrays
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.plan_file import check_plan_arrays, check_plan_fits, check_plan_sidecar
 
@@ -233,7 +233,7 @@ def test_a_plan_far_beyond_v_max_is_refused_and_one_within_the_slack_flown():
 
 def test_a_warm_start_of_another_scenario_is_still_read(tmp_path):
     from drake_mon.planning import load_plan
-    from drake_mon.files import write_npz
+    from drake_mon.util.files import write_npz
     arrays = good_plan()
     arrays["v_max"] = np.asarray(5.0)  # wider limits than the paper's: fine as a guess
     write_npz(tmp_path / "plan.npz", arrays)
@@ -319,7 +319,7 @@ def test_campaign_settings_checked_in_place_agree_with_validating_each_whole(tmp
     fields the scenario's top rules read (t_final, initial_gamma) and ones they do not."""
     from drake_mon.campaign.fields import expand_field, field_tokens, set_field
     from drake_mon.scenario import scenario_from_dict, scenario_to_dict
-    from drake_mon.validation import ChangeValidator, validate
+    from drake_mon.scenario.validation import ChangeValidator, validate
     base = scenario_from_dict(scenario_to_dict(_scenario()))
     data = scenario_to_dict(base)
     cases = [("t_final", [20.0, 4.9e4, 5.1e4, -1.0]),
@@ -384,7 +384,7 @@ def test_long_fields_and_messages_are_clipped_in_the_middle():
 
 
 def test_sidecar_json_is_read_as_utf8_objects(tmp_path):
-    from drake_mon.file_fields import sidecar
+    from drake_mon.scenario.file_fields import sidecar
     (tmp_path / "a.json").write_bytes(json.dumps({"x": "é"}).encode())
     assert sidecar(tmp_path / "a.json") == {"x": "é"}
     (tmp_path / "b.json").write_bytes(b'"just a string"')

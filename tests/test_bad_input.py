@@ -14,9 +14,10 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from drake_mon import cli, interrupts
-from drake_mon.errors import DrakeMonError, StageError, stage
-from drake_mon.files import OutputDir, write_json
+from drake_mon import cli
+from drake_mon.util import interrupts
+from drake_mon.util.errors import DrakeMonError, StageError, stage
+from drake_mon.util.files import OutputDir, write_json
 from drake_mon.scenario import parse_scenario
 
 from cli_inputs import (PAPER_TEXT, ROOT, campaign, field_name, leaves, mutated, nan_plan,

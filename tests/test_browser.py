@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon import replay
+from drake_mon.viz import replay
 
 from test_animate import write_mission
 

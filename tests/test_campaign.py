@@ -20,8 +20,8 @@ from drake_mon.campaign import (expand_runs, load_campaign, parse_campaign, plan
 from drake_mon.campaign.runner import CampaignRunsFailed
 from drake_mon.campaign.fields import base_scenario_dict
 from drake_mon.cli import main
-from drake_mon.errors import ScenarioError
-from drake_mon.files import write_npz
+from drake_mon.util.errors import ScenarioError
+from drake_mon.util.files import write_npz
 from drake_mon.scenario import load_scenario
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -147,7 +147,7 @@ def test_runs_are_identical_with_and_without_diagram_reuse(small, tmp_path, monk
     """A worker re-arms its mission diagram for every run of the same shape (here all four:
     they differ in seed, dropout probability and initial virtual times); building each run's
     diagram afresh gives the same summary byte for byte."""
-    from drake_mon import mission
+    from drake_mon.mission import diagram as mission  # the reuse cache lives with the diagram
     from drake_mon.campaign import worker
     path, reference, _ = small
     monkeypatch.setattr(mission, "_REUSABLE", {})

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from drake_mon.campaign import run_campaign
-from drake_mon.files import write_npz
+from drake_mon.util.files import write_npz
 from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import simulate
 from drake_mon.planning.plan import Plan

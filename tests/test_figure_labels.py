@@ -23,7 +23,7 @@ import matplotlib.figure  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from drake_mon.colors import COLORS, LIMIT_STYLE, REPLAN_COLOR, vehicle_color  # noqa: E402
+from drake_mon.viz.colors import COLORS, LIMIT_STYLE, REPLAN_COLOR, vehicle_color  # noqa: E402
 from drake_mon.scenario import load_scenario  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -140,7 +140,7 @@ def paper_run():
 
 
 def test_the_paper_figures_are_labelled(written, paper_run, tmp_path):
-    from drake_mon import figures
+    from drake_mon.viz import figures
 
     scenario, the_plan, log = paper_run
     figures.save_all(tmp_path, log, the_plan, scenario, log_nominal=log)
@@ -149,7 +149,7 @@ def test_the_paper_figures_are_labelled(written, paper_run, tmp_path):
 
 
 def test_the_monitoring_figures_are_labelled(written, tmp_path):
-    from drake_mon import figures, monitoring_figures
+    from drake_mon.viz import figures, monitoring_figures
     from drake_mon.mission import simulate
     from drake_mon.planning import plan
 
@@ -187,7 +187,7 @@ def test_the_campaign_summary_is_labelled(written, paper_run, tmp_path):
 
 
 def test_the_gif_frame_is_labelled(written, paper_run, tmp_path):
-    from drake_mon.animate import render_gif
+    from drake_mon.viz.animate import render_gif
 
     scenario, the_plan, log = paper_run
     render_gif(log, tmp_path / "mission.gif", frames=2, scenario=scenario, plan=the_plan)
@@ -214,7 +214,7 @@ def test_the_checker_finds_what_is_missing():
 
 
 def test_colours_keep_one_meaning():
-    from drake_mon.colors import pair_style
+    from drake_mon.viz.colors import pair_style
 
     assert len(set(COLORS)) == len(COLORS)
     assert vehicle_color(0) == vehicle_color(len(COLORS))

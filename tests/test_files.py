@@ -1,4 +1,4 @@
-"""Atomic writes (drake_mon.files): every one through atomic_path/publish, the file flushed
+"""Atomic writes (drake_mon.util.files): every one through atomic_path/publish, the file flushed
 before the rename and its folder after it."""
 
 import json
@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon import files
+from drake_mon.util import files
 from drake_mon.campaign import summary
 
 

@@ -1,4 +1,4 @@
-"""A slow target: the horizon follows the virtual time (drake_mon.horizon), every intercept is
+"""A slow target: the horizon follows the virtual time (drake_mon.mission.horizon), every intercept is
 flown to, and "not reached" is never a miss — in the verdict, mission.json, Fig. 6, the
 animation and a campaign's summary.csv.
 
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import yaml
 
-from drake_mon import animate, figures, horizon, scene
+from drake_mon.viz import animate, figures, scene
+from drake_mon.mission import horizon
 from drake_mon.campaign import run_campaign
 from drake_mon.campaign.summary import read_summary
 from drake_mon.cli import main
@@ -153,7 +154,7 @@ def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path)
     assert (out / "fig6_snapshots.png").stat().st_size > 0
 
     # Fig. 6: each column at its row's own intercept instant; the one not reached at the end.
-    from drake_mon.mission_log import MissionLog
+    from drake_mon.mission.log import MissionLog
     log = MissionLog.load(out / "mission.npz")
     s = load_scenario(_short(tmp_path))
     p = scene.load_mission(out).plan
@@ -170,7 +171,7 @@ def test_short_t_final_reports_not_reached_not_a_miss(slow, plan_file, tmp_path)
     final = animate.intercept_status(records, 140.0, 140.0)
     assert final.endswith("uav4 not reached") and final.count(" m") == 3
     # The replay marks the three intercepts reached, and none for uav4.
-    from drake_mon.replay import build_replay
+    from drake_mon.viz.replay import build_replay
     meshcat = build_replay(data, fps=0.2)
     assert [meshcat.HasPath(f"/drake_mon/intercepts/uav{i}") for i in range(1, 5)] == [
         True, True, True, False]
@@ -291,7 +292,7 @@ def test_beyond_t_f_checks_the_speed_the_pace_demands():
 def test_a_default_run_that_could_last_for_ever_needs_t_final():
     """γ̇ bounds close to 1 allow a pace close to 0: the longest default run is then no
     duration, and the scenario must say when to stop."""
-    from drake_mon.errors import ScenarioError
+    from drake_mon.util.errors import ScenarioError
     from drake_mon.scenario import parse_scenario
 
     text = SLOW.read_text()

@@ -95,3 +95,21 @@ def test_find_cycle_finds_a_planted_circle_and_none_in_a_tree():
 def test_no_import_circle_among_the_package_modules():
     cycle = find_cycle(import_graph())
     assert cycle is None, "import circle: " + " → ".join(cycle)
+
+
+def test_the_readme_import_examples_run():
+    """Every ``from drake_mon… import …`` line of the README's Python examples imports (the
+    public imports stay where a user looks after the move to stage folders)."""
+    import importlib
+    import re
+
+    readme = (PACKAGE.parent / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    lines = [line.strip() for block in blocks for line in block.splitlines()
+             if re.match(r"\s*(from drake_mon[\w.]* import|import drake_mon)", line)]
+    assert any("evaluate_mission" in line for line in lines), lines
+    for line in lines:
+        exec(line, {})  # noqa: S102 — the README's own import line
+    mission = importlib.import_module("drake_mon.mission")
+    assert mission.simulate is importlib.import_module("drake_mon.mission.diagram").simulate
+    assert "build_mission_diagram" in dir(mission)

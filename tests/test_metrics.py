@@ -11,7 +11,7 @@ import pytest
 from drake_mon import metrics
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.mission import simulate
-from drake_mon.mission_log import MissionLog
+from drake_mon.mission.log import MissionLog
 from drake_mon.scenario import load_scenario
 
 from reference_plan import offset_path_plan

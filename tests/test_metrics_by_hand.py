@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from drake_mon import metrics
-from drake_mon.mission_log import MissionLog
+from drake_mon.mission.log import MissionLog
 from drake_mon.scenario import load_scenario
 
 LANES = [0.0, 3.0, 10.0]

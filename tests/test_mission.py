@@ -11,10 +11,10 @@ import pytest
 import yaml
 
 from drake_mon import cli
-from drake_mon.diagram_picture import dot_digest, graphviz_source, stamped_digest
+from drake_mon.viz.diagram_picture import dot_digest, graphviz_source, stamped_digest
 from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import build_mission_diagram, simulate
-from drake_mon.mission_log import ARRAYS, MissionLog
+from drake_mon.mission.log import ARRAYS, MissionLog
 from drake_mon.planning import plan
 from drake_mon.planning.plan import Plan
 from drake_mon.scenario import GraphEpoch, load_scenario
@@ -125,7 +125,7 @@ def test_same_seed_same_log_bit_for_bit(paper, paper_plan, coordinated):
 
 def test_log_stores_the_scenario_flown(coordinated, paper, tmp_path):
     """The log keeps the scenario (every gain, not five copied fields), in the npz as JSON."""
-    from drake_mon.files import write_npz
+    from drake_mon.util.files import write_npz
     from drake_mon.scenario import scenario_from_dict, scenario_to_dict
     log, _ = coordinated
     assert log.scenario == scenario_to_dict(paper)

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon import replanning
-from drake_mon.errors import DrakeMonError, ScenarioError
+from drake_mon.mission import replanning
+from drake_mon.util.errors import DrakeMonError, ScenarioError
 from drake_mon.planning.check import check_plan, start_join_error
 from drake_mon.planning.dubins import dubins_path
 from drake_mon.planning.reach import intercept_window, leg_reachable
-from drake_mon.replanning import Warp, anchor_on, solve_window
+from drake_mon.mission.replanning import Warp, anchor_on, solve_window
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))

@@ -440,7 +440,7 @@ def _reach_problem(target, final, t_ic=10.0):
 
 
 def test_reachability_allows_the_miss_allowance_and_names_the_leg_that_is_too_long():
-    from drake_mon.errors import ScenarioError
+    from drake_mon.util.errors import ScenarioError
     from drake_mon.planning.problem import check_reachability
     # Start → intercept: 25 m (v_max · 10 s) + the 0.16 m allowance + 0.5e-9 relative: inside
     # the 1e-9 tolerance; intercept → final: exactly 25 m. Reachable.
@@ -469,7 +469,7 @@ def test_reachability_allows_the_miss_allowance_and_names_the_leg_that_is_too_lo
 
 
 def test_planning_limits_without_the_pace_margin_and_an_empty_speed_range():
-    from drake_mon.errors import ScenarioError
+    from drake_mon.util.errors import ScenarioError
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     scenario.planner.pace_margin = False
     assert planning_limits(scenario) == PlanningLimits(0.8, 3.0, 0.6)
@@ -521,7 +521,7 @@ def test_an_exact_intercept_program_has_the_position_as_two_equality_rows():
 
 @pytest.mark.parametrize("with_acceleration", [True, False])
 def test_re_anchored_start_rows_are_the_velocity_and_acceleration_at_t0(with_acceleration):
-    """A replan's start (drake_mon.replanning): p'(0) = v₀ and p''(0) = a₀ as rows
+    """A replan's start (drake_mon.mission.replanning): p'(0) = v₀ and p''(0) = a₀ as rows
     c₁ − c₀ = h v₀/N and c₂ − 2c₁ + c₀ = h² a₀/(N(N−1)) in place of the start heading; each
     row's value on any curve is (h/N) p'(0) or h²/(N(N−1)) p''(0) from its monomials."""
     import dataclasses

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_mon.errors import PlanningError
+from drake_mon.util.errors import PlanningError
 from drake_mon.path import TargetModel
 from drake_mon.planning import Plan, load_plan, plan, save_plan
 from drake_mon.planning.problem import planning_limits

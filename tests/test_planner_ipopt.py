@@ -4,7 +4,7 @@ of its own callbacks, its plans against the default's, and a clear error without
 import numpy as np
 import pytest
 
-from drake_mon.errors import ScenarioError
+from drake_mon.util.errors import ScenarioError
 from drake_mon.planning import ipopt as exact_ipopt
 from drake_mon.planning import linear, plan
 from drake_mon.planning.clusters import pair_distances

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from drake_mon.errors import PlanningError
+from drake_mon.util.errors import PlanningError
 from drake_mon.planning import linear, plan
 from drake_mon.planning.clusters import pair_distances
 from drake_mon.planning.guess import initial_guess

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-from drake_mon.errors import PlanningError
+from drake_mon.util.errors import PlanningError
 from drake_mon.planning import clusters, planner
 from drake_mon.planning.check import check_plan
 from drake_mon.planning.clusters import pair_distances, plan_by_clusters, priority

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon import progress
+from drake_mon.util import progress
 from drake_mon.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""Online replanning (drake_mon.replanning, drake_mon.systems.replanner): the monitoring
+"""Online replanning (drake_mon.mission.replanning, drake_mon.systems.replanner): the monitoring
 section, the re-anchored join, each trigger on constructed inputs, the long mission with and
 without replanning (one run each, shared by a module-scoped fixture), a replan that cannot be
 planned, and reproducibility."""
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_mon import replanning
-from drake_mon.errors import ScenarioError
+from drake_mon.mission import replanning
+from drake_mon.util.errors import ScenarioError
 from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import Mission
 from drake_mon.planning import load_plan
@@ -401,7 +401,7 @@ def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan, 
 
 
 def test_without_coordination_the_record_says_the_replanner_did_not_fly(scenario, first_plan):
-    from drake_mon.mission_files import _replanning_section
+    from drake_mon.mission.files import _replanning_section
     on = Mission(scenario, first_plan, t_final=52.0).run()
     off = Mission(scenario, first_plan, t_final=52.0, coordination=False).run()
     assert on.replans and _replanning_section(scenario, on)["replanning"]["active"] is True
@@ -430,7 +430,7 @@ def _stalled_at_start(monkeypatch):
 
 def test_a_stalled_replan_is_accepted_only_when_the_check_passes(scenario, first_plan,
                                                                   monkeypatch):
-    from drake_mon.errors import PlanningError
+    from drake_mon.util.errors import PlanningError
 
     problem = _window(scenario, first_plan)
     good = solve_problem(problem, scenario).control_points  # converged: feasible

@@ -1,4 +1,4 @@
-"""drake_mon.threads on threadpoolctl: every BLAS and OpenMP pool loaded here ends at one thread."""
+"""drake_mon.util.threads on threadpoolctl: every BLAS and OpenMP pool loaded here ends at one thread."""
 
 import os
 
@@ -8,8 +8,8 @@ import scipy.linalg  # noqa: F401 - loads scipy's own OpenBLAS
 from pydrake.solvers import MathematicalProgram, Solve  # noqa: F401 - loads Drake's libgomp
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from drake_mon.replanning import one_blas_thread
-from drake_mon.threads import THREAD_VARIABLES, pin_threads, thread_info
+from drake_mon.mission.replanning import one_blas_thread
+from drake_mon.util.threads import THREAD_VARIABLES, pin_threads, thread_info
 
 
 def _pools():

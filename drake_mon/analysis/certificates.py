@@ -417,7 +417,7 @@ def stein_period_certificate(modes, durations, fraction: float = 0.9,
     P = Σ_k (Ψᵀ)^k Ψ^k solves ΨᵀPΨ − P = −I (``scipy.linalg.solve_discrete_lyapunov``, which
     replaced a doubling iteration: same P to 2·10⁻¹⁴; the whole certificate at N = 58 costs
     2.8 ms against its 2.6 ms with one BLAS thread, but 11–19 ms with scipy's OpenBLAS on two
-    threads of a loaded 2-core machine — pin the threads, :mod:`drake_mon.threads`), so
+    threads of a loaded 2-core machine — pin the threads, :mod:`drake_mon.util.threads`), so
     ΦᵀPΦ ⪯ e^{−2λ·period}P: V(e) = eᵀPe decays by e^{−2λ·period} over every period. The rate
     reported is re-checked from P (generalized eigenvalue), and
     κ₁ = √cond(P) · e^{Σ_j max(ν_j + λ, 0)τ_j} covers the growth within a period

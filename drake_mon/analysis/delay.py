@@ -68,7 +68,7 @@ from drake_mon.analysis.error_dynamics import CoordinationModel
 from drake_mon.analysis.linalg import distinct
 from drake_mon.systems.block import variables
 from drake_mon.systems.coordination import continuous_coupling, message_layout
-from drake_mon.threads import one_blas_thread
+from drake_mon.util.threads import one_blas_thread
 
 
 MAX_CERTIFIED_STATES = 8

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import progress
+from drake_mon.util import progress
 from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_for_scenario
 
 
@@ -67,7 +67,7 @@ class GainMap:
 def gain_map(scenario, mu: float, T: float, x0_norm: float, a_values, b_values,
              k: float | None = None, bar=None) -> GainMap:
     """(32) and (20) at every (a, b) of the grid, at the scenario's k unless ``k`` is given;
-    ``bar`` (a :class:`drake_mon.progress.Bar`) advances by one per row of the grid."""
+    ``bar`` (a :class:`drake_mon.util.progress.Bar`) advances by one per row of the grid."""
     c = scenario.coordination
     k = c.k if k is None else float(k)
     a_values, b_values = np.asarray(a_values, float), np.asarray(b_values, float)

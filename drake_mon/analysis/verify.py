@@ -30,14 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import progress
+from drake_mon.util import progress
 from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import distinct, expm
 from drake_mon.metrics import assumption_bounds, x_tc_norm
-from drake_mon.threads import one_blas_thread
+from drake_mon.util.threads import one_blas_thread
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
 
@@ -423,7 +423,7 @@ def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
                           n_leaders=len(scenario.leaders), paper_discrepancies=DISCREPANCIES)
     timing = report.timing_seconds
 
-    # Quiet unless drake_mon.progress is configured (the command line on a terminal): the
+    # Quiet unless drake_mon.util.progress is configured (the command line on a terminal): the
     # step now running and how many are done (no total: a step count that others extend).
     bar = progress.Bar(None, "verify", unit="step", leave=False)
 

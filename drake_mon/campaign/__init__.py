@@ -12,7 +12,7 @@ written atomically to ``DIR/runs/``; re-running resumes. :mod:`.summary` writes
 ``DIR/summary.csv`` (and ``summary.parquet`` with pyarrow) and ``DIR/summary.png``.
 
 This package's ``__init__`` imports nothing heavy (names are loaded on first use), so that a
-fresh worker process can pin its BLAS/OpenMP threads (:mod:`drake_mon.threads`) before numpy and
+fresh worker process can pin its BLAS/OpenMP threads (:mod:`drake_mon.util.threads`) before numpy and
 pydrake load.
 """
 
@@ -25,7 +25,7 @@ _EXPORTS = {
     "read_summary": "summary", "write_summary": "summary", "summary_rows": "summary",
     "plot_summary": "summary",
     "run_task": "worker", "plan_task": "worker",
-    "pin_threads": "drake_mon.threads",
+    "pin_threads": "drake_mon.util.threads",
 }
 
 __all__ = sorted(_EXPORTS)

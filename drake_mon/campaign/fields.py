@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import re
 
-from drake_mon.errors import DrakeMonError, ScenarioError
-from drake_mon.file_fields import short
+from drake_mon.util.errors import DrakeMonError, ScenarioError
+from drake_mon.scenario.file_fields import short
 from drake_mon.scenario import load_scenario, scenario_to_dict
 
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 import fcntl
 from pathlib import Path
 
-from drake_mon.errors import DrakeMonError, FileFormatError
-from drake_mon.files import read_json, write_json
+from drake_mon.util.errors import DrakeMonError, FileFormatError
+from drake_mon.util.files import read_json, write_json
 
 
 class Folder:

@@ -15,7 +15,7 @@ import numpy as np
 
 from drake_mon.campaign.schema import Campaign
 from drake_mon.campaign.worker import plan_task
-from drake_mon.errors import ScenarioError
+from drake_mon.util.errors import ScenarioError
 from drake_mon.planning.io import load_plan, load_plan_for, save_plan
 
 

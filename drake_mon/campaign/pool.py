@@ -11,8 +11,8 @@ import multiprocessing
 import os
 import sys
 
-from drake_mon.threads import pin_threads
-from drake_mon.errors import DrakeMonError
+from drake_mon.util.threads import pin_threads
+from drake_mon.util.errors import DrakeMonError
 
 
 class InlineExecutor(cf.Executor):

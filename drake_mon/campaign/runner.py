@@ -45,7 +45,7 @@ from drake_mon.campaign.fields import base_scenario_dict
 from drake_mon.campaign.fingerprint import fingerprint
 from drake_mon.campaign.runs import expand_runs
 from drake_mon.campaign.schema import Campaign, load_campaign
-from drake_mon.errors import DrakeMonError
+from drake_mon.util.errors import DrakeMonError
 from drake_mon.planning.key import planning_key
 
 CAMPAIGN_FORMAT = 1
@@ -90,7 +90,7 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
         executor: any ``concurrent.futures.Executor`` instead.
         scheduler: the address of a Dask distributed scheduler instead.
         plan: a Plan or a plan path used by every run (overrides the campaign's ``plan``).
-        progress: show a progress bar (None: as :mod:`drake_mon.progress` is configured —
+        progress: show a progress bar (None: as :mod:`drake_mon.util.progress` is configured —
             on a terminal from the command line, off in library use).
         retry_failed: redo the runs that raised.
         max_in_flight: runs submitted ahead (default 2 per worker).

@@ -10,13 +10,13 @@ import collections
 import concurrent.futures as cf
 from concurrent.futures.process import BrokenProcessPool
 
-from drake_mon import interrupts, progress
+from drake_mon.util import interrupts, progress
 from drake_mon.campaign.worker import run_task
-from drake_mon.files import write_json, write_npz
+from drake_mon.util.files import write_json, write_npz
 
 
 class Progress:
-    """The campaign's bar (:class:`drake_mon.progress.Bar`): runs done over all runs (a
+    """The campaign's bar (:class:`drake_mon.util.progress.Bar`): runs done over all runs (a
     resumed campaign starts at the runs found), with the missions that failed their
     requirements and the runs that raised; its rate and ETA are tqdm's."""
 

@@ -44,13 +44,13 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import typed_yaml
+from drake_mon.scenario import typed_yaml
 from drake_mon.campaign.fields import (base_scenario_dict, expand_field, field_tokens, get_field,
                                       set_field, short_setting)
 from drake_mon.campaign.runs import grid_parameters, grid_settings
-from drake_mon.errors import ScenarioError
+from drake_mon.util.errors import ScenarioError
 from drake_mon.scenario import MAX_SEED, MAX_TIME, scenario_from_dict
-from drake_mon.validation import Fields, fmt, ChangeValidator, validate
+from drake_mon.scenario.validation import Fields, fmt, ChangeValidator, validate
 
 Optional = typing.Optional
 

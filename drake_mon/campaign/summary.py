@@ -5,7 +5,7 @@ paths, e.g. ``vehicles[0].initial_gamma``), ``status`` ("ok" or "error"), ``verd
 ``success``, ``worst_miss_distance`` [m] (over the intercepts that were reached),
 ``intercepted``, ``missed``, ``not_reached`` (how many of the run's intercepts had each
 outcome: a missed intercept was reached and judged, a not-reached one never got its instant),
-``t_end`` [s] (when the run ended; see :mod:`drake_mon.horizon`), ``min_separation`` [m],
+``t_end`` [s] (when the run ended; see :mod:`drake_mon.mission.horizon`), ``min_separation`` [m],
 ``x_tc_max_after_transient``, ``bound_4_violated``, ``bound_5_violated``,
 ``bound_5_after_transient_violated``, ``all_over_flown``, ``separation_ok``,
 ``coordination_error_final`` [s], ``mu_setting`` (μ(T) of condition (9) for the expected graph
@@ -32,9 +32,9 @@ from drake_mon.analysis.graphs import expected_signal, mu
 from drake_mon.campaign.fields import expand_field, field_unit, set_field
 from drake_mon.campaign.runs import grid_parameters
 from drake_mon.campaign.schema import Campaign
-from drake_mon.errors import DrakeMonError
+from drake_mon.util.errors import DrakeMonError
 from drake_mon.scenario import scenario_from_dict
-from drake_mon.files import atomic_file, read_json
+from drake_mon.util.files import atomic_file, read_json
 
 METRIC_COLUMNS = ("status", "verdict", "success", "worst_miss_distance", "intercepted",
                   "missed", "not_reached", "t_end", "min_separation",
@@ -120,7 +120,7 @@ def _cell(value):
 def write_summary(campaign: Campaign, rows: list, out_dir) -> Path:
     """Writes DIR/summary.csv, DIR/summary.parquet (when pyarrow is installed) and
     DIR/summary.png; returns the path of the CSV. All written atomically
-    (:func:`drake_mon.files.atomic_file`)."""
+    (:func:`drake_mon.util.files.atomic_file`)."""
     out_dir = Path(out_dir)
     columns = list(rows[0].keys()) if rows else ["run", "setting", "seed",
                                                  *METRIC_COLUMNS]

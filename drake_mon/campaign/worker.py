@@ -21,7 +21,7 @@ import threading
 import time
 import traceback
 
-from drake_mon.threads import pin_threads
+from drake_mon.util.threads import pin_threads
 
 _LOCAL = threading.local()
 

@@ -1,14 +1,14 @@
 """``drake-mon animate DIR/mission.npz [-o OUT]``: OUT/mission.gif and OUT/mission.html from
-:func:`drake_mon.animate.animate`."""
+:func:`drake_mon.viz.animate.animate`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.animate import animate
-from drake_mon.errors import FileFormatError
-from drake_mon.files import OutputDir
-from drake_mon.scene import load_mission
+from drake_mon.viz.animate import animate
+from drake_mon.util.errors import FileFormatError
+from drake_mon.util.files import OutputDir
+from drake_mon.viz.scene import load_mission
 
 
 def animate_command(args):

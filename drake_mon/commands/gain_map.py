@@ -6,8 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from drake_mon.analysis.gain_map import plot_gain_maps, scenario_gain_maps
-from drake_mon.errors import DrakeMonError, ScenarioError
-from drake_mon.files import OutputDir, write_json
+from drake_mon.util.errors import DrakeMonError, ScenarioError
+from drake_mon.util.files import OutputDir, write_json
 from drake_mon.scenario import load_scenario
 
 

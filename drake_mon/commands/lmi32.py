@@ -10,7 +10,7 @@ import numpy as np
 
 from drake_mon.analysis.lmi32 import (gamma_bar_lambda, k_lambda_of, lmi32,
                                       paper_choice_eigenvalues)
-from drake_mon.errors import DrakeMonError
+from drake_mon.util.errors import DrakeMonError
 
 
 def _positive(name, value):
@@ -30,7 +30,7 @@ def _computed(name, value, what, gains) -> float:
 def lmi32_command(args):
     """The CLI: ``drake-mon lmi32 --n N --leaders NL --mu MU --T T (--a A --k K | --proof-gains)
     --b B [B …] [--delta-fraction F …]`` — one block of lines per b (see README)."""
-    from drake_mon.errors import DrakeMonError
+    from drake_mon.util.errors import DrakeMonError
 
     n, n_l = args.n, args.leaders
     if not (n >= 2 and 1 <= n_l < n):

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from drake_mon.analysis.verify import VERDICTS, verify, write_delay_figure, write_figure
-from drake_mon.files import OutputDir, write_json
+from drake_mon.util.files import OutputDir, write_json
 from drake_mon.scenario import load_scenario
 
 

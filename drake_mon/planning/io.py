@@ -1,6 +1,6 @@
 """Plans to and from files: ``DIR/plan.npz`` (exactly the arrays of ``Plan.ARRAYS``) and
 ``DIR/plan.json`` (the scenario as loaded, its planning key, the solver and its status, the
-PlanReport and the package version), written through :class:`~drake_mon.files.OutputDir` so
+PlanReport and the package version), written through :class:`~drake_mon.util.files.OutputDir` so
 that a failure leaves no partial files. Both load without this package (``numpy.load``,
 ``json.load``). This module is the only writer and reader of the two files (the command line,
 the campaign's plan cache and the notebooks' stored plans all go through it).
@@ -12,8 +12,8 @@ from pathlib import Path
 
 
 from drake_mon import __version__
-from drake_mon.file_fields import sidecar as read_sidecar
-from drake_mon.files import OutputDir, read_npz, write_json, write_npz
+from drake_mon.scenario.file_fields import sidecar as read_sidecar
+from drake_mon.util.files import OutputDir, read_npz, write_json, write_npz
 from drake_mon.planning.key import planning_key
 from drake_mon.planning.plan import Plan, PlanReport
 from drake_mon.planning.plan_file import (MAX_PLAN_BYTES, check_plan_arrays, check_plan_fits,

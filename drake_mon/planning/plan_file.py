@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_mon.errors import FileFormatError
-from drake_mon.file_fields import ArrayFields, JsonFields
+from drake_mon.util.errors import FileFormatError
+from drake_mon.scenario.file_fields import ArrayFields, JsonFields
 from drake_mon.planning.plan import Plan
 from drake_mon.scenario import (MAX_ANGLE, MAX_LENGTH, MAX_PLANNER_VARIABLES, MAX_SPEED,
                                 MAX_TIME, MAX_TURN_RATE)

@@ -7,7 +7,7 @@ alone and then the clusters of vehicles that come near each other
 (:mod:`~drake_mon.planning.clusters`), each cluster's program (:mod:`~drake_mon.planning.nlp`)
 solved by the scenario's solver; and the dense-sampling check of every constraint group
 (:mod:`~drake_mon.planning.check`). A solver failure or a failed check raises
-:class:`~drake_mon.errors.PlanningError` naming the violated groups and vehicles at the
+:class:`~drake_mon.util.errors.PlanningError` naming the violated groups and vehicles at the
 returned point.
 
 Solvers (``planner.solver``):
@@ -28,7 +28,7 @@ import time
 import numpy as np
 from pydrake.solvers import IpoptSolver, SnoptSolver, SolverOptions
 
-from drake_mon.errors import PlanningError, ScenarioError
+from drake_mon.util.errors import PlanningError, ScenarioError
 from drake_mon.planning.check import check_plan, describe_violations, start_join_error
 from drake_mon.planning.clusters import pair_distances, plan_by_clusters
 from drake_mon.planning.guess import initial_guess

@@ -127,7 +127,7 @@ def leg_reachable(p0, h0, p1, h1, T, v_min, v_max, omega_max, epsilon, scenario,
     below the earliest possible arrival), "dubins" (the flown Dubins path and loiters, or a
     constructed constant-speed flight, suffice), "planner" / "planner failed: …" (the
     bounds left it open; without ``use_planner``: (None, "undecided …"))."""
-    from drake_mon.errors import DrakeMonError
+    from drake_mon.util.errors import DrakeMonError
     from drake_mon.planning.planner import solve_problem
 
     if T <= 0:

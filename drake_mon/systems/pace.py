@@ -15,7 +15,7 @@ flies, γ̇_d, depends on ``coordination.pace_law``:
 * ``"paper"`` — γ̇_d = v, Eq. 23 as printed. γ̂_t is continuous between samples, but at each
   sample the new estimate differs from the extrapolated one, so γ̇_d *jumps* by k_p times
   that difference at every sensor sample: γ̈_d is unbounded there and (18) cannot hold
-  (:mod:`drake_mon.assumptions` reports each jump).
+  (:mod:`drake_mon.metrics.assumptions` reports each jump).
 * ``"rate_limited"`` — γ̇_d is a state that follows v through a first-order filter whose
   rate is clipped to (18): d(γ̇_d)/dt = clamp(ω(v − γ̇_d), −γ̈_d,max, γ̈_d,max), γ̇_d(0) = 1,
   ω = ``pace_bandwidth``. γ̇_d is continuous and |γ̈_d| ≤ γ̈_d,max by construction, and it

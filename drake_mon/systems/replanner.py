@@ -1,4 +1,4 @@
-"""The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.replanning`).
+"""The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.mission.replanning`).
 
 A LeafSystem whose only Python runs at its periodic check (``monitoring.check_period``,
 0.1 s by default: a discrete update event of its own state — an unrestricted update would have
@@ -8,7 +8,7 @@ the rest of the diagram reads from it are state output ports, copied by Drake in
 * ``plan_scale``, ``plan`` — the plan in force, in the layout of
   :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs: the window of three regions
   of the plan around the fleet's mean γ, slid at the check when the fleet moves on);
-* ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.replanning.Warp`: the
+* ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.mission.replanning.Warp`: the
   target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ);
 * ``pace_offset`` — [δ_ℓ, t_s]: the jump the last switch made in what each leader's pace law
   sees, faded out over ``monitoring.pace_blend`` seconds by the warp block.
@@ -43,7 +43,7 @@ value), while the target is known only as the leaders measure it. At each check 
    (every vehicle is still on the plan in force at the switch and joins the new one where
    it starts), T_0 = mean over the leaders of
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
-   (:func:`drake_mon.replanning.solve_window`); a window that cannot be planned with hard
+   (:func:`drake_mon.mission.replanning.solve_window`); a window that cannot be planned with hard
    intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
    ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
    stays. A failure right after a failed replan (no switch
@@ -63,8 +63,8 @@ import time as _time
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_mon.errors import DrakeMonError
-from drake_mon.replanning import Warp, anchor_on, blend_fade, solve_window
+from drake_mon.util.errors import DrakeMonError
+from drake_mon.mission.replanning import Warp, anchor_on, blend_fade, solve_window
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -228,8 +228,8 @@ class Replanner(LeafSystem):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
         through ``warp``, plus the fading offset of the last switch when ``xd`` is given —
         the laws of PacePI and the warp block (:func:`~drake_mon.systems.pace.
-        measured_target_time`, :func:`~drake_mon.replanning.warp_fleet_time`,
-        :func:`~drake_mon.replanning.blend_fade`), evaluated here on floats."""
+        measured_target_time`, :func:`~drake_mon.mission.replanning.warp_fleet_time`,
+        :func:`~drake_mon.mission.replanning.blend_fade`), evaluated here on floats."""
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         seen = warp.fleet_time(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t))
         blend = float(self.config.pace_blend)

@@ -82,7 +82,7 @@ def longest(scenario) -> float:
 @contextlib.contextmanager
 def watched(simulator, on_step):
     """While open, ``on_step(context)`` (a progress bar's :meth:`monitor
-    <drake_mon.progress.SimulationBar.monitor>`) is called after every step of
+    <drake_mon.util.progress.SimulationBar.monitor>`) is called after every step of
     ``simulator``; None installs nothing (no monitor, no per-step cost)."""
     if on_step is None:
         yield

@@ -11,7 +11,7 @@ One function per figure; each returns a matplotlib ``Figure``. ``save_all`` writ
 * Fig. 8 — pairwise distances against d_safe.
 
 A monitoring run (repeated intercepts, plans that switch) gets the figures of
-:mod:`drake_mon.monitoring_figures` instead.
+:mod:`drake_mon.viz.monitoring_figures` instead.
 """
 
 from __future__ import annotations
@@ -20,9 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import metrics, monitoring_figures
-from drake_mon.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
-from drake_mon.colors import FLEET_COLOR, TARGET_COLOR, pair_style, vehicle_color
+from drake_mon import metrics
+from drake_mon.viz import monitoring_figures
+from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
+from drake_mon.viz.colors import FLEET_COLOR, TARGET_COLOR, pair_style, vehicle_color
 from drake_mon.path import TargetModel
 
 
@@ -227,7 +228,7 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
     paths = []
     items = list(FIGURES.items()) + [("fig6_snapshots", None)]
     if getattr(log, "target_time", None) is not None and scenario.monitoring is not None:
-        # plans that switch (drake_mon.replanning): the monitoring figures instead
+        # plans that switch (drake_mon.mission.replanning): the monitoring figures instead
         items = list(monitoring_figures.FIGURES.items())
     for name, fn in items:
         if fn is None:

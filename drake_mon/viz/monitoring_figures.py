@@ -1,10 +1,10 @@
 """The figures of a monitoring run (repeated intercepts, online replanning), from its log.
 
-:func:`drake_mon.figures.save_all` draws these instead of the paper's figures when the log is
+:func:`drake_mon.viz.figures.save_all` draws these instead of the paper's figures when the log is
 a monitoring run's (its plans switch, so the figures that draw one plan do not apply). Every
 replan is marked: a light grey vertical line at its switch (or, for a failed replan, a dotted
 one at its trigger), its line style (and, in the plane, its marker) telling the trigger
-(:data:`drake_mon.colors.TRIGGER_STYLES`), in the legend.
+(:data:`drake_mon.viz.colors.TRIGGER_STYLES`), in the legend.
 
 * ``monitoring_overview`` — the whole mission in the plane: the target's path and trail, each
   UAV's flown path, every scheduled intercept (ring: within ε, cross: missed) and the fleet's
@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_mon import metrics, replanning
-from drake_mon.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
+from drake_mon import metrics
+from drake_mon.mission import replanning
+from drake_mon.viz.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
                               TRIGGER_STYLES, vehicle_color as _color)
-from drake_mon.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
+from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
 
 
 def _trigger_style(r: dict) -> tuple[str, dict]:

@@ -72,9 +72,9 @@ import time as _time
 
 import numpy as np
 
-from drake_mon import horizon
-from drake_mon.errors import DrakeMonError, ScenarioError
-from drake_mon.interception import judge_intercept
+from drake_mon.mission import horizon
+from drake_mon.util.errors import DrakeMonError, ScenarioError
+from drake_mon.metrics.interception import judge_intercept
 from drake_mon.path import TargetModel
 from drake_mon.planning.plan import Plan
 from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask, locate,
@@ -82,7 +82,7 @@ from drake_mon.planning.problem import (Intercept, PlanningProblem, VehicleTask,
 from pydrake.symbolic import Variable, max as sym_max
 
 from drake_mon.systems.block import SymbolicBlock, variables
-from drake_mon.threads import one_blas_thread
+from drake_mon.util.threads import one_blas_thread
 
 MIN_INTERCEPT_LEAD = 0.5
 """A replan whose next intercept would come less than this after the switch [virtual s] is

@@ -1,7 +1,7 @@
 """Typed YAML input: a file read into a dataclass tree, every problem located by its field path.
 
 ``load_typed(schema, path=...)`` (or ``text=...``) checks, in this order, and raises a
-:class:`~drake_mon.errors.DrakeMonError` on the first problem, before anything is computed:
+:class:`~drake_mon.util.errors.DrakeMonError` on the first problem, before anything is computed:
 
 1. the file: it exists, is a regular file of at most :data:`MAX_FILE_BYTES`, and is UTF-8
    text (a UTF-16 or Latin-1 file, random bytes and NUL bytes are named as such, with the
@@ -18,7 +18,7 @@
 
 Only then is the document handed to ``pydrake.common.yaml.yaml_load_typed``, which builds the
 objects (so the semantics, defaults and merge rules stay Drake's). Value rules (finite
-numbers, ranges, relations between fields) are :mod:`drake_mon.validation`'s.
+numbers, ranges, relations between fields) are :mod:`drake_mon.scenario.validation`'s.
 
 As in ``yaml_load_data``, root-level keys that begin with ``_`` are private (anchors and
 templates) and ignored.
@@ -37,7 +37,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
-from drake_mon.errors import FileFormatError, ScenarioError, one_line
+from drake_mon.util.errors import FileFormatError, ScenarioError, one_line
 
 MAX_FILE_BYTES = 4 * 2 ** 20
 """Largest input file [bytes]: a 1000-vehicle scenario is about 200 kB; PyYAML reads about

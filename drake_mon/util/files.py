@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import __version__, interrupts
-from drake_mon.errors import FileFormatError
+from drake_mon import __version__
+from drake_mon.util import interrupts
+from drake_mon.util.errors import FileFormatError
 
 
 def _umask() -> int:

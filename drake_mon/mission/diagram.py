@@ -15,7 +15,7 @@ expressions: benchmarks/RESULTS.md, "Simulation"):
 
 and a VectorLogSink per fleet-wide signal of the mission log. ``simulate(scenario, plan,
 seed=...)`` runs it with Drake's Simulator (configured by ``scenario.simulator``) over the
-horizon of :mod:`drake_mon.horizon` (t_final, or by default t_f and on until every γ_i has
+horizon of :mod:`drake_mon.mission.horizon` (t_final, or by default t_f and on until every γ_i has
 passed its intercept) and returns a :class:`MissionLog`; :class:`Mission` holds the built
 diagram, its simulator and context for callers that drive the simulation themselves (events
 that change the mission, a tracker whose plan changes at an event).
@@ -49,11 +49,11 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
-from drake_mon import horizon
-from drake_mon.errors import StageError
-from drake_mon.mission_log import MissionLog
+from drake_mon.mission import horizon
+from drake_mon.util.errors import StageError
+from drake_mon.mission.log import MissionLog
 from drake_mon.path import TargetModel
-from drake_mon.progress import SimulationBar
+from drake_mon.util.progress import SimulationBar
 from drake_mon.scenario import Scenario, scenario_to_dict
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
@@ -137,7 +137,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         coordination: False flies the nominal timing.
         t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
             the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
-            without one the longest default run of :func:`drake_mon.horizon.longest`).
+            without one the longest default run of :func:`drake_mon.mission.horizon.longest`).
         engine: how the tracker, UAVs and time coordination are evaluated (:data:`ENGINES`).
 
     Returns:
@@ -154,7 +154,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
-    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
+    # With replanning the trackers read the plan from the Replanner (drake_mon.mission.replanning).
     if resolve_engine(engine, n) == "vectorized":
         tracker = VectorizedTracker("tracker", plan, scenario.tracker, scenario.limits,
                                     switchable=replans).add_to(builder)
@@ -225,9 +225,9 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
 
 
 def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
-    """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
+    """The Replanner and the warp (drake_mon.mission.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
-    from drake_mon.replanning import warp_law_block
+    from drake_mon.mission.replanning import warp_law_block
     from drake_mon.systems.replanner import Replanner
 
     replanner = builder.AddSystem(Replanner(scenario, plan))
@@ -336,11 +336,11 @@ def graph_history(network: GraphProcess | None, n: int, t_end: float):
 class Mission:
     """A built mission: its Diagram, handles, Simulator and Context, initial conditions set.
 
-    ``run()`` flies the run (:func:`drake_mon.horizon.fly`) and returns its log. ``t_final``
+    ``run()`` flies the run (:func:`drake_mon.mission.horizon.fly`) and returns its log. ``t_final``
     (default: the scenario's) ends the run there; None flies the default horizon: t_f, then
     on until every γ_i has passed its intercept by Δ/4, watched by a Simulator monitor on the
     fleet's γ (the ``gamma`` output of ``coordination``), at most until
-    :func:`drake_mon.horizon.longest`. The sensor and network sequences are computed for the
+    :func:`drake_mon.mission.horizon.longest`. The sensor and network sequences are computed for the
     longest the run can last. Callers that need more (events that change the mission, a
     termination condition of their own) can use ``simulator`` directly before ``run``; a
     monitor of their own needs an explicit ``t_final`` (the default horizon sets its own past
@@ -423,7 +423,7 @@ class Mission:
                            self.handles.replanner, enabled=progress) as bar:
             on_step = bar.monitor if bar.active else None
             if self.scenario.monitoring is not None:
-                from drake_mon import replanning
+                from drake_mon.mission import replanning
                 ending = replanning.fly(self.simulator, self.scenario,
                                         self.handles.target_time or gamma, self.t_final,
                                         on_step=on_step)
@@ -447,10 +447,10 @@ def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination:
     ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
     gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
     ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
-    horizon of :mod:`drake_mon.horizon` (at least t_f, then on until every vehicle's virtual
+    horizon of :mod:`drake_mon.mission.horizon` (at least t_f, then on until every vehicle's virtual
     time has passed its intercept). The log's ``ending`` says when and why the run ended.
     ``engine``: :data:`ENGINES`. ``progress``: a bar of the simulated time on stderr (None: as
-    :mod:`drake_mon.progress` is configured, off unless the command line turned it on); it
+    :mod:`drake_mon.util.progress` is configured, off unless the command line turned it on); it
     does not change the run.
 
     With ``reuse`` (the default) the diagram of an earlier call of the same shape

@@ -11,7 +11,7 @@ so adding a field means adding its rule in one place. :func:`validate` walks a t
 objects: for each field, first the rules its type annotation implies (a ``float`` is a finite
 number, an ``int`` an integer within int64, a ``str`` a string, lists and nested dataclasses
 recursively — these hold for every field, including ones without a rule), then the object's
-own ``validate``. The first violation raises :class:`~drake_mon.errors.ScenarioError` whose
+own ``validate``. The first violation raises :class:`~drake_mon.util.errors.ScenarioError` whose
 ``where`` is the full field path (``vehicles[2].initial_pose_offset[0]``) and whose message
 ends with ``got VALUE``.
 """
@@ -23,8 +23,8 @@ import dataclasses
 import math
 import typing
 
-from drake_mon.errors import ScenarioError
-from drake_mon.typed_yaml import join_path, optional_inner, schema_fields, show, visit_items
+from drake_mon.util.errors import ScenarioError
+from drake_mon.scenario.typed_yaml import join_path, optional_inner, schema_fields, show, visit_items
 
 INT64 = 2 ** 63
 

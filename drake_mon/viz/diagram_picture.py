@@ -12,8 +12,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from drake_mon.errors import DrakeMonError
-from drake_mon.files import atomic_file
+from drake_mon.util.errors import DrakeMonError
+from drake_mon.util.files import atomic_file
 
 _STAMP = re.compile(r"<!-- drake_mon dot-sha256: ([0-9a-f]{64}) -->")
 

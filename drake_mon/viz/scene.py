@@ -1,11 +1,11 @@
 """What the pictures of a run read: :class:`MissionFiles` — the log ``DIR/mission.npz`` and,
 when they are there, ``DIR/mission.json`` (the vehicle names, the target's known path) and
 ``DIR/plan.npz`` or the plan mission.json names (the nominal positions) — with the helpers the
-GIF (:mod:`drake_mon.animate`) and the 3-D replay (:mod:`drake_mon.replay`) share: the log
+GIF (:mod:`drake_mon.viz.animate`) and the 3-D replay (:mod:`drake_mon.viz.replay`) share: the log
 sample of a time, the scene's bounds, the drawn footprint.
 
 Sensor footprint: the paper gives no sensor model. The footprint is drawn as a disc of radius
-``FOOTPRINT_RADIUS`` = 3 m under each UAV (see :mod:`drake_mon.animate`).
+``FOOTPRINT_RADIUS`` = 3 m under each UAV (see :mod:`drake_mon.viz.animate`).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import DrakeMonError, FileFormatError
-from drake_mon.mission_log import MissionLog
+from drake_mon.util.errors import DrakeMonError, FileFormatError
+from drake_mon.mission.log import MissionLog
 
 FOOTPRINT_RADIUS = 3.0
 """Radius of the drawn sensor footprint [m] (chosen; see the module docstring)."""
@@ -41,7 +41,7 @@ class MissionFiles:
 
     @property
     def monitoring(self) -> bool:
-        """A monitoring run: repeated intercepts, plans that switch (drake_mon.replanning)."""
+        """A monitoring run: repeated intercepts, plans that switch (drake_mon.mission.replanning)."""
         return (self.scenario is not None and self.scenario.monitoring is not None
                 and self.log.target_time is not None)
 
@@ -86,7 +86,7 @@ class MissionFiles:
         """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
         miss distance), or None without the plan or the scenario."""
         if self.monitoring:
-            from drake_mon.replanning import intercepts as monitored
+            from drake_mon.mission.replanning import intercepts as monitored
             return monitored(self.log, self.scenario)
         if self.plan is None or self.scenario is None:
             return None
@@ -105,7 +105,7 @@ def load_mission(log_path) -> MissionFiles:
     sidecar = path.parent / "mission.json"
     meta = {}
     if sidecar.is_file():
-        from drake_mon.mission_files import read_mission_record
+        from drake_mon.mission.files import read_mission_record
         from drake_mon.scenario import scenario_from_dict
         meta = read_mission_record(path.parent)  # a malformed record is an error
         if "scenario" in meta:

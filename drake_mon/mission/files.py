@@ -1,5 +1,5 @@
 """The files of a flown mission: ``DIR/mission.npz`` and ``DIR/mission.json`` (one writer, one
-reader), beside :mod:`drake_mon.mission_log`, which owns the arrays of ``mission.npz``.
+reader), beside :mod:`drake_mon.mission.log`, which owns the arrays of ``mission.npz``.
 
 ``mission.json`` holds the scenario as flown, the seed, whether coordination ran, the plan it
 flew (``plan.npz`` beside it, or the path given), the simulation's wall time, the verdict, the
@@ -7,15 +7,15 @@ success flag and the metrics of :func:`drake_mon.metrics.evaluate_mission`.
 :func:`mission_record` is the one place that decides its keys (a new key is one line there);
 :func:`save_mission` writes both files and, when asked, Figs. 3–8 — with the second,
 uncoordinated run that Fig. 6 compares against; :func:`read_mission_record` reads the JSON
-back (``drake_mon.scene.load_mission`` reads through it).
+back (``drake_mon.viz.scene.load_mission`` reads through it).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.file_fields import JsonFields, sidecar
-from drake_mon.files import write_json, write_npz
+from drake_mon.scenario.file_fields import JsonFields, sidecar
+from drake_mon.util.files import write_json, write_npz
 
 MISSION_NPZ = "mission.npz"
 MISSION_JSON = "mission.json"
@@ -48,7 +48,7 @@ def _replanning_section(scenario, log) -> dict:
     (``--no-coordination`` flies the first plan only, whatever the scenario asks)."""
     if getattr(log, "replans", None) is None:
         return {}
-    from drake_mon.replanning import replans_json
+    from drake_mon.mission.replanning import replans_json
     active = bool(log.coordination and scenario.monitoring is not None
                   and scenario.monitoring.replan)
     return {"replanning": {"active": active, **replans_json(log.replans)}}
@@ -62,7 +62,7 @@ def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
     that second run is simulated here, with the run's seed, when the run was coordinated.
 
     Args:
-        out_dir: the folder DIR (a staging folder of :class:`~drake_mon.files.OutputDir`
+        out_dir: the folder DIR (a staging folder of :class:`~drake_mon.util.files.OutputDir`
             when the files must appear together).
         scenario: the Scenario flown.
         plan: the Plan flown.
@@ -80,7 +80,7 @@ def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
     write_npz(out / MISSION_NPZ, log.arrays())
     write_json(out / MISSION_JSON, mission_record(scenario, log, metrics, plan_ref))
     if figures:
-        from drake_mon import figures as figs
+        from drake_mon.viz import figures as figs
         if simulate is None:
             from drake_mon.mission import simulate
         nominal = (simulate(scenario, plan, seed=log.seed, coordination=False)

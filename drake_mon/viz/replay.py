@@ -15,7 +15,7 @@ The scene (metres, z up; the mission is planar, so the altitude is for the pictu
 - ``/drake_mon/target``: the target, a red box on the ground pointing along its motion;
 - ``/drake_mon/uavs/<name>``: each UAV, a coloured arrowhead at :data:`ALTITUDE` pointing
   along ψ_i, with its sensor cone and footprint (radius ``footprint_radius``, see
-  :data:`drake_mon.scene.FOOTPRINT_RADIUS`) on the ground below it;
+  :data:`drake_mon.viz.scene.FOOTPRINT_RADIUS`) on the ground below it;
 - ``/drake_mon/nominal/<name>``: the nominal position p_i(t), a translucent sphere;
 - ``/drake_mon/links/<name>-<name>``: a dark rod between two UAVs while their link works;
 - ``/drake_mon/intercepts/<name>``: with the plan and the scenario, a flat disc on the ground
@@ -29,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.scene import FOOTPRINT_RADIUS, as_mission, sample_indices, scene_bounds
-from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
-from drake_mon.files import atomic_file
+from drake_mon.viz.scene import FOOTPRINT_RADIUS, as_mission, sample_indices, scene_bounds
+from drake_mon.viz.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.util.files import atomic_file
 
 ALTITUDE = FOOTPRINT_RADIUS
 """Flight altitude in the picture [m]: a 90° field of view then gives the footprint radius."""

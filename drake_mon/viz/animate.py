@@ -1,7 +1,7 @@
 """The mission as a moving picture: ``mission.gif`` (matplotlib) and ``mission.html`` (Meshcat).
 
 Everything is drawn from the files of a run alone: ``DIR/mission.npz`` (the
-:class:`~drake_mon.mission_log.MissionLog`), and, when they are there, ``DIR/mission.json`` (its
+:class:`~drake_mon.mission.log.MissionLog`), and, when they are there, ``DIR/mission.json`` (its
 ``"scenario"`` gives the vehicle names and the target's known path) and ``DIR/plan.npz`` or the
 plan that mission.json's ``"plan"`` names (the nominal positions p_i(t)). Without the sidecars
 the picture loses the names, the path and the nominal positions, nothing else.
@@ -23,12 +23,12 @@ ffmpeg). Each frame shows at clock time t:
   of outcomes above the scene — the miss distance once an intercept is reached, "not reached"
   on the last frame for one whose virtual time never got there (no miss distance).
 
-A monitoring run (``monitoring`` section, :mod:`drake_mon.replanning`) draws every scheduled
+A monitoring run (``monitoring`` section, :mod:`drake_mon.mission.replanning`) draws every scheduled
 intercept (ring or cross, in the vehicle's colour), the shaded disc at the reference of the
 plan in force, the fleet's positions at each plan switch (small dark diamonds, from the switch
 on) and "replan k (trigger)" beside the intercept count for 5 s after each switch.
 
-The HTML replay (:mod:`drake_mon.replay`) is the same scene in 3-D in Drake's Meshcat.
+The HTML replay (:mod:`drake_mon.viz.replay`) is the same scene in 3-D in Drake's Meshcat.
 
 Sensor footprint: the paper gives no sensor model. The footprint is drawn as a disc of radius
 ``FOOTPRINT_RADIUS`` = 3 m under each UAV (chosen: a downward-looking camera with a 90° field of
@@ -45,13 +45,13 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon import progress
-from drake_mon.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
-from drake_mon.files import atomic_file
+from drake_mon.util import progress
+from drake_mon.viz.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.util.files import atomic_file
 from drake_mon.metrics import coordination_error
-from drake_mon.mission_log import MissionLog
-from drake_mon.replay import REPLAY_FPS, render_html
-from drake_mon.scene import (FOOTPRINT_RADIUS, MissionFiles, as_mission, sample_indices,
+from drake_mon.mission.log import MissionLog
+from drake_mon.viz.replay import REPLAY_FPS, render_html
+from drake_mon.viz.scene import (FOOTPRINT_RADIUS, MissionFiles, as_mission, sample_indices,
                              scene_bounds)
 
 MAX_FRAMES = 151
@@ -170,7 +170,7 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                scenario=None, plan=None, on_frame=None) -> Path:
     """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
 
-    ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.scene.MissionFiles` or a MissionLog (then pass
+    ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.viz.scene.MissionFiles` or a MissionLog (then pass
     ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
     (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the

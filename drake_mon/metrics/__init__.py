@@ -1,7 +1,7 @@
 """What a mission log says about the mission: the paper's requirements, and Theorem 1's
 assumptions and conditions, kept apart.
 
-Everything here is computed from a :class:`~drake_mon.mission_log.MissionLog` (and the plan and
+Everything here is computed from a :class:`~drake_mon.mission.log.MissionLog` (and the plan and
 scenario it came from), never inside a system:
 
 * the mission's **requirements** — monitoring (Eq. 2): each scheduled intercept is judged at
@@ -11,7 +11,7 @@ scenario it came from), never inside a system:
   safety (Eq. 1): the minimum pairwise distance against d_safe;
 * **Theorem 1's assumptions and conditions**, each with its worst value and when: the bounds
   (4) on γ̇_i, (5) on γ̈_i, (17), (18) on γ̇_d and γ̈_d — from the laws (Eq. 13, Eq. 23) on
-  the logged state, one-sided at every event (:mod:`drake_mon.assumptions`; a jump of γ̇_d
+  the logged state, one-sided at every event (:mod:`drake_mon.metrics.assumptions`; a jump of γ̇_d
   violates (18)), the PE condition (9) on the graphs the run had, the matrix inequality (32) and the
   conditions (19), (20) (:func:`drake_mon.analysis.theorem1.theorem1_of_run`);
 * coordination (Eq. 6): max_ij |γ_i − γ_j| and ‖x_TC(t)‖ (:func:`x_tc_norm`, the one
@@ -24,7 +24,7 @@ Intercept records carry an ``outcome`` (:data:`OUTCOMES`): "intercepted" (within
 instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log:
 no instant, so no miss distance). How long the run was flown, why it ended and whether the
 plans' continuation beyond t_f could be flown are in ``MissionMetrics.horizon``
-(:mod:`drake_mon.horizon`).
+(:mod:`drake_mon.mission.horizon`).
 """
 
 from __future__ import annotations
@@ -33,8 +33,8 @@ import dataclasses
 
 import numpy as np
 
-from drake_mon import horizon
-from drake_mon.interception import (_closest_approach, _crossing, _wrap,  # noqa: F401
+from drake_mon.mission import horizon
+from drake_mon.metrics.interception import (_closest_approach, _crossing, _wrap,  # noqa: F401
                                     judge_intercept)
 from drake_mon.path import TargetModel
 
@@ -114,7 +114,7 @@ class MissionMetrics:
     graph_changes: int
     """How many times the set of working links changed."""
     horizon: dict
-    """How long the run was flown and why it ended (:mod:`drake_mon.horizon`)."""
+    """How long the run was flown and why it ended (:mod:`drake_mon.mission.horizon`)."""
     requirements: dict
     """{"met", "monitoring", "safety"}: the mission's requirements, judged."""
     theorem1: dict | None
@@ -126,7 +126,7 @@ class MissionMetrics:
     sim_wall_seconds: float | None = None
     """Wall time of the simulation [s] (set by a campaign worker)."""
     replanning: dict | None = None
-    """A monitoring run's replans in numbers (:func:`drake_mon.replanning.summary`); None
+    """A monitoring run's replans in numbers (:func:`drake_mon.mission.replanning.summary`); None
     otherwise."""
     delay: dict | None = None
     """The communication delay flown against the network's delay margin
@@ -204,7 +204,7 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``miss_distance`` [m], the distance to the target at that instant (the requirement,
     against ``epsilon``); ``heading_error`` [rad] against θ_i at that instant;
     ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±m (m =
-    :func:`drake_mon.horizon.margin`, Δ/4) of that instant (None when the log has no sample
+    :func:`drake_mon.mission.horizon.margin`, Δ/4) of that instant (None when the log has no sample
     there); ``gamma_end`` [s], γ_i at the end of the log. An intercept that was not reached has
     no instant, so neither a miss distance nor a closest approach near it (a distance taken at
     the scheduled clock time would measure the schedule, not the intercept): its ``time``,
@@ -251,12 +251,12 @@ def _bound(values, limit, t, names=None) -> dict:
 def assumption_bounds(log, scenario, gdd=None) -> dict:
     """bound_4, bound_5, bound_5_after_transient, bound_17, bound_18 of a run.
 
-    From the laws on the logged state, one-sided at every event (:mod:`drake_mon.assumptions`;
+    From the laws on the logged state, one-sided at every event (:mod:`drake_mon.metrics.assumptions`;
     ``method`` "laws"): independent of ``log_rate``, and a jump of γ̇_d is a violation of (18)
     (``jump``: its largest size, when, how many). Where the laws cannot be evaluated on the log
     (``assumptions.applicable``), from the log's samples and central differences (``method``
     "finite differences of the log", with the reason)."""
-    from drake_mon import assumptions
+    from drake_mon.metrics import assumptions
 
     c = scenario.coordination
     names = scenario.names
@@ -377,8 +377,8 @@ def _label(record) -> str:
 def _judged_intercepts(log, plan, scenario, monitored):
     """The tracking error ‖x_PF,i‖ and the intercept records: against the plan flown, or, in a
     monitoring run, against the plan in force and every scheduled intercept."""
-    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
-        from drake_mon import replanning
+    if monitored:  # repeated intercepts, plans that switch (drake_mon.mission.replanning)
+        from drake_mon.mission import replanning
         return replanning.tracking_error(log), replanning.intercepts(log, scenario)
     return tracking_error(log, plan), intercepts(log, plan, scenario)
 
@@ -502,7 +502,7 @@ def _theorem1_verdict(log, scenario, x_tc0, bounds, diverged):
 def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     """The metrics and verdict of a mission.
 
-    A monitoring run (repeated intercepts, plans that switch: drake_mon.replanning) is judged
+    A monitoring run (repeated intercepts, plans that switch: drake_mon.mission.replanning) is judged
     on every scheduled intercept, its tracking error against the plan in force, and its
     replans are summarized in ``replanning``.
 
@@ -547,7 +547,7 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     failed = _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged)
     metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
     if monitored and getattr(log, "replans", None) is not None:
-        from drake_mon import replanning
+        from drake_mon.mission import replanning
         metrics["replanning"] = replanning.summary(log.replans)
     metrics["theorem1"], theorem = _theorem1_verdict(log, scenario, float(xtc[0]), bounds,
                                                      diverged)

@@ -24,8 +24,8 @@ import json
 
 import numpy as np
 
-from drake_mon.file_fields import ArrayFields, json_kind, short
-from drake_mon.files import read_npz
+from drake_mon.scenario.file_fields import ArrayFields, json_kind, short
+from drake_mon.util.files import read_npz
 
 ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
@@ -34,7 +34,7 @@ ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_sta
 MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
 """Arrays written and read when present: a monitoring mission's, and the PacePI state
 ``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
-assumption checks (drake_mon.assumptions) evaluate the pace law on."""
+assumption checks (drake_mon.metrics.assumptions) evaluate the pace law on."""
 
 
 @dataclasses.dataclass
@@ -60,7 +60,7 @@ class MissionLog:
     wall_seconds: float = 0.0
     target_time: np.ndarray | None = None
     """(K, n) τ_i, each vehicle's target virtual time under the warp in force [s]
-    (monitoring missions, drake_mon.replanning); None otherwise."""
+    (monitoring missions, drake_mon.mission.replanning); None otherwise."""
     reference: np.ndarray | None = None
     """(K, 6n) the trackers' reference p_i, p_i', p_i'' of the plan in force (monitoring)."""
     warp: np.ndarray | None = None
@@ -74,7 +74,7 @@ class MissionLog:
     plans_flown: list | None = None
     """(plan, warp, switch time) of each plan flown (in memory only)."""
     ending: object = None
-    """When and why the run ended (a :class:`drake_mon.horizon.Ending`); kept in memory and
+    """When and why the run ended (a :class:`drake_mon.mission.horizon.Ending`); kept in memory and
     summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
 
     @property

@@ -63,7 +63,7 @@ def stage(name: str, suspects: str):
     becomes a :class:`StageError` naming the stage and ``suspects``, the fields most likely
     at fault (e.g. ``"simulator.max_step_size, simulator.integration_scheme"``); a
     DrakeMonError passes through, and so does everything after an interrupt."""
-    from drake_mon import interrupts
+    from drake_mon.util import interrupts
 
     try:
         yield

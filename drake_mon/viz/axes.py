@@ -2,7 +2,7 @@
 the target's path, the tracking-error axes (Fig. 7's, reused by the monitoring figures).
 
 The one place matplotlib is set up (the Agg backend unless one was chosen): the paper's figures
-(:mod:`drake_mon.figures`) and a monitoring run's (:mod:`drake_mon.monitoring_figures`) both
+(:mod:`drake_mon.viz.figures`) and a monitoring run's (:mod:`drake_mon.viz.monitoring_figures`) both
 draw with these, so neither imports the other for them.
 """
 
@@ -14,7 +14,7 @@ matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402,F401  (the figure modules draw with this one)
 import numpy as np  # noqa: E402
 
-from drake_mon.colors import LIMIT_STYLE, TARGET_COLOR, vehicle_color  # noqa: E402
+from drake_mon.viz.colors import LIMIT_STYLE, TARGET_COLOR, vehicle_color  # noqa: E402
 from drake_mon.path import TargetModel  # noqa: E402
 
 
@@ -36,7 +36,7 @@ def log_axis(ax, axis: str = "y") -> None:
 
 def limit_line(ax, value: float, label: str) -> None:
     """A requirement's limit (ε, d_safe) as a horizontal line, in the style of every figure
-    (:data:`drake_mon.colors.LIMIT_STYLE`)."""
+    (:data:`drake_mon.viz.colors.LIMIT_STYLE`)."""
     ax.axhline(value, label=label, **LIMIT_STYLE)
 
 

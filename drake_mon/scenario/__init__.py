@@ -4,11 +4,11 @@ A scenario holds everything a mission needs: the target's path and its true (unk
 UAVs) speed profile, the fleet with its limits, the planner's options (Problem 1), the network,
 the coordination gains (Eq. 13/14), the leaders' pace law (Eq. 23), the tracker (Problem 2) and
 the simulator. It follows the pattern of Drake's ``examples/hardware_sim``: one dataclass tree,
-loaded by :func:`load_scenario` (through :mod:`drake_mon.typed_yaml`: UTF-8, no duplicate or
+loaded by :func:`load_scenario` (through :mod:`drake_mon.scenario.typed_yaml`: UTF-8, no duplicate or
 unknown keys, types as ``yaml_load_typed`` reads them, each error naming the full field path),
-then checked by :func:`validate_scenario`, which raises :class:`~drake_mon.errors.ScenarioError`
+then checked by :func:`validate_scenario`, which raises :class:`~drake_mon.util.errors.ScenarioError`
 naming the field at fault. Each dataclass states the rules of its fields in its ``validate``
-method (see :mod:`drake_mon.validation`); every number must be finite whatever its rule.
+method (see :mod:`drake_mon.scenario.validation`); every number must be finite whatever its rule.
 
 Bounds beyond any mission of this model (``MAX_LENGTH`` and the others below) keep the
 arithmetic on the inputs — squares, t_f^k in the planner's cost, divisions — finite in double
@@ -27,9 +27,9 @@ import numpy as np
 
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
-from drake_mon import typed_yaml
-from drake_mon.horizon import longest, slowest_pace
-from drake_mon.validation import Fields, fmt, validate
+from drake_mon.scenario import typed_yaml
+from drake_mon.mission.horizon import longest, slowest_pace
+from drake_mon.scenario.validation import Fields, fmt, validate
 
 Optional = typing.Optional
 
@@ -469,13 +469,13 @@ class TrackerConfig:
 
 
 TRIGGERS = ("window", "coordination")
-"""The replanner's triggers (:mod:`drake_mon.replanning`)."""
+"""The replanner's triggers (:mod:`drake_mon.mission.replanning`)."""
 
 
 @dataclasses.dataclass
 class MonitoringConfig:
     """Continuous monitoring over an open horizon: repeated intercepts and online replanning
-    (:mod:`drake_mon.replanning`). Times are virtual times of the target (its nominal clock,
+    (:mod:`drake_mon.mission.replanning`). Times are virtual times of the target (its nominal clock,
     η_t) unless they say clock."""
 
     until: float = 600.0
@@ -582,7 +582,7 @@ class MonitoringConfig:
     stalls) is solved again with the intercepts soft (their miss penalized by
     ``relax_weight``; vehicle limits, separation and the join hard): the fleet gets the
     flyable plan that comes closest, logged as ``relaxed`` with each intercept's planned miss
-    (:func:`drake_mon.replanning.solve_window`). ``skip_after_failure`` then applies only
+    (:func:`drake_mon.mission.replanning.solve_window`). ``skip_after_failure`` then applies only
     when the relaxed window fails too."""
 
     relax_weight: float = 100.0
@@ -664,7 +664,7 @@ class Scenario:
     """Simulated duration [s]: the run ends at t_final whether or not every intercept has
     been reached by then. None (default): the horizon follows the virtual time — at least
     t_f, then on until every vehicle's virtual time has passed its intercept by Δ/4, at most
-    :func:`drake_mon.horizon.longest` (see :mod:`drake_mon.horizon`)."""
+    :func:`drake_mon.mission.horizon.longest` (see :mod:`drake_mon.mission.horizon`)."""
 
     log_rate: float = 20.0
     """Rate of the mission log [Hz], ≥ 20."""
@@ -753,7 +753,7 @@ class Scenario:
         return "t_f" if self.t_final is None else "t_final"
 
     def _validate_horizon(self, f: Fields) -> None:
-        """Without t_final, the longest default run (drake_mon.horizon) must be a duration."""
+        """Without t_final, the longest default run (drake_mon.mission.horizon) must be a duration."""
         if self.t_final is not None or self.monitoring is not None:
             return
         d = longest(self)
@@ -769,7 +769,7 @@ class Scenario:
         if self.t_final is not None:
             return f"t_final = {fmt(d)} s"
         return (f"the longest default run (t_f = {fmt(self.t_f)} s, on until every intercept "
-                f"is passed; see drake_mon.horizon) = {d:.4g} s")
+                f"is passed; see drake_mon.mission.horizon) = {d:.4g} s")
 
     def _validate_fleet(self, f: Fields) -> None:
         """The vehicles together: count, unique names, leaders, intercept times, edges."""
@@ -855,7 +855,7 @@ class Scenario:
 
     def longest_duration(self) -> float:
         """The longest a run lasts [s]: t_final when given, else
-        :func:`drake_mon.horizon.longest` (the bounds on the work of a run use it)."""
+        :func:`drake_mon.mission.horizon.longest` (the bounds on the work of a run use it)."""
         if self.t_final is not None:
             return self.t_final
         if self.monitoring is not None:

@@ -7,7 +7,7 @@ while evaluating SNOPT costs and constraints: KeyboardInterrupt")``; code on the
 or even swallow it. So :func:`installed` (the command line's handler) also *records* the
 signal: from then on :func:`pending` is true, and the command line treats whatever exception
 follows — and a success reached after it — as the interrupt. Nothing is published after an
-interrupt (:class:`drake_mon.files.OutputDir` calls :func:`check` before it moves its files
+interrupt (:class:`drake_mon.util.files.OutputDir` calls :func:`check` before it moves its files
 in, inside :func:`deferred` so that a signal cannot split the move).
 
 SIGTERM is handled the same way (exit status 143, ``drake-mon: terminated``).

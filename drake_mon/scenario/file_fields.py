@@ -1,6 +1,6 @@
 """Value rules of the files drake_mon reads back: the arrays of an ``.npz`` and its JSON sidecar.
 
-The counterpart of :mod:`drake_mon.validation` for files: a loader states each array's rule
+The counterpart of :mod:`drake_mon.scenario.validation` for files: a loader states each array's rule
 next to the others through an :class:`ArrayFields` bound to the file::
 
     f = ArrayFields(arrays, "out/plan.npz")
@@ -11,7 +11,7 @@ next to the others through an :class:`ArrayFields` bound to the file::
 Each rule checks presence, the kind of the dtype (numbers, integers, text), the number of
 dimensions and each dimension against the others (a dimension named by a letter is bound
 the first time it is seen, so that every later array must agree with it), finiteness, ranges
-and monotone sequences. The first violation raises :class:`~drake_mon.errors.FileFormatError`
+and monotone sequences. The first violation raises :class:`~drake_mon.util.errors.FileFormatError`
 whose ``where`` is ``FILE: ARRAY`` and whose message ends with ``got …`` (a value is shown
 in at most ~80 characters). :func:`sidecar` reads the JSON beside a file (UTF-8, a JSON
 object) and :class:`JsonFields` checks its keys the same way.
@@ -26,9 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_mon.errors import FileFormatError
-from drake_mon.typed_yaml import show
-from drake_mon.validation import fmt, interval
+from drake_mon.util.errors import FileFormatError
+from drake_mon.scenario.typed_yaml import show
+from drake_mon.scenario.validation import fmt, interval
 
 _KINDS = {"f": ("fiu", "numbers"), "i": ("iu", "integers"), "b": ("biuf", "0/1 flags"),
           "U": ("U", "text")}

@@ -1,0 +1,29 @@
+"""The mission stage: the block diagram flown, its horizon, online replanning, the log it
+writes and the files a run leaves.
+
+* :mod:`~drake_mon.mission.diagram` — the block diagram of the paper's Fig. 2 and the run
+  (:func:`build_mission_diagram`, :func:`simulate`, …; re-exported here);
+* :mod:`~drake_mon.mission.horizon` — how long a run is flown and the plans beyond t_f;
+* :mod:`~drake_mon.mission.replanning` — repeated intercepts, plans that switch;
+* :mod:`~drake_mon.mission.log` — the :class:`MissionLog` a run writes;
+* :mod:`~drake_mon.mission.files` — the files a run leaves in its directory.
+
+The diagram's names are loaded on first use (PEP 562), so that the light modules here (the
+horizon, the log) can be imported without building Drake systems.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+_DIAGRAM = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles", "leader_sensors", "build_mission_diagram", "initial_poses", "set_initial_conditions", "graph_history", "Mission", "simulate", "REUSED", "shape_key", "collect_log",)
+
+
+def __getattr__(name: str):
+    if name in _DIAGRAM:
+        return getattr(importlib.import_module("drake_mon.mission.diagram"), name)
+    raise AttributeError(f"module 'drake_mon.mission' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_DIAGRAM))
