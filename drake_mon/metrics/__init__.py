@@ -1,7 +1,7 @@
 """What a mission log says about the mission: the paper's requirements, and Theorem 1's
 assumptions and conditions, kept apart.
 
-Everything here is computed from a :class:`~drake_mon.mission_log.MissionLog` (and the plan and
+Everything here is computed from a :class:`~drake_mon.mission.log.MissionLog` (and the plan and
 scenario it came from), never inside a system:
 
 * the mission's **requirements** — monitoring (Eq. 2): each scheduled intercept is judged at
@@ -11,7 +11,7 @@ scenario it came from), never inside a system:
   safety (Eq. 1): the minimum pairwise distance against d_safe;
 * **Theorem 1's assumptions and conditions**, each with its worst value and when: the bounds
   (4) on γ̇_i, (5) on γ̈_i, (17), (18) on γ̇_d and γ̈_d — from the laws (Eq. 13, Eq. 23) on
-  the logged state, one-sided at every event (:mod:`drake_mon.assumptions`; a jump of γ̇_d
+  the logged state, one-sided at every event (:mod:`drake_mon.metrics.assumptions`; a jump of γ̇_d
   violates (18)), the PE condition (9) on the graphs the run had, the matrix inequality (32) and the
   conditions (19), (20) (:func:`drake_mon.analysis.theorem1.theorem1_of_run`);
 * coordination (Eq. 6): max_ij |γ_i − γ_j| and ‖x_TC(t)‖ (:func:`x_tc_norm`, the one
@@ -24,7 +24,7 @@ Intercept records carry an ``outcome`` (:data:`OUTCOMES`): "intercepted" (within
 instant), "missed" (farther than ε), or "not reached" (γ_i never reached iΔ within the log:
 no instant, so no miss distance). How long the run was flown, why it ended and whether the
 plans' continuation beyond t_f could be flown are in ``MissionMetrics.horizon``
-(:mod:`drake_mon.horizon`).
+(:mod:`drake_mon.mission.horizon`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,9 @@ import dataclasses
 
 import numpy as np
 
-from drake_mon import horizon
+from drake_mon.mission import horizon
+from drake_mon.metrics.interception import (_closest_approach, _crossing, _wrap,  # noqa: F401
+                                    judge_intercept)
 from drake_mon.path import TargetModel
 
 COORDINATED_TOLERANCE = 0.05
@@ -112,7 +114,7 @@ class MissionMetrics:
     graph_changes: int
     """How many times the set of working links changed."""
     horizon: dict
-    """How long the run was flown and why it ended (:mod:`drake_mon.horizon`)."""
+    """How long the run was flown and why it ended (:mod:`drake_mon.mission.horizon`)."""
     requirements: dict
     """{"met", "monitoring", "safety"}: the mission's requirements, judged."""
     theorem1: dict | None
@@ -124,7 +126,7 @@ class MissionMetrics:
     sim_wall_seconds: float | None = None
     """Wall time of the simulation [s] (set by a campaign worker)."""
     replanning: dict | None = None
-    """A monitoring run's replans in numbers (:func:`drake_mon.replanning.summary`); None
+    """A monitoring run's replans in numbers (:func:`drake_mon.mission.replanning.summary`); None
     otherwise."""
     delay: dict | None = None
     """The communication delay flown against the network's delay margin
@@ -194,35 +196,6 @@ def pairwise_distances(log):
     return d, pairs
 
 
-def _wrap(angle):
-    return (np.asarray(angle) + np.pi) % (2 * np.pi) - np.pi
-
-
-def _closest_approach(t, rel):
-    """Time and distance of the closest approach of a piecewise-linear relative motion."""
-    d0 = rel[:-1]
-    dd = rel[1:] - rel[:-1]
-    denom = np.maximum(np.sum(dd * dd, axis=1), 1e-300)
-    u = np.clip(-np.sum(d0 * dd, axis=1) / denom, 0.0, 1.0)
-    dist = np.linalg.norm(d0 + u[:, None] * dd, axis=1)
-    j = int(np.argmin(dist))
-    return float(t[j] + u[j] * (t[j + 1] - t[j])), float(dist[j])
-
-
-def _crossing(t, values, level):
-    """The first time a sampled, piecewise-linear signal reaches ``level``, or None:
-    (time, j, u) with the crossing at fraction u between samples j and j + 1."""
-    above = np.nonzero(values >= level)[0]
-    if not len(above):
-        return None
-    k = int(above[0])
-    if k == 0:
-        return float(t[0]), 0, 0.0
-    v0, v1 = float(values[k - 1]), float(values[k])
-    u = (level - v0) / (v1 - v0)
-    return float(t[k - 1] + u * (t[k] - t[k - 1])), k - 1, u
-
-
 def intercepts(log, plan, scenario) -> list[dict]:
     """One record per scheduled intercept (Eq. 2), in vehicle order.
 
@@ -231,7 +204,7 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``miss_distance`` [m], the distance to the target at that instant (the requirement,
     against ``epsilon``); ``heading_error`` [rad] against θ_i at that instant;
     ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±m (m =
-    :func:`drake_mon.horizon.margin`, Δ/4) of that instant (None when the log has no sample
+    :func:`drake_mon.mission.horizon.margin`, Δ/4) of that instant (None when the log has no sample
     there); ``gamma_end`` [s], γ_i at the end of the log. An intercept that was not reached has
     no instant, so neither a miss distance nor a closest approach near it (a distance taken at
     the scheduled clock time would measure the schedule, not the intercept): its ``time``,
@@ -249,47 +222,6 @@ def intercepts(log, plan, scenario) -> list[dict]:
                                    plan.epsilon, half))
         out.append(rec)
     return out
-
-
-def judge_intercept(log, i: int, virtual_time, T: float, heading: float, epsilon: float,
-                    half: float) -> dict:
-    """Vehicle i's intercept at virtual time T, judged at the first clock time at which
-    ``virtual_time`` (K,) reaches T (linear interpolation between samples).
-
-    Args:
-        log: the mission log (``t``, ``uav_state``, ``target_position``).
-        i: the vehicle's index.
-        virtual_time: the vehicle's virtual time at each sample [s] (γ_i, or the target
-            virtual time τ_i of a monitoring run).
-        T: the intercept's virtual time [s].
-        heading: the planned heading θ at the intercept [rad].
-        epsilon: the sensor radius ε of Eq. 2 [m].
-        half: the half-width of the window searched for the closest approach [s].
-
-    Returns:
-        {} when T is never reached; otherwise ``time`` [s], ``miss_distance`` [m] at that
-        instant, ``heading_error`` [rad], ``outcome`` ("intercepted" within ε, else
-        "missed") and ``closest_approach`` ({``time``, ``distance``} within ±half, or None).
-    """
-    t = log.t
-    hit = _crossing(t, virtual_time, T)
-    if hit is None:
-        return {}
-    centre, j, u = hit
-    k = min(j + 1, len(t) - 1)
-    p = (1 - u) * log.uav_state[j, i, :2] + u * log.uav_state[k, i, :2]
-    q = (1 - u) * log.target_position[j] + u * log.target_position[k]
-    psi = log.uav_state[j, i, 2] + u * _wrap(log.uav_state[k, i, 2] - log.uav_state[j, i, 2])
-    miss = float(np.linalg.norm(p - q))
-    rec = {"time": centre, "miss_distance": miss, "heading_error": float(_wrap(psi - heading)),
-           "outcome": "intercepted" if miss <= epsilon else "missed",
-           "closest_approach": None}
-    window = np.nonzero((t >= centre - half) & (t <= centre + half))[0]
-    if len(window) >= 2:
-        rel = log.uav_state[window, i, :2] - log.target_position[window]
-        tc, dc = _closest_approach(t[window], rel)
-        rec["closest_approach"] = {"time": tc, "distance": dc}
-    return rec
 
 
 def _bound(values, limit, t, names=None) -> dict:
@@ -319,12 +251,12 @@ def _bound(values, limit, t, names=None) -> dict:
 def assumption_bounds(log, scenario, gdd=None) -> dict:
     """bound_4, bound_5, bound_5_after_transient, bound_17, bound_18 of a run.
 
-    From the laws on the logged state, one-sided at every event (:mod:`drake_mon.assumptions`;
+    From the laws on the logged state, one-sided at every event (:mod:`drake_mon.metrics.assumptions`;
     ``method`` "laws"): independent of ``log_rate``, and a jump of γ̇_d is a violation of (18)
     (``jump``: its largest size, when, how many). Where the laws cannot be evaluated on the log
     (``assumptions.applicable``), from the log's samples and central differences (``method``
     "finite differences of the log", with the reason)."""
-    from drake_mon import assumptions
+    from drake_mon.metrics import assumptions
 
     c = scenario.coordination
     names = scenario.names
@@ -442,91 +374,75 @@ def _label(record) -> str:
     return record["vehicle"]
 
 
-def evaluate_mission(log, plan, scenario) -> MissionMetrics:
-    """The metrics and verdict of a mission.
+def _judged_intercepts(log, plan, scenario, monitored):
+    """The tracking error ‖x_PF,i‖ and the intercept records: against the plan flown, or, in a
+    monitoring run, against the plan in force and every scheduled intercept."""
+    if monitored:  # repeated intercepts, plans that switch (drake_mon.mission.replanning)
+        from drake_mon.mission import replanning
+        return replanning.tracking_error(log), replanning.intercepts(log, scenario)
+    return tracking_error(log, plan), intercepts(log, plan, scenario)
 
-    A monitoring run (repeated intercepts, plans that switch: drake_mon.replanning) is judged
-    on every scheduled intercept, its tracking error against the plan in force, and its
-    replans are summarized in ``replanning``.
 
-    Args:
-        log: the run's MissionLog.
-        plan: the Plan flown (a monitoring run's first plan).
-        scenario: the Scenario flown.
-
-    Returns:
-        MissionMetrics: every figure (``to_dict()`` is mission.json's "metrics").
-    """
-    c = scenario.coordination
-    xtc = x_tc_norm(log)
-    err = coordination_error(log)
-    gdd = gamma_ddot(log)
-    dist, pairs = pairwise_distances(log)
-    monitored = getattr(log, "target_time", None) is not None and scenario.monitoring
-    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
-        from drake_mon import replanning
-        track = replanning.tracking_error(log)
-        inter = replanning.intercepts(log, scenario)
-    else:
-        track = tracking_error(log, plan)
-        inter = intercepts(log, plan, scenario)
-    names = scenario.names
-    t = log.t
-
-    coordinated = np.nonzero(err <= COORDINATED_TOLERANCE)[0]
-    # The first time after which the fleet stays coordinated.
-    stays = None
-    if len(coordinated) and err[-1] <= COORDINATED_TOLERANCE:
-        above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
-        stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
-    transient = t >= min(10.0, t[-1])
-    bounds = assumption_bounds(log, scenario, gdd)
-    j_min = np.unravel_index(np.argmin(dist), dist.shape)
-    # The target's virtual time at the end, from its true abscissa (known to the monitor).
-    model = TargetModel(scenario.target)
-    true_gamma_t_end = float(model.eta_t(model.normalized_abscissa(
-        model.true.distance(t[-1]))))
-
-    # Pace convergence after the target's last speed change.
-    changes = scenario.target.speed_changes
-    settle_from = (changes[-1].time + changes[-1].ramp + 20.0) if changes else 20.0
-    late = t >= min(settle_from, t[-1])
-    pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
-
+def _monitoring_requirement(inter, plan) -> dict:
+    """Eq. 2 over the intercept records: met when every one was intercepted; the worst miss."""
     reached = [x for x in inter if x["outcome"] != "not reached"]
     worst = max(reached, key=lambda x: x["miss_distance"], default=None)
     counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
-    monitoring = {"met": counts["intercepted"] == len(inter),
-                  "worst": worst["miss_distance"] if worst else None,
-                  "vehicle": worst["vehicle"] if worst else None,
-                  "time": worst["time"] if worst else None,
-                  "limit": float(plan.epsilon), "counts": counts,
-                  "outcomes": {_label(x): x["outcome"] for x in inter}}
+    return {"met": counts["intercepted"] == len(inter),
+            "worst": worst["miss_distance"] if worst else None,
+            "vehicle": worst["vehicle"] if worst else None,
+            "time": worst["time"] if worst else None,
+            "limit": float(plan.epsilon), "counts": counts,
+            "outcomes": {_label(x): x["outcome"] for x in inter}}
+
+
+def _safety_requirement(log, scenario) -> dict:
+    """Eq. 1: the minimum pairwise distance, when and which pair, against d_safe."""
+    dist, pairs = pairwise_distances(log)
+    j_min = np.unravel_index(np.argmin(dist), dist.shape)
+    names = scenario.names
+    return {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
+            "time": float(log.t[j_min[0]]),
+            "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
+            "limit": float(scenario.d_safe)}
+
+
+def _horizon_section(log, plan, scenario, monitored) -> dict:
+    """How long the run was flown, why it ended, and the plans' continuation beyond t_f."""
     ending = getattr(log, "ending", None)
     beyond = (horizon.beyond_t_f(log, plan, scenario) if not monitored else
               {"flown": None, "holds": None, "speed": None, "separation": None,
                "gamma_max": float(np.max(log.gamma[-1])), "t_f": float(plan.t_f),
                "note": "not checked in a monitoring run: the plans in force change, and what "
                        "was flown is judged by the separation (Eq. 1) and every intercept"})
-    horizon_section = {"t_end": float(t[-1]), "t_f": float(plan.t_f),
-                       "ended_by": ending.reason if ending else None,
-                       "explained": ending.explain() if ending else None,
-                       "margin": horizon.margin(scenario),
-                       "longest": horizon.longest(scenario), "beyond_t_f": beyond}
-    safety = {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
-              "time": float(t[j_min[0]]),
-              "pair": [names[pairs[j_min[1]][0]], names[pairs[j_min[1]][1]]],
-              "limit": float(scenario.d_safe)}
-    metrics = {
-        "intercepts": inter,
-        "intercept_counts": counts,
-        "all_over_flown": monitoring["met"],
-        "worst_miss_distance": monitoring["worst"],
-        "min_separation": safety["worst"],
-        "min_separation_time": safety["time"],
-        "min_separation_pair": safety["pair"],
-        "d_safe": float(scenario.d_safe),
-        "separation_ok": safety["met"],
+    return {"t_end": float(log.t[-1]), "t_f": float(plan.t_f),
+            "ended_by": ending.reason if ending else None,
+            "explained": ending.explain() if ending else None,
+            "margin": horizon.margin(scenario),
+            "longest": horizon.longest(scenario), "beyond_t_f": beyond}
+
+
+def _coordination_figures(log, scenario, xtc, err, transient) -> dict:
+    """Coordination (Eq. 6) over the run: ‖x_TC‖ and max |γ_i − γ_j| at the start, after the
+    transient and at the end; when the fleet first was, and stays, coordinated; the pace error
+    after the target's last speed change; γ's error against the target's true virtual time."""
+    t = log.t
+    coordinated = np.nonzero(err <= COORDINATED_TOLERANCE)[0]
+    # The first time after which the fleet stays coordinated.
+    stays = None
+    if len(coordinated) and err[-1] <= COORDINATED_TOLERANCE:
+        above = np.nonzero(err > COORDINATED_TOLERANCE)[0]
+        stays = float(t[above[-1] + 1]) if len(above) else float(t[0])
+    # The target's virtual time at the end, from its true abscissa (known to the monitor).
+    model = TargetModel(scenario.target)
+    true_gamma_t_end = float(model.eta_t(model.normalized_abscissa(
+        model.true.distance(t[-1]))))
+    # Pace convergence after the target's last speed change.
+    changes = scenario.target.speed_changes
+    settle_from = (changes[-1].time + changes[-1].ramp + 20.0) if changes else 20.0
+    late = t >= min(settle_from, t[-1])
+    pace_error = np.abs(log.gamma_dot - log.gamma_dot_d[:, None])[late]
+    return {
         "x_tc_initial": float(xtc[0]),
         "x_tc_max": float(xtc.max()),
         "x_tc_max_after_transient": float(xtc[transient].max()),
@@ -538,16 +454,13 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
         "stays_coordinated_from": stays,
         "pace_error_max_after_speed_change": float(pace_error.max()) if pace_error.size else None,
         "gamma_t_error_final": float(np.abs(log.gamma[-1] - true_gamma_t_end).max()),
-        **bounds,
-        "tracking_error_initial": track[0].tolist(),
-        "tracking_error_max_after_transient": track[transient].max(axis=0).tolist(),
-        "tracking_error_final": track[-1].tolist(),
-        "pace_saturated_fraction": (float(np.mean(np.abs(log.saturation) > 0))
-                                    if log.saturation is not None else None),
-        "graph_changes": int(len(log.graph_times)),
-        "horizon": horizon_section,
     }
-    diverged = not np.all(np.isfinite(log.gamma))
+
+
+def _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged) -> list:
+    """One sentence per requirement not met (monitoring, safety, numerics), naming what failed."""
+    t = log.t
+    ending = getattr(log, "ending", None)
     failed = []
     if not monitoring["met"]:
         parts = []
@@ -561,7 +474,7 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
             elif x["outcome"] == "not reached":
                 parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
                              f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
-        why = f" ({ending.explain()})" if ending and counts["not reached"] else ""
+        why = f" ({ending.explain()})" if ending and monitoring["counts"]["not reached"] else ""
         failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts)
                       + why)
     if not safety["met"]:
@@ -570,24 +483,76 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
                       f"t = {safety['time']:.1f} s")
     if diverged:
         failed.append("numerics: the simulation diverged")
-    metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
-    if monitored and getattr(log, "replans", None) is not None:
-        from drake_mon import replanning
-        metrics["replanning"] = replanning.summary(log.replans)
+    return failed
+
+
+def _theorem1_verdict(log, scenario, x_tc0, bounds, diverged):
+    """Theorem 1's section (None without coordination or after divergence) and its phrase."""
     if log.coordination and not diverged:
-        th = _theorem1_section(log, scenario, float(xtc[0]), bounds)
+        th = _theorem1_section(log, scenario, x_tc0, bounds)
         order = sorted(th["conditions"], key=lambda key: int(key.strip("()")))
         outside = [_outside(k, th["conditions"][k]) for k in order
                    if not th["conditions"][k]["holds"]]
-        theorem = ("inside Theorem 1's assumptions and conditions" if not outside
-                   else "outside Theorem 1: " + "; ".join(outside))
-    else:
-        th = None
-        theorem = ("Theorem 1 does not apply (no coordination)" if not log.coordination
-                   else "Theorem 1 not evaluated (the simulation diverged)")
-    metrics["theorem1"] = th
+        return th, ("inside Theorem 1's assumptions and conditions" if not outside
+                    else "outside Theorem 1: " + "; ".join(outside))
+    return None, ("Theorem 1 does not apply (no coordination)" if not log.coordination
+                  else "Theorem 1 not evaluated (the simulation diverged)")
+
+
+def evaluate_mission(log, plan, scenario) -> MissionMetrics:
+    """The metrics and verdict of a mission.
+
+    A monitoring run (repeated intercepts, plans that switch: drake_mon.mission.replanning) is judged
+    on every scheduled intercept, its tracking error against the plan in force, and its
+    replans are summarized in ``replanning``.
+
+    Args:
+        log: the run's MissionLog.
+        plan: the Plan flown (a monitoring run's first plan).
+        scenario: the Scenario flown.
+
+    Returns:
+        MissionMetrics: every figure (``to_dict()`` is mission.json's "metrics").
+    """
+    xtc = x_tc_norm(log)
+    err = coordination_error(log)
+    monitored = getattr(log, "target_time", None) is not None and scenario.monitoring
+    track, inter = _judged_intercepts(log, plan, scenario, monitored)
+    transient = log.t >= min(10.0, log.t[-1])
+    bounds = assumption_bounds(log, scenario, gamma_ddot(log))
+    monitoring = _monitoring_requirement(inter, plan)
+    safety = _safety_requirement(log, scenario)
+    horizon_section = _horizon_section(log, plan, scenario, monitored)
+    metrics = {
+        "intercepts": inter,
+        "intercept_counts": monitoring["counts"],
+        "all_over_flown": monitoring["met"],
+        "worst_miss_distance": monitoring["worst"],
+        "min_separation": safety["worst"],
+        "min_separation_time": safety["time"],
+        "min_separation_pair": safety["pair"],
+        "d_safe": float(scenario.d_safe),
+        "separation_ok": safety["met"],
+        **_coordination_figures(log, scenario, xtc, err, transient),
+        **bounds,
+        "tracking_error_initial": track[0].tolist(),
+        "tracking_error_max_after_transient": track[transient].max(axis=0).tolist(),
+        "tracking_error_final": track[-1].tolist(),
+        "pace_saturated_fraction": (float(np.mean(np.abs(log.saturation) > 0))
+                                    if log.saturation is not None else None),
+        "graph_changes": int(len(log.graph_times)),
+        "horizon": horizon_section,
+    }
+    diverged = not np.all(np.isfinite(log.gamma))
+    failed = _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged)
+    metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
+    if monitored and getattr(log, "replans", None) is not None:
+        from drake_mon.mission import replanning
+        metrics["replanning"] = replanning.summary(log.replans)
+    metrics["theorem1"], theorem = _theorem1_verdict(log, scenario, float(xtc[0]), bounds,
+                                                     diverged)
     head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)
-    extension = horizon.beyond_t_f_phrase(beyond)
+    extension = horizon.beyond_t_f_phrase(horizon_section["beyond_t_f"])
     from drake_mon.analysis.delay import delay_phrase, delay_section
     metrics["delay"] = delay_section(scenario) if log.coordination else None
     metrics["verdict"] = "; ".join(filter(None, [head, extension,
