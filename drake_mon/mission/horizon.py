@@ -114,18 +114,28 @@ def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None,
         with watched(simulator, on_step):
             simulator.AdvanceTo(float(t_final))
         return Ending(float(t_final), "t_final")
-    t_f = float(scenario.t_f)
+    goal = np.asarray(plan.intercept_times, float) + margin(scenario)
+    return fly_until_passed(simulator, gamma_port, goal, float(scenario.t_f),
+                            longest(scenario), ("intercepts passed", "longest"), on_step)
+
+
+def fly_until_passed(simulator, port, goal, t_f: float, until: float, endings,
+                     on_step=None) -> Ending:
+    """Advances ``simulator`` to ``t_f``, then on until every entry of ``port`` (a port of
+    a subsystem of the simulated diagram) has reached ``goal``, at most until ``until`` [s]
+    (a Simulator monitor: one port evaluation and one comparison per step). The ending's
+    reason is "t_f" when the goal was reached by t_f, else ``endings[0]`` (reached) or
+    ``endings[1]`` (``until`` reached first). ``on_step(context)``: called after every step."""
     with watched(simulator, on_step):
         simulator.AdvanceTo(t_f)
-    goal = np.asarray(plan.intercept_times, float) + margin(scenario)
-    system = gamma_port.get_system()
+    system = port.get_system()
     context = simulator.get_context()
     # The monitor is handed this same root context after every step; its subcontext is
     # looked up once (a per-step check costs a few µs: one port evaluation, one comparison).
     port_context = system.GetMyContextFromRoot(context)
 
     def passed() -> bool:
-        return bool((gamma_port.Eval(port_context) >= goal).all())
+        return bool((port.Eval(port_context) >= goal).all())
 
     if passed():
         return Ending(t_f, "t_f")
@@ -141,11 +151,11 @@ def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None,
 
     simulator.set_monitor(monitor)
     try:
-        status = simulator.AdvanceTo(longest(scenario))
+        status = simulator.AdvanceTo(until)
     finally:
         simulator.clear_monitor()
     done = status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
-    return Ending(float(context.get_time()), "intercepts passed" if done else "longest")
+    return Ending(float(context.get_time()), endings[0] if done else endings[1])
 
 
 def beyond_t_f(log, plan, scenario) -> dict:

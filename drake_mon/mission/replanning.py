@@ -471,39 +471,11 @@ def fly(simulator, scenario, target_time_port, t_final=None, on_step=None) -> ho
     passed its last scheduled intercept by Δ/4 (a Simulator monitor on ``target_time``), at
     most until :meth:`Scenario.monitoring_duration`. ``on_step(context)``, when given, is
     called after every step (progress)."""
-    from pydrake.systems.analysis import SimulatorStatus
-    from pydrake.systems.framework import EventStatus
-
     if t_final is not None:
         with horizon.watched(simulator, on_step):
             simulator.AdvanceTo(float(t_final))
         return horizon.Ending(float(t_final), "t_final")
     goal = np.array([times[-1] for times in schedule(scenario)]) + horizon.margin(scenario)
-    system = target_time_port.get_system()
-    context = simulator.get_context()
-    with horizon.watched(simulator, on_step):
-        simulator.AdvanceTo(float(scenario.t_f))
-    port_context = system.GetMyContextFromRoot(context)
-
-    def passed() -> bool:
-        return bool((target_time_port.Eval(port_context) >= goal).all())
-
-    succeeded = EventStatus.Succeeded()  # made once (1.4 µs a step, measured)
-
-    def monitor(root_context):
-        if on_step is not None:
-            on_step(root_context)
-        if passed():
-            return EventStatus.ReachedTermination(system, "every intercept passed by Δ/4")
-        return succeeded
-
-    if passed():
-        return horizon.Ending(float(scenario.t_f), "t_f")
-    simulator.set_monitor(monitor)
-    try:
-        status = simulator.AdvanceTo(scenario.monitoring_duration())
-    finally:
-        simulator.clear_monitor()
-    done = status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
-    return horizon.Ending(float(context.get_time()),
-                          "schedule passed" if done else "max_duration")
+    return horizon.fly_until_passed(simulator, target_time_port, goal, float(scenario.t_f),
+                                    scenario.monitoring_duration(),
+                                    ("schedule passed", "max_duration"), on_step)
