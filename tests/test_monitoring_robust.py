@@ -241,22 +241,46 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
 
 
 # ----- the drift trigger ---------------------------------------------------------------------
+def _replanner_stream(scenario, plan, gamma, rate, t_end):
+    """A Replanner alone, its leader's sample a target at γ̂_t = 20 + rate·t measured every
+    0.1 s ([γ̂_k, r̂_k = rate, t_k]), simulated to t_end; returns its records."""
+    from pydrake.systems.analysis import Simulator
+    from drake_mon.systems.replanner import Replanner
+    system = Replanner(scenario, plan)
+    sim = Simulator(system)
+    ctx = sim.get_mutable_context()
+    system.GetInputPort("gamma").FixValue(ctx, np.asarray(gamma, float))
+    system.GetInputPort("gamma_dot").FixValue(ctx, np.ones(scenario.n))
+    system.GetInputPort("saturated").FixValue(ctx, np.zeros(1))
+    port = system.GetInputPort("gamma_t_sample")
+    for k in range(int(round(t_end / 0.1)) + 1):
+        t_k = 0.1 * k
+        port.FixValue(ctx, np.array([20.0 + rate * t_k, rate, t_k]))
+        sim.AdvanceTo(t_k + 0.05)
+    return system.records
+
+
 def test_drift_trigger_fires_when_the_measured_rate_moves_the_next_intercept(scenario,
                                                                               first_plan):
-    """The fleet at γ = 20 s under the identity warp; the leader measures the target at
-    γ̂_t = 20 s. At the planned rate (1.0) nothing triggers; slowed to 0.9, uav1's intercept
-    30 s ahead comes 3.3 s later — beyond max(drift = 1 s, 0.2 × 0.25 × 30 s = 1.5 s): a
-    drift replan at the first check. At 0.97 (0.93 s later) it is absorbed."""
-    from test_replanning import _replanner_run, _with
+    """The fleet at γ = 20 s under the identity warp; the leader measures the target from
+    γ̂_t = 20 s on at a steady rate. At the planned rate (1.0) nothing triggers; slowed to
+    0.9, uav1's intercept 30 s ahead comes 3.3 s later — beyond max(drift = 1 s,
+    0.2 × 0.25 × 30 s = 1.5 s) + 3 standard errors of the arrival (long_watch's sensor,
+    σ = 0.05 m: after 2 s of samples σ_r = 0.018, 3 × 30 s × σ_r/0.9² = 2.0 s, not yet;
+    at 2.2 s σ_r = 0.0157, 1.74 s): a drift replan at 2.2 s, planned at the fitted rate. At
+    0.97 (0.93 s later) it is absorbed."""
+    from test_replanning import _with
     c = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=1.0, drift_share=0.2,
               gamma_error=100.0)
+    assert c.monitoring.rate_window == 4.0 and c.target.sensor_noise == 0.05
     g = [20.0] * 3
     for rate, fires in ((1.0, False), (0.97, False), (0.9, True)):
-        records = _replanner_run(c, first_plan, g, [0.0], [20.0, rate, 0.0], 1.0)
+        records = _replanner_stream(c, first_plan, g, rate, 3.0)
         triggers = [r["trigger"] for r in records]
         assert (triggers[:1] == ["drift"]) is fires, (rate, triggers)
         if fires:
-            assert records[0]["time"] == 0.0
+            assert records[0]["time"] == pytest.approx(2.2)
+            assert records[0]["rate"] == pytest.approx(0.9, abs=1e-9)
 
 
 def test_an_instant_is_covered_by_whichever_vehicle_is_over_the_target():

@@ -118,6 +118,40 @@ def _loops(p0, h0, p1, h1, T, v_lo, v_hi, w, left):
     return None
 
 
+LEG_SOURCES = ("auto", "witness", "fit")
+"""How :func:`initial_guess` flies a leg that must lose time: "witness" (issue 20)
+the constant-speed flight of :func:`drake_mon.planning.reach.constant_speed_witness` — a
+Dubins path of radius ρ with k loiter circles of that radius, flown at one speed in the
+guess's speed range with the turn rate at most TURN_FRACTION ω_max, so the guess itself
+already flies the loiter at a speed ≥ v_min; "fit" the candidates of :func:`_leg` (wider
+turns, a bulge, loops) picked by bending energy. A leg the witness cannot fly (none on its
+grid) falls back to :func:`_leg`. "auto" (default): the witness for the first leg of a
+re-anchored vehicle (a replan window's, from the join pose to the intercept), the fit for
+every other leg (the first plan: measured on the paper scenario, gentle wide paths start the
+SQP nearer its optimum than loops, see :func:`_leg`)."""
+
+
+def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
+    """(chain, speed) of the constant-speed witness for a leg that must lose time (the
+    Dubins path at the guess's cruise speed is shorter than v_lo T), or None."""
+    from drake_mon.planning.reach import constant_speed_witness
+
+    if p1 is None or h1 is None:
+        return None
+    lim = problem.limits
+    span = lim.v_max - lim.v_min
+    v_lo, v_hi = lim.v_min + SPEED_MARGIN * span, lim.v_max - SPEED_MARGIN * span
+    w = TURN_FRACTION * lim.omega_max
+    if dubins_path(p0, h0, p1, h1, v_lo / w).length >= v_lo * T:
+        return None  # no time to lose: the Dubins legs of _leg fly it
+    found = constant_speed_witness(p0, h0, p1, h1, T, v_lo, v_hi, w)
+    if found is None:
+        return None
+    v, rho, k = found
+    chain = dubins_path(p0, h0, p1, h1, rho).with_loops(k, rho, left)
+    return chain, chain.length / T
+
+
 def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     """A PieceChain from (p0, h0) to (p1, h1) and its constant speed for a leg of T seconds.
 
@@ -164,8 +198,10 @@ def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     return min(candidates, key=lambda c: bending_energy(c[0], c[1]))
 
 
-def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehicle: int):
-    """Positions and velocities (len(times), 2) of the guess path of one vehicle."""
+def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehicle: int,
+                       legs: str = "auto"):
+    """Positions and velocities (len(times), 2) of the guess path of one vehicle (``legs``:
+    see LEG_SOURCES)."""
     pts = task.waypoints(problem.t_f)
     if pts[-1][0] < problem.t_f:
         pts.append((problem.t_f, None, None))
@@ -176,7 +212,11 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
     for j in range(len(pts) - 1):
         t0, t1 = pts[j][0], pts[j + 1][0]
         p1, h1 = pts[j + 1][1], pts[j + 1][2]
-        chain, v = _leg(p0, h0, p1, h1, t1 - t0, problem, left=(vehicle % 2 == 0))
+        left = vehicle % 2 == 0
+        witness = legs == "witness" or (legs == "auto" and j == 0
+                                        and task.start_velocity is not None)
+        found = _witness_leg(p0, h0, p1, h1, t1 - t0, problem, left) if witness else None
+        chain, v = found or _leg(p0, h0, p1, h1, t1 - t0, problem, left)
         m = (times >= t0) & ((times <= t1) if j == len(pts) - 2 else (times < t1))
         s = (times[m] - t0) * (chain.length / (t1 - t0))
         pos[m], th = chain.sample(s)
@@ -191,8 +231,9 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
 
 
 def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
-                  velocity_weight: float = 3.0, smoothing: float = 1.0) -> np.ndarray:
-    """Control points (n, S, N+1, 2) of the initial guess.
+                  velocity_weight: float = 3.0, smoothing: float = 1.0,
+                  legs: str = "auto") -> np.ndarray:
+    """Control points (n, S, N+1, 2) of the initial guess (``legs``: see LEG_SOURCES).
 
     Least squares on the positions and velocities (weighted by ``velocity_weight`` seconds)
     of the guess paths at ``samples_per_segment`` points per segment, plus ``smoothing`` times
@@ -211,7 +252,7 @@ def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
     Q = linear.acceleration_cost(problem)
     out = np.empty((problem.n, S, N + 1, 2))
     for i, task in enumerate(problem.tasks):
-        pos, vel = sampled_guess_path(problem, task, times, i)
+        pos, vel = sampled_guess_path(problem, task, times, i, legs)
         A_eq, b_eq, _, _ = linear.linear_constraints(problem, task, exact_intercept=True)
         H = A0.T @ A0 + velocity_weight ** 2 * (A1.T @ A1) + smoothing * Q
         g = A0.T @ pos.reshape(-1) + velocity_weight ** 2 * (A1.T @ vel.reshape(-1))

@@ -529,6 +529,21 @@ class MonitoringConfig:
     """The share of the pace law's authority γ̇_d,max over the time to go that the drift
     trigger leaves to coordination [–]."""
 
+    rate_window: float = 4.0
+    """The target's rate that the drift trigger predicts with and a replan plans for is the
+    slope of a least-squares line through the leaders' samples of γ̂_t over the last this
+    many clock seconds, with its standard error σ_r from ``target.sensor_noise`` (per
+    sample σ_γ = sensor_noise / nominal_speed; σ_r = σ_γ/√Σ(t_k − t̄)²;
+    :mod:`drake_mon.mission.prediction`) [clock s]. 4 s: a stop ramped over 4 s reads 0.94 of
+    the old rate 2.5 s into the ramp and 0.04 2.5 s after it (the α-β rate r̂ at θ = 0.95:
+    0.92 and 0.34), and at the generator's σ = 0.05 m one leader's σ_r is 0.007."""
+
+    drift_sigmas: float = 3.0
+    """The drift trigger absorbs, beyond max(``drift``, ``drift_share`` × γ̇_d,max × the time
+    to go), this many standard errors of the predicted arrival (time to go × σ_r / r²) [–]:
+    a rate that the sensor noise alone could explain does not replan (3: a false trigger at
+    well under 1 % of the checks of a steady target)."""
+
     check_period: float = 0.1
     """Period of the replanner's checks [clock s] (its one Python callback, ~0.2 ms each;
     benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
@@ -626,6 +641,8 @@ class MonitoringConfig:
         f.number("relax_weight", gt=0, le=1e9, unit="1/s³")
         f.number("drift", gt=0, le=MAX_TIME, unit="s")
         f.number("drift_share", ge=0, le=1, unit="")
+        f.number("rate_window", gt=0, le=MAX_TIME, unit="s")
+        f.number("drift_sigmas", ge=0, le=100, unit="")
 
 
 @dataclasses.dataclass

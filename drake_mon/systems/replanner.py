@@ -184,6 +184,7 @@ class Replanner(LeafSystem):
         vehicles have passed the intercept the plan in force was made for; ``done``: the
         intercepts each vehicle has passed."""
         c = self.config
+        self.rate_estimate(context, observe=True)  # the drift trigger's fit sees every check
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
         if "window" in triggers and retry and (passed.any() or gamma.sum() / self.n
@@ -210,19 +211,49 @@ class Replanner(LeafSystem):
 
     def drift(self, context, t, warp, done) -> float:
         """How far (clock s) the worst vehicle's next intercept has drifted beyond what the
-        plan absorbs: the target's arrival there predicted at the leaders' measured rate
-        r̂ (clamped to [min_rate, max_rate]) against the warp's rate r, minus
-        max(drift, drift_share γ̇_d,max × time to go); > 0 triggers (``monitoring.drift``)."""
+        plan absorbs: the target's arrival there predicted at the fitted rate of the
+        leaders' samples (:meth:`rate_estimate`) against the warp's rate, minus
+        max(drift, drift_share γ̇_d,max × time to go) + drift_sigmas × its standard error
+        (:func:`drake_mon.mission.prediction.drift_excess`); > 0 triggers
+        (``monitoring.drift``); −∞ while the fit has too few samples."""
+        from drake_mon.mission.prediction import drift_excess
+
         c = self.config
+        estimate = self.rate_estimate(context)
+        if estimate is None:
+            return -math.inf
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
-        measured = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
-        ahead = np.maximum(self._first + done * self._every - seen, 0.0)
-        planned = ahead / warp.rate
-        drift = np.abs(ahead / measured - planned)
-        absorbed = np.maximum(c.drift, c.drift_share
-                              * self.scenario.coordination.gamma_dot_d_max * planned)
-        return float(np.max(drift - absorbed))
+        ahead = self._first + done * self._every - seen
+        return float(np.max(drift_excess(
+            ahead, warp.rate, estimate, c.min_rate, c.max_rate, c.drift, c.drift_share,
+            self.scenario.coordination.gamma_dot_d_max, c.drift_sigmas)))
+
+    def rate_estimate(self, context, observe: bool = False):
+        """The windowed fit of the leaders' γ̂_t samples (``monitoring.rate_window``;
+        :class:`drake_mon.mission.prediction.RateFit`), or None before it has enough;
+        ``observe``: first add the samples at the input now (each check does, once)."""
+        from drake_mon.mission.prediction import RateFit
+
+        fit = self.__dict__.get("_rate_fit")
+        if fit is None:
+            target = self.scenario.target
+            fit = self._rate_fit = RateFit(self.config.rate_window,
+                                           target.sensor_noise / target.nominal_speed)
+        if observe:
+            fit.add_samples(self._sample.Eval(context))
+        return fit.estimate()
+
+    def planned_rate(self, context) -> float:
+        """The target rate a replan plans for: the fitted rate (the leaders' mean α-β rate
+        r̂ while the fit has too few samples), clamped to [min_rate, max_rate]."""
+        c = self.config
+        estimate = self.rate_estimate(context)
+        if estimate is None:
+            rate = float(np.mean(np.array(self._sample.Eval(context)).reshape(-1, 3)[:, 1]))
+        else:
+            rate = estimate.rate
+        return float(np.clip(rate, c.min_rate, c.max_rate))
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -307,7 +338,7 @@ class Replanner(LeafSystem):
             predicted = gamma + gamma_dot * (t_s - t)
             gamma_a = float(np.mean(predicted))
             T0 = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t_s)))
-            rate = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
+            rate = self.planned_rate(context)
             return (anchor_on(plan_in_force, float(np.max(predicted))),
                     Warp(gamma_a, T0, rate))
 
