@@ -40,11 +40,14 @@ def test_relaxed_window_when_the_target_stops_before_an_intercept(scenario, firs
     plan, rows, _, _ = solve_window(scenario, anchor, warp, [0, 0, 0], relaxed=True)
     assert plan.epsilon == scenario.planner.epsilon
     problem, _ = replanning.window_problem(scenario, anchor, warp, [0, 0, 0])
+    soft, _ = replanning.window_problem(scenario, anchor, warp, [0, 0, 0], relaxed=True)
     cps = plan.control_points
-    report = check_plan(problem, cps, scenario.planner.dense_samples, 1e-6)
+    # the hard rows (the intercept heading soft: only within 90° of θ is a row)
+    report = check_plan(soft, cps, scenario.planner.dense_samples, 1e-6)
     hard = {"speed_min", "speed_max", "turn_rate", "separation", "initial_position",
             "initial_heading", "intercept_heading", "continuity"}
     assert all(report.margins[g] >= -1e-6 for g in hard), report.margins
+    report = check_plan(problem, cps, scenario.planner.dense_samples, 1e-6)
     assert report.margins["intercept_position"] < 0  # uav1 misses: the window was infeasible
     assert start_join_error(problem, cps) <= 1e-6
     miss = {r["vehicle"]: r["planned_miss"] for r in rows}
@@ -56,6 +59,47 @@ def test_relaxed_window_when_the_target_stops_before_an_intercept(scenario, firs
                                          abs=1e-9)
     assert 0.5 < miss["uav1"] < 6.0  # more than ε, less than the 6 m the target is away
     assert miss["uav2"] < 1e-3 and miss["uav3"] < 1e-3  # the others keep their intercepts
+
+
+def test_relaxed_window_gives_up_the_heading_it_cannot_meet_with_the_position(
+        scenario, first_plan):
+    """uav1's first intercept (T = 50 s) asked 1.5 rad off the heading the plan flies it at,
+    4 s after the switch at γ = 46 s: the Dubins bound says no flight reaches that pose in
+    less than 7.4 s (decided before solving). Relaxed, the heading is a penalized term: the
+    plan passes the dense check of every hard group (limits, separation, the join, the
+    heading within 90° of θ) and logs for each intercept a planned heading error equal to
+    its own (the direction of its velocity there against θ); uav1 keeps its position
+    (within ε) and gives up heading, where the relaxed window with the heading hard
+    (``relax_heading_weight: 0``, as before) finds no plan on this grid."""
+    from drake_mon.planning.check import _angle_error
+    vehicles = list(scenario.vehicles)
+    theta = scenario.intercept_headings()[0] + 1.5
+    vehicles[0] = dataclasses.replace(vehicles[0], intercept_heading=theta)
+    turned = dataclasses.replace(scenario, vehicles=vehicles)
+    anchor, warp = anchor_on(first_plan, 46.0), Warp(46.0, 46.0, 1.0)
+    with pytest.raises(ScenarioError, match=r"uav1 cannot be over its intercept 1"):
+        solve_window(turned, anchor, warp, [0, 0, 0])
+    plan, rows, _, _ = solve_window(turned, anchor, warp, [0, 0, 0], relaxed=True)
+    problem, _ = replanning.window_problem(turned, anchor, warp, [0, 0, 0], relaxed=True)
+    assert problem.heading_weight == turned.monitoring.relax_heading_weight == 25.0
+    cps = plan.control_points
+    report = check_plan(problem, cps, turned.planner.dense_samples, 1e-6)
+    hard = {"speed_min", "speed_max", "turn_rate", "separation", "initial_position",
+            "initial_heading", "intercept_heading", "continuity"}
+    assert all(report.margins[g] >= -1e-6 for g in hard), report.margins
+    assert start_join_error(problem, cps) <= 1e-6
+    for i, r in enumerate(rows):  # the logged heading error is the plan's own
+        _, (dx, dy), _ = plan.virtual_target(i, np.array([r["gamma"]]))
+        own = _angle_error(math.atan2(dy[0], dx[0]), problem.tasks[i].intercept.heading)
+        assert r["planned_heading_error"] == pytest.approx(own, abs=1e-9)
+    err = {r["vehicle"]: r["planned_heading_error"] for r in rows}
+    miss = {r["vehicle"]: r["planned_miss"] for r in rows}
+    assert 0.5 < err["uav1"] < 0.5 * math.pi and miss["uav1"] < turned.planner.epsilon
+    assert err["uav2"] < 0.05 and err["uav3"] < 0.05  # the others nearly keep theirs
+    stiff = dataclasses.replace(turned, monitoring=dataclasses.replace(
+        turned.monitoring, relax_heading_weight=0.0))
+    with pytest.raises(DrakeMonError, match="uav1"):  # the SQP stalls with v_min broken
+        solve_window(stiff, anchor, warp, [0, 0, 0], relaxed=True)
 
 
 def test_relaxed_problem_keeps_the_hard_rows_and_only_softens_the_intercepts(

@@ -44,9 +44,10 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   with hard intercepts — unreachable before solving (:func:`too_early`, the Dubins bound of
   :mod:`drake_mon.planning.reach` from the join's pose), infeasible, or a stalled solver —
   is solved again with the intercepts soft (:func:`relaxed_problem`: the miss penalized by
-  ``relax_weight``; the vehicle limits, separation, the intercept headings and the join
-  hard), so the fleet always gets the flyable plan that comes closest; its record's
-  ``relaxed`` holds the hard window's failure and each intercept's planned miss.
+  ``relax_weight``, the heading error by ``relax_heading_weight``; the vehicle limits,
+  separation and the join hard), so the fleet always gets the flyable plan that comes
+  closest; its record's ``relaxed`` holds the hard window's failure and each intercept's
+  planned miss and heading error.
 * **Window segments** are as long as the first plan's but at most NEAR_SEGMENT of the time
   to the window's nearest intercept (one segment holding the join and an intercept cannot
   lose or gain time; :func:`window_problem`).
@@ -226,12 +227,27 @@ RELAXED_RADIUS = 1.0e3
 the miss penalty acts (the program keeps its one cone per vehicle)."""
 
 
-def relaxed_problem(problem: PlanningProblem, weight: float) -> PlanningProblem:
+def relaxed_problem(problem: PlanningProblem, weight: float,
+                    heading_weight: float = 0.0) -> PlanningProblem:
     """The same window with soft intercepts: the ball of radius ε replaced by RELAXED_RADIUS
-    and the miss penalized by ``weight`` Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]; the vehicle
-    limits, separation, the intercept headings and the join stay hard."""
+    and the miss penalized by ``weight`` Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³]; with
+    ``heading_weight`` > 0 the intercept heading too, by w_h Σ v⊥² [1/s] (v⊥ the velocity
+    normal to θ there; the heading kept within 90° of θ, :attr:`PlanningProblem.
+    heading_weight`). The vehicle limits, separation and the join stay hard."""
     return dataclasses.replace(problem, epsilon=RELAXED_RADIUS, intercept_aim=1.0,
-                               intercept_weight=float(weight))
+                               intercept_weight=float(weight),
+                               heading_weight=float(heading_weight))
+
+
+def planned_heading_errors(plan: Plan, headings) -> list:
+    """|ψ_i(t_i) − θ_i| of each vehicle's planned intercept [rad], ψ the direction of the
+    plan's velocity at its intercept time (plan on its own time)."""
+    out = []
+    for i in range(plan.n):
+        _, (dx, dy), _ = plan.virtual_target(i, np.array([float(plan.intercept_times[i])]))
+        psi = math.atan2(float(dy[0]), float(dx[0]))
+        out.append(abs(math.remainder(psi - float(headings[i]), 2.0 * math.pi)))
+    return out
 
 
 def planned_misses(plan: Plan, targets) -> list:
@@ -316,7 +332,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
         separation_margin=float(p.separation_margin))
     if relaxed:
-        return relaxed_problem(problem, m.relax_weight), rows
+        return relaxed_problem(problem, m.relax_weight, m.relax_heading_weight), rows
     check_reachability(problem)
     return problem, rows
 
@@ -354,7 +370,8 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
     ``skip``, ``relaxed``, ``refine``: see :func:`window_problem`; a relaxed window's rows
-    carry each intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
+    carry each intercept's ``planned_miss`` [m] and ``planned_heading_error`` [rad] (the
+    plan's ε is the scenario's again)."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
@@ -368,8 +385,10 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                                accept_stalled=scenario.monitoring.accept_stalled)
     targets = [t.intercept.target for t in problem.tasks]
     if relaxed:
-        for r, miss in zip(rows, planned_misses(solved, targets)):
+        errors = planned_heading_errors(solved, [t.intercept.heading for t in problem.tasks])
+        for r, miss, err in zip(rows, planned_misses(solved, targets), errors):
             r["planned_miss"] = miss
+            r["planned_heading_error"] = err
         solved = dataclasses.replace(solved, epsilon=float(scenario.planner.epsilon))
     plan = shifted(solved, anchor.gamma, targets)
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu

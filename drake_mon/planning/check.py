@@ -91,7 +91,9 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
         vel = (bernstein.basis_matrix(N - 1, tau)[0] @ bernstein.derivative_matrix(N)
                @ cp[ic.segment])
         xp.append(problem.epsilon - float(np.linalg.norm(pos - ic.target)))
-        xh.append(-_angle_error(math.atan2(vel[1], vel[0]), ic.heading))
+        err = _angle_error(math.atan2(vel[1], vel[0]), ic.heading)
+        # soft (problem.heading_weight > 0): only "within 90°" is a constraint
+        xh.append(0.5 * math.pi - err if problem.heading_weight > 0 else -err)
     record("initial_position", ip)
     record("initial_heading", ih)
     record("final_position", fp)

@@ -123,11 +123,13 @@ def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_interc
         in_rows.append(dot)
         in_lb.append(0.0)
 
-    # Intercept heading (and position when exact).
+    # Intercept heading (and position when exact); a soft heading keeps only dot ≥ 0 (its
+    # cross product is penalized in the cost, :func:`intercept_normal_map`).
     ic = task.intercept
     cross, dot = _heading_rows(problem, ic.segment, ic.tau, ic.heading)
-    eq_rows.append(cross)
-    eq_rhs.append(0.0)
+    if problem.heading_weight <= 0:
+        eq_rows.append(cross)
+        eq_rhs.append(0.0)
     in_rows.append(dot)
     in_lb.append(0.0)
     if exact_intercept:
@@ -135,6 +137,15 @@ def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_interc
         eq_rows += [P[0], P[1]]
         eq_rhs += [ic.target[0], ic.target[1]]
     return (np.array(eq_rows), np.array(eq_rhs), np.array(in_rows), np.array(in_lb))
+
+
+def intercept_normal_map(problem: PlanningProblem, task: VehicleTask) -> np.ndarray:
+    """n (n_vars,): n @ z = v⊥, the component of the velocity at the intercept normal to its
+    heading θ, ‖v‖ sin(ψ − θ) [m/s] — the heading row's cross product scaled by N/h (its
+    tangent is the velocity × h/N, or at a break the control-point difference, the same)."""
+    ic = task.intercept
+    cross, _ = _heading_rows(problem, ic.segment, ic.tau, ic.heading)
+    return cross * (problem.degree / problem.h)
 
 
 def intercept_position_map(problem: PlanningProblem, task: VehicleTask) -> np.ndarray:

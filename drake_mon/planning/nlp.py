@@ -177,6 +177,10 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=()
         aim_seg = int(aim_cols[0] // V)
         pt = task.intercept.target
         w = problem.intercept_weight
+        w_h = problem.heading_weight
+        if w_h > 0:  # a soft heading: w_h v⊥² = ½ zᵀ(2 w_h n nᵀ)z, n on the intercept segment
+            normal = linear.intercept_normal_map(problem, task)
+            head_seg = int(np.flatnonzero(normal)[0] // V)
         for k in range(S):
             Qk, qk = 2.0 * G, np.zeros(V)
             if w > 0 and problem.epsilon > 0 and k == aim_seg:
@@ -185,6 +189,9 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=()
                 Qk = Qk + 2.0 * w * Pk.T @ Pk
                 qk = qk - 2.0 * w * Pk.T @ pt
                 const += w * float(pt @ pt)
+            if w_h > 0 and k == head_seg:
+                nk = normal[k * V:(k + 1) * V]
+                Qk = Qk + 2.0 * w_h * np.outer(nk, nk)
             cost_idx.append(segment_indices(problem, off, k))
             cost_Q.append(Qk)
             cost_q.append(qk)

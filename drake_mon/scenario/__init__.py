@@ -595,8 +595,9 @@ class MonitoringConfig:
     relax: bool = True
     """A window that cannot be planned with hard intercepts (infeasible, or the solver
     stalls) is solved again with the intercepts soft (their miss penalized by
-    ``relax_weight``; vehicle limits, separation and the join hard): the fleet gets the
-    flyable plan that comes closest, logged as ``relaxed`` with each intercept's planned miss
+    ``relax_weight``, their heading error by ``relax_heading_weight``; vehicle limits,
+    separation and the join hard): the fleet gets the flyable plan that comes closest,
+    logged as ``relaxed`` with each intercept's planned miss and heading error
     (:func:`drake_mon.mission.replanning.solve_window`). ``skip_after_failure`` then applies only
     when the relaxed window fails too."""
 
@@ -604,6 +605,14 @@ class MonitoringConfig:
     """Weight w of a relaxed window's miss penalty w Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³] (the cost
     is the acceleration energy ∫‖p̈‖² dt, a few m²/s³ per window: a 1 m miss costs more than
     any smoothness it buys)."""
+
+    relax_heading_weight: float = 25.0
+    """Weight w_h of a relaxed window's heading penalty w_h Σ v⊥² [1/s], v⊥ = ‖v‖ sin(ψ − θ)
+    the velocity normal to the intercept heading θ [m/s] (the heading is kept within 90° of
+    θ; :attr:`drake_mon.planning.problem.PlanningProblem.heading_weight`). 25: at 2 m/s a
+    heading error of 0.1 rad costs as much as a 0.1 m miss — a relaxed window gives up
+    heading before position, which is what an intercept is judged on; 0: the heading stays
+    hard."""
 
     accept_stalled: bool = True
     """Accept a replan whose SQP stalled when its point passes the dense-sampling check of
@@ -639,6 +648,7 @@ class MonitoringConfig:
                   f"{self.segments}")
         f.number("max_duration", gt=0, le=MAX_TIME, unit="s")
         f.number("relax_weight", gt=0, le=1e9, unit="1/s³")
+        f.number("relax_heading_weight", ge=0, le=1e9, unit="1/s")
         f.number("drift", gt=0, le=MAX_TIME, unit="s")
         f.number("drift_share", ge=0, le=1, unit="")
         f.number("rate_window", gt=0, le=MAX_TIME, unit="s")

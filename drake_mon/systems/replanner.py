@@ -322,6 +322,8 @@ class Replanner(LeafSystem):
             first["refine"] = REFINE + 1
         first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
                                  for r in out[1]}
+        first["planned_heading_error"] = {f"{r['vehicle']}[{r['index']}]":
+                                          r["planned_heading_error"] for r in out[1]}
         return out
 
     def _replan(self, context, xd, t, trigger, gamma, done, book):
