@@ -9,7 +9,8 @@ constant-speed witness of reachability (issue 20).
 Replanner asks for first (its hard solve: anchor, warp, next intercepts), as plain data.
 ``compare`` solves each kept window twice in one process, with the initial guess of
 :func:`drake_mon.planning.guess.initial_guess` ``legs="fit"`` (the legs fitted before issue
-20's witness) and ``legs="auto"`` (the witness from the join pose to the intercept), in
+20's witness, the default) and ``legs="witness"`` (the witness from the join pose to the
+intercept), in
 alternating order, and reports per variant and fleet size: windows solved (hard, as
 :func:`drake_mon.mission.replanning.solve_window` does it, stalled-but-feasible accepted),
 SQP iterations and CPU seconds (``time.process_time``) median / p95, and the same for the
@@ -123,15 +124,15 @@ def compare(path, json_path=None):
         except Exception:  # noqa: BLE001 - a window too close to plan: the solve says so
             lose = None
         row = {"seed": w["seed"], "n": scen.n, "lose_time": lose}
-        order = ("fit", "auto") if j % 2 == 0 else ("auto", "fit")
+        order = ("fit", "witness") if j % 2 == 0 else ("witness", "fit")
         for legs in order:
             ok, cpu, it, msg = solve_one(scen, w, legs)
             row[legs] = {"ok": ok, "cpu": cpu, "iterations": it, "message": msg}
         rows.append(row)
         print(f"{j:3d} seed {w['seed']} n={scen.n} lose={lose} "
               f"fit {row['fit']['ok']} {row['fit']['cpu']:.2f}s it={row['fit']['iterations']} "
-              f"| witness {row['auto']['ok']} {row['auto']['cpu']:.2f}s "
-              f"it={row['auto']['iterations']}  load {_load()}", flush=True)
+              f"| witness {row['witness']['ok']} {row['witness']['cpu']:.2f}s "
+              f"it={row['witness']['iterations']}  load {_load()}", flush=True)
     out = {"windows": rows, "load_end": _load(), "table": table(rows)}
     print(out["table"])
     if json_path:
@@ -150,7 +151,7 @@ def table(rows) -> str:
             if not sub:
                 continue
             name = label + (" (must lose time)" if lose else "")
-            for legs, pretty in (("fit", "fitted legs"), ("auto", "witness")):
+            for legs, pretty in (("fit", "fitted legs"), ("witness", "witness")):
                 cpu = [r[legs]["cpu"] for r in sub]
                 it = [r[legs]["iterations"] for r in sub if r[legs]["iterations"] is not None]
                 ok = sum(r[legs]["ok"] for r in sub)

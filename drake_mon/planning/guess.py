@@ -118,17 +118,19 @@ def _loops(p0, h0, p1, h1, T, v_lo, v_hi, w, left):
     return None
 
 
-LEG_SOURCES = ("auto", "witness", "fit")
-"""How :func:`initial_guess` flies a leg that must lose time: "witness" (issue 20)
-the constant-speed flight of :func:`drake_mon.planning.reach.constant_speed_witness` — a
-Dubins path of radius ρ with k loiter circles of that radius, flown at one speed in the
-guess's speed range with the turn rate at most TURN_FRACTION ω_max, so the guess itself
-already flies the loiter at a speed ≥ v_min; "fit" the candidates of :func:`_leg` (wider
-turns, a bulge, loops) picked by bending energy. A leg the witness cannot fly (none on its
-grid) falls back to :func:`_leg`. "auto" (default): the witness for the first leg of a
-re-anchored vehicle (a replan window's, from the join pose to the intercept), the fit for
-every other leg (the first plan: measured on the paper scenario, gentle wide paths start the
-SQP nearer its optimum than loops, see :func:`_leg`)."""
+LEG_SOURCES = ("fit", "witness")
+"""How :func:`initial_guess` flies a leg that must lose time. "fit" (default): the candidates
+of :func:`_leg` (wider turns, a bulge, loops) picked by bending energy. "witness" (issue 20,
+for comparison): for the first leg of a re-anchored vehicle (a replan window's, from the
+join pose to the intercept) the constant-speed flight of
+:func:`drake_mon.planning.reach.constant_speed_witness` — a Dubins path of radius ρ with k
+loiter circles, flown at one speed in the guess's speed range with the turn rate at most
+TURN_FRACTION ω_max (the fit where the witness finds none). Measured on 122 replan windows
+of generated missions (benchmarks/bench_window_guess.py, seeds 2006, 2017, 2030; RESULTS.md,
+"Issue 20b"): the same 113 solved, but the SQP needs 163 iterations (median) from the
+witness against 24 from the fit, and after the least-squares fit 71 % of the witness
+guesses are below v_min somewhere against 18 %: the Bézier segments of a window round the
+loiter circles off, so the loiter the guess flies is not the one the fit keeps."""
 
 
 def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
@@ -199,7 +201,7 @@ def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
 
 
 def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehicle: int,
-                       legs: str = "auto"):
+                       legs: str = "fit"):
     """Positions and velocities (len(times), 2) of the guess path of one vehicle (``legs``:
     see LEG_SOURCES)."""
     pts = task.waypoints(problem.t_f)
@@ -213,8 +215,7 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
         t0, t1 = pts[j][0], pts[j + 1][0]
         p1, h1 = pts[j + 1][1], pts[j + 1][2]
         left = vehicle % 2 == 0
-        witness = legs == "witness" or (legs == "auto" and j == 0
-                                        and task.start_velocity is not None)
+        witness = legs == "witness" and j == 0 and task.start_velocity is not None
         found = _witness_leg(p0, h0, p1, h1, t1 - t0, problem, left) if witness else None
         chain, v = found or _leg(p0, h0, p1, h1, t1 - t0, problem, left)
         m = (times >= t0) & ((times <= t1) if j == len(pts) - 2 else (times < t1))
@@ -232,7 +233,7 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
 
 def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
                   velocity_weight: float = 3.0, smoothing: float = 1.0,
-                  legs: str = "auto") -> np.ndarray:
+                  legs: str = "fit") -> np.ndarray:
     """Control points (n, S, N+1, 2) of the initial guess (``legs``: see LEG_SOURCES).
 
     Least squares on the positions and velocities (weighted by ``velocity_weight`` seconds)
