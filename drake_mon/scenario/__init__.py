@@ -530,8 +530,8 @@ class MonitoringConfig:
     trigger leaves to coordination [–]."""
 
     rate_window: float = 4.0
-    """The target's rate that the drift trigger predicts with and a replan plans for is the
-    slope of a least-squares line through the leaders' samples of γ̂_t over the last this
+    """The target's rate that the drift trigger predicts with is the slope of a least-squares
+    line through the leaders' samples of γ̂_t over the last this
     many clock seconds, with its standard error σ_r from ``target.sensor_noise`` (per
     sample σ_γ = sensor_noise / nominal_speed; σ_r = σ_γ/√Σ(t_k − t̄)²;
     :mod:`drake_mon.mission.prediction`) [clock s]. 4 s: a stop ramped over 4 s reads 0.94 of

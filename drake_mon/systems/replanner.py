@@ -235,7 +235,7 @@ class Replanner(LeafSystem):
         ``observe``: first add the samples at the input now (each check does, once)."""
         from drake_mon.mission.prediction import RateFit
 
-        fit = self.__dict__.get("_rate_fit")
+        fit = getattr(self, "_rate_fit", None)
         if fit is None:
             target = self.scenario.target
             fit = self._rate_fit = RateFit(self.config.rate_window,
@@ -243,17 +243,6 @@ class Replanner(LeafSystem):
         if observe:
             fit.add_samples(self._sample.Eval(context))
         return fit.estimate()
-
-    def planned_rate(self, context) -> float:
-        """The target rate a replan plans for: the fitted rate (the leaders' mean α-β rate
-        r̂ while the fit has too few samples), clamped to [min_rate, max_rate]."""
-        c = self.config
-        estimate = self.rate_estimate(context)
-        if estimate is None:
-            rate = float(np.mean(np.array(self._sample.Eval(context)).reshape(-1, 3)[:, 1]))
-        else:
-            rate = estimate.rate
-        return float(np.clip(rate, c.min_rate, c.max_rate))
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -340,7 +329,7 @@ class Replanner(LeafSystem):
             predicted = gamma + gamma_dot * (t_s - t)
             gamma_a = float(np.mean(predicted))
             T0 = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t_s)))
-            rate = self.planned_rate(context)
+            rate = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
             return (anchor_on(plan_in_force, float(np.max(predicted))),
                     Warp(gamma_a, T0, rate))
 
