@@ -3,7 +3,9 @@ constant-curvature pieces, and loops that lengthen a chain.
 
 The initial guess of the planner flies these: a Dubins path is the shortest curve of bounded
 curvature between two poses, and full loops inserted into it waste the distance a vehicle has
-to cover when v_min forces it to fly farther than the shortest path.
+to cover when v_min forces it to fly farther than the shortest path. The constant-speed flight
+of :func:`constant_speed_witness` (a Dubins path with loiter circles) is what reachability
+(:mod:`drake_mon.planning.reach`) constructs to show that an arrival time is flyable.
 """
 
 from __future__ import annotations
@@ -217,3 +219,27 @@ def dubins_path(start, start_heading, end, end_heading, radius) -> PieceChain:
     if best is None:  # numerically degenerate: a straight line (the guess is only a guess)
         best = PieceChain(start, start_heading, [(0.0, D)])
     return best
+
+
+RADII = 24
+"""Turn radii tried by :func:`constant_speed_witness` (geometric, r_min … 8 r_max)."""
+
+LOOPS = 6
+"""Loiter circles tried by :func:`constant_speed_witness` (0 … LOOPS − 1)."""
+
+
+def constant_speed_witness(p0, h0, p1, h1, T, v_min, v_max, omega_max):
+    """A flight of constant speed v arriving at T: the Dubins path of turn radius ρ with k
+    loiter circles of radius ρ inserted (length ℓ = L(ρ) + 2πkρ), flown at v = ℓ/T, with
+    v ∈ [v_min, v_max] and ρ ≥ v/ω_max (the turn rate holds). Returns (v, ρ, k) or None
+    when no radius on the grid and no k < LOOPS gives one (sufficient, not necessary)."""
+    r_min, r_max = v_min / omega_max, v_max / omega_max
+    for rho in np.geomspace(r_min, 8.0 * r_max, RADII):
+        L = dubins_path(p0, h0, p1, h1, float(rho)).length
+        for k in range(LOOPS):
+            v = (L + 2.0 * math.pi * k * rho) / T
+            if v > v_max:
+                break
+            if v >= v_min and rho * omega_max >= v * (1.0 - 1e-9):
+                return float(v), float(rho), k
+    return None

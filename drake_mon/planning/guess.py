@@ -22,7 +22,7 @@ import numpy as np
 
 from drake_mon import bernstein
 from drake_mon.planning import linear
-from drake_mon.planning.dubins import PieceChain, dubins_path
+from drake_mon.planning.dubins import PieceChain, constant_speed_witness, dubins_path
 from drake_mon.planning.problem import PlanningProblem, VehicleTask
 
 TURN_FRACTION = 0.5
@@ -123,7 +123,7 @@ LEG_SOURCES = ("fit", "witness")
 of :func:`_leg` (wider turns, a bulge, loops) picked by bending energy. "witness" (issue 20,
 for comparison): for the first leg of a re-anchored vehicle (a replan window's, from the
 join pose to the intercept) the constant-speed flight of
-:func:`drake_mon.planning.reach.constant_speed_witness` — a Dubins path of radius ρ with k
+:func:`drake_mon.planning.dubins.constant_speed_witness` — a Dubins path of radius ρ with k
 loiter circles, flown at one speed in the guess's speed range with the turn rate at most
 TURN_FRACTION ω_max (the fit where the witness finds none). Measured on 122 replan windows
 of generated missions (benchmarks/bench_window_guess.py, seeds 2006, 2017, 2030; RESULTS.md,
@@ -136,8 +136,6 @@ loiter circles off, so the loiter the guess flies is not the one the fit keeps."
 def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     """(chain, speed) of the constant-speed witness for a leg that must lose time (the
     Dubins path at the guess's cruise speed is shorter than v_lo T), or None."""
-    from drake_mon.planning.reach import constant_speed_witness
-
     if p1 is None or h1 is None:
         return None
     lim = problem.limits

@@ -9,7 +9,7 @@ Dubins paths (:func:`drake_mon.planning.dubins.dubins_path`):
   r_min = v_min/ω_max, and none is flown faster than v_max, so T ≥ L(r_min)/v_max is
   necessary (``earliest_bound``); the Dubins path of radius r_max = v_max/ω_max flown at v_max
   (turn rate ω_max exactly) arrives at L(r_max)/v_max (``earliest_flown``): sufficient.
-* a **constructed** flight (:func:`constant_speed_witness`): a Dubins path of some radius
+* a **constructed** flight (:func:`~drake_mon.planning.dubins.constant_speed_witness`): a Dubins path of some radius
   ρ with k loiter circles, flown at the constant speed its length asks; it exists ⇒ T is
   reachable;
 * **late** arrival costs nothing but loiters: once the vehicle can arrive at T_1 along a
@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from drake_mon.planning.dubins import dubins_path
+from drake_mon.planning.dubins import constant_speed_witness, dubins_path
 
 
 @dataclasses.dataclass(frozen=True)
@@ -51,7 +51,7 @@ class Window:
 
     witness: object = None
     """``witness(T)``: a constant-speed flight arriving at T, or None (see
-    :func:`constant_speed_witness`)."""
+    :func:`~drake_mon.planning.dubins.constant_speed_witness`)."""
 
     def decide(self, T: float):
         """True / False when the bounds or a constructed flight decide T, None when only a
@@ -63,30 +63,6 @@ class Window:
         if self.witness is not None and self.witness(T) is not None:
             return True
         return None
-
-
-RADII = 24
-"""Turn radii tried by :func:`constant_speed_witness` (geometric, r_min … 8 r_max)."""
-
-LOOPS = 6
-"""Loiter circles tried by :func:`constant_speed_witness` (0 … LOOPS − 1)."""
-
-
-def constant_speed_witness(p0, h0, p1, h1, T, v_min, v_max, omega_max):
-    """A flight of constant speed v arriving at T: the Dubins path of turn radius ρ with k
-    loiter circles of radius ρ inserted (length ℓ = L(ρ) + 2πkρ), flown at v = ℓ/T, with
-    v ∈ [v_min, v_max] and ρ ≥ v/ω_max (the turn rate holds). Returns (v, ρ, k) or None
-    when no radius on the grid and no k < LOOPS gives one (sufficient, not necessary)."""
-    r_min, r_max = v_min / omega_max, v_max / omega_max
-    for rho in np.geomspace(r_min, 8.0 * r_max, RADII):
-        L = dubins_path(p0, h0, p1, h1, float(rho)).length
-        for k in range(LOOPS):
-            v = (L + 2.0 * math.pi * k * rho) / T
-            if v > v_max:
-                break
-            if v >= v_min and rho * omega_max >= v * (1.0 - 1e-9):
-                return float(v), float(rho), k
-    return None
 
 
 def intercept_window(p0, h0, p1, h1, v_min, v_max, omega_max, epsilon=0.0) -> Window:
