@@ -277,6 +277,8 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
     assert "separation" in rec["relaxed"]["first_failure"]
     miss = rec["relaxed"]["planned_miss"]
     assert set(miss) == {"uav1[1]", "uav2[0]", "uav3[0]"}
+    heading = rec["relaxed"]["planned_heading_error"]  # soft too, within 90° of θ
+    assert set(heading) == set(miss) and all(0.0 <= e < 0.5 * math.pi for e in heading.values())
     d_safe = bad.d_safe
     assert miss["uav1[1]"] + miss["uav3[0]"] >= d_safe - 1e-3
     assert miss["uav2[0]"] < 1e-3
