@@ -83,13 +83,17 @@ def event_delays(scenario, records) -> list:
     return out
 
 
-def run_seed(seed: int, small: bool = False) -> dict:
+def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None) -> dict:
     from drake_mon.mission import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
 
     scenario = ms.scenario(seed, small)
+    if sensor_noise is not None:  # a noisier sensor than the generator's (issue 20b)
+        import dataclasses
+        scenario = dataclasses.replace(scenario, target=dataclasses.replace(
+            scenario.target, sensor_noise=float(sensor_noise)))
     out = {"seed": seed, "n": scenario.n, "leaders": len(scenario.leaders),
            "description": scenario.description, "load_before": _load()}
     w0, c0 = time.perf_counter(), time.process_time()
@@ -197,13 +201,15 @@ def main(argv=None):
     ap.add_argument("--small", action="store_true", help="the short missions of the tests")
     ap.add_argument("--json", help="write the results here (after every scenario)")
     ap.add_argument("--table", help="read results from this JSON and print the table only")
+    ap.add_argument("--sensor-noise", type=float, default=None,
+                    help="override the generated target.sensor_noise [m] (default 0.05)")
     args = ap.parse_args(argv)
     if args.table:
         print(table(json.loads(Path(args.table).read_text())))
         return
     results = []
     for seed in args.seeds:
-        r = run_seed(seed, args.small)
+        r = run_seed(seed, args.small, args.sensor_noise)
         results.append(r)
         if "first_plan_error" in r:
             print(f"seed {seed}: first plan failed: {r['first_plan_error']}", flush=True)
