@@ -650,13 +650,15 @@ def delay_phrase(section: dict | None) -> str:
 # --------------------------------------------------------------------------------------
 # The coordination loop alone, delayed (for the checks against simulation)
 # --------------------------------------------------------------------------------------
-def simulate_coordination(scenario, *, delay: float, delivery: str = "continuous",
+def simulate_coordination(scenario, *, delay, delivery: str = "continuous",
                           t_end: float = 60.0, pace: float = 1.0, gamma0=None,
-                          accuracy: float = 1e-9, log_period: float = 0.05):
+                          accuracy: float = 1e-9, log_period: float = 0.05, delays=None):
     """The mission's coordination loop on its own: TimeCoordination and the NetworkDelivery
     of the scenario's network (its schedule and dropouts, ``delivery``, the given ``delay``),
     with the leaders' γ̇_d held at ``pace`` (no sensor, no PacePI, no UAVs), simulated by
-    Drake's error-controlled RK3 at ``accuracy``.
+    Drake's error-controlled RK3 at ``accuracy``. ``delay``: τ [s] or a ``DelayConfig``
+    (a random delay drawn with the scenario's seed); ``delays``: the messages' delays
+    instead of the draws (:class:`~drake_mon.systems.delivery.NetworkDelivery`).
 
     Returns:
         tuple: (t (K,), x (K, nx) the block's state [γ, γ̇, χ_I], e (K, n_error) the error
@@ -678,7 +680,8 @@ def simulate_coordination(scenario, *, delay: float, delivery: str = "continuous
     timing = TimeCoordination("coordination", n, scenario.leaders,
                               scenario.coordination).add_to(builder)
     network = GraphProcess(scenario.network, scenario.names, scenario.random_seed)
-    net = NetworkDelivery("network", network, t_end, delivery, delay).add_to(builder)
+    net = NetworkDelivery("network", network, t_end, delivery, delay,
+                          delays=delays).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), net.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), net.GetInputPort("gamma_dot"))
     builder.Connect(net.GetOutputPort("messages"), timing.GetInputPort("messages"))

@@ -203,7 +203,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     n, leaders = scenario.n, scenario.leaders
     network = GraphProcess(scenario.network, scenario.names, seed)
     delivery = NetworkDelivery("network", network, t_end, scenario.network.delivery,
-                               scenario.network.delay.seconds).add_to(builder)
+                               scenario.network.delay, seed=seed).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), delivery.GetInputPort("gamma_dot"))
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))

@@ -57,6 +57,11 @@ MAX_DELAY = 10.0
 """Largest communication delay [s]: ten times the exact delay margin of the paper's network
 (drake_mon.analysis.delay; about 1 s at its gains), so any delay beyond it is a run that
 diverges, and the delay line of a run stays a few hundred messages long."""
+DELAY_DISTRIBUTIONS = ("uniform",)
+"""Distributions of a random delay per message (``network.delay.distribution``)."""
+MAX_SELECTION_VALUES = 5 * 10 ** 6
+"""Most values of a random delay's replayed selection (drake_mon.systems.delivery: ~2
+pieces per update × ordered pairs n(n − 1) × (⌈τ_max/h⌉ + 1) slots, ~180 bytes each: ~1 GB)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
@@ -349,18 +354,55 @@ class GraphEpoch:
 @dataclasses.dataclass
 class DelayConfig:
     """The communication delay of every message (beyond the paper's assumption 2): a message
-    sent at update t_k reaches its neighbour at t_k + τ_k and is used from then on."""
+    sent at update t_k reaches its neighbour at t_k + τ_k and is used from then on.
+
+    Either a constant delay, ``{seconds: τ}`` (τ_k = τ), or a bounded random one, ``{max:
+    τ_max, distribution: uniform}``: each message (update k, receiver i, sender j) has its own
+    τ_k,ij in [0, τ_max], drawn from the seeded stream ``default_rng([seed, 3, block])``
+    (:data:`drake_mon.systems.delivery.DELAY_STREAM`; the network's links use stream 2, the
+    sensors 10 + ℓ, so no other draw changes) and taken on the receive grid of period
+    δ = h/q ≤ 10 ms (h the network period): τ_k,ij = δ·⌊τ̃/δ⌋, τ̃ from the distribution. A
+    receiver uses the freshest message that has arrived from each sender (an older one
+    arriving later is ignored). Sampled delivery only."""
 
     seconds: float = 0.0
-    """The delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
+    """The constant delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
+
+    max: Optional[float] = None
+    """The bound τ_max [s] of a random delay per message (unset: the constant ``seconds``);
+    0 ≤ τ_max ≤ 10 s, not together with ``seconds``."""
+
+    distribution: Optional[str] = None
+    """The distribution of a random delay on [0, τ_max]: "uniform" (the default when ``max``
+    is given); only with ``max``."""
 
     def validate(self, f: Fields) -> None:
         f.number("seconds", ge=0, le=MAX_DELAY, unit="s")
+        f.number("max", ge=0, le=MAX_DELAY, unit="s")
+        if self.max is None:
+            f.require(self.distribution is None, "distribution",
+                      "a distribution needs max (the bound of the random delay), got "
+                      f"{self.distribution!r} without it")
+            return
+        f.require(self.seconds == 0, "max", "give either seconds (a constant delay) or max "
+                  f"(a random one), not both: got seconds {self.seconds} and max {self.max}")
+        if self.distribution is not None:
+            f.one_of("distribution", DELAY_DISTRIBUTIONS)
+
+    @property
+    def random(self) -> bool:
+        """A random delay per message (``max`` given)."""
+        return self.max is not None
 
     @property
     def bound(self) -> float:
         """The largest delay of any message [s]."""
-        return float(self.seconds)
+        return float(self.max if self.max is not None else self.seconds)
+
+    @property
+    def law(self) -> str:
+        """The random delay's distribution ("uniform" unless given)."""
+        return self.distribution or "uniform"
 
 
 @dataclasses.dataclass
@@ -399,6 +441,10 @@ class NetworkConfig:
         f.number("edge_probability", ge=0, le=1)
         f.number("dropout_probability", ge=0, lt=1)
         f.one_of("delivery", ("sampled", "continuous"))
+        if self.delay.random:
+            f.require(self.delivery == "sampled", "delivery", "a random delay per message "
+                      "(network.delay.max) is delivered sampled only (continuous delivery "
+                      f"takes a constant delay, network.delay.seconds), got {self.delivery!r}")
 
 
 @dataclasses.dataclass
@@ -818,6 +864,18 @@ class Scenario:
             lambda: f"{updates:.3g} network updates of {n} vehicles in {text()} (at most "
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
+        delay = self.network.delay
+        if delay.random:
+            from drake_mon.systems.delivery import receive_grid
+            h = 1.0 / self.network.rate
+            q, slots = receive_grid(h), math.ceil(delay.max * self.network.rate - 1e-9) + 1
+            values = 2 * updates * n * (n - 1) * slots
+            f.at("network").at("delay").require(
+                updates * q <= MAX_EVENTS and values <= MAX_SELECTION_VALUES, "max",
+                lambda: f"a random delay of {n} vehicles over {text()} would replay "
+                f"{values:.3g} selection values on {updates * q:.3g} receive ticks (at most "
+                f"{fmt(MAX_SELECTION_VALUES)} values and {fmt(MAX_EVENTS)} ticks); lower "
+                f"max or the network rate, got {delay.max}")
         p = self.planner
         variables = n * p.segments * (p.degree + 1) * 2
         f.at("planner").require(variables <= MAX_PLANNER_VARIABLES, "segments",

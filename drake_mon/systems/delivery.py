@@ -38,6 +38,29 @@ when τ is not a multiple of the period, a ``ZeroOrderHold`` with offset τ − 
 Before the first message arrives (t < τ) the vehicles use the message of t = 0, i.e. each
 neighbour's history is taken as γ_j(0) + t (the coordinated start at unit pace, t < 0).
 
+A **random delay per message** (``network.delay: {max: τ_max, distribution: uniform}``,
+sampled delivery; :class:`RandomDelay`): the message of update k from j to i has its own
+τ_k,ij ∈ [0, τ_max], drawn by :func:`delay_draws` from ``default_rng([seed, DELAY_STREAM,
+block])`` (blocks of 256 updates, one draw per ordered pair whether or not the link works, so
+the draws do not depend on the topology or the dropouts, and no other stream changes) and
+taken on the *receive grid* t = g·δ, δ = h/q ≤ :data:`FINE_PERIOD` (:func:`receive_grid`):
+τ_k,ij = δ⌊τ̃/δ⌋ with τ̃ from the distribution, so every arrival t_k + τ_k,ij is a tick and is
+exact. Receiver i uses, from each sender j, the freshest update that has reached it,
+κ_ij(t) = max{k : t_k + τ_k,ij ≤ t} (0 before any: the message of t = 0), with the link of
+that update: a message that arrives after a fresher one is ignored, and a lost one (a link
+down at update k) takes j out of i's sum from t_k + τ_k,ij on, as with a constant delay,
+which it reproduces for τ_k,ij ≡ τ. Since the ages of the messages differ per pair, each
+sender's message is kept in intercept form, c_j = γ_j(t_k) − γ̇_j(t_k)·t_k and v_j = γ̇_j(t_k)
+(so the dead-reckoned γ̂_j(t) = c_j + v_j t), in a shift register of the last M + 1 updates
+(M = ⌈τ_max/h⌉: a ``ZeroOrderHold`` at the updates fed back through a ``SparseMatrixGain``
+shift). A replayed selection (one ``TrajectorySource`` per ordered pair, the one-hot of the
+age k_now − κ_ij times the link, held by a ``ZeroOrderHold`` at the receive ticks, 1 ns after
+them so that the register has shifted) forms, by ``SparseMatrixGain`` and one
+``LinearTransformDensity``, S'_i = Σ_j w_ij c_j, R_i = Σ_j w_ij v_j, d_i = Σ_j w_ij with stamp
+0: the vehicles' d_i γ_i − S'_i − R_i t is Σ_j w_ij (γ_i − γ̂_j(t)), exactly. The cost: the
+integrator stops at every receive tick (q per update), as with continuous delivery and a
+delay.
+
 Inputs ``gamma``, ``gamma_dot`` (n); output ``messages`` (3n + 1). The graph history of a run
 is the graph process's, reconstructed after the run (``mission.graph_history``).
 """
@@ -48,15 +71,19 @@ import numpy as np
 import scipy.sparse
 from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (ConstantVectorSource, DiscreteTimeDelay,
-                                        LinearTransformDensity, Multiplexer, SparseMatrixGain,
-                                        TrajectorySource, ZeroOrderHold)
+from pydrake.systems.primitives import (Adder, ConstantVectorSource, DiscreteTimeDelay,
+                                        LinearTransformDensity, Multiplexer, PassThrough,
+                                        SparseMatrixGain, TrajectorySource, ZeroOrderHold)
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_mon.systems.block import Block
 from drake_mon.systems.sequence import Sequence, held_rows
 
 DELIVERIES = ("sampled", "continuous")
+DELAY_STREAM = 3
+"""The random stream of the per-message delays: ``default_rng([seed, DELAY_STREAM, block])``
+(the network's links draw from stream 2, the leaders' sensors from 10 + ℓ)."""
+_DRAW_BLOCK = 256
 FINE_PERIOD = 0.01
 """Longest sample period δ [s] of continuous delivery with a delay (module docstring)."""
 ARRIVAL_LAG = 1e-9
@@ -64,6 +91,39 @@ ARRIVAL_LAG = 1e-9
 offset + (⌊(t − offset)/period⌋ + 1)·period from the end t of the last step, so an arrival
 that falls within rounding after another event's time (a log sample at t_k + τ) would be
 skipped; 1 ns later it never does."""
+
+
+def receive_grid(period: float) -> int:
+    """q ≥ 1 such that δ = period/q ≤ :data:`FINE_PERIOD`: the receive grid of a random delay
+    and the sample grid of continuous delivery with a delay."""
+    return max(1, int(np.ceil(period / FINE_PERIOD - 1e-9)))
+
+
+def delay_draws(seed: int, updates: int, n: int, tau_max: float, period: float,
+                distribution: str = "uniform") -> np.ndarray:
+    """The delay of each message in receive ticks δ = period/q (:func:`receive_grid`):
+    (updates, n, n) int, [k, i, j] for the message of update k from j to i, δ⌊τ̃/δ⌋ with τ̃
+    from ``distribution`` on [0, ``tau_max``] (module docstring). A pure function of (seed,
+    k): block b of 256 updates is ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``.
+    """
+    if distribution != "uniform":
+        raise ValueError(f"unknown delay distribution {distribution!r}")
+    delta = period / receive_grid(period)
+    top = int(np.floor(tau_max / delta + 1e-9))
+    blocks = [np.random.default_rng([int(seed), DELAY_STREAM, b]).random((_DRAW_BLOCK, n, n))
+              for b in range((updates + _DRAW_BLOCK - 1) // _DRAW_BLOCK)]
+    u = np.concatenate(blocks)[:updates] if blocks else np.zeros((0, n, n))
+    return np.minimum(np.floor(u * (tau_max / delta)), top).astype(np.int64)
+
+
+def freshest(arrivals, q: int, ticks: int):
+    """For one ordered pair: arrivals[k] = the tick at which update k's message arrives
+    (k·q + its delay in ticks). Returns κ (ticks,): at each tick g < ``ticks`` the freshest
+    update that has arrived, max{k : arrivals[k] ≤ g}, 0 before any."""
+    latest = np.full(ticks, -1, np.int64)
+    inside = arrivals < ticks
+    np.maximum.at(latest, arrivals[inside], np.flatnonzero(inside))
+    return np.maximum(np.maximum.accumulate(latest), 0)
 
 
 def delay_split(tau: float, period: float) -> tuple:
@@ -110,13 +170,23 @@ class NetworkDelivery(Block):
     continuous."""
 
     def __init__(self, name: str, network, t_end: float, delivery: str = "sampled",
-                 delay: float = 0.0):
+                 delay=0.0, *, seed: int | None = None, delays=None):
+        """``delay``: τ [s], or a ``DelayConfig`` (``network.delay``: constant or random);
+        ``seed``: the random delay's (default: the network's); ``delays``: (K, n, n) delays
+        [s] of the messages [k, i, j] on the receive grid, instead of the draws (tests)."""
         if delivery not in DELIVERIES:
             raise ValueError(f"delivery must be one of {DELIVERIES}, got {delivery!r}")
+        config = None if isinstance(delay, (int, float)) else delay
+        self.random = delays is not None or (config is not None and config.random)
+        delay = float(delay if config is None else config.bound)
+        if delays is not None:
+            delay = float(np.max(delays, initial=0.0))
         if not delay >= 0.0:
             raise ValueError(f"delay must be ≥ 0, got {delay!r}")
+        if self.random and delivery != "sampled":
+            raise ValueError("a random delay per message is delivered sampled only")
         n, self.n, self.delivery, self.network = network.n, network.n, delivery, network
-        self.delay = float(delay)
+        self.delay = delay
         self.period, self.t_end = network.period, float(t_end)
         used, values = self._table(network)
         self.used = used
@@ -135,6 +205,11 @@ class NetworkDelivery(Block):
         self._maps = (to_adjacency, to_count)
         self._first = (to_adjacency @ values[0], to_count @ values[0])
         self._first_links = values[0]
+        if self.random:
+            law = config.law if config is not None else "uniform"
+            self._build_random(name, values, network._seed if seed is None else seed, law,
+                               delays)
+            return
         if self.delay > 0.0:
             self._build_delayed(name, values, to_adjacency, to_count)
             return
@@ -205,7 +280,7 @@ class NetworkDelivery(Block):
         pairs than the built one (the gains that form A and d are the diagram's)."""
         if network.n != self.n or network.period != self.period:
             raise ValueError("the network's vehicles or rate differ from the built one's")
-        if self.delay > 0.0:  # the delay line's tables are built for one sequence
+        if self.delay > 0.0 or self.random:  # the delay tables are built for one sequence
             raise ValueError("a delayed delivery replays the sequence it was built with")
         used, values = self._table(network)
         if not np.array_equal(used, self.used):
@@ -267,8 +342,127 @@ class NetworkDelivery(Block):
         self.system = builder.Build()
         self.system.set_name(name)
 
+    def _build_random(self, name, values, seed, law, delays):
+        """The random delay per message (module docstring): a shift register of the last
+        M + 1 updates' [c, v], a replayed selection held at the receive ticks, one product."""
+        n, h, K = self.n, self.period, len(values)
+        q = receive_grid(h)
+        self.sample_period = delta = h / q
+        if delays is None:
+            ticks = delay_draws(seed, K, n, self.delay, h, law)
+        else:
+            ticks = np.rint(np.asarray(delays, float) / delta).astype(np.int64)
+            if ticks.shape != (K, n, n) or not np.allclose(ticks * delta, delays, atol=1e-12):
+                raise ValueError(f"delays must be ({K}, {n}, {n}) multiples of {delta} s")
+        self.delays = ticks * delta  # [s], [k, i, j]
+        M = self.slots = int(np.ceil(self.delay / h - 1e-9))
+        width = 2 * n * (M + 1)
+        G = int(np.floor(self.t_end / delta + 1e-9)) + 1  # ticks 0 … G − 1 cover [0, t_end]
+        adjacency = np.zeros((K, n, n))
+        iu = self.network.pairs
+        adjacency[:, iu[0][self.used], iu[1][self.used]] = values[:, :-1]
+        adjacency += np.transpose(adjacency, (0, 2, 1))
+        now = np.minimum(np.arange(G) // q, K - 1)
+        builder = DiagramBuilder()
+        pairs = [(i, j) for i in range(n) for j in range(n)
+                 if i != j and adjacency[:, i, j].any()]
+        self.pairs, sources, first = pairs, [], []
+        for i, j in pairs:
+            kappa = freshest(np.arange(K) * q + ticks[:, i, j], q, G)
+            age = now - kappa
+            if not (age.min() >= 0 and age.max() <= M):
+                raise AssertionError("a message in force beyond the shift register")
+            code = np.where(adjacency[kappa, i, j] > 0, age, -1)  # −1: j not heard
+            change = np.r_[0, np.flatnonzero(np.diff(code)) + 1]
+            samples = np.zeros((M + 1, len(change) + 1))
+            on = code[change] >= 0
+            samples[code[change][on], np.flatnonzero(on)] = 1.0
+            samples[:, -1] = samples[:, -2]
+            breaks = np.r_[change - 0.5, G - 0.5] * delta
+            src = builder.AddSystem(TrajectorySource(
+                PiecewisePolynomial.ZeroOrderHold(breaks, samples)))
+            src.set_name(f"{name}/selection_{i}_{j}")
+            sources.append(src)
+            first.append(samples[:, 0])
+        self._selection0 = np.concatenate(first) if first else np.zeros(0)
+        P = len(pairs) * (M + 1)
+        # the intercept c = γ − γ̇·t: −t·I from a clock, applied to γ̇
+        clock = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(
+            [0.0, max(self.t_end, 1.0)], np.c_[np.zeros(n * n),
+                                               -max(self.t_end, 1.0) * np.eye(n).ravel()])))
+        clock.set_name(name + "/minus_t")
+        product = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian, n, n))
+        product.set_name(name + "/minus_t_gamma_dot")
+        builder.Connect(clock.get_output_port(), product.get_input_port(1))
+        pace = builder.AddSystem(PassThrough(n))
+        pace.set_name(name + "/pace")
+        builder.ExportInput(pace.get_input_port(), "gamma_dot")
+        builder.Connect(pace.get_output_port(), product.get_input_port(0))
+        intercept = builder.AddSystem(Adder(2, n))
+        intercept.set_name(name + "/intercept")
+        builder.Connect(product.get_output_port(0), intercept.get_input_port(1))
+        builder.ExportInput(intercept.get_input_port(0), "gamma")
+        # the shift register: slot a = [c, v] of update k_now − a
+        register = builder.AddSystem(ZeroOrderHold(h, width))
+        register.set_name(name + "/register")
+        mux = builder.AddSystem(Multiplexer([n, n] + ([2 * n * M] if M else [])))
+        mux.set_name(name + "/register_input")
+        builder.Connect(intercept.get_output_port(), mux.get_input_port(0))
+        builder.Connect(pace.get_output_port(), mux.get_input_port(1))
+        if M:
+            shift = builder.AddSystem(SparseMatrixGain(scipy.sparse.eye(
+                2 * n * M, width, format="csc")))
+            shift.set_name(name + "/shift")
+            builder.Connect(register.get_output_port(), shift.get_input_port())
+            builder.Connect(shift.get_output_port(), mux.get_input_port(2))
+        builder.Connect(mux.get_output_port(0), register.get_input_port())
+        # the selection, held at the receive ticks (after the register's shift)
+        selection = builder.AddSystem(ZeroOrderHold(delta, P, ARRIVAL_LAG))
+        selection.set_name(name + "/selection")
+        gather = builder.AddSystem(Multiplexer([M + 1] * len(pairs)))
+        gather.set_name(name + "/selections")
+        for p, src in enumerate(sources):
+            builder.Connect(src.get_output_port(), gather.get_input_port(p))
+        builder.Connect(gather.get_output_port(0), selection.get_input_port())
+        rows, cols, count_rows = [], [], []
+        for p, (i, j) in enumerate(pairs):
+            for a in range(M + 1):
+                for r, c in ((i, a * 2 * n + j), (n + i, a * 2 * n + n + j)):
+                    rows.append(c * 2 * n + r)  # vec(B), column-major, B (2n × width)
+                    cols.append(p * (M + 1) + a)
+                count_rows.append(i)
+        to_matrix = builder.AddSystem(SparseMatrixGain(scipy.sparse.csc_matrix(
+            (np.ones(len(rows)), (rows, cols)), shape=(2 * n * width, P))))
+        to_matrix.set_name(name + "/selection_matrix")
+        to_count = builder.AddSystem(SparseMatrixGain(scipy.sparse.csc_matrix(
+            (np.ones(P), (count_rows, np.arange(P))), shape=(n, P))))
+        to_count.set_name(name + "/degree")
+        for gain in (to_matrix, to_count):
+            builder.Connect(selection.get_output_port(), gain.get_input_port())
+        sums = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian, width,
+                                                        2 * n))
+        sums.set_name(name + "/sums")
+        builder.Connect(register.get_output_port(), sums.get_input_port(0))
+        builder.Connect(to_matrix.get_output_port(), sums.get_input_port(1))
+        zero = builder.AddSystem(ConstantVectorSource(np.zeros(1)))
+        zero.set_name(name + "/stamp")
+        out = builder.AddSystem(Multiplexer([2 * n, n, 1]))
+        out.set_name(name + "/messages")
+        builder.Connect(sums.get_output_port(0), out.get_input_port(0))
+        builder.Connect(to_count.get_output_port(), out.get_input_port(1))
+        builder.Connect(zero.get_output_port(), out.get_input_port(2))
+        builder.ExportOutput(out.get_output_port(0), "messages")
+        self.holds = {"register": register, "selection": selection}
+        self.system = builder.Build()
+        self.system.set_name(name)
+
     def set_initial(self, context, gamma0, gamma_dot0):
         """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""
+        if self.random:  # every slot the message of t = 0: c = γ(0), v = γ̇(0)
+            slot = np.concatenate([np.asarray(gamma0, float), np.asarray(gamma_dot0, float)])
+            self._set(context, "register", np.tile(slot, self.slots + 1))
+            self._set(context, "selection", self._selection0)
+            return
         A0, count0 = self._first
         if self.delay > 0.0:
             A0 = A0.reshape(self.n, self.n)
@@ -301,7 +495,6 @@ def _clock(t_end: float, offset: float) -> TrajectorySource:
 def _sink_for_unused(builder, name, n):
     """An input port for γ̇, which continuous delivery does not need (kept so that both
     deliveries have the same ports)."""
-    from pydrake.systems.primitives import PassThrough
     sink = builder.AddSystem(PassThrough(n))
     sink.set_name(name + "/gamma_dot_unused")
     return sink.get_input_port()
