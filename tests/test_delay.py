@@ -318,3 +318,173 @@ def test_the_delay_campaign_marks_the_margins_and_draws_x_tc(tmp_path):
     path = summary.plot_summary(campaign, rows, tmp_path / "summary.png")
     height = matplotlib.image.imread(path).shape[0]
     assert height > 1000  # three panels (9.5 in at 110 dpi), not two (7 in)
+
+
+# ---------------------------------------------------------------------------------------
+# A bounded random delay per message
+# ---------------------------------------------------------------------------------------
+def _random(scenario, tau_max, **network):
+    return _with(scenario, delay=DelayConfig(max=tau_max, distribution="uniform"), **network)
+
+
+def test_random_delays_are_drawn_on_the_receive_grid_within_max_and_seeded():
+    from drake_mon.systems.delivery import delay_draws, receive_grid
+
+    h = 0.1
+    delta = h / receive_grid(h)
+    assert delta == pytest.approx(0.01)
+    draws = delay_draws(7, 1000, 3, 0.35, h)
+    assert draws.shape == (1000, 3, 3) and draws.dtype.kind == "i"
+    assert draws.min() == 0 and draws.max() == 34  # δ⌊τ̃/δ⌋ ≤ 0.34 s < max
+    # uniform on the grid: every tick 0 … 34 equally likely (mean 17 ticks)
+    assert draws.mean() == pytest.approx(17.0, abs=0.3)
+    counts = np.bincount(draws.ravel(), minlength=35)
+    assert counts.min() > 0.8 * counts.mean()
+    np.testing.assert_array_equal(delay_draws(7, 1000, 3, 0.35, h), draws)
+    assert (delay_draws(8, 1000, 3, 0.35, h) != draws).mean() > 0.9
+    # a pure function of (seed, update): a shorter run draws the same first updates
+    np.testing.assert_array_equal(delay_draws(7, 300, 3, 0.35, h), draws[:300])
+    # the constant-delay case and max = 0
+    assert not delay_draws(7, 10, 3, 0.0, h).any()
+
+
+def _event_by_event(n, leaders, adjacency, delays, gains, gamma0, pace, t_end, h, delta):
+    """The sampled delayed law with a delay per message, written out on its own: the
+    message of update k from j to i, (γ_j(t_k), γ̇_j(t_k)) over the link of update k, arrives
+    at t_k + delays[k, i, j]; receiver i uses from each j the freshest update that has
+    arrived (brute force over all arrivals), dead-reckoned from t_k. Integrated with scipy
+    between consecutive events (updates and arrivals), the messages read from the solution
+    at the updates. Times are handled in ticks δ (integers) so that no event is rounded."""
+    K = len(adjacency)
+    q = int(round(h / delta))
+    arrive = np.arange(K)[:, None, None] * q + np.rint(delays / delta).astype(int)
+    followers = [i for i in range(n) if i not in leaders]
+    end = int(round(t_end / delta))
+    events = sorted({g for g in arrive.ravel() if g < end} | set(range(0, end, q)) | {end})
+    sent = {}  # k -> (γ(t_k), γ̇(t_k))
+
+    def in_force(g):
+        w = np.zeros((n, n))
+        c = np.zeros((n, n))
+        v = np.zeros((n, n))
+        for i in range(n):
+            for j in range(n):
+                if i == j:
+                    continue
+                k = max([kk for kk in range(K) if arrive[kk, i, j] <= g], default=0)
+                if adjacency[k][i, j]:
+                    gk, gdk = sent[k]
+                    w[i, j], c[i, j], v[i, j] = 1.0, gk[j] - gdk[j] * k * h, gdk[j]
+        return w, c, v
+
+    def rhs(t, y, w, c, v):
+        g, gd, chi = y[:n], y[n:2 * n], y[2 * n:]
+        e = (w * (g[:, None] - c - v * t)).sum(axis=1)
+        p = np.full(n, float(pace))
+        p[followers] = chi
+        return np.concatenate([gd, -gains.b * (gd - p) - gains.a * e, -gains.k * e[followers]])
+
+    y = np.concatenate([gamma0, np.ones(n), np.ones(len(followers))])
+    pieces = []
+    for g0, g1 in zip(events[:-1], events[1:]):
+        if g0 % q == 0:
+            sent[g0 // q] = (y[:n].copy(), y[n:2 * n].copy())
+        sol = solve_ivp(rhs, (g0 * delta, g1 * delta), y, args=in_force(g0), method="DOP853",
+                        rtol=1e-11, atol=1e-12, dense_output=True)
+        pieces.append((g0 * delta, g1 * delta, sol.sol))
+        y = sol.y[:, -1]
+
+    def gamma(t):
+        out = []
+        for s in t:
+            for t0, t1, sol in pieces:
+                if t0 - 1e-12 <= s <= t1 + 1e-12:
+                    out.append(sol(s)[:n])
+                    break
+        return np.array(out)
+    return gamma
+
+
+def test_a_random_delay_matches_an_event_by_event_reference(paper):
+    """τ_k,ij uniform on [0, 0.35 s] (more than the period, so messages overtake each
+    other), with the scenario's dropouts: the simulated γ against the reference within
+    1e-4 s; the reference without delay is far off."""
+    from drake_mon.systems.delivery import NetworkDelivery
+    from drake_mon.systems.network import GraphProcess
+
+    s = _random(paper, 0.35)
+    h, t_end, gamma0 = 1.0 / paper.network.rate, 8.0, [0.3, -0.2, 0.0]
+    net = GraphProcess(s.network, s.names, s.random_seed)
+    built = NetworkDelivery("network", net, t_end, "sampled", s.network.delay,
+                            seed=s.random_seed)
+    delays = built.delays
+    K = len(delays)
+    arrive = np.arange(K)[:, None, None] * 10 + np.rint(delays / 0.01)
+    overtaken = (arrive[:-1] > arrive[1:]).sum()
+    assert overtaken > 50  # a later update's message arrives first
+    t, x, _, model = dl.simulate_coordination(s, delay=s.network.delay, delivery="sampled",
+                                              t_end=t_end, pace=1.1, gamma0=gamma0,
+                                              accuracy=1e-10)
+    adjacency = net.adjacency_sequence(K)
+    assert (adjacency.sum(axis=(1, 2)) < 6).sum() > 10  # links are lost too
+    reference = _event_by_event(3, model.leaders, adjacency, delays, s.coordination,
+                                np.array(gamma0), 1.1, t_end, h, 0.01)(t)
+    err = np.abs(x[:, :3] - reference).max()
+    assert err < 1e-4, err
+    constant = dl.simulate_coordination(s, delay=0.35, delivery="sampled", t_end=t_end,
+                                        pace=1.1, gamma0=gamma0, accuracy=1e-10)[1]
+    assert np.abs(constant[:, :3] - reference).max() > 100 * err
+
+
+def test_a_random_delay_forced_constant_is_the_constant_delay(paper):
+    """Every message delayed 0.23 s through the random-delay diagram (shift register and
+    selection) flies the constant-delay diagram's run (delay line), to rounding."""
+    s = _delayed(paper, 0.23)
+    t_end, gamma0 = 12.0, [0.3, -0.2, 0.0]
+    K = int(round(t_end * paper.network.rate)) + 1
+    runs = [dl.simulate_coordination(s, delay=0.23, delivery="sampled", t_end=t_end,
+                                     pace=1.1, gamma0=gamma0, accuracy=1e-10,
+                                     delays=delays)[1]
+            for delays in (None, np.full((K, 3, 3), 0.23))]
+    assert np.abs(runs[0] - runs[1]).max() < 1e-8
+
+
+def test_messages_arriving_out_of_order_the_freshest_wins(paper):
+    """Receiver 0 from sender 1: update 5's message takes 0.35 s, update 6's none, the later
+    ones 0.5 s. Update 6 is in force from 0.6 s; update 5, arriving at 0.85 s, is ignored;
+    update 7 takes over at 1.2 s. The other pairs have no delay."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
+
+    from drake_mon.systems.delivery import NetworkDelivery, _clock
+    from drake_mon.systems.network import GraphProcess
+
+    net = GraphProcess(dataclasses.replace(paper.network, dropout_probability=0.0),
+                       paper.names, 0)
+    K = 21
+    delays = np.zeros((K, 3, 3))
+    delays[5, 0, 1], delays[7:, 0, 1] = 0.35, 0.5
+    b = DiagramBuilder()
+    d = NetworkDelivery("network", net, 2.0, "sampled", delays=delays).add_to(b)
+    clock = b.AddSystem(_clock(2.0, 0.0))
+    fan = b.AddSystem(MatrixGain(np.array([[1.0], [2.0], [3.0]])))  # γ_j = (j + 1) t
+    b.Connect(clock.get_output_port(), fan.get_input_port())
+    b.Connect(fan.get_output_port(), d.GetInputPort("gamma"))
+    ones = b.AddSystem(ConstantVectorSource(np.ones(3)))  # γ̇_j = 1: c_j(t_k) = j·t_k
+    b.Connect(ones.get_output_port(), d.GetInputPort("gamma_dot"))
+    diagram = b.Build()
+    sim = Simulator(diagram)
+    context = sim.get_mutable_context()
+    d.set_initial(diagram.GetMutableSubsystemContext(d.system, context), np.arange(3.0),
+                  np.ones(3))
+    port = d.system.GetOutputPort("messages")
+    for t, expected in ((0.55, 0.4), (0.65, 0.6), (0.95, 0.6), (1.15, 0.6), (1.25, 0.7),
+                        (1.35, 0.8), (1.95, 1.4)):
+        sim.AdvanceTo(t)
+        m = port.Eval(diagram.GetSubsystemContext(d.system, context))
+        now = math.floor(t / 0.1 + 1e-9) * 0.1
+        # S'_0 = c_1(t_κ01) + c_2(t_now), R_0 = 2, d_0 = 2, stamp 0
+        assert m[0] - 2 * now == pytest.approx(expected, abs=1e-12), t
+        assert m[3] == 2.0 and m[6] == 2.0 and m[9] == 0.0
+        assert m[1] == pytest.approx(0 * now + 2 * now, abs=1e-12)  # receiver 1: no delay
