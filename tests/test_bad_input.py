@@ -52,6 +52,24 @@ CASES = {
                            "network.delay.seconds"),
     "delay_as_a_number": ("wrong type", RUN, {"s.yaml": mutated(["network", "delay"], 0.3)},
                           "network.delay"),
+    "random_delay_unknown_distribution": (
+        "wrong value", RUN, {"s.yaml": mutated(["network", "delay"],
+                                               {"max": 0.3, "distribution": "gaussian"})},
+        "network.delay.distribution"),
+    "random_delay_negative_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": -0.1})}, "network.delay.max"),
+    "random_delay_beyond_limit": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 60.0})}, "network.delay.max"),
+    "delay_both_seconds_and_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"seconds": 0.2, "max": 0.3})}, "network.delay.max"),
+    "delay_distribution_without_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"distribution": "uniform"})}, "network.delay.distribution"),
+    "random_delay_continuous": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delivery"], "continuous", mutated(["network", "delay"], {"max": 0.3}))},
+        "network.delivery"),
+    "random_delay_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "rate"], 100.0, mutated(["network", "delay"], {"max": 10.0}))},
+        "network.delay.max"),
     "monitoring_until_before_t_f": ("wrong value", RUN, {"s.yaml": mutated(
         ["monitoring"], {"until": 100.0, "triggers": ["window"]})}, "monitoring.until"),
     "overflow_omega_max": ("overflow", S, {"s.yaml": mutated(["limits", "omega_max"], 1e308)},

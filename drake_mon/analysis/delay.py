@@ -522,9 +522,10 @@ def _delay_analysis(scenario, solver, curve_points):
     schedule = distinct(graphs.schedule_signal(net, scenario.names).adjacency)
     certify = model.n_error <= MAX_CERTIFIED_STATES
     per_graph = graph_margins(model, schedule, scenario.names, solver, certify=certify)
-    flown = float(net.delay.seconds)
+    flown = float(net.delay.bound)
     out = {"model": "continuous delivery: the neighbours' γ_j(t − τ) (drake_mon.analysis.delay)",
            "delay_flown": flown,
+           "delay_distribution": net.delay.law if net.delay.random else None,
            "graphs": [{k: v for k, v in e.items() if k not in ("system", "certificate")}
                       for e in per_graph]}
     connected = all(e["connected"] for e in per_graph)
@@ -620,29 +621,48 @@ def margin_summary(scenario, solver: str = "auto") -> dict:
 
 def delay_section(scenario) -> dict | None:
     """The delay flown against the delay margin of the scenario's network (None without
-    a delay): a run's ``metrics["delay"]``."""
-    tau = float(scenario.network.delay.seconds)
-    if tau == 0.0:
+    a delay): a run's ``metrics["delay"]``. A random delay per message is judged by its
+    bound ``max`` (``random`` true, its ``distribution``)."""
+    config = scenario.network.delay
+    tau = config.bound
+    if tau == 0.0 and not config.random:
         return None
     m = margin_summary(scenario)
-    return {"delay": tau, "delivery": scenario.network.delivery, **m,
-            "inside_certified_margin": bool(m["tau_cert"] is not None and tau <= m["tau_cert"]),
-            "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
+    out = {"delay": tau, "delivery": scenario.network.delivery, **m,
+           "inside_certified_margin": bool(m["tau_cert"] is not None and tau <= m["tau_cert"]),
+           "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
+    if config.random:
+        out.update(random=True, distribution=config.law)
+    return out
 
 
 def delay_phrase(section: dict | None) -> str:
-    """The verdict's words about the delay (empty without one)."""
+    """The verdict's words about the delay (empty without one).
+
+    A random delay per message is compared by its bound with the margins of a *constant*
+    delay: τ_k ≤ max < τ_cert says that every constant delay the messages could have is
+    certified, not that the jumping delay is (the time-varying certificate needs
+    |τ̇| ≤ μ < 1, and a per-message delay changes by jumps), so the phrase says so."""
     if section is None:
         return ""
     tau, cert, star = section["delay"], section["tau_cert"], section["tau_star"]
     margins = ("no delay margin (a graph of the schedule is disconnected)" if star is None
                else f"τ* = {star:.3g} s, not certified (fleet too large for the LMI)"
                if cert is None else f"τ_cert = {cert:.3g} s, τ* = {star:.3g} s")
+    model = "" if section["delivery"] == "continuous" else \
+        " (margins of the continuous-delivery model; sampled messages are dead-reckoned)"
+    if section.get("random"):
+        where = ("below the certified constant-delay margin" if section["inside_certified_margin"]
+                 else "beyond the exact constant-delay margin"
+                 if not section["below_exact_margin"]
+                 else "below the exact but not the certified constant-delay margin")
+        return (f"random delay per message 0 ≤ τ_k ≤ {tau:.3g} s ({section['distribution']}) "
+                f"flown (beyond the paper's assumption 2): its bound is {where} "
+                f"({margins}); a delay that jumps from message to message is not certified "
+                f"by either LK form (constant, or |τ̇| ≤ μ < 1){model}")
     where = ("inside the certified delay margin" if section["inside_certified_margin"]
              else "beyond the exact delay margin" if not section["below_exact_margin"]
              else "outside the certified delay margin")
-    model = "" if section["delivery"] == "continuous" else \
-        " (margins of the continuous-delivery model; sampled messages are dead-reckoned)"
     return f"delay τ = {tau:.3g} s flown (beyond the paper's assumption 2): {where} " \
            f"({margins}){model}"
 

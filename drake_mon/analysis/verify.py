@@ -462,8 +462,10 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
             f"(smallest over the schedule's graphs), certified τ_cert = {dm['tau_cert']:.4g} s "
             f"(ratio {dm['ratio']:.3g}; {dm['tau_cert_time_varying']:.3g} s for a delay "
             f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}); the delay flown, "
-            f"{dm['delay_flown']:g} s, is {'inside' if dm['inside_certified_margin'] else 'outside'}"
-            " the certified margin")
+            + (f"{dm['delay_flown']:g} s, is " if dm.get("delay_distribution") is None else
+               f"random per message ({dm['delay_distribution']}) up to {dm['delay_flown']:g} s "
+               "(not covered by either certificate: it jumps), has its bound ")
+            + f"{'inside' if dm['inside_certified_margin'] else 'outside'} the certified margin")
     elif dm.get("tau_star") is not None:
         report.messages.append(f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = "
                                f"{dm['tau_star']:.4g} s (smallest over the schedule's "
