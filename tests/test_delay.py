@@ -488,3 +488,41 @@ def test_messages_arriving_out_of_order_the_freshest_wins(paper):
         assert m[0] - 2 * now == pytest.approx(expected, abs=1e-12), t
         assert m[3] == 2.0 and m[6] == 2.0 and m[9] == 0.0
         assert m[1] == pytest.approx(0 * now + 2 * now, abs=1e-12)  # receiver 1: no delay
+
+
+def test_a_random_delay_flies_the_same_log_for_the_same_seed_and_another_for_another(paper):
+    """The paper mission (25 s) with τ_k ≤ 0.5 s: the same seed gives the same log bit for
+    bit; another seed (other delays, links and sensor noise) another; the verdict names
+    the random delay and compares its bound with the constant-delay margins."""
+    from drake_mon.metrics import evaluate_mission
+
+    s, p = _random(paper, 0.5), plan(paper)
+    first, again = (simulate(s, p, t_final=25.0) for _ in range(2))
+    other = simulate(s, p, seed=paper.random_seed + 1, t_final=25.0)
+    for name in ("t", "gamma", "gamma_dot", "chi_I", "uav_state", "uav_command"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(first, name), err_msg=name)
+    assert np.abs(other.gamma - first.gamma).max() > 1e-6
+    # only the delays differ from the constant 0.5 s run of the same seed
+    constant = simulate(_delayed(paper, 0.5), p, t_final=25.0)
+    assert np.abs(constant.gamma - first.gamma).max() > 1e-6
+    metrics = evaluate_mission(first, p, s)
+    assert metrics.delay["random"] and metrics.delay["distribution"] == "uniform"
+    assert metrics.delay["delay"] == 0.5 and metrics.delay["inside_certified_margin"]
+    assert "random delay per message 0 ≤ τ_k ≤ 0.5 s (uniform)" in metrics.verdict
+    assert "not certified" in metrics.verdict
+
+
+def test_a_random_delay_below_the_margin_stays_coordinated(paper):
+    """τ_k uniform on [0, 0.9 τ*]: the fleet's disagreement from an uncoordinated start
+    decays (dead reckoning from each message's stamp predicts a common pace exactly) and
+    the pace settles at the leaders'."""
+    star = dl.margin_summary(paper)["tau_star"]
+    s = _random(paper, round(0.9 * star, 2))
+    t, x, _, _ = dl.simulate_coordination(s, delay=s.network.delay, delivery="sampled",
+                                          t_end=40.0, pace=1.1, gamma0=[0.3, -0.2, 0.0],
+                                          accuracy=1e-9)
+    spread = np.ptp(x[:, :3], axis=1)
+    assert spread[0] > 0.4
+    for t0, bound in ((10.0, 2e-2), (20.0, 1e-3), (39.0, 1e-5)):
+        assert spread[t >= t0].max() < bound, (t0, spread[t >= t0].max())
+    np.testing.assert_allclose(x[-1, 3:6], 1.1, atol=1e-5)
