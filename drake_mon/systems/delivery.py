@@ -73,7 +73,8 @@ from pydrake.common import RandomDistribution
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (Adder, ConstantVectorSource, DiscreteTimeDelay,
                                         LinearTransformDensity, Multiplexer, PassThrough,
-                                        SparseMatrixGain, TrajectorySource, ZeroOrderHold)
+                                        Saturation, SparseMatrixGain, TrajectorySource,
+                                        ZeroOrderHold)
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_mon.systems.block import Block
@@ -116,7 +117,7 @@ def delay_draws(seed: int, updates: int, n: int, tau_max: float, period: float,
     return np.minimum(np.floor(u * (tau_max / delta)), top).astype(np.int64)
 
 
-def freshest(arrivals, q: int, ticks: int):
+def freshest(arrivals, ticks: int):
     """For one ordered pair: arrivals[k] = the tick at which update k's message arrives
     (k·q + its delay in ticks). Returns κ (ticks,): at each tick g < ``ticks`` the freshest
     update that has arrived, max{k : arrivals[k] ≤ g}, 0 before any."""
@@ -183,8 +184,6 @@ class NetworkDelivery(Block):
             delay = float(np.max(delays, initial=0.0))
         if not delay >= 0.0:
             raise ValueError(f"delay must be ≥ 0, got {delay!r}")
-        if self.random and delivery != "sampled":
-            raise ValueError("a random delay per message is delivered sampled only")
         n, self.n, self.delivery, self.network = network.n, network.n, delivery, network
         self.delay = delay
         self.period, self.t_end = network.period, float(t_end)
@@ -344,52 +343,58 @@ class NetworkDelivery(Block):
 
     def _build_random(self, name, values, seed, law, delays):
         """The random delay per message (module docstring): a shift register of the last
-        M + 1 updates' [c, v], a replayed selection held at the receive ticks, one product."""
+        M + 1 messages' [c, v], each pair's replayed (code, τ) held at the receive ticks, its
+        one-hot by ``Saturation``, two products."""
         n, h, K = self.n, self.period, len(values)
         q = receive_grid(h)
         self.sample_period = delta = h / q
+        continuous = self.delivery == "continuous"
+        step = 1 if continuous else q  # ticks between messages
+        G = int(np.floor(self.t_end / delta + 1e-9)) + 1  # ticks 0 … G − 1 cover [0, t_end]
+        count = G if continuous else K  # messages 0 … count − 1, message m sent at tick m·step
         if delays is None:
-            ticks = delay_draws(seed, K, n, self.delay, h, law)
+            ticks = delay_draws(seed, count, n, self.delay, h, law)
         else:
             ticks = np.rint(np.asarray(delays, float) / delta).astype(np.int64)
-            if ticks.shape != (K, n, n) or not np.allclose(ticks * delta, delays, atol=1e-12):
-                raise ValueError(f"delays must be ({K}, {n}, {n}) multiples of {delta} s")
-        self.delays = ticks * delta  # [s], [k, i, j]
-        M = self.slots = int(np.ceil(self.delay / h - 1e-9))
+            if ticks.shape != (count, n, n) or not np.allclose(ticks * delta, delays,
+                                                                atol=1e-12):
+                raise ValueError(f"delays must be ({count}, {n}, {n}) multiples of {delta} s")
+        self.delays = ticks * delta  # [s], [m, i, j]
+        M = self.slots = int(np.ceil(self.delay / (step * delta) - 1e-9))
         width = 2 * n * (M + 1)
-        G = int(np.floor(self.t_end / delta + 1e-9)) + 1  # ticks 0 … G − 1 cover [0, t_end]
         adjacency = np.zeros((K, n, n))
         iu = self.network.pairs
         adjacency[:, iu[0][self.used], iu[1][self.used]] = values[:, :-1]
         adjacency += np.transpose(adjacency, (0, 2, 1))
-        now = np.minimum(np.arange(G) // q, K - 1)
+        update_of = np.minimum(np.arange(count) * step // q, K - 1)  # links a message uses
+        newest = np.minimum(np.arange(G) // step, count - 1)  # the register's slot 0
         builder = DiagramBuilder()
         pairs = [(i, j) for i in range(n) for j in range(n)
                  if i != j and adjacency[:, i, j].any()]
-        self.pairs, sources, first = pairs, [], []
-        for i, j in pairs:
-            kappa = freshest(np.arange(K) * q + ticks[:, i, j], q, G)
-            age = now - kappa
+        P, entries = len(pairs), 2 if continuous else 1  # (code, τ) or code per pair
+        self.pairs, first = pairs, np.zeros(P * entries)
+        gather = builder.AddSystem(Multiplexer([entries] * P))
+        gather.set_name(name + "/selections")
+        for p, (i, j) in enumerate(pairs):
+            kappa = freshest(np.arange(count) * step + ticks[:, i, j], G)
+            age = newest - kappa
             if not (age.min() >= 0 and age.max() <= M):
                 raise AssertionError("a message in force beyond the shift register")
-            code = np.where(adjacency[kappa, i, j] > 0, age, -1)  # −1: j not heard
-            change = np.r_[0, np.flatnonzero(np.diff(code)) + 1]
-            samples = np.zeros((M + 1, len(change) + 1))
-            on = code[change] >= 0
-            samples[code[change][on], np.flatnonzero(on)] = 1.0
-            samples[:, -1] = samples[:, -2]
-            breaks = np.r_[change - 0.5, G - 0.5] * delta
-            src = builder.AddSystem(TrajectorySource(
-                PiecewisePolynomial.ZeroOrderHold(breaks, samples)))
+            rows = [np.where(adjacency[update_of[kappa], i, j] > 0, age, -1)]  # −1: unheard
+            if continuous:
+                rows.append(self.delays[kappa, i, j])
+            row = np.array(rows, float)
+            change = np.r_[0, np.flatnonzero(np.any(np.diff(row, axis=1), axis=0)) + 1]
+            src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+                np.r_[change - 0.5, G - 0.5] * delta, row[:, np.r_[change, change[-1]]])))
             src.set_name(f"{name}/selection_{i}_{j}")
-            sources.append(src)
-            first.append(samples[:, 0])
-        self._selection0 = np.concatenate(first) if first else np.zeros(0)
-        P = len(pairs) * (M + 1)
+            builder.Connect(src.get_output_port(), gather.get_input_port(p))
+            first[p * entries:(p + 1) * entries] = row[:, 0]
+        self._selection0 = first
         # the intercept c = γ − γ̇·t: −t·I from a clock, applied to γ̇
+        end = max(self.t_end, 1.0)
         clock = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(
-            [0.0, max(self.t_end, 1.0)], np.c_[np.zeros(n * n),
-                                               -max(self.t_end, 1.0) * np.eye(n).ravel()])))
+            [0.0, end], np.c_[np.zeros(n * n), -end * np.eye(n).ravel()])))
         clock.set_name(name + "/minus_t")
         product = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian, n, n))
         product.set_name(name + "/minus_t_gamma_dot")
@@ -402,8 +407,8 @@ class NetworkDelivery(Block):
         intercept.set_name(name + "/intercept")
         builder.Connect(product.get_output_port(0), intercept.get_input_port(1))
         builder.ExportInput(intercept.get_input_port(0), "gamma")
-        # the shift register: slot a = [c, v] of update k_now − a
-        register = builder.AddSystem(ZeroOrderHold(h, width))
+        # the shift register: slot a = [c (n), v (n)] of message newest − a
+        register = builder.AddSystem(ZeroOrderHold(step * delta, width))
         register.set_name(name + "/register")
         mux = builder.AddSystem(Multiplexer([n, n] + ([2 * n * M] if M else [])))
         mux.set_name(name + "/register_input")
@@ -416,43 +421,76 @@ class NetworkDelivery(Block):
             builder.Connect(register.get_output_port(), shift.get_input_port())
             builder.Connect(shift.get_output_port(), mux.get_input_port(2))
         builder.Connect(mux.get_output_port(0), register.get_input_port())
-        # the selection, held at the receive ticks (after the register's shift)
-        selection = builder.AddSystem(ZeroOrderHold(delta, P, ARRIVAL_LAG))
+        # (code, τ) held at the receive ticks, after the register's shift
+        selection = builder.AddSystem(ZeroOrderHold(delta, P * entries, ARRIVAL_LAG))
         selection.set_name(name + "/selection")
-        gather = builder.AddSystem(Multiplexer([M + 1] * len(pairs)))
-        gather.set_name(name + "/selections")
-        for p, src in enumerate(sources):
-            builder.Connect(src.get_output_port(), gather.get_input_port(p))
         builder.Connect(gather.get_output_port(0), selection.get_input_port())
-        rows, cols, count_rows = [], [], []
+        self.holds = {"register": register, "selection": selection}
+        # one-hot of the age: sat(code − a + 1) − sat(code − a) with sat onto [0, 1]
+        S = M + 1
+        hat_rows = np.arange(2 * P * S)
+        spread = _gain(builder, f"{name}/ages", hat_rows,
+                       np.repeat(np.arange(P) * entries, 2 * S), (2 * P * S, P * entries))
+        builder.Connect(selection.get_output_port(), spread.get_input_port())
+        offsets = np.tile(np.c_[1.0 - np.arange(S), -np.arange(S)].ravel(), P)
+        shifted = builder.AddSystem(Adder(2, 2 * P * S))
+        shifted.set_name(name + "/age_offsets")
+        constant = builder.AddSystem(ConstantVectorSource(offsets))
+        constant.set_name(name + "/offsets")
+        builder.Connect(spread.get_output_port(), shifted.get_input_port(0))
+        builder.Connect(constant.get_output_port(), shifted.get_input_port(1))
+        clip = builder.AddSystem(Saturation(np.zeros(2 * P * S), np.ones(2 * P * S)))
+        clip.set_name(name + "/clip")
+        builder.Connect(shifted.get_output_port(), clip.get_input_port())
+        onehot = _gain(builder, f"{name}/one_hot", np.repeat(np.arange(P * S), 2), hat_rows,
+                       (P * S, 2 * P * S), np.tile([1.0, -1.0], P * S))
+        builder.Connect(clip.get_output_port(), onehot.get_input_port())
+        # [C_p, V_p] = the selected slot of sender j, by A1 (2P × width) from the one-hot
+        rows, cols = [], []
         for p, (i, j) in enumerate(pairs):
-            for a in range(M + 1):
-                for r, c in ((i, a * 2 * n + j), (n + i, a * 2 * n + n + j)):
-                    rows.append(c * 2 * n + r)  # vec(B), column-major, B (2n × width)
-                    cols.append(p * (M + 1) + a)
-                count_rows.append(i)
-        to_matrix = builder.AddSystem(SparseMatrixGain(scipy.sparse.csc_matrix(
-            (np.ones(len(rows)), (rows, cols)), shape=(2 * n * width, P))))
-        to_matrix.set_name(name + "/selection_matrix")
-        to_count = builder.AddSystem(SparseMatrixGain(scipy.sparse.csc_matrix(
-            (np.ones(P), (count_rows, np.arange(P))), shape=(n, P))))
-        to_count.set_name(name + "/degree")
-        for gain in (to_matrix, to_count):
-            builder.Connect(selection.get_output_port(), gain.get_input_port())
-        sums = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian, width,
-                                                        2 * n))
-        sums.set_name(name + "/sums")
-        builder.Connect(register.get_output_port(), sums.get_input_port(0))
-        builder.Connect(to_matrix.get_output_port(), sums.get_input_port(1))
+            for a in range(S):
+                for r, c in ((p, a * 2 * n + j), (P + p, a * 2 * n + n + j)):
+                    rows.append(c * 2 * P + r)  # vec(A1), column-major
+                    cols.append(p * S + a)
+        to_matrix = _gain(builder, f"{name}/selection_matrix", rows, cols,
+                          (2 * P * width, P * S))
+        builder.Connect(onehot.get_output_port(), to_matrix.get_input_port())
+        selected = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian,
+                                                            width, 2 * P))
+        selected.set_name(name + "/selected")
+        builder.Connect(register.get_output_port(), selected.get_input_port(0))
+        builder.Connect(to_matrix.get_output_port(), selected.get_input_port(1))
+        receiver = np.array([i for i, _ in pairs], int)
+        sums = _gain(builder, f"{name}/sums", np.r_[receiver, n + receiver], np.arange(2 * P),
+                     (2 * n, 2 * P))  # [Σ_j C, Σ_j V] per receiver
+        builder.Connect(selected.get_output_port(0), sums.get_input_port())
+        degree = _gain(builder, f"{name}/degree", np.repeat(receiver, S), np.arange(P * S),
+                       (n, P * S))
+        builder.Connect(onehot.get_output_port(), degree.get_input_port())
+        messages = sums.get_output_port()
+        if continuous:  # minus Σ_j τ_p V_p: dead reckoning to t − τ_p
+            minus_tau = _gain(builder, f"{name}/minus_tau", (P + np.arange(P)) * 2 * n + receiver,
+                              np.arange(P) * entries + 1, (2 * n * 2 * P, P * entries),
+                              -np.ones(P))
+            builder.Connect(selection.get_output_port(), minus_tau.get_input_port())
+            lag = builder.AddSystem(LinearTransformDensity(RandomDistribution.kGaussian,
+                                                           2 * P, 2 * n))
+            lag.set_name(name + "/tau_gamma_dot")
+            builder.Connect(selected.get_output_port(0), lag.get_input_port(0))
+            builder.Connect(minus_tau.get_output_port(), lag.get_input_port(1))
+            total = builder.AddSystem(Adder(2, 2 * n))
+            total.set_name(name + "/dead_reckoned")
+            builder.Connect(messages, total.get_input_port(0))
+            builder.Connect(lag.get_output_port(0), total.get_input_port(1))
+            messages = total.get_output_port()
         zero = builder.AddSystem(ConstantVectorSource(np.zeros(1)))
         zero.set_name(name + "/stamp")
         out = builder.AddSystem(Multiplexer([2 * n, n, 1]))
         out.set_name(name + "/messages")
-        builder.Connect(sums.get_output_port(0), out.get_input_port(0))
-        builder.Connect(to_count.get_output_port(), out.get_input_port(1))
+        builder.Connect(messages, out.get_input_port(0))
+        builder.Connect(degree.get_output_port(), out.get_input_port(1))
         builder.Connect(zero.get_output_port(), out.get_input_port(2))
         builder.ExportOutput(out.get_output_port(0), "messages")
-        self.holds = {"register": register, "selection": selection}
         self.system = builder.Build()
         self.system.set_name(name)
 
@@ -483,6 +521,15 @@ class NetworkDelivery(Block):
 
     def _set(self, context, key, value):
         self.system.GetMutableSubsystemContext(self.holds[key], context).SetDiscreteState(value)
+
+
+def _gain(builder, name, rows, cols, shape, data=None) -> SparseMatrixGain:
+    """A ``SparseMatrixGain`` of the given entries (1 unless ``data``), added and named."""
+    data = np.ones(len(rows)) if data is None else np.asarray(data, float)
+    gain = builder.AddSystem(SparseMatrixGain(scipy.sparse.csc_matrix(
+        (data, (np.asarray(rows), np.asarray(cols))), shape=shape)))
+    gain.set_name(name)
+    return gain
 
 
 def _clock(t_end: float, offset: float) -> TrajectorySource:
