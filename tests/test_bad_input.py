@@ -64,11 +64,11 @@ CASES = {
         ["network", "delay"], {"seconds": 0.2, "max": 0.3})}, "network.delay.max"),
     "delay_distribution_without_max": ("wrong value", RUN, {"s.yaml": mutated(
         ["network", "delay"], {"distribution": "uniform"})}, "network.delay.distribution"),
-    "random_delay_continuous": ("wrong value", RUN, {"s.yaml": mutated(
-        ["network", "delivery"], "continuous", mutated(["network", "delay"], {"max": 0.3}))},
-        "network.delivery"),
+    "random_delay_continuous_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delivery"], "continuous", mutated(["network", "rate"], 1000.0, mutated(
+            ["network", "delay"], {"max": 10.0})))}, "network.delay.max"),
     "random_delay_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(
-        ["network", "rate"], 100.0, mutated(["network", "delay"], {"max": 10.0}))},
+        ["network", "rate"], 1000.0, mutated(["network", "delay"], {"max": 10.0}))},
         "network.delay.max"),
     "monitoring_until_before_t_f": ("wrong value", RUN, {"s.yaml": mutated(
         ["monitoring"], {"until": 100.0, "triggers": ["window"]})}, "monitoring.until"),

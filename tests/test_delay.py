@@ -348,33 +348,36 @@ def test_random_delays_are_drawn_on_the_receive_grid_within_max_and_seeded():
     assert not delay_draws(7, 10, 3, 0.0, h).any()
 
 
-def _event_by_event(n, leaders, adjacency, delays, gains, gamma0, pace, t_end, h, delta):
-    """The sampled delayed law with a delay per message, written out on its own: the
-    message of update k from j to i, (γ_j(t_k), γ̇_j(t_k)) over the link of update k, arrives
-    at t_k + delays[k, i, j]; receiver i uses from each j the freshest update that has
-    arrived (brute force over all arrivals), dead-reckoned from t_k. Integrated with scipy
-    between consecutive events (updates and arrivals), the messages read from the solution
-    at the updates. Times are handled in ticks δ (integers) so that no event is rounded."""
-    K = len(adjacency)
+def _event_by_event(n, leaders, adjacency, delays, gains, gamma0, pace, t_end, h, delta,
+                    continuous=False):
+    """The delayed law with a delay per message, written out on its own. Sampled: the message
+    of update k from j to i, (γ_j(t_k), γ̇_j(t_k)) over the link of update k, arrives at
+    t_k + delays[k, i, j]; continuous: a message every δ (tick m, the links of the update in
+    force then), delays[m, i, j]. Receiver i uses from each j the freshest message that has
+    arrived (brute force over all arrivals), dead-reckoned from its time s: to t (sampled),
+    to t − τ of that message (continuous: γ_j(t − τ)). Integrated with scipy between
+    consecutive events, the messages read from the solution when sent. Times in ticks δ
+    (integers) so that no event is rounded."""
     q = int(round(h / delta))
-    arrive = np.arange(K)[:, None, None] * q + np.rint(delays / delta).astype(int)
+    step = 1 if continuous else q
+    count = len(delays)
+    arrive = np.arange(count)[:, None, None] * step + np.rint(delays / delta).astype(int)
     followers = [i for i in range(n) if i not in leaders]
     end = int(round(t_end / delta))
-    events = sorted({g for g in arrive.ravel() if g < end} | set(range(0, end, q)) | {end})
-    sent = {}  # k -> (γ(t_k), γ̇(t_k))
+    events = sorted({g for g in arrive.ravel() if g < end} | set(range(0, end, step)) | {end})
+    sent = {}  # m -> (γ(s), γ̇(s))
 
     def in_force(g):
-        w = np.zeros((n, n))
-        c = np.zeros((n, n))
-        v = np.zeros((n, n))
+        w, c, v = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
         for i in range(n):
             for j in range(n):
-                if i == j:
-                    continue
-                k = max([kk for kk in range(K) if arrive[kk, i, j] <= g], default=0)
-                if adjacency[k][i, j]:
-                    gk, gdk = sent[k]
-                    w[i, j], c[i, j], v[i, j] = 1.0, gk[j] - gdk[j] * k * h, gdk[j]
+                arrived = [m for m in range(count) if arrive[m, i, j] <= g and i != j]
+                m = max(arrived, default=0)
+                if i != j and adjacency[min(m * step // q, len(adjacency) - 1)][i, j]:
+                    gk, gdk = sent[m]
+                    lag = delays[m, i, j] if continuous else 0.0
+                    w[i, j], v[i, j] = 1.0, gdk[j]
+                    c[i, j] = gk[j] - gdk[j] * (m * step * delta + lag)
         return w, c, v
 
     def rhs(t, y, w, c, v):
@@ -387,8 +390,8 @@ def _event_by_event(n, leaders, adjacency, delays, gains, gamma0, pace, t_end, h
     y = np.concatenate([gamma0, np.ones(n), np.ones(len(followers))])
     pieces = []
     for g0, g1 in zip(events[:-1], events[1:]):
-        if g0 % q == 0:
-            sent[g0 // q] = (y[:n].copy(), y[n:2 * n].copy())
+        if g0 % step == 0:
+            sent[g0 // step] = (y[:n].copy(), y[n:2 * n].copy())
         sol = solve_ivp(rhs, (g0 * delta, g1 * delta), y, args=in_force(g0), method="DOP853",
                         rtol=1e-11, atol=1e-12, dense_output=True)
         pieces.append((g0 * delta, g1 * delta, sol.sol))
@@ -526,3 +529,36 @@ def test_a_random_delay_below_the_margin_stays_coordinated(paper):
     for t0, bound in ((10.0, 2e-2), (20.0, 1e-3), (39.0, 1e-5)):
         assert spread[t >= t0].max() < bound, (t0, spread[t >= t0].max())
     np.testing.assert_allclose(x[-1, 3:6], 1.1, atol=1e-5)
+
+
+def test_a_random_delay_in_continuous_delivery_matches_an_event_by_event_reference(paper):
+    """Continuous delivery, a delay per 10 ms sample uniform on [0, 0.3 s] with the
+    scenario's dropouts: each vehicle hears γ_j(t − τ(t)), τ(t) the delay of the freshest
+    sample that has arrived (dead-reckoned from it); the simulated γ against the reference
+    within 1e-4 s, and the same samples forced to a constant 0.23 s fly the constant-delay
+    diagram's run to rounding."""
+    from drake_mon.systems.delivery import NetworkDelivery
+    from drake_mon.systems.network import GraphProcess
+
+    s = _random(paper, 0.3, delivery="continuous")
+    h, t_end, gamma0 = 1.0 / paper.network.rate, 3.0, [0.3, -0.2, 0.0]
+    net = GraphProcess(s.network, s.names, s.random_seed)
+    delays = NetworkDelivery("network", net, t_end, "continuous", s.network.delay,
+                             seed=s.random_seed).delays
+    assert delays.shape == (301, 3, 3) and delays.max() <= 0.3
+    t, x, _, model = dl.simulate_coordination(s, delay=s.network.delay,
+                                              delivery="continuous", t_end=t_end, pace=1.1,
+                                              gamma0=gamma0, accuracy=1e-10)
+    reference = _event_by_event(3, model.leaders, net.adjacency_sequence(31), delays,
+                                s.coordination, np.array(gamma0), 1.1, t_end, h, 0.01,
+                                continuous=True)(t)
+    err = np.abs(x[:, :3] - reference).max()
+    assert err < 1e-4, err
+    undelayed = dl.simulate_coordination(s, delay=0.0, delivery="continuous", t_end=t_end,
+                                         pace=1.1, gamma0=gamma0, accuracy=1e-10)[1]
+    assert np.abs(undelayed[:, :3] - reference).max() > 100 * err
+    constant = [dl.simulate_coordination(_delayed(s, 0.23), delay=0.23, delivery="continuous",
+                                         t_end=t_end, pace=1.1, gamma0=gamma0,
+                                         accuracy=1e-10, delays=d)[1]
+                for d in (None, np.full((301, 3, 3), 0.23))]
+    assert np.abs(constant[0] - constant[1]).max() < 1e-8

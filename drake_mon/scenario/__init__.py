@@ -60,8 +60,12 @@ diverges, and the delay line of a run stays a few hundred messages long."""
 DELAY_DISTRIBUTIONS = ("uniform",)
 """Distributions of a random delay per message (``network.delay.distribution``)."""
 MAX_SELECTION_VALUES = 5 * 10 ** 6
-"""Most values of a random delay's replayed selection (drake_mon.systems.delivery: ~2
-pieces per update × ordered pairs n(n − 1) × (⌈τ_max/h⌉ + 1) slots, ~180 bytes each: ~1 GB)."""
+"""Most values a random delay replays (drake_mon.systems.delivery: per ordered pair ~2 pieces
+per message, 1 value each (sampled: a message per update) or 2 (continuous: one per 10 ms
+sample); ~180 bytes each, ~1 GB)."""
+MAX_SELECTION_PRODUCT = 2 * 10 ** 5
+"""Most entries of a random delay's selection matrix, 2n(n − 1) × 2n(M + 1) with M + 1 the
+messages kept (formed at every receive tick: ~1 ms at the bound)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
@@ -363,7 +367,9 @@ class DelayConfig:
     sensors 10 + ℓ, so no other draw changes) and taken on the receive grid of period
     δ = h/q ≤ 10 ms (h the network period): τ_k,ij = δ·⌊τ̃/δ⌋, τ̃ from the distribution. A
     receiver uses the freshest message that has arrived from each sender (an older one
-    arriving later is ignored). Sampled delivery only."""
+    arriving later is ignored). Sampled delivery: a message per update, dead-reckoned from
+    its stamp t_k; continuous: a message per δ-sample s with its own delay τ_s, which gives
+    γ_j(t − τ_s) (dead-reckoned from s) until a fresher sample arrives."""
 
     seconds: float = 0.0
     """The constant delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
@@ -431,8 +437,9 @@ class NetworkConfig:
     current γ_j while the link is up (Eq. 13/14 exactly, L(t) constant between updates)."""
 
     delay: DelayConfig = dataclasses.field(default_factory=DelayConfig)
-    """The communication delay (``{seconds: τ}``); none by default (the paper's assumption 2). Sampled: the
-    message of t_k (stamped t_k) is used from t_k + τ on, dead-reckoned as without delay;
+    """The communication delay (``{seconds: τ}``, or ``{max: τ_max, distribution: uniform}``
+    for a random delay per message); none by default (the paper's assumption 2). Sampled:
+    the message of t_k (stamped t_k) is used from t_k + τ on, dead-reckoned as without delay;
     continuous: the neighbour's γ_j(t − τ)."""
 
     def validate(self, f: Fields) -> None:
@@ -441,10 +448,6 @@ class NetworkConfig:
         f.number("edge_probability", ge=0, le=1)
         f.number("dropout_probability", ge=0, lt=1)
         f.one_of("delivery", ("sampled", "continuous"))
-        if self.delay.random:
-            f.require(self.delivery == "sampled", "delivery", "a random delay per message "
-                      "(network.delay.max) is delivered sampled only (continuous delivery "
-                      f"takes a constant delay, network.delay.seconds), got {self.delivery!r}")
 
 
 @dataclasses.dataclass
@@ -867,15 +870,22 @@ class Scenario:
         delay = self.network.delay
         if delay.random:
             from drake_mon.systems.delivery import receive_grid
-            h = 1.0 / self.network.rate
-            q, slots = receive_grid(h), math.ceil(delay.max * self.network.rate - 1e-9) + 1
-            values = 2 * updates * n * (n - 1) * slots
+            q = receive_grid(1.0 / self.network.rate)
+            ticks = updates * q
+            continuous = self.network.delivery == "continuous"
+            messages, entries = (ticks, 2) if continuous else (updates, 1)
+            slots = math.ceil(delay.max * self.network.rate * (q if continuous else 1)
+                              - 1e-9) + 1
+            values = 2 * messages * entries * n * (n - 1)
+            product = 2 * n * (n - 1) * 2 * n * slots
             f.at("network").at("delay").require(
-                updates * q <= MAX_EVENTS and values <= MAX_SELECTION_VALUES, "max",
+                ticks <= MAX_EVENTS and values <= MAX_SELECTION_VALUES
+                and product <= MAX_SELECTION_PRODUCT, "max",
                 lambda: f"a random delay of {n} vehicles over {text()} would replay "
-                f"{values:.3g} selection values on {updates * q:.3g} receive ticks (at most "
-                f"{fmt(MAX_SELECTION_VALUES)} values and {fmt(MAX_EVENTS)} ticks); lower "
-                f"max or the network rate, got {delay.max}")
+                f"{values:.3g} selection values on {ticks:.3g} receive ticks with a "
+                f"{product:.3g}-entry selection (at most {fmt(MAX_SELECTION_VALUES)} values, "
+                f"{fmt(MAX_EVENTS)} ticks, {fmt(MAX_SELECTION_PRODUCT)} entries); lower max, "
+                f"the network rate or the fleet, got {delay.max}")
         p = self.planner
         variables = n * p.segments * (p.degree + 1) * 2
         f.at("planner").require(variables <= MAX_PLANNER_VARIABLES, "segments",

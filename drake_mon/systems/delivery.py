@@ -38,28 +38,36 @@ when τ is not a multiple of the period, a ``ZeroOrderHold`` with offset τ − 
 Before the first message arrives (t < τ) the vehicles use the message of t = 0, i.e. each
 neighbour's history is taken as γ_j(0) + t (the coordinated start at unit pace, t < 0).
 
-A **random delay per message** (``network.delay: {max: τ_max, distribution: uniform}``,
-sampled delivery; :class:`RandomDelay`): the message of update k from j to i has its own
-τ_k,ij ∈ [0, τ_max], drawn by :func:`delay_draws` from ``default_rng([seed, DELAY_STREAM,
-block])`` (blocks of 256 updates, one draw per ordered pair whether or not the link works, so
-the draws do not depend on the topology or the dropouts, and no other stream changes) and
-taken on the *receive grid* t = g·δ, δ = h/q ≤ :data:`FINE_PERIOD` (:func:`receive_grid`):
-τ_k,ij = δ⌊τ̃/δ⌋ with τ̃ from the distribution, so every arrival t_k + τ_k,ij is a tick and is
-exact. Receiver i uses, from each sender j, the freshest update that has reached it,
-κ_ij(t) = max{k : t_k + τ_k,ij ≤ t} (0 before any: the message of t = 0), with the link of
-that update: a message that arrives after a fresher one is ignored, and a lost one (a link
-down at update k) takes j out of i's sum from t_k + τ_k,ij on, as with a constant delay,
-which it reproduces for τ_k,ij ≡ τ. Since the ages of the messages differ per pair, each
-sender's message is kept in intercept form, c_j = γ_j(t_k) − γ̇_j(t_k)·t_k and v_j = γ̇_j(t_k)
-(so the dead-reckoned γ̂_j(t) = c_j + v_j t), in a shift register of the last M + 1 updates
-(M = ⌈τ_max/h⌉: a ``ZeroOrderHold`` at the updates fed back through a ``SparseMatrixGain``
-shift). A replayed selection (one ``TrajectorySource`` per ordered pair, the one-hot of the
-age k_now − κ_ij times the link, held by a ``ZeroOrderHold`` at the receive ticks, 1 ns after
-them so that the register has shifted) forms, by ``SparseMatrixGain`` and one
-``LinearTransformDensity``, S'_i = Σ_j w_ij c_j, R_i = Σ_j w_ij v_j, d_i = Σ_j w_ij with stamp
-0: the vehicles' d_i γ_i − S'_i − R_i t is Σ_j w_ij (γ_i − γ̂_j(t)), exactly. The cost: the
-integrator stops at every receive tick (q per update), as with continuous delivery and a
-delay.
+A **random delay per message** (``network.delay: {max: τ_max, distribution: uniform}``):
+message m from j to i has its own delay τ_m,ij ∈ [0, τ_max], drawn by :func:`delay_draws`
+from ``default_rng([seed, DELAY_STREAM, block])`` (blocks of 256 messages, one draw per
+ordered pair whether or not the link works, so the draws depend on neither the topology nor
+the dropouts, and no other stream changes) and taken on the *receive grid* t = g·δ,
+δ = h/q ≤ :data:`FINE_PERIOD` (:func:`receive_grid`): τ = δ⌊τ̃/δ⌋ with τ̃ from the
+distribution, so every arrival is a tick and exact. The messages: sampled, one per update k
+(sent at t_k, stamped t_k); continuous, one per tick s = g·δ (the links of the update then in
+force), dead-reckoned to t − τ_s, so that the neighbour term is γ_j(t − τ(t)), τ(t) the delay
+of the sample in force (within max|γ̈|·(t − τ_s − s)²/2). Receiver i uses, from each sender j,
+the freshest message that has reached it, κ_ij(t) = max{m : t_m + τ_m,ij ≤ t} (0 before any:
+the message of t = 0), over the link of that message: one that arrives after a fresher one is
+ignored, and a lost one (link down) takes j out of i's sum from its arrival on, as with a
+constant delay, which τ_m,ij ≡ τ reproduces (to 1e-8 s, tested).
+
+How, with C++ primitives only: the ages of the messages in use differ per pair, so each
+sender's message is kept in intercept form, c_j = γ_j(s) − γ̇_j(s)·s and v_j = γ̇_j(s)
+(γ̂_j(t) = c_j + v_j t), in a shift register of the last M + 1 messages (M = ⌈τ_max / message
+period⌉; a ``ZeroOrderHold`` fed back through a ``SparseMatrixGain`` shift, c from a
+``LinearTransformDensity`` of −t·I and an ``Adder``). Each ordered pair replays one code, the
+age of its freshest message (−1: unheard), and for continuous delivery that message's τ, by
+a ``TrajectorySource`` with pieces only where they change, held by a ``ZeroOrderHold`` at the
+receive ticks 1 ns after them (:data:`ARRIVAL_LAG`: the register has shifted). The code's
+one-hot over the M + 1 slots is sat(code − a + 1) − sat(code − a) (``Saturation`` onto [0, 1]
+between ``SparseMatrixGain`` s); a ``LinearTransformDensity`` with the matrix formed from it
+selects each pair's [c, v], fixed gains sum them per receiver (and, continuous, a second
+product subtracts τ·v): the message [S'_i = Σ_j w_ij(c_j − τ_ij v_j), R_i = Σ_j w_ij v_j, d_i,
+stamp 0], so the vehicles' d_i γ_i − S'_i − R_i t is Σ_j w_ij (γ_i − γ̂_j), exactly. The cost:
+the integrator stops at every receive tick (q per update, 10 on the paper network), as with
+continuous delivery and a constant delay.
 
 Inputs ``gamma``, ``gamma_dot`` (n); output ``messages`` (3n + 1). The graph history of a run
 is the graph process's, reconstructed after the run (``mission.graph_history``).
