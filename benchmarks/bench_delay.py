@@ -11,7 +11,10 @@ Prints, with the machine's load (``os.getloadavg``):
 3. ``delay_analysis`` of the paper scenario (what verify adds): wall and CPU time, median of
    ``--runs``; and the whole ``verify`` once;
 4. a paper mission with a 0.3 s delay (sampled and continuous delivery) against the same
-   mission without delay, in the same process: wall-time ratio.
+   mission without delay, in the same process: wall-time ratio;
+5. a paper mission with a random delay per message, uniform on [0, 0.5 s], against the
+   constant 0.3 s delay, each delivery, same process: wall and CPU time, medians
+   (``--random-only`` runs just this part).
 """
 
 from __future__ import annotations
@@ -35,7 +38,10 @@ def load():
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--random-only", action="store_true")
     args = parser.parse_args()
+    if args.random_only:
+        return random_delay(args.runs)
 
     from drake_mon.analysis import delay as dl
     from drake_mon.analysis import graphs
@@ -108,6 +114,36 @@ def main():
         a, b = statistics.median(times["none"]), statistics.median(times["0.3 s"])
         print(f"   {delivery}: no delay {a:.2f} s, 0.3 s delay {b:.2f} s (×{b / a:.2f}); "
               f"{load()}")
+    random_delay(args.runs)
+
+
+def random_delay(runs: int):
+    """Part 5: a random delay per message against a constant one (module docstring)."""
+    from drake_mon.mission import simulate
+    from drake_mon.planning import plan
+    from drake_mon.scenario import DelayConfig, load_scenario
+
+    paper = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
+    p = plan(paper)
+    print("5. paper mission, random delay τ_k ≤ 0.5 s (uniform) vs constant 0.3 s (same "
+          "process);", load())
+    for delivery in ("sampled", "continuous"):
+        runs_of = {}
+        for key, delay in (("constant 0.3 s", DelayConfig(seconds=0.3)),
+                           ("random ≤ 0.5 s", DelayConfig(max=0.5))):
+            runs_of[key] = dataclasses.replace(paper, network=dataclasses.replace(
+                paper.network, delivery=delivery, delay=delay))
+        wall = {k: [] for k in runs_of}
+        cpu = {k: [] for k in runs_of}
+        for _ in range(runs):
+            for key, sc in runs_of.items():
+                w, c = time.perf_counter(), time.process_time()
+                simulate(sc, p)
+                wall[key].append(time.perf_counter() - w)
+                cpu[key].append(time.process_time() - c)
+        (a, b), (ca, cb) = ([statistics.median(x[k]) for k in runs_of] for x in (wall, cpu))
+        print(f"   {delivery}: constant {a:.2f} s (CPU {ca:.2f}), random {b:.2f} s "
+              f"(CPU {cb:.2f}): ×{b / a:.2f} wall, ×{cb / ca:.2f} CPU; {load()}")
 
 
 if __name__ == "__main__":
