@@ -233,8 +233,8 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
                                    for r in g]) if any(r["mu_run"] is not None for r in g)
                        else np.nan for _, g in groups])
 
-    delay = _delay_margins(campaign) if campaign.plot.x == DELAY_FIELD or (
-        x_parameter(campaign) is not None and x_parameter(campaign).field == DELAY_FIELD) \
+    delay = _delay_margins(campaign) if campaign.plot.x in DELAY_FIELDS or (
+        x_parameter(campaign) is not None and x_parameter(campaign).field in DELAY_FIELDS) \
         else None
     if delay is None:
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True)
@@ -298,7 +298,8 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     return path
 
 
-DELAY_FIELD = "network.delay.seconds"
+DELAY_FIELDS = ("network.delay.seconds", "network.delay.max")
+"""A campaign over one of these (a constant delay, or a random one's bound) marks τ_cert and τ*."""
 
 
 def _delay_margins(campaign: Campaign) -> dict | None:
