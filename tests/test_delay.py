@@ -562,3 +562,14 @@ def test_a_random_delay_in_continuous_delivery_matches_an_event_by_event_referen
                                          accuracy=1e-10, delays=d)[1]
                 for d in (None, np.full((301, 3, 3), 0.23))]
     assert np.abs(constant[0] - constant[1]).max() < 1e-8
+
+
+@pytest.mark.parametrize("delivery", ["sampled", "continuous"])
+def test_a_random_delay_over_a_network_that_never_links_delivers_nothing(paper, delivery):
+    """No pair is ever linked (edge probability 0): the random delay's delivery is silent
+    and the loop flies as without delay."""
+    s = _random(paper, 0.3, topology="random", edge_probability=0.0, delivery=delivery)
+    runs = [dl.simulate_coordination(s, delay=d, delivery=delivery, t_end=3.0, pace=1.1,
+                                     gamma0=[0.3, -0.2, 0.0], accuracy=1e-10)[1]
+            for d in (s.network.delay, 0.0)]
+    np.testing.assert_allclose(runs[0], runs[1], atol=1e-9)

@@ -381,6 +381,9 @@ class NetworkDelivery(Block):
                  if i != j and adjacency[:, i, j].any()]
         P, entries = len(pairs), 2 if continuous else 1  # (code, τ) or code per pair
         self.pairs, first = pairs, np.zeros(P * entries)
+        if not pairs:  # nobody ever hears anybody: no messages
+            self._build_silent(builder, name)
+            return
         gather = builder.AddSystem(Multiplexer([entries] * P))
         gather.set_name(name + "/selections")
         for p, (i, j) in enumerate(pairs):
@@ -502,8 +505,23 @@ class NetworkDelivery(Block):
         self.system = builder.Build()
         self.system.set_name(name)
 
+    def _build_silent(self, builder, name):
+        """The messages of a network that never links a pair: all zero (d = 0)."""
+        for port in ("gamma", "gamma_dot"):
+            sink = builder.AddSystem(PassThrough(self.n))
+            sink.set_name(f"{name}/{port}_unused")
+            builder.ExportInput(sink.get_input_port(), port)
+        zero = builder.AddSystem(ConstantVectorSource(np.zeros(3 * self.n + 1)))
+        zero.set_name(name + "/messages")
+        builder.ExportOutput(zero.get_output_port(), "messages")
+        self.holds = {}
+        self.system = builder.Build()
+        self.system.set_name(name)
+
     def set_initial(self, context, gamma0, gamma_dot0):
         """State as if update 0 had just happened at t = 0 (it happens again at t = 0)."""
+        if self.random and not self.holds:
+            return
         if self.random:  # every slot the message of t = 0: c = γ(0), v = γ̇(0)
             slot = np.concatenate([np.asarray(gamma0, float), np.asarray(gamma_dot0, float)])
             self._set(context, "register", np.tile(slot, self.slots + 1))
