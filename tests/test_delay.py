@@ -261,6 +261,14 @@ def test_the_certificate_never_exceeds_the_exact_margin(seed):
     exact = dl.exact_rate(ds, 0.5 * c.tau)
     assert dl.certified_rate([ds], 0.5 * c.tau, 1.2 * exact, fractions=(1.0, 0.95)) == 0.0 \
         or exact > 0
+    # A delay per link that may jump: its couplings add up to the common delay's, and
+    # since a constant delay is one such delay, its certificate stays below τ* too.
+    couplings = dl.pair_couplings(model, A)
+    np.testing.assert_allclose(sum(F for _, F in couplings), ds.F, atol=1e-12)
+    graphs = dl.jump_graphs(model, [A])
+    assert not dl.jump_certificate(graphs, 1.01 * tau).feasible
+    jump = dl.certified_jump_delay(model, [A], tau)
+    assert 0 < jump <= c.tau * 1.01 and dl.jump_certificate(graphs, jump).margin > 0
 
 
 def test_switching_certificate_covers_each_graph_and_is_below_the_smallest_margin():
@@ -512,7 +520,9 @@ def test_a_random_delay_flies_the_same_log_for_the_same_seed_and_another_for_ano
     assert metrics.delay["random"] and metrics.delay["distribution"] == "uniform"
     assert metrics.delay["delay"] == 0.5 and metrics.delay["inside_certified_margin"]
     assert "random delay per message 0 ≤ τ_k ≤ 0.5 s (uniform)" in metrics.verdict
-    assert "not certified" in metrics.verdict
+    assert metrics.delay["tau_cert_jumping"] == pytest.approx(0.40, abs=0.02)
+    assert not metrics.delay["inside_jumping_margin"]
+    assert "outside the margin certified for a delay per link that jumps" in metrics.verdict
 
 
 def test_a_random_delay_below_the_margin_stays_coordinated(paper):
@@ -573,3 +583,21 @@ def test_a_random_delay_over_a_network_that_never_links_delivers_nothing(paper, 
                                      gamma0=[0.3, -0.2, 0.0], accuracy=1e-10)[1]
             for d in (s.network.delay, 0.0)]
     np.testing.assert_allclose(runs[0], runs[1], atol=1e-9)
+
+
+def test_a_random_delay_below_the_jumping_margin_decays_in_continuous_delivery(paper):
+    """The jump-tolerant certificate of the paper's complete graph is τ_cert,jump ≈ 0.40 s
+    (0.37 τ*); with τ_k ≤ 0.95 of it per 10 ms sample and no pace to keep (γ̇_d = 0, so no
+    offset from the uncompensated delay), continuous delivery's error decays from an
+    uncoordinated start, the sum of the followers' and the leader's errors to 1e-4."""
+    model = CoordinationModel(3, paper.leaders, paper.coordination)
+    star = dl.delay_margin(dl.delay_system(model, COMPLETE3))["tau_star"]
+    jump = dl.certified_jump_delay(model, [COMPLETE3], star)
+    assert 0.35 * star < jump < 0.45 * star
+    s = _random(paper, round(0.95 * jump, 2), delivery="continuous", dropout_probability=0.0)
+    t, _, e, _ = dl.simulate_coordination(s, delay=s.network.delay, delivery="continuous",
+                                          t_end=40.0, pace=0.0, gamma0=[0.3, -0.2, 0.0],
+                                          accuracy=1e-9)
+    size = np.linalg.norm(e, axis=1)
+    assert size[0] > 0.3
+    assert size[t >= 20.0].max() < 1e-2 * size[0] and size[t >= 39.0].max() < 1e-4

@@ -129,6 +129,47 @@ def delay_system(model: CoordinationModel, adjacency) -> DelaySystem:
     return DelaySystem(A0, A1, Ae, F, Te @ A1 @ v, A)
 
 
+def pair_couplings(model: CoordinationModel, adjacency, pairs=None) -> list:
+    """The reduced form with a delay of its own on every link (module docstring, "A delay
+    per message"): ė = A_e e + Σ_p F_p ∫_{t−τ_p(t)}^t e, F_p for each ordered pair
+    p = (i, j), receiver i hearing γ_j(t − τ_p). Read from the block as :func:`delay_system`,
+    with one delayed variable per pair; Σ_p F_p is :func:`delay_system`'s F.
+
+    Args:
+        model: the CoordinationModel.
+        adjacency: (n, n) the graph.
+        pairs: the ordered pairs to return F_p for (default: the graph's links); a pair
+            the graph does not link has F_p = 0.
+
+    Returns:
+        list of (pair, F_p).
+    """
+    block, n = model.block, model.n
+    A = np.asarray(adjacency, float)
+    linked = [(i, j) for i in range(n) for j in range(n) if i != j and A[i, j] != 0.0]
+    pairs = linked if pairs is None else [tuple(p) for p in pairs]
+    delayed = variables("gamma_pair_delayed", max(len(linked), 1))
+    subs = continuous_coupling(block, A)
+    S = block.input_variables["messages"][message_layout(n)["gamma_sum"]]
+    for i in range(n):
+        subs[S[i]] = sum((A[i, j] * delayed[p] for p, (r, j) in enumerate(linked) if r == i),
+                         0.0 * block.gamma[i])
+    for v in block.input_variables.get("gamma_dot_d", []):
+        subs[v] = model.pace + 0.0
+    f = np.array([e.Substitute(subs) for e in block.dynamics], dtype=object)
+    J = np.asarray(Evaluate(Jacobian(f, delayed[:len(linked)])), float) if linked else None
+    Te, Tp, _, _ = model.transforms
+    D = np.zeros((len(model.state), len(model.state)))
+    D[model.gamma_index, model.gamma_dot_index] = 1.0
+    out = []
+    for pair in pairs:
+        A1 = np.zeros_like(D)
+        if pair in linked:
+            A1[:, model.gamma_index[pair[1]]] = J[:, linked.index(pair)]
+        out.append((pair, -Te @ A1 @ D @ Tp))
+    return out
+
+
 def characteristic_residual(ds: DelaySystem, s: complex, tau: float) -> float:
     """σ_min(sI − A0 − A1 e^{−sτ}) / (1 + ‖A0‖ + ‖A1‖): ~0 at a characteristic root."""
     M = s * np.eye(len(ds.A0)) - ds.A0 - ds.A1 * np.exp(-s * tau)
@@ -400,27 +441,129 @@ def _recheck(pairs, tau, rate, mu, P, S, Z, R) -> float:
     return float(-worst / lp[-1])
 
 
+def jump_graphs(model: CoordinationModel, adjacencies) -> list:
+    """(A_e, [F_p]) of each graph over the union of their ordered pairs (F_p = 0 where a
+    graph does not link p): what :func:`jump_certificate` takes."""
+    mats = [np.asarray(A, float) for A in adjacencies]
+    pairs = sorted({(i, j) for A in mats for i, j in zip(*np.nonzero(A)) if i != j})
+    return [(delay_system(model, A).Ae, [F for _, F in pair_couplings(model, A, pairs)])
+            for A in mats]
+
+
+def certified_jump_delay(model: CoordinationModel, adjacencies, hi: float,
+                         solver: str = "auto") -> float:
+    """The largest bound τ̄ ≤ ``hi`` [s] under which :func:`jump_certificate` certifies a
+    delay per link that may jump, common to the graphs (0.0: none)."""
+    c = certified_delay(jump_graphs(model, adjacencies), hi, mu=math.inf, rel_tol=0.02,
+                        lo=0.05, solver=solver)
+    return c.tau if c is not None else 0.0
+
+
+def _jump_phi(Ae, Fs, tau, rate, P, Zs):
+    """Φ of the jump-tolerant functional (numpy), η = [e; w_1; …; w_P]."""
+    m, k = len(Ae), len(Fs)
+    Phi = np.zeros((m * (k + 1), m * (k + 1)))
+    Phi[:m, :m] = P @ Ae + Ae.T @ P + 2.0 * rate * P + tau * sum(Zs, np.zeros((m, m)))
+    decay = math.exp(-2.0 * rate * tau)
+    for p, (F, Z) in enumerate(zip(Fs, Zs), start=1):
+        Phi[:m, p * m:(p + 1) * m] = P @ F
+        Phi[p * m:(p + 1) * m, :m] = F.T @ P
+        Phi[p * m:(p + 1) * m, p * m:(p + 1) * m] = -decay * Z / tau
+    return Phi
+
+
+def jump_certificate(graphs, tau: float, rate: float = 0.0,
+                     solver: str = "auto") -> DelayCertificate:
+    """An LK functional for a delay of its own on every link that may jump at any time,
+    0 ≤ τ_p(t) ≤ ``tau`` (no bound on τ̇: a random delay per message), common to the graphs
+    ``graphs`` (a list of (A_e, [F_p]) with the same pairs p in the same order, F_p = 0 where
+    a graph does not link p; :func:`pair_couplings`):
+
+        V = eᵀPe + Σ_p ∫_{−τ̄}^0 ∫_{t+θ}^t e^{2α(s−t)} eᵀZ_p e ds dθ.
+
+    V depends on no τ_p(t), so a jump changes nothing; Jensen's ∫_{t−τ̄}^t eᵀZ_p e ≥
+    ∫_{t−τ_p}^t eᵀZ_p e ≥ w_pᵀZ_p w_p/τ̄ (w_p = ∫_{t−τ_p(t)}^t e) gives V̇ + 2αV ≤ ηᵀΦη,
+    η = [e; w_1; …]; Φ ≺ 0, P ≻ 0, Z_p ⪰ 0 is an LMI (re-checked with numpy). It proves the
+    homogeneous reduced system decays at α for every such delay; the constant term −τγ̇_d b
+    of an uncompensated delay then stays bounded, it does not vanish.
+
+    Returns:
+        DelayCertificate with ``mu`` = inf, ``Z`` the stacked Z_p, ``S`` = ``R`` = None.
+    """
+    m, k = len(graphs[0][0]), len(graphs[0][1])
+    tau = max(float(tau), 1e-9)
+    prog = MathematicalProgram()
+    P = SymmetricVariable(prog, m, "P")
+    Zs = [SymmetricVariable(prog, m, f"Z{p}") for p in range(k)]
+    add_lmi(prog, [(P, lambda E: E)], -np.eye(m))  # P ⪰ I (scale)
+    for Z in Zs:
+        add_lmi(prog, [(Z, lambda E: E)], np.zeros((m, m)))
+    size, decay = m * (k + 1), math.exp(-2.0 * rate * tau)
+
+    def place(E, blocks):
+        out = np.zeros((E.shape[0], size, size))
+        for (r, c), X in blocks.items():
+            out[:, r * m:(r + 1) * m, c * m:(c + 1) * m] += X
+        return out
+
+    for Ae, Fs in graphs:
+        def of_P(E, Ae=Ae, Fs=Fs):
+            EA = np.matmul(E, Ae)
+            blocks = {(0, 0): EA + np.transpose(EA, (0, 2, 1)) + 2.0 * rate * E}
+            for p, F in enumerate(Fs, start=1):
+                EF = np.matmul(E, F)
+                blocks[(0, p)], blocks[(p, 0)] = EF, np.transpose(EF, (0, 2, 1))
+            return -place(E, blocks)
+
+        def of_Z(E, p):
+            return -place(E, {(0, 0): tau * E, (p, p): -decay * E / tau})
+
+        add_lmi(prog, [(P, of_P)] + [(Z, lambda E, p=p: of_Z(E, p))
+                                      for p, Z in enumerate(Zs, start=1)],
+                -1e-6 * np.eye(size))
+    result, name, status = solve_program(prog, solver, size * len(graphs), eps=1e-9)
+    if not result.is_success():
+        return DelayCertificate(tau, rate, math.inf, False, -math.inf, None, None, None, None,
+                                name, status)
+    Pv, Zv = P.value(result), [Z.value(result) for Z in Zs]
+    lp = np.linalg.eigvalsh(Pv)
+    margin = -math.inf
+    if lp[0] > 0 and all(np.linalg.eigvalsh(Z)[0] >= -1e-12 * lp[-1] for Z in Zv):
+        worst = max(np.linalg.eigvalsh(_jump_phi(Ae, Fs, tau, rate, Pv, Zv))[-1]
+                    for Ae, Fs in graphs)
+        margin = float(-worst / lp[-1])
+    return DelayCertificate(tau, rate, math.inf, margin > 0.0, margin, Pv, None,
+                            np.array(Zv), None, name, status)
+
+
 def certified_delay(systems, hi: float, rate: float = 0.0, mu: float | None = None,
                     rel_tol: float = 5e-3, solver: str = "auto",
                     lo: float = 0.01) -> DelayCertificate | None:
     """The largest τ̄ ≤ ``hi`` (e.g. the smallest τ* of the graphs) that the LK functional
     certifies at decay ``rate``: (1 − rel_tol)·hi if it is certified, else a bisection (on
-    log τ̄) down to ``lo``·hi; None when even that fails.
+    log τ̄) down to ``lo``·hi; None when even that fails. ``mu`` = inf: a delay per link
+    that may jump (:func:`jump_certificate`, ``systems`` its graphs).
 
     Returns:
         the certificate at the largest certified τ̄.
     """
-    first = lk_certificate(systems, (1.0 - rel_tol) * hi, rate, mu, solver)
+    if mu == math.inf:  # a delay per link that may jump: systems are jump_certificate's
+        def certify(tau):
+            return jump_certificate(systems, tau, rate, solver)
+    else:
+        def certify(tau):
+            return lk_certificate(systems, tau, rate, mu, solver)
+    first = certify((1.0 - rel_tol) * hi)
     if first.feasible:
         return first
     lo = lo * hi
-    best = lk_certificate(systems, lo, rate, mu, solver)
+    best = certify(lo)
     if not best.feasible:
         return None
     hi = (1.0 - rel_tol) * hi
     while hi - lo > rel_tol * hi:
         mid = math.sqrt(lo * hi)
-        c = lk_certificate(systems, mid, rate, mu, solver)
+        c = certify(mid)
         if c.feasible:
             lo, best = mid, c
         else:
@@ -559,6 +702,7 @@ def _delay_analysis(scenario, solver, curve_points):
                          solver=solver)
     out["tau_cert_time_varying"] = tv.tau if tv is not None else 0.0
     out["time_varying_rate"] = TIME_VARYING_RATE
+    out["tau_cert_jumping"] = certified_jump_delay(model, schedule, hi, solver)
     out["inside_certified_margin"] = bool(flown <= out["tau_cert"])
     out["exact_rate_flown"] = min(exact_rate(ds, flown) for ds in systems)
     taus = np.linspace(0.1, 1.0, curve_points) * out["tau_cert"] if c is not None else []
@@ -579,7 +723,7 @@ def _edges(A, names) -> list:
 # What a run's verdict says about the delay it flew
 # --------------------------------------------------------------------------------------
 @functools.lru_cache(maxsize=32)
-def _margins_of(n, leaders, gains, schedule_key, names, solver):
+def _margins_of(n, leaders, gains, schedule_key, names, solver, jumping=False):
     from drake_mon.scenario import CoordinationConfig
 
     model = CoordinationModel(n, list(leaders), CoordinationConfig(**dict(gains)))
@@ -598,16 +742,21 @@ def _margins_of(n, leaders, gains, schedule_key, names, solver):
             c = per_graph[0].get("certificate")
         else:
             c = certified_delay([e["system"] for e in per_graph], min(finite), solver=solver)
-    return {"tau_star": min(finite), "tau_cert": c.tau if c is not None else 0.0}
+        out = {"tau_star": min(finite), "tau_cert": c.tau if c is not None else 0.0}
+        if jumping:
+            out["tau_cert_jumping"] = certified_jump_delay(model, mats, min(finite), solver)
+    return out
 
 
-def margin_summary(scenario, solver: str = "auto") -> dict:
+def margin_summary(scenario, solver: str = "auto", jumping: bool = False) -> dict:
     """τ* (the smallest over the schedule's graphs) and τ_cert (common to them, constant
-    delay) of a scenario's network at its gains; cached per fleet, gains and schedule (a
-    campaign evaluates many runs of one network).
+    delay) of a scenario's network at its gains; with ``jumping`` also τ_cert,jump (a delay
+    per link that may jump, :func:`jump_certificate`); cached per fleet, gains and schedule
+    (a campaign evaluates many runs of one network).
 
     Returns:
-        dict: tau_star [s] (None: no connected graph with a finite margin), tau_cert [s].
+        dict: tau_star [s] (None: no connected graph with a finite margin), tau_cert [s],
+        tau_cert_jumping [s] (with ``jumping``, when certified at all).
     """
     from drake_mon.analysis import graphs
 
@@ -616,7 +765,7 @@ def margin_summary(scenario, solver: str = "auto") -> dict:
     gains = tuple(sorted(dataclasses.asdict(scenario.coordination).items()))
     key = tuple(tuple(np.asarray(A, float).ravel().tolist()) for A in schedule)
     return dict(_margins_of(scenario.n, tuple(scenario.leaders), gains, key,
-                            tuple(scenario.names), solver))
+                            tuple(scenario.names), solver, bool(jumping)))
 
 
 def delay_section(scenario) -> dict | None:
@@ -627,12 +776,14 @@ def delay_section(scenario) -> dict | None:
     tau = config.bound
     if tau == 0.0 and not config.random:
         return None
-    m = margin_summary(scenario)
+    m = margin_summary(scenario, jumping=config.random)
+    jump = m.pop("tau_cert_jumping", None)
     out = {"delay": tau, "delivery": scenario.network.delivery, **m,
            "inside_certified_margin": bool(m["tau_cert"] is not None and tau <= m["tau_cert"]),
            "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
     if config.random:
-        out.update(random=True, distribution=config.law)
+        out.update(random=True, distribution=config.law, tau_cert_jumping=jump,
+                   inside_jumping_margin=bool(jump is not None and tau <= jump))
     return out
 
 
@@ -640,9 +791,10 @@ def delay_phrase(section: dict | None) -> str:
     """The verdict's words about the delay (empty without one).
 
     A random delay per message is compared by its bound with the margins of a *constant*
-    delay: τ_k ≤ max < τ_cert says that every constant delay the messages could have is
-    certified, not that the jumping delay is (the time-varying certificate needs
-    |τ̇| ≤ μ < 1, and a per-message delay changes by jumps), so the phrase says so."""
+    delay (τ_k ≤ max < τ_cert: every constant delay the messages could have is certified)
+    and with τ_cert,jump, the bound :func:`jump_certificate` certifies for a delay per link
+    that jumps — what a random delay is, in the continuous-delivery model these margins are
+    of (sampled delivery dead-reckons and is another system, as the phrase says)."""
     if section is None:
         return ""
     tau, cert, star = section["delay"], section["tau_cert"], section["tau_star"]
@@ -652,14 +804,20 @@ def delay_phrase(section: dict | None) -> str:
     model = "" if section["delivery"] == "continuous" else \
         " (margins of the continuous-delivery model; sampled messages are dead-reckoned)"
     if section.get("random"):
-        where = ("below the certified constant-delay margin" if section["inside_certified_margin"]
+        jump = section.get("tau_cert_jumping")
+        where = ("inside the certified constant-delay margin"
+                 if section["inside_certified_margin"]
                  else "beyond the exact constant-delay margin"
                  if not section["below_exact_margin"]
                  else "below the exact but not the certified constant-delay margin")
-        return (f"random delay per message 0 ≤ τ_k ≤ {tau:.3g} s ({section['distribution']}) "
-                f"flown (beyond the paper's assumption 2): its bound is {where} "
-                f"({margins}); a delay that jumps from message to message is not certified "
-                f"by either LK form (constant, or |τ̇| ≤ μ < 1){model}")
+        head = (f"random delay per message 0 ≤ τ_k ≤ {tau:.3g} s ({section['distribution']}) "
+                f"flown (beyond the paper's assumption 2): its bound is {where} ({margins})")
+        if jump is None:
+            return head + "; a delay that jumps from message to message is not certified" \
+                + model
+        covered = ("inside" if section["inside_jumping_margin"] else "outside")
+        return (f"{head}, and {covered} the margin certified for a delay per link that "
+                f"jumps (τ_cert,jump = {jump:.3g} s){model}")
     where = ("inside the certified delay margin" if section["inside_certified_margin"]
              else "beyond the exact delay margin" if not section["below_exact_margin"]
              else "outside the certified delay margin")

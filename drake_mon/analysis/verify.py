@@ -461,10 +461,13 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
             f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = {dm['tau_star']:.4g} s "
             f"(smallest over the schedule's graphs), certified τ_cert = {dm['tau_cert']:.4g} s "
             f"(ratio {dm['ratio']:.3g}; {dm['tau_cert_time_varying']:.3g} s for a delay "
-            f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}); the delay flown, "
+            f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}, {dm['tau_cert_jumping']:.3g} s "
+            "for a delay per link that jumps); the delay flown, "
             + (f"{dm['delay_flown']:g} s, is " if dm.get("delay_distribution") is None else
-               f"random per message ({dm['delay_distribution']}) up to {dm['delay_flown']:g} s "
-               "(not covered by either certificate: it jumps), has its bound ")
+               f"random per message ({dm['delay_distribution']}) up to {dm['delay_flown']:g} s, "
+               "has its bound "
+               + ("inside" if dm['delay_flown'] <= dm['tau_cert_jumping'] else "outside")
+               + " the jumping-delay margin and ")
             + f"{'inside' if dm['inside_certified_margin'] else 'outside'} the certified margin")
     elif dm.get("tau_star") is not None:
         report.messages.append(f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = "
