@@ -44,8 +44,13 @@ offset). Stability is that of the homogeneous part, which this module analyses:
   (Clarabel, or SCS). It proves ‖e(t)‖ ≤ c e^{−αt} for every switching sequence of the
   graphs and every such delay. The solver's P, S, Z are re-checked with numpy (eigenvalues of
   Φ and P), never taken on the solver's word.
-* :func:`certified_delay` bisects on τ̄ (at α → 0⁺) for the largest τ̄ certified; and
-  :func:`certified_rate` bisects on α at a given τ̄.
+* :func:`jump_certificate` — a delay per link, 0 ≤ τ_p(t) ≤ τ̄, that may jump at any time
+  (a random delay per message, ``network.delay.max``): with γ_j(t − τ_p(t)) the reduced form
+  is ė = A_e e + Σ_p F_p ∫_{t−τ_p(t)}^t e (:func:`pair_couplings`, one delayed variable per
+  ordered pair in the block), and V = eᵀPe + Σ_p ∫_{−τ̄}^0∫_{t+θ}^t e^{2α(s−t)} eᵀZ_p e, which
+  does not depend on the τ_p(t), so their jumps leave it unchanged; Jensen per pair.
+* :func:`certified_delay` bisects on τ̄ (at α → 0⁺) for the largest τ̄ certified (either
+  functional); and :func:`certified_rate` bisects on α at a given τ̄.
 
 Times in s, rates in 1/s.
 """
