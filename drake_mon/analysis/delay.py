@@ -864,7 +864,7 @@ def simulate_coordination(scenario, *, delay, delivery: str = "continuous",
                               scenario.coordination).add_to(builder)
     network = GraphProcess(scenario.network, scenario.names, scenario.random_seed)
     net = NetworkDelivery("network", network, t_end, delivery, delay,
-                          delays=delays).add_to(builder)
+                          seed=scenario.random_seed, delays=delays).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), net.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), net.GetInputPort("gamma_dot"))
     builder.Connect(net.GetOutputPort("messages"), timing.GetInputPort("messages"))

@@ -108,27 +108,27 @@ def receive_grid(period: float) -> int:
     return max(1, int(np.ceil(period / FINE_PERIOD - 1e-9)))
 
 
-def delay_draws(seed: int, updates: int, n: int, tau_max: float, period: float,
+def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
                 distribution: str = "uniform") -> np.ndarray:
-    """The delay of each message in receive ticks δ = period/q (:func:`receive_grid`):
-    (updates, n, n) int, [k, i, j] for the message of update k from j to i, δ⌊τ̃/δ⌋ with τ̃
-    from ``distribution`` on [0, ``tau_max``] (module docstring). A pure function of (seed,
-    k): block b of 256 updates is ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``.
-    """
+    """The delay of each message in receive ticks δ = period/q (:func:`receive_grid`,
+    ``period`` the network's): (messages, n, n) int, [m, i, j] for message m (sampled: of
+    update m; continuous: of tick m) from j to i, ⌊τ̃/δ⌋ with τ̃ from ``distribution`` on
+    [0, ``tau_max``] (module docstring). A pure function of (seed, m): block b of 256
+    messages is ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``, scaled."""
     if distribution != "uniform":
         raise ValueError(f"unknown delay distribution {distribution!r}")
     delta = period / receive_grid(period)
     top = int(np.floor(tau_max / delta + 1e-9))
     blocks = [np.random.default_rng([int(seed), DELAY_STREAM, b]).random((_DRAW_BLOCK, n, n))
-              for b in range((updates + _DRAW_BLOCK - 1) // _DRAW_BLOCK)]
-    u = np.concatenate(blocks)[:updates] if blocks else np.zeros((0, n, n))
+              for b in range((messages + _DRAW_BLOCK - 1) // _DRAW_BLOCK)]
+    u = np.concatenate(blocks)[:messages] if blocks else np.zeros((0, n, n))
     return np.minimum(np.floor(u * (tau_max / delta)), top).astype(np.int64)
 
 
 def freshest(arrivals, ticks: int):
-    """For one ordered pair: arrivals[k] = the tick at which update k's message arrives
-    (k·q + its delay in ticks). Returns κ (ticks,): at each tick g < ``ticks`` the freshest
-    update that has arrived, max{k : arrivals[k] ≤ g}, 0 before any."""
+    """For one ordered pair: arrivals[m] = the tick at which message m arrives (its send
+    tick + its delay in ticks). Returns κ (ticks,): at each tick g < ``ticks`` the freshest
+    message that has arrived, max{m : arrivals[m] ≤ g}, 0 before any."""
     latest = np.full(ticks, -1, np.int64)
     inside = arrivals < ticks
     np.maximum.at(latest, arrivals[inside], np.flatnonzero(inside))
@@ -181,8 +181,9 @@ class NetworkDelivery(Block):
     def __init__(self, name: str, network, t_end: float, delivery: str = "sampled",
                  delay=0.0, *, seed: int | None = None, delays=None):
         """``delay``: τ [s], or a ``DelayConfig`` (``network.delay``: constant or random);
-        ``seed``: the random delay's (default: the network's); ``delays``: (K, n, n) delays
-        [s] of the messages [k, i, j] on the receive grid, instead of the draws (tests)."""
+        ``seed``: the random delay's (default: the graph process's); ``delays``: the
+        messages' delays [s] [m, i, j] on the receive grid instead of the draws (tests;
+        sampled (K, n, n), a message per update; continuous (G, n, n), one per tick)."""
         if delivery not in DELIVERIES:
             raise ValueError(f"delivery must be one of {DELIVERIES}, got {delivery!r}")
         config = None if isinstance(delay, (int, float)) else delay
