@@ -307,19 +307,24 @@ def test_a_run_just_below_the_margin_stays_bounded_and_one_above_diverges(paper)
     assert above[-1] > 2.0 * above[t > 20.0][0] and t_late[-1] - t_late[0] > 30.0
 
 
-def test_the_delay_campaign_marks_the_margins_and_draws_x_tc(tmp_path):
+@pytest.mark.parametrize("field", ["network.delay.seconds", "network.delay.max"])
+def test_the_delay_campaign_marks_the_margins_and_draws_x_tc(tmp_path, field):
     """campaign_delay.yaml: its summary figure has the third panel (‖x_TC‖ against τ) and
-    the margins of its base network (continuous delivery, no dropouts) are τ* and τ_cert."""
+    the margins of its base network (continuous delivery, no dropouts) are τ* and τ_cert;
+    so has a campaign over a random delay's bound."""
     import matplotlib.image
 
     from drake_mon.campaign import summary
     from drake_mon.campaign.schema import load_campaign
 
     campaign = load_campaign("diagrams/campaign_delay.yaml")
+    campaign = dataclasses.replace(
+        campaign, plot=dataclasses.replace(campaign.plot, x=field),
+        parameters=[dataclasses.replace(campaign.parameters[0], field=field)])
     margins = summary._delay_margins(campaign)
     assert margins["tau_star"] == pytest.approx(1.0804, abs=1e-4)
     assert 0.8 * margins["tau_star"] <= margins["tau_cert"] <= margins["tau_star"]
-    rows = [{"network.delay.seconds": tau, "status": "ok", "success": tau == 0.0,
+    rows = [{field: tau, "status": "ok", "success": tau == 0.0,
              "missed": tau > 0, "not_reached": False, "worst_miss_distance": 10 * tau,
              "mu_setting": None, "mu_run": None, "x_tc_max_after_transient": 0.1 + tau}
             for tau in (0.0, 0.5, 1.0, 1.3) for _ in range(2)]
