@@ -62,6 +62,14 @@ CASES = {
         ["network", "delay"], {"max": 60.0})}, "network.delay.max"),
     "delay_both_seconds_and_max": ("wrong value", RUN, {"s.yaml": mutated(
         ["network", "delay"], {"seconds": 0.2, "max": 0.3})}, "network.delay.max"),
+    "exponential_delay_without_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "distribution": "exponential"})},
+        "network.delay.mean"),
+    "uniform_delay_with_a_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "mean": 0.1})}, "network.delay.mean"),
+    "exponential_delay_negative_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "distribution": "exponential", "mean": -0.1})},
+        "network.delay.mean"),
     "delay_distribution_without_max": ("wrong value", RUN, {"s.yaml": mutated(
         ["network", "delay"], {"distribution": "uniform"})}, "network.delay.distribution"),
     "random_delay_continuous_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(

@@ -606,3 +606,23 @@ def test_a_random_delay_below_the_jumping_margin_decays_in_continuous_delivery(p
     size = np.linalg.norm(e, axis=1)
     assert size[0] > 0.3
     assert size[t >= 20.0].max() < 1e-2 * size[0] and size[t >= 39.0].max() < 1e-4
+
+
+def test_an_exponential_delay_truncated_at_max_has_its_mean():
+    """Exponential of mean μ = 0.1 s truncated at 0.5 s: the draws' mean against the
+    truncated distribution's, μ − τ_max e^{−τ_max/μ}/(1 − e^{−τ_max/μ}), less half a tick
+    (⌊τ̃/δ⌋); most draws short, none beyond max; a monotone map of the uniform law's draws
+    (the same stream)."""
+    from drake_mon.systems.delivery import delay_draws
+
+    mu, top, h = 0.1, 0.5, 0.1
+    draws = delay_draws(3, 4000, 3, top, h, "exponential", mu) * 0.01
+    expected = mu - top * math.exp(-top / mu) / (1.0 - math.exp(-top / mu))
+    assert draws.mean() == pytest.approx(expected - 0.005, abs=2e-3)
+    assert draws.max() <= top and np.median(draws) < 0.08
+    uniform = delay_draws(3, 4000, 3, top, h)
+    u, x = uniform.ravel(), draws.ravel()
+    ticks = np.unique(u)
+    assert all(x[u == a].max() <= x[u == b].min() for a, b in zip(ticks[:-1], ticks[1:]))
+    with pytest.raises(ValueError, match="mean"):
+        delay_draws(3, 10, 3, top, h, "exponential")

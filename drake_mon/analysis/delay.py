@@ -787,7 +787,8 @@ def delay_section(scenario) -> dict | None:
            "inside_certified_margin": bool(m["tau_cert"] is not None and tau <= m["tau_cert"]),
            "below_exact_margin": bool(m["tau_star"] is not None and tau < m["tau_star"])}
     if config.random:
-        out.update(random=True, distribution=config.law, tau_cert_jumping=jump,
+        out.update(random=True, distribution=config.law, mean=config.mean,
+                   tau_cert_jumping=jump,
                    inside_jumping_margin=bool(jump is not None and tau <= jump))
     return out
 
@@ -815,7 +816,9 @@ def delay_phrase(section: dict | None) -> str:
                  else "beyond the exact constant-delay margin"
                  if not section["below_exact_margin"]
                  else "below the exact but not the certified constant-delay margin")
-        head = (f"random delay per message 0 ≤ τ_k ≤ {tau:.3g} s ({section['distribution']}) "
+        law = section["distribution"] + (f", mean {section['mean']:.3g} s before truncation"
+                                          if section.get("mean") is not None else "")
+        head = (f"random delay per message 0 ≤ τ_k ≤ {tau:.3g} s ({law}) "
                 f"flown (beyond the paper's assumption 2): its bound is {where} ({margins})")
         if jump is None:
             return head + "; a delay that jumps from message to message is not certified" \

@@ -57,7 +57,7 @@ MAX_DELAY = 10.0
 """Largest communication delay [s]: ten times the exact delay margin of the paper's network
 (drake_mon.analysis.delay; about 1 s at its gains), so any delay beyond it is a run that
 diverges, and the delay line of a run stays a few hundred messages long."""
-DELAY_DISTRIBUTIONS = ("uniform",)
+DELAY_DISTRIBUTIONS = ("uniform", "exponential")
 """Distributions of a random delay per message (``network.delay.distribution``)."""
 MAX_SELECTION_VALUES = 5 * 10 ** 6
 """Most values a random delay replays (drake_mon.systems.delivery: per ordered pair ~2 pieces
@@ -380,20 +380,32 @@ class DelayConfig:
 
     distribution: Optional[str] = None
     """The distribution of a random delay on [0, τ_max]: "uniform" (the default when ``max``
-    is given); only with ``max``."""
+    is given), or "exponential" (of mean ``mean`` before truncation, truncated at τ_max:
+    most messages fast, a tail of slow ones); only with ``max``."""
+
+    mean: Optional[float] = None
+    """[s] The exponential distribution's mean 1/λ before truncation (> 0, ≤ 10 s); only, and
+    required, with distribution "exponential"."""
 
     def validate(self, f: Fields) -> None:
         f.number("seconds", ge=0, le=MAX_DELAY, unit="s")
         f.number("max", ge=0, le=MAX_DELAY, unit="s")
+        f.number("mean", gt=0, le=MAX_DELAY, unit="s")
         if self.max is None:
             f.require(self.distribution is None, "distribution",
                       "a distribution needs max (the bound of the random delay), got "
                       f"{self.distribution!r} without it")
+            f.require(self.mean is None, "mean", "a mean needs max and distribution "
+                      f"exponential, got {self.mean} without them")
             return
         f.require(self.seconds == 0, "max", "give either seconds (a constant delay) or max "
                   f"(a random one), not both: got seconds {self.seconds} and max {self.max}")
         if self.distribution is not None:
             f.one_of("distribution", DELAY_DISTRIBUTIONS)
+        exponential = self.law == "exponential"
+        f.require(exponential == (self.mean is not None), "mean",
+                  "the exponential distribution needs its mean (and only it has one), got "
+                  f"distribution {self.law!r} with mean {self.mean}")
 
     @property
     def random(self) -> bool:

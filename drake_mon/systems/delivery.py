@@ -38,7 +38,8 @@ when τ is not a multiple of the period, a ``ZeroOrderHold`` with offset τ − 
 Before the first message arrives (t < τ) the vehicles use the message of t = 0, i.e. each
 neighbour's history is taken as γ_j(0) + t (the coordinated start at unit pace, t < 0).
 
-A **random delay per message** (``network.delay: {max: τ_max, distribution: uniform}``):
+A **random delay per message** (``network.delay: {max: τ_max, distribution: uniform}``, or
+``exponential`` with a ``mean``, truncated at τ_max):
 message m from j to i has its own delay τ_m,ij ∈ [0, τ_max], drawn by :func:`delay_draws`
 from ``default_rng([seed, DELAY_STREAM, block])`` (blocks of 256 messages, one draw per
 ordered pair whether or not the link works, so the draws depend on neither the topology nor
@@ -109,19 +110,25 @@ def receive_grid(period: float) -> int:
 
 
 def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
-                distribution: str = "uniform") -> np.ndarray:
+                distribution: str = "uniform", mean: float | None = None) -> np.ndarray:
     """The delay of each message in receive ticks δ = period/q (:func:`receive_grid`,
     ``period`` the network's): (messages, n, n) int, [m, i, j] for message m (sampled: of
     update m; continuous: of tick m) from j to i, ⌊τ̃/δ⌋ with τ̃ from ``distribution`` on
     [0, ``tau_max``] (module docstring). A pure function of (seed, m): block b of 256
-    messages is ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``, scaled."""
-    if distribution != "uniform":
+    messages is u = ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``, and τ̃ its
+    inverse CDF: uniform τ̃ = τ_max·u; exponential of mean μ truncated at τ_max
+    τ̃ = −μ ln(1 − u(1 − e^{−τ_max/μ}))."""
+    if distribution not in ("uniform", "exponential"):
         raise ValueError(f"unknown delay distribution {distribution!r}")
+    if distribution == "exponential" and not (mean is not None and mean > 0):
+        raise ValueError(f"an exponential delay needs a mean > 0, got {mean!r}")
     delta = period / receive_grid(period)
     top = int(np.floor(tau_max / delta + 1e-9))
     blocks = [np.random.default_rng([int(seed), DELAY_STREAM, b]).random((_DRAW_BLOCK, n, n))
               for b in range((messages + _DRAW_BLOCK - 1) // _DRAW_BLOCK)]
     u = np.concatenate(blocks)[:messages] if blocks else np.zeros((0, n, n))
+    if distribution == "exponential":
+        u = -mean * np.log1p(-u * -np.expm1(-tau_max / mean)) / tau_max if tau_max else u
     return np.minimum(np.floor(u * (tau_max / delta)), top).astype(np.int64)
 
 
@@ -214,7 +221,7 @@ class NetworkDelivery(Block):
         self._first = (to_adjacency @ values[0], to_count @ values[0])
         self._first_links = values[0]
         if self.random:
-            law = config.law if config is not None else "uniform"
+            law = (config.law, config.mean) if config is not None else ("uniform", None)
             self._build_random(name, values, network._seed if seed is None else seed, law,
                                delays)
             return
@@ -362,7 +369,7 @@ class NetworkDelivery(Block):
         G = int(np.floor(self.t_end / delta + 1e-9)) + 1  # ticks 0 … G − 1 cover [0, t_end]
         count = G if continuous else K  # messages 0 … count − 1, message m sent at tick m·step
         if delays is None:
-            ticks = delay_draws(seed, count, n, self.delay, h, law)
+            ticks = delay_draws(seed, count, n, self.delay, h, *law)
         else:
             ticks = np.rint(np.asarray(delays, float) / delta).astype(np.int64)
             if ticks.shape != (count, n, n) or not np.allclose(ticks * delta, delays,
