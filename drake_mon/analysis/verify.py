@@ -479,7 +479,8 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
 
 def write_delay_figure(report: VerifyReport, path) -> Path | None:
     """The decay rate against the delay: exact (rightmost root of the slowest graph) and
-    certified (the common LK functional), with τ_cert and τ* marked.
+    certified (the common LK functional), with τ_cert, τ*, τ_cert,jump and the delay flown
+    marked.
 
     Returns:
         Path | None: ``path``, or None without a delay margin.
@@ -496,6 +497,15 @@ def write_delay_figure(report: VerifyReport, path) -> Path | None:
     ax.plot(c["tau"], c["certified_rate"], "s--", label="certified (LK functional, Wirtinger)")
     ax.axvline(dm["tau_cert"], color="tab:green", ls=":", label=f"τ_cert = {dm['tau_cert']:.3g} s")
     ax.axvline(dm["tau_star"], color="tab:red", ls=":", label=f"τ* = {dm['tau_star']:.3g} s")
+    if dm.get("tau_cert_jumping"):
+        ax.axvline(dm["tau_cert_jumping"], color="tab:purple", ls="-.",
+                   label=f"τ_cert,jump = {dm['tau_cert_jumping']:.3g} s (a delay per link "
+                   "that jumps)")
+    if dm.get("delay_flown"):
+        ax.axvline(dm["delay_flown"], color="0.4", ls="--",
+                   label=(f"τ_max = {dm['delay_flown']:.3g} s flown (random)"
+                          if dm.get("delay_distribution") else
+                          f"τ = {dm['delay_flown']:.3g} s flown"))
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("delay τ [s]")
     ax.set_ylabel("decay rate of ‖x_TC‖ [1/s]")
