@@ -57,6 +57,15 @@ MAX_DELAY = 10.0
 """Largest communication delay [s]: ten times the exact delay margin of the paper's network
 (drake_mon.analysis.delay; about 1 s at its gains), so any delay beyond it is a run that
 diverges, and the delay line of a run stays a few hundred messages long."""
+DELAY_DISTRIBUTIONS = ("uniform", "exponential")
+"""Distributions of a random delay per message (``network.delay.distribution``)."""
+MAX_SELECTION_VALUES = 5 * 10 ** 6
+"""Most values a random delay replays (drake_mon.systems.delivery: per ordered pair ~2 pieces
+per message, 1 value each (sampled: a message per update) or 2 (continuous: one per 10 ms
+sample); ~180 bytes each, ~1 GB)."""
+MAX_SELECTION_PRODUCT = 2 * 10 ** 5
+"""Most entries of a random delay's selection matrix, 2n(n − 1) × 2n(M + 1) with M + 1 the
+messages kept (formed at every receive tick: ~1 ms at the bound)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
@@ -349,18 +358,69 @@ class GraphEpoch:
 @dataclasses.dataclass
 class DelayConfig:
     """The communication delay of every message (beyond the paper's assumption 2): a message
-    sent at update t_k reaches its neighbour at t_k + τ_k and is used from then on."""
+    sent at update t_k reaches its neighbour at t_k + τ_k and is used from then on.
+
+    Either a constant delay, ``{seconds: τ}`` (τ_k = τ), or a bounded random one, ``{max:
+    τ_max, distribution: uniform}``: each message (update k, receiver i, sender j) has its own
+    τ_k,ij in [0, τ_max], drawn from the seeded stream ``default_rng([seed, 3, block])``
+    (:data:`drake_mon.systems.delivery.DELAY_STREAM`; the network's links use stream 2, the
+    sensors 10 + ℓ, so no other draw changes) and taken on the receive grid of period
+    δ = h/q ≤ 10 ms (h the network period): τ_k,ij = δ·⌊τ̃/δ⌋, τ̃ from the distribution. A
+    receiver uses the freshest message that has arrived from each sender (an older one
+    arriving later is ignored). Sampled delivery: a message per update, dead-reckoned from
+    its stamp t_k; continuous: a message per δ-sample s with its own delay τ_s, which gives
+    γ_j(t − τ_s) (dead-reckoned from s) until a fresher sample arrives."""
 
     seconds: float = 0.0
-    """The delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
+    """The constant delay τ [s], ≥ 0 (0, the default, is the paper's network)."""
+
+    max: Optional[float] = None
+    """The bound τ_max [s] of a random delay per message (unset: the constant ``seconds``);
+    0 ≤ τ_max ≤ 10 s, not together with ``seconds``."""
+
+    distribution: Optional[str] = None
+    """The distribution of a random delay on [0, τ_max]: "uniform" (the default when ``max``
+    is given), or "exponential" (of mean ``mean`` before truncation, truncated at τ_max:
+    most messages fast, a tail of slow ones); only with ``max``."""
+
+    mean: Optional[float] = None
+    """[s] The exponential distribution's mean 1/λ before truncation (> 0, ≤ 10 s); only, and
+    required, with distribution "exponential"."""
 
     def validate(self, f: Fields) -> None:
         f.number("seconds", ge=0, le=MAX_DELAY, unit="s")
+        f.number("max", ge=0, le=MAX_DELAY, unit="s")
+        f.number("mean", gt=0, le=MAX_DELAY, unit="s")
+        if self.max is None:
+            f.require(self.distribution is None, "distribution",
+                      "a distribution needs max (the bound of the random delay), got "
+                      f"{self.distribution!r} without it")
+            f.require(self.mean is None, "mean", "a mean needs max and distribution "
+                      f"exponential, got {self.mean} without them")
+            return
+        f.require(self.seconds == 0, "max", "give either seconds (a constant delay) or max "
+                  f"(a random one), not both: got seconds {self.seconds} and max {self.max}")
+        if self.distribution is not None:
+            f.one_of("distribution", DELAY_DISTRIBUTIONS)
+        exponential = self.law == "exponential"
+        f.require(exponential == (self.mean is not None), "mean",
+                  "the exponential distribution needs its mean (and only it has one), got "
+                  f"distribution {self.law!r} with mean {self.mean}")
+
+    @property
+    def random(self) -> bool:
+        """A random delay per message (``max`` given)."""
+        return self.max is not None
 
     @property
     def bound(self) -> float:
         """The largest delay of any message [s]."""
-        return float(self.seconds)
+        return float(self.max if self.max is not None else self.seconds)
+
+    @property
+    def law(self) -> str:
+        """The random delay's distribution ("uniform" unless given)."""
+        return self.distribution or "uniform"
 
 
 @dataclasses.dataclass
@@ -389,8 +449,9 @@ class NetworkConfig:
     current γ_j while the link is up (Eq. 13/14 exactly, L(t) constant between updates)."""
 
     delay: DelayConfig = dataclasses.field(default_factory=DelayConfig)
-    """The communication delay (``{seconds: τ}``); none by default (the paper's assumption 2). Sampled: the
-    message of t_k (stamped t_k) is used from t_k + τ on, dead-reckoned as without delay;
+    """The communication delay (``{seconds: τ}``, or ``{max: τ_max, distribution: uniform}``
+    for a random delay per message); none by default (the paper's assumption 2). Sampled:
+    the message of t_k (stamped t_k) is used from t_k + τ on, dead-reckoned as without delay;
     continuous: the neighbour's γ_j(t − τ)."""
 
     def validate(self, f: Fields) -> None:
@@ -845,6 +906,25 @@ class Scenario:
             lambda: f"{updates:.3g} network updates of {n} vehicles in {text()} (at most "
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
+        delay = self.network.delay
+        if delay.random:
+            from drake_mon.systems.delivery import receive_grid
+            q = receive_grid(1.0 / self.network.rate)
+            ticks = updates * q
+            continuous = self.network.delivery == "continuous"
+            messages, entries = (ticks, 2) if continuous else (updates, 1)
+            slots = math.ceil(delay.max * self.network.rate * (q if continuous else 1)
+                              - 1e-9) + 1
+            values = 2 * messages * entries * n * (n - 1)
+            product = 2 * n * (n - 1) * 2 * n * slots
+            f.at("network").at("delay").require(
+                ticks <= MAX_EVENTS and values <= MAX_SELECTION_VALUES
+                and product <= MAX_SELECTION_PRODUCT, "max",
+                lambda: f"a random delay of {n} vehicles over {text()} would replay "
+                f"{values:.3g} selection values on {ticks:.3g} receive ticks with a "
+                f"{product:.3g}-entry selection (at most {fmt(MAX_SELECTION_VALUES)} values, "
+                f"{fmt(MAX_EVENTS)} ticks, {fmt(MAX_SELECTION_PRODUCT)} entries); lower max, "
+                f"the network rate or the fleet, got {delay.max}")
         p = self.planner
         variables = n * p.segments * (p.degree + 1) * 2
         f.at("planner").require(variables <= MAX_PLANNER_VARIABLES, "segments",
