@@ -467,9 +467,10 @@ def test_a_skipped_intercept_is_replaced_by_the_next_one(scenario, first_plan):
     assert skipped[1]["time"] == pytest.approx(rows[1]["time"] + period)
     assert skipped[0] == rows[0] and skipped[2] == rows[2]
     # the Replanner gives up the intercept that comes first after the anchor
+    # (the Replanner counts instants of the rotation: vehicle i's intercept k is k·n + i)
     system = Replanner(scenario, first_plan)
-    assert system._nearest(warp, gamma_a, np.array([1.0, 0.0, 0.0])) == 1  # uav2 at 100 s
-    assert system._nearest(warp, gamma_a, np.array([1.0, 1.0, 0.0])) == 2  # uav3 at 150 s
+    assert system._nearest(warp, gamma_a, np.array([3.0, 1.0, 2.0])) == 1  # uav2 at 100 s
+    assert system._nearest(warp, gamma_a, np.array([3.0, 4.0, 2.0])) == 2  # uav3 at 150 s
 
 
 def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_plan):

@@ -426,7 +426,7 @@ class Mission:
                 from drake_mon.mission import replanning
                 ending = replanning.fly(self.simulator, self.scenario,
                                         self.handles.target_time or gamma, self.t_final,
-                                        on_step=on_step)
+                                        on_step=on_step, replanner=self.handles.replanner)
             else:
                 ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma,
                                      self.t_final, on_step=on_step)

@@ -122,7 +122,8 @@ def fly(simulator, scenario, plan, gamma_port, t_final: float | None = None,
 def fly_until_passed(simulator, port, goal, t_f: float, until: float, endings,
                      on_step=None) -> Ending:
     """Advances ``simulator`` to ``t_f``, then on until every entry of ``port`` (a port of
-    a subsystem of the simulated diagram) has reached ``goal``, at most until ``until`` [s]
+    a subsystem of the simulated diagram) has reached ``goal`` (an array, or a function
+    returning the goal in force: read at each check), at most until ``until`` [s]
     (a Simulator monitor: one port evaluation and one comparison per step). The ending's
     reason is "t_f" when the goal was reached by t_f, else ``endings[0]`` (reached) or
     ``endings[1]`` (``until`` reached first). ``on_step(context)``: called after every step."""
@@ -134,8 +135,10 @@ def fly_until_passed(simulator, port, goal, t_f: float, until: float, endings,
     # looked up once (a per-step check costs a few µs: one port evaluation, one comparison).
     port_context = system.GetMyContextFromRoot(context)
 
+    goal_now = goal if callable(goal) else (lambda: goal)
+
     def passed() -> bool:
-        return bool((port.Eval(port_context) >= goal).all())
+        return bool((port.Eval(port_context) >= goal_now()).all())
 
     if passed():
         return Ending(t_f, "t_f")

@@ -73,6 +73,7 @@ import time as _time
 import numpy as np
 
 from drake_mon.mission import horizon
+from drake_mon.mission.rotation import Rotation
 from drake_mon.util.errors import DrakeMonError, ScenarioError
 from drake_mon.metrics.interception import judge_intercept
 from drake_mon.path import TargetModel
@@ -90,9 +91,13 @@ not tried (the plan in force flies that intercept)."""
 
 
 # ----- the schedule --------------------------------------------------------------------------
-def schedule(scenario) -> list[list[float]]:
-    """Per vehicle, its scheduled intercept times T_ik ≤ ``monitoring.until`` [s]."""
+def schedule(scenario, rotation=None) -> list[list[float]]:
+    """Per vehicle, its scheduled intercept times T_ik ≤ ``monitoring.until`` [s]; with a
+    :class:`~drake_mon.mission.rotation.Rotation`, the times of the instants it flies."""
     m = scenario.monitoring
+    if rotation is not None:
+        return [[float(rotation.time(x)) for x in rotation.owned(i, m.until)]
+                for i in range(scenario.n)]
     period = scenario.monitoring_period()
     out = []
     for T in scenario.intercept_times():
@@ -245,14 +250,19 @@ def planned_misses(plan: Plan, targets) -> list:
 
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
                    match_curvature: bool = True, skip=(), relaxed: bool = False,
-                   refine: int = 1):
+                   refine: int = 1, rotation=None):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
     Vehicle i's intercept is its k-th (``next_index[i]``) at T_ik, planned at
     γ = warp.fleet_time(T_ik) over the target's nominal position p_t(T_ik) with heading
-    :func:`intercept_heading`. H = the latest of them + ``tail`` (Δ/2 by default). Returns
-    (problem, intercepts), intercepts a list of dicts (vehicle, index, time T, gamma).
+    :func:`intercept_heading`. With a ``rotation`` (:class:`~drake_mon.mission.rotation.
+    Rotation`: who flies which instant), ``next_index[i]`` is the number of the instant
+    vehicle i flies next, and the intercept is that instant's (its time, place and heading
+    are the instant's, whichever vehicle flies it). H = the latest of them + ``tail`` (Δ/2
+    by default). Returns (problem, intercepts), intercepts a list of dicts (vehicle: who
+    flies it; index: the intercept k of the instant's scheduled vehicle, ``scheduled``;
+    instant; time T; gamma).
     Raises DrakeMonError when an intercept would come less than MIN_INTERCEPT_LEAD after
     the anchor, ScenarioError (from the reachability pre-check) when one cannot be reached.
     ``skip``: vehicles whose next intercept is given up (they plan the one after it).
@@ -266,24 +276,26 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     model = TargetModel(scenario.target)
     tail = 0.5 * scenario.delta if m.tail is None else float(m.tail)
     S = p.segments if m.segments is None else int(m.segments)
+    if rotation is None:  # the schedule: next_index[i] is vehicle i's own intercept k
+        rotation = Rotation.of(scenario)
+        next_index = [rotation.instant(i, k) for i, k in enumerate(next_index)]
+    least = MIN_INTERCEPT_LEAD if relaxed else 0.0
     rows = []
     for i in range(scenario.n):
-        k = int(next_index[i]) + (1 if i in skip else 0)
-        T = intercept_time(scenario, i, k)
+        x = int(next_index[i])
+        if i in skip:
+            x = rotation.next_owned(i, x + 1)
+        x = window_instant(rotation, warp, anchor.gamma + least, i, x)
+        T = float(rotation.time(x))
         G = float(warp.fleet_time(T))
-        # In the past under the new warp: not planned again. Relaxed, one closer than
-        # MIN_INTERCEPT_LEAD is not planned either (the join holds p, p', p'' there, so over
-        # < 0.5 s the new plan flies where the plan in force did) and the next one is.
-        least = MIN_INTERCEPT_LEAD if relaxed else 0.0
-        while G < anchor.gamma + least:
-            k += 1
-            T = intercept_time(scenario, i, k)
-            G = float(warp.fleet_time(T))
+        owner, k = rotation.scheduled(x)
         if G - anchor.gamma < MIN_INTERCEPT_LEAD:
-            raise DrakeMonError("monitoring", f"{scenario.names[i]}'s intercept {k + 1} at "
-                                f"T = {T:g} s would come {G - anchor.gamma:.2f} s after the "
+            raise DrakeMonError("monitoring", f"{scenario.names[i]}'s intercept {k + 1} "
+                                f"at T = {T:g} s would come {G - anchor.gamma:.2f} s after the "
                                 f"switch (< {MIN_INTERCEPT_LEAD} s): left to the plan in force")
-        rows.append({"vehicle": scenario.names[i], "index": k, "time": T, "gamma": G})
+        rows.append({"vehicle": scenario.names[i], "index": k,
+                     "scheduled": scenario.names[owner], "instant": x, "time": T,
+                     "gamma": G})
     H = max(r["gamma"] for r in rows) - anchor.gamma + tail
     if m.segments is None:
         # Segments as long as the first plan's, and shorter than NEAR_SEGMENT of the time to
@@ -300,7 +312,9 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     for i, r in enumerate(rows):
         t = r["gamma"] - anchor.gamma
         kseg, tau, on_break = locate(t, breaks)
-        ic = Intercept(time=t, heading=intercept_heading(scenario, model, i, r["index"]),
+        heading = intercept_heading(scenario, model, rotation.scheduled(r["instant"])[0],
+                                    r["index"])
+        ic = Intercept(time=t, heading=heading,
                        target=np.asarray(model.nominal_position(r["time"]), float).reshape(2),
                        segment=kseg, tau=tau, on_break=on_break)
         v = anchor.velocity[i]
@@ -319,6 +333,18 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         return relaxed_problem(problem, m.relax_weight), rows
     check_reachability(problem)
     return problem, rows
+
+
+def window_instant(rotation, warp: Warp, gamma_least: float, vehicle: int, x: int) -> int:
+    """The first instant ≥ x that ``vehicle`` flies and that is not in the past under the
+    new warp (planned at γ ≥ ``gamma_least``): one in the past is not planned again.
+    Relaxed, one closer than MIN_INTERCEPT_LEAD is not planned either (the join holds p, p',
+    p'' there, so over < 0.5 s the new plan flies where the plan in force did) and the next
+    one is."""
+    x = rotation.next_owned(vehicle, x)
+    while float(warp.fleet_time(rotation.time(x))) < gamma_least:
+        x = rotation.next_owned(vehicle, x + 1)
+    return x
 
 
 def shifted(plan: Plan, gamma_a: float, targets) -> Plan:
@@ -349,18 +375,117 @@ def too_early(problem: PlanningProblem, rows) -> None:
                 f"turn radius ≥ {lim.v_min / lim.omega_max:.2f} m)")
 
 
+def instant_window(scenario, anchor: Anchor, warp: Warp, rotation, vehicle: int, x: int):
+    """(t', :class:`~drake_mon.planning.reach.Window`): how long after the join instant x
+    comes (t' = γ − γ_a [virtual s]) and when ``vehicle`` can be over it from its pose at
+    the join, under the window's limits (:func:`drake_mon.planning.problem.planning_limits`)
+    and ε·``intercept_aim`` — the numbers :func:`too_early` decides on."""
+    from drake_mon.planning.reach import intercept_window
+
+    p, lim = scenario.planner, planning_limits(scenario)
+    model = TargetModel(scenario.target)
+    owner, k = rotation.scheduled(x)
+    T = float(rotation.time(x))
+    v = anchor.velocity[vehicle]
+    w = intercept_window(anchor.position[vehicle], float(math.atan2(v[1], v[0])),
+                         np.asarray(model.nominal_position(T), float).reshape(2),
+                         intercept_heading(scenario, model, owner, k), lim.v_min, lim.v_max,
+                         lim.omega_max, float(p.intercept_aim * p.epsilon))
+    return float(warp.fleet_time(T)) - anchor.gamma, w
+
+
+def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
+    """The fleet, not the vehicle, watches the target: reassigns the window's intercepts
+    that their vehicle cannot make. Returns (rotation, nexts, moves).
+
+    ``nexts``: each vehicle's next instant under ``rotation``. The window holds each
+    vehicle's first instant not in the past under ``warp`` (:func:`window_instant`). Taken in
+    time order, an instant x its vehicle i cannot make — it comes t' after the join, sooner
+    than the Dubins bound of the earliest possible arrival (:func:`instant_window`; an early
+    vehicle can always lose time loitering, so only late ones are reassigned) — goes to
+    another vehicle j when
+
+    * j is free at x: its own next instant comes after x;
+    * j can make x (:meth:`~drake_mon.planning.reach.Window.decide` is True: the flown
+      Dubins path and loiters, or a constructed constant-speed flight, get there in t');
+    * in the shifted rotation (x to j, each following instant to the next vehicle in the
+      order: :meth:`~drake_mon.mission.rotation.Rotation.reassign`) no vehicle's new first
+      instant of the window is below its Dubins bound;
+
+    and among such j, the one whose shifted rotation leaves the most slack, the largest
+    least t' − earliest flown arrival over the window's instants (ties: the order). An
+    instant no vehicle can take stays (the relaxed window plans its closest approach).
+    Each reassignment is a move {instant, index, scheduled, time, from, to, time_to_go,
+    from_earliest, to_earliest (each vehicle's earliest possible arrival), reason} (s)."""
+    names = list(scenario.names)
+    n = scenario.n
+    cache = {}
+
+    def window(j, x):
+        if (j, x) not in cache:
+            cache[(j, x)] = instant_window(scenario, anchor, warp, base, j, x)
+        return cache[(j, x)]
+
+    def instants(rot, nx):
+        return [window_instant(rot, warp, anchor.gamma, i, int(nx[i])) for i in range(n)]
+
+    base = rotation  # an instant's time, place and heading do not depend on the shifts
+    nexts = np.array(nexts, float)
+    moves, hopeless = [], set()
+    for _ in range(n):
+        current = instants(rotation, nexts)
+        late = [(x, i) for i, x in sorted(enumerate(current), key=lambda a: (a[1], a[0]))
+                if x not in hopeless and window(i, x)[0] >= MIN_INTERCEPT_LEAD
+                and window(i, x)[0] < window(i, x)[1].earliest_bound - 1e-9]
+        if not late:
+            break
+        x, i = late[0]
+        best = None
+        for j in (int(v) for v in np.roll(rotation.order, -int(rotation.slot[i]))[1:]):
+            t, w = window(j, x)
+            if current[j] <= x or w.decide(t) is not True:
+                continue
+            rot = rotation.reassign(x, j)
+            nx = rot.renumber(nexts, x)
+            firsts = instants(rot, nx)
+            checks = [window(v, y) for v, y in enumerate(firsts)]
+            if any(tt < ww.earliest_bound - 1e-9 for tt, ww in checks):
+                continue
+            slack = min(tt - ww.earliest_flown for tt, ww in checks)
+            if best is None or slack > best[0] + 1e-9:
+                best = (slack, j, rot, nx)
+        if best is None:
+            hopeless.add(x)
+            continue
+        _, j, rotation, nexts = best
+        t_i, w_i = window(i, x)
+        t_j, w_j = window(j, x)
+        owner, k = rotation.scheduled(x)
+        moves.append({
+            "instant": int(x), "index": k, "scheduled": names[owner],
+            "time": float(rotation.time(x)), "from": names[i], "to": names[j],
+            "time_to_go": t_i, "from_earliest": float(w_i.earliest_bound),
+            "to_earliest": float(w_j.earliest_bound),
+            "reason": f"{names[i]} cannot be over it {t_i:.2f} s after the switch (it needs "
+                      f"≥ {w_i.earliest_bound:.2f} s); {names[j]}, free, can (it needs "
+                      f"≥ {w_j.earliest_bound:.2f} s and a flight exists)"})
+    return rotation, nexts, moves
+
+
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
-                 relaxed: bool = False, refine: int = 1):
+                 relaxed: bool = False, refine: int = 1, rotation=None):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
-    ``skip``, ``relaxed``, ``refine``: see :func:`window_problem`; a relaxed window's rows
-    carry each intercept's ``planned_miss`` [m] (the plan's ε is the scenario's again)."""
+    ``skip``, ``relaxed``, ``refine``, ``rotation``: see :func:`window_problem`; a relaxed
+    window's rows carry each intercept's ``planned_miss`` [m] (the plan's ε is the
+    scenario's again)."""
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
-                                   skip=skip, relaxed=relaxed, refine=refine)
+                                   skip=skip, relaxed=relaxed, refine=refine,
+                                   rotation=rotation)
     if not relaxed:
         too_early(problem, rows)
     with one_blas_thread():
@@ -377,23 +502,30 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
 
 # ----- after the run -------------------------------------------------------------------------
 def intercepts(log, scenario) -> list[dict]:
-    """One record per scheduled intercept of a monitoring run, vehicle by vehicle, in time
-    order: the fields of :func:`drake_mon.metrics.intercepts` plus ``index`` (k, 0-based),
-    ``heading`` and the fleet's cover of that instant (:func:`covered`). Intercept k of vehicle i is judged at the first clock time at which its
-    target virtual time τ_i(t) (the logged ``target_time``) reaches T_ik; "not reached" when
-    it never does within the log."""
+    """One record per scheduled intercept (instant) of a monitoring run, by its scheduled
+    vehicle, in time order: the fields of :func:`drake_mon.metrics.intercepts` plus
+    ``index`` (k, 0-based), ``heading``, ``assigned`` (the vehicle that was to fly it: the
+    scheduled one, or the one a replan reassigned it to, :meth:`~drake_mon.mission.rotation.
+    Rotation.replay` of the log's replans) and the fleet's cover of that instant
+    (:func:`covered`). Intercept k of vehicle i is judged on its assigned vehicle j, at the
+    first clock time at which j's target virtual time τ_j(t) (the logged ``target_time``)
+    reaches T_ik; "not reached" when it never does within the log."""
     model = TargetModel(scenario.target)
     half = horizon.margin(scenario)
     eps = float(scenario.planner.epsilon)
+    plan = Rotation.of(scenario)
+    flown = Rotation.replay(scenario, getattr(log, "replans", None))
     out = []
     for i, times in enumerate(schedule(scenario)):
         for k, T in enumerate(times):
             theta = intercept_heading(scenario, model, i, k)
+            j = flown.owner(plan.instant(i, k))
             rec = {"vehicle": scenario.names[i], "index": k, "scheduled_time": T,
+                   "assigned": scenario.names[j],
                    "heading": theta, "outcome": "not reached", "time": None,
                    "miss_distance": None, "heading_error": None, "closest_approach": None,
-                   "epsilon": eps, "gamma_end": float(log.target_time[-1, i])}
-            rec.update(judge_intercept(log, i, log.target_time[:, i], T, theta, eps, half))
+                   "epsilon": eps, "gamma_end": float(log.target_time[-1, j])}
+            rec.update(judge_intercept(log, j, log.target_time[:, j], T, theta, eps, half))
             rec.update(covered(log, rec["time"], eps, scenario.names))
             out.append(rec)
     return out
@@ -427,6 +559,7 @@ def without_replanning(scenario):
 
 
 JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "refined",
+               "reassigned",
                "switch_time", "latency",
                "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
@@ -456,6 +589,7 @@ def summary(records) -> dict:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
     return {"replans": len(records), "switched": len(solved),
             "relaxed": sum(bool(r.get("relaxed")) for r in solved),
+            "reassigned": sum(len(r.get("reassigned") or ()) for r in solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
             "late": sum(bool(r.get("late")) for r in records),
             "triggers": triggers,
@@ -465,17 +599,27 @@ def summary(records) -> dict:
                                              if r.get("solve_seconds") is not None))}
 
 
-def fly(simulator, scenario, target_time_port, t_final=None, on_step=None) -> horizon.Ending:
+def final_goal(scenario, rotation=None) -> np.ndarray:
+    """Per vehicle, its last intercept T (under ``rotation``: of the instants it flies) +
+    Δ/4 [s]: the target virtual time at which the run may end (:func:`fly`)."""
+    return (np.array([times[-1] for times in schedule(scenario, rotation)])
+            + horizon.margin(scenario))
+
+
+def fly(simulator, scenario, target_time_port, t_final=None, on_step=None,
+        replanner=None) -> horizon.Ending:
     """Advances an initialized monitoring mission to the end of its run: ``t_final`` when
     given; otherwise at least t_f, then on until every vehicle's target virtual time has
-    passed its last scheduled intercept by Δ/4 (a Simulator monitor on ``target_time``), at
-    most until :meth:`Scenario.monitoring_duration`. ``on_step(context)``, when given, is
+    passed its last intercept by Δ/4 (a Simulator monitor on ``target_time``), at most until
+    :meth:`Scenario.monitoring_duration`. With a ``replanner``, its last intercepts are
+    those of the rotation in force (:attr:`Replanner.goal
+    <drake_mon.systems.replanner.Replanner.goal>`: reassignments move them). ``on_step(context)``, when given, is
     called after every step (progress)."""
     if t_final is not None:
         with horizon.watched(simulator, on_step):
             simulator.AdvanceTo(float(t_final))
         return horizon.Ending(float(t_final), "t_final")
-    goal = np.array([times[-1] for times in schedule(scenario)]) + horizon.margin(scenario)
+    goal = final_goal(scenario) if replanner is None else (lambda: replanner.goal)
     return horizon.fly_until_passed(simulator, target_time_port, goal, float(scenario.t_f),
                                     scenario.monitoring_duration(),
                                     ("schedule passed", "max_duration"), on_step)

@@ -585,6 +585,14 @@ class MonitoringConfig:
     (:func:`drake_mon.mission.replanning.solve_window`). ``skip_after_failure`` then applies only
     when the relaxed window fails too."""
 
+    reassign: bool = True
+    """The fleet, not the vehicle, watches the target: an intercept of a replan's window that
+    its vehicle cannot make (sooner than it can get there at best) goes to a free vehicle
+    that can, and the rotation shifts from then on (each following intercept to the next
+    vehicle in order; :func:`drake_mon.mission.replanning.assign`), logged as
+    ``reassigned``; false: the vehicle keeps it (the relaxed window flies its closest
+    approach)."""
+
     relax_weight: float = 100.0
     """Weight w of a relaxed window's miss penalty w Σ‖p_i(t_i) − p_t(t_i)‖² [1/s³] (the cost
     is the acceleration energy ∫‖p̈‖² dt, a few m²/s³ per window: a 1 m miss costs more than

@@ -64,7 +64,9 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.util.errors import DrakeMonError
-from drake_mon.mission.replanning import Warp, anchor_on, blend_fade, solve_window
+from drake_mon.mission.replanning import (Warp, anchor_on, assign, blend_fade, final_goal,
+                                          solve_window)
+from drake_mon.mission.rotation import Rotation
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -77,7 +79,7 @@ hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
- REGION) = range(8)
+ REGION, ROTATION, PENDING_ROTATION) = range(10)
 
 
 def _message(e) -> str:
@@ -97,8 +99,12 @@ class Replanner(LeafSystem):
         self.scenario, self.config = scenario, scenario.monitoring
         self.n, self.leaders = scenario.n, list(scenario.leaders)
         self.period = float(self.config.check_period)
-        self._first = np.array(scenario.intercept_times(), float)  # T_i0 [s]
-        self._every = float(scenario.monitoring_period())  # T_ik = T_i0 + k·period
+        rotation = Rotation.of(scenario)
+        self._rotations = [rotation]  # every rotation made, by index (the state holds the index)
+        self._in_force = rotation  # the rotation of the state's index, set at each check
+        self.goal = final_goal(scenario, rotation)
+        """Per vehicle, its last intercept + Δ/4 under the rotation in force [s] (the end of
+        the run: :func:`drake_mon.mission.replanning.fly`)."""
         self.plans = [(plan, Warp(), 0.0)]
         """(plan, warp, switch time) of every plan flown, the first at t = 0."""
         self._planned = [plan]  # every plan made, by index (the state holds the index)
@@ -114,10 +120,13 @@ class Replanner(LeafSystem):
         self._scale_state = self.DeclareDiscreteState(BasicVector(first.scale))
         self._plan_state = self.DeclareDiscreteState(BasicVector(first.window(r0)))
         self._warp_state = self.DeclareDiscreteState(BasicVector(Warp().vector()))
-        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0)])
+        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0),
+                         0.0, 0.0])
         self._book = self.DeclareDiscreteState(BasicVector(book))
-        self._done = self.DeclareDiscreteState(n)
-        self._planned_index = self.DeclareDiscreteState(n)  # intercept k each plan aims at
+        # Each vehicle's next instant (not yet passed) under the rotation in force.
+        firsts = np.array([rotation.instant(i, 0) for i in range(n)], float)
+        self._done = self.DeclareDiscreteState(BasicVector(firsts))
+        self._planned_index = self.DeclareDiscreteState(BasicVector(firsts))  # their aims
         self._pending = self.DeclareDiscreteState(3 + 1 + n)  # warp, window end, indices
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
@@ -145,6 +154,13 @@ class Replanner(LeafSystem):
             book[WINDOW_END] = pend[3]
             xd.get_mutable_vector(self._planned_index).SetFromVector(pend[4:])
             book[PLAN_INDEX] = book[PENDING_INDEX]
+            if book[PENDING_ROTATION] != book[ROTATION]:  # the rotation shifts
+                rot = self._rotations[int(book[PENDING_ROTATION])]
+                since = min(int(m["instant"]) for m in self.records[-1]["reassigned"])
+                done = rot.renumber(done, since)
+                xd.get_mutable_vector(self._done).SetFromVector(done)
+                book[ROTATION] = book[PENDING_ROTATION]
+                self.goal = final_goal(self.scenario, rot)
             book[PENDING_TIME] = -1.0
             book[LAST_SWITCH] = t
             book[SAT_SINCE] = -1.0
@@ -161,11 +177,12 @@ class Replanner(LeafSystem):
             xd.get_mutable_vector(self._plan_state).SetFromVector(regions.window(r0))
             book[REGION] = r0
         tau = warp.target_time(gamma)  # 2. intercepts passed
-        passed = tau >= self._first + done * self._every
+        rot = self._in_force = self._rotations[int(book[ROTATION])]
+        passed = tau >= rot.time(done)
         if passed.any():
             for i in np.flatnonzero(passed):
-                while tau[i] >= self._first[i] + done[i] * self._every:
-                    done[i] += 1
+                while tau[i] >= rot.time(int(done[i])):
+                    done[i] = rot.next_owned(i, int(done[i]) + 1)
             xd.get_mutable_vector(self._done).SetFromVector(done)
 
         trigger = None
@@ -217,12 +234,17 @@ class Replanner(LeafSystem):
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
         measured = float(np.clip(np.mean(s[:, 1]), c.min_rate, c.max_rate))
-        ahead = np.maximum(self._first + done * self._every - seen, 0.0)
+        ahead = np.maximum(self._next_times(done) - seen, 0.0)
         planned = ahead / warp.rate
         drift = np.abs(ahead / measured - planned)
         absorbed = np.maximum(c.drift, c.drift_share
                               * self.scenario.coordination.gamma_dot_d_max * planned)
         return float(np.max(drift - absorbed))
+
+    def _next_times(self, done, rotation=None) -> np.ndarray:
+        """T of each vehicle's next instant ``done`` under ``rotation`` (default: the
+        rotation in force) [s]."""
+        return (self._in_force if rotation is None else rotation).time(done)
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -253,17 +275,18 @@ class Replanner(LeafSystem):
         ``min_lead`` after the switch, or None."""
         t_s = self._switch_time(t, latency)
         gamma_dot = np.array(self._gamma_dot.Eval(context))
-        G = warp.fleet_time(self._first + done * self._every)
+        G = warp.fleet_time(self._next_times(done))
         close = np.flatnonzero(G - (gamma + gamma_dot * (t_s - t)) < self.config.min_lead)
         return int(close[0]) if len(close) else None
 
-    def _nearest(self, warp, gamma_a, done) -> int:
-        """The vehicle whose next intercept (under ``warp``) comes first after γ_a."""
-        G = warp.fleet_time(self._first + done * self._every)
+    def _nearest(self, warp, gamma_a, done, rotation=None) -> int:
+        """The vehicle whose next instant ``done`` (under ``warp`` and ``rotation``, by
+        default the one in force) comes first after γ_a."""
+        G = warp.fleet_time(self._next_times(done, rotation))
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
-    def _solve(self, anchor, warp, done, record):
+    def _solve(self, anchor, warp, done, record, rotation):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
@@ -271,25 +294,26 @@ class Replanner(LeafSystem):
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails."""
         try:
-            return solve_window(self.scenario, anchor, warp, done)
+            return solve_window(self.scenario, anchor, warp, done, rotation=rotation)
         except DrakeMonError as e:
             if not self.config.relax:
                 raise
             first = {"first_failure": _message(e)}
         try:
-            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE)
+            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE,
+                               rotation=rotation)
             record["refined"] = first
             return out
         except DrakeMonError:
             record["relaxed"] = first
         try:
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE)
+                               refine=REFINE, rotation=rotation)
         except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE + 1)
+                               refine=REFINE + 1, rotation=rotation)
             first["refine"] = REFINE + 1
-        first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
+        first["planned_miss"] = {f"{r['scheduled']}[{r['index']}]": r["planned_miss"]
                                  for r in out[1]}
         return out
 
@@ -317,13 +341,17 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None, "refined": None}
+                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        rotation = self._rotations[int(book[ROTATION])]
+        if c.reassign:  # the fleet, not the vehicle, watches the target
+            rotation, done, moves = assign(self.scenario, anchor, warp, rotation, done)
+            record["reassigned"] = moves or None
         skip = ()
         try:
             try:
-                plan, rows, wall, cpu = self._solve(anchor, warp, done, record)
+                plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
                 if record["refined"] or record["relaxed"]:  # retries: all of their time
                     wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
@@ -333,12 +361,12 @@ class Replanner(LeafSystem):
                 if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
                     raise
                 record["relaxed"] = None
-                skip = (self._nearest(warp, anchor.gamma, done),)
+                skip = (self._nearest(warp, anchor.gamma, done, rotation),)
                 record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
-                                     "index": int(done[skip[0]]),
+                                     "index": rotation.scheduled(int(done[skip[0]]))[1],
                                      "first_failure": _message(e)}
                 plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
-                                                     skip=skip)
+                                                     skip=skip, rotation=rotation)
                 wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             if c.measured_latency and wall > c.latency:
                 # The window was anchored for the configured latency (the prediction); the
@@ -352,9 +380,13 @@ class Replanner(LeafSystem):
             return
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [float(plan.segment_breaks[-1])],
-             [float(r["index"]) for r in rows]]))
+             [float(r["instant"]) for r in rows]]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
+        book[PENDING_ROTATION] = book[ROTATION]
+        if record["reassigned"]:
+            book[PENDING_ROTATION] = len(self._rotations)
+            self._rotations.append(rotation)
         self._planned.append(plan)
         self._regions.append(plan_regions(plan, before=plan_in_force))
         record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
