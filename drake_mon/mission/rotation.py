@@ -65,7 +65,7 @@ class Rotation:
         """How many instants have T(m) ≤ ``until`` (the instants 0 … count − 1)."""
         per = np.floor((until - self._first) / self.period + 1e-9).astype(int) + 1
         per = np.maximum(per, 1)  # every vehicle has its first intercept
-        return int(max(c * self.n + q for q, c in enumerate(per)) + 1) if self.n else 0
+        return int(max((c - 1) * self.n + q for q, c in enumerate(per)) + 1) if self.n else 0
 
     # ----- owners ---------------------------------------------------------------------------
     def shift(self, m: int) -> int:
