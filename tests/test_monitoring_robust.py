@@ -283,3 +283,179 @@ def test_a_refined_window_has_twice_the_segments(scenario, first_plan):
     assert fine.segments == 2 * base.segments and fine.t_f == base.t_f
     # and segments stay shorter than 3/4 of the time to the nearest intercept (20 s here)
     assert base.h <= replanning.NEAR_SEGMENT * 20.0 + 1e-9
+
+
+# ----- reassignment: the fleet, not the vehicle, watches the target ---------------------------
+REASSIGN = """
+name: reassign
+description: uav2 starts 50 m behind; the target runs 30 % fast from t = 21 s for 20 s, so
+  uav2 cannot be over it at T = 40 s, and uav1, which flew T = 20 s, can.
+t_f: 60.0
+delta: 20.0
+random_seed: 3
+vehicles:
+  - {name: uav1, initial_position: [-5.0, 4.0], initial_heading: 0.0, intercept_heading: 0.0}
+  - {name: uav2, initial_position: [-50.0, 0.0], initial_heading: 0.0, intercept_heading: 0.0}
+  - {name: uav3, leader: true, initial_position: [-10.0, -4.0], initial_heading: 0.0,
+     intercept_heading: 0.0}
+limits: {v_min: 0.8, v_max: 3.0, omega_max: 0.6}
+target:
+  path: {start: [0.0, 0.0], heading: 0.0, segments: [{length: 400.0, curvature: 0.0}]}
+  speed_changes:
+    - {time: 21.0, speed: 1.3, ramp: 1.0}
+    - {time: 41.0, speed: 1.0, ramp: 1.0}
+  sensor_noise: 0.0
+planner: {degree: 7, segments: 6, elevation: 4, epsilon: 0.5}
+network: {rate: 10.0, topology: schedule, schedule: [], dropout_probability: 0.0}
+monitoring: {until: 120.0, replan: true, triggers: [window, coordination]}
+simulator: {integration_scheme: runge_kutta2, max_step_size: 0.05, use_error_control: false}
+"""
+
+
+@pytest.fixture(scope="module")
+def reassign_scenario():
+    from drake_mon.scenario import parse_scenario
+    return parse_scenario(REASSIGN)
+
+
+def test_the_rotation_shifts_from_the_reassigned_instant_on():
+    from drake_mon.mission.rotation import Rotation
+    rot = Rotation([20.0, 40.0, 60.0], 60.0)  # instants 20, 40, 60, 80, …: uav1, 2, 3, 1, …
+    assert rot.time([0, 1, 4]).tolist() == [20.0, 40.0, 100.0]
+    assert [rot.owner(m) for m in range(6)] == [0, 1, 2, 0, 1, 2]
+    assert rot.scheduled(4) == (1, 1) and rot.instant(1, 1) == 4
+    assert rot.count(120.0) == 6 and rot.count(119.0) == 5
+    moved = rot.reassign(1, 0)  # T = 40 s to uav1: then uav2 at 60 s, uav3 at 80 s, …
+    assert [moved.owner(m) for m in range(7)] == [0, 0, 1, 2, 0, 1, 2]
+    assert moved.scheduled(1) == (1, 0)  # the instant is still uav2's intercept 0
+    assert moved.next_owned(1, 1) == 2 and moved.next_owned(0, 1) == 1
+    assert moved.owned(2, 120.0) == [3] and moved.owned(0, 120.0) == [0, 1, 4]
+    # next instants: uav1 had passed T = 20 s (next 3), uav2 and uav3 were on 1 and 2
+    assert moved.renumber([3, 1, 2], 1).tolist() == [1, 2, 3]
+    # a later reassignment from an earlier instant replaces the shift after it
+    again = moved.reassign(4, 2).reassign(2, 2)
+    assert again.shifts == ((0, 0), (1, 2), (2, 0)) and again.owner(2) == 2
+    # and the verdict replays what the replans that switched logged, in order
+    scen = type("S", (), {"intercept_times": lambda self: [20.0, 40.0, 60.0],
+                          "monitoring_period": lambda self: 60.0,
+                          "names": ["uav1", "uav2", "uav3"]})()
+    records = [{"outcome": "failed", "reassigned": [{"instant": 2, "to": "uav1"}]},
+               {"outcome": "switched", "reassigned": [{"instant": 1, "to": "uav1"}]},
+               {"outcome": "switched", "reassigned": None}]
+    assert Rotation.replay(scen, records).shifts == moved.shifts
+
+
+def _anchor(positions, speed=1.5):
+    p = np.asarray(positions, float)
+    v = np.tile([speed, 0.0], (len(p), 1))
+    return replanning.Anchor(25.0, p, v, np.zeros_like(p))
+
+
+def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
+    """The straight road: instant T is at (T, 0) heading 0; the window starts at γ_a = T_0 =
+    25 s (rate 1), so T = 40 s comes 15 s after the join, 60 s after 35 s, 80 s after 55 s.
+    uav2 (on T = 40 s) is 60 m short of it: no flight gets there in 15 s at the plan's v_max
+    (2.31 m/s). uav1 (next: T = 80 s) and uav3 (T = 60 s) are free at T = 40 s and can."""
+    s = reassign_scenario
+    warp = Warp(25.0, 25.0, 1.0)
+    rot = replanning.Rotation.of(s)
+    nexts = [3, 1, 2]
+    anchor = _anchor([[18.0, 4.0], [-20.0, 0.0], [22.0, -4.0]])
+    t, w = replanning.instant_window(s, anchor, warp, rot, 1, 1)
+    assert t == pytest.approx(15.0) and w.earliest_bound > 25.0  # ≈ 59.5 m / 2.31 m/s
+    new, renumbered, moves = replanning.assign(s, anchor, warp, rot, nexts)
+    assert len(moves) == 1
+    m = moves[0]
+    assert (m["instant"], m["scheduled"], m["index"], m["time"]) == (1, "uav2", 0, 40.0)
+    assert m["from"] == "uav2" and m["to"] in ("uav1", "uav3")
+    assert m["time_to_go"] == pytest.approx(15.0)
+    assert m["from_earliest"] == pytest.approx(w.earliest_bound)
+    assert m["to_earliest"] <= m["time_to_go"] and "uav2 cannot be over it 15.00 s" in m["reason"]
+    # the rule: of the shifts that leave every vehicle's first instant reachable, the one
+    # with the most slack — to uav1 (then uav2 flies T = 60 s, 80 m in 35 s: 0.3 s to spare)
+    # or to uav3 (uav1 on 60 s, uav2 on 80 s: 100 m in 55 s): uav3
+    assert m["to"] == "uav3"
+    assert [new.owner(x) for x in range(1, 5)] == [2, 0, 1, 2]
+    assert renumbered.tolist() == [2, 3, 1]
+    # the window then plans the new owners
+    _, rows = replanning.window_problem(s, anchor, warp, renumbered, rotation=new)
+    assert [(r["vehicle"], r["scheduled"], r["index"], r["time"]) for r in rows] == [
+        ("uav1", "uav3", 0, 60.0), ("uav2", "uav1", 1, 80.0), ("uav3", "uav2", 0, 40.0)]
+
+    # uav2 so far behind that no shift gives it a reachable instant: nothing moves
+    far = _anchor([[18.0, 4.0], [-150.0, 0.0], [22.0, -4.0]])
+    same, kept, none = replanning.assign(s, far, warp, rot, nexts)
+    assert none == [] and same is rot and kept.tolist() == nexts
+
+    # free means between intercepts: at γ_a = 15 s uav1 still has T = 20 s ahead and uav2
+    # T = 40 s, so neither takes uav3's T = 60 s, however far behind uav3 is
+    early = replanning.Anchor(15.0, np.array([[10.0, 4.0], [20.0, 0.0], [-100.0, -4.0]]),
+                              np.tile([1.5, 0.0], (3, 1)), np.zeros((3, 2)))
+    warp15 = Warp(15.0, 15.0, 1.0)
+    t3, w3 = replanning.instant_window(s, early, warp15, rot, 2, 2)
+    assert t3 < w3.earliest_bound  # uav3 cannot make it
+    assert replanning.assign(s, early, warp15, rot, [0, 1, 2])[2] == []
+
+
+@pytest.fixture(scope="module")
+def reassign_runs(reassign_scenario):
+    """The reassignment mission flown with reassignment and without (seconds each)."""
+    from drake_mon.mission import Mission
+    from drake_mon.planning import plan
+    s = reassign_scenario
+    first = plan(s, progress=False)
+    on = Mission(s, first)
+    log_on = on.run()
+    off = dataclasses.replace(s, monitoring=dataclasses.replace(s.monitoring, reassign=False))
+    return s, on, log_on, Mission(off, first).run()
+
+
+def test_reassignment_the_other_vehicle_meets_the_intercept(reassign_runs):
+    from drake_mon.mission.rotation import Rotation
+    s, mission, log, _ = reassign_runs
+    eps = s.planner.epsilon
+    moves = [(r["time"], m) for r in log.replans if r["outcome"] == "switched"
+             for m in r["reassigned"] or ()]
+    assert replanning.summary(log.replans)["reassigned"] == len(moves) == 1
+    t, move = moves[0]
+    assert 21.0 < t < 30.0  # after the sprint was measured, before T = 40 s came
+    assert (move["instant"], move["scheduled"], move["index"], move["from"]) == \
+        (1, "uav2", 0, "uav2")
+    assert move["from_earliest"] > move["time_to_go"] >= move["to_earliest"]
+    verdict = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}
+    x = verdict[("uav2", 0)]
+    assert x["assigned"] == move["to"] != "uav2"
+    assert x["outcome"] == "intercepted" and x["miss_distance"] <= eps
+    assert x["covered_by"] == move["to"]
+    # the rotation shifted: each following instant went to the next vehicle in order, and
+    # every one of them was met by the vehicle it was assigned to
+    order = ["uav1", "uav2", "uav3"]
+    shift = (order.index(move["to"]) - 1) % 3
+    for (name, k), rec in verdict.items():
+        m = 3 * k + order.index(name)
+        assert rec["assigned"] == (order[(m + shift) % 3] if m >= 1 else name)
+        assert rec["outcome"] == "intercepted" and rec["miss_distance"] <= eps, rec
+        assert rec["covered_by"] == rec["assigned"]
+    # the run ended on the shifted schedule: each vehicle past its own last instant by Δ/4
+    goal = replanning.final_goal(s, Rotation.replay(s, log.replans))
+    assert mission.handles.replanner.goal.tolist() == goal.tolist()
+    assert log.ending.reason == "schedule passed"
+    assert (log.target_time[-1] >= goal - 1e-9).all()
+    assert not (log.target_time[-3] >= goal).all()
+
+
+def test_without_reassignment_that_instant_is_missed(reassign_runs):
+    s, _, _, log = reassign_runs
+    assert replanning.summary(log.replans)["reassigned"] == 0
+    assert all(not r["reassigned"] for r in log.replans)
+    x = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}[("uav2", 0)]
+    assert x["assigned"] == "uav2" and x["outcome"] == "missed"
+    assert x["miss_distance"] > 2 * s.planner.epsilon and x["covered_by"] is None
+
+
+def test_reassign_is_a_validated_switch():
+    from drake_mon.scenario import parse_scenario
+    from drake_mon.util.errors import DrakeMonError as Error
+    assert parse_scenario(REASSIGN).monitoring.reassign is True
+    with pytest.raises(Error, match="monitoring.reassign"):
+        parse_scenario(REASSIGN.replace("replan: true", "replan: true, reassign: 3"))

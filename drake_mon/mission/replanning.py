@@ -406,17 +406,19 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     another vehicle j when
 
     * j is free at x: its own next instant comes after x;
-    * j can make x (:meth:`~drake_mon.planning.reach.Window.decide` is True: the flown
-      Dubins path and loiters, or a constructed constant-speed flight, get there in t');
+    * j may make x (:meth:`~drake_mon.planning.reach.Window.decide` is not False: t' is
+      not below j's bound; True — the flown Dubins path and loiters, or a constructed
+      constant-speed flight, get there in t' — is preferred to None, left to the solve);
     * in the shifted rotation (x to j, each following instant to the next vehicle in the
       order: :meth:`~drake_mon.mission.rotation.Rotation.reassign`) no vehicle's new first
       instant of the window is below its Dubins bound;
 
-    and among such j, the one whose shifted rotation leaves the most slack, the largest
-    least t' − earliest flown arrival over the window's instants (ties: the order). An
-    instant no vehicle can take stays (the relaxed window plans its closest approach).
-    Each reassignment is a move {instant, index, scheduled, time, from, to, time_to_go,
-    from_earliest, to_earliest (each vehicle's earliest possible arrival), reason} (s)."""
+    and among such j (a sure one before one left to the solve), the one whose shifted
+    rotation leaves the most slack, the largest least t' − earliest flown arrival over the
+    window's instants (ties: the order after i). An instant no vehicle can take stays (the
+    relaxed window plans its closest approach). Each reassignment is a move {instant,
+    index, scheduled, time, from, to, time_to_go, from_earliest, to_earliest (each
+    vehicle's earliest possible arrival), to_sure (decide was True), reason} (s)."""
     names = list(scenario.names)
     n = scenario.n
     cache = {}
@@ -443,7 +445,8 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
         best = None
         for j in (int(v) for v in np.roll(rotation.order, -int(rotation.slot[i]))[1:]):
             t, w = window(j, x)
-            if current[j] <= x or w.decide(t) is not True:
+            sure = w.decide(t)
+            if current[j] <= x or sure is False:
                 continue
             rot = rotation.reassign(x, j)
             nx = rot.renumber(nexts, x)
@@ -451,13 +454,14 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
             checks = [window(v, y) for v, y in enumerate(firsts)]
             if any(tt < ww.earliest_bound - 1e-9 for tt, ww in checks):
                 continue
-            slack = min(tt - ww.earliest_flown for tt, ww in checks)
-            if best is None or slack > best[0] + 1e-9:
-                best = (slack, j, rot, nx)
+            score = (sure is True, min(tt - ww.earliest_flown for tt, ww in checks))
+            if best is None or score[0] > best[0][0] or (
+                    score[0] == best[0][0] and score[1] > best[0][1] + 1e-9):
+                best = (score, j, rot, nx)
         if best is None:
             hopeless.add(x)
             continue
-        _, j, rotation, nexts = best
+        (sure, _), j, rotation, nexts = best
         t_i, w_i = window(i, x)
         t_j, w_j = window(j, x)
         owner, k = rotation.scheduled(x)
@@ -466,9 +470,12 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
             "time": float(rotation.time(x)), "from": names[i], "to": names[j],
             "time_to_go": t_i, "from_earliest": float(w_i.earliest_bound),
             "to_earliest": float(w_j.earliest_bound),
+            "to_sure": bool(sure),
             "reason": f"{names[i]} cannot be over it {t_i:.2f} s after the switch (it needs "
-                      f"≥ {w_i.earliest_bound:.2f} s); {names[j]}, free, can (it needs "
-                      f"≥ {w_j.earliest_bound:.2f} s and a flight exists)"})
+                      f"≥ {w_i.earliest_bound:.2f} s); {names[j]}, free, "
+                      + (f"can (it needs ≥ {w_j.earliest_bound:.2f} s and a flight exists)"
+                         if sure else f"may (it needs ≥ {w_j.earliest_bound:.2f} s; "
+                         "the bounds leave it to the solve)")})
     return rotation, nexts, moves
 
 
