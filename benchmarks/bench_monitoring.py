@@ -13,7 +13,8 @@ all). Per scenario and in total:
   **unreachable** (the oracle cannot meet it: reported apart, never counted as met or missed),
   **not reached** (the run ended before the vehicle's virtual time got there);
 * replans **switched** (hard intercepts), **relaxed** (switched to a relaxed plan),
-  **failed**, and intercepts **reassigned**;
+  **failed**, and intercepts **reassigned** (to another vehicle by a replan that switched:
+  ``replanning.summary``'s count of the records' ``reassigned`` moves);
 * the least separation (against d_safe), the replan solve times (median / p95 / max, CPU —
   ``time.process_time``, which the other jobs on a shared machine do not inflate — and wall,
   by fleet size), the run's wall and CPU time;
@@ -125,7 +126,7 @@ def run_seed(seed: int, small: bool = False) -> dict:
         switched=sum(r["outcome"] == "switched" and not r.get("relaxed") for r in rec),
         relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
         failed=sum(r["outcome"] == "failed" for r in rec),
-        reassigned=sum(len(r.get("reassigned") or []) for r in rec),
+        reassigned=replanning.summary(rec)["reassigned"],
         covered_by_another=sum(x["verdict"] == "met" and x["outcome"] != "intercepted"
                                for x in verdicts),
         failures=[{"time": r["time"], "message": r["message"]} for r in rec

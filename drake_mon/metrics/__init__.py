@@ -368,9 +368,12 @@ def _outside(key, cond) -> str:
 
 
 def _label(record) -> str:
-    """'uav2' for the paper's intercepts, 'uav2 #3' for the k-th of a monitoring run."""
+    """'uav2' for the paper's intercepts, 'uav2 #3' for the k-th of a monitoring run,
+    'uav2 #3 (flown by uav1)' when a replan reassigned it."""
     if "index" in record:
-        return f"{record['vehicle']} #{record['index'] + 1}"
+        by = record.get("assigned")
+        flown = f" (flown by {by})" if by and by != record["vehicle"] else ""
+        return f"{record['vehicle']} #{record['index'] + 1}{flown}"
     return record["vehicle"]
 
 
