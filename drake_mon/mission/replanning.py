@@ -47,6 +47,10 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   ``relax_weight``; the vehicle limits, separation, the intercept headings and the join
   hard), so the fleet always gets the flyable plan that comes closest; its record's
   ``relaxed`` holds the hard window's failure and each intercept's planned miss.
+* **Reassignment** (``reassign``, default true; issue 20). Who flies each scheduled instant
+  is a rotation (:mod:`drake_mon.mission.rotation`); before a window is solved, an instant
+  its vehicle cannot reach in time (the Dubins bound) goes to a free vehicle that can, and
+  the rotation shifts from then on (:func:`assign`; the record's ``reassigned``).
 * **Window segments** are as long as the first plan's but at most NEAR_SEGMENT of the time
   to the window's nearest intercept (one segment holding the join and an intercept cannot
   lose or gain time; :func:`window_problem`).
@@ -394,6 +398,71 @@ def instant_window(scenario, anchor: Anchor, warp: Warp, rotation, vehicle: int,
     return float(warp.fleet_time(T)) - anchor.gamma, w
 
 
+class Assignment:
+    """The reachability figures of one window's join (:func:`instant_window`, cached) and
+    the shifted rotations that give an instant to another vehicle (:meth:`candidates`)."""
+
+    def __init__(self, scenario, anchor: Anchor, warp: Warp, rotation):
+        self.scenario, self.anchor, self.warp = scenario, anchor, warp
+        self._base = rotation  # an instant's time, place and heading do not depend on shifts
+        self._cache = {}
+
+    def window(self, j: int, x: int):
+        """(t', Window) of vehicle j and instant x (:func:`instant_window`)."""
+        if (j, x) not in self._cache:
+            self._cache[(j, x)] = instant_window(self.scenario, self.anchor, self.warp,
+                                                 self._base, j, x)
+        return self._cache[(j, x)]
+
+    def instants(self, rotation, nexts) -> list:
+        """Each vehicle's first instant of the window (:func:`window_instant`)."""
+        return [window_instant(rotation, self.warp, self.anchor.gamma, i, int(x))
+                for i, x in enumerate(nexts)]
+
+    def late(self, i: int, x: int) -> bool:
+        """Whether vehicle i cannot make instant x: it comes sooner after the join than the
+        Dubins bound of the earliest possible arrival (and not within MIN_INTERCEPT_LEAD)."""
+        t, w = self.window(i, x)
+        return MIN_INTERCEPT_LEAD <= t < w.earliest_bound - 1e-9
+
+    def candidates(self, rotation, nexts, x: int, i: int) -> list:
+        """The shifted rotations that give vehicle i's instant x to a free vehicle j that
+        may make it, each leaving every vehicle's first instant of the window at or above
+        its Dubins bound: [(sure, slack, j, rotation, nexts)], best first (see
+        :func:`assign`)."""
+        current = self.instants(rotation, nexts)
+        out = []
+        for j in (int(v) for v in np.roll(rotation.order, -int(rotation.slot[i]))[1:]):
+            t, w = self.window(j, x)
+            sure = w.decide(t)
+            if current[j] <= x or sure is False:
+                continue
+            rot = rotation.reassign(x, j)
+            nx = rot.renumber(nexts, x)
+            checks = [self.window(v, y) for v, y in enumerate(self.instants(rot, nx))]
+            if any(tt < ww.earliest_bound - 1e-9 for tt, ww in checks):
+                continue
+            out.append((sure is True, min(tt - ww.earliest_flown for tt, ww in checks), j,
+                        rot, nx))
+        # a sure one first, then the most slack, then the order after i (stable sort)
+        out.sort(key=lambda c: (not c[0], -round(c[1], 9)))
+        return out
+
+    def move(self, rotation, x: int, i: int, j: int, sure: bool, why: str) -> dict:
+        """The log of giving instant x from vehicle i to j (see :func:`assign`)."""
+        names = list(self.scenario.names)
+        (t_i, w_i), (_, w_j) = self.window(i, x), self.window(j, x)
+        owner, k = rotation.scheduled(x)
+        return {"instant": int(x), "index": k, "scheduled": names[owner],
+                "time": float(rotation.time(x)), "from": names[i], "to": names[j],
+                "time_to_go": t_i, "from_earliest": float(w_i.earliest_bound),
+                "to_earliest": float(w_j.earliest_bound), "to_sure": bool(sure),
+                "reason": why + f"; {names[j]}, free, " + (
+                    f"can (it needs ≥ {w_j.earliest_bound:.2f} s and a flight exists)" if sure
+                    else f"may (it needs ≥ {w_j.earliest_bound:.2f} s; the bounds leave it "
+                         "to the solve)")}
+
+
 def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     """The fleet, not the vehicle, watches the target: reassigns the window's intercepts
     that their vehicle cannot make. Returns (rotation, nexts, moves).
@@ -418,64 +487,28 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     window's instants (ties: the order after i). An instant no vehicle can take stays (the
     relaxed window plans its closest approach). Each reassignment is a move {instant,
     index, scheduled, time, from, to, time_to_go, from_earliest, to_earliest (each
-    vehicle's earliest possible arrival), to_sure (decide was True), reason} (s)."""
+    vehicle's earliest possible arrival), to_sure (decide was True), reason} (s)
+    (:meth:`Assignment.move`)."""
+    a = Assignment(scenario, anchor, warp, rotation)
     names = list(scenario.names)
-    n = scenario.n
-    cache = {}
-
-    def window(j, x):
-        if (j, x) not in cache:
-            cache[(j, x)] = instant_window(scenario, anchor, warp, base, j, x)
-        return cache[(j, x)]
-
-    def instants(rot, nx):
-        return [window_instant(rot, warp, anchor.gamma, i, int(nx[i])) for i in range(n)]
-
-    base = rotation  # an instant's time, place and heading do not depend on the shifts
     nexts = np.array(nexts, float)
     moves, hopeless = [], set()
-    for _ in range(n):
-        current = instants(rotation, nexts)
-        late = [(x, i) for i, x in sorted(enumerate(current), key=lambda a: (a[1], a[0]))
-                if x not in hopeless and window(i, x)[0] >= MIN_INTERCEPT_LEAD
-                and window(i, x)[0] < window(i, x)[1].earliest_bound - 1e-9]
+    for _ in range(scenario.n):
+        current = a.instants(rotation, nexts)
+        late = [(x, i) for i, x in sorted(enumerate(current), key=lambda c: (c[1], c[0]))
+                if x not in hopeless and a.late(i, x)]
         if not late:
             break
         x, i = late[0]
-        best = None
-        for j in (int(v) for v in np.roll(rotation.order, -int(rotation.slot[i]))[1:]):
-            t, w = window(j, x)
-            sure = w.decide(t)
-            if current[j] <= x or sure is False:
-                continue
-            rot = rotation.reassign(x, j)
-            nx = rot.renumber(nexts, x)
-            firsts = instants(rot, nx)
-            checks = [window(v, y) for v, y in enumerate(firsts)]
-            if any(tt < ww.earliest_bound - 1e-9 for tt, ww in checks):
-                continue
-            score = (sure is True, min(tt - ww.earliest_flown for tt, ww in checks))
-            if best is None or score[0] > best[0][0] or (
-                    score[0] == best[0][0] and score[1] > best[0][1] + 1e-9):
-                best = (score, j, rot, nx)
-        if best is None:
+        found = a.candidates(rotation, nexts, x, i)
+        if not found:
             hopeless.add(x)
             continue
-        (sure, _), j, rotation, nexts = best
-        t_i, w_i = window(i, x)
-        t_j, w_j = window(j, x)
-        owner, k = rotation.scheduled(x)
-        moves.append({
-            "instant": int(x), "index": k, "scheduled": names[owner],
-            "time": float(rotation.time(x)), "from": names[i], "to": names[j],
-            "time_to_go": t_i, "from_earliest": float(w_i.earliest_bound),
-            "to_earliest": float(w_j.earliest_bound),
-            "to_sure": bool(sure),
-            "reason": f"{names[i]} cannot be over it {t_i:.2f} s after the switch (it needs "
-                      f"≥ {w_i.earliest_bound:.2f} s); {names[j]}, free, "
-                      + (f"can (it needs ≥ {w_j.earliest_bound:.2f} s and a flight exists)"
-                         if sure else f"may (it needs ≥ {w_j.earliest_bound:.2f} s; "
-                         "the bounds leave it to the solve)")})
+        sure, _, j, rotation, nexts = found[0]
+        t_i, w_i = a.window(i, x)
+        moves.append(a.move(rotation, x, i, j, sure,
+                            f"{names[i]} cannot be over it {t_i:.2f} s after the switch (it "
+                            f"needs ≥ {w_i.earliest_bound:.2f} s)"))
     return rotation, nexts, moves
 
 

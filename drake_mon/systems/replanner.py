@@ -22,7 +22,8 @@ value), while the target is known only as the leaders measure it. At each check 
 
 1. a pending plan whose switch time has come becomes the plan in force (the trackers, the
    pace law's warp and the window end switch together);
-2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached T_ik);
+2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached the time of its
+   next instant in the rotation in force, :mod:`drake_mon.mission.rotation`);
 3. the triggers (``monitoring.triggers``):
    * ``window``: the window in force runs out — a vehicle has passed the intercept it was
      planned for (so each vehicle always flies towards its next one), or the mean γ is
@@ -42,7 +43,11 @@ value), while the target is known only as the leaders measure it. At each check 
    γ_0 = mean_i(γ_i + γ̇_i (t_s − t)), the new plans' start γ_a = max_i(γ_i + γ̇_i (t_s − t))
    (every vehicle is still on the plan in force at the switch and joins the new one where
    it starts), T_0 = mean over the leaders of
-   γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
+   γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); an intercept of the
+   window that its vehicle cannot make goes to a free vehicle that can, the rotation
+   shifting from then on (``monitoring.reassign``,
+   :func:`drake_mon.mission.replanning.assign`; the record's ``reassigned``; the new
+   rotation takes effect with the plan, at the switch); the window is planned
    (:func:`drake_mon.mission.replanning.solve_window`); a window that cannot be planned with hard
    intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
    ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
