@@ -197,7 +197,8 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
     dense = (data.plan.evaluate(np.linspace(0.0, data.plan.t_f, 400))
              if data.plan is not None and not data.monitoring else None)
     records = data.intercepts()
-    owner = ([data.names.index(x["vehicle"]) if x["vehicle"] in data.names else 0
+    owner = ([data.names.index(x.get("assigned") or x["vehicle"])  # who flew it
+              if (x.get("assigned") or x["vehicle"]) in data.names else 0
               for x in records] if records is not None else [])
     switches = [r for r in (data.replans or []) if r.get("outcome") == "switched"]
     switch_at = np.array([r["switch_time"] for r in switches], float)

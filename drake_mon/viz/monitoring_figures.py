@@ -59,7 +59,7 @@ def monitoring_overview(log, plan, scenario):
     for x in replanning.intercepts(log, scenario):
         if x["time"] is None:
             continue
-        i = scenario.names.index(x["vehicle"])
+        i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
         k = int(np.argmin(np.abs(log.t - x["time"])))
         hit = x["outcome"] == "intercepted"
         name = "intercept within ε (vehicle's colour)" if hit else "intercept missed"
@@ -92,7 +92,7 @@ def monitoring_timeline(log, plan, scenario):
     for x in replanning.intercepts(log, scenario):
         if x["time"] is None:
             continue
-        i = scenario.names.index(x["vehicle"])
+        i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
         a.plot(x["time"], max(x["miss_distance"], 1e-4), "o" if x["outcome"] ==
                "intercepted" else "X", color=_color(i), ls="none")
     for i, name in enumerate(scenario.names):  # one entry per vehicle for the marks

@@ -183,8 +183,11 @@ def _add_scene(meshcat, data, width: float, glyph: float, footprint_radius: floa
         if x["time"] is None:
             continue
         # A monitoring run has several intercepts per vehicle ("index"), the paper one.
-        i = names.index(x["vehicle"]) if x["vehicle"] in names else r
-        label = data.name(i) + (f"_{x['index'] + 1}" if "index" in x else "")
+        # A reassigned one is drawn on the vehicle that flew it, named by its scheduled one.
+        who = x.get("assigned") or x["vehicle"]
+        i = names.index(who) if who in names else r
+        own = names.index(x["vehicle"]) if x["vehicle"] in names else i
+        label = data.name(own) + (f"_{x['index'] + 1}" if "index" in x else "")
         color = vehicle_color(i) if x["outcome"] == "intercepted" else TARGET_COLOR
         k = sample_indices(log, [x["time"]])[0]
         reached.append((label, x))
