@@ -345,6 +345,18 @@ def test_the_rotation_shifts_from_the_reassigned_instant_on():
     assert Rotation.replay(scen, records).shifts == moved.shifts
 
 
+def test_the_run_ends_on_the_shifted_schedule(reassign_scenario):
+    """Each vehicle's last instant up to ``until`` + Δ/4; a vehicle the shift leaves without
+    one has nothing to wait for."""
+    from drake_mon.mission.rotation import Rotation
+    s = dataclasses.replace(reassign_scenario, monitoring=dataclasses.replace(
+        reassign_scenario.monitoring, until=60.0))
+    assert replanning.final_goal(s).tolist() == [25.0, 45.0, 65.0]
+    moved = Rotation.of(s).reassign(1, 0)  # uav1 flies 20 and 40 s, uav2 60 s, uav3 none
+    assert replanning.schedule(s, moved) == [[20.0, 40.0], [60.0], []]
+    assert replanning.final_goal(s, moved).tolist() == [45.0, 65.0, -math.inf]
+
+
 def _anchor(positions, speed=1.5):
     p = np.asarray(positions, float)
     v = np.tile([speed, 0.0], (len(p), 1))

@@ -641,8 +641,10 @@ def summary(records) -> dict:
 
 def final_goal(scenario, rotation=None) -> np.ndarray:
     """Per vehicle, its last intercept T (under ``rotation``: of the instants it flies) +
-    Δ/4 [s]: the target virtual time at which the run may end (:func:`fly`)."""
-    return (np.array([times[-1] for times in schedule(scenario, rotation)])
+    Δ/4 [s]: the target virtual time at which the run may end (:func:`fly`); −∞ for a
+    vehicle that a shifted rotation left without an instant up to ``until``."""
+    return (np.array([times[-1] if times else -np.inf
+                      for times in schedule(scenario, rotation)])
             + horizon.margin(scenario))
 
 
