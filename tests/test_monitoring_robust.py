@@ -373,13 +373,13 @@ def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     rot = replanning.Rotation.of(s)
     nexts = [3, 1, 2]
     anchor = _anchor([[18.0, 4.0], [-20.0, 0.0], [22.0, -4.0]])
-    t, w = replanning.instant_window(s, anchor, warp, rot, 1, 1)
-    assert t == pytest.approx(15.0) and w.earliest_bound > 25.0  # ≈ 59.5 m / 2.31 m/s
+    t, w = replanning.instant_window(s, anchor, warp, rot, 1, 1, s.limits)
+    assert t == pytest.approx(15.0) and w.earliest_bound > 19.0  # ≈ 59.5 m / 3 m/s
     new, renumbered, moves = replanning.assign(s, anchor, warp, rot, nexts)
     assert len(moves) == 1
     m = moves[0]
     assert (m["instant"], m["scheduled"], m["index"], m["time"]) == (1, "uav2", 0, 40.0)
-    assert m["from"] == "uav2" and m["to"] in ("uav1", "uav3")
+    assert m["from"] == "uav2" and m["to"] in ("uav1", "uav3") and m["decided_by"] == "bound"
     assert m["time_to_go"] == pytest.approx(15.0)
     assert m["from_earliest"] == pytest.approx(w.earliest_bound)
     assert m["to_earliest"] <= m["time_to_go"] and "uav2 cannot be over it 15.00 s" in m["reason"]
@@ -394,6 +394,13 @@ def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     assert [(r["vehicle"], r["scheduled"], r["index"], r["time"]) for r in rows] == [
         ("uav1", "uav3", 0, 60.0), ("uav2", "uav1", 1, 80.0), ("uav3", "uav2", 0, 40.0)]
 
+    # late only under the window's limits (the pace margin: 2.31 m/s), not at its own
+    # (3 m/s): left to the relaxed solve, not moved by the bounds
+    near = _anchor([[18.0, 4.0], [0.0, 0.0], [22.0, -4.0]])
+    t2, w2 = replanning.instant_window(s, near, warp, rot, 1, 1)
+    assert t2 < w2.earliest_bound and not replanning.Assignment(s, near, warp, rot).late(1, 1)
+    assert replanning.assign(s, near, warp, rot, nexts)[2] == []
+
     # uav2 so far behind that no shift gives it a reachable instant: nothing moves
     far = _anchor([[18.0, 4.0], [-150.0, 0.0], [22.0, -4.0]])
     same, kept, none = replanning.assign(s, far, warp, rot, nexts)
@@ -404,7 +411,7 @@ def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     early = replanning.Anchor(15.0, np.array([[10.0, 4.0], [20.0, 0.0], [-100.0, -4.0]]),
                               np.tile([1.5, 0.0], (3, 1)), np.zeros((3, 2)))
     warp15 = Warp(15.0, 15.0, 1.0)
-    t3, w3 = replanning.instant_window(s, early, warp15, rot, 2, 2)
+    t3, w3 = replanning.instant_window(s, early, warp15, rot, 2, 2, s.limits)
     assert t3 < w3.earliest_bound  # uav3 cannot make it
     assert replanning.assign(s, early, warp15, rot, [0, 1, 2])[2] == []
 
@@ -434,6 +441,10 @@ def test_reassignment_the_other_vehicle_meets_the_intercept(reassign_runs):
     assert (move["instant"], move["scheduled"], move["index"], move["from"]) == \
         (1, "uav2", 0, "uav2")
     assert move["from_earliest"] > move["time_to_go"] >= move["to_earliest"]
+    # late by the window's limits, not by uav2's own: the relaxed solve said it misses, and
+    # the window with T = 40 s given to the other vehicle plans it within ε
+    assert move["decided_by"] == "solve" and move["from_planned_miss"] > 2 * eps
+    assert move["planned_miss"] < move["from_planned_miss"]
     verdict = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}
     x = verdict[("uav2", 0)]
     assert x["assigned"] == move["to"] != "uav2"

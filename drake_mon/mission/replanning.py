@@ -379,14 +379,17 @@ def too_early(problem: PlanningProblem, rows) -> None:
                 f"turn radius ≥ {lim.v_min / lim.omega_max:.2f} m)")
 
 
-def instant_window(scenario, anchor: Anchor, warp: Warp, rotation, vehicle: int, x: int):
+def instant_window(scenario, anchor: Anchor, warp: Warp, rotation, vehicle: int, x: int,
+                   limits=None):
     """(t', :class:`~drake_mon.planning.reach.Window`): how long after the join instant x
     comes (t' = γ − γ_a [virtual s]) and when ``vehicle`` can be over it from its pose at
-    the join, under the window's limits (:func:`drake_mon.planning.problem.planning_limits`)
-    and ε·``intercept_aim`` — the numbers :func:`too_early` decides on."""
+    the join, under the window's limits (:func:`drake_mon.planning.problem.planning_limits`,
+    or ``limits``: e.g. the vehicle's own, ``scenario.limits``) and ε·``intercept_aim`` —
+    the numbers :func:`too_early` decides on."""
     from drake_mon.planning.reach import intercept_window
 
-    p, lim = scenario.planner, planning_limits(scenario)
+    p = scenario.planner
+    lim = planning_limits(scenario) if limits is None else limits
     model = TargetModel(scenario.target)
     owner, k = rotation.scheduled(x)
     T = float(rotation.time(x))
@@ -407,12 +410,14 @@ class Assignment:
         self._base = rotation  # an instant's time, place and heading do not depend on shifts
         self._cache = {}
 
-    def window(self, j: int, x: int):
-        """(t', Window) of vehicle j and instant x (:func:`instant_window`)."""
-        if (j, x) not in self._cache:
-            self._cache[(j, x)] = instant_window(self.scenario, self.anchor, self.warp,
-                                                 self._base, j, x)
-        return self._cache[(j, x)]
+    def window(self, j: int, x: int, own: bool = False):
+        """(t', Window) of vehicle j and instant x (:func:`instant_window`) under the
+        window's limits, or with ``own`` the vehicle's own (no pace margin)."""
+        if (j, x, own) not in self._cache:
+            self._cache[(j, x, own)] = instant_window(
+                self.scenario, self.anchor, self.warp, self._base, j, x,
+                self.scenario.limits if own else None)
+        return self._cache[(j, x, own)]
 
     def instants(self, rotation, nexts) -> list:
         """Each vehicle's first instant of the window (:func:`window_instant`)."""
@@ -420,9 +425,13 @@ class Assignment:
                 for i, x in enumerate(nexts)]
 
     def late(self, i: int, x: int) -> bool:
-        """Whether vehicle i cannot make instant x: it comes sooner after the join than the
-        Dubins bound of the earliest possible arrival (and not within MIN_INTERCEPT_LEAD)."""
-        t, w = self.window(i, x)
+        """Whether vehicle i cannot make instant x even at its own limits: it comes sooner
+        after the join than the Dubins bound of the earliest possible arrival at the
+        vehicle's v_max and tightest turn (and not within MIN_INTERCEPT_LEAD). Late only
+        under the window's limits (the pace margin) is left to the relaxed solve, which the
+        Replanner may then reassign (the plan in force, re-timed by later replans and flown
+        up to the vehicle's own limits, often still makes it)."""
+        t, w = self.window(i, x, own=True)
         return MIN_INTERCEPT_LEAD <= t < w.earliest_bound - 1e-9
 
     def candidates(self, rotation, nexts, x: int, i: int) -> list:
@@ -448,13 +457,17 @@ class Assignment:
         out.sort(key=lambda c: (not c[0], -round(c[1], 9)))
         return out
 
-    def move(self, rotation, x: int, i: int, j: int, sure: bool, why: str) -> dict:
-        """The log of giving instant x from vehicle i to j (see :func:`assign`)."""
+    def move(self, rotation, x: int, i: int, j: int, sure: bool, why: str,
+             decided_by: str = "bound") -> dict:
+        """The log of giving instant x from vehicle i to j (see :func:`assign`):
+        ``decided_by`` "bound" (i's own limits, ``from_earliest`` at those) or "solve"
+        (the relaxed window's planned miss; ``from_earliest`` under the window's)."""
         names = list(self.scenario.names)
-        (t_i, w_i), (_, w_j) = self.window(i, x), self.window(j, x)
+        (t_i, w_i), (_, w_j) = self.window(i, x, own=decided_by == "bound"), self.window(j, x)
         owner, k = rotation.scheduled(x)
         return {"instant": int(x), "index": k, "scheduled": names[owner],
                 "time": float(rotation.time(x)), "from": names[i], "to": names[j],
+                "decided_by": decided_by,
                 "time_to_go": t_i, "from_earliest": float(w_i.earliest_bound),
                 "to_earliest": float(w_j.earliest_bound), "to_sure": bool(sure),
                 "reason": why + f"; {names[j]}, free, " + (
@@ -470,9 +483,9 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     ``nexts``: each vehicle's next instant under ``rotation``. The window holds each
     vehicle's first instant not in the past under ``warp`` (:func:`window_instant`). Taken in
     time order, an instant x its vehicle i cannot make — it comes t' after the join, sooner
-    than the Dubins bound of the earliest possible arrival (:func:`instant_window`; an early
-    vehicle can always lose time loitering, so only late ones are reassigned) — goes to
-    another vehicle j when
+    than the Dubins bound of the earliest possible arrival at i's own limits
+    (:func:`instant_window`, :meth:`Assignment.late`; an early vehicle can always lose time
+    loitering, so only late ones are reassigned) — goes to another vehicle j when
 
     * j is free at x: its own next instant comes after x;
     * j may make x (:meth:`~drake_mon.planning.reach.Window.decide` is not False: t' is
@@ -505,10 +518,10 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
             hopeless.add(x)
             continue
         sure, _, j, rotation, nexts = found[0]
-        t_i, w_i = a.window(i, x)
+        t_i, w_i = a.window(i, x, own=True)
         moves.append(a.move(rotation, x, i, j, sure,
-                            f"{names[i]} cannot be over it {t_i:.2f} s after the switch (it "
-                            f"needs ≥ {w_i.earliest_bound:.2f} s)"))
+                            f"{names[i]} cannot be over it {t_i:.2f} s after the switch even "
+                            f"at its own limits (it needs ≥ {w_i.earliest_bound:.2f} s)"))
     return rotation, nexts, moves
 
 

@@ -69,8 +69,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.util.errors import DrakeMonError
-from drake_mon.mission.replanning import (Warp, anchor_on, assign, blend_fade, final_goal,
-                                          solve_window)
+from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, assign, blend_fade,
+                                          final_goal, solve_window)
 from drake_mon.mission.rotation import Rotation
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
@@ -322,6 +322,43 @@ class Replanner(LeafSystem):
                                  for r in out[1]}
         return out
 
+    def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
+        """A relaxed window whose worst planned miss is beyond ε, on instant x of vehicle
+        i: tried once more with x given to the best free vehicle of
+        :meth:`~drake_mon.mission.replanning.Assignment.candidates` (the bounds at i's own
+        limits did not rule i out; the relaxed solve, at the window's, did). Returns
+        ((plan, rows, wall, cpu), rotation, nexts) when that plan's worst planned miss is
+        smaller (a hard plan: 0) — the move logged in the record's ``reassigned``
+        (``decided_by`` "solve"), its ``relaxed``/``refined`` the new solve's — else None
+        (at most one more solve ladder per replan)."""
+        eps = float(self.scenario.planner.epsilon)
+        worst = max(rows, key=lambda r: r.get("planned_miss", 0.0))
+        missed = float(worst.get("planned_miss", 0.0))
+        if missed <= eps:
+            return None
+        names = list(self.scenario.names)
+        a = Assignment(self.scenario, anchor, warp, rotation)
+        x, i = int(worst["instant"]), names.index(worst["vehicle"])
+        found = a.candidates(rotation, done, x, i)
+        if not found:
+            return None
+        sure, _, j, rot, nexts = found[0]
+        trial = {"relaxed": None, "refined": None}
+        try:
+            out = self._solve(anchor, warp, nexts, trial, rot)
+        except DrakeMonError:
+            return None
+        after = max(r.get("planned_miss", 0.0) for r in out[1])
+        if after >= missed - 1e-6:
+            return None
+        record.update(relaxed=trial["relaxed"], refined=trial["refined"])
+        move = a.move(rot, x, i, j, sure,
+                      f"{names[i]}'s relaxed plan misses it by {missed:.2f} m; with it to "
+                      f"{names[j]} the worst planned miss is {after:.2f} m", "solve")
+        move.update(from_planned_miss=missed, planned_miss=after)
+        record["reassigned"] = (record["reassigned"] or []) + [move]
+        return out, rot, nexts
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -357,7 +394,12 @@ class Replanner(LeafSystem):
         try:
             try:
                 plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
-                if record["refined"] or record["relaxed"]:  # retries: all of their time
+                if c.reassign and record["relaxed"]:
+                    better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
+                    if better is not None:
+                        (plan, rows, wall, cpu), rotation, done = better
+                if record["refined"] or record["relaxed"] or record["reassigned"]:
+                    # retries (and the bounds' check): all of their time
                     wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
