@@ -127,8 +127,9 @@ def run_seed(seed: int, small: bool = False) -> dict:
         relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
         failed=sum(r["outcome"] == "failed" for r in rec),
         reassigned=replanning.summary(rec)["reassigned"],
-        reassignments=[{"time": r["time"], **{k: m[k] for k in (
-            "scheduled", "index", "from", "to", "time_to_go", "from_earliest", "to_earliest")}}
+        reassignments=[{"time": r["time"], **{k: m.get(k) for k in (
+            "scheduled", "index", "from", "to", "decided_by", "time_to_go", "from_earliest",
+            "to_earliest", "from_planned_miss", "planned_miss")}}
             for r in rec if r["outcome"] == "switched" for m in r.get("reassigned") or ()],
         covered_by_another=sum(x["verdict"] == "met" and x["outcome"] != "intercepted"
                                for x in verdicts),
