@@ -52,6 +52,32 @@ CASES = {
                            "network.delay.seconds"),
     "delay_as_a_number": ("wrong type", RUN, {"s.yaml": mutated(["network", "delay"], 0.3)},
                           "network.delay"),
+    "random_delay_unknown_distribution": (
+        "wrong value", RUN, {"s.yaml": mutated(["network", "delay"],
+                                               {"max": 0.3, "distribution": "gaussian"})},
+        "network.delay.distribution"),
+    "random_delay_negative_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": -0.1})}, "network.delay.max"),
+    "random_delay_beyond_limit": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 60.0})}, "network.delay.max"),
+    "delay_both_seconds_and_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"seconds": 0.2, "max": 0.3})}, "network.delay.max"),
+    "exponential_delay_without_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "distribution": "exponential"})},
+        "network.delay.mean"),
+    "uniform_delay_with_a_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "mean": 0.1})}, "network.delay.mean"),
+    "exponential_delay_negative_mean": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"max": 0.5, "distribution": "exponential", "mean": -0.1})},
+        "network.delay.mean"),
+    "delay_distribution_without_max": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delay"], {"distribution": "uniform"})}, "network.delay.distribution"),
+    "random_delay_continuous_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "delivery"], "continuous", mutated(["network", "rate"], 1000.0, mutated(
+            ["network", "delay"], {"max": 10.0})))}, "network.delay.max"),
+    "random_delay_too_large_to_replay": ("wrong value", RUN, {"s.yaml": mutated(
+        ["network", "rate"], 1000.0, mutated(["network", "delay"], {"max": 10.0}))},
+        "network.delay.max"),
     "monitoring_until_before_t_f": ("wrong value", RUN, {"s.yaml": mutated(
         ["monitoring"], {"until": 100.0, "triggers": ["window"]})}, "monitoring.until"),
     "overflow_omega_max": ("overflow", S, {"s.yaml": mutated(["limits", "omega_max"], 1e308)},

@@ -461,9 +461,14 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
             f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = {dm['tau_star']:.4g} s "
             f"(smallest over the schedule's graphs), certified τ_cert = {dm['tau_cert']:.4g} s "
             f"(ratio {dm['ratio']:.3g}; {dm['tau_cert_time_varying']:.3g} s for a delay "
-            f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}); the delay flown, "
-            f"{dm['delay_flown']:g} s, is {'inside' if dm['inside_certified_margin'] else 'outside'}"
-            " the certified margin")
+            f"varying at |τ̇| ≤ {dm['time_varying_rate']:g}, {dm['tau_cert_jumping']:.3g} s "
+            "for a delay per link that jumps); the delay flown, "
+            + (f"{dm['delay_flown']:g} s, is " if dm.get("delay_distribution") is None else
+               f"random per message ({dm['delay_distribution']}) up to {dm['delay_flown']:g} s, "
+               "has its bound "
+               + ("inside" if dm['delay_flown'] <= dm['tau_cert_jumping'] else "outside")
+               + " the jumping-delay margin and ")
+            + f"{'inside' if dm['inside_certified_margin'] else 'outside'} the certified margin")
     elif dm.get("tau_star") is not None:
         report.messages.append(f"delay margin (continuous delivery, γ_j(t − τ)): exact τ* = "
                                f"{dm['tau_star']:.4g} s (smallest over the schedule's "
@@ -474,7 +479,8 @@ def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
 
 def write_delay_figure(report: VerifyReport, path) -> Path | None:
     """The decay rate against the delay: exact (rightmost root of the slowest graph) and
-    certified (the common LK functional), with τ_cert and τ* marked.
+    certified (the common LK functional), with τ_cert, τ*, τ_cert,jump and the delay flown
+    marked.
 
     Returns:
         Path | None: ``path``, or None without a delay margin.
@@ -491,6 +497,15 @@ def write_delay_figure(report: VerifyReport, path) -> Path | None:
     ax.plot(c["tau"], c["certified_rate"], "s--", label="certified (LK functional, Wirtinger)")
     ax.axvline(dm["tau_cert"], color="tab:green", ls=":", label=f"τ_cert = {dm['tau_cert']:.3g} s")
     ax.axvline(dm["tau_star"], color="tab:red", ls=":", label=f"τ* = {dm['tau_star']:.3g} s")
+    if dm.get("tau_cert_jumping"):
+        ax.axvline(dm["tau_cert_jumping"], color="tab:purple", ls="-.",
+                   label=f"τ_cert,jump = {dm['tau_cert_jumping']:.3g} s (a delay per link "
+                   "that jumps)")
+    if dm.get("delay_flown"):
+        ax.axvline(dm["delay_flown"], color="0.4", ls="--",
+                   label=(f"τ_max = {dm['delay_flown']:.3g} s flown (random)"
+                          if dm.get("delay_distribution") else
+                          f"τ = {dm['delay_flown']:.3g} s flown"))
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("delay τ [s]")
     ax.set_ylabel("decay rate of ‖x_TC‖ [1/s]")
