@@ -22,7 +22,8 @@ value), while the target is known only as the leaders measure it. At each check 
 
 1. a pending plan whose switch time has come becomes the plan in force (the trackers, the
    pace law's warp and the window end switch together);
-2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached T_ik);
+2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached the time of its
+   next instant in the rotation in force, :mod:`drake_mon.mission.rotation`);
 3. the triggers (``monitoring.triggers``):
    * ``window``: the window in force runs out — a vehicle has passed the intercept it was
      planned for (so each vehicle always flies towards its next one), or the mean γ is
@@ -42,7 +43,11 @@ value), while the target is known only as the leaders measure it. At each check 
    γ_0 = mean_i(γ_i + γ̇_i (t_s − t)), the new plans' start γ_a = max_i(γ_i + γ̇_i (t_s − t))
    (every vehicle is still on the plan in force at the switch and joins the new one where
    it starts), T_0 = mean over the leaders of
-   γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); the window is planned
+   γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); an intercept of the
+   window that its vehicle cannot make goes to a free vehicle that can, the rotation
+   shifting from then on (``monitoring.reassign``,
+   :func:`drake_mon.mission.replanning.assign`; the record's ``reassigned``; the new
+   rotation takes effect with the plan, at the switch); the window is planned
    (:func:`drake_mon.mission.replanning.solve_window`); a window that cannot be planned with hard
    intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
    ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
@@ -64,7 +69,9 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.util.errors import DrakeMonError
-from drake_mon.mission.replanning import Warp, anchor_on, blend_fade, solve_window
+from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, assign, blend_fade,
+                                          final_goal, solve_window)
+from drake_mon.mission.rotation import Rotation
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -77,7 +84,7 @@ hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
- REGION) = range(8)
+ REGION, ROTATION, PENDING_ROTATION) = range(10)
 
 
 def _message(e) -> str:
@@ -97,8 +104,12 @@ class Replanner(LeafSystem):
         self.scenario, self.config = scenario, scenario.monitoring
         self.n, self.leaders = scenario.n, list(scenario.leaders)
         self.period = float(self.config.check_period)
-        self._first = np.array(scenario.intercept_times(), float)  # T_i0 [s]
-        self._every = float(scenario.monitoring_period())  # T_ik = T_i0 + k·period
+        rotation = Rotation.of(scenario)
+        self._rotations = [rotation]  # every rotation made, by index (the state holds the index)
+        self._in_force = rotation  # the rotation of the state's index, set at each check
+        self.goal = final_goal(scenario, rotation)
+        """Per vehicle, its last intercept + Δ/4 under the rotation in force [s] (the end of
+        the run: :func:`drake_mon.mission.replanning.fly`)."""
         self.plans = [(plan, Warp(), 0.0)]
         """(plan, warp, switch time) of every plan flown, the first at t = 0."""
         self._planned = [plan]  # every plan made, by index (the state holds the index)
@@ -114,10 +125,13 @@ class Replanner(LeafSystem):
         self._scale_state = self.DeclareDiscreteState(BasicVector(first.scale))
         self._plan_state = self.DeclareDiscreteState(BasicVector(first.window(r0)))
         self._warp_state = self.DeclareDiscreteState(BasicVector(Warp().vector()))
-        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0)])
+        book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0),
+                         0.0, 0.0])
         self._book = self.DeclareDiscreteState(BasicVector(book))
-        self._done = self.DeclareDiscreteState(n)
-        self._planned_index = self.DeclareDiscreteState(n)  # intercept k each plan aims at
+        # Each vehicle's next instant (not yet passed) under the rotation in force.
+        firsts = np.array([rotation.instant(i, 0) for i in range(n)], float)
+        self._done = self.DeclareDiscreteState(BasicVector(firsts))
+        self._planned_index = self.DeclareDiscreteState(BasicVector(firsts))  # their aims
         self._pending = self.DeclareDiscreteState(3 + 1 + n)  # warp, window end, indices
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
@@ -145,6 +159,13 @@ class Replanner(LeafSystem):
             book[WINDOW_END] = pend[3]
             xd.get_mutable_vector(self._planned_index).SetFromVector(pend[4:])
             book[PLAN_INDEX] = book[PENDING_INDEX]
+            if book[PENDING_ROTATION] != book[ROTATION]:  # the rotation shifts
+                rot = self._rotations[int(book[PENDING_ROTATION])]
+                since = min(int(m["instant"]) for m in self.records[-1]["reassigned"])
+                done = rot.renumber(done, since)
+                xd.get_mutable_vector(self._done).SetFromVector(done)
+                book[ROTATION] = book[PENDING_ROTATION]
+                self.goal = final_goal(self.scenario, rot)
             book[PENDING_TIME] = -1.0
             book[LAST_SWITCH] = t
             book[SAT_SINCE] = -1.0
@@ -161,11 +182,12 @@ class Replanner(LeafSystem):
             xd.get_mutable_vector(self._plan_state).SetFromVector(regions.window(r0))
             book[REGION] = r0
         tau = warp.target_time(gamma)  # 2. intercepts passed
-        passed = tau >= self._first + done * self._every
+        rot = self._in_force = self._rotations[int(book[ROTATION])]
+        passed = tau >= rot.time(done)
         if passed.any():
             for i in np.flatnonzero(passed):
-                while tau[i] >= self._first[i] + done[i] * self._every:
-                    done[i] += 1
+                while tau[i] >= rot.time(int(done[i])):
+                    done[i] = rot.next_owned(i, int(done[i]) + 1)
             xd.get_mutable_vector(self._done).SetFromVector(done)
 
         trigger = None
@@ -224,7 +246,7 @@ class Replanner(LeafSystem):
             return -math.inf
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
-        ahead = self._first + done * self._every - seen
+        ahead = self._next_times(done) - seen
         return float(np.max(drift_excess(
             ahead, warp.rate, estimate, c.min_rate, c.max_rate, c.drift, c.drift_share,
             self.scenario.coordination.gamma_dot_d_max, c.drift_sigmas)))
@@ -243,6 +265,11 @@ class Replanner(LeafSystem):
         if observe:
             fit.add_samples(self._sample.Eval(context))
         return fit.estimate()
+
+    def _next_times(self, done, rotation=None) -> np.ndarray:
+        """T of each vehicle's next instant ``done`` under ``rotation`` (default: the
+        rotation in force) [s]."""
+        return (self._in_force if rotation is None else rotation).time(done)
 
     def _view(self, context, t, warp, xd):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
@@ -273,17 +300,18 @@ class Replanner(LeafSystem):
         ``min_lead`` after the switch, or None."""
         t_s = self._switch_time(t, latency)
         gamma_dot = np.array(self._gamma_dot.Eval(context))
-        G = warp.fleet_time(self._first + done * self._every)
+        G = warp.fleet_time(self._next_times(done))
         close = np.flatnonzero(G - (gamma + gamma_dot * (t_s - t)) < self.config.min_lead)
         return int(close[0]) if len(close) else None
 
-    def _nearest(self, warp, gamma_a, done) -> int:
-        """The vehicle whose next intercept (under ``warp``) comes first after γ_a."""
-        G = warp.fleet_time(self._first + done * self._every)
+    def _nearest(self, warp, gamma_a, done, rotation=None) -> int:
+        """The vehicle whose next instant ``done`` (under ``warp`` and ``rotation``, by
+        default the one in force) comes first after γ_a."""
+        G = warp.fleet_time(self._next_times(done, rotation))
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
-    def _solve(self, anchor, warp, done, record):
+    def _solve(self, anchor, warp, done, record, rotation):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
@@ -291,29 +319,67 @@ class Replanner(LeafSystem):
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails."""
         try:
-            return solve_window(self.scenario, anchor, warp, done)
+            return solve_window(self.scenario, anchor, warp, done, rotation=rotation)
         except DrakeMonError as e:
             if not self.config.relax:
                 raise
             first = {"first_failure": _message(e)}
         try:
-            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE)
+            out = solve_window(self.scenario, anchor, warp, done, refine=REFINE,
+                               rotation=rotation)
             record["refined"] = first
             return out
         except DrakeMonError:
             record["relaxed"] = first
         try:
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE)
+                               refine=REFINE, rotation=rotation)
         except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE + 1)
+                               refine=REFINE + 1, rotation=rotation)
             first["refine"] = REFINE + 1
-        first["planned_miss"] = {f"{r['vehicle']}[{r['index']}]": r["planned_miss"]
+        first["planned_miss"] = {f"{r['scheduled']}[{r['index']}]": r["planned_miss"]
                                  for r in out[1]}
-        first["planned_heading_error"] = {f"{r['vehicle']}[{r['index']}]":
+        first["planned_heading_error"] = {f"{r['scheduled']}[{r['index']}]":
                                           r["planned_heading_error"] for r in out[1]}
         return out
+
+    def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
+        """A relaxed window whose worst planned miss is beyond ε, on instant x of vehicle
+        i: tried once more with x given to the best free vehicle of
+        :meth:`~drake_mon.mission.replanning.Assignment.candidates` (the bounds at i's own
+        limits did not rule i out; the relaxed solve, at the window's, did). Returns
+        ((plan, rows, wall, cpu), rotation, nexts) when that plan's worst planned miss is
+        smaller (a hard plan: 0) — the move logged in the record's ``reassigned``
+        (``decided_by`` "solve"), its ``relaxed``/``refined`` the new solve's — else None
+        (at most one more solve ladder per replan)."""
+        eps = float(self.scenario.planner.epsilon)
+        worst = max(rows, key=lambda r: r.get("planned_miss", 0.0))
+        missed = float(worst.get("planned_miss", 0.0))
+        if missed <= eps:
+            return None
+        names = list(self.scenario.names)
+        a = Assignment(self.scenario, anchor, warp, rotation)
+        x, i = int(worst["instant"]), names.index(worst["vehicle"])
+        found = a.candidates(rotation, done, x, i)
+        if not found:
+            return None
+        sure, _, j, rot, nexts = found[0]
+        trial = {"relaxed": None, "refined": None}
+        try:
+            out = self._solve(anchor, warp, nexts, trial, rot)
+        except DrakeMonError:
+            return None
+        after = max(r.get("planned_miss", 0.0) for r in out[1])
+        if after >= missed - 1e-6:
+            return None
+        record.update(relaxed=trial["relaxed"], refined=trial["refined"])
+        move = a.move(rot, x, i, j, sure,
+                      f"{names[i]}'s relaxed plan misses it by {missed:.2f} m; with it to "
+                      f"{names[j]} the worst planned miss is {after:.2f} m", "solve")
+        move.update(from_planned_miss=missed, planned_miss=after)
+        record["reassigned"] = (record["reassigned"] or []) + [move]
+        return out, rot, nexts
 
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
@@ -339,14 +405,23 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None, "refined": None}
+                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        rotation = self._rotations[int(book[ROTATION])]
+        if c.reassign:  # the fleet, not the vehicle, watches the target
+            rotation, done, moves = assign(self.scenario, anchor, warp, rotation, done)
+            record["reassigned"] = moves or None
         skip = ()
         try:
             try:
-                plan, rows, wall, cpu = self._solve(anchor, warp, done, record)
-                if record["refined"] or record["relaxed"]:  # retries: all of their time
+                plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
+                if c.reassign and record["relaxed"]:
+                    better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
+                    if better is not None:
+                        (plan, rows, wall, cpu), rotation, done = better
+                if record["refined"] or record["relaxed"] or record["reassigned"]:
+                    # retries (and the bounds' check): all of their time
                     wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             except DrakeMonError as e:
                 # The cascade breaker: a window that fails again after a failed replan gives
@@ -355,12 +430,12 @@ class Replanner(LeafSystem):
                 if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
                     raise
                 record["relaxed"] = None
-                skip = (self._nearest(warp, anchor.gamma, done),)
+                skip = (self._nearest(warp, anchor.gamma, done, rotation),)
                 record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
-                                     "index": int(done[skip[0]]),
+                                     "index": rotation.scheduled(int(done[skip[0]]))[1],
                                      "first_failure": _message(e)}
                 plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
-                                                     skip=skip)
+                                                     skip=skip, rotation=rotation)
                 wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             if c.measured_latency and wall > c.latency:
                 # The window was anchored for the configured latency (the prediction); the
@@ -374,9 +449,13 @@ class Replanner(LeafSystem):
             return
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [float(plan.segment_breaks[-1])],
-             [float(r["index"]) for r in rows]]))
+             [float(r["instant"]) for r in rows]]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
+        book[PENDING_ROTATION] = book[ROTATION]
+        if record["reassigned"]:
+            book[PENDING_ROTATION] = len(self._rotations)
+            self._rotations.append(rotation)
         self._planned.append(plan)
         self._regions.append(plan_regions(plan, before=plan_in_force))
         record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
