@@ -267,10 +267,21 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
     and time: no window keeps them d_safe apart with hard intercepts (test_replanning's
     failure cases). Relaxed, the replan switches: the plan keeps the separation, the two
     intercepts share the miss (together ≥ d_safe: the vehicles are that far apart), and the record
-    names them with their planned misses and the hard window's failure."""
+    names them with their planned misses and the hard window's failure. With reassignment on
+    (the default) the fleet does better: one vehicle takes both instants (same place, same
+    time) and the window plans no miss."""
     from drake_mon.mission import Mission
     bad = dataclasses.replace(scenario, monitoring=dataclasses.replace(
         scenario.monitoring, period=100.0, triggers=["window"], holdoff=10.0))
+    log = Mission(bad, first_plan, t_final=60.0).run()
+    rec = log.replans[0]
+    assert rec["outcome"] == "switched" and not rec["relaxed"], rec
+    (move,) = rec["reassigned"]
+    assert (move["scheduled"], move["time"], move["to"]) == ("uav3", 150.0, "uav1")
+    assert move["decided_by"] == "solve" and move["from_planned_miss"] > 0.5
+    assert move["planned_miss"] < 1e-3
+    bad = dataclasses.replace(bad, monitoring=dataclasses.replace(bad.monitoring,
+                                                                  reassign=False))
     log = Mission(bad, first_plan, t_final=60.0).run()
     rec = log.replans[0]
     assert rec["outcome"] in ("switched", "planned") and rec["relaxed"]

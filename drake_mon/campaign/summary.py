@@ -333,7 +333,7 @@ def _plot_delay(ax, xs, groups, delay: dict, label: str) -> None:
     ax.semilogy(xs, [stat(g, np.max) for _, g in groups], "x:", color="C3", label="… max")
     _mark_margins(ax, delay)
     ax.set_ylabel("‖x_TC‖ [–]")
-    ax.set_xlabel(label + " [s]")
+    ax.set_xlabel(label)  # the label holds the field's unit
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
 
