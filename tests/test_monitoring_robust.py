@@ -177,6 +177,27 @@ def test_loiter_case_needs_the_loiter():
     assert not brute_force([0, 0], 0.0, [5, 0], 0.0, 30.0, loops=1)[0]
 
 
+def test_witness_guess_leg_loiters_at_one_speed_to_the_intercept_pose():
+    """The guess option legs="witness" (benchmarks/bench_window_guess.py compares it with the
+    default fit): a leg that must lose time is the constant-speed witness — it ends on the
+    intercept's pose after exactly T at one speed inside the guess's range, longer than the
+    Dubins path by whole loiter circles; a leg with no time to lose has no witness."""
+    import types
+    from drake_mon.planning import guess
+
+    lim = types.SimpleNamespace(v_min=V_MIN, v_max=V_MAX, omega_max=W_MAX)
+    problem = types.SimpleNamespace(limits=lim)
+    span = V_MAX - V_MIN
+    v_lo, v_hi = V_MIN + guess.SPEED_MARGIN * span, V_MAX - guess.SPEED_MARGIN * span
+    chain, v = guess._witness_leg([0.0, 0.0], 0.0, [5.0, 0.0], 0.0, 30.0, problem, True)
+    end, heading = chain.end_pose()
+    assert np.allclose(end, [5.0, 0.0], atol=1e-6)
+    assert math.remainder(heading, 2 * math.pi) == pytest.approx(0.0, abs=1e-6)
+    assert v == pytest.approx(chain.length / 30.0) and v_lo - 1e-9 <= v <= v_hi + 1e-9
+    assert chain.length > dubins_path([0, 0], 0.0, [5, 0], 0.0, v / W_MAX).length + 1.0
+    assert guess._witness_leg([0.0, 0.0], 0.0, [40.0, 0.0], 0.0, 20.0, problem, True) is None
+
+
 def test_reachable_only_by_another_vehicle():
     """Two vehicles, one intercept 12 s away: the scheduled one 60 m off cannot make it (its
     earliest arrival is 20 s), the other 15 m off can; both decisions match the brute force."""
