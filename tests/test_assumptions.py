@@ -53,7 +53,7 @@ def test_bound_5_at_zero_plus_from_the_law_by_hand():
     # (5)'s worst value is that one here (the paper's gains, the chosen offsets).
     b5 = assumption_bounds(log, sc)["bound_5"]
     assert b5["worst"] == pytest.approx(np.abs(by_hand).max()) and b5["time"] == 0.0
-    assert b5["vehicle"] == "uav3"
+    assert b5["vehicle"] == sc.names[int(np.argmax(np.abs(by_hand)))]
 
 
 def test_gamma_dot_d_jump_is_a_violation_of_18():

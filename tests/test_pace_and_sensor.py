@@ -67,8 +67,8 @@ def test_the_alpha_beta_filter_by_hand():
     sensor = TargetSensor(_road(), rate=10.0, noise=0.0, seed=1, stream=0, smoothing=theta)
     sample, internal = sensor.initial_sample(4.0)
     # Before the first measurement: at the target's abscissa 4 m (γ = 2 s), nominal rate,
-    # stamped one period early.
-    assert sample == [2.0, 1.0, -0.1] and internal == [2.0, 4.0, 0.0]
+    # stamped one period early where a target at nominal speed was then: unbiased at t = 0.
+    assert sample == pytest.approx([1.9, 1.0, -0.1]) and internal == [2.0, 4.0, 0.0]
     alpha, beta = 1 - theta ** 2, (1 - theta) ** 2
     g, r, t_prev = sample
     for k, (t, x) in enumerate([(0.0, 4.0), (0.1, 4.3), (0.2, 4.5), (0.3, 5.1)]):

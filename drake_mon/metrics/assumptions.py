@@ -35,6 +35,7 @@ import numpy as np
 from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
 from drake_mon.systems.network import GraphProcess
 from drake_mon.systems.pace import measured_target_time, pace_law
+from drake_mon.systems.target_estimator import timing_samples
 
 EPS = 1e-7
 """The step [s] of the one-sided derivative of the pace law along the flow."""
@@ -142,7 +143,7 @@ def law_values(log, scenario, sensors=None) -> dict:
                 y = None if flown is None else flown + dt * state_rates[1]
             gt = measured_target_time(sample[..., 0], sample[..., 1], sample[..., 2],
                                       events[:, None] + dt)
-            return pace_law(gl, gt, I, c, y)
+            return pace_law(gl, gt, I, c, y, sample[..., 1])
 
         v, I_dot, _, y_dot = pace_at(0.0)
         rates = (I_dot, y_dot)
@@ -172,7 +173,8 @@ def _events(log, scenario, sensors):
     sensor_times = sensors[0].sample_times(t_end)
     update_times = network.update_times(t_end)
     events = np.unique(np.round(np.concatenate([sensor_times, update_times]), 12))
-    samples = np.stack([s.sample_sequence(t_end) for s in sensors], axis=1)  # (Ks, n_l, 3)
+    table, _ = timing_samples(scenario.target, sensors, t_end)
+    samples = table.reshape(len(sensor_times), len(sensors), 3)  # (Ks, n_l, 3)
     initial = np.array([s.initial_sample(0.0)[0] for s in sensors])
     samples = np.concatenate([initial[None], samples])
     return network, sensor_times, update_times, events, samples

@@ -61,6 +61,7 @@ from drake_mon.systems.network import GraphProcess
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.sequence import Sequence
 from drake_mon.systems.target import Target
+from drake_mon.systems.target_estimator import timing_samples
 from drake_mon.systems.target_timer import TargetSensor
 from drake_mon.systems.tracker import Tracker
 from drake_mon.systems.uav import Uav
@@ -209,7 +210,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
     timers = leader_sensors(scenario, model, seed)
-    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    samples, _ = timing_samples(scenario.target, timers, t_end)
     sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                        "gamma_t_sample").add_to(builder)
     pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
@@ -393,8 +394,7 @@ class Mission:
             h.network = network
         if h.sensors is not None:
             h.timers = leader_sensors(scenario, TargetModel(scenario.target), seed)
-            h.sensors.set_values(np.hstack([timer.sample_sequence(h.t_end)
-                                            for timer in h.timers]))
+            h.sensors.set_values(timing_samples(scenario.target, h.timers, h.t_end)[0])
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         for sink in h.logs.values():
@@ -496,7 +496,8 @@ _NOT_BUILT_IN_VEHICLE = ("initial_position", "initial_heading", "final_position"
                          "initial_gamma", "initial_pose_offset")
 """Vehicle fields the diagram does not hold (initial conditions are set, not built)."""
 
-_REPLAYED = {"target": ("sensor_noise", "sensor_smoothing"),
+_REPLAYED = {"target": ("sensor_noise", "sensor_smoothing", "estimator",
+                        "estimator_acceleration"),
              "network": ("topology", "schedule", "edge_probability", "dropout_probability"),
              "coordination": ("gamma_dot_max", "gamma_ddot_max")}
 """Fields that only change the replayed sequences (or the horizon, whose length is part of

@@ -167,6 +167,16 @@ class TargetConfig:
     sensor_smoothing: float = 0.8
     """θ of the sensor's critically damped α-β tracker on γ_t, in [0, 1) (0: no smoothing)."""
 
+    estimator: str = "alpha_beta"
+    """What the fleet reads of the target's timing: "alpha_beta" — each leader's own α-β
+    tracker (``sensor_smoothing``); "kalman" — one Kalman filter on the target's virtual time
+    and rate from every leader's samples, with covariances
+    (drake_mon.systems.target_estimator)."""
+
+    estimator_acceleration: float = 0.1
+    """a of the Kalman filter's process noise q = (a / nominal_speed)² · 1 s [m/s²]: how fast
+    the filter lets the target's speed change (chosen default: a 20 % change over 2 s)."""
+
     def validate(self, f: Fields) -> None:
         f.number("nominal_speed", ge=MIN_SPEED, le=MAX_SPEED, unit="m/s")
         last = -math.inf
@@ -178,6 +188,8 @@ class TargetConfig:
         f.number("sensor_noise", ge=0, le=MAX_LENGTH, unit="m")
         f.number("sensor_rate", gt=0, le=MAX_RATE, unit="Hz")
         f.number("sensor_smoothing", ge=0, lt=1)
+        f.one_of("estimator", ("alpha_beta", "kalman"))
+        f.number("estimator_acceleration", gt=0, le=MAX_SPEED, unit="m/s²")
 
 
 @dataclasses.dataclass
@@ -497,7 +509,8 @@ class CoordinationConfig:
     """What the leaders fly (drake_mon.systems.pace): "paper" — Eq. 23's output, which jumps
     at every sensor sample (so (18) fails); "rate_limited" — Eq. 23's output through a
     first-order filter whose rate is clipped to γ̈_d,max, so (17) and (18) hold by
-    construction."""
+    construction; "feedforward" — the same filter on r̂ + k_p e + k_i I, the target's
+    estimated rate (through the warp) fed forward in place of Eq. 23's 1."""
 
     pace_bandwidth: float = 2.0
     """ω of the rate-limited pace law [1/s] (its filter's bandwidth; ignored by "paper")."""
@@ -506,7 +519,7 @@ class CoordinationConfig:
         for name in ("a", "b", "k", "kp", "ki", "gamma_ddot_max", "gamma_ddot_d_max",
                      "pace_bandwidth"):
             f.number(name, gt=0, le=MAX_GAIN)
-        f.one_of("pace_law", ("paper", "rate_limited"))
+        f.one_of("pace_law", ("paper", "rate_limited", "feedforward"))
         f.number("gamma_dot_max", gt=0, lt=1)
         f.number("gamma_dot_d_max", gt=0, lt=1)
 

@@ -20,6 +20,14 @@ flies, γ̇_d, depends on ``coordination.pace_law``:
   rate is clipped to (18): d(γ̇_d)/dt = clamp(ω(v − γ̇_d), −γ̈_d,max, γ̈_d,max), γ̇_d(0) = 1,
   ω = ``pace_bandwidth``. γ̇_d is continuous and |γ̈_d| ≤ γ̈_d,max by construction, and it
   stays inside (17) because it only moves towards v, which is.
+* ``"feedforward"`` — the rate-limited law with the target's estimated rate fed forward in
+  place of Eq. 23's nominal 1: u = r̂_k + k_p e + k_i I (r̂_k the sample's rate, in the
+  fleet's virtual time through the warp when replanning), then the same saturation (17),
+  anti-windup and rate-limited filter (18). A change of the target's speed reaches γ̇_d as
+  soon as the estimator sees it, instead of only through the error it causes; the PI part
+  removes what the estimate gets wrong. The feedforward enters outside the loop (r̂ depends
+  on the target alone), so the loop's poles and margins are those of ``rate_limited``
+  (:mod:`drake_mon.analysis.pace_loop`).
 
 One system holds the laws of ``count`` leaders (each its own integral and sample). Ports: in
 ``gamma`` (the leaders' γ_i, n_l), ``gamma_t_sample`` (3 n_l); out ``gamma_dot_d`` (n_l) and
@@ -45,7 +53,7 @@ def measured_target_time(g_hat, rate, t_k, t):
     return g_hat + rate * (t - t_k)
 
 
-PACE_LAWS = ("paper", "rate_limited")
+PACE_LAWS = ("paper", "rate_limited", "feedforward")
 """The choices of ``coordination.pace_law`` (module docstring)."""
 
 
@@ -73,7 +81,7 @@ def _or(p, q):
     return logical_or(p, q) if _symbolic(p, q) else np.logical_or(p, q)
 
 
-def pace_law(gamma, gamma_t, integral, gains, flown=None):
+def pace_law(gamma, gamma_t, integral, gains, flown=None, rate=None):
     """(γ̇_d, İ, saturation flag, d(γ̇_d)/dt or None) of the stabilizing Eq. 23 for any scalar
     type (symbolic Expressions for the block, floats or numpy arrays for the checks).
 
@@ -84,19 +92,22 @@ def pace_law(gamma, gamma_t, integral, gains, flown=None):
         gains: a :class:`~drake_mon.scenario.CoordinationConfig`: k_p [1/s], k_i [1/s²],
             γ̇_d,max of (17), γ̈_d,max of (18) [1/s], ``pace_law``, ``pace_bandwidth`` [1/s].
         flown: the rate-limited law's state γ̇_d (None for the paper's law).
+        rate: the feedforward law's r̂, the target's estimated rate [–] (only read by
+            ``"feedforward"``).
 
     Returns:
         tuple: (γ̇_d [–], İ [s], +1/−1/0 when u is saturated high/low/not, the rate-limited
         law's d(γ̇_d)/dt [1/s] or None for the paper's law).
     """
     e = gamma_t - gamma
-    u = 1.0 + gains.kp * e + gains.ki * integral
+    law = getattr(gains, "pace_law", "paper")
+    u = (rate if law == "feedforward" else 1.0) + gains.kp * e + gains.ki * integral
     hi, lo = 1.0 + gains.gamma_dot_d_max, 1.0 - gains.gamma_dot_d_max
     v = _clamp(u, lo, hi)
     winding_up = _or(_and(u > hi, e > 0), _and(u < lo, e < 0))
     integral_dot = _where(winding_up, 0.0, e)
     saturated = _where(u > hi, 1.0, _where(u < lo, -1.0, 0.0))
-    if getattr(gains, "pace_law", "paper") == "paper":
+    if law == "paper":
         return v, integral_dot, saturated, None
     limit = gains.gamma_ddot_d_max
     rate = _clamp(gains.pace_bandwidth * (v - flown), -limit, limit)
@@ -116,7 +127,8 @@ class PacePI(SymbolicBlock):
     def __init__(self, name: str, config, count: int = 1):
         self.config = config
         self.count = int(count)
-        self.rate_limited = getattr(config, "pace_law", "paper") == "rate_limited"
+        self.rate_limited = getattr(config, "pace_law", "paper") in ("rate_limited",
+                                                                     "feedforward")
         t = Variable(name + "/t")
         gamma = variables(name + "/gamma", self.count)
         sample = variables(name + "/gamma_t_sample", 3 * self.count)
@@ -127,7 +139,7 @@ class PacePI(SymbolicBlock):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
             gamma_dot_d, integral_dot, saturated, pace_rate = pace_law(
                 gamma[j], measured_target_time(g_hat, rate, t_k, t), integral[j], config,
-                flown[j] if self.rate_limited else None)
+                flown[j] if self.rate_limited else None, rate)
             out.append(gamma_dot_d)
             flags.append(saturated)
             dynamics.append(integral_dot)

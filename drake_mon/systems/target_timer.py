@@ -45,9 +45,11 @@ class TargetSensor:
 
     def initial_sample(self, target_abscissa: float = 0.0):
         """([γ̂, r̂, t], [γ_t measured, s estimate, k]) before the first measurement: the
-        estimate at the target's initial abscissa, nominal rate, stamped one period early."""
+        estimate one period before t = 0 of a target that reaches its initial abscissa at
+        t = 0 at the nominal rate, [γ₀ − T, 1, −T] (T = 1/rate). Its prediction at t = 0 is
+        γ₀, so the first residual is the sensor noise alone (unbiased)."""
         gamma0 = target_abscissa / self._model.nominal.nominal_speed
-        return [gamma0, 1.0, -self.period], [gamma0, target_abscissa, 0.0]
+        return [gamma0 - self.period, 1.0, -self.period], [gamma0, target_abscissa, 0.0]
 
     def _noise_of(self, k: int) -> np.ndarray:
         block, row = divmod(k, _BLOCK)
@@ -57,36 +59,63 @@ class TargetSensor:
             draws = self._draws[block] = rng.standard_normal((_BLOCK, 2))
         return draws[row]
 
-    def step(self, sample, internal, t: float, position):
-        """One measurement at time t of the target at ``position`` [m]: the α-β update of
-        the module docstring. Returns the new (sample, internal) state."""
-        gamma_prev, rate_prev, t_prev = sample
+    def measure(self, internal, position):
+        """The measurement k = ``internal[2]`` of the target at ``position`` [m]: the noisy
+        position projected on the known path, ``(γ_t [s], s [m])`` (searched near the
+        previous abscissa ``internal[1]``)."""
         _, s_prev, k = internal
-        k = int(k)
         p = np.asarray(position, float)
         if self._noise > 0.0:
-            p = p + self._noise * self._noise_of(k)
-        gamma_meas, s = self._model.gamma_t_of_position(p, s_prev)
+            p = p + self._noise * self._noise_of(int(k))
+        return self._model.gamma_t_of_position(p, s_prev)
+
+    def filter_step(self, sample, t: float, gamma_meas: float):
+        """The α-β update of the module docstring with the measurement γ_t = ``gamma_meas``
+        at time t; a NaN measurement (a lost sample) predicts only. Returns [γ̂, r̂, t]."""
+        gamma_prev, rate_prev, t_prev = sample
         T = t - t_prev
         predicted = gamma_prev + T * rate_prev
+        if not np.isfinite(gamma_meas):
+            return [predicted, rate_prev, t]
         residual = gamma_meas - predicted
-        gamma_hat = predicted + self._alpha * residual
-        rate_hat = rate_prev + (self._beta / T) * residual
-        return [gamma_hat, rate_hat, t], [gamma_meas, s, k + 1]
+        return [predicted + self._alpha * residual,
+                rate_prev + (self._beta / T) * residual, t]
+
+    def step(self, sample, internal, t: float, position):
+        """One measurement at time t of the target at ``position`` [m] (:meth:`measure`)
+        and the α-β update (:meth:`filter_step`). Returns the new (sample, internal)."""
+        k = int(internal[2])
+        gamma_meas, s = self.measure(internal, position)
+        return self.filter_step(sample, t, gamma_meas), [gamma_meas, s, k + 1]
 
     def sample_times(self, t_end: float) -> np.ndarray:
         """Times of the measurements in [0, t_end]: k/rate."""
         return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
 
-    def sample_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
-        """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
-        of the target on its true trajectory."""
+    def measurement_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
+        """(K,): the measured γ_t of each sample in [0, t_end] of the target on its true
+        trajectory (:meth:`measure`; the projection, apart from any filter) [s]."""
         times = self.sample_times(t_end)
         positions = self._model.true_position(times)
-        sample, internal = self.initial_sample(target_abscissa)
+        internal = self.initial_sample(target_abscissa)[1]
+        out = np.empty(len(times))
+        for k in range(len(times)):
+            out[k], s = self.measure(internal, positions[k])
+            internal = [out[k], s, k + 1]
+        return out
+
+    def sample_sequence(self, t_end: float, target_abscissa: float = 0.0,
+                        measurements=None) -> np.ndarray:
+        """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] of the α-β filter after each
+        measurement in [0, t_end] of the target on its true trajectory (``measurements``:
+        those of :meth:`measurement_sequence`, computed when not given; NaN: lost)."""
+        times = self.sample_times(t_end)
+        if measurements is None:
+            measurements = self.measurement_sequence(t_end, target_abscissa)
+        sample = self.initial_sample(target_abscissa)[0]
         out = np.empty((len(times), 3))
         for k, t in enumerate(times):
-            sample, internal = self.step(sample, internal, float(t), positions[k])
+            sample = self.filter_step(sample, float(t), float(measurements[k]))
             out[k] = sample
         return out
 
