@@ -58,7 +58,8 @@ def timing_errors(scenario, metrics) -> list:
     return out
 
 
-def run_seed(seed: int, variants) -> dict:
+def run_seed(seed: int, variants, ki=None) -> dict:
+    from drake_mon.analysis import pace_loop
     from drake_mon.metrics import evaluate_mission
     from drake_mon.mission import simulate
     from drake_mon.planning import plan
@@ -71,9 +72,16 @@ def run_seed(seed: int, variants) -> dict:
     except Exception as e:  # noqa: BLE001 - a plan that fails is a result
         out["plan_error"] = str(e)
         return out
+    gains = {}
+    if ki == "damped":  # k_i by the loop analysis (pace_loop.damped_integral_gain)
+        gains["ki"] = pace_loop.damped_integral_gain(
+            base.coordination, pace_loop.mean_adjacency(base), base.leaders)
+    elif ki is not None:
+        gains["ki"] = float(ki)
+    out["ki"] = gains.get("ki", float(base.coordination.ki))
     for variant in variants:
         law, estimator = variant.split("/")
-        scen = sp.scenario(seed, coordination={"pace_law": law},
+        scen = sp.scenario(seed, coordination={"pace_law": law, **gains},
                            target={"estimator": estimator})
         c0 = time.process_time()
         log = simulate(scen, first)
@@ -118,6 +126,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(sp.SEEDS))
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS))
+    ap.add_argument("--ki", default=None,
+                    help="k_i of every run: a number, or 'damped' (the largest k_i·2^-j whose "
+                         "linearized loop has damping ≥ 0.25: pace_loop.damped_integral_gain)")
     ap.add_argument("--json", help="write the results here (after every seed)")
     ap.add_argument("--table", help="read results from this JSON and print the table only")
     args = ap.parse_args(argv)
@@ -127,7 +138,7 @@ def main(argv=None):
         return
     results = []
     for seed in args.seeds:
-        r = run_seed(seed, args.variants)
+        r = run_seed(seed, args.variants, args.ki)
         results.append(r)
         if "plan_error" in r:
             print(f"seed {seed}: plan failed: {r['plan_error'][:120]}", flush=True)
@@ -138,7 +149,7 @@ def main(argv=None):
                 worst = max(m for m in x["misses"] if m is not None)
                 parts.append(f"{v} {met}/{len(x['outcomes'])} worst {worst:.2f} m "
                              f"dt {max(e for e in x['timing_errors'] if e is not None):.2f} s")
-            print(f"seed {seed} ({r['n']} UAVs): " + "; ".join(parts)
+            print(f"seed {seed} ({r['n']} UAVs, k_i {r['ki']:g}): " + "; ".join(parts)
                   + f"; load {r['load_before']}", flush=True)
         if args.json:
             Path(args.json).write_text(json.dumps(results, indent=1, default=float))

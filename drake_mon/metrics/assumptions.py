@@ -34,7 +34,7 @@ import numpy as np
 
 from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
 from drake_mon.systems.network import GraphProcess
-from drake_mon.systems.pace import measured_target_time, pace_law
+from drake_mon.systems.pace import follower_rate_offset, measured_target_time, pace_law
 from drake_mon.systems.target_estimator import timing_samples
 
 EPS = 1e-7
@@ -152,6 +152,8 @@ def law_values(log, scenario, sensors=None) -> dict:
         pace = np.empty((len(events), n))
         pace[:, leaders] = v
         pace[:, followers] = chi
+        if followers and getattr(c, "pace_law", "paper") == "feedforward":
+            pace[:, followers] += follower_rate_offset(sample[..., 1])[:, None]
         gamma_ddot, _ = coordination_law(gamma, gamma_dot, pace, disagreement, c)
         return v, gamma_ddot_d, gamma_ddot
 

@@ -222,6 +222,8 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
         builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
                         pace.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
+    if getattr(timing, "feedforward", False):
+        builder.Connect(pace.GetOutputPort("rate_offset"), timing.GetInputPort("rate_offset"))
     return network, delivery, timers, sensors, pace
 
 

@@ -97,7 +97,8 @@ class TimeCoordination(SymbolicBlock):
     """Eq. 13/14 for a fleet of ``n`` vehicles with 0-based ``leaders``.
 
     State [γ (n), γ̇ (n), χ_I (followers)]. Inputs ``messages`` (3n + 1), ``gamma_dot_d``
-    (n_l).
+    (n_l) and, with ``pace_law: feedforward`` (and followers), ``rate_offset`` (1: the
+    fleet's estimated rate of the target − 1, added to each follower's pace χ_I,i).
 
     Args:
         name: the system's name.
@@ -121,8 +122,12 @@ class TimeCoordination(SymbolicBlock):
         lay = message_layout(self.n)
         S, R = messages[lay["gamma_sum"]], messages[lay["gamma_dot_sum"]]
         d, t_k = messages[lay["count"]], messages[lay["t_k"]][0]
+        self.feedforward = (getattr(config, "pace_law", "paper") == "feedforward"
+                            and bool(self.followers) and bool(self.leaders))
+        offset = variables(name + "/rate_offset", 1) if self.feedforward else None
         pace = {i: pace_in[j] for j, i in enumerate(self.leaders)}
-        pace.update({i: chi[j] for j, i in enumerate(self.followers)})
+        pace.update({i: chi[j] + offset[0] if self.feedforward else chi[j]
+                     for j, i in enumerate(self.followers)})
         gamma_ddot, chi_dot = [], []
         for i in range(self.n):
             e = neighbour_disagreement(gamma[i], S[i], R[i], d[i], t_k, t)
@@ -137,6 +142,8 @@ class TimeCoordination(SymbolicBlock):
         inputs = {"messages": messages}
         if self.leaders:
             inputs["gamma_dot_d"] = pace_in
+        if self.feedforward:
+            inputs["rate_offset"] = offset
         super().__init__(name, inputs=inputs, outputs=outputs,
                          state=np.concatenate([gamma, gamma_dot, chi]),
                          dynamics=list(gamma_dot) + gamma_ddot + chi_dot, time=t)

@@ -31,8 +31,9 @@ flies, γ̇_d, depends on ``coordination.pace_law``:
 
 One system holds the laws of ``count`` leaders (each its own integral and sample). Ports: in
 ``gamma`` (the leaders' γ_i, n_l), ``gamma_t_sample`` (3 n_l); out ``gamma_dot_d`` (n_l) and
-``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside) and ``state`` (for the
-log). State: I [s²] (n_l), then, rate-limited, γ̇_d (n_l). :func:`pace_law` is scalar-type generic: the block builds it
+``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside), ``state`` (for the
+log) and, feedforward, ``rate_offset`` (1: :func:`follower_rate_offset`, the time
+coordination's ``rate_offset`` input). State: I [s²] (n_l), then, rate-limited, γ̇_d (n_l). :func:`pace_law` is scalar-type generic: the block builds it
 from symbolic Expressions, the assumption checks evaluate it on numpy arrays.
 """
 
@@ -114,6 +115,16 @@ def pace_law(gamma, gamma_t, integral, gains, flown=None, rate=None):
     return flown, integral_dot, saturated, rate
 
 
+def follower_rate_offset(rates):
+    """r̄ − 1: the leaders' mean estimated rate of the target [–] minus the nominal 1, which
+    the ``feedforward`` law adds to every follower's pace χ_I,i in Eq. 13 (so the whole fleet,
+    not the leaders alone, takes a change of the target's rate as soon as it is estimated;
+    :mod:`drake_mon.analysis.pace_loop`). Scalar-type generic; ``rates`` (n_l,) or (…, n_l)."""
+    if _symbolic(*rates):
+        return sum(rates[1:], rates[0]) / len(rates) - 1.0
+    return np.mean(np.asarray(rates, float), axis=-1) - 1.0
+
+
 class PacePI(SymbolicBlock):
     """Eq. 23 (stabilizing sign) for ``count`` leaders, saturated to (17).
 
@@ -134,6 +145,7 @@ class PacePI(SymbolicBlock):
         sample = variables(name + "/gamma_t_sample", 3 * self.count)
         integral = variables(name + "/integral", self.count)
         flown = variables(name + "/gamma_dot_d", self.count) if self.rate_limited else []
+        self.feedforward = getattr(config, "pace_law", "paper") == "feedforward"
         out, flags, dynamics, filters = [], [], [], []
         for j in range(self.count):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
@@ -145,9 +157,12 @@ class PacePI(SymbolicBlock):
             dynamics.append(integral_dot)
             if self.rate_limited:
                 filters.append(pace_rate)
+        outputs = {"gamma_dot_d": out, "saturated": flags,
+                   "state": list(integral) + list(flown)}
+        if self.feedforward:
+            outputs["rate_offset"] = [follower_rate_offset(sample[1::3])]
         super().__init__(name, inputs={"gamma": gamma, "gamma_t_sample": sample},
-                         outputs={"gamma_dot_d": out, "saturated": flags,
-                                  "state": list(integral) + list(flown)},
+                         outputs=outputs,
                          state=np.concatenate([integral, flown]), dynamics=dynamics + filters,
                          time=t)
 

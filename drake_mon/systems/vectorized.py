@@ -254,7 +254,7 @@ class VectorizedUav(Block):
 
 
 class _CoordinationLaw(LeafSystem):
-    def __init__(self, n, leaders, followers, gains):
+    def __init__(self, n, leaders, followers, gains, feedforward=False):
         LeafSystem.__init__(self)
         self.n, self.leaders, self.followers = n, np.array(leaders, int), np.array(followers,
                                                                                    int)
@@ -262,6 +262,7 @@ class _CoordinationLaw(LeafSystem):
         self.messages = self.DeclareVectorInputPort("messages", 3 * n + 1)
         self.pace = (self.DeclareVectorInputPort("gamma_dot_d", len(leaders))
                      if len(leaders) else None)
+        self.offset = (self.DeclareVectorInputPort("rate_offset", 1) if feedforward else None)
         self.gains = self.DeclareNumericParameter(BasicVector(gains))
         self.named = _Named(COORDINATION_GAINS)
         self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
@@ -277,6 +278,8 @@ class _CoordinationLaw(LeafSystem):
         if self.pace is not None:
             pace[self.leaders] = self.pace.Eval(context)
         pace[self.followers] = chi
+        if self.offset is not None:
+            pace[self.followers] += self.offset.Eval(context)[0]
         gains = self.named(context.get_numeric_parameter(self.gains).value())
         gamma_ddot, chi_dot = _coordination.coordination_law(gamma, gamma_dot, pace, e, gains)
         out = derivatives.get_mutable_vector().get_mutable_value()
@@ -296,8 +299,10 @@ class VectorizedTimeCoordination(Block):
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
         builder = DiagramBuilder()
+        self.feedforward = (getattr(config, "pace_law", "paper") == "feedforward"
+                            and bool(self.followers) and bool(self.leaders))
         law = builder.AddSystem(_CoordinationLaw(self.n, self.leaders, self.followers,
-                                                 coordination_gains(config)))
+                                                 coordination_gains(config), self.feedforward))
         law.set_name(name + "/law")
         sizes = [self.n, self.n] + ([len(self.followers)] if self.followers else [])
         split = builder.AddSystem(Demultiplexer(sizes))
@@ -306,6 +311,8 @@ class VectorizedTimeCoordination(Block):
         builder.ExportInput(law.GetInputPort("messages"), "messages")
         if self.leaders:
             builder.ExportInput(law.GetInputPort("gamma_dot_d"), "gamma_dot_d")
+        if self.feedforward:
+            builder.ExportInput(law.GetInputPort("rate_offset"), "rate_offset")
         for k, port in enumerate(("gamma", "gamma_dot", "chi_I")[:len(sizes)]):
             builder.ExportOutput(split.get_output_port(k), port)
         self.system = builder.Build()
