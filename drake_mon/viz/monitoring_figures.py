@@ -10,8 +10,11 @@ one at its trigger), its line style (and, in the plane, its marker) telling the 
   UAV's flown path, every scheduled intercept (ring: within ε, cross: missed) and the fleet's
   positions at each plan switch (diamonds);
 * ``monitoring_timeline`` — (a) each intercept's miss distance against ε; (b) the target's
-  virtual time as the leaders measure it and each vehicle's target virtual time τ_i (the plan
-  in force); (c) pace γ̇_i and γ̇_d; (d) the least pairwise distance against d_safe;
+  virtual time as the leaders measure it, its true virtual time (the simulation knows the
+  true profile: arc length over the nominal speed) and each vehicle's target virtual time
+  τ_i (the plan in force); (c) the timing error τ_i − T_true against ±ε / v_nom (at the
+  nominal speed, the error that would miss a target the vehicle tracks exactly); (d) pace
+  γ̇_i and γ̇_d; (e) the least pairwise distance against d_safe;
 * ``fig7_tracking`` — ‖x_PF,i‖ against the reference of the plan in force.
 """
 
@@ -21,6 +24,7 @@ import numpy as np
 
 from drake_mon import metrics
 from drake_mon.mission import replanning
+from drake_mon.path import TargetModel
 from drake_mon.viz.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
                               TRIGGER_STYLES, vehicle_color as _color)
 from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
@@ -86,8 +90,8 @@ def monitoring_overview(log, plan, scenario):
 
 
 def monitoring_timeline(log, plan, scenario):
-    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
-    a, b, c, d = axes
+    fig, axes = plt.subplots(5, 1, figsize=(11, 12), sharex=True)
+    a, b, e, c, d = axes
     eps = float(scenario.planner.epsilon)
     for x in replanning.intercepts(log, scenario):
         if x["time"] is None:
@@ -105,7 +109,16 @@ def monitoring_timeline(log, plan, scenario):
     for i in range(log.n):
         b.plot(log.t, log.target_time[:, i], color=_color(i), lw=0.8,
                label=rf"$\tau_{i + 1}$ ({scenario.names[i]})")
+    v_nom = float(scenario.target.nominal_speed)
+    true_time = TargetModel(scenario.target).true.distance(np.asarray(log.t, float)) / v_nom
+    b.plot(log.t, true_time, color="black", lw=1.2, alpha=0.6, label=r"$T_{true}$ (target)")
     b.set_ylabel("target virtual time [s]")
+    for i in range(log.n):
+        e.plot(log.t, log.target_time[:, i] - true_time, color=_color(i), lw=0.8,
+               label=rf"$\tau_{i + 1} - T_{{true}}$")
+    limit_line(e, eps / v_nom, rf"$\pm\varepsilon / v_{{nom}}$ = {eps / v_nom:g} s")
+    limit_line(e, -eps / v_nom, None)
+    e.set_ylabel("timing error [s]")
     for i in range(log.n):
         c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8,
                label=rf"$\dot\gamma_{i + 1}$")
