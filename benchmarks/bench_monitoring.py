@@ -84,13 +84,46 @@ def event_delays(scenario, records) -> list:
     return out
 
 
-def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None) -> dict:
+def stop_replans(scenario, records) -> list:
+    """Per stop of the target (a speed change to below 1 mm/s, until the next change starts):
+    [its start, its length [s], replans triggered in it, replans per 10 s]."""
+    changes = list(scenario.target.speed_changes)
+    out = []
+    for j, c in enumerate(changes):
+        if c.speed >= 1e-3:
+            continue
+        end = changes[j + 1].time if j + 1 < len(changes) else float("inf")
+        start = c.time + c.ramp
+        count = sum(start <= r["time"] < end for r in records)
+        length = end - start
+        out.append([start, length, count, 10.0 * count / length if length > 0 else 0.0])
+    return out
+
+
+def timing_errors(scenario, log, verdicts) -> list:
+    """|τ_i − T_true| [s] at each judged intercept (τ_i = T_ik then; T_true = the target's true
+    arc length over the nominal speed)."""
+    from drake_mon.path import TargetModel
+
+    model = TargetModel(scenario.target)
+    v = float(scenario.target.nominal_speed)
+    return [abs(float(x["scheduled_time"]) - float(model.true.distance(np.float64(x["time"])))
+                / v) for x in verdicts if x.get("time") is not None
+            and x["verdict"] in ("met", "missed")]
+
+
+def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None,
+             overrides: dict | None = None) -> dict:
     from drake_mon.mission import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
 
     scenario = ms.scenario(seed, small)
+    import dataclasses
+    for section, fields in (overrides or {}).items():  # --pace-law, --estimator
+        scenario = dataclasses.replace(scenario, **{section: dataclasses.replace(
+            getattr(scenario, section), **fields)})
     if sensor_noise is not None:  # a noisier sensor than the generator's (issue 20b)
         import dataclasses
         scenario = dataclasses.replace(scenario, target=dataclasses.replace(
@@ -140,6 +173,8 @@ def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None) 
         failures=[{"time": r["time"], "message": r["message"]} for r in rec
                   if r["outcome"] == "failed"],
         event_replan_delay=event_delays(scenario, rec),
+        stop_replans=stop_replans(scenario, rec),
+        timing_errors=timing_errors(scenario, log, verdicts),
         solve_seconds=solve, solve_cpu_seconds=solve_cpu, min_separation=float(d.min()),
         d_safe=float(scenario.d_safe),
         load_after=_load())
@@ -197,7 +232,18 @@ def table(results) -> str:
                    f"({len(v)} solves)" for k, v in sorted(solves.items()))
     kind = "CPU" if all(r.get("solve_cpu_seconds") for r in results
                         if "first_plan_error" not in r) else "CPU, wall where marked"
-    return "\n".join(lines) + f"\n\nReplan solve time ({kind}) by fleet size: " + by + "\n"
+    errs = [x for r in results for x in r.get("timing_errors", [])]
+    stops = [s for r in results for s in r.get("stop_replans", [])]
+    extra = ""
+    if errs:
+        extra += (f"\n|τ_i − T_true| at the judged intercepts: median {_pct(errs, 50):.3f} s, "
+                  f"p95 {_pct(errs, 95):.3f} s, max {max(errs):.3f} s ({len(errs)}).")
+    if stops:
+        extra += (f"\nReplans during a stop: {sum(s[2] for s in stops)} in "
+                  f"{sum(s[1] for s in stops):.0f} s of {len(stops)} stops, at most "
+                  f"{max(s[3] for s in stops):.2f} per 10 s.")
+    return ("\n".join(lines) + f"\n\nReplan solve time ({kind}) by fleet size: " + by + "\n"
+            + extra + "\n")
 
 
 def main(argv=None):
@@ -206,6 +252,8 @@ def main(argv=None):
     ap.add_argument("--small", action="store_true", help="the short missions of the tests")
     ap.add_argument("--json", help="write the results here (after every scenario)")
     ap.add_argument("--table", help="read results from this JSON and print the table only")
+    ap.add_argument("--pace-law", default=None, help="override coordination.pace_law")
+    ap.add_argument("--estimator", default=None, help="override target.estimator")
     ap.add_argument("--sensor-noise", type=float, default=None,
                     help="override the generated target.sensor_noise [m] (default 0.05)")
     args = ap.parse_args(argv)
@@ -214,7 +262,12 @@ def main(argv=None):
         return
     results = []
     for seed in args.seeds:
-        r = run_seed(seed, args.small, args.sensor_noise)
+        overrides = {}
+        if args.pace_law:
+            overrides["coordination"] = {"pace_law": args.pace_law}
+        if args.estimator:
+            overrides["target"] = {"estimator": args.estimator}
+        r = run_seed(seed, args.small, args.sensor_noise, overrides)
         results.append(r)
         if "first_plan_error" in r:
             print(f"seed {seed}: first plan failed: {r['first_plan_error']}", flush=True)
