@@ -97,3 +97,16 @@ def test_sensor_noise_is_added_to_the_measured_position():
     assert not np.array_equal(noisy._noise_of(3), noisy._noise_of(4))
     times = noisy.sample_times(1.0)
     np.testing.assert_allclose(times, np.arange(11) / 10.0)
+
+
+def test_a_lost_sample_is_a_prediction_only():
+    """A NaN measurement (a leader's sensor lost) leaves the α-β rate and dead-reckons γ̂."""
+    sensor = TargetSensor(_road(), rate=10.0, noise=0.0, seed=1, stream=0, smoothing=0.7)
+    g, r, t = sensor.filter_step([3.0, 0.9, 1.0], 1.1, float("nan"))
+    assert (g, r, t) == (pytest.approx(3.09), 0.9, 1.1)
+    times = sensor.sample_times(2.0)
+    z = times / 1.0
+    z[5:12] = np.nan
+    rows = sensor.sample_sequence(2.0, measurements=z)
+    np.testing.assert_allclose(np.diff(rows[5:12, 0]), 0.1 * rows[4, 1], rtol=1e-12)
+    assert np.all(rows[5:12, 1] == rows[4, 1])
