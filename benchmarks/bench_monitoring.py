@@ -40,6 +40,10 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 import monitoring_scenarios as ms  # noqa: E402
+import monitoring_scenarios_paired as paired  # noqa: E402
+
+GENERATORS = {"first": ms, "paired": paired}
+"""``--generator``: the issue-20 generator or the paired-events one (issue 32)."""
 
 
 def _load():
@@ -113,13 +117,13 @@ def timing_errors(scenario, log, verdicts) -> list:
 
 
 def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None,
-             overrides: dict | None = None) -> dict:
+             overrides: dict | None = None, generator=ms) -> dict:
     from drake_mon.mission import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
 
-    scenario = ms.scenario(seed, small)
+    scenario = generator.scenario(seed, small)
     import dataclasses
     for section, fields in (overrides or {}).items():  # --pace-law, --estimator
         scenario = dataclasses.replace(scenario, **{section: dataclasses.replace(
@@ -248,7 +252,10 @@ def table(results) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=list(ms.SEEDS))
+    ap.add_argument("--generator", choices=sorted(GENERATORS), default="first",
+                    help="which generator's missions (default: monitoring_scenarios)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=None,
+                    help="default: the generator's 30 SEEDS")
     ap.add_argument("--small", action="store_true", help="the short missions of the tests")
     ap.add_argument("--json", help="write the results here (after every scenario)")
     ap.add_argument("--table", help="read results from this JSON and print the table only")
@@ -260,14 +267,15 @@ def main(argv=None):
     if args.table:
         print(table(json.loads(Path(args.table).read_text())))
         return
+    generator = GENERATORS[args.generator]
     results = []
-    for seed in args.seeds:
+    for seed in args.seeds or list(generator.SEEDS):
         overrides = {}
         if args.pace_law:
             overrides["coordination"] = {"pace_law": args.pace_law}
         if args.estimator:
             overrides["target"] = {"estimator": args.estimator}
-        r = run_seed(seed, args.small, args.sensor_noise, overrides)
+        r = run_seed(seed, args.small, args.sensor_noise, overrides, generator)
         results.append(r)
         if "first_plan_error" in r:
             print(f"seed {seed}: first plan failed: {r['first_plan_error']}", flush=True)
