@@ -216,3 +216,23 @@ def test_vectorized_switchable_tracker_is_the_symbolic_one(paper):
                                         block.GetOutputPort("reference").Eval(ctx)]))
         worst = max(worst, float(np.abs(outs[0] - outs[1]).max()))
     assert worst < 1e-9
+
+
+def test_vectorized_flies_the_feedforward_law_as_the_symbolic_blocks(paper):
+    """The feedforward pace law on the Kalman estimate (the followers' ``rate_offset`` input
+    in both engines), the paper mission with a 20 % change over 2 s."""
+    import dataclasses
+
+    from drake_mon.scenario import SpeedChange
+
+    s, plan = paper
+    s = dataclasses.replace(
+        s, coordination=dataclasses.replace(s.coordination, pace_law="feedforward"),
+        target=dataclasses.replace(s.target, estimator="kalman",
+                                   speed_changes=[SpeedChange(38.0, 1.2, 2.0)]))
+    a, b = (Mission(s, plan, engine=e).run() for e in ("symbolic", "vectorized"))
+    assert np.max(np.abs(a.gamma - b.gamma)) <= 1e-9
+    assert np.max(np.abs(a.uav_state[..., :2] - b.uav_state[..., :2])) <= 1e-9
+    # the followers' pace took the rate: χ_I stays near 1, γ̇ follows the target's 1.2
+    assert np.nanmax(np.abs(a.chi_I[-1] - 1.0)) < 0.05  # (NaN: the leader has none)
+    assert np.all(np.abs(a.gamma_dot[-200:].mean(axis=0) - 1.2) < 0.02)
