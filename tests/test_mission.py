@@ -337,9 +337,22 @@ def stored():
     return log, scenario, Plan.from_arrays(dict(np.load(FIXTURES / "paper_plan.npz")))
 
 
-def test_redesigned_diagram_flies_the_stored_paper_mission(stored):
+def _biased_first_sample(monkeypatch):
+    """The sensor's first sample as the stored log's code had it: γ̂ = γ₀ stamped one period
+    early at rate 1 (0.1 s ahead of the target at t = 0; issue 32 removed that bias)."""
+    from drake_mon.systems.target_timer import TargetSensor
+
+    def initial_sample(self, target_abscissa=0.0):
+        gamma0 = target_abscissa / self._model.nominal.nominal_speed
+        return [gamma0, 1.0, -self.period], [gamma0, target_abscissa, 0.0]
+
+    monkeypatch.setattr(TargetSensor, "initial_sample", initial_sample)
+
+
+def test_redesigned_diagram_flies_the_stored_paper_mission(stored, monkeypatch):
     log_before, paper, the_plan = stored
-    log = simulate(paper, the_plan)
+    _biased_first_sample(monkeypatch)
+    log = simulate(paper, the_plan, reuse=False)
     np.testing.assert_array_equal(log.t, log_before["t"])
     np.testing.assert_array_equal(log.graph_adjacency, log_before["graph_adjacency"])
     np.testing.assert_allclose(log.uav_state[..., :2], log_before["uav_state"][..., :2],
@@ -362,7 +375,8 @@ def test_with_the_same_target_measurements_the_mission_is_unchanged(stored, monk
         return log_before["target_position"][np.rint(np.asarray(t) * paper.log_rate).astype(int)]
 
     monkeypatch.setattr(TargetModel, "true_position", logged_target)
-    log = simulate(paper, the_plan)
+    _biased_first_sample(monkeypatch)
+    log = simulate(paper, the_plan, reuse=False)
     for name in ("gamma", "gamma_dot", "gamma_dot_d", "gamma_t"):
         np.testing.assert_allclose(getattr(log, name), log_before[name], rtol=0, atol=1e-6,
                                    err_msg=name)
