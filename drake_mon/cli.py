@@ -204,6 +204,9 @@ def _cmd_run(args):
           f"wrote {args.output}/")
 
 
+DIAGRAM_SUFFIXES = (".svg", ".png", ".dot")
+
+
 def _cmd_diagram(args):
     from drake_mon.viz.diagram_picture import write_diagram_picture
     from drake_mon.mission import build_mission_diagram
@@ -212,7 +215,7 @@ def _cmd_diagram(args):
     # scenario, where it would overwrite a committed picture (diagrams/paper_3uav.svg).
     output = (Path(args.output) if args.output
               else Path("out") / Path(args.scenario).with_suffix(".svg").name)
-    check_output_file(output, suffixes=(".svg", ".png", ".dot"))
+    check_output_file(output, suffixes=DIAGRAM_SUFFIXES)
     scenario = _load_scenario(args.scenario)
     the_plan, _ = _plan_for(scenario, args.plan)
     with stage("diagram", "the plan and the scenario's gains"):
@@ -361,13 +364,31 @@ def _say(text: str) -> None:
         pass
 
 
+def _output_locked(args):
+    """The lock of the command's ``-o`` (:func:`drake_mon.util.files.output_lock`): two
+    commands writing one output path are refused, not mixed. A sweep's folder has its own
+    lock (:class:`drake_mon.campaign.folder.Folder`), which keeps it through a resume."""
+    import contextlib
+
+    output = getattr(args, "output", None)
+    if not output or args.command == "sweep":
+        return contextlib.nullcontext()
+    if args.command == "diagram":
+        check_output_file(output, suffixes=DIAGRAM_SUFFIXES)
+    else:
+        check_output_dir(output)
+    from drake_mon.util.files import output_lock
+    return output_lock(output)
+
+
 def main(argv=None) -> int:
     with interrupts.installed():
         try:
             args = build_parser().parse_args(argv)
             from drake_mon.util import progress
             progress.configure(True if getattr(args, "progress", False) else None)
-            args.func(args)
+            with _output_locked(args):
+                args.func(args)
             interrupts.check()  # an interrupt that a callee caught is still an interrupt
             return 0
         except BaseException as e:  # noqa: BLE001 - every way out ends with one line
@@ -393,8 +414,9 @@ def _report(e: BaseException) -> int:
             pass
         return 128 + signal.SIGPIPE
     if isinstance(e, OSError):  # the machine, not the input: a full disk, a permission
-        where = e.filename if e.filename is not None else "drake-mon"
-        _say(f"drake-mon: error: {where}: {e.strerror or one_line(e)}")
+        what = e.strerror or one_line(e) or type(e).__name__
+        where = f"{e.filename}: " if e.filename is not None else ""
+        _say(f"drake-mon: error: {where}{what}")
         return 2
     if isinstance(e, MemoryError):
         _say("drake-mon: error: out of memory")

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.util import progress
+from drake_mon.util.files import writing
 from drake_mon.analysis.theorem1 import condition_20_for_no_gains, theorem1_for_scenario
 
 
@@ -165,6 +166,7 @@ def plot_gain_maps(rows: list[list[GainMap]], path) -> Path:
     cbar = fig.colorbar(image, ax=axes, shrink=0.6)
     cbar.set_label("log₁₀ λ_TC [1/s] certified by (32) (grey: infeasible)")
     fig.suptitle("Theorem 1's coverage: where (32) holds (colour), where (20) holds too (hatched)")
-    fig.savefig(path, dpi=100)
+    with writing(path):
+        fig.savefig(path, dpi=100)
     plt.close(fig)
     return Path(path)

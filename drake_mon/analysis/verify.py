@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.util import progress
+from drake_mon.util.files import writing
 from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
@@ -513,7 +514,8 @@ def write_delay_figure(report: VerifyReport, path) -> Path | None:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with writing(path):
+        fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
 
@@ -761,6 +763,7 @@ def write_figure(report: VerifyReport, path) -> Path | None:
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
+    with writing(path):
+        fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
     plt.close(fig)
     return Path(path)

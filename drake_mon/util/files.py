@@ -9,6 +9,8 @@ collects all files of one command and only moves them in when the command has su
 from __future__ import annotations
 
 import contextlib
+import errno
+import fcntl
 import json
 import os
 import shutil
@@ -70,16 +72,41 @@ def atomic_path(final) -> Path:
     return Path(tmp)
 
 
+def named(e: OSError, path) -> OSError:
+    """``e`` (a failed write: a full disk, a file-size limit, a permission) as an OSError of
+    the same kind that names ``path``, the file the user knows (not a hidden temporary one,
+    nor none: ``write()`` fails without a file name)."""
+    out = OSError(e.errno, e.strerror or " ".join(str(e).split()), str(path))
+    out.__cause__ = e
+    return out
+
+
+@contextlib.contextmanager
+def writing(path):
+    """``with writing(path):`` a write straight to ``path`` (a figure saved into an
+    :class:`OutputDir`'s stage) whose OSError is raised again naming ``path``."""
+    try:
+        yield Path(path)
+    except OSError as e:
+        raise named(e, path) from e
+
+
 @contextlib.contextmanager
 def atomic_file(final):
     """``with atomic_file(path) as tmp:`` write ``tmp`` (an :func:`atomic_path`); on success it
     is published as ``path`` (:func:`publish`), on any exception removed and ``path`` left as it
-    was."""
+    was. An OSError (EFBIG, ENOSPC, EACCES …) is raised again naming ``path``
+    (:func:`named`)."""
     final = Path(final)
-    tmp = atomic_path(final)
+    try:
+        tmp = atomic_path(final)
+    except OSError as e:
+        raise named(e, final) from e
     try:
         yield tmp
         publish(tmp, final)
+    except OSError as e:
+        raise named(e, final) from e
     finally:
         tmp.unlink(missing_ok=True)
 
@@ -189,6 +216,67 @@ def read_json(path) -> dict:
         raise FileFormatError(str(path), f"not valid JSON ({e})") from None
 
 
+class OutputBusy(FileFormatError):
+    """Another drake-mon command is writing the same output path."""
+
+
+@contextlib.contextmanager
+def output_lock(path):
+    """Holds an exclusive lock on the output path ``path`` (a folder or a file, made or not)
+    while a command computes and writes it: ``.<name>.lock`` beside it, locked with
+    ``flock``. A second command on the same path is refused at once (:class:`OutputBusy`,
+    naming the path) instead of mixing its files with the first's; the lock file is removed
+    on the way out (a killed command leaves it unlocked, and the next one takes it over).
+    """
+    path = Path(path).absolute()
+    lock_path = path.parent / f".{path.name}.lock"
+    made = [p for p in path.parents if not p.exists()]  # removed again when left empty
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd = _lock(lock_path, path)
+    except BaseException:
+        _remove_empty(made)
+        raise
+    try:
+        yield path
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(lock_path)  # still locked: nobody can take the old file over meanwhile
+        os.close(fd)
+        _remove_empty(made)
+
+
+def _remove_empty(folders) -> None:
+    for folder in folders:  # innermost first
+        with contextlib.suppress(OSError):
+            folder.rmdir()
+
+
+def _lock(lock_path: Path, path: Path) -> int:
+    """The descriptor of ``lock_path``, locked (see :func:`output_lock`)."""
+    while True:
+        try:
+            fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o666 & ~_umask())
+        except OSError as e:
+            raise named(e, lock_path) from e
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as e:
+            os.close(fd)
+            if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise OutputBusy(str(path), "another drake-mon command is writing it (locked "
+                                 f"by {lock_path.name}); wait for it or choose another "
+                                 "output") from None
+            raise named(e, lock_path) from e
+        try:  # the file locked must still be the one at lock_path (another may have removed
+            same = os.path.samestat(os.fstat(fd), os.stat(lock_path))  # it and made a new one)
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)
+
+
 class OutputDir:
     """Stages the files of one command and moves them into ``final`` only on success.
 
@@ -212,13 +300,31 @@ class OutputDir:
             if exc_type is None:
                 interrupts.check()  # nothing is published after Ctrl-C, even if it was caught
                 with interrupts.deferred():  # and a signal cannot split the moves
-                    self.final.mkdir(parents=True, exist_ok=True)
-                    for item in sorted(self._stage.iterdir()):
-                        if item.is_file():  # (figures are saved into the stage directly)
-                            with open(item, "rb") as f:
-                                os.fsync(f.fileno())
-                        os.replace(item, self.final / item.name)
-                    _fsync_folder(self.final)
+                    self._publish()
+            elif issubclass(exc_type, OSError):  # a staged write failed: name the file
+                raise self._named(exc) from exc
         finally:
             shutil.rmtree(self._stage, ignore_errors=True)
         return False
+
+    def _publish(self) -> None:
+        item = self.final
+        try:
+            self.final.mkdir(parents=True, exist_ok=True)
+            for item in sorted(self._stage.iterdir()):
+                if item.is_file():  # (figures are saved into the stage directly)
+                    with open(item, "rb") as f:
+                        os.fsync(f.fileno())
+                os.replace(item, self.final / item.name)
+            _fsync_folder(self.final)
+        except OSError as e:
+            raise named(e, self.final / Path(item).name if item != self.final
+                        else self.final) from e
+
+    def _named(self, e: OSError) -> OSError:
+        """``e`` naming the file at ``final`` instead of its staged copy (or ``final`` when
+        it names no file)."""
+        if e.filename is None:
+            return named(e, self.final)
+        name, stage = str(e.filename), str(self._stage) + os.sep
+        return named(e, self.final / name[len(stage):]) if name.startswith(stage) else e

@@ -25,6 +25,7 @@ from drake_mon.viz import monitoring_figures
 from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
 from drake_mon.viz.colors import FLEET_COLOR, TARGET_COLOR, pair_style, vehicle_color
 from drake_mon.path import TargetModel
+from drake_mon.util.files import writing
 
 
 def fig3_trajectories(log, plan, scenario):
@@ -236,7 +237,8 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
         else:
             fig = fn(log, plan, scenario)
         path = directory / f"{name}.png"
-        fig.savefig(path, dpi=dpi)
+        with writing(path):
+            fig.savefig(path, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     return paths
