@@ -383,6 +383,10 @@ def _output_locked(args):
 
 def main(argv=None) -> int:
     with interrupts.installed():
+        if not os.environ.get("DRAKE_MON_TRACEBACK"):  # Drake's lines: see _report
+            from drake_mon.util import drake_log
+            drake_log.clear()
+            drake_log.keep_drake_log()
         try:
             args = build_parser().parse_args(argv)
             from drake_mon.util import progress
@@ -395,6 +399,18 @@ def main(argv=None) -> int:
             return _report(e)
 
 
+def _drake_said(e) -> str:
+    """Drake's newest warning, for a stage that failed inside Drake (its lines are kept off
+    stderr: :mod:`drake_mon.util.drake_log`)."""
+    from drake_mon.util.errors import StageError
+
+    if not isinstance(e, StageError):
+        return ""
+    from drake_mon.util import drake_log
+    said = drake_log.last_warning()
+    return f" (Drake: {said})" if said else ""
+
+
 def _report(e: BaseException) -> int:
     if interrupts.pending() or isinstance(e, KeyboardInterrupt):
         if interrupts.signal_received() == signal.SIGTERM:
@@ -405,7 +421,7 @@ def _report(e: BaseException) -> int:
     if isinstance(e, SystemExit):  # --help, --version
         return e.code if isinstance(e.code, int) else 0
     if isinstance(e, DrakeMonError):
-        _say(f"drake-mon: error: {e}")
+        _say(f"drake-mon: error: {e}{_drake_said(e)}")
         return e.exit_status
     if isinstance(e, BrokenPipeError):  # stdout closed early (`drake-mon ... | head -1`)
         try:  # as the Python docs advise: no second error when stdout is flushed at exit

@@ -11,6 +11,7 @@ import multiprocessing
 import os
 import sys
 
+from drake_mon.util import drake_log
 from drake_mon.util.threads import pin_threads
 from drake_mon.util.errors import DrakeMonError
 
@@ -43,11 +44,19 @@ missions in one process: +44 MB in all, +2.7 MB after the first 200; benchmarks/
 ``run_campaign(..., runs_per_worker=N)`` still replaces each worker after N runs."""
 
 
+def prepare_worker() -> dict:
+    """A worker process's setup: one BLAS/OpenMP thread (returns
+    :func:`~drake_mon.util.threads.thread_info`), and Drake's log lines kept off its stderr
+    (:mod:`drake_mon.util.drake_log`: a run's failure is its record, not a line)."""
+    drake_log.keep_drake_log()
+    return pin_threads()
+
+
 def local_pool(workers: int, runs_per_worker: int | None = RUNS_PER_WORKER):
     # spawn: a fresh interpreter per worker (no fork of a process with threads, e.g. the
     # progress bar's), pinned before numpy and pydrake load.
     kwargs = dict(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                  initializer=pin_threads)
+                  initializer=prepare_worker)
     if runs_per_worker and sys.version_info >= (3, 11):
         kwargs["max_tasks_per_child"] = int(runs_per_worker)
     return cf.ProcessPoolExecutor(**kwargs)
@@ -65,7 +74,7 @@ def dask_executor(address: str):
         raise DrakeMonError("--scheduler", f"cannot connect to {address}: "
                             f"{' '.join(str(e).split())}") from None
     try:
-        client.run(pin_threads)  # every worker now; each task pins again (late joiners)
+        client.run(prepare_worker)  # every worker now; each task pins again (late joiners)
     except Exception as e:  # noqa: BLE001
         client.close()
         raise DrakeMonError("--scheduler", f"the workers at {address} cannot run drake_mon "
