@@ -89,6 +89,7 @@ from pydrake.symbolic import Variable, max as sym_max
 
 from drake_mon.systems.block import SymbolicBlock, variables
 from drake_mon.util.threads import one_blas_thread
+from drake_mon.util.tolerance import floor_count
 
 MIN_INTERCEPT_LEAD = 0.5
 """A replan whose next intercept would come less than this after the switch [virtual s] is
@@ -106,7 +107,7 @@ def schedule(scenario, rotation=None) -> list[list[float]]:
     period = scenario.monitoring_period()
     out = []
     for T in scenario.intercept_times():
-        count = int(math.floor((m.until - T) / period + 1e-9)) + 1
+        count = floor_count(m.until - T, period) + 1
         out.append([float(T + k * period) for k in range(max(count, 1))])
     return out
 

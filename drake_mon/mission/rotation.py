@@ -27,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from drake_mon.util.tolerance import REL_TOL
+
 
 class Rotation:
     """Which vehicle flies each scheduled instant (see the module docstring). Immutable:
@@ -63,7 +65,7 @@ class Rotation:
 
     def count(self, until: float) -> int:
         """How many instants have T(m) ≤ ``until`` (the instants 0 … count − 1)."""
-        per = np.floor((until - self._first) / self.period + 1e-9).astype(int) + 1
+        per = np.floor((until - self._first) / self.period + REL_TOL).astype(int) + 1
         per = np.maximum(per, 1)  # every vehicle has its first intercept
         return int(max((c - 1) * self.n + q for q, c in enumerate(per)) + 1) if self.n else 0
 

@@ -30,6 +30,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 from drake_mon.scenario import typed_yaml
 from drake_mon.mission.horizon import longest, slowest_pace
 from drake_mon.scenario.validation import Fields, fmt, validate
+from drake_mon.util import tolerance
 
 Optional = typing.Optional
 
@@ -172,7 +173,7 @@ class TargetConfig:
         last = -math.inf
         for j, ch in enumerate(self.speed_changes):
             f.at("speed_changes", j).require(
-                ch.time >= last, "time", "speed changes must be in time order and not "
+                tolerance.ge(ch.time, last), "time", "speed changes must be in time order and not "
                 f"overlap (the previous ramp ends at {fmt(last)} s), got {ch.time}")
             last = ch.time + ch.ramp
         f.number("sensor_noise", ge=0, le=MAX_LENGTH, unit="m")
@@ -794,7 +795,8 @@ class Scenario:
                   f"plan's window), got {m.until}")
         last = max(self.intercept_times())
         period = self.monitoring_period()
-        g.require(period >= last - min(self.intercept_times()), "period", "must be ≥ the "
+        g.require(tolerance.ge(period, last - min(self.intercept_times())), "period",
+                  "must be ≥ the "
                   f"spread of the first intercepts ({fmt(last - min(self.intercept_times()))} "
                   f"s) so that each window holds one intercept per vehicle, got {period}")
         g.require(m.max_rate > m.min_rate, "max_rate", f"must be > monitoring.min_rate "
@@ -823,7 +825,7 @@ class Scenario:
                   f"{fmt(MAX_INTERCEPTS)}), got {m.period if m.period is not None else m.until}")
         d = self.longest_duration()
         checks = d / m.check_period
-        g.require(checks <= MAX_EVENTS, "check_period",
+        g.require(tolerance.le(checks, MAX_EVENTS), "check_period",
                   lambda: f"would check {checks:.3g} times in "
                   f"{d:.4g} s (at most {fmt(MAX_EVENTS)}), got {m.check_period}")
         g.require(m.check_period <= m.lead, "check_period",
@@ -853,7 +855,7 @@ class Scenario:
         if self.t_final is not None or self.monitoring is not None:
             return
         d = longest(self)
-        f.require(d <= MAX_TIME, "t_final",
+        f.require(tolerance.le(d, MAX_TIME), "t_final",
                   lambda: f"must be given: the longest default run, until "
                   f"every intercept is passed at the slowest pace (4) and (17) allow "
                   f"({slowest_pace(self):.3g}), would be {d:.3g} s (at most {fmt(MAX_TIME)} s), "
@@ -899,18 +901,20 @@ class Scenario:
         d, n = self.longest_duration(), self.n
         field, text = self._duration_field(), self._duration_text  # messages built on failure
         samples = d * self.log_rate
-        f.require(samples <= MAX_EVENTS and samples * n <= MAX_LOG_VALUES, field,
+        f.require(tolerance.le(samples, MAX_EVENTS) and tolerance.le(samples * n,
+                                                                     MAX_LOG_VALUES), field,
                   lambda: f"the log would hold {samples:.3g} samples × {n} vehicles in "
                   f"{text()} (at "
                   f"most {fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × "
                   f"vehicles); lower {field} or log_rate, got {getattr(self, field)}")
         sensor = d * self.target.sensor_rate
-        f.at("target").require(sensor <= MAX_EVENTS, "sensor_rate",
+        f.at("target").require(tolerance.le(sensor, MAX_EVENTS), "sensor_rate",
                                lambda: f"{sensor:.3g} sensor samples in {text()} (at most "
                                f"{fmt(MAX_EVENTS)}), got {self.target.sensor_rate}")
         updates = d * self.network.rate
         f.at("network").require(
-            updates <= MAX_EVENTS and updates * n * n <= MAX_GRAPH_VALUES, "rate",
+            tolerance.le(updates, MAX_EVENTS) and tolerance.le(updates * n * n,
+                                                               MAX_GRAPH_VALUES), "rate",
             lambda: f"{updates:.3g} network updates of {n} vehicles in {text()} (at most "
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
@@ -921,8 +925,8 @@ class Scenario:
             ticks = updates * q
             continuous = self.network.delivery == "continuous"
             messages, entries = (ticks, 2) if continuous else (updates, 1)
-            slots = math.ceil(delay.max * self.network.rate * (q if continuous else 1)
-                              - 1e-9) + 1
+            slots = tolerance.ceil_count(delay.max * self.network.rate
+                                         * (q if continuous else 1), 1.0) + 1
             values = 2 * messages * entries * n * (n - 1)
             product = 2 * n * (n - 1) * 2 * n * slots
             f.at("network").at("delay").require(
@@ -959,8 +963,11 @@ class Scenario:
         return [v.name for v in self.vehicles]
 
     def intercept_times(self) -> list[float]:
-        """t at which vehicle i flies over the target: its ``intercept_time`` or (i+1)Δ."""
-        return [v.intercept_time if v.intercept_time is not None else (i + 1) * self.delta
+        """t at which vehicle i flies over the target: its ``intercept_time`` or (i+1)Δ, t_f
+        when within :data:`~drake_mon.util.tolerance.REL_TOL` of it (6 × 26.6 s is
+        159.60000000000002 s, meant as t_f = 159.6 s)."""
+        return [tolerance.snap(v.intercept_time if v.intercept_time is not None
+                               else (i + 1) * self.delta, self.t_f)
                 for i, v in enumerate(self.vehicles)]
 
     def duration(self) -> float:
@@ -994,7 +1001,7 @@ def _validate_simulator(f: Fields, duration: float, duration_text) -> None:
     f.one_of("integration_scheme", tuple(s for s in GetIntegrationSchemes() if s != "cenic"))
     f.number("max_step_size", gt=0, le=MAX_TIME, unit="s")
     shortest = duration / MAX_STEPS
-    f.require(sim.max_step_size >= shortest, "max_step_size",
+    f.require(tolerance.ge(sim.max_step_size, shortest), "max_step_size",
               lambda: f"must be ≥ {shortest:.3g} s (at most {fmt(MAX_STEPS)} steps in "
               f"{duration_text()}), got {sim.max_step_size}")
     f.number("accuracy", ge=MIN_ACCURACY, le=1)
@@ -1002,7 +1009,8 @@ def _validate_simulator(f: Fields, duration: float, duration_text) -> None:
               f"must be 0 (a mission starts at t = 0), got {sim.start_time}")
     f.number("target_realtime_rate", ge=0)
     rate = sim.target_realtime_rate
-    f.require(rate == 0 or duration / rate <= MAX_REALTIME_SECONDS, "target_realtime_rate",
+    f.require(rate == 0 or tolerance.le(duration / rate, MAX_REALTIME_SECONDS),
+              "target_realtime_rate",
               lambda: f"would pace {duration_text()} to "
               f"{duration / rate if rate else 0:.3g} s of wall "
               f"time (at most {MAX_REALTIME_SECONDS:g} s; 0 runs as fast as possible), "

@@ -87,6 +87,7 @@ from pydrake.systems.primitives import (Adder, ConstantVectorSource, DiscreteTim
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_mon.systems.block import Block
+from drake_mon.util.tolerance import ceil_count, floor_count
 from drake_mon.systems.sequence import Sequence, held_rows
 
 DELIVERIES = ("sampled", "continuous")
@@ -106,7 +107,7 @@ skipped; 1 ns later it never does."""
 def receive_grid(period: float) -> int:
     """q ≥ 1 such that δ = period/q ≤ :data:`FINE_PERIOD`: the receive grid of a random delay
     and the sample grid of continuous delivery with a delay."""
-    return max(1, int(np.ceil(period / FINE_PERIOD - 1e-9)))
+    return max(1, ceil_count(period, FINE_PERIOD))
 
 
 def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
@@ -123,7 +124,7 @@ def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
     if distribution == "exponential" and not (mean is not None and mean > 0):
         raise ValueError(f"an exponential delay needs a mean > 0, got {mean!r}")
     delta = period / receive_grid(period)
-    top = int(np.floor(tau_max / delta + 1e-9))
+    top = floor_count(tau_max, delta)
     blocks = [np.random.default_rng([int(seed), DELAY_STREAM, b]).random((_DRAW_BLOCK, n, n))
               for b in range((messages + _DRAW_BLOCK - 1) // _DRAW_BLOCK)]
     u = np.concatenate(blocks)[:messages] if blocks else np.zeros((0, n, n))
@@ -144,7 +145,7 @@ def freshest(arrivals, ticks: int):
 
 def delay_split(tau: float, period: float) -> tuple:
     """τ = m·period + r with 0 ≤ r < period (r = 0 within 1e-9·period): (m, r)."""
-    m = int(np.floor(tau / period + 1e-9))
+    m = floor_count(tau, period)
     r = tau - m * period
     return m, (0.0 if r <= 1e-9 * period else r)
 
@@ -313,7 +314,7 @@ class NetworkDelivery(Block):
         continuous = self.delivery == "continuous"
         self.holds = {}
         if continuous:  # links held from t_k − δ/2 so that the sample at t_k sees A_k
-            q = int(np.ceil(h / FINE_PERIOD - 1e-9))
+            q = receive_grid(h)
             self.sample_period = h / q
             # row k held on [t_k − h/2, t_k + h/2) − δ/2: the hold's sample at t_k − δ/2
             # falls mid-piece, whatever the rounding of either time
@@ -366,7 +367,7 @@ class NetworkDelivery(Block):
         self.sample_period = delta = h / q
         continuous = self.delivery == "continuous"
         step = 1 if continuous else q  # ticks between messages
-        G = int(np.floor(self.t_end / delta + 1e-9)) + 1  # ticks 0 … G − 1 cover [0, t_end]
+        G = floor_count(self.t_end, delta) + 1  # ticks 0 … G − 1 cover [0, t_end]
         count = G if continuous else K  # messages 0 … count − 1, message m sent at tick m·step
         if delays is None:
             ticks = delay_draws(seed, count, n, self.delay, h, *law)
@@ -376,7 +377,7 @@ class NetworkDelivery(Block):
                                                                 atol=1e-12):
                 raise ValueError(f"delays must be ({count}, {n}, {n}) multiples of {delta} s")
         self.delays = ticks * delta  # [s], [m, i, j]
-        M = self.slots = int(np.ceil(self.delay / (step * delta) - 1e-9))
+        M = self.slots = ceil_count(self.delay, step * delta)
         width = 2 * n * (M + 1)
         adjacency = np.zeros((K, n, n))
         iu = self.network.pairs

@@ -32,6 +32,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_mon.util.tolerance import floor_count
+
 _BLOCK = 256
 
 
@@ -118,7 +120,7 @@ class GraphProcess:
 
     def update_times(self, t_end: float) -> np.ndarray:
         """Times of the updates in [0, t_end]."""
-        return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
+        return np.arange(floor_count(t_end, self.period) + 1) * self.period
 
     @staticmethod
     def messages(adjacency, gamma, gamma_dot, t_k) -> np.ndarray:

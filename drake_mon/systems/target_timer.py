@@ -24,6 +24,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from drake_mon.util.tolerance import floor_count
+
 _BLOCK = 512
 
 
@@ -76,7 +78,7 @@ class TargetSensor:
 
     def sample_times(self, t_end: float) -> np.ndarray:
         """Times of the measurements in [0, t_end]: k/rate."""
-        return np.arange(int(np.floor(t_end / self.period + 1e-9)) + 1) * self.period
+        return np.arange(floor_count(t_end, self.period) + 1) * self.period
 
     def sample_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
         """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
