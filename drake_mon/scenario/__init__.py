@@ -67,6 +67,13 @@ sample); ~180 bytes each, ~1 GB)."""
 MAX_SELECTION_PRODUCT = 2 * 10 ** 5
 """Most entries of a random delay's selection matrix, 2n(n − 1) × 2n(M + 1) with M + 1 the
 messages kept (formed at every receive tick: ~1 ms at the bound)."""
+MAX_DELAY_WORK = 10 ** 9
+"""Most value operations a delayed network may cost a run, counted before anything is built
+(:meth:`Scenario.delay_work`): a constant delay shifts its delay line, (M + 1)(3n + 1)
+values, at every sample tick (~1 ns each: ~1 s at the bound); a random one forms its
+selection matrix, 2n(n − 1) × 2n(M + 1) entries, at every receive tick (~7 ns each: ~7 s at
+the bound). Each factor within its own bound, the product is not (10 s of delay on a 10⁴ Hz
+network: 10¹¹)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
@@ -87,6 +94,12 @@ MIN_ACCURACY = 1e-8
 smaller steps (measured on 20 s of the paper mission: radau3 2.6 s at 10⁻⁸, 258 s at 10⁻¹⁰)."""
 MAX_REALTIME_SECONDS = 3600.0
 """Longest wall time a positive ``simulator.target_realtime_rate`` may pace a run to [s]."""
+MAX_FIT_VALUES = 10 ** 8
+"""Most samples the drift trigger's rate fit reads over a run: its checks × the leaders'
+samples in ``monitoring.rate_window`` (each check fits them afresh, ~0.1 µs each)."""
+MIN_FIT_SENSOR_PERIODS = 2
+"""``monitoring.rate_window`` spans at least this many sensor periods: the fit's samples then
+hold at least three sample times (one time alone has no slope: 0/0)."""
 MAX_INTERCEPTS = 10 ** 4
 """Most intercepts a monitoring section schedules (n × the intercepts of each vehicle up to
 ``monitoring.until``): each one is a replan window of the planner (0.1–1 s each)."""
@@ -801,6 +814,17 @@ class Scenario:
                   f"s) so that each window holds one intercept per vehicle, got {period}")
         g.require(m.max_rate > m.min_rate, "max_rate", f"must be > monitoring.min_rate "
                   f"({m.min_rate}), got {m.max_rate}")
+        g.require(tolerance.le(period / m.min_rate, MAX_TIME), "min_rate",
+                  lambda: f"a target planned at this rate stretches a window of one period "
+                  f"({fmt(period)} s) to {period / m.min_rate:.3g} clock s (at most "
+                  f"{fmt(MAX_TIME)} s): must be ≥ {period / MAX_TIME:.3g}, got {m.min_rate}")
+        if m.drift is not None:
+            shortest = MIN_FIT_SENSOR_PERIODS / self.target.sensor_rate
+            g.require(tolerance.ge(m.rate_window, shortest), "rate_window",
+                      lambda: f"must be ≥ {MIN_FIT_SENSOR_PERIODS} sensor periods "
+                      f"({fmt(shortest)} s at target.sensor_rate = "
+                      f"{fmt(self.target.sensor_rate)} Hz): a shorter window holds one sample "
+                      f"time and the drift trigger's rate fit has no slope, got {m.rate_window}")
         g.require(m.lead < self.t_f, "lead", f"must be < t_f = {fmt(self.t_f)} s (the first "
                   f"window would be replanned at once), got {m.lead}")
         if m.replan:
@@ -828,6 +852,13 @@ class Scenario:
         g.require(tolerance.le(checks, MAX_EVENTS), "check_period",
                   lambda: f"would check {checks:.3g} times in "
                   f"{d:.4g} s (at most {fmt(MAX_EVENTS)}), got {m.check_period}")
+        if m.drift is not None:
+            kept = len(self.leaders) * (m.rate_window * self.target.sensor_rate + 1)
+            g.require(tolerance.le(checks * kept, MAX_FIT_VALUES), "rate_window",
+                      lambda: f"the drift trigger's rate fit would read {kept:.3g} samples "
+                      f"at each of {checks:.3g} checks, {checks * kept:.3g} in all (at most "
+                      f"{fmt(MAX_FIT_VALUES)}): lower rate_window, check_period's count or "
+                      f"target.sensor_rate, got {m.rate_window}")
         g.require(m.check_period <= m.lead, "check_period",
                   lambda: f"must be ≤ monitoring.lead = "
                   f"{fmt(m.lead)} s (the window trigger needs a check within its lead; a "
@@ -907,10 +938,11 @@ class Scenario:
                   f"{text()} (at "
                   f"most {fmt(MAX_EVENTS)} samples and {fmt(MAX_LOG_VALUES)} samples × "
                   f"vehicles); lower {field} or log_rate, got {getattr(self, field)}")
-        sensor = d * self.target.sensor_rate
-        f.at("target").require(tolerance.le(sensor, MAX_EVENTS), "sensor_rate",
-                               lambda: f"{sensor:.3g} sensor samples in {text()} (at most "
-                               f"{fmt(MAX_EVENTS)}), got {self.target.sensor_rate}")
+        sensor, n_l = d * self.target.sensor_rate, max(1, len(self.leaders))
+        f.at("target").require(tolerance.le(sensor * n_l, MAX_EVENTS), "sensor_rate",
+                               lambda: f"{sensor:.3g} sensor samples × {n_l} leaders in "
+                               f"{text()} (at most {fmt(MAX_EVENTS)} samples of all the "
+                               f"leaders' sensors), got {self.target.sensor_rate}")
         updates = d * self.network.rate
         f.at("network").require(
             tolerance.le(updates, MAX_EVENTS) and tolerance.le(updates * n * n,
@@ -919,6 +951,12 @@ class Scenario:
             f"{fmt(MAX_EVENTS)} updates and {fmt(MAX_GRAPH_VALUES)} updates × n²), got "
             f"{self.network.rate}")
         delay = self.network.delay
+        work, factors = self.delay_work()
+        f.at("network").at("delay").require(
+            tolerance.le(work, MAX_DELAY_WORK), "max" if delay.random else "seconds",
+            lambda: f"the delayed network would cost {work:.3g} value operations over "
+            f"{text()}: {factors} (at most {fmt(MAX_DELAY_WORK)}); lower the product, got "
+            f"{delay.bound}")
         if delay.random:
             from drake_mon.systems.delivery import receive_grid
             q = receive_grid(1.0 / self.network.rate)
@@ -943,6 +981,38 @@ class Scenario:
                                 lambda: f"Problem 1 would have {variables} variables "
                                 f"n·S·(N+1)·2 "
                                 f"(at most {fmt(MAX_PLANNER_VARIABLES)}), got {p.segments}")
+
+    def delay_work(self) -> tuple:
+        """(work, factors): the value operations a delayed network costs the longest run
+        (:data:`MAX_DELAY_WORK`) and the product in words, naming the fields of its
+        factors; (0, "") without a delay."""
+        from drake_mon.systems.delivery import receive_grid
+
+        net, n = self.network, self.n
+        delay, h = net.delay, 1.0 / net.rate
+        if delay.bound == 0:
+            return 0.0, ""
+        q = receive_grid(h)
+        ticks = self.longest_duration() * net.rate * q  # receive ticks δ = h/q
+        continuous = net.delivery == "continuous"
+        if delay.random:
+            slots = tolerance.ceil_count(delay.bound, h / q if continuous else h) + 1
+            entries = 2 * n * (n - 1) * 2 * n * slots
+            return ticks * entries, (
+                f"{ticks:.3g} receive ticks (network.rate × q = {q} × the run's duration) × a "
+                f"{entries:.3g}-entry selection (2n(n − 1) × 2n(M + 1), n = {n} vehicles, "
+                f"M + 1 = {slots} messages kept: network.delay.max × network.rate"
+                f"{' × q' if continuous else ''})")
+        period = h / q if continuous else h
+        ticks = ticks if continuous else ticks / q
+        slots = tolerance.floor_count(delay.bound, period) + 1
+        size = 3 * n + 1
+        clock = f"sample ticks (network.rate × q = {q}" if continuous else \
+            "updates (network.rate"
+        return ticks * slots * size, (
+            f"{ticks:.3g} {clock} × the run's duration) × a delay line of {slots} messages "
+            f"(network.delay.seconds × network.rate{' × q' if continuous else ''}) × {size} "
+            f"values (3n + 1, n = {n} vehicles)")
 
     # ----- derived quantities -----
     @property
