@@ -104,13 +104,38 @@ def expand_field(data: dict, field: str, where: str, text: bool = False) -> list
             else:
                 raise ScenarioError(where, f"{short(field)}: {short(tok)} is below a number")
         paths, node_sets = new_paths, new_nodes
-    for (node,) in node_sets:
-        if text:  # a text field (fixed_choices)
-            if not isinstance(node, str):
+    for path, (node,) in zip(paths, node_sets):
+        if text:  # a text field (fixed_choices), or one unset in the base (null)
+            if not (isinstance(node, str) or (node is None and _declared_text(path))):
                 raise ScenarioError(where, f"{short(field)!r} is not a text field")
         elif isinstance(node, (dict, list, str)) or isinstance(node, bool):
             raise ScenarioError(where, f"{short(field)!r} is not a number field")
     return [path_name(p) for p in paths]
+
+
+def _declared_text(path: list) -> bool:
+    """Whether the scenario field at the concrete ``path`` is declared text (``str`` or
+    ``Optional[str]``: a text field the base leaves null)."""
+    import dataclasses
+    import typing
+
+    from drake_mon import scenario as module
+
+    cls = module.Scenario
+    for tok in path:
+        if isinstance(tok, int):
+            continue  # a list item: its type is the list's
+        if not (isinstance(cls, type) and dataclasses.is_dataclass(cls)):
+            return False
+        hint = typing.get_type_hints(cls).get(tok)
+        if hint is None:
+            return False
+        cls = hint
+        for _ in range(2):  # Optional[X], list[X], Optional[list[X]]
+            args = [a for a in typing.get_args(cls) if a is not type(None)]
+            if len(args) == 1:
+                cls = args[0]
+    return cls is str
 
 
 def path_name(path: list) -> str:
@@ -162,7 +187,8 @@ def set_field(data, concrete, value, where: str | None = None, exact: bool = Fal
     by_key = isinstance(node, (dict, list))
     if not exact:
         old = node[last] if by_key else getattr(node, last)
-        value = str(value) if isinstance(old, str) else float(value)
+        text = isinstance(old, str) or (old is None and isinstance(value, str))
+        value = str(value) if text else float(value)
         if isinstance(old, int) and not isinstance(old, bool):
             if not value.is_integer():
                 raise ScenarioError(where or path_name(toks), f"is an integer field, got "

@@ -77,24 +77,34 @@ def obtain_plans(fixed_plan, todo, keys, folder, pool):
         folder: the campaign's Folder.
         pool: the Pool whose executor plans.
 
+    Each key is planned from the first of its runs whose scenario is valid: runs share a key
+    when they agree in the fields the plan depends on, and a run whose draw is invalid in
+    another field (a delay bound beyond its limit) must not lend its error to the others.
+    A key none of whose runs is valid is ("invalid", None): each of its runs is judged on its
+    own scenario (the run task records its own error).
+
     Returns:
-        dict: key -> ("ok", plan arrays) or ("error", message).
+        dict: key -> ("ok", plan arrays), ("error", message) or ("invalid", None).
     """
     if fixed_plan is not None:
         arrays = fixed_plan.arrays()
         return {keys[r.index]: ("ok", arrays) for r in todo}
     from drake_mon.planning.plan import Plan, PlanReport
 
-    plans, needed = {}, {}
+    by_key = {}
     for r in todo:
-        key = keys[r.index]
-        if key in plans or key in needed:
+        by_key.setdefault(keys[r.index], []).append(r.scenario)
+    plans, needed = {}, {}
+    for key, scenarios in by_key.items():
+        scenario = valid_scenario(scenarios)
+        if scenario is None:
+            plans[key] = ("invalid", None)
             continue
-        cached = load_plan_for(folder.plans / key, r.scenario)
+        cached = load_plan_for(folder.plans / key, scenario)
         if cached is not None:
             plans[key] = ("ok", cached.arrays())
         else:
-            needed[key] = r.scenario
+            needed[key] = scenario
     if not needed:
         return plans
     print(f"drake-mon: planning {len(needed)} distinct plan(s) for {len(todo)} runs",
@@ -121,6 +131,28 @@ def obtain_plans(fixed_plan, todo, keys, folder, pool):
     if pool.recreatable and getattr(pool.executor, "_broken", False):
         pool.recreate()
     return plans
+
+
+def valid_scenario(scenarios):
+    """The first of ``scenarios`` (plain data) that validates, or None (each distinct one
+    validated once)."""
+    import json
+
+    from drake_mon.scenario import scenario_from_dict
+    from drake_mon.util.errors import DrakeMonError
+
+    seen = set()
+    for s in scenarios:
+        text = json.dumps(s, sort_keys=True)
+        if text in seen:
+            continue
+        seen.add(text)
+        try:
+            scenario_from_dict(s)
+        except DrakeMonError:
+            continue
+        return s
+    return None
 
 
 def warm_starts(needed: dict, folder) -> dict:

@@ -47,7 +47,9 @@ def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
         campaign: the Campaign.
         todo: the RunSpecs to run.
         keys: the planning key of every run index.
-        plans: key -> ("ok", arrays) or ("error", message) (:func:`.plans.obtain_plans`).
+        plans: key -> ("ok", arrays), ("error", message) or ("invalid", None): the runs of
+            an invalid key run without a plan, and the run task records each one's own error
+            (:func:`.plans.obtain_plans`).
         folder: the campaign's Folder.
         fp: the campaign's fingerprint.
         pool: the Pool.
@@ -57,7 +59,7 @@ def execute(campaign, todo, keys, plans, folder, fp, pool, limit, bar):
     pending = collections.deque()
     for r in todo:
         status, value = plans[keys[r.index]]
-        if status != "ok":
+        if status == "error":
             write_record(folder, fp, r, keys[r.index],
                           {"status": "error", "error": value, "worker": None}, bar)
             continue

@@ -115,5 +115,22 @@ def read_mission_record(directory) -> dict:
         r = j.at("replanning", replanning)
         records = r.get("records", "list", [])
         for k in range(len(records)):
-            r.at("records", records).get(k, "object")
+            _check_replan(r.at("records", records), k, r.at("records", records).get(k, "object"))
     return record
+
+
+def _check_replan(records, k: int, replan: dict) -> None:
+    """A replan record (:mod:`drake_mon.systems.replanner`) as the readers use it: its
+    ``outcome`` and ``trigger`` strings, its ``time`` and ``switch_time`` times [s] in
+    [0, MAX_TIME], the last two present when the outcome is "switched"."""
+    from drake_mon.scenario import MAX_TIME
+
+    x = records.at(k, replan)
+    switched = x.get("outcome", "string") == "switched"
+    why = " (the record of a switched replan)" if switched else ""
+    x.time("time", MAX_TIME)
+    x.time("switch_time", MAX_TIME, need=switched, why=why)
+    if switched:
+        x.need("trigger", "string", why)
+    else:
+        x.get("trigger", "string")

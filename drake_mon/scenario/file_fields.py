@@ -254,5 +254,20 @@ class JsonFields:
                       f"{json_kind(value)} {short(json.dumps(value)[:200], 40)}")
         return value
 
+    def need(self, key, kind: str, why: str = ""):
+        """data[key] as :meth:`get`, which must be present (and not null)."""
+        value = self.get(key, kind)
+        if value is None:
+            self.fail(key, f"must be {'an' if kind[0] in 'o' else 'a'} {kind}{why}, got "
+                      f"{'null' if isinstance(self.data, dict) and key in self.data else 'none'}")
+        return value
+
+    def time(self, key, upper: float, need: bool = False, why: str = ""):
+        """data[key], a time in [0, ``upper``] [s] (or missing/null unless ``need``)."""
+        value = self.need(key, "number", why) if need else self.get(key, "number")
+        if value is not None and not (isinstance(value, (int, float)) and 0 <= value <= upper):
+            self.fail(key, f"must lie in [0, {fmt(upper)}] s, got {short(json.dumps(value), 40)}")
+        return value
+
     def at(self, key, data) -> "JsonFields":
         return JsonFields(data, self.source, self.name(key))
