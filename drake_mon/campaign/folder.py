@@ -6,6 +6,7 @@ re-run resumes from them).
 from __future__ import annotations
 
 import fcntl
+import shutil
 from pathlib import Path
 
 from drake_mon.util.errors import DrakeMonError, FileFormatError
@@ -41,6 +42,10 @@ class Folder:
         # files.atomic_path's ".run_<index>.<random>.json", and the ".run_*.tmp" of before).
         for tmp in self.runs.glob(".run_*"):
             tmp.unlink(missing_ok=True)
+        # and the staging folders of a plan being cached (files.OutputDir): a plan in one is
+        # no cached plan (nor a warm start: the next call plans its key afresh)
+        for stage in self.plans.glob(".drake_mon_stage_*"):
+            shutil.rmtree(stage, ignore_errors=True)
 
     def run_json(self, index: int) -> Path:
         return self.runs / f"run_{index:06d}.json"

@@ -264,7 +264,9 @@ def assumption_bounds(log, scenario, gdd=None) -> dict:
     if not why:
         v = assumptions.law_values(log, scenario)
         tt = v["t"]
-        late = tt >= min(10.0, float(log.t[-1]))
+        # after the transient: from 10 s, or the last event of a shorter run (the log may
+        # end between events: t_final = 1.25 s on a 10 Hz network ends after its last one)
+        late = tt >= min(10.0, float(log.t[-1]), float(tt[-1]))
         out = {"bound_4": _bound(v["gamma_dot"] - 1.0, c.gamma_dot_max, tt, names),
                "bound_5": _bound(v["gamma_ddot"], c.gamma_ddot_max, tt, names),
                "bound_5_after_transient": _bound(v["gamma_ddot"][late], c.gamma_ddot_max,
