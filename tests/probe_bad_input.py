@@ -363,7 +363,7 @@ def cases() -> list:
     C.append(Case("Ctrl-C while verify runs", "interrupt",
                   ["verify", "s.yaml", "-o", "out"], "interrupted", {"s.yaml": paper()},
                   exit_status=130, interrupt_after=1.0))
-    return C + issue24_cases()
+    return C + issue24_cases() + issue36_cases()
 
 
 # ----------------------------------------------------------------------------------------
@@ -729,6 +729,207 @@ def issue24_cases() -> list:
     return plan_file_cases() + mission_log_cases() + option_cases() + size_cases()
 
 
+def _delayed(delay, **network):
+    d = paper()
+    d["network"].update(network)
+    d["network"]["delay"] = delay
+    return d
+
+
+def _monitored(**fields):
+    d = _monitoring(until=600.0)
+    d["monitoring"].update(fields)
+    return d
+
+
+def _replan_record(**fields):
+    """A mission.json whose replanning records are ``fields`` (one dict per record)."""
+    import json as _json
+    records = [dict({"time": 10.0, "trigger": "window", "plan": 1, "switch_time": 10.5,
+                     "outcome": "switched"}, **r) for r in fields.get("records", [{}])]
+    for r in records:
+        for k in [k for k, v in r.items() if v is _DROP]:
+            del r[k]
+    return _json.dumps({"replanning": {"records": records}}).encode()
+
+
+_DROP = object()
+
+
+def issue36_cases() -> list:
+    """The cases of issue 36: the newest surfaces (delays, reassignment, prediction, pace
+    laws, solvers, log arrays, replan records) and work bounded by its product. Every case
+    but the solver's iteration limit ends in validation or reading (in process too)."""
+    C = []
+    sc = scenario_case
+    delay = [
+        ("seconds -1", {"seconds": -1.0}, "network.delay.seconds"),
+        ("seconds 11", {"seconds": 11.0}, "network.delay.seconds"),
+        ("seconds NaN", {"seconds": float("nan")}, "network.delay.seconds"),
+        ("seconds text", {"seconds": "soon"}, "network.delay.seconds"),
+        ("max -0.5", {"max": -0.5}, "network.delay.max"),
+        ("max inf", {"max": float("inf")}, "network.delay.max"),
+        ("max 20", {"max": 20.0}, "network.delay.max"),
+        ("max and seconds", {"max": 1.0, "seconds": 1.0}, "network.delay.max"),
+        ("distribution gaussian", {"max": 1.0, "distribution": "gaussian"},
+         "network.delay.distribution"),
+        ("distribution without max", {"distribution": "uniform"},
+         "network.delay.distribution"),
+        ("mean without max", {"mean": 1.0}, "network.delay.mean"),
+        ("exponential without mean", {"max": 1.0, "distribution": "exponential"},
+         "network.delay.mean"),
+        ("mean 0", {"max": 1.0, "distribution": "exponential", "mean": 0.0},
+         "network.delay.mean"),
+        ("mean of a uniform delay", {"max": 1.0, "mean": 0.5}, "network.delay.mean"),
+        ("unknown key", {"seconds": 1.0, "jitter": 0.1}, "network.delay.jitter"),
+        ("a list", [1.0], "network.delay"),
+    ]
+    for name, value, needle in delay:
+        C.append(sc(f"delay {name}", "delay", None, _delayed(value), needle=needle))
+    work = [  # each factor within its bound, the product not (issue 36)
+        ("constant 10 s on a 10⁴ Hz network", {"seconds": 10.0}, {"rate": 1e4}, 10.0, 3,
+         "network.delay.seconds"),
+        ("random 10 s on a 1000 Hz network of 2", {"max": 10.0}, {"rate": 1000.0}, 100.0, 2,
+         "network.delay.max"),
+        ("continuous constant 10 s at 1000 Hz", {"seconds": 10.0},
+         {"rate": 1000.0, "delivery": "continuous"}, 20.0, 3, "network.delay.seconds"),
+        ("continuous random 1 s at 1000 Hz", {"max": 1.0},
+         {"rate": 1000.0, "delivery": "continuous"}, 100.0, 3, "network.delay.max"),
+    ]
+    for name, value, network, t_final, n, needle in work:
+        d = _delayed(value, **network)
+        d["t_final"] = t_final
+        if n == 2:
+            d["vehicles"] = d["vehicles"][1:]
+        for command in ("plan", "run"):
+            C.append(sc(f"{command} work: {name}", "work", None, d, needle=needle,
+                        command=command, extra=["--no-figures"] if command == "run" else []))
+    leaders = paper()
+    for i, v in enumerate(leaders["vehicles"]):
+        v["leader"] = i < 2
+    leaders["target"]["sensor_rate"] = 5000.0
+    leaders["t_final"] = 150.0
+    C.append(sc("work: sensor samples × 2 leaders", "work", None, leaders,
+                needle="target.sensor_rate"))
+    C.append(sc("network.delivery instant", "delay", ["network", "delivery"], "instant"))
+    monitoring = [
+        ("reassign maybe", "reassign", "maybe", "reassignment"),
+        ("reassign a list", "reassign", [True], "reassignment"),
+        ("relax_weight 0", "relax_weight", 0.0, "reassignment"),
+        ("relax_weight -1", "relax_weight", -1.0, "reassignment"),
+        ("relax_weight 1e10", "relax_weight", 1e10, "reassignment"),
+        ("relax_heading_weight NaN", "relax_heading_weight", float("nan"), "reassignment"),
+        ("relax text", "relax", "soft", "reassignment"),
+        ("skip_after_failure 3", "skip_after_failure", 3, "reassignment"),
+        ("accept_stalled a list", "accept_stalled", [1], "reassignment"),
+        ("max_segments 0", "max_segments", 0, "reassignment"),
+        ("segments 20 > max_segments", "segments", 20, "reassignment"),
+        ("repeat_heading back", "repeat_heading", "back", "reassignment"),
+        ("lead 200 ≥ t_f", "lead", 200.0, "reassignment"),
+        ("until 100 < t_f", "until", 100.0, "reassignment"),
+        ("max_duration 10 < t_f", "max_duration", 10.0, "reassignment"),
+        ("rate_window 1e-9", "rate_window", 1e-9, "prediction"),
+        ("rate_window 0", "rate_window", 0.0, "prediction"),
+        ("rate_window -1", "rate_window", -1.0, "prediction"),
+        ("rate_window NaN", "rate_window", float("nan"), "prediction"),
+        ("rate_window a string", "rate_window", "4 s", "prediction"),
+        ("min_rate 1e-300", "min_rate", 1e-300, "prediction"),
+        ("min_rate 0", "min_rate", 0.0, "prediction"),
+        ("min_rate 1.5", "min_rate", 1.5, "prediction"),
+        ("max_rate 11", "max_rate", 11.0, "prediction"),
+        ("drift 0", "drift", 0.0, "prediction"),
+        ("drift_share 1.5", "drift_share", 1.5, "prediction"),
+        ("drift_sigmas -1", "drift_sigmas", -1.0, "prediction"),
+        ("drift_sigmas 1e3", "drift_sigmas", 1e3, "prediction"),
+    ]
+    for name, key, value, family in monitoring:
+        C.append(sc(f"monitoring.{name}", family, None, _monitored(**{key: value}),
+                    needle=f"monitoring.{key}"))
+    C.append(sc("monitoring.triggers [drift]", "reassignment", None,
+                _monitored(triggers=["drift"]), needle="monitoring.triggers[0]"))
+    C.append(sc("monitoring.triggers none", "reassignment", None, _monitored(triggers=[]),
+                needle="monitoring.triggers"))
+    C.append(sc("monitoring.max_rate below min_rate", "prediction", None,
+                _monitored(min_rate=0.5, max_rate=1.0 - 0.6), needle="monitoring.max_rate"))
+    C.append(sc("run monitoring.rate_window 1e-9", "prediction", None,
+                _monitored(rate_window=1e-9), needle="monitoring.rate_window",
+                command="run", extra=["--no-figures"]))
+    C.append(sc("run monitoring.min_rate 1e-300", "prediction", None,
+                _monitored(min_rate=1e-300), needle="monitoring.min_rate", command="run",
+                extra=["--no-figures"]))
+    C.append(sc("work: the rate fit of a 10⁶ s window at 100 checks/s", "work", None,
+                _monitored(rate_window=1e6, check_period=0.01), needle="monitoring.rate_window"))
+    pace = [("pace_law smooth", "pace_law", "smooth"), ("pace_bandwidth 0", "pace_bandwidth", 0.0),
+            ("pace_bandwidth inf", "pace_bandwidth", float("inf")),
+            ("gamma_dot_d_max 1", "gamma_dot_d_max", 1.0), ("kp -1", "kp", -1.0),
+            ("ki NaN", "ki", float("nan")), ("pace_law a number", "pace_law", 2)]
+    for name, key, value in pace:
+        C.append(sc(f"coordination.{name}", "pace law", ["coordination", key], value))
+    solver = [("solver cplex", "solver", "cplex"), ("ipopt_memory 0", "ipopt_memory", 0),
+              ("ipopt_memory 1e4", "ipopt_memory", 10 ** 4),
+              ("optimality_tolerance 0", "optimality_tolerance", 0.0),
+              ("optimality_tolerance 2", "optimality_tolerance", 2.0),
+              ("max_iterations 0", "max_iterations", 0),
+              ("intercept_aim 0", "intercept_aim", 0.0),
+              ("intercept_weight -1", "intercept_weight", -1.0)]
+    for name, key, value in solver:
+        C.append(sc(f"planner.{name}", "solver", ["planner", key], value))
+    ipopt = mutated(["planner", "solver"], "ipopt_drake")
+    ipopt["planner"]["max_iterations"] = 1
+    C.append(sc("ipopt_drake stopped after 1 iteration", "solver", None, ipopt,
+                needle="planner"))  # one line: Drake's WARNING kept off stderr
+    log = [
+        ("pace_state of 7 columns", {"pace_state": lambda arr: np.zeros((arr["t"].size, 7))},
+         "pace_state"),
+        ("pace_state of 3 columns", {"pace_state": lambda arr: np.zeros((arr["t"].size, 3))},
+         "pace_state"),
+        ("pace_state NaN", {"pace_state": lambda arr: np.full((arr["t"].size, 1), np.nan)},
+         "pace_state"),
+        ("pace_state 1-d", {"pace_state": lambda arr: np.zeros(arr["t"].size)}, "pace_state"),
+        ("target_time (K, 2)", {"target_time": lambda arr: np.zeros((arr["t"].size, 2))},
+         "target_time"),
+        ("target_time inf", {"target_time": lambda arr: np.full((arr["t"].size, 3), np.inf)},
+         "target_time"),
+        ("warp (K, 4)", {"warp": lambda arr: np.zeros((arr["t"].size, 4))}, "warp"),
+        ("reference text", {"reference": lambda arr: np.zeros((arr["t"].size, 18)).astype(str)},
+         "reference"),
+    ]
+    for name, changes, needle in log:
+        C.append(_log_case(f"log {name}", "log array", changes, needle))
+    records = [
+        ("without switch_time", [{"switch_time": _DROP}], "replanning.records[0].switch_time"),
+        ("switch_time null", [{"switch_time": None}], "replanning.records[0].switch_time"),
+        ("without trigger", [{"trigger": _DROP}], "replanning.records[0].trigger"),
+        ("switch_time soon", [{"switch_time": "soon"}], "replanning.records[0].switch_time"),
+        ("switch_time -5", [{"switch_time": -5.0}], "replanning.records[0].switch_time"),
+        ("switch_time 1e300", [{"switch_time": 1e300}], "replanning.records[0].switch_time"),
+        ("time later", [{"time": "later"}], "replanning.records[0].time"),
+        ("outcome 5", [{"outcome": 5}], "replanning.records[0].outcome"),
+        ("trigger 3", [{"trigger": 3}], "replanning.records[0].trigger"),
+        ("the second broken", [{}, {"switch_time": _DROP}], "replanning.records[1].switch_time"),
+    ]
+    for name, recs, needle in records:
+        C.append(_log_case(f"replan record {name}", "replan record", {}, needle,
+                           record=_replan_record(records=recs)))
+    lin = lambda **c: _campaign(**c)  # noqa: E731
+    C += [
+        sweep_case("campaign fixed_choices on a number field", "campaign",
+                   lin(fixed_choices={"network.rate": "fast"}), "fixed_choices.network.rate"),
+        sweep_case("campaign fixed_choices on no field", "campaign",
+                   lin(fixed_choices={"network.bogus": "x"}), "fixed_choices.network.bogus"),
+        sweep_case("campaign fixed_choices of a distribution unknown", "campaign",
+                   lin(fixed={"network.delay.max": 1.0},
+                       fixed_choices={"network.delay.distribution": "gaussian"}),
+                   "network.delay.distribution"),
+        sweep_case("campaign fixed work: 10 s delay at 10⁴ Hz", "work",
+                   lin(fixed={"network.delay.seconds": 10.0, "network.rate": 1e4,
+                              "t_final": 10.0}), "network.delay.seconds"),
+    ]
+    for c in C:
+        c.in_process = c.name != "ipopt_drake stopped after 1 iteration"
+    return C
+
+
 def _peak_rss_mb(pid: int, last: float) -> float:
     """VmHWM of a running process [MB] (``last`` when it is gone)."""
     try:
@@ -824,6 +1025,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="")
     ap.add_argument("--issue24", action="store_true", help="only the cases of issue 24")
+    ap.add_argument("--issue36", action="store_true", help="only the cases of issue 36")
     ap.add_argument("--python", default=sys.executable)
     ap.add_argument("--source", help="a source tree to put first on PYTHONPATH")
     ap.add_argument("-v", "--verbose", action="store_true")
@@ -832,7 +1034,8 @@ def main(argv=None) -> int:
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONWARNINGS="default")
     if args.source:
         env["PYTHONPATH"] = str(Path(args.source).resolve())
-    pool = issue24_cases() if args.issue24 else cases()
+    pool = (issue24_cases() if args.issue24 else issue36_cases() if args.issue36
+            else cases())
     selected = [c for c in pool if args.only in c.name]
     with cf.ThreadPoolExecutor(args.jobs) as ex:
         results = list(ex.map(lambda c: run_case(c, args.python, env), selected))

@@ -178,8 +178,8 @@ def check_log_arrays(a: dict, source) -> dict:
     pace = f.array("pace_state", ("K", "P"), optional=True)  # the PacePI state
     n_l = int(leaders.size)
     f.require(pace is None or pace.shape[1] in (n_l, 2 * n_l), "pace_state",
-              f"must have n_l or 2n_l columns (I, then the rate-limited γ̇_d; n_l = {n_l} "
-              f"leaders), got shape {None if pace is None else pace.shape}")
+              f"must have n_l or 2n_l columns (I, then the rate-limited γ̇_d; n_l = {n_l}), "
+              f"got shape {None if pace is None else pace.shape}")
     text = f.array("scenario", (), kind="U").item()
     f.require(len(text) <= MAX_SCENARIO_TEXT, "scenario", f"holds {len(text):,} characters "
               f"(at most {MAX_SCENARIO_TEXT:,}), got more")
