@@ -40,7 +40,11 @@ class _Parser(argparse.ArgumentParser):
     """argparse with its usage errors as one line (``drake-mon: error: ...``, exit 2)."""
 
     def error(self, message):
-        raise DrakeMonError(self.prog, f"{message} (see {self.prog} --help)")
+        # where: the subcommand ("plan"), not the program's name again after "drake-mon:"
+        where = self.prog.split(" ", 1)[1] if " " in self.prog else "command"
+        if where == "command" and message.startswith("argument command: "):
+            message = message[len("argument command: "):]
+        raise DrakeMonError(where, f"{message} (see {self.prog} --help)")
 
 
 def _seed(text: str) -> int:
