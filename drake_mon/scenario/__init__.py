@@ -70,10 +70,10 @@ messages kept (formed at every receive tick: ~1 ms at the bound)."""
 MAX_DELAY_WORK = 10 ** 9
 """Most value operations a delayed network may cost a run, counted before anything is built
 (:meth:`Scenario.delay_work`): a constant delay shifts its delay line, (M + 1)(3n + 1)
-values, at every sample tick (~1 ns each: ~1 s at the bound); a random one forms its
-selection matrix, 2n(n − 1) × 2n(M + 1) entries, at every receive tick (~7 ns each: ~7 s at
-the bound). Each factor within its own bound, the product is not (10 s of delay on a 10⁴ Hz
-network: 10¹¹)."""
+values, at every sample tick; a random one forms its selection matrix, 2n(n − 1) × 2n(M + 1)
+entries, at every receive tick. At the bound a run spends about a second on a constant delay
+and ten on a random one (benchmarks/RESULTS.md, issue 36). Each factor within its own bound,
+the product is not (10 s of delay on a 10⁴ Hz network: 10¹¹)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
 MAX_EVENTS = 10 ** 6
