@@ -23,7 +23,7 @@ from drake_mon import cli
 from drake_mon.scenario import (MAX_DELAY_WORK, MAX_TIME, MIN_FIT_SENSOR_PERIODS,
                                 parse_scenario)
 from drake_mon.util import tolerance
-from drake_mon.util.errors import DrakeMonError, ScenarioError
+from drake_mon.util.errors import ScenarioError
 
 import probe_bad_input as probe
 from cli_inputs import paper, snapshot, write_files
@@ -38,7 +38,8 @@ def test_the_probe_holds_at_least_60_cases_of_issue_36_on_every_surface():
     assert {c.family for c in cases} >= {"delay", "reassignment", "prediction", "pace law",
                                          "solver", "log array", "replan record", "work",
                                          "campaign"}
-    assert all(c in probe.cases() or c.name in {x.name for x in probe.cases()} for c in cases)
+    everything = {x.name for x in probe.cases()}  # the probe runs them with the others
+    assert all(c.name in everything for c in cases)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
