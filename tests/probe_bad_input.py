@@ -920,7 +920,7 @@ def issue36_cases() -> list:
         sweep_case("campaign fixed_choices of a distribution unknown", "campaign",
                    lin(fixed={"network.delay.max": 1.0},
                        fixed_choices={"network.delay.distribution": "gaussian"}),
-                   "network.delay.distribution"),
+                   "fixed_choices: network.delay.distribution"),
         sweep_case("campaign fixed work: 10 s delay at 10⁴ Hz", "work",
                    lin(fixed={"network.delay.seconds": 10.0, "network.rate": 1e4,
                               "t_final": 10.0}), "network.delay.seconds"),

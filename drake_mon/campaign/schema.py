@@ -253,7 +253,8 @@ def validate_campaign(c: Campaign) -> None:
     try:
         base_scenario = scenario_from_dict(base)
     except ScenarioError as e:
-        raise ScenarioError(f"fixed: {e.where}", e.message) from None
+        origin = "fixed_choices" if e.where in c.fixed_choices else "fixed"
+        raise ScenarioError(f"{origin}: {e.where}", e.message) from None
     for j, p in enumerate(c.parameters):
         expand_field(base, p.field, f"parameters[{j}].field")
     # Every grid setting must be a valid scenario (random draws are checked per run, and an
