@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_simulation.py [--runs 3] [--sizes 3 10 30 100 300]
                                                     [--plan P] [--old-fleet] [--engine E]
+                                                    [--pace-law L]
 
 For each fleet size it runs the Drake diagram (``Mission``: built, run, then re-armed with
 ``Mission.reset`` and run again) and the two peers of ``scipy_peer`` (the same closed loop as
@@ -15,7 +16,11 @@ diagram (``reset`` + ``run``, bit for bit the fresh run's log: checked), of the 
 alone (``AdvanceTo``), Drake's counters (derivative evaluations, steps, discrete updates,
 publishes), the ratios Drake/peer, the peak resident memory, and how far the logs are apart.
 The machine's load average is printed beside each row. ``--engine`` chooses the diagram's
-per-vehicle blocks (``drake_mon.mission.ENGINES``, default auto).
+per-vehicle blocks (``drake_mon.mission.ENGINES``, default auto), ``--pace-law`` the
+leaders' pace law (``coordination.pace_law``, default the paper scenario's). The peers call the
+mission's own law functions (``scipy_peer``), so they fly whatever law and engine are chosen;
+the benchmark exits with status 1, naming the sizes, when the fixed-step peer's position gap
+to the diagram exceeds ``scipy_peer.GAP_LIMIT`` (1e-6 m).
 
 n = 3 is the paper scenario with its plan (``--plan``, default the stored
 tests/fixtures/paper_plan.npz). Larger fleets widen it into a formation that is flyable
@@ -47,11 +52,14 @@ LANES = (-2.5, 0.0, 2.5)  # [m] lateral offsets of the formation's lanes
 ROW = 3.0  # [m] distance between the formation's rows along the road
 
 
-def fleet_scenario(n: int, old: bool = False):
-    """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring)."""
+def fleet_scenario(n: int, old: bool = False, pace_law: str | None = None):
+    """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring),
+    flying ``pace_law`` (default: the paper scenario's)."""
     from drake_mon.scenario import GraphEpoch, VehicleConfig, load_scenario
     s = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
     s.t_final = s.t_f  # one fixed span for both engines (by default a run follows γ past t_f)
+    if pace_law is not None:
+        s.coordination.pace_law = pace_law
     if n == 3:
         return s
     vehicles = []
@@ -108,14 +116,15 @@ def plan_limits(plan):
     return float(speed.min()), float(speed.max()), float(np.abs(turn).max())
 
 
-def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto") -> dict:
+def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto",
+        pace_law: str | None = None) -> dict:
     """Runs in a subprocess: ``runs`` simulations of size n with each engine, alternating."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from drake_mon.mission import Mission, resolve_engine
     from drake_mon.planning.plan import Plan
     from scipy_peer import simulate_rk2, simulate_scipy
-    s = fleet_scenario(n, old)
+    s = fleet_scenario(n, old, pace_law)
     if n == 3:
         path = plan_path or ROOT / "tests" / "fixtures" / "paper_plan.npz"
         the_plan = Plan.from_arrays(dict(np.load(path)))
@@ -160,7 +169,7 @@ def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "aut
     saturated = ((command[..., 0] <= lim.v_min + 1e-9) | (command[..., 0] >= lim.v_max - 1e-9)
                  | (np.abs(command[..., 1]) >= lim.omega_max - 1e-9))
     v_lo, v_hi, w_hi = plan_limits(the_plan)
-    return {"n": n, "engine": resolve_engine(engine, n),
+    return {"n": n, "engine": resolve_engine(engine, n), "pace_law": s.coordination.pace_law,
             "drake_s": statistics.median(walls["drake"]),
             "build_s": statistics.median(walls["build"]),
             "rerun_s": statistics.median(walls["rerun"]), "rerun_identical": rerun_identical,
@@ -180,6 +189,7 @@ def main():
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100, 300])
     parser.add_argument("--engine", default="auto", help="the diagram's per-vehicle blocks")
+    parser.add_argument("--pace-law", help="coordination.pace_law (default: the scenario's)")
     parser.add_argument("--one", type=int, metavar="N")
     parser.add_argument("--plan", help="plan.npz of the paper scenario "
                         "(default: tests/fixtures/paper_plan.npz)")
@@ -187,13 +197,15 @@ def main():
                         help="the previous benchmark's side-by-side fleet")
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine)))
+        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine,
+                             args.pace_law)))
         return
     rows = []
     for n in args.sizes:
         load = os.getloadavg()[0]
         extra = (["--plan", args.plan] if args.plan else []) + (
-            ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine]
+            ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine] + (
+            ["--pace-law", args.pace_law] if args.pace_law else [])
         proc = subprocess.run([sys.executable, __file__, "--one", str(n), "--runs",
                                str(args.runs)] + extra, capture_output=True, text=True,
                               check=True)
@@ -216,6 +228,13 @@ def main():
               f"{r['ratio']:.2f} | {r['max_position_gap_rk2_m']:.1e} | "
               f"{r['max_position_gap_m']:.1e} | {r['peak_rss_mb']:.0f} | "
               f"{r['load_before']:.1f}–{r['load_after']:.1f} |")
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from scipy_peer import GAP_LIMIT
+    drifted = [r["n"] for r in rows if not r["max_position_gap_rk2_m"] <= GAP_LIMIT]
+    if drifted:
+        print(f"FAILED: the fixed-step peer's position gap to the diagram exceeds "
+              f"{GAP_LIMIT:g} m at n = {drifted}", file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

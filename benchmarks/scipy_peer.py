@@ -1,76 +1,50 @@
 """The peers of the simulation benchmark: the same closed loop in plain numpy and scipy.
 
-Benchmark-only code. It integrates the mission written as one vectorized numpy right-hand side
-(the way one would without Drake): Target, Dubins UAVs, Kanayama tracking of p_i(γ_i), Eq. 13
-with the network's messages (sampled delivery), the leaders' PacePI, and the sampled parts
-(network updates and the leaders' sensor samples at their rates). Two integrations of that one
+Benchmark-only code. It integrates the mission as one vectorized numpy right-hand side (the
+way one would without Drake) that calls the mission's *own* law functions on arrays with
+one entry per vehicle, so it cannot drift from the diagram when a law changes:
+
+* the Tracker: :func:`~drake_mon.systems.vectorized.reference_from_table` (the plan's
+  virtual targets p_i, p_i', p_i'') and :func:`~drake_mon.systems.tracker.kanayama_law`;
+* the UAVs: :func:`~drake_mon.systems.uav.dubins_dynamics`;
+* the time coordination, Eq. 13: :func:`~drake_mon.systems.coordination.neighbour_disagreement`
+  and :func:`~drake_mon.systems.coordination.coordination_law`;
+* the leaders' pace law, Eq. 23 in whichever form ``coordination.pace_law`` names:
+  :func:`~drake_mon.systems.pace.measured_target_time` and
+  :func:`~drake_mon.systems.pace.pace_law`, whose extra state (the rate-limited law's γ̇_d)
+  the peer carries when the law returns its rate, and the initial state of ``PacePI``;
+
+and the sampled parts: the network's updates (the pure functions of ``GraphProcess``: its
+links and message vector; ``sampled`` or ``continuous`` delivery without delay) and the leaders'
+sensor samples (``TargetSensor.sample_sequence``) at their rates. Two integrations of that one
 right-hand side: :func:`simulate_scipy`, ``solve_ivp`` (RK45) restarted at every update (the
 weak peer), and :func:`simulate_rk2`, a fixed-step RK2 (Heun, as Drake's
 ``RungeKutta2Integrator``) at the log step, the shipped integrator of the diagram (the
-strong peer: a plain loop, no restart cost). It draws the same graph sequence and sensor
-samples as the Drake mission (the pure functions GraphProcess and TargetSensor), so both simulations fly the same mission;
-the benchmark checks that their logs agree.
+strong peer: a plain loop, no restart cost). The laws are looked up in their modules at
+each call (``_pace.pace_law``), as the diagram's blocks do when they are built, so that a
+law replaced there is flown by both. The benchmark fails when the strong peer's
+position gap to the diagram exceeds :data:`GAP_LIMIT`.
 """
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from drake_mon import bernstein
 from drake_mon.mission import leader_sensors
 from drake_mon.path import TargetModel
-from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
+from drake_mon.systems import coordination as _coordination
+from drake_mon.systems import pace as _pace
+from drake_mon.systems import tracker as _tracker
+from drake_mon.systems import uav as _uav
+from drake_mon.systems import vectorized as _vectorized
 from drake_mon.systems.network import GraphProcess
 
-
-class _PlanTable:
-    """All vehicles' virtual targets at once: power-basis coefficients, uniform segments."""
-
-    def __init__(self, plan):
-        self.breaks = plan.segment_breaks
-        self.h = np.diff(self.breaks)
-        assert np.allclose(self.h, self.h[0]), "the peer assumes equal segments"
-        N = plan.degree
-        M = bernstein.bernstein_to_monomial(N)
-        a = np.einsum("jk,iskd->isdj", M, plan.control_points)  # (n, S, 2, N+1) in τ
-        self.a0 = a
-        self.a1 = np.arange(1, N + 1) * a[..., 1:] / self.h[0]
-        self.a2 = np.arange(1, N) * self.a1[..., 1:] / self.h[0]
-        self.p_end = plan.evaluate([self.breaks[-1]], 0)[:, 0]
-        self.v_end = plan.evaluate([self.breaks[-1]], 1)[:, 0]
-        self.p_start = plan.evaluate([self.breaks[0]], 0)[:, 0]
-        self.v_start = plan.evaluate([self.breaks[0]], 1)[:, 0]
-
-    @staticmethod
-    def _horner(c, tau):
-        acc = c[..., -1]
-        for j in range(c.shape[-1] - 2, -1, -1):
-            acc = acc * tau[:, None] + c[..., j]
-        return acc
-
-    def __call__(self, gamma):
-        n = len(gamma)
-        S = len(self.h)
-        k = np.clip(np.floor((gamma - self.breaks[0]) / self.h[0]).astype(int), 0, S - 1)
-        tau = (gamma - self.breaks[k]) / self.h[0]
-        idx = np.arange(n)
-        p = self._horner(self.a0[idx, k], tau)
-        d = self._horner(self.a1[idx, k], tau)
-        dd = self._horner(self.a2[idx, k], tau)
-        after = gamma > self.breaks[-1]
-        before = gamma < self.breaks[0]
-        if after.any():
-            g = (gamma - self.breaks[-1])[:, None]
-            p = np.where(after[:, None], self.p_end + self.v_end * g, p)
-            d = np.where(after[:, None], self.v_end, d)
-            dd = np.where(after[:, None], 0.0, dd)
-        if before.any():
-            g = (gamma - self.breaks[0])[:, None]
-            p = np.where(before[:, None], self.p_start + self.v_start * g, p)
-            d = np.where(before[:, None], self.v_start, d)
-            dd = np.where(before[:, None], 0.0, dd)
-        return p, d, dd
+GAP_LIMIT = 1e-6
+"""[m] The largest position gap between the diagram and the fixed-step peer the benchmark
+accepts (both integrate the same laws with the same RK2 step: what is left is rounding)."""
 
 
 def simulate_scipy(scenario, plan, seed=None, rtol=1e-6, atol=1e-8):
@@ -101,15 +75,89 @@ def _rk2(rhs, t0, t1, x, h, args):
     return np.array(times), np.array(states), x
 
 
+class _Layout:
+    """Where each block's state lies in the peer's state vector: [s, x (n), y (n), ψ (n),
+    γ (n), γ̇ (n), χ_I (followers), the pace law's state (PacePI's: I, then γ̇_d if the law
+    filters it)]."""
+
+    def __init__(self, n, followers, pace_size):
+        self.s = slice(0, 1)
+        self.x, self.y, self.psi = (slice(1 + k * n, 1 + (k + 1) * n) for k in range(3))
+        self.gamma, self.gamma_dot = slice(1 + 3 * n, 1 + 4 * n), slice(1 + 4 * n, 1 + 5 * n)
+        chi_end = 1 + 5 * n + len(followers)
+        self.chi = slice(1 + 5 * n, chi_end)
+        self.pace = slice(chi_end, chi_end + pace_size)
+        self.size = chi_end + pace_size
+
+
+def _initial_state(scenario, plan, lay, pace0):
+    from drake_mon.mission.diagram import initial_poses
+    x0 = np.zeros(lay.size)
+    poses = initial_poses(scenario, plan)
+    x0[lay.x], x0[lay.y], x0[lay.psi] = poses[:, 0], poses[:, 1], poses[:, 2]
+    x0[lay.gamma] = [v.initial_gamma for v in scenario.vehicles]
+    x0[lay.gamma_dot] = 1.0
+    x0[lay.chi] = 1.0
+    x0[lay.pace] = pace0
+    return x0
+
+
+def _right_hand_side(scenario, plan, lay, continuous):
+    """f(t, x, messages, samples) of the closed loop, from the mission's law functions."""
+    n = scenario.n
+    leaders, followers = np.array(scenario.leaders, int), np.array(scenario.followers, int)
+    nl = len(leaders)
+    c = scenario.coordination
+    limits = scenario.limits
+    gains = types.SimpleNamespace(k_x=scenario.tracker.k_x, k_y=scenario.tracker.k_y,
+                                  k_theta=scenario.tracker.k_theta)
+    model = TargetModel(scenario.target)
+    table = _vectorized.reference_table(plan)
+    regions = max(plan.segments + 2, 3)
+    offsets = np.arange(n) * regions
+
+    def rhs(t, x, msgs, samples):
+        g, gd = x[lay.gamma], x[lay.gamma_dot]
+        pose = (x[lay.x], x[lay.y], x[lay.psi])
+        ref = _vectorized.reference_from_table(table, g, n, regions, plan.degree, offsets)
+        command = _tracker.kanayama_law(pose, ref, gd, gains, limits)
+        if continuous:  # the neighbours' current γ_j over the links of the last update
+            A = msgs[0]
+            e = _coordination.neighbour_disagreement(g, A @ g, 0.0, msgs[1], t, t)
+        else:
+            e = _coordination.neighbour_disagreement(g, msgs[:n], msgs[n:2 * n],
+                                                     msgs[2 * n:3 * n], msgs[3 * n], t)
+        pace_x = x[lay.pace]
+        gamma_t = _pace.measured_target_time(samples[:, 0], samples[:, 1], samples[:, 2], t)
+        flown = pace_x[nl:] if len(pace_x) > nl else None
+        gamma_dot_d, integral_dot, _, flown_dot = _pace.pace_law(g[leaders], gamma_t,
+                                                                 pace_x[:nl], c, flown)
+        pace = np.empty(n)
+        pace[leaders] = gamma_dot_d
+        pace[followers] = x[lay.chi]
+        gamma_ddot, chi_dot = _coordination.coordination_law(g, gd, pace, e, c)
+        out = np.empty_like(x)
+        out[lay.s] = model.true.speed(t)
+        out[lay.x], out[lay.y], out[lay.psi] = _uav.dubins_dynamics(pose, command)
+        out[lay.gamma] = gd
+        out[lay.gamma_dot] = gamma_ddot
+        out[lay.chi] = chi_dot[followers]
+        out[lay.pace] = (integral_dot if flown_dot is None
+                         else np.concatenate([integral_dot, flown_dot]))
+        return out
+
+    return rhs
+
+
 def _closed_loop(scenario, plan, seed, method, rtol=1e-6, atol=1e-8):
     seed = scenario.random_seed if seed is None else seed
+    net = scenario.network
+    if net.delay.bound > 0 or net.delivery not in ("sampled", "continuous"):
+        raise ValueError("the peer flies the undelayed sampled or continuous network only")
+    continuous = net.delivery == "continuous"
     n = scenario.n
-    leaders = np.array(scenario.leaders)
-    followers = np.array(scenario.followers)
-    c, tr, lim = scenario.coordination, scenario.tracker, scenario.limits
     model = TargetModel(scenario.target)
-    table = _PlanTable(plan)
-    network = GraphProcess(scenario.network, scenario.names, seed)
+    network = GraphProcess(net, scenario.names, seed)
     t_end = scenario.duration()
     # The leaders' sensor samples (exogenous: the target's true trajectory and seeded noise).
     sensor_samples = [sensor.sample_sequence(t_end)
@@ -117,94 +165,35 @@ def _closed_loop(scenario, plan, seed, method, rtol=1e-6, atol=1e-8):
     period = network.period
     assert abs(1.0 / scenario.target.sensor_rate - period) < 1e-12, "one sampling rate"
     log_times = np.arange(int(round(t_end * scenario.log_rate)) + 1) / scenario.log_rate
-
-    # State: [s, x (n), y (n), ψ (n), γ (n), γ̇ (n), χ_I (followers), I (leaders)].
-    nf, nl = len(followers), len(leaders)
-    ix = slice(1, 1 + n)
-    iy = slice(1 + n, 1 + 2 * n)
-    ipsi = slice(1 + 2 * n, 1 + 3 * n)
-    ig = slice(1 + 3 * n, 1 + 4 * n)
-    igd = slice(1 + 4 * n, 1 + 5 * n)
-    ichi = slice(1 + 5 * n, 1 + 5 * n + nf)
-    iint = slice(1 + 5 * n + nf, 1 + 5 * n + nf + nl)
-
-    x0 = np.zeros(1 + 5 * n + nf + nl)
-    p0 = plan.evaluate([0.0], 0)[:, 0]
-    d0 = plan.evaluate([0.0], 1)[:, 0]
-    offsets = np.array([v.initial_pose_offset for v in scenario.vehicles])
-    x0[ix] = p0[:, 0] + offsets[:, 0]
-    x0[iy] = p0[:, 1] + offsets[:, 1]
-    x0[ipsi] = np.arctan2(d0[:, 1], d0[:, 0]) + offsets[:, 2]
-    x0[ig] = [v.initial_gamma for v in scenario.vehicles]
-    x0[igd] = 1.0
-    x0[ichi] = 1.0
-
-    def rhs(t, x, msgs, samples):
-        px, py, psi = x[ix], x[iy], x[ipsi]
-        g, gd = x[ig], x[igd]
-        p, d, dd = table(g)
-        # Kanayama tracking (tracker.py).
-        sp = np.hypot(d[:, 0], d[:, 1])
-        v_r = sp * gd
-        omega_r = gd * (d[:, 0] * dd[:, 1] - d[:, 1] * dd[:, 0]) / (sp * sp)
-        cs, sn = np.cos(psi), np.sin(psi)
-        dx, dy = p[:, 0] - px, p[:, 1] - py
-        ex = cs * dx + sn * dy
-        ey = -sn * dx + cs * dy
-        cos_e = (d[:, 0] * cs + d[:, 1] * sn) / sp
-        sin_e = (d[:, 1] * cs - d[:, 0] * sn) / sp
-        v = np.clip(v_r * cos_e + tr.k_x * ex, lim.v_min, lim.v_max)
-        w = np.clip(omega_r + v_r * (tr.k_y * ey + tr.k_theta * sin_e), -lim.omega_max,
-                    lim.omega_max)
-        # Eq. 13 with the messages (coordination.py) and the pace law (pace.py); the gains
-        # are read by the mission's own law functions from the scenario's config.
-        S, R, d, t_k = msgs[:n], msgs[n:2 * n], msgs[2 * n:3 * n], msgs[3 * n]
-        e = neighbour_disagreement(g, S, R, d, t_k, t)
-        gamma_t = samples[:, 0] + samples[:, 1] * (t - samples[:, 2])
-        err = gamma_t - g[leaders]
-        u = 1.0 + c.kp * err + c.ki * x[iint]
-        hi, lo = 1.0 + c.gamma_dot_d_max, 1.0 - c.gamma_dot_d_max
-        gdd_d = np.clip(u, lo, hi)
-        wind = ((u > hi) & (err > 0)) | ((u < lo) & (err < 0))
-        pace = np.empty(n)
-        pace[leaders] = gdd_d
-        pace[followers] = x[ichi]
-        gamma_ddot, chi_dot = coordination_law(g, gd, pace, e, c)
-        out = np.empty_like(x)
-        out[0] = model.true.speed(t)
-        out[ix] = v * cs
-        out[iy] = v * sn
-        out[ipsi] = w
-        out[ig] = gd
-        out[igd] = gamma_ddot
-        out[ichi] = chi_dot[followers]
-        out[iint] = np.where(wind, 0.0, err)
-        return out
+    pace0 = _pace.PacePI("peer/pace", scenario.coordination, len(scenario.leaders)).initial_state()
+    lay = _Layout(n, scenario.followers, len(pace0))
+    rhs = _right_hand_side(scenario, plan, lay, continuous)
+    x = _initial_state(scenario, plan, lay, pace0)
 
     logs = []
-    x = x0
     K = int(np.floor(t_end / period + 1e-9))
     for k in range(K + 1):
         t_k = k * period
         A = network.adjacency_at(k)
-        msgs = GraphProcess.messages(A, x[ig], x[igd], t_k)
-        samples = np.array([seq[k] for seq in sensor_samples])
+        msgs = ((A, A.sum(axis=1)) if continuous
+                else GraphProcess.messages(A, x[lay.gamma], x[lay.gamma_dot], t_k))
+        samples = np.array([seq[k] for seq in sensor_samples]).reshape(-1, 3)
         t_next = min((k + 1) * period, t_end)
         if t_next <= t_k + 1e-12:
             logs.append((np.array([t_k]), x[:, None]))
             break
         if method == "rk2":
             times, states, x = _rk2(rhs, t_k, t_next, x, 1.0 / scenario.log_rate,
-                                    (msgs, samples.copy()))
+                                    (msgs, samples))
             logs.append((times, states.T))
             continue
         inside = log_times[(log_times >= t_k - 1e-9) & (log_times < t_next - 1e-9)]
         sol = solve_ivp(rhs, (t_k, t_next), x, method="RK45", rtol=rtol, atol=atol,
                         t_eval=np.clip(np.append(inside, t_next), t_k, t_next),
-                        args=(msgs, samples.copy()))
+                        args=(msgs, samples))
         logs.append((sol.t[:-1], sol.y[:, :-1]))
         x = sol.y[:, -1]
     t = np.concatenate([a for a, _ in logs])
     y = np.concatenate([b for _, b in logs], axis=1).T
-    return {"t": t, "gamma": y[:, ig], "gamma_dot": y[:, igd],
-            "uav_state": np.stack([y[:, ix], y[:, iy], y[:, ipsi]], axis=-1)}
+    return {"t": t, "gamma": y[:, lay.gamma], "gamma_dot": y[:, lay.gamma_dot],
+            "uav_state": np.stack([y[:, lay.x], y[:, lay.y], y[:, lay.psi]], axis=-1)}
