@@ -41,6 +41,7 @@ from drake_mon.systems import tracker as _tracker
 from drake_mon.systems import uav as _uav
 from drake_mon.systems import vectorized as _vectorized
 from drake_mon.systems.network import GraphProcess
+from drake_mon.systems.target_timer import sample_sequences
 
 GAP_LIMIT = 1e-6
 """[m] The largest position gap between the diagram and the fixed-step peer the benchmark
@@ -160,8 +161,7 @@ def _closed_loop(scenario, plan, seed, method, rtol=1e-6, atol=1e-8):
     network = GraphProcess(net, scenario.names, seed)
     t_end = scenario.duration()
     # The leaders' sensor samples (exogenous: the target's true trajectory and seeded noise).
-    sensor_samples = [sensor.sample_sequence(t_end)
-                      for sensor in leader_sensors(scenario, model, seed)]
+    sensor_samples = sample_sequences(leader_sensors(scenario, model, seed), t_end)
     period = network.period
     assert abs(1.0 / scenario.target.sensor_rate - period) < 1e-12, "one sampling rate"
     log_times = np.arange(int(round(t_end * scenario.log_rate)) + 1) / scenario.log_rate
@@ -177,7 +177,7 @@ def _closed_loop(scenario, plan, seed, method, rtol=1e-6, atol=1e-8):
         A = network.adjacency_at(k)
         msgs = ((A, A.sum(axis=1)) if continuous
                 else GraphProcess.messages(A, x[lay.gamma], x[lay.gamma_dot], t_k))
-        samples = np.array([seq[k] for seq in sensor_samples]).reshape(-1, 3)
+        samples = sensor_samples[k]
         t_next = min((k + 1) * period, t_end)
         if t_next <= t_k + 1e-12:
             logs.append((np.array([t_k]), x[:, None]))

@@ -155,6 +155,88 @@ class TargetPath:
                 best_s, best_d = s, d
         return best_s
 
+    def project_many(self, points, s_guess=None) -> np.ndarray:
+        """Arc lengths (m,) of the points of the path nearest to ``points`` (m, 2) [m]: the
+        projection of :meth:`project` for many points in one vectorized pass. With
+        ``s_guess`` (m,) each point searches the piece holding its guess and the neighbours,
+        otherwise every piece; ties go to the earlier piece, as in :meth:`project`."""
+        points = np.asarray(points, float).reshape(-1, 2)
+        s, d = self.piece_projections(points)
+        return self._nearest(s, d, None if s_guess is None else np.asarray(s_guess, float))
+
+    def project_track(self, points, s_start) -> np.ndarray:
+        """Arc lengths (K, m) of a tracking projection: point k of track i (``points`` (K, m,
+        2) [m]) searched near the abscissa found for point k − 1 (for k = 0, near
+        ``s_start`` (m,) [m]), what :meth:`project` with ``s_guess`` does sample after sample.
+
+        Vectorized over the whole track: every point is projected on every piece once, then
+        the guesses are found as the fixed point of "each point's guess is its predecessor's
+        result", starting from the unrestricted projection (the sequential answer is the
+        map's only fixed point; a track that never jumps between distant pieces needs one or
+        two passes)."""
+        points = np.asarray(points, float)
+        K, m = points.shape[:2]
+        s_all, d_all = self.piece_projections(points.reshape(-1, 2))
+        found = self._nearest(s_all, d_all, None).reshape(K, m)
+        start = np.asarray(s_start, float).reshape(1, m)
+        for _ in range(K + 1):
+            guess = np.concatenate([start, found[:-1]])
+            again = self._nearest(s_all, d_all, guess.reshape(-1)).reshape(K, m)
+            if np.array_equal(again, found):
+                return found
+            found = again
+        raise AssertionError("unreachable: the guesses settle within K passes")
+
+    def piece_projections(self, points):
+        """(s, distance), each (m, P + 2): the nearest point of every piece (the straight
+        continuation before the start, the P pieces, the one beyond the end) to each of
+        ``points`` (m, 2) [m]."""
+        P = len(self.lengths)
+        return self._project_pieces(np.arange(-1, P + 1)[None, :], points[:, :1],
+                                    points[:, 1:])
+
+    def _nearest(self, s, d, s_guess):
+        """The abscissa of the nearest candidate per row of :meth:`piece_projections`; with
+        ``s_guess`` the candidates are the piece of the guess and its two neighbours."""
+        rows = np.arange(len(s))
+        if s_guess is not None:
+            P = len(self.lengths)
+            j0 = np.searchsorted(self.breaks, s_guess, side="right") - 1
+            window = j0[:, None] + np.arange(-1, 2)  # pieces −1 … P are columns 0 … P + 1
+            valid = (window >= -1) & (window <= P)
+            columns = np.clip(window, -1, P) + 1
+            best = np.argmin(np.where(valid, d[rows[:, None], columns], np.inf), axis=1)
+            return s[rows, columns[rows, best]]
+        return s[rows, np.argmin(d, axis=1)]
+
+    def _project_pieces(self, j, px, py):
+        """(s, distance) of the points of pieces j (array, −1 … P) nearest to (px, py), the
+        arithmetic of :meth:`_project_piece` on arrays (broadcast together)."""
+        table = np.array(self._pieces)[j + 1]  # (..., 6): x0, y0, θ0, κ, length, s0
+        x0, y0, th0, kappa, ell, s0 = np.moveaxis(table, -1, 0)
+        straight = np.abs(kappa) < 1e-12
+        c, sn = np.cos(th0), np.sin(th0)
+        u = (px - x0) * c + (py - y0) * sn
+        u = np.where(j < 0, np.minimum(u, 0.0),
+                     np.where(ell == np.inf, np.maximum(u, 0.0),
+                              np.minimum(np.maximum(u, 0.0), ell)))
+        s_line, d_line = s0 + u, np.hypot(px - x0 - u * c, py - y0 - u * sn)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(straight, np.inf, 1.0 / np.where(straight, 1.0, kappa))
+            cx, cy = x0 - r * sn, y0 + r * c
+            a0 = np.arctan2(y0 - cy, x0 - cx)
+            a = np.arctan2(py - cy, px - cx)
+            sweep = (a - a0) * np.copysign(1.0, kappa)
+            sweep = (sweep + math.pi) % (2 * math.pi) - math.pi
+            sweep = np.where((sweep < 0) & (np.abs(kappa) * ell > math.pi),
+                             sweep + 2 * math.pi, sweep)
+            u_arc = np.minimum(np.maximum(sweep * np.abs(r), 0.0), ell)
+            heading = th0 + kappa * u_arc
+            qx = x0 + (np.sin(heading) - sn) / kappa
+            qy = y0 - (np.cos(heading) - c) / kappa
+            s_arc, d_arc = s0 + u_arc, np.hypot(px - qx, py - qy)
+        return np.where(straight, s_line, s_arc), np.where(straight, d_line, d_arc)
+
     def _project_piece(self, j, px, py):
         """(s, distance) of the point of piece j nearest to (px, py); plain float math."""
         x0, y0, th0, kappa, ell, s0 = self._pieces[j + 1]
@@ -257,4 +339,10 @@ class TargetModel:
     def gamma_t_of_position(self, point, s_guess=None):
         """γ_t = η_t(ℓ'_t) from a measured target position; also returns the abscissa s."""
         s = self.path.project(point, s_guess)
+        return s / self.nominal.nominal_speed, s
+
+    def gamma_t_of_positions(self, points, s_guess=None):
+        """(γ_t (m,), s (m,)) of :meth:`gamma_t_of_position` for m measured positions (m, 2)
+        at once (:meth:`TargetPath.project_many`)."""
+        s = self.path.project_many(points, s_guess)
         return s / self.nominal.nominal_speed, s

@@ -97,3 +97,27 @@ def test_sensor_noise_is_added_to_the_measured_position():
     assert not np.array_equal(noisy._noise_of(3), noisy._noise_of(4))
     times = noisy.sample_times(1.0)
     np.testing.assert_allclose(times, np.arange(11) / 10.0)
+
+
+def test_leaders_sequences_together_are_each_sensors_own_bit_for_bit():
+    """sample_sequences (one measurement of all leaders per sample and one projection of the
+    whole track) gives each leader's own sequence and the TargetTimer's step-by-step samples
+    bit for bit, noise and speed changes included."""
+    from drake_mon.mission import leader_sensors
+    from drake_mon.scenario import load_scenario
+    from drake_mon.systems.target_timer import sample_sequences
+    s = load_scenario("diagrams/paper_3uav.yaml")
+    s.target.sensor_noise = 0.4
+    model = TargetModel(s.target)
+    sensors = leader_sensors(s, model, 11) + [TargetSensor(model, s.target.sensor_rate, 0.0,
+                                                            11, 40, 0.5)]
+    together = sample_sequences(sensors, 60.0)
+    for i, sensor in enumerate(sensors):
+        assert np.array_equal(together[:, i], sensor.sample_sequence(60.0))
+    sensor = sensors[0]
+    sample, internal = sensor.initial_sample(0.0)
+    positions = model.true_position(sensor.sample_times(60.0))
+    for k, t in enumerate(sensor.sample_times(60.0)):
+        sample, internal = sensor.step(sample, internal, float(t), positions[k])
+        assert np.array_equal(sample, together[k, 0])
+    assert not np.array_equal(together[:, 0], together[:, 1])  # their own noise streams

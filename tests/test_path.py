@@ -66,3 +66,40 @@ def test_eta_t_inverts_the_nominal_profile():
     np.testing.assert_allclose(m.eta_t(m.normalized_abscissa(s)), t, atol=1e-12)
     gamma, s_est = m.gamma_t_of_position(m.nominal_position(42.0))
     assert abs(gamma - 42.0) < 1e-9 and abs(s_est - m.nominal_abscissa(42.0)) < 1e-9
+
+
+def test_vectorized_projection_is_the_scalar_one():
+    """project_many (the leaders' sensors at once) finds what project finds point by point,
+    with and without a guess, to rounding (the vectorized arctan2 and hypot may differ from
+    math's in the last bit)."""
+    m = _model()
+    rng = np.random.default_rng(7)
+    s = rng.uniform(-30.0, m.path.length + 30.0, 3000)
+    points = m.path.position(s) + rng.normal(0.0, 2.0, (3000, 2))
+    guess = s + rng.normal(0.0, 3.0, 3000)
+    for g in (guess, None):
+        expected = [m.path.project(p, None if g is None else g[i]) for i, p in enumerate(points)]
+        np.testing.assert_allclose(m.path.project_many(points, g), expected, rtol=0, atol=1e-12)
+
+
+def test_tracking_projection_searches_near_the_previous_result():
+    """project_track is the sequential tracking projection (each point searched near the
+    result of the previous one) bit for bit, also on a path that comes back near itself,
+    where the unrestricted nearest point is on the wrong stretch: a hairpin (a 180° arc of
+    radius 3 m between two parallel 40 m legs) walked with noise of 1.5 m."""
+    m = TargetModel(TargetConfig(path=PathConfig(segments=[
+        PathSegment(40.0, 0.0), PathSegment(np.pi * 3.0, 1 / 3.0), PathSegment(40.0, 0.0)]),
+        nominal_speed=1.0))
+    rng = np.random.default_rng(3)
+    s = np.linspace(0.0, m.path.length, 400)
+    points = np.stack([m.path.position(s) + rng.normal(0.0, 1.5, (400, 2)) for _ in range(3)],
+                      axis=1)  # (K, 3 tracks, 2)
+    track = m.path.project_track(points, [0.0, 0.0, 0.0])
+    for i in range(3):
+        previous, expected = 0.0, []
+        for k in range(len(s)):
+            previous = float(m.path.project_many(points[k, i][None], [previous])[0])
+            expected.append(previous)
+        np.testing.assert_array_equal(track[:, i], expected)
+        # The restriction matters here: without it some samples jump to the other leg.
+        assert np.any(np.abs(m.path.project_many(points[:, i]) - track[:, i]) > 10.0)

@@ -35,6 +35,7 @@ import numpy as np
 from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
 from drake_mon.systems.network import GraphProcess
 from drake_mon.systems.pace import measured_target_time, pace_law
+from drake_mon.systems.target_timer import sample_sequences
 
 EPS = 1e-7
 """The step [s] of the one-sided derivative of the pace law along the flow."""
@@ -172,7 +173,7 @@ def _events(log, scenario, sensors):
     sensor_times = sensors[0].sample_times(t_end)
     update_times = network.update_times(t_end)
     events = np.unique(np.round(np.concatenate([sensor_times, update_times]), 12))
-    samples = np.stack([s.sample_sequence(t_end) for s in sensors], axis=1)  # (Ks, n_l, 3)
+    samples = sample_sequences(sensors, t_end)  # (Ks, n_l, 3)
     initial = np.array([s.initial_sample(0.0)[0] for s in sensors])
     samples = np.concatenate([initial[None], samples])
     return network, sensor_times, update_times, events, samples

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import importlib
 
-_DIAGRAM = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles", "leader_sensors", "build_mission_diagram", "initial_poses", "set_initial_conditions", "graph_history", "Mission", "simulate", "REUSED", "shape_key", "collect_log",)
+_DIAGRAM = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles", "leader_sensors", "leader_samples", "build_mission_diagram", "initial_poses", "set_initial_conditions", "graph_history", "Mission", "simulate", "REUSED", "shape_key", "collect_log",)
 
 
 def __getattr__(name: str):

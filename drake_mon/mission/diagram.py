@@ -61,7 +61,7 @@ from drake_mon.systems.network import GraphProcess
 from drake_mon.systems.pace import PacePI
 from drake_mon.systems.sequence import Sequence
 from drake_mon.systems.target import Target
-from drake_mon.systems.target_timer import TargetSensor
+from drake_mon.systems.target_timer import TargetSensor, sample_sequences
 from drake_mon.systems.tracker import Tracker
 from drake_mon.systems.uav import Uav
 from drake_mon.systems.vectorized import (VectorizedTimeCoordination, VectorizedTracker,
@@ -120,6 +120,13 @@ def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
     t = scenario.target
     return [TargetSensor(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
                         t.sensor_smoothing) for ell in range(len(scenario.leaders))]
+
+
+def leader_samples(timers, t_end: float) -> np.ndarray:
+    """(K, 3 n_l): the leaders' ``gamma_t_sample`` sequences side by side (leader ℓ at
+    columns 3ℓ … 3ℓ + 2), computed together (:func:`~drake_mon.systems.target_timer.sample_sequences`)."""
+    samples = sample_sequences(timers, t_end)
+    return samples.reshape(len(samples), -1)
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
@@ -209,7 +216,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
     timers = leader_sensors(scenario, model, seed)
-    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    samples = leader_samples(timers, t_end)
     sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                        "gamma_t_sample").add_to(builder)
     pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
@@ -393,8 +400,7 @@ class Mission:
             h.network = network
         if h.sensors is not None:
             h.timers = leader_sensors(scenario, TargetModel(scenario.target), seed)
-            h.sensors.set_values(np.hstack([timer.sample_sequence(h.t_end)
-                                            for timer in h.timers]))
+            h.sensors.set_values(leader_samples(h.timers, h.t_end))
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         for sink in h.logs.values():

@@ -17,6 +17,9 @@ run is reproducible bit for bit and independent of other systems. :class:`Target
 this as plain Python, and computes the whole sample sequence of a run from the target's true
 trajectory (the mission diagram replays it with C++ primitives: no Python runs during a
 mission, and no Python-subclassed system, which pydrake never frees, is built for it).
+The leaders' sequences are computed together (:func:`sample_sequences`): at each sample time
+one measurement of all of them (:func:`measure`: noise, then one vectorized projection on the
+path) and then their filter (:func:`alpha_beta_update`), the two parts kept apart.
 """
 
 from __future__ import annotations
@@ -57,22 +60,23 @@ class TargetSensor:
             draws = self._draws[block] = rng.standard_normal((_BLOCK, 2))
         return draws[row]
 
+    def _noise_rows(self, K: int) -> np.ndarray:
+        """(K, 2): the noise draws of samples 0 … K − 1 (:meth:`_noise_of` of each)."""
+        blocks = []
+        for b in range((K + _BLOCK - 1) // _BLOCK):
+            self._noise_of(b * _BLOCK)  # draws the block
+            blocks.append(self._draws[b])
+        return np.concatenate(blocks)[:K] if blocks else np.zeros((0, 2))
+
     def step(self, sample, internal, t: float, position):
         """One measurement at time t of the target at ``position`` [m]: the α-β update of
         the module docstring. Returns the new (sample, internal) state."""
-        gamma_prev, rate_prev, t_prev = sample
         _, s_prev, k = internal
-        k = int(k)
-        p = np.asarray(position, float)
-        if self._noise > 0.0:
-            p = p + self._noise * self._noise_of(k)
-        gamma_meas, s = self._model.gamma_t_of_position(p, s_prev)
-        T = t - t_prev
-        predicted = gamma_prev + T * rate_prev
-        residual = gamma_meas - predicted
-        gamma_hat = predicted + self._alpha * residual
-        rate_hat = rate_prev + (self._beta / T) * residual
-        return [gamma_hat, rate_hat, t], [gamma_meas, s, k + 1]
+        gamma_meas, s = measure([self], int(k), np.asarray(position, float)[None],
+                                np.array([s_prev], float))
+        new = alpha_beta_update(filter_gains([self]), np.asarray(sample, float)[None],
+                                gamma_meas, float(t))
+        return new[0].tolist(), [float(gamma_meas[0]), float(s[0]), int(k) + 1]
 
     def sample_times(self, t_end: float) -> np.ndarray:
         """Times of the measurements in [0, t_end]: k/rate."""
@@ -80,15 +84,78 @@ class TargetSensor:
 
     def sample_sequence(self, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
         """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
-        of the target on its true trajectory."""
-        times = self.sample_times(t_end)
-        positions = self._model.true_position(times)
-        sample, internal = self.initial_sample(target_abscissa)
-        out = np.empty((len(times), 3))
-        for k, t in enumerate(times):
-            sample, internal = self.step(sample, internal, float(t), positions[k])
-            out[k] = sample
-        return out
+        of the target on its true trajectory (:func:`sample_sequences` of this sensor)."""
+        return sample_sequences([self], t_end, target_abscissa)[:, 0]
+
+
+def measure(sensors, k: int, positions, s_prev):
+    """The measurement of sample k by each of ``sensors`` (one model): the target positions
+    (m, 2) [m] plus each sensor's seeded noise, projected on the known path (one vectorized
+    pass), each searched near its previous abscissa ``s_prev`` (m,) [m]. Returns (γ_t (m,) [s],
+    s (m,) [m]): what the filter of the samples takes in."""
+    points = np.array(positions, float).reshape(-1, 2)
+    for i, sensor in enumerate(sensors):
+        if sensor._noise > 0.0:
+            points[i] = points[i] + sensor._noise * sensor._noise_of(k)
+    return sensors[0]._model.gamma_t_of_positions(points, s_prev)
+
+
+def measure_track(sensors, positions, s_start):
+    """:func:`measure` of samples 0 … K − 1 by each of ``sensors`` at once: the target
+    positions (K, 2) [m] of the sample times, each sensor's noise of every sample, and one
+    tracking projection of all of them (:meth:`~drake_mon.path.TargetPath.project_track`,
+    each sample searched near the sensor's previous abscissa, the first near ``s_start`` (m,)
+    [m]). Returns (γ_t (K, m) [s], s (K, m) [m]), equal to K calls of :func:`measure`."""
+    positions = np.asarray(positions, float)
+    K, m = len(positions), len(sensors)
+    points = np.repeat(positions[:, None, :], m, axis=1)
+    for i, sensor in enumerate(sensors):
+        if sensor._noise > 0.0:
+            points[:, i] = points[:, i] + sensor._noise * sensor._noise_rows(K)
+    model = sensors[0]._model
+    s = model.path.project_track(points, s_start)
+    return s / model.nominal.nominal_speed, s
+
+
+def filter_gains(sensors):
+    """(α (m,), β (m,)): the α-β gains of ``sensors``, for :func:`alpha_beta_update`."""
+    return (np.array([sensor._alpha for sensor in sensors]),
+            np.array([sensor._beta for sensor in sensors]))
+
+
+def alpha_beta_update(gains, samples, gamma_meas, t: float) -> np.ndarray:
+    """The α-β update of the module docstring for m sensors of ``gains`` (:func:`filter_gains`)
+    at time t [s]: ``samples`` (m, 3) = [γ̂_{k−1}, r̂_{k−1}, t_{k−1}] and the measured γ_t
+    (m,) → (m, 3)."""
+    alpha, beta = gains
+    T = t - samples[:, 2]
+    predicted = samples[:, 0] + T * samples[:, 1]
+    residual = gamma_meas - predicted
+    out = np.empty_like(samples)
+    out[:, 0] = predicted + alpha * residual
+    out[:, 1] = samples[:, 1] + (beta / T) * residual
+    out[:, 2] = t
+    return out
+
+
+def sample_sequences(sensors, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
+    """(K, m, 3): the sample sequences [γ̂_k, r̂_k, t_k] of m sensors of one target model
+    and rate (the leaders') over [0, t_end] [s]: the measurements of all samples and sensors
+    at once (:func:`measure_track`), then the filter (:func:`alpha_beta_update`) sample by
+    sample. Sensor i's column is its own :meth:`TargetSensor.sample_sequence` bit for bit."""
+    first = sensors[0]
+    if any(s._model is not first._model or s.period != first.period for s in sensors):
+        raise ValueError("the sensors of one sequence share their target model and rate")
+    times = first.sample_times(t_end)
+    starts = [sensor.initial_sample(target_abscissa) for sensor in sensors]
+    sample = np.array([start[0] for start in starts], float)
+    gamma_meas, _ = measure_track(sensors, first._model.true_position(times),
+                                  [start[1][1] for start in starts])
+    gains = filter_gains(sensors)
+    out = np.empty((len(times), len(sensors), 3))
+    for k, t in enumerate(times.tolist()):
+        sample = out[k] = alpha_beta_update(gains, sample, gamma_meas[k], t)
+    return out
 
 
 class TargetTimer(LeafSystem):
