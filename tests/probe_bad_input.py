@@ -520,12 +520,22 @@ def _log_case(name, family, changes, needle, record=None):
                 in_process=True)
 
 
+def _old_adjacency(f) -> dict:
+    """The changes that turn a log into one of the dense format written before the links per
+    change (``graph_adjacency`` (M, n, n) instead of the links), then ``f`` of that adjacency."""
+    def dense(arrays):
+        from drake_mon.mission.log import adjacency_of_links
+        return f(adjacency_of_links(arrays["graph_links"], arrays["graph_pairs"],
+                                    arrays["gamma"].shape[1]))
+    return {"graph_adjacency": dense, "graph_links": None, "graph_pairs": None}
+
+
 def mission_log_cases() -> list:
     from cli_inputs import every_log_array
     C = []
     for name in ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
-                 "uav_command", "target_position", "graph_times", "graph_adjacency",
-                 "leaders", "seed", "scenario"):
+                 "uav_command", "target_position", "graph_times", "graph_pairs",
+                 "graph_links", "leaders", "seed", "scenario"):
         C.append(_log_case(f"log without {name}", "mission log", {name: None}, name))
     nan, inf = float("nan"), float("inf")
 
@@ -560,19 +570,25 @@ def mission_log_cases() -> list:
         ("scenario not JSON", {"scenario": np.asarray("{nope")}, "scenario"),
         ("scenario a JSON list", {"scenario": np.asarray("[1, 2]")}, "scenario"),
         ("scenario a number", {"scenario": np.float64(3.0)}, "scenario"),
-        ("adjacency holds 2", a("graph_adjacency", lambda x: np.full_like(x, 2.0)),
+        ("links hold 2", a("graph_links", lambda x: np.full(x.shape, 2.0)), "graph_links"),
+        ("links of another pair count", a("graph_links", lambda x: x[:, :-1]), "graph_links"),
+        ("pair out of range", a("graph_pairs", _set((0, 1), 7)), "graph_pairs"),
+        ("pair reversed", a("graph_pairs", lambda x: x[:, ::-1]), "graph_pairs"),
+        ("pair twice", a("graph_pairs", _set(1, (0, 1))), "graph_pairs"),
+        ("pairs float", a("graph_pairs", lambda x: x.astype(float)), "graph_pairs"),
+        ("old adjacency holds 2", _old_adjacency(lambda x: np.full_like(x, 2.0)),
          "graph_adjacency"),
-        ("adjacency asymmetric", a("graph_adjacency", lambda x: np.triu(np.ones_like(x))),
+        ("old adjacency asymmetric", _old_adjacency(lambda x: np.triu(np.ones_like(x))),
          "graph_adjacency"),
         ("graph_times decreasing", {"graph_times": np.array([0.0, 2.0, 1.0]),
-                                    "graph_adjacency": lambda arr: np.repeat(
-                                        arr["graph_adjacency"][:1], 3, axis=0)}, "graph_times"),
+                                    "graph_links": lambda arr: np.repeat(
+                                        arr["graph_links"][:1], 3, axis=0)}, "graph_times"),
         ("graph_times beyond the log", {"graph_times": np.array([0.0, 99.0]),
-                                        "graph_adjacency": lambda arr: np.repeat(
-                                            arr["graph_adjacency"][:1], 2, axis=0)},
+                                        "graph_links": lambda arr: np.repeat(
+                                            arr["graph_links"][:1], 2, axis=0)},
          "graph_times"),
         ("graph_times empty", {"graph_times": np.zeros(0),
-                               "graph_adjacency": lambda arr: arr["graph_adjacency"][:0]},
+                               "graph_links": lambda arr: arr["graph_links"][:0]},
          "graph_times"),
         ("warp of (K, 2)", {"warp": lambda arr: np.zeros((arr["t"].size, 2))}, "warp"),
         ("reference of (K, 5n)", {"reference": lambda arr: np.zeros((arr["t"].size, 15))},

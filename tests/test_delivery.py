@@ -150,7 +150,9 @@ def test_the_mission_log_records_the_graphs_that_were_delivered():
     data = sink.FindLog(sim.get_context()).data().T
     # The log's graph sequence: the adjacency in force from each change, expanded to updates.
     from drake_mon.mission import graph_history
-    graph_times, graph_adjacency = graph_history(graphs, n, 20.0)
+    from drake_mon.mission.log import adjacency_of_links
+    graph_times, graph_links, graph_pairs = graph_history(graphs, n, 20.0)
+    graph_adjacency = adjacency_of_links(graph_links, graph_pairs, n)
     update_times = np.arange(len(data)) / scenario.network.rate
     index = np.searchsorted(graph_times, update_times + 1e-9, side="right") - 1
     A = graph_adjacency[index]

@@ -32,7 +32,8 @@ def _crossing_log(offset, v_uav=2.0, v_target=1.0, T=50.0):
                      chi_I=np.full((K, 1), np.nan), gamma_dot_d=np.ones(K), gamma_t=t.copy(),
                      uav_state=uav, uav_command=np.zeros((K, 1, 2)),
                      target_position=np.stack([v_target * t, np.zeros(K)], axis=1),
-                     graph_times=np.zeros(1), graph_adjacency=np.zeros((1, 1, 1)),
+                     graph_times=np.zeros(1),
+                     **MissionLog.graph_of_adjacency(np.zeros((1, 1, 1))),
                      leaders=np.array([0]), seed=0, scenario={},
                      coordination=False)
     plan = SimpleNamespace(intercept_times=np.array([T]),

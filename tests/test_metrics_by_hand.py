@@ -35,7 +35,8 @@ def _log():
                      gamma_dot_d=np.full(K, 1.2), gamma_t=t.copy(), uav_state=uav,
                      uav_command=np.zeros((K, 3, 2)),
                      target_position=np.stack([t, np.zeros(K)], axis=1),
-                     graph_times=np.zeros(1), graph_adjacency=(np.ones((3, 3)) - np.eye(3))[None],
+                     graph_times=np.zeros(1),
+                     **MissionLog.graph_of_adjacency((np.ones((3, 3)) - np.eye(3))[None]),
                      leaders=np.array([2]), seed=0, scenario={},
                      coordination=True)
     return log, bump
@@ -233,7 +234,8 @@ def _plain_log(gamma_offset=None, gamma_dot=None, adjacency=None, saturation=Non
                      gamma_dot_d=np.full(K, gamma_dot_d), gamma_t=t.copy(), uav_state=uav,
                      uav_command=np.zeros((K, 3, 2)),
                      target_position=np.stack([t, np.zeros(K)], axis=1),
-                     graph_times=np.zeros(1), graph_adjacency=adj[None],
+                     graph_times=np.zeros(1),
+                     **MissionLog.graph_of_adjacency(adj[None]),
                      leaders=np.array([2]), seed=0, scenario={}, coordination=coordination)
     log.saturation = saturation(K) if saturation is not None else None
     return log

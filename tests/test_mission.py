@@ -155,10 +155,15 @@ def test_log_has_the_documented_arrays(coordinated, paper):
     assert np.all(np.isnan(a["chi_I"][:, paper.leaders]))
     assert np.all(np.isfinite(a["chi_I"][:, paper.followers]))
     M = len(a["graph_times"])
-    assert a["graph_times"][0] == 0.0 and a["graph_adjacency"].shape == (M, n, n)
-    A = a["graph_adjacency"]
-    assert np.all(A == np.transpose(A, (0, 2, 1))) and set(np.unique(A)) <= {0.0, 1.0}
-    assert np.all(np.any(A[1:] != A[:-1], axis=(1, 2)))  # only changes are recorded
+    pairs, links = a["graph_pairs"], a["graph_links"]
+    assert a["graph_times"][0] == 0.0 and links.shape == (M, len(pairs)) and links.dtype == bool
+    assert pairs.dtype == np.int64 and np.all(pairs[:, 0] < pairs[:, 1])
+    assert np.all(links.any(axis=0))  # only the pairs ever linked are listed
+    assert np.all(np.any(links[1:] != links[:-1], axis=1))  # only changes are recorded
+    A = log.graph_adjacency
+    assert A.shape == (M, n, n) and np.all(A == np.transpose(A, (0, 2, 1)))
+    assert set(np.unique(A)) <= {0.0, 1.0}
+    np.testing.assert_array_equal(A[:, pairs[:, 0], pairs[:, 1]], links)
     assert a["leaders"].tolist() == paper.leaders and int(a["seed"]) == paper.random_seed
     # The commands as applied respect the vehicle limits.
     assert a["uav_command"][..., 0].min() >= paper.limits.v_min - 1e-12

@@ -320,24 +320,22 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
 
 
 def graph_history(network: GraphProcess | None, n: int, t_end: float):
-    """(graph_times, graph_adjacency): the adjacency in force from each change, the first at 0.
+    """(graph_times, graph_links, graph_pairs): the times at which the working links changed
+    (the first 0), the pairs ever linked over [0, t_end] (L, 2), and which of them are linked
+    from each change (M, L) bool (the mission log's graph history, :mod:`drake_mon.mission.log`).
 
     Reconstructed from the network's pure function of (seed, update index), so nothing is
     recorded during the simulation.
     """
     if network is None:
-        return np.zeros(1), np.zeros((1, n, n))
+        return np.zeros(1), np.zeros((1, 0), bool), np.zeros((0, 2), np.int64)
     times = network.update_times(t_end)
     links = network.link_sequence(len(times))
     changed = np.ones(len(times), bool)
     changed[1:] = np.any(links[1:] != links[:-1], axis=1)
-    A = np.zeros((int(changed.sum()), n, n))
-    used = np.flatnonzero(links.any(axis=0))  # both triangles, only the pairs ever linked:
-    i, j = network.pairs[0][used], network.pairs[1][used]  # no (M, n, n) temporaries (n = 100:
-    kept = links[changed][:, used]  # 3.3 → 0.8 s, benchmarks/RESULTS.md "Issue 22")
-    A[:, i, j] = kept
-    A[:, j, i] = kept
-    return times[changed], A
+    used = np.flatnonzero(links.any(axis=0))
+    pairs = np.stack([network.pairs[0][used], network.pairs[1][used]], axis=1)
+    return times[changed], links[changed][:, used], pairs.astype(np.int64)
 
 
 class Mission:
@@ -593,14 +591,14 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         s = model.true.distance(t)  # the truth, as a perfect sensor would see it
         gamma_t = model.eta_t(model.normalized_abscissa(s))
         saturation = pace_state = None
-    graph_times, graph_adjacency = graph_history(handles.network, n, t_end)
+    graph_times, graph_links, graph_pairs = graph_history(handles.network, n, t_end)
     return MissionLog(
         t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
         gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
         uav_state=data("uav_state").reshape(K, n, 3),
         uav_command=data("uav_command").reshape(K, n, 2),
         target_position=data("target_position"), graph_times=graph_times,
-        graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
+        graph_links=graph_links, graph_pairs=graph_pairs, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
         saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
 

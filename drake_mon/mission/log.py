@@ -8,7 +8,11 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
     true η_t of the target's position); uav_state (K, n, 3) [m, m, rad] x, y, ψ;
     uav_command (K, n, 2) [m/s, rad/s] v, ω as applied; target_position (K, 2) [m];
     graph_times (M,) [s] the times at which the set of working links changed, the first 0;
-    graph_adjacency (M, n, n) the 0/1 symmetric adjacency in force from each of those times;
+    graph_pairs (L, 2) int, the vehicle pairs (i < j, 0-based) linked at some time of the run;
+    graph_links (M, L) bool, which of those pairs are linked from each of those times (the
+    adjacency in force, A_ij = A_ji = 1 for a linked pair, is built from them on demand:
+    :attr:`MissionLog.graph_adjacency`, :meth:`MissionLog.adjacency_at`; a log written
+    before, with the dense ``graph_adjacency`` (M, n, n) instead, is still read);
     leaders (n_l,) int, 0-based; seed () the random seed; scenario () the scenario flown
     (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``);
     pace_state (K, n_l or 2n_l) the PacePI state (I [s²], then the rate-limited γ̇_d) when
@@ -28,8 +32,33 @@ from drake_mon.scenario.file_fields import ArrayFields, json_kind, short
 from drake_mon.util.files import read_npz
 
 ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_state",
-          "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
-          "seed", "scenario")
+          "uav_command", "target_position", "graph_times", "graph_pairs", "graph_links",
+          "leaders", "seed", "scenario")
+
+OLD_GRAPH = "graph_adjacency"
+"""The dense graph history (M, n, n) of logs written before the links per change."""
+
+
+def links_of_adjacency(adjacency):
+    """(graph_links (M, L) bool, graph_pairs (L, 2) int) of a dense history (M, n, n) of
+    symmetric 0/1 adjacencies: the pairs i < j linked at some time, and when."""
+    A = np.asarray(adjacency) != 0
+    n = A.shape[1]
+    i, j = np.triu_indices(n, 1)
+    upper = A[:, i, j]
+    used = np.flatnonzero(upper.any(axis=0))
+    return upper[:, used], np.stack([i[used], j[used]], axis=1).astype(np.int64)
+
+
+def adjacency_of_links(links, pairs, n: int) -> np.ndarray:
+    """(M, n, n) float 0/1: the symmetric adjacencies of ``links`` (M, L) over ``pairs``
+    (L, 2) (:func:`links_of_adjacency` inverted)."""
+    links = np.asarray(links, bool)
+    pairs = np.asarray(pairs, int).reshape(-1, 2)
+    A = np.zeros((len(links), n, n))
+    A[:, pairs[:, 0], pairs[:, 1]] = links
+    A[:, pairs[:, 1], pairs[:, 0]] = links
+    return A
 
 MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
 """Arrays written and read when present: a monitoring mission's, and the PacePI state
@@ -49,7 +78,10 @@ class MissionLog:
     uav_command: np.ndarray
     target_position: np.ndarray
     graph_times: np.ndarray
-    graph_adjacency: np.ndarray
+    graph_links: np.ndarray
+    """(M, L) bool: which of ``graph_pairs`` are linked from each of ``graph_times``."""
+    graph_pairs: np.ndarray
+    """(L, 2) int: the pairs (i < j) linked at some time of the run."""
     leaders: np.ndarray
     seed: int
     scenario: dict
@@ -81,6 +113,24 @@ class MissionLog:
     def n(self) -> int:
         return self.gamma.shape[1]
 
+    @property
+    def graph_adjacency(self) -> np.ndarray:
+        """(M, n, n) float 0/1: the adjacency in force from each of ``graph_times``, built
+        from the links on demand (the readers that need matrices: μ, Theorem 1's checks)."""
+        return adjacency_of_links(self.graph_links, self.graph_pairs, self.n)
+
+    def adjacency_at(self, index: int) -> np.ndarray:
+        """(n, n) float 0/1: the adjacency in force from ``graph_times[index]``."""
+        return adjacency_of_links(self.graph_links[index:index + 1], self.graph_pairs,
+                                  self.n)[0]
+
+    @staticmethod
+    def graph_of_adjacency(adjacency) -> dict:
+        """``graph_links`` and ``graph_pairs`` of a dense history (M, n, n), as keyword
+        arguments of the constructor."""
+        links, pairs = links_of_adjacency(adjacency)
+        return {"graph_links": links, "graph_pairs": pairs}
+
     def arrays(self) -> dict:
         """The arrays of ``mission.npz`` (:data:`ARRAYS`), as written.
 
@@ -90,8 +140,11 @@ class MissionLog:
         out = {}
         for name in ARRAYS:
             value = getattr(self, name)
-            if name in ("leaders", "seed"):
-                out[name] = np.asarray(value, dtype=np.int64)
+            if name in ("leaders", "seed", "graph_pairs"):
+                out[name] = np.asarray(value, dtype=np.int64).reshape(
+                    (-1, 2) if name == "graph_pairs" else np.shape(value))
+            elif name == "graph_links":
+                out[name] = np.asarray(value, dtype=bool)
             elif name == "scenario":
                 out[name] = np.asarray(json.dumps(value, sort_keys=True))
             else:
@@ -116,15 +169,18 @@ class MissionLog:
         """
         a = read_npz(path, max_bytes=MAX_LOG_BYTES)
         scenario = check_log_arrays(a, path)
+        if OLD_GRAPH in a:  # written before the links per change
+            a["graph_links"], a["graph_pairs"] = links_of_adjacency(a[OLD_GRAPH])
         return MissionLog(t=a["t"], gamma=a["gamma"], gamma_dot=a["gamma_dot"],
                           chi_I=a["chi_I"], gamma_dot_d=a["gamma_dot_d"],
                           gamma_t=a["gamma_t"], uav_state=a["uav_state"],
                           uav_command=a["uav_command"],
                           target_position=a["target_position"],
                           graph_times=a["graph_times"],
-                          graph_adjacency=a["graph_adjacency"],
+                          graph_links=np.asarray(a["graph_links"], bool),
+                          graph_pairs=np.asarray(a["graph_pairs"], np.int64).reshape(-1, 2),
                           leaders=a["leaders"].astype(int), seed=int(a["seed"]),
-                          coordination=bool(np.any(a["graph_adjacency"])
+                          coordination=bool(np.any(a["graph_links"])
                                             or not np.allclose(a["gamma_dot_d"], 1.0)),
                           scenario=scenario,
                           **{k: a[k] for k in MONITORING_ARRAYS if k in a})
@@ -135,7 +191,8 @@ def check_log_arrays(a: dict, source) -> dict:
     its dtype and a shape consistent in K ≥ 2, n ≥ 2, 1 ≤ n_l < n, M ≥ 1; t increasing and finite,
     every signal finite except chi_I, gamma_t and the monitoring arrays (NaN allowed, never
     ±inf); graph_times never decreasing from t[0] within the log; the adjacency 0/1 and
-    symmetric; leaders distinct indices in [0, n); seed in [0, 2⁶³ − 1]; scenario the JSON
+    symmetric (or, in a log written before, the dense adjacency 0/1 and symmetric); the graph
+    pairs distinct, i < j, within [0, n), the links 0/1; leaders distinct indices in [0, n); seed in [0, 2⁶³ − 1]; scenario the JSON
     text of an object, at most :data:`MAX_SCENARIO_TEXT` characters; K·n at most
     ``MAX_LOG_VALUES``). Returns the scenario as plain data.
 
@@ -145,7 +202,8 @@ def check_log_arrays(a: dict, source) -> dict:
     from drake_mon.scenario import MAX_LOG_VALUES, MAX_TIME
 
     f = ArrayFields(a, source)
-    f.present(ARRAYS)
+    old = OLD_GRAPH in a and "graph_links" not in a and "graph_pairs" not in a
+    f.present([k for k in ARRAYS if not (old and k in ("graph_links", "graph_pairs"))])
     f.array("t", ("K",), minimum={"K": 2})
     f.increasing("t")
     f.within("t", ge=0, le=MAX_TIME)
@@ -162,10 +220,13 @@ def check_log_arrays(a: dict, source) -> dict:
     f.array("graph_times", ("M",), minimum={"M": 1})
     f.increasing("graph_times", strict=False)
     f.within("graph_times", ge=float(a["t"][0]), le=float(a["t"][-1]))
-    adj = f.array("graph_adjacency", ("M", "n", "n"), kind="b")
-    asymmetric = np.flatnonzero((adj != np.swapaxes(adj, 1, 2)).any(axis=(1, 2)))
-    f.require(not asymmetric.size, "graph_adjacency", "must be symmetric (links work both "
-              f"ways), got an asymmetric matrix at index {asymmetric[:1].tolist()}")
+    if old:
+        adj = f.array(OLD_GRAPH, ("M", "n", "n"), kind="b")
+        asymmetric = np.flatnonzero((adj != np.swapaxes(adj, 1, 2)).any(axis=(1, 2)))
+        f.require(not asymmetric.size, OLD_GRAPH, "must be symmetric (links work both "
+                  f"ways), got an asymmetric matrix at index {asymmetric[:1].tolist()}")
+    else:
+        _check_links(f)
     leaders = f.array("leaders", ("n_l",), kind="i", minimum={"n_l": 1},
                       maximum={"n_l": f.dims["n"] - 1})
     f.within("leaders", ge=0, lt=f.dims["n"])
@@ -187,6 +248,18 @@ def check_log_arrays(a: dict, source) -> dict:
     f.require(isinstance(scenario, dict), "scenario", "must be the JSON text of the scenario "
               f"flown (an object), got {json_kind(scenario)}")
     return scenario
+
+
+def _check_links(f) -> None:
+    """graph_pairs (L, 2): distinct pairs i < j of vehicles; graph_links (M, L) 0/1."""
+    pairs = f.array("graph_pairs", ("L", 2), kind="i")
+    f.within("graph_pairs", ge=0, lt=f.dims["n"])
+    bad = np.flatnonzero(pairs[:, 0] >= pairs[:, 1])
+    f.require(not bad.size, "graph_pairs", "must hold pairs i < j (each link once), got "
+              f"{short(pairs[bad[:1]].tolist())} at index {bad[:1].tolist()}")
+    f.require(len(np.unique(pairs, axis=0)) == len(pairs), "graph_pairs",
+              "must hold distinct pairs, got a pair twice")
+    f.array("graph_links", ("M", "L"), kind="b")
 
 
 MAX_SCENARIO_TEXT = 10 ** 7

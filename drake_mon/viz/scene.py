@@ -79,8 +79,10 @@ class MissionFiles:
     def adjacency_at(self, t):
         """(len(t), n, n) the adjacency of the working links in force at each time t."""
         t = np.atleast_1d(t)
+        from drake_mon.mission.log import adjacency_of_links
         idx = np.searchsorted(self.log.graph_times, t, side="right") - 1
-        return self.log.graph_adjacency[np.clip(idx, 0, len(self.log.graph_times) - 1)]
+        idx = np.clip(idx, 0, len(self.log.graph_times) - 1)
+        return adjacency_of_links(self.log.graph_links[idx], self.log.graph_pairs, self.n)
 
     def intercepts(self):
         """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
