@@ -626,3 +626,49 @@ def test_an_exponential_delay_truncated_at_max_has_its_mean():
     assert all(x[u == a].max() <= x[u == b].min() for a, b in zip(ticks[:-1], ticks[1:]))
     with pytest.raises(ValueError, match="mean"):
         delay_draws(3, 10, 3, top, h, "exponential")
+
+
+def _every_crossing(ds, grid=512):
+    """The oracle of the coarse-to-fine search: every crossing of the full fine sweep (all
+    grid points, every sign change of a matched branch refined), the smallest first."""
+    thetas = np.linspace(0.0, 2.0 * np.pi, grid + 1)[1:-1]
+    out = dl._fine_crossings(ds, thetas, dl._eig(ds, thetas[0]))
+    return sorted(out)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_coarse_to_fine_margin_is_the_full_sweeps_smallest_crossing(seed):
+    """On random connected graphs of 4–9 vehicles and random gains, the margin searched
+    coarse to fine is the smallest crossing of the full fine sweep (to 1e-9 s) and searches
+    fewer intervals than there are coarse ones."""
+    rng = np.random.default_rng([34, seed])
+    from drake_mon.analysis.graphs import components
+    n = int(rng.integers(4, 10))
+    while True:
+        A = np.triu((rng.random((n, n)) < 0.4).astype(float), 1)
+        A = A + A.T
+        if len(components(A)) == 1:
+            break
+    leaders = sorted(rng.choice(n, size=int(rng.integers(1, 3)), replace=False).tolist())
+    gains = CoordinationConfig(a=float(rng.uniform(0.5, 3.0)), b=float(rng.uniform(1.0, 6.0)),
+                               k=float(rng.uniform(0.1, 1.0)))
+    ds = dl.delay_system(CoordinationModel(n, leaders, gains), A)
+    dm = dl.delay_margin(ds)
+    every = _every_crossing(ds)
+    assert every and dm["tau_star"] == pytest.approx(every[0][0], abs=1e-9)
+    assert dm["omega"] == pytest.approx(every[0][1], abs=1e-9)
+    assert dm["searched"] < 511 // dl.COARSE
+    assert dl.exact_rate(ds, 0.99 * dm["tau_star"]) > 0 > dl.exact_rate(ds, 1.01 * dm["tau_star"])
+
+
+@pytest.mark.parametrize("graph,tau_star", [(0, 0.5606723912356912), (1, 1.6085213614095968)])
+def test_twenty_vehicle_margins_are_the_recorded_ones(graph, tau_star):
+    """verify_20uav's chain and star: the margins the full sweep with bisection gave before
+    the coarse-to-fine search (recorded), to 1e-9 s."""
+    from drake_mon.analysis import graphs
+    from drake_mon.analysis.error_dynamics import model_for
+    from drake_mon.analysis.linalg import distinct
+    s = load_scenario("diagrams/verify_20uav.yaml")
+    schedule = distinct(graphs.schedule_signal(s.network, s.names).adjacency)
+    ds = dl.delay_system(model_for(s), schedule[graph])
+    assert dl.delay_margin(ds)["tau_star"] == pytest.approx(tau_star, abs=1e-9)

@@ -196,40 +196,62 @@ def _match(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _refine(ds, lo, hi, lam_lo, lam_hi, iterations=60):
-    """Bisection on θ for the zero of Re λ(θ) along the branch through lam_lo … lam_hi."""
+    """The zero of Re λ(θ) along the branch through lam_lo … lam_hi in [lo, hi], by regula
+    falsi with the Illinois modification (the bracket kept; a few eigenvalue problems where
+    bisection takes ~40): returns (θ, λ there)."""
+    f_lo, f_hi = lam_lo.real, lam_hi.real
+    side = 0
+    theta, lam = 0.5 * (lo + hi), 0.5 * (lam_lo + lam_hi)
     for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        ev = _eig(ds, mid)
-        lam = ev[np.argmin(np.abs(ev - lam_lo))]
-        if np.sign(lam.real) == np.sign(lam_lo.real):
-            lo, lam_lo = mid, lam
-        else:
-            hi, lam_hi = mid, lam
         if hi - lo < 1e-14:
             break
-    return 0.5 * (lo + hi), 0.5 * (lam_lo + lam_hi)
+        theta = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        if not lo < theta < hi:
+            theta = 0.5 * (lo + hi)
+        weight = (theta - lo) / (hi - lo)
+        ev = _eig(ds, theta)
+        lam = ev[np.argmin(np.abs(ev - (lam_lo + weight * (lam_hi - lam_lo))))]
+        if lam.real == 0.0:
+            return theta, lam
+        if np.sign(lam.real) == np.sign(f_lo):
+            lo, lam_lo, f_lo = theta, lam, lam.real
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        else:
+            hi, lam_hi, f_hi = theta, lam, lam.real
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        if abs(lam.real) <= 1e-15 * max(1.0, abs(lam)):
+            break
+    return theta, lam
 
 
-def delay_margin(ds: DelaySystem, grid: int = 512) -> dict:
-    """The exact delay margin τ* of one graph: the delay system is exponentially stable
-    (apart from the shift root s = 0) for 0 ≤ τ < τ* and has a root on the imaginary axis at
-    τ*. ``tau_star`` is inf when no root ever crosses, 0 when the undelayed system is not
-    stable.
+COARSE = 8
+"""Fine θ points per interval of the coarse sweep of :func:`delay_margin`."""
 
-    Args:
-        ds: the DelaySystem.
-        grid: points of the θ sweep over (0, 2π).
+MOTION = 2.0
+"""A branch is taken to move at most this times its displacement between two coarse points
+within their interval (:func:`delay_margin`: intervals where it could reach the imaginary
+axis, or reach it at a higher frequency, are searched on the fine grid)."""
 
-    Returns:
-        dict: tau_star [s], omega [rad/s] of the crossing (0 for a root crossing at s = 0),
-        the crossings found (τ, ω), and the residual of the crossing root.
-    """
-    if np.max(np.linalg.eigvals(ds.Ae).real) >= 0.0:
-        return {"tau_star": 0.0, "omega": None, "crossings": [], "residual": 0.0,
-                "message": "the graph's undelayed error dynamics are not stable"}
+
+def _branches(ds, thetas, first=None):
+    """Eigenvalues at each of ``thetas`` (the first given as ``first`` when known) with each
+    column the continuation of the previous one (:func:`_match`)."""
+    out = [(_eig(ds, thetas[0]) if first is None else first)]
+    for theta in thetas[1:]:
+        cur = _eig(ds, theta)
+        out.append(cur[_match(out[-1], cur)])
+    return out
+
+
+def _fine_crossings(ds, thetas, first):
+    """The crossings (τ, ω) found by the fine sweep over ``thetas``: sign changes of Re λ
+    along each matched branch with ω > 0, refined by bisection (:func:`_refine`)."""
     crossings = []
-    thetas = np.linspace(0.0, 2.0 * np.pi, grid + 1)[1:-1]
-    prev = _eig(ds, thetas[0])
+    prev = first
     for k in range(1, len(thetas)):
         cur = _eig(ds, thetas[k])
         p = _match(prev, cur)
@@ -240,18 +262,78 @@ def delay_margin(ds: DelaySystem, grid: int = 512) -> dict:
                 if lam.imag > 1e-9:
                     crossings.append((theta / lam.imag, float(lam.imag)))
         prev = cur
+    return crossings
+
+
+def _coarse_intervals(ds, thetas):
+    """The coarse intervals [c_a, c_b] (indices into ``thetas``, every :data:`COARSE`-th
+    point) in which a branch may cross the imaginary axis at ω > 0, each with a lower bound
+    θ_a/ω_max on the delay of such a crossing, and the eigenvalues at its first point."""
+    marks = list(range(0, len(thetas), COARSE))
+    if marks[-1] != len(thetas) - 1:
+        marks.append(len(thetas) - 1)
+    values = _branches(ds, thetas[marks])
+    out = []
+    for c in range(len(marks) - 1):
+        la, lb = values[c], values[c + 1]
+        move = MOTION * np.abs(lb - la)
+        near = ((np.minimum(np.abs(la.real), np.abs(lb.real)) <= move)
+                | (np.sign(la.real) != np.sign(lb.real)))
+        near &= np.maximum(la.imag, lb.imag) + move > 1e-9
+        if near.any():
+            omega = float(np.max(np.maximum(la.imag, lb.imag)[near] + move[near]))
+            out.append((thetas[marks[c]] / omega, marks[c], marks[c + 1],
+                        _eig(ds, thetas[marks[c]])))
+    return out
+
+
+def delay_margin(ds: DelaySystem, grid: int = 512) -> dict:
+    """The exact delay margin τ* of one graph: the delay system is exponentially stable
+    (apart from the shift root s = 0) for 0 ≤ τ < τ* and has a root on the imaginary axis at
+    τ*. ``tau_star`` is inf when no root ever crosses, 0 when the undelayed system is not
+    stable.
+
+    The eigenvalues of M(θ) are followed on a fine grid of ``grid`` intervals of (0, 2π),
+    searched coarse to fine: first every :data:`COARSE`-th point, then the fine points only
+    of the coarse intervals where a branch could reach the imaginary axis (its real part
+    within :data:`MOTION` times its displacement, or of changing sign), taken in order of the
+    smallest delay θ/ω a crossing there could have, until that bound exceeds the smallest
+    crossing found (each refined by bisection): the fine sweep's τ* without its other
+    crossings. A root crossing at s = 0 (det(A_e + τF) = 0) is found exactly.
+
+    Args:
+        ds: the DelaySystem.
+        grid: intervals of the fine θ grid over (0, 2π).
+
+    Returns:
+        dict: tau_star [s], omega [rad/s] of the crossing (0 for a root crossing at s = 0),
+        the crossings refined (τ, ω), smallest first, the residual of the crossing root, and
+        the number of coarse intervals searched on the fine grid (``searched``).
+    """
+    if np.max(np.linalg.eigvals(ds.Ae).real) >= 0.0:
+        return {"tau_star": 0.0, "omega": None, "crossings": [], "residual": 0.0,
+                "message": "the graph's undelayed error dynamics are not stable"}
+    crossings = []
     # A real root through s = 0: det(Ae + τF) = 0 for real τ > 0.
     with np.errstate(all="ignore"):
         w = scipy.linalg.eigvals(ds.Ae, -ds.F)
     for tau in w[np.isfinite(w)]:
         if abs(tau.imag) <= 1e-9 * max(1.0, abs(tau)) and tau.real > 0:
             crossings.append((float(tau.real), 0.0))
+    thetas = np.linspace(0.0, 2.0 * np.pi, grid + 1)[1:-1]
+    searched = 0
+    for bound, a, b, first in sorted(_coarse_intervals(ds, thetas), key=lambda c: c[0]):
+        if crossings and bound >= min(crossings)[0]:
+            break
+        crossings += _fine_crossings(ds, thetas[a:b + 1], first)
+        searched += 1
     if not crossings:
-        return {"tau_star": math.inf, "omega": None, "crossings": [], "residual": 0.0}
+        return {"tau_star": math.inf, "omega": None, "crossings": [], "residual": 0.0,
+                "searched": searched}
     crossings.sort()
     tau, omega = crossings[0]
     return {"tau_star": float(tau), "omega": float(omega), "crossings": crossings,
-            "residual": characteristic_residual(ds, 1j * omega, tau)}
+            "residual": characteristic_residual(ds, 1j * omega, tau), "searched": searched}
 
 
 # --------------------------------------------------------------------------------------
