@@ -117,7 +117,7 @@ def plan_limits(plan):
 
 
 def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto",
-        pace_law: str | None = None) -> dict:
+        pace_law: str | None = None, rk45: bool = True) -> dict:
     """Runs in a subprocess: ``runs`` simulations of size n with each engine, alternating."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -131,19 +131,22 @@ def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "aut
     else:
         the_plan = fleet_plan(s, old)
     walls = {"drake": [], "build": [], "rerun": [], "scipy": [], "rk2": []}
+    cpus = {"drake": [], "rerun": [], "rk2": []}
     integrate, counters, drake_log, scipy_log = [], {}, None, None
     rerun_identical = True
     for _ in range(runs):
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         mission = Mission(s, the_plan, engine=engine)
         walls["build"].append(time.perf_counter() - w0)
         log = mission.run()
         walls["drake"].append(time.perf_counter() - w0)
+        cpus["drake"].append(time.process_time() - c0)
         integrate.append(log.wall_seconds)
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         mission.reset()
         again = mission.run()
         walls["rerun"].append(time.perf_counter() - w0)
+        cpus["rerun"].append(time.process_time() - c0)
         rerun_identical &= all(np.array_equal(getattr(log, k), getattr(again, k))
                                for k in ("t", "uav_state", "uav_command", "gamma", "gamma_dot"))
         integrator = mission.simulator.get_integrator()
@@ -155,14 +158,17 @@ def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "aut
         drake_log = log
         del mission
         w0 = time.perf_counter()
-        scipy_log = simulate_scipy(s, the_plan)
-        walls["scipy"].append(time.perf_counter() - w0)
-        w0 = time.perf_counter()
+        scipy_log = simulate_scipy(s, the_plan) if rk45 else None
+        walls["scipy"].append(time.perf_counter() - w0 if rk45 else float("nan"))
+        w0, c0 = time.perf_counter(), time.process_time()
         rk2_log = simulate_rk2(s, the_plan)
         walls["rk2"].append(time.perf_counter() - w0)
-    gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+        cpus["rk2"].append(time.process_time() - c0)
+    gap = (float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+           if rk45 else float("nan"))
     rk2_gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - rk2_log["uav_state"][..., :2])))
-    gamma_gap = float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"])))
+    gamma_gap = (float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"]))) if rk45
+                 else float("nan"))
     command = drake_log.uav_command
     lim = s.limits
     after = drake_log.t >= 10.0
@@ -176,6 +182,7 @@ def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "aut
             "drake_integrate_s": statistics.median(integrate),
             "scipy_s": statistics.median(walls["scipy"]),
             "rk2_s": statistics.median(walls["rk2"]), "all": walls, "counters": counters,
+            "cpu_s": {k: statistics.median(v) for k, v in cpus.items()},
             "max_position_gap_rk2_m": rk2_gap,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "max_position_gap_m": gap, "max_gamma_gap_s": gamma_gap,
@@ -190,6 +197,7 @@ def main():
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100, 300])
     parser.add_argument("--engine", default="auto", help="the diagram's per-vehicle blocks")
     parser.add_argument("--pace-law", help="coordination.pace_law (default: the scenario's)")
+    parser.add_argument("--no-rk45", action="store_true", help="skip the RK45 (weak) peer")
     parser.add_argument("--one", type=int, metavar="N")
     parser.add_argument("--plan", help="plan.npz of the paper scenario "
                         "(default: tests/fixtures/paper_plan.npz)")
@@ -198,14 +206,15 @@ def main():
     args = parser.parse_args()
     if args.one:
         print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine,
-                             args.pace_law)))
+                             args.pace_law, not args.no_rk45)))
         return
     rows = []
     for n in args.sizes:
         load = os.getloadavg()[0]
         extra = (["--plan", args.plan] if args.plan else []) + (
             ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine] + (
-            ["--pace-law", args.pace_law] if args.pace_law else [])
+            ["--pace-law", args.pace_law] if args.pace_law else []) + (
+            ["--no-rk45"] if args.no_rk45 else [])
         proc = subprocess.run([sys.executable, __file__, "--one", str(n), "--runs",
                                str(args.runs)] + extra, capture_output=True, text=True,
                               check=True)
@@ -214,6 +223,9 @@ def main():
         row["ratio"] = row["drake_s"] / row["scipy_s"]
         row["ratio_rk2"] = row["drake_s"] / row["rk2_s"]
         row["ratio_rk2_rerun"] = row["rerun_s"] / row["rk2_s"]
+        cpu = row["cpu_s"]
+        row["cpu_ratio_rk2"] = cpu["drake"] / cpu["rk2"]
+        row["cpu_ratio_rk2_rerun"] = cpu["rerun"] / cpu["rk2"]
         rows.append(row)
         print(json.dumps(row), flush=True)
     print("\n| n | engine | Drake fresh [s] | build [s] | AdvanceTo [s] | re-run [s] | "
@@ -228,6 +240,14 @@ def main():
               f"{r['ratio']:.2f} | {r['max_position_gap_rk2_m']:.1e} | "
               f"{r['max_position_gap_m']:.1e} | {r['peak_rss_mb']:.0f} | "
               f"{r['load_before']:.1f}–{r['load_after']:.1f} |")
+    print("\n| n | engine | Drake fresh [CPU s] | re-run [CPU s] | numpy RK2 [CPU s] | "
+          "Drake/RK2 CPU (fresh, re-run) | gap to RK2 [m] |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        cpu = r["cpu_s"]
+        print(f"| {r['n']} | {r['engine']} | {cpu['drake']:.3f} | {cpu['rerun']:.3f} | "
+              f"{cpu['rk2']:.3f} | {r['cpu_ratio_rk2']:.2f}, {r['cpu_ratio_rk2_rerun']:.2f} | "
+              f"{r['max_position_gap_rk2_m']:.1e} |")
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from scipy_peer import GAP_LIMIT
     drifted = [r["n"] for r in rows if not r["max_position_gap_rk2_m"] <= GAP_LIMIT]

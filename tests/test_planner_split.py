@@ -155,3 +155,50 @@ def test_twenty_uav_with_split_clusters_passes_the_dense_pair_check():
     problem = build_problem(scenario)
     d = pair_distances(problem, p.control_points, 20000)
     assert d.min() >= scenario.d_safe
+
+
+def _sweep_case(monkeypatch, fails):
+    """A 5-vehicle cluster in priority order 0 … 4 with windows of 2, coupled along
+    0-1-2-3-4 and 2-4; vehicle 2 is nearest to 3 (1 m), then 4 (2 m), then 1 (6 m), 0 far.
+    ``fails(members)`` says which window solves fail. Returns the windows solved, in order,
+    and what the sweep returned."""
+    from types import SimpleNamespace
+    n = 5
+    problem = SimpleNamespace(n=n, segments=1, tasks=[
+        SimpleNamespace(intercept=SimpleNamespace(time=10.0 * (i + 1))) for i in range(n)])
+    d = np.full((n, n, 1), 50.0)
+    for (i, j), dist in {(0, 1): 6.0, (1, 2): 6.0, (2, 3): 1.0, (2, 4): 2.0,
+                         (3, 4): 4.0}.items():
+        d[i, j] = d[j, i] = dist
+    monkeypatch.setattr(clusters, "pair_distances", lambda *a, **k: d)
+    monkeypatch.setattr(clusters, "_near_segments", lambda *a, **k: {})
+    coupled = {(0, 1): {0}, (1, 2): {0}, (2, 3): {0}, (2, 4): {0}, (3, 4): {0}}
+    solved = []
+
+    def run(members, pairs, obstacles=(), strict=True):
+        solved.append(tuple(members))
+        return not fails(members)
+
+    done = clusters._priority_sweep(problem, run, list(range(n)), coupled, set(range(n)), 2,
+                                    lambda: None, 1.5)
+    return solved, done
+
+
+def test_a_failing_window_grows_by_its_nearest_coupled_vehicles_only(monkeypatch):
+    """The window (1, 2) cannot be solved without vehicle 3 (constructed): it is solved
+    again grown by its nearest coupled vehicle, 3 (not 4, 0 or the whole cluster), and the
+    sweep goes on."""
+    monkeypatch.setattr(clusters, "GROW", 1)
+    solved, done = _sweep_case(monkeypatch, lambda m: 2 in m and 3 not in m)
+    assert done
+    assert solved == [(0, 1), (1, 2), (1, 2, 3), (2, 3), (3, 4)]
+
+
+def test_a_window_that_fails_however_grown_gives_up_at_max_coupled(monkeypatch):
+    """Grown two at a time up to MAX_COUPLED = 4 vehicles, nearest first (3 and 4, then
+    room for none), the window still fails: the sweep gives up (the caller solves the
+    cluster as one program)."""
+    monkeypatch.setattr(clusters, "MAX_COUPLED", 4)
+    solved, done = _sweep_case(monkeypatch, lambda m: 2 in m)
+    assert not done
+    assert solved == [(0, 1), (1, 2), (1, 2, 3, 4)]

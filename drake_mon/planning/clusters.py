@@ -49,6 +49,11 @@ benchmarks/RESULTS.md, "Issue 23")."""
 PRIORITY_WINDOW = 3
 """Vehicles solved together in each step of a priority sweep (:func:`_priority_sweep`)."""
 
+GROW = 2
+"""A priority window whose solve fails is solved again grown by this many of its nearest
+coupled vehicles at a time (:func:`_grown_window`), up to :data:`MAX_COUPLED` vehicles, before
+the sweep gives up and the cluster is solved as one program."""
+
 OBSTACLE_WINDOW = 5.0
 """A priority sweep's window gets separation rows from an earlier vehicle's plan on every
 segment where they come within the program's bound plus this [m]. Measured on twenty_uav
@@ -201,12 +206,13 @@ def _priority_sweep(problem, run, cluster, coupled, changed, window: int, curren
     their coupled pair-segments as separation rows, and with separation rows from the current
     (final) plans of the vehicles before v_k that come near them (moving obstacles: the
     pair-segments within the coupling window at the current plans join ``coupled``); then v_k
-    is final and the window moves on by one. So each vehicle is final after a solve that saw
+    is final and the window moves on by one; a window whose solve fails is grown by its
+    nearest coupled vehicles (:func:`_grown_window`). So each vehicle is final after a solve that saw
     the next W − 1 vehicles' needs (a vehicle planned only for itself can park on a later
     vehicle's intercept), and every coupled pair-segment is held at the last solve of the
     later vehicle of its pair, against the final plan of the earlier. The sweep starts at the
     first window that holds a vehicle of ``changed`` (the windows before it see the same
-    problem as before). Returns False at the first failed solve."""
+    problem as before). Returns False at the first window that fails however grown."""
     order = priority(problem, cluster)
     first = min(order.index(v) for v in changed if v in order)
     for k in range(max(0, first - window + 1), max(1, len(order) - window + 1)):
@@ -220,9 +226,39 @@ def _priority_sweep(problem, run, cluster, coupled, changed, window: int, curren
         obstacles = [o for o in obstacles if o[2]]
         if not pairs and not obstacles:
             continue
-        if not run(members, pairs, obstacles, strict=False):
+        if not run(members, pairs, obstacles, strict=False) and not _grown_window(
+                problem, run, members, order, k, coupled, current, bound):
             return False
     return True
+
+
+def _grown_window(problem, run, members, order, k, coupled, current, bound) -> bool:
+    """A failed window of a priority sweep solved again, grown by its :data:`GROW` nearest
+    coupled vehicles at a time (the vehicles of ``order`` with a coupled pair-segment to one
+    of the window's, nearest first by their smallest sampled distance to it; an earlier,
+    final vehicle taken in is planned again, the others before v_k stay obstacles) until a
+    solve succeeds or the window would exceed :data:`MAX_COUPLED` vehicles. Returns whether
+    one succeeded."""
+    grown = list(members)
+    cluster = set(order)
+    distance = pair_distances(problem, current()).min(axis=2)
+    while len(grown) + 1 <= MAX_COUPLED:
+        near = {w for (i, j), segs in coupled.items() if segs for u, w in ((i, j), (j, i))
+                if u in grown and w not in grown and w in cluster}
+        if not near:
+            return False
+        room = MAX_COUPLED - len(grown)
+        grown += sorted(near, key=lambda w: (min(distance[u, w] for u in grown), w))[
+            :min(GROW, room)]
+        before = [w for w in order[:k] if w not in grown]
+        for key, segs in _near_segments(problem, current(), grown, before, bound).items():
+            coupled.setdefault(key, set()).update(segs)
+        pairs = _pairs_within(coupled, set(grown))
+        obstacles = [(u, w, tuple(sorted(coupled.get((min(u, w), max(u, w)), ()))))
+                     for u in grown for w in before]
+        if run(grown, pairs, [o for o in obstacles if o[2]], strict=False):
+            return True
+    return False
 
 
 def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=None):
