@@ -141,7 +141,7 @@ def alpha_beta_update(gains, samples, gamma_meas, t: float) -> np.ndarray:
 def sample_sequences(sensors, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
     """(K, m, 3): the sample sequences [γ̂_k, r̂_k, t_k] of m sensors of one target model
     and rate (the leaders') over [0, t_end] [s]: the measurements of all samples and sensors
-    at once (:func:`measure_track`), then the filter (:func:`alpha_beta_update`) sample by
+    at once (:func:`measure_track`), then the filter (:func:`alpha_beta_track`) sample by
     sample. Sensor i's column is its own :meth:`TargetSensor.sample_sequence` bit for bit."""
     first = sensors[0]
     if any(s._model is not first._model or s.period != first.period for s in sensors):
@@ -151,10 +151,27 @@ def sample_sequences(sensors, t_end: float, target_abscissa: float = 0.0) -> np.
     sample = np.array([start[0] for start in starts], float)
     gamma_meas, _ = measure_track(sensors, first._model.true_position(times),
                                   [start[1][1] for start in starts])
-    gains = filter_gains(sensors)
-    out = np.empty((len(times), len(sensors), 3))
-    for k, t in enumerate(times.tolist()):
-        sample = out[k] = alpha_beta_update(gains, sample, gamma_meas[k], t)
+    return alpha_beta_track(filter_gains(sensors), sample, gamma_meas, times)
+
+
+def alpha_beta_track(gains, samples, gamma_meas, times) -> np.ndarray:
+    """(K, m, 3): :func:`alpha_beta_update` applied sample after sample from ``samples``
+    (m, 3) to the measurements ``gamma_meas`` (K, m) at ``times`` (K,) [s], bit for bit (the
+    same operations on Python floats: a recursion in k, cheaper per step than numpy's
+    per-call cost at a few sensors)."""
+    K, m = np.shape(gamma_meas)
+    out = np.empty((K, m, 3))
+    t_list = np.asarray(times, float).tolist()
+    for i, (alpha, beta) in enumerate(zip(gains[0].tolist(), gains[1].tolist())):
+        g, r, t_prev = (float(x) for x in samples[i])
+        rows = []
+        for t, meas in zip(t_list, gamma_meas[:, i].tolist()):
+            T = t - t_prev
+            predicted = g + T * r
+            residual = meas - predicted
+            g, r, t_prev = predicted + alpha * residual, r + (beta / T) * residual, t
+            rows.append((g, r, t))
+        out[:, i] = rows
     return out
 
 
