@@ -202,3 +202,30 @@ def test_a_window_that_fails_however_grown_gives_up_at_max_coupled(monkeypatch):
     solved, done = _sweep_case(monkeypatch, lambda m: 2 in m)
     assert not done
     assert solved == [(0, 1), (1, 2), (1, 2, 3, 4)]
+
+
+def test_a_window_stalled_at_a_feasible_point_is_taken(monkeypatch):
+    """The near-miss pair split into windows of one vehicle: the second's window solve
+    (against the first's plan) ends "stalled (feasible)" and separates it. With
+    ``window_accepts`` that point is taken (logged ``accepted``) and the cluster is not solved
+    as one program; without, the window is discarded and the pair is solved coupled."""
+    from drake_mon.planning.planner import FEASIBLE_STALL
+    problem, cps = _near_miss()
+    monkeypatch.setattr(clusters, "PRIORITY_WINDOW", 1)
+
+    def solve(vehicles, pairs, cps, obstacles=()):
+        out = cps.copy()
+        if pairs or obstacles:
+            out[1, :, :, 1] += 5.0
+        return out, 1, FEASIBLE_STALL if obstacles else "converged"
+
+    judge = lambda c: pair_distances(problem, c, 20000)  # noqa: E731
+    for accepts, coupled_solves in ((True, 0), (False, 1)):
+        out, log = plan_by_clusters(problem, cps, solve, 1e-6, max_coupled=1, judge=judge,
+                                    succeeded=lambda status: status == "converged",
+                                    window_accepts=(lambda status: status == FEASIBLE_STALL)
+                                    if accepts else (lambda status: False))
+        windows = [c for c in log if c.obstacles]
+        assert windows and windows[0].accepted == accepts and windows[0].discarded != accepts
+        assert sum(len(c.vehicles) == 2 for c in log) == coupled_solves
+        assert pair_distances(problem, out, 20000)[0, 1].min() >= problem.d_safe

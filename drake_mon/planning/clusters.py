@@ -77,8 +77,11 @@ class ClusterSolve:
     """The (i, j, segments) with separation rows of vehicle i from vehicle j's plan held
     fixed (a priority sweep's solves)."""
     discarded: bool = False
-    """A failed solve of a priority sweep: its point was not taken, the cluster was solved as
-    one program instead."""
+    """A failed solve of a priority sweep: its point was not taken (the window was grown, or
+    the cluster solved as one program)."""
+    accepted: bool = False
+    """A priority window whose solve did not succeed but whose status ``window_accepts``
+    takes (the SQP stalled at a feasible point): its point was taken."""
 
 
 def pair_distances(problem: PlanningProblem, control_points: np.ndarray,
@@ -114,7 +117,8 @@ class _Failed(Exception):
 
 
 def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float,
-                     succeeded=lambda status: True, pairs=(), max_coupled=None, judge=None):
+                     succeeded=lambda status: True, pairs=(), max_coupled=None, judge=None,
+                     window_accepts=lambda status: False):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
     ``solve(vehicles, pairs, control_points, obstacles=())`` solves Problem 1 for the cluster
@@ -130,7 +134,8 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
     program. ``judge(control_points)``, when given, is the dense pair check: (n, n, S) smallest
     distances [m] at the final check's sampling; once the rounds' coarse sampling finds no
     pair too near, pair-segments the judge finds too near are coupled and the rounds go on.
-    Returns (control points, [ClusterSolve]).
+    A priority window's solve whose status ``window_accepts`` (a feasible stall) is taken
+    like a success (``accepted`` in the log). Returns (control points, [ClusterSolve]).
     """
     cps = np.array(start, float)
     bound = problem.d_safe + problem.separation_margin
@@ -143,9 +148,12 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
         out, iterations, status = (solve(list(vehicles), pairs, cps, obstacles) if obstacles
                                    else solve(list(vehicles), pairs, cps))
         ok = succeeded(status)
+        taken = not ok and not strict and window_accepts(status)
+        ok = ok or taken
         log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
                                 status, time.perf_counter() - t0, tuple(pairs),
-                                tuple(obstacles), discarded=not (ok or strict)))
+                                tuple(obstacles), discarded=not (ok or strict),
+                                accepted=taken))
         if ok or strict:
             cps = out
         if strict and not ok:

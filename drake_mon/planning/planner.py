@@ -155,10 +155,13 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS)),
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
+            status = result.status
+            if status == "stalled" and result.violation <= 0.0:
+                status = FEASIBLE_STALL  # every row within the tolerance, not yet optimal
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
-            return program.unpack(result.z, cps.copy()), result.iterations, result.status
+            return program.unpack(result.z, cps.copy()), result.iterations, status
         if p.solver == "ipopt":
             def on_iteration(it, cost, viol):
                 if progress is not None and progress.due():
@@ -206,7 +209,13 @@ SUCCESS = {"sqp": ("converged",), "ipopt": exact_ipopt.SUCCESS,
            "snopt": ("info 1",)}
 
 
-ACCEPTABLE_FAILURES = ("stalled",)
+FEASIBLE_STALL = "stalled (feasible)"
+"""The SQP's status when it stalled at a point that holds every row within the feasibility
+tolerance (feasible, not yet optimal): a priority window ending so is taken
+(:func:`~drake_mon.planning.clusters.plan_by_clusters`'s ``window_accepts``), the plan's
+dense check still judges the result."""
+
+ACCEPTABLE_FAILURES = ("stalled", FEASIBLE_STALL)
 """Solver statuses that ``accept_stalled`` lets through when the returned point passes every
 check (the SQP's trust region collapsed at a feasible, not yet optimal point)."""
 
@@ -233,6 +242,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
+                                window_accepts=lambda status: status == FEASIBLE_STALL,
                                 pairs=pairs,
                                 judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
@@ -250,8 +260,9 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                         "status": c.status, "seconds": c.seconds,
                         "obstacles": [[problem.names[i], problem.names[j], [int(k) for k in s]]
                                       for i, j, s in c.obstacles],
-                        "discarded": c.discarded} for c in log]
-    failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded]
+                        "discarded": c.discarded, "accepted": c.accepted} for c in log]
+    failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded
+              and not c.accepted]
     label = SOLVER_LABELS[p.solver]
     accepted = (accept_stalled and failed and report.feasible
                 and all(c.status in ACCEPTABLE_FAILURES for c in failed)
@@ -266,6 +277,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
             head = f"{label} converged but the dense-sampling check fails"
         raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
     status = "; ".join(sorted({c.status for c in log}))
+    if any(c.accepted for c in log):
+        status += " (priority windows taken at feasible points; the dense check passes)"
     if accepted:
         status += " (accepted: the dense check passes)"
     return Plan(control_points=cps, segment_breaks=problem.breaks.copy(), t_f=problem.t_f,
