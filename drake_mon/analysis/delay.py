@@ -26,9 +26,11 @@ offset). Stability is that of the homogeneous part, which this module analyses:
 
 * :func:`delay_margin` — the exact τ*(G): the smallest τ > 0 at which a characteristic root
   reaches the imaginary axis. For θ = ωτ ∈ (0, 2π) the eigenvalues of M(θ) = A₀ + A₁e^{−iθ}
-  are swept; an eigenvalue iω (ω > 0) of M(θ) is a root at τ = θ/ω. Crossings are located by
-  sign changes of Re λ along matched eigenvalue branches and refined by bisection; a root
-  crossing at s = 0 (det(A_e + τF) = 0) is checked separately.
+  are followed; an eigenvalue iω (ω > 0) of M(θ) is a root at τ = θ/ω. Crossings are located
+  by sign changes of Re λ along matched eigenvalue branches on a fine θ grid, searched coarse
+  to fine (only the coarse intervals where a branch can reach the axis, in order of the
+  smallest delay θ/ω a crossing there could have, until that exceeds the best found), and
+  refined by regula falsi; a root crossing at s = 0 (det(A_e + τF) = 0) is found exactly.
 * :func:`rightmost_root` — the exact decay rate −max Re s (s ≠ 0) at a given τ, by a Chebyshev
   collocation of the delay system's infinitesimal generator (Breda, Maset & Vermiglio): an
   independent check of τ* (it changes sign there) and the "exact" curve of the figure.
