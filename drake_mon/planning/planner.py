@@ -136,6 +136,7 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                             "cyipopt: pip install 'drake-mon[ipopt]' (or cyipopt-wheels); "
                             "'ipopt_drake' runs Drake's IpoptSolver (L-BFGS) without it")
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
+    check_tol = check_tolerance(problem, p.tolerance)
 
     def solve(vehicles, pairs, cps, obstacles=()):
         program = build_row_program(problem, vehicles, pairs, obstacles, cps)
@@ -156,8 +157,8 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
             status = result.status
-            if status == "stalled" and result.violation <= 0.0:
-                status = FEASIBLE_STALL  # every row within the tolerance, not yet optimal
+            if status == "stalled" and _worst_row(program, result.z) <= check_tol:
+                status = FEASIBLE_STALL  # every row within the check's tolerance
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
@@ -193,6 +194,11 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
     return solve
 
 
+def _worst_row(program, z) -> float:
+    """The largest violation of any row of ``program`` at z, in the rows' units [m]."""
+    return max(float(rb.violation(rb.values(z)[0]).max(initial=0.0)) for rb in program.rows)
+
+
 def _status(result, solver_name) -> str:
     """The solver's own status text."""
     try:
@@ -210,8 +216,9 @@ SUCCESS = {"sqp": ("converged",), "ipopt": exact_ipopt.SUCCESS,
 
 
 FEASIBLE_STALL = "stalled (feasible)"
-"""The SQP's status when it stalled at a point that holds every row within the feasibility
-tolerance (feasible, not yet optimal): a priority window ending so is taken
+"""The SQP's status when it stalled at a point that holds every row within the check's
+tolerance (:func:`check_tolerance`: feasible as a plan is judged, not yet optimal): a priority
+window ending so is taken
 (:func:`~drake_mon.planning.clusters.plan_by_clusters`'s ``window_accepts``), the plan's
 dense check still judges the result."""
 
