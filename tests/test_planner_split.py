@@ -206,10 +206,9 @@ def test_a_window_that_fails_however_grown_gives_up_at_max_coupled(monkeypatch):
 
 def test_a_window_stalled_at_a_feasible_point_is_taken(monkeypatch):
     """The near-miss pair split into windows of one vehicle: the second's window solve
-    (against the first's plan) ends "stalled (feasible)" and separates it. With
+    (against the first's plan) ends "stalled" at a feasible point and separates it. With
     ``window_accepts`` that point is taken (logged ``accepted``) and the cluster is not solved
     as one program; without, the window is discarded and the pair is solved coupled."""
-    from drake_mon.planning.planner import FEASIBLE_STALL
     problem, cps = _near_miss()
     monkeypatch.setattr(clusters, "PRIORITY_WINDOW", 1)
 
@@ -217,13 +216,13 @@ def test_a_window_stalled_at_a_feasible_point_is_taken(monkeypatch):
         out = cps.copy()
         if pairs or obstacles:
             out[1, :, :, 1] += 5.0
-        return out, 1, FEASIBLE_STALL if obstacles else "converged"
+        return out, 1, "stalled" if obstacles else "converged"
 
     judge = lambda c: pair_distances(problem, c, 20000)  # noqa: E731
     for accepts, coupled_solves in ((True, 0), (False, 1)):
         out, log = plan_by_clusters(problem, cps, solve, 1e-6, max_coupled=1, judge=judge,
                                     succeeded=lambda status: status == "converged",
-                                    window_accepts=(lambda status: status == FEASIBLE_STALL)
+                                    window_accepts=(lambda status: status == "stalled")
                                     if accepts else (lambda status: False))
         windows = [c for c in log if c.obstacles]
         assert windows and windows[0].accepted == accepts and windows[0].discarded != accepts

@@ -137,8 +137,10 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                             "'ipopt_drake' runs Drake's IpoptSolver (L-BFGS) without it")
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
     check_tol = check_tolerance(problem, p.tolerance)
+    feasible_stall = [False]  # whether the latest SQP solve stalled at a feasible point
 
     def solve(vehicles, pairs, cps, obstacles=()):
+        feasible_stall[0] = False
         program = build_row_program(problem, vehicles, pairs, obstacles, cps)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
         z0 = program.pack(cps)
@@ -157,8 +159,9 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
             status = result.status
-            if status == "stalled" and _worst_row(program, result.z) <= check_tol:
-                status = FEASIBLE_STALL  # every row within the check's tolerance
+            # Stalled where every row holds within the check's tolerance: a feasible point.
+            feasible_stall[0] = (status == "stalled"
+                                 and _worst_row(program, result.z) <= check_tol)
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
@@ -191,6 +194,7 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
         return (program.unpack(result.GetSolution(z), cps.copy()), -1,
                 _status(result, p.solver))
 
+    solve.feasible_stall = lambda: feasible_stall[0]
     return solve
 
 
@@ -215,14 +219,7 @@ SUCCESS = {"sqp": ("converged",), "ipopt": exact_ipopt.SUCCESS,
            "snopt": ("info 1",)}
 
 
-FEASIBLE_STALL = "stalled (feasible)"
-"""The SQP's status when it stalled at a point that holds every row within the check's
-tolerance (:func:`check_tolerance`: feasible as a plan is judged, not yet optimal): a priority
-window ending so is taken
-(:func:`~drake_mon.planning.clusters.plan_by_clusters`'s ``window_accepts``), the plan's
-dense check still judges the result."""
-
-ACCEPTABLE_FAILURES = ("stalled", FEASIBLE_STALL)
+ACCEPTABLE_FAILURES = ("stalled",)
 """Solver statuses that ``accept_stalled`` lets through when the returned point passes every
 check (the SQP's trust region collapsed at a feasible, not yet optimal point)."""
 
@@ -249,7 +246,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
-                                window_accepts=lambda status: status == FEASIBLE_STALL,
+                                window_accepts=lambda status: status == "stalled" and getattr(
+                                    solve, "feasible_stall", lambda: False)(),
                                 pairs=pairs,
                                 judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
@@ -285,7 +283,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
         raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
     status = "; ".join(sorted({c.status for c in log}))
     if any(c.accepted for c in log):
-        status += " (priority windows taken at feasible points; the dense check passes)"
+        status += (" (priority windows stalled at feasible points taken; the dense check "
+                   "passes)")
     if accepted:
         status += " (accepted: the dense check passes)"
     return Plan(control_points=cps, segment_breaks=problem.breaks.copy(), t_f=problem.t_f,
