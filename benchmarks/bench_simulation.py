@@ -2,6 +2,7 @@
 
     .venv/bin/python benchmarks/bench_simulation.py [--runs 3] [--sizes 3 10 30 100 300]
                                                     [--plan P] [--old-fleet] [--engine E]
+                                                    [--pace-law L]
 
 For each fleet size it runs the Drake diagram (``Mission``: built, run, then re-armed with
 ``Mission.reset`` and run again) and the two peers of ``scipy_peer`` (the same closed loop as
@@ -15,7 +16,11 @@ diagram (``reset`` + ``run``, bit for bit the fresh run's log: checked), of the 
 alone (``AdvanceTo``), Drake's counters (derivative evaluations, steps, discrete updates,
 publishes), the ratios Drake/peer, the peak resident memory, and how far the logs are apart.
 The machine's load average is printed beside each row. ``--engine`` chooses the diagram's
-per-vehicle blocks (``drake_mon.mission.ENGINES``, default auto).
+per-vehicle blocks (``drake_mon.mission.ENGINES``, default auto), ``--pace-law`` the
+leaders' pace law (``coordination.pace_law``, default the paper scenario's). The peers call the
+mission's own law functions (``scipy_peer``), so they fly whatever law and engine are chosen;
+the benchmark exits with status 1, naming the sizes, when the fixed-step peer's position gap
+to the diagram exceeds ``scipy_peer.GAP_LIMIT`` (1e-6 m).
 
 n = 3 is the paper scenario with its plan (``--plan``, default the stored
 tests/fixtures/paper_plan.npz). Larger fleets widen it into a formation that is flyable
@@ -47,11 +52,14 @@ LANES = (-2.5, 0.0, 2.5)  # [m] lateral offsets of the formation's lanes
 ROW = 3.0  # [m] distance between the formation's rows along the road
 
 
-def fleet_scenario(n: int, old: bool = False):
-    """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring)."""
+def fleet_scenario(n: int, old: bool = False, pace_law: str | None = None):
+    """The paper scenario (n = 3) or its widening to n vehicles (see the module docstring),
+    flying ``pace_law`` (default: the paper scenario's)."""
     from drake_mon.scenario import GraphEpoch, VehicleConfig, load_scenario
     s = load_scenario(ROOT / "diagrams" / "paper_3uav.yaml")
     s.t_final = s.t_f  # one fixed span for both engines (by default a run follows γ past t_f)
+    if pace_law is not None:
+        s.coordination.pace_law = pace_law
     if n == 3:
         return s
     vehicles = []
@@ -108,33 +116,37 @@ def plan_limits(plan):
     return float(speed.min()), float(speed.max()), float(np.abs(turn).max())
 
 
-def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto") -> dict:
+def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "auto",
+        pace_law: str | None = None, rk45: bool = True) -> dict:
     """Runs in a subprocess: ``runs`` simulations of size n with each engine, alternating."""
     import numpy as np
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from drake_mon.mission import Mission, resolve_engine
     from drake_mon.planning.plan import Plan
     from scipy_peer import simulate_rk2, simulate_scipy
-    s = fleet_scenario(n, old)
+    s = fleet_scenario(n, old, pace_law)
     if n == 3:
         path = plan_path or ROOT / "tests" / "fixtures" / "paper_plan.npz"
         the_plan = Plan.from_arrays(dict(np.load(path)))
     else:
         the_plan = fleet_plan(s, old)
     walls = {"drake": [], "build": [], "rerun": [], "scipy": [], "rk2": []}
+    cpus = {"drake": [], "rerun": [], "rk2": []}
     integrate, counters, drake_log, scipy_log = [], {}, None, None
     rerun_identical = True
     for _ in range(runs):
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         mission = Mission(s, the_plan, engine=engine)
         walls["build"].append(time.perf_counter() - w0)
         log = mission.run()
         walls["drake"].append(time.perf_counter() - w0)
+        cpus["drake"].append(time.process_time() - c0)
         integrate.append(log.wall_seconds)
-        w0 = time.perf_counter()
+        w0, c0 = time.perf_counter(), time.process_time()
         mission.reset()
         again = mission.run()
         walls["rerun"].append(time.perf_counter() - w0)
+        cpus["rerun"].append(time.process_time() - c0)
         rerun_identical &= all(np.array_equal(getattr(log, k), getattr(again, k))
                                for k in ("t", "uav_state", "uav_command", "gamma", "gamma_dot"))
         integrator = mission.simulator.get_integrator()
@@ -146,27 +158,31 @@ def one(n: int, runs: int, plan_path=None, old: bool = False, engine: str = "aut
         drake_log = log
         del mission
         w0 = time.perf_counter()
-        scipy_log = simulate_scipy(s, the_plan)
-        walls["scipy"].append(time.perf_counter() - w0)
-        w0 = time.perf_counter()
+        scipy_log = simulate_scipy(s, the_plan) if rk45 else None
+        walls["scipy"].append(time.perf_counter() - w0 if rk45 else float("nan"))
+        w0, c0 = time.perf_counter(), time.process_time()
         rk2_log = simulate_rk2(s, the_plan)
         walls["rk2"].append(time.perf_counter() - w0)
-    gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+        cpus["rk2"].append(time.process_time() - c0)
+    gap = (float(np.max(np.abs(drake_log.uav_state[..., :2] - scipy_log["uav_state"][..., :2])))
+           if rk45 else float("nan"))
     rk2_gap = float(np.max(np.abs(drake_log.uav_state[..., :2] - rk2_log["uav_state"][..., :2])))
-    gamma_gap = float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"])))
+    gamma_gap = (float(np.max(np.abs(drake_log.gamma - scipy_log["gamma"]))) if rk45
+                 else float("nan"))
     command = drake_log.uav_command
     lim = s.limits
     after = drake_log.t >= 10.0
     saturated = ((command[..., 0] <= lim.v_min + 1e-9) | (command[..., 0] >= lim.v_max - 1e-9)
                  | (np.abs(command[..., 1]) >= lim.omega_max - 1e-9))
     v_lo, v_hi, w_hi = plan_limits(the_plan)
-    return {"n": n, "engine": resolve_engine(engine, n),
+    return {"n": n, "engine": resolve_engine(engine, n), "pace_law": s.coordination.pace_law,
             "drake_s": statistics.median(walls["drake"]),
             "build_s": statistics.median(walls["build"]),
             "rerun_s": statistics.median(walls["rerun"]), "rerun_identical": rerun_identical,
             "drake_integrate_s": statistics.median(integrate),
             "scipy_s": statistics.median(walls["scipy"]),
             "rk2_s": statistics.median(walls["rk2"]), "all": walls, "counters": counters,
+            "cpu_s": {k: statistics.median(v) for k, v in cpus.items()},
             "max_position_gap_rk2_m": rk2_gap,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
             "max_position_gap_m": gap, "max_gamma_gap_s": gamma_gap,
@@ -180,6 +196,8 @@ def main():
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 10, 30, 100, 300])
     parser.add_argument("--engine", default="auto", help="the diagram's per-vehicle blocks")
+    parser.add_argument("--pace-law", help="coordination.pace_law (default: the scenario's)")
+    parser.add_argument("--no-rk45", action="store_true", help="skip the RK45 (weak) peer")
     parser.add_argument("--one", type=int, metavar="N")
     parser.add_argument("--plan", help="plan.npz of the paper scenario "
                         "(default: tests/fixtures/paper_plan.npz)")
@@ -187,13 +205,16 @@ def main():
                         help="the previous benchmark's side-by-side fleet")
     args = parser.parse_args()
     if args.one:
-        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine)))
+        print(json.dumps(one(args.one, args.runs, args.plan, args.old_fleet, args.engine,
+                             args.pace_law, not args.no_rk45)))
         return
     rows = []
     for n in args.sizes:
         load = os.getloadavg()[0]
         extra = (["--plan", args.plan] if args.plan else []) + (
-            ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine]
+            ["--old-fleet"] if args.old_fleet else []) + ["--engine", args.engine] + (
+            ["--pace-law", args.pace_law] if args.pace_law else []) + (
+            ["--no-rk45"] if args.no_rk45 else [])
         proc = subprocess.run([sys.executable, __file__, "--one", str(n), "--runs",
                                str(args.runs)] + extra, capture_output=True, text=True,
                               check=True)
@@ -202,6 +223,9 @@ def main():
         row["ratio"] = row["drake_s"] / row["scipy_s"]
         row["ratio_rk2"] = row["drake_s"] / row["rk2_s"]
         row["ratio_rk2_rerun"] = row["rerun_s"] / row["rk2_s"]
+        cpu = row["cpu_s"]
+        row["cpu_ratio_rk2"] = cpu["drake"] / cpu["rk2"]
+        row["cpu_ratio_rk2_rerun"] = cpu["rerun"] / cpu["rk2"]
         rows.append(row)
         print(json.dumps(row), flush=True)
     print("\n| n | engine | Drake fresh [s] | build [s] | AdvanceTo [s] | re-run [s] | "
@@ -216,6 +240,21 @@ def main():
               f"{r['ratio']:.2f} | {r['max_position_gap_rk2_m']:.1e} | "
               f"{r['max_position_gap_m']:.1e} | {r['peak_rss_mb']:.0f} | "
               f"{r['load_before']:.1f}–{r['load_after']:.1f} |")
+    print("\n| n | engine | Drake fresh [CPU s] | re-run [CPU s] | numpy RK2 [CPU s] | "
+          "Drake/RK2 CPU (fresh, re-run) | gap to RK2 [m] |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        cpu = r["cpu_s"]
+        print(f"| {r['n']} | {r['engine']} | {cpu['drake']:.3f} | {cpu['rerun']:.3f} | "
+              f"{cpu['rk2']:.3f} | {r['cpu_ratio_rk2']:.2f}, {r['cpu_ratio_rk2_rerun']:.2f} | "
+              f"{r['max_position_gap_rk2_m']:.1e} |")
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from scipy_peer import GAP_LIMIT
+    drifted = [r["n"] for r in rows if not r["max_position_gap_rk2_m"] <= GAP_LIMIT]
+    if drifted:
+        print(f"FAILED: the fixed-step peer's position gap to the diagram exceeds "
+              f"{GAP_LIMIT:g} m at n = {drifted}", file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -136,8 +136,11 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                             "cyipopt: pip install 'drake-mon[ipopt]' (or cyipopt-wheels); "
                             "'ipopt_drake' runs Drake's IpoptSolver (L-BFGS) without it")
     dynamics_multipliers = {}  # vehicle -> (S, K) of its latest SQP solve
+    check_tol = check_tolerance(problem, p.tolerance)
+    feasible_stall = [False]  # whether the latest SQP solve stalled at a feasible point
 
     def solve(vehicles, pairs, cps, obstacles=()):
+        feasible_stall[0] = False
         program = build_row_program(problem, vehicles, pairs, obstacles, cps)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
         z0 = program.pack(cps)
@@ -155,10 +158,14 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS)),
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
+            status = result.status
+            # Stalled where every row holds within the check's tolerance: a feasible point.
+            feasible_stall[0] = (status == "stalled"
+                                 and _worst_row(program, result.z) <= check_tol)
             S = problem.segments
             for a, i in enumerate(vehicles):
                 dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
-            return program.unpack(result.z, cps.copy()), result.iterations, result.status
+            return program.unpack(result.z, cps.copy()), result.iterations, status
         if p.solver == "ipopt":
             def on_iteration(it, cost, viol):
                 if progress is not None and progress.due():
@@ -187,7 +194,13 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
         return (program.unpack(result.GetSolution(z), cps.copy()), -1,
                 _status(result, p.solver))
 
+    solve.feasible_stall = lambda: feasible_stall[0]
     return solve
+
+
+def _worst_row(program, z) -> float:
+    """The largest violation of any row of ``program`` at z, in the rows' units [m]."""
+    return max(float(rb.violation(rb.values(z)[0]).max(initial=0.0)) for rb in program.rows)
 
 
 def _status(result, solver_name) -> str:
@@ -233,6 +246,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
+                                window_accepts=lambda status: status == "stalled" and getattr(
+                                    solve, "feasible_stall", lambda: False)(),
                                 pairs=pairs,
                                 judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
@@ -250,8 +265,9 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                         "status": c.status, "seconds": c.seconds,
                         "obstacles": [[problem.names[i], problem.names[j], [int(k) for k in s]]
                                       for i, j, s in c.obstacles],
-                        "discarded": c.discarded} for c in log]
-    failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded]
+                        "discarded": c.discarded, "accepted": c.accepted} for c in log]
+    failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded
+              and not c.accepted]
     label = SOLVER_LABELS[p.solver]
     accepted = (accept_stalled and failed and report.feasible
                 and all(c.status in ACCEPTABLE_FAILURES for c in failed)
@@ -266,6 +282,9 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
             head = f"{label} converged but the dense-sampling check fails"
         raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
     status = "; ".join(sorted({c.status for c in log}))
+    if any(c.accepted for c in log):
+        status += (" (priority windows stalled at feasible points taken; the dense check "
+                   "passes)")
     if accepted:
         status += " (accepted: the dense check passes)"
     return Plan(control_points=cps, segment_breaks=problem.breaks.copy(), t_f=problem.t_f,
