@@ -168,7 +168,7 @@ def _events(log, scenario, sensors):
     t_end = float(np.asarray(log.t, float)[-1])
     if sensors is None:
         sensors = leader_sensors(scenario, TargetModel(scenario.target), int(log.seed))
-    network = GraphProcess(scenario.network, scenario.names, int(log.seed))
+    network = GraphProcess.of(scenario, int(log.seed))
     sensor_times = sensors[0].sample_times(t_end)
     update_times = network.update_times(t_end)
     events = np.unique(np.round(np.concatenate([sensor_times, update_times]), 12))

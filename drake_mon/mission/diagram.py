@@ -117,9 +117,11 @@ class MissionHandles:
 
 def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
     """The TargetSensor of each leader (leader ℓ draws its noise from SENSOR_STREAM + ℓ)."""
+    from drake_mon.scenario.faults import blind
     t = scenario.target
     return [TargetSensor(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
-                        t.sensor_smoothing) for ell in range(len(scenario.leaders))]
+                         t.sensor_smoothing, blind(scenario, i))
+            for ell, i in enumerate(scenario.leaders)]
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
@@ -201,7 +203,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     ``messages``, and the leaders' sensor samples feeding their PacePI, whose γ̇_d drives the
     timing. Returns (network, delivery, timers, sensors, pace)."""
     n, leaders = scenario.n, scenario.leaders
-    network = GraphProcess(scenario.network, scenario.names, seed)
+    network = GraphProcess.of(scenario, seed)
     delivery = NetworkDelivery("network", network, t_end, scenario.network.delivery,
                                scenario.network.delay, seed=seed).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), delivery.GetInputPort("gamma"))
@@ -388,7 +390,7 @@ class Mission:
             raise ValueError("this run needs another mission diagram")
         h, context = self.handles, self.context
         if h.delivery is not None:
-            network = GraphProcess(scenario.network, scenario.names, seed)
+            network = GraphProcess.of(scenario, seed)
             h.delivery.set_network(network)  # raises ValueError (before any change) if not
             h.network = network
         if h.sensors is not None:

@@ -78,7 +78,7 @@ import time as _time
 import numpy as np
 
 from drake_mon.mission import horizon
-from drake_mon.mission.rotation import Rotation
+from drake_mon.mission.rotation import GONE, Rotation
 from drake_mon.util.errors import DrakeMonError, ScenarioError
 from drake_mon.metrics.interception import judge_intercept
 from drake_mon.path import TargetModel
@@ -270,7 +270,7 @@ def planned_misses(plan: Plan, targets) -> list:
 
 def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
                    match_curvature: bool = True, skip=(), relaxed: bool = False,
-                   refine: int = 1, rotation=None):
+                   refine: int = 1, rotation=None, exclude=()):
     """Problem 1 on the window that starts at the anchor, in the window's own time
     t' = γ − γ_a ∈ [0, H], and the intercepts it plans.
 
@@ -290,7 +290,9 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     MIN_INTERCEPT_LEAD to the anchor is then passed over for the vehicle's next one instead
     of raising, and the reachability pre-check is not made (the relaxed window is what
     handles unreachable ones). ``refine``: that many times the segments (and the cap
-    ``max_segments``), for the retry of a window that failed.
+    ``max_segments``), for the retry of a window that failed. ``exclude``: vehicles out of
+    the window (lost, :mod:`drake_mon.scenario.faults`): no task, no row, no separation;
+    the problem holds the others, in order (:func:`with_ghosts` puts them back).
     """
     m, p = scenario.monitoring, scenario.planner
     model = TargetModel(scenario.target)
@@ -302,6 +304,8 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     least = MIN_INTERCEPT_LEAD if relaxed else 0.0
     rows = []
     for i in range(scenario.n):
+        if i in exclude:
+            continue
         x = int(next_index[i])
         if i in skip:
             x = rotation.next_owned(i, x + 1)
@@ -329,7 +333,9 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     S *= int(refine)
     breaks = np.linspace(0.0, H, S + 1)
     tasks = []
-    for i, r in enumerate(rows):
+    index = {name: i for i, name in enumerate(scenario.names)}
+    for r in rows:
+        i = index[r["vehicle"]]
         t = r["gamma"] - anchor.gamma
         kseg, tau, on_break = locate(t, breaks)
         heading = intercept_heading(scenario, model, rotation.scheduled(r["instant"])[0],
@@ -344,7 +350,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
             intercept=ic, start_velocity=v.copy(),
             start_acceleration=anchor.acceleration[i].copy() if match_curvature else None))
     problem = PlanningProblem(
-        n=scenario.n, degree=p.degree, segments=S, elevation=p.elevation, t_f=float(H),
+        n=len(tasks), degree=p.degree, segments=S, elevation=p.elevation, t_f=float(H),
         breaks=breaks, limits=planning_limits(scenario), d_safe=float(scenario.d_safe),
         epsilon=float(p.epsilon), tasks=tuple(tasks),
         intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
@@ -458,13 +464,16 @@ class Assignment:
         current = self.instants(rotation, nexts)
         out = []
         for j in (int(v) for v in np.roll(rotation.order, -int(rotation.slot[i]))[1:]):
+            if not rotation.flies(j, x):  # lost
+                continue
             t, w = self.window(j, x)
             sure = w.decide(t)
             if current[j] <= x or sure is False:
                 continue
             rot = rotation.reassign(x, j)
             nx = rot.renumber(nexts, x)
-            checks = [self.window(v, y) for v, y in enumerate(self.instants(rot, nx))]
+            checks = [self.window(v, y) for v, y in enumerate(self.instants(rot, nx))
+                      if y < GONE]
             if any(tt < ww.earliest_bound - 1e-9 for tt, ww in checks):
                 continue
             out.append((sure is True, min(tt - ww.earliest_flown for tt, ww in checks), j,
@@ -525,7 +534,7 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     for _ in range(scenario.n):
         current = a.instants(rotation, nexts)
         late = [(x, i) for i, x in sorted(enumerate(current), key=lambda c: (c[1], c[0]))
-                if x not in hopeless and a.late(i, x)]
+                if x < GONE and x not in hopeless and a.late(i, x)]
         if not late:
             break
         x, i = late[0]
@@ -541,11 +550,36 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
     return rotation, nexts, moves
 
 
+def fleet_assignment(scenario, anchor: Anchor, warp: Warp, rotation, nexts, lost=()):
+    """Who flies which instant of a replan's window: the one place the Replanner decides
+    it. Each vehicle of ``lost`` (learned lost since the rotation in force was made) is
+    taken out of the rotation from its next instant on (:meth:`~drake_mon.mission.
+    rotation.Rotation.without`: the rotation of n − 1), then, with ``monitoring.reassign``,
+    the window's instants that their vehicle cannot make are reassigned (:func:`assign`).
+    Returns (rotation, nexts, moves, losses): losses [{vehicle, instant, time}] in the
+    order applied (Rotation.replay applies them before the moves)."""
+    names = list(scenario.names)
+    nexts = np.array(nexts, float)
+    losses = []
+    for v in lost:
+        m = int(nexts[v])
+        if m >= GONE:
+            continue
+        losses.append({"vehicle": names[v], "instant": m, "time": float(rotation.time(m))})
+        rotation = rotation.without(m, v)
+        nexts = rotation.renumber(nexts, m)
+    moves = []
+    if scenario.monitoring.reassign:
+        rotation, nexts, moves = assign(scenario, anchor, warp, rotation, nexts)
+    return rotation, nexts, moves, losses
+
+
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
-                 relaxed: bool = False, refine: int = 1, rotation=None):
+                 relaxed: bool = False, refine: int = 1, rotation=None, exclude=()):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
-    ``skip``, ``relaxed``, ``refine``, ``rotation``: see :func:`window_problem`; a relaxed
+    ``skip``, ``relaxed``, ``refine``, ``rotation``, ``exclude``: see :func:`window_problem`
+    (the plan holds every vehicle: the excluded ones by :func:`with_ghosts`); a relaxed
     window's rows carry each intercept's ``planned_miss`` [m] and ``planned_heading_error``
     [rad] (the plan's ε is the scenario's again)."""
     from drake_mon.planning.planner import solve_problem
@@ -554,7 +588,7 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     problem, rows = window_problem(scenario, anchor, warp, next_index,
                                    match_curvature=scenario.monitoring.match_curvature,
                                    skip=skip, relaxed=relaxed, refine=refine,
-                                   rotation=rotation)
+                                   rotation=rotation, exclude=exclude)
     if not relaxed:
         too_early(problem, rows)
     with one_blas_thread():
@@ -567,8 +601,42 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
             r["planned_miss"] = miss
             r["planned_heading_error"] = err
         solved = dataclasses.replace(solved, epsilon=float(scenario.planner.epsilon))
+    if exclude:
+        solved, targets = with_ghosts(solved, targets, anchor, sorted(exclude), scenario.n)
     plan = shifted(solved, anchor.gamma, targets)
     return plan, rows, _time.perf_counter() - wall, _time.process_time() - cpu
+
+
+def with_ghosts(plan: Plan, targets, anchor: Anchor, excluded, n: int):
+    """(plan, targets) of all n vehicles from a window ``plan`` (window time t' ∈ [0, H])
+    of the vehicles not ``excluded``: each excluded vehicle's trajectory is the straight
+    line from its join, p(t') = p_a + v_a t' (the plan in force continued at its velocity
+    there), in Bézier form on the plan's segments; its "intercept" is the window's end. A
+    lost vehicle flies it unplanned: nothing judges it (no intercept, no separation)."""
+    excluded = set(int(i) for i in excluded)
+    kept = [i for i in range(n) if i not in excluded]
+    S, N = plan.segments, plan.degree
+    cp = np.zeros((n, S, N + 1, 2))
+    cp[kept] = plan.control_points
+    b = plan.segment_breaks
+    frac = np.arange(N + 1) / N
+    times = np.zeros(n)
+    times[kept] = plan.intercept_times
+    headings = np.zeros(n)
+    headings[kept] = plan.intercept_headings
+    goals = np.zeros((n, 2))
+    goals[kept] = np.asarray(targets, float)
+    for i in excluded:
+        p0, v = anchor.position[i], anchor.velocity[i]
+        for k in range(S):
+            t = b[k] + frac * (b[k + 1] - b[k])
+            cp[i, k] = p0 + np.outer(t, v)
+        times[i] = float(b[-1])
+        headings[i] = float(math.atan2(v[1], v[0]))
+        goals[i] = p0 + b[-1] * v
+    out = dataclasses.replace(plan, control_points=cp, intercept_times=times,
+                              intercept_headings=headings, target_at_intercepts=goals)
+    return out, goals
 
 
 # ----- after the run -------------------------------------------------------------------------

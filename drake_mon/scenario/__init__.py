@@ -29,6 +29,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_mon.scenario import typed_yaml
 from drake_mon.mission.horizon import longest, slowest_pace
+from drake_mon.scenario.faults import FaultConfig, validate_faults
 from drake_mon.scenario.validation import Fields, fmt, validate
 
 Optional = typing.Optional
@@ -189,6 +190,11 @@ class VehicleConfig:
 
     leader: bool = False
     """Whether the vehicle sees the target (runs Eq. 23) — a leader of Eq. 13."""
+
+    sensor: bool = False
+    """A follower that carries a sensor too (a leader always does): it can lose it
+    (``faults``' sensor_lost) and takes the leader's role when the last leader loses its
+    sensor (drake_mon.systems.replanner)."""
 
     initial_position: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
     """p_i(0) [x, y] [m]."""
@@ -769,6 +775,10 @@ class Scenario:
     """Continuous monitoring with repeated intercepts and online replanning; None (default):
     the paper's single plan on [0, t_f]."""
 
+    faults: list[FaultConfig] = dataclasses.field(default_factory=list)
+    """Events of the run (beyond the paper): a vehicle lost, a sensor or a radio lost, each
+    at a clock time (:mod:`drake_mon.scenario.faults`); none by default."""
+
     def validate(self, f: Fields) -> None:
         f.text("name")
         f.number("t_f", gt=0, le=MAX_TIME, unit="s")
@@ -783,6 +793,7 @@ class Scenario:
         _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text)
         self._validate_sizes(f)
         self._validate_monitoring_sizes(f)
+        validate_faults(f, self, self.longest_duration())
 
     def _validate_monitoring(self, f: Fields) -> None:
         """The monitoring section against the rest of the scenario."""

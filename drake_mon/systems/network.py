@@ -40,9 +40,10 @@ class GraphProcess:
     at each update, a pure function of (seed, update index). Plain Python (no Drake system),
     so that a mission can draw its graph sequence without building a Python LeafSystem."""
 
-    def __init__(self, config, names, seed: int):
+    def __init__(self, config, names, seed: int, cuts=()):
         self.n = len(names)
         self.period = 1.0 / config.rate
+        self._cuts = tuple((int(i), float(a), float(b)) for i, a, b in cuts)
         self._config = config
         self._seed = int(seed)
         self._iu = np.triu_indices(self.n, 1)
@@ -58,6 +59,13 @@ class GraphProcess:
         self._schedule_period = start
         self._draws = {}
 
+    @classmethod
+    def of(cls, scenario, seed: int) -> "GraphProcess":
+        """The graph process of a scenario's run: its network with the links its faults cut
+        (:func:`drake_mon.scenario.faults.cuts`)."""
+        from drake_mon.scenario.faults import cuts
+        return cls(scenario.network, scenario.names, seed, cuts(scenario))
+
     # ----- the graph process, as a pure function of the update index -----
     def _block_links(self, block: int) -> np.ndarray:
         """(_BLOCK, n_pairs) bool: the working links of updates block·_BLOCK … in one draw."""
@@ -70,10 +78,23 @@ class GraphProcess:
             else:
                 k = np.arange(block * _BLOCK, (block + 1) * _BLOCK)
                 up = self._topology_of_times(k * self.period)
-            links = self._draws[block] = up & (u[1] >= self._config.dropout_probability)
+            links = self._draws[block] = (up & (u[1] >= self._config.dropout_probability)
+                                          & self._uncut(block))
             if len(self._draws) > 8:
                 self._draws.pop(min(self._draws))
         return links
+
+    def _uncut(self, block: int) -> np.ndarray:
+        """(_BLOCK, n_pairs) bool: False where a fault (``cuts``: vehicle, from, until [s],
+        drake_mon.scenario.faults) cuts the pair's link — at the updates t_k with
+        from ≤ t_k < until, the first update at or after the fault on."""
+        keep = np.ones((_BLOCK, len(self._iu[0])), bool)
+        t = np.arange(block * _BLOCK, (block + 1) * _BLOCK) * self.period
+        for i, start, until in self._cuts:
+            during = (t >= start - 1e-9) & (t < until - 1e-9)
+            touches = (self._iu[0] == i) | (self._iu[1] == i)
+            keep[np.ix_(during, touches)] = False
+        return keep
 
     def _topology_of_times(self, t) -> np.ndarray:
         """Upper-triangle masks (len(t), n_pairs) of the schedule's graph in force at times t."""

@@ -55,6 +55,22 @@ value), while the target is known only as the leaders measure it. At each check 
    since) is retried once giving up the next intercept of the vehicle nearest to it
    (``skip_after_failure``; the record's ``skipped``).
 
+Faults (:mod:`drake_mon.scenario.faults`) are events the Replanner learns of at its first
+check at or after ``at + detection_delay``, each one entry of :attr:`faults` (what, when it
+happened, when it was learned):
+
+* a vehicle **lost** triggers a replan at once (trigger ``fault``; no holdoff, retried
+  after ``holdoff`` while it fails): the vehicle is taken out of the rotation from its next
+  instant on, its instants go round the vehicles left (the rotation of n − 1,
+  :func:`drake_mon.mission.replanning.fleet_assignment`; the record's ``lost``), and the
+  window is planned without it (``exclude``);
+* a **radio lost** for good is answered as a loss for the planning (the vehicle cannot be
+  told a new plan; it flies on from the join, unplanned); while a radio is lost for a
+  while no replan is triggered (the plan in force stays everybody's);
+* a leader's sensor known **lost** (or the leader lost) leaves its samples out of the
+  replan's T_0 and rate and of the triggers; with no sensor left the replans plan on the
+  estimators' prediction (``unobserved`` in :attr:`faults`).
+
 Every replan is one record in :attr:`records` (trigger time, trigger, solve seconds, window,
 outcome, message); the plans flown are in :attr:`plans`. Both are plain Python lists beside
 the context (Drake never rolls a discrete update back); a Replanner serves one run.
@@ -69,9 +85,9 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.util.errors import DrakeMonError
-from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, assign, blend_fade,
-                                          final_goal, solve_window)
-from drake_mon.mission.rotation import Rotation
+from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, blend_fade,
+                                          final_goal, fleet_assignment, solve_window)
+from drake_mon.mission.rotation import GONE, Rotation
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -115,6 +131,9 @@ class Replanner(LeafSystem):
         self._planned = [plan]  # every plan made, by index (the state holds the index)
         self._regions = [plan_regions(plan)]
         self.records: list[dict] = []
+        self.faults: list[dict] = []
+        """The faults learned: {vehicle, kind, at, until, learned} [s] (None: for good)."""
+        self._fault_plan = self._fault_schedule(scenario)
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -133,6 +152,8 @@ class Replanner(LeafSystem):
         self._done = self.DeclareDiscreteState(BasicVector(firsts))
         self._planned_index = self.DeclareDiscreteState(BasicVector(firsts))  # their aims
         self._pending = self.DeclareDiscreteState(3 + 1 + n)  # warp, window end, indices
+        # Per vehicle: 0 in the fleet, 1 learned lost, 2 out of the rotation in force.
+        self._lost = self.DeclareDiscreteState(n)
         self.DeclareStateOutputPort("plan_scale", self._scale_state)
         self.DeclareStateOutputPort("plan", self._plan_state)
         self.DeclareStateOutputPort("warp", self._warp_state)
@@ -142,9 +163,57 @@ class Replanner(LeafSystem):
         self.DeclareStateOutputPort("pace_offset", self._offset_state)
         self.DeclarePeriodicDiscreteUpdateEvent(self.period, 0.0, self._check)
 
+    # ----- faults ---------------------------------------------------------------------------
+    @staticmethod
+    def _fault_schedule(scenario) -> list:
+        """(learn time, fault index, vehicle index) of every fault, in time order."""
+        names = scenario.names
+        out = [(float(f.at + f.detection_delay), j, names.index(f.vehicle))
+               for j, f in enumerate(scenario.faults)]
+        return sorted(out)
+
+    def _learn(self, t, xd) -> None:
+        """The faults learned by the check at t (:attr:`faults`; a loss, or a radio lost for
+        good, marks the vehicle learned lost)."""
+        lost = None
+        for when, j, v in self._fault_plan:
+            if when > t + 1e-9 or any(f["fault"] == j for f in self.faults):
+                continue
+            f = self.scenario.faults[j]
+            until = None if f.duration is None else float(f.at + f.duration)
+            self.faults.append({"fault": j, "vehicle": f.vehicle, "kind": f.kind,
+                                "at": float(f.at), "until": until, "learned": float(t)})
+            if f.kind == "lost" or (f.kind == "radio_lost" and until is None):
+                lost = np.array(xd.get_vector(self._lost).value()) if lost is None else lost
+                lost[v] = max(lost[v], 1.0)
+            if f.kind in ("lost", "sensor_lost") and not self._seeing(t).any():
+                self.faults[-1]["unobserved"] = float(t)
+        if lost is not None:
+            xd.get_mutable_vector(self._lost).SetFromVector(lost)
+
+    def _known(self, t, kinds, vehicle=None) -> list:
+        """The learned faults of ``kinds`` in force at t (of ``vehicle`` when given)."""
+        return [f for f in self.faults if f["kind"] in kinds
+                and (vehicle is None or f["vehicle"] == self.scenario.names[vehicle])
+                and (f["until"] is None or t < f["until"] - 1e-9)]
+
+    def _seeing(self, t) -> np.ndarray:
+        """(n_l,) bool: the leaders whose sensor the Replanner knows to measure at t."""
+        return np.array([not self._known(t, ("lost", "sensor_lost"), i) for i in self.leaders],
+                        bool)
+
+    def _samples(self, context, t) -> np.ndarray:
+        """(m, 3) the samples [γ̂, r̂, t_k] of the leaders known to see the target at t (all
+        of them, each flying on its prediction, when none does)."""
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        seeing = self._seeing(t)
+        return s[seeing] if seeing.any() else s
+
     # ----- the check ------------------------------------------------------------------------
     def _check(self, context, xd):
         t = context.get_time()
+        if self._fault_plan:
+            self._learn(t, xd)
         book = np.array(xd.get_vector(self._book).value())
         done = np.array(xd.get_vector(self._done).value())
         warp = Warp.from_vector(xd.get_vector(self._warp_state).value())
@@ -161,7 +230,14 @@ class Replanner(LeafSystem):
             book[PLAN_INDEX] = book[PENDING_INDEX]
             if book[PENDING_ROTATION] != book[ROTATION]:  # the rotation shifts
                 rot = self._rotations[int(book[PENDING_ROTATION])]
-                since = min(int(m["instant"]) for m in self.records[-1]["reassigned"])
+                last = self.records[-1]
+                since = min(int(m["instant"]) for m in
+                            (last["reassigned"] or []) + (last.get("lost") or []))
+                if last.get("lost"):
+                    lost = np.array(xd.get_vector(self._lost).value())
+                    for gone in last["lost"]:
+                        lost[self.scenario.names.index(gone["vehicle"])] = 2.0
+                    xd.get_mutable_vector(self._lost).SetFromVector(lost)
                 done = rot.renumber(done, since)
                 xd.get_mutable_vector(self._done).SetFromVector(done)
                 book[ROTATION] = book[PENDING_ROTATION]
@@ -194,9 +270,14 @@ class Replanner(LeafSystem):
         if book[PENDING_TIME] < 0:  # 3. triggers
             planned = np.array(xd.get_vector(self._planned_index).value())
             trigger = self._trigger(context, xd, t, gamma, warp, book, done > planned, done)
+        if trigger is not None and self._known(t, ("radio_lost",)) and any(
+                f["until"] is not None for f in self._known(t, ("radio_lost",))):
+            trigger = None  # a vehicle cannot be told a new plan: wait for its radio
         if trigger is not None:
             latency = self.config.latency
-            imminent = self._imminent(context, t, gamma, warp, done, latency)
+            lost = np.array(xd.get_vector(self._lost).value())
+            imminent = self._imminent(context, t, gamma, warp, np.where(lost > 0, GONE, done),
+                                      latency)
             if imminent is None:
                 self._replan(context, xd, t, trigger, gamma, done, book)
         xd.get_mutable_vector(self._book).SetFromVector(book)
@@ -209,6 +290,8 @@ class Replanner(LeafSystem):
         self.rate_estimate(context, observe=True)  # the drift trigger's fit sees every check
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
+        if retry and (np.array(xd.get_vector(self._lost).value()) == 1).any():
+            return "fault"  # a vehicle learned lost: its instants go to the others
         if "window" in triggers and retry and (passed.any() or gamma.sum() / self.n
                                                >= book[WINDOW_END] - c.lead):
             return "window"
@@ -244,9 +327,10 @@ class Replanner(LeafSystem):
         estimate = self.rate_estimate(context)
         if estimate is None:
             return -math.inf
-        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        s = self._samples(context, t)
         seen = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
         ahead = self._next_times(done) - seen
+        ahead = ahead[done < GONE]
         return float(np.max(drift_excess(
             ahead, warp.rate, estimate, c.min_rate, c.max_rate, c.drift, c.drift_share,
             self.scenario.coordination.gamma_dot_d_max, c.drift_sigmas)))
@@ -286,9 +370,11 @@ class Replanner(LeafSystem):
         return seen
 
     def pace_error(self, context, t, gamma, warp, xd=None) -> float:
-        """max over the leaders of |γ̂_t − γ_i| as the pace law sees it at t [s] (with the
-        fading offset of the last switch when ``xd`` is given)."""
-        return float(np.max(np.abs(self._view(context, t, warp, xd) - gamma[self.leaders])))
+        """max over the leaders known to see the target of |γ̂_t − γ_i| as the pace law sees
+        it at t [s] (with the fading offset of the last switch when ``xd`` is given)."""
+        error = np.abs(self._view(context, t, warp, xd) - gamma[self.leaders])
+        seeing = self._seeing(t) if self._fault_plan else np.ones(len(error), bool)
+        return float(np.max(error[seeing])) if seeing.any() else 0.0
 
     def _switch_time(self, t, latency):
         """t + latency rounded up to the check grid (at least the next check)."""
@@ -312,6 +398,10 @@ class Replanner(LeafSystem):
         return int(np.argmin(ahead))
 
     def _solve(self, anchor, warp, done, record, rotation):
+        exclude = tuple(int(i) for i in np.flatnonzero(np.asarray(done) >= GONE))
+        return self._solve_without(anchor, warp, done, record, rotation, exclude)
+
+    def _solve_without(self, anchor, warp, done, record, rotation, exclude):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
@@ -319,24 +409,25 @@ class Replanner(LeafSystem):
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails."""
         try:
-            return solve_window(self.scenario, anchor, warp, done, rotation=rotation)
+            return solve_window(self.scenario, anchor, warp, done, rotation=rotation,
+                                exclude=exclude)
         except DrakeMonError as e:
             if not self.config.relax:
                 raise
             first = {"first_failure": _message(e)}
         try:
             out = solve_window(self.scenario, anchor, warp, done, refine=REFINE,
-                               rotation=rotation)
+                               rotation=rotation, exclude=exclude)
             record["refined"] = first
             return out
         except DrakeMonError:
             record["relaxed"] = first
         try:
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE, rotation=rotation)
+                               refine=REFINE, rotation=rotation, exclude=exclude)
         except DrakeMonError:  # a stalled solve, not an infeasible window: finer still
             out = solve_window(self.scenario, anchor, warp, done, relaxed=True,
-                               refine=REFINE + 1, rotation=rotation)
+                               refine=REFINE + 1, rotation=rotation, exclude=exclude)
             first["refine"] = REFINE + 1
         first["planned_miss"] = {f"{r['scheduled']}[{r['index']}]": r["planned_miss"]
                                  for r in out[1]}
@@ -384,7 +475,7 @@ class Replanner(LeafSystem):
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
-        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        s = self._samples(context, t)
         plan_in_force = self._planned[int(book[PLAN_INDEX])]
 
         def window_at(t_s):
@@ -405,13 +496,17 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None}
+                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
+                  "lost": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         rotation = self._rotations[int(book[ROTATION])]
-        if c.reassign:  # the fleet, not the vehicle, watches the target
-            rotation, done, moves = assign(self.scenario, anchor, warp, rotation, done)
-            record["reassigned"] = moves or None
+        learned = np.flatnonzero(np.array(xd.get_vector(self._lost).value()) == 1)
+        # the fleet, not the vehicle, watches the target (the one place it is decided)
+        rotation, done, moves, losses = fleet_assignment(self.scenario, anchor, warp,
+                                                         rotation, done, learned)
+        record["reassigned"] = moves or None
+        record["lost"] = losses or None
         skip = ()
         try:
             try:
@@ -434,8 +529,9 @@ class Replanner(LeafSystem):
                 record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
                                      "index": rotation.scheduled(int(done[skip[0]]))[1],
                                      "first_failure": _message(e)}
-                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
-                                                     skip=skip, rotation=rotation)
+                plan, rows, wall, cpu = solve_window(
+                    self.scenario, anchor, warp, done, skip=skip, rotation=rotation,
+                    exclude=tuple(int(i) for i in np.flatnonzero(done >= GONE)))
                 wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
             if c.measured_latency and wall > c.latency:
                 # The window was anchored for the configured latency (the prediction); the
@@ -447,13 +543,16 @@ class Replanner(LeafSystem):
                           solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
             return
+        aims = np.full(self.n, float(GONE))
+        names = list(self.scenario.names)
+        for r in rows:
+            aims[names.index(r["vehicle"])] = float(r["instant"])
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
-            [warp.vector(), [float(plan.segment_breaks[-1])],
-             [float(r["instant"]) for r in rows]]))
+            [warp.vector(), [float(plan.segment_breaks[-1])], aims]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
         book[PENDING_ROTATION] = book[ROTATION]
-        if record["reassigned"]:
+        if record["reassigned"] or record["lost"]:
             book[PENDING_ROTATION] = len(self._rotations)
             self._rotations.append(rotation)
         self._planned.append(plan)

@@ -8,7 +8,9 @@ target γ_t = η_t(ℓ'_t) (Section III). An α-β tracker smooths it and estima
     γ⁻ = γ̂_{k−1} + T r̂_{k−1},   γ̂_k = γ⁻ + α (γ_t − γ⁻),   r̂_k = r̂_{k−1} + (β/T)(γ_t − γ⁻)
 
 with the critically damped gains α = 1 − θ², β = (1 − θ)² (θ = ``smoothing`` ∈ [0, 1);
-θ = 0 passes measurements through). Output ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] (held; PacePI
+θ = 0 passes measurements through). A NaN measurement (a lost sensor,
+:mod:`drake_mon.scenario.faults`: ``blind`` intervals) is a predict-only step: γ̂_k = γ⁻,
+r̂_k = r̂_{k−1}, stamped t_k (the estimate flies on its prediction). Output ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] (held; PacePI
 extrapolates it) and ``gamma_t_measured`` (the raw γ_t of the last sample), both [s].
 
 The noise of sample k is a pure function of (seed, stream, k): it is drawn in blocks from
@@ -34,9 +36,11 @@ class TargetSensor:
     system). :class:`TargetTimer` is the same sensor as a Drake system."""
 
     def __init__(self, model, rate: float, noise: float, seed: int, stream: int,
-                 smoothing: float = 0.8):
+                 smoothing: float = 0.8, blind=()):
         self._model = model
         self.period = 1.0 / rate
+        self.blind = tuple((float(a), float(b)) for a, b in blind)
+        """(from, until) [s]: the sensor measures NaN at the samples t_k in [from, until)."""
         self._noise = float(noise)
         self._seed, self._stream = int(seed), int(stream)
         theta = float(smoothing)
@@ -64,11 +68,13 @@ class TargetSensor:
         _, s_prev, k = internal
         k = int(k)
         p = np.asarray(position, float)
+        T = t - t_prev
+        predicted = gamma_prev + T * rate_prev
+        if np.isnan(p).any():  # no measurement: predict only
+            return [predicted, rate_prev, t], [np.nan, s_prev, k + 1]
         if self._noise > 0.0:
             p = p + self._noise * self._noise_of(k)
         gamma_meas, s = self._model.gamma_t_of_position(p, s_prev)
-        T = t - t_prev
-        predicted = gamma_prev + T * rate_prev
         residual = gamma_meas - predicted
         gamma_hat = predicted + self._alpha * residual
         rate_hat = rate_prev + (self._beta / T) * residual
@@ -82,7 +88,9 @@ class TargetSensor:
         """(K, 3): ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] after each measurement in [0, t_end]
         of the target on its true trajectory."""
         times = self.sample_times(t_end)
-        positions = self._model.true_position(times)
+        positions = np.array(self._model.true_position(times), float)
+        for start, until in self.blind:
+            positions[(times >= start - 1e-9) & (times < until - 1e-9)] = np.nan
         sample, internal = self.initial_sample(target_abscissa)
         out = np.empty((len(times), 3))
         for k, t in enumerate(times):
