@@ -41,8 +41,9 @@ from drake_mon.path import TargetModel
 COORDINATED_TOLERANCE = 0.05
 """max_ij |γ_i − γ_j| [s] below which the fleet counts as coordinated (Fig. 5c)."""
 
-OUTCOMES = ("intercepted", "missed", "not reached")
-"""The possible ``outcome`` of an intercept record."""
+OUTCOMES = ("intercepted", "missed", "not reached", "lost")
+"""The possible ``outcome`` of an intercept record ("lost": its vehicle was lost before it,
+:mod:`drake_mon.metrics.faults`)."""
 
 
 
@@ -131,11 +132,15 @@ class MissionMetrics:
     delay: dict | None = None
     """The communication delay flown against the network's delay margin
     (:func:`drake_mon.analysis.delay.delay_section`); None without a delay."""
+    faults: list | None = None
+    """Per fault of the scenario, the network of the vehicles left judged by (9) and the
+    certificates, and when the Replanner learned of it (:func:`drake_mon.metrics.faults.
+    fault_section`); None without faults."""
 
     def to_dict(self) -> dict:
         """Plain data, in field order (the "metrics" of mission.json and of a campaign run)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
-        for name in ("sim_wall_seconds", "replanning", "delay"):
+        for name in ("sim_wall_seconds", "replanning", "delay", "faults"):
             if out[name] is None:
                 del out[name]
         return out
@@ -162,16 +167,21 @@ def x_tc_norm(log) -> np.ndarray:
     return np.sqrt(total)
 
 
-def coordination_error(log) -> np.ndarray:
+def coordination_error(log, present=None) -> np.ndarray:
     """The coordination error max_ij |γ_i(t) − γ_j(t)|.
 
     Args:
         log: a MissionLog.
+        present: (K, n) bool, the vehicles still in the mission (lost ones are not,
+            :func:`drake_mon.metrics.faults.present`); None: every vehicle.
 
     Returns:
         np.ndarray: (K,) [s].
     """
-    return log.gamma.max(axis=1) - log.gamma.min(axis=1)
+    if present is None:
+        return log.gamma.max(axis=1) - log.gamma.min(axis=1)
+    return (np.where(present, log.gamma, -np.inf).max(axis=1)
+            - np.where(present, log.gamma, np.inf).min(axis=1))
 
 
 def gamma_ddot(log) -> np.ndarray:
@@ -380,18 +390,21 @@ def _label(record) -> str:
 def _judged_intercepts(log, plan, scenario, monitored):
     """The tracking error ‖x_PF,i‖ and the intercept records: against the plan flown, or, in a
     monitoring run, against the plan in force and every scheduled intercept."""
+    from drake_mon.metrics.faults import mark_lost
     if monitored:  # repeated intercepts, plans that switch (drake_mon.mission.replanning)
         from drake_mon.mission import replanning
-        return replanning.tracking_error(log), replanning.intercepts(log, scenario)
-    return tracking_error(log, plan), intercepts(log, plan, scenario)
+        return (replanning.tracking_error(log),
+                mark_lost(replanning.intercepts(log, scenario), scenario))
+    return tracking_error(log, plan), mark_lost(intercepts(log, plan, scenario), scenario)
 
 
 def _monitoring_requirement(inter, plan) -> dict:
-    """Eq. 2 over the intercept records: met when every one was intercepted; the worst miss."""
-    reached = [x for x in inter if x["outcome"] != "not reached"]
+    """Eq. 2 over the intercept records: met when every one was intercepted (but those lost
+    with their vehicle); the worst miss."""
+    reached = [x for x in inter if x["outcome"] not in ("not reached", "lost")]
     worst = max(reached, key=lambda x: x["miss_distance"], default=None)
     counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
-    return {"met": counts["intercepted"] == len(inter),
+    return {"met": counts["intercepted"] == len(inter) - counts["lost"],
             "worst": worst["miss_distance"] if worst else None,
             "vehicle": worst["vehicle"] if worst else None,
             "time": worst["time"] if worst else None,
@@ -400,8 +413,14 @@ def _monitoring_requirement(inter, plan) -> dict:
 
 
 def _safety_requirement(log, scenario) -> dict:
-    """Eq. 1: the minimum pairwise distance, when and which pair, against d_safe."""
+    """Eq. 1: the minimum pairwise distance, when and which pair, against d_safe (a lost
+    vehicle is out from its loss on)."""
+    from drake_mon.metrics.faults import present
     dist, pairs = pairwise_distances(log)
+    if scenario.faults:
+        here = present(log, scenario)
+        dist = np.where(np.stack([here[:, i] & here[:, j] for i, j in pairs], axis=1), dist,
+                        np.inf)
     j_min = np.unravel_index(np.argmin(dist), dist.shape)
     names = scenario.names
     return {"met": bool(dist[j_min] >= scenario.d_safe), "worst": float(dist[j_min]),
@@ -517,8 +536,10 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     Returns:
         MissionMetrics: every figure (``to_dict()`` is mission.json's "metrics").
     """
+    from drake_mon.metrics import faults as fault_metrics
     xtc = x_tc_norm(log)
-    err = coordination_error(log)
+    err = coordination_error(log, fault_metrics.present(log, scenario)
+                             if scenario.faults else None)
     monitored = getattr(log, "target_time", None) is not None and scenario.monitoring
     track, inter = _judged_intercepts(log, plan, scenario, monitored)
     transient = log.t >= min(10.0, log.t[-1])
@@ -558,7 +579,9 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     extension = horizon.beyond_t_f_phrase(horizon_section["beyond_t_f"])
     from drake_mon.analysis.delay import delay_phrase, delay_section
     metrics["delay"] = delay_section(scenario) if log.coordination else None
+    metrics["faults"] = fault_metrics.fault_section(log, scenario)
     metrics["verdict"] = "; ".join(filter(None, [head, extension,
-                                                 delay_phrase(metrics["delay"]), theorem]))
+                                                 delay_phrase(metrics["delay"]), theorem,
+                                                 fault_metrics.fault_phrase(metrics["faults"])]))
     metrics["success"] = not failed
     return MissionMetrics(**metrics)

@@ -610,7 +610,8 @@ def _monitoring_log(scenario, handles, data) -> dict:
     if handles.replanner is not None:
         out.update(target_time=data("target_time"), warp=data("warp"),
                    replans=list(handles.replanner.records),
-                   plans_flown=list(handles.replanner.plans))
+                   plans_flown=list(handles.replanner.plans),
+                   faults=list(handles.replanner.faults))
     else:  # no replanning: the first plan's identity warp, τ_i = γ_i
         K = len(gamma)
         out.update(target_time=gamma.copy(), warp=np.tile([0.0, 0.0, 1.0], (K, 1)),

@@ -73,6 +73,9 @@ class MissionLog:
     and in mission.json."""
     plans_flown: list | None = None
     """(plan, warp, switch time) of each plan flown (in memory only)."""
+    faults: list | None = None
+    """The faults the Replanner learned, {fault, vehicle, kind, at, until, learned, …}
+    (drake_mon.systems.replanner; in memory and in mission.json's metrics["faults"])."""
     ending: object = None
     """When and why the run ended (a :class:`drake_mon.mission.horizon.Ending`); kept in memory and
     summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
