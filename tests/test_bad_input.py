@@ -44,6 +44,18 @@ CASES = {
     "nan_plan_file": ("non-finite", RUN + ("--plan", "plan.npz"),
                       {"s.yaml": paper(), "plan.npz": nan_plan}, "plan.npz"),
     "overflow_t_f": ("overflow", S, {"s.yaml": mutated(["t_f"], 1e308)}, "t_f"),
+    "fault_of_an_unknown_vehicle": ("wrong value", RUN, {"s.yaml": mutated(
+        ["faults"], [{"vehicle": "uav9", "at": 60.0, "kind": "lost"}])}, "faults[0].vehicle"),
+    "fault_beyond_the_mission": ("wrong value", RUN, {"s.yaml": mutated(
+        ["faults"], [{"vehicle": "uav2", "at": 1e5, "kind": "lost"}])}, "faults[0].at"),
+    "faults_that_leave_no_vehicle": ("wrong value", RUN, {"s.yaml": mutated(
+        ["faults"], [{"vehicle": v, "at": 60.0, "kind": "lost"}
+                     for v in ("uav1", "uav2", "uav3")])}, "faults[2].vehicle"),
+    "fault_of_an_unknown_kind": ("wrong value", RUN, {"s.yaml": mutated(
+        ["faults"], [{"vehicle": "uav2", "at": 60.0, "kind": "tired"}])}, "faults[0].kind"),
+    "sensor_lost_without_a_sensor": ("wrong value", RUN, {"s.yaml": mutated(
+        ["faults"], [{"vehicle": "uav1", "at": 60.0, "kind": "sensor_lost"}])},
+        "faults[0].kind"),
     "negative_delay": ("wrong value", RUN, {"s.yaml": mutated(["network", "delay"],
                                                              {"seconds": -0.1})},
                        "network.delay.seconds"),

@@ -19,7 +19,6 @@ Everything here is plain data and its rules; the systems that replay a fault are
 samples) and :mod:`drake_mon.systems.replanner` (the fleet's response).
 """
 
-from __future__ import annotations
 
 import dataclasses
 import math
