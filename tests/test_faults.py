@@ -202,3 +202,39 @@ def test_a_radio_lost_for_ten_seconds_leaves_coordination_bounded_and_recovering
     assert not A[(gt >= 70) & (gt < 80)][:, 1].any() and A[gt >= 80][:, 1].any()
     m = evaluate_mission(log, p, faulty)
     assert "while uav2's radio is lost (70–80 s)" in m.verdict
+
+
+# ----- a leader lost, a sensor handed over --------------------------------------------------
+def _leader_lost(sensor: bool):
+    s = load_scenario(LONG)
+    vehicles = [dataclasses.replace(v, sensor=sensor and v.name == "uav1") for v in s.vehicles]
+    s = _with_faults(dataclasses.replace(s, vehicles=vehicles),
+                     FaultConfig(vehicle="uav3", at=120.0, kind="lost"), until=300.0)
+    from drake_mon.planning import plan
+    p = plan(s, progress=False)
+    log = Mission(s, p).run()
+    return s, p, log, evaluate_mission(log, p, s)
+
+
+def test_a_lost_leader_hands_over_to_a_follower_with_a_sensor():
+    """long_watch's only leader uav3 is lost at 120 s, before the target stops (203–243 s):
+    uav1 (sensor: true) takes the leader's role at the next check and the fleet left meets
+    every instant through the stop; without a sensor on board the fleet flies on the
+    prediction through the stop and misses the instants after it by the 40 m it stood."""
+    s, p, log, m = _leader_lost(sensor=True)
+    (h,) = [f for f in log.faults if f["kind"] == "handover"]
+    assert h["vehicle"] == "uav3" and h["to"] == "uav1" and h["at"] == pytest.approx(120.0)
+    assert m.success and all(x["outcome"] == "intercepted" for x in m.intercepts)
+    assert "uav1 (sensor: true) took the leader's role" in m.verdict
+    # from the hand-over on the pace law's γ is uav1's (the role input of the block)
+    t = log.t
+    k = (t > 125.0) & (t < 200.0)
+    pace_error = np.abs(log.gamma_t[k] - log.gamma[k, 0])
+    assert pace_error.max() < 1.0
+    f = m.faults[0]
+    assert f["vehicles_left"] == ["uav1", "uav2"] and f["mu"] > 0 and f["certified_rate"]
+    s, p, log, m = _leader_lost(sensor=False)
+    assert not [f for f in log.faults if f["kind"] == "handover"]
+    late = [x for x in m.intercepts if x["scheduled_time"] > 243.0]
+    assert late and all(x["outcome"] == "missed" and x["miss_distance"] > 30.0 for x in late)
+    assert "the target was unobserved from 120 s to the end" in m.verdict

@@ -28,17 +28,20 @@ _FAULT_SAMPLES = 5
 whole fleet's)."""
 
 
-def fleet_after(scenario, lost):
+def fleet_after(scenario, lost, leaders=()):
     """The scenario of the vehicles left when the vehicles named in ``lost`` are gone: the
-    vehicles and the schedule's edges without them, no faults. Not validated (a fleet
-    left without a leader is returned as it is)."""
+    vehicles and the schedule's edges without them, the vehicles named in ``leaders``
+    leaders (a hand-over), no faults. Not validated (a fleet left without a leader is
+    returned as it is)."""
     lost = set(lost)
+    promoted = set(leaders)
     net = scenario.network
     schedule = [dataclasses.replace(e, edges=[list(x) for x in e.edges
                                               if x[0] not in lost and x[1] not in lost])
                 for e in net.schedule]
     return dataclasses.replace(
-        scenario, vehicles=[v for v in scenario.vehicles if v.name not in lost],
+        scenario, vehicles=[dataclasses.replace(v, leader=v.leader or v.name in promoted)
+                            for v in scenario.vehicles if v.name not in lost],
         network=dataclasses.replace(net, schedule=schedule), faults=[])
 
 
@@ -69,24 +72,28 @@ def network_after(sub, samples: int = _FAULT_SAMPLES, solver: str = "auto") -> d
 def fault_analysis(scenario, samples: int = _FAULT_SAMPLES, solver: str = "auto") -> list:
     """One entry per fault, in time order: {vehicle, kind, at, until, the network after it
     (:func:`network_after`), phrase} (module docstring)."""
+    from drake_mon.scenario.faults import handover_plan
+
     out, gone = [], []
     base = None
+    handovers = handover_plan(scenario)
     for f in sorted(scenario.faults, key=lambda f: f.at):
+        led = [scenario.names[h["to"]] for h in handovers if h["blind_since"] <= f.at + 1e-9]
         until = None if f.duration is None else float(f.at + f.duration)
         entry = {"vehicle": f.vehicle, "kind": f.kind, "at": float(f.at), "until": until}
         if f.kind == "lost" or (f.kind == "radio_lost" and until is None):
             gone.append(f.vehicle)
-            entry.update(network_after(fleet_after(scenario, gone), samples, solver))
+            entry.update(network_after(fleet_after(scenario, gone, led), samples, solver))
             entry["phrase"] = _phrase_left(f, entry)
         elif f.kind == "radio_lost":
-            base = base or network_after(fleet_after(scenario, gone), samples, solver)
+            base = base or network_after(fleet_after(scenario, gone, led), samples, solver)
             entry.update(base, outage_mu=0.0)
             entry["phrase"] = (f"while {f.vehicle}'s radio is lost ({f.at:g}–{until:g} s) it "
                                f"is isolated (μ = 0 over any window inside the outage: (9) "
                                f"needs T > {f.duration:g} s); after it the network's μ is "
                                f"{entry['mu']:.4g}" + _rate(entry))
         else:
-            entry.update(network_after(fleet_after(scenario, gone), samples, solver))
+            entry.update(network_after(fleet_after(scenario, gone, led), samples, solver))
             span = "for good" if until is None else f"until {until:g} s"
             entry["phrase"] = (f"{f.vehicle}'s sensor is lost at {f.at:g} s ({span}): the "
                                f"network is unchanged (μ = {entry['mu']:.4g}"

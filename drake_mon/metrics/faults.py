@@ -47,21 +47,20 @@ def mark_lost(records, scenario) -> list:
     return records
 
 
-def unobserved_from(scenario, log) -> float | None:
-    """The clock time [s] from which no sensor measured the target (every leader's sensor
-    lost, or the leader lost; None when some sensor always did). A hand-over to a follower
-    with a sensor is recorded by the Replanner (``log.faults``) and ends it."""
-    from drake_mon.scenario.faults import blind
-    if not scenario.faults:
-        return None
-    handed = [f for f in (getattr(log, "faults", None) or []) if f.get("handover")]
+def unobserved(scenario):
+    """(from, until, by) [s]: when no sensor measured the target — every leader's sensor
+    lost, or the leader lost — from ``from`` on, until a follower with a sensor took over
+    (``until``, ``by`` its name: :func:`drake_mon.scenario.faults.handover_plan`) or for
+    good (None, None); None when some sensor always did."""
+    from drake_mon.scenario.faults import blind, handover_plan
+    for h in handover_plan(scenario):
+        return h["blind_since"], h["at"], scenario.names[h["to"]]
     spans = [blind(scenario, i) for i in scenario.leaders]
-    starts = sorted({a for s in spans for a, _ in s})
-    for t in starts:
-        if all(any(a <= t < b for a, b in s) for s in spans):
-            if handed and min(f["handover"] for f in handed) <= t + 1e-9:
-                return None
-            return float(t)
+    for t in sorted({a for s in spans for a, _ in s}):
+        if all(any(a <= t + 1e-9 < b for a, b in s) for s in spans):
+            ends = [min(b for a, b in s if a <= t + 1e-9 < b) for s in spans]
+            end = max(ends)
+            return float(t), (None if math.isinf(end) else float(end)), None
     return None
 
 
@@ -71,23 +70,31 @@ def fault_section(log, scenario) -> list | None:
         return None
     from drake_mon.analysis.faults import fault_analysis
     entries = fault_analysis(scenario)
-    learned = {f["fault"]: f for f in (getattr(log, "faults", None) or [])}
+    learned = {f["fault"]: f for f in (getattr(log, "faults", None) or [])
+               if f["fault"] is not None}
     order = sorted(range(len(scenario.faults)), key=lambda j: scenario.faults[j].at)
     for entry, j in zip(entries, order):
         f = learned.get(j, {})
         entry["learned"] = f.get("learned")
-        if f.get("handover"):
-            entry["handover"] = f["handover"]
-            entry["handover_to"] = f["handover_to"]
         entry.pop("messages", None)
         for k, v in list(entry.items()):
             if isinstance(v, float) and not math.isfinite(v):
                 entry[k] = None
-    unseen = unobserved_from(scenario, log)
+    unseen = unobserved(scenario)
     if unseen is not None:
-        entries.append({"kind": "unobserved", "at": unseen,
-                        "phrase": f"the target was unobserved from {unseen:g} s (no sensor "
-                                  "left: the fleet flew on the estimators' prediction)"})
+        start, end, by = unseen
+        if by is not None and end - start < 1e-9:
+            phrase = (f"every leader's sensor was lost at {start:g} s and {by} (sensor: true) "
+                      "took the leader's role at once")
+        elif by is not None:
+            phrase = (f"the target was unobserved from {start:g} s until {end:g} s, when {by} "
+                      "(sensor: true) took the leader's role")
+        else:
+            span = f"until {end:g} s" if end is not None else "to the end"
+            phrase = (f"the target was unobserved from {start:g} s {span} (no sensor left: "
+                      "the fleet flew on the estimators' prediction)")
+        entries.append({"kind": "unobserved", "at": start, "until": end, "handover_to": by,
+                        "phrase": phrase})
     return entries
 
 

@@ -68,6 +68,7 @@ from drake_mon.systems.vectorized import (VectorizedTimeCoordination, Vectorized
                                           VectorizedUav)
 
 SENSOR_STREAM = 10  # noise stream of leader ℓ's sensor: SENSOR_STREAM + ℓ
+HANDOVER_STREAM = 1000  # noise stream of vehicle i's sensor when it takes over: + i
 
 ENGINES = ("auto", "symbolic", "vectorized")
 """How the per-vehicle blocks (tracker, UAVs, time coordination) are evaluated: "symbolic"
@@ -113,6 +114,8 @@ class MissionHandles:
     """The Replanner (drake_mon.systems.replanner) of a monitoring mission that replans."""
     target_time: object = None
     """The output port of every vehicle's target virtual time τ_i (monitoring missions)."""
+    roles: object = None
+    """The replayed roles of the hand-overs (a Sequence; None without a hand-over)."""
 
 
 def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
@@ -122,6 +125,57 @@ def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
     return [TargetSensor(model, t.sensor_rate, t.sensor_noise, seed, SENSOR_STREAM + ell,
                          t.sensor_smoothing, blind(scenario, i))
             for ell, i in enumerate(scenario.leaders)]
+
+
+def sensor_samples(scenario: Scenario, model: TargetModel, seed: int, t_end: float,
+                   timers=None) -> np.ndarray:
+    """(K, 3 n_l) the leaders' sample sequences over [0, t_end]: leader ℓ's
+    [γ̂_k, r̂_k, t_k] (``timers``: :func:`leader_sensors`), and, from a hand-over on
+    (:func:`drake_mon.scenario.faults.handover_plan`), the samples of the sensor of the
+    follower that took leader ℓ's role in channel ℓ (its own noise stream
+    HANDOVER_STREAM + i, measuring from t = 0)."""
+    from drake_mon.scenario.faults import blind, handover_plan
+    timers = leader_sensors(scenario, model, seed) if timers is None else timers
+    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    t = scenario.target
+    for h in handover_plan(scenario):
+        own = TargetSensor(model, t.sensor_rate, t.sensor_noise, seed,
+                           HANDOVER_STREAM + h["to"], t.sensor_smoothing,
+                           blind(scenario, h["to"])).sample_sequence(t_end)
+        k = timers[0].sample_times(t_end) >= h["at"] - 1e-9
+        c = h["channel"]
+        samples[k, 3 * c:3 * c + 3] = own[k]
+    return samples
+
+
+def handover_roles(scenario: Scenario, t_end: float):
+    """(period, (K, n_h) role values 0 → 1 at each hand-over's time) on the sensor grid."""
+    from drake_mon.scenario.faults import handover_plan
+    period = 1.0 / scenario.target.sensor_rate
+    times = np.arange(int(np.floor(t_end / period + 1e-9)) + 1) * period
+    plan = handover_plan(scenario)
+    return period, np.column_stack([(times >= h["at"] - 1e-9).astype(float) for h in plan])
+
+
+def _leader_pick(builder, scenario: Scenario, handovers):
+    """The leaders' γ_i for their pace laws: a MatrixGain, or with a hand-over (ℓ, a, b) a
+    law γ_ℓ = (1 − r) γ_a + r γ_b of the ``role`` r. Returns (input port gamma, output port,
+    role input port or None)."""
+    n, leaders = scenario.n, scenario.leaders
+    if not handovers:
+        pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
+        pick.set_name("leaders")
+        return pick.get_input_port(), pick.get_output_port(), None
+    from drake_mon.systems.block import SymbolicBlock, variables
+    gamma = variables("leaders/gamma", n)
+    role = variables("leaders/role", len(handovers))
+    out = [gamma[i] + 0.0 for i in leaders]
+    for h, (c, a, b) in enumerate(handovers):
+        out[c] = (1.0 - role[h]) * gamma[a] + role[h] * gamma[b]
+    block = SymbolicBlock("leaders", inputs={"gamma": gamma, "role": role},
+                          outputs={"gamma": out}).add_to(builder)
+    return (block.GetInputPort("gamma"), block.GetOutputPort("gamma"),
+            block.GetInputPort("role"))
 
 
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
@@ -157,7 +211,12 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
     # With replanning the trackers read the plan from the Replanner (drake_mon.mission.replanning).
-    if resolve_engine(engine, n) == "vectorized":
+    from drake_mon.scenario.faults import handover_plan
+    handovers = [(h["channel"], h["from"], h["to"]) for h in handover_plan(scenario)] \
+        if coordination else []
+    if handovers and engine == "vectorized":
+        raise ValueError("a hand-over of the leader's role needs engine 'symbolic' or 'auto'")
+    if resolve_engine(engine, n) == "vectorized" and not handovers:
         tracker = VectorizedTracker("tracker", plan, scenario.tracker, scenario.limits,
                                     switchable=replans).add_to(builder)
         uav = VectorizedUav("uav", n).add_to(builder)
@@ -167,7 +226,9 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                           vehicles=range(n), switchable=replans).add_to(builder)
         uav = Uav("uav", n).add_to(builder)
         coordination_block = TimeCoordination
-    if coordination:
+    if coordination and handovers:
+        timing = TimeCoordination("coordination", n, leaders, c, handovers).add_to(builder)
+    elif coordination:
         timing = coordination_block("coordination", n, leaders, c).add_to(builder)
     else:
         timing = NominalTiming("coordination", n).add_to(builder)
@@ -177,11 +238,12 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
 
     # Add the network and the leaders' sensors and pace law.
-    network = delivery = sensors = pace = replanner = target_time = None
+    network = delivery = sensors = pace = replanner = target_time = roles = None
     timers = []
     if coordination:
-        network, delivery, timers, sensors, pace = _add_network_and_pace(
-            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans)
+        network, delivery, timers, sensors, pace, roles = _add_network_and_pace(
+            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans,
+            handovers=handovers)
     if replans:  # the Replanner and the warp between the sensors and the pace law
         replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
                                                 pace, tracker)
@@ -193,15 +255,16 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
     handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end, replanner, target_time)
+                             pace, logs, coordination, t_end, replanner, target_time, roles)
     return diagram, handles
 
 
 def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float,
-                          connect_sensors: bool = True):
+                          connect_sensors: bool = True, handovers=()):
     """The NetworkDelivery of the graph process between the timing's outputs and its
     ``messages``, and the leaders' sensor samples feeding their PacePI, whose γ̇_d drives the
-    timing. Returns (network, delivery, timers, sensors, pace)."""
+    timing (and the roles of the ``handovers``). Returns (network, delivery, timers,
+    sensors, pace, roles)."""
     n, leaders = scenario.n, scenario.leaders
     network = GraphProcess.of(scenario, seed)
     delivery = NetworkDelivery("network", network, t_end, scenario.network.delivery,
@@ -211,19 +274,24 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
     timers = leader_sensors(scenario, model, seed)
-    samples = np.hstack([timer.sample_sequence(t_end) for timer in timers])
+    samples = sensor_samples(scenario, model, seed, t_end, timers)
     sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                        "gamma_t_sample").add_to(builder)
     pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
-    pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
-    pick.set_name("leaders")
-    builder.Connect(timing.GetOutputPort("gamma"), pick.get_input_port())
-    builder.Connect(pick.get_output_port(), pace.GetInputPort("gamma"))
+    pick_in, pick_out, role_in = _leader_pick(builder, scenario, handovers)
+    builder.Connect(timing.GetOutputPort("gamma"), pick_in)
+    builder.Connect(pick_out, pace.GetInputPort("gamma"))
+    role = None
+    if handovers:  # the role of each hand-over, replayed (0 → 1 at its time)
+        period, roles = handover_roles(scenario, t_end)
+        role = Sequence("handover", period, roles, "role").add_to(builder)
+        builder.Connect(role.GetOutputPort("role"), role_in)
+        builder.Connect(role.GetOutputPort("role"), timing.GetInputPort("role"))
     if connect_sensors:  # (with replanning, through the warp: _add_replanner)
         builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
                         pace.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("gamma_dot_d"), timing.GetInputPort("gamma_dot_d"))
-    return network, delivery, timers, sensors, pace
+    return network, delivery, timers, sensors, pace, role
 
 
 def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
@@ -312,6 +380,8 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
             [timer.initial_sample(0.0)[0] for timer in handles.timers]))
     if handles.delivery is not None:
         handles.delivery.set_initial(sub(handles.delivery), gamma0, np.ones(scenario.n))
+    if handles.roles is not None:
+        handles.roles.set_initial(sub(handles.roles), np.zeros(handles.roles.size))
 
 
 def graph_history(network: GraphProcess | None, n: int, t_end: float):
@@ -394,9 +464,9 @@ class Mission:
             h.delivery.set_network(network)  # raises ValueError (before any change) if not
             h.network = network
         if h.sensors is not None:
-            h.timers = leader_sensors(scenario, TargetModel(scenario.target), seed)
-            h.sensors.set_values(np.hstack([timer.sample_sequence(h.t_end)
-                                            for timer in h.timers]))
+            model = TargetModel(scenario.target)
+            h.timers = leader_sensors(scenario, model, seed)
+            h.sensors.set_values(sensor_samples(scenario, model, seed, h.t_end, h.timers))
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         for sink in h.logs.values():

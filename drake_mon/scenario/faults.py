@@ -111,3 +111,36 @@ def lost_at(scenario) -> dict:
     """Vehicle index -> clock time [s] it is lost (``lost`` faults)."""
     names = scenario.names
     return {names.index(f.vehicle): float(f.at) for f in scenario.faults if f.kind == "lost"}
+
+
+def handover_plan(scenario) -> list:
+    """The hand-over of the leader's role (at most one per run): when every leader's sensor
+    is lost (:func:`blind`) — from t* on — the first follower with ``sensor: true`` whose
+    sensor still works takes the role of the leader blinded last. It is decided at
+    t* + that fault's ``detection_delay``, at the Replanner's next check (the check grid of
+    ``monitoring.check_period`` when the mission replans), and takes effect at the next
+    sensor sample t_h. Returns [] or [{"channel": ℓ (the leader's pace-law channel),
+    "from": leader index, "to": follower index, "blind_since": t*, "at": t_h}] [s]."""
+    leaders = scenario.leaders
+    spans = {i: blind(scenario, i) for i in leaders}
+    starts = sorted({a for s in spans.values() for a, _ in s})
+    for t in starts:
+        if not all(any(a <= t + 1e-9 < b for a, b in spans[i]) for i in leaders):
+            continue
+        last = max(leaders, key=lambda i: max(a for a, b in spans[i] if a <= t + 1e-9 < b))
+        delay = max(float(f.detection_delay) for f in scenario.faults
+                    if f.vehicle == scenario.names[last] and f.kind in ("lost", "sensor_lost")
+                    and f.at <= t + 1e-9)
+        decided = t + delay
+        m = scenario.monitoring
+        if m is not None and m.replan:
+            decided = math.ceil(decided / m.check_period - 1e-9) * m.check_period
+        period = 1.0 / scenario.target.sensor_rate
+        at = math.ceil(decided / period - 1e-9) * period
+        for j, v in enumerate(scenario.vehicles):
+            if v.leader or not v.sensor or any(a <= at + 1e-9 < b for a, b in blind(scenario, j)):
+                continue
+            return [{"channel": leaders.index(last), "from": last, "to": j,
+                     "blind_since": float(t), "at": float(at)}]
+        return []
+    return []

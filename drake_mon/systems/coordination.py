@@ -30,6 +30,14 @@ L(t)γ, Eq. 13/14 with L(t) piecewise constant between network updates. The lead
 (n) and ``chi_I`` (the followers', in follower order) — state only, so the block has no
 direct feedthrough and the network loop has no algebraic loop.
 
+A **hand-over** of the leader's role (issue 37, :func:`drake_mon.scenario.faults.
+handover_plan`: every leader's sensor lost, a follower with a sensor takes over) is a role
+input r ∈ {0, 1} per hand-over (ℓ, a, b), replayed: leader a flies pace (1 − r) γ̇_d,ℓ + r χ_a
+and follower b r γ̇_d,ℓ + (1 − r) χ_b, with χ̇_b = −(1 − r) k Σ_j(γ_b − γ_j) and a's own
+integral state χ̇_a = (1 − r) b (γ̇_d,ℓ − χ_a) − r k Σ_j(γ_a − γ_j): while a leads, χ_a follows
+its pace (at rate b, chosen), so that a demoted leader starts as a follower at the pace it
+flew. Input ``role`` (one per hand-over); a's χ_a is appended to the state (not output).
+
 The law is symbolic, so the same block gives the verification code its dynamics
 (``block.dynamics`` over ``block.state_variables`` and ``block.input_variables``;
 :func:`continuous_coupling` gives the substitution for a fixed graph).
@@ -107,8 +115,9 @@ class TimeCoordination(SymbolicBlock):
             :class:`~drake_mon.scenario.CoordinationConfig`), read by :func:`coordination_law`.
     """
 
-    def __init__(self, name: str, n: int, leaders, config):
+    def __init__(self, name: str, n: int, leaders, config, handovers=()):
         self.config = config
+        self.handovers = [(int(c), int(a), int(b)) for c, a, b in handovers]
         self.n = int(n)
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
@@ -123,23 +132,37 @@ class TimeCoordination(SymbolicBlock):
         d, t_k = messages[lay["count"]], messages[lay["t_k"]][0]
         pace = {i: pace_in[j] for j, i in enumerate(self.leaders)}
         pace.update({i: chi[j] for j, i in enumerate(self.followers)})
-        gamma_ddot, chi_dot = [], []
+        role = variables(name + "/role", len(self.handovers))
+        demoted = variables(name + "/chi_I_demoted", len(self.handovers))
+        handed = {}
+        for h, (c, a, b) in enumerate(self.handovers):
+            r, d_c = role[h], pace_in[c]
+            handed[b] = (r, chi[self.followers.index(b)])
+            pace[a] = (1.0 - r) * d_c + r * demoted[h]
+            pace[b] = r * d_c + (1.0 - r) * chi[self.followers.index(b)]
+        gamma_ddot, chi_dot, extra = [], [], []
         for i in range(self.n):
             e = neighbour_disagreement(gamma[i], S[i], R[i], d[i], t_k, t)
             follower = i not in self.leaders
             g2, c1 = coordination_law(gamma[i], gamma_dot[i], pace[i], e, config, follower)
             gamma_ddot.append(g2)
             if follower:
-                chi_dot.append(c1)
+                chi_dot.append(c1 if i not in handed else (1.0 - handed[i][0]) * c1)
+        for h, (c, a, b) in enumerate(self.handovers):
+            e = neighbour_disagreement(gamma[a], S[a], R[a], d[a], t_k, t)
+            extra.append((1.0 - role[h]) * config.b * (pace_in[c] - demoted[h])
+                         - role[h] * config.k * e)
         outputs = {"gamma": gamma, "gamma_dot": gamma_dot}
         if self.followers:
             outputs["chi_I"] = chi
         inputs = {"messages": messages}
         if self.leaders:
             inputs["gamma_dot_d"] = pace_in
+        if self.handovers:
+            inputs["role"] = role
         super().__init__(name, inputs=inputs, outputs=outputs,
-                         state=np.concatenate([gamma, gamma_dot, chi]),
-                         dynamics=list(gamma_dot) + gamma_ddot + chi_dot, time=t)
+                         state=np.concatenate([gamma, gamma_dot, chi, demoted]),
+                         dynamics=list(gamma_dot) + gamma_ddot + chi_dot + extra, time=t)
         self.gamma, self.gamma_dot, self.chi = gamma, gamma_dot, chi
 
     def initial_state(self, gamma0):
@@ -152,7 +175,7 @@ class TimeCoordination(SymbolicBlock):
             np.ndarray: the state [γ, γ̇, χ_I].
         """
         return np.concatenate([np.asarray(gamma0, float), np.ones(self.n),
-                               np.ones(len(self.followers))])
+                               np.ones(len(self.followers) + len(self.handovers))])
 
 
 def continuous_coupling(block: TimeCoordination, adjacency) -> dict:

@@ -134,6 +134,8 @@ class Replanner(LeafSystem):
         self.faults: list[dict] = []
         """The faults learned: {vehicle, kind, at, until, learned} [s] (None: for good)."""
         self._fault_plan = self._fault_schedule(scenario)
+        from drake_mon.scenario.faults import handover_plan
+        self._handovers = handover_plan(scenario)
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -190,6 +192,20 @@ class Replanner(LeafSystem):
                 self.faults[-1]["unobserved"] = float(t)
         if lost is not None:
             xd.get_mutable_vector(self._lost).SetFromVector(lost)
+        names = self.scenario.names
+        for h in self._handovers:
+            if t >= h["at"] - 1e-9 and not any(f["kind"] == "handover" for f in self.faults):
+                self.faults.append({"fault": None, "vehicle": names[h["from"]],
+                                    "kind": "handover", "to": names[h["to"]],
+                                    "at": float(h["at"]), "until": None, "learned": float(t)})
+
+    def _owners(self, t) -> list:
+        """The vehicle of each leader's pace-law channel at t (a hand-over moves one)."""
+        out = list(self.leaders)
+        for h in self._handovers:
+            if t >= h["at"] - 1e-9:
+                out[h["channel"]] = h["to"]
+        return out
 
     def _known(self, t, kinds, vehicle=None) -> list:
         """The learned faults of ``kinds`` in force at t (of ``vehicle`` when given)."""
@@ -199,8 +215,8 @@ class Replanner(LeafSystem):
 
     def _seeing(self, t) -> np.ndarray:
         """(n_l,) bool: the leaders whose sensor the Replanner knows to measure at t."""
-        return np.array([not self._known(t, ("lost", "sensor_lost"), i) for i in self.leaders],
-                        bool)
+        return np.array([not self._known(t, ("lost", "sensor_lost"), i)
+                         for i in self._owners(t)], bool)
 
     def _samples(self, context, t) -> np.ndarray:
         """(m, 3) the samples [γ̂, r̂, t_k] of the leaders known to see the target at t (all
@@ -372,7 +388,7 @@ class Replanner(LeafSystem):
     def pace_error(self, context, t, gamma, warp, xd=None) -> float:
         """max over the leaders known to see the target of |γ̂_t − γ_i| as the pace law sees
         it at t [s] (with the fading offset of the last switch when ``xd`` is given)."""
-        error = np.abs(self._view(context, t, warp, xd) - gamma[self.leaders])
+        error = np.abs(self._view(context, t, warp, xd) - gamma[self._owners(t)])
         seeing = self._seeing(t) if self._fault_plan else np.ones(len(error), bool)
         return float(np.max(error[seeing])) if seeing.any() else 0.0
 
