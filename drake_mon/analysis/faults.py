@@ -3,7 +3,7 @@
 After vehicles are lost (or lose their radio for good) the fleet left is the scenario's with
 those vehicles taken out: fewer vehicles, the schedule's graphs without their links
 (:func:`fleet_after`). Its network is judged by the same laws as the whole fleet's
-(:func:`drake_mon.analysis.verify.pe_analysis`: the PE condition (9), μ(T) =
+(:func:`drake_mon.analysis.network_judgement.pe_analysis`: the PE condition (9), μ(T) =
 min_t λ_min((1/(nT))∫_t^{t+T} L̄ dτ) with n the vehicles left, and the certificates and
 exact rates of :mod:`drake_mon.analysis.certificates` on the error dynamics (30) of the
 fleet left), one entry per fault (:func:`fault_analysis`):
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from drake_mon.analysis import verify
+from drake_mon.analysis.network_judgement import certify, pe_analysis
 
 _FAULT_SAMPLES = 5
 """Seeded sample paths of a random graph process per fault (verify's ``samples`` is the
@@ -47,10 +47,10 @@ def fleet_after(scenario, lost, leaders=()):
 
 def network_after(sub, samples: int = _FAULT_SAMPLES, solver: str = "auto") -> dict:
     """μ, T and the certified and exact rates of the fleet ``sub``'s network (the laws of
-    :func:`drake_mon.analysis.verify.pe_analysis` and its certificates)."""
+    :mod:`drake_mon.analysis.network_judgement`)."""
     from drake_mon.analysis.error_dynamics import model_for
 
-    pe = verify.pe_analysis(sub, samples)
+    pe = pe_analysis(sub, samples)
     out = {"vehicles_left": list(sub.names), "mu": float(pe["mu"]), "T": pe["T"],
            "T_min": pe["T_min"], "mu_kind": pe["kind"], "certified_rate": None,
            "exact_rate": None, "stable": False, "messages": []}
@@ -62,7 +62,7 @@ def network_after(sub, samples: int = _FAULT_SAMPLES, solver: str = "auto") -> d
         out.update(stable=True)
         return out
     model = model_for(sub)
-    cr = verify._certify(sub, model, pe, solver, out["messages"])
+    cr = certify(sub, model, pe, solver, out["messages"])
     out.update(certified_rate=cr["certified_rate"], stable=bool(cr["stable"]),
                exact_rate=cr["exact_rate"] if cr["exact_rate"] is not None
                else cr.get("exact_mean_square_rate"))

@@ -13,7 +13,10 @@
    mean-square stability (an i.i.d. process with few enough links to enumerate its graphs);
    the exact Floquet or mean-square rate as a cross-check; the tracker's SOS decrease and the
    ISS-type SOS inequality;
-4. a simulated run (``drake_mon.mission.simulate``) with the bound (21) drawn over ‖x_TC(t)‖.
+4. a simulated run (``drake_mon.mission.simulate``) with the bound (21) drawn over ‖x_TC(t)‖;
+5. the delay margin of the schedule's graphs (:mod:`.delay`);
+6. per fault of the scenario (:mod:`.faults`: a vehicle lost, a radio lost), the network of
+   the vehicles left judged by (9) and the certificates.
 
 The verdict ``stable`` is True only when something *proves* exponential stability: the exact
 Floquet rate of a periodic schedule (ρ(Φ) < 1), a re-checked certificate, or the exact
@@ -41,174 +44,8 @@ from drake_mon.util.threads import one_blas_thread
 from drake_mon.analysis.theorem1 import (DISCREPANCIES, appendix_b_gains, best_T, bound_21,
                                          theorem1_for_scenario)
 
-MAX_ENUMERATED_LINKS = 10
-"""An i.i.d. process is enumerated (2^links graphs) for the mean-square certificate up to this."""
-MAX_SDP_STATES = 16
-"""Above this error dimension (6 vehicles and more) the SDPs are replaced by the Stein certificate
-(measured: N = 28, a CQLF feasibility test took Clarabel 6.4 s and SCS 12.8 s, the
-switching-instant SDP 6–9 s a solve; N = 58 SCS 175 s a solve)."""
-
-
-def pe_analysis(scenario, samples: int = 10) -> dict:
-    """μ, T and the smallest T of the PE condition (9) for the scenario's network.
-
-    Args:
-        scenario: the Scenario.
-        samples: seeded sample paths of a random process.
-
-    Returns:
-        dict: deterministic, mu, T, T_min, reason, kind (and the signal of a schedule, the
-        samples of a random process, mu_expected).
-    """
-    net = scenario.network
-    names = scenario.names
-    c = scenario.coordination
-    n = scenario.n
-    period = 1.0 / net.rate
-    out = {"deterministic": graphs.is_deterministic(net)}
-    if out["deterministic"]:
-        signal = graphs.schedule_signal(net, names, scenario.random_seed)
-        T_min, reason = graphs.smallest_T(signal, tol=period / 10)
-        mu_fn = lambda T: graphs.mu(signal, T)  # noqa: E731
-        out.update(signal=signal, kind="schedule (exact)")
-        T_hi = max(4 * signal.period, 20 * period)
-    else:
-        seeds = [scenario.random_seed + s for s in range(samples)]
-        sigs = graphs.sampled_signals(net, names, seeds, scenario.duration())
-        mins = [graphs.smallest_T(s, tol=period / 4) for s in sigs]
-        reasons = [r for t, r in mins if t is None]
-        T_min = None if reasons else max(t for t, _ in mins)
-        reason = reasons[0] if reasons else None
-        mu_fn = lambda T: min(graphs.mu(s, T) for s in sigs)  # noqa: E731
-        expected = graphs.expected_signal(net, names)
-        out.update(samples=sigs, seeds=seeds, kind=f"worst case over {samples} seeded sample "
-                   f"paths of {scenario.duration():g} s", expected=expected)
-        T_hi = max(20 * period, 4 * (T_min or period))
-    out.update(T_min=T_min, reason=reason)
-    if T_min is None:
-        out.update(T=None, mu=0.0, gamma_bar=0.0, mu_expected=None)
-        if not out["deterministic"]:
-            out["mu_expected"] = graphs.mu(out["expected"], period)
-        return out
-    Ts = graphs.window_grid(period, T_min, T_hi)
-    T, mu, gbar = best_T(mu_fn, c.a, c.b, n, Ts)
-    out.update(T=T, mu=mu, gamma_bar=gbar)
-    out["mu_expected"] = graphs.mu(out["expected"], T) if not out["deterministic"] else mu
-    return out
-
-
-def _certify(scenario, model, pe, solver, messages) -> dict:
-    """Certificates and exact rates for the scenario's graph process."""
-    net = scenario.network
-    n = scenario.n
-    out = {"certified_rate": None, "certified_rate_solver": None, "certified_rate_kind": None,
-           "exact_rate": None, "exact_rate_kind": None, "certificates": [], "stable": False}
-    if pe["deterministic"]:
-        sig = pe["signal"]
-        dyn = [model.error_dynamics(A) for A in sig.adjacency]
-        modes = [d.A for d in dyn]
-        E = dyn[0].E
-        out["invariance_residual"] = max(d.invariance_residual for d in dyn)
-        ex = cert.exact_periodic_rate(modes, sig.durations)
-        out["exact_rate"] = ex["rate"]
-        out["exact_rate_kind"] = "Floquet (monodromy of the periodic schedule)"
-        out["floquet_spectral_radius"] = ex["spectral_radius"]
-        out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
-        distinct = _distinct(modes)
-        cq = None
-        if model.n_error > MAX_SDP_STATES:
-            messages.append(f"error dimension {model.n_error} > {MAX_SDP_STATES}: the SDP "
-                            "certificates are skipped (minutes per solve here); the "
-                            "certificate is a period-sampled V from the Stein equation")
-            if out["stable"]:
-                out["certificates"].append(cert.stein_period_certificate(
-                    modes, sig.durations, exact=ex))
-        elif all(cert.spectral_abscissa(A) < 0 for A in distinct):
-            cq = cert.best_common_rate(distinct, E, solver=solver)
-            out["certificates"].append(cq)
-            if cq.rate <= 0:
-                messages.append(cq.message)
-        if model.n_error > MAX_SDP_STATES:
-            pass
-        elif cq is None or cq.rate <= 0:
-            if out["stable"]:
-                out["certificates"].append(cert.best_periodic_rate(
-                    modes, sig.durations, E, solver=solver, upper=ex["rate"]))
-            elif not out["certificates"]:
-                out["certificates"].append(cert.Certificate(
-                    "none", 0.0, -math.inf, None, "", "not attempted", 0, 0.0,
-                    message="the schedule is not stable: nothing to certify"))
-        out["modes"] = modes
-        out["E"] = E
-    else:
-        h = 1.0 / net.rate
-        steps, why = markov_jump_steps(scenario, model)
-        if steps is None:
-            messages.append(why)
-        else:
-            ex = cert.exact_periodic_mean_square_rate(steps)
-            out["exact_rate"] = None  # not a deterministic schedule
-            out["exact_mean_square_rate"] = ex["rate"]
-            out["mean_square_spectral_radius"] = ex["spectral_radius"]
-            out["mean_square_period"] = ex["period"]
-            if len(steps) == 1 and steps[0][2] == 1:
-                c = cert.best_mean_square_rate(steps[0][0], steps[0][1], h, solver=solver)
-            else:
-                c = cert.best_periodic_mean_square_rate(steps, solver=solver)
-            out["certificates"].append(c)
-            out["stable"] = bool(ex["spectral_radius"] < 1 - 1e-12)
-            out["stability_kind"] = ("mean square (E‖x_TC‖² decays), "
-                                     + ("i.i.d. graph process" if len(steps) == 1 else
-                                        "periodic schedule with i.i.d. link losses"))
-        # The nominal topology's modes (no dropouts), for the ISS SOS.
-        nominal = graphs.schedule_signal(net, scenario.names) if net.topology == "schedule" \
-            else None
-        if nominal is not None:
-            dyn = [model.error_dynamics(A) for A in nominal.adjacency]
-            out["modes"] = _distinct([d.A for d in dyn])
-            out["E"] = dyn[0].E
-    best = max(out["certificates"], key=lambda c: c.rate, default=None)
-    if best is not None and best.rate > 0:
-        out["certified_rate"] = best.rate
-        out["certified_rate_solver"] = best.solver
-        out["certified_rate_kind"] = best.kind
-        out["best_certificate"] = best
-    return out
-
-
-def markov_jump_steps(scenario, model):
-    """The scenario's random graph process as a periodic Markov-jump system of the error
-    dynamics: ([(transitions Φ_G = e^{A(G)h}, probabilities, count, h)] over one period, "") —
-    each network update (h = 1/rate) draws a graph G of the nominal graph in force, every
-    link kept independently — or (None, why) when its graphs are too many to enumerate.
-
-    Random topology: one step (every pair linked with probability p_edge(1 − p_drop)). A
-    schedule with dropouts: one entry per epoch of the nominal schedule, ``count`` updates
-    each (the schedule as the Network applies it on the update grid)."""
-    net = scenario.network
-    n = scenario.n
-    h = 1.0 / net.rate
-    keep = 1.0 - net.dropout_probability
-    if net.topology == "random":
-        epochs = [(np.ones((n, n)) - np.eye(n), 1)]
-        keep = net.edge_probability * keep
-    else:
-        sig = graphs.schedule_signal(net, scenario.names)
-        epochs = [(A, max(1, int(round(d / h)))) for A, d in zip(sig.adjacency, sig.durations)]
-    links = max(int(np.sum(A > 0) // 2) for A, _ in epochs)
-    if links > MAX_ENUMERATED_LINKS:
-        return None, (f"the i.i.d. graph process has {links} links in a graph (> "
-                      f"{MAX_ENUMERATED_LINKS}): its 2^{links} graphs are not enumerated and "
-                      "no mean-square certificate is attempted")
-    steps = []
-    for A, count in epochs:
-        trans, probs = [], []
-        for G, p in graphs.enumerate_graphs(A, keep):
-            trans.append(expm(model.error_dynamics(G).A * h))
-            probs.append(p)
-        steps.append((trans, probs, count, h))
-    return steps, ""
-
+from drake_mon.analysis.network_judgement import (  # noqa: E402,F401  (verify's API)
+    MAX_ENUMERATED_LINKS, MAX_SDP_STATES, certify as _certify, markov_jump_steps, pe_analysis)
 
 _distinct = distinct
 
@@ -387,6 +224,10 @@ class VerifyReport:
     """Communication delay (:mod:`.delay`): the exact margin τ* of each graph of the
     schedule, the Lyapunov–Krasovskii τ_cert common to them (constant and time-varying
     delay), the ratio, and the decay rate against τ (None: not computed)."""
+    faults: list = dataclasses.field(default_factory=list)
+    """Per fault of the scenario (:func:`drake_mon.analysis.faults.fault_analysis`): the
+    vehicles left, μ and T of (9) on their network, the certified and exact rates, and
+    the phrase ("after uav2 is lost at 120 s the network's μ is …; certified rate …")."""
     timing_seconds: dict = dataclasses.field(default_factory=dict)
     """Wall time of each step [s]."""
 
@@ -445,9 +286,19 @@ def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
     timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
           x0_norm, pe, report)
     timed("delay_margin", _check_delay, scenario, model, solver, report)
+    timed("faults", _check_faults, scenario, samples, solver, report)
     bar.close()
     timing["total"] = time.perf_counter() - start
     return report
+
+
+def _check_faults(scenario, samples: int, solver: str, report: VerifyReport) -> None:
+    """Step 6: each fault's network of the vehicles left (:mod:`.faults`)."""
+    if not scenario.faults:
+        return
+    from drake_mon.analysis.faults import fault_analysis
+    report.faults = fault_analysis(scenario, samples, solver)
+    report.messages.extend(f["phrase"] for f in report.faults)
 
 
 def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:

@@ -40,7 +40,8 @@ def verify_command(args) -> None:
           f"{fmt(report.lambda_tc)} 1/s; certified rate = {fmt(report.certified_rate)} 1/s; "
           f"exact rate = {fmt(report.exact_rate)} 1/s; "
           f"{_delay_words(report.delay_margin)}"
-          f"wrote {Path(args.output) / 'verify.json'}")
+          + "".join(f"{f['phrase']}; " for f in report.faults)
+          + f"wrote {Path(args.output) / 'verify.json'}")
 
 
 def _delay_words(dm) -> str:
