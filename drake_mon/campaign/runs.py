@@ -106,15 +106,15 @@ def expand_runs(c, base: dict | None = None) -> list:
             data = json.loads(json.dumps(base))
             params = {}
             for field, value in setting.items():
-                for concrete in expand_field(data, field, field):
+                for concrete in expand_field(data, field, field, text=isinstance(value, str)):
                     set_field(data, concrete, value)
-                    params[concrete] = float(value)
+                    params[concrete] = value if isinstance(value, str) else float(value)
             rng = np.random.default_rng(draw_seq)
             for p in random_specs:
                 concrete_paths = expand_field(data, p.field, p.field)
                 values = _draw(p, rng, len(concrete_paths))
                 for concrete, value in zip(concrete_paths, values):
                     set_field(data, concrete, float(value))
-                    params[concrete] = float(value)
+                    params[concrete] = value if isinstance(value, str) else float(value)
             runs.append(RunSpec(index=i, setting=s, seed=seed, params=params, scenario=data))
     return runs

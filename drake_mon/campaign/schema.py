@@ -17,7 +17,7 @@ Parameters name a scenario field by its dotted path, with list items by index or
 ``network.rate``, ``target.speed_changes[0].time``, ``target.speed_changes[0].speed``,
 ``vehicles[*].initial_gamma``, ``vehicles[uav1].initial_pose_offset[2]``, ``coordination.a``.
 Quote a path inside a flow mapping (``{field: "vehicles[*].initial_gamma", ...}``): there
-YAML reads ``[`` and ``*`` as syntax. A parameter is either a grid (``values`` or ``linspace``; all grids form a Cartesian product of
+YAML reads ``[`` and ``*`` as syntax. A parameter is either a grid (``values`` or ``linspace``, or ``choices``: text values of a text field such as ``faults[0].vehicle``; all grids form a Cartesian product of
 settings) or random (``distribution``: uniform, loguniform, normal or choice), drawn anew for
 each run — independently for each vehicle of a ``[*]`` field.
 
@@ -82,6 +82,10 @@ class ParameterSpec:
     """[start, stop, count]: a grid of ``count`` evenly spaced values, ends included
     (instead of ``values``)."""
 
+    choices: list[str] = dataclasses.field(default_factory=list)
+    """A grid of text values of a text field (instead of ``values``), e.g. the vehicle
+    ``faults[0].vehicle`` loses."""
+
     low: Optional[float] = None
     """Lower end of a uniform or loguniform distribution."""
 
@@ -98,6 +102,8 @@ class ParameterSpec:
         """The number of grid values, without making them (0 unless a grid)."""
         if self.distribution != "grid":
             return 0
+        if self.choices:
+            return len(self.choices)
         return int(self.linspace[2]) if len(self.linspace) == 3 else len(self.values)
 
     def validate(self, f: Fields) -> None:
@@ -106,16 +112,19 @@ class ParameterSpec:
         f.one_of("distribution", DISTRIBUTIONS)
         d = self.distribution
         if d == "grid":
-            f.require(bool(self.values) != bool(self.linspace), None,
-                      "a grid needs exactly one of values or linspace, got "
-                      f"{'both' if self.values else 'neither'}")
+            given = sum(map(bool, (self.values, self.linspace, self.choices)))
+            f.require(given == 1, None, "a grid needs exactly one of values, linspace or "
+                      f"choices, got {'none' if not given else given}")
             if self.linspace:
                 f.require(len(self.linspace) == 3, "linspace",
                           f"must be [start, stop, count], got {self.linspace}")
                 count = self.linspace[2]
                 f.require(count == int(count) and 1 <= count <= MAX_RUNS, "linspace",
                           f"count must be an integer in [1, {fmt(MAX_RUNS)}], got {count:g}")
-        elif d == "choice":
+        else:
+            f.require(not self.choices, "choices", f"text choices are a grid only, got "
+                      f"distribution {d!r}")
+        if d == "choice":
             f.require(bool(self.values), "values", "a choice needs values, got none")
         elif d in ("uniform", "loguniform"):
             for name in ("low", "high"):
@@ -130,7 +139,9 @@ class ParameterSpec:
             f.number("std", ge=0)
 
     def grid(self) -> list:
-        """The grid values (distribution "grid")."""
+        """The grid values (distribution "grid"; text for ``choices``)."""
+        if self.choices:
+            return [str(v) for v in self.choices]
         if self.linspace:
             start, stop, count = self.linspace
             # Rounded to 12 significant digits so that 0.1·3 is written 0.3.
@@ -255,14 +266,15 @@ def validate_campaign(c: Campaign) -> None:
     except ScenarioError as e:
         raise ScenarioError(f"fixed: {e.where}", e.message) from None
     for j, p in enumerate(c.parameters):
-        expand_field(base, p.field, f"parameters[{j}].field")
+        expand_field(base, p.field, f"parameters[{j}].field", text=bool(p.choices))
     # Every grid setting must be a valid scenario (random draws are checked per run, and an
     # invalid draw is that run's recorded error). Each setting is applied in place to one
     # typed copy of the base and checked by the rules that can see the fields it changes
     # (ChangeValidator: the rules that read the changed fields, 10⁵ settings in seconds), then undone; the
     # scenario of each run is built only when the run is.
     fields = [p.field for p in c.parameters]
-    concrete = {p.field: [field_tokens(path) for path in expand_field(base, p.field, p.field)]
+    concrete = {p.field: [field_tokens(path) for path in expand_field(base, p.field, p.field,
+                                                                      text=bool(p.choices))]
                 for p in grid_parameters(c)}
     scenario = copy.deepcopy(base_scenario)
     checker = ChangeValidator(scenario)

@@ -61,7 +61,7 @@ def _setting_mu(scenario: dict, T: float, cache: dict):
 def param_columns(campaign: Campaign, base: dict) -> list:
     cols = []
     for p in campaign.parameters:
-        cols.extend(expand_field(base, p.field, p.field))
+        cols.extend(expand_field(base, p.field, p.field, text=bool(p.choices)))
     return cols
 
 

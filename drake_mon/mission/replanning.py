@@ -698,7 +698,7 @@ def without_replanning(scenario):
 
 
 JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "refined",
-               "reassigned",
+               "reassigned", "lost",
                "switch_time", "latency",
                "late",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",

@@ -8,7 +8,8 @@ one at its trigger), its line style (and, in the plane, its marker) telling the 
 
 * ``monitoring_overview`` — the whole mission in the plane: the target's path and trail, each
   UAV's flown path, every scheduled intercept (ring: within ε, cross: missed) and the fleet's
-  positions at each plan switch (diamonds);
+  positions at each plan switch (diamonds); a vehicle lost (scenario ``faults``) is drawn up to
+  its loss and marked there (a black cross), its unwatched trail after it faint;
 * ``monitoring_timeline`` — (a) each intercept's miss distance against ε; (b) the target's
   virtual time as the leaders measure it and each vehicle's target virtual time τ_i (the plan
   in force); (c) pace γ̇_i and γ̇_d; (d) the least pairwise distance against d_safe;
@@ -52,11 +53,20 @@ def monitoring_overview(log, plan, scenario):
     path_line(ax, scenario, log.t[-1])
     ax.plot(log.target_position[:, 0], log.target_position[:, 1], color=TARGET, lw=2,
             label="target")
+    from drake_mon.metrics.faults import lost_times, mark_lost
+    lost = lost_times(scenario)
     for i in range(log.n):
-        ax.plot(log.uav_state[:, i, 0], log.uav_state[:, i, 1], color=_color(i), lw=0.8,
+        here = log.t < lost.get(i, np.inf)
+        ax.plot(log.uav_state[here, i, 0], log.uav_state[here, i, 1], color=_color(i), lw=0.8,
                 label=scenario.names[i])
+        if i in lost:
+            k = int(np.argmax(~here)) if (~here).any() else len(log.t) - 1
+            ax.plot(log.uav_state[~here, i, 0], log.uav_state[~here, i, 1], color=_color(i),
+                    lw=0.5, alpha=0.25, ls=":")
+            ax.plot(*log.uav_state[k, i, :2], "x", color="black", ms=12, mew=2.5, ls="none",
+                    label=f"{scenario.names[i]} lost at {lost[i]:g} s")
     seen = set()
-    for x in replanning.intercepts(log, scenario):
+    for x in mark_lost(replanning.intercepts(log, scenario), scenario):
         if x["time"] is None:
             continue
         i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
@@ -89,7 +99,8 @@ def monitoring_timeline(log, plan, scenario):
     fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
     a, b, c, d = axes
     eps = float(scenario.planner.epsilon)
-    for x in replanning.intercepts(log, scenario):
+    from drake_mon.metrics.faults import mark_lost, present
+    for x in mark_lost(replanning.intercepts(log, scenario), scenario):
         if x["time"] is None:
             continue
         i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
@@ -111,7 +122,11 @@ def monitoring_timeline(log, plan, scenario):
                label=rf"$\dot\gamma_{i + 1}$")
     c.plot(log.t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=0.8, label=r"$\dot\gamma_d$")
     c.set_ylabel(r"pace $\dot\gamma$ [s/s]")
-    dist, _ = metrics.pairwise_distances(log)
+    dist, pairs = metrics.pairwise_distances(log)
+    if scenario.faults:  # a lost vehicle is out of the separation check
+        here = present(log, scenario)
+        dist = np.where(np.stack([here[:, i] & here[:, j] for i, j in pairs], axis=1), dist,
+                        np.inf)
     d.plot(log.t, dist.min(axis=1), color=FLEET_COLOR, lw=0.8, label="least pairwise distance")
     limit_line(d, scenario.d_safe, rf"$d_{{safe}}$ = {scenario.d_safe:g} m")
     log_axis(d)

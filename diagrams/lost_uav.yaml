@@ -1,0 +1,111 @@
+# A fleet that survives losing a vehicle (issue 37, drake_mon.scenario.faults): long_watch's
+# 3 UAVs and target up to T = 300 s of the target's virtual time (the 40 s stop included),
+# with uav2 (a follower) lost at t = 120 s clock. The Replanner learns of it at its next check
+# (detection_delay 0), takes uav2 out of the rotation from its next instant on and sends the
+# instants round uav1 and uav3 (the rotation of n − 1: each of them now flies every 100 s
+# instead of 150 s); uav2's links are cut from the network update at 120 s, it is out of the
+# separation check and its instants are "lost" in the verdict, which ends with the network
+# left judged: "after uav2 is lost at 120 s the network's μ is …; certified rate …".
+# uav1 carries a sensor (sensor: true, chosen): were uav3 (the leader) lost instead, uav1
+# would take the leader's role (diagrams/campaign_faults.yaml loses each vehicle in turn).
+#
+#   drake-mon run diagrams/lost_uav.yaml -o out/lost_uav
+#
+name: lost_uav
+description: long_watch up to T = 300 s; uav2 is lost at t = 120 s and the fleet left watches on.
+t_f: 150.0
+delta: 50.0
+d_safe: 1.5
+random_seed: 7
+vehicles:
+  - name: uav1
+    sensor: true       # (chosen) a follower with a camera: it can take the leader's role
+    initial_position: [-12.0, 4.0]
+    initial_heading: 0.0
+    initial_gamma: 0.02
+    initial_pose_offset: [-1.0, 1.0, 0.1]
+  - name: uav2
+    initial_position: [-12.0, 0.0]
+    initial_heading: 0.0
+    initial_gamma: -0.01
+    initial_pose_offset: [1.0, -0.5, -0.1]
+  - name: uav3
+    leader: true
+    initial_position: [-12.0, -4.0]
+    initial_heading: 0.0
+    initial_gamma: 0.0
+    initial_pose_offset: [0.5, 0.5, 0.0]
+limits:
+  v_min: 0.8
+  v_max: 3.0
+  omega_max: 0.6
+target:
+  path:                # a long road: ~720 m of straights and gentle bends
+    start: [0.0, 0.0]
+    heading: 0.0
+    segments:
+      - {length: 40.0, curvature: 0.0}
+      - {length: 50.0, curvature: 0.025}
+      - {length: 30.0, curvature: 0.0}
+      - {length: 40.0, curvature: -0.03}
+      - {length: 120.0, curvature: 0.0}
+      - {length: 60.0, curvature: 0.02}
+      - {length: 100.0, curvature: 0.0}
+      - {length: 60.0, curvature: -0.02}
+      - {length: 220.0, curvature: 0.0}
+  nominal_speed: 1.0
+  speed_changes:
+    - {time: 203.0, speed: 0.000001, ramp: 4.0}   # stops ...
+    - {time: 243.0, speed: 1.0, ramp: 4.0}        # ... for 40 s
+    - {time: 390.0, speed: 1.4, ramp: 5.0}        # runs 40 % fast ...
+    - {time: 465.0, speed: 1.0, ramp: 5.0}        # ... for 75 s
+  sensor_noise: 0.05
+  sensor_rate: 10.0
+  sensor_smoothing: 0.95
+planner:
+  degree: 7
+  segments: 6
+  elevation: 4
+  epsilon: 0.5
+network:
+  rate: 10.0
+  topology: schedule
+  schedule: []
+  dropout_probability: 0.2
+  delivery: sampled
+coordination:
+  a: 1.75
+  b: 4.25
+  k: 0.6
+  kp: 0.2
+  ki: 0.05
+  gamma_dot_max: 0.3
+  gamma_ddot_max: 0.1
+  gamma_dot_d_max: 0.25
+  gamma_ddot_d_max: 0.1
+tracker:
+  k_x: 0.5
+  k_y: 0.05
+  k_theta: 0.6
+monitoring:
+  until: 300.0         # (chosen) intercepts at 50, 100, …, 300 s: 3 before the loss, 3 after
+  replan: true
+  triggers: [window, coordination]
+  # window: replan after each intercept (every vehicle always flies towards its next one)
+  # and 20 s before the window runs out
+  lead: 20.0
+  saturation_time: 4.0 # coordination: γ̇_d at its bound for 4 s ...
+  gamma_error: 0.75    # ... or a leader 0.75 s off the target (its pace law's error)
+  holdoff: 8.0         # at most one coordination replan per 8 s (5 during the stop)
+  latency: 0.5         # the new plan takes effect 0.5 s after its trigger: a configured
+                       # bound, so the same seed gives the same log bit for bit (a solve
+                       # that takes longer is flagged `late`; measured_latency: true
+                       # waits for it instead)
+  min_rate: 0.75       # a stopped target is planned for as one at 0.75 of its speed
+log_rate: 20.0
+simulator:
+  integration_scheme: runge_kutta2
+  max_step_size: 0.05
+  use_error_control: false
+faults:
+  - {vehicle: uav2, at: 120.0, kind: lost}   # (chosen) mid-watch, before the stop
