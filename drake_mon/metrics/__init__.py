@@ -404,7 +404,10 @@ def _monitoring_requirement(inter, plan) -> dict:
     reached = [x for x in inter if x["outcome"] not in ("not reached", "lost")]
     worst = max(reached, key=lambda x: x["miss_distance"], default=None)
     counts = {o: sum(x["outcome"] == o for x in inter) for o in OUTCOMES}
-    return {"met": counts["intercepted"] == len(inter) - counts["lost"],
+    lost = counts.pop("lost")
+    if lost:  # only a run with faults has intercepts lost with their vehicle
+        counts["lost"] = lost
+    return {"met": counts["intercepted"] == len(inter) - lost,
             "worst": worst["miss_distance"] if worst else None,
             "vehicle": worst["vehicle"] if worst else None,
             "time": worst["time"] if worst else None,

@@ -80,7 +80,8 @@ def monitoring_overview(log, plan, scenario):
         if r["outcome"] == "switched":
             name, style = _trigger_style(r)
             k = int(np.argmin(np.abs(log.t - r["switch_time"])))
-            ax.plot(log.uav_state[k, :, 0], log.uav_state[k, :, 1], style["marker"], ms=4,
+            on = [i for i in range(log.n) if log.t[k] < lost.get(i, np.inf)]  # not the lost
+            ax.plot(log.uav_state[k, on, 0], log.uav_state[k, on, 1], style["marker"], ms=4,
                     mfc="white", mec=FLEET_COLOR, mew=0.8, ls="none",
                     label=None if name in seen else f"fleet at a {name}")
             seen.add(name)
