@@ -174,8 +174,9 @@ class TimeCoordination(SymbolicBlock):
         Returns:
             np.ndarray: the state [γ, γ̇, χ_I].
         """
+        handed = len(getattr(self, "handovers", ()))  # (the vectorized block has none)
         return np.concatenate([np.asarray(gamma0, float), np.ones(self.n),
-                               np.ones(len(self.followers) + len(self.handovers))])
+                               np.ones(len(self.followers) + handed)])
 
 
 def continuous_coupling(block: TimeCoordination, adjacency) -> dict:
