@@ -238,3 +238,33 @@ def test_a_lost_leader_hands_over_to_a_follower_with_a_sensor():
     late = [x for x in m.intercepts if x["scheduled_time"] > 243.0]
     assert late and all(x["outcome"] == "missed" and x["miss_distance"] > 30.0 for x in late)
     assert "the target was unobserved from 120 s to the end" in m.verdict
+
+
+# ----- when the loss is learned, and the campaign over it --------------------------------------
+def test_a_detection_delay_postpones_the_response_to_the_first_check_after_it(watch):
+    """Lost at 120 s, learned 4.96 s later: the fault replan comes at the first check at or
+    after 124.96 s (the check grid of 0.1 s: 125.0 s), and the instants are still given to
+    the vehicles left (the first plan's instants of uav2 were passed before the loss)."""
+    s0, p, _ = watch
+    s = _with_faults(s0, FaultConfig(vehicle="uav2", at=120.0, kind="lost",
+                                     detection_delay=4.96))
+    log = Mission(s, p).run()
+    (r,) = [r for r in log.replans if r.get("lost")]
+    assert r["trigger"] == "fault" and r["time"] == pytest.approx(125.0, abs=1e-9)
+    assert log.faults[0]["learned"] == pytest.approx(125.0, abs=1e-9)
+    m = evaluate_mission(log, p, s)
+    assert all(x["outcome"] == "intercepted" for x in m.intercepts
+               if x["scheduled_time"] > 125.0)
+
+
+def test_a_campaign_grid_of_text_choices_sets_the_lost_vehicle(tmp_path):
+    from drake_mon.campaign import expand_runs, load_campaign
+    c = load_campaign(ROOT / "diagrams" / "campaign_faults.yaml")
+    runs = expand_runs(c)
+    assert len(runs) == 24
+    settings = {(r.params["faults[0].vehicle"], r.params["faults[0].at"]) for r in runs}
+    assert {v for v, _ in settings} == {"uav1", "uav2", "uav3"}
+    times = sorted({a for _, a in settings})
+    assert len(settings) == 24 and len(times) == 8 and times[0] == 60.0 and times[-1] == 250.0
+    for r in runs:
+        assert r.scenario["faults"][0]["vehicle"] == r.params["faults[0].vehicle"]
