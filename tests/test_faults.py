@@ -268,3 +268,19 @@ def test_a_campaign_grid_of_text_choices_sets_the_lost_vehicle(tmp_path):
     assert len(settings) == 24 and len(times) == 8 and times[0] == 60.0 and times[-1] == 250.0
     for r in runs:
         assert r.scenario["faults"][0]["vehicle"] == r.params["faults[0].vehicle"]
+
+
+def test_a_radio_lost_for_good_leaves_the_vehicle_unheard_and_the_network_left_judged():
+    s = load_scenario(PAPER)
+    s = _with_faults(s, FaultConfig(vehicle="uav1", at=100.0, kind="radio_lost"))
+    from drake_mon.planning import plan
+    p = plan(s, progress=False)
+    log = Mission(s, p).run()
+    A, gt = np.asarray(log.graph_adjacency), np.asarray(log.graph_times)
+    assert A[gt < 100.0][:, 0].any() and not A[gt >= 100.0][:, 0].any()
+    chi = log.chi_I[:, 0]  # a deaf follower holds its pace χ_I
+    assert np.ptp(chi[log.t >= 100.1]) == 0.0
+    m = evaluate_mission(log, p, s)
+    (f,) = m.faults
+    assert f["vehicles_left"] == ["uav2", "uav3"] and f["mu"] > 0
+    assert "after uav1 loses its radio for good at 100 s the network's μ is" in m.verdict
