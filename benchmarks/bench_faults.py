@@ -185,6 +185,47 @@ def fly(scen, rows, extra) -> dict:
                 load_after=_load())
 
 
+def table(results) -> str:
+    """The RESULTS.md tables of ``results`` (the JSON this script writes)."""
+    lines = ["| seed | n (leaders) | lost | at [s] | met / reachable | missed | unreachable | "
+             "not reached | failed replans | hand-over | run CPU [s] | load |",
+             "|" + "---|" * 12]
+    tot = [0, 0, 0]
+    for r in results.get("lost", []):
+        if "first_plan_error" in r:
+            lines.append(f"| {r['seed']} | {r['n']} | first plan failed |" + " |" * 9)
+            continue
+        c = r["intercepts"]
+        tot[0] += c["met"]
+        tot[1] += r["reachable"]
+        tot[2] += r["failed"]
+        hand = ", ".join(f"{h['to']}" for h in r.get("handover") or []) or "—"
+        lines.append(f"| {r['seed']} | {r['n']} ({r['leaders']}) | {r['lost']} | {r['at']:g} | "
+                     f"{c['met']} / {r['reachable']} | {c['missed']} | {c['unreachable']} | "
+                     f"{c['not reached']} | {r['failed']} | {hand} | {r['run_cpu']:.1f} | "
+                     f"{r['load_before'].split()[0]} |")
+    share = 100.0 * tot[0] / max(tot[1], 1)
+    lines.append(f"| **total** | {len(results.get('lost', []))} runs | | | **{tot[0]} / "
+                 f"{tot[1]} ({share:.1f} %)** | | | | **{tot[2]}** | | | |")
+    out = "\n".join(lines) + "\n"
+    rows = results.get("sensor", [])
+    if rows:
+        by = {}
+        for r in rows:
+            if "intercepts" in r:
+                b = by.setdefault(r["duration"], [0, 0, 0, 0])
+                b[0] += r["intercepts"]["met"]
+                b[1] += r["reachable"]
+                b[2] += r["failed"]
+                b[3] += 1
+        out += ("\n| every leader's sensor lost for [s] | runs | met / reachable | share | "
+                "failed replans |\n|---|---|---|---|---|\n")
+        for d in sorted(by):
+            m, n, f, k = by[d]
+            out += f"| {d:g} | {k} | {m} / {n} | {100.0 * m / max(n, 1):.1f} % | {f} |\n"
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="*", default=list(ms.SEEDS[:10]))
@@ -192,7 +233,17 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--no-sensor", action="store_true", help="skip the sensor runs")
     ap.add_argument("--no-lost", action="store_true", help="skip the lost-vehicle runs")
+    ap.add_argument("--table", type=Path, nargs="*", default=None,
+                    help="print the RESULTS.md tables of these JSON files and stop")
     args = ap.parse_args(argv)
+    if args.table:
+        merged = {"lost": [], "sensor": []}
+        for path in args.table:
+            data = json.loads(path.read_text())
+            for k in merged:
+                merged[k] += data.get(k, [])
+        print(table(merged))
+        return 0
     results = {"lost": [], "sensor": []}
 
     def save():

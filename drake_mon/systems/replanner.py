@@ -306,7 +306,8 @@ class Replanner(LeafSystem):
         self.rate_estimate(context, observe=True)  # the drift trigger's fit sees every check
         triggers = c.triggers
         retry = t - book[LAST_FAILURE] >= c.holdoff - 1e-9
-        if retry and (np.array(xd.get_vector(self._lost).value()) == 1).any():
+        learned = np.array(xd.get_vector(self._lost).value()) == 1
+        if retry and (learned & (done < GONE)).any():
             return "fault"  # a vehicle learned lost: its instants go to the others
         if "window" in triggers and retry and (passed.any() or gamma.sum() / self.n
                                                >= book[WINDOW_END] - c.lead):
