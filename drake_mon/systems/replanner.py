@@ -489,6 +489,14 @@ class Replanner(LeafSystem):
         record["reassigned"] = (record["reassigned"] or []) + [move]
         return out, rot, nexts
 
+    def _aims(self, rows) -> np.ndarray:
+        """(n,) the instant each vehicle's new plan aims at (GONE: out of the window)."""
+        aims = np.full(self.n, float(GONE))
+        names = list(self.scenario.names)
+        for r in rows:
+            aims[names.index(r["vehicle"])] = float(r["instant"])
+        return aims
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -560,12 +568,8 @@ class Replanner(LeafSystem):
                           solve_cpu_seconds=_time.process_time() - cpu0)
             book[LAST_FAILURE] = t
             return
-        aims = np.full(self.n, float(GONE))
-        names = list(self.scenario.names)
-        for r in rows:
-            aims[names.index(r["vehicle"])] = float(r["instant"])
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
-            [warp.vector(), [float(plan.segment_breaks[-1])], aims]))
+            [warp.vector(), [float(plan.segment_breaks[-1])], self._aims(rows)]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
         book[PENDING_ROTATION] = book[ROTATION]
