@@ -35,6 +35,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from drake_mon.util.tolerance import REL_TOL
+
 GONE = 2 ** 40
 """The "next instant" of a vehicle out of the rotation (lost): after every instant of any
 mission (T(GONE) is beyond ``MAX_TIME``), so it is never passed nor planned."""
@@ -77,7 +79,7 @@ class Rotation:
 
     def count(self, until: float) -> int:
         """How many instants have T(m) ≤ ``until`` (the instants 0 … count − 1)."""
-        per = np.floor((until - self._first) / self.period + 1e-9).astype(int) + 1
+        per = np.floor((until - self._first) / self.period + REL_TOL).astype(int) + 1
         per = np.maximum(per, 1)  # every vehicle has its first intercept
         return int(max((c - 1) * self.n + q for q, c in enumerate(per)) + 1) if self.n else 0
 
