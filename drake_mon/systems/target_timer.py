@@ -8,7 +8,9 @@ target γ_t = η_t(ℓ'_t) (Section III). An α-β tracker smooths it and estima
     γ⁻ = γ̂_{k−1} + T r̂_{k−1},   γ̂_k = γ⁻ + α (γ_t − γ⁻),   r̂_k = r̂_{k−1} + (β/T)(γ_t − γ⁻)
 
 with the critically damped gains α = 1 − θ², β = (1 − θ)² (θ = ``smoothing`` ∈ [0, 1);
-θ = 0 passes measurements through). Output ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] (held; PacePI
+θ = 0 passes measurements through). A NaN measurement (a lost sensor,
+:mod:`drake_mon.scenario.faults`: ``blind`` intervals) is a predict-only step: γ̂_k = γ⁻,
+r̂_k = r̂_{k−1}, stamped t_k (the estimate flies on its prediction). Output ``gamma_t_sample`` = [γ̂_k, r̂_k, t_k] (held; PacePI
 extrapolates it) and ``gamma_t_measured`` (the raw γ_t of the last sample), both [s].
 
 The noise of sample k is a pure function of (seed, stream, k): it is drawn in blocks from
@@ -41,9 +43,11 @@ class TargetSensor:
     system). :class:`TargetTimer` is the same sensor as a Drake system."""
 
     def __init__(self, model, rate: float, noise: float, seed: int, stream: int,
-                 smoothing: float = 0.8):
+                 smoothing: float = 0.8, blind=()):
         self._model = model
         self.period = 1.0 / rate
+        self.blind = tuple((float(a), float(b)) for a, b in blind)
+        """(from, until) [s]: the sensor measures NaN at the samples t_k in [from, until)."""
         self._noise = float(noise)
         self._seed, self._stream = int(seed), int(stream)
         theta = float(smoothing)
@@ -162,13 +166,18 @@ def alpha_beta_update(gains, samples, gamma_meas, t: float) -> np.ndarray:
 
 def measurement_track(sensors, t_end: float, target_abscissa: float = 0.0) -> np.ndarray:
     """(K, m): the measured γ_t [s] of every sample in [0, t_end] by each of m ``sensors`` of
-    one target model and rate, the target on its true trajectory (:func:`measure_track`)."""
+    one target model and rate, the target on its true trajectory (:func:`measure_track`);
+    NaN inside a sensor's ``blind`` intervals."""
     first = sensors[0]
     if any(s._model is not first._model or s.period != first.period for s in sensors):
         raise ValueError("the sensors of one sequence share their target model and rate")
     times = first.sample_times(t_end)
     starts = [sensor.initial_sample(target_abscissa)[1][1] for sensor in sensors]
-    return measure_track(sensors, first._model.true_position(times), starts)[0]
+    measured = measure_track(sensors, first._model.true_position(times), starts)[0]
+    for i, sensor in enumerate(sensors):
+        for start, until in sensor.blind:  # a lost sensor measures nothing (NaN)
+            measured[(times >= start - 1e-9) & (times < until - 1e-9), i] = np.nan
+    return measured
 
 
 def sample_sequences(sensors, t_end: float, target_abscissa: float = 0.0,
