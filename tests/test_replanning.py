@@ -316,32 +316,39 @@ def test_latency_is_the_configured_bound(scenario, long_runs):
 
 
 # ----- a replan that cannot be planned -----------------------------------------------------------
-def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, first_plan):
+def test_an_infeasible_window_flies_the_fallback(scenario, first_plan):
     # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
-    # time: no window can keep them d_safe apart.
+    # time: no window can keep them d_safe apart, so every replan flies the fallback.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0,
                 skip_after_failure=False, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     mission = Mission(bad, first_plan, t_final=105.0)
     log = mission.run()
-    failed = [r for r in log.replans if r["outcome"] == "failed"]
-    assert failed and len(failed) == len(log.replans)
-    assert failed[0]["time"] == pytest.approx(50.0, abs=bad.monitoring.check_period + 0.1)
-    assert failed[0]["message"].startswith("planner: ")
-    assert "SQP failed" in failed[0]["message"] and "separation" in failed[0]["message"]
-    # retried no more often than the holdoff allows
-    times = [r["time"] for r in failed]
-    assert np.all(np.diff(times) >= bad.monitoring.holdoff - 1e-9)
-    # the fleet flew the first plan throughout: its reference is the first plan's
+    assert log.replans and not any(r["outcome"] == "failed" for r in log.replans)
+    assert log.replans[0]["time"] == pytest.approx(50.0, abs=bad.monitoring.check_period + 0.1)
+    for r in log.replans:
+        assert r["outcome"] == "switched" and r["fallback"] is not None
+        assert r["message"].startswith("planner: ")
+        assert "SQP failed" in r["message"] and "separation" in r["message"]
+        assert r["fallback"]["min_separation"] >= bad.d_safe
+    # it backs off: holdoff, then twice, four times the holdoff
+    gaps = np.diff([r["time"] for r in log.replans])
+    np.testing.assert_allclose(gaps, 10.0 * 2.0 ** np.arange(len(gaps)), atol=0.11)
+    # every fallback is the plan in force continued: the fleet flew the first plan's curves
     ref = log.reference.reshape(len(log.t), log.n, 6)
     for i in range(log.n):
         (x, y), _, _ = first_plan.virtual_target(i, log.gamma[:, i])
         assert np.max(np.hypot(ref[:, i, 0] - x, ref[:, i, 1] - y)) < 1e-8
-    assert len(mission.handles.replanner.plans) == 1
+    flown = mission.handles.replanner.plans
+    assert len(flown) == len(log.replans) + 1
+    for plan, _, _ in flown[1:]:
+        assert plan.solver == "fallback" and plan.report.feasible
+        assert plan.report.min_separation >= bad.d_safe
     # and uav2 still meets its intercept at 100 s on it
     inter = [x for x in replanning.intercepts(log, bad) if x["scheduled_time"] == 100.0]
     assert inter[0]["outcome"] == "intercepted"
+    assert replanning.summary(log.replans)["fallback"] == len(log.replans)
 
 
 # ----- reproducibility ---------------------------------------------------------------------------
@@ -395,6 +402,10 @@ def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan, 
     measured = _with(scenario, measured_latency=True, triggers=["window"])
     log = Mission(measured, first_plan, t_final=52.0).run()
     (r,) = log.replans
+    # the solve's seconds and those of the decisions before it (fallback, assignment)
+    assert seconds <= r["solve_seconds"] < seconds + 0.5
+    if r["solve_seconds"] > 0.5:
+        latency = 0.1 * np.ceil(r["solve_seconds"] / 0.1 - 1e-9)
     assert r["latency"] == pytest.approx(latency)
     assert r["switch_time"] == pytest.approx(r["time"] + latency)
     assert r["late"] is False and r["outcome"] == "switched"
@@ -475,19 +486,22 @@ def test_a_skipped_intercept_is_replaced_by_the_next_one(scenario, first_plan):
 
 def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_plan):
     # The infeasible schedule above (uav1's second intercept is uav3's first), with the
-    # cascade breaker: once uav2 has passed its 100-s intercept, the vehicle nearest to its
-    # next intercept is uav1 or uav3 at 150 s; giving that one up leaves a feasible window.
+    # cascade breaker: after a fallback, a window that fails again gives up the next
+    # intercept of the vehicle nearest to it; once uav2 has passed its 100-s intercept that
+    # is uav1 or uav3 at 150 s, and giving it up leaves a feasible window.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
-    log = Mission(bad, first_plan, t_final=105.0).run()
-    outcomes = [r["outcome"] for r in log.replans]
-    assert outcomes[:-1] == ["failed"] * (len(outcomes) - 1) and len(outcomes) >= 3
-    last = log.replans[-1]
+    log = Mission(bad, first_plan, t_final=125.0).run()
+    before, last = log.replans[:-1], log.replans[-1]
+    assert len(before) >= 2 and all(r["fallback"] for r in before)
     assert last["outcome"] in ("switched", "planned") and last["time"] > 100.0
+    assert last["fallback"] is None
     skipped = last["skipped"]
     assert skipped["vehicle"] in ("uav1", "uav3")
-    assert "separation" in skipped["first_failure"]
+    # the window with every intercept: the pair kept apart, or one of them too late already
+    assert ("separation" in skipped["first_failure"]
+            or "unreachable: uav" in skipped["first_failure"]), skipped["first_failure"]
     planned = {x["vehicle"]: x["index"] for x in last["intercepts"]}
     assert planned[skipped["vehicle"]] == skipped["index"] + 1
     # the first failure is never retried with a skip (no failure before it)

@@ -630,9 +630,9 @@ def without_replanning(scenario):
 
 
 JSON_FIELDS = ("time", "trigger", "outcome", "message", "skipped", "relaxed", "refined",
-               "reassigned",
+               "reassigned", "fallback",
                "switch_time", "latency",
-               "late",
+               "late", "late_cpu",
                "solve_seconds", "solve_cpu_seconds", "window", "target_window", "rate",
                "segments", "intercepts", "plan", "timings")
 """The fields of a replan in mission.json (in this order)."""
@@ -661,8 +661,10 @@ def summary(records) -> dict:
     return {"replans": len(records), "switched": len(solved),
             "relaxed": sum(bool(r.get("relaxed")) for r in solved),
             "reassigned": sum(len(r.get("reassigned") or ()) for r in solved),
+            "fallback": sum(bool(r.get("fallback")) for r in solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
             "late": sum(bool(r.get("late")) for r in records),
+            "late_cpu": sum(bool(r.get("late_cpu")) for r in records),
             "triggers": triggers,
             "solve_seconds_median": float(np.median(seconds)) if seconds else None,
             "solve_seconds_max": float(np.max(seconds)) if seconds else None,

@@ -150,3 +150,73 @@ def describe_violations(report: PlanReport) -> str:
         parts.append(f"{g} ({where + ', ' if where else ''}{report.margins[g]:.3g}"
                      f"{' ' + units.get(g, '') if units.get(g) else ''})")
     return ", ".join(parts)
+
+
+def sample_curves(breaks, control_points: np.ndarray, samples: int):
+    """Times (T,), positions, velocities and accelerations (n, T, 2) of piecewise Béziers on
+    any breaks (segments of unequal length, e.g. a fallback plan), ``samples`` per vehicle
+    at least (rounded up to whole segments, both ends of each included)."""
+    c = np.asarray(control_points, float)
+    n, S, N1, _ = c.shape
+    N = N1 - 1
+    breaks = np.asarray(breaks, float)
+    h = np.diff(breaks)
+    m = max(int(math.ceil(samples / S)), 2)
+    tau = np.linspace(0.0, 1.0, m)
+    out = []
+    for r in range(3):
+        B = bernstein.basis_matrix(N - r, tuple(tau)) @ bernstein.derivative_chain(N, r)
+        vals = np.matmul(B, c) / (h ** r)[None, :, None, None]
+        out.append(vals.reshape(n, S * m, 2))
+    times = (breaks[:-1, None] + h[:, None] * tau[None, :]).reshape(-1)
+    return times, out[0], out[1], out[2]
+
+
+def check_flyable(breaks, control_points: np.ndarray, limits, d_safe: float, samples: int,
+                  tolerance: float, names=None) -> PlanReport:
+    """The dense check of a plan that has no intercepts or boundary poses to meet (a
+    fallback, :mod:`drake_mon.planning.fallback`): speed_min, speed_max [m/s], turn_rate
+    [rad/s], separation [m] and continuity (C² at the joints, per segment length) by the
+    same rules as :func:`check_plan`, on breaks of any spacing."""
+    c = np.asarray(control_points, float)
+    n, S, N1, _ = c.shape
+    N = N1 - 1
+    names = names or [f"vehicle {i + 1}" for i in range(n)]
+    _, p, v, a = sample_curves(breaks, c, samples)
+    margins, worst = {}, {}
+
+    def record(group, slack, labels=None):
+        slack = np.asarray(slack, float)
+        k = int(np.argmin(slack))
+        margins[group], worst[group] = float(slack[k]), (labels or names)[k]
+
+    speed = np.linalg.norm(v, axis=-1)
+    record("speed_min", (speed - limits.v_min).min(axis=1))
+    record("speed_max", (limits.v_max - speed).min(axis=1))
+    omega = (v[..., 0] * a[..., 1] - v[..., 1] * a[..., 0]) / np.maximum(speed, 1e-12) ** 2
+    record("turn_rate", (limits.omega_max - np.abs(omega)).min(axis=1))
+    min_sep, slack, labels = math.inf, [], []
+    for i in range(n):
+        for j in range(i + 1, n):
+            d = float(np.linalg.norm(p[i] - p[j], axis=-1).min())
+            min_sep = min(min_sep, d)
+            slack.append(d - d_safe)
+            labels.append(f"{names[i]}-{names[j]}")
+    if slack:
+        record("separation", slack, labels)
+    else:
+        margins["separation"], worst["separation"] = math.inf, ""
+    h = np.diff(np.asarray(breaks, float))
+    cont = []
+    for i in range(n):
+        worst_i = 0.0
+        for r in range(3):
+            D = bernstein.derivative_chain(N, r)
+            left = np.einsum("aj,kjd->kad", D, c[i, :-1])[:, -1] / h[:-1, None] ** r
+            right = np.einsum("aj,kjd->kad", D, c[i, 1:])[:, 0] / h[1:, None] ** r
+            if S > 1:
+                worst_i = max(worst_i, float(np.abs(left - right).max()))
+        cont.append(-worst_i)
+    record("continuity", cont)
+    return PlanReport(margins=margins, samples_per_vehicle=int(p.shape[1]),
+                      tolerance=float(tolerance), min_separation=float(min_sep), worst=worst)

@@ -72,6 +72,8 @@ from drake_mon.util.errors import DrakeMonError
 from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, assign, blend_fade,
                                           final_goal, solve_window)
 from drake_mon.mission.rotation import Rotation
+from drake_mon.planning.fallback import flyable_fallback
+from drake_mon.planning.problem import planning_limits
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -115,6 +117,7 @@ class Replanner(LeafSystem):
         self._planned = [plan]  # every plan made, by index (the state holds the index)
         self._regions = [plan_regions(plan)]
         self.records: list[dict] = []
+        self._streak = 0  # fallbacks flown in a row
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -381,6 +384,68 @@ class Replanner(LeafSystem):
         record["reassigned"] = (record["reassigned"] or []) + [move]
         return out, rot, nexts
 
+    def _fallback(self, plan_in_force, anchor):
+        """The fallback of this window (:func:`drake_mon.planning.fallback.flyable_fallback`:
+        the plan in force to its end, then a loiter), or (None, the reason none is
+        flyable)."""
+        sc = self.scenario
+        tol = sc.planner.tolerance * max(1.0, float(np.abs(anchor.position).max()))
+        try:
+            return flyable_fallback(plan_in_force, anchor.gamma, planning_limits(sc),
+                                    sc.limits, float(sc.d_safe), list(sc.names),
+                                    samples=sc.planner.dense_samples, tolerance=tol), None
+        except DrakeMonError as e:
+            return None, _message(e)
+
+    def _fallback_misses(self, fb, warp, rows) -> dict:
+        """The fallback's miss [m] of each of the window's instants: its position at the
+        instant's γ under the warp in force (the fallback keeps it) against the target's
+        nominal position there."""
+        from drake_mon.path import TargetModel
+        model = TargetModel(self.scenario.target)
+        names = list(self.scenario.names)
+        out = {}
+        for r in rows:
+            i = names.index(r["vehicle"])
+            g = float(warp.fleet_time(r["time"]))
+            (x, y), _, _ = fb.plan.virtual_target(i, np.array([g]))
+            tx, ty = np.asarray(model.nominal_position(r["time"]), float).reshape(2)
+            out[f"{r['scheduled']}[{r['index']}]"] = float(np.hypot(x[0] - tx, y[0] - ty))
+        return out
+
+    def _solve_ladder(self, anchor, warp, done, record, rotation, book):
+        """The window's solves (:meth:`_solve`, the post-solve reassignment and, after a
+        failure or a fallback, the skip of the nearest vehicle's next intercept): (plan,
+        rows, rotation, done, seconds) or raises DrakeMonError with the last failure;
+        ``seconds`` (wall, CPU) of the solve when there was one, else None (retries: the
+        caller counts all of their time)."""
+        c = self.config
+        try:
+            plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
+            seconds = (wall, cpu)
+            if c.reassign and record["relaxed"]:
+                better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
+                if better is not None:
+                    (plan, rows, _, _), rotation, done = better
+            if record["refined"] or record["relaxed"]:
+                seconds = None
+            return plan, rows, rotation, done, seconds
+        except DrakeMonError as e:
+            # The cascade breaker: a window that fails again after a failed replan (or one
+            # that flew the fallback) gives up the nearest vehicle's next intercept (the
+            # vehicle that cannot make it in time is the one with the least time left).
+            again = book[LAST_FAILURE] > book[LAST_SWITCH] or self._streak > 0
+            if not c.skip_after_failure or not again:
+                raise
+            record["relaxed"] = None
+            skip = (self._nearest(warp, anchor.gamma, done, rotation),)
+            record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
+                                 "index": rotation.scheduled(int(done[skip[0]]))[1],
+                                 "first_failure": _message(e)}
+            plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done, skip=skip,
+                                            rotation=rotation)
+            return plan, rows, rotation, done, None
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
@@ -405,48 +470,49 @@ class Replanner(LeafSystem):
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None}
+                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
+                  "fallback": None}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        # Before any solve: the fallback (flyable by construction) and who flies what.
+        fallback, no_fallback = self._fallback(plan_in_force, anchor)
+        warp_in_force = Warp.from_vector(xd.get_vector(self._warp_state).value())
         rotation = self._rotations[int(book[ROTATION])]
         if c.reassign:  # the fleet, not the vehicle, watches the target
             rotation, done, moves = assign(self.scenario, anchor, warp, rotation, done)
             record["reassigned"] = moves or None
-        skip = ()
+        wall1, cpu1 = _time.perf_counter(), _time.process_time()  # the decisions' time
+        failure, seconds = None, None
         try:
-            try:
-                plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
-                if c.reassign and record["relaxed"]:
-                    better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
-                    if better is not None:
-                        (plan, rows, wall, cpu), rotation, done = better
-                if record["refined"] or record["relaxed"] or record["reassigned"]:
-                    # retries (and the bounds' check): all of their time
-                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
-            except DrakeMonError as e:
-                # The cascade breaker: a window that fails again after a failed replan gives
-                # up the nearest vehicle's next intercept (the vehicle that cannot make it
-                # in time is the one with the least time left) and is tried once more.
-                if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
-                    raise
-                record["relaxed"] = None
-                skip = (self._nearest(warp, anchor.gamma, done, rotation),)
-                record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
-                                     "index": rotation.scheduled(int(done[skip[0]]))[1],
-                                     "first_failure": _message(e)}
-                plan, rows, wall, cpu = solve_window(self.scenario, anchor, warp, done,
-                                                     skip=skip, rotation=rotation)
-                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
-            if c.measured_latency and wall > c.latency:
-                # The window was anchored for the configured latency (the prediction); the
-                # switch waits until the solve is done (rounded up to the check grid).
-                t_s = self._switch_time(t, wall)
+            plan, rows, rotation, done, seconds = self._solve_ladder(anchor, warp, done,
+                                                                     record, rotation, book)
         except DrakeMonError as e:
-            record["message"] = _message(e)
-            record.update(solve_seconds=_time.perf_counter() - wall0,
-                          solve_cpu_seconds=_time.process_time() - cpu0)
-            book[LAST_FAILURE] = t
+            failure = _message(e)
+        if failure is None and record["relaxed"] and fallback is not None:
+            # a relaxed plan against the fallback: the smaller worst planned miss flies
+            ours = max(record["relaxed"]["planned_miss"].values(), default=0.0)
+            theirs = self._fallback_misses(fallback, warp_in_force, rows)
+            if max(theirs.values(), default=np.inf) < ours - 1e-9:
+                failure = (f"the relaxed plan misses by up to {ours:.2f} m, the fallback by "
+                           f"{max(theirs.values()):.2f} m")
+        if seconds is None or record["reassigned"]:  # retries: all of their time
+            wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
+        else:  # one solve: its own seconds and those of the decisions before it
+            wall, cpu = seconds[0] + wall1 - wall0, seconds[1] + cpu1 - cpu0
+        record.update(solve_seconds=wall, solve_cpu_seconds=cpu)
+        if failure is not None:
+            if fallback is None:
+                record["message"] = f"{failure}; {no_fallback}"
+                book[LAST_FAILURE] = t
+                return
+            self._fly_fallback(xd, t, t_s, book, record, fallback, failure, plan_in_force,
+                               warp_in_force)
             return
+        self._streak = 0
+        if c.measured_latency and wall > c.latency:
+            # The window was anchored for the configured latency (the prediction); the
+            # switch waits until the solve is done (rounded up to the check grid).
+            t_s = self._switch_time(t, wall)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [float(plan.segment_breaks[-1])],
              [float(r["instant"]) for r in rows]]))
@@ -458,10 +524,40 @@ class Replanner(LeafSystem):
             self._rotations.append(rotation)
         self._planned.append(plan)
         self._regions.append(plan_regions(plan, before=plan_in_force))
-        record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
-                      solve_cpu_seconds=cpu, outcome="planned", late=bool(wall > t_s - t),
+        record.update(switch_time=float(t_s), latency=float(t_s - t), outcome="planned",
+                      late=bool(wall > t_s - t), late_cpu=bool(cpu > t_s - t),
                       window=[float(plan.segment_breaks[0]), float(plan.segment_breaks[-1])],
                       target_window=[float(warp.target_time(plan.segment_breaks[0])),
                                      float(warp.target_time(plan.segment_breaks[-1]))],
                       intercepts=rows, segments=int(plan.segments),
                       timings={k: float(v) for k, v in plan.report.timings.items()})
+
+    def _fly_fallback(self, xd, t, t_s, book, record, fb, failure, plan_in_force, warp):
+        """Switches to the fallback at t_s: the warp, the rotation and the intercepts aimed
+        at stay those of the plan in force (the fallback is that plan continued); the
+        window ends where the first loiter begins; the next replan waits ``holdoff`` ×
+        2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it backs off)."""
+        c = self.config
+        self._streak += 1
+        planned = np.array(xd.get_vector(self._planned_index).value())
+        xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
+            [warp.vector(), [fb.loiter_start], planned]))
+        book[PENDING_TIME] = t_s
+        book[PENDING_INDEX] = len(self._planned)
+        book[PENDING_ROTATION] = book[ROTATION]
+        book[LAST_FAILURE] = t + c.holdoff * (min(2 ** (self._streak - 1), 4) - 1)
+        self._planned.append(fb.plan)
+        self._regions.append(plan_regions(fb.plan, before=plan_in_force))
+        record.update(
+            switch_time=float(t_s), latency=float(t_s - t), outcome="planned",
+            late=bool(record["solve_seconds"] > t_s - t),
+            late_cpu=bool(record["solve_cpu_seconds"] > t_s - t), reassigned=None,
+            relaxed=None, refined=None, message=failure,
+            window=[float(fb.plan.segment_breaks[0]), float(fb.plan.segment_breaks[-1])],
+            target_window=[float(warp.target_time(fb.plan.segment_breaks[0])),
+                           float(warp.target_time(fb.plan.segment_breaks[-1]))],
+            rate=warp.rate, intercepts=[], segments=int(fb.plan.segments),
+            fallback={"reason": failure, "loiter_start": float(fb.loiter_start),
+                      "radius": float(fb.radius), "turn": int(fb.turn),
+                      "min_separation": float(fb.report.min_separation),
+                      "in_a_row": int(self._streak)})

@@ -1,0 +1,286 @@
+"""A flyable plan by construction: the plan in force, then a holding loiter (issue 33).
+
+Before a replan solves anything, each vehicle already has somewhere to go: the rest of the
+plan in force and then a holding pattern. :func:`fallback_plan` builds it in closed form from
+the plan in force and the window's start γ_a, on the fleet's virtual time γ:
+
+1. **The plan in force to its end** γ_e: its segments from the one holding γ_a on (the very
+   same Bézier curves, so the switch changes nothing the vehicles fly before γ_e); from the
+   straight continuation of a plan whose end is already behind γ_a, a straight segment.
+2. **A transition** of degree N over h_t: the first three control points hold the end's
+   p, p', p'' (C², :func:`hermite_ends`), the last three the loiter's entry (speed v_L,
+   heading the end's, curvature σ/R), the free middle ones on the chord between them.
+3. **The loiter**: ``loops`` circles of radius R = v_L/ω_L flown at v_L, turning σ = ±1
+   (the same way for the whole fleet), each quarter circle a degree-N Bézier whose ends hold
+   the circle's exact p, p', p'' (so the quarters join C²) and whose middle control points
+   are the least-squares fit of the arc (radial error ≈ 1e-8 R at N = 7).
+
+With one σ, one R and one ω_L for the fleet, vehicle i's loiter is c_i + R u(φ_i + σω_L t)
+(u the unit vector of an angle), so the distance of two vehicles on their circles is
+|Δc + R(u(φ_i + σω_L t) − u(φ_j + σω_L t))| ≥ | |Δc| − 2R |sin((φ_i − φ_j)/2)| |: the
+placement (``R`` among :data:`RADII` × the tightest radius, σ, and the distance each
+vehicle's transition covers, among :data:`LEADS` of the speed range × h_t, which moves its
+centre along its heading) is chosen to maximize the least of these closed-form distances over the pairs. The whole plan is
+then checked by dense sampling (:func:`~drake_mon.planning.check.check_flyable`) like any plan;
+the first placement that passes is returned.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import numpy as np
+
+from drake_mon import bernstein
+from drake_mon.planning.check import check_flyable
+from drake_mon.planning.plan import Plan, PlanReport
+
+RADII = (1.5, 2.5, 4.0)
+"""Loiter radii tried, as multiples of the tightest v_L/ω_max [m/m]."""
+
+LEADS = (1.0, 0.9, 1.1, 0.8, 1.2)
+"""The mean speed of a vehicle's transition tried, as multiples of the mean of its end speed
+and v_L (within the limits): the distance it covers in h_t, which places its circle."""
+
+STRETCH = (1.0, 2.0, 4.0)
+"""Transition durations tried, as multiples of the shortest h_t [s/s]."""
+
+TURN_SHARE = 0.8
+"""The loiter's turn rate ω_L as a share of the limit ω_max (room for the fit's ripple)."""
+
+SPEED_SHARE = 0.1
+"""The loiter's speed v_L = v_min + this × (v_max − v_min) [m/s]: slow, to lose time."""
+
+
+@dataclasses.dataclass
+class Fallback:
+    """A fallback plan and how it was placed."""
+
+    plan: Plan
+    """On γ: the plan in force from the segment holding γ_a, the transitions, the loiters."""
+    report: PlanReport
+    """The dense check of the whole plan (speed, turn rate, separation, continuity)."""
+    loiter_start: float
+    """γ at which the first vehicle enters its loiter [s]."""
+    radius: float
+    turn: int
+    """σ: +1 counter-clockwise, −1 clockwise."""
+    centers: np.ndarray
+    """(n, 2) loiter centres [m]."""
+    closed_form_separation: float
+    """The least pairwise distance on the circles by the closed form above [m]."""
+
+
+@dataclasses.dataclass(frozen=True)
+class _End:
+    """A vehicle's state where the plan in force ends: γ, p, p', p''."""
+    gamma: float
+    p: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+def hermite_ends(p, v, a, duration: float, degree: int) -> np.ndarray:
+    """The first three control points (3, 2) of a degree-N Bézier over ``duration`` whose
+    start holds p [m], p' [m/s] and p'' [m/s²]; the last three, reversed, from the end's
+    (p, −p', p'')."""
+    N, h = degree, float(duration)
+    P0 = np.asarray(p, float)
+    P1 = P0 + np.asarray(v, float) * h / N
+    P2 = 2.0 * P1 - P0 + np.asarray(a, float) * h * h / (N * (N - 1))
+    return np.array([P0, P1, P2])
+
+
+def _quarter_arc(degree: int) -> np.ndarray:
+    """(N + 1, 2) control points of the unit quarter circle θ = πτ/2, τ ∈ [0, 1], centre 0:
+    the ends hold the circle's p, dp/dτ, d²p/dτ², the middle points fit it by least squares."""
+    N = degree
+    k = 0.5 * math.pi
+    head = hermite_ends([1.0, 0.0], [0.0, k], [-k * k, 0.0], 1.0, N)
+    tail = hermite_ends([0.0, 1.0], [k, 0.0], [0.0, -k * k], 1.0, N)[::-1]  # reversed time
+    cp = np.zeros((N + 1, 2))
+    cp[:3], cp[N - 2:] = head, tail
+    free = list(range(3, N - 2))
+    if free:
+        tau = np.linspace(0.0, 1.0, 64)
+        B = bernstein.basis_matrix(N, tuple(tau))
+        circle = np.stack([np.cos(k * tau), np.sin(k * tau)], axis=1)
+        fixed = [j for j in range(N + 1) if j not in free]
+        rhs = circle - B[:, fixed] @ cp[fixed]
+        cp[free] = np.linalg.lstsq(B[:, free], rhs, rcond=None)[0]
+    return cp
+
+
+def _least_jerk(cp, N):
+    """``cp`` with its free middle control points (3 … N−3) those of least ∫‖p‴‖² dτ
+    (the ends' p, p', p'' held): a transition without needless speed or turn bumps."""
+    free = list(range(3, N - 2))
+    if not free:
+        return cp
+    D = bernstein.derivative_chain(N, 3)
+    G = bernstein.gram_matrix(N - 3)
+    Q = D.T @ G @ D
+    fixed = [j for j in range(N + 1) if j not in free]
+    out = cp.copy()
+    out[free] = np.linalg.solve(Q[np.ix_(free, free)], -Q[np.ix_(free, fixed)] @ cp[fixed])
+    return out
+
+
+def _placement(ends, radius, turn, lengths):
+    """Loiter centres (n, 2), phases (n,) at the loiter's start and entry points (n, 2):
+    vehicle i enters its circle ``lengths[i]`` [m] straight ahead of its end, heading as
+    there, turning σ = ``turn``."""
+    centers, phases, entries = [], [], []
+    for e, length in zip(ends, lengths):
+        heading = math.atan2(e.v[1], e.v[0])
+        u = np.array([math.cos(heading), math.sin(heading)])
+        entry = e.p + u * length
+        centers.append(entry + radius * turn * np.array([-u[1], u[0]]))
+        phases.append(heading - turn * 0.5 * math.pi)
+        entries.append(entry)
+    return np.array(centers), np.array(phases), np.array(entries)
+
+
+def closed_form_separation(centers, phases, radius) -> float:
+    """The least pairwise distance of vehicles on circles of one radius, one turn rate and
+    one sense, entered at one time: min over pairs of | |Δc| − 2R|sin(Δφ/2)| | [m] (∞ for
+    one vehicle)."""
+    best = math.inf
+    for i, j in itertools.combinations(range(len(centers)), 2):
+        dc = float(np.linalg.norm(centers[i] - centers[j]))
+        chord = 2.0 * radius * abs(math.sin(0.5 * (phases[i] - phases[j])))
+        best = min(best, abs(dc - chord))
+    return best
+
+
+def _choose_lengths(ends, radius, turn, options):
+    """Each vehicle's transition length among its ``options[i]`` [m], greedily in order:
+    the one that keeps the closed-form distance to the vehicles placed before it the
+    largest."""
+    lengths = []
+    for i in range(len(ends)):
+        best, best_sep = options[i][0], -math.inf
+        for length in options[i]:
+            c, ph, _ = _placement(ends[:i + 1], radius, turn, lengths + [length])
+            sep = closed_form_separation(c, ph, radius)
+            if sep > best_sep + 1e-9:
+                best, best_sep = length, sep
+        lengths.append(best)
+    return lengths
+
+
+def _pieces(N, ends, v_l, radius, turn, lengths, h_t, loops):
+    """(n, 1 + 4 loops, N + 1, 2): each vehicle's transition and its quarter circles."""
+    arc = _quarter_arc(N)
+    centers, _, entries = _placement(ends, radius, turn, lengths)
+    out = []
+    for e, c, entry in zip(ends, centers, entries):
+        heading = math.atan2(e.v[1], e.v[0])
+        u = np.array([math.cos(heading), math.sin(heading)])
+        inward = (c - entry) / radius
+        cp = np.zeros((N + 1, 2))
+        cp[:3] = hermite_ends(e.p, e.v, e.a, h_t, N)
+        cp[N - 2:] = hermite_ends(entry, -v_l * u, (v_l * v_l / radius) * inward, h_t, N)[::-1]
+        segs = [_least_jerk(cp, N)]
+        # Quarter circles: the unit arc from angle 0 (the point (1, 0)), mirrored for a
+        # clockwise turn, rotated to the entry's angle seen from the centre.
+        start = math.atan2(entry[1] - c[1], entry[0] - c[0])
+        local = arc * np.array([1.0, float(turn)])
+        for q in range(4 * loops):
+            ang = start + turn * q * 0.5 * math.pi
+            rot = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
+            segs.append(c + radius * local @ rot.T)
+        out.append(segs)
+    return np.array(out)
+
+
+def _kept(plan: Plan, gamma_a: float):
+    """(control points (n, K, N + 1, 2), breaks (K + 1,)): the segments of the plan in force
+    from the one holding γ_a to its end; none (the breaks [γ_a]) when its end is behind γ_a."""
+    b = np.asarray(plan.segment_breaks, float)
+    if gamma_a >= b[-1]:
+        return np.zeros((plan.n, 0, plan.degree + 1, 2)), np.array([float(gamma_a)])
+    k0 = int(np.clip(np.searchsorted(b, gamma_a, side="right") - 1, 0, len(b) - 2))
+    return plan.control_points[:, k0:], b[k0:]
+
+
+def fallback_plan(plan: Plan, gamma_a: float, limits, d_safe: float, *, loops: int = 2,
+                  samples: int = 4000, tolerance: float = 1e-6,
+                  check_limits=None, names=None) -> Fallback | None:
+    """The fallback of the fleet flying ``plan`` from γ_a [s] (see the module docstring).
+
+    ``limits`` (a :class:`~drake_mon.planning.problem.PlanningLimits`) set the loiter's
+    speed v_L and turn rate ω_L; the dense check runs at ``check_limits`` (default
+    ``limits``) and d_safe [m] (``names``: the vehicles', for its report). Returns the first placement that passes it; when none does,
+    the one of largest closed-form separation, whose report names what fails; None for a
+    plan of degree below 5 (no C² transition of that degree)."""
+    N = plan.degree
+    if N < 5:
+        return None
+    kept, breaks = _kept(plan, gamma_a)
+    g_end = float(breaks[-1])
+    ends = []
+    for i in range(plan.n):
+        (x, y), (dx, dy), _ = plan.virtual_target(i, np.array([g_end]))
+        straight = g_end > float(plan.segment_breaks[-1])  # p'' = 0 on the continuation
+        acc = np.zeros(2) if straight else plan.evaluate([g_end], 2, vehicles=[i])[0, 0]
+        ends.append(_End(g_end, np.array([x[0], y[0]]), np.array([dx[0], dy[0]]), acc))
+    v_l = limits.v_min + SPEED_SHARE * (limits.v_max - limits.v_min)
+    omega_l = TURN_SHARE * limits.omega_max
+    # h_t: time to change speed at a tenth of the speed range per second and to unwind the
+    # end's curvature (a quarter of the tightest circle's period at least)
+    speeds = [float(np.linalg.norm(e.v)) for e in ends]
+    h_t = max(0.5 * math.pi / limits.omega_max,
+              max(abs(s - v_l) for s in speeds) / (0.1 * (limits.v_max - limits.v_min)))
+    check_limits = limits if check_limits is None else check_limits
+    best = None
+    for stretch, mult, turn in itertools.product(STRETCH, RADII, (1, -1)):
+        T = stretch * h_t
+        options = [[T * min(max(0.5 * (s + v_l) * f, limits.v_min), limits.v_max)
+                    for f in LEADS] for s in speeds]
+        radius = max(mult * v_l / limits.omega_max, v_l / omega_l)
+        lengths = _choose_lengths(ends, radius, turn, options)
+        centers, phases, _ = _placement(ends, radius, turn, lengths)
+        sep = closed_form_separation(centers, phases, radius)
+        pieces = _pieces(N, ends, v_l, radius, turn, lengths, T, loops)
+        h_q = 0.5 * math.pi * radius / v_l
+        fb_breaks = np.concatenate([breaks, g_end + T + h_q * np.arange(4 * loops + 1)])
+        fb = dataclasses.replace(
+            plan, control_points=np.concatenate([kept, pieces], axis=1),
+            segment_breaks=fb_breaks, t_f=float(fb_breaks[-1]), solver="fallback",
+            solver_status="constructed", report=PlanReport())
+        report = check_flyable(fb_breaks, fb.control_points, check_limits, d_safe, samples,
+                               tolerance, names)
+        fb.report = report
+        cand = Fallback(fb, report, g_end + T, radius, turn, centers, sep)
+        if report.feasible:
+            return cand
+        if best is None or sep > best.closed_form_separation:
+            best = cand
+    return best
+
+
+def flyable_fallback(plan: Plan, gamma_a: float, limits, own_limits, d_safe: float,
+                     names, samples: int = 4000, tolerance: float = 1e-6) -> Fallback:
+    """:func:`fallback_plan` at the plan's ``limits`` (with the pace margin) and, when no
+    placement passes there, checked at the vehicles' ``own_limits`` (flyable at pace 1).
+    Raises PlanningError when neither passes: the state of the plan in force is already
+    outside what the vehicles can fly (the message names the vehicle and the constraint)."""
+    from drake_mon.planning.check import describe_violations
+    from drake_mon.util.errors import PlanningError
+
+    fb = None
+    for check in (limits, own_limits):
+        fb = fallback_plan(plan, gamma_a, limits, d_safe, samples=samples,
+                           tolerance=tolerance, check_limits=check, names=names)
+        if fb is None:
+            raise PlanningError("planner", f"no fallback: the plan's degree {plan.degree} "
+                                "is below 5 (no C² transition to a loiter)")
+        if fb.report.feasible:
+            return fb
+    raise PlanningError("planner", "no flyable fallback from the plan in force at γ = "
+                        f"{gamma_a:.2f} s, even at the vehicles' own limits: "
+                        + describe_violations(fb.report))
+
