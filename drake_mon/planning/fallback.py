@@ -15,14 +15,17 @@ the plan in force and the window's start γ_a, on the fleet's virtual time γ:
    the circle's exact p, p', p'' (so the quarters join C²) and whose middle control points
    are the least-squares fit of the arc (radial error ≈ 1e-8 R at N = 7).
 
-With one σ, one R and one ω_L for the fleet, vehicle i's loiter is c_i + R u(φ_i + σω_L t)
-(u the unit vector of an angle), so the distance of two vehicles on their circles is
-|Δc + R(u(φ_i + σω_L t) − u(φ_j + σω_L t))| ≥ | |Δc| − 2R |sin((φ_i − φ_j)/2)| |: the
-placement (``R`` among :data:`RADII` × the tightest radius, σ, and the distance each
-vehicle's transition covers, among :data:`LEADS` of the speed range × h_t, which moves its
-centre along its heading) is chosen to maximize the least of these closed-form distances over the pairs. The whole plan is
-then checked by dense sampling (:func:`~drake_mon.planning.check.check_flyable`) like any plan;
-the first placement that passes is returned.
+With one R and one ω_L for the fleet, vehicle i's loiter is c_i + R u(φ_i ± ω_L t) (u the
+unit vector of an angle), so two vehicles turning the same way keep
+|Δc + R(u(φ_i + σω_L t) − u(φ_j + σω_L t))| ≥ | |Δc| − 2R |sin((φ_i − φ_j)/2)| |
+(:func:`closed_form_separation`; vehicles abreast with one heading keep their offsets).
+Placement: for each R (:data:`RADII` × the tightest v_L/ω_max), sense σ and transition
+length (:data:`STRETCH` × h_t), the vehicles are placed in turn, each choosing its entry —
+straight ahead or turning in at once along the circle tangent at its end, after a distance set
+by a mean speed of :data:`LEADS`, σ or −σ — as the first whose transition keeps the limits and
+whose sampled path stays d_safe + :data:`SEPARATION_ROOM` from the vehicles placed before.
+The whole plan is then checked by dense sampling (:func:`~drake_mon.planning.check.
+check_flyable`) like any plan; the first placement that passes is returned.
 """
 
 from __future__ import annotations
@@ -40,12 +43,18 @@ from drake_mon.planning.plan import Plan, PlanReport
 RADII = (1.5, 2.5, 4.0)
 """Loiter radii tried, as multiples of the tightest v_L/ω_max [m/m]."""
 
-LEADS = (1.0, 0.9, 1.1, 0.8, 1.2)
-"""The mean speed of a vehicle's transition tried, as multiples of the mean of its end speed
-and v_L (within the limits): the distance it covers in h_t, which places its circle."""
+LEADS = (0.5, 0.25, 0.75, 0.0, 1.0)
+"""A vehicle's transition's mean speed tried, as places between the least and the largest
+of its end speed and v_L (widened by a tenth of the speed range, inside the limits): the
+distance it covers in h_t, which places its circle; the first that keeps the closed-form
+distance is taken."""
 
 STRETCH = (1.0, 2.0, 4.0)
 """Transition durations tried, as multiples of the shortest h_t [s/s]."""
+
+SEPARATION_ROOM = 1.0
+"""Closed-form distance on the circles sought beyond d_safe [m] (the transitions and the
+fit's ripple are the dense check's)."""
 
 TURN_SHARE = 0.8
 """The loiter's turn rate ω_L as a share of the limit ω_max (room for the fit's ripple)."""
@@ -113,6 +122,14 @@ def _quarter_arc(degree: int) -> np.ndarray:
     return cp
 
 
+def _mean_speeds(speed, v_l, limits):
+    """The transition mean speeds of :data:`LEADS` for a vehicle ending at ``speed`` [m/s]."""
+    room = 0.1 * (limits.v_max - limits.v_min)
+    lo = max(min(speed, v_l) - room, limits.v_min + 0.5 * room)
+    hi = min(max(speed, v_l) + room, limits.v_max - 0.5 * room)
+    return [lo + (hi - lo) * f for f in LEADS]
+
+
 def _least_jerk(cp, N):
     """``cp`` with its free middle control points (3 … N−3) those of least ∫‖p‴‖² dτ
     (the ends' p, p', p'' held): a transition without needless speed or turn bumps."""
@@ -128,19 +145,22 @@ def _least_jerk(cp, N):
     return out
 
 
-def _placement(ends, radius, turn, lengths):
-    """Loiter centres (n, 2), phases (n,) at the loiter's start and entry points (n, 2):
-    vehicle i enters its circle ``lengths[i]`` [m] straight ahead of its end, heading as
-    there, turning σ = ``turn``."""
-    centers, phases, entries = [], [], []
-    for e, length in zip(ends, lengths):
-        heading = math.atan2(e.v[1], e.v[0])
-        u = np.array([math.cos(heading), math.sin(heading)])
-        entry = e.p + u * length
-        centers.append(entry + radius * turn * np.array([-u[1], u[0]]))
-        phases.append(heading - turn * 0.5 * math.pi)
-        entries.append(entry)
-    return np.array(centers), np.array(phases), np.array(entries)
+def _entry(end, radius, turn, option):
+    """(centre, entry point, entry heading) of a vehicle's circle for ``option`` = (mode,
+    length [m]): "straight" enters it ``length`` straight ahead of the end, heading as there;
+    "arc" turns in at once, on the circle tangent at the end, and enters it after ``length``
+    along it."""
+    mode, length = option
+    heading = math.atan2(end.v[1], end.v[0])
+    u = np.array([math.cos(heading), math.sin(heading)])
+    left = np.array([-u[1], u[0]])
+    if mode == "straight":
+        entry = end.p + u * length
+        return entry + radius * turn * left, entry, heading
+    centre = end.p + radius * turn * left
+    heading_in = heading + turn * length / radius
+    entry = centre - radius * turn * np.array([-math.sin(heading_in), math.cos(heading_in)])
+    return centre, entry, heading_in
 
 
 def closed_form_separation(centers, phases, radius) -> float:
@@ -155,45 +175,77 @@ def closed_form_separation(centers, phases, radius) -> float:
     return best
 
 
-def _choose_lengths(ends, radius, turn, options):
-    """Each vehicle's transition length among its ``options[i]`` [m], greedily in order:
-    the one that keeps the closed-form distance to the vehicles placed before it the
-    largest."""
-    lengths = []
-    for i in range(len(ends)):
-        best, best_sep = options[i][0], -math.inf
-        for length in options[i]:
-            c, ph, _ = _placement(ends[:i + 1], radius, turn, lengths + [length])
-            sep = closed_form_separation(c, ph, radius)
-            if sep > best_sep + 1e-9:
-                best, best_sep = length, sep
-        lengths.append(best)
-    return lengths
+def _vehicle_pieces(N, end, v_l, radius, turn, option, h_t, loops):
+    """(segments (1 + 4 loops, N + 1, 2), centre, phase at the loiter's start): the
+    transition of h_t from the end to the entry of ``option`` (:func:`_entry`), then the
+    quarter circles."""
+    centre, entry, heading = _entry(end, radius, turn, option)
+    u = np.array([math.cos(heading), math.sin(heading)])
+    inward = (centre - entry) / radius
+    cp = np.zeros((N + 1, 2))
+    cp[:3] = hermite_ends(end.p, end.v, end.a, h_t, N)
+    cp[N - 2:] = hermite_ends(entry, -v_l * u, (v_l * v_l / radius) * inward, h_t, N)[::-1]
+    segs = [_least_jerk(cp, N)]
+    # Quarter circles: the unit arc from angle 0 (the point (1, 0)), mirrored for a
+    # clockwise turn, rotated to the entry's angle seen from the centre.
+    start = math.atan2(entry[1] - centre[1], entry[0] - centre[0])
+    local = _quarter_arc(N) * np.array([1.0, float(turn)])
+    for q in range(4 * loops):
+        ang = start + turn * q * 0.5 * math.pi
+        rot = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
+        segs.append(centre + radius * local @ rot.T)
+    return np.array(segs), centre, start
 
 
-def _pieces(N, ends, v_l, radius, turn, lengths, h_t, loops):
-    """(n, 1 + 4 loops, N + 1, 2): each vehicle's transition and its quarter circles."""
-    arc = _quarter_arc(N)
-    centers, _, entries = _placement(ends, radius, turn, lengths)
-    out = []
-    for e, c, entry in zip(ends, centers, entries):
-        heading = math.atan2(e.v[1], e.v[0])
-        u = np.array([math.cos(heading), math.sin(heading)])
-        inward = (c - entry) / radius
-        cp = np.zeros((N + 1, 2))
-        cp[:3] = hermite_ends(e.p, e.v, e.a, h_t, N)
-        cp[N - 2:] = hermite_ends(entry, -v_l * u, (v_l * v_l / radius) * inward, h_t, N)[::-1]
-        segs = [_least_jerk(cp, N)]
-        # Quarter circles: the unit arc from angle 0 (the point (1, 0)), mirrored for a
-        # clockwise turn, rotated to the entry's angle seen from the centre.
-        start = math.atan2(entry[1] - c[1], entry[0] - c[0])
-        local = arc * np.array([1.0, float(turn)])
-        for q in range(4 * loops):
-            ang = start + turn * q * 0.5 * math.pi
-            rot = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
-            segs.append(c + radius * local @ rot.T)
-        out.append(segs)
-    return np.array(out)
+def _within(cp, duration, limits, count: int = 48) -> bool:
+    """Whether the Bézier ``cp`` over ``duration`` [s] keeps the speed and turn rate limits
+    at ``count`` samples."""
+    N = cp.shape[0] - 1
+    tau = tuple(np.linspace(0.0, 1.0, count))
+    v = bernstein.basis_matrix(N - 1, tau) @ (bernstein.derivative_chain(N, 1) @ cp) / duration
+    a = (bernstein.basis_matrix(N - 2, tau) @ (bernstein.derivative_chain(N, 2) @ cp)
+         / duration ** 2)
+    speed = np.linalg.norm(v, axis=1)
+    omega = (v[:, 0] * a[:, 1] - v[:, 1] * a[:, 0]) / np.maximum(speed, 1e-12) ** 2
+    return bool(speed.min() >= limits.v_min and speed.max() <= limits.v_max
+                and np.abs(omega).max() <= limits.omega_max)
+
+
+def _positions(segs, count: int = 24):
+    """Positions (S·count, 2) sampled evenly in each of ``segs``."""
+    N = segs.shape[1] - 1
+    B = bernstein.basis_matrix(N, tuple(np.linspace(0.0, 1.0, count)))
+    return np.matmul(B, segs).reshape(-1, 2)
+
+
+def _place(N, ends, v_l, radius, turn, options, h_t, loops, wanted, limits):
+    """Each vehicle's transition among its ``options[i]``, turning ``turn`` and then the
+    other way, greedily in order: the first whose sampled distance to the vehicles placed before it stays ≥ ``wanted`` [m], else
+    the one that keeps it the largest. Returns (pieces (n, 1 + 4 loops, N + 1, 2),
+    centres, phases)."""
+    placed, centres, phases, samples = [], [], [], []
+    for end, opts in zip(ends, options):
+        best = None
+        for strict in (True, False):  # no transition within the limits: the check says why
+            for sense, option in itertools.product((turn, -turn), opts):
+                segs, c, ph = _vehicle_pieces(N, end, v_l, radius, sense, option, h_t, loops)
+                if strict and not _within(segs[0], h_t, limits):
+                    continue
+                pos = _positions(segs)
+                d = min((float(np.linalg.norm(pos - q, axis=1).min()) for q in samples),
+                        default=math.inf)
+                if best is None or d > best[0] + 1e-9 or d >= wanted:
+                    best = (d, segs, c, ph, pos)
+                if d >= wanted:
+                    break
+            if best is not None:
+                break
+        _, segs, c, ph, pos = best
+        placed.append(segs)
+        centres.append(c)
+        phases.append(ph)
+        samples.append(pos)
+    return np.array(placed), np.array(centres), np.array(phases)
 
 
 def _kept(plan: Plan, gamma_a: float):
@@ -238,28 +290,31 @@ def fallback_plan(plan: Plan, gamma_a: float, limits, d_safe: float, *, loops: i
     best = None
     for stretch, mult, turn in itertools.product(STRETCH, RADII, (1, -1)):
         T = stretch * h_t
-        options = [[T * min(max(0.5 * (s + v_l) * f, limits.v_min), limits.v_max)
-                    for f in LEADS] for s in speeds]
         radius = max(mult * v_l / limits.omega_max, v_l / omega_l)
-        lengths = _choose_lengths(ends, radius, turn, options)
-        centers, phases, _ = _placement(ends, radius, turn, lengths)
-        sep = closed_form_separation(centers, phases, radius)
-        pieces = _pieces(N, ends, v_l, radius, turn, lengths, T, loops)
+        options = [[(mode, T * m) for mode in ("straight", "arc")
+                    for m in _mean_speeds(sp, v_l, limits)] for sp in speeds]
+        pieces, centers, phases = _place(N, ends, v_l, radius, turn, options, T, loops,
+                                         d_safe + SEPARATION_ROOM, check_limits)
         h_q = 0.5 * math.pi * radius / v_l
         fb_breaks = np.concatenate([breaks, g_end + T + h_q * np.arange(4 * loops + 1)])
         fb = dataclasses.replace(
             plan, control_points=np.concatenate([kept, pieces], axis=1),
             segment_breaks=fb_breaks, t_f=float(fb_breaks[-1]), solver="fallback",
             solver_status="constructed", report=PlanReport())
-        report = check_flyable(fb_breaks, fb.control_points, check_limits, d_safe, samples,
-                               tolerance, names)
-        fb.report = report
-        cand = Fallback(fb, report, g_end + T, radius, turn, centers, sep)
-        if report.feasible:
+        fb.report = check_flyable(fb_breaks, fb.control_points, check_limits, d_safe,
+                                  samples, tolerance, names)
+        cand = Fallback(fb, fb.report, g_end + T, radius, turn, centers,
+                        closed_form_separation(centers, phases, radius))
+        if fb.report.feasible:
             return cand
-        if best is None or sep > best.closed_form_separation:
+        if best is None or _badness(fb.report) < _badness(best.report):
             best = cand
     return best
+
+
+def _badness(report) -> float:
+    """How far a report is from feasible: the sum of its violated margins' sizes."""
+    return float(sum(-m for m in report.margins.values() if m < -report.tolerance))
 
 
 def flyable_fallback(plan: Plan, gamma_a: float, limits, own_limits, d_safe: float,
