@@ -468,8 +468,10 @@ def _anchor(positions, speed=1.5):
 def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     """The straight road: instant T is at (T, 0) heading 0; the window starts at γ_a = T_0 =
     25 s (rate 1), so T = 40 s comes 15 s after the join, 60 s after 35 s, 80 s after 55 s.
-    uav2 (on T = 40 s) is 60 m short of it: no flight gets there in 15 s at the plan's v_max
-    (2.31 m/s). uav1 (next: T = 80 s) and uav3 (T = 60 s) are free at T = 40 s and can."""
+    uav2 (on T = 40 s) is 60 m short of it: no flight gets there in 15 s even at its own
+    v_max (3 m/s). uav1 (next: T = 80 s) and uav3 (T = 60 s) can, and uav2 can fly either
+    later instant: the linear assignment on the bounds gives T = 40 s to another vehicle
+    before any solve, uav3 keeps T = 60 s (the keep bonus) and uav2 takes T = 80 s."""
     s = reassign_scenario
     warp = Warp(25.0, 25.0, 1.0)
     rot = replanning.Rotation.of(s)
@@ -477,36 +479,49 @@ def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     anchor = _anchor([[18.0, 4.0], [-20.0, 0.0], [22.0, -4.0]])
     t, w = replanning.instant_window(s, anchor, warp, rot, 1, 1, s.limits)
     assert t == pytest.approx(15.0) and w.earliest_bound > 19.0  # ≈ 59.5 m / 3 m/s
+    bounds = replanning.Assignment(s, anchor, warp, rot).bounds([1, 2, 3])
+    assert bounds["tier"].tolist() == [[0, 0, 0], [3, 0, 0], [0, 0, 0]]
     new, renumbered, moves = replanning.assign(s, anchor, warp, rot, nexts)
-    assert len(moves) == 1
     m = moves[0]
     assert (m["instant"], m["scheduled"], m["index"], m["time"]) == (1, "uav2", 0, 40.0)
-    assert m["from"] == "uav2" and m["to"] in ("uav1", "uav3") and m["decided_by"] == "bound"
+    assert m["from"] == "uav2" and m["to"] == "uav1" and m["decided_by"] == "assignment"
     assert m["time_to_go"] == pytest.approx(15.0)
-    assert m["from_earliest"] == pytest.approx(w.earliest_bound)
-    assert m["to_earliest"] <= m["time_to_go"] and "uav2 cannot be over it 15.00 s" in m["reason"]
-    # the rule: of the shifts that leave every vehicle's first instant reachable, the one
-    # with the most slack — to uav1 (then uav2 flies T = 60 s, 80 m in 35 s: 0.3 s to spare)
-    # or to uav3 (uav1 on 60 s, uav2 on 80 s: 100 m in 55 s): uav3
-    assert m["to"] == "uav3"
-    assert [new.owner(x) for x in range(1, 5)] == [2, 0, 1, 2]
-    assert renumbered.tolist() == [2, 3, 1]
+    assert m["to_earliest"] <= m["time_to_go"] and "not at all" in m["reason"]
+    assert [new.owner(x) for x in range(1, 4)] == [0, 2, 1]
+    assert renumbered.tolist() == [1, 3, 2]
+    # every shift is logged: the verdict's replay rebuilds the rotation
+    records = [{"outcome": "switched", "trigger": "window", "reassigned": moves}]
+    assert replanning.Rotation.replay(s, records).shifts == new.shifts
+    assert replanning.summary(records)["reassigned"] == sum(
+        x["from"] != x["to"] for x in moves) == 2
     # the window then plans the new owners
     _, rows = replanning.window_problem(s, anchor, warp, renumbered, rotation=new)
     assert [(r["vehicle"], r["scheduled"], r["index"], r["time"]) for r in rows] == [
-        ("uav1", "uav3", 0, 60.0), ("uav2", "uav1", 1, 80.0), ("uav3", "uav2", 0, 40.0)]
+        ("uav1", "uav2", 0, 40.0), ("uav2", "uav1", 1, 80.0), ("uav3", "uav3", 0, 60.0)]
 
     # late only under the window's limits (the pace margin: 2.31 m/s), not at its own
-    # (3 m/s): left to the relaxed solve, not moved by the bounds
+    # (3 m/s): tier 2, moved before solving too (it used to wait for a relaxed solve)
     near = _anchor([[18.0, 4.0], [0.0, 0.0], [22.0, -4.0]])
     t2, w2 = replanning.instant_window(s, near, warp, rot, 1, 1)
-    assert t2 < w2.earliest_bound and not replanning.Assignment(s, near, warp, rot).late(1, 1)
-    assert replanning.assign(s, near, warp, rot, nexts)[2] == []
+    assert t2 < w2.earliest_bound
+    tiers = replanning.Assignment(s, near, warp, rot).bounds([1, 2, 3])["tier"]
+    assert tiers[1, 0] == 2
+    moved = replanning.assign(s, near, warp, rot, nexts)
+    assert moved[0].owner(1) != 1 and moved[2][0]["from"] == "uav2"
 
-    # uav2 so far behind that no shift gives it a reachable instant: nothing moves
+    # uav2 so far behind that it can make none of them: nothing moves (it keeps its own)
     far = _anchor([[18.0, 4.0], [-150.0, 0.0], [22.0, -4.0]])
     same, kept, none = replanning.assign(s, far, warp, rot, nexts)
     assert none == [] and same is rot and kept.tolist() == nexts
+
+    # the only vehicle that can make T = 40 s gets it: uav1 and uav2 far behind
+    only = _anchor([[-30.0, 4.0], [-20.0, 0.0], [22.0, -4.0]])
+    b = replanning.Assignment(s, only, warp, rot).bounds([1, 2, 3])
+    assert [b["tier"][v, 0] for v in range(3)] == [3, 3, 0]
+    new, renumbered, moves = replanning.assign(s, only, warp, rot, nexts)
+    assert new.owner(1) == 2
+    _, rows = replanning.window_problem(s, only, warp, renumbered, rotation=new)
+    assert {r["vehicle"]: r["time"] for r in rows}["uav3"] == 40.0
 
     # free means between intercepts: at γ_a = 15 s uav1 still has T = 20 s ahead and uav2
     # T = 40 s, so neither takes uav3's T = 60 s, however far behind uav3 is
@@ -516,6 +531,37 @@ def test_the_assignment_rule_on_constructed_reachability(reassign_scenario):
     t3, w3 = replanning.instant_window(s, early, warp15, rot, 2, 2, s.limits)
     assert t3 < w3.earliest_bound  # uav3 cannot make it
     assert replanning.assign(s, early, warp15, rot, [0, 1, 2])[2] == []
+
+
+def test_the_linear_assignment_is_the_least_cost_one_and_can_exclude_a_vehicle():
+    """assign_instants against every permutation (the brute force), and a vehicle excluded
+    (lost): its instant goes to the one vehicle free for it, one instant stays unassigned."""
+    import itertools
+    from drake_mon.planning.assignment import TIER_COST, assign_instants, tiers
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        k = 4
+        t = np.sort(rng.uniform(5.0, 60.0, k))
+        own = rng.uniform(0.0, 50.0, (k, k))
+        win = own * rng.uniform(1.0, 1.4, (k, k))
+        flown = win * rng.uniform(1.0, 1.2, (k, k))
+        sure = (t[None, :] >= flown) & (rng.uniform(size=(k, k)) < 0.7)
+        cur = rng.permutation(k)
+        d = assign_instants(t, own, win, flown, sure, cur)
+        tier = tiers(t, own, win, sure)
+        slack = np.clip((t[None, :] - flown) / 10.0, -1, 1)
+        cost = np.asarray(TIER_COST)[tier] - 0.1 * slack
+        cost[cur, np.arange(k)] -= 1.5
+        brute = min(sum(cost[p[x], x] for x in range(k)) for p in itertools.permutations(range(k)))
+        assert d.cost == pytest.approx(brute)
+        assert sorted(d.owner.tolist()) == list(range(k))
+    # three instants, three vehicles; vehicle 0 lost: vehicle 1 is the only one for instant 0
+    t = np.array([10.0, 30.0, 50.0])
+    own = np.array([[0.0, 0.0, 0.0], [5.0, 5.0, 5.0], [40.0, 20.0, 20.0]])
+    sure = t[None, :] >= own + 1.0
+    d = assign_instants(t, own, own, own + 1.0, sure, current=[0, 1, 2], exclude=[0])
+    assert d.owner[0] == 1 and d.owner.tolist().count(-1) == 1 and 0 not in d.owner
+    assert d.tier[0] == 0
 
 
 @pytest.fixture(scope="module")
@@ -535,34 +581,32 @@ def test_reassignment_the_other_vehicle_meets_the_intercept(reassign_runs):
     from drake_mon.mission.rotation import Rotation
     s, mission, log, _ = reassign_runs
     eps = s.planner.epsilon
-    moves = [(r["time"], m) for r in log.replans if r["outcome"] == "switched"
-             for m in r["reassigned"] or ()]
-    assert replanning.summary(log.replans)["reassigned"] == len(moves) == 1
-    t, move = moves[0]
+    replans = [r for r in log.replans if r["outcome"] == "switched" and r["reassigned"]]
+    assert len(replans) == 1
+    t, moves = replans[0]["time"], replans[0]["reassigned"]
     assert 21.0 < t < 30.0  # after the sprint was measured, before T = 40 s came
+    move = moves[0]
     assert (move["instant"], move["scheduled"], move["index"], move["from"]) == \
         (1, "uav2", 0, "uav2")
+    # late by the window's limits, not by uav2's own (tier 2): moved by the assignment,
+    # before any solve, and the window planned with hard intercepts
+    assert move["decided_by"] == "assignment" and replans[0]["relaxed"] is None
     assert move["from_earliest"] > move["time_to_go"] >= move["to_earliest"]
-    # late by the window's limits, not by uav2's own: the relaxed solve said it misses, and
-    # the window with T = 40 s given to the other vehicle plans it within ε
-    assert move["decided_by"] == "solve" and move["from_planned_miss"] > 2 * eps
-    assert move["planned_miss"] < move["from_planned_miss"]
+    assert "only beyond the window's limits" in move["reason"]
     verdict = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}
     x = verdict[("uav2", 0)]
     assert x["assigned"] == move["to"] != "uav2"
     assert x["outcome"] == "intercepted" and x["miss_distance"] <= eps
     assert x["covered_by"] == move["to"]
-    # the rotation shifted: each following instant went to the next vehicle in order, and
-    # every one of them was met by the vehicle it was assigned to
+    # every instant met by the vehicle it was assigned to, as the rotation replayed says
+    flown = Rotation.replay(s, log.replans)
     order = ["uav1", "uav2", "uav3"]
-    shift = (order.index(move["to"]) - 1) % 3
     for (name, k), rec in verdict.items():
-        m = 3 * k + order.index(name)
-        assert rec["assigned"] == (order[(m + shift) % 3] if m >= 1 else name)
+        assert rec["assigned"] == order[flown.owner(3 * k + order.index(name))]
         assert rec["outcome"] == "intercepted" and rec["miss_distance"] <= eps, rec
         assert rec["covered_by"] == rec["assigned"]
     # the run ended on the shifted schedule: each vehicle past its own last instant by Δ/4
-    goal = replanning.final_goal(s, Rotation.replay(s, log.replans))
+    goal = replanning.final_goal(s, flown)
     assert mission.handles.replanner.goal.tolist() == goal.tolist()
     assert log.ending.reason == "schedule passed"
     assert (log.target_time[-1] >= goal - 1e-9).all()

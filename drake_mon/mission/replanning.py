@@ -435,6 +435,25 @@ class Assignment:
                 self.scenario.limits if own else None)
         return self._cache[(j, x, own)]
 
+    def bounds(self, xs) -> dict:
+        """The reachability bounds of every vehicle (rows) at the instants ``xs``
+        (columns), for :func:`drake_mon.planning.assignment.assign_instants`: time_to_go
+        (m,), earliest_own, earliest, flown (k, m) [s], sure (k, m) and tier (k, m)."""
+        from drake_mon.planning.assignment import tiers
+
+        n = self.scenario.n
+        out = {"time_to_go": np.array([self.window(0, x)[0] for x in xs])}
+        own = [[self.window(v, x, own=True)[1] for x in xs] for v in range(n)]
+        win = [[self.window(v, x)[1] for x in xs] for v in range(n)]
+        out["earliest_own"] = np.array([[w.earliest_bound for w in r] for r in own])
+        out["earliest"] = np.array([[w.earliest_bound for w in r] for r in win])
+        out["flown"] = np.array([[w.earliest_flown for w in r] for r in win])
+        out["sure"] = np.array([[win[v][q].decide(out["time_to_go"][q]) is True
+                                 for q in range(len(xs))] for v in range(n)])
+        out["tier"] = tiers(out["time_to_go"], out["earliest_own"], out["earliest"],
+                            out["sure"])
+        return out
+
     def instants(self, rotation, nexts) -> list:
         """Each vehicle's first instant of the window (:func:`window_instant`)."""
         return [window_instant(rotation, self.warp, self.anchor.gamma, i, int(x))
@@ -492,53 +511,62 @@ class Assignment:
                          "to the solve)")}
 
 
-def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts):
-    """The fleet, not the vehicle, watches the target: reassigns the window's intercepts
-    that their vehicle cannot make. Returns (rotation, nexts, moves).
+def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
+    """The fleet, not the vehicle, watches the target: who flies which of the window's
+    instants, decided before the window is solved. Returns (rotation, nexts, moves).
 
     ``nexts``: each vehicle's next instant under ``rotation``. The window holds each
-    vehicle's first instant not in the past under ``warp`` (:func:`window_instant`). Taken in
-    time order, an instant x its vehicle i cannot make — it comes t' after the join, sooner
-    than the Dubins bound of the earliest possible arrival at i's own limits
-    (:func:`instant_window`, :meth:`Assignment.late`; an early vehicle can always lose time
-    loitering, so only late ones are reassigned) — goes to another vehicle j when
+    vehicle's first instant not in the past under ``warp`` (:func:`window_instant`); these
+    instants are assigned to the vehicles by :func:`drake_mon.planning.assignment.
+    assign_instants` on the reachability bounds from each vehicle's pose at the join
+    (:meth:`Assignment.bounds`): a vehicle keeps its instant unless another can make it in a
+    better tier (a known flight, or within the window's limits, where it could make it only
+    beyond them or not at all). ``exclude``: vehicles that get none of these instants (their
+    owners' next free vehicle in the order flies them). The rotation is shifted at each
+    instant, in time order, whose vehicle changes (:meth:`~drake_mon.mission.rotation.
+    Rotation.reassign`: the following instants go round the order from there). Each change
+    is a move {instant, index, scheduled, time, from (its vehicle under ``rotation``), to,
+    decided_by "assignment", time_to_go, from_earliest, to_earliest, to_sure, reason} (s)
+    (:meth:`Assignment.move`); a move with from = to sets an instant back after a shift
+    before it (every shift is logged, so that :meth:`~drake_mon.mission.rotation.Rotation.
+    replay` rebuilds the rotation; :func:`summary` counts the others)."""
+    from drake_mon.planning.assignment import assign_instants
 
-    * j is free at x: its own next instant comes after x;
-    * j may make x (:meth:`~drake_mon.planning.reach.Window.decide` is not False: t' is
-      not below j's bound; True — the flown Dubins path and loiters, or a constructed
-      constant-speed flight, get there in t' — is preferred to None, left to the solve);
-    * in the shifted rotation (x to j, each following instant to the next vehicle in the
-      order: :meth:`~drake_mon.mission.rotation.Rotation.reassign`) no vehicle's new first
-      instant of the window is below its Dubins bound;
-
-    and among such j (a sure one before one left to the solve), the one whose shifted
-    rotation leaves the most slack, the largest least t' − earliest flown arrival over the
-    window's instants (ties: the order after i). An instant no vehicle can take stays (the
-    relaxed window plans its closest approach). Each reassignment is a move {instant,
-    index, scheduled, time, from, to, time_to_go, from_earliest, to_earliest (each
-    vehicle's earliest possible arrival), to_sure (decide was True), reason} (s)
-    (:meth:`Assignment.move`)."""
     a = Assignment(scenario, anchor, warp, rotation)
     names = list(scenario.names)
     nexts = np.array(nexts, float)
-    moves, hopeless = [], set()
-    for _ in range(scenario.n):
-        current = a.instants(rotation, nexts)
-        late = [(x, i) for i, x in sorted(enumerate(current), key=lambda c: (c[1], c[0]))
-                if x not in hopeless and a.late(i, x)]
-        if not late:
-            break
-        x, i = late[0]
-        found = a.candidates(rotation, nexts, x, i)
-        if not found:
-            hopeless.add(x)
+    current = a.instants(rotation, nexts)
+    xs = sorted(set(current))
+    bounds = a.bounds(xs)
+    owner_now = np.array([current.index(x) if x in current else -1 for x in xs])
+    decision = assign_instants(bounds["time_to_go"], bounds["earliest_own"],
+                               bounds["earliest"], bounds["flown"], bounds["sure"],
+                               owner_now, exclude)
+    rot, moves = rotation, []
+    tier_words = ("a flight is known", "the window's solve decides",
+                  "only beyond the window's limits", "not at all")
+    for q, x in enumerate(xs):
+        j, i = int(decision.owner[q]), int(rotation.owner(x))
+        if j < 0 or j == int(rot.owner(x)):
             continue
-        sure, _, j, rotation, nexts = found[0]
-        t_i, w_i = a.window(i, x, own=True)
-        moves.append(a.move(rotation, x, i, j, sure,
-                            f"{names[i]} cannot be over it {t_i:.2f} s after the switch even "
-                            f"at its own limits (it needs ≥ {w_i.earliest_bound:.2f} s)"))
-    return rotation, nexts, moves
+        rot = rot.reassign(x, j)
+        t_i, w_i = a.window(i, x)
+        tier_i, tier_j = int(bounds["tier"][i, q]), int(bounds["tier"][j, q])
+        if i == j:  # a shift before it moved the order round: it is set back
+            why = f"{names[j]} keeps it"
+        else:
+            why = (f"{names[i]} can be over it {t_i:.2f} s after the switch: "
+                   f"{tier_words[tier_i]} (it needs ≥ {w_i.earliest_bound:.2f} s at the "
+                   f"window's limits); {names[j]}: {tier_words[tier_j]}")
+        move = a.move(rot, x, i, j, bool(bounds["sure"][j, q]), why, "assignment")
+        move["reason"] = why
+        moves.append(move)
+    if moves:
+        shifted_nexts = rot.renumber(nexts, min(m["instant"] for m in moves))
+        if sorted(a.instants(rot, shifted_nexts)) != xs:  # never for one block of instants
+            return rotation, nexts, []
+        nexts = shifted_nexts
+    return rot, nexts, moves
 
 
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
@@ -660,7 +688,8 @@ def summary(records) -> dict:
         triggers[r["trigger"]] = triggers.get(r["trigger"], 0) + 1
     return {"replans": len(records), "switched": len(solved),
             "relaxed": sum(bool(r.get("relaxed")) for r in solved),
-            "reassigned": sum(len(r.get("reassigned") or ()) for r in solved),
+            "reassigned": sum(m["from"] != m["to"] for r in solved
+                              for m in r.get("reassigned") or ()),
             "fallback": sum(bool(r.get("fallback")) for r in solved),
             "failed": sum(r["outcome"] == "failed" for r in records),
             "late": sum(bool(r.get("late")) for r in records),

@@ -9,9 +9,8 @@ the plan in force and the window's start γ_a, on the fleet's virtual time γ:
    straight continuation of a plan whose end is already behind γ_a, a straight segment.
 2. **A transition** of degree N over h_t: the first three control points hold the end's
    p, p', p'' (C², :func:`hermite_ends`), the last three the loiter's entry (speed v_L,
-   heading the end's, curvature σ/R), the free middle ones on the chord between them.
-3. **The loiter**: ``loops`` circles of radius R = v_L/ω_L flown at v_L, turning σ = ±1
-   (the same way for the whole fleet), each quarter circle a degree-N Bézier whose ends hold
+   its heading, curvature ±1/R), the free middle ones those of least jerk.
+3. **The loiter**: ``loops`` circles of radius R flown at v_L, each quarter circle a degree-N Bézier whose ends hold
    the circle's exact p, p', p'' (so the quarters join C²) and whose middle control points
    are the least-squares fit of the arc (radial error ≈ 1e-8 R at N = 7).
 
