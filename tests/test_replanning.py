@@ -536,3 +536,71 @@ def test_the_replanners_view_of_the_target_is_the_pace_laws(scenario, first_plan
     # and without the offset, the plain map through the warp
     fleet = warp.fleet_time(203.0 + 0.8 * (207.0 - 199.5))
     np.testing.assert_allclose(system._view(ctx, 207.0, warp, None), fleet, atol=1e-12)
+
+
+# ----- the window solve's numerics and the failed-window memory (issue 33) ---------------------
+def test_a_failed_solve_reports_the_dense_checks_violations_at_its_returned_point(
+        scenario, first_plan):
+    """The infeasible window (two intercepts at one place and time): the SQP cannot succeed;
+    what the error names is the dense check at the point it returns, and that point is the
+    solve's best iterate, inside the trust region's reach (no iterate hundreds of m/s off)."""
+    from drake_mon.planning.check import check_plan, describe_violations
+    from drake_mon.planning.planner import check_tolerance
+    from drake_mon.util.errors import PlanningError
+
+    bad = _with(scenario, period=100.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    anchor = replanning.anchor_on(first_plan, 50.6)
+    problem, _ = replanning.window_problem(bad, anchor, replanning.Warp(50.6, 50.6, 1.0),
+                                           [1, 1, 0])
+    with pytest.raises(PlanningError) as e:
+        solve_problem(problem, bad, accept_stalled=True,
+                      trust_radius=replanning.trust_radius(problem))
+    err = e.value
+    tol = check_tolerance(problem, bad.planner.tolerance)
+    again = check_plan(problem, err.control_points, bad.planner.dense_samples, tol)
+    assert again.margins == err.report.margins
+    assert describe_violations(again) in str(err)
+    assert "separation" in again.violated()
+    # the best iterate: the limits kept within a small fraction of their size
+    assert again.margins["speed_max"] > -0.1 * problem.limits.v_max
+    assert again.margins["speed_min"] > -0.1 * problem.limits.v_min
+
+
+def test_no_window_is_solved_twice_unchanged(scenario, first_plan, monkeypatch):
+    """The Replanner's memory of failed windows: the same window (plan in force, next
+    instants, rotation, skip, relaxed, refine) raises its failure again without a solve."""
+    import drake_mon.systems.replanner as module
+    calls = []
+    real = module.solve_window
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "solve_window", counted)
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    system = Replanner(bad, first_plan)
+    system.records.append({})
+    anchor = replanning.anchor_on(first_plan, 50.6)
+    warp = replanning.Warp(50.6, 50.6, 1.0)
+    rot = system._rotations[0]
+    from drake_mon.util.errors import DrakeMonError
+    with pytest.raises(DrakeMonError):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot)
+    assert len(calls) == 1
+    with pytest.raises(DrakeMonError, match="the same window failed before"):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot)
+    assert len(calls) == 1
+    # a changed window is solved (another refinement)
+    with pytest.raises(DrakeMonError):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot, refine=2)
+    assert len(calls) == 2
+    # and in a run, every solve of every replan is a different window
+    log = Mission(bad, first_plan, t_final=125.0).run()
+    keys = [(s["plan"], tuple(s["nexts"]), tuple(s["skip"]), s["relaxed"], s["refine"])
+            for r in log.replans for s in r.get("solves", [])]
+    assert len(keys) > len(log.replans) and len(keys) == len(set(keys))

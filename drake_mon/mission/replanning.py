@@ -569,6 +569,16 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
     return rot, nexts, moves
 
 
+TRUST_SEGMENTS = 1.0
+"""A window's SQP trust region is at most this many segments' flight at v_max [m]: no step
+moves a control point farther than a vehicle flies in a segment."""
+
+
+def trust_radius(problem: PlanningProblem) -> float:
+    """The window's largest SQP trust region [m]: TRUST_SEGMENTS × v_max × h, at least 10 m."""
+    return max(TRUST_SEGMENTS * problem.limits.v_max * problem.h, 10.0)
+
+
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                  relaxed: bool = False, refine: int = 1, rotation=None):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
@@ -587,7 +597,8 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
         too_early(problem, rows)
     with one_blas_thread():
         solved = solve_problem(problem, scenario,
-                               accept_stalled=scenario.monitoring.accept_stalled)
+                               accept_stalled=scenario.monitoring.accept_stalled,
+                               trust_radius=trust_radius(problem))
     targets = [t.intercept.target for t in problem.tasks]
     if relaxed:
         errors = planned_heading_errors(solved, [t.intercept.heading for t in problem.tasks])

@@ -123,7 +123,7 @@ class Progress:
 
 
 def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress,
-                    timings):
+                    timings, trust_radius=None):
     """``solve(vehicles, pairs, control_points, obstacles=())`` for :func:`plan_by_clusters`;
     adds the
     seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
@@ -152,7 +152,8 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
             result = solve_sqp(program, z0, SqpOptions(
                 feasibility_tolerance=p.tolerance,
                 cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
-                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS)),
+                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS),
+                max_radius=trust_radius),
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
             S = problem.segments
@@ -212,7 +213,8 @@ check (the SQP's trust region collapsed at a feasible, not yet optimal point).""
 
 
 def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
-                  progress=None, pairs=(), accept_stalled: bool = False) -> Plan:
+                  progress=None, pairs=(), accept_stalled: bool = False,
+                  trust_radius=None) -> Plan:
     """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
     result; raises PlanningError when a solve fails or the check finds a violation.
     ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts).
@@ -221,7 +223,12 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     accepted when its point passes the dense-sampling check of every constraint group at the
     planner's tolerance and holds the start conditions (:func:`~drake_mon.planning.check.
     start_join_error` within that tolerance): a feasible plan, though not a converged
-    optimum; its ``solver_status`` says so. Never an infeasible one."""
+    optimum; its ``solver_status`` says so. Never an infeasible one.
+
+    ``trust_radius`` [m]: the SQP's largest trust region (:attr:`~drake_mon.planning.sqp.
+    SqpOptions.max_radius`; replans set it). A PlanningError carries the returned point and
+    its dense check (``control_points``, ``report``): the violations it names are the
+    check's at that point."""
     timings = {"solver": 0.0}
     t0 = time.perf_counter()
     if start is None:
@@ -229,7 +236,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     timings["guess"] = time.perf_counter() - t0
     p = scenario.planner
     tol = check_tolerance(problem, p.tolerance)
-    solve = _cluster_solver(problem, scenario, options, progress, timings)
+    solve = _cluster_solver(problem, scenario, options, progress, timings, trust_radius)
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
@@ -264,7 +271,9 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
             head = f"{label} failed on {names} (status {c.status})"
         else:
             head = f"{label} converged but the dense-sampling check fails"
-        raise PlanningError("planner", f"{head}; violated at the returned point: {what}")
+        error = PlanningError("planner", f"{head}; violated at the returned point: {what}")
+        error.control_points, error.report = cps, report
+        raise error
     status = "; ".join(sorted({c.status for c in log}))
     if accepted:
         status += " (accepted: the dense check passes)"

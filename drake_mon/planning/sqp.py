@@ -74,12 +74,19 @@ class SqpOptions:
     """A row enters a subproblem while its slack is below this fraction of its spread (or when
     the step would violate it): rows far from their bounds stay out of the QPs."""
     initial_radius: float | None = None
-    """Initial trust-region radius (∞ by default: the first rejected step sets it)."""
+    """Initial trust-region radius (∞ by default: the first rejected step sets it, or
+    ``max_radius`` when that is set)."""
+    max_radius: float | None = None
+    """The largest trust-region radius [the null-space coordinates' unit: m] (None: no
+    bound). Replans set it (:func:`drake_mon.planning.planner.solve_problem`'s
+    ``trust_radius``): a step can then not throw an iterate hundreds of metres off, where
+    the merit's penalty is still too small to refuse it."""
 
 
 @dataclasses.dataclass
 class SqpResult:
-    """The last accepted iterate and how the solve ended."""
+    """The last accepted iterate (converged), or the best one (least violation, then least
+    cost: any other status), and how the solve ended."""
 
     z: np.ndarray
     cost: float
@@ -375,7 +382,8 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
     hess = _Hessians(p)
     T, z = _feasible_start(p, np.asarray(z0, float))
     qp = _Subproblem(p, hess, T, opts.feasibility_tolerance)
-    radius = opts.initial_radius or np.inf
+    cap = np.inf if opts.max_radius is None else float(opts.max_radius)
+    radius = min(opts.initial_radius or cap, cap)
     rho = 1.0
 
     def evaluate(x):
@@ -388,6 +396,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         return list(vals), list(jacs), p.cost(x), viol
 
     vals, jacs, f, viol = evaluate(z)
+    best = (viol, f, z)  # the best iterate: least violation, then least cost
     y = ([np.zeros((rb.blocks, len(rb.H))) for rb in p.rows] if multipliers is None
          else [np.asarray(m, float).copy() for m in multipliers])
     qp_seconds, qp_solves, failures, rejected = 0.0, 0, 0, 0
@@ -438,8 +447,10 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         if ratio >= 0.1:
             z, vals, jacs, f, viol = trial, t_vals, t_jacs, t_f, t_viol
             y = y_qp
+            if _better(viol, f, best, opts.feasibility_tolerance):
+                best = (viol, f, z)
             if ratio > 0.5 and step > 0.99 * radius:
-                radius *= 3.0
+                radius = min(3.0 * radius, cap)
             rho = _penalty(rho, s, y, opts.feasibility_tolerance)
             if callback is not None:
                 callback(it, f, viol, pred)
@@ -449,5 +460,18 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         if radius < 1e-9 * (1.0 + float(np.abs(z).max())) or rejected >= MAX_REJECTED:
             status = "stalled"
             break
+    if status != "converged" and best[2] is not z:
+        # a solve that did not converge returns its best iterate (its true violation, not
+        # the last accepted step's)
+        viol, f, z = best
     return SqpResult(z=z, cost=f, violation=viol, iterations=it, qp_solves=qp_solves,
                      status=status, qp_seconds=qp_seconds, multipliers=y)
+
+
+def _better(viol: float, cost: float, best, tolerance: float) -> bool:
+    """Whether (viol, cost) beats the best iterate so far: less violation, or both within
+    the tolerance and a smaller cost."""
+    b_viol, b_cost, _ = best
+    if viol <= tolerance and b_viol <= tolerance:
+        return cost < b_cost
+    return viol < b_viol

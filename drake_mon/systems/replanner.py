@@ -118,6 +118,8 @@ class Replanner(LeafSystem):
         self._regions = [plan_regions(plan)]
         self.records: list[dict] = []
         self._streak = 0  # fallbacks flown in a row
+        self._failed = {}  # window key -> its failure (:meth:`_window`)
+        self._in_force_plan = 0
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -320,7 +322,9 @@ class Replanner(LeafSystem):
         must lose time often needs them; the record's ``refined`` keeps the first failure),
         then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
-        Raises DrakeMonError when the last of them fails."""
+        Raises DrakeMonError when the last of them fails. A window already solved and
+        failed (:meth:`_window`) is not solved again."""
+        solve_window = self._window
         try:
             return solve_window(self.scenario, anchor, warp, done, rotation=rotation)
         except DrakeMonError as e:
@@ -346,6 +350,29 @@ class Replanner(LeafSystem):
         first["planned_heading_error"] = {f"{r['scheduled']}[{r['index']}]":
                                           r["planned_heading_error"] for r in out[1]}
         return out
+
+    def _window(self, scenario, anchor, warp, done, rotation=None, skip=(), relaxed=False,
+                refine=1):
+        """:func:`~drake_mon.mission.replanning.solve_window`, once per window: a window is
+        (the plan in force, each vehicle's next instant, the rotation, skip, relaxed,
+        refine); one that failed raises its failure again without a solve (a window is
+        never solved twice unchanged). Each solve is listed in the current record's
+        ``solves`` ({plan, nexts, skip, relaxed, refine, outcome})."""
+        key = (self._in_force_plan, tuple(int(x) for x in done),
+               None if rotation is None else rotation.shifts, tuple(skip), bool(relaxed),
+               int(refine))
+        if key in self._failed:
+            raise DrakeMonError("monitoring", f"the same window failed before: "
+                                f"{self._failed[key]}")
+        entry = {"plan": key[0], "nexts": list(key[1]), "skip": list(key[3]),
+                 "relaxed": key[4], "refine": key[5], "outcome": "solved"}
+        self.records[-1].setdefault("solves", []).append(entry)
+        try:
+            return solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
+                                refine=refine, rotation=rotation)
+        except DrakeMonError as e:
+            self._failed[key] = entry["outcome"] = _message(e)
+            raise
 
     def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
         """A relaxed window whose worst planned miss is beyond ε, on instant x of vehicle
@@ -442,7 +469,7 @@ class Replanner(LeafSystem):
             record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
                                  "index": rotation.scheduled(int(done[skip[0]]))[1],
                                  "first_failure": _message(e)}
-            plan, rows, _, _ = solve_window(self.scenario, anchor, warp, done, skip=skip,
+            plan, rows, _, _ = self._window(self.scenario, anchor, warp, done, skip=skip,
                                             rotation=rotation)
             return plan, rows, rotation, done, None
 
@@ -451,6 +478,7 @@ class Replanner(LeafSystem):
         gamma_dot = np.array(self._gamma_dot.Eval(context))
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         plan_in_force = self._planned[int(book[PLAN_INDEX])]
+        self._in_force_plan = int(book[PLAN_INDEX])
 
         def window_at(t_s):
             # The warp ties the fleet's mean virtual time to the target's; the new plans
