@@ -569,6 +569,12 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
     return rot, nexts, moves
 
 
+WINDOW_ITERATIONS = 60
+"""A window's SQP solves stop after this many iterations (a converged window takes 5–15 per
+cluster): a window that needs more is not a window the fleet can wait for; the best iterate
+is accepted when it passes the dense check (``accept_stalled``), else the retries and the
+fallback follow."""
+
 TRUST_SEGMENTS = 1.0
 """A window's SQP trust region is at most this many segments' flight at v_max [m]: no step
 moves a control point farther than a vehicle flies in a segment."""
@@ -598,7 +604,8 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     with one_blas_thread():
         solved = solve_problem(problem, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled,
-                               trust_radius=trust_radius(problem))
+                               trust_radius=trust_radius(problem),
+                               max_iterations=WINDOW_ITERATIONS)
     targets = [t.intercept.target for t in problem.tasks]
     if relaxed:
         errors = planned_heading_errors(solved, [t.intercept.heading for t in problem.tasks])

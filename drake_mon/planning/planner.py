@@ -123,7 +123,7 @@ class Progress:
 
 
 def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress,
-                    timings, trust_radius=None):
+                    timings, trust_radius=None, max_iterations=None):
     """``solve(vehicles, pairs, control_points, obstacles=())`` for :func:`plan_by_clusters`;
     adds the
     seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
@@ -152,7 +152,8 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
             result = solve_sqp(program, z0, SqpOptions(
                 feasibility_tolerance=p.tolerance,
                 cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
-                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS),
+                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS,
+                                   max_iterations or SQP_MAX_ITERATIONS),
                 max_radius=trust_radius),
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
@@ -207,26 +208,29 @@ SUCCESS = {"sqp": ("converged",), "ipopt": exact_ipopt.SUCCESS,
            "snopt": ("info 1",)}
 
 
-ACCEPTABLE_FAILURES = ("stalled",)
+ACCEPTABLE_FAILURES = ("stalled", "iteration limit")
 """Solver statuses that ``accept_stalled`` lets through when the returned point passes every
-check (the SQP's trust region collapsed at a feasible, not yet optimal point)."""
+check (the SQP's trust region collapsed, or its iterations ran out, at a feasible, not yet
+optimal point: the best iterate, :func:`~drake_mon.planning.sqp.solve_sqp`)."""
 
 
 def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
                   progress=None, pairs=(), accept_stalled: bool = False,
-                  trust_radius=None) -> Plan:
+                  trust_radius=None, max_iterations=None) -> Plan:
     """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
     result; raises PlanningError when a solve fails or the check finds a violation.
     ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts).
 
-    ``accept_stalled`` (replans): a solve that ended "stalled" (ACCEPTABLE_FAILURES) is
+    ``accept_stalled`` (replans): a solve that ended "stalled" or at its iteration limit
+    (ACCEPTABLE_FAILURES) is
     accepted when its point passes the dense-sampling check of every constraint group at the
     planner's tolerance and holds the start conditions (:func:`~drake_mon.planning.check.
     start_join_error` within that tolerance): a feasible plan, though not a converged
     optimum; its ``solver_status`` says so. Never an infeasible one.
 
     ``trust_radius`` [m]: the SQP's largest trust region (:attr:`~drake_mon.planning.sqp.
-    SqpOptions.max_radius`; replans set it). A PlanningError carries the returned point and
+    SqpOptions.max_radius`; replans set it); ``max_iterations``: a further cap on each SQP
+    solve's iterations (replans set it). A PlanningError carries the returned point and
     its dense check (``control_points``, ``report``): the violations it names are the
     check's at that point."""
     timings = {"solver": 0.0}
@@ -236,7 +240,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     timings["guess"] = time.perf_counter() - t0
     p = scenario.planner
     tol = check_tolerance(problem, p.tolerance)
-    solve = _cluster_solver(problem, scenario, options, progress, timings, trust_radius)
+    solve = _cluster_solver(problem, scenario, options, progress, timings, trust_radius,
+                            max_iterations)
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
