@@ -18,6 +18,9 @@ all). Per scenario and in total:
 * the least separation (against d_safe), the replan solve times (median / p95 / max, CPU —
   ``time.process_time``, which the other jobs on a shared machine do not inflate — and wall,
   by fleet size), the run's wall and CPU time;
+* replans that flew the **fallback** (issue 33) and replans **late**: the solve's CPU time
+  (``time.process_time``, the fallback and the assignment included) beyond the latency the
+  run grants it (``monitoring.latency``), counted per fleet size;
 * per change of the target's speed, the delay to the first replan after it.
 
 The load average is printed with every scenario. Results are written as JSON (``--json``)
@@ -127,9 +130,16 @@ def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None) 
                                    "closest_approach")} for x in verdicts
                 if x["verdict"] in ("missed", "not reached")],
         replans=len(rec),
-        switched=sum(r["outcome"] == "switched" and not r.get("relaxed") for r in rec),
+        switched=sum(r["outcome"] == "switched" and not r.get("relaxed")
+                     and not r.get("fallback") for r in rec),
         relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
         failed=sum(r["outcome"] == "failed" for r in rec),
+        fallback=sum(r["outcome"] == "switched" and bool(r.get("fallback")) for r in rec),
+        # late: the solve's CPU time beyond the latency it was granted (failures too)
+        late_cpu=sum((r.get("solve_cpu_seconds") or 0.0) > scenario.monitoring.latency
+                     for r in rec),
+        late_wall=sum((r.get("solve_seconds") or 0.0) > scenario.monitoring.latency
+                      for r in rec),
         reassigned=replanning.summary(rec)["reassigned"],
         reassignments=[{"time": r["time"], **{k: m.get(k) for k in (
             "scheduled", "index", "from", "to", "decided_by", "time_to_go", "from_earliest",
@@ -153,11 +163,12 @@ def _pct(values, q):
 def table(results) -> str:
     """The RESULTS.md table: one row per scenario and the total."""
     head = ("| seed | n (leaders) | met / reachable | missed | unreachable | not reached | "
-            "replans switched / relaxed / failed | reassigned | least sep. [m] | "
-            "solve CPU median / p95 / max [s] | run wall / CPU [s] | load |")
-    lines = [head, "|" + "---|" * 12]
+            "replans switched / relaxed / fallback / failed | late (CPU) | reassigned | "
+            "least sep. [m] | solve CPU median / p95 / max [s] | run wall / CPU [s] | load |")
+    lines = [head, "|" + "---|" * 13]
     tot = {"met": 0, "reach": 0, "missed": 0, "unr": 0, "nr": 0, "sw": 0, "rel": 0, "fail": 0,
-           "re": 0}
+           "re": 0, "fb": 0, "late": 0, "rep": 0}
+    late = {}
     solves = {}
     for r in results:
         if "first_plan_error" in r:
@@ -167,6 +178,15 @@ def table(results) -> str:
         c = r["intercepts"]
         s = r.get("solve_cpu_seconds") or r["solve_seconds"]
         solves.setdefault("3–4" if r["n"] <= 4 else str(r["n"]), []).extend(s)
+        size = "3–4" if r["n"] <= 4 else "5–6"
+        lr = late.setdefault(size, [0, 0])
+        if "late_cpu" not in r:  # a result file of an older run: its CPU times (0.5 s)
+            r["late_cpu"] = sum(x > 0.5 for x in r.get("solve_cpu_seconds") or ())
+        lr[0] += r["late_cpu"]
+        lr[1] += r["replans"]
+        tot["fb"] += r.get("fallback", 0)
+        tot["late"] += r["late_cpu"]
+        tot["rep"] += r["replans"]
         tot["met"] += c["met"]
         tot["reach"] += r["reachable"]
         tot["missed"] += c["missed"]
@@ -179,7 +199,8 @@ def table(results) -> str:
         lines.append(
             f"| {r['seed']} | {r['n']} ({r['leaders']}) | {c['met']} / {r['reachable']} | "
             f"{c['missed']} | {c['unreachable']} | {c['not reached']} | {r['switched']} / "
-            f"{r['relaxed']} / {r['failed']} | {r['reassigned']} | "
+            f"{r['relaxed']} / {r.get('fallback', 0)} / {r['failed']} | "
+            f"{r.get('late_cpu', '–')} | {r['reassigned']} | "
             f"{r['min_separation']:.2f} | {_pct(s, 50):.3f} / {_pct(s, 95):.3f} / "
             f"{max(s) if s else float('nan'):.3f}{'' if r.get('solve_cpu_seconds') else ' (wall)'}"
             f" | {r['run_wall']:.1f} / {r['run_cpu']:.1f} | "
@@ -189,12 +210,16 @@ def table(results) -> str:
     lines.append(
         f"| **total** | {len(results)} runs | **{tot['met']} / {tot['reach']} "
         f"({share:.1f} %)** | {tot['missed']} | {tot['unr']} | {tot['nr']} | {tot['sw']} / "
-        f"{tot['rel']} / **{tot['fail']}** | {tot['re']} | "
+        f"{tot['rel']} / {tot['fb']} / **{tot['fail']}** | {tot['late']} / {tot['rep']} | "
+        f"{tot['re']} | "
         f"{min((r['min_separation'] for r in results if 'min_separation' in r), default=float('nan')):.2f} | "
         f"{_pct(allsolve, 50):.3f} / {_pct(allsolve, 95):.3f} / "
         f"{max(allsolve) if allsolve else float('nan'):.3f} | | |")
     by = "; ".join(f"{k} UAVs: median {_pct(v, 50):.3f} s, p95 {_pct(v, 95):.3f} s "
                    f"({len(v)} solves)" for k, v in sorted(solves.items()))
+    by += "\n\nReplans late (solve CPU > the latency): " + "; ".join(
+        f"{k} UAVs {a} of {b} ({100.0 * a / max(b, 1):.1f} %)" for k, (a, b) in sorted(
+            late.items()))
     kind = "CPU" if all(r.get("solve_cpu_seconds") for r in results
                         if "first_plan_error" not in r) else "CPU, wall where marked"
     return "\n".join(lines) + f"\n\nReplan solve time ({kind}) by fleet size: " + by + "\n"
@@ -222,8 +247,9 @@ def main(argv=None):
             c = r["intercepts"]
             print(f"seed {seed} ({r['n']} UAVs): met {c['met']}/{r['reachable']} reachable, "
                   f"missed {c['missed']}, unreachable {c['unreachable']}, not reached "
-                  f"{c['not reached']}; replans {r['switched']}/{r['relaxed']}/{r['failed']} "
-                  f"(switched/relaxed/failed), reassigned {r['reassigned']}; least sep "
+                  f"{c['not reached']}; replans {r['switched']}/{r['relaxed']}/"
+                  f"{r['fallback']}/{r['failed']} (switched/relaxed/fallback/failed), late (CPU) "
+                  f"{r['late_cpu']}, reassigned {r['reassigned']}; least sep "
                   f"{r['min_separation']:.2f} m; run {r['run_wall']:.1f} s wall "
                   f"{r['run_cpu']:.1f} s CPU; load {r['load_before']} → {r['load_after']}",
                   flush=True)
