@@ -278,6 +278,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
             head = f"{label} converged but the dense-sampling check fails"
         error = PlanningError("planner", f"{head}; violated at the returned point: {what}")
         error.control_points, error.report = cps, report
+        error.iterations = report.iterations
         raise error
     status = "; ".join(sorted({c.status for c in log}))
     if accepted:

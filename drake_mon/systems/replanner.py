@@ -84,6 +84,13 @@ time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s
 on long_watch a window at t = 560 s stalled with separation violated on 7 and 14 segments,
 hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
+REPLAN_ITERATIONS = 100
+"""The SQP iterations one replan may spend over its retries (summed over the clusters and
+the windows solved; counted, so the same seed gives the same log): once spent, no further
+window is solved and a replan without a plan flies the fallback. A replan is worth only what
+arrives within its latency (long_watch's replans took 617 iterations over 23 replans, 27
+each, ≈ 6 ms each of CPU on a quiet machine: 100 is ≈ 0.6 s)."""
+
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
  REGION, ROTATION, PENDING_ROTATION) = range(10)
@@ -120,6 +127,7 @@ class Replanner(LeafSystem):
         self._streak = 0  # fallbacks flown in a row
         self._failed = {}  # window key -> its failure (:meth:`_window`)
         self._in_force_plan = 0
+        self._spent = 0
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -364,15 +372,21 @@ class Replanner(LeafSystem):
         if key in self._failed:
             raise DrakeMonError("monitoring", f"the same window failed before: "
                                 f"{self._failed[key]}")
+        if self._spent >= REPLAN_ITERATIONS:
+            raise DrakeMonError("monitoring", f"the replan's {REPLAN_ITERATIONS} SQP "
+                                f"iterations are spent ({self._spent})")
         entry = {"plan": key[0], "nexts": list(key[1]), "skip": list(key[3]),
                  "relaxed": key[4], "refine": key[5], "outcome": "solved"}
         self.records[-1].setdefault("solves", []).append(entry)
         try:
-            return solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
-                                refine=refine, rotation=rotation)
+            out = solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
+                               refine=refine, rotation=rotation)
         except DrakeMonError as e:
+            self._spent += max(int(getattr(e, "iterations", 0)), 0)
             self._failed[key] = entry["outcome"] = _message(e)
             raise
+        self._spent += max(int(out[0].report.iterations), 0)
+        return out
 
     def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
         """A relaxed window whose worst planned miss is beyond ε, on instant x of vehicle
@@ -501,6 +515,7 @@ class Replanner(LeafSystem):
                   "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
                   "fallback": None}
         self.records.append(record)
+        self._spent = 0  # SQP iterations of this replan (REPLAN_ITERATIONS)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         # Before any solve: the fallback (flyable by construction) and who flies what.
         fallback, no_fallback = self._fallback(plan_in_force, anchor)
