@@ -324,19 +324,20 @@ class Replanner(LeafSystem):
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
-    def _solve(self, anchor, warp, done, record, rotation):
+    def _solve(self, anchor, warp, done, record, rotation, hard_only=False):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
         must lose time often needs them; the record's ``refined`` keeps the first failure),
         then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails. A window already solved and
-        failed (:meth:`_window`) is not solved again."""
+        failed (:meth:`_window`) is not solved again. ``hard_only``: the hard window alone
+        (after a failure or a fallback the skip comes next, :meth:`_solve_ladder`)."""
         solve_window = self._window
         try:
             return solve_window(self.scenario, anchor, warp, done, rotation=rotation)
         except DrakeMonError as e:
-            if not self.config.relax:
+            if not self.config.relax or hard_only:
                 raise
             first = {"first_failure": _message(e)}
         try:
@@ -360,19 +361,21 @@ class Replanner(LeafSystem):
         return out
 
     def _window(self, scenario, anchor, warp, done, rotation=None, skip=(), relaxed=False,
-                refine=1):
+                refine=1, budgeted=True):
         """:func:`~drake_mon.mission.replanning.solve_window`, once per window: a window is
         (the plan in force, each vehicle's next instant, the rotation, skip, relaxed,
         refine); one that failed raises its failure again without a solve (a window is
-        never solved twice unchanged). Each solve is listed in the current record's
-        ``solves`` ({plan, nexts, skip, relaxed, refine, outcome})."""
+        never solved twice unchanged), and none once the replan's REPLAN_ITERATIONS are spent
+        unless ``budgeted`` is False (the one skip retry after a failure or a fallback). Each
+        solve is listed in the current record's ``solves`` ({plan, nexts, skip, relaxed,
+        refine, outcome})."""
         key = (self._in_force_plan, tuple(int(x) for x in done),
                None if rotation is None else rotation.shifts, tuple(skip), bool(relaxed),
                int(refine))
         if key in self._failed:
             raise DrakeMonError("monitoring", f"the same window failed before: "
                                 f"{self._failed[key]}")
-        if self._spent >= REPLAN_ITERATIONS:
+        if budgeted and self._spent >= REPLAN_ITERATIONS:
             raise DrakeMonError("monitoring", f"the replan's {REPLAN_ITERATIONS} SQP "
                                 f"iterations are spent ({self._spent})")
         entry = {"plan": key[0], "nexts": list(key[1]), "skip": list(key[3]),
@@ -456,13 +459,16 @@ class Replanner(LeafSystem):
 
     def _solve_ladder(self, anchor, warp, done, record, rotation, book):
         """The window's solves (:meth:`_solve`, the post-solve reassignment and, after a
-        failure or a fallback, the skip of the nearest vehicle's next intercept): (plan,
+        failure or a fallback, the hard window alone and then the skip of the nearest
+        vehicle's next intercept, tried once whatever the budget): (plan,
         rows, rotation, done, seconds) or raises DrakeMonError with the last failure;
         ``seconds`` (wall, CPU) of the solve when there was one, else None (retries: the
         caller counts all of their time)."""
         c = self.config
+        again = book[LAST_FAILURE] > book[LAST_SWITCH] or self._streak > 0
         try:
-            plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
+            plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation,
+                                                hard_only=again and c.skip_after_failure)
             seconds = (wall, cpu)
             if c.reassign and record["relaxed"]:
                 better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
@@ -475,7 +481,6 @@ class Replanner(LeafSystem):
             # The cascade breaker: a window that fails again after a failed replan (or one
             # that flew the fallback) gives up the nearest vehicle's next intercept (the
             # vehicle that cannot make it in time is the one with the least time left).
-            again = book[LAST_FAILURE] > book[LAST_SWITCH] or self._streak > 0
             if not c.skip_after_failure or not again:
                 raise
             record["relaxed"] = None
@@ -484,7 +489,7 @@ class Replanner(LeafSystem):
                                  "index": rotation.scheduled(int(done[skip[0]]))[1],
                                  "first_failure": _message(e)}
             plan, rows, _, _ = self._window(self.scenario, anchor, warp, done, skip=skip,
-                                            rotation=rotation)
+                                            rotation=rotation, budgeted=False)
             return plan, rows, rotation, done, None
 
     def _replan(self, context, xd, t, trigger, gamma, done, book):
