@@ -84,12 +84,13 @@ time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s
 on long_watch a window at t = 560 s stalled with separation violated on 7 and 14 segments,
 hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
-REPLAN_ITERATIONS = 100
-"""The SQP iterations one replan may spend over its retries (summed over the clusters and
-the windows solved; counted, so the same seed gives the same log): once spent, no further
-window is solved and a replan without a plan flies the fallback. A replan is worth only what
-arrives within its latency (long_watch's replans took 617 iterations over 23 replans, 27
-each, ≈ 6 ms each of CPU on a quiet machine: 100 is ≈ 0.6 s)."""
+REPLAN_ITERATIONS = 35
+"""The SQP iterations one replan may spend over its retries, per vehicle (summed over the
+clusters and the windows solved; counted, so the same seed gives the same log): once spent,
+no further window is solved and a replan without a plan flies the fallback. A replan is
+worth only what arrives within its latency (long_watch's replans took 617 iterations over 23
+replans, 27 each, ≈ 6 ms each of CPU on a quiet machine; a 6-UAV window of seed 2002 took
+54: a window's work grows with its clusters, one per vehicle at least)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
@@ -365,7 +366,7 @@ class Replanner(LeafSystem):
         """:func:`~drake_mon.mission.replanning.solve_window`, once per window: a window is
         (the plan in force, each vehicle's next instant, the rotation, skip, relaxed,
         refine); one that failed raises its failure again without a solve (a window is
-        never solved twice unchanged), and none once the replan's REPLAN_ITERATIONS are spent
+        never solved twice unchanged), and none once the replan's REPLAN_ITERATIONS × n are spent
         unless ``budgeted`` is False (the one skip retry after a failure or a fallback). Each
         solve is listed in the current record's ``solves`` ({plan, nexts, skip, relaxed,
         refine, outcome})."""
@@ -375,9 +376,10 @@ class Replanner(LeafSystem):
         if key in self._failed:
             raise DrakeMonError("monitoring", f"the same window failed before: "
                                 f"{self._failed[key]}")
-        if budgeted and self._spent >= REPLAN_ITERATIONS:
-            raise DrakeMonError("monitoring", f"the replan's {REPLAN_ITERATIONS} SQP "
-                                f"iterations are spent ({self._spent})")
+        budget = REPLAN_ITERATIONS * self.n
+        if budgeted and self._spent >= budget:
+            raise DrakeMonError("monitoring", f"the replan's {budget} SQP iterations are "
+                                f"spent ({self._spent})")
         entry = {"plan": key[0], "nexts": list(key[1]), "skip": list(key[3]),
                  "relaxed": key[4], "refine": key[5], "outcome": "solved"}
         self.records[-1].setdefault("solves", []).append(entry)
@@ -520,7 +522,7 @@ class Replanner(LeafSystem):
                   "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
                   "fallback": None}
         self.records.append(record)
-        self._spent = 0  # SQP iterations of this replan (REPLAN_ITERATIONS)
+        self._spent = 0  # SQP iterations of this replan (REPLAN_ITERATIONS × n)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         # Before any solve: the fallback (flyable by construction) and who flies what.
         fallback, no_fallback = self._fallback(plan_in_force, anchor)
