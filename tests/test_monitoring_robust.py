@@ -290,11 +290,23 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
     intercepts share the miss (together ≥ d_safe: the vehicles are that far apart), and the record
     names them with their planned misses and the hard window's failure. With reassignment on
     (the default) the fleet does better: one vehicle takes both instants (same place, same
-    time) and the window plans no miss."""
+    time) and the window plans no miss — given the iterations: within the replan's budget
+    (35 × n SQP iterations) the hard window (no refined retry: it fails on separation) and the
+    relaxed one fit, the reassigned retry does not, and the relaxed plan flies."""
     from drake_mon.mission import Mission
+    import drake_mon.systems.replanner as module
     bad = dataclasses.replace(scenario, monitoring=dataclasses.replace(
         scenario.monitoring, period=100.0, triggers=["window"], holdoff=10.0))
     log = Mission(bad, first_plan, t_final=60.0).run()
+    rec = log.replans[0]
+    assert rec["outcome"] == "switched" and rec["relaxed"] and not rec["fallback"], rec
+    assert [(s["relaxed"], s["refine"]) for s in rec["solves"]] == [(False, 1), (True, 2)]
+    roomy = module.REPLAN_ITERATIONS
+    module.REPLAN_ITERATIONS = 1000
+    try:
+        log = Mission(bad, first_plan, t_final=60.0).run()
+    finally:
+        module.REPLAN_ITERATIONS = roomy
     rec = log.replans[0]
     assert rec["outcome"] == "switched" and not rec["relaxed"], rec
     (move,) = rec["reassigned"]

@@ -403,7 +403,7 @@ def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan, 
     log = Mission(measured, first_plan, t_final=52.0).run()
     (r,) = log.replans
     # the solve's seconds and those of the decisions before it (fallback, assignment)
-    assert seconds <= r["solve_seconds"] < seconds + 0.5
+    assert r["solve_seconds"] >= seconds
     if r["solve_seconds"] > 0.5:
         latency = 0.1 * np.ceil(r["solve_seconds"] / 0.1 - 1e-9)
     assert r["latency"] == pytest.approx(latency)

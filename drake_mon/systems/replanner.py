@@ -328,7 +328,8 @@ class Replanner(LeafSystem):
     def _solve(self, anchor, warp, done, record, rotation, hard_only=False):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
-        must lose time often needs them; the record's ``refined`` keeps the first failure),
+        must lose time often needs them; the record's ``refined`` keeps the first failure;
+        not when the failure is the separation of a pair, which finer segments do not mend),
         then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
         Raises DrakeMonError when the last of them fails. A window already solved and
@@ -342,6 +343,10 @@ class Replanner(LeafSystem):
                 raise
             first = {"first_failure": _message(e)}
         try:
+            if "separation" in first["first_failure"]:
+                # two vehicles the hard window cannot keep apart: finer segments do not part
+                # them, the relaxed window's soft intercepts may
+                raise DrakeMonError("monitoring", first["first_failure"])
             out = solve_window(self.scenario, anchor, warp, done, refine=REFINE,
                                rotation=rotation)
             record["refined"] = first
