@@ -389,8 +389,13 @@ def test_a_solve_slower_than_its_latency_is_flagged_late(scenario, first_plan, m
     (r,) = log.replans
     assert r["latency"] == pytest.approx(0.5)  # the switch keeps the configured latency
     assert r["switch_time"] == pytest.approx(r["time"] + 0.5)
-    assert r["late"] is late and r["outcome"] == "switched"
-    assert replanning.summary(log.replans)["late"] == int(late)
+    # the solve's seconds and those of the decisions before it (fallback, assignment): a
+    # 1.23-s solve is late whatever they cost; a 0.31-s one by their (wall) time only
+    assert r["solve_seconds"] >= seconds and r["outcome"] == "switched"
+    assert r["late"] is (r["solve_seconds"] > 0.5)
+    if late:
+        assert r["late"] is True
+    assert replanning.summary(log.replans)["late"] == int(r["late"])
 
 
 @pytest.mark.parametrize("seconds, latency", [(1.23, 1.3), (0.31, 0.5)])
