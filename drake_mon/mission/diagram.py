@@ -50,11 +50,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
 from drake_mon.mission import horizon
+from drake_mon.mission.flight import add_flight, replay as replay_wind
+from drake_mon.mission.flight import set_initial as set_flight_initial
 from drake_mon.util.errors import StageError
 from drake_mon.mission.log import MissionLog
 from drake_mon.path import TargetModel
 from drake_mon.util.progress import SimulationBar
 from drake_mon.scenario import Scenario, scenario_to_dict
+from drake_mon.scenario.flight import flies_paper_model
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
 from drake_mon.systems.network import GraphProcess
@@ -113,6 +116,9 @@ class MissionHandles:
     """The Replanner (drake_mon.systems.replanner) of a monitoring mission that replans."""
     target_time: object = None
     """The output port of every vehicle's target virtual time τ_i (monitoring missions)."""
+    flight: object = None
+    """The flight blocks (drake_mon.mission.flight) of a scenario with wind or a fixed-wing
+    model; None for the paper's Dubins car in still air."""
 
 
 def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
@@ -155,15 +161,19 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
     # With replanning the trackers read the plan from the Replanner (drake_mon.mission.replanning).
+    # Wind or a fixed-wing model: the vehicles of drake_mon.mission.flight (built below).
+    paper_model = flies_paper_model(scenario)
     if resolve_engine(engine, n) == "vectorized":
         tracker = VectorizedTracker("tracker", plan, scenario.tracker, scenario.limits,
                                     switchable=replans).add_to(builder)
-        uav = VectorizedUav("uav", n).add_to(builder)
+        if paper_model:
+            uav = VectorizedUav("uav", n).add_to(builder)
         coordination_block = VectorizedTimeCoordination
     else:
         tracker = Tracker("tracker", plan, scenario.tracker, scenario.limits,
                           vehicles=range(n), switchable=replans).add_to(builder)
-        uav = Uav("uav", n).add_to(builder)
+        if paper_model:
+            uav = Uav("uav", n).add_to(builder)
         coordination_block = TimeCoordination
     if coordination:
         timing = coordination_block("coordination", n, leaders, c).add_to(builder)
@@ -171,8 +181,15 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         timing = NominalTiming("coordination", n).add_to(builder)
     builder.Connect(timing.GetOutputPort("gamma"), tracker.GetInputPort("gamma"))
     builder.Connect(timing.GetOutputPort("gamma_dot"), tracker.GetInputPort("gamma_dot"))
-    builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
-    builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
+    flight = None
+    if paper_model:
+        builder.Connect(tracker.GetOutputPort("command"), uav.GetInputPort("command"))
+        builder.Connect(uav.GetOutputPort("pose"), tracker.GetInputPort("pose"))
+        command = tracker.GetOutputPort("command")
+    else:
+        flight = add_flight(builder, scenario, tracker, timing.GetOutputPort("gamma_dot"),
+                            seed, t_end)
+        uav, command = flight.uav, flight.command
 
     # Add the network and the leaders' sensors and pace law.
     network = delivery = sensors = pace = replanner = target_time = None
@@ -185,13 +202,14 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                                                 pace, tracker)
 
     # Add the logs.
-    logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors,
-                     replanner, target_time)
+    logs = _add_logs(builder, scenario, timing, uav, command, target, pace, sensors,
+                     replanner, target_time, tracker, flight)
 
     diagram = builder.Build()
     diagram.set_name(f"mission:{scenario.name}")
     handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end, replanner, target_time)
+                             pace, logs, coordination, t_end, replanner, target_time,
+                             flight)
     return diagram, handles
 
 
@@ -251,9 +269,10 @@ def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
     return replanner, warp.GetOutputPort("target_time")
 
 
-def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, sensors,
-              replanner=None, target_time=None) -> dict:
-    """One VectorLogSink per fleet-wide signal at ``scenario.log_rate``; name -> sink."""
+def _add_logs(builder, scenario: Scenario, timing, uav, command, target, pace, sensors,
+              replanner=None, target_time=None, tracker=None, flight=None) -> dict:
+    """One VectorLogSink per fleet-wide signal at ``scenario.log_rate``; name -> sink.
+    ``command`` is the port of the vehicles' (v, ω) as applied by the tracking law."""
     period = 1.0 / scenario.log_rate
     logs = {}
 
@@ -266,7 +285,7 @@ def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, s
     log("gamma", timing.GetOutputPort("gamma"))
     log("gamma_dot", timing.GetOutputPort("gamma_dot"))
     log("uav_state", uav.GetOutputPort("pose"))
-    log("uav_command", tracker.GetOutputPort("command"))
+    log("uav_command", command)
     log("target_position", target.GetOutputPort("target_position"))
     if pace is not None:
         if scenario.followers:
@@ -280,6 +299,9 @@ def _add_logs(builder, scenario: Scenario, timing, uav, tracker, target, pace, s
         if replanner is not None:
             log("target_time", target_time)
             log("warp", replanner.GetOutputPort("warp"))
+    if flight is not None:
+        for name, port in flight.logs.items():
+            log(name, port)
     return logs
 
 
@@ -301,7 +323,10 @@ def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
     gamma0 = np.array([v.initial_gamma for v in scenario.vehicles], float)
     handles.coordination.set_state(sub(handles.coordination),
                                    handles.coordination.initial_state(gamma0))
-    handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
+    if handles.flight is None:
+        handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
+    else:
+        set_flight_initial(scenario, plan, handles.flight, sub)
     handles.target.set_state(sub(handles.target), [0.0])
     if handles.pace is not None:
         handles.pace.set_state(sub(handles.pace), handles.pace.initial_state())
@@ -395,6 +420,8 @@ class Mission:
             h.timers = leader_sensors(scenario, TargetModel(scenario.target), seed)
             h.sensors.set_values(np.hstack([timer.sample_sequence(h.t_end)
                                             for timer in h.timers]))
+        if h.flight is not None:
+            replay_wind(scenario, h.flight, seed)
         self.diagram.SetDefaultContext(context)
         context.SetTime(0.0)
         for sink in h.logs.values():
@@ -596,7 +623,8 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
-        saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data))
+        saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data),
+        **({} if handles.flight is None else {k: data(k) for k in handles.flight.logs}))
 
 
 def _monitoring_log(scenario, handles, data) -> dict:

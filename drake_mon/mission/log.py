@@ -31,7 +31,12 @@ ARRAYS = ("t", "gamma", "gamma_dot", "chi_I", "gamma_dot_d", "gamma_t", "uav_sta
           "uav_command", "target_position", "graph_times", "graph_adjacency", "leaders",
           "seed", "scenario")
 
-MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
+FLIGHT_ARRAYS = ("wind", "wind_estimate", "air_state")
+"""A flight mission's arrays (drake_mon.mission.flight), each (K, 2n): the wind each vehicle is
+in and its estimate [m/s] (w_x, w_y per vehicle), and the fixed-wing model's φ [rad], v_a
+[m/s] per vehicle."""
+
+MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state") + FLIGHT_ARRAYS
 """Arrays written and read when present: a monitoring mission's, and the PacePI state
 ``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
 assumption checks (drake_mon.metrics.assumptions) evaluate the pace law on."""
@@ -73,6 +78,12 @@ class MissionLog:
     and in mission.json."""
     plans_flown: list | None = None
     """(plan, warp, switch time) of each plan flown (in memory only)."""
+    wind: np.ndarray | None = None
+    """(K, 2n) the wind each vehicle is in [m/s] (flight missions with a wind section)."""
+    wind_estimate: np.ndarray | None = None
+    """(K, 2n) each vehicle's wind estimate ŵ_i [m/s] (flight missions with wind)."""
+    air_state: np.ndarray | None = None
+    """(K, 2n) the fixed-wing model's bank angle φ_i [rad] and airspeed v_a,i [m/s]."""
     ending: object = None
     """When and why the run ended (a :class:`drake_mon.mission.horizon.Ending`); kept in memory and
     summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
@@ -176,6 +187,8 @@ def check_log_arrays(a: dict, source) -> dict:
     f.array("reference", ("K", "6n"), optional=True, nan_ok=True)
     f.array("warp", ("K", 3), optional=True, nan_ok=True)
     f.array("pace_state", ("K", "P"), optional=True)  # P = n_l or 2n_l (the PacePI state)
+    for name in FLIGHT_ARRAYS:
+        f.array(name, ("K", "2n"), optional=True)
     text = f.array("scenario", (), kind="U").item()
     f.require(len(text) <= MAX_SCENARIO_TEXT, "scenario", f"holds {len(text):,} characters "
               f"(at most {MAX_SCENARIO_TEXT:,}), got more")

@@ -29,6 +29,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_mon.scenario import typed_yaml
 from drake_mon.mission.horizon import longest, slowest_pace
+from drake_mon.scenario.flight import FixedWingConfig, WindConfig, validate_flight
 from drake_mon.scenario.validation import Fields, fmt, validate
 
 Optional = typing.Optional
@@ -769,6 +770,16 @@ class Scenario:
     """Continuous monitoring with repeated intercepts and online replanning; None (default):
     the paper's single plan on [0, t_f]."""
 
+    wind: Optional[WindConfig] = None
+    """A steady wind with gusts (:mod:`drake_mon.scenario.flight`); None (default): still air."""
+
+    vehicle_model: str = "dubins"
+    """"dubins" (the paper's model) or "fixed_wing" (bank-angle and airspeed dynamics,
+    :mod:`drake_mon.systems.fixed_wing`)."""
+
+    fixed_wing: FixedWingConfig = dataclasses.field(default_factory=FixedWingConfig)
+    """The fixed-wing model's parameters (read with ``vehicle_model: fixed_wing``)."""
+
     def validate(self, f: Fields) -> None:
         f.text("name")
         f.number("t_f", gt=0, le=MAX_TIME, unit="s")
@@ -783,6 +794,7 @@ class Scenario:
         _validate_simulator(f.at("simulator"), self.longest_duration(), self._duration_text)
         self._validate_sizes(f)
         self._validate_monitoring_sizes(f)
+        validate_flight(self, f)
 
     def _validate_monitoring(self, f: Fields) -> None:
         """The monitoring section against the rest of the scenario."""
@@ -1036,8 +1048,17 @@ def scenario_to_dict(scenario: Scenario) -> dict:
             value = dataclasses.asdict(value)
         elif isinstance(value, list):
             value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for v in value]
+        if f.name in _FLIGHT_DEFAULTS and value == _FLIGHT_DEFAULTS[f.name]():
+            continue  # the flight sections at their defaults: the paper's data, unchanged
         out[f.name] = value
     return out
+
+
+_FLIGHT_DEFAULTS = {"wind": lambda: None, "vehicle_model": lambda: "dubins",
+                    "fixed_wing": lambda: dataclasses.asdict(FixedWingConfig())}
+"""The flight fields (drake_mon.scenario.flight) that :func:`scenario_to_dict` leaves out at
+their defaults, so that a still-air Dubins scenario's data (sidecars, campaign fingerprints,
+diagram shape keys) is what it was before they existed."""
 
 
 def scenario_from_dict(data: dict) -> Scenario:

@@ -44,3 +44,11 @@ def minimum(x, bound):
 def maximum(x, bound):
     """max(x, bound) (``bound`` a float)."""
     return np.maximum(x, bound) if _is_array(x) else _dm.max(x, bound)
+
+
+def tan(x):
+    return np.tan(x) if _is_array(x) else _dm.tan(x)
+
+
+def atan(x):
+    return np.arctan(x) if _is_array(x) else _dm.atan(x)
