@@ -75,12 +75,16 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
 
     # Boundary conditions and intercepts, from the curves themselves.
     N, S = problem.degree, problem.segments
+    # In the air mass (problem.wind) a heading is that of the ground velocity q̇ + w: the
+    # control-point differences (q̇ h/N) plus w h/N.
+    w_tangent = np.asarray(problem.wind, float) * (problem.h / N)
     ip, ih, fp, fh, xp, xh = [], [], [], [], [], []
     for i, task in enumerate(problem.tasks):
         cp = c[i]
         ip.append(-float(np.linalg.norm(cp[0, 0] - task.start)))
-        ih.append(-_angle_error(math.atan2(*(cp[0, 1] - cp[0, 0])[::-1]), task.start_heading))
-        end_vel = cp[S - 1, N] - cp[S - 1, N - 1]
+        start_vel = cp[0, 1] - cp[0, 0] + w_tangent
+        ih.append(-_angle_error(math.atan2(start_vel[1], start_vel[0]), task.start_heading))
+        end_vel = cp[S - 1, N] - cp[S - 1, N - 1] + w_tangent
         fp.append(0.0 if task.final is None else
                   -float(np.linalg.norm(cp[S - 1, N] - task.final)))
         fh.append(0.0 if task.final_heading is None else
@@ -89,7 +93,7 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
         tau = (ic.tau,)
         pos = bernstein.basis_matrix(N, tau)[0] @ cp[ic.segment]
         vel = (bernstein.basis_matrix(N - 1, tau)[0] @ bernstein.derivative_matrix(N)
-               @ cp[ic.segment])
+               @ cp[ic.segment]) + w_tangent * N
         xp.append(problem.epsilon - float(np.linalg.norm(pos - ic.target)))
         err = _angle_error(math.atan2(vel[1], vel[0]), ic.heading)
         # soft (problem.heading_weight > 0): only "within 90°" is a constraint

@@ -17,6 +17,7 @@ The inputs, read off :func:`~drake_mon.planning.problem.build_problem` and
 - ``delta`` when a vehicle's intercept time is (i+1)Δ, ``random_seed`` when a vehicle's
   intercept heading is drawn.
 
+- ``wind``'s steady velocity when the plan is made for it (``wind.planning: aware``).
 Everything else (network, coordination gains, tracker, simulator, ``t_final``, ``log_rate``,
 names and descriptions, new online sections) leaves the plan unchanged. tests/test_planner.py
 checks this list against ``build_problem``: a field left out of it must leave the problem
@@ -75,7 +76,24 @@ def planning_inputs(scenario) -> dict:
         out["delta"] = scenario["delta"]
     if any(v.get("intercept_heading") is None for v in vehicles):
         out["random_seed"] = scenario["random_seed"]
+    wind = _planned_wind(scenario.get("wind"))
+    if wind is not None:
+        out["wind"] = wind
     return _plain(out)
+
+
+def _planned_wind(wind):
+    """[w_x, w_y] of a wind-aware plan (drake_mon.planning.wind.planned_wind) from the plain
+    data of a ``wind`` section, or None."""
+    if not wind or wind.get("planning", "aware") != "aware":
+        return None
+    import math
+    if wind.get("velocity") is not None:
+        w = [float(wind["velocity"][0]), float(wind["velocity"][1])]
+    else:
+        speed, direction = float(wind.get("speed", 0.0)), float(wind.get("direction", 0.0))
+        w = [speed * math.cos(direction), speed * math.sin(direction)]
+    return None if w == [0.0, 0.0] else w
 
 
 def planning_key(scenario) -> str:

@@ -63,6 +63,18 @@ def _heading_rows(problem, k, tau, theta):
     return cross, dot
 
 
+def _heading_offsets(problem, theta):
+    """(cross_rhs, dot_lb) of the heading rows: 0 in still air; in the air mass (problem.wind
+    w) the ground tangent is T + w h/N (T = q̇ h/N, :func:`_tangent_map`), so the rows read
+    cross(T) = −(h/N) cross(w) and dot(T) ≥ −(h/N) dot(w)."""
+    wx, wy = problem.wind
+    if wx == 0.0 and wy == 0.0:
+        return 0.0, 0.0
+    c, s = math.cos(theta), math.sin(theta)
+    k = problem.h / problem.degree
+    return -k * (c * wy - s * wx), -k * (c * wx + s * wy)
+
+
 def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_intercept=False):
     """(A_eq, b_eq, A_in, lb_in): A_eq z = b_eq and A_in z ≥ lb_in for one vehicle.
 
@@ -95,10 +107,11 @@ def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_interc
         eq_rhs.append(task.start[d])
     if task.start_velocity is None:
         cross, dot = _heading_rows(problem, 0, 0.0, task.start_heading)
+        rhs, lb = _heading_offsets(problem, task.start_heading)
         eq_rows.append(cross)
-        eq_rhs.append(0.0)
+        eq_rhs.append(rhs)
         in_rows.append(dot)
-        in_lb.append(0.0)
+        in_lb.append(lb)
     else:
         # Re-anchoring (optional): p'(0) = N (c₁ − c₀)/h, p''(0) = N(N−1)(c₂ − 2c₁ + c₀)/h²
         # (the heading row would be dependent on these, so it is left out).
@@ -118,20 +131,22 @@ def linear_constraints(problem: PlanningProblem, task: VehicleTask, exact_interc
             eq_rhs.append(task.final[d])
     if task.final_heading is not None:
         cross, dot = _heading_rows(problem, S - 1, 1.0, task.final_heading)
+        rhs, lb = _heading_offsets(problem, task.final_heading)
         eq_rows.append(cross)
-        eq_rhs.append(0.0)
+        eq_rhs.append(rhs)
         in_rows.append(dot)
-        in_lb.append(0.0)
+        in_lb.append(lb)
 
     # Intercept heading (and position when exact); a soft heading keeps only dot ≥ 0 (its
     # cross product is penalized in the cost, :func:`intercept_normal_map`).
     ic = task.intercept
     cross, dot = _heading_rows(problem, ic.segment, ic.tau, ic.heading)
+    rhs, lb = _heading_offsets(problem, ic.heading)
     if problem.heading_weight <= 0:
         eq_rows.append(cross)
-        eq_rhs.append(0.0)
+        eq_rhs.append(rhs)
     in_rows.append(dot)
-    in_lb.append(0.0)
+    in_lb.append(lb)
     if exact_intercept:
         P = intercept_position_map(problem, task)
         eq_rows += [P[0], P[1]]

@@ -22,6 +22,7 @@ Solvers (``planner.solver``):
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 
@@ -291,16 +292,27 @@ def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Pl
     """
     from drake_mon.planning.warm import adapt_plan, coupled_pairs
 
+    from drake_mon.planning import wind as in_wind
+
     t0 = time.perf_counter()
-    problem = build_problem(scenario)
+    problem = ground = build_problem(scenario)
+    w = in_wind.planned_wind(scenario)
+    if w is not None:  # posed in the air mass (drake_mon.planning.wind)
+        problem = in_wind.air_frame(ground, w, in_wind.air_limits(scenario, w))
     start, pairs = None, ()
     if warm_start is not None:
+        if w is not None:
+            warm_start = dataclasses.replace(warm_start, control_points=(
+                in_wind.ground_control_points(warm_start.control_points,
+                                              warm_start.segment_breaks, -np.asarray(w))))
         start, pairs = adapt_plan(problem, warm_start), coupled_pairs(problem, warm_start)
     t1 = time.perf_counter()
     if progress is True:
         progress = Progress()
     result = solve_problem(problem, scenario, start=start, options=options,
                            progress=progress or None, pairs=pairs)
+    if w is not None:
+        result = in_wind.ground_plan(result, ground, w)
     result.report.timings["problem"] = t1 - t0
     result.report.timings["total"] += t1 - t0
     result.report.timings["warm_start"] = float(warm_start is not None)

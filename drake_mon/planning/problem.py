@@ -112,6 +112,12 @@ class PlanningProblem:
     normal to θ at the intercept [m/s] (:func:`drake_mon.planning.linear.
     intercept_normal_map`), and keeps only ⟨v, (cos θ, sin θ)⟩ ≥ 0 hard (within 90°)."""
 
+    wind: tuple = (0.0, 0.0)
+    """(w_x, w_y) [m/s] of a problem posed in the air mass (:mod:`drake_mon.planning.wind`): the
+    curves are the air-relative positions q = p − w t, so the limits bound the airspeed and
+    the air-relative turn rate, and every heading constrains the ground velocity q̇ + w.
+    (0, 0): still air, the paper's problem."""
+
     @property
     def h(self) -> float:
         """Duration of a segment [s]."""
