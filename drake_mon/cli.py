@@ -248,6 +248,13 @@ def _cmd_animate(args):
     animate_command(args)
 
 
+def _cmd_export(args):
+    from drake_mon.commands.export import export_command
+
+    check_output_dir(args.output)
+    export_command(args)
+
+
 def _cmd_sweep(args):
     from drake_mon.commands.sweep import sweep_command
 
@@ -341,6 +348,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("log", help="DIR/mission.npz")
     p.add_argument("-o", "--output", help="output directory (default: the log's)")
     p.set_defaults(func=_cmd_animate)
+
+    p = sub.add_parser("export", help="a plan as timed waypoints (CSV) and QGroundControl "
+                       ".plan missions")
+    p.add_argument("plan", help="DIR/plan.npz (or DIR)")
+    p.add_argument("--format", choices=("waypoints",), required=True)
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--spacing", type=bounded(gt=0, le=MAX_TIME, unit="s"), default=1.0,
+                   help="time between waypoints [s] (default 1)")
+    p.add_argument("--origin", type=bounded(ge=-1e5, le=1e5), nargs=3,
+                   metavar=("LAT", "LON", "ALT"),
+                   help="geodetic origin of the local frame (x east, y north): latitude, "
+                   "longitude [deg], altitude above home [m]; writes the .plan files")
+    p.add_argument("--acceptance-radius", type=bounded(gt=0, le=1e4, unit="m"), default=1.0,
+                   help="waypoint acceptance radius of the .plan files [m] (default 1)")
+    p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("sweep", parents=[slow], help="a Monte-Carlo campaign")
     p.add_argument("campaign", help="campaign YAML file")
