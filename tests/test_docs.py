@@ -129,6 +129,8 @@ def outputs(tmp_path_factory):
         "fixed: {t_final: 12.0}\nparameters:\n  - field: network.dropout_probability\n"
         "    values: [0.0, 0.5]\nruns: 1\nmaster_seed: 3\n")
     _run("sweep", tmp / "campaign.yaml", "-o", tmp / "sweep", "--workers", "0")
+    _run("export", tmp / "paper" / "plan.npz", "--format", "waypoints", "-o", tmp / "export",
+         "--spacing", "10", "--origin", "47.4", "8.5", "30")
 
     def js(p):
         return json_paths(json.loads(p.read_text()))
@@ -151,6 +153,8 @@ def outputs(tmp_path_factory):
         "runs/run_NNNNNN.json": [js(p) for p in
                                  sorted((tmp / "sweep" / "runs").glob("run_*.json"))],
         "summary.csv": [columns(tmp / "sweep" / "summary.csv")],
+        "waypoints.csv": [columns(tmp / "export" / "waypoints.csv")],
+        "vehicle.plan": [js(p) for p in sorted((tmp / "export").glob("*.plan"))],
     }
 
 

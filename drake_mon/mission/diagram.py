@@ -201,6 +201,11 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
                                                 pace, tracker)
 
+    if flight is not None and replanner is not None and flight.estimator is not None \
+            and replanner.HasInputPort("wind_estimate"):  # windows planned for the estimate
+        builder.Connect(flight.estimator.GetOutputPort("wind_estimate"),
+                        replanner.GetInputPort("wind_estimate"))
+
     # Add the logs.
     logs = _add_logs(builder, scenario, timing, uav, command, target, pace, sensors,
                      replanner, target_time, tracker, flight)

@@ -211,6 +211,9 @@ class Anchor:
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    wind: tuple | None = None
+    """The steady wind (w_x, w_y) [m/s] the window is planned for (the fleet's mean wind
+    estimate, drake_mon.systems.wind, with ``wind.planning: aware``; None: still air)."""
 
 
 def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
@@ -548,6 +551,7 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     ``skip``, ``relaxed``, ``refine``, ``rotation``: see :func:`window_problem`; a relaxed
     window's rows carry each intercept's ``planned_miss`` [m] and ``planned_heading_error``
     [rad] (the plan's ε is the scenario's again)."""
+    from drake_mon.planning import wind as in_wind
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
@@ -557,9 +561,15 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                                    rotation=rotation)
     if not relaxed:
         too_early(problem, rows)
+    posed = problem
+    if anchor.wind is not None:  # in the air mass of the estimated wind (planning.wind)
+        posed = in_wind.air_frame(problem, anchor.wind, in_wind.air_limits(scenario, anchor.wind),
+                                  check=not relaxed)
     with one_blas_thread():
-        solved = solve_problem(problem, scenario,
+        solved = solve_problem(posed, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled)
+    if anchor.wind is not None:
+        solved = in_wind.ground_plan(solved, problem, anchor.wind)
     targets = [t.intercept.target for t in problem.tasks]
     if relaxed:
         errors = planned_heading_errors(solved, [t.intercept.heading for t in problem.tasks])

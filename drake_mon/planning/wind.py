@@ -60,10 +60,13 @@ def air_limits(scenario, wind) -> PlanningLimits:
     return out
 
 
-def air_frame(problem: PlanningProblem, wind, limits: PlanningLimits | None = None):
+def air_frame(problem: PlanningProblem, wind, limits: PlanningLimits | None = None,
+              check: bool = True):
     """``problem`` posed on q = p − w t (module docstring); ``limits`` replace its own (the
-    pace margin in wind, :func:`air_limits`). Raises ScenarioError when a required position
-    is out of reach over the air (:func:`~.problem.check_reachability`)."""
+    pace margin in wind, :func:`air_limits`). With ``check``, raises ScenarioError when a
+    required position is out of reach over the air (:func:`~.problem.check_reachability`).
+    A soft intercept heading (``heading_weight``, relaxed replans) penalizes the normal
+    component of q̇, not of the ground velocity q̇ + w (its hard half-plane is exact)."""
     w = np.asarray(wind, float)
     tasks = []
     for task in problem.tasks:
@@ -75,6 +78,8 @@ def air_frame(problem: PlanningProblem, wind, limits: PlanningLimits | None = No
             intercept=dataclasses.replace(ic, target=ic.target - w * ic.time)))
     out = dataclasses.replace(problem, tasks=tuple(tasks), wind=(float(w[0]), float(w[1])),
                               limits=problem.limits if limits is None else limits)
+    if not check:
+        return out
     try:
         check_reachability(out)
     except ScenarioError as e:

@@ -62,6 +62,8 @@ the context (Drake never rolls a discrete update back); a Replanner serves one r
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import time as _time
 
@@ -120,6 +122,10 @@ class Replanner(LeafSystem):
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
         self._sample = self.DeclareVectorInputPort("gamma_t_sample", 3 * n_l)
         self._saturated = self.DeclareVectorInputPort("saturated", n_l)
+        self._wind = None  # the fleet's wind estimates, when the windows are planned for them
+        from drake_mon.planning.wind import planned_wind
+        if planned_wind(scenario) is not None:
+            self._wind = self.DeclareVectorInputPort("wind_estimate", 2 * n)
         first = self._regions[0]
         r0 = first.window_start(0.0)
         self._scale_state = self.DeclareDiscreteState(BasicVector(first.scale))
@@ -401,11 +407,15 @@ class Replanner(LeafSystem):
 
         t_s = self._switch_time(t, c.latency)
         anchor, warp = window_at(t_s)
+        if self._wind is not None:  # the mean of the vehicles' estimates (systems.wind)
+            w = np.array(self._wind.Eval(context)).reshape(-1, 2).mean(axis=0)
+            anchor = dataclasses.replace(anchor, wind=(float(w[0]), float(w[1])))
         record = {"time": float(t), "trigger": trigger, "plan": len(self._planned),
                   "switch_time": None, "latency": None, "solve_seconds": None,
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
-                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None}
+                  "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
+                  **({} if anchor.wind is None else {"wind": list(anchor.wind)})}
         self.records.append(record)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         rotation = self._rotations[int(book[ROTATION])]
