@@ -563,8 +563,9 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
         too_early(problem, rows)
     posed = problem
     if anchor.wind is not None:  # in the air mass of the estimated wind (planning.wind)
-        posed = in_wind.air_frame(problem, anchor.wind, in_wind.air_limits(scenario, anchor.wind),
-                                  check=not relaxed)
+        posed = in_wind.hold_the_join(in_wind.air_frame(
+            problem, anchor.wind, in_wind.air_limits(scenario, anchor.wind), check=not relaxed),
+            scenario.limits)
     with one_blas_thread():
         solved = solve_problem(posed, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled)

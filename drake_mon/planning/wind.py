@@ -88,6 +88,37 @@ def air_frame(problem: PlanningProblem, wind, limits: PlanningLimits | None = No
     return out
 
 
+JOIN_SLACK = 0.02
+"""[m/s, rad/s] room left around the join's airspeed and turn rate by :func:`hold_the_join`."""
+
+
+def hold_the_join(problem: PlanningProblem, vehicle_limits) -> PlanningProblem:
+    """A replan posed in the air mass of a *new* wind estimate starts where the plan in force
+    is, whose airspeed and air-relative turn rate were within the limits in the wind it was
+    made for, not necessarily in this one: the first Bernstein coefficients of the speed and
+    turn rows are fixed by the join (p, p', p''), so the window would be infeasible however
+    it is flown. The limits are widened just enough to hold every vehicle's start airspeed
+    ‖q̇(0)‖ and turn rate (± JOIN_SLACK), never beyond the vehicle's own ``vehicle_limits``
+    (the scenario's, without the pace margin). Problems without a start velocity are
+    returned unchanged."""
+    lim = problem.limits
+    v_lo, v_hi, w_hi = lim.v_min, lim.v_max, lim.omega_max
+    for task in problem.tasks:
+        if task.start_velocity is None:
+            continue
+        v = np.asarray(task.start_velocity, float)
+        speed = float(np.hypot(*v))
+        v_lo = min(v_lo, max(speed - JOIN_SLACK, vehicle_limits.v_min))
+        v_hi = max(v_hi, min(speed + JOIN_SLACK, vehicle_limits.v_max))
+        if task.start_acceleration is not None and speed > 0:
+            a = np.asarray(task.start_acceleration, float)
+            omega = abs(float(v[0] * a[1] - v[1] * a[0])) / speed ** 2
+            w_hi = max(w_hi, min(omega + JOIN_SLACK, vehicle_limits.omega_max))
+    if (v_lo, v_hi, w_hi) == (lim.v_min, lim.v_max, lim.omega_max):
+        return problem
+    return dataclasses.replace(problem, limits=PlanningLimits(v_lo, v_hi, w_hi))
+
+
 def ground_control_points(control_points: np.ndarray, breaks: np.ndarray, wind) -> np.ndarray:
     """(n, S, N+1, 2): p = q + w t, control point j of segment k moved by w (t_k + j h_k/N)."""
     c = np.asarray(control_points, float)
