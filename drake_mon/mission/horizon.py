@@ -168,7 +168,8 @@ def beyond_t_f(log, plan, scenario) -> dict:
     The continuation of vehicle i is p_i(γ) = p_i(t_f) + p_i'(t_f)(γ − t_f): straight (ω = 0),
     at the reference speed v_r = γ̇_i ‖p_i'(t_f)‖ at the pace γ̇_i flown. ``speed``: v_r over
     the log samples with γ_i > t_f against [v_min, v_max] (the tracker saturates its command
-    there, so a v_r outside cannot be followed); ``separation``: the least distance
+    there, so a v_r outside cannot be followed; in a steady wind w, the airspeed
+    ‖γ̇_i p_i'(t_f) − w‖); ``separation``: the least distance
     ‖p_i(γ) − p_j(γ)‖ between the continuations over the interval against d_safe (in closed
     form: each difference is linear in γ). ``flown`` is False when no virtual time passed
     t_f; then nothing is checked and ``holds`` is True.
@@ -184,7 +185,12 @@ def beyond_t_f(log, plan, scenario) -> dict:
     v = plan.evaluate([t_f], 1)[:, 0]
     lim = scenario.limits
     beyond = log.gamma > t_f
-    v_r = np.where(beyond, log.gamma_dot * np.linalg.norm(v, axis=1), np.nan)
+    wind = getattr(scenario, "wind", None)
+    if wind is None or wind.steady() == (0.0, 0.0):
+        v_r = np.where(beyond, log.gamma_dot * np.linalg.norm(v, axis=1), np.nan)
+    else:  # in a steady wind w the limits bound the airspeed ‖γ̇ p' − w‖
+        air = log.gamma_dot[..., None] * v[None] - np.asarray(wind.steady(), float)
+        v_r = np.where(beyond, np.linalg.norm(air, axis=-1), np.nan)
     k_lo, i_lo = np.unravel_index(np.nanargmin(v_r), v_r.shape)
     k_hi, i_hi = np.unravel_index(np.nanargmax(v_r), v_r.shape)
     low, high = float(v_r[k_lo, i_lo]), float(v_r[k_hi, i_hi])

@@ -55,10 +55,14 @@ def fig3_trajectories(log, plan, scenario):
 
 
 def fig4_speeds(log, plan, scenario):
-    """Fig. 4: speed of target and leader(s) (left) and followers (right)."""
+    """Fig. 4: speed of target and leader(s) (left) and followers (right): the vehicles'
+    applied (air)speed and the plan's, in a steady wind the planned airspeed ‖ṗ − w‖."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     t = log.t
     v_nom, _, _ = plan.flat_outputs(t)
+    wind = getattr(scenario, "wind", None)
+    if wind is not None and wind.steady() != (0.0, 0.0):  # the planned airspeed ‖ṗ − w‖
+        v_nom = np.linalg.norm(plan.evaluate(t, 1) - np.asarray(wind.steady()), axis=-1)
     target_speed = np.linalg.norm(np.gradient(log.target_position, t, axis=0), axis=1)
     left.plot(t, target_speed, color=TARGET_COLOR, label="target")
     left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET_COLOR,
