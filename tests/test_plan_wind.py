@@ -95,3 +95,43 @@ def test_an_intercept_out_of_reach_over_the_air_names_the_field(paper):
         make_plan(headwind, progress=False)
     assert e.value.where == "vehicles[1].final_position"
     assert "over the air" in e.value.message and "\n" not in e.value.message
+
+
+def test_a_replan_in_a_new_wind_holds_the_join(paper):
+    from drake_mon.planning.problem import PlanningLimits
+    problem = build_problem(paper)
+    vehicle = paper.limits
+    tasks = tuple(dataclasses.replace(t, start_velocity=np.array([v, 0.0]),
+                                      start_acceleration=np.array([0.0, a]))
+                  for t, v, a in zip(problem.tasks, (1.0, 1.5, 2.9), (0.0, 0.1, 0.0)))
+    tight = dataclasses.replace(problem, tasks=tasks, limits=PlanningLimits(1.2, 2.3, 0.03))
+    held = in_wind.hold_the_join(tight, vehicle)
+    j = in_wind.JOIN_SLACK
+    assert held.limits.v_min == pytest.approx(1.0 - j)
+    assert held.limits.v_max == pytest.approx(2.9 + j)
+    assert held.limits.omega_max == pytest.approx(1.5 * 0.1 / 1.5 ** 2 + j)
+    wide = dataclasses.replace(tight, limits=PlanningLimits(0.9, 3.0, 0.5))
+    assert in_wind.hold_the_join(wide, vehicle) is wide  # within: unchanged
+    beyond = dataclasses.replace(tight, tasks=tuple(
+        dataclasses.replace(t, start_velocity=np.array([0.5, 0.0])) for t in tasks))
+    assert in_wind.hold_the_join(beyond, vehicle).limits.v_min == vehicle.v_min  # never beyond
+
+
+def test_monitoring_replans_are_planned_for_the_wind_estimate():
+    from drake_mon.mission import replanning, simulate
+    s = load_scenario(ROOT / "diagrams" / "long_watch.yaml")
+    s = dataclasses.replace(s, t_final=105.0, vehicle_model="fixed_wing",
+                            wind=WindConfig(speed=0.4, direction=1.0, gust_intensity=0.1))
+    plan = make_plan(s, progress=False)
+    log = simulate(s, plan)
+    switched = [r for r in log.replans if r["outcome"] == "switched"]
+    assert len(switched) >= 2
+    for r in log.replans:
+        k = np.searchsorted(log.t, r["time"])
+        # the record's wind is the fleet's mean estimate at the replan
+        np.testing.assert_allclose(r["wind"], log.wind_estimate[k].reshape(-1, 2).mean(axis=0),
+                                   atol=0.02)
+    for flown, _, _ in log.plans_flown[1:]:
+        assert flown.v_min > s.limits.v_min  # the airspeed range with the pace margin in wind
+    met = [r for r in replanning.intercepts(log, s) if r["outcome"] == "intercepted"]
+    assert len(met) >= 2
