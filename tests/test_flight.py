@@ -223,3 +223,18 @@ def test_bad_flight_fields_name_the_field(field, value, where):
         parse_scenario(yaml.safe_dump(data))
     assert e.value.where == where
     assert "\n" not in e.value.message
+
+
+def test_a_reused_flight_mission_replays_another_seeds_gusts_bit_for_bit(paper):
+    s, plan = paper
+    sc = dataclasses.replace(s, wind=WindConfig(velocity=[0.3, 0.1], gust_intensity=0.1),
+                             vehicle_model="fixed_wing")
+    symbolic = simulate(sc, plan, engine="symbolic", t_final=30.0, reuse=False)
+    first = simulate(sc, plan, engine="vectorized", t_final=30.0)
+    assert np.abs(first.uav_state - symbolic.uav_state).max() < 1e-8  # the same laws
+    other = dataclasses.replace(sc, random_seed=8)
+    reused = simulate(other, plan, engine="vectorized", t_final=30.0)  # Mission.reset
+    fresh = simulate(other, plan, engine="vectorized", t_final=30.0, reuse=False)
+    for k in ("uav_state", "wind", "wind_estimate", "air_state"):
+        assert np.array_equal(getattr(reused, k), getattr(fresh, k)), k
+    assert not np.array_equal(reused.wind, first.wind)
