@@ -65,11 +65,11 @@ def fly(scenario, plan):
     return met, float(np.median(e)), float(e.max()), log.wall_seconds
 
 
-def intercept_study(seeds) -> dict:
+def intercept_study(seeds, plannings=("aware", "unaware")) -> dict:
     rows = []
     for name, base, direction in missions(seeds):
         speed = WIND_FRACTION * base.limits.v_min
-        for planning in ("aware", "unaware"):
+        for planning in plannings:
             wind = WindConfig(speed=speed, direction=direction, planning=planning, **GUSTS)
             scen = dataclasses.replace(base, wind=wind)
             t0 = time.process_time()
@@ -83,7 +83,8 @@ def intercept_study(seeds) -> dict:
                 s = dataclasses.replace(scen, vehicle_model=model)
                 row = {"mission": name, "n": s.n, "direction": direction,
                        "planning": planning, "model": model, "plan_cpu": plan_cpu,
-                       "error": error, "met": 0}
+                       "error": error, "met": 0,
+                       "status": None if plan is None else plan.solver_status}
                 if plan is not None:
                     met, med, mx, _ = fly(s, plan)
                     row.update(met=met, tracking_median=med, tracking_max=mx)
@@ -141,6 +142,8 @@ def summarize(rows) -> dict:
     for model in ("dubins", "fixed_wing"):
         for planning in ("aware", "unaware"):
             sel = [r for r in rows if r["model"] == model and r["planning"] == planning]
+            if not sel:
+                continue
             total = sum(r["n"] for r in sel)
             met = sum(r["met"] for r in sel)
             flown = [r for r in sel if r["error"] is None]
@@ -148,6 +151,8 @@ def summarize(rows) -> dict:
                 "met": met, "intercepts": total, "share": met / total,
                 "flown_share": (sum(r["met"] for r in flown) / max(sum(r["n"] for r in flown), 1)),
                 "not_planned": [r["mission"] for r in sel if r["error"] is not None],
+                "still_air_margin": [r["mission"] for r in sel
+                                     if "still-air pace margin" in (r["status"] or "")],
                 "tracking_median": float(np.median([r["tracking_median"] for r in flown])),
                 "tracking_max_median": float(np.median([r["tracking_max"] for r in flown]))}
     return out
@@ -158,11 +163,13 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=30, help="generated missions (≤ 30)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--costs-only", action="store_true")
+    ap.add_argument("--planning", choices=("aware", "unaware"), nargs="+",
+                    default=["aware", "unaware"])
     args = ap.parse_args(argv)
     from monitoring_scenarios import SEEDS
     result = {"load": os.getloadavg()}
     if not args.costs_only:
-        study = intercept_study(SEEDS[:args.seeds])
+        study = intercept_study(SEEDS[:args.seeds], args.planning)
         result.update(study, summary=summarize(study["rows"]))
         print(json.dumps(result["summary"], indent=1))
     result["costs"] = block_costs()

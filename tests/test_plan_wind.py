@@ -135,3 +135,19 @@ def test_monitoring_replans_are_planned_for_the_wind_estimate():
         assert flown.v_min > s.limits.v_min  # the airspeed range with the pace margin in wind
     met = [r for r in replanning.intercepts(log, s) if r["outcome"] == "intercepted"]
     assert len(met) >= 2
+
+
+def test_a_plan_the_pace_margin_in_wind_leaves_no_room_for_uses_the_still_air_margin():
+    """Generated mission 2019 (benchmarks/monitoring_scenarios.py, single pass) in 0.4 m/s of
+    wind from 2.22 rad: no plan with the pace margin in wind, one with the still-air margin
+    on the airspeed."""
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_wind import GUSTS, missions
+    (_, base, direction), = missions([2019])[1:]
+    s = dataclasses.replace(base, wind=WindConfig(speed=0.4, direction=direction, **GUSTS))
+    plan = make_plan(s, progress=False)
+    assert plan.solver_status.endswith("(still-air pace margin)")
+    g = s.coordination.gamma_dot_max
+    assert plan.v_min == pytest.approx(s.limits.v_min / (1 - g))
+    assert min(in_wind.air_relative_margins(plan, s.wind.steady()).values()) >= -1e-6

@@ -309,8 +309,18 @@ def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Pl
     t1 = time.perf_counter()
     if progress is True:
         progress = Progress()
-    result = solve_problem(problem, scenario, start=start, options=options,
-                           progress=progress or None, pairs=pairs)
+    try:
+        result = solve_problem(problem, scenario, start=start, options=options,
+                               progress=progress or None, pairs=pairs)
+    except PlanningError:
+        if w is None or not scenario.planner.pace_margin:
+            raise
+        # The pace margin in wind leaves no plan: once more with the still-air margin on the
+        # airspeed (drake_mon.planning.wind; the (γ̇ − 1)w term is then not covered).
+        problem = in_wind.air_frame(ground, w, in_wind.air_limits(scenario, w, in_wind=False))
+        result = solve_problem(problem, scenario, start=start, options=options,
+                               progress=progress or None, pairs=pairs)
+        result.solver_status += " (still-air pace margin)"
     if w is not None:
         result = in_wind.ground_plan(result, ground, w)
     result.report.timings["problem"] = t1 - t0

@@ -19,6 +19,10 @@ The pace margin (``planner.pace_margin``) in wind: a plan flown at pace γ̇ has
 limits when ‖q̇‖ ∈ [(v_min + γ̇_max‖w‖)/(1 − γ̇_max), (v_max − γ̇_max‖w‖)/(1 + γ̇_max)]; the
 turn-rate margin stays ω_max/(1 + γ̇_max), that of still air (the (γ̇ − 1)w term of the air
 velocity changes ω_a by at most a fraction γ̇_max‖w‖/v_min of it, not covered).
+:func:`~drake_mon.planning.planner.plan` poses the problem with this margin first and, when
+that fails (the narrower airspeed range leaves no plan: measured on headwind legs), once more
+with the still-air margin [v_min/(1 − γ̇_max), v_max/(1 + γ̇_max)] on the airspeed; the plan's
+``solver_status`` then ends with "(still-air pace margin)" and its limits say which it is.
 
 :func:`air_relative_margins` checks a ground plan against the air-relative limits by dense
 sampling, independently of how it was made (the tests hold every wind-aware plan to it).
@@ -44,13 +48,14 @@ def planned_wind(scenario) -> tuple | None:
     return w.steady()
 
 
-def air_limits(scenario, wind) -> PlanningLimits:
-    """The limits on ‖q̇‖ and ω_a (module docstring: with the pace margin in wind)."""
+def air_limits(scenario, wind, in_wind: bool = True) -> PlanningLimits:
+    """The limits on ‖q̇‖ and ω_a (module docstring: with the pace margin in wind; with
+    ``in_wind`` False the still-air margin, which leaves the (γ̇ − 1)w term uncovered)."""
     lim = scenario.limits
     if not scenario.planner.pace_margin:
         return PlanningLimits(lim.v_min, lim.v_max, lim.omega_max)
     g = scenario.coordination.gamma_dot_max
-    w = math.hypot(*wind)
+    w = math.hypot(*wind) if in_wind else 0.0
     out = PlanningLimits((lim.v_min + g * w) / (1.0 - g), (lim.v_max - g * w) / (1.0 + g),
                          lim.omega_max / (1.0 + g))
     if out.v_min >= out.v_max:
