@@ -628,7 +628,8 @@ def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
         target_position=data("target_position"), graph_times=graph_times,
         graph_adjacency=graph_adjacency, leaders=np.array(scenario.leaders, int),
         seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
-        saturation=saturation, pace_state=pace_state, wall_seconds=wall, **_monitoring_log(scenario, handles, data),
+        saturation=saturation, pace_state=pace_state, wall_seconds=wall,
+        **_monitoring_log(scenario, handles, data),
         **({} if handles.flight is None else {k: data(k) for k in handles.flight.logs}))
 
 

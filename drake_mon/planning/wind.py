@@ -20,7 +20,7 @@ limits when ‖q̇‖ ∈ [(v_min + γ̇_max‖w‖)/(1 − γ̇_max), (v_max �
 turn-rate margin stays ω_max/(1 + γ̇_max), that of still air (the (γ̇ − 1)w term of the air
 velocity changes ω_a by at most a fraction γ̇_max‖w‖/v_min of it, not covered).
 :func:`~drake_mon.planning.planner.plan` poses the problem with this margin first and, when
-that fails (the narrower airspeed range leaves no plan: measured on headwind legs), once more
+that fails (the narrower airspeed range can leave no plan, e.g. on a headwind leg), once more
 with the still-air margin [v_min/(1 − γ̇_max), v_max/(1 + γ̇_max)] on the airspeed; the plan's
 ``solver_status`` then ends with "(still-air pace margin)" and its limits say which it is.
 
