@@ -31,8 +31,10 @@ def paper():
 
 @pytest.mark.parametrize("engine", ["symbolic", "vectorized"])
 def test_still_air_and_a_calm_wind_give_mains_log_bit_for_bit(paper, engine):
-    """tests/fixtures/paper_still_air_30s.npz was written by main's code before the flight
-    sections existed (the paper mission, 30 s, the fixture plan)."""
+    """tests/fixtures/paper_still_air_30s.npz was written by main's code without the flight
+    sections (main at 394d7b1): for engine in symbolic, vectorized, ``simulate(paper, fixture
+    plan, t_final=30, engine=engine)``, its t, uav_state, uav_command, gamma, gamma_dot saved
+    as "ENGINE/NAME". Rewrite it from main when main changes the paper's log on purpose."""
     s, plan = paper
     calm = dataclasses.replace(s, wind=WindConfig(velocity=[0.0, 0.0]))
     with np.load(ROOT / "tests" / "fixtures" / "paper_still_air_30s.npz") as f:
