@@ -42,6 +42,8 @@ import math
 
 import numpy as np
 
+from drake_mon.systems.target_timer import measurement_track, sample_sequences
+
 SIGMA_FLOOR = 1e-3
 """The least per-axis measurement noise the filter assumes [m] (the projection's resolution;
 a noiseless sensor would make R = 0 and the filter singular)."""
@@ -163,13 +165,12 @@ def timing_samples(target, sensors, t_end: float, measurements=None):
     ((K, 3 n_l) every leader's ``gamma_t_sample`` rows, (K, 6) the Kalman estimate or None
     for "alpha_beta"). ``sensors``: the leaders' TargetSensors; ``measurements``: their
     measured γ_t (K, n_l), NaN where a sample is lost (default: each sensor's
-    :meth:`~drake_mon.systems.target_timer.TargetSensor.measurement_sequence`)."""
+    :func:`~drake_mon.systems.target_timer.measurement_track`, all leaders at once)."""
     if measurements is None:
-        measurements = np.column_stack([s.measurement_sequence(t_end) for s in sensors])
+        measurements = measurement_track(sensors, t_end)
     if getattr(target, "estimator", "alpha_beta") == "alpha_beta":
-        rows = [s.sample_sequence(t_end, measurements=measurements[:, j])
-                for j, s in enumerate(sensors)]
-        return np.hstack(rows), None
+        rows = sample_sequences(sensors, t_end, measurements=measurements)
+        return rows.reshape(len(rows), -1), None
     times = sensors[0].sample_times(t_end)
     estimate = estimate_sequence(TimingModel.of(target), times, measurements)
     return leader_samples(estimate, len(sensors)), estimate
