@@ -30,6 +30,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 from drake_mon.scenario import typed_yaml
 from drake_mon.mission.horizon import longest, slowest_pace
 from drake_mon.scenario.faults import FaultConfig, validate_faults
+from drake_mon.scenario.flight import FixedWingConfig, WindConfig, validate_flight
 from drake_mon.scenario.validation import Fields, fmt, validate
 from drake_mon.util import tolerance
 
@@ -806,6 +807,16 @@ class Scenario:
     """Events of the run (beyond the paper): a vehicle lost, a sensor or a radio lost, each
     at a clock time (:mod:`drake_mon.scenario.faults`); none by default."""
 
+    wind: Optional[WindConfig] = None
+    """A steady wind with gusts (:mod:`drake_mon.scenario.flight`); None (default): still air."""
+
+    vehicle_model: str = "dubins"
+    """"dubins" (the paper's model) or "fixed_wing" (bank-angle and airspeed dynamics,
+    :mod:`drake_mon.systems.fixed_wing`)."""
+
+    fixed_wing: FixedWingConfig = dataclasses.field(default_factory=FixedWingConfig)
+    """The fixed-wing model's parameters (read with ``vehicle_model: fixed_wing``)."""
+
     def validate(self, f: Fields) -> None:
         f.text("name")
         f.number("t_f", gt=0, le=MAX_TIME, unit="s")
@@ -821,6 +832,7 @@ class Scenario:
         self._validate_sizes(f)
         self._validate_monitoring_sizes(f)
         validate_faults(f, self, self.longest_duration())
+        validate_flight(self, f)
 
     def _validate_monitoring(self, f: Fields) -> None:
         """The monitoring section against the rest of the scenario."""
@@ -1138,8 +1150,17 @@ def scenario_to_dict(scenario: Scenario) -> dict:
             value = dataclasses.asdict(value)
         elif isinstance(value, list):
             value = [dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for v in value]
+        if f.name in _FLIGHT_DEFAULTS and value == _FLIGHT_DEFAULTS[f.name]():
+            continue  # the flight sections at their defaults: the paper's data, unchanged
         out[f.name] = value
     return out
+
+
+_FLIGHT_DEFAULTS = {"wind": lambda: None, "vehicle_model": lambda: "dubins",
+                    "fixed_wing": lambda: dataclasses.asdict(FixedWingConfig())}
+"""The flight fields (drake_mon.scenario.flight) that :func:`scenario_to_dict` leaves out at
+their defaults, so that a still-air Dubins scenario's data (sidecars, campaign fingerprints,
+diagram shape keys) is what it was before they existed."""
 
 
 def scenario_from_dict(data: dict) -> Scenario:
