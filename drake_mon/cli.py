@@ -37,10 +37,18 @@ SIMULATION_SUSPECTS = ("simulator.integration_scheme, simulator.max_step_size, "
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with its usage errors as one line (``drake-mon: error: ...``, exit 2)."""
+    """argparse with its usage errors as one line (``drake-mon: error: ...``, exit 2): the
+    subcommand named once (``drake-mon: error: run: the following arguments are required:
+    scenario``), never the program twice."""
 
     def error(self, message):
-        raise DrakeMonError(self.prog, f"{message} (see {self.prog} --help)")
+        where = self.prog.removeprefix("drake-mon").strip()
+        if not where:  # the top level: no command, or an unknown one
+            choices = ", ".join(_COMMANDS)
+            if "required: COMMAND" in message:
+                message = f"give a command: {choices}"
+            raise DrakeMonError("", f"{message} (see drake-mon --help)")
+        raise DrakeMonError(where, f"{message} (see {self.prog} --help)")
 
 
 def _seed(text: str) -> int:
@@ -197,11 +205,22 @@ def _cmd_run(args):
         save_mission(out, scenario, the_plan, log, result,
                      plan_ref="plan.npz" if planned else str(args.plan),
                      figures=not args.no_figures, simulate=_simulate)
-    worst = result.worst_miss_distance
-    print(f"{scenario.name}: {result.verdict} (worst intercept miss "
-          f"{worst if worst is None else round(worst, 3)} m, min separation "
-          f"{result.min_separation:.3f} m, simulated in {log.wall_seconds:.2f} s); "
-          f"wrote {args.output}/")
+    print(f"{scenario.name}: {headline(result)}; {result.verdict}; simulated in "
+          f"{log.wall_seconds:.2f} s, wrote {args.output}/")
+
+
+def headline(result) -> str:
+    """What ``run`` says first: how many scheduled intercepts were made, the worst miss of
+    those reached and the least separation, e.g. ``12/12 intercepted, worst miss 0.228 m,
+    min separation 2.991 m`` (``0/3 intercepted, 3 not reached, …`` names no miss)."""
+    counts = result.intercept_counts
+    total = sum(counts.values())
+    parts = [f"{counts.get('intercepted', 0)}/{total} intercepted"]
+    parts += [f"{counts[k]} {k}" for k in ("missed", "not reached") if counts.get(k)]
+    if result.worst_miss_distance is not None:
+        parts.append(f"worst miss {result.worst_miss_distance:.3f} m")
+    parts.append(f"min separation {result.min_separation:.3f} m")
+    return ", ".join(parts)
 
 
 def _cmd_diagram(args):
@@ -255,33 +274,76 @@ def _cmd_sweep(args):
     sweep_command(args)
 
 
+_COMMANDS = ("plan", "run", "diagram", "verify", "lmi32", "gain-map", "animate", "sweep")
+"""The subcommands, in the order of ``drake-mon --help``."""
+
+SCENARIO_HELP = "the scenario YAML file (docs/scenarios.md)"
+PLAN_HELP = "fly (or draw) this plan.npz instead of planning (it must be the scenario's plan)"
+
+
+def version_text() -> str:
+    """``drake-mon --version``: this package's version and Drake's (from the installed
+    distributions' metadata, without importing Drake)."""
+    from importlib import metadata
+
+    from drake_mon import __version__
+
+    try:
+        drake = metadata.version("drake")
+    except metadata.PackageNotFoundError:
+        drake = "not installed"
+    return (f"drake-mon {__version__} (drake {drake}, Python "
+            f"{'.'.join(map(str, sys.version_info[:3]))})")
+
+
 def build_parser() -> argparse.ArgumentParser:
+    """The ``drake-mon`` parser: every subcommand and every argument with its help."""
     parser = _Parser(
         prog="drake-mon",
-        description="Continuous monitoring of a moving target by multiple UAVs (Drake).")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+        description="Continuous monitoring of a moving target by multiple UAVs (Drake). "
+        "`drake-mon COMMAND --help` documents each command; docs/cli.md all of them.")
+    parser.add_argument("--version", action="version", version=version_text(),
+                        help="print drake-mon's, Drake's and Python's versions and exit")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser,
+                                metavar="COMMAND")
     # Every subcommand that can take more than a few seconds draws progress on stderr when
     # stderr is a terminal; --progress draws it anyway (a log file, a CI job).
     slow = _Parser(add_help=False)
     slow.add_argument("--progress", action="store_true",
                       help="show progress on stderr even when it is not a terminal "
                       "(default: only on a terminal)")
+    _plan_parser(sub, slow)
+    _run_parser(sub, slow)
+    _diagram_parser(sub, slow)
+    _verify_parser(sub, slow)
+    _lmi32_parser(sub)
+    _gain_map_parser(sub, slow)
+    _animate_parser(sub, slow)
+    _sweep_parser(sub, slow)
+    return parser
 
+
+def _plan_parser(sub, slow) -> None:
     p = sub.add_parser("plan", parents=[slow],
                        help="solve Problem 1 and write DIR/plan.npz, DIR/plan.json")
-    p.add_argument("scenario", help="scenario YAML file")
-    p.add_argument("-o", "--output", required=True, help="output directory")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="output directory (made when missing): plan.npz, plan.json")
     p.add_argument("--warm-start", metavar="PLAN", help="start from this plan.npz (a plan of a "
                    "nearby scenario) instead of the initial guess")
     p.set_defaults(func=_cmd_plan)
 
+
+def _run_parser(sub, slow) -> None:
     p = sub.add_parser("run", parents=[slow],
                        help="plan (unless --plan), simulate, write mission files and figures")
-    p.add_argument("scenario")
-    p.add_argument("-o", "--output", required=True)
-    p.add_argument("--plan", help="an existing plan.npz")
-    p.add_argument("--seed", type=_seed, help="random seed in [0, 2⁶³ - 1] (default: the "
-                   "scenario's)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="output directory (made when missing): mission.npz, mission.json, "
+                   "the figures, and plan.npz/plan.json when it planned")
+    p.add_argument("--plan", metavar="PLAN", help=PLAN_HELP)
+    p.add_argument("--seed", type=_seed, help="random seed in [0, 2⁶³ - 1] of the sensor "
+                   "noise and the network (default: the scenario's random_seed)")
     p.add_argument("--no-coordination", action="store_true",
                    help="fly the nominal timing γ_i(t) = t (the ablation of Fig. 6)")
     p.add_argument("--no-replanning", action="store_true",
@@ -290,66 +352,94 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(func=_cmd_run)
 
+
+def _diagram_parser(sub, slow) -> None:
     p = sub.add_parser("diagram", parents=[slow],
                        help="write the mission diagram's Graphviz picture")
-    p.add_argument("scenario")
-    p.add_argument("-o", "--output", help="output file (.svg, .png or .dot); "
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("-o", "--output", metavar="FILE", help="output file (.svg, .png or .dot); "
                    "default: out/SCENARIO.svg in the current directory")
-    p.add_argument("--plan", help="an existing plan.npz")
+    p.add_argument("--plan", metavar="PLAN", help=PLAN_HELP)
     p.set_defaults(func=_cmd_diagram)
 
+
+def _verify_parser(sub, slow) -> None:
     p = sub.add_parser("verify", parents=[slow],
                        help="PE condition, Theorem 1 and SDP/SOS certificates")
-    p.add_argument("scenario")
-    p.add_argument("-o", "--output", required=True)
-    p.add_argument("--plan", help="an existing plan.npz (for the simulated bound)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="output directory (made when missing): verify.json, "
+                   "verify_bound.png, verify_delay.png")
+    p.add_argument("--plan", metavar="PLAN",
+                   help="fly this plan.npz for the simulated bound instead of planning")
     p.set_defaults(func=_cmd_verify)
 
-    p = sub.add_parser("lmi32", help="Appendix B's matrix inequality (32) as an SDP: is it "
-                       "feasible, and with which λ_TC?")
+
+def _lmi32_parser(sub) -> None:
+    p = sub.add_parser(
+        "lmi32", help="Appendix B's matrix inequality (32) as an SDP: is it feasible, and "
+        "with which λ_TC?",
+        usage="drake-mon lmi32 [-h] --n N --leaders NL --mu MU --T T "
+        "(--a A --k K | --proof-gains) --b B [B ...] [--delta-fraction F ...]",
+        description="Give the gains a and k (--a and --k, both), or --proof-gains to take "
+        "Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b.")
     gain = bounded(ge=LMI_MIN_GAIN, le=LMI_MAX_GAIN)
     p.add_argument("--n", type=bounded(int, ge=2, le=LMI_MAX_VEHICLES), required=True,
                    help=f"number of vehicles (2 … {LMI_MAX_VEHICLES})")
-    p.add_argument("--leaders", type=bounded(int, ge=1, le=LMI_MAX_VEHICLES - 1),
+    p.add_argument("--leaders", metavar="NL", type=bounded(int, ge=1, le=LMI_MAX_VEHICLES - 1),
                    required=True, help="number of leaders n_l (1 ≤ n_l < n)")
     p.add_argument("--mu", type=bounded(gt=0, le=1), required=True,
                    help="μ of condition (9), in (0, 1]")
     p.add_argument("--T", type=bounded(gt=0, le=MAX_TIME, unit="s"), required=True,
                    help="the window T of (9) [s]")
-    p.add_argument("--a", type=gain, help="coupling gain a [1/s²] (10⁻⁹ … 10⁴)")
-    p.add_argument("--k", type=gain, help="integral gain k [1/s²] (10⁻⁹ … 10⁴)")
+    p.add_argument("--a", type=gain, help="coupling gain a [1/s²] (10⁻⁹ … 10⁴); required, "
+                   "with --k, unless --proof-gains")
+    p.add_argument("--k", type=gain, help="integral gain k [1/s²] (10⁻⁹ … 10⁴); required, "
+                   "with --a, unless --proof-gains")
     p.add_argument("--b", type=gain, nargs="+", action=_AtMost, required=True,
-                   help="damping gain(s) b [1/s] (10⁻⁹ … 10⁴)")
+                   help="damping gain(s) b [1/s] (10⁻⁹ … 10⁴), one block of lines each")
     p.add_argument("--proof-gains", action="store_true",
-                   help="Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b")
-    p.add_argument("--delta-fraction", type=bounded(gt=0, le=LMI_MAX_DELTA_FRACTION),
+                   help="Appendix B's a = b/n, k = γ̄_λ/(4bn) for each b (instead of --a, --k)")
+    p.add_argument("--delta-fraction", metavar="F", type=bounded(gt=0, le=LMI_MAX_DELTA_FRACTION),
                    nargs="*", action=_AtMost,
                    help="also test these δ, as fractions of the paper's limit (n_l/n)/(4b)")
     p.set_defaults(func=_cmd_lmi32)
 
+
+def _gain_map_parser(sub, slow) -> None:
     p = sub.add_parser("gain-map", parents=[slow],
                        help="where Theorem 1 ((32), (20)) covers the gains (a, b) "
                        "of each scenario's network")
-    p.add_argument("scenarios", nargs="+", help="scenario YAML file(s)")
-    p.add_argument("-o", "--output", required=True)
+    p.add_argument("scenarios", nargs="+", metavar="scenario",
+                   help="scenario YAML file(s), one map each")
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="output directory (made when missing): gain_map.png, gain_map.json")
     p.add_argument("--grid", type=bounded(int, ge=2, le=400), default=41,
                    help="grid points per axis, 2 … 400 (default 41)")
     p.set_defaults(func=_cmd_gain_map)
 
+
+def _animate_parser(sub, slow) -> None:
     p = sub.add_parser("animate", parents=[slow],
                        help="mission.gif and mission.html from a mission log")
-    p.add_argument("log", help="DIR/mission.npz")
-    p.add_argument("-o", "--output", help="output directory (default: the log's)")
+    p.add_argument("log", help="DIR/mission.npz, written by `drake-mon run`")
+    p.add_argument("-o", "--output", metavar="DIR",
+                   help="output directory (default: the log's)")
     p.set_defaults(func=_cmd_animate)
 
+
+def _sweep_parser(sub, slow) -> None:
     p = sub.add_parser("sweep", parents=[slow], help="a Monte-Carlo campaign")
-    p.add_argument("campaign", help="campaign YAML file")
-    p.add_argument("-o", "--output", required=True)
-    p.add_argument("--workers", type=_workers, default=None,
-                   help=f"local worker processes, 0 … {MAX_WORKERS} (0: in this process)")
-    p.add_argument("--scheduler", help="address of a Dask distributed scheduler")
+    p.add_argument("campaign", help="campaign YAML file (docs/campaigns.md)")
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="output directory: runs/, plans/, summary.csv (a re-run resumes)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_workers, default=None,
+                       help=f"local worker processes, 0 … {MAX_WORKERS} (0: in this process; "
+                       "default: one per core)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="address of a Dask distributed scheduler (instead of --workers)")
     p.set_defaults(func=_cmd_sweep)
-    return parser
 
 
 def _say(text: str) -> None:

@@ -97,8 +97,10 @@ def obtain_plans(fixed_plan, todo, keys, folder, pool):
             needed[key] = r.scenario
     if not needed:
         return plans
-    print(f"drake-mon: planning {len(needed)} distinct plan(s) for {len(todo)} runs",
-          file=sys.stderr)
+    from drake_mon.util import progress
+    if progress.enabled():  # progress, like the bars: never a line before an error
+        print(f"drake-mon: planning {len(needed)} distinct plan(s) for {len(todo)} runs",
+              file=sys.stderr)
     warm = warm_starts(needed, folder)
     futures = {pool.executor.submit(plan_task, {"scenario": s, "warm_start": warm.get(key)}): key
                for key, s in needed.items()}

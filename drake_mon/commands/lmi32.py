@@ -23,8 +23,30 @@ def _computed(name, value, what, gains) -> float:
     float: gains whose arithmetic overflows or underflows are refused naming ``name``."""
     if not (math.isfinite(value) and value > 1e-300):
         raise DrakeMonError(name, f"{what} = {value:g} is not a positive finite number "
-                            f"for {gains} (choose gains nearer 1)")
+                            f"for {gains} (choose values nearer 1)")
     return value
+
+
+def _culprit(args, b: float) -> str:
+    """The option to name when γ̄_λ = (a/b)nμ/(1 + (a/b)nT)² (and with --proof-gains
+    k = γ̄_λ/(4bn)) is not a positive finite float: of --mu, --T, --b (and --a), the one
+    farthest from 1 whose value 1 would make it one; --b when none alone would."""
+    def ok(a_, b_, mu, T):
+        a_ = b_ / args.n if args.proof_gains else a_
+        g = gamma_bar_lambda(a_, b_, args.n, mu, T)
+        k = g / (4 * b_ * args.n) if args.proof_gains else 1.0
+        return all(math.isfinite(v) and v > 1e-300 for v in (g, k))
+
+    a = args.a if args.a is not None else 1.0
+    options = [("--mu", args.mu, lambda: ok(a, b, 1.0, args.T)),
+               ("--T", args.T, lambda: ok(a, b, args.mu, 1.0)),
+               ("--b", b, lambda: ok(a, 1.0, args.mu, args.T))]
+    if not args.proof_gains:
+        options.append(("--a", a, lambda: ok(1.0, b, args.mu, args.T)))
+    for name, value, fixed in sorted(options, key=lambda o: -abs(math.log(o[1]))):
+        if fixed():
+            return name
+    return "--b"
 
 
 def lmi32_command(args):
@@ -56,9 +78,10 @@ def lmi32_command(args):
             a, k = args.a, args.k
             _positive("a", a)
             _positive("k", k)
-        gains = f"a = {a:g}, b = {b:g}, k = {k:g}, T = {args.T:g} s"
-        g = _computed("--b", gamma_bar_lambda(a, b, n, args.mu, args.T), "γ̄_λ", gains)
-        _computed("--b" if args.proof_gains else "--k", k, "k", gains)
+        gains = f"a = {a:g}, b = {b:g}, k = {k:g}, μ = {args.mu:g}, T = {args.T:g} s"
+        g = _computed(_culprit(args, b), gamma_bar_lambda(a, b, n, args.mu, args.T), "γ̄_λ",
+                      gains)
+        _computed(_culprit(args, b) if args.proof_gains else "--k", k, "k", gains)
         dmax = _computed("--b", n_l / n / (4 * b), "the δ limit", gains)
         print(f"n = {n}, n_l = {n_l}, μ = {args.mu:g}, T = {args.T:g} s, a = {a:.4g}, "
               f"b = {b:.4g}, k = {k:.4g}: γ̄_λ = {g:.4g} 1/s, k_λ = e^{{γ̄_λT}} = "

@@ -3,8 +3,6 @@ run (or resumed) by :func:`drake_mon.campaign.runner.run_campaign`."""
 
 from __future__ import annotations
 
-import sys
-
 from drake_mon.campaign.runner import run_campaign
 
 
@@ -12,11 +10,9 @@ def sweep_command(args):
     """Runs the campaign ``args.campaign`` into ``args.output`` and prints its counts.
 
     Args:
-        args: the parsed command line (campaign, output, workers, scheduler).
+        args: the parsed command line (campaign, output, workers, scheduler:
+            at most one of the last two, as the parser enforces).
     """
-    if args.scheduler and args.workers is not None:
-        print("drake-mon: --workers is ignored with --scheduler (the cluster has its own)",
-              file=sys.stderr)
     result = run_campaign(args.campaign, args.output, workers=args.workers,
                           scheduler=args.scheduler)
     n_failed = result.n_runs - result.successes - result.errors

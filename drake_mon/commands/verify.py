@@ -31,16 +31,29 @@ def verify_command(args) -> None:
         data["delay_figure"] = delay_fig.name if delay_fig else None
         write_json(out / "verify.json", data)
 
-    def fmt(x):
-        return "none" if x is None else f"{x:.4g}"
+    print(f"verify {scenario.name}: {summary_line(report)}; "
+          f"{_delay_words(report.delay_margin)}wrote {Path(args.output) / 'verify.json'}")
 
-    print(f"verify {scenario.name}: {VERDICTS[report.verdict]}; μ = {fmt(report.mu)} "
-          f"(T = {fmt(report.T)} s); (32) "
-          f"{'feasible' if report.lmi_32_feasible else 'infeasible'}, λ_TC = "
-          f"{fmt(report.lambda_tc)} 1/s; certified rate = {fmt(report.certified_rate)} 1/s; "
-          f"exact rate = {fmt(report.exact_rate)} 1/s; "
-          f"{_delay_words(report.delay_margin)}"
-          f"wrote {Path(args.output) / 'verify.json'}")
+
+def summary_line(report) -> str:
+    """What ``verify`` prints: the verdict, μ of (9), (32) with its λ_TC when feasible, the
+    rate certified (and by what) and the exact rate — each only when there is one, so that
+    nothing reads "none" while verify.json holds a number."""
+    parts = [VERDICTS[report.verdict]]
+    if report.mu is not None:
+        parts.append(f"PE (9) μ = {report.mu:.4g} (T = {report.T:.4g} s)")
+    parts.append(f"(32) feasible, λ_TC = {report.lambda_tc:.4g} 1/s" if report.lmi_32_feasible
+                 else "(32) infeasible for these gains (no λ_TC)")
+    if report.certified_rate is not None:
+        kind = (report.certified_rate_kind or "").replace("_", " ")
+        parts.append(f"certified {kind} rate {report.certified_rate:.4g} 1/s".replace("  ", " "))
+    else:
+        parts.append("no rate certified")
+    if report.exact_rate is not None:
+        parts.append(f"exact rate {report.exact_rate:.4g} 1/s")
+    elif report.exact_mean_square_rate is not None:
+        parts.append(f"exact mean square rate {report.exact_mean_square_rate:.4g} 1/s")
+    return "; ".join(parts)
 
 
 def _delay_words(dm) -> str:

@@ -478,8 +478,8 @@ def _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverge
                 parts.append(f"{x['vehicle']} not reached: γ_{i + 1} = {x['gamma_end']:.1f} s "
                              f"< {x['scheduled_time']:g} s at the end, t = {t[-1]:.1f} s")
         why = f" ({ending.explain()})" if ending and monitoring["counts"]["not reached"] else ""
-        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): " + ", ".join(parts)
-                      + why)
+        failed.append(f"monitoring (Eq. 2, ε = {plan.epsilon:g} m): "
+                      + _listed(parts, inter, monitoring["counts"]) + why)
     if not safety["met"]:
         failed.append(f"safety (Eq. 1): {safety['pair'][0]}–{safety['pair'][1]} came within "
                       f"{safety['worst']:.3f} m < d_safe = {scenario.d_safe:g} m at "
@@ -487,6 +487,27 @@ def _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverge
     if diverged:
         failed.append("numerics: the simulation diverged")
     return failed
+
+
+VERDICT_LISTS = 3
+"""Most failed intercepts a verdict names one by one; beyond, it counts them and names the
+first and the worst (every one is in ``metrics.intercepts``)."""
+
+
+def _listed(parts: list, inter: list, counts: dict) -> str:
+    """The failed intercepts' phrases (``parts``, in schedule order), all of them when at
+    most :data:`VERDICT_LISTS`, else counted with the first and the worst miss."""
+    if len(parts) <= VERDICT_LISTS:
+        return ", ".join(parts)
+    failed = [x for x in inter if x["outcome"] != "intercepted"]
+    head = ", ".join(f"{counts[k]} {k}" for k in ("missed", "not reached") if counts[k])
+    text = f"{head} of {len(inter)} intercepts; the first {parts[0]}"
+    missed = [(x["miss_distance"], k) for k, x in enumerate(failed) if x["outcome"] == "missed"]
+    if missed:
+        k = max(missed)[1]
+        if k != 0:
+            text += f", the worst {parts[k]}"
+    return text + " (each in metrics.intercepts)"
 
 
 def _theorem1_verdict(log, scenario, x_tc0, bounds, diverged):

@@ -137,6 +137,29 @@ def _check_duplicates(node, path: str, seen: set) -> None:
             _check_duplicates(item, join_path(path, i), seen)
 
 
+def _yaml_problem(e) -> str:
+    """A YAML error in one line, naming the line at fault first. A bracket, brace or quote
+    left open is found only where the parser expected it closed (often the next line): the
+    line that opened it (the error's context mark) is named then, and the line it was found
+    at after."""
+    problem_mark = getattr(e, "problem_mark", None)
+    context_mark = getattr(e, "context_mark", None)
+    problem = one_line(getattr(e, "problem", None) or e)
+    context = getattr(e, "context", None)
+
+    def at(mark):
+        return f"line {mark.line + 1}, column {mark.column + 1}"
+
+    opens = context and ("flow" in context or "quoted" in context)  # [ { " ' left open
+    if opens and context_mark and problem_mark and context_mark.line != problem_mark.line:
+        opened = one_line(context).removeprefix("while parsing ").removeprefix("while scanning ")
+        return (f"line {context_mark.line + 1}: {opened} that starts there (column "
+                f"{context_mark.column + 1}) is not closed: {problem} (at {at(problem_mark)})")
+    mark = problem_mark or context_mark
+    what = f"{one_line(context)}: {problem}" if context and mark else problem
+    return f"{what} ({at(mark)})" if mark else what
+
+
 def parse(text: str, where: str):
     """The YAML document ``text`` as plain data (dicts, lists, scalars)."""
     try:
@@ -150,12 +173,7 @@ def parse(text: str, where: str):
         finally:
             loader.dispose()
     except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None) or getattr(e, "context_mark", None)
-        at = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
-        problem = getattr(e, "problem", None) or one_line(e)
-        context = getattr(e, "context", None)
-        what = f"{context}: {problem}" if context and mark else problem
-        raise FileFormatError(where, f"is not valid YAML: {one_line(what)}{at}") from None
+        raise FileFormatError(where, f"is not valid YAML: {_yaml_problem(e)}") from None
     except RecursionError:
         raise FileFormatError(where, "nests lists or mappings too deeply to be read") from None
     except ValueError as e:  # e.g. an integer of more than 4300 digits

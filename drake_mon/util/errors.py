@@ -18,9 +18,10 @@ class DrakeMonError(Exception):
     reaches the terminal whole), cut in the middle with "…"."""
 
     def __init__(self, where: str, message: str):
+        """``where``: the field, option or stage at fault ("" when the message names it)."""
         self.where = _clip(str(where), self.MAX_WHERE)
         self.message = _clip(str(message), self.MAX_MESSAGE)
-        super().__init__(f"{self.where}: {self.message}")
+        super().__init__(f"{self.where}: {self.message}" if self.where else self.message)
 
 
 def _clip(text: str, limit: int) -> str:
