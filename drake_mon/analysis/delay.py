@@ -644,7 +644,13 @@ def _isomorphic(A, B, leaders) -> bool:
     return False
 
 
-def delay_analysis(scenario, solver: str = "auto", curve_points: int = 4) -> dict:
+CURVE_FRACTIONS = (0.01, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 1.0)
+"""The delays of ``curve`` as fractions of τ_cert: from next to no delay (the certificate
+needs τ > 0) to τ_cert, denser near it, where the rate falls to 0."""
+
+
+def delay_analysis(scenario, solver: str = "auto",
+                   curve_fractions=CURVE_FRACTIONS) -> dict:
     """The delay margin of a scenario's network at its coordination gains: the exact τ* and
     the certified τ_cert of each graph of the schedule, the certificate common to the
     schedule's graphs (arbitrary switching among them), and the decay rate against τ (exact:
@@ -657,10 +663,10 @@ def delay_analysis(scenario, solver: str = "auto", curve_points: int = 4) -> dic
     from drake_mon.analysis.error_dynamics import model_for
 
     with one_blas_thread():
-        return _delay_analysis(scenario, solver, curve_points)
+        return _delay_analysis(scenario, solver, curve_fractions)
 
 
-def _delay_analysis(scenario, solver, curve_points):
+def _delay_analysis(scenario, solver, curve_fractions):
     from drake_mon.analysis import graphs
     from drake_mon.analysis.error_dynamics import model_for
 
@@ -710,7 +716,7 @@ def _delay_analysis(scenario, solver, curve_points):
     out["tau_cert_jumping"] = certified_jump_delay(model, schedule, hi, solver)
     out["inside_certified_margin"] = bool(flown <= out["tau_cert"])
     out["exact_rate_flown"] = min(exact_rate(ds, flown) for ds in systems)
-    taus = np.linspace(0.1, 1.0, curve_points) * out["tau_cert"] if c is not None else []
+    taus = np.asarray(curve_fractions, float) * out["tau_cert"] if c is not None else []
     exact = [min(exact_rate(ds, t) for ds in systems) for t in taus]
     out["curve"] = {"tau": [float(t) for t in taus], "exact_rate": exact,
                     "certified_rate": [certified_rate(systems, t, max(x, 1e-6), solver=solver)
