@@ -81,7 +81,7 @@ def test_gif_has_the_frames_and_size_asked_for(mission_dir, tmp_path):
     with Image.open(out) as im:
         assert im.format == "GIF"
         assert im.n_frames == 12
-        assert im.size == (704, 336)
+        assert im.size == (880, 460)
         assert im.info["duration"] == 200  # ms per frame at 5 frames/s
         im.seek(6)
         frame = np.asarray(im.convert("RGB"))

@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.util import progress
-from drake_mon.viz.colors import LINK_COLOR, TARGET_COLOR, vehicle_color
+from drake_mon.viz.colors import INTERCEPT_MARKERS, LINK_COLOR, TARGET_COLOR, vehicle_color
 from drake_mon.util.files import atomic_file
 from drake_mon.metrics import coordination_error
 from drake_mon.mission.log import MissionLog
@@ -166,15 +166,15 @@ def _move_vehicles(layer, log, k: int, nominal, footprint_radius: float) -> None
 
 
 def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
-               dpi: int = 80, size=(8.8, 4.2), footprint_radius: float = FOOTPRINT_RADIUS,
+               dpi: int = 100, size=(8.8, 4.6), footprint_radius: float = FOOTPRINT_RADIUS,
                scenario=None, plan=None, on_frame=None) -> Path:
     """Writes the animation of a mission to ``path`` (a GIF, atomically); returns the path.
 
     ``mission``: DIR, DIR/mission.npz, a :class:`~drake_mon.viz.scene.MissionFiles` or a MissionLog (then pass
     ``scenario`` and ``plan`` for names, path and nominal positions). ``frames`` frames
     (default :func:`frame_times`) at ``fps`` frames per second, ``size`` inches at ``dpi``
-    (704 × 336 px by default). Left: the whole scene; right: a close-up that follows the
-    target. What changes from frame to frame is drawn over a background rendered once.
+    (880 × 460 px by default). Left: the whole scene; right: a close-up that follows the
+    target; below both, the legend of every mark. What changes from frame to frame is drawn over a background rendered once.
     ``on_frame(i, n)`` is called after frame i of n is drawn (progress).
     """
     from matplotlib.animation import FuncAnimation
@@ -216,11 +216,12 @@ def render_gif(mission, path, *, frames: int | None = None, fps: int = GIF_FPS,
                                  records, footprint_radius, dynamic, owner))
 
     # Add the legend, the clock and the status line.
-    _gif_legend(overview, data, nominal is not None, footprint_radius)
-    clock = fig.text(0.99, 0.955, "", fontsize=8.5, ha="right", va="center",
+    _gif_legend(fig, data, nominal is not None, footprint_radius, dense is not None,
+                records, bool(switches))
+    clock = fig.text(0.99, 0.96, "", fontsize=9.5, ha="right", va="center",
                      family="monospace")
     dynamic.append(clock)
-    status = fig.text(0.065, 0.91, "", fontsize=7, va="center")
+    status = fig.text(0.065, 0.915, "", fontsize=8, va="center")
     dynamic.append(status)
     spots, switch_xy = _marked_spots(log, records, owner, switch_at)
 
@@ -269,26 +270,26 @@ def _gif_axes(fig, data, bounds, half: float):
     """The overview (the whole scene, axes in m) and the close-up (2·half m wide, with a
     scale bar) of the GIF, and its title; returns (overview, close)."""
     xmin, xmax, ymin, ymax = bounds
-    overview = fig.add_axes([0.065, 0.11, 0.56, 0.78])
-    close = fig.add_axes([0.645, 0.11, 0.345, 0.78])
+    overview = fig.add_axes([0.065, 0.2, 0.56, 0.69])  # the legend goes below
+    close = fig.add_axes([0.645, 0.2, 0.345, 0.69])
     overview.set_xlim(xmin, xmax)
     overview.set_ylim(ymin, ymax)
     overview.set_aspect("equal", adjustable="box")
-    overview.set_xlabel("x [m]", fontsize=8, labelpad=1)
-    overview.set_ylabel("y [m]", fontsize=8, labelpad=1)
-    overview.tick_params(labelsize=7, pad=1)
+    overview.set_xlabel("x [m]", fontsize=9, labelpad=1)
+    overview.set_ylabel("y [m]", fontsize=9, labelpad=1)
+    overview.tick_params(labelsize=8, pad=1)
     overview.grid(True, color="0.9", lw=0.6)
     close.set_aspect("equal", adjustable="box")
     close.set_xticks([])
     close.set_yticks([])
-    close.set_title(f"close-up on the target ({2 * half:.0f} m wide, marks as in the legend)",
-                    fontsize=7.5, pad=2)
+    close.set_title(f"close-up on the target, {2 * half:.0f} m wide",
+                    fontsize=8.5, pad=2)
     bar = 10.0 ** np.floor(np.log10(half))
     close.plot([0.05, 0.05 + bar / (2 * half)], [0.04, 0.04], color="k", lw=2,
                transform=close.transAxes)
-    close.text(0.05, 0.06, f"{bar:g} m", fontsize=7, transform=close.transAxes)
+    close.text(0.05, 0.06, f"{bar:g} m", fontsize=8, transform=close.transAxes)
     title = data.scenario.name if data.scenario is not None else "mission"
-    fig.text(0.065, 0.955, title, fontsize=9, weight="bold", va="center")
+    fig.text(0.065, 0.96, title, fontsize=10, weight="bold", va="center")
     return overview, close
 
 
@@ -313,8 +314,8 @@ def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nomin
             fixed += ax.plot(dense[i, :, 0], dense[i, :, 1], ls=":", lw=0.8,
                              color=vehicle_color(i), alpha=0.7, zorder=1)
         fixed.append(ax.scatter(data.plan.target_at_intercepts[:, 0],
-                                data.plan.target_at_intercepts[:, 1], marker="x", s=22,
-                                color="0.35", lw=1.0, zorder=2))
+                                data.plan.target_at_intercepts[:, 1], s=22, zorder=2,
+                                **ROAD_MARK))
     if not is_overview:
         dynamic += fixed
     links = LineCollection([], colors=LINK_COLOR, linestyles="--", linewidths=1.0,
@@ -345,21 +346,32 @@ def _gif_layer(ax, data, is_overview: bool, glyph: float, path_pts, dense, nomin
         layer["bodies"].append(body)
     layer["intercepts"] = []
     for r in range(len(records) if records is not None else 0):  # owner[r]: its vehicle
+        style = INTERCEPT_MARKERS["intercepted" if records[r]["outcome"] == "intercepted"
+                                  else "missed"]
         layer["intercepts"].append(ax.plot(
-            [], [], ls="none", marker="o" if records[r]["outcome"] == "intercepted"
-            else "X", ms=9 if is_overview else 12, mfc="none", mec=vehicle_color(owner[r]),
-            mew=1.6, zorder=9)[0])
+            [], [], ls="none", ms=9 if is_overview else 12, color=vehicle_color(owner[r]),
+            zorder=9, **style)[0])
     # Plan switches (monitoring): the fleet's positions at each switch, from then on.
-    layer["switches"], = ax.plot([], [], ls="none", marker="D", ms=3, color="0.25", zorder=6)
+    layer["switches"], = ax.plot([], [], ls="none", ms=3, color="0.25", zorder=6,
+                                 **SWITCH_MARK)
     dynamic += [links, layer["target_trail"], layer["target"]] + layer["trails"] + \
         layer["footprints"] + layer["shades"] + layer["bodies"] + layer["intercepts"] + \
         [layer["switches"]]
     return layer
 
 
-def _gif_legend(overview, data, nominal: bool, footprint_radius: float) -> None:
-    """The legend of the overview: target, each vehicle (leaders marked), link, nominal
-    position and planned path (when there is a plan), footprint."""
+ROAD_MARK = {"marker": "x", "color": "0.35", "lw": 1.0}
+"""Where the plan puts the target at each intercept instant (on the road)."""
+SWITCH_MARK = {"marker": "D"}
+"""The fleet's positions at a plan switch (a monitoring run)."""
+
+
+def _gif_legend(fig, data, nominal: bool, footprint_radius: float, planned: bool,
+                records, switches: bool) -> None:
+    """The legend below both panels: target, each vehicle (leaders marked), link, nominal
+    position, planned path and the target at the planned intercepts (with a plan), the
+    intercept marks (ring: within ε, filled cross: missed), the fleet at a plan switch
+    (monitoring), footprint — every mark the panels draw."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Polygon
 
@@ -374,11 +386,23 @@ def _gif_legend(overview, data, nominal: bool, footprint_radius: float) -> None:
     if nominal:
         legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.35, edgecolor="none",
                              label="nominal $p_i(t)$"))
+    if planned:
         legend.append(Line2D([], [], color="0.4", ls=":", lw=0.8, label="planned path"))
+        legend.append(Line2D([], [], ls="none", ms=6, label="target at a planned intercept",
+                             **ROAD_MARK))
+    outcomes = {x["outcome"] for x in records or []}
+    for outcome, label in (("intercepted", "intercept within ε"), ("missed", "missed")):
+        if outcome in outcomes:
+            legend.append(Line2D([], [], ls="none", ms=8, color="0.35", label=label,
+                                 **INTERCEPT_MARKERS[outcome]))
+    if switches:
+        legend.append(Line2D([], [], ls="none", ms=4, color="0.25", label="fleet at a plan "
+                             "switch", **SWITCH_MARK))
     legend.append(Circle((0, 0), 1, facecolor="0.5", alpha=0.25, edgecolor="0.5",
                          label=f"footprint r = {footprint_radius:g} m"))
-    overview.legend(handles=legend, loc="best", fontsize=6.5, framealpha=0.85,
-                    handlelength=1.6, borderpad=0.4, labelspacing=0.3)
+    fig.legend(handles=legend, loc="lower center", bbox_to_anchor=(0.5, 0.0),
+               ncol=min(len(legend), 6), fontsize=8, frameon=False, handlelength=1.6,
+               borderpad=0.3, labelspacing=0.3, columnspacing=1.2)
 
 
 def _freeze_background(fig, canvas, dynamic: list, keep) -> None:

@@ -50,12 +50,19 @@ def path_line(ax, scenario, t_end):
     ax.plot(p[:, 0], p[:, 1], color=TARGET_COLOR, lw=1, alpha=0.35, ls="--", label="target path")
 
 
+TRACKING_FLOOR = 1e-6
+"""Least tracking error drawn [m] (1 µm): below it the log axis would show rounding."""
+
+
 def tracking_error_axes(ax, t, err, names, title, **line):
-    """‖x_PF,i(t)‖ per vehicle on ``ax`` (Fig. 7's axes; ``line``: plot keywords)."""
+    """‖x_PF,i(t)‖ per vehicle on ``ax`` on a log scale, clipped at :data:`TRACKING_FLOOR`
+    (Fig. 7's axes, the paper run's and a monitoring run's; ``line``: plot keywords)."""
     for i, name in enumerate(names):
-        ax.plot(t, err[:, i], color=vehicle_color(i), label=name, **line)
+        ax.plot(t, np.maximum(err[:, i], TRACKING_FLOOR), color=vehicle_color(i), label=name,
+                **line)
+    log_axis(ax)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m]")
+    ax.set_ylabel(r"$\|x_{PF,i}\|$ [m] (from 1 µm)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

@@ -12,7 +12,8 @@ One meaning, one look, in every figure:
   :data:`FLEET_COLOR`;
 * a requirement's limit (ε, d_safe): :data:`LIMIT_STYLE`, a thick black dashed line;
 * a plan switch of a monitoring run: :data:`REPLAN_COLOR`, one line style (and one marker
-  in the plane) per trigger, :data:`TRIGGER_STYLES`.
+  in the plane) per trigger, :data:`TRIGGER_STYLES`;
+* an intercept: :data:`INTERCEPT_MARKERS`, hollow within ε, filled when missed.
 """
 
 from __future__ import annotations
@@ -37,10 +38,17 @@ REPLAN_COLOR = "#8c8c8c"
 TRIGGER_STYLES = {"window": {"ls": "-", "marker": "D"},
                   "saturation": {"ls": "--", "marker": "s"},
                   "gamma_error": {"ls": "-.", "marker": "^"},
+                  "drift": {"ls": (0, (12, 4)), "marker": "v"},
                   "failed": {"ls": ":", "marker": "x"}}
-"""How a plan switch is drawn by its trigger: the line style of its vertical line in the
+"""How a plan switch is drawn by its trigger (every trigger of
+:mod:`drake_mon.systems.replanner` its own): the line style of its vertical line in the
 timelines, the marker of the fleet's positions at it in the plane; "failed" marks a replan
 that failed (at its trigger time)."""
+
+INTERCEPT_MARKERS = {"intercepted": {"marker": "o", "mfc": "none", "mew": 1.5},
+                     "missed": {"marker": "X", "mew": 0.5}}
+"""How an intercept is marked by its outcome, in the vehicle's colour: a hollow ring when
+within ε, a filled cross when missed."""
 
 LINK_COLOR = "#404040"
 """A working network link."""

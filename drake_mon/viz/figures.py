@@ -5,7 +5,8 @@ One function per figure; each returns a matplotlib ``Figure``. ``save_all`` writ
 * Fig. 3 — target and planned trajectories at the three intercept instants;
 * Fig. 4 — speed of the target and the leader(s), and of the followers (nominal dotted,
   actual solid);
-* Fig. 5 — pace γ̇ (with γ̇_d), virtual time γ (with γ_t) and coordination error;
+* Fig. 5 — pace γ̇ (with γ̇_d), virtual time against the target's (γ_i − γ_t, γ̂_t − γ_t)
+  and coordination error;
 * Fig. 6 — mission snapshots with the nominal positions shaded, with and without coordination;
 * Fig. 7 — tracking error ‖x_PF,i‖;
 * Fig. 8 — pairwise distances against d_safe.
@@ -80,29 +81,38 @@ def fig4_speeds(log, plan, scenario):
 
 
 def fig5_coordination(log, plan, scenario):
-    """Fig. 5: pace γ̇_i and γ̇_d, virtual times γ_i and γ_t, coordination error."""
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(14, 4))
+    """Fig. 5: pace γ̇_i and γ̇_d; the timing error to the target, γ_i − γ_t and the leaders'
+    γ̂_t − γ_t against the target's true virtual time γ_t(t) = s(t)/v_nom [s] (the virtual
+    times themselves lie on one line, 0.01 s apart on a 150-s axis); the coordination error
+    max|γ_i − γ_j| [s] and ‖x_TC‖ (35), whose entries are ξ [s] and z [s/s]."""
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.4))
     t = log.t
+    model = TargetModel(scenario.target)
+    true = model.true.distance(t) / model.nominal.nominal_speed
+    b.axhline(0.0, color=TARGET_COLOR, lw=0.8, alpha=0.6)
     for i in range(log.n):
         a.plot(t, log.gamma_dot[:, i], color=vehicle_color(i), label=scenario.names[i])
-        b.plot(t, log.gamma[:, i], color=vehicle_color(i), label=scenario.names[i])
+        b.plot(t, log.gamma[:, i] - true, color=vehicle_color(i),
+               label=rf"$\gamma_{i + 1} - \gamma_t$ ({scenario.names[i]})")
     a.plot(t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=1,
            label=r"$\dot\gamma_d$ (leaders' desired pace)")
-    b.plot(t, log.gamma_t, "--", color=TARGET_COLOR, lw=1, label=r"$\gamma_t$ (target)")
+    b.plot(t, log.gamma_t - true, "--", color=TARGET_COLOR, lw=0.6, alpha=0.5, zorder=1,
+           label=r"$\hat\gamma_t - \gamma_t$ (leaders' measurement)")
     a.set_ylabel(r"pace $\dot\gamma$ [s/s]")
-    b.set_ylabel(r"virtual time $\gamma$ [s]")
+    b.set_ylabel(r"timing error to the target $\gamma - \gamma_t$ [s]")
     err = metrics.coordination_error(log)
     c.plot(t, np.maximum(err, 1e-6), color=FLEET_COLOR,
            label=r"max$_{ij}|\gamma_i-\gamma_j|$ [s]")
     c.plot(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color=FLEET_COLOR, alpha=0.5, ls="--",
-           label=r"$\|x_{TC}\|$ (35): s and s/s")
+           label=r"$\|x_{TC}\|$ (35): entries in s and s/s")
     log_axis(c)
-    c.set_ylabel("coordination error [s]")
-    for ax, title in zip((a, b, c), ("pace", "virtual time", "coordination error")):
+    c.set_ylabel(r"coordination error [s; $\|x_{TC}\|$: s and s/s]")
+    for ax, title in zip((a, b, c), ("pace", "virtual time against the target's",
+                                     "coordination error")):
         ax.set_title(title)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.suptitle("Fig. 5 — time coordination")
     fig.tight_layout()
     return fig

@@ -7,12 +7,14 @@ one at its trigger), its line style (and, in the plane, its marker) telling the 
 (:data:`drake_mon.viz.colors.TRIGGER_STYLES`), in the legend.
 
 * ``monitoring_overview`` — the whole mission in the plane: the target's path and trail, each
-  UAV's flown path, every scheduled intercept (ring: within ε, cross: missed) and the fleet's
-  positions at each plan switch (diamonds);
-* ``monitoring_timeline`` — (a) each intercept's miss distance against ε; (b) the target's
-  virtual time as the leaders measure it and each vehicle's target virtual time τ_i (the plan
-  in force); (c) pace γ̇_i and γ̇_d; (d) the least pairwise distance against d_safe;
-* ``fig7_tracking`` — ‖x_PF,i‖ against the reference of the plan in force.
+  UAV's flown path, every scheduled intercept (hollow ring: within ε, filled cross: missed)
+  and the fleet's positions at each plan switch (a marker per trigger);
+* ``monitoring_timeline`` — (a) each intercept's miss distance against ε; (b) the timing
+  error to the target: the leaders' measured virtual time γ̂_t and each vehicle's target
+  virtual time τ_i (the plan in force) minus the target's true virtual time; (c) pace γ̇_i
+  and γ̇_d; (d) the least pairwise distance against d_safe;
+* ``fig7_tracking`` — ‖x_PF,i‖ against the reference of the plan in force (log scale, as the
+  paper run's Fig. 7).
 """
 
 from __future__ import annotations
@@ -21,8 +23,10 @@ import numpy as np
 
 from drake_mon import metrics
 from drake_mon.mission import replanning
-from drake_mon.viz.colors import (FLEET_COLOR, REPLAN_COLOR, TARGET_COLOR as TARGET,
-                              TRIGGER_STYLES, vehicle_color as _color)
+from drake_mon.path import TargetModel
+from drake_mon.viz.colors import (FLEET_COLOR, INTERCEPT_MARKERS, REPLAN_COLOR,
+                                  TARGET_COLOR as TARGET, TRIGGER_STYLES,
+                                  vehicle_color as _color)
 from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
 
 
@@ -32,6 +36,11 @@ def _trigger_style(r: dict) -> tuple[str, dict]:
         return f"plan switch ({r['trigger']})", TRIGGER_STYLES.get(r["trigger"],
                                                                     TRIGGER_STYLES["window"])
     return f"{r['outcome']} replan", TRIGGER_STYLES["failed"]
+
+
+def _intercept_marker(x: dict) -> dict:
+    """Plot keywords of intercept record ``x``'s mark (INTERCEPT_MARKERS by its outcome)."""
+    return INTERCEPT_MARKERS["intercepted" if x["outcome"] == "intercepted" else "missed"]
 
 
 def mark_replans(ax, log, label: bool = True) -> None:
@@ -48,7 +57,7 @@ def mark_replans(ax, log, label: bool = True) -> None:
 
 
 def monitoring_overview(log, plan, scenario):
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig, ax = plt.subplots(figsize=(11, 6), layout="constrained")
     path_line(ax, scenario, log.t[-1])
     ax.plot(log.target_position[:, 0], log.target_position[:, 1], color=TARGET, lw=2,
             label="target")
@@ -62,9 +71,10 @@ def monitoring_overview(log, plan, scenario):
         i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
         k = int(np.argmin(np.abs(log.t - x["time"])))
         hit = x["outcome"] == "intercepted"
-        name = "intercept within ε (vehicle's colour)" if hit else "intercept missed"
-        ax.plot(*log.uav_state[k, i, :2], "o" if hit else "X", mfc="none", mec=_color(i),
-                ms=10, mew=1.5, ls="none", label=None if name in seen else name)
+        name = ("○ intercept within ε (vehicle's colour)" if hit
+                else "✕ intercept missed (vehicle's colour)")
+        ax.plot(*log.uav_state[k, i, :2], color=_color(i), ms=10, ls="none",
+                label=None if name in seen else name, **_intercept_marker(x))
         seen.add(name)
     for r in log.replans or []:
         if r["outcome"] == "switched":
@@ -78,37 +88,20 @@ def monitoring_overview(log, plan, scenario):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the map
     ax.set_title("monitoring: flown paths, every scheduled intercept, the fleet at each plan "
                  "switch", fontsize=9)
-    fig.tight_layout()
     return fig
 
 
 def monitoring_timeline(log, plan, scenario):
-    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(12, 10), sharex=True, layout="constrained")
     a, b, c, d = axes
-    eps = float(scenario.planner.epsilon)
-    for x in replanning.intercepts(log, scenario):
-        if x["time"] is None:
-            continue
-        i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
-        a.plot(x["time"], max(x["miss_distance"], 1e-4), "o" if x["outcome"] ==
-               "intercepted" else "X", color=_color(i), ls="none")
-    for i, name in enumerate(scenario.names):  # one entry per vehicle for the marks
-        a.plot([], [], "o", color=_color(i), ls="none", label=f"{name}'s intercepts")
-    limit_line(a, eps, f"ε = {eps:g} m (above: missed)")
-    log_axis(a)
-    a.set_ylabel("miss distance [m]")
-    a.set_title("intercept miss distances (○ within ε, ✕ missed)")
-    b.plot(log.t, log.gamma_t, "--", color=TARGET, lw=1, label=r"$\hat\gamma_t$ (leaders)")
-    for i in range(log.n):
-        b.plot(log.t, log.target_time[:, i], color=_color(i), lw=0.8,
-               label=rf"$\tau_{i + 1}$ ({scenario.names[i]})")
-    b.set_ylabel("target virtual time [s]")
+    _miss_panel(a, log, scenario)
+    _timing_panel(b, log, scenario)
     for i in range(log.n):
         c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8,
-               label=rf"$\dot\gamma_{i + 1}$")
+               label=rf"$\dot\gamma_{i + 1}$ ({scenario.names[i]})")
     c.plot(log.t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=0.8, label=r"$\dot\gamma_d$")
     c.set_ylabel(r"pace $\dot\gamma$ [s/s]")
     dist, _ = metrics.pairwise_distances(log)
@@ -120,22 +113,61 @@ def monitoring_timeline(log, plan, scenario):
     for k, ax in enumerate(axes):
         mark_replans(ax, log, label=(k == 0))
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="best", ncol=2)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+                  handlelength=3.5)  # beside the panel, never over a mark
     switches = sum(r["outcome"] == "switched" for r in log.replans or [])
     fig.suptitle(f"{scenario.name}: {switches} plan switches (grey vertical lines, line "
-                 "style by trigger)")
-    fig.tight_layout()
+                 "style by trigger)" if log.replans else
+                 f"{scenario.name}: no replan (the first plan flown throughout)")
     return fig
+
+
+def _miss_panel(ax, log, scenario) -> None:
+    """(a): each intercept's miss distance (○ within ε, ✕ missed, in the colour of the
+    vehicle that flew it) against ε."""
+    eps = float(scenario.planner.epsilon)
+    flown = set()
+    for x in replanning.intercepts(log, scenario):
+        if x["time"] is None:
+            continue
+        i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
+        flown.add(i)
+        ax.plot(x["time"], max(x["miss_distance"], 1e-4), color=_color(i), ls="none",
+                ms=7, **_intercept_marker(x))
+    for i in sorted(flown):  # one entry per vehicle for its colour
+        ax.plot([], [], color=_color(i), lw=3, label=f"{scenario.names[i]}'s intercepts")
+    for outcome, name in (("intercepted", "within ε"), ("missed", "missed")):
+        ax.plot([], [], color="0.35", ls="none", ms=7, label=name,
+                **INTERCEPT_MARKERS[outcome])
+    limit_line(ax, eps, f"ε = {eps:g} m (above: missed)")
+    log_axis(ax)
+    ax.set_ylabel("miss distance [m]")
+    ax.set_title("intercept miss distances (○ within ε, ✕ missed)")
+
+
+def _timing_panel(ax, log, scenario) -> None:
+    """(b): the timing error to the target: each vehicle's target virtual time τ_i (the plan
+    in force) and the leaders' measured γ̂_t, minus the target's true virtual time
+    γ_t(t) = s(t)/v_nom [s] (an error of δ s misses the target by about δ × its speed)."""
+    model = TargetModel(scenario.target)
+    true = model.true.distance(log.t) / model.nominal.nominal_speed
+    ax.axhline(0.0, color=TARGET, lw=0.8, alpha=0.6)
+    ax.plot(log.t, log.gamma_t - true, "--", color=TARGET, lw=0.6, alpha=0.5, zorder=1,
+            label=r"$\hat\gamma_t - \gamma_t$ (leaders' measurement)")
+    for i in range(log.n):
+        ax.plot(log.t, log.target_time[:, i] - true, color=_color(i), lw=0.8,
+                label=rf"$\tau_{i + 1} - \gamma_t$ ({scenario.names[i]})")
+    ax.set_ylabel("timing error to the\ntarget's virtual time [s]")
 
 
 def fig7_tracking(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(8, 4))
+    switches = bool(log.replans)
     tracking_error_axes(ax, log.t, replanning.tracking_error(log), scenario.names,
-                        "tracking error against the plan in force (grey lines: plan switches)",
-                        lw=0.8)
+                        "Fig. 7 — tracking error against the plan in force"
+                        + (" (grey lines: plan switches)" if switches else ""), lw=0.8)
     mark_replans(ax, log)
-    ax.legend(fontsize=7, loc="best", ncol=2)
-    log_axis(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
     fig.tight_layout()
     return fig
 
