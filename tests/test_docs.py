@@ -216,6 +216,92 @@ def test_documented_values_are_the_codes_lists(tables):
     assert values("mission.json", "metrics.intercepts[].outcome") == set(metrics.OUTCOMES)
     assert values("verify.json", "verdict") == set(VERDICTS)
     assert values("plan.json", "solver") == set(SOLVER_LABELS)
+    from drake_mon.systems.replanner import FIRED_TRIGGERS
+    assert values("mission.json", "replanning.records[].trigger") == set(FIRED_TRIGGERS)
+
+
+def documented_shape(meaning: str) -> list | None:
+    """The dimensions of the shape a cell starts with, ``(K, n, 3)`` → ["K", "n", "3"]."""
+    m = re.match(r"\(([^)]*)\)", meaning)
+    return None if m is None else [d.strip() for d in m.group(1).split(",") if d.strip()]
+
+
+def _dimension(text: str, bound: dict) -> set:
+    """The sizes a documented dimension allows: ``3``, ``K``, ``N+1``, ``6n``, ``n_l or
+    2n_l`` (its symbols from ``bound``)."""
+    sizes = set()
+    for alt in text.split(" or "):
+        m = re.fullmatch(r"(\d*)([A-Za-z_]*)([+-]\d+)?", alt.strip())
+        assert m, f"unreadable dimension {text!r}"
+        coef, sym, off = m.groups()
+        if not sym:
+            sizes.add(int(coef))
+            continue
+        assert sym in bound, f"dimension {sym!r} of {text!r} is bound by no array"
+        sizes.add(int(coef or 1) * bound[sym] + int(off or 0))
+    return sizes
+
+
+def shape_problems(rows, arrays: dict) -> list:
+    """Where the arrays of one file (name → array) do not have the shapes documented in
+    ``rows``: a symbol (K, n, S, …) takes one size throughout the file."""
+    shapes = {field: documented_shape(meaning) for field, meaning, _ in rows
+              if field in arrays and documented_shape(meaning) is not None}
+    bound, wrong = {}, []
+    for field, dims in shapes.items():
+        for dim, size in zip(dims, np.shape(arrays[field])):
+            m = re.fullmatch(r"(\d*)([A-Za-z_]+)([+-]\d+)?", dim)  # K, N+1, 6n
+            if m:
+                value = (size - int(m.group(3) or 0)) / int(m.group(1) or 1)
+                if bound.setdefault(m.group(2), value) != value:
+                    wrong.append(f"{field}: {m.group(2)} = {value:g} by {dim} = {size}, "
+                                 f"elsewhere {bound[m.group(2)]:g}")
+    for field, dims in shapes.items():
+        shape = np.shape(arrays[field])
+        if len(dims) != len(shape):
+            wrong.append(f"{field}: documented ({', '.join(dims)}), written {shape}")
+            continue
+        wrong += [f"{field}: dimension {dim!r} is {size}" for dim, size in zip(dims, shape)
+                  if size not in _dimension(dim, bound)]
+    return wrong
+
+
+def test_documented_shapes_and_units_are_the_files(tables, outputs):
+    """Every array of plan.npz and mission.npz has the documented shape (one size per
+    symbol in a file) and its row gives a unit ([m], [s], [s/s], …) or says what it counts."""
+    wrong = []
+    for kind in ("plan.npz", "mission.npz"):
+        rows = tables[kind]
+        for sample in outputs[kind]:
+            wrong += [f"{kind} {w}" for w in
+                      shape_problems(rows, {k: v[0] for k, v in sample.items()})]
+        for field, meaning, _ in rows:
+            if "*" in field:
+                continue
+            if documented_shape(meaning) is None:
+                wrong.append(f"{kind} {field}: no shape documented")
+            if not re.search(r"\[[^\]]+\]|int64|JSON|0/1", meaning):
+                wrong.append(f"{kind} {field}: no unit documented")
+    assert not wrong, wrong
+
+
+def test_the_monitoring_arrays_hold_what_outputs_md_says(outputs):
+    """The columns of `reference` and `warp` as docs/outputs.md documents them: vehicle i's
+    p_i in columns 6i, 6i+1 is where it flies once tracking has converged, p_i' in 6i+2,
+    6i+3 times γ̇_i its velocity; τ_i = T_0 + (γ_i − γ_0)/column 3 of `warp`."""
+    log = {k: v[0] for k, v in outputs["mission.npz"][1].items()}
+    t, n = log["t"], log["gamma"].shape[1]
+    late = t > 30.0
+    ref = log["reference"].reshape(len(t), n, 6)
+    pos = log["uav_state"][:, :, :2]
+    assert np.max(np.abs(ref[late, :, :2] - pos[late])) < 0.05
+    speed = np.hypot(*np.moveaxis(ref[late, :, 2:4], -1, 0)) * log["gamma_dot"][late]
+    flown = log["uav_command"][late, :, 0]
+    assert np.median(np.abs(speed - flown) / flown) < 0.02
+    warp = log["warp"]
+    tau = warp[:, None, 1] + (log["gamma"] - warp[:, None, 0]) / warp[:, None, 2]
+    assert np.allclose(tau, log["target_time"], atol=1e-6)
+    assert not np.allclose(warp[:, 2], 1.0)  # the watch replans at another rate
 
 
 def test_the_pattern_matcher():

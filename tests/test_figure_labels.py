@@ -18,7 +18,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.animation  # noqa: E402
+import matplotlib.collections  # noqa: E402
 import matplotlib.colors  # noqa: E402
+import matplotlib.lines  # noqa: E402
+import matplotlib.markers  # noqa: E402
 import matplotlib.figure  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
@@ -94,7 +97,67 @@ def problems(fig) -> list[str]:
                 empty = [t for t in leg.get_texts() if not t.get_text().strip()]
                 if empty:
                     out.append(f"{name}: a legend entry without text")
+        out += [f"{name}: {what}" for what in _unexplained_marks(fig, ax)]
     return out
+
+
+def _mark(artist):
+    """(marker, filled) of a line or scatter that draws markers, else None; a marker given
+    as (sides, style, angle) — a heading triangle — is the same mark at any angle."""
+    if isinstance(artist, matplotlib.lines.Line2D):
+        marker = artist.get_marker()
+        if marker in (None, "None", "none", "", " ", ","):
+            return None
+        face = artist.get_markerfacecolor()
+        filled = not (isinstance(face, str) and face.lower() == "none") and \
+            matplotlib.colors.to_rgba(face)[3] > 0
+        if isinstance(marker, tuple):
+            return ("polygon", marker[:2], bool(filled))
+        style = matplotlib.markers.MarkerStyle(marker)
+        path = style.get_path().transformed(style.get_transform())
+    elif isinstance(artist, matplotlib.collections.PathCollection):
+        if not len(artist.get_offsets()) or not artist.get_paths():
+            return None
+        faces = artist.get_facecolors()
+        filled = bool(len(faces)) and float(np.max(faces[:, 3])) > 0
+        path = artist.get_paths()[0]
+    else:
+        return None
+    return ("path", str(np.round(path.vertices, 3).tolist()), bool(filled))
+
+
+def _legend_marks(leg) -> set:
+    handles = getattr(leg, "legend_handles", None) or getattr(leg, "legendHandles", [])
+    return {m for m in (_mark(h) for h in handles) if m is not None}
+
+
+def _unexplained_marks(fig, ax) -> list[str]:
+    """Marks drawn on ``ax`` that no legend of the figure shows (a marker style drawn ⇒ in a
+    legend; colour aside: a vehicle's marks are explained once in grey), and replan lines
+    whose style no legend of the figure shows."""
+    legends = [leg for a in fig.axes for leg in [a.get_legend()] if leg is not None] + \
+        list(fig.legends)
+    shown = set().union(*(_legend_marks(leg) for leg in legends)) if legends else set()
+    drawn = [a for a in list(ax.lines) + list(ax.collections) if a.get_visible()]
+    out = []
+    for artist in drawn:
+        if isinstance(artist, matplotlib.lines.Line2D) and \
+                not len(np.atleast_1d(artist.get_xdata())):
+            continue
+        mark = _mark(artist)
+        if mark is not None and mark not in shown:
+            out.append(f"mark {mark} drawn and in no legend")
+    every = [leg for a in fig.axes for leg in [a.get_legend()] if leg is not None] + \
+        list(fig.legends)
+    styles = {str(h.get_linestyle()) for leg in every
+              for h in (getattr(leg, "legend_handles", None) or [])
+              if isinstance(h, matplotlib.lines.Line2D)
+              and matplotlib.colors.to_hex(h.get_color()) == REPLAN_COLOR}
+    for ln in ax.lines:
+        if matplotlib.colors.to_hex(ln.get_color()) == REPLAN_COLOR and \
+                str(ln.get_linestyle()) not in styles:
+            out.append(f"replan line style {ln.get_linestyle()!r} in no legend")
+    return sorted(set(out))
 
 
 @pytest.fixture
@@ -224,3 +287,48 @@ def test_colours_keep_one_meaning():
     assert style["ls"] != "-"
     # Limits and replan lines are in no vehicle's colour.
     assert LIMIT_STYLE["color"] not in COLORS and REPLAN_COLOR not in COLORS
+
+
+def test_the_checker_finds_marks_no_legend_explains():
+    fig = matplotlib.figure.Figure()
+    ax = fig.add_subplot()
+    ax.plot([0, 1], [0, 1], "o", mfc="none", label="within")
+    ax.legend()
+    assert _unexplained_marks(fig, ax) == []
+    ax.plot([0.5], [0.5], "o", color="C1")  # a filled ring: not the hollow one explained
+    ax.scatter([0.2], [0.2], marker="x")
+    found = _unexplained_marks(fig, ax)
+    assert len(found) == 2 and all("in no legend" in p for p in found)
+
+
+def test_every_trigger_has_its_own_style_and_each_is_in_the_legend():
+    """Distinct triggers are drawn distinctly (line style in the timelines, marker in the
+    plane), every trigger a replan can name has a style, and a timeline with a switch of
+    each trigger (and a failed replan) names each in its legend."""
+    import inspect
+    import re
+    from types import SimpleNamespace
+
+    from drake_mon.systems import replanner
+    from drake_mon.viz.colors import TRIGGER_STYLES
+    from drake_mon.viz.monitoring_figures import mark_replans
+
+    returned = set(re.findall(r'return "(\w+)"', inspect.getsource(
+        replanner.Replanner._trigger)))
+    assert returned == set(replanner.FIRED_TRIGGERS)
+    assert set(replanner.FIRED_TRIGGERS) < set(TRIGGER_STYLES)
+    lines = [str(v["ls"]) for v in TRIGGER_STYLES.values()]
+    marks = [v["marker"] for v in TRIGGER_STYLES.values()]
+    assert len(set(lines)) == len(lines) and len(set(marks)) == len(marks)
+    records = [{"outcome": "switched", "trigger": name, "switch_time": 10.0 * k,
+                "time": 10.0 * k} for k, name in enumerate(replanner.FIRED_TRIGGERS)]
+    records.append({"outcome": "failed", "trigger": "window", "time": 55.0})
+    fig = matplotlib.figure.Figure()
+    ax = fig.add_subplot()
+    ax.plot([0, 60], [0, 1], label="a signal")
+    mark_replans(ax, SimpleNamespace(replans=records))
+    ax.legend()
+    assert _unexplained_marks(fig, ax) == []
+    texts = {t.get_text() for t in ax.get_legend().get_texts()}
+    assert {f"plan switch ({name})" for name in replanner.FIRED_TRIGGERS} < texts
+    assert "failed replan" in texts

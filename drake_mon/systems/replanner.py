@@ -91,6 +91,12 @@ def _message(e) -> str:
     return f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
 
 
+FIRED_TRIGGERS = ("window", "saturation", "gamma_error", "drift")
+"""The triggers a replan record names (``replanning.records[].trigger``): the "window"
+trigger of ``monitoring.triggers``, and the three of its "coordination" trigger
+(:meth:`Replanner._trigger`)."""
+
+
 class Replanner(LeafSystem):
     """Replans the fleet online; see the module docstring.
 
