@@ -522,3 +522,24 @@ def test_the_replanners_view_of_the_target_is_the_pace_laws(scenario, first_plan
     # and without the offset, the plain map through the warp
     fleet = warp.fleet_time(203.0 + 0.8 * (207.0 - 199.5))
     np.testing.assert_allclose(system._view(ctx, 207.0, warp, None), fleet, atol=1e-12)
+
+
+def test_an_unreachable_window_names_the_run_not_a_scenario_field():
+    """A replan window's reachability failure (what a relaxed replan's ``first_failure``
+    keeps) reads in the run's own times — the fleet's virtual time γ and the intercept's
+    target time — and names the window, not ``vehicles[i].intercept_time``, a field of the
+    first plan the user may never have set."""
+    from drake_mon.mission.replanning import Anchor, Warp, window_problem
+
+    scenario = load_scenario(LONG)
+    n = scenario.n
+    far = Anchor(gamma=120.0, position=np.full((n, 2), 5000.0),
+                 velocity=np.tile([1.0, 0.0], (n, 1)), acceleration=np.zeros((n, 2)))
+    with pytest.raises(ScenarioError) as e:
+        window_problem(scenario, far, Warp(), [1] * n)
+    assert e.value.where == "replan window from γ = 120.0 s"
+    assert "vehicles[" not in str(e.value)
+    assert e.value.message.startswith("unreachable: uav1 cannot fly from its reference at "
+                                      "the join at γ = 120.0 s to its intercept #2 (target "
+                                      "time 200.0 s)")
+    assert "at γ = 200.0 s" in e.value.message

@@ -351,7 +351,12 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         separation_margin=float(p.separation_margin))
     if relaxed:
         return relaxed_problem(problem, m.relax_weight, m.relax_heading_weight), rows
-    check_reachability(problem)
+    check_reachability(
+        problem, where=f"replan window from γ = {anchor.gamma:.1f} s", origin=anchor.gamma,
+        clock="γ", intercepts=[f"its intercept #{r['index'] + 1} of {r['scheduled']} (target "
+                               f"time {r['time']:.1f} s)" if r["scheduled"] != r["vehicle"]
+                               else f"its intercept #{r['index'] + 1} (target time "
+                               f"{r['time']:.1f} s)" for r in rows])
     return problem, rows
 
 

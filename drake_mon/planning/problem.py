@@ -166,14 +166,26 @@ def build_problem(scenario: Scenario) -> PlanningProblem:
     return problem
 
 
-def check_reachability(problem: PlanningProblem) -> None:
+def check_reachability(problem: PlanningProblem, *, where=None, origin: float = 0.0,
+                       clock: str = "t", intercepts=None) -> None:
     """Raises ScenarioError when the straight line between two consecutive required positions
     of a vehicle (start, intercept, final) is longer than the plan's v_max times the time
-    between them (no trajectory can fly it); the error names the vehicle and the leg."""
+    between them (no trajectory can fly it); the error names the vehicle and the leg.
+
+    A scenario's problem names the field (``vehicles[i].intercept_time``) and its times t;
+    a replan window's gives ``where`` (what to name instead of a field), ``origin`` (the
+    fleet's virtual time γ_a of the window's t' = 0, so that the times read in the run's
+    own ``clock``, "γ") and ``intercepts`` (how to call each vehicle's intercept, e.g.
+    "its intercept #3 (target time 215.3 s)"); its start is the reference at the join."""
     v_max = problem.limits.v_max
+
+    def at(t):
+        return f"{t:g}" if where is None else f"{origin + t:.1f}"
+
     for i, task in enumerate(problem.tasks):
         pts = [(t, p) for t, p, _ in task.waypoints(problem.t_f) if p is not None]
-        labels = ["its start", "its intercept point", "its final position"]
+        labels = (["its start", "its intercept point", "its final position"] if where is None
+                  else ["its reference at the join", intercepts[i], "its final position"])
         fields = ["intercept_time", "final_position"]
         for j in range(len(pts) - 1):
             (t0, p0), (t1, p1) = pts[j], pts[j + 1]
@@ -182,8 +194,9 @@ def check_reachability(problem: PlanningProblem) -> None:
             # miss by up to intercept_aim·ε.
             if dist - problem.intercept_aim * problem.epsilon > v_max * (t1 - t0) * (1.0 + 1e-9):
                 raise ScenarioError(
-                    f"vehicles[{i}].{fields[j]}",
-                    f"unreachable: {task.name} cannot fly from {labels[j]} at t = {t0:g} s "
-                    f"to {labels[j + 1]} ({p1[0]:.1f}, {p1[1]:.1f}) m at t = {t1:g} s: "
+                    f"vehicles[{i}].{fields[j]}" if where is None else where,
+                    f"unreachable: {task.name} cannot fly from {labels[j]} at {clock} = "
+                    f"{at(t0)} s to {labels[j + 1]} ({p1[0]:.1f}, {p1[1]:.1f}) m at "
+                    f"{clock} = {at(t1)} s: "
                     f"{dist:.1f} m in {t1 - t0:g} s needs {dist / max(t1 - t0, 1e-12):.2f} m/s "
                     f"> the plan's v_max {v_max:.2f} m/s")
