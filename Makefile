@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= out/paper_3uav
 
-.PHONY: demo test docs notebooks bench mutation clean venv system-deps
+.PHONY: demo test docs notebooks notebook bench mutation clean venv system-deps
 
 # Debian packages the test suite uses: Graphviz (diagram pictures), Chromium and its driver
 # (the offline replay seen in a real browser). Installed when missing and apt-get is usable
@@ -65,10 +65,23 @@ test: $(VENV)/.installed-test system-deps
 docs: $(VENV)/.installed-docs
 	$(BIN)/python docs/build_api.py out/api
 
-# JupyterLab on notebooks/ (the `notebooks` extra). Headless, one notebook:
-#   .venv/bin/jupyter execute notebooks/01_paper_reproduction.ipynb
+# JupyterLab on notebooks/ (the `notebooks` extra). As root (a container) it needs
+# --allow-root; on Linux without a display it opens no browser (open the URL it prints).
+# JUPYTER_ARGS adds options: `make notebooks JUPYTER_ARGS=--ip=0.0.0.0` to reach it from
+# outside a container.
+JUPYTER_ARGS ?=
 notebooks: $(VENV)/.installed-notebooks
-	$(BIN)/jupyter lab notebooks/
+	$(BIN)/jupyter lab notebooks/ $$([ "$$(id -u)" = 0 ] && echo --allow-root) \
+	  $$([ "$$(uname)" = Linux ] && [ -z "$${DISPLAY:-}$${WAYLAND_DISPLAY:-}" ] && echo --no-browser) \
+	  $(JUPYTER_ARGS)
+
+# One notebook headless (NB: its name), with its outputs written to notebooks/out/NB.ipynb
+# (untracked; the stored notebook stays as it is): `make notebook NB=02_verification`.
+NB ?= 01_paper_reproduction
+notebook: $(VENV)/.installed-notebooks
+	mkdir -p notebooks/out
+	$(BIN)/jupyter execute notebooks/$(NB).ipynb --output=out/$(NB)
+	@echo "executed notebook in notebooks/out/$(NB).ipynb"
 
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bench_planner.py

@@ -38,10 +38,10 @@ MAX_LINE = DrakeMonError.MAX_WHERE + DrakeMonError.MAX_MESSAGE + 40
 CASES = {c.name: c for c in probe.issue24_cases() if c.in_process}
 
 
-def test_the_probe_holds_at_least_80_cases_of_issue_24_and_the_readme_counts_them():
+def test_the_probe_holds_at_least_80_cases_of_issue_24_and_the_docs_count_them():
     assert len(probe.issue24_cases()) >= 80
     assert len(CASES) >= 80
-    readme = (ROOT / "README.md").read_text()
+    readme = " ".join((ROOT / "docs" / "development.md").read_text().split())
     assert f"feeds {len(probe.cases())} malformed inputs" in readme
     assert f"{len(probe.issue24_cases())} of them (issue 24)" in readme
     assert {c.family for c in CASES.values()} >= {
