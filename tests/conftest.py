@@ -58,6 +58,21 @@ def pytest_report_header(config):
     return None
 
 
+LONG_VARIABLE = "DRAKE_MON_LONG"
+
+
+def pytest_collection_modifyitems(config, items):
+    """Deselects the ``long`` tests (the real runs of what the suite runs as a quick
+    variant: tests/test_readme.py) unless ``DRAKE_MON_LONG`` is set: deselected, not
+    skipped, so the default suite and CI stay within their time budget."""
+    if os.environ.get(LONG_VARIABLE, "") not in ("", "0"):
+        return
+    long = [item for item in items if item.get_closest_marker("long") is not None]
+    if long:
+        config.hook.pytest_deselected(items=long)
+        items[:] = [item for item in items if item.get_closest_marker("long") is None]
+
+
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item, call):
     """On CI, a skipped test (``pytest.skip``, ``skipif``, ``importorskip`` in a test or a
