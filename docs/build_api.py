@@ -52,13 +52,28 @@ def build(out: Path) -> list[str]:
 
     if not getattr(pdoc.docstrings.convert, "reads_roles", False):
         pdoc.docstrings.convert = _read_roles(pdoc.docstrings.convert)
-    pdoc.render.configure(docformat="google", show_source=True,
+    import drake_mon.mission as mission
+
+    for name in mission.__all__:  # the diagram's names, re-exported on first use
+        getattr(mission, name)
+    # No embedded source (it made the reference 17 MB): each page links its module's file.
+    pdoc.render.configure(docformat="google", show_source=False,
                           footer_text="drake_mon — API reference from the docstrings")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         pdoc.pdoc("drake_mon", output_directory=out)
+    _land_on_the_package(Path(out))
     return [f"{w.filename}:{w.lineno}: {w.category.__name__}: {w.message}" for w in caught
             if w.filename.startswith((pdoc_dir, ours))]
+
+
+def _land_on_the_package(out: Path) -> None:
+    """index.html opens the package's page, whose docstring starts with "Start here" (pdoc's
+    own index is a bare list of modules)."""
+    (out / "index.html").write_text(
+        '<!doctype html><meta charset="utf-8"><title>drake_mon API reference</title>'
+        '<meta http-equiv="refresh" content="0; url=drake_mon.html">'
+        '<p>Start here: <a href="drake_mon.html">drake_mon</a>.</p>\n')
 
 
 def main(argv=None) -> int:

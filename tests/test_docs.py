@@ -357,4 +357,20 @@ def test_api_reference_builds_without_warnings(tmp_path):
     assert (tmp_path / "drake_mon.html").is_file()
     assert (tmp_path / "drake_mon" / "mission.html").is_file()
     page = (tmp_path / "drake_mon" / "mission.html").read_text()
-    assert "def simulate" in page or "simulate" in page
+    # The lazy re-exports are documented as what they are, not as the module's __getattr__.
+    for name in ("simulate", "build_mission_diagram", "Mission"):
+        assert f'id="{name}"' in page, name
+    assert "__getattr__" not in page
+    # It lands on the package's "Start here", which links the five calls of a mission.
+    index = (tmp_path / "index.html").read_text()
+    assert "drake_mon.html" in index
+    start = (tmp_path / "drake_mon.html").read_text()
+    assert 'id="start-here"' in start
+    for link in ("scenario.html#load_scenario", "planning.html#plan",
+                 "mission.html#build_mission_diagram", "mission.html#simulate",
+                 "metrics.html#evaluate_mission", "viz/figures.html#save_all"):
+        assert f'href="drake_mon/{link}"' in start, link
+    # No embedded source: the reference stays a few megabytes (it was 17 MB).
+    size = sum(p.stat().st_size for p in tmp_path.rglob("*") if p.is_file())
+    assert size < 10e6, size
+    assert "view source" not in (tmp_path / "drake_mon" / "metrics.html").read_text().lower()

@@ -16,12 +16,25 @@ from __future__ import annotations
 
 import importlib
 
-_DIAGRAM = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles", "leader_sensors", "build_mission_diagram", "initial_poses", "set_initial_conditions", "graph_history", "Mission", "simulate", "REUSED", "shape_key", "collect_log",)
+_DIAGRAM = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles",
+            "leader_sensors", "build_mission_diagram", "initial_poses",
+            "set_initial_conditions", "graph_history", "Mission", "simulate", "REUSED",
+            "shape_key", "collect_log")
+"""The names of :mod:`drake_mon.mission.diagram` this package re-exports."""
+
+__all__ = ["simulate", "build_mission_diagram", "Mission", "MissionHandles",
+           "set_initial_conditions", "initial_poses", "collect_log", "shape_key",
+           "resolve_engine", "ENGINES", "REUSED"]
+"""What a user imports from here (the API reference documents these): ``simulate`` flies a
+mission, ``build_mission_diagram`` builds its Diagram, ``Mission`` holds both with a
+Simulator."""
 
 
 def __getattr__(name: str):
     if name in _DIAGRAM:
-        return getattr(importlib.import_module("drake_mon.mission.diagram"), name)
+        value = getattr(importlib.import_module("drake_mon.mission.diagram"), name)
+        globals()[name] = value  # loaded once (and visible to pdoc's `make docs`)
+        return value
     raise AttributeError(f"module 'drake_mon.mission' has no attribute {name!r}")
 
 
