@@ -131,3 +131,59 @@ def test_a_misindented_yaml_line_is_named_itself(tmp_path, capsys):
 def test_lmi32_names_the_option_that_makes_gamma_bar_underflow(argv, option, capsys):
     line = _error(["lmi32", "--n", "3", "--leaders", "1", *argv], capsys)
     assert line.startswith(f"drake-mon: error: {option}: γ̄_λ"), line
+
+
+def test_run_says_its_headline_first():
+    """``run``'s line starts with the intercepts made of those scheduled, then the worst miss
+    (only when one was reached: never "None m") and the least separation."""
+    from types import SimpleNamespace
+
+    def result(counts, worst):
+        return SimpleNamespace(intercept_counts=counts, worst_miss_distance=worst,
+                               min_separation=2.99123)
+
+    assert cli.headline(result({"intercepted": 12, "missed": 0, "not reached": 0}, 0.2281)) \
+        == "12/12 intercepted, worst miss 0.228 m, min separation 2.991 m"
+    assert cli.headline(result({"intercepted": 3, "missed": 9, "not reached": 0}, 906.5)) \
+        == "3/12 intercepted, 9 missed, worst miss 906.500 m, min separation 2.991 m"
+    none = cli.headline(result({"intercepted": 0, "missed": 0, "not reached": 3}, None))
+    assert none == "0/3 intercepted, 3 not reached, min separation 2.991 m"
+    assert "None" not in none
+
+
+def test_a_verdict_with_many_failed_intercepts_counts_them():
+    """Up to three failed intercepts are named one by one; beyond, the verdict counts them
+    and names the first and the worst (all are in mission.json)."""
+    from drake_mon.metrics import _listed
+
+    inter = [{"outcome": "intercepted"}] + [
+        {"outcome": "missed", "miss_distance": d} for d in (5.0, 50.0, 2.0)] + [
+        {"outcome": "not reached"}]
+    parts = ["a by 5", "b by 50", "c by 2", "d not reached"]
+    counts = {"intercepted": 1, "missed": 3, "not reached": 1}
+    text = _listed(parts, inter, counts)
+    assert text == ("3 missed, 1 not reached of 5 intercepts; the first a by 5, the worst "
+                    "b by 50 (each in metrics.intercepts)")
+    assert _listed(parts[:3], inter[:4], {"missed": 3}) == "a by 5, b by 50, c by 2"
+
+
+def test_verify_prints_what_it_certified():
+    """No "none" where verify.json holds a number: a mean-square rate is printed as such, an
+    infeasible (32) says there is no λ_TC instead of "λ_TC = none"."""
+    from types import SimpleNamespace
+
+    from drake_mon.commands.verify import summary_line
+
+    report = SimpleNamespace(verdict="stable", mu=0.36, T=0.8, lmi_32_feasible=False,
+                             lambda_tc=None, certified_rate=0.3379,
+                             certified_rate_kind="mean_square", exact_rate=None,
+                             exact_mean_square_rate=0.34003)
+    line = summary_line(report)
+    assert "none" not in line.lower()
+    assert line == ("stable; PE (9) μ = 0.36 (T = 0.8 s); (32) infeasible for these gains (no "
+                    "λ_TC); certified mean square rate 0.3379 1/s; exact mean square rate "
+                    "0.34 1/s")
+    feasible = SimpleNamespace(**{**vars(report), "lmi_32_feasible": True, "lambda_tc": 0.01,
+                                  "exact_rate": 0.5, "certified_rate": None})
+    assert summary_line(feasible).endswith("(32) feasible, λ_TC = 0.01 1/s; no rate "
+                                           "certified; exact rate 0.5 1/s")

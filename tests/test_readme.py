@@ -199,11 +199,15 @@ def scratch(tmp_path_factory):
     return folder
 
 
+STDERR: list = []
+
+
 def _run(argv, scratch: Path, monkeypatch, capsys) -> str:
     monkeypatch.chdir(scratch)
     status = cli.main(list(argv))
     out, err = capsys.readouterr()
     assert status == 0, f"drake-mon {' '.join(argv)} ended with {status}: {err}"
+    STDERR.append(err.strip())
     return out.strip()
 
 
@@ -227,6 +231,8 @@ def test_printed_command_runs(command, scratch, monkeypatch, capsys):
     if argv[0] == "diagram" and shutil.which("dot") is None:
         pytest.skip("Graphviz 'dot' is missing (make system-deps installs it)")
     OUTPUTS[command] = _run(argv, scratch, monkeypatch, capsys)
+    if argv[0] == "sweep":  # its one result line on stdout, nothing on stderr
+        assert STDERR[-1] == "", STDERR[-1]
 
 
 def _sample_cases():
@@ -268,6 +274,30 @@ def test_readme_python_prints_what_its_comments_say(scratch, monkeypatch, capsys
         for sample, line in zip(shown, printed):
             problem = sample_matches(sample, line)
             assert not problem, f"README's Python: {problem}"
+
+
+@pytest.mark.slow
+def test_the_readmes_committed_figures_say_what_a_fresh_run_draws(scratch):
+    """A picture the README shows from diagrams/ (Fig. 6: each intercept's outcome and miss
+    in its panel titles) says what the same figure of the fresh ``make demo`` says: the
+    titles every figure keeps as its PNG ``Description`` (drake_mon.viz.figures.titles).
+    Re-make it with ``make demo`` and copy it when this fails."""
+    from PIL import Image
+
+    demo = scratch / _demo_argv()[_demo_argv().index("-o") + 1]
+    if not demo.is_dir():
+        pytest.skip("run with test_printed_command_runs (make demo) first")
+    shown = re.findall(r"\]\(diagrams/(\w+\.png)\)", (ROOT / "README.md").read_text())
+    checked = 0
+    for name in shown:
+        fresh = demo / name
+        if not fresh.is_file():
+            continue
+        with Image.open(ROOT / "diagrams" / name) as a, Image.open(fresh) as b:
+            committed, now = a.info.get("Description"), b.info.get("Description")
+        assert now and committed == now, (name, committed, now)
+        checked += 1
+    assert checked, shown
 
 
 # --- make --------------------------------------------------------------------------------

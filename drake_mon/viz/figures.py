@@ -223,6 +223,14 @@ def fig8_separation(log, plan, scenario):
     return fig
 
 
+def titles(fig) -> str:
+    """The figure's title and its panels' titles, one per line: the text a PNG keeps as its
+    ``Description`` (what a figure says — e.g. each intercept's miss in Fig. 6 — readable
+    without the picture, so that a committed figure can be checked against a fresh one)."""
+    head = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    return "\n".join([head] + [ax.get_title() for ax in fig.axes if ax.get_title()]).strip()
+
+
 FIGURES = {
     "fig3_trajectories": fig3_trajectories,
     "fig4_speeds": fig4_speeds,
@@ -246,7 +254,7 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
         else:
             fig = fn(log, plan, scenario)
         path = directory / f"{name}.png"
-        fig.savefig(path, dpi=dpi)
+        fig.savefig(path, dpi=dpi, metadata={"Description": titles(fig)})
         plt.close(fig)
         paths.append(path)
     return paths
