@@ -226,8 +226,8 @@ def test_printed_command_runs(command, scratch, monkeypatch, capsys):
     """Each printed drake-mon line (once, in the order printed; ``make demo`` as its recipe's
     line) ends with status 0 in the scratch folder; QUICK lines as their quick variant."""
     argv = shlex.split(command)
-    if command in QUICK:
-        argv = QUICK[command](scratch)
+    if f"drake-mon {command}" in QUICK:
+        argv = QUICK[f"drake-mon {command}"](scratch)
     if argv[0] == "diagram" and shutil.which("dot") is None:
         pytest.skip("Graphviz 'dot' is missing (make system-deps installs it)")
     OUTPUTS[command] = _run(argv, scratch, monkeypatch, capsys)
@@ -252,7 +252,7 @@ def test_readme_sample_output_is_a_fresh_runs(command, sample, scratch, monkeypa
     """The README's sample line of a command (the ``text`` block after its ``sh`` block) is
     what the command prints today: its words, and its numbers to their last printed digit.
     When a change moves a figure, update the README's line."""
-    assert command in RUN and command not in QUICK
+    assert command in RUN and f"drake-mon {command}" not in QUICK
     out = OUTPUTS.get(command)
     if out is None:  # run alone (-k): fly it here
         out = _run(shlex.split(command), scratch, monkeypatch, capsys)

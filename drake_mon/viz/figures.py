@@ -144,7 +144,7 @@ def _snapshot_legend(fig, scenario) -> None:
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=vehicle_color(i), marker=(3, 0, -90), ms=8, lw=1,
-                      label=f"{name} (▲ heading, line: flown)")
+                      label=f"{name} (triangle: its heading; line: flown)")
                for i, name in enumerate(scenario.names)]
     handles += [Line2D([], [], color="0.5", marker="o", ms=12, alpha=0.3, ls="none",
                        label="nominal position $p_i(t)$ (shaded, vehicle's colour)"),
