@@ -170,7 +170,7 @@ def test_synopses_and_fragments_name_real_subcommands_and_options():
             continue
         words = [w for w in re.split(r"[\s\[\]()|…]+", " ".join(argv)) if w]
         name = words[0] if words else ""
-        if name in ("COMMAND", "--version", "--help"):
+        if name in ("", "COMMAND", "--version", "--help"):  # the program alone, its options
             continue
         if name not in sub:
             wrong.append(f"{c.page}:{c.line}: no subcommand {name!r}")
