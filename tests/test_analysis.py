@@ -469,6 +469,19 @@ def test_verify_paper_bound_above_simulation(tmp_path):
     from PIL import Image
     with Image.open(tmp_path / r["figure"]) as im:
         assert im.info["Description"].startswith("no bound: (32) infeasible for these gains")
+        # ... and draws what is certified instead: the mean-square decay rate.
+        assert "the certified decay rate is drawn instead" in im.info["Description"]
+    from drake_mon.analysis.verify import certified_decay
+    from types import SimpleNamespace
+    best = next(c for c in r["certificates"] if c["kind"] == r["certified_rate_kind"])
+    assert best["kappa1"] > 1 and best["kappa2"] is None
+    sim = SimpleNamespace(bound_certified=None)
+    assert certified_decay(SimpleNamespace(simulation=sim, **{k: r[k] for k in (
+        "certified_rate", "certified_rate_kind", "certificates")})) == pytest.approx(
+        (best["kappa1"], r["certified_rate"], "mean square"))
+    # The delay curve samples τ from next to nothing up to τ_cert.
+    curve = r["delay_margin"]["curve"]
+    assert len(curve["tau"]) >= 10 and curve["tau"][0] < 0.05 * r["delay_margin"]["tau_cert"]
     # Both forms of γ̄_λ are recorded, the one used and the printed one (an extra 1/T).
     assert r["gamma_bar_lambda_as_printed"] == pytest.approx(r["gamma_bar_lambda"] / r["T"])
     assert r["k_lambda"] == pytest.approx(math.exp(r["gamma_bar_lambda"] * r["T"]))
