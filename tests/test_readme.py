@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import json
 import os
 import re
 import shlex
@@ -400,5 +401,6 @@ def test_make_notebook_runs_the_notebook(tmp_path):
                          env=env, timeout=3600)
     assert run.returncode == 0, run.stderr[-2000:]
     written = ROOT / "notebooks" / "out" / f"{name}.ipynb"
-    assert written.is_file() and '"outputs": [\n     {' in written.read_text()
+    cells = json.loads(written.read_text())["cells"]
+    assert sum(bool(c.get("outputs")) for c in cells if c["cell_type"] == "code") >= 5
     assert (ROOT / "notebooks" / f"{name}.ipynb").read_bytes() == stored
