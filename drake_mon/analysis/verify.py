@@ -781,7 +781,7 @@ def write_figure(report: VerifyReport, path) -> Path | None:
     ax.set_ylabel("‖x_TC‖ [s] (35)")
     note = no_bound_text(report)
     if note:
-        ax.text(0.98, 0.03, note, transform=ax.transAxes, ha="right", va="bottom",
+        ax.text(0.98, 0.97, note, transform=ax.transAxes, ha="right", va="top",
                 fontsize=8, bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.85})
     drawn = (sim.bound_theorem1 is not None or sim.bound_certified is not None
              or decay is not None)
