@@ -659,7 +659,7 @@ def option_cases() -> list:
         _lmi(["--b"] + ["1"] * 101 + ak, "--b"),
         _lmi(["--b", "1", "--proof-gains", "--a", "1"], "--a/--k"),
         _lmi(["--b", "1"], "--a/--k"),
-        _lmi(["--b", "1e-6", "--proof-gains"], "--b",
+        _lmi(["--b", "1e-6", "--proof-gains"], "--mu",  # μ makes γ̄_λ underflow, not b
              base=["lmi32", "--n", "100", "--leaders", "1", "--mu", "1e-300", "--T", "1e6"]),
     ]
     for grid in ("1", str(10 ** 6), "1e3"):

@@ -273,12 +273,13 @@ def test_bounded_option_types_pass_good_numbers():
 
 
 def test_lmi32_refuses_gains_whose_rate_bound_underflows(capsys):
-    # every number in range, γ̄_λ = μ r/(1 + rT)² below any float the SDP can use
+    # every number in range, γ̄_λ = μ r/(1 + rT)² below any float the SDP can use: μ is
+    # what makes it so (with μ = 1 it is 1e-12), and the line names --mu
     argv = ["lmi32", "--n", "100", "--leaders", "1", "--mu", "1e-300", "--T", "1e6",
             "--proof-gains", "--b", "1e-6"]
     assert cli.main(argv) == 2
     err = capsys.readouterr().err
-    assert err.startswith("drake-mon: error: --b: γ̄_λ = ") and "not a positive finite" in err
+    assert err.startswith("drake-mon: error: --mu: γ̄_λ = ") and "not a positive finite" in err
 
 
 # ----------------------------------------------------------------------------------------
