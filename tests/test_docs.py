@@ -373,4 +373,5 @@ def test_api_reference_builds_without_warnings(tmp_path):
     # No embedded source: the reference stays a few megabytes (it was 17 MB).
     size = sum(p.stat().st_size for p in tmp_path.rglob("*") if p.is_file())
     assert size < 10e6, size
-    assert "view source" not in (tmp_path / "drake_mon" / "metrics.html").read_text().lower()
+    metrics_page = (tmp_path / "drake_mon" / "metrics.html").read_text()
+    assert 'class="view-source-toggle-state"' not in metrics_page  # pdoc's source toggle
