@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_mon.util import progress
+from drake_mon.util.files import writing
 from drake_mon.analysis import certificates as cert
 from drake_mon.analysis import graphs
 from drake_mon.analysis import sos
@@ -515,7 +516,8 @@ def write_delay_figure(report: VerifyReport, path) -> Path | None:
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2,
               frameon=False)  # below the axes: never over a line
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with writing(path):
+        fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
 
@@ -793,6 +795,7 @@ def write_figure(report: VerifyReport, path) -> Path | None:
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=1,
               frameon=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
+    with writing(path):
+        fig.savefig(path, dpi=110, metadata={"Description": note or "bound (21) drawn"})
     plt.close(fig)
     return Path(path)

@@ -26,6 +26,7 @@ from drake_mon.viz import monitoring_figures
 from drake_mon.viz.axes import limit_line, log_axis, path_line, plt, tracking_error_axes
 from drake_mon.viz.colors import FLEET_COLOR, TARGET_COLOR, pair_style, vehicle_color
 from drake_mon.path import TargetModel
+from drake_mon.util.files import writing
 
 
 def fig3_trajectories(log, plan, scenario):
@@ -254,7 +255,8 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
         else:
             fig = fn(log, plan, scenario)
         path = directory / f"{name}.png"
-        fig.savefig(path, dpi=dpi, metadata={"Description": titles(fig)})
+        with writing(path):
+            fig.savefig(path, dpi=dpi, metadata={"Description": titles(fig)})
         plt.close(fig)
         paths.append(path)
     return paths

@@ -11,8 +11,10 @@ one at its trigger), its line style (and, in the plane, its marker) telling the 
   and the fleet's positions at each plan switch (a marker per trigger);
 * ``monitoring_timeline`` — (a) each intercept's miss distance against ε; (b) the timing
   error to the target: the leaders' measured virtual time γ̂_t and each vehicle's target
-  virtual time τ_i (the plan in force) minus the target's true virtual time; (c) pace γ̇_i
-  and γ̇_d; (d) the least pairwise distance against d_safe;
+  virtual time τ_i (the plan in force) minus the target's true virtual time T_true (the
+  simulation knows the true profile: arc length over the nominal speed), against ±ε / v_nom
+  (at the nominal speed, the error that would miss a target the vehicle tracks exactly);
+  (c) pace γ̇_i and γ̇_d; (d) the least pairwise distance against d_safe;
 * ``fig7_tracking`` — ‖x_PF,i‖ against the reference of the plan in force (log scale, as the
   paper run's Fig. 7).
 """
@@ -100,6 +102,12 @@ def monitoring_timeline(log, plan, scenario):
     _miss_panel(a, log, scenario)
     _timing_panel(b, log, scenario)
     for i in range(log.n):
+        e.plot(log.t, log.target_time[:, i] - true_time, color=_color(i), lw=0.8,
+               label=rf"$\tau_{i + 1} - T_{{true}}$")
+    limit_line(e, eps / v_nom, rf"$\pm\varepsilon / v_{{nom}}$ = {eps / v_nom:g} s")
+    limit_line(e, -eps / v_nom, None)
+    e.set_ylabel("timing error [s]")
+    for i in range(log.n):
         c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8,
                label=rf"$\dot\gamma_{i + 1}$ ({scenario.names[i]})")
     c.plot(log.t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=0.8, label=r"$\dot\gamma_d$")
@@ -157,6 +165,9 @@ def _timing_panel(ax, log, scenario) -> None:
     for i in range(log.n):
         ax.plot(log.t, log.target_time[:, i] - true, color=_color(i), lw=0.8,
                 label=rf"$\tau_{i + 1} - \gamma_t$ ({scenario.names[i]})")
+    eps, v_nom = float(scenario.planner.epsilon), float(scenario.target.nominal_speed)
+    limit_line(ax, eps / v_nom, rf"$\pm\varepsilon / v_{{nom}}$ = {eps / v_nom:g} s")
+    limit_line(ax, -eps / v_nom, None)
     ax.set_ylabel("timing error to the\ntarget's virtual time [s]")
 
 
