@@ -102,12 +102,6 @@ def monitoring_timeline(log, plan, scenario):
     _miss_panel(a, log, scenario)
     _timing_panel(b, log, scenario)
     for i in range(log.n):
-        e.plot(log.t, log.target_time[:, i] - true_time, color=_color(i), lw=0.8,
-               label=rf"$\tau_{i + 1} - T_{{true}}$")
-    limit_line(e, eps / v_nom, rf"$\pm\varepsilon / v_{{nom}}$ = {eps / v_nom:g} s")
-    limit_line(e, -eps / v_nom, None)
-    e.set_ylabel("timing error [s]")
-    for i in range(log.n):
         c.plot(log.t, log.gamma_dot[:, i], color=_color(i), lw=0.8,
                label=rf"$\dot\gamma_{i + 1}$ ({scenario.names[i]})")
     c.plot(log.t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=0.8, label=r"$\dot\gamma_d$")
