@@ -72,31 +72,19 @@ def _events(rng, t_from: float, t_to: float):
     return out, [str(k) for k in kinds[:len(out) // 2]]
 
 
-def _road(rng, length_needed: float):
-    pieces, total, bend = [], 0.0, False
-    while total < length_needed or len(pieces) < 6:
-        if bend:
-            kappa = float(rng.uniform(0.01, 0.04)) * float(rng.choice([-1.0, 1.0]))
-            length = float(rng.uniform(30.0, 80.0))
-        else:
-            kappa, length = 0.0, float(rng.uniform(30.0, 150.0))
-        pieces.append({"length": round(length, 3), "curvature": round(kappa, 5)})
-        total += length
-        bend = not bend
-    return pieces
-
-
-def generate(seed: int, small: bool = False) -> dict:
-    """The scenario of ``seed`` as plain data (see the module docstring)."""
-    rng = np.random.default_rng(int(seed))
+def fleet_size(rng):
+    """(n, n_l, leaders, Δ [s]) of a generated fleet: 3–6 UAVs, 1–2 of them leaders, Δ within
+    ±20 % of 150 s / n."""
     n = int(rng.integers(3, 7))
     n_l = int(rng.integers(1, 3))
     leaders = set(int(x) for x in rng.choice(n, size=n_l, replace=False))
     delta = round(150.0 / n * float(rng.uniform(0.8, 1.2)), 1)
-    t_f = n * delta
-    until = float(rng.uniform(200.0, 260.0) if small else rng.uniform(400.0, 600.0))
-    until = max(until, t_f + delta)
-    segments = max(2, int(math.ceil(t_f / 25.0)))
+    return n, n_l, leaders, delta
+
+
+def fleet(rng, n: int, leaders) -> list[dict]:
+    """The vehicles of a generated fleet: abreast 4 m apart at x = −12 m, heading +x, with
+    small drawn initial virtual-time and pose offsets."""
     vehicles = []
     for i in range(n):
         y = 4.0 * ((n - 1) / 2.0 - i)
@@ -109,6 +97,36 @@ def generate(seed: int, small: bool = False) -> dict:
         if i in leaders:
             v["leader"] = True
         vehicles.append(v)
+    return vehicles
+
+
+def road(rng, length_needed: float, curvature=(0.01, 0.04), bend=(30.0, 80.0),
+         straight=(30.0, 150.0), pieces_min: int = 6):
+    """The target's road: straights and bends in turn (lengths [m] and |curvature| [1/m]
+    drawn uniformly from the given ranges, a bend's sense at random) until it is
+    ``length_needed`` [m] long and has at least ``pieces_min`` pieces."""
+    pieces, total, is_bend = [], 0.0, False
+    while total < length_needed or len(pieces) < pieces_min:
+        if is_bend:
+            kappa = float(rng.uniform(*curvature)) * float(rng.choice([-1.0, 1.0]))
+            length = float(rng.uniform(*bend))
+        else:
+            kappa, length = 0.0, float(rng.uniform(*straight))
+        pieces.append({"length": round(length, 3), "curvature": round(kappa, 5)})
+        total += length
+        is_bend = not is_bend
+    return pieces
+
+
+def generate(seed: int, small: bool = False) -> dict:
+    """The scenario of ``seed`` as plain data (see the module docstring)."""
+    rng = np.random.default_rng(int(seed))
+    n, n_l, leaders, delta = fleet_size(rng)
+    t_f = n * delta
+    until = float(rng.uniform(200.0, 260.0) if small else rng.uniform(400.0, 600.0))
+    until = max(until, t_f + delta)
+    segments = max(2, int(math.ceil(t_f / 25.0)))
+    vehicles = fleet(rng, n, leaders)
     changes, kinds = _events(rng, 1.5 * delta if small else t_f, until - 40.0)
     return {
         "name": f"monitoring_{seed}",
@@ -119,7 +137,7 @@ def generate(seed: int, small: bool = False) -> dict:
         "vehicles": vehicles,
         "limits": {"v_min": 0.8, "v_max": 3.0, "omega_max": 0.6},
         "target": {"path": {"start": [0.0, 0.0], "heading": 0.0,
-                            "segments": _road(rng, 1.5 * until + 100.0)},
+                            "segments": road(rng, 1.5 * until + 100.0)},
                    "nominal_speed": 1.0, "speed_changes": changes,
                    "sensor_noise": 0.05, "sensor_rate": 10.0, "sensor_smoothing": 0.95},
         "planner": {"degree": 7, "segments": segments, "elevation": 2, "epsilon": 0.5},

@@ -28,20 +28,6 @@ SEEDS = tuple(range(4001, 4031))
 """The benchmark's 30 scenarios of this generator."""
 
 
-def _road(rng, length_needed: float):
-    pieces, total, bend = [], 0.0, False
-    while total < length_needed or len(pieces) < 8:
-        if bend:
-            kappa = float(rng.uniform(0.03, 0.06)) * float(rng.choice([-1.0, 1.0]))
-            length = float(rng.uniform(20.0, 50.0))
-        else:
-            kappa, length = 0.0, float(rng.uniform(20.0, 80.0))
-        pieces.append({"length": round(length, 3), "curvature": round(kappa, 5)})
-        total += length
-        bend = not bend
-    return pieces
-
-
 def _pairs(rng, t_from: float, t_to: float):
     """1–2 pairs of events (module docstring) as speed changes, in order, not overlapping."""
     out, kinds, t = [], [], t_from + float(rng.uniform(0.0, 30.0))
@@ -71,7 +57,9 @@ def generate(seed: int, small: bool = False) -> dict:
     rng = np.random.default_rng([int(seed), 2])
     until = float(data["monitoring"]["until"])
     t_f = float(data["t_f"])
-    data["target"]["path"]["segments"] = _road(rng, 1.5 * until + 100.0)
+    data["target"]["path"]["segments"] = ms.road(rng, 1.5 * until + 100.0, curvature=(0.03, 0.06),
+                                                  bend=(20.0, 50.0), straight=(20.0, 80.0),
+                                                  pieces_min=8)
     changes, kinds = _pairs(rng, 1.5 * float(data["delta"]) if small else t_f, until - 40.0)
     data["target"]["speed_changes"] = changes
     data["name"] = f"monitoring_paired_{seed}"

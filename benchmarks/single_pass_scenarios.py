@@ -5,7 +5,7 @@ intercept (issue 32).
 over the target at iΔ, no replanning) as plain scenario data, loaded with :func:`scenario`
 through the same typed loader as a file:
 
-* a road of bends and straights (:func:`monitoring_scenarios._road`: |κ| ≤ 0.04 1/m);
+* a road of bends and straights (:func:`monitoring_scenarios.road`: |κ| ≤ 0.04 1/m);
 * 3–6 UAVs with 1–2 leaders, abreast 4 m apart 12 m behind the road's start (initial virtual
   times within ±0.05 s, pose offsets within ±1 m, ±0.1 rad), the paper's limits and d_safe;
 * Δ = 150/n s × U(0.8, 1.2) (t_f ≈ 150 s, as the paper's mission);
@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from monitoring_scenarios import _road
+from monitoring_scenarios import fleet, fleet_size, road
 
 SEEDS = tuple(range(3201, 3231))
 """The benchmark's 30 scenarios."""
@@ -60,24 +60,10 @@ def _changes(rng, delta: float, n: int):
 def generate(seed: int) -> dict:
     """The scenario of ``seed`` as plain data (see the module docstring)."""
     rng = np.random.default_rng(int(seed))
-    n = int(rng.integers(3, 7))
-    n_l = int(rng.integers(1, 3))
-    leaders = set(int(x) for x in rng.choice(n, size=n_l, replace=False))
-    delta = round(150.0 / n * float(rng.uniform(0.8, 1.2)), 1)
+    n, n_l, leaders, delta = fleet_size(rng)
     t_f = n * delta
-    vehicles = []
-    for i in range(n):
-        y = 4.0 * ((n - 1) / 2.0 - i)
-        v = {"name": f"uav{i + 1}", "initial_position": [-12.0, round(y, 3)],
-             "initial_heading": 0.0,
-             "initial_gamma": round(float(rng.uniform(-0.05, 0.05)), 4),
-             "initial_pose_offset": [round(float(rng.uniform(-1, 1)), 3),
-                                     round(float(rng.uniform(-1, 1)), 3),
-                                     round(float(rng.uniform(-0.1, 0.1)), 3)]}
-        if i in leaders:
-            v["leader"] = True
-        vehicles.append(v)
-    road = _road(rng, 1.3 * t_f + 60.0)
+    vehicles = fleet(rng, n, leaders)
+    pieces = road(rng, 1.3 * t_f + 60.0)
     changes = _changes(rng, delta, n)
     told = ", ".join(f"{c['speed']:.2f} over {c['ramp']:.1f} s from {c['time']:.1f} s"
                      for c in changes)
@@ -89,7 +75,7 @@ def generate(seed: int) -> dict:
         "random_seed": int(seed),
         "vehicles": vehicles,
         "limits": {"v_min": 0.8, "v_max": 3.0, "omega_max": 0.6},
-        "target": {"path": {"start": [0.0, 0.0], "heading": 0.0, "segments": road},
+        "target": {"path": {"start": [0.0, 0.0], "heading": 0.0, "segments": pieces},
                    "nominal_speed": 1.0, "speed_changes": changes,
                    "sensor_noise": 0.05, "sensor_rate": 10.0, "sensor_smoothing": 0.95},
         "planner": {"degree": 7, "segments": max(2, int(np.ceil(t_f / 25.0))),
