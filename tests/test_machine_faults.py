@@ -27,6 +27,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -223,18 +224,25 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
     """20 SIGKILLs at random moments, each followed by a resume; then the summary equals the
     uninterrupted one (timing columns aside) and every run is recorded once. A kill comes
     either at a random moment of the sweep's start (import, planning, the folder's set-up;
-    one in four) or a random 0–0.3 s after the sweep has recorded a run (inside the next
-    run or its writes), so every life but the last few is cut mid-campaign."""
-    n_runs = 24
-    t_finals = [1.0 + 0.125 * k for k in range(n_runs)]
+    one in four) or a random fraction of a run's time (measured on the uninterrupted sweep)
+    after the sweep has recorded a run (inside the next run or its writes), so every life
+    is cut mid-campaign whatever the machine's speed."""
+    n_runs = 32
+    t_finals = [1.0 + 0.1 * k for k in range(n_runs)]
     whole = tmp_path / "whole"
     whole.mkdir()
     _campaign_files(whole, t_finals, save_logs=True, name="killed")
     argv = ["sweep", "c.yaml", "-o", "out", "--workers", "0"]
     proc = _start(argv, whole)
+    recorded_at = []  # when each run was recorded: a run's time on this machine, now
+    while proc.poll() is None:
+        if _recorded(whole) > len(recorded_at):
+            recorded_at.append(time.monotonic())
+        time.sleep(0.005)
     out, err = proc.communicate()
     assert proc.returncode == 0, err.decode()[-2000:]
     expected = _timeless(_rows(whole / "out"))
+    gap = float(np.median(np.diff(recorded_at))) if len(recorded_at) > 2 else 0.1
 
     killed = tmp_path / "killed"
     killed.mkdir()
@@ -249,7 +257,7 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
         else:
             while proc.poll() is None and _recorded(killed) == before:
                 time.sleep(0.01)
-            time.sleep(rng.uniform(0.0, 0.3))
+            time.sleep(rng.uniform(0.0, gap))  # inside the next run or its writes
         if proc.poll() is None:
             cut += _recorded(killed) < n_runs
             proc.send_signal(signal.SIGKILL)
