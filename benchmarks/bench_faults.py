@@ -12,8 +12,9 @@ the default settings:
   leader, the first follower carries a sensor (``sensor: true``) and takes over. Every
   scheduled instant is judged against the **fault oracle** (:func:`fault_oracle`): before
   the loss the generator's oracle (each vehicle's own chain of legs); from the loss on, the
-  vehicles left take the instants in time order, each instant going to the vehicle left
-  that can fly a leg to it from its last pose with the most time to spare
+  vehicles left take the instants in time order, each instant going to the first vehicle
+  left that can fly a leg to it from its pose in the run at the loss (or at its last
+  witnessed instant after it)
   (:func:`drake_mon.planning.reach.leg_reachable`, the vehicles' own limits, the target's
   true future) — a witness that the instant was reachable by the fleet left; one with no
   such leg is unreachable. An instant is **met** when a vehicle still in the mission is
@@ -84,11 +85,13 @@ def blind_the_leaders(scen, seed: int, duration: float):
     return out, at
 
 
-def fault_oracle(scen, victim: int, at: float) -> list[dict]:
+def fault_oracle(scen, victim: int, at: float, log) -> list[dict]:
     """Per scheduled instant (in the order of :func:`monitoring_scenarios.oracle`): whether
     the fleet could have met it, the vehicle ``victim`` lost at clock time ``at`` (module
-    docstring). Rows: the generator's, with ``reachable``, ``how`` and ``by`` (the
-    witness's vehicle) from the loss on."""
+    docstring), the legs of the vehicles left starting at their poses in ``log`` (the run
+    flown) at ``at``: what they could do once the loss had happened, not what a fleet that
+    knew of it in advance could. Rows: the generator's, with ``reachable``, ``how`` and
+    ``by`` (the witness's vehicle) from the loss on."""
     from drake_mon.mission import replanning
     from drake_mon.path import TargetModel
     from drake_mon.planning.reach import leg_reachable
@@ -98,18 +101,9 @@ def fault_oracle(scen, victim: int, at: float) -> list[dict]:
     lim = scen.limits
     eps = float(scen.planner.epsilon)
     left = [j for j in range(scen.n) if j != victim]
-    last = {}  # vehicle -> its last witness pose (t, p, heading) before the loss
-    for j in left:
-        v = scen.vehicles[j]
-        p0 = np.asarray(v.initial_position, float) + np.asarray(v.initial_pose_offset[:2])
-        last[j] = (0.0, p0, float(v.initial_heading) + float(v.initial_pose_offset[2]))
-    for r in rows:  # the poses of the vehicles left before the loss (their own chains)
-        j = scen.names.index(r["vehicle"])
-        if j in last and r["reachable"] and r["clock_time"] < at and r["clock_time"] > last[j][0]:
-            k = r["index"]
-            last[j] = (r["clock_time"], np.asarray(model.nominal_position(r["scheduled_time"]),
-                                                   float).reshape(2),
-                       replanning.intercept_heading(scen, model, j, k))
+    k_at = min(int(np.searchsorted(log.t, at)), len(log.t) - 1)
+    last = {j: (float(log.t[k_at]), np.asarray(log.uav_state[k_at, j, :2], float),
+                float(log.uav_state[k_at, j, 2])) for j in left}
     later = sorted((r for r in rows if r["clock_time"] >= at), key=lambda r: r["clock_time"])
     for r in later:
         i, k = scen.names.index(r["vehicle"]), r["index"]
@@ -157,6 +151,8 @@ def judge(scen, log, rows) -> list[dict]:
 
 
 def fly(scen, rows, extra) -> dict:
+    """Plans and flies ``scen`` and judges it against ``rows`` (the oracle's, or a function
+    of the log that gives them)."""
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
 
@@ -169,7 +165,7 @@ def fly(scen, rows, extra) -> dict:
     c1 = time.process_time()
     log = Mission(scen, first).run()
     c2 = time.process_time()
-    verdicts = judge(scen, log, rows)
+    verdicts = judge(scen, log, rows(log) if callable(rows) else rows)
     rec = log.replans or []
     counts = {v: sum(x["verdict"] == v for x in verdicts)
               for v in ("met", "missed", "unreachable", "not reached")}
@@ -254,7 +250,7 @@ def main(argv=None) -> int:
         base = ms.scenario(seed)
         if not args.no_lost:
             scen, victim, at = lose_a_vehicle(base, seed)
-            r = fly(scen, fault_oracle(base, victim, at),
+            r = fly(scen, lambda log: fault_oracle(base, victim, at, log),
                     {"seed": seed, "lost": scen.names[victim], "at": at})
             results["lost"].append(r)
             print(json.dumps({k: r.get(k) for k in ("seed", "n", "lost", "at", "intercepts",
