@@ -164,6 +164,8 @@ def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None,
                                    "closest_approach")} for x in verdicts
                 if x["verdict"] in ("missed", "not reached")],
         replans=len(rec),
+        triggers={k: sum(r["trigger"] == k for r in rec)
+                  for k in sorted({r["trigger"] for r in rec})},
         switched=sum(r["outcome"] == "switched" and not r.get("relaxed") for r in rec),
         relaxed=sum(r["outcome"] == "switched" and bool(r.get("relaxed")) for r in rec),
         failed=sum(r["outcome"] == "failed" for r in rec),
@@ -261,6 +263,9 @@ def main(argv=None):
     ap.add_argument("--table", help="read results from this JSON and print the table only")
     ap.add_argument("--pace-law", default=None, help="override coordination.pace_law")
     ap.add_argument("--estimator", default=None, help="override target.estimator")
+    ap.add_argument("--miss-share", type=float, default=None,
+                    help="set monitoring.miss_share (the predicted_miss trigger and stops "
+                         "as holds; default: off, as generated)")
     ap.add_argument("--sensor-noise", type=float, default=None,
                     help="override the generated target.sensor_noise [m] (default 0.05)")
     args = ap.parse_args(argv)
@@ -275,6 +280,8 @@ def main(argv=None):
             overrides["coordination"] = {"pace_law": args.pace_law}
         if args.estimator:
             overrides["target"] = {"estimator": args.estimator}
+        if args.miss_share is not None:
+            overrides["monitoring"] = {"miss_share": args.miss_share}
         r = run_seed(seed, args.small, args.sensor_noise, overrides, generator)
         results.append(r)
         if "first_plan_error" in r:
@@ -284,7 +291,9 @@ def main(argv=None):
             print(f"seed {seed} ({r['n']} UAVs): met {c['met']}/{r['reachable']} reachable, "
                   f"missed {c['missed']}, unreachable {c['unreachable']}, not reached "
                   f"{c['not reached']}; replans {r['switched']}/{r['relaxed']}/{r['failed']} "
-                  f"(switched/relaxed/failed), reassigned {r['reassigned']}; least sep "
+                  f"(switched/relaxed/failed) by {r['triggers']}, stops "
+                  f"{[tuple(round(x, 2) for x in st) for st in r['stop_replans']]}, "
+                  f"reassigned {r['reassigned']}; least sep "
                   f"{r['min_separation']:.2f} m; run {r['run_wall']:.1f} s wall "
                   f"{r['run_cpu']:.1f} s CPU; load {r['load_before']} → {r['load_after']}",
                   flush=True)

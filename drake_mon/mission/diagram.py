@@ -183,7 +183,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
             builder, scenario, model, timing, seed, t_end, connect_sensors=not replans)
     if replans:  # the Replanner and the warp between the sensors and the pace law
         replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
-                                                pace, tracker)
+                                                pace, tracker, uav)
 
     # Add the logs.
     logs = _add_logs(builder, scenario, timing, uav, tracker, target, pace, sensors,
@@ -210,9 +210,15 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
     timers = leader_sensors(scenario, model, seed)
-    samples, _ = timing_samples(scenario.target, timers, t_end)
+    samples, estimate = timing_samples(scenario.target, timers, t_end)
     sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                        "gamma_t_sample").add_to(builder)
+    monitoring = scenario.monitoring
+    if estimate is not None and monitoring is not None and monitoring.miss_share is not None:
+        # the Kalman covariance (P_γγ, P_γr, P_rr) for the Replanner's predicted_miss trigger
+        sensors.covariance = Sequence("target_covariance", 1.0 / scenario.target.sensor_rate,
+                                      np.ascontiguousarray(estimate[:, 3:]),
+                                      "gamma_t_covariance").add_to(builder)
     pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
     pick = builder.AddSystem(MatrixGain(np.eye(n)[leaders]))
     pick.set_name("leaders")
@@ -227,7 +233,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     return network, delivery, timers, sensors, pace
 
 
-def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
+def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker, uav):
     """The Replanner and the warp (drake_mon.mission.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
     from drake_mon.mission.replanning import warp_law_block
@@ -251,6 +257,12 @@ def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
     builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
                     replanner.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("saturated"), replanner.GetInputPort("saturated"))
+    if scenario.monitoring.miss_share is not None:
+        builder.Connect(uav.GetOutputPort("pose"), replanner.GetInputPort("pose"))
+        builder.Connect(tracker.GetOutputPort("reference"), replanner.GetInputPort("reference"))
+        if getattr(sensors, "covariance", None) is not None:
+            builder.Connect(sensors.covariance.GetOutputPort("gamma_t_covariance"),
+                            replanner.GetInputPort("gamma_t_covariance"))
     return replanner, warp.GetOutputPort("target_time")
 
 

@@ -120,3 +120,34 @@ def drift_excess(ahead, warp_rate: float, estimate: RateEstimate, min_rate: floa
     sigma = ahead * estimate.sigma / (r * r)
     absorbed = np.maximum(floor, share * gamma_dot_d_max * planned) + sigmas * sigma
     return drift - absorbed
+
+
+
+def predicted_miss(T_hat: float, rate: float, cov, tau, T_next, warp_rate: float,
+                   speed: float, sigmas: float, authority: float, tracking=0.0) -> np.ndarray:
+    """Per vehicle, the predicted miss at its next intercept [m] (the ``predicted_miss``
+    trigger, ``monitoring.miss_share``).
+
+    ``T_hat`` [s], ``rate`` [–]: the estimated target virtual time now and its rate, ``cov``
+    = (P_γγ [s²], P_γr [s], P_rr [–]) their covariance; ``tau`` (n) [s]: each vehicle's
+    target time through the plan's warp, τ_i = T(γ_i); ``T_next`` (n) [s]: the target time
+    of its next intercept; ``warp_rate`` r_w: the plan's rate. The plan brings vehicle i
+    there in Δ_i = max(T_next − τ_i, 0)/r_w clock s. Of the rate mismatch r̂ − r_w the pace
+    law takes up ``authority`` (A = drift_share γ̇_d,max r_w: the share of its authority
+    left to coordination, in the target's rate); the rest drifts over Δ_i. The timing error
+    at the intercept is
+
+        e_i = (T̂ − τ_i) + sign(r̂ − r_w) max(|r̂ − r_w| − A, 0) Δ_i,
+
+    and the miss (|e_i| + ``sigmas`` √P_γγ) × ``speed`` + ``tracking``_i, ``speed`` the
+    target's nominal speed [m/s] (virtual time × nominal speed is arc length along the path)
+    and ``tracking`` (n or scalar) each vehicle's tracking error now [m]. The rate's σ is not
+    propagated over Δ_i: a rate the estimator learns later the pace law follows (the stop test
+    of the hold reads it)."""
+    tau = np.asarray(tau, float)
+    dt = np.maximum(np.asarray(T_next, float) - tau, 0.0) / float(warp_rate)
+    mismatch = float(rate) - float(warp_rate)
+    excess = math.copysign(max(abs(mismatch) - float(authority), 0.0), mismatch)
+    err = (float(T_hat) - tau) + excess * dt
+    sigma = math.sqrt(max(float(cov[0]), 0.0))
+    return (np.abs(err) + float(sigmas) * sigma) * float(speed) + np.asarray(tracking, float)

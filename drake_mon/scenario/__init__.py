@@ -632,6 +632,27 @@ class MonitoringConfig:
     a rate that the sensor noise alone could explain does not replan (3: a false trigger at
     well under 1 % of the checks of a steady target)."""
 
+    miss_share: Optional[float] = None
+    """Coordination trigger in metres (``predicted_miss``): replan when some vehicle's
+    predicted miss at its next intercept — |timing error| × target.nominal_speed, the timing
+    error the estimated target time at the vehicle's planned arrival against the intercept's
+    (the estimate: the Kalman filter's with ``target.estimator: kalman``, else the leaders'
+    samples and the ``rate_window`` fit), plus ``miss_sigmas`` standard deviations of it, plus
+    the vehicle's tracking error now — exceeds this share of ``planner.epsilon`` [–] (at
+    least ``holdoff`` after the last switch; :func:`drake_mon.mission.prediction.predicted_miss`).
+    It also makes a stop a hold: once the estimated rate is within ``miss_sigmas`` σ of 0
+    one ``stop`` replan plans the window at ``min_rate`` and no coordination trigger fires
+    until the rate is above 2 ``miss_sigmas`` σ (a ``moved`` replan). None (the default): off,
+    the shipped scenarios fly ``gamma_error`` and ``drift`` as before; 0.5 is the value
+    measured in benchmarks/RESULTS.md (issue 32): half of ε for the timing error, the other
+    half left to what the plan and the tracking do between two checks."""
+
+    miss_sigmas: float = 3.0
+    """Standard deviations of the estimated target time at the arrival that the
+    ``predicted_miss`` trigger adds to the timing error, and of the rate within which the
+    target counts as stopped [–] (3: a steady target's noise alone triggers at well under
+    1 % of the checks)."""
+
     check_period: float = 0.1
     """Period of the replanner's checks [clock s] (its one Python callback, ~0.2 ms each;
     benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
@@ -749,6 +770,8 @@ class MonitoringConfig:
         f.number("drift_share", ge=0, le=1, unit="")
         f.number("rate_window", gt=0, le=MAX_TIME, unit="s")
         f.number("drift_sigmas", ge=0, le=100, unit="")
+        f.number("miss_share", gt=0, le=1, unit="")
+        f.number("miss_sigmas", ge=0, le=100, unit="")
 
 
 @dataclasses.dataclass

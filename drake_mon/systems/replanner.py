@@ -84,7 +84,7 @@ hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
- REGION, ROTATION, PENDING_ROTATION) = range(10)
+ REGION, ROTATION, PENDING_ROTATION, HOLD) = range(11)
 
 
 def _message(e) -> str:
@@ -120,13 +120,19 @@ class Replanner(LeafSystem):
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
         self._sample = self.DeclareVectorInputPort("gamma_t_sample", 3 * n_l)
         self._saturated = self.DeclareVectorInputPort("saturated", n_l)
+        self._pose = self._reference = self._covariance = None
+        if self.config.miss_share is not None:  # the predicted_miss trigger's inputs
+            self._pose = self.DeclareVectorInputPort("pose", 3 * n)
+            self._reference = self.DeclareVectorInputPort("reference", 6 * n)
+            if getattr(scenario.target, "estimator", "alpha_beta") == "kalman":
+                self._covariance = self.DeclareVectorInputPort("gamma_t_covariance", 3)
         first = self._regions[0]
         r0 = first.window_start(0.0)
         self._scale_state = self.DeclareDiscreteState(BasicVector(first.scale))
         self._plan_state = self.DeclareDiscreteState(BasicVector(first.window(r0)))
         self._warp_state = self.DeclareDiscreteState(BasicVector(Warp().vector()))
         book = np.array([-1.0, 0.0, -np.inf, -1.0, float(plan.t_f), 0.0, -1.0, float(r0),
-                         0.0, 0.0])
+                         0.0, 0.0, -1.0])
         self._book = self.DeclareDiscreteState(BasicVector(book))
         # Each vehicle's next instant (not yet passed) under the rotation in force.
         firsts = np.array([rotation.instant(i, 0) for i in range(n)], float)
@@ -199,6 +205,8 @@ class Replanner(LeafSystem):
             imminent = self._imminent(context, t, gamma, warp, done, latency)
             if imminent is None:
                 self._replan(context, xd, t, trigger, gamma, done, book)
+            elif trigger == "stop":  # the hold begins with its replan
+                book[HOLD] = -1.0
         xd.get_mutable_vector(self._book).SetFromVector(book)
 
     def _trigger(self, context, xd, t, gamma, warp, book, passed, done):
@@ -225,11 +233,82 @@ class Replanner(LeafSystem):
             return None
         if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
             return "saturation"
+        if c.miss_share is not None:
+            held = self._hold(context, t, book)
+            if held is not None:
+                return held or None
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
             return "gamma_error"
         if c.drift is not None and self.drift(context, t, warp, done) > 0:
             return "drift"
+        if c.miss_share is not None and (np.max(self.predicted_miss(context, t, gamma, warp,
+                                                                    done))
+                                         > c.miss_share * self.scenario.planner.epsilon):
+            return "predicted_miss"
         return None
+
+    def _hold(self, context, t, book):
+        """A stop as a hold (``monitoring.miss_share``): "stop" when the estimated rate comes
+        within ``miss_sigmas`` σ_r of 0 (the hold begins, book[HOLD] = t), "moved" when a
+        hold ends (the rate above 2 ``miss_sigmas`` σ_r), "" while it lasts (no coordination
+        trigger), None outside a hold."""
+        est = self.timing_estimate(context, t)
+        if est is None:
+            return None
+        _, rate, cov = est
+        k = float(self.config.miss_sigmas) * math.sqrt(max(cov[2], 0.0))
+        if book[HOLD] < 0:
+            if abs(rate) <= k and rate < self.config.min_rate:
+                book[HOLD] = t
+                return "stop"
+            return None
+        if rate > 2.0 * k:
+            book[HOLD] = -1.0
+            return "moved"
+        return ""
+
+    def timing_estimate(self, context, t):
+        """(T̂ [s], r̂ [–], (P_γγ [s²], P_γr [s], P_rr [–])): the target's virtual time at t,
+        its rate and their covariance — the Kalman filter's (``target.estimator: kalman``;
+        its latest estimate predicted to t, :func:`~drake_mon.systems.target_estimator.predict`)
+        or else the leaders' samples extrapolated to t with the ``rate_window`` fit's rate and
+        σ_r (P_γγ one sample's σ_γ², P_γr 0); None while the fit has too few samples."""
+        from drake_mon.systems.target_estimator import TimingModel, predict
+
+        s = np.array(self._sample.Eval(context)).reshape(-1, 3)
+        T = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t)))
+        target = self.scenario.target
+        if self._covariance is not None:  # every leader's row is the one estimate
+            model = getattr(self, "_model", None) or TimingModel.of(target)
+            self._model = model
+            _, cov = predict((s[0, 0], s[0, 1]), np.array(self._covariance.Eval(context)),
+                             max(t - s[0, 2], 0.0), model.q)
+            return T, float(s[0, 1]), cov
+        fit = self.rate_estimate(context)
+        if fit is None:
+            return None
+        sigma_gamma = max(target.sensor_noise, 1e-3) / target.nominal_speed
+        return T, fit.rate, (sigma_gamma ** 2, 0.0, fit.sigma ** 2)
+
+    def predicted_miss(self, context, t, gamma, warp, done) -> np.ndarray:
+        """Per vehicle, the predicted miss at its next intercept [m]
+        (:func:`drake_mon.mission.prediction.predicted_miss` of :meth:`timing_estimate`
+        against the warp, plus the tracking error ‖(x_i, y_i) − p_i(γ_i)‖ now); −∞ while
+        there is no estimate."""
+        from drake_mon.mission.prediction import predicted_miss
+
+        est = self.timing_estimate(context, t)
+        if est is None:
+            return np.full(self.n, -math.inf)
+        T, rate, cov = est
+        pose = np.array(self._pose.Eval(context)).reshape(-1, 3)[:, :2]
+        ref = np.array(self._reference.Eval(context)).reshape(-1, 6)[:, :2]
+        tracking = np.linalg.norm(pose - ref, axis=1)
+        c = self.config
+        authority = c.drift_share * self.scenario.coordination.gamma_dot_d_max * warp.rate
+        return predicted_miss(T, rate, cov, warp.target_time(gamma), self._next_times(done),
+                              warp.rate, self.scenario.target.nominal_speed, c.miss_sigmas,
+                              authority, tracking)
 
     def drift(self, context, t, warp, done) -> float:
         """How far (clock s) the worst vehicle's next intercept has drifted beyond what the

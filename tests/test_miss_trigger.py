@@ -1,0 +1,98 @@
+"""The triggers in metres (``monitoring.miss_share``): the predicted miss at each vehicle's
+next intercept against a share of ε, and a stop planned as a hold (issue 32)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from drake_mon.mission.prediction import predicted_miss
+from drake_mon.scenario import SpeedChange
+
+from test_replanning import _with, first_plan, scenario  # noqa: F401 (long_watch, its plan)
+
+
+def test_predicted_miss_law_values():
+    """e_i = (T̂ − τ_i) + excess(r̂ − r_w) Δ_i, miss = (|e_i| + k √P_γγ) v + tracking."""
+    tau = np.array([20.0, 21.0])
+    nxt = np.array([30.0, 41.0])  # Δ = 10 s and 20 s at r_w = 1
+    cov = (0.02 ** 2, 0.0, 0.065 ** 2)
+    # rate matched: the current error only, plus 3σ_γ = 0.06 s, at 1 m/s, plus tracking
+    got = predicted_miss(20.1, 1.0, cov, tau, nxt, 1.0, 1.0, 3.0, 0.05, [0.01, 0.0])
+    np.testing.assert_allclose(got, [0.1 + 0.06 + 0.01, 0.9 + 0.06])
+    # a mismatch within the authority is taken up by the pace law
+    got = predicted_miss(20.0, 1.04, cov, tau, nxt, 1.0, 2.0, 0.0, 0.05)
+    np.testing.assert_allclose(got, [0.0, 2.0])
+    # beyond it, the rest drifts over the time to go: 0.05 × 10 s, 0.05 × 20 s − 1 s
+    got = predicted_miss(20.0, 0.9, cov, tau, nxt, 1.0, 2.0, 0.0, 0.05)
+    np.testing.assert_allclose(got, [2.0 * 0.5, 2.0 * abs(-1.0 - 1.0)])
+
+
+def _stream(scenario, plan, offset, t_end, tracking=0.0):
+    """A Replanner alone under the identity warp, the fleet at γ_i = 20 + t, the target
+    measured at 20 + offset + t (one leader, [γ̂_k, r̂_k = 1, t_k] every 0.1 s), each
+    vehicle ``tracking`` m off its reference; returns (records, the system, its context)."""
+    from pydrake.systems.analysis import Simulator
+    from drake_mon.systems.replanner import Replanner
+    system = Replanner(scenario, plan)
+    sim = Simulator(system)
+    ctx = sim.get_mutable_context()
+    n = scenario.n
+    system.GetInputPort("gamma_dot").FixValue(ctx, np.ones(n))
+    system.GetInputPort("saturated").FixValue(ctx, np.zeros(1))
+    system.GetInputPort("pose").FixValue(ctx, np.tile([tracking, 0.0, 0.0], n))
+    system.GetInputPort("reference").FixValue(ctx, np.zeros(6 * n))
+    for k in range(int(round(t_end / 0.1)) + 1):
+        t_k = 0.1 * k
+        system.GetInputPort("gamma").FixValue(ctx, np.full(n, 20.0 + t_k))
+        system.GetInputPort("gamma_t_sample").FixValue(
+            ctx, np.array([20.0 + offset + t_k, 1.0, t_k]))
+        sim.AdvanceTo(t_k + 0.05)
+    return system.records, system, ctx
+
+
+def test_predicted_miss_fires_beyond_its_share_of_epsilon_only(scenario, first_plan):
+    """long_watch's sensor (σ = 0.05 m, v = 1 m/s: σ_γ = 0.05 s, 3σ_γ = 0.15 s), ε = 0.5 m,
+    miss_share 0.5: the budget is 0.25 m. A target 0.05 s ahead of the fleet with 0.02 m of
+    tracking error predicts 0.05 + 0.15 + 0.02 = 0.22 m: no replan; 0.12 s ahead, 0.29 m:
+    a ``predicted_miss`` replan once the rate fit has its 2 s of samples."""
+    c = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=None,
+              gamma_error=100.0, miss_share=0.5)
+    assert c.planner.epsilon == 0.5 and c.target.nominal_speed == 1.0
+    records, system, ctx = _stream(c, first_plan, 0.05, 3.0, tracking=0.02)
+    assert records == []
+    t = ctx.get_time()
+    miss = system.predicted_miss(ctx, t, np.full(c.n, 20.0 + t),
+                                 system.plans[0][1], np.zeros(c.n))
+    np.testing.assert_allclose(miss, 0.22, atol=2e-3)
+    records, system, ctx = _stream(c, first_plan, 0.12, 3.0, tracking=0.02)
+    assert [r["trigger"] for r in records][:1] == ["predicted_miss"]
+    assert records[0]["time"] == pytest.approx(2.0)
+
+
+def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
+    """long_watch's fleet and sensor noise, its target stopped from 20 s (ramp 4 s) to 50 s,
+    flown to 60 s with the Kalman estimator and the feedforward law. With the triggers in
+    metres the stop is one ``stop`` replan and the restart one ``moved``: at most one replan
+    per 10 s of stop. With the seconds' triggers (gamma_error) the same stop replans every
+    few seconds."""
+    from drake_mon.mission import Mission
+    stop = dataclasses.replace(
+        scenario,
+        target=dataclasses.replace(scenario.target, estimator="kalman", speed_changes=[
+            SpeedChange(time=20.0, speed=1e-6, ramp=4.0),
+            SpeedChange(time=50.0, speed=1.0, ramp=4.0)]),
+        coordination=dataclasses.replace(scenario.coordination, pace_law="feedforward"))
+
+    def during(log):
+        return [r["trigger"] for r in log.replans if 24.0 <= r["time"] < 50.0]
+
+    held = Mission(_with(stop, miss_share=0.5), first_plan, t_final=60.0).run()
+    inside = during(held)
+    assert len(inside) <= 26.0 / 10.0, inside
+    assert "stop" in [r["trigger"] for r in held.replans]
+    assert "gamma_error" not in inside
+    storm = during(Mission(stop, first_plan, t_final=60.0).run())
+    assert storm.count("gamma_error") >= 4, storm
