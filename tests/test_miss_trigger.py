@@ -28,6 +28,10 @@ def test_predicted_miss_law_values():
     # beyond it, the rest drifts over the time to go: 0.05 × 10 s, 0.05 × 20 s − 1 s
     got = predicted_miss(20.0, 0.9, cov, tau, nxt, 1.0, 2.0, 0.0, 0.05)
     np.testing.assert_allclose(got, [2.0 * 0.5, 2.0 * abs(-1.0 - 1.0)])
+    # ... less what the rate's noise explains (3 × 0.01), and beyond the horizon: −∞
+    got = predicted_miss(20.0, 0.9, (0.0, 0.0, 0.01 ** 2), tau, nxt, 1.0, 2.0, 3.0, 0.05,
+                         horizon=15.0)
+    np.testing.assert_allclose(got, [2.0 * 0.2, -np.inf])
 
 
 def _stream(scenario, plan, offset, t_end, tracking=0.0):
@@ -57,9 +61,11 @@ def test_predicted_miss_fires_beyond_its_share_of_epsilon_only(scenario, first_p
     """long_watch's sensor (σ = 0.05 m, v = 1 m/s: σ_γ = 0.05 s, 3σ_γ = 0.15 s), ε = 0.5 m,
     miss_share 0.5: the budget is 0.25 m. A target 0.05 s ahead of the fleet with 0.02 m of
     tracking error predicts 0.05 + 0.15 + 0.02 = 0.22 m: no replan; 0.12 s ahead, 0.29 m:
-    a ``predicted_miss`` replan once the rate fit has its 2 s of samples."""
+    a ``predicted_miss`` replan once the rate fit has its 2 s of samples (``lead`` 40 s: uav1's
+    next intercept, 30 s ahead, is within the trigger's horizon; with the default 20 s it is
+    not, and nothing fires)."""
     c = _with(scenario, triggers=["coordination"], holdoff=0.0, drift=None,
-              gamma_error=100.0, miss_share=0.5)
+              gamma_error=100.0, miss_share=0.5, lead=40.0)
     assert c.planner.epsilon == 0.5 and c.target.nominal_speed == 1.0
     records, system, ctx = _stream(c, first_plan, 0.05, 3.0, tracking=0.02)
     assert records == []
@@ -70,14 +76,16 @@ def test_predicted_miss_fires_beyond_its_share_of_epsilon_only(scenario, first_p
     records, system, ctx = _stream(c, first_plan, 0.12, 3.0, tracking=0.02)
     assert [r["trigger"] for r in records][:1] == ["predicted_miss"]
     assert records[0]["time"] == pytest.approx(2.0)
+    records, _, _ = _stream(_with(c, lead=20.0), first_plan, 0.12, 3.0, tracking=0.02)
+    assert records == []
 
 
 def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
     """long_watch's fleet and sensor noise, its target stopped from 20 s (ramp 4 s) to 50 s,
     flown to 60 s with the Kalman estimator and the feedforward law. With the triggers in
-    metres the stop is one ``stop`` replan and the restart one ``moved``: at most one replan
-    per 10 s of stop. With the seconds' triggers (gamma_error) the same stop replans every
-    few seconds."""
+    metres the stop is one ``stop`` replan (and the restart one ``moved``): at most one replan
+    per 10 s of stop. With the seconds' triggers the same stop replans (``saturation``: the
+    leaders' γ̇_d at its bound, the window planned at min_rate) three times."""
     from drake_mon.mission import Mission
     stop = dataclasses.replace(
         scenario,
@@ -94,5 +102,6 @@ def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
     assert len(inside) <= 26.0 / 10.0, inside
     assert "stop" in [r["trigger"] for r in held.replans]
     assert "gamma_error" not in inside
+    assert [r["trigger"] for r in held.replans if r["time"] >= 24.0] == ["stop", "moved"]
     storm = during(Mission(stop, first_plan, t_final=60.0).run())
-    assert storm.count("gamma_error") >= 4, storm
+    assert len(storm) >= 3 and len(inside) < len(storm), (inside, storm)

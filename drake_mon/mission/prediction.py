@@ -124,7 +124,8 @@ def drift_excess(ahead, warp_rate: float, estimate: RateEstimate, min_rate: floa
 
 
 def predicted_miss(T_hat: float, rate: float, cov, tau, T_next, warp_rate: float,
-                   speed: float, sigmas: float, authority: float, tracking=0.0) -> np.ndarray:
+                   speed: float, sigmas: float, authority: float, tracking=0.0,
+                   horizon: float = math.inf) -> np.ndarray:
     """Per vehicle, the predicted miss at its next intercept [m] (the ``predicted_miss``
     trigger, ``monitoring.miss_share``).
 
@@ -134,20 +135,23 @@ def predicted_miss(T_hat: float, rate: float, cov, tau, T_next, warp_rate: float
     of its next intercept; ``warp_rate`` r_w: the plan's rate. The plan brings vehicle i
     there in Δ_i = max(T_next − τ_i, 0)/r_w clock s. Of the rate mismatch r̂ − r_w the pace
     law takes up ``authority`` (A = drift_share γ̇_d,max r_w: the share of its authority
-    left to coordination, in the target's rate); the rest drifts over Δ_i. The timing error
-    at the intercept is
+    left to coordination, in the target's rate) and ``sigmas`` √P_rr is what the rate's
+    noise explains; the rest drifts over Δ_i. The timing error at the intercept is
 
-        e_i = (T̂ − τ_i) + sign(r̂ − r_w) max(|r̂ − r_w| − A, 0) Δ_i,
+        e_i = (T̂ − τ_i) + sign(r̂ − r_w) max(|r̂ − r_w| − A − ``sigmas`` √P_rr, 0) Δ_i,
 
     and the miss (|e_i| + ``sigmas`` √P_γγ) × ``speed`` + ``tracking``_i, ``speed`` the
     target's nominal speed [m/s] (virtual time × nominal speed is arc length along the path)
     and ``tracking`` (n or scalar) each vehicle's tracking error now [m]. The rate's σ is not
     propagated over Δ_i: a rate the estimator learns later the pace law follows (the stop test
-    of the hold reads it)."""
+    of the hold reads it). A vehicle whose next intercept is more than ``horizon`` clock s
+    away predicts −∞ (the window trigger replans before it comes)."""
     tau = np.asarray(tau, float)
     dt = np.maximum(np.asarray(T_next, float) - tau, 0.0) / float(warp_rate)
     mismatch = float(rate) - float(warp_rate)
-    excess = math.copysign(max(abs(mismatch) - float(authority), 0.0), mismatch)
+    noise = float(sigmas) * math.sqrt(max(float(cov[2]), 0.0))
+    excess = math.copysign(max(abs(mismatch) - float(authority) - noise, 0.0), mismatch)
     err = (float(T_hat) - tau) + excess * dt
     sigma = math.sqrt(max(float(cov[0]), 0.0))
-    return (np.abs(err) + float(sigmas) * sigma) * float(speed) + np.asarray(tracking, float)
+    miss = (np.abs(err) + float(sigmas) * sigma) * float(speed) + np.asarray(tracking, float)
+    return np.where(dt <= float(horizon), miss, -math.inf)

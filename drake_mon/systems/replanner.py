@@ -231,12 +231,12 @@ class Replanner(LeafSystem):
         settled = t - book[LAST_SWITCH] >= c.holdoff - 1e-9 and retry
         if not settled:
             return None
-        if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
-            return "saturation"
-        if c.miss_share is not None:
+        if c.miss_share is not None:  # a hold: the pace law at its bound is expected
             held = self._hold(context, t, book)
             if held is not None:
                 return held or None
+        if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
+            return "saturation"
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
             return "gamma_error"
         if c.drift is not None and self.drift(context, t, warp, done) > 0:
@@ -293,7 +293,9 @@ class Replanner(LeafSystem):
     def predicted_miss(self, context, t, gamma, warp, done) -> np.ndarray:
         """Per vehicle, the predicted miss at its next intercept [m]
         (:func:`drake_mon.mission.prediction.predicted_miss` of :meth:`timing_estimate`
-        against the warp, plus the tracking error ‖(x_i, y_i) − p_i(γ_i)‖ now); −∞ while
+        against the warp, plus the tracking error ‖(x_i, y_i) − p_i(γ_i)‖ now), for the
+        vehicles whose next intercept is within ``lead`` clock s (the window trigger's
+        horizon: a farther one is replanned before it comes); −∞ for the others and while
         there is no estimate."""
         from drake_mon.mission.prediction import predicted_miss
 
@@ -308,7 +310,7 @@ class Replanner(LeafSystem):
         authority = c.drift_share * self.scenario.coordination.gamma_dot_d_max * warp.rate
         return predicted_miss(T, rate, cov, warp.target_time(gamma), self._next_times(done),
                               warp.rate, self.scenario.target.nominal_speed, c.miss_sigmas,
-                              authority, tracking)
+                              authority, tracking, horizon=c.lead)
 
     def drift(self, context, t, warp, done) -> float:
         """How far (clock s) the worst vehicle's next intercept has drifted beyond what the
