@@ -316,32 +316,39 @@ def test_latency_is_the_configured_bound(scenario, long_runs):
 
 
 # ----- a replan that cannot be planned -----------------------------------------------------------
-def test_an_infeasible_window_is_logged_and_the_fleet_keeps_its_plan(scenario, first_plan):
+def test_an_infeasible_window_flies_the_fallback(scenario, first_plan):
     # period = 100 s: uav1's second intercept (150 s) is uav3's first, at the same place and
-    # time: no window can keep them d_safe apart.
+    # time: no window can keep them d_safe apart, so every replan flies the fallback.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0,
                 skip_after_failure=False, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
     mission = Mission(bad, first_plan, t_final=105.0)
     log = mission.run()
-    failed = [r for r in log.replans if r["outcome"] == "failed"]
-    assert failed and len(failed) == len(log.replans)
-    assert failed[0]["time"] == pytest.approx(50.0, abs=bad.monitoring.check_period + 0.1)
-    assert failed[0]["message"].startswith("planner: ")
-    assert "SQP failed" in failed[0]["message"] and "separation" in failed[0]["message"]
-    # retried no more often than the holdoff allows
-    times = [r["time"] for r in failed]
-    assert np.all(np.diff(times) >= bad.monitoring.holdoff - 1e-9)
-    # the fleet flew the first plan throughout: its reference is the first plan's
+    assert log.replans and not any(r["outcome"] == "failed" for r in log.replans)
+    assert log.replans[0]["time"] == pytest.approx(50.0, abs=bad.monitoring.check_period + 0.1)
+    for r in log.replans:
+        assert r["outcome"] == "switched" and r["fallback"] is not None
+        assert r["message"].startswith("planner: ")
+        assert "SQP failed" in r["message"] and "separation" in r["message"]
+        assert r["fallback"]["min_separation"] >= bad.d_safe
+    # it backs off: holdoff, then twice, four times the holdoff
+    gaps = np.diff([r["time"] for r in log.replans])
+    np.testing.assert_allclose(gaps, 10.0 * 2.0 ** np.arange(len(gaps)), atol=0.11)
+    # every fallback is the plan in force continued: the fleet flew the first plan's curves
     ref = log.reference.reshape(len(log.t), log.n, 6)
     for i in range(log.n):
         (x, y), _, _ = first_plan.virtual_target(i, log.gamma[:, i])
         assert np.max(np.hypot(ref[:, i, 0] - x, ref[:, i, 1] - y)) < 1e-8
-    assert len(mission.handles.replanner.plans) == 1
+    flown = mission.handles.replanner.plans
+    assert len(flown) == len(log.replans) + 1
+    for plan, _, _ in flown[1:]:
+        assert plan.solver == "fallback" and plan.report.feasible
+        assert plan.report.min_separation >= bad.d_safe
     # and uav2 still meets its intercept at 100 s on it
     inter = [x for x in replanning.intercepts(log, bad) if x["scheduled_time"] == 100.0]
     assert inter[0]["outcome"] == "intercepted"
+    assert replanning.summary(log.replans)["fallback"] == len(log.replans)
 
 
 # ----- reproducibility ---------------------------------------------------------------------------
@@ -382,8 +389,13 @@ def test_a_solve_slower_than_its_latency_is_flagged_late(scenario, first_plan, m
     (r,) = log.replans
     assert r["latency"] == pytest.approx(0.5)  # the switch keeps the configured latency
     assert r["switch_time"] == pytest.approx(r["time"] + 0.5)
-    assert r["late"] is late and r["outcome"] == "switched"
-    assert replanning.summary(log.replans)["late"] == int(late)
+    # the solve's seconds and those of the decisions before it (fallback, assignment): a
+    # 1.23-s solve is late whatever they cost; a 0.31-s one by their (wall) time only
+    assert r["solve_seconds"] >= seconds and r["outcome"] == "switched"
+    assert r["late"] is (r["solve_seconds"] > 0.5)
+    if late:
+        assert r["late"] is True
+    assert replanning.summary(log.replans)["late"] == int(r["late"])
 
 
 @pytest.mark.parametrize("seconds, latency", [(1.23, 1.3), (0.31, 0.5)])
@@ -395,6 +407,10 @@ def test_measured_latency_switches_when_the_solve_is_done(scenario, first_plan, 
     measured = _with(scenario, measured_latency=True, triggers=["window"])
     log = Mission(measured, first_plan, t_final=52.0).run()
     (r,) = log.replans
+    # the solve's seconds and those of the decisions before it (fallback, assignment)
+    assert r["solve_seconds"] >= seconds
+    if r["solve_seconds"] > 0.5:
+        latency = 0.1 * np.ceil(r["solve_seconds"] / 0.1 - 1e-9)
     assert r["latency"] == pytest.approx(latency)
     assert r["switch_time"] == pytest.approx(r["time"] + latency)
     assert r["late"] is False and r["outcome"] == "switched"
@@ -475,19 +491,22 @@ def test_a_skipped_intercept_is_replaced_by_the_next_one(scenario, first_plan):
 
 def test_a_repeated_failure_gives_up_one_intercept_and_switches(scenario, first_plan):
     # The infeasible schedule above (uav1's second intercept is uav3's first), with the
-    # cascade breaker: once uav2 has passed its 100-s intercept, the vehicle nearest to its
-    # next intercept is uav1 or uav3 at 150 s; giving that one up leaves a feasible window.
+    # cascade breaker: after a fallback, a window that fails again gives up the next
+    # intercept of the vehicle nearest to it; once uav2 has passed its 100-s intercept that
+    # is uav1 or uav3 at 150 s, and giving it up leaves a feasible window.
     bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0, relax=False)
     bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
                                                                max_iterations=40))
-    log = Mission(bad, first_plan, t_final=105.0).run()
-    outcomes = [r["outcome"] for r in log.replans]
-    assert outcomes[:-1] == ["failed"] * (len(outcomes) - 1) and len(outcomes) >= 3
-    last = log.replans[-1]
+    log = Mission(bad, first_plan, t_final=125.0).run()
+    before, last = log.replans[:-1], log.replans[-1]
+    assert len(before) >= 2 and all(r["fallback"] for r in before)
     assert last["outcome"] in ("switched", "planned") and last["time"] > 100.0
+    assert last["fallback"] is None
     skipped = last["skipped"]
     assert skipped["vehicle"] in ("uav1", "uav3")
-    assert "separation" in skipped["first_failure"]
+    # the window with every intercept: the pair kept apart, or one of them too late already
+    assert ("separation" in skipped["first_failure"]
+            or "unreachable: uav" in skipped["first_failure"]), skipped["first_failure"]
     planned = {x["vehicle"]: x["index"] for x in last["intercepts"]}
     assert planned[skipped["vehicle"]] == skipped["index"] + 1
     # the first failure is never retried with a skip (no failure before it)
@@ -522,3 +541,71 @@ def test_the_replanners_view_of_the_target_is_the_pace_laws(scenario, first_plan
     # and without the offset, the plain map through the warp
     fleet = warp.fleet_time(203.0 + 0.8 * (207.0 - 199.5))
     np.testing.assert_allclose(system._view(ctx, 207.0, warp, None), fleet, atol=1e-12)
+
+
+# ----- the window solve's numerics and the failed-window memory (issue 33) ---------------------
+def test_a_failed_solve_reports_the_dense_checks_violations_at_its_returned_point(
+        scenario, first_plan):
+    """The infeasible window (two intercepts at one place and time): the SQP cannot succeed;
+    what the error names is the dense check at the point it returns, and that point is the
+    solve's best iterate, inside the trust region's reach (no iterate hundreds of m/s off)."""
+    from drake_mon.planning.check import check_plan, describe_violations
+    from drake_mon.planning.planner import check_tolerance
+    from drake_mon.util.errors import PlanningError
+
+    bad = _with(scenario, period=100.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    anchor = replanning.anchor_on(first_plan, 50.6)
+    problem, _ = replanning.window_problem(bad, anchor, replanning.Warp(50.6, 50.6, 1.0),
+                                           [1, 1, 0])
+    with pytest.raises(PlanningError) as e:
+        solve_problem(problem, bad, accept_stalled=True,
+                      trust_radius=replanning.trust_radius(problem))
+    err = e.value
+    tol = check_tolerance(problem, bad.planner.tolerance)
+    again = check_plan(problem, err.control_points, bad.planner.dense_samples, tol)
+    assert again.margins == err.report.margins
+    assert describe_violations(again) in str(err)
+    assert "separation" in again.violated()
+    # the best iterate: the limits kept within a small fraction of their size
+    assert again.margins["speed_max"] > -0.1 * problem.limits.v_max
+    assert again.margins["speed_min"] > -0.1 * problem.limits.v_min
+
+
+def test_no_window_is_solved_twice_unchanged(scenario, first_plan, monkeypatch):
+    """The Replanner's memory of failed windows: the same window (plan in force, next
+    instants, rotation, skip, relaxed, refine) raises its failure again without a solve."""
+    import drake_mon.systems.replanner as module
+    calls = []
+    real = module.solve_window
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "solve_window", counted)
+    bad = _with(scenario, period=100.0, triggers=["window"], holdoff=10.0)
+    bad = dataclasses.replace(bad, planner=dataclasses.replace(bad.planner,
+                                                               max_iterations=40))
+    system = Replanner(bad, first_plan)
+    system.records.append({})
+    anchor = replanning.anchor_on(first_plan, 50.6)
+    warp = replanning.Warp(50.6, 50.6, 1.0)
+    rot = system._rotations[0]
+    from drake_mon.util.errors import DrakeMonError
+    with pytest.raises(DrakeMonError):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot)
+    assert len(calls) == 1
+    with pytest.raises(DrakeMonError, match="the same window failed before"):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot)
+    assert len(calls) == 1
+    # a changed window is solved (another refinement)
+    with pytest.raises(DrakeMonError):
+        system._window(bad, anchor, warp, np.array([3.0, 1.0, 2.0]), rotation=rot, refine=2)
+    assert len(calls) == 2
+    # and in a run, every solve of every replan is a different window
+    log = Mission(bad, first_plan, t_final=125.0).run()
+    keys = [(s["plan"], tuple(s["nexts"]), tuple(s["skip"]), s["relaxed"], s["refine"])
+            for r in log.replans for s in r.get("solves", [])]
+    assert len(keys) > len(log.replans) and len(keys) == len(set(keys))

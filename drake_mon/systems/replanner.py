@@ -88,6 +88,8 @@ from drake_mon.util.errors import DrakeMonError
 from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, blend_fade,
                                           final_goal, fleet_assignment, solve_window)
 from drake_mon.mission.rotation import GONE, Rotation
+from drake_mon.planning.fallback import flyable_fallback
+from drake_mon.planning.problem import planning_limits
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -97,6 +99,14 @@ hard and then relaxed (measured on a generated mission, seed 2001: a window that
 time stalled 0.003 m/s under v_min with 8 and 12 segments and converged in 0.3 s with 16;
 on long_watch a window at t = 560 s stalled with separation violated on 7 and 14 segments,
 hard and relaxed, and converged relaxed, every intercept kept, on 21)."""
+
+REPLAN_ITERATIONS = 35
+"""The SQP iterations one replan may spend over its retries, per vehicle (summed over the
+clusters and the windows solved; counted, so the same seed gives the same log): once spent,
+no further window is solved and a replan without a plan flies the fallback. A replan is
+worth only what arrives within its latency (long_watch's replans took 617 iterations over 23
+replans, 27 each, ≈ 6 ms each of CPU on a quiet machine; a 6-UAV window of seed 2002 took
+54: a window's work grows with its clusters, one per vehicle at least)."""
 
 # Slots of the bookkeeping state.
 (SAT_SINCE, LAST_SWITCH, LAST_FAILURE, PENDING_TIME, WINDOW_END, PLAN_INDEX, PENDING_INDEX,
@@ -136,6 +146,10 @@ class Replanner(LeafSystem):
         self._fault_plan = self._fault_schedule(scenario)
         from drake_mon.scenario.faults import handover_plan
         self._handovers = handover_plan(scenario)
+        self._streak = 0  # fallbacks flown in a row
+        self._failed = {}  # window key -> its failure (:meth:`_window`)
+        self._in_force_plan = 0
+        self._spent = 0
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -495,25 +509,30 @@ class Replanner(LeafSystem):
         ahead = np.where(G >= gamma_a, G - gamma_a, np.inf)
         return int(np.argmin(ahead))
 
-    def _solve(self, anchor, warp, done, record, rotation):
-        exclude = tuple(int(i) for i in np.flatnonzero(np.asarray(done) >= GONE))
-        return self._solve_without(anchor, warp, done, record, rotation, exclude)
-
-    def _solve_without(self, anchor, warp, done, record, rotation, exclude):
+    def _solve(self, anchor, warp, done, record, rotation, hard_only=False):
         """(plan, intercepts, wall s, CPU s) of the window: with hard intercepts; when that fails (and
         ``monitoring.relax``), hard on a grid of REFINE times the segments (a window that
-        must lose time often needs them; the record's ``refined`` keeps the first failure),
+        must lose time often needs them; the record's ``refined`` keeps the first failure;
+        not when the failure is the separation of a pair, which finer segments do not mend),
         then relaxed on that grid and, when that stalls too, on REFINE + 1 times the segments
         (the record's ``relaxed``: the first failure and each intercept's planned miss).
-        Raises DrakeMonError when the last of them fails."""
+        Raises DrakeMonError when the last of them fails. A window already solved and
+        failed (:meth:`_window`) is not solved again. ``hard_only``: the hard window alone
+        (after a failure or a fallback the skip comes next, :meth:`_solve_ladder`)."""
+        solve_window = self._window
+        exclude = tuple(int(i) for i in np.flatnonzero(np.asarray(done) >= GONE))
         try:
             return solve_window(self.scenario, anchor, warp, done, rotation=rotation,
                                 exclude=exclude)
         except DrakeMonError as e:
-            if not self.config.relax:
+            if not self.config.relax or hard_only:
                 raise
             first = {"first_failure": _message(e)}
         try:
+            if "separation" in first["first_failure"]:
+                # two vehicles the hard window cannot keep apart: finer segments do not part
+                # them, the relaxed window's soft intercepts may
+                raise DrakeMonError("monitoring", first["first_failure"])
             out = solve_window(self.scenario, anchor, warp, done, refine=REFINE,
                                rotation=rotation, exclude=exclude)
             record["refined"] = first
@@ -531,6 +550,38 @@ class Replanner(LeafSystem):
                                  for r in out[1]}
         first["planned_heading_error"] = {f"{r['scheduled']}[{r['index']}]":
                                           r["planned_heading_error"] for r in out[1]}
+        return out
+
+    def _window(self, scenario, anchor, warp, done, rotation=None, skip=(), relaxed=False,
+                refine=1, budgeted=True, exclude=()):
+        """:func:`~drake_mon.mission.replanning.solve_window`, once per window: a window is
+        (the plan in force, each vehicle's next instant, the rotation, skip, relaxed,
+        refine); one that failed raises its failure again without a solve (a window is
+        never solved twice unchanged), and none once the replan's REPLAN_ITERATIONS × n are spent
+        unless ``budgeted`` is False (the one skip retry after a failure or a fallback). Each
+        solve is listed in the current record's ``solves`` ({plan, nexts, skip, relaxed,
+        refine, outcome})."""
+        key = (self._in_force_plan, tuple(int(x) for x in done),
+               None if rotation is None else rotation.shifts, tuple(skip), bool(relaxed),
+               int(refine), tuple(exclude))
+        if key in self._failed:
+            raise DrakeMonError("monitoring", f"the same window failed before: "
+                                f"{self._failed[key]}")
+        budget = REPLAN_ITERATIONS * self.n
+        if budgeted and self._spent >= budget:
+            raise DrakeMonError("monitoring", f"the replan's {budget} SQP iterations are "
+                                f"spent ({self._spent})")
+        entry = {"plan": key[0], "nexts": list(key[1]), "skip": list(key[3]),
+                 "relaxed": key[4], "refine": key[5], "outcome": "solved"}
+        self.records[-1].setdefault("solves", []).append(entry)
+        try:
+            out = solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
+                               refine=refine, rotation=rotation, exclude=exclude)
+        except DrakeMonError as e:
+            self._spent += max(int(getattr(e, "iterations", 0)), 0)
+            self._failed[key] = entry["outcome"] = _message(e)
+            raise
+        self._spent += max(int(out[0].report.iterations), 0)
         return out
 
     def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
@@ -578,11 +629,78 @@ class Replanner(LeafSystem):
             aims[names.index(r["vehicle"])] = float(r["instant"])
         return aims
 
+    def _fallback(self, plan_in_force, anchor):
+        """The fallback of this window (:func:`drake_mon.planning.fallback.flyable_fallback`:
+        the plan in force to its end, then a loiter), or (None, the reason none is
+        flyable)."""
+        sc = self.scenario
+        tol = sc.planner.tolerance * max(1.0, float(np.abs(anchor.position).max()))
+        try:
+            return flyable_fallback(plan_in_force, anchor.gamma, planning_limits(sc),
+                                    sc.limits, float(sc.d_safe), list(sc.names),
+                                    samples=sc.planner.dense_samples, tolerance=tol), None
+        except DrakeMonError as e:
+            return None, _message(e)
+
+    def _fallback_misses(self, fb, warp, rows) -> dict:
+        """The fallback's miss [m] of each of the window's instants: its position at the
+        instant's γ under the warp in force (the fallback keeps it) against the target's
+        nominal position there."""
+        from drake_mon.path import TargetModel
+        model = TargetModel(self.scenario.target)
+        names = list(self.scenario.names)
+        out = {}
+        for r in rows:
+            i = names.index(r["vehicle"])
+            g = float(warp.fleet_time(r["time"]))
+            (x, y), _, _ = fb.plan.virtual_target(i, np.array([g]))
+            tx, ty = np.asarray(model.nominal_position(r["time"]), float).reshape(2)
+            out[f"{r['scheduled']}[{r['index']}]"] = float(np.hypot(x[0] - tx, y[0] - ty))
+        return out
+
+    def _solve_ladder(self, anchor, warp, done, record, rotation, book):
+        """The window's solves (:meth:`_solve`, the post-solve reassignment and, after a
+        failure or a fallback, the hard window alone and then the skip of the nearest
+        vehicle's next intercept, tried once whatever the budget): (plan,
+        rows, rotation, done, seconds) or raises DrakeMonError with the last failure;
+        ``seconds`` (wall, CPU) of the solve when there was one, else None (retries: the
+        caller counts all of their time)."""
+        c = self.config
+        again = book[LAST_FAILURE] > book[LAST_SWITCH] or self._streak > 0
+        try:
+            plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation,
+                                                hard_only=again and c.skip_after_failure)
+            seconds = (wall, cpu)
+            if c.reassign and record["relaxed"]:
+                better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
+                if better is not None:
+                    (plan, rows, _, _), rotation, done = better
+            if record["refined"] or record["relaxed"]:
+                seconds = None
+            return plan, rows, rotation, done, seconds
+        except DrakeMonError as e:
+            # The cascade breaker: a window that fails again after a failed replan (or one
+            # that flew the fallback) gives up the nearest vehicle's next intercept (the
+            # vehicle that cannot make it in time is the one with the least time left).
+            if not c.skip_after_failure or not again:
+                raise
+            record["relaxed"] = None
+            skip = (self._nearest(warp, anchor.gamma, done, rotation),)
+            record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
+                                 "index": rotation.scheduled(int(done[skip[0]]))[1],
+                                 "first_failure": _message(e)}
+            plan, rows, _, _ = self._window(
+                self.scenario, anchor, warp, done, skip=skip, rotation=rotation,
+                budgeted=False, exclude=tuple(int(i) for i in np.flatnonzero(
+                    np.asarray(done) >= GONE)))
+            return plan, rows, rotation, done, None
+
     def _replan(self, context, xd, t, trigger, gamma, done, book):
         c = self.config
         gamma_dot = np.array(self._gamma_dot.Eval(context))
         s = self._samples(context, t)
         plan_in_force = self._planned[int(book[PLAN_INDEX])]
+        self._in_force_plan = int(book[PLAN_INDEX])
 
         def window_at(t_s):
             # The warp ties the fleet's mean virtual time to the target's; the new plans
@@ -603,9 +721,13 @@ class Replanner(LeafSystem):
                   "solve_cpu_seconds": None, "window": None, "target_window": None,
                   "rate": warp.rate, "intercepts": [], "outcome": "failed", "message": "",
                   "skipped": None, "relaxed": None, "refined": None, "reassigned": None,
-                  "lost": None}
+                  "lost": None, "fallback": None}
         self.records.append(record)
+        self._spent = 0  # SQP iterations of this replan (REPLAN_ITERATIONS × n)
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        # Before any solve: the fallback (flyable by construction) and who flies what.
+        fallback, no_fallback = self._fallback(plan_in_force, anchor)
+        warp_in_force = Warp.from_vector(xd.get_vector(self._warp_state).value())
         rotation = self._rotations[int(book[ROTATION])]
         learned = np.flatnonzero(np.array(xd.get_vector(self._lost).value()) == 1)
         # the fleet, not the vehicle, watches the target (the one place it is decided)
@@ -613,42 +735,38 @@ class Replanner(LeafSystem):
                                                          rotation, done, learned)
         record["reassigned"] = moves or None
         record["lost"] = losses or None
-        skip = ()
+        wall1, cpu1 = _time.perf_counter(), _time.process_time()  # the decisions' time
+        failure, seconds = None, None
         try:
-            try:
-                plan, rows, wall, cpu = self._solve(anchor, warp, done, record, rotation)
-                if c.reassign and record["relaxed"]:
-                    better = self._reassign_missed(anchor, warp, rotation, done, rows, record)
-                    if better is not None:
-                        (plan, rows, wall, cpu), rotation, done = better
-                if record["refined"] or record["relaxed"] or record["reassigned"]:
-                    # retries (and the bounds' check): all of their time
-                    wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
-            except DrakeMonError as e:
-                # The cascade breaker: a window that fails again after a failed replan gives
-                # up the nearest vehicle's next intercept (the vehicle that cannot make it
-                # in time is the one with the least time left) and is tried once more.
-                if not c.skip_after_failure or book[LAST_FAILURE] <= book[LAST_SWITCH]:
-                    raise
-                record["relaxed"] = None
-                skip = (self._nearest(warp, anchor.gamma, done, rotation),)
-                record["skipped"] = {"vehicle": self.scenario.names[skip[0]],
-                                     "index": rotation.scheduled(int(done[skip[0]]))[1],
-                                     "first_failure": _message(e)}
-                plan, rows, wall, cpu = solve_window(
-                    self.scenario, anchor, warp, done, skip=skip, rotation=rotation,
-                    exclude=tuple(int(i) for i in np.flatnonzero(done >= GONE)))
-                wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
-            if c.measured_latency and wall > c.latency:
-                # The window was anchored for the configured latency (the prediction); the
-                # switch waits until the solve is done (rounded up to the check grid).
-                t_s = self._switch_time(t, wall)
+            plan, rows, rotation, done, seconds = self._solve_ladder(anchor, warp, done,
+                                                                     record, rotation, book)
         except DrakeMonError as e:
-            record["message"] = _message(e)
-            record.update(solve_seconds=_time.perf_counter() - wall0,
-                          solve_cpu_seconds=_time.process_time() - cpu0)
-            book[LAST_FAILURE] = t
+            failure = _message(e)
+        if failure is None and record["relaxed"] and fallback is not None:
+            # a relaxed plan against the fallback: the smaller worst planned miss flies
+            ours = max(record["relaxed"]["planned_miss"].values(), default=0.0)
+            theirs = self._fallback_misses(fallback, warp_in_force, rows)
+            if max(theirs.values(), default=np.inf) < ours - 1e-9:
+                failure = (f"the relaxed plan misses by up to {ours:.2f} m, the fallback by "
+                           f"{max(theirs.values()):.2f} m")
+        if seconds is None or record["reassigned"]:  # retries: all of their time
+            wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
+        else:  # one solve: its own seconds and those of the decisions before it
+            wall, cpu = seconds[0] + wall1 - wall0, seconds[1] + cpu1 - cpu0
+        record.update(solve_seconds=wall, solve_cpu_seconds=cpu)
+        if failure is not None:
+            if fallback is None:
+                record["message"] = f"{failure}; {no_fallback}"
+                book[LAST_FAILURE] = t
+                return
+            self._fly_fallback(xd, t, t_s, book, record, fallback, failure, plan_in_force,
+                               warp_in_force)
             return
+        self._streak = 0
+        if c.measured_latency and wall > c.latency:
+            # The window was anchored for the configured latency (the prediction); the
+            # switch waits until the solve is done (rounded up to the check grid).
+            t_s = self._switch_time(t, wall)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [float(plan.segment_breaks[-1])], self._aims(rows)]))
         book[PENDING_TIME] = t_s
@@ -659,10 +777,40 @@ class Replanner(LeafSystem):
             self._rotations.append(rotation)
         self._planned.append(plan)
         self._regions.append(plan_regions(plan, before=plan_in_force))
-        record.update(switch_time=float(t_s), latency=float(t_s - t), solve_seconds=wall,
-                      solve_cpu_seconds=cpu, outcome="planned", late=bool(wall > t_s - t),
+        record.update(switch_time=float(t_s), latency=float(t_s - t), outcome="planned",
+                      late=bool(wall > t_s - t), late_cpu=bool(cpu > t_s - t),
                       window=[float(plan.segment_breaks[0]), float(plan.segment_breaks[-1])],
                       target_window=[float(warp.target_time(plan.segment_breaks[0])),
                                      float(warp.target_time(plan.segment_breaks[-1]))],
                       intercepts=rows, segments=int(plan.segments),
                       timings={k: float(v) for k, v in plan.report.timings.items()})
+
+    def _fly_fallback(self, xd, t, t_s, book, record, fb, failure, plan_in_force, warp):
+        """Switches to the fallback at t_s: the warp, the rotation and the intercepts aimed
+        at stay those of the plan in force (the fallback is that plan continued); the
+        window ends where the first loiter begins; the next replan waits ``holdoff`` ×
+        2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it backs off)."""
+        c = self.config
+        self._streak += 1
+        planned = np.array(xd.get_vector(self._planned_index).value())
+        xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
+            [warp.vector(), [fb.loiter_start], planned]))
+        book[PENDING_TIME] = t_s
+        book[PENDING_INDEX] = len(self._planned)
+        book[PENDING_ROTATION] = book[ROTATION]
+        book[LAST_FAILURE] = t + c.holdoff * (min(2 ** (self._streak - 1), 4) - 1)
+        self._planned.append(fb.plan)
+        self._regions.append(plan_regions(fb.plan, before=plan_in_force))
+        record.update(
+            switch_time=float(t_s), latency=float(t_s - t), outcome="planned",
+            late=bool(record["solve_seconds"] > t_s - t),
+            late_cpu=bool(record["solve_cpu_seconds"] > t_s - t), reassigned=None,
+            relaxed=None, refined=None, message=failure,
+            window=[float(fb.plan.segment_breaks[0]), float(fb.plan.segment_breaks[-1])],
+            target_window=[float(warp.target_time(fb.plan.segment_breaks[0])),
+                           float(warp.target_time(fb.plan.segment_breaks[-1]))],
+            rate=warp.rate, intercepts=[], segments=int(fb.plan.segments),
+            fallback={"reason": failure, "loiter_start": float(fb.loiter_start),
+                      "radius": float(fb.radius), "turn": int(fb.turn),
+                      "min_separation": float(fb.report.min_separation),
+                      "in_a_row": int(self._streak)})
