@@ -105,3 +105,19 @@ def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
     assert [r["trigger"] for r in held.replans if r["time"] >= 24.0] == ["stop", "moved"]
     storm = during(Mission(stop, first_plan, t_final=60.0).run())
     assert len(storm) >= 3 and len(inside) < len(storm), (inside, storm)
+
+
+@pytest.mark.parametrize("extra, field", [
+    ("  miss_share: 0.0\n", "monitoring.miss_share"),
+    ("  miss_share: 1.5\n", "monitoring.miss_share"),
+    ("  miss_share: fast\n", "monitoring.miss_share"),
+    ("  miss_sigmas: -1.0\n", "monitoring.miss_sigmas"),
+])
+def test_miss_fields_are_validated(extra, field):
+    from drake_mon.scenario import parse_scenario
+    from drake_mon.util.errors import ScenarioError
+    from test_replanning import _with_monitoring
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(_with_monitoring(extra))
+    assert e.value.where == field, str(e.value)
+    assert parse_scenario(_with_monitoring("  miss_share: 0.5\n")).monitoring.miss_share == 0.5
