@@ -60,7 +60,12 @@ def adjacency_of_links(links, pairs, n: int) -> np.ndarray:
     A[:, pairs[:, 1], pairs[:, 0]] = links
     return A
 
-MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state")
+FLIGHT_ARRAYS = ("wind", "wind_estimate", "air_state")
+"""A flight mission's arrays (drake_mon.mission.flight), each (K, 2n): the wind each vehicle is
+in and its estimate [m/s] (w_x, w_y per vehicle), and the fixed-wing model's φ [rad], v_a
+[m/s] per vehicle."""
+
+MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state") + FLIGHT_ARRAYS
 """Arrays written and read when present: a monitoring mission's, and the PacePI state
 ``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
 assumption checks (drake_mon.metrics.assumptions) evaluate the pace law on."""
@@ -108,6 +113,12 @@ class MissionLog:
     faults: list | None = None
     """The faults the Replanner learned, {fault, vehicle, kind, at, until, learned, …}
     (drake_mon.systems.replanner; in memory and in mission.json's metrics["faults"])."""
+    wind: np.ndarray | None = None
+    """(K, 2n) the wind each vehicle is in [m/s] (flight missions with a wind section)."""
+    wind_estimate: np.ndarray | None = None
+    """(K, 2n) each vehicle's wind estimate ŵ_i [m/s] (flight missions with wind)."""
+    air_state: np.ndarray | None = None
+    """(K, 2n) the fixed-wing model's bank angle φ_i [rad] and airspeed v_a,i [m/s]."""
     ending: object = None
     """When and why the run ended (a :class:`drake_mon.mission.horizon.Ending`); kept in memory and
     summarized in the JSON's metrics["horizon"]; None for a log read from a file."""
@@ -244,6 +255,8 @@ def check_log_arrays(a: dict, source) -> dict:
     f.require(pace is None or pace.shape[1] in (n_l, 2 * n_l), "pace_state",
               f"must have n_l or 2n_l columns (I, then the rate-limited γ̇_d; n_l = {n_l}), "
               f"got shape {None if pace is None else pace.shape}")
+    for name in FLIGHT_ARRAYS:
+        f.array(name, ("K", "2n"), optional=True)
     text = f.array("scenario", (), kind="U").item()
     f.require(len(text) <= MAX_SCENARIO_TEXT, "scenario", f"holds {len(text):,} characters "
               f"(at most {MAX_SCENARIO_TEXT:,}), got more")

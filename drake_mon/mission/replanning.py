@@ -212,6 +212,9 @@ class Anchor:
     position: np.ndarray
     velocity: np.ndarray
     acceleration: np.ndarray
+    wind: tuple | None = None
+    """The steady wind (w_x, w_y) [m/s] the window is planned for (the fleet's mean wind
+    estimate, drake_mon.systems.wind, with ``wind.planning: aware``; None: still air)."""
 
 
 def anchor_on(plan: Plan, gamma_a: float) -> Anchor:
@@ -358,7 +361,12 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         separation_margin=float(p.separation_margin))
     if relaxed:
         return relaxed_problem(problem, m.relax_weight, m.relax_heading_weight), rows
-    check_reachability(problem)
+    check_reachability(
+        problem, where=f"replan window from γ = {anchor.gamma:.1f} s", origin=anchor.gamma,
+        clock="γ", intercepts=[f"its intercept #{r['index'] + 1} of {r['scheduled']} (target "
+                               f"time {r['time']:.1f} s)" if r["scheduled"] != r["vehicle"]
+                               else f"its intercept #{r['index'] + 1} (target time "
+                               f"{r['time']:.1f} s)" for r in rows])
     return problem, rows
 
 
@@ -628,6 +636,7 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
     (the plan holds every vehicle: the excluded ones by :func:`with_ghosts`); a relaxed
     window's rows carry each intercept's ``planned_miss`` [m] and ``planned_heading_error``
     [rad] (the plan's ε is the scenario's again)."""
+    from drake_mon.planning import wind as in_wind
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
@@ -637,11 +646,18 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                                    rotation=rotation, exclude=exclude)
     if not relaxed:
         too_early(problem, rows)
+    posed = problem
+    if anchor.wind is not None:  # in the air mass of the estimated wind (planning.wind)
+        posed = in_wind.hold_the_join(in_wind.air_frame(
+            problem, anchor.wind, in_wind.air_limits(scenario, anchor.wind), check=not relaxed),
+            scenario.limits)
     with one_blas_thread():
-        solved = solve_problem(problem, scenario,
+        solved = solve_problem(posed, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled,
-                               trust_radius=trust_radius(problem),
+                               trust_radius=trust_radius(posed),
                                max_iterations=WINDOW_ITERATIONS)
+    if anchor.wind is not None:
+        solved = in_wind.ground_plan(solved, problem, anchor.wind)
     targets = [t.intercept.target for t in problem.tasks]
     if relaxed:
         errors = planned_heading_errors(solved, [t.intercept.heading for t in problem.tasks])

@@ -5,7 +5,8 @@ One function per figure; each returns a matplotlib ``Figure``. ``save_all`` writ
 * Fig. 3 — target and planned trajectories at the three intercept instants;
 * Fig. 4 — speed of the target and the leader(s), and of the followers (nominal dotted,
   actual solid);
-* Fig. 5 — pace γ̇ (with γ̇_d), virtual time γ (with γ_t) and coordination error;
+* Fig. 5 — pace γ̇ (with γ̇_d), virtual time against the target's (γ_i − γ_t, γ̂_t − γ_t)
+  and coordination error;
 * Fig. 6 — mission snapshots with the nominal positions shaded, with and without coordination;
 * Fig. 7 — tracking error ‖x_PF,i‖;
 * Fig. 8 — pairwise distances against d_safe.
@@ -56,10 +57,14 @@ def fig3_trajectories(log, plan, scenario):
 
 
 def fig4_speeds(log, plan, scenario):
-    """Fig. 4: speed of target and leader(s) (left) and followers (right)."""
+    """Fig. 4: speed of target and leader(s) (left) and followers (right): the vehicles'
+    applied (air)speed and the plan's, in a steady wind the planned airspeed ‖ṗ − w‖."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     t = log.t
     v_nom, _, _ = plan.flat_outputs(t)
+    wind = getattr(scenario, "wind", None)
+    if wind is not None and wind.steady() != (0.0, 0.0):  # the planned airspeed ‖ṗ − w‖
+        v_nom = np.linalg.norm(plan.evaluate(t, 1) - np.asarray(wind.steady()), axis=-1)
     target_speed = np.linalg.norm(np.gradient(log.target_position, t, axis=0), axis=1)
     left.plot(t, target_speed, color=TARGET_COLOR, label="target")
     left.plot(t, np.full_like(t, scenario.target.nominal_speed), ":", color=TARGET_COLOR,
@@ -81,29 +86,38 @@ def fig4_speeds(log, plan, scenario):
 
 
 def fig5_coordination(log, plan, scenario):
-    """Fig. 5: pace γ̇_i and γ̇_d, virtual times γ_i and γ_t, coordination error."""
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(14, 4))
+    """Fig. 5: pace γ̇_i and γ̇_d; the timing error to the target, γ_i − γ_t and the leaders'
+    γ̂_t − γ_t against the target's true virtual time γ_t(t) = s(t)/v_nom [s] (the virtual
+    times themselves lie on one line, 0.01 s apart on a 150-s axis); the coordination error
+    max|γ_i − γ_j| [s] and ‖x_TC‖ (35), whose entries are ξ [s] and z [s/s]."""
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.4))
     t = log.t
+    model = TargetModel(scenario.target)
+    true = model.true.distance(t) / model.nominal.nominal_speed
+    b.axhline(0.0, color=TARGET_COLOR, lw=0.8, alpha=0.6)
     for i in range(log.n):
         a.plot(t, log.gamma_dot[:, i], color=vehicle_color(i), label=scenario.names[i])
-        b.plot(t, log.gamma[:, i], color=vehicle_color(i), label=scenario.names[i])
+        b.plot(t, log.gamma[:, i] - true, color=vehicle_color(i),
+               label=rf"$\gamma_{i + 1} - \gamma_t$ ({scenario.names[i]})")
     a.plot(t, log.gamma_dot_d, "--", color=FLEET_COLOR, lw=1,
            label=r"$\dot\gamma_d$ (leaders' desired pace)")
-    b.plot(t, log.gamma_t, "--", color=TARGET_COLOR, lw=1, label=r"$\gamma_t$ (target)")
+    b.plot(t, log.gamma_t - true, "--", color=TARGET_COLOR, lw=0.6, alpha=0.5, zorder=1,
+           label=r"$\hat\gamma_t - \gamma_t$ (leaders' measurement)")
     a.set_ylabel(r"pace $\dot\gamma$ [s/s]")
-    b.set_ylabel(r"virtual time $\gamma$ [s]")
+    b.set_ylabel(r"timing error to the target $\gamma - \gamma_t$ [s]")
     err = metrics.coordination_error(log)
     c.plot(t, np.maximum(err, 1e-6), color=FLEET_COLOR,
            label=r"max$_{ij}|\gamma_i-\gamma_j|$ [s]")
     c.plot(t, np.maximum(metrics.x_tc_norm(log), 1e-6), color=FLEET_COLOR, alpha=0.5, ls="--",
-           label=r"$\|x_{TC}\|$ (35): s and s/s")
+           label=r"$\|x_{TC}\|$ (35): entries in s and s/s")
     log_axis(c)
-    c.set_ylabel("coordination error [s]")
-    for ax, title in zip((a, b, c), ("pace", "virtual time", "coordination error")):
+    c.set_ylabel(r"coordination error [s; $\|x_{TC}\|$: s and s/s]")
+    for ax, title in zip((a, b, c), ("pace", "virtual time against the target's",
+                                     "coordination error")):
         ax.set_title(title)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.suptitle("Fig. 5 — time coordination")
     fig.tight_layout()
     return fig
@@ -135,7 +149,7 @@ def _snapshot_legend(fig, scenario) -> None:
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color=vehicle_color(i), marker=(3, 0, -90), ms=8, lw=1,
-                      label=f"{name} (▲ heading, line: flown)")
+                      label=f"{name} (triangle: its heading; line: flown)")
                for i, name in enumerate(scenario.names)]
     handles += [Line2D([], [], color="0.5", marker="o", ms=12, alpha=0.3, ls="none",
                        label="nominal position $p_i(t)$ (shaded, vehicle's colour)"),
@@ -214,6 +228,14 @@ def fig8_separation(log, plan, scenario):
     return fig
 
 
+def titles(fig) -> str:
+    """The figure's title and its panels' titles, one per line: the text a PNG keeps as its
+    ``Description`` (what a figure says — e.g. each intercept's miss in Fig. 6 — readable
+    without the picture, so that a committed figure can be checked against a fresh one)."""
+    head = fig._suptitle.get_text() if fig._suptitle is not None else ""
+    return "\n".join([head] + [ax.get_title() for ax in fig.axes if ax.get_title()]).strip()
+
+
 FIGURES = {
     "fig3_trajectories": fig3_trajectories,
     "fig4_speeds": fig4_speeds,
@@ -238,7 +260,7 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
             fig = fn(log, plan, scenario)
         path = directory / f"{name}.png"
         with writing(path):
-            fig.savefig(path, dpi=dpi)
+            fig.savefig(path, dpi=dpi, metadata={"Description": titles(fig)})
         plt.close(fig)
         paths.append(path)
     return paths
