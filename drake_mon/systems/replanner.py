@@ -119,9 +119,11 @@ def _message(e) -> str:
     return f"{e.where}: {e.message}" if hasattr(e, "where") else str(e)
 
 
-FIRED_TRIGGERS = ("window", "saturation", "gamma_error", "drift", "fault")
+FIRED_TRIGGERS = ("window", "saturation", "gamma_error", "drift", "fault", "predicted_miss",
+                  "stop", "moved")
 """The triggers a replan record names (``replanning.records[].trigger``): the "window"
-trigger of ``monitoring.triggers``, and the three of its "coordination" trigger
+trigger of ``monitoring.triggers``, those of its "coordination" trigger ("predicted_miss",
+"stop" and "moved" with ``monitoring.miss_share``), and "fault" (a vehicle learned lost)
 (:meth:`Replanner._trigger`)."""
 
 
@@ -359,8 +361,12 @@ class Replanner(LeafSystem):
             return None
         if c.miss_share is not None:  # a hold: the pace law at its bound is expected
             held = self._hold(context, t, book)
-            if held is not None:
-                return held or None
+            if held == "stop":
+                return "stop"
+            if held == "moved":
+                return "moved"
+            if held == "":
+                return None
         if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
             return "saturation"
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:

@@ -40,6 +40,9 @@ TRIGGER_STYLES = {"window": {"ls": "-", "marker": "D"},
                   "gamma_error": {"ls": "-.", "marker": "^"},
                   "drift": {"ls": (0, (12, 4)), "marker": "v"},
                   "fault": {"ls": (0, (3, 1, 1, 1, 1, 1)), "marker": "P"},
+                  "predicted_miss": {"ls": (0, (6, 2, 1, 2)), "marker": "*"},
+                  "stop": {"ls": (0, (1, 3)), "marker": "h"},
+                  "moved": {"ls": (0, (8, 2, 2, 2, 2, 2)), "marker": ">"},
                   "failed": {"ls": ":", "marker": "x"}}
 """How a plan switch is drawn by its trigger (every trigger of
 :mod:`drake_mon.systems.replanner` its own): the line style of its vertical line in the
