@@ -135,13 +135,14 @@ def leader_sensors(scenario: Scenario, model: TargetModel, seed: int) -> list:
 
 
 def sensor_samples(scenario: Scenario, model: TargetModel, seed: int, t_end: float,
-                   timers=None) -> np.ndarray:
+                   timers=None, estimate: bool = False):
     """(K, 3 n_l) what the leaders' channels read of the target over [0, t_end]
     (:func:`~drake_mon.systems.target_estimator.timing_samples` of ``target.estimator``) from
     the measured γ_t of leader ℓ's sensor (``timers``: :func:`leader_sensors`; NaN while it
     is lost) and, from a hand-over on (:func:`drake_mon.scenario.faults.handover_plan`), of
     the sensor of the follower that took leader ℓ's role in channel ℓ (its own noise stream
-    HANDOVER_STREAM + i)."""
+    HANDOVER_STREAM + i). ``estimate``: return (samples, the Kalman estimate (K, 6) or None
+    for "alpha_beta") instead."""
     from drake_mon.scenario.faults import blind, handover_plan
     timers = leader_sensors(scenario, model, seed) if timers is None else timers
     measurements = measurement_track(timers, t_end)
@@ -152,7 +153,8 @@ def sensor_samples(scenario: Scenario, model: TargetModel, seed: int, t_end: flo
                            blind(scenario, h["to"])).measurement_sequence(t_end)
         k = timers[0].sample_times(t_end) >= h["at"] - 1e-9
         measurements[k, h["channel"]] = own[k]
-    return timing_samples(t, timers, t_end, measurements)[0]
+    out = timing_samples(t, timers, t_end, measurements)
+    return out if estimate else out[0]
 
 
 def handover_roles(scenario: Scenario, t_end: float):
@@ -264,7 +266,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
             handovers=handovers)
     if replans:  # the Replanner and the warp between the sensors and the pace law
         replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
-                                                pace, tracker)
+                                                pace, tracker, uav)
 
     if flight is not None and replanner is not None and flight.estimator is not None \
             and replanner.HasInputPort("wind_estimate"):  # windows planned for the estimate
@@ -298,9 +300,15 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     builder.Connect(delivery.GetOutputPort("messages"), timing.GetInputPort("messages"))
 
     timers = leader_sensors(scenario, model, seed)
-    samples = sensor_samples(scenario, model, seed, t_end, timers)
+    samples, estimate = sensor_samples(scenario, model, seed, t_end, timers, estimate=True)
     sensors = Sequence("target_timers", 1.0 / scenario.target.sensor_rate, samples,
                        "gamma_t_sample").add_to(builder)
+    monitoring = scenario.monitoring
+    if estimate is not None and monitoring is not None and monitoring.miss_share is not None:
+        # the Kalman covariance (P_γγ, P_γr, P_rr) for the Replanner's predicted_miss trigger
+        sensors.covariance = Sequence("target_covariance", 1.0 / scenario.target.sensor_rate,
+                                      np.ascontiguousarray(estimate[:, 3:]),
+                                      "gamma_t_covariance").add_to(builder)
     pace = PacePI("pace", scenario.coordination, len(leaders)).add_to(builder)
     pick_in, pick_out, role_in = _leader_pick(builder, scenario, handovers)
     builder.Connect(timing.GetOutputPort("gamma"), pick_in)
@@ -320,7 +328,7 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
     return network, delivery, timers, sensors, pace, role
 
 
-def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
+def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker, uav):
     """The Replanner and the warp (drake_mon.mission.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
     from drake_mon.mission.replanning import warp_law_block
@@ -344,6 +352,12 @@ def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker):
     builder.Connect(sensors.GetOutputPort("gamma_t_sample"),
                     replanner.GetInputPort("gamma_t_sample"))
     builder.Connect(pace.GetOutputPort("saturated"), replanner.GetInputPort("saturated"))
+    if scenario.monitoring.miss_share is not None:
+        builder.Connect(uav.GetOutputPort("pose"), replanner.GetInputPort("pose"))
+        builder.Connect(tracker.GetOutputPort("reference"), replanner.GetInputPort("reference"))
+        if getattr(sensors, "covariance", None) is not None:
+            builder.Connect(sensors.covariance.GetOutputPort("gamma_t_covariance"),
+                            replanner.GetInputPort("gamma_t_covariance"))
     return replanner, warp.GetOutputPort("target_time")
 
 
