@@ -223,8 +223,8 @@ def _recorded(folder: Path) -> int:
 def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summary(tmp_path):
     """20 SIGKILLs at random moments, each followed by a resume; then the summary equals the
     uninterrupted one (timing columns aside) and every run is recorded once. A kill comes
-    either at a random moment of the sweep's start (import, planning, the folder's set-up;
-    one in four) or a random fraction of a run's time (measured on the uninterrupted sweep)
+    either at a random moment of the sweep's start (import, planning, the folder's set-up,
+    up to its first record as timed on the uninterrupted sweep; one in four) or a random fraction of a run's time (measured on the uninterrupted sweep)
     after the sweep has recorded a run (inside the next run or its writes), so every life
     is cut mid-campaign whatever the machine's speed."""
     n_runs = 32
@@ -233,6 +233,7 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
     whole.mkdir()
     _campaign_files(whole, t_finals, save_logs=True, name="killed")
     argv = ["sweep", "c.yaml", "-o", "out", "--workers", "0"]
+    started = time.monotonic()
     proc = _start(argv, whole)
     recorded_at = []  # when each run was recorded: a run's time on this machine, now
     while proc.poll() is None:
@@ -243,6 +244,7 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
     assert proc.returncode == 0, err.decode()[-2000:]
     expected = _timeless(_rows(whole / "out"))
     gap = float(np.median(np.diff(recorded_at))) if len(recorded_at) > 2 else 0.1
+    start_up = recorded_at[0] - started if recorded_at else 1.0  # to the first record
 
     killed = tmp_path / "killed"
     killed.mkdir()
@@ -253,7 +255,7 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
         before = _recorded(killed)
         proc = _start(argv, killed)
         if rng.random() < 0.25:
-            time.sleep(rng.uniform(0.0, 2.0))
+            time.sleep(rng.uniform(0.0, start_up))
         else:
             while proc.poll() is None and _recorded(killed) == before:
                 time.sleep(0.01)
