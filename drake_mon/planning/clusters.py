@@ -12,7 +12,9 @@ plus the number of close pairs, not like the number of pairs.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import multiprocessing
 import time
 
 import numpy as np
@@ -116,9 +118,71 @@ class _Failed(Exception):
     pass
 
 
+_BATCH = None
+"""(solve, control points, jobs) of the batch being forked: the pool's processes read it."""
+
+
+def _solve_job(index: int):
+    """One job of :data:`_BATCH` in a pool process: (its vehicles' control points,
+    iterations, status, seconds, the solver's state after it)."""
+    solve, cps, jobs = _BATCH
+    vehicles, pairs = jobs[index]
+    t0 = time.perf_counter()
+    out, iterations, status = solve(list(vehicles), pairs, cps)
+    state = solve.export(vehicles) if hasattr(solve, "export") else None
+    return out[list(vehicles)], iterations, status, time.perf_counter() - t0, state
+
+
+def _can_fork() -> bool:
+    """Whether this process may start a pool of forked processes (not a daemonic pool
+    worker itself, and a platform with fork)."""
+    return ("fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+@contextlib.contextmanager
+def _parallel_batch(solve, cps, jobs, workers: int):
+    """``jobs`` [(vehicles, pairs)] solved from ``cps`` by ``solve`` in a pool of ``workers``
+    forked processes; yields ``result(k, current)`` → (control points ``current`` with job k's
+    vehicles replaced, iterations, status, seconds), which waits for job k and merges the
+    solver's state (``solve.merge``, when ``solve`` has ``export``); or None (serial) with
+    one worker, fewer than two jobs, or no fork. The pool ends when the batch does."""
+    global _BATCH
+    if workers <= 1 or len(jobs) < 2 or not _can_fork():
+        yield None
+        return
+    _BATCH = (solve, np.array(cps), list(jobs))
+    try:
+        pool = multiprocessing.get_context("fork").Pool(min(workers, len(jobs)))
+    except OSError:  # no processes to be had: the serial order
+        _BATCH = None
+        yield None
+        return
+    _BATCH = None
+    pending = [pool.apply_async(_solve_job, (k,)) for k in range(len(jobs))]
+
+    def result(k, current):
+        part, iterations, status, seconds, state = pending[k].get()
+        if state is not None:
+            solve.merge(state)
+        out = np.array(current)
+        out[list(jobs[k][0])] = part
+        return out, iterations, status, seconds
+
+    try:
+        yield result
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
 def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, tolerance: float,
                      succeeded=lambda status: True, pairs=(), max_coupled=None, judge=None,
-                     window_accepts=lambda status: False):
+                     window_accepts=lambda status: False, workers: int = 1):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
     ``solve(vehicles, pairs, control_points, obstacles=())`` solves Problem 1 for the cluster
@@ -135,23 +199,36 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
     distances [m] at the final check's sampling; once the rounds' coarse sampling finds no
     pair too near, pair-segments the judge finds too near are coupled and the rounds go on.
     A priority window's solve whose status ``window_accepts`` (a feasible stall) is taken
-    like a success (``accepted`` in the log). Returns (control points, [ClusterSolve]).
+    like a success (``accepted`` in the log).
+
+    ``workers`` > 1: the clusters of one batch (the vehicles alone at the start, the clusters
+    a round re-solves) that are solved as one program go to a pool of that many processes
+    (:func:`_parallel_batch`); they share no vehicle and no row, so each solve sees the same
+    input as in the serial order and the plan is the serial one bit for bit. Returns
+    (control points, [ClusterSolve]).
     """
     cps = np.array(start, float)
     bound = problem.d_safe + problem.separation_margin
     log = []
     limit = MAX_COUPLED if max_coupled is None else (max_coupled or problem.n)
 
-    def run(vehicles, pairs, obstacles=(), strict=True):
+    def run(vehicles, pairs, obstacles=(), strict=True, done=None):
+        """Solves (or, ``done`` = (out, iterations, status, seconds), takes a pool's solve
+        of) ``vehicles`` and logs it; raises _Failed at a strict solve that fails."""
         t0 = time.perf_counter()
         nonlocal cps
-        out, iterations, status = (solve(list(vehicles), pairs, cps, obstacles) if obstacles
-                                   else solve(list(vehicles), pairs, cps))
+        if done is None:
+            out, iterations, status = (solve(list(vehicles), pairs, cps, obstacles)
+                                       if obstacles else solve(list(vehicles), pairs, cps))
+            seconds = None
+        else:
+            out, iterations, status, seconds = done
         ok = succeeded(status)
         taken = not ok and not strict and window_accepts(status)
         ok = ok or taken
+        seconds = time.perf_counter() - t0 if seconds is None else seconds
         log.append(ClusterSolve(tuple(vehicles), sum(len(s) for _, _, s in pairs), iterations,
-                                status, time.perf_counter() - t0, tuple(pairs),
+                                status, seconds, tuple(pairs),
                                 tuple(obstacles), discarded=not (ok or strict),
                                 accepted=taken))
         if ok or strict:
@@ -160,9 +237,22 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
             raise _Failed
         return ok
 
+    def batch(clusters, coupled, changed):
+        """Re-solves ``clusters`` (disjoint) in order, the one-program ones in a pool."""
+        programs = [c for c in clusters if len(c) <= limit]
+        jobs = [(c, _pairs_within(coupled, set(c))) for c in programs]
+        with _parallel_batch(solve, cps, jobs, workers) as results:
+            for cluster in clusters:
+                if results is not None and len(cluster) <= limit:
+                    vehicles, pairs_c = jobs[programs.index(cluster)]
+                    run(vehicles, pairs_c, done=results(programs.index(cluster), cps))
+                else:
+                    _solve_cluster(problem, run, cluster, coupled, limit, changed, lambda: cps,
+                                   bound)
+
     coupled = {(min(i, j), max(i, j)): set(segs) for i, j, segs in pairs}
     try:
-        _rounds(problem, run, lambda: cps, bound, tolerance, coupled, limit, judge)
+        _rounds(problem, batch, lambda: cps, bound, tolerance, coupled, judge)
     except _Failed:
         pass
     return cps, log
@@ -269,12 +359,11 @@ def _grown_window(problem, run, members, order, k, coupled, current, bound) -> b
     return False
 
 
-def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=None):
+def _rounds(problem, batch, current, bound, tolerance, coupled, judge=None):
     """The clusters of ``coupled`` (each vehicle alone when there are none), then the rounds
-    of coupling (module docstring)."""
-    limit = limit or problem.n
-    for cluster in _components(problem.n, coupled):
-        _solve_cluster(problem, run, cluster, coupled, limit, set(cluster), current, bound)
+    of coupling (module docstring); ``batch(clusters, coupled, changed)`` re-solves disjoint
+    clusters in order."""
+    batch(_components(problem.n, coupled), coupled, set(range(problem.n)))
     for _ in range(MAX_ROUNDS):
         d = pair_distances(problem, current())
         closest = d.min(axis=2)
@@ -296,11 +385,8 @@ def _rounds(problem, run, current, bound, tolerance, coupled, limit=None, judge=
                 if not near <= segs:
                     segs |= near
                     changed.update((i, j))
-        resolved = 0
-        for cluster in _components(problem.n, coupled):
-            if len(cluster) < 2 or not changed.intersection(cluster):
-                continue
-            resolved += 1
-            _solve_cluster(problem, run, cluster, coupled, limit, changed, current, bound)
+        resolved = [c for c in _components(problem.n, coupled)
+                    if len(c) >= 2 and changed.intersection(c)]
         if not resolved:  # nothing new to couple: the solver could not separate them
             break
+        batch(resolved, coupled, changed)

@@ -140,8 +140,12 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
     check_tol = check_tolerance(problem, p.tolerance)
     feasible_stall = [False]  # whether the latest SQP solve stalled at a feasible point
 
+    spent = {}  # the timings at the start of the latest solve
+
     def solve(vehicles, pairs, cps, obstacles=()):
         feasible_stall[0] = False
+        spent.clear()
+        spent.update(timings)
         program = build_row_program(problem, vehicles, pairs, obstacles, cps)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
         z0 = program.pack(cps)
@@ -197,7 +201,20 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
         return (program.unpack(result.GetSolution(z), cps.copy()), -1,
                 _status(result, p.solver))
 
+    def export(vehicles):
+        """The state the latest solve (of ``vehicles``) left: its multipliers and seconds."""
+        return ({i: dynamics_multipliers[i] for i in vehicles if i in dynamics_multipliers},
+                {k: v - spent.get(k, 0.0) for k, v in timings.items()})
+
+    def merge(state):
+        """Takes a pool process's :func:`export` as if its solve had run here."""
+        multipliers, seconds = state
+        dynamics_multipliers.update(multipliers)
+        for k, v in seconds.items():
+            timings[k] = timings.get(k, 0.0) + v
+
     solve.feasible_stall = lambda: feasible_stall[0]
+    solve.export, solve.merge = export, merge
     return solve
 
 
@@ -230,7 +247,7 @@ optimal point: the best iterate, :func:`~drake_mon.planning.sqp.solve_sqp`)."""
 
 def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, options=None,
                   progress=None, pairs=(), accept_stalled: bool = False,
-                  trust_radius=None, max_iterations=None) -> Plan:
+                  trust_radius=None, max_iterations=None, workers: int = 1) -> Plan:
     """Solves a built problem from ``start`` (default: :func:`initial_guess`) and checks the
     result; raises PlanningError when a solve fails or the check finds a violation.
     ``pairs`` [(i, j, segments)] are coupled from the first solve on (warm starts).
@@ -246,7 +263,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     SqpOptions.max_radius`; replans set it); ``max_iterations``: a further cap on each SQP
     solve's iterations (replans set it). A PlanningError carries the returned point and
     its dense check (``control_points``, ``report``): the violations it names are the
-    check's at that point."""
+    check's at that point. ``workers``: processes for the clusters solved apart
+    (:func:`~drake_mon.planning.clusters.plan_by_clusters`; the same plan at any number)."""
     timings = {"solver": 0.0}
     t0 = time.perf_counter()
     if start is None:
@@ -261,7 +279,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                                 succeeded=lambda status: status in SUCCESS[p.solver],
                                 window_accepts=lambda status: status == "stalled" and getattr(
                                     solve, "feasible_stall", lambda: False)(),
-                                pairs=pairs,
+                                pairs=pairs, workers=workers,
                                 judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
     report = check_plan(problem, cps, p.dense_samples, tol)
@@ -313,13 +331,17 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                 solver_status=status, report=report)
 
 
-def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Plan:
+def plan(scenario: Scenario, options=None, warm_start=None, progress=True,
+         workers: int = 1) -> Plan:
     """Solves Problem 1 for ``scenario`` and returns the checked Plan.
 
     ``warm_start``: a Plan of a nearby scenario (same fleet size, segments and degree) to
     start from instead of the initial guess (see :func:`~drake_mon.planning.warm.warm_start`).
     ``progress``: True reports on stderr once the plan has run for 2 s; a
     :class:`Progress`, or False. ``options`` adds IPOPT/SNOPT solver options.
+    ``workers``: processes that solve the clusters that do not interact side by side
+    (:func:`~drake_mon.planning.clusters.plan_by_clusters`): the plan is the same bit for bit
+    at any number; 1 (default) solves them in this process.
 
     Raises ScenarioError for a scenario the planner cannot take (an empty speed range with the
     pace margin, an unreachable intercept) and PlanningError when no feasible plan was found.
@@ -345,7 +367,7 @@ def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Pl
         progress = Progress()
     try:
         result = solve_problem(problem, scenario, start=start, options=options,
-                               progress=progress or None, pairs=pairs)
+                               progress=progress or None, pairs=pairs, workers=workers)
     except PlanningError:
         if w is None or not scenario.planner.pace_margin:
             raise
@@ -353,7 +375,7 @@ def plan(scenario: Scenario, options=None, warm_start=None, progress=True) -> Pl
         # airspeed (drake_mon.planning.wind; the (γ̇ − 1)w term is then not covered).
         problem = in_wind.air_frame(ground, w, in_wind.air_limits(scenario, w, in_wind=False))
         result = solve_problem(problem, scenario, start=start, options=options,
-                               progress=progress or None, pairs=pairs)
+                               progress=progress or None, pairs=pairs, workers=workers)
         result.solver_status += " (still-air pace margin)"
     if w is not None:
         result = in_wind.ground_plan(result, ground, w)
