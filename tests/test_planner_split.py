@@ -70,7 +70,7 @@ def _near_miss():
 def _stub(separate: bool, calls: list):
     """A cluster solver that keeps every plan, except that a coupled solve (or one with
     obstacles) moves the second vehicle 5 m aside when ``separate``."""
-    def solve(vehicles, pairs, cps, obstacles=()):
+    def solve(vehicles, pairs, cps, obstacles=(), max_iterations=None):
         calls.append((tuple(vehicles), tuple(pairs), tuple(obstacles)))
         out = cps.copy()
         if separate and (pairs or obstacles):
@@ -212,7 +212,7 @@ def test_a_window_stalled_at_a_feasible_point_is_taken(monkeypatch):
     problem, cps = _near_miss()
     monkeypatch.setattr(clusters, "PRIORITY_WINDOW", 1)
 
-    def solve(vehicles, pairs, cps, obstacles=()):
+    def solve(vehicles, pairs, cps, obstacles=(), max_iterations=None):
         out = cps.copy()
         if pairs or obstacles:
             out[1, :, :, 1] += 5.0

@@ -780,6 +780,71 @@ def delay_analysis(scenario, solver: str = "auto",
         return _delay_analysis(scenario, solver, curve_fractions)
 
 
+BACKGROUND_STATES = 40
+"""Networks of at least this many error states have their :func:`delay_analysis` begun in a
+forked process by :func:`start_delay_analysis` (verify's other steps go on meanwhile on the
+second core); smaller ones take less than a process's start."""
+
+
+_FORKED = None
+"""(scenario, solver) of the analysis being forked (a Scenario does not pickle: the pool's
+process reads it from its copy of this module)."""
+
+
+def _forked_analysis() -> dict:
+    return delay_analysis(*_FORKED)
+
+
+class StartedAnalysis:
+    """:func:`delay_analysis` of one scenario, running in a forked process or (``pool``
+    None) computed when :meth:`result` is first called."""
+
+    def __init__(self, scenario, solver, pool=None):
+        self._args, self._pool, self._value = (scenario, solver), pool, None
+        self._pending = (pool.apply_async(_forked_analysis) if pool is not None else None)
+
+    def result(self) -> dict:
+        """The analysis's dict (the same, bit for bit, wherever it ran)."""
+        if self._value is None:
+            if self._pending is not None:
+                try:
+                    self._value = self._pending.get()
+                finally:
+                    self.cancel()
+            else:
+                self._value = delay_analysis(*self._args)
+        return self._value
+
+    def cancel(self) -> None:
+        """Ends the process (if any) without waiting for it."""
+        if self._pool is not None:
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = self._pending = None
+
+
+def start_delay_analysis(scenario, n_error: int, solver: str = "auto") -> StartedAnalysis:
+    """:func:`delay_analysis` begun: in a forked process when the error dimension ``n_error``
+    is at least :data:`BACKGROUND_STATES`, the machine has two cores or more and this process
+    may fork (not a daemonic pool worker); else computed on :meth:`StartedAnalysis.result`."""
+    import multiprocessing
+    import os
+
+    global _FORKED
+    if (n_error < BACKGROUND_STATES or (os.cpu_count() or 1) < 2
+            or "fork" not in multiprocessing.get_all_start_methods()
+            or multiprocessing.current_process().daemon):
+        return StartedAnalysis(scenario, solver)
+    _FORKED = (scenario, solver)
+    try:
+        pool = multiprocessing.get_context("fork").Pool(1)
+    except OSError:
+        return StartedAnalysis(scenario, solver)
+    finally:
+        _FORKED = None
+    return StartedAnalysis(scenario, solver, pool)
+
+
 def _delay_analysis(scenario, solver, curve_fractions):
     from drake_mon.analysis import graphs
     from drake_mon.analysis.error_dynamics import model_for

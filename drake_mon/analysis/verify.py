@@ -277,8 +277,21 @@ def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
         bar.update(1)
         return out
 
-    pe = timed("pe", _check_pe, scenario, samples, report)
     model = model_for(scenario)
+    from drake_mon.analysis import delay
+    margins = delay.start_delay_analysis(scenario, model.n_error, solver)  # beside the rest
+    try:
+        _steps(scenario, plan, samples, solver, simulate, log, model, report, timed, margins)
+    finally:
+        margins.cancel()
+    bar.close()
+    timing["total"] = time.perf_counter() - start
+    return report
+
+
+def _steps(scenario, plan, samples, solver, simulate, log, model, report, timed, margins):
+    """The steps of :func:`verify` in order; ``margins``: the delay analysis begun."""
+    pe = timed("pe", _check_pe, scenario, samples, report)
     x0_norm = float(np.linalg.norm(model.initial_error(
         [v.initial_gamma for v in scenario.vehicles])))
     th = _check_theorem1(scenario, pe, x0_norm, report)
@@ -286,11 +299,8 @@ def _verify(scenario, plan, samples, solver, simulate, log) -> VerifyReport:
     timed("sos", _check_sos, scenario, plan, model, cr, solver, report)
     timed("simulation", _check_simulation, scenario, plan, log, simulate, model, th, cr,
           x0_norm, pe, report)
-    timed("delay_margin", _check_delay, scenario, model, solver, report)
+    timed("delay_margin", _check_delay, margins, report)
     timed("faults", _check_faults, scenario, samples, solver, report)
-    bar.close()
-    timing["total"] = time.perf_counter() - start
-    return report
 
 
 def _check_faults(scenario, samples: int, solver: str, report: VerifyReport) -> None:
@@ -302,11 +312,12 @@ def _check_faults(scenario, samples: int, solver: str, report: VerifyReport) -> 
     report.messages.extend(f["phrase"] for f in report.faults)
 
 
-def _check_delay(scenario, model, solver: str, report: VerifyReport) -> None:
-    """Step 5 (beyond the paper): the delay margin of the schedule's graphs (:mod:`.delay`);
-    the LK certificate only up to MAX_SDP_STATES error states."""
-    from drake_mon.analysis import delay
-    dm = delay.delay_analysis(scenario, solver)
+def _check_delay(margins, report: VerifyReport) -> None:
+    """Step 5 (beyond the paper): the delay margin of the schedule's graphs (:mod:`.delay`,
+    begun by :func:`~drake_mon.analysis.delay.start_delay_analysis`: a large network's in a
+    process of its own while the other steps run); the LK certificate only up to
+    MAX_SDP_STATES error states."""
+    dm = margins.result()
     report.delay_margin = dm
     if dm.get("ratio") is not None:
         report.messages.append(

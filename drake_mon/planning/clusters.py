@@ -56,6 +56,12 @@ GROW = 2
 coupled vehicles at a time (:func:`_grown_window`), up to :data:`MAX_COUPLED` vehicles, before
 the sweep gives up and the cluster is solved as one program."""
 
+WINDOW_ITERATIONS = 40
+"""Iterations of a priority window's solve at most (``solve``'s ``max_iterations``). A window
+that has not converged by then ends like a stall: taken when its point is feasible
+(``window_accepts``), else grown (:func:`_grown_window`). Measured on fifty_uav (SQP): the
+windows that converge take 3–15 iterations; the ones that do not stalled after 68–367."""
+
 OBSTACLE_WINDOW = 5.0
 """A priority sweep's window gets separation rows from an earlier vehicle's plan on every
 segment where they come within the program's bound plus this [m]. Measured on twenty_uav
@@ -185,11 +191,13 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
                      window_accepts=lambda status: False, workers: int = 1):
     """The fleet's control points from ``start`` (n, S, N+1, 2).
 
-    ``solve(vehicles, pairs, control_points, obstacles=())`` solves Problem 1 for the cluster
+    ``solve(vehicles, pairs, control_points, obstacles=(), max_iterations=None)`` solves
+    Problem 1 for the cluster
     ``vehicles`` with separation rows on ``pairs`` [(i, j, segments)] and, for ``obstacles``
     [(i, j, segments)], separation rows of vehicle i from vehicle j's current plan held fixed,
     from the current control points, and returns (control points of the whole fleet with the
-    cluster's replaced, iterations, status). The rounds stop at the first solve whose status
+    cluster's replaced, iterations, status); a priority window's solve is capped at
+    :data:`WINDOW_ITERATIONS`. The rounds stop at the first solve whose status
     ``succeeded`` rejects (the log's last entry). ``pairs`` [(i, j, segments)] are coupled
     from the first solve on (a warm start passes those of the plan it starts from).
 
@@ -219,7 +227,9 @@ def plan_by_clusters(problem: PlanningProblem, start: np.ndarray, solve, toleran
         nonlocal cps
         if done is None:
             out, iterations, status = (solve(list(vehicles), pairs, cps, obstacles)
-                                       if obstacles else solve(list(vehicles), pairs, cps))
+                                       if strict else
+                                       solve(list(vehicles), pairs, cps, obstacles,
+                                             max_iterations=WINDOW_ITERATIONS))
             seconds = None
         else:
             out, iterations, status, seconds = done

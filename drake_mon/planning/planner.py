@@ -125,8 +125,8 @@ class Progress:
 
 def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progress,
                     timings, trust_radius=None, max_iterations=None):
-    """``solve(vehicles, pairs, control_points, obstacles=())`` for :func:`plan_by_clusters`;
-    adds the
+    """``solve(vehicles, pairs, control_points, obstacles=(), max_iterations=None)`` for
+    :func:`plan_by_clusters` (``max_iterations`` caps that SQP solve further); adds the
     seconds spent in Clarabel (SQP) or in the solver call (IPOPT, SNOPT) to
     ``timings["solver"]`` (exact-Hessian IPOPT: the time in IPOPT itself, and its callbacks'
     in ``timings["evaluations"]``)."""
@@ -142,7 +142,9 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
 
     spent = {}  # the timings at the start of the latest solve
 
-    def solve(vehicles, pairs, cps, obstacles=()):
+    most = max_iterations  # the caller's cap on every SQP solve
+
+    def solve(vehicles, pairs, cps, obstacles=(), max_iterations=None):
         feasible_stall[0] = False
         spent.clear()
         spent.update(timings)
@@ -161,13 +163,14 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
                 feasibility_tolerance=p.tolerance,
                 cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
                 max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS,
+                                   most or SQP_MAX_ITERATIONS,
                                    max_iterations or SQP_MAX_ITERATIONS),
                 max_radius=trust_radius),
                 callback=callback, multipliers=y0)
             timings["solver"] += result.qp_seconds
             status = result.status
             # Stalled where every row holds within the check's tolerance: a feasible point.
-            feasible_stall[0] = (status == "stalled"
+            feasible_stall[0] = (status in ACCEPTABLE_FAILURES
                                  and _worst_row(program, result.z) <= check_tol)
             S = problem.segments
             for a, i in enumerate(vehicles):
@@ -277,8 +280,8 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
     t1 = time.perf_counter()
     cps, log = plan_by_clusters(problem, start, solve, tol,
                                 succeeded=lambda status: status in SUCCESS[p.solver],
-                                window_accepts=lambda status: status == "stalled" and getattr(
-                                    solve, "feasible_stall", lambda: False)(),
+                                window_accepts=lambda status: status in ACCEPTABLE_FAILURES
+                                and getattr(solve, "feasible_stall", lambda: False)(),
                                 pairs=pairs, workers=workers,
                                 judge=lambda c: pair_distances(problem, c, p.dense_samples))
     t2 = time.perf_counter()
