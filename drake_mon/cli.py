@@ -150,9 +150,10 @@ def _load_scenario(path):
     return load_scenario(path)
 
 
-def _plan_for(scenario, plan_path, warm_start=None):
+def _plan_for(scenario, plan_path, warm_start=None, workers=1):
     """(plan, planned): the plan of ``--plan`` (checked against the scenario) or a new one
-    (from the plan file ``warm_start`` when given)."""
+    (from the plan file ``warm_start`` when given; ``workers`` processes for the clusters
+    solved apart)."""
     from drake_mon.planning import load_plan, plan
 
     if plan_path:
@@ -161,7 +162,8 @@ def _plan_for(scenario, plan_path, warm_start=None):
 
     start = None if warm_start is None else load_plan(warm_start)
     with stage("planning", PLANNING_SUSPECTS):
-        return plan(scenario, warm_start=start, progress=progress.enabled()), True
+        return plan(scenario, warm_start=start, progress=progress.enabled(),
+                    workers=workers), True
 
 
 def _simulate(scenario, the_plan, **kwargs):
@@ -176,7 +178,8 @@ def _cmd_plan(args):
 
     check_output_dir(args.output)
     scenario = _load_scenario(args.scenario)
-    result, _ = _plan_for(scenario, None, warm_start=args.warm_start)
+    result, _ = _plan_for(scenario, None, warm_start=args.warm_start,
+                          workers=args.workers or 1)
     save_plan(result, scenario, args.output)
     r = result.report
     print(f"planned {result.n} vehicles in {result.solve_seconds:.3f} s "
@@ -343,6 +346,9 @@ def _plan_parser(sub, slow) -> None:
                    help="output directory (made when missing): plan.npz, plan.json")
     p.add_argument("--warm-start", metavar="PLAN", help="start from this plan.npz (a plan of a "
                    "nearby scenario) instead of the initial guess")
+    p.add_argument("--workers", type=_workers, default=1, metavar="N",
+                   help="processes that solve the clusters that do not interact side by side "
+                   "(default 1; the same plan at any number)")
     p.set_defaults(func=_cmd_plan)
 
 

@@ -228,3 +228,48 @@ def test_a_window_stalled_at_a_feasible_point_is_taken(monkeypatch):
         assert windows and windows[0].accepted == accepts and windows[0].discarded != accepts
         assert sum(len(c.vehicles) == 2 for c in log) == coupled_solves
         assert pair_distances(problem, out, 20000)[0, 1].min() >= problem.d_safe
+
+
+def test_window_solves_are_capped_and_a_capped_feasible_window_is_taken(monkeypatch):
+    """The near-miss pair split into windows of one vehicle: the window's solve is asked for
+    at most WINDOW_ITERATIONS iterations, the vehicles' solves alone for no cap; a window
+    that ends at its cap ("iteration limit") at a feasible point is taken (``accepted``) and
+    the pair is not solved coupled."""
+    problem, cps = _near_miss()
+    monkeypatch.setattr(clusters, "PRIORITY_WINDOW", 1)
+    caps = []
+
+    def solve(vehicles, pairs, cps, obstacles=(), max_iterations=None):
+        caps.append((bool(obstacles), max_iterations))
+        out = cps.copy()
+        if pairs or obstacles:
+            out[1, :, :, 1] += 5.0
+        return out, 1, "iteration limit" if obstacles else "converged"
+
+    out, log = plan_by_clusters(problem, cps, solve, 1e-6, max_coupled=1,
+                                judge=lambda c: pair_distances(problem, c, 20000),
+                                succeeded=lambda status: status == "converged",
+                                window_accepts=lambda status: status in
+                                planner.ACCEPTABLE_FAILURES)
+    assert (True, clusters.WINDOW_ITERATIONS) in caps
+    assert all(cap is None for window, cap in caps if not window)
+    windows = [c for c in log if c.obstacles]
+    assert windows[0].accepted and not any(len(c.vehicles) == 2 for c in log)
+    assert pair_distances(problem, out, 20000)[0, 1].min() >= problem.d_safe
+
+
+def test_a_capped_sqp_window_is_taken_only_at_a_feasible_point(monkeypatch):
+    """The paper's coupled pair split into windows of one vehicle with a cap of 1 SQP
+    iteration: every window solve stops at its cap (iterations ≤ 1), and the plan passes the
+    dense check whatever was taken, discarded or solved coupled after."""
+    from drake_mon.planning import plan
+
+    monkeypatch.setattr(clusters, "MAX_COUPLED", 1)
+    monkeypatch.setattr(clusters, "PRIORITY_WINDOW", 1)
+    monkeypatch.setattr(clusters, "WINDOW_ITERATIONS", 1)
+    scenario = load_scenario(PAPER)
+    p = plan(scenario, progress=False)
+    windows = [c for c in p.report.clusters if c["obstacles"]]
+    assert windows and all(c["iterations"] <= 1 for c in windows)
+    assert all(c["status"] in ("converged", "iteration limit", "stalled") for c in windows)
+    assert p.report.feasible and p.report.min_separation >= scenario.d_safe
