@@ -56,11 +56,14 @@ GROW = 2
 coupled vehicles at a time (:func:`_grown_window`), up to :data:`MAX_COUPLED` vehicles, before
 the sweep gives up and the cluster is solved as one program."""
 
-WINDOW_ITERATIONS = 40
+WINDOW_ITERATIONS = 12
 """Iterations of a priority window's solve at most (``solve``'s ``max_iterations``). A window
 that has not converged by then ends like a stall: taken when its point is feasible
-(``window_accepts``), else grown (:func:`_grown_window`). Measured on fifty_uav (SQP): the
-windows that converge take 3–15 iterations; the ones that do not stalled after 68–367."""
+(``window_accepts``), else grown (:func:`_grown_window`). Measured (SQP, fifty_uav and
+twenty_uav): the windows that converge take 1–15 iterations, 11 or fewer on fifty_uav; the
+ones that do not stalled after 68–367 (fifty_uav: 94 CPU s uncapped; 58, 47, 39, 34 s at caps
+of 40, 25, 20, 12, each within 1.1 % of the coupled solve's cost; twenty_uav's one window of
+15 iterations capped at 12 costs 0.01 % more, see benchmarks/RESULTS.md, "Issue 34")."""
 
 OBSTACLE_WINDOW = 5.0
 """A priority sweep's window gets separation rows from an earlier vehicle's plan on every
