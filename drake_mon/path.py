@@ -22,11 +22,13 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydrake import symbolic
 
-from drake_mon.scenario import TargetConfig
+if TYPE_CHECKING:  # the annotation only: the path is below the scenario
+    from drake_mon.scenario import TargetConfig
 
 
 @dataclass(frozen=True)

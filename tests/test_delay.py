@@ -341,7 +341,8 @@ def _random(scenario, tau_max, **network):
 
 
 def test_random_delays_are_drawn_on_the_receive_grid_within_max_and_seeded():
-    from drake_mon.systems.delivery import delay_draws, receive_grid
+    from drake_mon.systems.delivery import delay_draws
+    from drake_mon.util.receive_grid import receive_grid
 
     h = 0.1
     delta = h / receive_grid(h)

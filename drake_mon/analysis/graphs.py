@@ -33,10 +33,10 @@ import itertools
 import math
 
 import numpy as np
-import scipy.sparse
 from scipy.sparse import csgraph
 
 from drake_mon.systems.network import GraphProcess
+from drake_mon.util.graph import components
 
 
 # ----------------------------------------------------------------------------------------
@@ -69,19 +69,6 @@ def reduced_laplacian(L, Q=None) -> np.ndarray:
     L = np.asarray(L, float)
     Q = helmert_q(L.shape[0]) if Q is None else Q
     return Q @ L @ Q.T
-
-
-def components(adjacency) -> list[list[int]]:
-    """The connected components of an undirected graph (dense or scipy.sparse adjacency,
-    nonzero = linked): 0-based vertex lists, each sorted, ordered by their smallest vertex
-    (``scipy.sparse.csgraph.connected_components``). The one connected-components routine of
-    the package (the planner's clusters use it too)."""
-    if not scipy.sparse.issparse(adjacency):
-        adjacency = np.asarray(adjacency) != 0
-    count, labels = csgraph.connected_components(adjacency, directed=False)
-    order = np.argsort(labels, kind="stable")
-    split = np.split(order, np.cumsum(np.bincount(labels, minlength=count))[:-1])
-    return sorted((c.tolist() for c in split), key=lambda c: c[0])
 
 
 # ----------------------------------------------------------------------------------------

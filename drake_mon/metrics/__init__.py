@@ -214,7 +214,7 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``miss_distance`` [m], the distance to the target at that instant (the requirement,
     against ``epsilon``); ``heading_error`` [rad] against θ_i at that instant;
     ``closest_approach`` {``time`` [s], ``distance`` [m]} within ±m (m =
-    :func:`drake_mon.mission.horizon.margin`, Δ/4) of that instant (None when the log has no sample
+    :func:`drake_mon.scenario.horizon.margin`, Δ/4) of that instant (None when the log has no sample
     there); ``gamma_end`` [s], γ_i at the end of the log. An intercept that was not reached has
     no instant, so neither a miss distance nor a closest approach near it (a distance taken at
     the scheduled clock time would measure the schedule, not the intercept): its ``time``,

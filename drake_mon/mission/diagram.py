@@ -202,7 +202,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         coordination: False flies the nominal timing.
         t_end: the sensor and network sequences cover [0, t_end] [s] (default: the longest
             the scenario's run can last, ``scenario.longest_duration()``: its t_final, or
-            without one the longest default run of :func:`drake_mon.mission.horizon.longest`).
+            without one the longest default run of :func:`drake_mon.scenario.horizon.longest`).
         engine: how the tracker, UAVs and time coordination are evaluated (:data:`ENGINES`).
 
     Returns:
@@ -457,7 +457,7 @@ class Mission:
     (default: the scenario's) ends the run there; None flies the default horizon: t_f, then
     on until every γ_i has passed its intercept by Δ/4, watched by a Simulator monitor on the
     fleet's γ (the ``gamma`` output of ``coordination``), at most until
-    :func:`drake_mon.mission.horizon.longest`. The sensor and network sequences are computed for the
+    :func:`drake_mon.scenario.horizon.longest`. The sensor and network sequences are computed for the
     longest the run can last. Callers that need more (events that change the mission, a
     termination condition of their own) can use ``simulator`` directly before ``run``; a
     monitor of their own needs an explicit ``t_final`` (the default horizon sets its own past

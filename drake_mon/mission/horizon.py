@@ -7,12 +7,14 @@ come late in clock time, after t_f for the last ones; a run that stops at t = t_
 an intercept its vehicle never got to.
 
 * **Default** (no ``t_final``): the run lasts at least t_f and then on until every vehicle's
-  virtual time has passed its intercept by the margin m = Δ/4 (:func:`margin`, the half-width
-  of the closest-approach window of the intercept records), i.e. until
+  virtual time has passed its intercept by the margin m = Δ/4
+  (:func:`~drake_mon.scenario.horizon.margin`, the half-width of the closest-approach window
+  of the intercept records), i.e. until
   min_i (γ_i − T_i) ≥ m. Drake's Simulator checks it after every step past t_f through a
   monitor (``Simulator.set_monitor``) that returns ``EventStatus.ReachedTermination``. A run
-  in which some γ_i never gets there ends at :func:`longest`, the clock time by which every
-  vehicle would have got there at the slowest pace the bounds allow,
+  in which some γ_i never gets there ends at :func:`~drake_mon.scenario.horizon.longest`,
+  the clock time by which every vehicle would have got there at the slowest pace the bounds
+  allow,
   max(t_f, max_i (T_i + m − γ_i(0)) / (1 − max(γ̇_i,max, γ̇_d,max))) ((4), (17)); its
   intercepts are then "not reached".
 * **Explicit** ``t_final`` (the scenario's, or ``simulate(t_final=...)``): the run lasts
@@ -32,6 +34,8 @@ import dataclasses
 import numpy as np
 from pydrake.systems.analysis import SimulatorStatus
 from pydrake.systems.framework import EventStatus
+
+from drake_mon.scenario.horizon import longest, margin
 
 ENDINGS = {
     "t_final": "the run ends at t_final = {t:g} s, as given",
@@ -57,26 +61,6 @@ class Ending:
 
     def explain(self) -> str:
         return ENDINGS[self.reason].format(t=self.t_end)
-
-
-def margin(scenario) -> float:
-    """m = Δ/4 [s]: how far past its intercept time each virtual time is flown, the
-    half-width of the window in which the intercept records seek the closest approach."""
-    return 0.25 * float(scenario.delta)
-
-
-def slowest_pace(scenario) -> float:
-    """1 − max(γ̇_i,max, γ̇_d,max): the slowest pace the bounds (4) and (17) allow."""
-    c = scenario.coordination
-    return 1.0 - max(c.gamma_dot_max, c.gamma_dot_d_max)
-
-
-def longest(scenario) -> float:
-    """The longest a default run lasts [s] (see the module docstring)."""
-    m = margin(scenario)
-    late = max((T + m - v.initial_gamma) / slowest_pace(scenario)
-               for T, v in zip(scenario.intercept_times(), scenario.vehicles))
-    return max(float(scenario.t_f), float(late))
 
 
 @contextlib.contextmanager

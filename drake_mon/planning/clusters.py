@@ -18,7 +18,7 @@ import time
 import numpy as np
 import scipy.sparse
 
-from drake_mon.analysis.graphs import components
+from drake_mon.util.graph import components
 from drake_mon.planning.check import sample_fleet
 from drake_mon.planning.problem import PlanningProblem
 

@@ -28,11 +28,12 @@ import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 
 from drake_mon.scenario import typed_yaml
-from drake_mon.mission.horizon import longest, slowest_pace
+from drake_mon.scenario.horizon import longest, slowest_pace
 from drake_mon.scenario.faults import FaultConfig, validate_faults
 from drake_mon.scenario.flight import FixedWingConfig, WindConfig, validate_flight
 from drake_mon.scenario.validation import Fields, fmt, validate
 from drake_mon.util import tolerance
+from drake_mon.util.receive_grid import receive_grid
 
 Optional = typing.Optional
 
@@ -817,7 +818,7 @@ class Scenario:
     """Simulated duration [s]: the run ends at t_final whether or not every intercept has
     been reached by then. None (default): the horizon follows the virtual time — at least
     t_f, then on until every vehicle's virtual time has passed its intercept by Δ/4, at most
-    :func:`drake_mon.mission.horizon.longest` (see :mod:`drake_mon.mission.horizon`)."""
+    :func:`drake_mon.scenario.horizon.longest` (see :mod:`drake_mon.mission.horizon`)."""
 
     log_rate: float = 20.0
     """Rate of the mission log [Hz], ≥ 20."""
@@ -941,7 +942,7 @@ class Scenario:
         return "t_f" if self.t_final is None else "t_final"
 
     def _validate_horizon(self, f: Fields) -> None:
-        """Without t_final, the longest default run (drake_mon.mission.horizon) must be a duration."""
+        """Without t_final, the longest default run (drake_mon.scenario.horizon) must be a duration."""
         if self.t_final is not None or self.monitoring is not None:
             return
         d = longest(self)
@@ -1017,7 +1018,6 @@ class Scenario:
             f"{text()}: {factors} (at most {fmt(MAX_DELAY_WORK)}); lower the product, got "
             f"{delay.bound}")
         if delay.random:
-            from drake_mon.systems.delivery import receive_grid
             q = receive_grid(1.0 / self.network.rate)
             ticks = updates * q
             continuous = self.network.delivery == "continuous"
@@ -1045,7 +1045,6 @@ class Scenario:
         """(work, factors): the value operations a delayed network costs the longest run
         (:data:`MAX_DELAY_WORK`) and the product in words, naming the fields of its
         factors; (0, "") without a delay."""
-        from drake_mon.systems.delivery import receive_grid
 
         net, n = self.network, self.n
         delay, h = net.delay, 1.0 / net.rate
@@ -1106,7 +1105,7 @@ class Scenario:
 
     def longest_duration(self) -> float:
         """The longest a run lasts [s]: t_final when given, else
-        :func:`drake_mon.mission.horizon.longest` (the bounds on the work of a run use it)."""
+        :func:`drake_mon.scenario.horizon.longest` (the bounds on the work of a run use it)."""
         if self.t_final is not None:
             return self.t_final
         if self.monitoring is not None:

@@ -31,8 +31,8 @@ when τ is not a multiple of the period, a ``ZeroOrderHold`` with offset τ − 
 * continuous: the neighbours' delayed virtual times γ_j(t − τ) (Eq. 13 with delayed
   neighbour terms, the system of drake_mon.analysis.delay). Drake has no continuous
   transport delay; the messages [A γ(s), A γ̇(s), d, s + τ] are sampled every
-  δ = period/q ≤ :data:`FINE_PERIOD` and delayed by τ, and dead reckoning from the stamp
-  s + τ gives γ_j(s) + γ̇_j(s)(t − τ − s): γ_j(t − τ) to within max|γ̈| δ²/2 (5e-6 s at the
+  δ = period/q ≤ :data:`~drake_mon.util.receive_grid.FINE_PERIOD` and delayed by τ, and dead
+  reckoning from the stamp s + τ gives γ_j(s) + γ̇_j(s)(t − τ − s): γ_j(t − τ) to within max|γ̈| δ²/2 (5e-6 s at the
   paper's bound (5)). The links of a sample are those in force when it is sent.
 
 Before the first message arrives (t < τ) the vehicles use the message of t = 0, i.e. each
@@ -44,10 +44,11 @@ message m from j to i has its own delay τ_m,ij ∈ [0, τ_max], drawn by :func:
 from ``default_rng([seed, DELAY_STREAM, block])`` (blocks of 256 messages, one draw per
 ordered pair whether or not the link works, so the draws depend on neither the topology nor
 the dropouts, and no other stream changes) and taken on the *receive grid* t = g·δ,
-δ = h/q ≤ :data:`FINE_PERIOD` (:func:`receive_grid`): τ = δ⌊τ̃/δ⌋ with τ̃ from the
-distribution, so every arrival is a tick and exact. The messages: sampled, one per update k
-(sent at t_k, stamped t_k); continuous, one per tick s = g·δ (the links of the update then in
-force), dead-reckoned to t − τ_s, so that the neighbour term is γ_j(t − τ(t)), τ(t) the delay
+δ = h/q ≤ :data:`~drake_mon.util.receive_grid.FINE_PERIOD`
+(:func:`~drake_mon.util.receive_grid.receive_grid`): τ = δ⌊τ̃/δ⌋ with τ̃ from the distribution,
+so every arrival is a tick and exact. The messages: sampled, one per update k (sent at t_k,
+stamped t_k); continuous, one per tick s = g·δ (the links of the update then in force),
+dead-reckoned to t − τ_s, so that the neighbour term is γ_j(t − τ(t)), τ(t) the delay
 of the sample in force (within max|γ̈|·(t − τ_s − s)²/2). Receiver i uses, from each sender j,
 the freshest message that has reached it, κ_ij(t) = max{m : t_m + τ_m,ij ≤ t} (0 before any:
 the message of t = 0), over the link of that message: one that arrives after a fresher one is
@@ -87,6 +88,7 @@ from pydrake.systems.primitives import (Adder, ConstantVectorSource, DiscreteTim
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_mon.systems.block import Block
+from drake_mon.util.receive_grid import receive_grid
 from drake_mon.util.tolerance import ceil_count, floor_count
 from drake_mon.systems.sequence import Sequence, held_rows
 
@@ -95,19 +97,11 @@ DELAY_STREAM = 3
 """The random stream of the per-message delays: ``default_rng([seed, DELAY_STREAM, block])``
 (the network's links draw from stream 2, the leaders' sensors from 10 + ℓ)."""
 _DRAW_BLOCK = 256
-FINE_PERIOD = 0.01
-"""Longest sample period δ [s] of continuous delivery with a delay (module docstring)."""
 ARRIVAL_LAG = 1e-9
 """[s] added to the offset of an arrival hold: Drake finds a periodic event's next time as
 offset + (⌊(t − offset)/period⌋ + 1)·period from the end t of the last step, so an arrival
 that falls within rounding after another event's time (a log sample at t_k + τ) would be
 skipped; 1 ns later it never does."""
-
-
-def receive_grid(period: float) -> int:
-    """q ≥ 1 such that δ = period/q ≤ :data:`FINE_PERIOD`: the receive grid of a random delay
-    and the sample grid of continuous delivery with a delay."""
-    return max(1, ceil_count(period, FINE_PERIOD))
 
 
 def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
