@@ -202,11 +202,22 @@ def _cmd_run(args):
     with OutputDir(args.output) as out:
         if planned:
             save_plan(the_plan, scenario, out)
-        save_mission(out, scenario, the_plan, log, result,
-                     plan_ref="plan.npz" if planned else str(args.plan),
-                     figures=not args.no_figures, simulate=_simulate)
+        save_mission(out, scenario, log, result,
+                     plan_ref="plan.npz" if planned else str(args.plan))
+        if not args.no_figures:
+            _save_figures(out, scenario, the_plan, log)
     print(f"{scenario.name}: {headline(result)}; {result.verdict}; simulated in "
           f"{log.wall_seconds:.2f} s, wrote {args.output}/")
+
+
+def _save_figures(out, scenario, the_plan, log) -> None:
+    """Figs. 3–8 of the run in ``out``; Fig. 6 compares a coordinated single-pass run with the
+    same mission flown without coordination (γ_i(t) = t, the run's seed), simulated here."""
+    from drake_mon.viz import figures
+
+    nominal = (_simulate(scenario, the_plan, seed=log.seed, coordination=False)
+               if log.coordination and scenario.monitoring is None else None)
+    figures.save_all(out, log, the_plan, scenario, log_nominal=nominal)
 
 
 def headline(result) -> str:

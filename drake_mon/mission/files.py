@@ -5,9 +5,9 @@ reader), beside :mod:`drake_mon.mission.log`, which owns the arrays of ``mission
 flew (``plan.npz`` beside it, or the path given), the simulation's wall time, the verdict, the
 success flag and the metrics of :func:`drake_mon.metrics.evaluate_mission`.
 :func:`mission_record` is the one place that decides its keys (a new key is one line there);
-:func:`save_mission` writes both files and, when asked, Figs. 3–8 — with the second,
-uncoordinated run that Fig. 6 compares against; :func:`read_mission_record` reads the JSON
-back (``drake_mon.viz.scene.load_mission`` reads through it).
+:func:`save_mission` writes both files (the run command draws the figures beside them);
+:func:`read_mission_record` reads the JSON back (``drake_mon.viz.scene.load_mission`` reads
+through it).
 """
 
 from __future__ import annotations
@@ -54,24 +54,16 @@ def _replanning_section(scenario, log) -> dict:
     return {"replanning": {"active": active, **replans_json(log.replans)}}
 
 
-def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
-                 figures: bool = True, simulate=None) -> Path:
-    """Writes DIR/mission.npz, DIR/mission.json and (``figures``) Figs. 3–8.
-
-    Fig. 6 compares the run with the same mission flown without coordination (γ_i(t) = t);
-    that second run is simulated here, with the run's seed, when the run was coordinated.
+def save_mission(out_dir, scenario, log, metrics, *, plan_ref: str) -> Path:
+    """Writes DIR/mission.npz and DIR/mission.json.
 
     Args:
         out_dir: the folder DIR (a staging folder of :class:`~drake_mon.util.files.OutputDir`
             when the files must appear together).
         scenario: the Scenario flown.
-        plan: the Plan flown.
         log: the run's MissionLog.
         metrics: the run's :class:`~drake_mon.metrics.MissionMetrics`.
         plan_ref: see :func:`mission_record`.
-        figures: also draw the figures.
-        simulate: ``simulate(scenario, plan, seed=, coordination=)`` for the second run
-            (default :func:`drake_mon.mission.simulate`).
 
     Returns:
         Path: DIR/mission.npz.
@@ -79,13 +71,6 @@ def save_mission(out_dir, scenario, plan, log, metrics, *, plan_ref: str,
     out = Path(out_dir)
     write_npz(out / MISSION_NPZ, log.arrays())
     write_json(out / MISSION_JSON, mission_record(scenario, log, metrics, plan_ref))
-    if figures:
-        from drake_mon.viz import figures as figs
-        if simulate is None:
-            from drake_mon.mission import simulate
-        nominal = (simulate(scenario, plan, seed=log.seed, coordination=False)
-                   if log.coordination and scenario.monitoring is None else None)
-        figs.save_all(out, log, plan, scenario, log_nominal=nominal)
     return out / MISSION_NPZ
 
 
