@@ -103,8 +103,66 @@ def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
     assert "stop" in [r["trigger"] for r in held.replans]
     assert "gamma_error" not in inside
     assert [r["trigger"] for r in held.replans if r["time"] >= 24.0] == ["stop", "moved"]
+    # the hold flies the fallback: the plan in force cut at the break after γ_a, then a
+    # loiter, switched without a solve
+    hold = next(r for r in held.replans if r["trigger"] == "stop")
+    assert hold["outcome"] == "switched" and hold["fallback"]["reason"] == "hold"
+    assert hold["hold"]["cut"] and hold["intercepts"] == [] and not hold.get("solves")
+    assert hold["window"][1] - hold["window"][0] < 120.0  # cut: not the plan in force's end
+    # the hold's warp slides on the target's estimate: τ_i stays on the stopped target's
+    # true virtual time (within 0.2 s, the Kalman estimate's lag out of the 4-s ramp and
+    # the fleet's spread; ε / v = 0.5 s) from the hold's switch to the restart, while γ
+    # runs on by more than 10 s (a warp that did not slide would carry τ_i r × as far)
+    from drake_mon.path import TargetModel
+    true = TargetModel(stop.target).true
+    sel = (held.t >= hold["switch_time"] + 0.2) & (held.t <= 50.0)
+    T_true = np.array([float(true.distance(np.float64(t))) for t in held.t[sel]])
+    assert np.max(np.abs(held.target_time[sel] - T_true[:, None])) < 0.2
+    assert np.ptp(T_true) < 0.05  # the target is stopped there
+    assert np.ptp(held.gamma[sel].mean(axis=1)) > 10.0
+    # the restart: one ``moved`` replan, a window anchored on the estimate
+    moved = next(r for r in held.replans if r["trigger"] == "moved")
+    assert moved["outcome"] == "switched" and moved["rate"] >= stop.monitoring.min_rate
     storm = during(Mission(stop, first_plan, t_final=60.0).run())
     assert len(storm) >= 3 and len(inside) < len(storm), (inside, storm)
+
+
+def test_hold_thresholds_follow_miss_sigmas(scenario, first_plan):
+    """The stop test |r̂| ≤ k and the moved test r̂ > 2k, k = ``miss_sigmas`` √P_rr (σ_r =
+    0.065 here), as the Replanner applies them (its book's hold slot set and cleared)."""
+    from drake_mon.systems.hold import hold_state
+    from drake_mon.systems.replanner import HOLD, Replanner
+    var = 0.065 ** 2
+    assert hold_state(0.195 - 1e-9, var, 3.0, 0.4, False) == "stop"
+    assert hold_state(0.195 + 1e-6, var, 3.0, 0.4, False) is None
+    assert hold_state(-0.19, var, 3.0, 0.4, False) == "stop"
+    assert hold_state(0.13 + 1e-6, var, 2.0, 0.4, False) is None
+    assert hold_state(0.13 - 1e-6, var, 2.0, 0.4, False) == "stop"
+    assert hold_state(0.1, var, 3.0, 0.05, False) is None  # above min_rate: not a stop
+    assert hold_state(0.39 + 1e-6, var, 3.0, 0.4, True) == "moved"
+    assert hold_state(0.39 - 1e-6, var, 3.0, 0.4, True) == ""
+    assert hold_state(0.26 + 1e-6, var, 2.0, 0.4, True) == "moved"
+    for sigmas, stopped, moving in ((3.0, 0.19, 0.40), (1.0, 0.06, 0.14)):
+        system = Replanner(_with(scenario, miss_share=0.5, miss_sigmas=sigmas), first_plan)
+        book = np.full(12, -1.0)
+        for rate, want in ((stopped + 0.02, None), (stopped, "stop"), (moving - 0.02, ""),
+                           (moving, "moved")):
+            system.timing_estimate = lambda context, t, r=rate: (0.0, r, (0.0, 0.0, var))
+            assert system._hold(None, 5.0, book) == want, (sigmas, rate)
+            assert (book[HOLD] >= 0) == (want in ("stop", "")), (sigmas, rate)
+
+
+def test_cut_at_ends_the_plan_at_the_break_after_gamma(first_plan):
+    from drake_mon.systems.hold import cut_at
+    b = np.asarray(first_plan.segment_breaks)
+    g = 0.5 * (b[2] + b[3])
+    cut = cut_at(first_plan, g)
+    np.testing.assert_array_equal(cut.segment_breaks, b[:4])
+    assert cut.t_f == b[3] and cut.segments == 3
+    np.testing.assert_array_equal(cut.control_points, first_plan.control_points[:, :3])
+    assert cut_at(first_plan, b[3]).segments == 4  # on a break: that segment is kept
+    assert cut_at(first_plan, 0.5 * (b[-2] + b[-1])) is first_plan
+    assert cut_at(first_plan, b[-1] + 10.0) is first_plan
 
 
 @pytest.mark.parametrize("extra, field", [

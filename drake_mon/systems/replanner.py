@@ -92,6 +92,7 @@ from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, blend_fad
 from drake_mon.mission.rotation import GONE, Rotation
 from drake_mon.planning.fallback import flyable_fallback
 from drake_mon.planning.problem import planning_limits
+from drake_mon.systems.hold import cut_at, hold_state, loiter_renewal, slide
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -160,6 +161,7 @@ class Replanner(LeafSystem):
         self._failed = {}  # window key -> its failure (:meth:`_window`)
         self._in_force_plan = 0
         self._spent = 0
+        self._holds = set()  # the plans (indices) that are holds (drake_mon.systems.hold)
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -302,6 +304,9 @@ class Replanner(LeafSystem):
             self.records[-1]["outcome"] = "switched"
 
         gamma = np.array(self._gamma.Eval(context))
+        if book[HOLD] >= 0 and int(book[PLAN_INDEX]) in self._holds:  # the hold's warp slides
+            warp = slide(warp, float(np.mean(gamma)), self.timing_estimate(context, t)[0])
+            xd.get_mutable_vector(self._warp_state).SetFromVector(warp.vector())
         regions = self._regions[int(book[PLAN_INDEX])]  # the trackers' window of the plan
         r0 = regions.window_start(float(gamma.sum()) / self.n)
         if r0 != book[REGION]:
@@ -328,9 +333,11 @@ class Replanner(LeafSystem):
             lost = np.array(xd.get_vector(self._lost).value())
             imminent = self._imminent(context, t, gamma, warp, np.where(lost > 0, GONE, done),
                                       latency)
-            if imminent is None:
+            if imminent is None and trigger == "stop":
+                self._fly_hold(context, xd, t, gamma, done, book)
+            elif imminent is None:
                 self._replan(context, xd, t, trigger, gamma, done, book)
-            elif trigger == "stop":  # the hold begins with its replan
+            elif trigger == "stop" and book[HOLD] == t:  # the hold begins with its fallback
                 book[HOLD] = -1.0
         xd.get_mutable_vector(self._book).SetFromVector(book)
 
@@ -345,8 +352,11 @@ class Replanner(LeafSystem):
         learned = np.array(xd.get_vector(self._lost).value()) == 1
         if retry and (learned & (done < GONE)).any():
             return "fault"  # a vehicle learned lost: its instants go to the others
-        if "window" in triggers and retry and (passed.any() or gamma.sum() / self.n
-                                               >= book[WINDOW_END] - c.lead):
+        holding = c.miss_share is not None and book[HOLD] >= 0
+        if holding and retry and gamma.sum() / self.n >= book[WINDOW_END]:
+            return "stop"  # the hold's loiter enters its last loop: the hold renewed
+        if "window" in triggers and retry and not holding and (
+                passed.any() or gamma.sum() / self.n >= book[WINDOW_END] - c.lead):
             return "window"
         if "coordination" not in triggers:
             return None
@@ -380,24 +390,22 @@ class Replanner(LeafSystem):
         return None
 
     def _hold(self, context, t, book):
-        """A stop as a hold (``monitoring.miss_share``): "stop" when the estimated rate comes
-        within ``miss_sigmas`` σ_r of 0 (the hold begins, book[HOLD] = t), "moved" when a
-        hold ends (the rate above 2 ``miss_sigmas`` σ_r), "" while it lasts (no coordination
-        trigger), None outside a hold."""
+        """A stop as a hold (``monitoring.miss_share``, :mod:`drake_mon.systems.hold`):
+        "stop" when the estimated rate comes within ``miss_sigmas`` σ_r of 0 (the hold
+        begins, book[HOLD] = t), "moved" when a hold ends (the rate above 2 ``miss_sigmas``
+        σ_r), "" while it lasts (no coordination trigger), None outside a hold
+        (:func:`~drake_mon.systems.hold.hold_state`)."""
         est = self.timing_estimate(context, t)
         if est is None:
             return None
         _, rate, cov = est
-        k = float(self.config.miss_sigmas) * math.sqrt(max(cov[2], 0.0))
-        if book[HOLD] < 0:
-            if abs(rate) <= k and rate < self.config.min_rate:
-                book[HOLD] = t
-                return "stop"
-            return None
-        if rate > 2.0 * k:
+        state = hold_state(rate, cov[2], self.config.miss_sigmas, self.config.min_rate,
+                           book[HOLD] >= 0)
+        if state == "stop":
+            book[HOLD] = t
+        elif state == "moved":
             book[HOLD] = -1.0
-            return "moved"
-        return ""
+        return state
 
     def timing_estimate(self, context, t):
         """(T̂ [s], r̂ [–], (P_γγ [s²], P_γr [s], P_rr [–])): the target's virtual time at t,
@@ -836,3 +844,60 @@ class Replanner(LeafSystem):
                       "radius": float(fb.radius), "turn": int(fb.turn),
                       "min_separation": float(fb.report.min_separation),
                       "in_a_row": int(self._streak)})
+
+    # ----- a stop as a hold (drake_mon.systems.hold) ----------------------------------------
+    def _fly_hold(self, context, xd, t, gamma, done, book):
+        """The ``stop`` trigger (a hold begins, or its loiter is renewed): switches at t_s to
+        the fallback of the plan in force cut at the break after γ_a
+        (:func:`~drake_mon.systems.hold.cut_at`; uncut when the cut one has no flyable
+        placement) under the warp T = T̂ + r(γ − γ_a) (γ_a the fleet's mean γ at t_s, T̂ the
+        leaders' estimate there, r the warp in force's, at least ``min_rate``; it slides at
+        every check of the hold, :func:`~drake_mon.systems.hold.slide`); the intercepts aimed at and
+        the rotation stay; the window ends where the loiter enters its last loop (the
+        renewal). No fallback at all: the window is planned as any replan's (``_replan``)."""
+        c = self.config
+        gamma_dot = np.array(self._gamma_dot.Eval(context))
+        s = self._samples(context, t)
+        plan_in_force = self._planned[int(book[PLAN_INDEX])]
+        t_s = self._switch_time(t, c.latency)
+        predicted = gamma + gamma_dot * (t_s - t)
+        anchor = anchor_on(plan_in_force, float(np.max(predicted)))
+        T0 = float(np.mean(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t_s)))
+        rate = Warp.from_vector(xd.get_vector(self._warp_state).value()).rate
+        warp = Warp(float(np.mean(predicted)), T0, max(rate, float(c.min_rate)))
+        wall0, cpu0 = _time.perf_counter(), _time.process_time()
+        fb, why = self._fallback(cut_at(plan_in_force, anchor.gamma), anchor)
+        cut = fb is not None
+        if fb is None:
+            fb, _ = self._fallback(plan_in_force, anchor)
+        if fb is None:
+            self._replan(context, xd, t, "stop", gamma, done, book)
+            self.records[-1]["hold"] = {"since": float(book[HOLD]), "no_fallback": why}
+            return
+        wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
+        planned = np.array(xd.get_vector(self._planned_index).value())
+        renewal = loiter_renewal(fb.plan)
+        xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
+            [warp.vector(), [renewal], planned]))
+        book[PENDING_TIME] = t_s
+        book[PENDING_INDEX] = len(self._planned)
+        book[PENDING_ROTATION] = book[ROTATION]
+        self._holds.add(len(self._planned))
+        self._planned.append(fb.plan)
+        self._regions.append(plan_regions(fb.plan, before=plan_in_force))
+        b = fb.plan.segment_breaks
+        self.records.append({
+            "time": float(t), "trigger": "stop", "plan": len(self._planned) - 1,
+            "switch_time": float(t_s), "latency": float(t_s - t), "solve_seconds": wall,
+            "solve_cpu_seconds": cpu, "late": bool(wall > t_s - t),
+            "late_cpu": bool(cpu > t_s - t), "window": [float(b[0]), float(b[-1])],
+            "target_window": [float(warp.target_time(b[0])), float(warp.target_time(b[-1]))],
+            "rate": warp.rate, "intercepts": [], "outcome": "planned",
+            "message": "the target is stopped: the fleet holds", "skipped": None,
+            "relaxed": None, "refined": None, "reassigned": None, "lost": None,
+            "fallback": {"reason": "hold", "loiter_start": float(fb.loiter_start),
+                         "radius": float(fb.radius), "turn": int(fb.turn),
+                         "min_separation": float(fb.report.min_separation),
+                         "in_a_row": 0},
+            "hold": {"since": float(book[HOLD]), "cut": bool(cut), "renewal": renewal},
+            "segments": int(fb.plan.segments)})
