@@ -179,3 +179,30 @@ def test_miss_fields_are_validated(extra, field):
         parse_scenario(_with_monitoring(extra))
     assert e.value.where == field, str(e.value)
     assert parse_scenario(_with_monitoring("  miss_share: 0.5\n")).monitoring.miss_share == 0.5
+
+
+def test_a_long_stop_renews_the_hold_at_most_once_per_10_s(scenario, first_plan):
+    """A stop of 70 s (from 20 s, ramp 4 s), longer than the two loops of a loiter: the hold
+    is renewed from where the fleet loiters (more ``stop`` records, each a fallback of the
+    hold), at most one replan per 10 s of stop, and τ_i stays on the stopped target."""
+    from drake_mon.mission import Mission
+    from drake_mon.path import TargetModel
+    stop = dataclasses.replace(
+        scenario,
+        target=dataclasses.replace(scenario.target, estimator="kalman", speed_changes=[
+            SpeedChange(time=20.0, speed=1e-6, ramp=4.0),
+            SpeedChange(time=94.0, speed=1.0, ramp=4.0)]),
+        coordination=dataclasses.replace(scenario.coordination, pace_law="feedforward"))
+    held = Mission(_with(stop, miss_share=0.5), first_plan, t_final=95.0).run()
+    inside = [r for r in held.replans if 24.0 <= r["time"] < 94.0]
+    assert len(inside) <= 70.0 / 10.0, [r["trigger"] for r in inside]
+    assert {r["trigger"] for r in inside} == {"stop"}
+    assert len(inside) >= 2 and all(r["fallback"]["reason"] == "hold" for r in inside)
+    assert all(r["outcome"] == "switched" for r in inside)
+    true = TargetModel(stop.target).true
+    sel = (held.t >= inside[0]["switch_time"] + 0.2) & (held.t <= 94.0)
+    T_true = np.array([float(true.distance(np.float64(t))) for t in held.t[sel]])
+    assert np.max(np.abs(held.target_time[sel] - T_true[:, None])) < 0.2
+    from drake_mon.metrics import pairwise_distances
+    d, _ = pairwise_distances(held)
+    assert d.min() >= stop.d_safe  # the loiters keep the fleet apart
