@@ -36,6 +36,10 @@ value), while the target is known only as the leaders measure it. At each check 
      leaders' measured rate, has drifted from the plan's by more than the plan absorbs
      (``monitoring.drift``, :meth:`Replanner.drift`; at least ``holdoff`` after the last
      switch);
+   * with ``monitoring.miss_share``: ``predicted_miss`` (the predicted miss at a vehicle's
+     next intercept beyond its share of ε), and a stop as a hold (:mod:`drake_mon.systems.
+     hold`: ``stop`` flies the fallback's loiter under a sliding warp, no coordination or
+     window trigger until ``moved``);
    a trigger that holds while a vehicle's next intercept is less than ``min_lead`` ahead
    waits until that intercept is passed (a switch there would move it);
 4. on a trigger: the switch time t_s = t + latency (rounded up to the check grid, at least
@@ -872,7 +876,9 @@ class Replanner(LeafSystem):
             fb, _ = self._fallback(plan_in_force, anchor)
         if fb is None:
             self._replan(context, xd, t, "stop", gamma, done, book)
-            self.records[-1]["hold"] = {"since": float(book[HOLD]), "no_fallback": why}
+            self.records[-1]["hold"] = {"since": float(book[HOLD]), "cut": None,
+                                        "renewal": None}
+            self.records[-1]["message"] += f" (no fallback for the hold: {why})"
             return
         wall, cpu = _time.perf_counter() - wall0, _time.process_time() - cpu0
         planned = np.array(xd.get_vector(self._planned_index).value())
