@@ -308,8 +308,10 @@ class Replanner(LeafSystem):
             self.records[-1]["outcome"] = "switched"
 
         gamma = np.array(self._gamma.Eval(context))
-        if book[HOLD] >= 0 and int(book[PLAN_INDEX]) in self._holds:  # the hold's warp slides
-            warp = slide(warp, float(np.mean(gamma)), self.timing_estimate(context, t)[0])
+        est = (self.timing_estimate(context, t) if book[HOLD] >= 0
+               and int(book[PLAN_INDEX]) in self._holds else None)
+        if est is not None:  # the hold's warp slides on the target's estimate
+            warp = slide(warp, float(np.mean(gamma)), est[0])
             xd.get_mutable_vector(self._warp_state).SetFromVector(warp.vector())
         regions = self._regions[int(book[PLAN_INDEX])]  # the trackers' window of the plan
         r0 = regions.window_start(float(gamma.sum()) / self.n)
@@ -356,9 +358,7 @@ class Replanner(LeafSystem):
         learned = np.array(xd.get_vector(self._lost).value()) == 1
         if retry and (learned & (done < GONE)).any():
             return "fault"  # a vehicle learned lost: its instants go to the others
-        holding = c.miss_share is not None and book[HOLD] >= 0
-        if holding and retry and gamma.sum() / self.n >= book[WINDOW_END]:
-            return "stop"  # the hold's loiter enters its last loop: the hold renewed
+        holding = c.miss_share is not None and book[HOLD] >= 0  # no window trigger in a hold
         if "window" in triggers and retry and not holding and (
                 passed.any() or gamma.sum() / self.n >= book[WINDOW_END] - c.lead):
             return "window"
@@ -379,8 +379,8 @@ class Replanner(LeafSystem):
                 return "stop"
             if held == "moved":
                 return "moved"
-            if held == "":
-                return None
+            if held == "":  # the hold renewed when its loiter enters its last loop
+                return "stop" if gamma.sum() / self.n >= book[WINDOW_END] else None
         if book[SAT_SINCE] >= 0 and t - book[SAT_SINCE] >= c.saturation_time - 1e-9:
             return "saturation"
         if self.pace_error(context, t, gamma, warp, xd) > c.gamma_error:
