@@ -25,13 +25,12 @@ import dataclasses
 
 import numpy as np
 
-from drake_mon.mission.replanning import Warp
 
-
-def slide(warp: Warp, gamma_mean: float, target_time: float) -> Warp:
-    """The hold's warp at a check: ``warp``'s rate, re-anchored so that the fleet's mean γ
-    [s] maps to the target's estimated virtual time T̂ [s] now."""
-    return Warp(float(gamma_mean), float(target_time), float(warp.rate))
+def slide(warp, gamma_mean: float, target_time: float):
+    """The hold's warp at a check (a :class:`~drake_mon.mission.replanning.Warp`): ``warp``'s
+    rate, re-anchored so that the fleet's mean γ [s] maps to the target's estimated virtual
+    time T̂ [s] now."""
+    return dataclasses.replace(warp, gamma0=float(gamma_mean), T0=float(target_time))
 
 
 def cut_at(plan, gamma_a: float):
