@@ -25,6 +25,11 @@ with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions (1e30 when
 reaches past the plan's last region) and region w of vehicle i holding x(u) = Σ_j a_j u^j,
 then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
 p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
+
+The mission flies the law as :class:`SwitchableReference`, a numpy LeafSystem
+(:func:`reference_from_window`: one Python call per evaluation, no symbolic environment);
+:func:`switchable_reference_law` is the same law as symbolic expressions, which the tests
+compare it with value by value and bit by bit.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ import functools
 
 import numpy as np
 from pydrake.symbolic import if_then_else
+from pydrake.systems.framework import LeafSystem
 from scipy.special import comb
 
 from drake_mon import bernstein
@@ -203,3 +209,79 @@ def switchable_reference_law(name: str, n: int, degree: int,
         out += [x, y, dx, dy, ddx, ddy]
     return SymbolicLaw(name, inputs={"virtual_time": u, "plan": plan},
                        outputs={"reference": out})
+
+
+def window_table(window, n: int, degree: int) -> np.ndarray:
+    """(N + 1, 3, 2, n·WINDOW): the Horner coefficients of p, p', p'' (before the factors
+    1/h, 1/h²) of every vehicle's window regions, from the ``plan`` input: [j, chain, axis,
+    i·WINDOW + w] = a_j, j a_j, j(j − 1) a_j of region w's polynomial in u (j a_j is the
+    coefficient of u^(j−1) in p', so a chain's Horner step j multiplies by u and adds it)."""
+    N = int(degree)
+    a = np.asarray(window, float)[WINDOW:].reshape(n * WINDOW, 2, N + 1)
+    j = np.arange(N + 1, dtype=float)
+    factors = np.stack([np.ones(N + 1), j, j * (j - 1)])  # (3, N + 1)
+    return np.ascontiguousarray(np.einsum("cj,rdj->jcdr", factors, a))
+
+
+def reference_from_window(scale, window, gamma, n: int, degree: int,
+                          table=None) -> np.ndarray:
+    """(6, n): rows x, y, x', y', x'', y'' of every vehicle at its γ_i from the ``plan_scale``
+    and ``plan`` inputs (layout in the module docstring), by the arithmetic of
+    :func:`switchable_reference_law` operation for operation, so that the two agree bit for
+    bit: u = (γ − t_mid)·(1/h); the region by u < b₀, then u < b₁; Horner's rule, whose first
+    step is K·(u·a_N) + K'·a_(N−1) (K = 1, N, N(N − 1)); degree N ≥ 3; p' times 1/h, p'' times (1/h)².
+    ``table``: :func:`window_table` of ``window`` (computed here when None)."""
+    N = int(degree)
+    if N < 3:
+        raise ValueError("the switchable reference needs a plan of degree ≥ 3")
+    if table is None:
+        table = window_table(window, n, N)
+    u = (np.asarray(gamma, float) - scale[0]) * scale[1]
+    inv_h, b0, b1 = window[0], window[1], window[2]
+    region = np.where(u < b0, 0, np.where(u < b1, 1, 2)) + np.arange(n) * WINDOW
+    c = table.take(region, axis=3)  # (N + 1, 3, 2, n)
+    lead = np.array([1.0, N, N * (N - 1)])[:, None, None]
+    acc = lead * (u * c[N, 0]) + c[N - 1]
+    out = np.empty((3, 2, n))
+    for j in range(N - 2, -1, -1):
+        if j == 1:
+            out[2] = acc[2]  # p'' ends at u⁰ after its j = 2 step
+        if j == 0:
+            out[1] = acc[1]
+        acc *= u
+        acc += c[j]
+    out[0] = acc[0]
+    out[1] *= inv_h
+    out[2] *= inv_h * inv_h
+    return out.reshape(6, n)
+
+
+class SwitchableReference(LeafSystem):
+    """The switchable reference law as a numpy LeafSystem (:func:`reference_from_window`).
+
+    In ``gamma`` (n), ``plan_scale`` ([t_mid, 1/h]), ``plan`` (:func:`plan_vector_size`);
+    out ``reference`` (6n: [x, y, x', y', x'', y''] per vehicle [m, m/s, m/s²]). The Horner
+    table of the ``plan`` input is kept between evaluations while the input is unchanged
+    (it changes only at the Replanner's events)."""
+
+    def __init__(self, n: int, degree: int):
+        LeafSystem.__init__(self)
+        self.n, self.degree = int(n), int(degree)
+        if self.degree < 3:
+            raise ValueError("the switchable reference needs a plan of degree ≥ 3")
+        self.gamma = self.DeclareVectorInputPort("gamma", self.n)
+        self.plan_scale = self.DeclareVectorInputPort("plan_scale", 2)
+        self.plan = self.DeclareVectorInputPort("plan", plan_vector_size(self.n, self.degree))
+        self._key, self._table = None, None
+        self.DeclareVectorOutputPort("reference", 6 * self.n, self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
+
+    def _calc(self, context, output):
+        window = self.plan.Eval(context)
+        key = window.tobytes()
+        if key != self._key:
+            self._key, self._table = key, window_table(window, self.n, self.degree)
+        ref = reference_from_window(self.plan_scale.Eval(context), window,
+                                    self.gamma.Eval(context), self.n, self.degree,
+                                    self._table)
+        output.get_mutable_value()[:] = ref.T.reshape(-1)

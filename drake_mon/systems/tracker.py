@@ -163,7 +163,9 @@ class Tracker(Block):
     ``reference`` (p_i, p_i', p_i'' at γ_i: 6 per vehicle). Both laws sit in this one
     Diagram level. With ``switchable`` the plan is not built in: the tracker has inputs
     ``plan_scale`` and ``plan`` (:mod:`drake_mon.systems.plan_switch`; ``plan`` only gives
-    the degree), so that a Replanner can switch plans at its events.
+    the degree), so that a Replanner can switch plans at its events; its reference is then
+    the numpy :class:`~drake_mon.systems.plan_switch.SwitchableReference` (the symbolic
+    environment of a plan as ~150 inputs cost more than the law).
     """
 
     def __init__(self, name: str, plan, gains, limits, vehicles=None,
@@ -174,15 +176,15 @@ class Tracker(Block):
         self.control = control_law(name + "/control", gains, limits, len(self.vehicles))
         if switchable:
             # The plan is an input (``plan``, drake_mon.systems.plan_switch): it can switch.
-            from drake_mon.systems.plan_switch import scale_law, switchable_reference_law
-            self.reference = switchable_reference_law(name + "/reference", n, plan.degree)
-            self.scale = scale_law(name + "/virtual_time", n)
-            ref_in, ref_out = self.reference.add_to(builder)
-            scale_in, scale_out = self.scale.add_to(builder)
-            builder.Connect(scale_out["virtual_time"], ref_in["virtual_time"])
-            gamma_in = scale_in["gamma"]
-            builder.ExportInput(scale_in["plan_scale"], "plan_scale")
-            builder.ExportInput(ref_in["plan"], "plan")
+            # (numpy, one Python call per evaluation: no symbolic environment of the plan's
+            # ~150 inputs to fill at every step)
+            from drake_mon.systems.plan_switch import SwitchableReference
+            self.reference = builder.AddSystem(SwitchableReference(n, plan.degree))
+            self.reference.set_name(name + "/reference")
+            ref_out = {"reference": self.reference.GetOutputPort("reference")}
+            gamma_in = self.reference.GetInputPort("gamma")
+            builder.ExportInput(self.reference.GetInputPort("plan_scale"), "plan_scale")
+            builder.ExportInput(self.reference.GetInputPort("plan"), "plan")
         else:
             self.reference = reference_law(name + "/reference", plan, self.vehicles)
             ref_in, ref_out = self.reference.add_to(builder)
