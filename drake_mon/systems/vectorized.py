@@ -104,28 +104,6 @@ def tracker_gains(gains, limits) -> np.ndarray:
                     + [float(getattr(limits, k)) for k in TRACKER_GAINS[3:]])
 
 
-def reference_from_window(scale, window, gamma, n: int, degree: int) -> np.ndarray:
-    """(6, n) from the switchable tracker's inputs (:mod:`drake_mon.systems.plan_switch`:
-    ``plan_scale`` [t_mid, 1/h] and ``plan`` [1/h, b₀, b₁, n × 3 × 2 × (N + 1)])."""
-    from drake_mon.systems.plan_switch import WINDOW
-    u = (gamma - scale[0]) * scale[1]
-    inv_h = window[0]
-    bounds = window[1:WINDOW]
-    a = window[WINDOW:].reshape(n, WINDOW, 2, degree + 1)
-    r = (u >= bounds[0]).astype(int) + (u >= bounds[1])
-    c = a[np.arange(n), r]  # (n, 2, N + 1)
-    j = np.arange(degree + 1, dtype=float)
-    powers = u[:, None] ** j  # (n, N + 1)
-    low = np.zeros_like(powers)
-    low[:, 1:] = powers[:, :-1]  # u^(j−1)
-    low2 = np.zeros_like(powers)
-    low2[:, 2:] = powers[:, :-2]  # u^(j−2)
-    p = np.einsum("idj,ij->di", c, powers)
-    p1 = np.einsum("idj,ij->di", c, j * low) * inv_h
-    p2 = np.einsum("idj,ij->di", c, j * (j - 1) * low2) * inv_h * inv_h
-    return np.concatenate([p, p1, p2], axis=0)  # rows x, y, x', y', x'', y
-
-
 class _TrackerLaw(LeafSystem):
     """The Tracker's reference and Kanayama law for n vehicles, one output [command (2n),
     reference (6n)]."""
@@ -158,7 +136,8 @@ class _TrackerLaw(LeafSystem):
         gamma = self.gamma.Eval(context)
         gamma_dot = self.gamma_dot.Eval(context)
         gains = self.named(context.get_numeric_parameter(self.gains).value())
-        if self.switchable:
+        if self.switchable:  # the symbolic engine's law (drake_mon.systems.plan_switch)
+            from drake_mon.systems.plan_switch import reference_from_window
             ref = reference_from_window(self.plan_scale.Eval(context), self.plan.Eval(context),
                                         gamma, n, self.degree)
         else:
