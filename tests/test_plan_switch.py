@@ -1,5 +1,6 @@
-"""The switchable reference law flown as numpy (drake_mon.systems.plan_switch.SwitchableReference)
-against the same law as symbolic expressions (switchable_reference_law after scale_law): equal
+"""The switchable reference law flown in Python floats (drake_mon.systems.plan_switch.reference_at,
+SwitchableReference) and in numpy (reference_from_window, the vectorized engine's) against the
+same law as symbolic expressions (switchable_reference_law after scale_law): equal
 bit for bit at points before, on and after a plan, across every region switch of its windows,
 on the paper plan and on a replanned one (the region before it being the old plan's)."""
 
@@ -11,8 +12,9 @@ import pytest
 from drake_mon.planning import load_plan
 from drake_mon.systems.block import SymbolicBlock
 from drake_mon.systems.plan_switch import (WINDOW, SwitchableReference, plan_regions,
-                                           reference_from_window, scale_law,
-                                           switchable_reference_law, window_table)
+                                           reference_at, reference_from_window, scale_law,
+                                           scalar_table, switchable_reference_law,
+                                           window_table)
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PLAN = ROOT / "notebooks" / "plans" / "paper_3uav"
@@ -70,13 +72,16 @@ def test_numpy_reference_is_the_symbolic_law_bit_for_bit(name):
     for r0 in range(regions.regions - WINDOW + 1):
         window = regions.window(r0)
         table = window_table(window, n, degree)
+        floats = scalar_table(window, n, degree)
         for g in _points(regions, r0, rng, 60):
             gamma = np.array([g, g + 0.31, g - 0.27])[:n]
             want = symbolic(regions.scale, window, gamma)
-            got = reference_from_window(regions.scale, window, gamma, n, degree, table)
-            got = got.T.reshape(-1)
-            differ += int(np.sum(want != got))
-            compared += want.size
+            fleet = reference_from_window(regions.scale, window, gamma, n, degree, table)
+            scalar = reference_at(floats, window[:WINDOW].tolist(), regions.scale.tolist(),
+                                  gamma.tolist(), degree)
+            differ += int(np.sum(want != fleet.T.reshape(-1)))
+            differ += int(np.sum(want != np.array(scalar)))
+            compared += 2 * want.size
     assert compared > 3000
     assert differ == 0
 

@@ -26,10 +26,12 @@ reaches past the plan's last region) and region w of vehicle i holding x(u) = Σ
 then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
 p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
 
-The mission flies the law as :class:`SwitchableReference`, a numpy LeafSystem
-(:func:`reference_from_window`: one Python call per evaluation, no symbolic environment);
-:func:`switchable_reference_law` is the same law as symbolic expressions, which the tests
-compare it with value by value and bit by bit.
+The mission flies the law as :class:`SwitchableReference`, a Python LeafSystem
+(:func:`reference_at`, in Python floats: one call per evaluation, no symbolic environment);
+the vectorized engine's tracker evaluates it for a large fleet in numpy
+(:func:`reference_from_window`). Both do the arithmetic of :func:`switchable_reference_law`,
+the same law as symbolic expressions, operation for operation: the tests compare the three
+bit for bit.
 """
 
 from __future__ import annotations
@@ -256,13 +258,54 @@ def reference_from_window(scale, window, gamma, n: int, degree: int,
     return out.reshape(6, n)
 
 
+def scalar_table(window, n: int, degree: int) -> list:
+    """The ``plan`` input as Python floats for :func:`reference_at`: per vehicle, per window
+    region, per axis (a_N, [a_(N−1) … a_0], [j a_j for j = N−1 … 1], [j(j−1) a_j for
+    j = N−1 … 2])."""
+    N = int(degree)
+    a = np.asarray(window, float)[WINDOW:].reshape(n, WINDOW, 2, N + 1).tolist()
+    return [[[(c[N], [c[j] for j in range(N - 1, -1, -1)],
+               [j * c[j] for j in range(N - 1, 0, -1)],
+               [j * (j - 1) * c[j] for j in range(N - 1, 1, -1)]) for c in region]
+             for region in vehicle] for vehicle in a]
+
+
+def reference_at(table, head, scale, gamma, degree: int) -> list:
+    """[x, y, x', y', x'', y''] per vehicle (6n floats) at the γ_i of ``gamma`` — the
+    arithmetic of :func:`reference_from_window` in Python floats, vehicle by vehicle (a
+    small fleet's evaluation costs less than numpy's per-call overhead). ``table``:
+    :func:`scalar_table`; ``head``: [1/h, b₀, b₁] (the input's first three entries);
+    ``scale``: [t_mid, 1/h]; degree N ≥ 3."""
+    inv_h, b0, b1 = head
+    t_mid, scale_inv_h = scale
+    k1, k2 = float(degree), float(degree * (degree - 1))
+    inv_h2 = inv_h * inv_h
+    out = []
+    for vehicle, g in zip(table, gamma):
+        u = (g - t_mid) * scale_inv_h
+        region = vehicle[0 if u < b0 else (1 if u < b1 else 2)]
+        row = [0.0] * 6
+        for d, (a_n, c0, c1, c2) in enumerate(region):
+            ua = u * a_n
+            p, p1, p2 = ua + c0[0], k1 * ua + c1[0], k2 * ua + c2[0]
+            for c in c0[1:]:
+                p = p * u + c
+            for c in c1[1:]:
+                p1 = p1 * u + c
+            for c in c2[1:]:
+                p2 = p2 * u + c
+            row[d], row[2 + d], row[4 + d] = p, inv_h * p1, inv_h2 * p2
+        out += row
+    return out
+
+
 class SwitchableReference(LeafSystem):
-    """The switchable reference law as a numpy LeafSystem (:func:`reference_from_window`).
+    """The switchable reference law as a Python LeafSystem (:func:`reference_at`).
 
     In ``gamma`` (n), ``plan_scale`` ([t_mid, 1/h]), ``plan`` (:func:`plan_vector_size`);
-    out ``reference`` (6n: [x, y, x', y', x'', y''] per vehicle [m, m/s, m/s²]). The Horner
-    table of the ``plan`` input is kept between evaluations while the input is unchanged
-    (it changes only at the Replanner's events)."""
+    out ``reference`` (6n: [x, y, x', y', x'', y''] per vehicle [m, m/s, m/s²]). The table
+    of the ``plan`` input is kept between evaluations while the input is unchanged (it
+    changes only at the Replanner's events)."""
 
     def __init__(self, n: int, degree: int):
         LeafSystem.__init__(self)
@@ -272,7 +315,7 @@ class SwitchableReference(LeafSystem):
         self.gamma = self.DeclareVectorInputPort("gamma", self.n)
         self.plan_scale = self.DeclareVectorInputPort("plan_scale", 2)
         self.plan = self.DeclareVectorInputPort("plan", plan_vector_size(self.n, self.degree))
-        self._key, self._table = None, None
+        self._key = self._table = self._head = None
         self.DeclareVectorOutputPort("reference", 6 * self.n, self._calc,
                                      prerequisites_of_calc={self.all_input_ports_ticket()})
 
@@ -280,8 +323,8 @@ class SwitchableReference(LeafSystem):
         window = self.plan.Eval(context)
         key = window.tobytes()
         if key != self._key:
-            self._key, self._table = key, window_table(window, self.n, self.degree)
-        ref = reference_from_window(self.plan_scale.Eval(context), window,
-                                    self.gamma.Eval(context), self.n, self.degree,
-                                    self._table)
-        output.get_mutable_value()[:] = ref.T.reshape(-1)
+            self._key, self._head = key, window[:WINDOW].tolist()
+            self._table = scalar_table(window, self.n, self.degree)
+        output.SetFromVector(reference_at(self._table, self._head,
+                                          self.plan_scale.Eval(context).tolist(),
+                                          self.gamma.Eval(context).tolist(), self.degree))
