@@ -16,7 +16,9 @@ warp and the switchable reference: the trackers' fixed-plan law). Reported:
   Replanner's checks), against the run without replanning: the ratio is the price of the
   switchable plans and the checks;
 * the per-evaluation cost of the trackers' reference law: the fixed-plan law, the switchable
-  law on its 3-region window (what the mission uses) and, for comparison, on the whole plan;
+  law on its 3-region window as symbolic expressions and as the Python LeafSystem the mission
+  flies (``SwitchableReference``, from ``gamma``: the scale law included) and, for
+  comparison, the symbolic law on the whole plan;
 * the outcome: intercepts within ε of those scheduled, least separation.
 
 The machine's load average (``os.getloadavg``) is printed before and after each fleet.
@@ -88,7 +90,12 @@ def reference_costs(n: int, repeats: int = 3000) -> dict:
     whole = _whole_plan_law(n, plan.degree, regions.regions)
     whole_value = np.concatenate([[regions.scale[1]], regions.bounds,
                                   regions.coefficients[vehicles].reshape(-1)])
+    from drake_mon.systems.plan_switch import SwitchableReference
+    python_law = SwitchableReference(n, plan.degree)
     return {
+        "python_window_us": per_eval(python_law, "gamma",
+                                     {"plan": np.concatenate([window[:3], coeff]),
+                                      "plan_scale": regions.scale}),
         "fixed_us": per_eval(fixed, "virtual_time", {}),
         "window_us": per_eval(switch, "virtual_time",
                               {"plan": np.concatenate([window[:3], coeff])}),
@@ -168,7 +175,8 @@ def main(argv=None):
     results = {"reference_law": {n: reference_costs(n) for n in args.sizes}, "fleets": []}
     for n, cost in results["reference_law"].items():
         print(f"reference law, n = {n}: fixed plan {cost['fixed_us']:.1f} µs, switchable "
-              f"window ({cost['window_inputs']} inputs) {cost['window_us']:.1f} µs, whole "
+              f"window ({cost['window_inputs']} inputs) {cost['window_us']:.1f} µs symbolic, "
+              f"{cost['python_window_us']:.1f} µs as SwitchableReference, whole "
               f"plan ({cost['whole_plan_inputs']} inputs) {cost['whole_plan_us']:.1f} µs "
               "per evaluation")
     for n in args.sizes:
