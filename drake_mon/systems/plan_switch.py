@@ -230,9 +230,9 @@ def reference_from_window(scale, window, gamma, n: int, degree: int,
     """(6, n): rows x, y, x', y', x'', y'' of every vehicle at its γ_i from the ``plan_scale``
     and ``plan`` inputs (layout in the module docstring), by the arithmetic of
     :func:`switchable_reference_law` operation for operation, so that the two agree bit for
-    bit: u = (γ − t_mid)·(1/h); the region by u < b₀, then u < b₁; Horner's rule, whose first
-    step is K·(u·a_N) + K'·a_(N−1) (K = 1, N, N(N − 1)); degree N ≥ 3; p' times 1/h, p'' times (1/h)².
-    ``table``: :func:`window_table` of ``window`` (computed here when None)."""
+    bit: u = (γ − t_mid)·(1/h); the region by u < b₀, then u < b₁; Horner's rule, whose
+    first step is K·(u·a_N) + K'·a_(N−1) (K = 1, N, N(N − 1)); p' times 1/h, p'' times
+    (1/h)²; degree N ≥ 3. ``table``: :func:`window_table` of ``window`` (computed here when None)."""
     N = int(degree)
     if N < 3:
         raise ValueError("the switchable reference needs a plan of degree ≥ 3")
