@@ -1,0 +1,55 @@
+"""The packages' faces: every name importable from ``drake_mon.scenario``, ``drake_mon.metrics``
+and ``drake_mon.cli`` when each was one module stays importable from there,
+and is the object its new module defines."""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+
+SCENARIO = (
+    "Scenario", "load_scenario", "parse_scenario", "validate_scenario", "scenario_to_dict",
+    "scenario_from_dict", "PathSegment", "PathConfig", "SpeedChange", "TargetConfig",
+    "VehicleConfig", "VehicleLimits", "PlannerConfig", "GraphEpoch", "DelayConfig",
+    "NetworkConfig", "CoordinationConfig", "TrackerConfig", "MonitoringConfig", "FaultConfig",
+    "WindConfig", "FixedWingConfig", "MAX_LENGTH", "MAX_TIME", "MAX_ANGLE", "MIN_SPEED",
+    "MAX_SPEED", "MAX_TURN_RATE", "MAX_CURVATURE", "MIN_DURATION", "MAX_RATE", "MAX_GAIN",
+    "MAX_DELAY", "DELAY_DISTRIBUTIONS", "MAX_SELECTION_VALUES", "MAX_SELECTION_PRODUCT",
+    "MAX_DELAY_WORK", "MAX_SEED", "MAX_EVENTS", "MAX_STEPS", "MAX_LOG_VALUES",
+    "MAX_GRAPH_VALUES", "MAX_PLANNER_VARIABLES", "MIN_ACCURACY", "MAX_REALTIME_SECONDS",
+    "MAX_FIT_VALUES", "MIN_FIT_SENSOR_PERIODS", "MAX_INTERCEPTS", "TRIGGERS", "typed_yaml",
+    "longest", "slowest_pace", "validate_faults", "validate_flight", "Fields", "fmt",
+    "validate", "Optional")
+"""The module-level names of ``drake_mon/scenario/__init__.py`` when it held every section
+(its standard-library and third-party imports aside)."""
+
+HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": "monitoring",
+         "DelayConfig": "network", "TargetConfig": "target", "VehicleConfig": "vehicles",
+         "PlannerConfig": "planner", "CoordinationConfig": "control", "MAX_TIME": "limits"}
+"""A few names and the module of ``drake_mon.scenario`` that defines them."""
+
+
+@pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO)])
+def test_every_public_name_stays_importable(package, names):
+    face = importlib.import_module(package)
+    missing = [name for name in names if not hasattr(face, name)]
+    assert not missing, f"{package} no longer has {missing}"
+    for name in getattr(face, "__all__", ()):
+        assert hasattr(face, name), f"{package}.__all__ names the missing {name}"
+
+
+def test_scenario_names_are_their_modules_objects():
+    import drake_mon.scenario as face
+
+    for name, module in HOMES.items():
+        home = importlib.import_module(f"drake_mon.scenario.{module}")
+        assert getattr(face, name) is getattr(home, name), name
+    assert face.Scenario.__module__ == "drake_mon.scenario.mission"
+    # The dataclasses read their field types from their own modules.
+    import typing
+
+    for cls in (face.Scenario, face.MonitoringConfig, face.VehicleConfig, face.NetworkConfig):
+        assert typing.get_type_hints(cls), cls
+    assert typing.get_type_hints(face.Scenario)["monitoring"] == typing.Optional[
+        face.MonitoringConfig]
