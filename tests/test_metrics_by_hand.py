@@ -491,7 +491,9 @@ def test_the_phrases_of_a_failed_condition_20_and_a_run_inside_theorem_1(monkeyp
     scenario = load_scenario("diagrams/paper_3uav.yaml")
     inside = {"inside": True, "mu": 0.5, "T": 1.0,
               "conditions": {k: {"holds": True} for k in ("(4)", "(9)", "(20)")}}
-    monkeypatch.setattr(metrics, "_theorem1_section", lambda *a: inside)
+    from drake_mon.metrics import theorem1
+
+    monkeypatch.setattr(theorem1, "_theorem1_section", lambda *a: inside)
     m = metrics.evaluate_mission(_plain_log(), PLAN_MADE, scenario).to_dict()
     assert m["verdict"] == ("success — requirements met; "
                             "inside Theorem 1's assumptions and conditions")

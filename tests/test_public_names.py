@@ -24,19 +24,38 @@ SCENARIO = (
 """The module-level names of ``drake_mon/scenario/__init__.py`` when it held every section
 (its standard-library and third-party imports aside)."""
 
+METRICS = (
+    "evaluate_mission", "MissionMetrics", "OUTCOMES", "COORDINATED_TOLERANCE", "VERDICT_LISTS",
+    "x_tc_norm", "coordination_error", "gamma_ddot", "tracking_error", "pairwise_distances",
+    "intercepts", "assumption_bounds", "judge_intercept", "_closest_approach", "_crossing",
+    "_wrap", "_bound", "_outside", "_listed", "_label", "_theorem1_section")
+"""The names ``drake_mon.metrics`` gave when it was one module (the private ones the tests
+read)."""
+
 HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": "monitoring",
          "DelayConfig": "network", "TargetConfig": "target", "VehicleConfig": "vehicles",
          "PlannerConfig": "planner", "CoordinationConfig": "control", "MAX_TIME": "limits"}
 """A few names and the module of ``drake_mon.scenario`` that defines them."""
 
 
-@pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO)])
+@pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO),
+                                            ("drake_mon.metrics", METRICS)])
 def test_every_public_name_stays_importable(package, names):
     face = importlib.import_module(package)
     missing = [name for name in names if not hasattr(face, name)]
     assert not missing, f"{package} no longer has {missing}"
     for name in getattr(face, "__all__", ()):
         assert hasattr(face, name), f"{package}.__all__ names the missing {name}"
+
+
+def test_metrics_names_are_their_modules_objects():
+    import drake_mon.metrics as face
+
+    for name, module in (("evaluate_mission", "verdict"), ("MissionMetrics", "record"),
+                         ("x_tc_norm", "signals"), ("intercepts", "requirements"),
+                         ("assumption_bounds", "theorem1")):
+        home = importlib.import_module(f"drake_mon.metrics.{module}")
+        assert getattr(face, name) is getattr(home, name), name
 
 
 def test_scenario_names_are_their_modules_objects():
