@@ -23,6 +23,7 @@ import signal
 import sys
 from pathlib import Path
 
+from drake_mon.commands.run import headline  # noqa: F401 (the run line, read by tests)
 from drake_mon.util import interrupts
 from drake_mon.util.errors import DrakeMonError, one_line, stage
 
@@ -30,10 +31,6 @@ MAX_TIME = 1e6
 """Largest time of an option [s] (drake_mon.scenario.MAX_TIME, not imported here: parsing
 stays free of Drake)."""
 
-PLANNING_SUSPECTS = ("planner.solver, planner.max_iterations, planner.tolerance, the vehicles' "
-                     "positions and headings, limits")
-SIMULATION_SUSPECTS = ("simulator.integration_scheme, simulator.max_step_size, "
-                       "simulator.accuracy, the coordination and tracker gains")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -145,113 +142,26 @@ def _check_parent(path: Path, option: str) -> None:
         raise DrakeMonError(option, f"cannot write in {ancestor}, got {path}")
 
 
-def _load_scenario(path):
-    from drake_mon.scenario import load_scenario
-    return load_scenario(path)
-
-
-def _plan_for(scenario, plan_path, warm_start=None):
-    """(plan, planned): the plan of ``--plan`` (checked against the scenario) or a new one
-    (from the plan file ``warm_start`` when given)."""
-    from drake_mon.planning import load_plan, plan
-
-    if plan_path:
-        return load_plan(plan_path, scenario=scenario), False
-    from drake_mon.util import progress
-
-    start = None if warm_start is None else load_plan(warm_start)
-    with stage("planning", PLANNING_SUSPECTS):
-        return plan(scenario, warm_start=start, progress=progress.enabled()), True
-
-
-def _simulate(scenario, the_plan, **kwargs):
-    from drake_mon.mission import simulate
-
-    with stage("simulation", SIMULATION_SUSPECTS):
-        return simulate(scenario, the_plan, **kwargs)
-
-
 def _cmd_plan(args):
-    from drake_mon.planning import save_plan
+    from drake_mon.commands.plan import plan_command
 
     check_output_dir(args.output)
-    scenario = _load_scenario(args.scenario)
-    result, _ = _plan_for(scenario, None, warm_start=args.warm_start)
-    save_plan(result, scenario, args.output)
-    r = result.report
-    print(f"planned {result.n} vehicles in {result.solve_seconds:.3f} s "
-          f"({result.solver}: {result.solver_status}); min separation "
-          f"{r.min_separation:.3f} m; wrote {Path(args.output) / 'plan.npz'}")
+    plan_command(args)
 
 
 def _cmd_run(args):
+    from drake_mon.commands.run import run_command
+
     check_output_dir(args.output)
-    scenario = _load_scenario(args.scenario)  # bad input fails before matplotlib loads
-
-    from drake_mon.util.files import OutputDir
-    from drake_mon.metrics import evaluate_mission
-    from drake_mon.mission.files import save_mission
-    from drake_mon.planning import save_plan
-
-    the_plan, planned = _plan_for(scenario, args.plan)
-    if args.no_replanning and scenario.monitoring is not None:
-        from drake_mon.mission.replanning import without_replanning
-        scenario = without_replanning(scenario)
-    log = _simulate(scenario, the_plan, seed=args.seed, coordination=not args.no_coordination)
-    result = evaluate_mission(log, the_plan, scenario)
-    with OutputDir(args.output) as out:
-        if planned:
-            save_plan(the_plan, scenario, out)
-        save_mission(out, scenario, log, result,
-                     plan_ref="plan.npz" if planned else str(args.plan))
-        if not args.no_figures:
-            _save_figures(out, scenario, the_plan, log)
-    print(f"{scenario.name}: {headline(result)}; {result.verdict}; simulated in "
-          f"{log.wall_seconds:.2f} s, wrote {args.output}/")
-
-
-def _save_figures(out, scenario, the_plan, log) -> None:
-    """Figs. 3–8 of the run in ``out``; Fig. 6 compares a coordinated single-pass run with the
-    same mission flown without coordination (γ_i(t) = t, the run's seed), simulated here."""
-    from drake_mon.viz import figures
-
-    nominal = (_simulate(scenario, the_plan, seed=log.seed, coordination=False)
-               if log.coordination and scenario.monitoring is None else None)
-    figures.save_all(out, log, the_plan, scenario, log_nominal=nominal)
-
-
-def headline(result) -> str:
-    """What ``run`` says first: how many scheduled intercepts were made, the worst miss of
-    those reached and the least separation, e.g. ``12/12 intercepted, worst miss 0.228 m,
-    min separation 2.991 m`` (``0/3 intercepted, 3 not reached, …`` names no miss)."""
-    counts = result.intercept_counts
-    total = sum(counts.values())
-    parts = [f"{counts.get('intercepted', 0)}/{total} intercepted"]
-    parts += [f"{counts[k]} {k}" for k in ("missed", "not reached") if counts.get(k)]
-    if result.worst_miss_distance is not None:
-        parts.append(f"worst miss {result.worst_miss_distance:.3f} m")
-    parts.append(f"min separation {result.min_separation:.3f} m")
-    return ", ".join(parts)
-
-
-DIAGRAM_SUFFIXES = (".svg", ".png", ".dot")
+    run_command(args)
 
 
 def _cmd_diagram(args):
-    from drake_mon.viz.diagram_picture import write_diagram_picture
-    from drake_mon.mission import build_mission_diagram
+    from drake_mon.commands.diagram import DIAGRAM_SUFFIXES, diagram_command, diagram_output
 
-    # Default: out/<scenario name>.svg under the current directory — never beside the
-    # scenario, where it would overwrite a committed picture (diagrams/paper_3uav.svg).
-    output = (Path(args.output) if args.output
-              else Path("out") / Path(args.scenario).with_suffix(".svg").name)
+    output = diagram_output(args)
     check_output_file(output, suffixes=DIAGRAM_SUFFIXES)
-    scenario = _load_scenario(args.scenario)
-    the_plan, _ = _plan_for(scenario, args.plan)
-    with stage("diagram", "the plan and the scenario's gains"):
-        diagram, _ = build_mission_diagram(scenario, the_plan)
-    write_diagram_picture(diagram, output)
-    print(f"wrote {output}")
+    diagram_command(args, output)
 
 
 def _cmd_verify(args):
@@ -504,6 +414,7 @@ def _output_locked(args):
     if not output or args.command == "sweep":
         return contextlib.nullcontext()
     if args.command == "diagram":
+        from drake_mon.commands.diagram import DIAGRAM_SUFFIXES
         check_output_file(output, suffixes=DIAGRAM_SUFFIXES)
     else:
         check_output_dir(output)
