@@ -112,15 +112,7 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
     keys = [planning_key(r.scenario) for r in runs]
 
     the_plan = fixed_plan(campaign, plan, runs, keys)
-    fp = fingerprint(campaign, base)
-    if the_plan is not None and plan is not None:
-        fp = hashlib.sha256((fp + plan_arrays_hash(the_plan.arrays())).encode()) \
-            .hexdigest()[:16]
-    header = {"format": CAMPAIGN_FORMAT, "fingerprint": fp,
-              "campaign": dataclasses.asdict(campaign), "base_scenario": base,
-              "n_runs": n_runs,
-              "runs": [{"run": r.index, "setting": r.setting, "seed": r.seed,
-                        "params": r.params, "plan_key": k} for r, k in zip(runs, keys)]}
+    fp, header = _header(campaign, base, runs, keys, the_plan if plan is not None else None)
     folder = Folder(out_dir, fp, header)
     pool = Pool(runs_per_worker)
     ok = False
@@ -146,12 +138,37 @@ def run_campaign(campaign, out_dir, *, workers: int | None = None, executor=None
         pool.close(wait=ok)
         folder.close()
 
+    return _summarized(campaign, folder, fp, base, n_runs, len(todo), resumed, start)
+
+
+def _header(campaign, base: dict, runs, keys, given_plan) -> tuple:
+    """(fingerprint, header) of the campaign's folder: the fingerprint of the campaign and its
+    base scenario (with the arrays of ``given_plan``, a plan passed in rather than named by
+    the campaign), and the header that lists every run with its setting, seed, parameters
+    and planning key."""
+    fp = fingerprint(campaign, base)
+    if given_plan is not None:
+        fp = hashlib.sha256((fp + plan_arrays_hash(given_plan.arrays())).encode()) \
+            .hexdigest()[:16]
+    header = {"format": CAMPAIGN_FORMAT, "fingerprint": fp,
+              "campaign": dataclasses.asdict(campaign), "base_scenario": base,
+              "n_runs": len(runs),
+              "runs": [{"run": r.index, "setting": r.setting, "seed": r.seed,
+                        "params": r.params, "plan_key": k} for r, k in zip(runs, keys)]}
+    return fp, header
+
+
+def _summarized(campaign, folder, fp: str, base: dict, n_runs: int, computed: int,
+                resumed: int, start: float) -> CampaignResult:
+    """Writes the summary of every run recorded in ``folder`` and returns the result; raises
+    CampaignRunsFailed (after writing it) when any run raised. ``start``: the
+    ``time.perf_counter()`` at the campaign's start."""
     from drake_mon.campaign.summary import summary_rows, write_summary
     records = load_done(folder, n_runs, fp)
     rows = summary_rows(campaign, [records[i] for i in sorted(records)], base)
     csv_path = write_summary(campaign, rows, folder.root)
     errors = sum(row["status"] != "ok" for row in rows)
-    result = CampaignResult(out_dir=folder.root, n_runs=n_runs, computed=len(todo),
+    result = CampaignResult(out_dir=folder.root, n_runs=n_runs, computed=computed,
                             resumed=resumed, errors=errors,
                             successes=sum(bool(row["success"]) for row in rows),
                             rows=rows, summary_csv=csv_path,

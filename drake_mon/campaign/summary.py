@@ -205,34 +205,21 @@ def group_rows(campaign: Campaign, rows: list):
 
 
 def plot_summary(campaign: Campaign, rows: list, path) -> Path:
+    """Draws the campaign's summary figure to ``path`` (PNG, atomically); returns the path.
+
+    Over the swept parameter (:func:`group_rows`): the share of runs that succeeded, missed
+    an intercept or left one not reached [%], with the PE level μ(T) of condition (9) on a
+    second axis; below, the worst miss of the reached intercepts [m] (median, 90 %, max)
+    against ε; for a campaign over the communication delay, a third panel and the delay
+    margins τ_cert and τ* marked on each.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     label, groups = group_rows(campaign, rows)
     xs = np.array([g[0] for g in groups])
-    success = np.array([np.mean([bool(r["success"]) for r in g]) for _, g in groups])
-    errors = np.array([sum(r["status"] != "ok" for r in g) for _, g in groups])
-
-    def share(g, column):
-        return 100 * np.mean([bool(r[column]) for r in g])
-
-    missed = np.array([share(g, "missed") for _, g in groups])
-    not_reached = np.array([share(g, "not_reached") for _, g in groups])
-
-    def stat(g, fn):
-        v = [r["worst_miss_distance"] for r in g if r["worst_miss_distance"] is not None]
-        return fn(v) if v else np.nan
-
-    miss_med = np.array([stat(g, np.median) for _, g in groups])
-    miss_p90 = np.array([stat(g, lambda v: np.quantile(v, 0.9)) for _, g in groups])
-    miss_max = np.array([stat(g, np.max) for _, g in groups])
-    mu_set = np.array([np.nan if g[0]["mu_setting"] is None else g[0]["mu_setting"]
-                       for _, g in groups])
-    mu_run = np.array([np.nanmean([np.nan if r["mu_run"] is None else r["mu_run"]
-                                   for r in g]) if any(r["mu_run"] is not None for r in g)
-                       else np.nan for _, g in groups])
-
+    v = _group_figures(groups)
     delay = _delay_margins(campaign) if campaign.plot.x in DELAY_FIELDS or (
         x_parameter(campaign) is not None and x_parameter(campaign).field in DELAY_FIELDS) \
         else None
@@ -242,17 +229,67 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
         fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True)
     n = len(rows)
     fig.suptitle(f"{campaign.name}: {n} runs, {len(groups)} settings")
-    ax1.plot(xs, 100 * success, "o-", color="C0", label="succeeded")
-    ax1.plot(xs, missed, "v--", color="C3", ms=4, label="an intercept missed")
-    ax1.plot(xs, not_reached, "s:", color="0.45", ms=4, label="an intercept not reached")
+    _plot_shares(ax1, campaign, xs, v)
+    _plot_misses(ax2, campaign, xs, v, label)
+    if delay is not None:
+        _plot_delay(ax3, xs, groups, delay, label)
+        for ax in (ax1, ax2):
+            _mark_margins(ax, delay)
+        ax2.set_xlabel("")
+    fig.tight_layout()
+    path = Path(path)
+    try:
+        with atomic_file(path) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def _group_figures(groups) -> dict:
+    """Per setting (one entry per group, arrays): the share of runs that succeeded
+    ``success`` [0–1], the runs that failed to run ``errors``, the shares [%] with an
+    intercept ``missed`` and ``not_reached``, the worst miss's median, 90 % and max [m] (NaN
+    when none was reached), and μ(T) of the setting ``mu_set`` and of the runs (mean)
+    ``mu_run`` [–] (NaN when unknown)."""
+    def share(g, column):
+        return 100 * np.mean([bool(r[column]) for r in g])
+
+    def stat(g, fn):
+        v = [r["worst_miss_distance"] for r in g if r["worst_miss_distance"] is not None]
+        return fn(v) if v else np.nan
+
+    return {
+        "success": np.array([np.mean([bool(r["success"]) for r in g]) for _, g in groups]),
+        "errors": np.array([sum(r["status"] != "ok" for r in g) for _, g in groups]),
+        "missed": np.array([share(g, "missed") for _, g in groups]),
+        "not_reached": np.array([share(g, "not_reached") for _, g in groups]),
+        "miss_med": np.array([stat(g, np.median) for _, g in groups]),
+        "miss_p90": np.array([stat(g, lambda v: np.quantile(v, 0.9)) for _, g in groups]),
+        "miss_max": np.array([stat(g, np.max) for _, g in groups]),
+        "mu_set": np.array([np.nan if g[0]["mu_setting"] is None else g[0]["mu_setting"]
+                            for _, g in groups]),
+        "mu_run": np.array([np.nanmean([np.nan if r["mu_run"] is None else r["mu_run"]
+                                        for r in g]) if any(r["mu_run"] is not None for r in g)
+                            else np.nan for _, g in groups]),
+    }
+
+
+def _plot_shares(ax1, campaign: Campaign, xs, v: dict) -> None:
+    """The top panel: the shares of runs [%] (failed runs counted above the axis) and, on a
+    second axis, μ(T) of condition (9) of each setting and of its runs."""
+    ax1.plot(xs, 100 * v["success"], "o-", color="C0", label="succeeded")
+    ax1.plot(xs, v["missed"], "v--", color="C3", ms=4, label="an intercept missed")
+    ax1.plot(xs, v["not_reached"], "s:", color="0.45", ms=4, label="an intercept not reached")
     handles = ax1.get_lines()
-    for xv, e in zip(xs, errors):
+    for xv, e in zip(xs, v["errors"]):
         if e:
             ax1.annotate(f"{e} err", (xv, 0), textcoords="offset points", xytext=(0, 4),
                          ha="center", fontsize=7, color="C3")
     ax1.set_ylabel("runs [%]", color="C0")
     ax1.set_ylim(-5, 105)
     ax1.grid(True, alpha=0.3)
+    mu_set, mu_run = v["mu_set"], v["mu_run"]
     if np.any(np.isfinite(mu_set)) or np.any(np.isfinite(mu_run)):
         ax_mu = ax1.twinx()
         ax1.set_zorder(ax_mu.get_zorder() + 1)  # the shares of runs drawn over μ
@@ -270,9 +307,14 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
         ax1.text(0.01, 0.02, "μ(T) not shown: drake_mon.analysis.graphs unavailable",
                  transform=ax1.transAxes, fontsize=7, color="0.4")
     ax1.legend(handles=handles, loc="center left", fontsize=8)
-    ax2.plot(xs, miss_med, "o-", color="C1", label="median")
-    ax2.plot(xs, miss_p90, "v--", color="C1", alpha=0.7, label="90 %")
-    ax2.plot(xs, miss_max, "x:", color="C3", label="max")
+
+
+def _plot_misses(ax2, campaign: Campaign, xs, v: dict, label: str) -> None:
+    """The middle panel: the worst miss of the reached intercepts [m] (median, 90 %, max)
+    against the base scenario's ε."""
+    ax2.plot(xs, v["miss_med"], "o-", color="C1", label="median")
+    ax2.plot(xs, v["miss_p90"], "v--", color="C1", alpha=0.7, label="90 %")
+    ax2.plot(xs, v["miss_max"], "x:", color="C3", label="max")
     try:
         from drake_mon.scenario import load_scenario
         eps = load_scenario(campaign.base).planner.epsilon
@@ -283,19 +325,6 @@ def plot_summary(campaign: Campaign, rows: list, path) -> Path:
     ax2.set_xlabel(label)
     ax2.grid(True, alpha=0.3)
     ax2.legend(fontsize=8)
-    if delay is not None:
-        _plot_delay(ax3, xs, groups, delay, label)
-        for ax in (ax1, ax2):
-            _mark_margins(ax, delay)
-        ax2.set_xlabel("")
-    fig.tight_layout()
-    path = Path(path)
-    try:
-        with atomic_file(path) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
-    return path
 
 
 DELAY_FIELDS = ("network.delay.seconds", "network.delay.max")
