@@ -326,31 +326,54 @@ def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *
         return Lmi32(False, 0.0, 0.0, dmax, lambda_infeasible=0.0,
                      reason=why, solver="", solves=0, **empty)
 
+    if delta is not None:
+        return _feasible_at(terms, delta, g, k_lam, dmax, solver, empty)
+    return _largest_rate(terms, g, k_lam, dmax, (hi, why), solver, rel_tol, max_solves, empty)
+
+
+def _programs(terms, g: float, k_lam: float, solver: str):
+    """(solve, proved): solve(λ) → (x = (c̄₃, β) or None, solver name, status), the program
+    (32) at rate λ [1/s]; proved(x), the largest λ the point x proves."""
     def solve(lam):
         return feasible_point(terms, lam, g / (k_lam * k_lam), solver)
 
     def proved(x):
         return rate_of(terms, *x)
 
-    if delta is not None:
-        x, name, status = solve(delta * g)
-        ok = x is not None and proved(x) >= delta * g
-        if not ok:
-            fk = farkas_certificate(terms, delta * g, solver)
-            return Lmi32(False, 0.0, 0.0, dmax,
-                         lambda_infeasible=delta * g if fk and fk["proved"] else None,
-                         reason=(f"no c̄₃, β > 0 satisfy (32) at δ = {delta:.4g} "
-                                 + ("(Farkas certificate re-checked)" if fk and fk["proved"]
-                                    else f"({name}: {status}; infeasibility not proved)")),
-                         solver=name, solves=1, **empty)
-        lam = delta * g
-        c3, beta = x
-        return Lmi32(True, lam, delta, dmax, c3, beta, g,
-                     np.linalg.eigvalsh(terms.matrix(c3, beta, lam)), None,
-                     f"feasible at δ = {delta:.4g} (c̄₃ = {c3:.4g}, β = {beta:.4g}; the point "
-                     f"proves λ up to {proved(x):.4g} 1/s)", name, 1, requested_delta=delta,
-                     k_lambda=k_lam, as_printed=as_printed)
+    return solve, proved
 
+
+def _feasible_at(terms, delta: float, g: float, k_lam: float, dmax: float, solver: str,
+                 empty: dict) -> Lmi32:
+    """(32) at λ_TC = δγ̄_λ alone: feasible with the point found, or not (with a Farkas
+    certificate re-checked when the program gives one)."""
+    solve, proved = _programs(terms, g, k_lam, solver)
+    x, name, status = solve(delta * g)
+    ok = x is not None and proved(x) >= delta * g
+    if not ok:
+        fk = farkas_certificate(terms, delta * g, solver)
+        return Lmi32(False, 0.0, 0.0, dmax,
+                     lambda_infeasible=delta * g if fk and fk["proved"] else None,
+                     reason=(f"no c̄₃, β > 0 satisfy (32) at δ = {delta:.4g} "
+                             + ("(Farkas certificate re-checked)" if fk and fk["proved"]
+                                else f"({name}: {status}; infeasibility not proved)")),
+                     solver=name, solves=1, **empty)
+    lam = delta * g
+    c3, beta = x
+    return Lmi32(True, lam, delta, dmax, c3, beta, g,
+                 np.linalg.eigvalsh(terms.matrix(c3, beta, lam)), None,
+                 f"feasible at δ = {delta:.4g} (c̄₃ = {c3:.4g}, β = {beta:.4g}; the point "
+                 f"proves λ up to {proved(x):.4g} 1/s)", name, 1, requested_delta=delta,
+                 k_lambda=k_lam, as_printed=empty["as_printed"])
+
+
+def _largest_rate(terms, g: float, k_lam: float, dmax: float, necessary: tuple, solver: str,
+                  rel_tol: float, max_solves: int, empty: dict) -> Lmi32:
+    """The largest λ_TC for which (32) is feasible, by bisection up to the bound ``hi`` of the
+    necessary conditions (``necessary`` = (hi, why)), with the rate above it proved
+    infeasible by a Farkas certificate when there is one."""
+    hi, why = necessary
+    solve, proved = _programs(terms, g, k_lam, solver)
     # One trial near λ = 0 first: when even that fails, (32) is infeasible for every δ above it.
     probe = PROBE * hi
     x, name, status = solve(probe)
@@ -377,7 +400,7 @@ def lmi32(n: int, n_l: int, a: float, b: float, k: float, mu: float, T: float, *
                  up if fk and fk["proved"] else None,
                  f"largest λ_TC = {lam:.4g} 1/s (δ = {lam / g:.4g}, {lam / g / dmax:.3g} of "
                  f"(n_l/n)/(4b)); limited by {limit}", name, solves, k_lambda=k_lam,
-                 as_printed=as_printed)
+                 as_printed=empty["as_printed"])
 
 
 def paper_choice_eigenvalues(n, n_l, a, b, k, mu, T, delta, k_lambda: float = 1.0):

@@ -162,22 +162,45 @@ def tracker_decrease(gains, limits, v_r: float, radius: float, heading_max: floa
     seconds = time.perf_counter() - start
     set_desc = {"radius_m": radius, "heading_max_rad": heading_max, "v_r": v_r,
                 "omega_r_max": omega_r_max, "degree": degree, "epsilon": epsilon}
-    # Saturation on the set (is the unsaturated law the law flown?).
-    k = gains
-    v_lo = v_r * math.cos(min(heading_max, math.pi)) - k.k_x * radius
-    v_hi = v_r + k.k_x * radius
-    om_hi = omega_r_max + v_r * (k.k_y * radius + k.k_theta * math.sin(min(heading_max,
-                                                                        math.pi / 2)))
-    unsat = (limits is not None and v_lo >= limits.v_min and v_hi <= limits.v_max
-             and om_hi <= limits.omega_max)
-    set_desc["saturation_inactive_on_set"] = bool(unsat)
+    set_desc["saturation_inactive_on_set"] = _saturation_inactive(
+        gains, limits, v_r, radius, heading_max, omega_r_max)
     if not result.is_success():
         return SosResult("tracker_decrease", False, name, status, seconds, -math.inf, None,
                          {**set_desc, "reason": "the SOS program is infeasible or the solver "
                                                 "failed"})
     Vs = result.GetSolution(V)
     gram_min = _gram_min(result, grams)
-    # Sampled re-check on the set (vectorized polynomial evaluation).
+    worst_pos, worst_dec = _sampled_recheck(Vs, x, f, w, radius, heading_max, omega_r_max,
+                                            samples, seed, epsilon)
+    holds = bool(worst_pos >= -1e-6 and worst_dec >= -1e-6 and gram_min >= -1e-6)
+    return SosResult("tracker_decrease", holds, name, status, seconds, float(worst_dec), Vs,
+                     {**set_desc, "gram_min_eigenvalue": gram_min,
+                      "sampled_min_V_over_rho": worst_pos + epsilon,
+                      "sampled_min_minus_Vdot_over_rho": worst_dec + epsilon,
+                      "V": str(Vs.RemoveTermsWithSmallCoefficients(1e-6))[:400]})
+
+
+def _saturation_inactive(gains, limits, v_r: float, radius: float, heading_max: float,
+                         omega_r_max: float) -> bool:
+    """Whether the tracker's law stays within the limits on the whole set (then the
+    unsaturated law the certificate is about is the law flown): v ∈ [v_r cos ψ_max − K_x r,
+    v_r + K_x r] within [v_min, v_max] and |ω| ≤ ω_r,max + v_r (K_y r + K_θ sin ψ_max) within
+    ω_max (r = ``radius`` [m], ψ_max = ``heading_max`` [rad])."""
+    k = gains
+    v_lo = v_r * math.cos(min(heading_max, math.pi)) - k.k_x * radius
+    v_hi = v_r + k.k_x * radius
+    om_hi = omega_r_max + v_r * (k.k_y * radius + k.k_theta * math.sin(min(heading_max,
+                                                                        math.pi / 2)))
+    return bool(limits is not None and v_lo >= limits.v_min and v_hi <= limits.v_max
+                and om_hi <= limits.omega_max)
+
+
+def _sampled_recheck(Vs, x, f, w, radius: float, heading_max: float, omega_r_max: float,
+                     samples: int, seed: int, epsilon: float) -> tuple:
+    """(min V/ρ − ε, min −V̇/ρ − ε) over ``samples`` points drawn uniformly on the set
+    (‖p‖ ≤ radius, |ψ| ≤ heading_max, |w| ≤ omega_r_max) from ``default_rng(seed)``: the
+    certificate re-checked by evaluating the polynomials (vectorized)."""
+    px, py, u, s = x
     rng = np.random.default_rng(seed)
     r = radius * np.sqrt(rng.random(samples))
     phi = rng.uniform(-math.pi, math.pi, samples)
@@ -189,12 +212,7 @@ def tracker_decrease(gains, limits, v_r: float, radius: float, heading_max: floa
     rj = np.maximum(env[0][1] ** 2 + env[1][1] ** 2 + env[2][1], 1e-12)
     worst_pos = float(np.min(_evaluate(Vs, env, samples) / rj)) - epsilon
     worst_dec = float(np.min(-_evaluate(Vdot_poly, env, samples) / rj)) - epsilon
-    holds = bool(worst_pos >= -1e-6 and worst_dec >= -1e-6 and gram_min >= -1e-6)
-    return SosResult("tracker_decrease", holds, name, status, seconds, float(worst_dec), Vs,
-                     {**set_desc, "gram_min_eigenvalue": gram_min,
-                      "sampled_min_V_over_rho": worst_pos + epsilon,
-                      "sampled_min_minus_Vdot_over_rho": worst_dec + epsilon,
-                      "V": str(Vs.RemoveTermsWithSmallCoefficients(1e-6))[:400]})
+    return worst_pos, worst_dec
 
 
 def _evaluate(poly, env, size):
