@@ -30,6 +30,8 @@ differences of the log, and say so (``method``).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
@@ -113,51 +115,61 @@ def law_values(log, scenario, sensors=None) -> dict:
     g_u, gd_u = gamma[upd_index], gamma_dot[upd_index]
     continuous = scenario.network.delivery == "continuous"
 
-    def evaluate(side):
-        """All quantities at every event with the inputs of ``side`` (+1: from τ, −1: to τ)."""
-        # τ⁺: the last update at or before τ; τ⁻: the last one strictly before τ.
-        ks = np.clip(np.searchsorted(update_times, events + 1e-9 * side, side="right") - 1,
-                     0, len(update_times) - 1)
-        Ak = A[ks]
-        if continuous:
-            S = np.einsum("mij,mj->mi", Ak, gamma)
-            R = np.zeros_like(S)
-        else:
-            S = np.einsum("mij,mj->mi", Ak, g_u[ks])
-            R = np.einsum("mij,mj->mi", Ak, gd_u[ks])
-        d = Ak.sum(axis=2)
-        t_k = update_times[k_upd[ks]][:, None]
-        disagreement = neighbour_disagreement(gamma, S, R, d, t_k, events[:, None])
-        # The leaders' sensor sample in force.
-        js = np.searchsorted(sensor_times, events + 1e-9 * side, side="right") - 1
-        sample = samples[js + 1]  # (M, n_l, 3); row 0 is the sample before the first
-        g_lead = gamma[:, leaders]
+    st = SimpleNamespace(
+        c=c, n=n, leaders=leaders, followers=followers, events=events, gamma=gamma,
+        gamma_dot=gamma_dot, chi=chi, integral=integral, flown=flown, A=A, k_upd=k_upd,
+        update_times=update_times, g_u=g_u, gd_u=gd_u, continuous=continuous,
+        sensor_times=sensor_times, samples=samples)
+    return _one_sided(events, gamma_dot, _laws_at(st, +1), _laws_at(st, -1))
 
-        def pace_at(dt, state_rates=None):
-            """The pace law at events + dt with the state advanced along its rates."""
-            if state_rates is None:
-                gl, I, y = g_lead, integral, flown
-            else:
-                gl = g_lead + dt * gamma_dot[:, leaders]
-                I = integral + dt * state_rates[0]
-                y = None if flown is None else flown + dt * state_rates[1]
-            gt = measured_target_time(sample[..., 0], sample[..., 1], sample[..., 2],
-                                      events[:, None] + dt)
-            return pace_law(gl, gt, I, c, y, sample[..., 1])
 
-        v, I_dot, _, y_dot = pace_at(0.0)
-        rates = (I_dot, y_dot)
-        v_step = pace_at(side * EPS, rates)[0]
-        gamma_ddot_d = (v_step - v) / (side * EPS)
-        pace = np.empty((len(events), n))
-        pace[:, leaders] = v
-        pace[:, followers] = chi
-        if followers and getattr(c, "pace_law", "paper") == "feedforward":
-            pace[:, followers] += follower_rate_offset(sample[..., 1])[:, None]
-        gamma_ddot, _ = coordination_law(gamma, gamma_dot, pace, disagreement, c)
-        return v, gamma_ddot_d, gamma_ddot
+def _laws_at(st: SimpleNamespace, side: int) -> tuple:
+    """(γ̇_d, γ̈_d, γ̈) at every event with the inputs of ``side`` (+1: from τ, −1: to τ), the
+    state of the run at the events in ``st`` (:func:`law_values`)."""
+    events, gamma = st.events, st.gamma
+    # τ⁺: the last update at or before τ; τ⁻: the last one strictly before τ.
+    ks = np.clip(np.searchsorted(st.update_times, events + 1e-9 * side, side="right") - 1,
+                 0, len(st.update_times) - 1)
+    Ak = st.A[ks]
+    if st.continuous:
+        S = np.einsum("mij,mj->mi", Ak, gamma)
+        R = np.zeros_like(S)
+    else:
+        S = np.einsum("mij,mj->mi", Ak, st.g_u[ks])
+        R = np.einsum("mij,mj->mi", Ak, st.gd_u[ks])
+    d = Ak.sum(axis=2)
+    t_k = st.update_times[st.k_upd[ks]][:, None]
+    disagreement = neighbour_disagreement(gamma, S, R, d, t_k, events[:, None])
+    # The leaders' sensor sample in force.
+    js = np.searchsorted(st.sensor_times, events + 1e-9 * side, side="right") - 1
+    sample = st.samples[js + 1]  # (M, n_l, 3); row 0 is the sample before the first
+    v, I_dot, _, y_dot = _pace_at(st, sample, 0.0)
+    rates = (I_dot, y_dot)
+    v_step = _pace_at(st, sample, side * EPS, rates)[0]
+    gamma_ddot_d = (v_step - v) / (side * EPS)
+    pace = np.empty((len(events), st.n))
+    pace[:, st.leaders] = v
+    pace[:, st.followers] = st.chi
+    if st.followers and getattr(st.c, "pace_law", "paper") == "feedforward":
+        pace[:, st.followers] += follower_rate_offset(sample[..., 1])[:, None]
+    gamma_ddot, _ = coordination_law(gamma, st.gamma_dot, pace, disagreement, st.c)
+    return v, gamma_ddot_d, gamma_ddot
 
-    return _one_sided(events, gamma_dot, evaluate(+1), evaluate(-1))
+
+def _pace_at(st: SimpleNamespace, sample, dt: float, state_rates=None):
+    """The pace law (Eq. 23) at events + dt [s] with the leaders' state advanced along its
+    rates ``state_rates`` = (İ, ẏ) (None: the state at the events), reading the sensor
+    ``sample`` in force."""
+    g_lead = st.gamma[:, st.leaders]
+    if state_rates is None:
+        gl, I, y = g_lead, st.integral, st.flown
+    else:
+        gl = g_lead + dt * st.gamma_dot[:, st.leaders]
+        I = st.integral + dt * state_rates[0]
+        y = None if st.flown is None else st.flown + dt * state_rates[1]
+    gt = measured_target_time(sample[..., 0], sample[..., 1], sample[..., 2],
+                              st.events[:, None] + dt)
+    return pace_law(gl, gt, I, st.c, y, sample[..., 1])
 
 
 def _events(log, scenario, sensors):
