@@ -74,6 +74,20 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
         margins["separation"], worst["separation"] = math.inf, ""
 
     # Boundary conditions and intercepts, from the curves themselves.
+    for group, slack in _boundary_slacks(problem, c).items():
+        record(group, slack)
+    record("continuity", _continuity_slacks(problem, c))
+
+    report = PlanReport(margins=margins, samples_per_vehicle=int(p.shape[1]),
+                        tolerance=float(tolerance), min_separation=float(min_sep),
+                        worst=worst)
+    return report
+
+
+def _boundary_slacks(problem: PlanningProblem, c: np.ndarray) -> dict:
+    """Per vehicle, the slack of each boundary condition and intercept (≥ 0 holds): minus the
+    start and final position errors [m] and heading errors [rad], ε minus the intercept's
+    miss [m], minus its heading error [rad] (soft heading: 90° minus it)."""
     N, S = problem.degree, problem.segments
     # In the air mass (problem.wind) a heading is that of the ground velocity q̇ + w: the
     # control-point differences (q̇ h/N) plus w h/N.
@@ -98,14 +112,14 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
         err = _angle_error(math.atan2(vel[1], vel[0]), ic.heading)
         # soft (problem.heading_weight > 0): only "within 90°" is a constraint
         xh.append(0.5 * math.pi - err if problem.heading_weight > 0 else -err)
-    record("initial_position", ip)
-    record("initial_heading", ih)
-    record("final_position", fp)
-    record("final_heading", fh)
-    record("intercept_position", xp)
-    record("intercept_heading", xh)
+    return {"initial_position": ip, "initial_heading": ih, "final_position": fp,
+            "final_heading": fh, "intercept_position": xp, "intercept_heading": xh}
 
-    # C² continuity at the joints.
+
+def _continuity_slacks(problem: PlanningProblem, c: np.ndarray) -> list:
+    """Per vehicle, minus the largest jump of p, p', p'' at the segments' joints (C²), in
+    m, m/s, m/s²."""
+    N, S = problem.degree, problem.segments
     cont = []
     for i in range(problem.n):
         worst_i = 0.0
@@ -116,12 +130,7 @@ def check_plan(problem: PlanningProblem, control_points: np.ndarray, samples: in
             if S > 1:
                 worst_i = max(worst_i, float(np.abs(left - right).max()))
         cont.append(-worst_i)
-    record("continuity", cont)
-
-    report = PlanReport(margins=margins, samples_per_vehicle=int(p.shape[1]),
-                        tolerance=float(tolerance), min_separation=float(min_sep),
-                        worst=worst)
-    return report
+    return cont
 
 
 def start_join_error(problem: PlanningProblem, control_points: np.ndarray) -> float:

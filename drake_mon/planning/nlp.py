@@ -162,7 +162,6 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=()
     N, S = problem.degree, problem.segments
     nv = linear.n_vars(problem)
     V = 2 * (N + 1)
-    lim = problem.limits
     G = linear.acceleration_cost(problem)[:V, :V]
     offsets = {i: a * nv for a, i in enumerate(vehicles)}
 
@@ -209,28 +208,10 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=()
         in_blocks.append(A_in)
         in_rhs.append(lb_in)
 
-    dyn = speed_turn_forms(problem)
-    K = dyn.shape[0] // 3
-    rows = [RowBlock(group="dynamics", H=dyn, idx=np.array(dyn_idx), labels=dyn_labels,
-                     lo=np.concatenate([np.full(K, lim.v_min ** 2), np.zeros(2 * K)]),
-                     hi=np.concatenate([np.full(K, lim.v_max ** 2), np.full(2 * K, np.inf)]),
-                     spread=np.concatenate([np.full(K, lim.v_max ** 2 - lim.v_min ** 2),
-                                            np.full(2 * K, 2.0 * lim.omega_max * lim.v_max ** 2)]))]
+    rows = [_dynamics_rows(problem, dyn_idx, dyn_labels)]
     pairs = [(i, j, tuple(segs)) for i, j, segs in pairs if segs]
     if pairs:
-        sep = separation_forms(problem)
-        scale = 1.0 / SEPARATION_SCALE_LENGTH ** 2
-        idx, labels = [], []
-        for i, j, segs in pairs:
-            for k in segs:
-                idx.append(np.concatenate([segment_indices(problem, offsets[i], k),
-                                           segment_indices(problem, offsets[j], k)]))
-                labels.append(f"separation[{problem.names[i]}-{problem.names[j]}, {k}]")
-        bound = (problem.d_safe + problem.separation_margin) ** 2 * scale
-        rows.append(RowBlock(group="separation", H=sep, idx=np.array(idx), labels=labels,
-                             lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
-                             spread=np.full(len(sep), bound), scale=scale,
-                             curvature=False))
+        rows.append(_separation_rows(problem, offsets, pairs))
     obstacles = [(i, j, tuple(segs)) for i, j, segs in obstacles if segs]
     if obstacles:
         rows.append(_obstacle_rows(problem, offsets, obstacles, fixed))
@@ -243,6 +224,36 @@ def build_row_program(problem: PlanningProblem, vehicles, pairs=(), obstacles=()
         cost_constant=const,
         A_eq=A_eq, b_eq=np.concatenate(eq_rhs), A_in=A_in, b_in=np.concatenate(in_rhs),
         balls=balls, rows=rows)
+
+
+def _dynamics_rows(problem: PlanningProblem, idx: list, labels: list) -> RowBlock:
+    """The speed and turn-rate rows of every segment (``idx``: its variables): v_min² ≤ ‖p'‖²
+    ≤ v_max² [m²/s²] and the two one-sided turn-rate forms ≥ 0 (|ω| ≤ ω_max)."""
+    lim = problem.limits
+    dyn = speed_turn_forms(problem)
+    K = dyn.shape[0] // 3
+    return RowBlock(group="dynamics", H=dyn, idx=np.array(idx), labels=labels,
+                    lo=np.concatenate([np.full(K, lim.v_min ** 2), np.zeros(2 * K)]),
+                    hi=np.concatenate([np.full(K, lim.v_max ** 2), np.full(2 * K, np.inf)]),
+                    spread=np.concatenate([np.full(K, lim.v_max ** 2 - lim.v_min ** 2),
+                                           np.full(2 * K, 2.0 * lim.omega_max * lim.v_max ** 2)]))
+
+
+def _separation_rows(problem: PlanningProblem, offsets: dict, pairs) -> RowBlock:
+    """The separation rows ‖p_i − p_j‖² ≥ (d_safe + margin)² [m², scaled by
+    1/SEPARATION_SCALE_LENGTH²] of each pair (i, j, segments) on its segments."""
+    sep = separation_forms(problem)
+    scale = 1.0 / SEPARATION_SCALE_LENGTH ** 2
+    idx, labels = [], []
+    for i, j, segs in pairs:
+        for k in segs:
+            idx.append(np.concatenate([segment_indices(problem, offsets[i], k),
+                                       segment_indices(problem, offsets[j], k)]))
+            labels.append(f"separation[{problem.names[i]}-{problem.names[j]}, {k}]")
+    bound = (problem.d_safe + problem.separation_margin) ** 2 * scale
+    return RowBlock(group="separation", H=sep, idx=np.array(idx), labels=labels,
+                    lo=np.full(len(sep), bound), hi=np.full(len(sep), np.inf),
+                    spread=np.full(len(sep), bound), scale=scale, curvature=False)
 
 
 def _obstacle_rows(problem: PlanningProblem, offsets: dict, obstacles, fixed) -> RowBlock:
