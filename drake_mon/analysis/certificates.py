@@ -27,126 +27,27 @@ little more than the trial rate (× (1 + tol/4)) and counts as feasible only if 
 rate reaches the trial (× (1 − tol/4)) — solvers meet a requested margin only loosely; the
 solver's status is recorded but not trusted.
 
-Solvers: "scs", "clarabel", "csdp" (the drake wheel's); "auto" picks Clarabel for small
-problems and SCS for large ones (measured here: a common P for 5 modes of size 30 took SCS
-0.27 s, Clarabel 4.4 s, CSDP 244 s). The ISS gain of the CQLF certificate turns it into a bound
-of the form (21): ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} + κ₂ sup|γ̈_d| with κ₁ = √(λ_max(P)/λ_min(P)) and
+Solvers: "scs", "clarabel", "csdp" (the drake wheel's) or "auto", and the program kit they
+are used through, in :mod:`drake_mon.analysis.sdp` (its names are re-exported here).
+
+The ISS gain of the CQLF certificate turns it into a bound of the form (21): ‖e(t)‖ ≤ κ₁‖e(0)‖e^{−λt} + κ₂ sup|γ̈_d| with κ₁ = √(λ_max(P)/λ_min(P)) and
 κ₂ = ‖P^{1/2}E‖ / (λ √λ_min(P)) (from d√V/dt ≤ −λ√V + ‖P^{1/2}E‖|γ̈_d|).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 
 import numpy as np
 import scipy.linalg
 from drake_mon.analysis.linalg import expm, generalized_eigvalsh, sqrtm_psd, sym
-from pydrake.solvers import (ClarabelSolver, CsdpSolver, MathematicalProgram, ScsSolver,
-                             SolverOptions)
-
-SOLVERS = {"scs": ScsSolver, "clarabel": ClarabelSolver, "csdp": CsdpSolver}
-
-
-@dataclasses.dataclass
-class Certificate:
-    """A re-checked Lyapunov certificate.
-
-    ``rate`` [1/s] is the decay rate proved by ``P`` (recomputed from P, see module doc);
-    ``margin`` the smallest eigenvalue margin of the re-check, normalized by λ_max(P)
-    (≥ 0 means every matrix inequality holds for ``rate``); ``P`` the certificate (a list of
-    matrices for the periodic P(t)); ``solver``/``status`` of the last successful solve;
-    ``kappa1``, ``kappa2`` the bound constants it gives (None where not derived).
-    """
-
-    kind: str
-    rate: float
-    margin: float
-    P: object
-    solver: str
-    status: str
-    solves: int
-    seconds: float
-    kappa1: float | None = None
-    kappa2: float | None = None
-    message: str = ""
-
-    def summary(self) -> dict:
-        return {"kind": self.kind, "rate": self.rate, "margin": self.margin,
-                "solver": self.solver, "status": self.status, "solves": self.solves,
-                "seconds": self.seconds, "kappa1": self.kappa1, "kappa2": self.kappa2,
-                "message": self.message}
-
-
-AUTO_CLARABEL_MAX = 2000
-""""auto" uses Clarabel up to this size (the sum of the LMI sizes) and SCS above."""
-
-
-def pick_solver(name: str, size: int):
-    """The solver instance for ``name`` ("auto": Clarabel up to AUTO_CLARABEL_MAX, then SCS)."""
-    if name == "auto":
-        name = "clarabel" if size <= AUTO_CLARABEL_MAX else "scs"
-    return name, SOLVERS[name]()
-
-
-def solve_program(prog, solver_name, size, eps=None):
-    """Solves ``prog`` with ``pick_solver(solver_name, size)``: (result, solver name, status)."""
-    name, solver = pick_solver(solver_name, size)
-    options = SolverOptions()
-    if name == "scs" and eps is not None:
-        options.SetOption(solver.solver_id(), "eps_abs", eps)
-        options.SetOption(solver.solver_id(), "eps_rel", eps)
-    result = solver.Solve(prog, None, options)
-    return result, name, str(result.get_solution_result()).split(".")[-1]
-
+from drake_mon.analysis.sdp import (AUTO_CLARABEL_MAX, SOLVERS, Certificate,  # noqa: F401
+                                    SymmetricVariable, _generalized_min, add_lmi, bisect_rate,
+                                    pick_solver, solve_program)
+from pydrake.solvers import MathematicalProgram
 
 _sym = sym
-
-
-def _generalized_min(F, P):
-    """min eigenvalue of P^{-1/2} F P^{-1/2} (P ≻ 0): the largest c with F ⪰ cP."""
-    return float(generalized_eigvalsh(F, P)[0])
-
-
-def _sym_basis(N):
-    """Upper-triangle index pairs and the symmetric basis matrices E_k of an N×N matrix."""
-    iu = np.triu_indices(N)
-    E = np.zeros((len(iu[0]), N, N))
-    k = np.arange(len(iu[0]))
-    E[k, iu[0], iu[1]] = 1.0
-    E[k, iu[1], iu[0]] = 1.0
-    return iu, E
-
-
-class SymmetricVariable:
-    """A symmetric matrix of decision variables handled numerically (no symbolic matmul).
-
-    ``lmi(prog, maps, const)`` adds Σ_l maps_l(P_l) + const ⪰ 0 through
-    ``AddLinearMatrixInequalityConstraint`` with the maps applied to the basis matrices in
-    numpy — Drake's object-array matrix products are the slow part of a large SDP in Python.
-    """
-
-    def __init__(self, prog, N, name):
-        self.N = N
-        self.iu, self.E = _sym_basis(N)
-        self.vars = prog.NewContinuousVariables(len(self.iu[0]), name)
-
-    def value(self, result):
-        x = result.GetSolution(self.vars)
-        P = np.zeros((self.N, self.N))
-        P[self.iu] = x
-        return P + P.T - np.diag(np.diag(P))
-
-
-def add_lmi(prog, terms, const):
-    """Σ (map applied to each basis of its variable) + const ⪰ 0; terms = [(var, f)]."""
-    F = [np.asarray(const, float)]
-    xs = []
-    for var, f in terms:
-        F.extend(list(f(var.E)))
-        xs.append(var.vars)
-    prog.AddLinearMatrixInequalityConstraint(F, np.concatenate(xs))
 
 
 def spectral_abscissa(A) -> float:
@@ -211,32 +112,6 @@ def iss_constants(P, rate, E):
             float(np.linalg.norm(half @ np.asarray(E, float)) / (rate * math.sqrt(w[0]))))
 
 
-def bisect_rate(solve, rate_of, hi, rel_tol, max_solves, lo=0.0, best=None, solves=0,
-                last=("", "")):
-    """Bisection on the decay rate λ in (0, hi] for an SDP family.
-
-    ``solve(λ)`` returns (certificate or None, solver name, status) for the SDP at the trial
-    rate λ (asked with a small over-shoot, λ(1 + rel_tol/4)); ``rate_of(certificate)`` re-checks
-    the rate the returned certificate proves, numerically — a trial counts as certified only
-    when that re-check reaches it. ``lo``, ``best``, ``solves``, ``last`` continue a search
-    already started. Returns (best (rate, certificate, name, status) or None, solves,
-    (name, status) of the last solve, (lo, hi) the final bracket: hi is the last trial that
-    failed, or the initial hi when none did).
-    """
-    trial = 0.5 * (lo + hi)
-    while solves < max_solves and (hi - lo) > rel_tol * max(lo, 1e-12):
-        cert, name, status = solve(trial * (1 + rel_tol / 4))
-        solves += 1
-        last = (name, status)
-        proved = rate_of(cert) if cert is not None else -math.inf
-        if proved >= trial * (1 - rel_tol / 4) and proved > 0:
-            lo = max(lo, min(proved, hi))
-            if best is None or proved > best[0]:
-                best = (proved, cert, name, status)
-        else:
-            hi = trial
-        trial = 0.5 * (lo + hi)
-    return best, solves, last, (lo, hi)
 
 
 def best_common_rate(modes, E=None, solver: str = "auto", rel_tol: float = 0.02,
@@ -411,13 +286,11 @@ def stein_period_certificate(modes, durations, fraction: float = 0.9,
                              exact: dict | None = None) -> Certificate:
     """A period-sampled quadratic Lyapunov function from the Stein equation (no SDP).
 
-    For large fleets the SDPs above cost minutes (measured: 20 vehicles, N = 58, the
-    switching-instant SDP took SCS 175 s a solve). With Φ the monodromy and
+    For large fleets the SDPs above cost minutes a solve (N = 58). With Φ the monodromy and
     λ = fraction · (exact Floquet rate), Ψ = e^{λ·period}Φ has ρ(Ψ) < 1 and
-    P = Σ_k (Ψᵀ)^k Ψ^k solves ΨᵀPΨ − P = −I (``scipy.linalg.solve_discrete_lyapunov``, which
-    replaced a doubling iteration: same P to 2·10⁻¹⁴; the whole certificate at N = 58 costs
-    2.8 ms against its 2.6 ms with one BLAS thread, but 11–19 ms with scipy's OpenBLAS on two
-    threads of a loaded 2-core machine — pin the threads, :mod:`drake_mon.util.threads`), so
+    P = Σ_k (Ψᵀ)^k Ψ^k solves ΨᵀPΨ − P = −I (``scipy.linalg.solve_discrete_lyapunov``;
+    milliseconds at N = 58 with scipy's OpenBLAS pinned to one thread,
+    :mod:`drake_mon.util.threads`, several times more unpinned on a loaded machine), so
     ΦᵀPΦ ⪯ e^{−2λ·period}P: V(e) = eᵀPe decays by e^{−2λ·period} over every period. The rate
     reported is re-checked from P (generalized eigenvalue), and
     κ₁ = √cond(P) · e^{Σ_j max(ν_j + λ, 0)τ_j} covers the growth within a period
