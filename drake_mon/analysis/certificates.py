@@ -245,9 +245,7 @@ def best_periodic_rate(modes, durations, E=None, pieces=2, solver="auto", rel_to
     + (s/h)Y_j]e_j, so AᵀP + PA + Ṗ + 2λP = e^{−2λs}Φ^{−T}(Y_j − P_j)Φ^{−1}/h ⪯ 0 exactly,
     at every t, whenever the node inequality Φᵀ P_{j+1} Φ ⪯ e^{−2λh}P_j holds: the
     differential LMI of the paper's P(t) (29) without discretization error. (A P(t) linear
-    between nodes, the version before this one, needs dozens of pieces per epoch to follow the
-    exponential flow: with 4 pieces it certified nothing for the 5-UAV schedule whose Floquet
-    rate is 0.113 1/s.) Any λ below the Floquet rate is feasible already with one piece per
+    between nodes needs dozens of pieces per epoch to follow the exponential flow.) Any λ below the Floquet rate is feasible already with one piece per
     epoch (take P₀ from the Stein equation of the monodromy and the other nodes by the flow);
     more pieces only tighten κ₁, κ₂.
 

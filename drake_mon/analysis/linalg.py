@@ -5,14 +5,12 @@
 * :func:`generalized_eigvalsh` — eigenvalues of F x = λ P x for symmetric F and P ≻ 0,
   ascending: ``scipy.linalg.eigh(F, P)`` (LAPACK ``sygvd``).
 
-Issue 28 replaced the hand-written [13/13] Padé expm and Cholesky reduction here: on the shipped
-scenarios the certificates and rates are unchanged to 1e-9 (tests/test_analysis_reference.py),
-the two agree to 6·10⁻¹⁶ relative on random matrices of size 8–58. Measured per call (shared
-2-core machine, load 4.5): expm 83/383/1513 µs (scipy) against 154/211/417 µs (the Padé code)
-at sizes 8/28/58, generalized eigenvalues 58/186/363 µs against 108/251/471 µs; the analysis
-calls these tens of times around SDP solves of seconds, so the difference does not show.
-scipy brings its own OpenBLAS (a pool apart from numpy's): unpinned, on two threads of a
-loaded machine, it made the Stein certificate 4–17× slower (benchmarks/RESULTS.md, issue 28).
+On the shipped scenarios the certificates and rates agree with their reference values to
+1e-9 (tests/test_analysis_reference.py). The analysis calls these tens of times around SDP
+solves of seconds (their cost per call: benchmarks/RESULTS.md, "Library replacements and the
+free-heading Dubins (issue 28)"). scipy brings its own OpenBLAS (a pool apart from numpy's),
+which :mod:`drake_mon.util.threads` pins: unpinned, on two threads of a loaded machine, it
+makes the Stein certificate several times slower.
 """
 
 from __future__ import annotations

@@ -21,8 +21,8 @@ MAX_ENUMERATED_LINKS = 10
 """An i.i.d. process is enumerated (2^links graphs) for the mean-square certificate up to this."""
 MAX_SDP_STATES = 16
 """Above this error dimension (6 vehicles and more) the SDPs are replaced by the Stein certificate
-(measured: N = 28, a CQLF feasibility test took Clarabel 6.4 s and SCS 12.8 s, the
-switching-instant SDP 6–9 s a solve; N = 58 SCS 175 s a solve)."""
+(their solves take seconds at N = 28 and minutes at N = 58: benchmarks/RESULTS.md,
+"Verification")."""
 
 
 def pe_analysis(scenario, samples: int = 10) -> dict:

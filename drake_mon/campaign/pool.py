@@ -39,8 +39,8 @@ def default_workers() -> int:
 
 RUNS_PER_WORKER = None
 """Local worker processes are not replaced (None). A mission builds no Python-subclassed
-Drake system, which pydrake 1.51 never frees, so a worker's memory stays flat (1000 paper
-missions in one process: +44 MB in all, +2.7 MB after the first 200; benchmarks/RESULTS.md).
+Drake system, which pydrake 1.51 never frees, so a worker's memory stays flat (benchmarks/RESULTS.md,
+"Campaigns").
 ``run_campaign(..., runs_per_worker=N)`` still replaces each worker after N runs."""
 
 

@@ -59,7 +59,8 @@ DISTRIBUTIONS = ("grid", "uniform", "loguniform", "normal", "choice")
 MAX_RUNS = 10 ** 5
 """Most runs of a campaign (``runs`` × grid settings), checked before anything is
 allocated: the parent holds every run's scenario in memory and writes one file per run
-(measured: 10⁵ runs of the paper scenario take 40 s and 1.6 GB to expand)."""
+(at the bound, the runs of the paper scenario take tens of seconds and over a gigabyte to
+expand)."""
 
 
 @dataclasses.dataclass

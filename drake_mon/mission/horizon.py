@@ -127,7 +127,7 @@ def fly_until_passed(simulator, port, goal, t_f: float, until: float, endings,
     if passed():
         return Ending(t_f, "t_f")
 
-    succeeded = EventStatus.Succeeded()  # made once (1.4 µs a step, measured)
+    succeeded = EventStatus.Succeeded()  # made once, not at every step
 
     def monitor(root_context):
         if on_step is not None:

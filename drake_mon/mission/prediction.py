@@ -1,5 +1,5 @@
 """The target's predicted progress: a windowed fit of the leaders' samples of its virtual time,
-with the standard error of its rate (issue 20).
+with the standard error of its rate.
 
 The Replanner predicts where the target will be in clock time from the rate of its virtual
 time γ_t. The leaders' α-β rate r̂ (:mod:`drake_mon.systems.target_timer`) is one sample's
@@ -17,9 +17,9 @@ noise σ per axis, whose component along the path moves the measured abscissa by
 measured virtual time by σ_γ = σ / v_t (v_t the nominal speed, which the nominal clock η_t
 divides by). The fitted samples are the α-β output, not the raw measurements; smoothing
 makes them correlated but passes the low frequencies a slope over the window is made of
-(unit gain at zero frequency). Measured (100 noisy streams of the sensor, σ = 0.5 m, 4 s
-window): the slopes scatter by 0.064 at θ = 0.8 and 0.047 at θ = 0.95 against σ_r = 0.066
-— right, or on the safe side (tests/test_monitoring_robust.py checks θ = 0.8). Residuals are
+(unit gain at zero frequency): the slopes of noisy streams scatter by about σ_r at
+θ = 0.8 and less at θ = 0.95 — right, or on the safe side (tests/test_monitoring_robust.py
+checks θ = 0.8). Residuals are
 not used: a target that changes speed within the window bends the samples off the line, and
 an error taken from them would grow exactly when the trigger must fire.
 

@@ -1,4 +1,4 @@
-"""The rotation: which vehicle flies over the target at each scheduled instant (issue 20).
+"""The rotation: which vehicle flies over the target at each scheduled instant.
 
 The monitoring schedule (:func:`drake_mon.mission.replanning.schedule`) is a set of instants
 of the target's virtual time: vehicle i's first intercept T_i0 and then every ``period``. Put
@@ -17,7 +17,7 @@ sets the shift from m on so that j flies m and each following instant goes to th
 vehicle in the order: every vehicle keeps one instant per period, only the phase moves.
 Instants before m keep their vehicles.
 
-A **loss** (issue 37: a vehicle lost, :mod:`drake_mon.scenario.faults`) takes vehicle v out
+A **loss** (a vehicle lost, :mod:`drake_mon.scenario.faults`) takes vehicle v out
 of the rotation from instant m on (:meth:`Rotation.without`): the instants from m on go round
 the vehicles left, in the same order (the rotation of n − 1), instant x then flown by
 ``active[(x + s(x)) mod k]``, ``active`` the k vehicles left in the order of their first

@@ -1,5 +1,5 @@
 """Who flies which instant, decided before any solve: a linear assignment on reachability
-bounds (issue 33).
+bounds.
 
 For the free vehicles v and the next instants x, the reachability bounds of
 :mod:`drake_mon.planning.reach` say how soon after the join each vehicle can be over each

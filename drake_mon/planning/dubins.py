@@ -205,7 +205,7 @@ def dubins_path(start, start_heading, end, end_heading, radius) -> PieceChain:
     best = None
     # The words in order of length (t + p + q)·radius, shortest first: the first whose end
     # pose checks out is the shortest path, and the longer words' chains are never built
-    # (the guess calls this by the thousand; measured: 5.5 chains per call before).
+    # (the guess calls this by the thousand).
     words = sorted(_words(d, a, b).items(), key=lambda w: sum(w[1]))
     for word, (t, p, q) in words:
         chain = PieceChain(start, start_heading,

@@ -120,17 +120,16 @@ def _loops(p0, h0, p1, h1, T, v_lo, v_hi, w, left):
 
 LEG_SOURCES = ("fit", "witness")
 """How :func:`initial_guess` flies a leg that must lose time. "fit" (default): the candidates
-of :func:`_leg` (wider turns, a bulge, loops) picked by bending energy. "witness" (issue 20,
+of :func:`_leg` (wider turns, a bulge, loops) picked by bending energy. "witness" (kept
 for comparison): for the first leg of a re-anchored vehicle (a replan window's, from the
 join pose to the intercept) the constant-speed flight of
 :func:`drake_mon.planning.dubins.constant_speed_witness` — a Dubins path of radius ρ with k
 loiter circles, flown at one speed in the guess's speed range with the turn rate at most
-TURN_FRACTION ω_max (the fit where the witness finds none). Measured on 122 replan windows
-of generated missions (benchmarks/bench_window_guess.py, seeds 2006, 2017, 2030; RESULTS.md,
-"Issue 20b"): the same 113 solved, but the SQP needs 163 iterations (median) from the
-witness against 24 from the fit, and after the least-squares fit 71 % of the witness
-guesses are below v_min somewhere against 18 %: the Bézier segments of a window round the
-loiter circles off, so the loiter the guess flies is not the one the fit keeps."""
+TURN_FRACTION ω_max (the fit where the witness finds none). The SQP needs several times
+the iterations from the witness, and more of its guesses fall below v_min after the
+least-squares fit (benchmarks/bench_window_guess.py; benchmarks/RESULTS.md, "Issue 20b"):
+the Bézier segments of a window round the loiter circles off, so the loiter the guess flies
+is not the one the fit keeps."""
 
 
 def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
@@ -159,8 +158,7 @@ def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     must waste distance; the candidates are a Dubins path of wider turns, a wide bulge to
     one side of the chord (:func:`_detour`) and inserted loops (:func:`_loops`), and the one
     with the least bending energy (the planner's cost) is taken. Wide, gentle paths start the
-    solver near the optimum, where loops start it far away (measured on the paper scenario:
-    11/23/13 SQP iterations against 11/186/44).
+    solver near the optimum, where loops start it far away.
     """
     lim = problem.limits
     span = lim.v_max - lim.v_min

@@ -36,9 +36,9 @@ OPTIONS = {
     "print_level": 0,
     "sb": "yes",
     "linear_solver": "mumps",
-    # Measured on the paper, 5- and 10-UAV scenarios: fewer iterations than the monotone
-    # update from μ = 10⁻² (69 / 131 / 237 against 103 / 182 / 360 at the same tolerance),
-    # and on one ten_uav vehicle the monotone update ends in a local optimum 4× costlier.
+    # The adaptive barrier update: fewer iterations than the monotone one from μ = 10⁻² on
+    # the shipped scenarios at the same tolerance, and no costlier local optimum on the
+    # ten-vehicle one.
     "mu_strategy": "adaptive",
 }
 """IPOPT options beyond tolerance and iteration limit (which come from the scenario)."""

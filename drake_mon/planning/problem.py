@@ -107,7 +107,7 @@ class PlanningProblem:
     intercept_aim: float = 1.0  # the program's miss bound as a fraction of ε
     separation_margin: float = 0.0  # [m] the program keeps d_safe + this between vehicles
     heading_weight: float = 0.0
-    """w_h [1/s] of a soft intercept heading (relaxed replans, issue 20): 0 keeps the heading
+    """w_h [1/s] of a soft intercept heading (relaxed replans): 0 keeps the heading
     hard (the tangent ∥ (cos θ, sin θ)); > 0 penalizes w_h v⊥², v⊥ the velocity's component
     normal to θ at the intercept [m/s] (:func:`drake_mon.planning.linear.
     intercept_normal_map`), and keeps only ⟨v, (cos θ, sin θ)⟩ ≥ 0 hard (within 90°)."""

@@ -1,4 +1,4 @@
-"""Reachability of an intercept pose by a vehicle, decided before any solve (issue 20).
+"""Reachability of an intercept pose by a vehicle, decided before any solve.
 
 A vehicle of the model (a unicycle: speed v ∈ [v_min, v_max], turn rate |ω| ≤ ω_max, no
 acceleration limit) flies from the pose (p_0, ψ_0) to the pose (p_1, θ) in T seconds when

@@ -44,8 +44,8 @@ MAX_DELAY_WORK = 10 ** 9
 """Most value operations a delayed network may cost a run, counted before anything is built
 (:meth:`Scenario.delay_work`): a constant delay shifts its delay line, (M + 1)(3n + 1)
 values, at every sample tick; a random one forms its selection matrix, 2n(n − 1) × 2n(M + 1)
-entries, at every receive tick. At the bound a run spends about a second on a constant delay
-and ten on a random one (benchmarks/RESULTS.md, issue 36). Each factor within its own bound,
+entries, at every receive tick. At the bound a run spends seconds on it
+(benchmarks/RESULTS.md, "Issue 36"). Each factor within its own bound,
 the product is not (10 s of delay on a 10⁴ Hz network: 10¹¹)."""
 MAX_SEED = 2 ** 63 - 1
 """Largest random seed (mission.npz stores it as int64)."""
@@ -64,7 +64,7 @@ MAX_PLANNER_VARIABLES = 10 ** 5
 """Most decision variables n·S·(N+1)·2 of Problem 1."""
 MIN_ACCURACY = 1e-8
 """Smallest ``simulator.accuracy``: an error-controlled integrator asked for less takes ever
-smaller steps (measured on 20 s of the paper mission: radau3 2.6 s at 10⁻⁸, 258 s at 10⁻¹⁰)."""
+smaller steps, the run's time growing by orders of magnitude below it."""
 MAX_REALTIME_SECONDS = 3600.0
 """Longest wall time a positive ``simulator.target_realtime_rate`` may pace a run to [s]."""
 MAX_FIT_VALUES = 10 ** 8

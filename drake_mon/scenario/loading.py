@@ -49,7 +49,8 @@ _FLIGHT_DEFAULTS = {"wind": lambda: None, "vehicle_model": lambda: "dubins",
                     "fixed_wing": lambda: dataclasses.asdict(FixedWingConfig())}
 """The flight fields (drake_mon.scenario.flight) that :func:`scenario_to_dict` leaves out at
 their defaults, so that a still-air Dubins scenario's data (sidecars, campaign fingerprints,
-diagram shape keys) is what it was before they existed."""
+diagram shape keys) holds no flight fields: the paper's model, described by the paper's
+sections alone."""
 
 
 def scenario_from_dict(data: dict) -> Scenario:

@@ -98,9 +98,9 @@ class MonitoringConfig:
     It also makes a stop a hold: once the estimated rate is within ``miss_sigmas`` σ of 0
     one ``stop`` replan plans the window at ``min_rate`` and no coordination trigger fires
     until the rate is above 2 ``miss_sigmas`` σ (a ``moved`` replan). None (the default): off,
-    the shipped scenarios fly ``gamma_error`` and ``drift`` as before; 0.5 is the value
-    measured in benchmarks/RESULTS.md (issue 32): half of ε for the timing error, the other
-    half left to what the plan and the tracking do between two checks."""
+    the shipped scenarios fly ``gamma_error`` and ``drift``; 0.5 (benchmarks/RESULTS.md,
+    "Issue 32 — triggers in metres and stops as holds"): half of ε for the timing error, the
+    other half left to what the plan and the tracking do between two checks."""
 
     miss_sigmas: float = 3.0
     """Standard deviations of the estimated target time at the arrival that the
@@ -109,7 +109,7 @@ class MonitoringConfig:
     1 % of the checks)."""
 
     check_period: float = 0.1
-    """Period of the replanner's checks [clock s] (its one Python callback, ~0.2 ms each;
+    """Period of the replanner's checks [clock s] (its one Python callback per check;
     benchmarks/RESULTS.md, "Replanning", compares 0.5 s)."""
 
     latency: float = 0.5
@@ -132,10 +132,10 @@ class MonitoringConfig:
 
     min_rate: float = 0.4
     """Smallest target rate γ̇_t the replanner plans for (a stopped target is planned as
-    one that creeps at this rate) [–]. 0.4 (issue 20; it was 0.75): a target slowed to
-    50 % was planned for at 0.75 and left coordination (pace ≥ 1 − γ̇_d,max) short, with a
-    saturation replan every few seconds at the same clamped rate; lower still makes the
-    windows of a stop long for ``max_segments``."""
+    one that creeps at this rate) [–]. 0.4: a target slowed to 50 % planned for at a
+    higher clamped rate leaves coordination (pace ≥ 1 − γ̇_d,max) short, with a saturation
+    replan every few seconds at the same clamped rate; lower still makes the windows of a
+    stop long for ``max_segments``."""
 
     max_rate: float = 2.0
     """Largest target rate the replanner plans for [–]."""

@@ -98,7 +98,7 @@ class Block:
     ``DiagramBuilder.Build()``) plus what the block knows about itself.
 
     Not a Python subclass of Diagram on purpose: pydrake 1.51 never frees Python-subclassed
-    systems (drake#22515, #23930; measured here ~65 KB per block), while a Diagram built by
+    systems (drake#22515, #23930), while a Diagram built by
     ``Build()`` from C++ systems is freed normally. A mission diagram has no Python-subclassed
     system at all (its sensor and network sequences are replayed by C++ primitives), so
     nothing of it stays behind (tests/test_mission.py measures 200 missions). The

@@ -11,8 +11,8 @@ Followers, with the integral state χ_I,i that stands in for the pace γ̇_d the
 with γ_i(0) given by the scenario (0 in the paper), γ̇_i(0) = 1, χ_I,i(0) = 1. In matrix form
 (Eq. 14) Σ_{j∈N_i}(γ_i − γ_j) is row i of L(t)γ; one system holds the whole fleet, as the
 paper writes it: per evaluation it costs a few operations per vehicle, where n agent systems
-would each cost Drake's per-system overhead, which grows with the Diagram (measured in
-benchmarks/RESULTS.md, "Simulation").
+would each cost Drake's per-system overhead, which grows with the Diagram
+(benchmarks/RESULTS.md, "Simulation").
 
 What the vehicles hear enters as the input ``messages`` = [S (n), R (n), d (n), t_k]: at
 each network update t_k vehicle i receives from its working links the sum of its neighbours'
@@ -30,8 +30,7 @@ L(t)γ, Eq. 13/14 with L(t) piecewise constant between network updates. The lead
 (n) and ``chi_I`` (the followers', in follower order) — state only, so the block has no
 direct feedthrough and the network loop has no algebraic loop.
 
-A **hand-over** of the leader's role (issue 37, :func:`drake_mon.scenario.faults.
-handover_plan`: every leader's sensor lost, a follower with a sensor takes over) is a role
+A **hand-over** of the leader's role (:func:`drake_mon.scenario.faults.handover_plan`: every leader's sensor lost, a follower with a sensor takes over) is a role
 input r ∈ {0, 1} per hand-over (ℓ, a, b), replayed: leader a flies pace (1 − r) γ̇_d,ℓ + r χ_a
 and follower b r γ̇_d,ℓ + (1 − r) χ_b, with χ̇_b = −(1 − r) k Σ_j(γ_b − γ_j) and a's own
 integral state χ̇_a = (1 − r) b (γ̇_d,ℓ − χ_a) − r k Σ_j(γ_a − γ_j): while a leads, χ_a follows

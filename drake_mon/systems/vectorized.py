@@ -1,11 +1,10 @@
 """The fleet's per-vehicle blocks as vectorized numpy LeafSystems: one Python call per
 evaluation for the whole fleet.
 
-A ``SymbolicVectorSystem`` interprets its expression trees in C++ at ≈ 6 µs per vehicle and
-evaluation for the Tracker's reference and Kanayama law, 1.3–2.8 µs for the time
-coordination and ≈ 1.7 µs for the UAVs (n = 100, benchmarks/RESULTS.md "Issue 22"); a
-numpy LeafSystem pays a fixed Python crossing (≈ 13 µs per evaluation, measured) and then
-numpy's per-call cost, nearly independent of n. So large fleets fly these blocks, small fleets the symbolic ones
+A ``SymbolicVectorSystem`` interprets its expression trees in C++ at a cost per vehicle and
+evaluation; a numpy LeafSystem pays a fixed Python crossing per evaluation and then numpy's
+per-call cost, nearly independent of n (benchmarks/RESULTS.md, "Issue 22"). So large fleets
+fly these blocks, small fleets the symbolic ones
 (:data:`drake_mon.mission.ENGINES`). Both evaluate the *same* law functions —
 :func:`~drake_mon.systems.tracker.kanayama_law`,
 :func:`~drake_mon.systems.uav.dubins_dynamics`,

@@ -121,7 +121,7 @@ class SimulationBar(Bar):
     with ``replanner`` (a :class:`~drake_mon.systems.replanner.Replanner`), the replans so far.
 
     :meth:`monitor` is a Simulator monitor body: it is called after every step, and costs
-    one clock read between redraws (measured in benchmarks/RESULTS.md, "Progress").
+    one clock read between redraws (benchmarks/RESULTS.md, "Progress").
     """
 
     def __init__(self, t_max: float, desc: str = "simulating", replanner=None,
