@@ -32,6 +32,11 @@ METRICS = (
 """The names ``drake_mon.metrics`` gave when it was one module (the private ones the tests
 read)."""
 
+CLI = ("main", "build_parser", "headline", "check_output_dir", "check_output_file", "bounded",
+       "version_text", "MAX_TIME", "_report", "_COMMANDS")
+"""The names of ``drake_mon.cli`` that tests and users read (the run line's ``headline`` now
+lives in :mod:`drake_mon.commands.run`)."""
+
 HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": "monitoring",
          "DelayConfig": "network", "TargetConfig": "target", "VehicleConfig": "vehicles",
          "PlannerConfig": "planner", "CoordinationConfig": "control", "MAX_TIME": "limits"}
@@ -39,7 +44,8 @@ HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": 
 
 
 @pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO),
-                                            ("drake_mon.metrics", METRICS)])
+                                            ("drake_mon.metrics", METRICS),
+                                            ("drake_mon.cli", CLI)])
 def test_every_public_name_stays_importable(package, names):
     face = importlib.import_module(package)
     missing = [name for name in names if not hasattr(face, name)]
@@ -72,3 +78,12 @@ def test_scenario_names_are_their_modules_objects():
         assert typing.get_type_hints(cls), cls
     assert typing.get_type_hints(face.Scenario)["monitoring"] == typing.Optional[
         face.MonitoringConfig]
+
+
+def test_the_run_line_is_the_run_command_s():
+    from drake_mon import cli
+    from drake_mon.commands import run
+
+    assert cli.headline is run.headline
+    assert cli._COMMANDS == ("plan", "run", "diagram", "verify", "lmi32", "gain-map", "animate",
+                             "export", "sweep")
