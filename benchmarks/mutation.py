@@ -59,7 +59,8 @@ GROUPS = {
     },
     # The monitor's metrics.
     "metrics": {
-        "mutate": ["drake_mon/metrics/__init__.py"],
+        "mutate": ["drake_mon/metrics/signals.py", "drake_mon/metrics/requirements.py",
+                   "drake_mon/metrics/theorem1.py", "drake_mon/metrics/verdict.py"],
         "tests": ["tests/test_metrics.py", "tests/test_metrics_by_hand.py",
                   "tests/test_saturation.py"],
     },
