@@ -1,4 +1,4 @@
-"""verify's delay analysis begun in a process of its own (analysis/delay.py,
+"""verify's delay analysis begun in a process of its own (analysis/delay/margin.py,
 ``start_delay_analysis``): the same dict bit for bit as computed in place, and in place where
 a process cannot or need not be had."""
 

@@ -1,5 +1,6 @@
-"""The packages' faces: every name importable from ``drake_mon.scenario``, ``drake_mon.metrics``
-and ``drake_mon.cli`` when each was one module stays importable from there,
+"""The packages' faces: every name importable from ``drake_mon.scenario``, ``drake_mon.metrics``,
+``drake_mon.cli`` and ``drake_mon.analysis.delay`` when each was one module stays importable
+from there,
 and is the object its new module defines."""
 
 from __future__ import annotations
@@ -37,6 +38,25 @@ CLI = ("main", "build_parser", "headline", "check_output_dir", "check_output_fil
 """The names of ``drake_mon.cli`` that tests and users read (the run line's ``headline`` now
 lives in :mod:`drake_mon.commands.run`)."""
 
+DELAY = (
+    "MAX_CERTIFIED_STATES", "TIME_VARYING_RATE", "DelaySystem", "delay_system",
+    "pair_couplings", "characteristic_residual", "_eig", "_match", "_refine", "COARSE",
+    "MOTION", "ESTIMATE", "_branches", "_fine_brackets", "_fine_crossings", "_refined",
+    "_coarse_intervals", "delay_margin", "_cheb", "rightmost_root", "_newton", "exact_rate",
+    "DelayCertificate", "_phi_parts", "_vertices", "_phi", "lk_certificate", "_recheck",
+    "jump_graphs", "certified_jump_delay", "_jump_phi", "jump_certificate", "certified_delay",
+    "certified_rate", "graph_margins", "_isomorphic", "CURVE_FRACTIONS", "delay_analysis",
+    "BACKGROUND_STATES", "_forked_analysis", "StartedAnalysis", "start_delay_analysis",
+    "_delay_analysis", "_edges", "_margins_of", "margin_summary", "delay_section",
+    "delay_phrase", "simulate_coordination", "settled_error")
+"""The module-level names of ``drake_mon/analysis/delay.py`` when it was one module (its
+``_FORKED`` aside: the forked analysis's own state, in :mod:`drake_mon.analysis.delay.margin`)."""
+
+DELAY_HOMES = {"delay_system": "model", "delay_margin": "spectrum", "lk_certificate":
+               "certificates", "start_delay_analysis": "margin", "delay_section": "report",
+               "simulate_coordination": "simulation", "settled_error": "model"}
+"""A few names and the module of ``drake_mon.analysis.delay`` that defines them."""
+
 HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": "monitoring",
          "DelayConfig": "network", "TargetConfig": "target", "VehicleConfig": "vehicles",
          "PlannerConfig": "planner", "CoordinationConfig": "control", "MAX_TIME": "limits"}
@@ -45,7 +65,8 @@ HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": 
 
 @pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO),
                                             ("drake_mon.metrics", METRICS),
-                                            ("drake_mon.cli", CLI)])
+                                            ("drake_mon.cli", CLI),
+                                            ("drake_mon.analysis.delay", DELAY)])
 def test_every_public_name_stays_importable(package, names):
     face = importlib.import_module(package)
     missing = [name for name in names if not hasattr(face, name)]
@@ -61,6 +82,14 @@ def test_metrics_names_are_their_modules_objects():
                          ("x_tc_norm", "signals"), ("intercepts", "requirements"),
                          ("assumption_bounds", "theorem1")):
         home = importlib.import_module(f"drake_mon.metrics.{module}")
+        assert getattr(face, name) is getattr(home, name), name
+
+
+def test_delay_names_are_their_modules_objects():
+    import drake_mon.analysis.delay as face
+
+    for name, module in DELAY_HOMES.items():
+        home = importlib.import_module(f"drake_mon.analysis.delay.{module}")
         assert getattr(face, name) is getattr(home, name), name
 
 
