@@ -90,7 +90,7 @@ def main():
     print(f"   wall median {statistics.median(walls):.2f} s (runs {', '.join(f'{x:.2f}' for x in walls)}), "
           f"CPU median {statistics.median(cpus):.2f} s; τ* = {out['tau_star']:.4f} s, "
           f"τ_cert = {out['tau_cert']:.4f} s, ratio {out['ratio']:.3f}; {load()}")
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     w, c = time.perf_counter(), time.process_time()
     report = verify(paper)
     print(f"   whole verify: wall {time.perf_counter() - w:.2f} s, CPU "

@@ -27,7 +27,7 @@ SCENARIOS = {"paper": "diagrams/paper_3uav.yaml", "5": "diagrams/verify_5uav.yam
 CHILD = r"""
 import json, resource, sys, time
 from drake_mon.scenario import load_scenario
-from drake_mon.analysis.verify import verify
+from drake_mon.reports.verify import verify
 sc = load_scenario(sys.argv[1])
 t0 = time.perf_counter()
 r = verify(sc)

@@ -23,7 +23,7 @@ A mission in five calls, each a page of this reference:
 5. `drake_mon.viz.figures.save_all` — the paper's figures from the log.
 
 Then: the blocks (`drake_mon.systems`, one module per block of the paper's Fig. 2), the
-analysis (`drake_mon.analysis.verify.verify`: the PE condition, Theorem 1, certificates),
+analysis (`drake_mon.reports.verify.verify`: the PE condition, Theorem 1, certificates),
 online replanning (`drake_mon.mission.replanning`), campaigns
 (`drake_mon.campaign.run_campaign`). The command line is `drake_mon.cli`; the README and
 docs/ of the repository say what each command writes.

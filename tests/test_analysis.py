@@ -412,7 +412,7 @@ def test_coordination_iss_sos_holds_below_rate_fails_above():
 # ---------------------------------------------------------------- verify (whole)
 @pytest.fixture(scope="module")
 def report_4uav():
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     return verify(load_scenario("diagrams/verify_4uav_switching.yaml"))
 
 
@@ -431,7 +431,7 @@ def test_verify_certified_between_closed_form_and_floquet(report_4uav):
 
 
 def test_verify_unstable_example_reported_unstable():
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     r = verify(load_scenario("diagrams/unstable_example.yaml"))
     assert r.mu > 0                         # the PE condition holds …
     assert r.stable is False                # … but the law is unstable
@@ -442,7 +442,7 @@ def test_verify_unstable_example_reported_unstable():
 
 
 def test_verify_disconnected_schedule():
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     r = verify(load_scenario("diagrams/verify_disconnected.yaml"))
     assert r.mu == 0.0 and r.T is None and r.stable is False
     assert any("μ = 0 because the union of all graphs is disconnected" in m
@@ -471,7 +471,7 @@ def test_verify_paper_bound_above_simulation(tmp_path):
         assert im.info["Description"].startswith("no bound: (32) infeasible for these gains")
         # ... and draws what is certified instead: the mean-square decay rate.
         assert "the certified decay rate is drawn instead" in im.info["Description"]
-    from drake_mon.analysis.verify import certified_decay
+    from drake_mon.viz.verify_figures import certified_decay
     from types import SimpleNamespace
     best = next(c for c in r["certificates"] if c["kind"] == r["certified_rate_kind"])
     assert best["kappa1"] > 1 and best["kappa2"] is None
@@ -494,7 +494,7 @@ def test_verify_reports_32_feasible_with_its_delta_and_20_at_that_delta(tmp_path
     b = 60): verify says (32) is feasible, with the certifying δ, and (19)/(20) at that δ."""
     import dataclasses
 
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     sc = load_scenario("diagrams/paper_3uav.yaml")
     g = appendix_b_gains(3, 60.0, 0.36, 0.8)
     sc = dataclasses.replace(sc, coordination=dataclasses.replace(
@@ -521,7 +521,7 @@ def test_lossy_five_uav_certified_within_10_percent_of_exact_mean_square_rate():
     GraphProcess."""
     import scipy.linalg
 
-    from drake_mon.analysis.verify import markov_jump_steps
+    from drake_mon.analysis.network_judgement import markov_jump_steps
     from drake_mon.systems.network import GraphProcess
 
     sc = load_scenario("diagrams/five_uav_two_leaders.yaml")
@@ -588,7 +588,7 @@ def test_lossy_five_uav_certified_within_10_percent_of_exact_mean_square_rate():
 
 
 def test_verify_certifies_the_shipped_lossy_five_uav_scenario():
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     r = verify(load_scenario("diagrams/five_uav_two_leaders.yaml"), simulate=False, samples=2)
     assert r.verdict == "stable" and r.stable
     assert r.certified_rate_kind == "periodic_mean_square"

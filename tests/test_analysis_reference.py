@@ -19,7 +19,8 @@ import numpy as np
 import pytest
 
 from drake_mon.analysis import certificates as cert
-from drake_mon.analysis import graphs, verify
+from drake_mon.analysis import graphs
+from drake_mon.analysis import network_judgement as judgement
 from drake_mon.analysis.error_dynamics import model_for
 from drake_mon.analysis.linalg import expm, generalized_eigvalsh
 from drake_mon.scenario import load_scenario
@@ -45,7 +46,7 @@ def _iid_process(sc):
         keep *= net.edge_probability
     elif len(net.schedule) <= 1:
         base = graphs.schedule_signal(net, sc.names).adjacency[0]
-    if base is None or int(np.sum(base > 0) // 2) > verify.MAX_ENUMERATED_LINKS:
+    if base is None or int(np.sum(base > 0) // 2) > judgement.MAX_ENUMERATED_LINKS:
         return None
     h = 1.0 / net.rate
     model = model_for(sc)
@@ -66,13 +67,13 @@ def _record(path, sdp: bool) -> dict:
         if ex["rate"] > 0:
             st = cert.stein_period_certificate(modes, sig.durations)
             rec.update(stein_rate=st.rate, stein_kappa1=st.kappa1, stein_margin=st.margin)
-            rec["cqlf_rate_of_steinP"] = cert.cqlf_rate_of(st.P, verify._distinct(modes))
+            rec["cqlf_rate_of_steinP"] = cert.cqlf_rate_of(st.P, judgement._distinct(modes))
             plist = cert._periodic_pieces(modes, sig.durations, 2)
             rec["periodic_rate_of_steinP"] = cert.periodic_rate_of([st.P] * len(plist), plist)
             rec["geig_steinP"] = list(generalized_eigvalsh(modes[0].T @ st.P + st.P @ modes[0],
                                                            st.P))
-        if sdp and model.n_error <= verify.MAX_SDP_STATES and ex["rate"] > 0:
-            cr = verify._certify(sc, model, {"deterministic": True, "signal": sig}, "auto", [])
+        if sdp and model.n_error <= judgement.MAX_SDP_STATES and ex["rate"] > 0:
+            cr = judgement.certify(sc, model, {"deterministic": True, "signal": sig}, "auto", [])
             rec["certificates"] = [[c.kind, c.rate, c.kappa1, c.kappa2]
                                    for c in cr["certificates"]]
     else:
@@ -106,7 +107,7 @@ def _record_nominal(path, sdp: bool) -> dict:
         plist = cert._periodic_pieces(modes, sig.durations, 2)
         rec["nominal_periodic_rate_of_steinP"] = cert.periodic_rate_of([st.P] * len(plist),
                                                                        plist)
-        if sdp and model.n_error <= verify.MAX_SDP_STATES:
+        if sdp and model.n_error <= judgement.MAX_SDP_STATES:
             c = cert.best_periodic_rate(modes, sig.durations,
                                         model.error_dynamics(sig.adjacency[0]).E,
                                         upper=ex["rate"])

@@ -209,7 +209,7 @@ def test_documented_values_hold_the_values_written(tables, outputs):
 def test_documented_values_are_the_codes_lists(tables):
     from drake_mon.mission import horizon
     from drake_mon import metrics
-    from drake_mon.analysis.verify import VERDICTS
+    from drake_mon.reports.verify import VERDICTS
     from drake_mon.planning.planner import SOLVER_LABELS
 
     def values(kind, pattern):

@@ -226,7 +226,8 @@ def test_the_monitoring_figures_are_labelled(written, tmp_path):
 
 def test_the_analysis_figures_are_labelled(written, paper_run, tmp_path):
     from drake_mon.analysis.gain_map import plot_gain_maps, scenario_gain_maps
-    from drake_mon.analysis.verify import verify, write_figure
+    from drake_mon.reports.verify import verify
+    from drake_mon.viz.verify_figures import write_figure
 
     scenario, _, log = paper_run
     report = verify(scenario, log=log)

@@ -153,7 +153,6 @@ def test_no_import_circle_among_the_package_modules():
 
 
 PENDING = {
-    "drake_mon.analysis.verify (analysis) → drake_mon.metrics (metrics)",
     "drake_mon.mission.replanning (mission) → drake_mon.metrics.interception (metrics)",
     "drake_mon.systems.replanner (systems) → drake_mon.mission.prediction (mission)",
     "drake_mon.systems.replanner (systems) → drake_mon.mission.replanning (mission)",

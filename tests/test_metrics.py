@@ -142,7 +142,7 @@ def test_shipped_paper_scenario_is_inside_the_bounds(paper):
 def test_one_x_tc_norm_in_metrics_and_analysis(paper):
     """‖x_TC‖ = ‖[ξ; z; χ_I − γ̇_d]‖ (the vector of (35)) is the same in the metrics, in the
     analysis's initial error and in verify's comparison with the bound (21)."""
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
 
     plan = offset_path_plan(paper)
     log = simulate(paper, plan, t_final=20.0)

@@ -27,7 +27,7 @@ NAMES = ["01_paper_reproduction", "02_verification", "03_your_own_mission",
          "04_long_watch", "05_delay"]
 NEEDS = {"02_verification": ["drake_mon.analysis.graphs", "drake_mon.analysis.theorem1",
                              "drake_mon.analysis.certificates",
-                             "drake_mon.analysis.error_dynamics", "drake_mon.analysis.verify"]}
+                             "drake_mon.analysis.error_dynamics", "drake_mon.reports.verify"]}
 """Modules a notebook uses that are still being built; the notebook is skipped, saying so,
 until they are all there."""
 

@@ -280,7 +280,7 @@ def test_bound_21_lies_above_a_simulated_run_where_32_holds(tmp_path):
 
     from pydrake.systems.analysis import SimulatorConfig
 
-    from drake_mon.analysis.verify import verify
+    from drake_mon.reports.verify import verify
     from drake_mon.mission import simulate
     from drake_mon.planning.reference import offset_path_plan
     from drake_mon.scenario import load_scenario

@@ -1,7 +1,7 @@
 """Which gains does Theorem 1 cover for my network? (32) and (20) over a grid of (a, b).
 
 For a scenario, the PE constants (μ, T) of its network come from
-:func:`~drake_mon.analysis.verify.pe_analysis` (the T that maximizes γ̄_λ at the scenario's
+:func:`~drake_mon.analysis.network_judgement.pe_analysis` (the T that maximizes γ̄_λ at the scenario's
 gains) and ‖x_TC(0)‖ from its initial virtual times. At each (a, b) of a logarithmic grid, with
 the scenario's k (and, for comparison, smaller k), :func:`~drake_mon.analysis.theorem1.theorem1`
 solves (32) (δ, c̄₃, β searched) and evaluates (20) at the certifying δ. The map shows where
@@ -97,7 +97,7 @@ def scenario_gain_maps(scenario, grid: int = 41, a_range=(1e-2, 1e4), b_range=(1
                        k_factors=(0.1, 0.01), samples: int = 10) -> list[GainMap]:
     """The maps of one scenario: at its own k, then at k = factor · k_sup for each factor."""
     from drake_mon.analysis.error_dynamics import model_for
-    from drake_mon.analysis.verify import pe_analysis
+    from drake_mon.analysis.network_judgement import pe_analysis
 
     pe = pe_analysis(scenario, samples)
     if not pe["mu"] > 0:

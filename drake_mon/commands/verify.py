@@ -1,12 +1,13 @@
 """``drake-mon verify SCENARIO.yaml -o DIR [--plan PLAN]``: DIR/verify.json,
 DIR/verify_bound.png and DIR/verify_delay.png (decay rate against delay) from
-:func:`drake_mon.analysis.verify.verify`."""
+:func:`drake_mon.reports.verify.verify`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from drake_mon.analysis.verify import VERDICTS, verify, write_delay_figure, write_figure
+from drake_mon.reports.verify import VERDICTS, verify
+from drake_mon.viz.verify_figures import write_delay_figure, write_figure
 from drake_mon.util.files import OutputDir, write_json
 from drake_mon.scenario import load_scenario
 
