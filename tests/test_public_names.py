@@ -52,6 +52,11 @@ DELAY = (
 """The module-level names of ``drake_mon/analysis/delay.py`` when it was one module (its
 ``_FORKED`` aside: the forked analysis's own state, in :mod:`drake_mon.analysis.delay.margin`)."""
 
+DELIVERY = ("NetworkDelivery", "DELIVERIES", "DELAY_STREAM", "ARRIVAL_LAG", "_DRAW_BLOCK",
+            "delay_draws", "freshest", "delay_split", "delay_line", "set_delay_line", "_gain",
+            "_clock", "_sink_for_unused")
+"""The module-level names of ``drake_mon/systems/delivery.py`` when it was one module."""
+
 DELAY_HOMES = {"delay_system": "model", "delay_margin": "spectrum", "lk_certificate":
                "certificates", "start_delay_analysis": "margin", "delay_section": "report",
                "simulate_coordination": "simulation", "settled_error": "model"}
@@ -66,7 +71,8 @@ HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": 
 @pytest.mark.parametrize("package, names", [("drake_mon.scenario", SCENARIO),
                                             ("drake_mon.metrics", METRICS),
                                             ("drake_mon.cli", CLI),
-                                            ("drake_mon.analysis.delay", DELAY)])
+                                            ("drake_mon.analysis.delay", DELAY),
+                                            ("drake_mon.systems.delivery", DELIVERY)])
 def test_every_public_name_stays_importable(package, names):
     face = importlib.import_module(package)
     missing = [name for name in names if not hasattr(face, name)]
