@@ -284,3 +284,44 @@ def test_a_radio_lost_for_good_leaves_the_vehicle_unheard_and_the_network_left_j
     (f,) = m.faults
     assert f["vehicles_left"] == ["uav2", "uav3"] and f["mu"] > 0
     assert "after uav1 loses its radio for good at 100 s the network's μ is" in m.verdict
+
+
+def test_a_fault_whose_window_cannot_be_solved_flies_the_fallback_once(watch, monkeypatch):
+    """Every window solve fails (a constructed unsolvable window): the fault replan at the
+    loss flies the fallback, and the loss is answered there all the same — the rotation of
+    n − 1 takes effect at its switch, so the ``fault`` trigger does not fire again; the
+    replans after it (the window trigger, backing off) plan with uav2 out."""
+    import drake_mon.systems.replanner as module
+    from drake_mon.util.errors import PlanningError
+
+    real = module.solve_window
+
+    def unsolvable(scenario, anchor, warp, *args, **kwargs):  # the windows from the loss on
+        if warp.T0 < 119.0:
+            return real(scenario, anchor, warp, *args, **kwargs)
+        raise PlanningError("planner", "a constructed window that cannot be planned")
+
+    monkeypatch.setattr(module, "solve_window", unsolvable)
+    s, p, _ = watch
+    mission = Mission(s, p, t_final=200.0)
+    log = mission.run()
+    faults = [r for r in log.replans if r["trigger"] == "fault"]
+    assert len(faults) == 1
+    (r,) = faults
+    assert r["time"] == pytest.approx(120.0, abs=0.11) and r["outcome"] == "switched"
+    assert r["fallback"] is not None and "constructed" in r["message"]
+    assert [g["vehicle"] for g in r["lost"]] == ["uav2"]
+    later = [x for x in log.replans if x["time"] > r["time"]]
+    assert later and all(x["trigger"] != "fault" and x["fallback"] is not None for x in later)
+    assert not [x for x in log.replans if x["outcome"] == "failed"]
+    # the rotation flown from the switch on is the rotation of n − 1, and the run's replay
+    # of its records finds it
+    rep = mission.handles.replanner
+    rot = Rotation.replay(s, log.replans)
+    m = int(r["lost"][0]["instant"])
+    assert all(rot.owner(k) != 1 for k in range(m, m + 12))
+    flown = rep._rotations[-1]
+    assert [flown.owner(k) for k in range(m, m + 12)] == [rot.owner(k)
+                                                           for k in range(m, m + 12)]
+    sub = rep.GetMyContextFromRoot(mission.context)
+    assert list(sub.get_discrete_state(rep._lost).value()) == [0.0, 2.0, 0.0]

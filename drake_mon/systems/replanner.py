@@ -809,17 +809,27 @@ class Replanner(LeafSystem):
 
     def _fly_fallback(self, xd, t, t_s, book, record, fb, failure, plan_in_force, warp):
         """Switches to the fallback at t_s: the warp, the rotation and the intercepts aimed
-        at stay those of the plan in force (the fallback is that plan continued); the
-        window ends where the first loiter begins; the next replan waits ``holdoff`` ×
-        2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it backs off)."""
+        at stay those of the plan in force (the fallback is that plan continued), but for
+        the losses of the record (``lost``), which take effect at the switch as after a
+        planned window (the rotation of n − 1; the lost vehicles' aims GONE), so that a
+        loss is answered once; the window ends where the first loiter begins; the next
+        replan waits ``holdoff`` × 2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it
+        backs off)."""
         c = self.config
         self._streak += 1
         planned = np.array(xd.get_vector(self._planned_index).value())
+        book[PENDING_ROTATION] = book[ROTATION]
+        if record["lost"]:  # a loss is answered whatever plan flies: the rotation of n − 1
+            rot, names = self._rotations[int(book[ROTATION])], list(self.scenario.names)
+            for gone in record["lost"]:
+                rot = rot.without(int(gone["instant"]), names.index(gone["vehicle"]))
+                planned[names.index(gone["vehicle"])] = float(GONE)
+            book[PENDING_ROTATION] = len(self._rotations)
+            self._rotations.append(rot)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [fb.loiter_start], planned]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
-        book[PENDING_ROTATION] = book[ROTATION]
         book[LAST_FAILURE] = t + c.holdoff * (min(2 ** (self._streak - 1), 4) - 1)
         self._planned.append(fb.plan)
         self._regions.append(plan_regions(fb.plan, before=plan_in_force))
