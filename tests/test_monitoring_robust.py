@@ -640,3 +640,22 @@ def test_reassign_is_a_validated_switch():
     assert parse_scenario(REASSIGN).monitoring.reassign is True
     with pytest.raises(Error, match="monitoring.reassign"):
         parse_scenario(REASSIGN.replace("replan: true", "replan: true, reassign: 3"))
+
+
+def test_a_lost_vehicle_has_no_instant_to_assign(reassign_scenario):
+    """uav2 lost from instant 1 (T = 40 s): its next instant is GONE, which is no instant of
+    the window. uav1 and uav3 are 40–45 m behind the road's start, so T = 40 s (15 s after
+    the join) is beyond both and one instant is left to the solve; the assignment gives
+    only real instants (GONE given to uav3 once shifted the rotation at instant 2⁴⁰, and
+    every later :meth:`~drake_mon.mission.rotation.Rotation.next_owned` counted up to it)."""
+    from drake_mon.mission.rotation import GONE, Rotation
+    s = reassign_scenario
+    rot = Rotation.of(s).without(1, 1)
+    nexts = rot.renumber([3, 1, 2], 1)
+    assert nexts.tolist() == [2, GONE, 1]
+    anchor = _anchor([[-20.0, 4.0], [-20.0, 0.0], [-25.0, -4.0]])
+    new, renumbered, moves = replanning.assign(s, anchor, Warp(25.0, 25.0, 1.0), rot, nexts,
+                                               exclude=(1,))
+    assert all(m["instant"] < GONE for m in moves)
+    assert all(start < GONE for start, _ in new.shifts)
+    assert renumbered.tolist() == [2, GONE, 1]

@@ -535,9 +535,9 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
 
     ``nexts``: each vehicle's next instant under ``rotation``. The window holds each
     vehicle's first instant not in the past under ``warp`` (:func:`window_instant`); these
-    instants are assigned to the vehicles by :func:`drake_mon.planning.assignment.
-    assign_instants` on the reachability bounds from each vehicle's pose at the join
-    (:meth:`Assignment.bounds`): a vehicle keeps its instant unless another can make it in a
+    instants (a lost vehicle's :data:`GONE` is none) are assigned to the vehicles by
+    :func:`drake_mon.planning.assignment.assign_instants` on the reachability bounds from
+    each vehicle's pose at the join (:meth:`Assignment.bounds`): a vehicle keeps its instant unless another can make it in a
     better tier (a known flight, or within the window's limits, where it could make it only
     beyond them or not at all). ``exclude``: vehicles that get none of these instants (their
     owners' next free vehicle in the order flies them). The rotation is shifted at each
@@ -554,7 +554,7 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
     names = list(scenario.names)
     nexts = np.array(nexts, float)
     current = a.instants(rotation, nexts)
-    xs = sorted(set(current))
+    xs = sorted(set(x for x in current if x < GONE))  # a lost vehicle has no instant
     bounds = a.bounds(xs)
     owner_now = np.array([current.index(x) if x in current else -1 for x in xs])
     decision = assign_instants(bounds["time_to_go"], bounds["earliest_own"],
@@ -581,7 +581,8 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
         moves.append(move)
     if moves:
         shifted_nexts = rot.renumber(nexts, min(m["instant"] for m in moves))
-        if sorted(a.instants(rot, shifted_nexts)) != xs:  # never for one block of instants
+        kept = sorted(x for x in a.instants(rot, shifted_nexts) if x < GONE)
+        if kept != xs:  # never for one block of instants
             return rotation, nexts, []
         nexts = shifted_nexts
     return rot, nexts, moves
