@@ -1,7 +1,7 @@
 """Benchmark: generated monitoring missions that lose a vehicle or a sensor (issue 37).
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_faults.py [--seeds S …] [--json F]
-        [--durations D …]
+        [--durations D …] [--pace-law L] [--estimator E]
 
 For each seed (the first ten of :data:`monitoring_scenarios.SEEDS` by default) the
 generated mission (:func:`monitoring_scenarios.generate`) is flown twice kinds of fault, at
@@ -146,7 +146,8 @@ def judge(scen, log, rows) -> list[dict]:
             verdict = "not reached"
         else:
             verdict = "missed"  # a reachable instant lost with its vehicle is missed too
-        out.append({**rec, "reachable": o["reachable"], "verdict": verdict})
+        out.append({**rec, "reachable": o["reachable"], "verdict": verdict,
+                    "witness": o.get("by")})
     return out
 
 
@@ -175,7 +176,7 @@ def fly(scen, rows, extra) -> dict:
                 lost_replans=[{"time": r["time"], "outcome": r["outcome"], "lost": r["lost"]}
                               for r in rec if r.get("lost")],
                 missed=[{k: x.get(k) for k in ("vehicle", "index", "scheduled_time", "assigned",
-                                               "outcome", "miss_distance")}
+                                               "witness", "outcome", "miss_distance")}
                         for x in verdicts if x["verdict"] in ("missed", "not reached")],
                 handover=[f for f in (log.faults or []) if f["kind"] == "handover"],
                 load_after=_load())
@@ -227,6 +228,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="*", default=list(ms.SEEDS[:10]))
     ap.add_argument("--durations", type=float, nargs="*", default=[10.0, 20.0, 40.0])
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--pace-law", default=None, help="override coordination.pace_law")
+    ap.add_argument("--estimator", default=None, help="override target.estimator")
     ap.add_argument("--no-sensor", action="store_true", help="skip the sensor runs")
     ap.add_argument("--no-lost", action="store_true", help="skip the lost-vehicle runs")
     ap.add_argument("--table", type=Path, nargs="*", default=None,
@@ -248,6 +251,12 @@ def main(argv=None) -> int:
 
     for seed in args.seeds:
         base = ms.scenario(seed)
+        if args.pace_law:
+            base = dataclasses.replace(base, coordination=dataclasses.replace(
+                base.coordination, pace_law=args.pace_law))
+        if args.estimator:
+            base = dataclasses.replace(base, target=dataclasses.replace(
+                base.target, estimator=args.estimator))
         if not args.no_lost:
             scen, victim, at = lose_a_vehicle(base, seed)
             r = fly(scen, lambda log: fault_oracle(base, victim, at, log),

@@ -325,3 +325,38 @@ def test_a_fault_whose_window_cannot_be_solved_flies_the_fallback_once(watch, mo
                                                            for k in range(m, m + 12)]
     sub = rep.GetMyContextFromRoot(mission.context)
     assert list(sub.get_discrete_state(rep._lost).value()) == [0.0, 2.0, 0.0]
+
+
+def test_two_hand_overs_in_a_row_pass_the_role_to_a_third_sensor():
+    """long_watch's only leader uav3 loses its sensor for good at 100 s: uav1 (sensor: true)
+    takes the role; uav1 loses its own at 160 s: uav2 (sensor: true) takes it on, and its
+    measurements carry the fleet through the stop (203–243 s) — every instant met, as with
+    a seeing leader; the replay, the pace law's γ and the verdict follow the chain."""
+    from drake_mon.planning import plan
+    from drake_mon.scenario.faults import handover_plan
+    s = load_scenario(LONG)
+    vehicles = [dataclasses.replace(v, sensor=v.name in ("uav1", "uav2")) for v in s.vehicles]
+    s = _with_faults(dataclasses.replace(s, vehicles=vehicles),
+                     FaultConfig(vehicle="uav3", at=100.0, kind="sensor_lost"),
+                     FaultConfig(vehicle="uav1", at=160.0, kind="sensor_lost"), until=300.0)
+    chain = handover_plan(s)
+    assert [(h["channel"], h["from"], h["to"]) for h in chain] == [(0, 2, 0), (0, 0, 1)]
+    assert [h["at"] for h in chain] == pytest.approx([100.0, 160.0])
+    p = plan(s, progress=False)
+    log = Mission(s, p).run()
+    handed = [f for f in log.faults if f["kind"] == "handover"]
+    assert [(f["vehicle"], f["to"]) for f in handed] == [("uav3", "uav1"), ("uav1", "uav2")]
+    t = log.t
+    for (a, b), i in (((105.0, 159.0), 0), ((165.0, 200.0), 1)):  # before the stop
+        k = (t > a) & (t < b)
+        assert np.abs(log.gamma_t[k] - log.gamma[k, i]).max() < 1.0, (a, b)
+    m = evaluate_mission(log, p, s)
+    assert m.success and all(x["outcome"] == "intercepted" for x in m.intercepts)
+    assert "until 160 s, when uav2 (sensor: true) took the leader's role" in m.verdict \
+        or "uav2 (sensor: true) took the leader's role at once" in m.verdict
+    assert "to the end" not in m.verdict
+    # a third loss with no sensor left: unobserved from then to the end
+    s3 = _with_faults(s, *s.faults, FaultConfig(vehicle="uav2", at=250.0, kind="sensor_lost"))
+    assert len(handover_plan(s3)) == 2
+    from drake_mon.metrics.faults import unobserved
+    assert unobserved(s3)[-1] == (250.0, None, None)

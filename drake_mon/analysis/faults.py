@@ -78,7 +78,11 @@ def fault_analysis(scenario, samples: int = _FAULT_SAMPLES, solver: str = "auto"
     base = None
     handovers = handover_plan(scenario)
     for f in sorted(scenario.faults, key=lambda f: f.at):
-        led = [scenario.names[h["to"]] for h in handovers if h["blind_since"] <= f.at + 1e-9]
+        holders = list(scenario.leaders)  # a chain of hand-overs: the role's last holder
+        for h in handovers:
+            if h["blind_since"] <= f.at + 1e-9:
+                holders[h["channel"]] = h["to"]
+        led = [scenario.names[i] for i in holders if i not in scenario.leaders]
         until = None if f.duration is None else float(f.at + f.duration)
         entry = {"vehicle": f.vehicle, "kind": f.kind, "at": float(f.at), "until": until}
         if f.kind == "lost" or (f.kind == "radio_lost" and until is None):

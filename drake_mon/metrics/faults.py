@@ -47,21 +47,25 @@ def mark_lost(records, scenario) -> list:
     return records
 
 
-def unobserved(scenario):
-    """(from, until, by) [s]: when no sensor measured the target — every leader's sensor
-    lost, or the leader lost — from ``from`` on, until a follower with a sensor took over
-    (``until``, ``by`` its name: :func:`drake_mon.scenario.faults.handover_plan`) or for
-    good (None, None); None when some sensor always did."""
+def unobserved(scenario) -> list:
+    """[(from, until, by)] [s]: when no sensor measured the target — the sensor of every
+    vehicle holding a leader's role lost, or that vehicle lost — from ``from`` on, until a
+    follower with a sensor took over (``until``, ``by`` its name: one span per hand-over of
+    :func:`drake_mon.scenario.faults.handover_plan`) or for good (None, None) after the
+    last; [] when some sensor always did."""
     from drake_mon.scenario.faults import blind, handover_plan
-    for h in handover_plan(scenario):
-        return h["blind_since"], h["at"], scenario.names[h["to"]]
-    spans = [blind(scenario, i) for i in scenario.leaders]
+    plan = handover_plan(scenario)
+    out = [(h["blind_since"], h["at"], scenario.names[h["to"]]) for h in plan]
+    holders = list(scenario.leaders)
+    for h in plan:
+        holders[h["channel"]] = h["to"]
+    since = plan[-1]["at"] if plan else -math.inf
+    spans = [blind(scenario, i) for i in holders]
     for t in sorted({a for s in spans for a, _ in s}):
-        if all(any(a <= t + 1e-9 < b for a, b in s) for s in spans):
-            ends = [min(b for a, b in s if a <= t + 1e-9 < b) for s in spans]
-            end = max(ends)
-            return float(t), (None if math.isinf(end) else float(end)), None
-    return None
+        if t >= since - 1e-9 and all(any(a <= t + 1e-9 < b for a, b in s) for s in spans):
+            end = max(min(b for a, b in s if a <= t + 1e-9 < b) for s in spans)
+            return out + [(float(t), None if math.isinf(end) else float(end), None)]
+    return out
 
 
 def fault_section(log, scenario) -> list | None:
@@ -80,9 +84,7 @@ def fault_section(log, scenario) -> list | None:
         for k, v in list(entry.items()):
             if isinstance(v, float) and not math.isfinite(v):
                 entry[k] = None
-    unseen = unobserved(scenario)
-    if unseen is not None:
-        start, end, by = unseen
+    for start, end, by in unobserved(scenario):
         if by is not None and end - start < 1e-9:
             phrase = (f"every leader's sensor was lost at {start:g} s and {by} (sensor: true) "
                       "took the leader's role at once")

@@ -168,7 +168,8 @@ def handover_roles(scenario: Scenario, t_end: float):
 
 def _leader_pick(builder, scenario: Scenario, handovers):
     """The leaders' γ_i for their pace laws: a MatrixGain, or with a hand-over (ℓ, a, b) a
-    law γ_ℓ = (1 − r) γ_a + r γ_b of the ``role`` r. Returns (input port gamma, output port,
+    law γ_ℓ = (1 − r) γ_a + r γ_b of the ``role`` r (a later hand-over of channel ℓ blends
+    the law so far into its own b's γ). Returns (input port gamma, output port,
     role input port or None)."""
     n, leaders = scenario.n, scenario.leaders
     if not handovers:
@@ -179,8 +180,11 @@ def _leader_pick(builder, scenario: Scenario, handovers):
     gamma = variables("leaders/gamma", n)
     role = variables("leaders/role", len(handovers))
     out = [gamma[i] + 0.0 for i in leaders]
+    held = list(leaders)  # a chain of hand-overs: each blends from the channel's holder
     for h, (c, a, b) in enumerate(handovers):
-        out[c] = (1.0 - role[h]) * gamma[a] + role[h] * gamma[b]
+        out[c] = (1.0 - role[h]) * (gamma[a] if held[c] == leaders[c] else out[c]) \
+            + role[h] * gamma[b]
+        held[c] = b
     block = SymbolicBlock("leaders", inputs={"gamma": gamma, "role": role},
                           outputs={"gamma": out}).add_to(builder)
     return (block.GetInputPort("gamma"), block.GetOutputPort("gamma"),

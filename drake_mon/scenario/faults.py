@@ -114,20 +114,28 @@ def lost_at(scenario) -> dict:
 
 
 def handover_plan(scenario) -> list:
-    """The hand-over of the leader's role (at most one per run): when every leader's sensor
-    is lost (:func:`blind`) — from t* on — the first follower with ``sensor: true`` whose
-    sensor still works takes the role of the leader blinded last. It is decided at
-    t* + that fault's ``detection_delay``, at the Replanner's next check (the check grid of
-    ``monitoring.check_period`` when the mission replans), and takes effect at the next
-    sensor sample t_h. Returns [] or [{"channel": ℓ (the leader's pace-law channel),
-    "from": leader index, "to": follower index, "blind_since": t*, "at": t_h}] [s]."""
+    """The hand-overs of the leader's role, in time order: when the sensor of every vehicle
+    holding a leader's role is lost (:func:`blind`) — from t* on — the first follower with
+    ``sensor: true`` that has not held a role and whose sensor works takes the role of the
+    holder blinded last; a vehicle that took a role and then loses its sensor hands it on
+    the same way (a chain). Each is decided at t* + that fault's ``detection_delay``, at
+    the Replanner's next check (the check grid of ``monitoring.check_period`` when the
+    mission replans), and takes effect at the next sensor sample t_h. Returns [{"channel":
+    ℓ (the leader's pace-law channel), "from": the holder's index, "to": follower index,
+    "blind_since": t*, "at": t_h}] [s]; the chain stops when no such follower is left."""
     leaders = scenario.leaders
-    spans = {i: blind(scenario, i) for i in leaders}
-    starts = sorted({a for s in spans.values() for a, _ in s})
+    holders = list(leaders)  # the vehicle holding each channel's role
+    spans = {i: blind(scenario, i) for i in range(scenario.n)}
+    starts = sorted({a for i in spans for a, _ in spans[i]})
+    out, since = [], -math.inf
+
+    def blind_at(i, t):
+        return any(a <= t + 1e-9 < b for a, b in spans[i])
+
     for t in starts:
-        if not all(any(a <= t + 1e-9 < b for a, b in spans[i]) for i in leaders):
+        if t < since - 1e-9 or not all(blind_at(i, t) for i in holders):
             continue
-        last = max(leaders, key=lambda i: max(a for a, b in spans[i] if a <= t + 1e-9 < b))
+        last = max(holders, key=lambda i: max(a for a, b in spans[i] if a <= t + 1e-9 < b))
         delay = max(float(f.detection_delay) for f in scenario.faults
                     if f.vehicle == scenario.names[last] and f.kind in ("lost", "sensor_lost")
                     and f.at <= t + 1e-9)
@@ -137,10 +145,13 @@ def handover_plan(scenario) -> list:
             decided = math.ceil(decided / m.check_period - 1e-9) * m.check_period
         period = 1.0 / scenario.target.sensor_rate
         at = math.ceil(decided / period - 1e-9) * period
-        for j, v in enumerate(scenario.vehicles):
-            if v.leader or not v.sensor or any(a <= at + 1e-9 < b for a, b in blind(scenario, j)):
-                continue
-            return [{"channel": leaders.index(last), "from": last, "to": j,
-                     "blind_since": float(t), "at": float(at)}]
-        return []
-    return []
+        used = set(leaders) | {h["to"] for h in out}
+        free = [j for j, v in enumerate(scenario.vehicles)
+                if j not in used and v.sensor and not blind_at(j, at)]
+        if not free:
+            return out
+        c = holders.index(last)
+        out.append({"channel": c, "from": last, "to": free[0], "blind_since": float(t),
+                    "at": float(at)})
+        holders[c], since = free[0], at
+    return out

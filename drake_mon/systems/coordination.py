@@ -36,7 +36,9 @@ input r ∈ {0, 1} per hand-over (ℓ, a, b), replayed: leader a flies pace (1 �
 and follower b r γ̇_d,ℓ + (1 − r) χ_b, with χ̇_b = −(1 − r) k Σ_j(γ_b − γ_j) and a's own
 integral state χ̇_a = (1 − r) b (γ̇_d,ℓ − χ_a) − r k Σ_j(γ_a − γ_j): while a leads, χ_a follows
 its pace (at rate b, chosen), so that a demoted leader starts as a follower at the pace it
-flew. Input ``role`` (one per hand-over); a's χ_a is appended to the state (not output).
+flew. A chain — b later hands the role of ℓ on to b' — demotes b the same way (its pace
+blends from the one it flew into its own integral state). Input ``role`` (one per
+hand-over); each hand-over's χ_a is appended to the state (not output).
 
 The law is symbolic, so the same block gives the verification code its dynamics
 (``block.dynamics`` over ``block.state_variables`` and ``block.input_variables``;
@@ -144,7 +146,7 @@ class TimeCoordination(SymbolicBlock):
             r, d_c = role[h], pace_in[c]
             handed[b] = (r, chi[self.followers.index(b)])
             demoted_pace = demoted[h] + offset[0] if self.feedforward else demoted[h]
-            pace[a] = (1.0 - r) * d_c + r * demoted_pace
+            pace[a] = (1.0 - r) * (d_c if a in self.leaders else pace[a]) + r * demoted_pace
             pace[b] = r * d_c + (1.0 - r) * pace[b]
         gamma_ddot, chi_dot, extra = [], [], []
         for i in range(self.n):

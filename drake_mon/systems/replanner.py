@@ -228,7 +228,8 @@ class Replanner(LeafSystem):
             xd.get_mutable_vector(self._lost).SetFromVector(lost)
         names = self.scenario.names
         for h in self._handovers:
-            if t >= h["at"] - 1e-9 and not any(f["kind"] == "handover" for f in self.faults):
+            if t >= h["at"] - 1e-9 and not any(f["kind"] == "handover" and f["at"] == h["at"]
+                                               for f in self.faults):
                 self.faults.append({"fault": None, "vehicle": names[h["from"]],
                                     "kind": "handover", "to": names[h["to"]],
                                     "at": float(h["at"]), "until": None, "learned": float(t)})
