@@ -360,3 +360,39 @@ def test_two_hand_overs_in_a_row_pass_the_role_to_a_third_sensor():
     assert len(handover_plan(s3)) == 2
     from drake_mon.metrics.faults import unobserved
     assert unobserved(s3)[-1] == (250.0, None, None)
+
+
+def test_a_radio_lost_for_good_holds_the_vehicles_plan_then_its_loiter():
+    """long_watch, uav2's radio lost for good at 120 s: it cannot be told a new plan, so
+    from the fault replan on it flies the plan it had (the reference of the plan in force
+    at the loss, to the end of that plan) and then the fallback's loiter — it stays near
+    where that plan ended instead of flying straight on from the join; the vehicles left
+    take its instants."""
+    from drake_mon.planning import plan
+    s = _with_faults(load_scenario(LONG), FaultConfig(vehicle="uav2", at=120.0,
+                                                      kind="radio_lost"), until=300.0)
+    p = plan(s, progress=False)
+    mission = Mission(s, p)
+    log = mission.run()
+    (r,) = [x for x in log.replans if x.get("lost")]
+    assert r["trigger"] == "fault" and r["outcome"] == "switched"
+    flown = mission.handles.replanner.plans  # (plan, warp, switch time)
+    before = [x for x in flown if x[2] <= r["time"] + 1e-9][-1][0]
+    end = float(before.segment_breaks[-1])
+    ref = log.reference.reshape(len(log.t), log.n, 6)
+    k = (log.t > r["switch_time"] + 0.5) & (log.gamma[:, 1] < end)
+    assert k.sum() > 100
+    (x, y), _, _ = before.virtual_target(1, log.gamma[k, 1])
+    # (each window carries it as its own Bézier segments, fitted to the held curve with
+    # its ends held C²: measured ≤ 0.1 m)
+    assert np.max(np.hypot(ref[k, 1, 0] - x, ref[k, 1, 1] - y)) < 0.15
+    # then it loiters: it stays within a few loiter radii of where that plan ended
+    (xe, ye), _, _ = before.virtual_target(1, np.array([end]))
+    after = log.gamma[:, 1] >= end
+    assert after.sum() > 100
+    far = np.hypot(log.uav_state[after, 1, 0] - xe[0], log.uav_state[after, 1, 1] - ye[0])
+    gone = log.t[after][-1] - log.t[after][0]
+    assert far.max() < 0.25 * s.limits.v_max * gone
+    assert far.max() < 60.0
+    later = [x for x in replanning.intercepts(log, s) if x["scheduled_time"] > 200.0]
+    assert later and all(x["assigned"] != "uav2" for x in later)

@@ -65,7 +65,9 @@ happened, when it was learned):
   :func:`drake_mon.mission.replanning.fleet_assignment`; the record's ``lost``), and the
   window is planned without it (``exclude``);
 * a **radio lost** for good is answered as a loss for the planning (the vehicle cannot be
-  told a new plan; it flies on from the join, unplanned); while a radio is lost for a
+  told a new plan: it holds the plan in force at the first replan after the loss and then
+  that replan's fallback loiter, ``held`` in :func:`~drake_mon.mission.replanning.
+  with_ghosts`); while a radio is lost for a
   while no replan is triggered (the plan in force stays everybody's);
 * a leader's sensor known **lost** (or the leader lost) leaves its samples out of the
   replan's T_0 and rate and of the triggers; with no sensor left the replans plan on the
@@ -154,6 +156,7 @@ class Replanner(LeafSystem):
         self.faults: list[dict] = []
         """The faults learned: {vehicle, kind, at, until, learned} [s] (None: for good)."""
         self._fault_plan = self._fault_schedule(scenario)
+        self._held = {}  # {vehicle: plan on γ} it keeps flying (radio lost for good)
         from drake_mon.scenario.faults import handover_plan
         self._handovers = handover_plan(scenario)
         self._streak = 0  # fallbacks flown in a row
@@ -595,7 +598,8 @@ class Replanner(LeafSystem):
         self.records[-1].setdefault("solves", []).append(entry)
         try:
             out = solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
-                               refine=refine, rotation=rotation, exclude=exclude)
+                               refine=refine, rotation=rotation, exclude=exclude,
+                               **({"held": self._held} if self._held else {}))
         except DrakeMonError as e:
             self._spent += max(int(getattr(e, "iterations", 0)), 0)
             self._failed[key] = entry["outcome"] = _message(e)
@@ -750,6 +754,13 @@ class Replanner(LeafSystem):
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         # Before any solve: the fallback (flyable by construction) and who flies what.
         fallback, no_fallback = self._fallback(plan_in_force, anchor)
+        # a vehicle whose radio is lost for good cannot be told a new plan: from the first
+        # replan after the loss on it flies the plan in force then and its loiter (that
+        # replan's fallback), whatever the others do
+        for f in self._known(t, ("radio_lost",)):
+            i = self.scenario.names.index(f["vehicle"])
+            if f["until"] is None and i not in self._held and fallback is not None:
+                self._held[i] = fallback.plan
         warp_in_force = Warp.from_vector(xd.get_vector(self._warp_state).value())
         rotation = self._rotations[int(book[ROTATION])]
         learned = np.flatnonzero(np.array(xd.get_vector(self._lost).value()) == 1)
