@@ -122,33 +122,11 @@ def fault_oracle(scen, victim: int, at: float, log) -> list[dict]:
 
 
 def judge(scen, log, rows) -> list[dict]:
-    """Each instant's verdict (met / missed / unreachable / not reached / lost-unreachable):
-    met when a vehicle still in the mission is within ε then (the records of
-    :func:`drake_mon.mission.replanning.intercepts`, marked by
-    :func:`drake_mon.metrics.faults.mark_lost`)."""
-    from drake_mon.metrics.faults import mark_lost, present
-    from drake_mon.mission import replanning
-
-    here = present(log, scen)
-    out = []
-    recs = mark_lost(replanning.intercepts(log, scen), scen)
-    for rec, o in zip(recs, rows):
-        assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
-        cover = rec.get("covered_by")
-        if cover is not None and rec["time"] is not None:
-            k = min(np.searchsorted(log.t, rec["time"]), len(log.t) - 1)
-            cover = cover if here[k, scen.names.index(cover)] else None
-        if rec["outcome"] == "intercepted" or cover:
-            verdict = "met"
-        elif not o["reachable"]:
-            verdict = "unreachable"
-        elif rec["outcome"] == "not reached":
-            verdict = "not reached"
-        else:
-            verdict = "missed"  # a reachable instant lost with its vehicle is missed too
-        out.append({**rec, "reachable": o["reachable"], "verdict": verdict,
-                    "witness": o.get("by")})
-    return out
+    """Each instant's verdict: the one judge of the monitoring benchmarks
+    (:func:`bench_monitoring.judge`: met when a vehicle still in the mission is within ε
+    then; an instant lost with its vehicle is missed when it was reachable)."""
+    import bench_monitoring
+    return bench_monitoring.judge(scen, log, rows)
 
 
 def fly(scen, rows, extra) -> dict:
@@ -173,8 +151,11 @@ def fly(scen, rows, extra) -> dict:
     return dict(out, plan_cpu=c1 - c0, run_cpu=c2 - c1, intercepts=counts,
                 reachable=sum(x["reachable"] for x in verdicts),
                 failed=sum(r["outcome"] == "failed" for r in rec), replans=len(rec),
-                lost_replans=[{"time": r["time"], "outcome": r["outcome"], "lost": r["lost"]}
+                lost_replans=[{"time": r["time"], "outcome": r["outcome"], "lost": r["lost"],
+                               "fallback": r.get("fallback") is not None}
                               for r in rec if r.get("lost")],
+                failures=[{k: r.get(k) for k in ("time", "trigger", "message")}
+                          for r in rec if r["outcome"] == "failed"],
                 missed=[{k: x.get(k) for k in ("vehicle", "index", "scheduled_time", "assigned",
                                                "witness", "outcome", "miss_distance")}
                         for x in verdicts if x["verdict"] in ("missed", "not reached")],

@@ -55,17 +55,27 @@ def _load():
 
 def judge(scenario, log, oracle_rows):
     """The per-intercept verdicts of a run with the oracle's: a list of dicts (the records of
-    :func:`drake_mon.mission.replanning.intercepts` plus ``reachable`` and ``verdict``: met / missed /
-    unreachable / not reached). Counted per scheduled instant: an instant is met when some
-    vehicle is within ε of the target then (``covered_by``), the scheduled one or another."""
+    :func:`drake_mon.mission.replanning.intercepts` plus ``reachable``, ``clock_time``,
+    ``witness`` (the oracle's vehicle for the instant, when it names one) and ``verdict``:
+    met / missed / unreachable / not reached). Counted per scheduled instant: an instant is
+    met when some vehicle still in the mission is within ε of the target then
+    (``covered_by``), the assigned one or another. With faults (issue 37) the instants of a
+    vehicle lost before them are marked by :func:`drake_mon.metrics.faults.mark_lost` and a
+    lost vehicle covers nothing (:func:`~drake_mon.metrics.faults.present`); a reachable
+    instant lost with its vehicle is missed. The one judge of both benchmarks
+    (bench_faults.py judges with it)."""
+    from drake_mon.metrics.faults import mark_lost, present
     from drake_mon.mission import replanning
 
+    here = present(log, scenario)
     out = []
-    for rec, o in zip(replanning.intercepts(log, scenario), oracle_rows):
+    for rec, o in zip(mark_lost(replanning.intercepts(log, scenario), scenario), oracle_rows):
         assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
-        if rec["outcome"] == "intercepted":
-            verdict = "met"
-        elif rec.get("covered_by"):  # another vehicle was over the target at that instant
+        cover = rec.get("covered_by")
+        if cover and rec["time"] is not None:  # a lost vehicle covers nothing
+            k = min(int(np.searchsorted(log.t, rec["time"])), len(log.t) - 1)
+            cover = cover if here[k, scenario.names.index(cover)] else None
+        if rec["outcome"] == "intercepted" or cover:
             verdict = "met"
         elif not o["reachable"]:
             verdict = "unreachable"
@@ -74,36 +84,7 @@ def judge(scenario, log, oracle_rows):
         else:
             verdict = "missed"
         out.append({**rec, "reachable": o["reachable"], "clock_time": o["clock_time"],
-                    "verdict": verdict})
-    return out
-
-
-def event_delays(scenario, records) -> list:
-    """Per change of the target's speed (each event's start and end), the clock seconds from
-    the start of its ramp to the first replan triggered after it (None: none before the next
-    change)."""
-    starts = [float(c.time) for c in scenario.target.speed_changes]
-    out = []
-    for j, t0 in enumerate(starts):
-        t1 = starts[j + 1] if j + 1 < len(starts) else float("inf")
-        after = [r["time"] for r in records if t0 <= r["time"] < t1]
-        out.append(min(after) - t0 if after else None)
-    return out
-
-
-def stop_replans(scenario, records) -> list:
-    """Per stop of the target (a speed change to below 1 mm/s, until the next change starts):
-    [its start, its length [s], replans triggered in it, replans per 10 s]."""
-    changes = list(scenario.target.speed_changes)
-    out = []
-    for j, c in enumerate(changes):
-        if c.speed >= 1e-3:
-            continue
-        end = changes[j + 1].time if j + 1 < len(changes) else float("inf")
-        start = c.time + c.ramp
-        count = sum(start <= r["time"] < end for r in records)
-        length = end - start
-        out.append([start, length, count, 10.0 * count / length if length > 0 else 0.0])
+                    "witness": o.get("by"), "verdict": verdict})
     return out
 
 
