@@ -537,10 +537,11 @@ def assign(scenario, anchor: Anchor, warp: Warp, rotation, nexts, exclude=()):
     vehicle's first instant not in the past under ``warp`` (:func:`window_instant`); these
     instants (a lost vehicle's :data:`GONE` is none) are assigned to the vehicles by
     :func:`drake_mon.planning.assignment.assign_instants` on the reachability bounds from
-    each vehicle's pose at the join (:meth:`Assignment.bounds`): a vehicle keeps its instant unless another can make it in a
-    better tier (a known flight, or within the window's limits, where it could make it only
-    beyond them or not at all). ``exclude``: vehicles that get none of these instants (their
-    owners' next free vehicle in the order flies them). The rotation is shifted at each
+    each vehicle's pose at the join (:meth:`Assignment.bounds`): a vehicle keeps its instant
+    unless another can make it in a better tier (a known flight, or within the window's
+    limits, where it could make it only beyond them or not at all). ``exclude``: vehicles
+    that get none of these instants (their owners' next free vehicle in the order flies
+    them). The rotation is shifted at each
     instant, in time order, whose vehicle changes (:meth:`~drake_mon.mission.rotation.
     Rotation.reassign`: the following instants go round the order from there). Each change
     is a move {instant, index, scheduled, time, from (its vehicle under ``rotation``), to,
