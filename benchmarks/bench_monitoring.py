@@ -88,6 +88,35 @@ def judge(scenario, log, oracle_rows):
     return out
 
 
+def event_delays(scenario, records) -> list:
+    """Per change of the target's speed (each event's start and end), the clock seconds from
+    the start of its ramp to the first replan triggered after it (None: none before the next
+    change)."""
+    starts = [float(c.time) for c in scenario.target.speed_changes]
+    out = []
+    for j, t0 in enumerate(starts):
+        t1 = starts[j + 1] if j + 1 < len(starts) else float("inf")
+        after = [r["time"] for r in records if t0 <= r["time"] < t1]
+        out.append(min(after) - t0 if after else None)
+    return out
+
+
+def stop_replans(scenario, records) -> list:
+    """Per stop of the target (a speed change to below 1 mm/s, until the next change starts):
+    [its start, its length [s], replans triggered in it, replans per 10 s]."""
+    changes = list(scenario.target.speed_changes)
+    out = []
+    for j, c in enumerate(changes):
+        if c.speed >= 1e-3:
+            continue
+        end = changes[j + 1].time if j + 1 < len(changes) else float("inf")
+        start = c.time + c.ramp
+        count = sum(start <= r["time"] < end for r in records)
+        length = end - start
+        out.append([start, length, count, 10.0 * count / length if length > 0 else 0.0])
+    return out
+
+
 def timing_errors(scenario, log, verdicts) -> list:
     """|τ_i − T_true| [s] at each judged intercept (τ_i = T_ik then; T_true = the target's true
     arc length over the nominal speed)."""
