@@ -1,7 +1,7 @@
 """Benchmark: generated monitoring missions that lose a vehicle or a sensor (issue 37).
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_faults.py [--seeds S …] [--json F]
-        [--durations D …]
+        [--durations D …] [--pace-law L] [--estimator E]
 
 For each seed (the first ten of :data:`monitoring_scenarios.SEEDS` by default) the
 generated mission (:func:`monitoring_scenarios.generate`) is flown twice kinds of fault, at
@@ -122,32 +122,11 @@ def fault_oracle(scen, victim: int, at: float, log) -> list[dict]:
 
 
 def judge(scen, log, rows) -> list[dict]:
-    """Each instant's verdict (met / missed / unreachable / not reached / lost-unreachable):
-    met when a vehicle still in the mission is within ε then (the records of
-    :func:`drake_mon.mission.replanning.intercepts`, marked by
-    :func:`drake_mon.metrics.faults.mark_lost`)."""
-    from drake_mon.metrics.faults import mark_lost, present
-    from drake_mon.mission import replanning
-
-    here = present(log, scen)
-    out = []
-    recs = mark_lost(replanning.intercepts(log, scen), scen)
-    for rec, o in zip(recs, rows):
-        assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
-        cover = rec.get("covered_by")
-        if cover is not None and rec["time"] is not None:
-            k = min(np.searchsorted(log.t, rec["time"]), len(log.t) - 1)
-            cover = cover if here[k, scen.names.index(cover)] else None
-        if rec["outcome"] == "intercepted" or cover:
-            verdict = "met"
-        elif not o["reachable"]:
-            verdict = "unreachable"
-        elif rec["outcome"] == "not reached":
-            verdict = "not reached"
-        else:
-            verdict = "missed"  # a reachable instant lost with its vehicle is missed too
-        out.append({**rec, "reachable": o["reachable"], "verdict": verdict})
-    return out
+    """Each instant's verdict: the one judge of the monitoring benchmarks
+    (:func:`bench_monitoring.judge`: met when a vehicle still in the mission is within ε
+    then; an instant lost with its vehicle is missed when it was reachable)."""
+    import bench_monitoring
+    return bench_monitoring.judge(scen, log, rows)
 
 
 def fly(scen, rows, extra) -> dict:
@@ -172,10 +151,13 @@ def fly(scen, rows, extra) -> dict:
     return dict(out, plan_cpu=c1 - c0, run_cpu=c2 - c1, intercepts=counts,
                 reachable=sum(x["reachable"] for x in verdicts),
                 failed=sum(r["outcome"] == "failed" for r in rec), replans=len(rec),
-                lost_replans=[{"time": r["time"], "outcome": r["outcome"], "lost": r["lost"]}
+                lost_replans=[{"time": r["time"], "outcome": r["outcome"], "lost": r["lost"],
+                               "fallback": r.get("fallback") is not None}
                               for r in rec if r.get("lost")],
+                failures=[{k: r.get(k) for k in ("time", "trigger", "message")}
+                          for r in rec if r["outcome"] == "failed"],
                 missed=[{k: x.get(k) for k in ("vehicle", "index", "scheduled_time", "assigned",
-                                               "outcome", "miss_distance")}
+                                               "witness", "outcome", "miss_distance")}
                         for x in verdicts if x["verdict"] in ("missed", "not reached")],
                 handover=[f for f in (log.faults or []) if f["kind"] == "handover"],
                 load_after=_load())
@@ -227,6 +209,8 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, nargs="*", default=list(ms.SEEDS[:10]))
     ap.add_argument("--durations", type=float, nargs="*", default=[10.0, 20.0, 40.0])
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--pace-law", default=None, help="override coordination.pace_law")
+    ap.add_argument("--estimator", default=None, help="override target.estimator")
     ap.add_argument("--no-sensor", action="store_true", help="skip the sensor runs")
     ap.add_argument("--no-lost", action="store_true", help="skip the lost-vehicle runs")
     ap.add_argument("--table", type=Path, nargs="*", default=None,
@@ -248,6 +232,12 @@ def main(argv=None) -> int:
 
     for seed in args.seeds:
         base = ms.scenario(seed)
+        if args.pace_law:
+            base = dataclasses.replace(base, coordination=dataclasses.replace(
+                base.coordination, pace_law=args.pace_law))
+        if args.estimator:
+            base = dataclasses.replace(base, target=dataclasses.replace(
+                base.target, estimator=args.estimator))
         if not args.no_lost:
             scen, victim, at = lose_a_vehicle(base, seed)
             r = fly(scen, lambda log: fault_oracle(base, victim, at, log),
