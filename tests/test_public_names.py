@@ -1,7 +1,7 @@
-"""The packages' faces: every name importable from ``drake_mon.scenario``, ``drake_mon.metrics``,
-``drake_mon.cli`` and ``drake_mon.analysis.delay`` when each was one module stays importable
-from there,
-and is the object its new module defines."""
+"""The packages' faces: every name importable from ``drake_mon.scenario``,
+``drake_mon.metrics``, ``drake_mon.cli``, ``drake_mon.analysis.delay``,
+``drake_mon.systems.delivery`` and ``drake_mon.mission`` when each was one module stays
+importable from there, and is the object its new module defines."""
 
 from __future__ import annotations
 
@@ -50,7 +50,8 @@ DELAY = (
     "_delay_analysis", "_edges", "_margins_of", "margin_summary", "delay_section",
     "delay_phrase", "simulate_coordination", "settled_error")
 """The module-level names of ``drake_mon/analysis/delay.py`` when it was one module (its
-``_FORKED`` aside: the forked analysis's own state, in :mod:`drake_mon.analysis.delay.margin`)."""
+``_FORKED`` aside: the forked analysis's own state, in
+:mod:`drake_mon.analysis.delay.margin`)."""
 
 DELIVERY = ("NetworkDelivery", "DELIVERIES", "DELAY_STREAM", "ARRIVAL_LAG", "_DRAW_BLOCK",
             "delay_draws", "freshest", "delay_split", "delay_line", "set_delay_line", "_gain",

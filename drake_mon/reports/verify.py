@@ -2,22 +2,23 @@
 
 :func:`verify` runs, in order:
 
-1. the PE condition (9) for the scenario's graph process (:mod:`drake_mon.analysis.graphs`): for a fixed
-   schedule μ(T) exactly; for a random process or dropouts, μ of the expected Laplacian and
-   the worst case over ``samples`` seeded sample paths of the mission's Network on [0, t_f];
-   the smallest T with μ > 0, and the T that maximizes Theorem 1's γ̄_λ;
-2. Theorem 1 (:mod:`drake_mon.analysis.theorem1`) with the scenario's gains and with the proof's own gains;
-3. the certificates (:mod:`drake_mon.analysis.certificates`,
-   :mod:`drake_mon.analysis.sos`) on the error dynamics read from the
-   mission's coordination blocks (:mod:`drake_mon.analysis.error_dynamics`): a common quadratic Lyapunov function
-   (all graphs connected), a periodic P(t) (a periodic schedule with disconnected graphs), or
+1. the PE condition (9) for the scenario's graph process (:mod:`drake_mon.analysis.graphs`):
+   for a fixed schedule μ(T) exactly; for a random process or dropouts, μ of the expected
+   Laplacian and the worst case over ``samples`` seeded sample paths of the mission's Network
+   on [0, t_f]; the smallest T with μ > 0, and the T that maximizes Theorem 1's γ̄_λ;
+2. Theorem 1 (:mod:`drake_mon.analysis.theorem1`) with the scenario's gains and with the
+   proof's own gains;
+3. the certificates (:mod:`drake_mon.analysis.certificates`, :mod:`drake_mon.analysis.sos`)
+   on the error dynamics read from the mission's coordination blocks
+   (:mod:`drake_mon.analysis.error_dynamics`): a common quadratic Lyapunov function (all
+   graphs connected), a periodic P(t) (a periodic schedule with disconnected graphs), or
    mean-square stability (an i.i.d. process with few enough links to enumerate its graphs);
    the exact Floquet or mean-square rate as a cross-check; the tracker's SOS decrease and the
    ISS-type SOS inequality;
 4. a simulated run (``drake_mon.mission.simulate``) with the bound (21) drawn over ‖x_TC(t)‖;
 5. the delay margin of the schedule's graphs (:mod:`drake_mon.analysis.delay`);
-6. per fault of the scenario (:mod:`drake_mon.analysis.faults`: a vehicle lost, a radio lost), the network of
-   the vehicles left judged by (9) and the certificates.
+6. per fault of the scenario (:mod:`drake_mon.analysis.faults`: a vehicle lost, a radio
+   lost), the network of the vehicles left judged by (9) and the certificates.
 
 The verdict ``stable`` is True only when something *proves* exponential stability: the exact
 Floquet rate of a periodic schedule (ρ(Φ) < 1), a re-checked certificate, or the exact

@@ -57,7 +57,8 @@ VERDICTS = {"stable": "stable", "unstable": "UNSTABLE", "not certified":
 
 @dataclasses.dataclass
 class VerifyReport:
-    """What :func:`~drake_mon.reports.verify.verify` finds (``verify.json`` is :meth:`to_dict`; see the README).
+    """What :func:`~drake_mon.reports.verify.verify` finds (``verify.json`` is
+    :meth:`to_dict`; see the README).
 
     Rates are in 1/s, T in s; None where a step does not apply.
     """
@@ -137,9 +138,9 @@ class VerifyReport:
     theorem1_appendix_b_gains: dict | None = None
     paper_discrepancies: list = dataclasses.field(default_factory=list)
     delay_margin: dict | None = None
-    """Communication delay (:mod:`drake_mon.analysis.delay`): the exact margin τ* of each graph of the
-    schedule, the Lyapunov–Krasovskii τ_cert common to them (constant and time-varying
-    delay), the ratio, and the decay rate against τ (None: not computed)."""
+    """Communication delay (:mod:`drake_mon.analysis.delay`): the exact margin τ* of each
+    graph of the schedule, the Lyapunov–Krasovskii τ_cert common to them (constant and
+    time-varying delay), the ratio, and the decay rate against τ (None: not computed)."""
     faults: list = dataclasses.field(default_factory=list)
     """Per fault of the scenario (:func:`drake_mon.analysis.faults.fault_analysis`): the
     vehicles left, μ and T of (9) on their network, the certified and exact rates, and

@@ -22,7 +22,7 @@ with A_e = T_e A(G) T_e⁺ (error_dynamics.py), D the map γ̇ ↦ γ-slots and 
 γ = 1. The constant term is the price of an uncompensated delay: at pace γ̇_d each vehicle
 sees its neighbours τγ̇_d behind, and the fleet settles at an offset e_∞ = τγ̇_d (A_e +
 τF)⁻¹b, not at e = 0 (sampled delivery dead-reckons from the message's stamp and has no such
-offset). Stability is that of the homogeneous part, which this module analyses:
+offset). Stability is that of the homogeneous part, which this package analyses:
 
 * :func:`delay_margin` — the exact τ*(G): the smallest τ > 0 at which a characteristic root
   reaches the imaginary axis. For θ = ωτ ∈ (0, 2π) the eigenvalues of M(θ) = A₀ + A₁e^{−iθ}

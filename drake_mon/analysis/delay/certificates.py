@@ -91,7 +91,7 @@ def _phi(Ae, F, tau, rate, mu, P, S, Z, R):
 
 def lk_certificate(systems, tau: float, rate: float = 0.0, mu: float | None = None,
                    solver: str = "auto") -> DelayCertificate:
-    """Searches a common LK functional (module docstring) for the graphs of ``systems`` (a
+    """Searches a common LK functional (package docstring) for the graphs of ``systems`` (a
     list of DelaySystem, or of (Ae, F) pairs) and decay rate ``rate``: for the constant delay
     ``tau`` (``mu`` None: Wirtinger's bound on the ė term), or for every delay
     0 ≤ τ(t) ≤ ``tau`` with |τ̇| ≤ ``mu`` < 1 (Jensen's bounds, the LMI at τ̇ = ±μ). The

@@ -31,7 +31,7 @@ class DelaySystem:
 
 def delay_system(model: CoordinationModel, adjacency) -> DelaySystem:
     """The delay system of ``model``'s TimeCoordination block over the fixed graph
-    ``adjacency`` (module docstring).
+    ``adjacency`` (package docstring).
 
     Args:
         model: the CoordinationModel (its ``block`` is the simulated law).
@@ -56,7 +56,7 @@ def delay_system(model: CoordinationModel, adjacency) -> DelaySystem:
 
 
 def pair_couplings(model: CoordinationModel, adjacency, pairs=None) -> list:
-    """The reduced form with a delay of its own on every link (module docstring, "A delay
+    """The reduced form with a delay of its own on every link (package docstring, "A delay
     per message"): ė = A_e e + Σ_p F_p ∫_{t−τ_p(t)}^t e, F_p for each ordered pair
     p = (i, j), receiver i hearing γ_j(t − τ_p). Read from the block as :func:`delay_system`,
     with one delayed variable per pair; Σ_p F_p is :func:`delay_system`'s F.
@@ -121,5 +121,5 @@ def characteristic_residual(ds: DelaySystem, s: complex, tau: float) -> float:
 
 def settled_error(ds: DelaySystem, tau: float, pace: float = 1.0) -> np.ndarray:
     """e_∞ = τγ̇_d (A_e + τF)⁻¹ b: where the error coordinates of a fixed graph settle under
-    a constant delay τ and pace γ̇_d (continuous delivery; module docstring)."""
+    a constant delay τ and pace γ̇_d (continuous delivery; package docstring)."""
     return tau * pace * np.linalg.solve(ds.Ae + tau * ds.F, ds.bias)

@@ -31,7 +31,7 @@ def delay_draws(seed: int, messages: int, n: int, tau_max: float, period: float,
     """The delay of each message in receive ticks δ = period/q (:func:`receive_grid`,
     ``period`` the network's): (messages, n, n) int, [m, i, j] for message m (sampled: of
     update m; continuous: of tick m) from j to i, ⌊τ̃/δ⌋ with τ̃ from ``distribution`` on
-    [0, ``tau_max``] (module docstring). A pure function of (seed, m): block b of 256
+    [0, ``tau_max``] (package docstring). A pure function of (seed, m): block b of 256
     messages is u = ``default_rng([seed, DELAY_STREAM, b]).random((256, n, n))``, and τ̃ its
     inverse CDF: uniform τ̃ = τ_max·u; exponential of mean μ truncated at τ_max
     τ̃ = −μ ln(1 − u(1 − e^{−τ_max/μ}))."""

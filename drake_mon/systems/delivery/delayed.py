@@ -16,7 +16,7 @@ from drake_mon.util.receive_grid import receive_grid
 
 
 def build_delayed(block, name, values, to_adjacency, to_count) -> None:
-    """The delayed delivery (module docstring): messages formed at every sample of the
+    """The delayed delivery (package docstring): messages formed at every sample of the
     delay line's period, [A γ, A γ̇, d, stamp], delayed by τ; sets ``block``'s graphs (or
     links hold), sample period, delay line and system."""
     n, h = block.n, block.period
