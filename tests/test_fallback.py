@@ -106,3 +106,19 @@ def test_no_fallback_from_a_state_outside_the_vehicle_limits_names_vehicle_and_g
     # within the vehicles' own limits though beyond the plan's: flyable at pace 1
     ok = flyable_fallback(plan, 2.0, LIMITS, OWN, 1.5, ["uav1", "uav2"])
     assert ok.report.feasible
+
+
+def test_a_vehicle_that_left_the_mission_is_out_of_the_fallbacks_check():
+    """A lost vehicle's plan runs through uav2's: the fleet left can still hold (the pair with
+    the lost vehicle is neither checked nor kept apart from), and the same plan with every
+    vehicle present has no flyable fallback, naming the pair."""
+    plan = _straight_plan([[0, 0], [0, 0.5], [0, -5]], [0.0, 0.0, 0.0])
+    names = ["uav1", "uav2", "uav3"]
+    with pytest.raises(PlanningError, match="separation.*uav1-uav2"):
+        flyable_fallback(plan, 7.0, LIMITS, OWN, 1.5, names)
+    fb = flyable_fallback(plan, 7.0, LIMITS, OWN, 1.5, names, absent=[1])
+    assert fb.report.feasible, fb.report.margins
+    assert "uav2" not in fb.report.worst.values()
+    assert fb.plan.n == 3  # the lost vehicle keeps its row, unchecked
+    t, p, _, _ = sample_curves(fb.plan.segment_breaks, fb.plan.control_points, 4000)
+    assert np.linalg.norm(p[0] - p[2], axis=1).min() >= 1.5

@@ -217,13 +217,13 @@ def _positions(segs, count: int = 24):
     return np.matmul(B, segs).reshape(-1, 2)
 
 
-def _place(N, ends, v_l, radius, turn, options, h_t, loops, wanted, limits):
+def _place(N, ends, v_l, radius, turn, options, h_t, loops, wanted, limits, absent=()):
     """Each vehicle's transition among its ``options[i]``, turning ``turn`` and then the
-    other way, greedily in order: the first whose sampled distance to the vehicles placed before it stays ≥ ``wanted`` [m], else
-    the one that keeps it the largest. Returns (pieces (n, 1 + 4 loops, N + 1, 2),
-    centres, phases)."""
+    other way, greedily in order: the first whose sampled distance to the vehicles placed
+    before it (those not ``absent``) stays ≥ ``wanted`` [m], else the one that keeps it the
+    largest. Returns (pieces (n, 1 + 4 loops, N + 1, 2), centres, phases)."""
     placed, centres, phases, samples = [], [], [], []
-    for end, opts in zip(ends, options):
+    for i, (end, opts) in enumerate(zip(ends, options)):
         best = None
         for strict in (True, False):  # no transition within the limits: the check says why
             for sense, option in itertools.product((turn, -turn), opts):
@@ -243,7 +243,8 @@ def _place(N, ends, v_l, radius, turn, options, h_t, loops, wanted, limits):
         placed.append(segs)
         centres.append(c)
         phases.append(ph)
-        samples.append(pos)
+        if i not in absent:
+            samples.append(pos)
     return np.array(placed), np.array(centres), np.array(phases)
 
 
@@ -259,14 +260,16 @@ def _kept(plan: Plan, gamma_a: float):
 
 def fallback_plan(plan: Plan, gamma_a: float, limits, d_safe: float, *, loops: int = 2,
                   samples: int = 4000, tolerance: float = 1e-6,
-                  check_limits=None, names=None) -> Fallback | None:
+                  check_limits=None, names=None, absent=()) -> Fallback | None:
     """The fallback of the fleet flying ``plan`` from γ_a [s] (see the module docstring).
 
     ``limits`` (a :class:`~drake_mon.planning.problem.PlanningLimits`) set the loiter's
     speed v_L and turn rate ω_L; the dense check runs at ``check_limits`` (default
-    ``limits``) and d_safe [m] (``names``: the vehicles', for its report). Returns the first placement that passes it; when none does,
-    the one of largest closed-form separation, whose report names what fails; None for a
-    plan of degree below 5 (no C² transition of that degree)."""
+    ``limits``) and d_safe [m] (``names``: the vehicles', for its report) over the vehicles
+    not ``absent`` (indices of vehicles that have left the mission: their rows are built
+    but neither checked nor kept apart from). Returns the first placement that passes it;
+    when none does, the one of largest closed-form separation, whose report names what
+    fails; None for a plan of degree below 5 (no C² transition of that degree)."""
     N = plan.degree
     if N < 5:
         return None
@@ -286,6 +289,8 @@ def fallback_plan(plan: Plan, gamma_a: float, limits, d_safe: float, *, loops: i
     h_t = max(0.5 * math.pi / limits.omega_max,
               max(abs(s - v_l) for s in speeds) / (0.1 * (limits.v_max - limits.v_min)))
     check_limits = limits if check_limits is None else check_limits
+    names = list(names) if names else [f"vehicle {i + 1}" for i in range(plan.n)]
+    present = [i for i in range(plan.n) if i not in set(absent)]
     best = None
     for stretch, mult, turn in itertools.product(STRETCH, RADII, (1, -1)):
         T = stretch * h_t
@@ -293,17 +298,17 @@ def fallback_plan(plan: Plan, gamma_a: float, limits, d_safe: float, *, loops: i
         options = [[(mode, T * m) for mode in ("straight", "arc")
                     for m in _mean_speeds(sp, v_l, limits)] for sp in speeds]
         pieces, centers, phases = _place(N, ends, v_l, radius, turn, options, T, loops,
-                                         d_safe + SEPARATION_ROOM, check_limits)
+                                         d_safe + SEPARATION_ROOM, check_limits, absent)
         h_q = 0.5 * math.pi * radius / v_l
         fb_breaks = np.concatenate([breaks, g_end + T + h_q * np.arange(4 * loops + 1)])
         fb = dataclasses.replace(
             plan, control_points=np.concatenate([kept, pieces], axis=1),
             segment_breaks=fb_breaks, t_f=float(fb_breaks[-1]), solver="fallback",
             solver_status="constructed", report=PlanReport())
-        fb.report = check_flyable(fb_breaks, fb.control_points, check_limits, d_safe,
-                                  samples, tolerance, names)
+        fb.report = check_flyable(fb_breaks, fb.control_points[present], check_limits, d_safe,
+                                  samples, tolerance, [names[i] for i in present])
         cand = Fallback(fb, fb.report, g_end + T, radius, turn, centers,
-                        closed_form_separation(centers, phases, radius))
+                        closed_form_separation(centers[present], phases[present], radius))
         if fb.report.feasible:
             return cand
         if best is None or _badness(fb.report) < _badness(best.report):
@@ -317,9 +322,11 @@ def _badness(report) -> float:
 
 
 def flyable_fallback(plan: Plan, gamma_a: float, limits, own_limits, d_safe: float,
-                     names, samples: int = 4000, tolerance: float = 1e-6) -> Fallback:
+                     names, samples: int = 4000, tolerance: float = 1e-6,
+                     absent=()) -> Fallback:
     """:func:`fallback_plan` at the plan's ``limits`` (with the pace margin) and, when no
-    placement passes there, checked at the vehicles' ``own_limits`` (flyable at pace 1).
+    placement passes there, checked at the vehicles' ``own_limits`` (flyable at pace 1);
+    the vehicles ``absent`` (indices) are out of both checks.
     Raises PlanningError when neither passes: the state of the plan in force is already
     outside what the vehicles can fly (the message names the vehicle and the constraint)."""
     from drake_mon.planning.check import describe_violations
@@ -328,7 +335,8 @@ def flyable_fallback(plan: Plan, gamma_a: float, limits, own_limits, d_safe: flo
     fb = None
     for check in (limits, own_limits):
         fb = fallback_plan(plan, gamma_a, limits, d_safe, samples=samples,
-                           tolerance=tolerance, check_limits=check, names=names)
+                           tolerance=tolerance, check_limits=check, names=names,
+                           absent=absent)
         if fb is None:
             raise PlanningError("planner", f"no fallback: the plan's degree {plan.degree} "
                                 "is below 5 (no C² transition to a loiter)")

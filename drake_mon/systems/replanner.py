@@ -666,14 +666,16 @@ class Replanner(LeafSystem):
 
     def _fallback(self, plan_in_force, anchor):
         """The fallback of this window (:func:`drake_mon.planning.fallback.flyable_fallback`:
-        the plan in force to its end, then a loiter), or (None, the reason none is
-        flyable)."""
+        the plan in force to its end, then a loiter; the vehicles learned lost are out of
+        its check), or (None, the reason none is flyable)."""
         sc = self.scenario
         tol = sc.planner.tolerance * max(1.0, float(np.abs(anchor.position).max()))
+        gone = sorted({sc.names.index(f["vehicle"]) for f in self.faults if f["kind"] == "lost"})
         try:
             return flyable_fallback(plan_in_force, anchor.gamma, planning_limits(sc),
                                     sc.limits, float(sc.d_safe), list(sc.names),
-                                    samples=sc.planner.dense_samples, tolerance=tol), None
+                                    samples=sc.planner.dense_samples, tolerance=tol,
+                                    absent=gone), None
         except DrakeMonError as e:
             return None, _message(e)
 
