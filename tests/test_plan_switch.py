@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from drake_mon.planning import load_plan
+from drake_mon.planning.regions import WINDOW, plan_regions
 from drake_mon.systems.block import SymbolicBlock
-from drake_mon.systems.plan_switch import (WINDOW, SwitchableReference, plan_regions,
-                                           reference_at, reference_from_window, scale_law,
-                                           scalar_table, switchable_reference_law,
-                                           window_table)
+from drake_mon.systems.plan_switch import (SwitchableReference, reference_at,
+                                           reference_from_window, scale_law, scalar_table,
+                                           switchable_reference_law, window_table)
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PLAN = ROOT / "notebooks" / "plans" / "paper_3uav"

@@ -19,7 +19,8 @@ from drake_mon.planning import load_plan
 from drake_mon.planning.planner import solve_problem
 from drake_mon.scenario import load_scenario, parse_scenario
 from drake_mon.systems.block import SymbolicBlock
-from drake_mon.systems.plan_switch import plan_regions, switchable_reference_law
+from drake_mon.planning.regions import plan_regions
+from drake_mon.systems.plan_switch import switchable_reference_law
 from drake_mon.systems.replanner import Replanner
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -194,7 +194,7 @@ def test_simulation_and_analysis_evaluate_the_same_law(paper, monkeypatch):
 def test_vectorized_switchable_tracker_is_the_symbolic_one(paper):
     """With the plan as an input (the Replanner's window), the vectorized tracker's outputs
     are the symbolic switchable tracker's, before, on and after the plan."""
-    from drake_mon.systems.plan_switch import plan_regions
+    from drake_mon.planning.regions import plan_regions
     s, plan = paper
     regions = plan_regions(plan)
     blocks = [Tracker("t", plan, s.tracker, s.limits, switchable=True),

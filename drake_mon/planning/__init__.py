@@ -9,7 +9,8 @@ the exact Hessian through cyipopt), :mod:`.transcription` (the same program as a
 MathematicalProgram for Drake's IPOPT and SNOPT), :mod:`.clusters` (solve what decouples
 apart; large clusters by priority planning), :mod:`.warm` (warm starts), :mod:`.check` (dense-sampling check,
 PlanReport), :mod:`.planner` (plan), :mod:`.io` (files), :mod:`.plan` (the Plan),
-:mod:`.reference` (an optimizer-free plan for tests and benchmarks).
+:mod:`.reference` (an optimizer-free plan for tests and benchmarks), :mod:`.regions` (the plan
+as polynomials in the scaled virtual time with its region tree, PlanRegions).
 """
 
 from drake_mon.planning.io import load_plan, save_plan

@@ -13,6 +13,7 @@ import numpy as np
 from pydrake.trajectories import BezierCurve, CompositeTrajectory
 
 from drake_mon import bernstein
+from drake_mon.planning import regions
 
 
 @dataclasses.dataclass
@@ -171,55 +172,31 @@ class Plan:
         The virtual target of Problem 2. Inside [0, t_f] it is the plan; outside, the plan is
         continued along its end tangent at its end velocity (p'' = 0), so a mission that runs
         ahead of or behind the plan still has a target to track. Each segment is evaluated in
-        the power basis by Horner's rule. Returns three pairs (x, y).
+        the power basis of its local time τ by Horner's rule, the region chosen by the tree of
+        :func:`drake_mon.planning.regions.region_tree` on the breaks in γ. Returns three pairs
+        (x, y).
         ``ops`` is ``drake_mon.path.NUMPY`` (arrays) or ``drake_mon.path.SYMBOLIC``.
         """
         if ops is None:
             from drake_mon.path import NUMPY as ops
-        N, S = self.degree, self.segments
-        M = bernstein.bernstein_to_monomial(N)
-        t0s, t1s = self.segment_breaks[:-1], self.segment_breaks[1:]
+        breaks = self.segment_breaks
 
-        def horner(coeffs, tau):
-            acc = coeffs[-1] + 0.0 * tau
-            for c in coeffs[-2::-1]:
-                acc = acc * tau + c
-            return acc
-
-        def piece(k, g):
-            h = t1s[k] - t0s[k]
-            tau = (g - t0s[k]) / h
-            out = []
-            for d in range(2):
-                a = M @ self.control_points[i, k, :, d]  # power coefficients in tau
-                a1 = np.arange(1, N + 1) * a[1:] / h
-                a2 = np.arange(1, N) * a1[1:] / h
-                out.append((horner(a, tau), horner(a1, tau), horner(a2, tau)))
-            return out
-
-        def extension(at_end, g):
-            t_edge = self.segment_breaks[-1] if at_end else self.segment_breaks[0]
-            p = self.evaluate([t_edge], 0, vehicles=[i])[0, 0]
-            v = self.evaluate([t_edge], 1, vehicles=[i])[0, 0]
-            return [(p[d] + v[d] * (g - t_edge), v[d] + 0.0 * g, 0.0 * g) for d in range(2)]
-
-        # Regions: before 0 | segment 0 | … | segment S−1 | after t_f, chosen by a balanced
-        # tree of comparisons (log₂(S+2) of them per evaluation, not S+1).
-        regions = ([lambda g: extension(False, g)]
-                   + [lambda g, k=k: piece(k, g) for k in range(S)]
-                   + [lambda g: extension(True, g)])
-        bounds = [t0s[0]] + list(t1s)  # region r+1 starts at bounds[r]
-
-        def tree(lo, hi):
-            if hi - lo == 1:
-                return regions[lo](gamma)
-            mid = (lo + hi) // 2
-            left, right = tree(lo, mid), tree(mid, hi)
-            cond = gamma < bounds[mid - 1]
-            return [tuple(ops.where(cond, left[d][r], right[d][r]) for r in range(3))
+        def piece(k):
+            h = breaks[k + 1] - breaks[k]
+            tau = (gamma - breaks[k]) / h
+            return [[regions.horner(c, tau) for c in regions.segment_power(self, i, k, d)]
                     for d in range(2)]
 
-        result = tree(0, S + 2)
+        def extension(at_end):
+            t_edge, p, v = regions.edge_motion(self, at_end, vehicles=[i])
+            p, v = p[0], v[0]
+            return [(p[d] + v[d] * (gamma - t_edge), v[d] + 0.0 * gamma, 0.0 * gamma)
+                    for d in range(2)]
+
+        # bounds: region r + 1 (segment r, then after t_f) starts at break r, in γ.
+        result = regions.region_tree(
+            [extension(False)] + [piece(k) for k in range(self.segments)] + [extension(True)],
+            list(breaks), gamma, ops.where)
         (x, dx, ddx), (y, dy, ddy) = result
         return (x, y), (dx, dy), (ddx, ddy)
 

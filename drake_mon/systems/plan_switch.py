@@ -8,13 +8,13 @@ output ports: Drake copies them in C++, so a plan switch costs nothing between t
 Replanner's events and takes effect at one.
 
 A plan of S segments has R = S + 2 regions (before the plan | segment 0 … S−1 | after the
-plan, where it continues straight at its end velocity, as :meth:`Plan.virtual_target` does).
-The law holds a window of ``WINDOW`` = 3 consecutive regions r₀ … r₀+2 — the one the fleet's
-virtual time is in and its neighbours — and the Replanner slides the window at its periodic
-check when the fleet moves on (segments last tens of seconds, the check comes every 0.1 s):
-a SymbolicVectorSystem costs ~0.17 µs per input variable and evaluation to fill its
-environment, so the whole plan as input (R = 8: 393 variables for 3 vehicles) cost ~100 µs
-per evaluation, the window (147 variables) ~35 µs (benchmarks/RESULTS.md, "Replanning").
+plan, where it continues straight at its end velocity, as :meth:`Plan.virtual_target` does),
+held in the scaled virtual time u by :class:`~drake_mon.planning.regions.PlanRegions`
+(:func:`~drake_mon.planning.regions.plan_regions`). The law holds a window of ``WINDOW`` = 3
+consecutive regions r₀ … r₀+2 — the one the fleet's virtual time is in and its neighbours —
+and the Replanner slides the window (:meth:`PlanRegions.window`) at its periodic check when
+the fleet moves on: a SymbolicVectorSystem fills an environment entry per input variable at
+every evaluation, so the law's inputs are the window's coefficients, not the whole plan's.
 
 Inputs, for n vehicles and degree N: ``plan_scale`` = [t_mid, 1/h] (u = (γ − t_mid)/h, the
 scaled virtual time, formed by :func:`scale_law`) and
@@ -36,120 +36,19 @@ bit for bit.
 
 from __future__ import annotations
 
-import bisect
-import dataclasses
-import functools
-
 import numpy as np
 from pydrake.symbolic import if_then_else
 from pydrake.systems.framework import LeafSystem
-from scipy.special import comb
 
-from drake_mon import bernstein
+# PlanRegions and plan_regions are imported from here by the Replanner as well.
+from drake_mon.planning.regions import (PAD, WINDOW, PlanRegions, plan_regions,  # noqa: F401
+                                        region_tree)
 from drake_mon.systems.block import SymbolicLaw, variables
-
-PAD = 1e30
-"""Region bound of unused segments (never reached by u)."""
-
-
-WINDOW = 3
-"""Regions of a plan the reference law holds at a time."""
 
 
 def plan_vector_size(n: int, degree: int, regions: int = WINDOW) -> int:
     """Length of the ``plan`` input for n vehicles of degree N holding ``regions`` regions."""
     return 1 + (regions - 1) + n * regions * 2 * (degree + 1)
-
-
-@dataclasses.dataclass(frozen=True)
-class PlanRegions:
-    """A plan in the law's terms: ``scale`` [t_mid, 1/h], ``bounds`` (R − 1: the start of
-    regions 1 … R−1 in u) and ``coefficients`` (n, R, 2, N + 1) in u."""
-
-    scale: np.ndarray
-    bounds: np.ndarray
-    coefficients: np.ndarray
-
-    @property
-    def regions(self) -> int:
-        return self.coefficients.shape[1]
-
-    @functools.cached_property
-    def _lookup(self):
-        """(t_mid, 1/h, bounds as a list): the Replanner looks a region up at every check,
-        in plain floats (bisect) rather than numpy's per-call overhead on a few numbers."""
-        return float(self.scale[0]), float(self.scale[1]), [float(b) for b in self.bounds]
-
-    def region_of(self, gamma: float) -> int:
-        """The region of virtual time γ."""
-        t_mid, inv_h, bounds = self._lookup
-        return bisect.bisect_right(bounds, (float(gamma) - t_mid) * inv_h)
-
-    def window_start(self, gamma: float) -> int:
-        """r₀ of the window around γ's region."""
-        return min(max(self.region_of(gamma) - 1, 0), self.regions - WINDOW)
-
-    def window(self, r0: int) -> np.ndarray:
-        """The ``plan`` input holding regions r₀ … r₀ + 2."""
-        b = np.full(WINDOW - 1, PAD)
-        inner = self.bounds[r0:r0 + WINDOW - 1]
-        b[:len(inner)] = inner
-        return np.concatenate([[self.scale[1]], b,
-                               self.coefficients[:, r0:r0 + WINDOW].reshape(-1)])
-
-
-def _power_in_u(plan, k: int, t_mid: float, h: float) -> np.ndarray:
-    """(n, 2, N + 1): segment k of ``plan`` as polynomials in u = (γ − t_mid)/h."""
-    N = plan.degree
-    breaks = np.asarray(plan.segment_breaks, float)
-    M = bernstein.bernstein_to_monomial(N)
-    m = np.arange(N + 1)
-    h_k = breaks[k + 1] - breaks[k]
-    alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k  # τ = α u + β
-    to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
-            * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
-    tau_power = np.einsum("vw,iwd->idv", M, plan.control_points[:, k])  # in τ
-    return np.einsum("uv,idv->idu", to_u, tau_power)
-
-
-def plan_regions(plan, before=None) -> PlanRegions:
-    """The regions of ``plan`` (a Plan on any [γ_0, γ_0 + H]), at least WINDOW of them (a
-    one-segment plan repeats its end region).
-
-    Args:
-        plan: the plan (:class:`~drake_mon.planning.plan.Plan`).
-        before: the plan in force when ``plan`` replaces it at γ_0, or None. Given, the
-            region before ``plan`` is ``before``'s own segment at γ_0, so a vehicle whose
-            virtual time is still short of the anchor γ_0 at the switch flies on along the
-            plan it was flying (position, velocity and curvature continuous) until it
-            reaches γ_0, where the new plan joins that one to second order. None (the first
-            plan): the straight continuation of :meth:`Plan.virtual_target`.
-    """
-    N, S, n = plan.degree, plan.segments, plan.n
-    R = max(S + 2, WINDOW)
-    breaks = np.asarray(plan.segment_breaks, float)
-    t_mid = 0.5 * (breaks[0] + breaks[-1])
-    h = (breaks[-1] - breaks[0]) / S
-    bounds = np.full(R - 1, PAD)
-    bounds[:S + 1] = (breaks - t_mid) / h
-    coeffs = np.zeros((n, R, 2, N + 1))
-    for k in range(S):
-        coeffs[:, k + 1] = _power_in_u(plan, k, t_mid, h)
-    edges = ((True, range(S + 1, R)),)
-    old = None if before is None else np.asarray(before.segment_breaks, float)
-    if old is not None and before.degree == N and old[0] <= breaks[0] <= old[-1]:
-        k = int(np.clip(np.searchsorted(old, breaks[0], side="right") - 1, 0, len(old) - 2))
-        coeffs[:, 0] = _power_in_u(before, k, t_mid, h)
-    else:
-        edges = ((False, [0]),) + edges
-    for at_end, rows in edges:
-        t_edge = breaks[-1] if at_end else breaks[0]
-        p = plan.evaluate([t_edge], 0)[:, 0]
-        v = plan.evaluate([t_edge], 1)[:, 0]
-        for r in rows:
-            coeffs[:, r, :, 0] = p + v * (t_mid - t_edge)
-            coeffs[:, r, :, 1] = v * h
-    return PlanRegions(np.array([t_mid, 1.0 / h]), bounds, coeffs)
 
 
 def scale_law(name: str, n: int) -> SymbolicLaw:
@@ -196,18 +95,8 @@ def switchable_reference_law(name: str, n: int, degree: int,
                 res.append([p, inv_h * p1, inv_h * inv_h * p2])
             return res
 
-        regions = [region(r) for r in range(R)]
-
-        def tree(lo, hi):
-            if hi - lo == 1:
-                return regions[lo]
-            mid = (lo + hi) // 2
-            left, right = tree(lo, mid), tree(mid, hi)
-            below = u[i] < bounds[mid - 1]
-            return [[if_then_else(below, left[d][k], right[d][k]) for k in range(3)]
-                    for d in range(2)]
-
-        (x, dx, ddx), (y, dy, ddy) = tree(0, R)
+        (x, dx, ddx), (y, dy, ddy) = region_tree([region(r) for r in range(R)], bounds, u[i],
+                                                 if_then_else)
         out += [x, y, dx, dy, ddx, ddy]
     return SymbolicLaw(name, inputs={"virtual_time": u, "plan": plan},
                        outputs={"reference": out})

@@ -8,8 +8,8 @@ Two laws, both SymbolicVectorSystems evaluated by Drake in C++, in one Diagram l
   [0, t_f] (the same curve as :meth:`Plan.virtual_target`, which the tests compare it with).
   Each polynomial is written as Σ_j c_j u^j of the input variable u: Drake's expression
   evaluator spends a ``pow`` per factor of a product and re-evaluates shared subexpressions,
-  so this form costs less than Horner's rule in the segment's local time (4.6 → 3.8 µs per
-  vehicle and evaluation at n = 100, benchmarks/RESULTS.md).
+  so this form costs less than Horner's rule in the segment's local time. The regions and
+  their tree are those of :mod:`drake_mon.planning.regions`.
 * ``control`` — the Lyapunov tracking law of Kanayama, Kimura, Miyazaki and Noguchi (1990)
   for the unicycle. In clock time the reference moves with
 
@@ -34,11 +34,10 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.symbolic import if_then_else, pow as sym_pow
-from scipy.special import comb
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import AffineSystem
 
-from drake_mon import bernstein
+from drake_mon.planning import regions
 from drake_mon.systems.block import Block, SymbolicLaw, variables
 from drake_mon.systems.scalar import cos, maximum, minimum, sin, sqrt
 
@@ -68,73 +67,45 @@ def kanayama_law(pose, reference, gamma_dot, gains, limits, saturate=True):
     return v, omega
 
 
-def plan_time_scale(plan):
-    """(t_mid, h): the plan's midpoint and mean segment duration [s], which define the
-    scaled virtual time u = (γ − t_mid)/h of the reference law."""
-    breaks = np.asarray(plan.segment_breaks, float)
-    return 0.5 * (breaks[0] + breaks[-1]), (breaks[-1] - breaks[0]) / plan.segments
-
-
 def virtual_target_expressions(plan, vehicle: int, u):
     """[x, y, x', y', x'', y''] of the plan's vehicle at the symbolic scaled virtual time
-    ``u`` = (γ − t_mid)/h (:func:`plan_time_scale`).
+    ``u`` = (γ − t_mid)/h (:func:`~drake_mon.planning.regions.plan_time_scale`).
 
-    Segment k's polynomials in its local time τ = (γ − t_k)/h_k are re-expanded in u, which
-    lies within ±(S/2 + 1) on the plan (rounding error ≲ 1e-16·(S/2+1)^N of the values: below
-    1e-9 m for the shipped plans, checked against :meth:`Plan.virtual_target` by the tests).
-    The regions (before 0 | segment 0 | … | segment S−1 | after t_f) are chosen by a
-    balanced tree of comparisons (log₂(S+2) per evaluation).
+    Segment k's polynomials in its local time τ = (γ − t_k)/h_k (p and its derivatives in
+    γ, :func:`~drake_mon.planning.regions.segment_power`) are re-expanded in u
+    (:func:`~drake_mon.planning.regions.tau_to_u`), which lies within ±(S/2 + 1) on the plan
+    (rounding error ≲ 1e-16·(S/2+1)^N of the values: below 1e-9 m for the shipped plans,
+    checked against :meth:`Plan.virtual_target` by the tests). The regions (before 0 |
+    segment 0 | … | segment S−1 | after t_f) are chosen by
+    :func:`~drake_mon.planning.regions.region_tree` (log₂(S+2) comparisons per evaluation).
     """
     N, S = plan.degree, plan.segments
-    M = bernstein.bernstein_to_monomial(N)
     breaks = np.asarray(plan.segment_breaks, float)
-    t_mid, h = plan_time_scale(plan)
+    t_mid, h = regions.plan_time_scale(plan)
     powers = [1.0, u] + [sym_pow(u, j) for j in range(2, N + 1)]
 
     def polynomial(coefficients):
         return sum((c * powers[j] for j, c in enumerate(coefficients) if c != 0.0), 0.0 * u)
 
     def piece(k):
-        h_k = breaks[k + 1] - breaks[k]
-        # τ = α u + β, so Σ_m c_m τ^m = Σ_j (Σ_m C(m, j) α^j β^(m−j) c_m) u^j.
-        alpha, beta = h / h_k, (t_mid - breaks[k]) / h_k
-        m = np.arange(N + 1)
-        to_u = (comb(m[None, :], m[:, None]) * alpha ** m[:, None]
-                * beta ** np.maximum(m[None, :] - m[:, None], 0) * (m[None, :] >= m[:, None]))
-        out = []
-        for d in range(2):
-            a = M @ plan.control_points[vehicle, k, :, d]  # power coefficients in τ
-            a1 = np.arange(1, N + 1) * a[1:] / h_k
-            a2 = np.arange(1, N) * a1[1:] / h_k
-            out.append([polynomial(to_u @ np.pad(c, (0, N + 1 - len(c)))) for c in (a, a1, a2)])
-        return out
+        to_u = regions.tau_to_u(breaks, k, t_mid, h, N)
+        return [[polynomial(to_u @ np.pad(c, (0, N + 1 - len(c))))
+                 for c in regions.segment_power(plan, vehicle, k, d)] for d in range(2)]
 
     def extension(at_end):
-        t_edge = breaks[-1] if at_end else breaks[0]
-        p = plan.evaluate([t_edge], 0, vehicles=[vehicle])[0, 0]
-        v = plan.evaluate([t_edge], 1, vehicles=[vehicle])[0, 0]
-        return [[p[d] + v[d] * (t_mid - t_edge) + v[d] * h * u, v[d] + 0.0 * u, 0.0 * u]
-                for d in range(2)]
+        t_edge, p, v = regions.edge_motion(plan, at_end, vehicles=[vehicle])
+        c0, c1 = regions.straight_in_u(p[0], v[0], t_edge, t_mid, h)
+        return [[c0[d] + c1[d] * u, v[0, d] + 0.0 * u, 0.0 * u] for d in range(2)]
 
-    regions = [extension(False)] + [piece(k) for k in range(S)] + [extension(True)]
-    bounds = (breaks - t_mid) / h  # region r+1 starts at bounds[r]
-
-    def tree(lo, hi):
-        if hi - lo == 1:
-            return regions[lo]
-        mid = (lo + hi) // 2
-        left, right = tree(lo, mid), tree(mid, hi)
-        below = u < bounds[mid - 1]
-        return [[if_then_else(below, left[d][r], right[d][r]) for r in range(3)]
-                for d in range(2)]
-
-    (x, dx, ddx), (y, dy, ddy) = tree(0, S + 2)
+    (x, dx, ddx), (y, dy, ddy) = regions.region_tree(
+        [extension(False)] + [piece(k) for k in range(S)] + [extension(True)],
+        (breaks - t_mid) / h, u, if_then_else)
     return [x, y, dx, dy, ddx, ddy]
 
 
 def reference_law(name: str, plan, vehicles) -> SymbolicLaw:
     """p_i, p_i', p_i'' for ``vehicles`` of the plan. In ``virtual_time`` (n: u_i, the scaled
-    γ_i of :func:`plan_time_scale`); out ``reference`` (6n)."""
+    γ_i of :func:`~drake_mon.planning.regions.plan_time_scale`); out ``reference`` (6n)."""
     u = variables(name + "/u", len(vehicles))
     out = []
     for j, i in enumerate(vehicles):
@@ -188,7 +159,7 @@ class Tracker(Block):
         else:
             self.reference = reference_law(name + "/reference", plan, self.vehicles)
             ref_in, ref_out = self.reference.add_to(builder)
-            t_mid, h = plan_time_scale(plan)
+            t_mid, h = regions.plan_time_scale(plan)
             scale = builder.AddSystem(AffineSystem(D=np.eye(n) / h,
                                                    y0=np.full(n, -t_mid / h)))
             scale.set_name(name + "/virtual_time")  # u = (γ − t_mid)/h, in C++

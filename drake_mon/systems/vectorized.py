@@ -31,6 +31,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, ContinuousStateIndex, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import Demultiplexer
 
+from drake_mon.planning.regions import WINDOW, horner, plan_regions
 from drake_mon.systems import coordination as _coordination
 from drake_mon.systems import tracker as _tracker
 from drake_mon.systems import uav as _uav
@@ -59,11 +60,10 @@ class _Named:
 def reference_table(plan) -> np.ndarray:
     """The plan's power-basis table for :func:`reference_from_table`, flattened:
     [t_mid, 1/h, bounds (R − 1), coefficients (N + 1, 6, n, R)] with the regions of
-    :func:`~drake_mon.systems.plan_switch.plan_regions` (before | segments | after) in the
+    :func:`~drake_mon.planning.regions.plan_regions` (before | segments | after) in the
     scaled virtual time u = (γ − t_mid)/h: coefficient j of rows x, y, x', y', x'', y'' (the
     derivatives in virtual time: the power coefficients times j/h and j(j−1)/h²) of vehicle
     i in region r at [j, row, i, r]."""
-    from drake_mon.systems.plan_switch import plan_regions
     regions = plan_regions(plan)
     a = regions.coefficients  # (n, R, 2, N + 1) in u
     inv_h = regions.scale[1]
@@ -81,19 +81,15 @@ def reference_from_table(table, gamma, n: int, regions: int, degree: int,
                          offsets=None) -> np.ndarray:
     """(6, n): rows x, y, x', y', x'', y'' of every vehicle at its γ_i from a
     :func:`reference_table`: the region by the comparisons u < bound of the symbolic law's
-    tree, then Σ_j c_j u^j by Horner's rule (one numpy operation per degree for the fleet).
+    tree, then Σ_j c_j u^j by Horner's rule (:func:`~drake_mon.planning.regions.horner`: one
+    numpy operation per degree for the fleet).
     ``offsets`` = arange(n)·R (precomputed by the caller)."""
     bounds = table[2:regions + 1]
     coefficients = table[regions + 1:].reshape(degree + 1, 6, n * regions)
     u = (gamma - table[0]) * table[1]
     index = bounds.searchsorted(u, side="right")
     index += np.arange(n) * regions if offsets is None else offsets
-    c = coefficients.take(index, axis=2)  # (N + 1, 6, n)
-    acc = c[degree].copy()
-    for j in range(degree - 1, -1, -1):
-        acc *= u
-        acc += c[j]
-    return acc
+    return horner(coefficients.take(index, axis=2), u)  # c: (N + 1, 6, n)
 
 
 def tracker_gains(gains, limits) -> np.ndarray:
@@ -110,7 +106,7 @@ class _TrackerLaw(LeafSystem):
     def __init__(self, n, segments, degree, switchable, gains, table):
         LeafSystem.__init__(self)
         self.n, self.degree = n, degree
-        self.regions = max(segments + 2, 3)
+        self.regions = max(segments + 2, WINDOW)
         self.switchable = switchable
         self.pose = self.DeclareVectorInputPort("pose", 3 * n)
         self.gamma = self.DeclareVectorInputPort("gamma", n)
