@@ -284,3 +284,115 @@ def test_a_radio_lost_for_good_leaves_the_vehicle_unheard_and_the_network_left_j
     (f,) = m.faults
     assert f["vehicles_left"] == ["uav2", "uav3"] and f["mu"] > 0
     assert "after uav1 loses its radio for good at 100 s the network's μ is" in m.verdict
+
+
+def test_a_fault_whose_window_cannot_be_solved_flies_the_fallback_once(watch, monkeypatch):
+    """Every window solve fails (a constructed unsolvable window): the fault replan at the
+    loss flies the fallback, and the loss is answered there all the same — the rotation of
+    n − 1 takes effect at its switch, so the ``fault`` trigger does not fire again; the
+    replans after it (the window trigger, backing off) plan with uav2 out."""
+    import drake_mon.systems.replanner as module
+    from drake_mon.util.errors import PlanningError
+
+    real = module.solve_window
+
+    def unsolvable(scenario, anchor, warp, *args, **kwargs):  # the windows from the loss on
+        if warp.T0 < 119.0:
+            return real(scenario, anchor, warp, *args, **kwargs)
+        raise PlanningError("planner", "a constructed window that cannot be planned")
+
+    monkeypatch.setattr(module, "solve_window", unsolvable)
+    s, p, _ = watch
+    mission = Mission(s, p, t_final=200.0)
+    log = mission.run()
+    faults = [r for r in log.replans if r["trigger"] == "fault"]
+    assert len(faults) == 1
+    (r,) = faults
+    assert r["time"] == pytest.approx(120.0, abs=0.11) and r["outcome"] == "switched"
+    assert r["fallback"] is not None and "constructed" in r["message"]
+    assert [g["vehicle"] for g in r["lost"]] == ["uav2"]
+    later = [x for x in log.replans if x["time"] > r["time"]]
+    assert later and all(x["trigger"] != "fault" and x["fallback"] is not None for x in later)
+    assert not [x for x in log.replans if x["outcome"] == "failed"]
+    # the rotation flown from the switch on is the rotation of n − 1, and the run's replay
+    # of its records finds it
+    rep = mission.handles.replanner
+    rot = Rotation.replay(s, log.replans)
+    m = int(r["lost"][0]["instant"])
+    assert all(rot.owner(k) != 1 for k in range(m, m + 12))
+    flown = rep._rotations[-1]
+    assert [flown.owner(k) for k in range(m, m + 12)] == [rot.owner(k)
+                                                           for k in range(m, m + 12)]
+    sub = rep.GetMyContextFromRoot(mission.context)
+    assert list(sub.get_discrete_state(rep._lost).value()) == [0.0, 2.0, 0.0]
+
+
+def test_two_hand_overs_in_a_row_pass_the_role_to_a_third_sensor():
+    """long_watch's only leader uav3 loses its sensor for good at 100 s: uav1 (sensor: true)
+    takes the role; uav1 loses its own at 160 s: uav2 (sensor: true) takes it on, and its
+    measurements carry the fleet through the stop (203–243 s) — every instant met, as with
+    a seeing leader; the replay, the pace law's γ and the verdict follow the chain."""
+    from drake_mon.planning import plan
+    from drake_mon.scenario.faults import handover_plan
+    s = load_scenario(LONG)
+    vehicles = [dataclasses.replace(v, sensor=v.name in ("uav1", "uav2")) for v in s.vehicles]
+    s = _with_faults(dataclasses.replace(s, vehicles=vehicles),
+                     FaultConfig(vehicle="uav3", at=100.0, kind="sensor_lost"),
+                     FaultConfig(vehicle="uav1", at=160.0, kind="sensor_lost"), until=300.0)
+    chain = handover_plan(s)
+    assert [(h["channel"], h["from"], h["to"]) for h in chain] == [(0, 2, 0), (0, 0, 1)]
+    assert [h["at"] for h in chain] == pytest.approx([100.0, 160.0])
+    p = plan(s, progress=False)
+    log = Mission(s, p).run()
+    handed = [f for f in log.faults if f["kind"] == "handover"]
+    assert [(f["vehicle"], f["to"]) for f in handed] == [("uav3", "uav1"), ("uav1", "uav2")]
+    t = log.t
+    for (a, b), i in (((105.0, 159.0), 0), ((165.0, 200.0), 1)):  # before the stop
+        k = (t > a) & (t < b)
+        assert np.abs(log.gamma_t[k] - log.gamma[k, i]).max() < 1.0, (a, b)
+    m = evaluate_mission(log, p, s)
+    assert m.success and all(x["outcome"] == "intercepted" for x in m.intercepts)
+    assert "until 160 s, when uav2 (sensor: true) took the leader's role" in m.verdict \
+        or "uav2 (sensor: true) took the leader's role at once" in m.verdict
+    assert "to the end" not in m.verdict
+    # a third loss with no sensor left: unobserved from then to the end
+    s3 = _with_faults(s, *s.faults, FaultConfig(vehicle="uav2", at=250.0, kind="sensor_lost"))
+    assert len(handover_plan(s3)) == 2
+    from drake_mon.metrics.faults import unobserved
+    assert unobserved(s3)[-1] == (250.0, None, None)
+
+
+def test_a_radio_lost_for_good_holds_the_vehicles_plan_then_its_loiter():
+    """long_watch, uav2's radio lost for good at 120 s: it cannot be told a new plan, so
+    from the fault replan on it flies the plan it had (the reference of the plan in force
+    at the loss, to the end of that plan) and then the fallback's loiter — it stays near
+    where that plan ended instead of flying straight on from the join; the vehicles left
+    take its instants."""
+    from drake_mon.planning import plan
+    s = _with_faults(load_scenario(LONG), FaultConfig(vehicle="uav2", at=120.0,
+                                                      kind="radio_lost"), until=300.0)
+    p = plan(s, progress=False)
+    mission = Mission(s, p)
+    log = mission.run()
+    (r,) = [x for x in log.replans if x.get("lost")]
+    assert r["trigger"] == "fault" and r["outcome"] == "switched"
+    flown = mission.handles.replanner.plans  # (plan, warp, switch time)
+    before = [x for x in flown if x[2] <= r["time"] + 1e-9][-1][0]
+    end = float(before.segment_breaks[-1])
+    ref = log.reference.reshape(len(log.t), log.n, 6)
+    k = (log.t > r["switch_time"] + 0.5) & (log.gamma[:, 1] < end)
+    assert k.sum() > 100
+    (x, y), _, _ = before.virtual_target(1, log.gamma[k, 1])
+    # (each window carries it as its own Bézier segments, fitted to the held curve with
+    # its ends held C²: measured ≤ 0.1 m)
+    assert np.max(np.hypot(ref[k, 1, 0] - x, ref[k, 1, 1] - y)) < 0.15
+    # then it loiters: it stays within a few loiter radii of where that plan ended
+    (xe, ye), _, _ = before.virtual_target(1, np.array([end]))
+    after = log.gamma[:, 1] >= end
+    assert after.sum() > 100
+    far = np.hypot(log.uav_state[after, 1, 0] - xe[0], log.uav_state[after, 1, 1] - ye[0])
+    gone = log.t[after][-1] - log.t[after][0]
+    assert far.max() < 0.25 * s.limits.v_max * gone
+    assert far.max() < 60.0
+    later = [x for x in replanning.intercepts(log, s) if x["scheduled_time"] > 200.0]
+    assert later and all(x["assigned"] != "uav2" for x in later)

@@ -69,7 +69,9 @@ happened, when it was learned):
   :func:`drake_mon.mission.replanning.fleet_assignment`; the record's ``lost``), and the
   window is planned without it (``exclude``);
 * a **radio lost** for good is answered as a loss for the planning (the vehicle cannot be
-  told a new plan; it flies on from the join, unplanned); while a radio is lost for a
+  told a new plan: it holds the plan in force at the first replan after the loss and then
+  that replan's fallback loiter, ``held`` in :func:`~drake_mon.mission.replanning.
+  with_ghosts`); while a radio is lost for a
   while no replan is triggered (the plan in force stays everybody's);
 * a leader's sensor known **lost** (or the leader lost) leaves its samples out of the
   replan's T_0 and rate and of the triggers; with no sensor left the replans plan on the
@@ -159,6 +161,7 @@ class Replanner(LeafSystem):
         self.faults: list[dict] = []
         """The faults learned: {vehicle, kind, at, until, learned} [s] (None: for good)."""
         self._fault_plan = self._fault_schedule(scenario)
+        self._held = {}  # {vehicle: plan on γ} it keeps flying (radio lost for good)
         from drake_mon.scenario.faults import handover_plan
         self._handovers = handover_plan(scenario)
         self._streak = 0  # fallbacks flown in a row
@@ -234,7 +237,8 @@ class Replanner(LeafSystem):
             xd.get_mutable_vector(self._lost).SetFromVector(lost)
         names = self.scenario.names
         for h in self._handovers:
-            if t >= h["at"] - 1e-9 and not any(f["kind"] == "handover" for f in self.faults):
+            if t >= h["at"] - 1e-9 and not any(f["kind"] == "handover" and f["at"] == h["at"]
+                                               for f in self.faults):
                 self.faults.append({"fault": None, "vehicle": names[h["from"]],
                                     "kind": "handover", "to": names[h["to"]],
                                     "at": float(h["at"]), "until": None, "learned": float(t)})
@@ -606,7 +610,8 @@ class Replanner(LeafSystem):
         self.records[-1].setdefault("solves", []).append(entry)
         try:
             out = solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
-                               refine=refine, rotation=rotation, exclude=exclude)
+                               refine=refine, rotation=rotation, exclude=exclude,
+                               **({"held": self._held} if self._held else {}))
         except DrakeMonError as e:
             self._spent += max(int(getattr(e, "iterations", 0)), 0)
             self._failed[key] = entry["outcome"] = _message(e)
@@ -761,6 +766,13 @@ class Replanner(LeafSystem):
         wall0, cpu0 = _time.perf_counter(), _time.process_time()
         # Before any solve: the fallback (flyable by construction) and who flies what.
         fallback, no_fallback = self._fallback(plan_in_force, anchor)
+        # a vehicle whose radio is lost for good cannot be told a new plan: from the first
+        # replan after the loss on it flies the plan in force then and its loiter (that
+        # replan's fallback), whatever the others do
+        for f in self._known(t, ("radio_lost",)):
+            i = self.scenario.names.index(f["vehicle"])
+            if f["until"] is None and i not in self._held and fallback is not None:
+                self._held[i] = fallback.plan
         warp_in_force = Warp.from_vector(xd.get_vector(self._warp_state).value())
         rotation = self._rotations[int(book[ROTATION])]
         learned = np.flatnonzero(np.array(xd.get_vector(self._lost).value()) == 1)
@@ -821,17 +833,27 @@ class Replanner(LeafSystem):
 
     def _fly_fallback(self, xd, t, t_s, book, record, fb, failure, plan_in_force, warp):
         """Switches to the fallback at t_s: the warp, the rotation and the intercepts aimed
-        at stay those of the plan in force (the fallback is that plan continued); the
-        window ends where the first loiter begins; the next replan waits ``holdoff`` ×
-        2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it backs off)."""
+        at stay those of the plan in force (the fallback is that plan continued), but for
+        the losses of the record (``lost``), which take effect at the switch as after a
+        planned window (the rotation of n − 1; the lost vehicles' aims GONE), so that a
+        loss is answered once; the window ends where the first loiter begins; the next
+        replan waits ``holdoff`` × 2^(k−1) (k fallbacks in a row, at most 4 × holdoff: it
+        backs off)."""
         c = self.config
         self._streak += 1
         planned = np.array(xd.get_vector(self._planned_index).value())
+        book[PENDING_ROTATION] = book[ROTATION]
+        if record["lost"]:  # a loss is answered whatever plan flies: the rotation of n − 1
+            rot, names = self._rotations[int(book[ROTATION])], list(self.scenario.names)
+            for gone in record["lost"]:
+                rot = rot.without(int(gone["instant"]), names.index(gone["vehicle"]))
+                planned[names.index(gone["vehicle"])] = float(GONE)
+            book[PENDING_ROTATION] = len(self._rotations)
+            self._rotations.append(rot)
         xd.get_mutable_vector(self._pending).SetFromVector(np.concatenate(
             [warp.vector(), [fb.loiter_start], planned]))
         book[PENDING_TIME] = t_s
         book[PENDING_INDEX] = len(self._planned)
-        book[PENDING_ROTATION] = book[ROTATION]
         book[LAST_FAILURE] = t + c.holdoff * (min(2 ** (self._streak - 1), 4) - 1)
         self._planned.append(fb.plan)
         self._regions.append(plan_regions(fb.plan, before=plan_in_force))
