@@ -57,8 +57,8 @@ def reference_costs(n: int, repeats: int = 3000) -> dict:
     """µs per evaluation of the fixed-plan reference law, the switchable law on its window,
     and a switchable law holding a whole plan of S = 6 (R = 8 regions)."""
     from drake_mon.planning import load_plan
-    from drake_mon.systems.block import SymbolicBlock
     from drake_mon.planning.regions import plan_regions
+    from drake_mon.systems.block import SymbolicBlock
     from drake_mon.systems.plan_switch import plan_vector_size, switchable_reference_law
     from drake_mon.systems.tracker import reference_law
 

@@ -41,12 +41,9 @@ from scipy.special import comb
 
 from drake_mon import bernstein
 
-PAD = 1e30
-"""Region bound of unused regions (never reached by u)."""
-
 WINDOW = 3
 """Regions of a plan the switchable reference law holds at a time
-(:mod:`drake_mon.systems.plan_switch`); a plan has at least this many."""
+(:mod:`drake_mon.systems.plan_switch`); a plan of S ≥ 1 segments has S + 2 ≥ WINDOW."""
 
 
 def plan_time_scale(plan) -> tuple:
@@ -126,7 +123,7 @@ def region_tree(regions: list, bounds, x, where) -> list:
 @dataclasses.dataclass(frozen=True)
 class PlanRegions:
     """A plan's regions in u: ``scale`` [t_mid, 1/h], ``bounds`` (R − 1: the start of
-    regions 1 … R−1 in u, :data:`PAD` past the plan) and ``coefficients`` (n, R, 2, N + 1):
+    regions 1 … R−1 in u, (t_k − t_mid)/h) and ``coefficients`` (n, R, 2, N + 1):
     [i, r, axis, j] = coefficient of u^j of vehicle i's coordinate in region r [m]."""
 
     scale: np.ndarray
@@ -153,13 +150,10 @@ class PlanRegions:
         return min(max(self.region_of(gamma) - 1, 0), self.regions - WINDOW)
 
     def window(self, r0: int) -> np.ndarray:
-        """Regions r₀ … r₀ + WINDOW − 1 as one vector: [1/h, the WINDOW − 1 bounds inside
-        the window (PAD past the plan), coefficients (n, WINDOW, 2, N + 1) flattened] — the
-        ``plan`` input of :mod:`drake_mon.systems.plan_switch`."""
-        b = np.full(WINDOW - 1, PAD)
-        inner = self.bounds[r0:r0 + WINDOW - 1]
-        b[:len(inner)] = inner
-        return np.concatenate([[self.scale[1]], b,
+        """Regions r₀ … r₀ + WINDOW − 1 (0 ≤ r₀ ≤ R − WINDOW) as one vector: [1/h, the
+        WINDOW − 1 bounds inside the window, coefficients (n, WINDOW, 2, N + 1) flattened] —
+        the ``plan`` input of :mod:`drake_mon.systems.plan_switch`."""
+        return np.concatenate([[self.scale[1]], self.bounds[r0:r0 + WINDOW - 1],
                                self.coefficients[:, r0:r0 + WINDOW].reshape(-1)])
 
 
@@ -173,8 +167,7 @@ def _power_in_u(plan, k: int, t_mid: float, h: float) -> np.ndarray:
 
 
 def plan_regions(plan, before=None) -> PlanRegions:
-    """The regions of ``plan`` (a Plan on any [γ_0, γ_0 + H]), at least WINDOW of them (a
-    one-segment plan repeats its end region).
+    """The R = S + 2 regions of ``plan`` (a Plan of S segments on any [γ_0, γ_0 + H]).
 
     Args:
         plan: the plan (:class:`~drake_mon.planning.plan.Plan`).
@@ -186,25 +179,19 @@ def plan_regions(plan, before=None) -> PlanRegions:
             plan): the straight continuation of :meth:`Plan.virtual_target`.
     """
     N, S, n = plan.degree, plan.segments, plan.n
-    R = max(S + 2, WINDOW)
     breaks = np.asarray(plan.segment_breaks, float)
     t_mid, h = plan_time_scale(plan)
-    bounds = np.full(R - 1, PAD)
-    bounds[:S + 1] = (breaks - t_mid) / h
-    coeffs = np.zeros((n, R, 2, N + 1))
+    coeffs = np.zeros((n, S + 2, 2, N + 1))
     for k in range(S):
         coeffs[:, k + 1] = _power_in_u(plan, k, t_mid, h)
-    edges = ((True, range(S + 1, R)),)
+    edges = [(True, S + 1)]
     old = None if before is None else np.asarray(before.segment_breaks, float)
     if old is not None and before.degree == N and old[0] <= breaks[0] <= old[-1]:
         k = int(np.clip(np.searchsorted(old, breaks[0], side="right") - 1, 0, len(old) - 2))
         coeffs[:, 0] = _power_in_u(before, k, t_mid, h)
     else:
-        edges = ((False, [0]),) + edges
-    for at_end, rows in edges:
+        edges.append((False, 0))
+    for at_end, r in edges:
         t_edge, p, v = edge_motion(plan, at_end)
-        c0, c1 = straight_in_u(p, v, t_edge, t_mid, h)
-        for r in rows:
-            coeffs[:, r, :, 0] = c0
-            coeffs[:, r, :, 1] = c1
-    return PlanRegions(np.array([t_mid, 1.0 / h]), bounds, coeffs)
+        coeffs[:, r, :, 0], coeffs[:, r, :, 1] = straight_in_u(p, v, t_edge, t_mid, h)
+    return PlanRegions(np.array([t_mid, 1.0 / h]), (breaks - t_mid) / h, coeffs)

@@ -21,8 +21,7 @@ scaled virtual time, formed by :func:`scale_law`) and
 
     ``plan`` = [1/h, b₀, b₁, then per vehicle WINDOW × 2 × (N + 1) power coefficients]
 
-with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions (1e30 when the window
-reaches past the plan's last region) and region w of vehicle i holding x(u) = Σ_j a_j u^j,
+with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions and region w of vehicle i holding x(u) = Σ_j a_j u^j,
 then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
 p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
 
@@ -41,7 +40,7 @@ from pydrake.symbolic import if_then_else
 from pydrake.systems.framework import LeafSystem
 
 # PlanRegions and plan_regions are imported from here by the Replanner as well.
-from drake_mon.planning.regions import (PAD, WINDOW, PlanRegions, plan_regions,  # noqa: F401
+from drake_mon.planning.regions import (WINDOW, PlanRegions, plan_regions,  # noqa: F401
                                         region_tree)
 from drake_mon.systems.block import SymbolicLaw, variables
 
