@@ -1,4 +1,5 @@
-"""The plan as polynomials in scaled virtual time with its region tree (drake_mon.planning.regions)."""
+"""The plan as polynomials in scaled virtual time with its region tree
+(drake_mon.planning.regions)."""
 from pathlib import Path
 
 import numpy as np

@@ -12,17 +12,27 @@ Region r + 1 starts at bound r: (t_r − t_mid)/h in u, t_r in γ. A region is c
 balanced tree of comparisons ``x < bound`` (log₂ R of them per evaluation, not R − 1).
 
 :class:`PlanRegions` holds a plan's regions once in u — ``scale`` [t_mid, 1/h], ``bounds``,
-power ``coefficients`` of every region — for the switchable reference law, the Replanner's
-windows and the vectorized tracker. The laws evaluate these polynomials in different
-arithmetic orders, each bit for bit equal to the law it stands for, so the evaluators stay
-with their laws and share the pieces here:
+power ``coefficients`` of every region — for the switchable reference law
+(:mod:`drake_mon.systems.plan_switch`: the Replanner's windows, its Python-float and numpy
+evaluations) and the vectorized tracker (:func:`drake_mon.systems.vectorized.reference_table`).
+Two evaluators do not read those coefficients, because each must stay bit for bit equal to
+a law whose arithmetic order differs: :meth:`Plan.virtual_target` evaluates segment k in τ
+(the tests' oracle), and the fixed-plan Tracker writes p, p', p'' as constants in u obtained
+by re-expanding the τ-polynomials of p and of its derivatives (derivative first, then
+re-expansion), one vehicle at a time (a = M c as a matrix–vector product, which rounds
+differently from the fleet-wide product of :func:`plan_regions`). They share the pieces here
+instead, so the mechanism is written once:
 
 * :func:`region_tree` — the region selection, for numpy arrays, Drake expressions or any
   type with a ``where``;
+* :func:`plan_time_scale` — t_mid and h;
 * :func:`segment_power` — segment k of one vehicle in the power basis of τ, with its
   derivatives in γ (:meth:`Plan.virtual_target` evaluates these by :func:`horner` in τ;
   the fixed-plan Tracker re-expands them in u by :func:`tau_to_u`);
 * :func:`edge_motion`, :func:`straight_in_u` — the straight continuation beyond the plan;
+* :func:`horner` — Σ c_j x^j for numpy (the vectorized tracker's table, Plan.virtual_target);
+  the switchable law's Horner chains stay in :mod:`drake_mon.systems.plan_switch`, whose
+  float and numpy evaluations follow the symbolic law's arithmetic as Drake evaluates it;
 * :func:`plan_regions` — the :class:`PlanRegions` of a plan (segment k's coefficients in u
   as ``tau_to_u`` · M · control points, over the fleet at once).
 

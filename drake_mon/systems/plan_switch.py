@@ -21,8 +21,8 @@ scaled virtual time, formed by :func:`scale_law`) and
 
     ``plan`` = [1/h, b₀, b₁, then per vehicle WINDOW × 2 × (N + 1) power coefficients]
 
-with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions and region w of vehicle i holding x(u) = Σ_j a_j u^j,
-then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
+with b₀, b₁ the starts (in u) of the window's 2nd and 3rd regions and region w of vehicle i
+holding x(u) = Σ_j a_j u^j, then y(u). The derivatives in virtual time are p' = (1/h) Σ_j j a_j u^(j−1) and
 p'' = (1/h)² Σ_j j(j−1) a_j u^(j−2).
 
 The mission flies the law as :class:`SwitchableReference`, a Python LeafSystem
