@@ -227,7 +227,7 @@ def test_sweep_killed_twenty_times_at_random_resumes_to_the_uninterrupted_summar
     up to its first record as timed on the uninterrupted sweep; one in four) or a random fraction of a run's time (measured on the uninterrupted sweep)
     after the sweep has recorded a run (inside the next run or its writes), so every life
     is cut mid-campaign whatever the machine's speed."""
-    n_runs = 32
+    n_runs = 48  # 20 lives of one to two records each (a loaded machine) leave work to resume
     t_finals = [1.0 + 0.1 * k for k in range(n_runs)]
     whole = tmp_path / "whole"
     whole.mkdir()
