@@ -92,7 +92,7 @@ class _Layout:
 
 
 def _initial_state(scenario, plan, lay, pace0):
-    from drake_mon.mission.diagram import initial_poses
+    from drake_mon.mission.initial import initial_poses
     x0 = np.zeros(lay.size)
     poses = initial_poses(scenario, plan)
     x0[lay.x], x0[lay.y], x0[lay.psi] = poses[:, 0], poses[:, 1], poses[:, 2]

@@ -147,7 +147,7 @@ def test_runs_are_identical_with_and_without_diagram_reuse(small, tmp_path, monk
     """A worker re-arms its mission diagram for every run of the same shape (here all four:
     they differ in seed, dropout probability and initial virtual times); building each run's
     diagram afresh gives the same summary byte for byte."""
-    from drake_mon.mission import diagram as mission  # the reuse cache lives with the diagram
+    from drake_mon.mission import run as mission  # the reuse cache lives with simulate
     from drake_mon.campaign import worker
     path, reference, _ = small
     monkeypatch.setattr(mission, "_REUSABLE", {})

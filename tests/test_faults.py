@@ -10,7 +10,7 @@ import pytest
 from drake_mon.analysis import graphs
 from drake_mon.analysis.faults import fault_analysis, fleet_after
 from drake_mon.mission import replanning
-from drake_mon.mission.diagram import Mission
+from drake_mon.mission.run import Mission
 from drake_mon.mission.rotation import GONE, Rotation
 from drake_mon.metrics import coordination_error, evaluate_mission
 from drake_mon.path import TargetModel

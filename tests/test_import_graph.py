@@ -195,5 +195,5 @@ def test_the_readme_import_examples_run():
     for line in lines:
         exec(line, {})  # noqa: S102 — the README's own import line
     mission = importlib.import_module("drake_mon.mission")
-    assert mission.simulate is importlib.import_module("drake_mon.mission.diagram").simulate
+    assert mission.simulate is importlib.import_module("drake_mon.mission.run").simulate
     assert "build_mission_diagram" in dir(mission)

@@ -58,6 +58,11 @@ DELIVERY = ("NetworkDelivery", "DELIVERIES", "DELAY_STREAM", "ARRIVAL_LAG", "_DR
             "_clock", "_sink_for_unused")
 """The module-level names of ``drake_mon/systems/delivery.py`` when it was one module."""
 
+MISSION = ("SENSOR_STREAM", "ENGINES", "VECTORIZED_FROM", "resolve_engine", "MissionHandles",
+           "leader_sensors", "build_mission_diagram", "initial_poses", "set_initial_conditions",
+           "graph_history", "Mission", "simulate", "REUSED", "shape_key", "collect_log")
+"""The names ``drake_mon.mission`` gave from ``mission/diagram.py`` when it held the run."""
+
 DELAY_HOMES = {"delay_system": "model", "delay_margin": "spectrum", "lk_certificate":
                "certificates", "start_delay_analysis": "margin", "delay_section": "report",
                "simulate_coordination": "simulation", "settled_error": "model"}
@@ -73,7 +78,8 @@ HOMES = {"Scenario": "mission", "load_scenario": "loading", "MonitoringConfig": 
                                             ("drake_mon.metrics", METRICS),
                                             ("drake_mon.cli", CLI),
                                             ("drake_mon.analysis.delay", DELAY),
-                                            ("drake_mon.systems.delivery", DELIVERY)])
+                                            ("drake_mon.systems.delivery", DELIVERY),
+                                            ("drake_mon.mission", MISSION)])
 def test_every_public_name_stays_importable(package, names):
     face = importlib.import_module(package)
     missing = [name for name in names if not hasattr(face, name)]
@@ -98,6 +104,17 @@ def test_delay_names_are_their_modules_objects():
     for name, module in DELAY_HOMES.items():
         home = importlib.import_module(f"drake_mon.analysis.delay.{module}")
         assert getattr(face, name) is getattr(home, name), name
+
+
+def test_mission_names_are_their_modules_objects():
+    import drake_mon.mission as face
+
+    for name, module in (("build_mission_diagram", "diagram"), ("simulate", "run"),
+                         ("Mission", "run"), ("set_initial_conditions", "initial"),
+                         ("shape_key", "reuse"), ("collect_log", "collect")):
+        home = importlib.import_module(f"drake_mon.mission.{module}")
+        assert getattr(face, name) is getattr(home, name), name
+    assert set(MISSION) <= set(dir(face))
 
 
 def test_scenario_names_are_their_modules_objects():

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon.mission import diagram as mission  # the reuse cache lives with the diagram
+from drake_mon.mission import run as mission  # the reuse cache lives with simulate
 from drake_mon.analysis import sos
 from drake_mon.mission import Mission, shape_key, simulate
 from drake_mon.planning.plan import Plan

@@ -37,26 +37,24 @@ A built :class:`Mission` is re-run with :meth:`Mission.reset` (another seed, seq
 initial conditions; with the vectorized blocks other gains, limits and plan of the same
 shape) and gives a fresh build's log bit for bit; :func:`simulate` reuses the diagrams of
 earlier calls by their :func:`shape_key`.
+
+This module builds the diagram; the run is :mod:`drake_mon.mission.run` (:class:`Mission`,
+:func:`simulate`), the initial state :mod:`drake_mon.mission.initial`, the reuse keys
+:mod:`drake_mon.mission.reuse` and the log collection :mod:`drake_mon.mission.collect`
+(all re-exported by :mod:`drake_mon.mission`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import time as _time
 
 import numpy as np
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, VectorLogSink
 
-from drake_mon.mission import horizon
-from drake_mon.mission.flight import add_flight, replay as replay_wind
-from drake_mon.mission.flight import set_initial as set_flight_initial
-from drake_mon.util.errors import StageError
-from drake_mon.mission.log import MissionLog
+from drake_mon.mission.flight import add_flight
 from drake_mon.path import TargetModel
-from drake_mon.util.progress import SimulationBar
-from drake_mon.scenario import Scenario, scenario_to_dict
+from drake_mon.scenario import Scenario
 from drake_mon.scenario.flight import flies_paper_model
 from drake_mon.systems.coordination import NominalTiming, TimeCoordination
 from drake_mon.systems.delivery import NetworkDelivery
@@ -189,8 +187,6 @@ def _leader_pick(builder, scenario: Scenario, handovers):
                           outputs={"gamma": out}).add_to(builder)
     return (block.GetInputPort("gamma"), block.GetOutputPort("gamma"),
             block.GetInputPort("role"))
-
-
 def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
                           coordination: bool = True, t_end: float | None = None,
                           engine: str = "auto"):
@@ -214,12 +210,10 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     """
     seed = scenario.random_seed if seed is None else int(seed)
     t_end = scenario.longest_duration() if t_end is None else float(t_end)
-    n, leaders = scenario.n, scenario.leaders
-    c = scenario.coordination
     model = TargetModel(scenario.target)
     builder = DiagramBuilder()
 
-    # Add the target, the tracker, the UAVs and the fleet's timing (Eq. 13, or γ_i(t) = t).
+    # Add the target, then (_add_fleet) the tracker, the UAVs and the fleet's timing.
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
@@ -229,7 +223,46 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         if coordination else []
     if handovers and engine == "vectorized":
         raise ValueError("a hand-over of the leader's role needs engine 'symbolic' or 'auto'")
-    # Wind or a fixed-wing model: the vehicles of drake_mon.mission.flight (built below).
+    timing, tracker, uav, command, flight = _add_fleet(
+        builder, scenario, plan, coordination=coordination, handovers=handovers,
+        replans=replans, engine=engine, seed=seed, t_end=t_end)
+
+    # Add the network and the leaders' sensors and pace law.
+    network = delivery = sensors = pace = replanner = target_time = roles = None
+    timers = []
+    if coordination:
+        network, delivery, timers, sensors, pace, roles = _add_network_and_pace(
+            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans,
+            handovers=handovers)
+    if replans:  # the Replanner and the warp between the sensors and the pace law
+        replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
+                                                pace, tracker, uav)
+
+    if flight is not None and replanner is not None and flight.estimator is not None \
+            and replanner.HasInputPort("wind_estimate"):  # windows planned for the estimate
+        builder.Connect(flight.estimator.GetOutputPort("wind_estimate"),
+                        replanner.GetInputPort("wind_estimate"))
+
+    # Add the logs.
+    logs = _add_logs(builder, scenario, timing, uav, command, target, pace, sensors,
+                     replanner, target_time, tracker, flight)
+
+    diagram = builder.Build()
+    diagram.set_name(f"mission:{scenario.name}")
+    handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
+                             pace, logs, coordination, t_end, replanner, target_time, roles,
+                             flight)
+    return diagram, handles
+
+
+def _add_fleet(builder, scenario: Scenario, plan, *, coordination: bool, handovers,
+               replans: bool, engine: str, seed: int, t_end: float):
+    """The tracker, the vehicles (the paper's UAVs, or the flight blocks of
+    :mod:`drake_mon.mission.flight` for wind or a fixed-wing model) and the fleet's timing
+    (Eq. 13, or γ_i(t) = t without ``coordination``), connected. Returns (timing, tracker,
+    uav, the port of the applied (v, ω), the flight blocks or None)."""
+    n, leaders, c = scenario.n, scenario.leaders, scenario.coordination
+    # Wind or a fixed-wing model: the vehicles of drake_mon.mission.flight (built last).
     paper_model = flies_paper_model(scenario)
     if resolve_engine(engine, n) == "vectorized" and not handovers:
         tracker = VectorizedTracker("tracker", plan, scenario.tracker, scenario.limits,
@@ -260,33 +293,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
         flight = add_flight(builder, scenario, tracker, timing.GetOutputPort("gamma_dot"),
                             seed, t_end)
         uav, command = flight.uav, flight.command
-
-    # Add the network and the leaders' sensors and pace law.
-    network = delivery = sensors = pace = replanner = target_time = roles = None
-    timers = []
-    if coordination:
-        network, delivery, timers, sensors, pace, roles = _add_network_and_pace(
-            builder, scenario, model, timing, seed, t_end, connect_sensors=not replans,
-            handovers=handovers)
-    if replans:  # the Replanner and the warp between the sensors and the pace law
-        replanner, target_time = _add_replanner(builder, scenario, plan, timing, sensors,
-                                                pace, tracker, uav)
-
-    if flight is not None and replanner is not None and flight.estimator is not None \
-            and replanner.HasInputPort("wind_estimate"):  # windows planned for the estimate
-        builder.Connect(flight.estimator.GetOutputPort("wind_estimate"),
-                        replanner.GetInputPort("wind_estimate"))
-
-    # Add the logs.
-    logs = _add_logs(builder, scenario, timing, uav, command, target, pace, sensors,
-                     replanner, target_time, tracker, flight)
-
-    diagram = builder.Build()
-    diagram.set_name(f"mission:{scenario.name}")
-    handles = MissionHandles(target, timing, tracker, uav, network, delivery, timers, sensors,
-                             pace, logs, coordination, t_end, replanner, target_time, roles,
-                             flight)
-    return diagram, handles
+    return timing, tracker, uav, command, flight
 
 
 def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int, t_end: float,
@@ -399,346 +406,3 @@ def _add_logs(builder, scenario: Scenario, timing, uav, command, target, pace, s
         for name, port in flight.logs.items():
             log(name, port)
     return logs
-
-
-def initial_poses(scenario: Scenario, plan) -> np.ndarray:
-    """(n, 3): each UAV's planned start pose plus the scenario's offset."""
-    p0 = plan.evaluate([0.0], 0)[:, 0]
-    d0 = plan.evaluate([0.0], 1)[:, 0]
-    offsets = np.array([v.initial_pose_offset for v in scenario.vehicles], float)
-    return np.column_stack([p0[:, 0], p0[:, 1], np.arctan2(d0[:, 1], d0[:, 0])]) + offsets
-
-
-def set_initial_conditions(scenario: Scenario, plan, diagram, handles, context):
-    """γ_i(0), γ̇_i(0) = 1, χ_I(0) = 1; UAV poses = planned start + offsets; target at s = 0;
-    the held sensor samples and messages as if their updates at t = 0 had just happened."""
-
-    def sub(block):
-        return diagram.GetMutableSubsystemContext(block.system, context)
-
-    gamma0 = np.array([v.initial_gamma for v in scenario.vehicles], float)
-    handles.coordination.set_state(sub(handles.coordination),
-                                   handles.coordination.initial_state(gamma0))
-    if handles.flight is None:
-        handles.uav.set_poses(sub(handles.uav), initial_poses(scenario, plan))
-    else:
-        set_flight_initial(scenario, plan, handles.flight, sub)
-    handles.target.set_state(sub(handles.target), [0.0])
-    if handles.pace is not None:
-        handles.pace.set_state(sub(handles.pace), handles.pace.initial_state())
-    if handles.sensors is not None:
-        handles.sensors.set_initial(sub(handles.sensors), np.concatenate(
-            [timer.initial_sample(0.0)[0] for timer in handles.timers]))
-    if handles.delivery is not None:
-        handles.delivery.set_initial(sub(handles.delivery), gamma0, np.ones(scenario.n))
-    if handles.roles is not None:
-        handles.roles.set_initial(sub(handles.roles), np.zeros(handles.roles.size))
-
-
-def graph_history(network: GraphProcess | None, n: int, t_end: float):
-    """(graph_times, graph_links, graph_pairs): the times at which the working links changed
-    (the first 0), the pairs ever linked over [0, t_end] (L, 2), and which of them are linked
-    from each change (M, L) bool (the mission log's graph history, :mod:`drake_mon.mission.log`).
-
-    Reconstructed from the network's pure function of (seed, update index), so nothing is
-    recorded during the simulation.
-    """
-    if network is None:
-        return np.zeros(1), np.zeros((1, 0), bool), np.zeros((0, 2), np.int64)
-    times = network.update_times(t_end)
-    links = network.link_sequence(len(times))
-    changed = np.ones(len(times), bool)
-    changed[1:] = np.any(links[1:] != links[:-1], axis=1)
-    used = np.flatnonzero(links.any(axis=0))
-    pairs = np.stack([network.pairs[0][used], network.pairs[1][used]], axis=1)
-    return times[changed], links[changed][:, used], pairs.astype(np.int64)
-
-
-class Mission:
-    """A built mission: its Diagram, handles, Simulator and Context, initial conditions set.
-
-    ``run()`` flies the run (:func:`drake_mon.mission.horizon.fly`) and returns its log. ``t_final``
-    (default: the scenario's) ends the run there; None flies the default horizon: t_f, then
-    on until every γ_i has passed its intercept by Δ/4, watched by a Simulator monitor on the
-    fleet's γ (the ``gamma`` output of ``coordination``), at most until
-    :func:`drake_mon.scenario.horizon.longest`. The sensor and network sequences are computed for the
-    longest the run can last. Callers that need more (events that change the mission, a
-    termination condition of their own) can use ``simulator`` directly before ``run``; a
-    monitor of their own needs an explicit ``t_final`` (the default horizon sets its own past
-    t_f and clears it at the end).
-    """
-
-    def __init__(self, scenario: Scenario, plan, *, seed: int | None = None,
-                 coordination: bool = True, t_final: float | None = None,
-                 engine: str = "auto"):
-        self.scenario, self.plan = scenario, plan
-        self.seed = scenario.random_seed if seed is None else int(seed)
-        self.t_final = scenario.t_final if t_final is None else float(t_final)
-        self.coordination = bool(coordination)
-        self.engine = resolve_engine(engine, scenario.n)
-        t_end = scenario.longest_duration() if self.t_final is None else self.t_final
-        self.diagram, self.handles = build_mission_diagram(
-            scenario, plan, seed=self.seed, coordination=coordination, t_end=t_end,
-            engine=self.engine)
-        self.shape = shape_key(scenario, plan, coordination=self.coordination,
-                               t_final=self.t_final, engine=self.engine)
-        self.simulator = Simulator(self.diagram)
-        ApplySimulatorConfig(scenario.simulator, self.simulator)
-        self.context = self.simulator.get_mutable_context()
-        set_initial_conditions(scenario, plan, self.diagram, self.handles, self.context)
-        self.runs = 0
-
-    def reset(self, scenario: Scenario | None = None, plan=None, *, seed: int | None = None,
-              t_final: float | None = None):
-        """Re-arms the built diagram for another run, as if it had just been built for
-        ``scenario``, ``plan`` and ``seed`` (each default: the current one): the Context back
-        to its defaults (``SetDefaultContext``) at t = 0, the logs emptied, the sensor and
-        network sequences of the new seed (and noise, dropout, schedule) replayed, the
-        vectorized blocks' gains and plan set as Context parameters, the initial conditions
-        set. The log of the next run is that of a fresh build bit for bit.
-
-        Raises ValueError when the new run needs another diagram (:func:`shape_key`: other
-        vehicles, blocks, baked gains or plan, horizon, or a network linking other pairs)."""
-        scenario = self.scenario if scenario is None else scenario
-        plan = self.plan if plan is None else plan
-        seed = scenario.random_seed if seed is None else int(seed)
-        t_final = scenario.t_final if t_final is None else float(t_final)
-        key = shape_key(scenario, plan, coordination=self.coordination, t_final=t_final,
-                        engine=self.engine)
-        if key != self.shape:
-            raise ValueError("this run needs another mission diagram")
-        h, context = self.handles, self.context
-        if h.delivery is not None:
-            network = GraphProcess.of(scenario, seed)
-            h.delivery.set_network(network)  # raises ValueError (before any change) if not
-            h.network = network
-        if h.sensors is not None:
-            model = TargetModel(scenario.target)
-            h.timers = leader_sensors(scenario, model, seed)
-            h.sensors.set_values(sensor_samples(scenario, model, seed, h.t_end, h.timers))
-        if h.flight is not None:
-            replay_wind(scenario, h.flight, seed)
-        self.diagram.SetDefaultContext(context)
-        context.SetTime(0.0)
-        for sink in h.logs.values():
-            sink.FindMutableLog(context).Clear()
-
-        def sub(block):
-            return self.diagram.GetMutableSubsystemContext(block.system, context)
-
-        if self.engine == "vectorized":
-            h.tracker.set_gains(sub(h.tracker), scenario.tracker, scenario.limits)
-            h.tracker.set_plan(sub(h.tracker), plan)
-            if self.coordination:
-                h.coordination.set_gains(sub(h.coordination), scenario.coordination)
-        set_initial_conditions(scenario, plan, self.diagram, h, context)
-        self.scenario, self.plan, self.seed, self.t_final = scenario, plan, seed, t_final
-
-    def run(self, progress: bool | None = None) -> MissionLog:
-        """Flies the run and returns its log; ``log.ending`` says when and why it ended.
-        Raises StageError when the state left the reals. ``progress``: see :func:`simulate`."""
-        start = _time.perf_counter()
-        self.simulator.Initialize()
-        gamma = self.handles.coordination.GetOutputPort("gamma")
-        t_max = self.scenario.longest_duration() if self.t_final is None else self.t_final
-        what = "simulating" if self.handles.coordinated else "simulating without coordination"
-        with SimulationBar(t_max, f"{self.scenario.name}: {what}",
-                           self.handles.replanner, enabled=progress) as bar:
-            on_step = bar.monitor if bar.active else None
-            if self.scenario.monitoring is not None:
-                from drake_mon.mission import replanning
-                ending = replanning.fly(self.simulator, self.scenario,
-                                        self.handles.target_time or gamma, self.t_final,
-                                        on_step=on_step, replanner=self.handles.replanner)
-            else:
-                ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma,
-                                     self.t_final, on_step=on_step)
-        wall = _time.perf_counter() - start
-        self.runs += 1
-        log = collect_log(self.scenario, self.handles, self.context, self.seed, ending.t_end,
-                          wall)
-        log.ending = ending
-        _check_finite(log)
-        return log
-
-
-def simulate(scenario: Scenario, plan, *, seed: int | None = None, coordination: bool = True,
-             t_final: float | None = None, engine: str = "auto",
-             reuse: bool = True, progress: bool | None = None) -> MissionLog:
-    """Simulates the mission with Drake's Simulator and returns its log.
-
-    ``seed`` (default: the scenario's) seeds the sensor noise and the network; the same seed
-    gives the same log bit for bit. ``coordination=False`` flies the nominal timing.
-    ``t_final`` (default: the scenario's) ends the run at that time; None flies the default
-    horizon of :mod:`drake_mon.mission.horizon` (at least t_f, then on until every vehicle's virtual
-    time has passed its intercept). The log's ``ending`` says when and why the run ended.
-    ``engine``: :data:`ENGINES`. ``progress``: a bar of the simulated time on stderr (None: as
-    :mod:`drake_mon.util.progress` is configured, off unless the command line turned it on); it
-    does not change the run.
-
-    With ``reuse`` (the default) the diagram of an earlier call of the same shape
-    (:func:`shape_key`) is re-armed (:meth:`Mission.reset`) instead of built again: the
-    same log bit for bit, without the build, and nothing new for pydrake to keep
-    (:data:`REUSED` missions are kept, the oldest dropped first; a mission in use is out of
-    the store, so threads never share one). A mission that replans is always built afresh.
-    """
-    t_final = scenario.t_final if t_final is None else float(t_final)
-    engine = resolve_engine(engine, scenario.n)
-    if not reuse or _replans(scenario, coordination):  # a Replanner keeps records: fresh
-        return Mission(scenario, plan, seed=seed, coordination=coordination,
-                       t_final=t_final, engine=engine).run(progress=progress)
-    key = shape_key(scenario, plan, coordination=coordination, t_final=t_final,
-                    engine=engine)
-    mission = _REUSABLE.pop(key, None)
-    if mission is not None:
-        try:
-            mission.reset(scenario, plan, seed=seed, t_final=t_final)
-        except ValueError:  # a network linking other pairs: a diagram of its own
-            mission = None
-    if mission is None:
-        mission = Mission(scenario, plan, seed=seed, coordination=coordination,
-                          t_final=t_final, engine=engine)
-    try:
-        return mission.run(progress=progress)
-    finally:
-        _REUSABLE[key] = mission  # most recently used last
-        while len(_REUSABLE) > REUSED:
-            _REUSABLE.pop(next(iter(_REUSABLE)))
-
-
-REUSED = 4
-"""How many built missions :func:`simulate` keeps for reuse (of distinct shapes)."""
-
-_REUSABLE: dict = {}
-
-_NOT_BUILT_IN = ("name", "description", "planner", "t_final", "d_safe", "random_seed")
-"""Scenario fields the diagram does not hold (``t_final`` enters through the horizon)."""
-
-_NOT_BUILT_IN_VEHICLE = ("initial_position", "initial_heading", "final_position",
-                         "final_heading", "intercept_time", "intercept_heading",
-                         "initial_gamma", "initial_pose_offset")
-"""Vehicle fields the diagram does not hold (initial conditions are set, not built)."""
-
-_REPLAYED = {"target": ("sensor_noise", "sensor_smoothing", "estimator",
-                        "estimator_acceleration"),
-             "network": ("topology", "schedule", "edge_probability", "dropout_probability"),
-             "coordination": ("gamma_dot_max", "gamma_ddot_max")}
-"""Fields that only change the replayed sequences (or the horizon, whose length is part of
-the shape). Not γ̈_d,max: the rate-limited pace law clips its filter's rate to it."""
-
-_PARAMETERS = {"coordination": ("a", "b", "k"), "tracker": ("k_x", "k_y", "k_theta"),
-               "limits": ("v_min", "v_max", "omega_max")}
-"""Fields that are Context parameters of the vectorized blocks (built into the symbolic)."""
-
-
-def shape_key(scenario: Scenario, plan, *, coordination: bool = True,
-              t_final: float | None = None, engine: str = "auto") -> str:
-    """What a mission diagram is built from, as text: two runs with the same key fly the
-    same diagram (:meth:`Mission.reset`). The scenario without the fields a run sets
-    (seed, initial conditions, the sequences' noise and dropouts, and — with the vectorized
-    blocks — the gains and limits), the plan (its shape only with the vectorized blocks,
-    whose tracker reads it from a parameter), the horizon the sequences cover, the engine.
-    A mission that replans (a Python Replanner with records of its own) is never reused."""
-    import hashlib
-    import json
-
-    engine = resolve_engine(engine, scenario.n)
-    data = scenario_to_dict(scenario)
-    for k in _NOT_BUILT_IN:
-        data.pop(k, None)
-    for v in data["vehicles"]:
-        for k in _NOT_BUILT_IN_VEHICLE:
-            v.pop(k, None)
-    fields = dict(_REPLAYED)
-    if engine == "vectorized":
-        for section, names in _PARAMETERS.items():
-            fields[section] = fields.get(section, ()) + names
-    for section, names in fields.items():
-        for k in names:
-            data[section].pop(k, None)
-    horizon_end = scenario.longest_duration() if t_final is None else float(t_final)
-    if engine == "vectorized" and not _replans(scenario, coordination):
-        plan_part = [plan.n, plan.segments, plan.degree]
-    else:
-        digest = hashlib.sha256()
-        for a in (plan.control_points, plan.segment_breaks):
-            digest.update(np.ascontiguousarray(a, float).tobytes())
-        plan_part = digest.hexdigest()
-    key = json.dumps([data, plan_part, bool(coordination), repr(horizon_end), engine],
-                     sort_keys=True)
-    if _replans(scenario, coordination):
-        key += f"#{id(object())}:{_time.perf_counter_ns()}"  # unique: never reused
-    return key
-
-
-def _replans(scenario, coordination: bool) -> bool:
-    return bool(coordination and scenario.monitoring is not None and scenario.monitoring.replan)
-
-
-def _check_finite(log: MissionLog) -> None:
-    """A run whose state left the reals (a step too large for the gains: the validated
-    inputs are all finite) is an error, not a mission; raises StageError naming when."""
-    bad = ~(np.isfinite(log.uav_state).all(axis=(1, 2)) & np.isfinite(log.gamma).all(axis=1))
-    if bad.any():
-        raise StageError("simulation", f"the state became NaN or infinite at t = "
-                         f"{log.t[np.argmax(bad)]:.3g} s (most likely at fault: "
-                         "simulator.max_step_size, simulator.integration_scheme, the "
-                         "coordination and tracker gains)")
-
-
-def collect_log(scenario, handles, context, seed, t_end, wall) -> MissionLog:
-    """The MissionLog of a simulated mission from its sinks (and the network's sequence);
-    ``t_end`` [s] is when the run ended (the graph history covers [0, t_end])."""
-    n = scenario.n
-
-    def data(name):  # a copy: the log's storage is the Context's, emptied for a reuse
-        return np.array(handles.logs[name].FindLog(context).data().T)
-
-    t = handles.logs["gamma"].FindLog(context).sample_times().copy()
-    K = len(t)
-    chi = np.full((K, n), np.nan)
-    coordination = handles.coordinated
-    if coordination and scenario.followers:
-        chi[:, scenario.followers] = data("chi_I")
-    if coordination:
-        gamma_dot_d = data("gamma_dot_d").mean(axis=1)
-        gamma_t = data("gamma_t_sample")[:, 0::3].mean(axis=1)
-        saturation = data("saturated")
-        pace_state = data("pace_state")
-    else:
-        model = TargetModel(scenario.target)
-        gamma_dot_d = np.ones(K)
-        s = model.true.distance(t)  # the truth, as a perfect sensor would see it
-        gamma_t = model.eta_t(model.normalized_abscissa(s))
-        saturation = pace_state = None
-    graph_times, graph_links, graph_pairs = graph_history(handles.network, n, t_end)
-    return MissionLog(
-        t=t, gamma=data("gamma"), gamma_dot=data("gamma_dot"), chi_I=chi,
-        gamma_dot_d=gamma_dot_d, gamma_t=gamma_t,
-        uav_state=data("uav_state").reshape(K, n, 3),
-        uav_command=data("uav_command").reshape(K, n, 2),
-        target_position=data("target_position"), graph_times=graph_times,
-        graph_links=graph_links, graph_pairs=graph_pairs, leaders=np.array(scenario.leaders, int),
-        seed=seed, scenario=scenario_to_dict(scenario), coordination=coordination,
-        saturation=saturation, pace_state=pace_state, wall_seconds=wall,
-        **_monitoring_log(scenario, handles, data),
-        **({} if handles.flight is None else {k: data(k) for k in handles.flight.logs}))
-
-
-def _monitoring_log(scenario, handles, data) -> dict:
-    """The monitoring arrays and the replans of a monitoring mission (nothing otherwise)."""
-    if scenario.monitoring is None:
-        return {}
-    gamma = data("gamma")
-    out = {"reference": data("reference")}
-    if handles.replanner is not None:
-        out.update(target_time=data("target_time"), warp=data("warp"),
-                   replans=list(handles.replanner.records),
-                   plans_flown=list(handles.replanner.plans),
-                   faults=list(handles.replanner.faults))
-    else:  # no replanning: the first plan's identity warp, τ_i = γ_i
-        K = len(gamma)
-        out.update(target_time=gamma.copy(), warp=np.tile([0.0, 0.0, 1.0], (K, 1)),
-                   replans=[])
-    return out
-
