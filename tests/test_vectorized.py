@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon.mission import run as mission  # the reuse cache lives with simulate
+from drake_mon.mission import diagram as mission
+from drake_mon.mission import run as mission_run  # the reuse cache lives with simulate
 from drake_mon.analysis import sos
 from drake_mon.mission import Mission, shape_key, simulate
 from drake_mon.planning.plan import Plan
@@ -117,13 +118,13 @@ def test_simulate_reuses_one_diagram_per_shape(paper, monkeypatch):
     s, plan = paper
     s = copy.deepcopy(s)
     s.t_final = 5.0
-    monkeypatch.setattr(mission, "_REUSABLE", {})
+    monkeypatch.setattr(mission_run, "_REUSABLE", {})
     logs = [simulate(s, plan, seed=seed) for seed in (1, 2, 1)]
-    assert [m.runs for m in mission._REUSABLE.values()] == [3]
+    assert [m.runs for m in mission_run._REUSABLE.values()] == [3]
     assert _same(logs[0], logs[2]) and not _same(logs[0], logs[1])
     assert _same(logs[1], simulate(s, plan, seed=2, reuse=False))
     simulate(s, plan, t_final=6.0)  # another horizon: another diagram
-    assert len(mission._REUSABLE) == 2
+    assert len(mission_run._REUSABLE) == 2
 
 
 def test_simulation_and_analysis_evaluate_the_same_law(paper, monkeypatch):
