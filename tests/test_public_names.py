@@ -1,6 +1,6 @@
 """The packages' faces: every name importable from ``drake_mon.scenario``,
-``drake_mon.metrics``, ``drake_mon.cli``, ``drake_mon.analysis.delay`` and
-``drake_mon.systems.delivery`` when each was one module stays
+``drake_mon.metrics``, ``drake_mon.cli``, ``drake_mon.analysis.delay``,
+``drake_mon.systems.delivery`` and ``drake_mon.mission`` when each was one module stays
 importable from there, and is the object its new module defines."""
 
 from __future__ import annotations
