@@ -92,7 +92,7 @@ def fault_oracle(scen, victim: int, at: float, log) -> list[dict]:
     flown) at ``at``: what they could do once the loss had happened, not what a fleet that
     knew of it in advance could. Rows: the generator's, with ``reachable``, ``how`` and
     ``by`` (the witness's vehicle) from the loss on."""
-    from drake_mon.mission import replanning
+    from drake_mon import replanning
     from drake_mon.path import TargetModel
     from drake_mon.planning.reach import leg_reachable
 

@@ -4,7 +4,7 @@
         [--scenario diagrams/long_watch.yaml] [--symbolic-peer]
 
 Flies the scenario (default ``diagrams/long_watch.yaml``, 3 UAVs, 600 s) with replanning and
-without it (``replanning.without_replanning``, the same first plan) in one process, ``repeat``
+without it (``scenario.monitoring.without_replanning``, the same first plan) in one process, ``repeat``
 times each in alternation, and prints per run the CPU seconds (``time.process_time``) of the
 whole ``Mission.run``, of the replans (the sum of the records' ``solve_cpu_seconds``: the
 fallback, the assignment and the solves) and of the simulation (the rest), the wall seconds,
@@ -108,13 +108,13 @@ def main(argv=None):
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--symbolic-peer", action="store_true")
     args = ap.parse_args(argv)
-    from drake_mon.mission import replanning
+    from drake_mon.scenario.monitoring import without_replanning
     from drake_mon.planning import plan
     from drake_mon.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     first = plan(scenario, progress=False)
-    off = replanning.without_replanning(scenario)
+    off = without_replanning(scenario)
     fly(off, first)  # warm-up (imports, caches)
     if args.symbolic_peer:
         rows, same = fly_symbolic_peer(scenario, first, args.repeat)

@@ -55,7 +55,7 @@ def _load():
 
 def judge(scenario, log, oracle_rows):
     """The per-intercept verdicts of a run with the oracle's: a list of dicts (the records of
-    :func:`drake_mon.mission.replanning.intercepts` plus ``reachable``, ``clock_time``,
+    :func:`drake_mon.metrics.monitoring.intercepts` plus ``reachable``, ``clock_time``,
     ``witness`` (the oracle's vehicle for the instant, when it names one) and ``verdict``:
     met / missed / unreachable / not reached). Counted per scheduled instant: an instant is
     met when some vehicle still in the mission is within ε of the target then
@@ -64,12 +64,12 @@ def judge(scenario, log, oracle_rows):
     lost vehicle covers nothing (:func:`~drake_mon.metrics.faults.present`); a reachable
     instant lost with its vehicle is missed. The one judge of both benchmarks
     (bench_faults.py judges with it)."""
+    from drake_mon.metrics import monitoring
     from drake_mon.metrics.faults import mark_lost, present
-    from drake_mon.mission import replanning
 
     here = present(log, scenario)
     out = []
-    for rec, o in zip(mark_lost(replanning.intercepts(log, scenario), scenario), oracle_rows):
+    for rec, o in zip(mark_lost(monitoring.intercepts(log, scenario), scenario), oracle_rows):
         assert (rec["vehicle"], rec["index"]) == (o["vehicle"], o["index"])
         cover = rec.get("covered_by")
         if cover and rec["time"] is not None:  # a lost vehicle covers nothing
@@ -131,7 +131,7 @@ def timing_errors(scenario, log, verdicts) -> list:
 
 def run_seed(seed: int, small: bool = False, sensor_noise: float | None = None,
              overrides: dict | None = None, generator=ms) -> dict:
-    from drake_mon.mission import replanning
+    from drake_mon import replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan

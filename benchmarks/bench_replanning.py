@@ -1,4 +1,4 @@
-"""Benchmark: online replanning over a long mission (drake_mon.mission.replanning).
+"""Benchmark: online replanning over a long mission (drake_mon.replanning).
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_replanning.py [--sizes 3 5] [--json F]
 
@@ -114,7 +114,9 @@ def _whole_plan_law(n, degree, R):
 
 
 def bench_fleet(n: int, solver=None) -> dict:
-    from drake_mon.mission import replanning
+    from drake_mon import replanning
+    from drake_mon.metrics import monitoring
+    from drake_mon.scenario.monitoring import without_replanning
     from drake_mon.metrics import pairwise_distances
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
@@ -148,16 +150,16 @@ def bench_fleet(n: int, solver=None) -> dict:
     planning_wall = sum(r["solve_seconds"] for r in rec)
     planning_cpu = sum(r["solve_cpu_seconds"] for r in rec)
     out["with_replanning"].update(planning_wall=planning_wall, planning_cpu=planning_cpu)
-    inter = replanning.intercepts(log, scenario)
+    inter = monitoring.intercepts(log, scenario)
     d, _ = pairwise_distances(log)
     out["outcome"] = {"intercepted": sum(x["outcome"] == "intercepted" for x in inter),
                       "scheduled": len(inter),
                       "worst_miss": max(x["miss_distance"] for x in inter
                                         if x["miss_distance"] is not None),
                       "min_separation": float(d.min()), "d_safe": scenario.d_safe}
-    plain, w, c = _timed(lambda: Mission(replanning.without_replanning(scenario), first,
+    plain, w, c = _timed(lambda: Mission(without_replanning(scenario), first,
                                          t_final=float(log.t[-1])).run())
-    inter0 = replanning.intercepts(plain, scenario)
+    inter0 = monitoring.intercepts(plain, scenario)
     out["without_replanning"] = {"wall": w, "cpu": c, "intercepted": sum(
         x["outcome"] == "intercepted" for x in inter0)}
     out["load_after"] = _load()

@@ -12,7 +12,7 @@ Replanner asks for first (its hard solve: anchor, warp, next intercepts), as pla
 20's witness, the default) and ``legs="witness"`` (the witness from the join pose to the
 intercept), in
 alternating order, and reports per variant and fleet size: windows solved (hard, as
-:func:`drake_mon.mission.replanning.solve_window` does it, stalled-but-feasible accepted),
+:func:`drake_mon.replanning.solve_window` does it, stalled-but-feasible accepted),
 SQP iterations and CPU seconds (``time.process_time``) median / p95, and the same for the
 windows where the fleet must lose time (some vehicle's shortest path from the join to its
 intercept, the Dubins path of radius v_min/ω_max, is shorter than v_min × the time to it:
@@ -88,7 +88,7 @@ def must_lose_time(problem) -> bool:
 
 def solve_one(scenario, w, legs):
     """(ok, cpu s, iterations, message) of the hard window with the ``legs`` guess."""
-    from drake_mon.mission.replanning import too_early, window_problem
+    from drake_mon.replanning import too_early, window_problem
     from drake_mon.planning.guess import initial_guess
     from drake_mon.planning.planner import solve_problem
     from drake_mon.util.errors import DrakeMonError
@@ -109,7 +109,7 @@ def solve_one(scenario, w, legs):
 
 
 def compare(path, json_path=None):
-    from drake_mon.mission.replanning import window_problem
+    from drake_mon.replanning import window_problem
 
     with open(path, "rb") as f:
         windows = pickle.load(f)

@@ -28,7 +28,8 @@ sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 import numpy as np  # noqa: E402
 
 import monitoring_scenarios as ms  # noqa: E402
-from drake_mon.mission import Mission, replanning  # noqa: E402
+from drake_mon.mission import Mission  # noqa: E402
+from drake_mon.metrics import monitoring  # noqa: E402
 from drake_mon.path import TargetModel  # noqa: E402
 from drake_mon.planning import plan  # noqa: E402
 
@@ -41,13 +42,13 @@ def classify(seed):
     sc = ms.scenario(seed)
     model = TargetModel(sc.target)
     log = Mission(sc, plan(sc, progress=False)).run()
-    te = replanning.tracking_error(log)
+    te = monitoring.tracking_error(log)
     L = [sc.names.index(x) if isinstance(x, str) else int(x) for x in sc.leaders]
     vnom = float(sc.target.nominal_speed)
     true_tau = np.array([float(model.true.distance(np.float64(t))) for t in log.t]) / vnom
     eps = float(sc.planner.epsilon)
     out = []
-    for r in replanning.intercepts(log, sc):
+    for r in monitoring.intercepts(log, sc):
         if r["outcome"] == "intercepted" or r["time"] is None or r.get("covered_by"):
             continue
         i = sc.names.index(r.get("assigned") or r["vehicle"])

@@ -184,7 +184,7 @@ def oracle(scen) -> list[dict]:
     ``scheduled_time`` T_ik, ``clock_time`` t_ik (true), ``reachable`` and ``how`` (the
     decision of :func:`drake_mon.planning.reach.leg_reachable` for the witness leg, or why
     none exists). See the module docstring."""
-    from drake_mon.mission import replanning
+    from drake_mon import replanning
     from drake_mon.path import TargetModel
     from drake_mon.planning.reach import leg_reachable
 

@@ -24,7 +24,7 @@ A mission in five calls, each a page of this reference:
 
 Then: the blocks (`drake_mon.systems`, one module per block of the paper's Fig. 2), the
 analysis (`drake_mon.analysis.verify.verify`: the PE condition, Theorem 1, certificates),
-online replanning (`drake_mon.mission.replanning`), campaigns
+online replanning (`drake_mon.replanning`), campaigns
 (`drake_mon.campaign.run_campaign`). The command line is `drake_mon.cli`; the README and
 docs/ of the repository say what each command writes.
 """

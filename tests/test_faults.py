@@ -9,9 +9,9 @@ import pytest
 
 from drake_mon.analysis import graphs
 from drake_mon.analysis.faults import fault_analysis, fleet_after
-from drake_mon.mission import replanning
+from drake_mon.metrics import monitoring
 from drake_mon.mission.diagram import Mission
-from drake_mon.mission.rotation import GONE, Rotation
+from drake_mon.replanning.rotation import GONE, Rotation
 from drake_mon.metrics import coordination_error, evaluate_mission
 from drake_mon.path import TargetModel
 from drake_mon.scenario import (FaultConfig, GraphEpoch, load_scenario, validate_scenario)
@@ -119,7 +119,7 @@ def test_a_watch_that_loses_a_follower_meets_every_later_instant_with_two(watch)
     assert lost[0]["time"] == pytest.approx(120.0, abs=0.11)  # learned at the next check
     assert lost[0]["outcome"] == "switched"
     assert not [r for r in log.replans if r["outcome"] == "failed"]
-    inter = replanning.intercepts(log, s)
+    inter = monitoring.intercepts(log, s)
     m = evaluate_mission(log, p, s)
     later = [x for x in m.intercepts if x["scheduled_time"] > 120.0]
     assert later and all(x["outcome"] == "intercepted" for x in later)
@@ -394,5 +394,5 @@ def test_a_radio_lost_for_good_holds_the_vehicles_plan_then_its_loiter():
     gone = log.t[after][-1] - log.t[after][0]
     assert far.max() < 0.25 * s.limits.v_max * gone
     assert far.max() < 60.0
-    later = [x for x in replanning.intercepts(log, s) if x["scheduled_time"] > 200.0]
+    later = [x for x in monitoring.intercepts(log, s) if x["scheduled_time"] > 200.0]
     assert later and all(x["assigned"] != "uav2" for x in later)

@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 from drake_mon.viz import animate, figures, scene
+from drake_mon.metrics.horizon import beyond_t_f, beyond_t_f_phrase
 from drake_mon.mission import horizon
 from drake_mon.campaign import run_campaign
 from drake_mon.campaign.summary import read_summary
@@ -263,29 +264,29 @@ def _scenario(v_max=2.0):
 
 def test_beyond_t_f_finds_where_the_continuations_meet():
     p = _two_line_plan()
-    check = horizon.beyond_t_f(_log_to(150.0, 1.0), p, _scenario())
+    check = beyond_t_f(_log_to(150.0, 1.0), p, _scenario())
     assert check["flown"] and check["speed"]["holds"]
     # At γ = 150 the continuations are 5 m apart: the separation holds.
     assert check["separation"]["worst"] == pytest.approx(5.0, rel=1e-9)
-    assert check["holds"] and horizon.beyond_t_f_phrase(check) == ""
+    assert check["holds"] and beyond_t_f_phrase(check) == ""
     # Flown on to γ = 200 they meet there.
-    check = horizon.beyond_t_f(_log_to(200.0, 1.0), p, _scenario())
+    check = beyond_t_f(_log_to(200.0, 1.0), p, _scenario())
     assert not check["holds"] and check["separation"]["worst"] == pytest.approx(0.0, abs=1e-9)
     assert check["separation"]["gamma"] == pytest.approx(200.0)
-    phrase = horizon.beyond_t_f_phrase(check)
+    phrase = beyond_t_f_phrase(check)
     assert phrase.startswith("beyond t_f = 100 s (to γ = 200.0 s) the plans cannot be flown")
     assert "a–b planned 0.000 m apart < d_safe = 1.5 m at γ = 200.0 s" in phrase
 
 
 def test_beyond_t_f_checks_the_speed_the_pace_demands():
     p = _two_line_plan()  # end speeds 1 m/s and √1.01 m/s
-    check = horizon.beyond_t_f(_log_to(120.0, 1.25), p, _scenario(v_max=1.2))
+    check = beyond_t_f(_log_to(120.0, 1.25), p, _scenario(v_max=1.2))
     assert not check["speed"]["holds"] and check["separation"]["holds"]
     assert check["speed"]["max"] == pytest.approx(1.25 * math.sqrt(1.01))
     assert check["speed"]["max_vehicle"] == "b"
-    assert "b would fly at 1.26 m/s > v_max = 1.2 m/s" in horizon.beyond_t_f_phrase(check)
+    assert "b would fly at 1.26 m/s > v_max = 1.2 m/s" in beyond_t_f_phrase(check)
     # Before t_f nothing is checked.
-    early = horizon.beyond_t_f(_log_to(90.0, 1.0), p, _scenario(v_max=0.1))
+    early = beyond_t_f(_log_to(90.0, 1.0), p, _scenario(v_max=0.1))
     assert not early["flown"] and early["holds"] and early["speed"] is None
 
 

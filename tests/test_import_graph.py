@@ -154,10 +154,6 @@ def test_no_import_circle_among_the_package_modules():
 
 PENDING = {
     "drake_mon.analysis.verify (analysis) → drake_mon.metrics (metrics)",
-    "drake_mon.mission.replanning (mission) → drake_mon.metrics.interception (metrics)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.prediction (mission)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.replanning (mission)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.rotation (mission)",
 }
 """Upward imports not yet moved to their stage. The set only shrinks: a new upward import
 fails, and so does one of these once it is gone (remove it here)."""

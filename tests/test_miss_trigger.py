@@ -8,7 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from drake_mon.mission.prediction import predicted_miss
+from drake_mon.replanning.prediction import predicted_miss
 from drake_mon.scenario import SpeedChange
 
 from test_replanning import _with, first_plan, scenario  # noqa: F401 (long_watch, its plan)
@@ -130,7 +130,7 @@ def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
 def test_hold_thresholds_follow_miss_sigmas(scenario, first_plan):
     """The stop test |r̂| ≤ k and the moved test r̂ > 2k, k = ``miss_sigmas`` √P_rr (σ_r =
     0.065 here), as the Replanner applies them (its book's hold slot set and cleared)."""
-    from drake_mon.systems.hold import hold_state
+    from drake_mon.replanning.hold import hold_state
     from drake_mon.systems.replanner import HOLD, Replanner
     var = 0.065 ** 2
     assert hold_state(0.195 - 1e-9, var, 3.0, 0.4, False) == "stop"
@@ -153,7 +153,7 @@ def test_hold_thresholds_follow_miss_sigmas(scenario, first_plan):
 
 
 def test_cut_at_ends_the_plan_at_the_break_after_gamma(first_plan):
-    from drake_mon.systems.hold import cut_at
+    from drake_mon.replanning.hold import cut_at
     b = np.asarray(first_plan.segment_breaks)
     g = 0.5 * (b[2] + b[3])
     cut = cut_at(first_plan, g)

@@ -10,12 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_mon.mission import replanning
+from drake_mon import replanning
+from drake_mon.metrics import monitoring
 from drake_mon.util.errors import DrakeMonError, ScenarioError
 from drake_mon.planning.check import check_plan, start_join_error
 from drake_mon.planning.dubins import dubins_path
 from drake_mon.planning.reach import intercept_window, leg_reachable
-from drake_mon.mission.replanning import Warp, anchor_on, solve_window
+from drake_mon.replanning import Warp, anchor_on, solve_window
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -374,7 +375,7 @@ def test_drift_trigger_fires_when_the_measured_rate_moves_the_next_intercept(sce
 
 
 def test_an_instant_is_covered_by_whichever_vehicle_is_over_the_target():
-    """replanning.covered: the nearest vehicle at that clock time, within ε or not."""
+    """monitoring.covered: the nearest vehicle at that clock time, within ε or not."""
     from types import SimpleNamespace
     t = np.array([0.0, 1.0, 2.0])
     target = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]])
@@ -382,10 +383,10 @@ def test_an_instant_is_covered_by_whichever_vehicle_is_over_the_target():
     uav[:, 0, :2] = target + [0.0, 3.0]  # the scheduled vehicle 3 m off
     uav[:, 1, :2] = target + [0.3, 0.0]  # another one 0.3 m ahead of the target
     log = SimpleNamespace(t=t, uav_state=uav, target_position=target, n=2)
-    assert replanning.covered(log, 1.5, 0.5, ["a", "b"]) == {
+    assert monitoring.covered(log, 1.5, 0.5, ["a", "b"]) == {
         "fleet_miss": pytest.approx(0.3), "covered_by": "b"}
-    assert replanning.covered(log, 1.5, 0.2, ["a", "b"])["covered_by"] is None
-    assert replanning.covered(log, None, 0.5, ["a", "b"]) == {"fleet_miss": None,
+    assert monitoring.covered(log, 1.5, 0.2, ["a", "b"])["covered_by"] is None
+    assert monitoring.covered(log, None, 0.5, ["a", "b"]) == {"fleet_miss": None,
                                                               "covered_by": None}
 
 
@@ -433,7 +434,7 @@ def reassign_scenario():
 
 
 def test_the_rotation_shifts_from_the_reassigned_instant_on():
-    from drake_mon.mission.rotation import Rotation
+    from drake_mon.replanning.rotation import Rotation
     rot = Rotation([20.0, 40.0, 60.0], 60.0)  # instants 20, 40, 60, 80, …: uav1, 2, 3, 1, …
     assert rot.time([0, 1, 4]).tolist() == [20.0, 40.0, 100.0]
     assert [rot.owner(m) for m in range(6)] == [0, 1, 2, 0, 1, 2]
@@ -462,7 +463,7 @@ def test_the_rotation_shifts_from_the_reassigned_instant_on():
 def test_the_run_ends_on_the_shifted_schedule(reassign_scenario):
     """Each vehicle's last instant up to ``until`` + Δ/4; a vehicle the shift leaves without
     one has nothing to wait for."""
-    from drake_mon.mission.rotation import Rotation
+    from drake_mon.replanning.rotation import Rotation
     s = dataclasses.replace(reassign_scenario, monitoring=dataclasses.replace(
         reassign_scenario.monitoring, until=60.0))
     assert replanning.final_goal(s).tolist() == [25.0, 45.0, 65.0]
@@ -590,7 +591,7 @@ def reassign_runs(reassign_scenario):
 
 
 def test_reassignment_the_other_vehicle_meets_the_intercept(reassign_runs):
-    from drake_mon.mission.rotation import Rotation
+    from drake_mon.replanning.rotation import Rotation
     s, mission, log, _ = reassign_runs
     eps = s.planner.epsilon
     replans = [r for r in log.replans if r["outcome"] == "switched" and r["reassigned"]]
@@ -605,7 +606,7 @@ def test_reassignment_the_other_vehicle_meets_the_intercept(reassign_runs):
     assert move["decided_by"] == "assignment" and replans[0]["relaxed"] is None
     assert move["from_earliest"] > move["time_to_go"] >= move["to_earliest"]
     assert "only beyond the window's limits" in move["reason"]
-    verdict = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}
+    verdict = {(x["vehicle"], x["index"]): x for x in monitoring.intercepts(log, s)}
     x = verdict[("uav2", 0)]
     assert x["assigned"] == move["to"] != "uav2"
     assert x["outcome"] == "intercepted" and x["miss_distance"] <= eps
@@ -629,7 +630,7 @@ def test_without_reassignment_that_instant_is_missed(reassign_runs):
     s, _, _, log = reassign_runs
     assert replanning.summary(log.replans)["reassigned"] == 0
     assert all(not r["reassigned"] for r in log.replans)
-    x = {(x["vehicle"], x["index"]): x for x in replanning.intercepts(log, s)}[("uav2", 0)]
+    x = {(x["vehicle"], x["index"]): x for x in monitoring.intercepts(log, s)}[("uav2", 0)]
     assert x["assigned"] == "uav2" and x["outcome"] == "missed"
     assert x["miss_distance"] > 2 * s.planner.epsilon and x["covered_by"] is None
 
@@ -647,8 +648,8 @@ def test_a_lost_vehicle_has_no_instant_to_assign(reassign_scenario):
     the window. uav1 and uav3 are 40–45 m behind the road's start, so T = 40 s (15 s after
     the join) is beyond both and one instant is left to the solve; the assignment gives
     only real instants (GONE given to uav3 once shifted the rotation at instant 2⁴⁰, and
-    every later :meth:`~drake_mon.mission.rotation.Rotation.next_owned` counted up to it)."""
-    from drake_mon.mission.rotation import GONE, Rotation
+    every later :meth:`~drake_mon.replanning.rotation.Rotation.next_owned` counted up to it)."""
+    from drake_mon.replanning.rotation import GONE, Rotation
     s = reassign_scenario
     rot = Rotation.of(s).without(1, 1)
     nexts = rot.renumber([3, 1, 2], 1)

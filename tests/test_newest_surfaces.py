@@ -171,7 +171,7 @@ def test_min_rate_is_bounded_by_the_window_a_stopped_target_stretches():
 
 
 def test_rate_fit_at_two_sensor_periods_has_a_slope():
-    from drake_mon.mission.prediction import RateFit
+    from drake_mon.replanning.prediction import RateFit
 
     fit = RateFit(0.2, 0.01)
     for k in range(5):

@@ -521,7 +521,7 @@ def test_an_exact_intercept_program_has_the_position_as_two_equality_rows():
 
 @pytest.mark.parametrize("with_acceleration", [True, False])
 def test_re_anchored_start_rows_are_the_velocity_and_acceleration_at_t0(with_acceleration):
-    """A replan's start (drake_mon.mission.replanning): p'(0) = v₀ and p''(0) = a₀ as rows
+    """A replan's start (drake_mon.replanning): p'(0) = v₀ and p''(0) = a₀ as rows
     c₁ − c₀ = h v₀/N and c₂ − 2c₁ + c₀ = h² a₀/(N(N−1)) in place of the start heading; each
     row's value on any curve is (h/N) p'(0) or h²/(N(N−1)) p''(0) from its monomials."""
     import dataclasses

@@ -118,7 +118,8 @@ def test_a_replan_in_a_new_wind_holds_the_join(paper):
 
 
 def test_monitoring_replans_are_planned_for_the_wind_estimate():
-    from drake_mon.mission import replanning, simulate
+    from drake_mon.mission import simulate
+    from drake_mon.metrics import monitoring
     s = load_scenario(ROOT / "diagrams" / "long_watch.yaml")
     s = dataclasses.replace(s, t_final=105.0, vehicle_model="fixed_wing",
                             wind=WindConfig(speed=0.4, direction=1.0, gust_intensity=0.1))
@@ -133,7 +134,7 @@ def test_monitoring_replans_are_planned_for_the_wind_estimate():
                                    atol=0.02)
     for flown, _, _ in log.plans_flown[1:]:
         assert flown.v_min > s.limits.v_min  # the airspeed range with the pace margin in wind
-    met = [r for r in replanning.intercepts(log, s) if r["outcome"] == "intercepted"]
+    met = [r for r in monitoring.intercepts(log, s) if r["outcome"] == "intercepted"]
     assert len(met) >= 2
 
 

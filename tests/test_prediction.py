@@ -1,4 +1,4 @@
-"""The target's predicted rate with its uncertainty (drake_mon.mission.prediction, issue 20):
+"""The target's predicted rate with its uncertainty (drake_mon.replanning.prediction, issue 20):
 the windowed fit of the leaders' samples, its standard error from the sensor noise, and the
 drift trigger's threshold on constructed sample streams of the real sensor."""
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_mon.mission.prediction import RateEstimate, RateFit, drift_excess
+from drake_mon.replanning.prediction import RateEstimate, RateFit, drift_excess
 from drake_mon.path import TargetModel
 from drake_mon.scenario import SpeedChange, TargetConfig
 from drake_mon.systems.target_timer import TargetSensor

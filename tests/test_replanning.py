@@ -1,4 +1,4 @@
-"""Online replanning (drake_mon.mission.replanning, drake_mon.systems.replanner): the monitoring
+"""Online replanning (drake_mon.replanning, drake_mon.systems.replanner): the monitoring
 section, the re-anchored join, each trigger on constructed inputs, the long mission with and
 without replanning (one run each, shared by a module-scoped fixture), a replan that cannot be
 planned, and reproducibility."""
@@ -11,7 +11,11 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from drake_mon.mission import replanning
+from drake_mon import replanning
+from drake_mon.metrics import monitoring
+from drake_mon.scenario.monitoring import without_replanning
+from drake_mon.systems.warp_law import warp_law_block
+from drake_mon.path import TargetModel
 from drake_mon.util.errors import ScenarioError
 from drake_mon.metrics import evaluate_mission
 from drake_mon.mission import Mission
@@ -42,7 +46,7 @@ def first_plan(scenario):
 def long_runs(scenario, first_plan):
     """The long mission with replanning and without (the ablation)."""
     with_replans = Mission(scenario, first_plan).run()
-    without = Mission(replanning.without_replanning(scenario), first_plan).run()
+    without = Mission(without_replanning(scenario), first_plan).run()
     return with_replans, without
 
 
@@ -76,7 +80,7 @@ def test_schedule_repeats_every_n_delta(scenario):
     assert s == [[50.0, 200.0, 350.0, 500.0], [100.0, 250.0, 400.0, 550.0],
                  [150.0, 300.0, 450.0, 600.0]]
     # the repeated intercepts fly along the path there; the first keeps θ_i
-    model = replanning.TargetModel(scenario.target)
+    model = TargetModel(scenario.target)
     assert replanning.intercept_heading(scenario, model, 0, 0) == \
         scenario.intercept_headings()[0]
     s200 = model.nominal_abscissa(200.0)
@@ -110,7 +114,7 @@ def test_switchable_reference_equals_the_plan():
 
 
 def test_the_pace_blend_fades_the_jump_of_a_switch():
-    block = replanning.warp_law_block("w", 2, 1, blend=5.0)
+    block = warp_law_block("w", 2, 1, blend=5.0)
     ctx = block.CreateDefaultContext()
     block.GetInputPort("warp").FixValue(ctx, replanning.Warp().vector())
     block.GetInputPort("gamma").FixValue(ctx, [0.0, 0.0])
@@ -126,7 +130,7 @@ def test_the_pace_blend_fades_the_jump_of_a_switch():
 def test_warp_maps_the_target_to_the_fleet_and_back():
     w = replanning.Warp(gamma0=210.0, T0=205.0, rate=0.8)
     assert w.fleet_time(w.target_time(250.0)) == pytest.approx(250.0)
-    block = replanning.warp_law_block("w", 3, 1)
+    block = warp_law_block("w", 3, 1)
     ctx = block.CreateDefaultContext()
     block.GetInputPort("warp").FixValue(ctx, w.vector())
     block.GetInputPort("gamma_t_sample").FixValue(ctx, [207.0, 0.4, 12.5])
@@ -163,7 +167,7 @@ def test_a_replan_joins_the_plan_in_force(scenario, first_plan, match_curvature)
     # the intercepts sit where the warp puts them, within the planned aim
     for i, r in enumerate(rows):
         p = new.evaluate([r["gamma"]])[i, 0]
-        target = replanning.TargetModel(scenario.target).nominal_position(r["time"])
+        target = TargetModel(scenario.target).nominal_position(r["time"])
         assert np.linalg.norm(p - target) <= scenario.planner.intercept_aim * \
             scenario.planner.epsilon + 1e-6
 
@@ -259,7 +263,7 @@ def test_long_watch_meets_every_intercept_with_replanning(scenario, long_runs, f
 
 def test_long_watch_misses_by_far_more_than_epsilon_without(scenario, long_runs, first_plan):
     _, log = long_runs
-    inter = replanning.intercepts(log, scenario)
+    inter = monitoring.intercepts(log, scenario)
     eps = scenario.planner.epsilon
     first = [x for x in inter if x["index"] == 0]
     later = [x for x in inter if x["index"] > 0]
@@ -346,7 +350,7 @@ def test_an_infeasible_window_flies_the_fallback(scenario, first_plan):
         assert plan.solver == "fallback" and plan.report.feasible
         assert plan.report.min_separation >= bad.d_safe
     # and uav2 still meets its intercept at 100 s on it
-    inter = [x for x in replanning.intercepts(log, bad) if x["scheduled_time"] == 100.0]
+    inter = [x for x in monitoring.intercepts(log, bad) if x["scheduled_time"] == 100.0]
     assert inter[0]["outcome"] == "intercepted"
     assert replanning.summary(log.replans)["fallback"] == len(log.replans)
 
@@ -525,7 +529,7 @@ def test_the_replanners_view_of_the_target_is_the_pace_laws(scenario, first_plan
     warp = replanning.Warp(180.0, 190.0, 0.9)
     offset = np.concatenate([np.linspace(0.3, -0.2, n_l), [200.0]])  # δ_ℓ, t_s
     ctx.get_mutable_discrete_state(system._offset_state).SetFromVector(offset)
-    block = replanning.warp_law_block("w", scenario.n, n_l, blend=scenario.monitoring.pace_blend)
+    block = warp_law_block("w", scenario.n, n_l, blend=scenario.monitoring.pace_blend)
     bctx = block.CreateDefaultContext()
     block.GetInputPort("gamma_t_sample").FixValue(bctx, sample)
     block.GetInputPort("warp").FixValue(bctx, warp.vector())
@@ -616,7 +620,7 @@ def test_an_unreachable_window_names_the_run_not_a_scenario_field():
     keeps) reads in the run's own times — the fleet's virtual time γ and the intercept's
     target time — and names the window, not ``vehicles[i].intercept_time``, a field of the
     first plan the user may never have set."""
-    from drake_mon.mission.replanning import Anchor, Warp, window_problem
+    from drake_mon.replanning import Anchor, Warp, window_problem
 
     scenario = load_scenario(LONG)
     n = scenario.n

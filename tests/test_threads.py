@@ -8,7 +8,7 @@ import scipy.linalg  # noqa: F401 - loads scipy's own OpenBLAS
 from pydrake.solvers import MathematicalProgram, Solve  # noqa: F401 - loads Drake's libgomp
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from drake_mon.mission.replanning import one_blas_thread
+from drake_mon.util.threads import one_blas_thread
 from drake_mon.util.threads import THREAD_VARIABLES, pin_threads, thread_info
 
 

@@ -23,7 +23,7 @@ def run_command(args):
 
     the_plan, planned = plan_for(scenario, args.plan)
     if args.no_replanning and scenario.monitoring is not None:
-        from drake_mon.mission.replanning import without_replanning
+        from drake_mon.scenario.monitoring import without_replanning
         scenario = without_replanning(scenario)
     log = simulate(scenario, the_plan, seed=args.seed, coordination=not args.no_coordination)
     result = evaluate_mission(log, the_plan, scenario)

@@ -3,7 +3,7 @@ intercept's virtual time, the miss distance and heading error there, and the clo
 near it (Eq. 2's monitoring requirement, one intercept at a time).
 
 The one judge both readers of a log use: :func:`drake_mon.metrics.intercepts` (the plan's
-intercepts, judged on γ_i) and :func:`drake_mon.mission.replanning.intercepts` (a monitoring
+intercepts, judged on γ_i) and :func:`drake_mon.metrics.monitoring.intercepts` (a monitoring
 run's, judged on the target virtual time τ_i). It lives apart from both so neither imports the
 other for it.
 """

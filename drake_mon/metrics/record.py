@@ -81,7 +81,7 @@ class MissionMetrics:
     graph_changes: int
     """How many times the set of working links changed."""
     horizon: dict
-    """How long the run was flown and why it ended (:mod:`drake_mon.mission.horizon`)."""
+    """How long the run was flown and why it ended (:mod:`drake_mon.mission.horizon`, :mod:`drake_mon.metrics.horizon`)."""
     requirements: dict
     """{"met", "monitoring", "safety"}: the mission's requirements, judged."""
     theorem1: dict | None
@@ -93,7 +93,7 @@ class MissionMetrics:
     sim_wall_seconds: float | None = None
     """Wall time of the simulation [s] (set by a campaign worker)."""
     replanning: dict | None = None
-    """A monitoring run's replans in numbers (:func:`drake_mon.mission.replanning.summary`); None
+    """A monitoring run's replans in numbers (:func:`drake_mon.replanning.records.summary`); None
     otherwise."""
     delay: dict | None = None
     """The communication delay flown against the network's delay margin

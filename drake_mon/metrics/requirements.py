@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_mon.mission import horizon
+from drake_mon.metrics import horizon
+from drake_mon.scenario.horizon import longest, margin
 from drake_mon.metrics.interception import judge_intercept
 from drake_mon.metrics.record import OUTCOMES
 from drake_mon.metrics.signals import pairwise_distances, tracking_error
@@ -28,7 +29,7 @@ def intercepts(log, plan, scenario) -> list[dict]:
     ``miss_distance``, ``heading_error`` and ``closest_approach`` are None.
     """
     out = []
-    half = horizon.margin(scenario)
+    half = margin(scenario)
     for i in range(log.n):
         T = float(plan.intercept_times[i])
         rec = {"vehicle": scenario.names[i], "scheduled_time": T, "outcome": "not reached",
@@ -55,10 +56,10 @@ def _judged_intercepts(log, plan, scenario, monitored):
     """The tracking error ‖x_PF,i‖ and the intercept records: against the plan flown, or, in a
     monitoring run, against the plan in force and every scheduled intercept."""
     from drake_mon.metrics.faults import mark_lost
-    if monitored:  # repeated intercepts, plans that switch (drake_mon.mission.replanning)
-        from drake_mon.mission import replanning
-        return (replanning.tracking_error(log),
-                mark_lost(replanning.intercepts(log, scenario), scenario))
+    if monitored:  # repeated intercepts, plans that switch (drake_mon.replanning)
+        from drake_mon.metrics import monitoring
+        return (monitoring.tracking_error(log),
+                mark_lost(monitoring.intercepts(log, scenario), scenario))
     return tracking_error(log, plan), mark_lost(intercepts(log, plan, scenario), scenario)
 
 
@@ -107,5 +108,5 @@ def _horizon_section(log, plan, scenario, monitored) -> dict:
     return {"t_end": float(log.t[-1]), "t_f": float(plan.t_f),
             "ended_by": ending.reason if ending else None,
             "explained": ending.explain() if ending else None,
-            "margin": horizon.margin(scenario),
-            "longest": horizon.longest(scenario), "beyond_t_f": beyond}
+            "margin": margin(scenario),
+            "longest": longest(scenario), "beyond_t_f": beyond}

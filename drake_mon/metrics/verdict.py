@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_mon.mission import horizon
+from drake_mon.metrics import horizon
 from drake_mon.metrics.record import MissionMetrics
 from drake_mon.metrics.signals import (coordination_error, coordination_figures, gamma_ddot,
                                        x_tc_norm)
@@ -69,7 +69,7 @@ def _listed(parts: list, inter: list, counts: dict) -> str:
 def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     """The metrics and verdict of a mission.
 
-    A monitoring run (repeated intercepts, plans that switch: drake_mon.mission.replanning) is judged
+    A monitoring run (repeated intercepts, plans that switch: drake_mon.replanning) is judged
     on every scheduled intercept, its tracking error against the plan in force, and its
     replans are summarized in ``replanning``.
 
@@ -116,8 +116,8 @@ def evaluate_mission(log, plan, scenario) -> MissionMetrics:
     failed = _failed_requirements(log, plan, scenario, inter, monitoring, safety, diverged)
     metrics["requirements"] = {"met": not failed, "monitoring": monitoring, "safety": safety}
     if monitored and getattr(log, "replans", None) is not None:
-        from drake_mon.mission import replanning
-        metrics["replanning"] = replanning.summary(log.replans)
+        from drake_mon.replanning.records import summary
+        metrics["replanning"] = summary(log.replans)
     metrics["theorem1"], theorem = _theorem1_verdict(log, scenario, float(xtc[0]), bounds,
                                                      diverged)
     head = "success — requirements met" if not failed else "failed — " + "; ".join(failed)

@@ -4,7 +4,7 @@ writes and the files a run leaves.
 * :mod:`~drake_mon.mission.diagram` — the block diagram of the paper's Fig. 2 and the run
   (:func:`build_mission_diagram`, :func:`simulate`, …; re-exported here);
 * :mod:`~drake_mon.mission.horizon` — how long a run is flown and the plans beyond t_f;
-* :mod:`~drake_mon.mission.replanning` — repeated intercepts, plans that switch;
+* :mod:`~drake_mon.replanning` — repeated intercepts, plans that switch;
 * :mod:`~drake_mon.mission.log` — the :class:`MissionLog` a run writes;
 * :mod:`~drake_mon.mission.files` — the files a run leaves in its directory.
 

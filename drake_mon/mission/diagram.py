@@ -223,7 +223,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
-    # With replanning the trackers read the plan from the Replanner (drake_mon.mission.replanning).
+    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
     from drake_mon.scenario.faults import handover_plan
     handovers = [(h["channel"], h["from"], h["to"]) for h in handover_plan(scenario)] \
         if coordination else []
@@ -333,9 +333,9 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
 
 
 def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker, uav):
-    """The Replanner and the warp (drake_mon.mission.replanning) between the sensors and the pace
+    """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
-    from drake_mon.mission.replanning import warp_law_block
+    from drake_mon.systems.warp_law import warp_law_block
     from drake_mon.systems.replanner import Replanner
 
     replanner = builder.AddSystem(Replanner(scenario, plan))
@@ -546,10 +546,10 @@ class Mission:
                            self.handles.replanner, enabled=progress) as bar:
             on_step = bar.monitor if bar.active else None
             if self.scenario.monitoring is not None:
-                from drake_mon.mission import replanning
-                ending = replanning.fly(self.simulator, self.scenario,
-                                        self.handles.target_time or gamma, self.t_final,
-                                        on_step=on_step, replanner=self.handles.replanner)
+                ending = horizon.fly_monitoring(self.simulator, self.scenario,
+                                                self.handles.target_time or gamma,
+                                                self.t_final, on_step=on_step,
+                                                replanner=self.handles.replanner)
             else:
                 ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma,
                                      self.t_final, on_step=on_step)

@@ -48,7 +48,7 @@ def _replanning_section(scenario, log) -> dict:
     (``--no-coordination`` flies the first plan only, whatever the scenario asks)."""
     if getattr(log, "replans", None) is None:
         return {}
-    from drake_mon.mission.replanning import replans_json
+    from drake_mon.replanning.records import replans_json
     active = bool(log.coordination and scenario.monitoring is not None
                   and scenario.monitoring.replan)
     return {"replanning": {"active": active, **replans_json(log.replans)}}

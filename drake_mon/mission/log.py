@@ -97,7 +97,7 @@ class MissionLog:
     wall_seconds: float = 0.0
     target_time: np.ndarray | None = None
     """(K, n) τ_i, each vehicle's target virtual time under the warp in force [s]
-    (monitoring missions, drake_mon.mission.replanning); None otherwise."""
+    (monitoring missions, drake_mon.replanning); None otherwise."""
     reference: np.ndarray | None = None
     """(K, 6n) the trackers' reference p_i, p_i', p_i'' of the plan in force (monitoring)."""
     warp: np.ndarray | None = None

@@ -71,7 +71,7 @@ class VehicleTask:
     intercept: Intercept
     start_velocity: np.ndarray | None = None
     """(2,) p'(0) [m/s] or None. Optional boundary condition of a replan (re-anchoring,
-    :mod:`drake_mon.mission.replanning`): with it the start heading is implied (``start_heading``
+    :mod:`drake_mon.replanning`): with it the start heading is implied (``start_heading``
     must be its direction) and the plan joins the previous one C¹ at the switch."""
     start_acceleration: np.ndarray | None = None
     """(2,) p''(0) [m/s²] or None (needs ``start_velocity``): the join is then C², so the

@@ -12,13 +12,13 @@ from drake_mon.scenario.limits import MAX_TIME
 Optional = typing.Optional
 
 TRIGGERS = ("window", "coordination")
-"""The replanner's triggers (:mod:`drake_mon.mission.replanning`)."""
+"""The replanner's triggers (:mod:`drake_mon.replanning`)."""
 
 
 @dataclasses.dataclass
 class MonitoringConfig:
     """Continuous monitoring over an open horizon: repeated intercepts and online replanning
-    (:mod:`drake_mon.mission.replanning`). Times are virtual times of the target (its nominal clock,
+    (:mod:`drake_mon.replanning`). Times are virtual times of the target (its nominal clock,
     η_t) unless they say clock."""
 
     until: float = 600.0
@@ -77,7 +77,7 @@ class MonitoringConfig:
     line through the leaders' samples of γ̂_t over the last this
     many clock seconds, with its standard error σ_r from ``target.sensor_noise`` (per
     sample σ_γ = sensor_noise / nominal_speed; σ_r = σ_γ/√Σ(t_k − t̄)²;
-    :mod:`drake_mon.mission.prediction`) [clock s]. 4 s: a stop ramped over 4 s reads 0.94 of
+    :mod:`drake_mon.replanning.prediction`) [clock s]. 4 s: a stop ramped over 4 s reads 0.94 of
     the old rate 2.5 s into the ramp and 0.04 2.5 s after it (the α-β rate r̂ at θ = 0.95:
     0.92 and 0.34), and at the generator's σ = 0.05 m one leader's σ_r is 0.007."""
 
@@ -94,7 +94,7 @@ class MonitoringConfig:
     (the estimate: the Kalman filter's with ``target.estimator: kalman``, else the leaders'
     samples and the ``rate_window`` fit), plus ``miss_sigmas`` standard deviations of it, plus
     the vehicle's tracking error now — exceeds this share of ``planner.epsilon`` [–] (at
-    least ``holdoff`` after the last switch; :func:`drake_mon.mission.prediction.predicted_miss`).
+    least ``holdoff`` after the last switch; :func:`drake_mon.replanning.prediction.predicted_miss`).
     It also makes a stop a hold: once the estimated rate is within ``miss_sigmas`` σ of 0
     one ``stop`` replan plans the window at ``min_rate`` and no coordination trigger fires
     until the rate is above 2 ``miss_sigmas`` σ (a ``moved`` replan). None (the default): off,
@@ -162,14 +162,14 @@ class MonitoringConfig:
     ``relax_weight``, their heading error by ``relax_heading_weight``; vehicle limits,
     separation and the join hard): the fleet gets the flyable plan that comes closest,
     logged as ``relaxed`` with each intercept's planned miss and heading error
-    (:func:`drake_mon.mission.replanning.solve_window`). ``skip_after_failure`` then applies only
+    (:func:`drake_mon.replanning.solve_window`). ``skip_after_failure`` then applies only
     when the relaxed window fails too."""
 
     reassign: bool = True
     """The fleet, not the vehicle, watches the target: an intercept of a replan's window that
     its vehicle cannot make (sooner than it can get there at best) goes to a free vehicle
     that can, and the rotation shifts from then on (each following intercept to the next
-    vehicle in order; :func:`drake_mon.mission.replanning.assign`), logged as
+    vehicle in order; :func:`drake_mon.replanning.assign`), logged as
     ``reassigned``; false: the vehicle keeps it (the relaxed window flies its closest
     approach)."""
 
@@ -227,3 +227,9 @@ class MonitoringConfig:
         f.number("drift_sigmas", ge=0, le=100, unit="")
         f.number("miss_share", gt=0, le=1, unit="")
         f.number("miss_sigmas", ge=0, le=100, unit="")
+
+
+def without_replanning(scenario):
+    """The scenario with ``monitoring.replan`` false (the ablation)."""
+    return dataclasses.replace(scenario, monitoring=dataclasses.replace(
+        scenario.monitoring, replan=False))

@@ -2,7 +2,7 @@
 
 The Tracker of a single plan (:mod:`drake_mon.systems.tracker`) writes the plan's coefficients
 into its symbolic expressions as constants, so the plan is fixed when the diagram is built.
-For online replanning (:mod:`drake_mon.mission.replanning`) the same law takes the plan as input
+For online replanning (:mod:`drake_mon.replanning`) the same law takes the plan as input
 vectors instead, which the Replanner holds in its discrete state and hands over through state
 output ports: Drake copies them in C++, so a plan switch costs nothing between the
 Replanner's events and takes effect at one.

@@ -1,4 +1,4 @@
-"""The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.mission.replanning`).
+"""The Replanner block: online replanning inside the mission diagram (:mod:`drake_mon.replanning`).
 
 A LeafSystem whose only Python runs at its periodic check (``monitoring.check_period``,
 0.1 s by default: a discrete update event of its own state — an unrestricted update would have
@@ -8,7 +8,7 @@ the rest of the diagram reads from it are state output ports, copied by Drake in
 * ``plan_scale``, ``plan`` — the plan in force, in the layout of
   :mod:`drake_mon.systems.plan_switch` (the Tracker's inputs: the window of three regions
   of the plan around the fleet's mean γ, slid at the check when the fleet moves on);
-* ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.mission.replanning.Warp`: the
+* ``warp`` — [γ_0, T_0, 1/r] of the plan in force (:class:`drake_mon.replanning.Warp`: the
   target's virtual time T = T_0 + r(γ − γ_0) at the fleet's γ);
 * ``pace_offset`` — [δ_ℓ, t_s]: the jump the last switch made in what each leader's pace law
   sees, faded out over ``monitoring.pace_blend`` seconds by the warp block.
@@ -23,7 +23,7 @@ value), while the target is known only as the leaders measure it. At each check 
 1. a pending plan whose switch time has come becomes the plan in force (the trackers, the
    pace law's warp and the window end switch together);
 2. the intercepts passed are counted (vehicle i's τ_i = T(γ_i) reached the time of its
-   next instant in the rotation in force, :mod:`drake_mon.mission.rotation`);
+   next instant in the rotation in force, :mod:`drake_mon.replanning.rotation`);
 3. the triggers (``monitoring.triggers``):
    * ``window``: the window in force runs out — a vehicle has passed the intercept it was
      planned for (so each vehicle always flies towards its next one), or the mean γ is
@@ -50,9 +50,9 @@ value), while the target is known only as the leaders measure it. At each check 
    γ̂_k + r̂_k (t_s − t_k), r = clamp(mean r̂_k, min_rate, max_rate); an intercept of the
    window that its vehicle cannot make goes to a free vehicle that can, the rotation
    shifting from then on (``monitoring.reassign``,
-   :func:`drake_mon.mission.replanning.assign`; the record's ``reassigned``; the new
+   :func:`drake_mon.replanning.assign`; the record's ``reassigned``; the new
    rotation takes effect with the plan, at the switch); the window is planned
-   (:func:`drake_mon.mission.replanning.solve_window`); a window that cannot be planned with hard
+   (:func:`drake_mon.replanning.solve_window`); a window that cannot be planned with hard
    intercepts is planned relaxed (``monitoring.relax``: soft intercepts, the record's
    ``relaxed``); success makes it the pending plan, failure is logged and the plan in force
    stays. A failure right after a failed replan (no switch
@@ -66,11 +66,11 @@ happened, when it was learned):
 * a vehicle **lost** triggers a replan at once (trigger ``fault``; no holdoff, retried
   after ``holdoff`` while it fails): the vehicle is taken out of the rotation from its next
   instant on, its instants go round the vehicles left (the rotation of n − 1,
-  :func:`drake_mon.mission.replanning.fleet_assignment`; the record's ``lost``), and the
+  :func:`drake_mon.replanning.fleet_assignment`; the record's ``lost``), and the
   window is planned without it (``exclude``);
 * a **radio lost** for good is answered as a loss for the planning (the vehicle cannot be
   told a new plan: it holds the plan in force at the first replan after the loss and then
-  that replan's fallback loiter, ``held`` in :func:`~drake_mon.mission.replanning.
+  that replan's fallback loiter, ``held`` in :func:`~drake_mon.replanning.
   with_ghosts`); while a radio is lost for a
   while no replan is triggered (the plan in force stays everybody's);
 * a leader's sensor known **lost** (or the leader lost) leaves its samples out of the
@@ -93,12 +93,15 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_mon.util.errors import DrakeMonError
-from drake_mon.mission.replanning import (Assignment, Warp, anchor_on, blend_fade,
-                                          final_goal, fleet_assignment, solve_window)
-from drake_mon.mission.rotation import GONE, Rotation
 from drake_mon.planning.fallback import flyable_fallback
 from drake_mon.planning.problem import planning_limits
-from drake_mon.systems.hold import cut_at, hold_state, loiter_renewal, slide
+from drake_mon.replanning.assignment import Assignment, fleet_assignment
+from drake_mon.replanning.hold import cut_at, hold_state, loiter_renewal, slide
+from drake_mon.replanning.rotation import GONE, Rotation
+from drake_mon.replanning.schedule import final_goal
+from drake_mon.replanning.solve import solve_window
+from drake_mon.replanning.warp import Warp, blend_fade
+from drake_mon.replanning.window import anchor_on
 from drake_mon.systems.pace import measured_target_time
 from drake_mon.systems.plan_switch import plan_regions
 
@@ -152,7 +155,7 @@ class Replanner(LeafSystem):
         self._in_force = rotation  # the rotation of the state's index, set at each check
         self.goal = final_goal(scenario, rotation)
         """Per vehicle, its last intercept + Δ/4 under the rotation in force [s] (the end of
-        the run: :func:`drake_mon.mission.replanning.fly`)."""
+        the run: :func:`drake_mon.mission.horizon.fly_monitoring`)."""
         self.plans = [(plan, Warp(), 0.0)]
         """(plan, warp, switch time) of every plan flown, the first at t = 0."""
         self._planned = [plan]  # every plan made, by index (the state holds the index)
@@ -168,7 +171,7 @@ class Replanner(LeafSystem):
         self._failed = {}  # window key -> its failure (:meth:`_window`)
         self._in_force_plan = 0
         self._spent = 0
-        self._holds = set()  # the plans (indices) that are holds (drake_mon.systems.hold)
+        self._holds = set()  # the plans (indices) that are holds (drake_mon.replanning.hold)
         n, n_l = self.n, len(self.leaders)
         self._gamma = self.DeclareVectorInputPort("gamma", n)
         self._gamma_dot = self.DeclareVectorInputPort("gamma_dot", n)
@@ -398,11 +401,11 @@ class Replanner(LeafSystem):
         return None
 
     def _hold(self, context, t, book):
-        """A stop as a hold (``monitoring.miss_share``, :mod:`drake_mon.systems.hold`):
+        """A stop as a hold (``monitoring.miss_share``, :mod:`drake_mon.replanning.hold`):
         "stop" when the estimated rate comes within ``miss_sigmas`` σ_r of 0 (the hold
         begins, book[HOLD] = t), "moved" when a hold ends (the rate above 2 ``miss_sigmas``
         σ_r), "" while it lasts (no coordination trigger), None outside a hold
-        (:func:`~drake_mon.systems.hold.hold_state`)."""
+        (:func:`~drake_mon.replanning.hold.hold_state`)."""
         est = self.timing_estimate(context, t)
         if est is None:
             return None
@@ -440,12 +443,12 @@ class Replanner(LeafSystem):
 
     def predicted_miss(self, context, t, gamma, warp, done) -> np.ndarray:
         """Per vehicle, the predicted miss at its next intercept [m]
-        (:func:`drake_mon.mission.prediction.predicted_miss` of :meth:`timing_estimate`
+        (:func:`drake_mon.replanning.prediction.predicted_miss` of :meth:`timing_estimate`
         against the warp, plus the tracking error ‖(x_i, y_i) − p_i(γ_i)‖ now), for the
         vehicles whose next intercept is within ``lead`` clock s (the window trigger's
         horizon: a farther one is replanned before it comes); −∞ for the others and while
         there is no estimate."""
-        from drake_mon.mission.prediction import predicted_miss
+        from drake_mon.replanning.prediction import predicted_miss
 
         est = self.timing_estimate(context, t)
         if est is None:
@@ -465,9 +468,9 @@ class Replanner(LeafSystem):
         plan absorbs: the target's arrival there predicted at the fitted rate of the
         leaders' samples (:meth:`rate_estimate`) against the warp's rate, minus
         max(drift, drift_share γ̇_d,max × time to go) + drift_sigmas × its standard error
-        (:func:`drake_mon.mission.prediction.drift_excess`); > 0 triggers
+        (:func:`drake_mon.replanning.prediction.drift_excess`); > 0 triggers
         (``monitoring.drift``); −∞ while the fit has too few samples."""
-        from drake_mon.mission.prediction import drift_excess
+        from drake_mon.replanning.prediction import drift_excess
 
         c = self.config
         estimate = self.rate_estimate(context)
@@ -483,9 +486,9 @@ class Replanner(LeafSystem):
 
     def rate_estimate(self, context, observe: bool = False):
         """The windowed fit of the leaders' γ̂_t samples (``monitoring.rate_window``;
-        :class:`drake_mon.mission.prediction.RateFit`), or None before it has enough;
+        :class:`drake_mon.replanning.prediction.RateFit`), or None before it has enough;
         ``observe``: first add the samples at the input now (each check does, once)."""
-        from drake_mon.mission.prediction import RateFit
+        from drake_mon.replanning.prediction import RateFit
 
         fit = getattr(self, "_rate_fit", None)
         if fit is None:
@@ -505,8 +508,8 @@ class Replanner(LeafSystem):
         """What each leader's pace law sees of the target at t (fleet virtual time [s]):
         through ``warp``, plus the fading offset of the last switch when ``xd`` is given —
         the laws of PacePI and the warp block (:func:`~drake_mon.systems.pace.
-        measured_target_time`, :func:`~drake_mon.mission.replanning.warp_fleet_time`,
-        :func:`~drake_mon.mission.replanning.blend_fade`), evaluated here on floats."""
+        measured_target_time`, :func:`~drake_mon.replanning.warp_fleet_time`,
+        :func:`~drake_mon.replanning.blend_fade`), evaluated here on floats."""
         s = np.array(self._sample.Eval(context)).reshape(-1, 3)
         seen = warp.fleet_time(measured_target_time(s[:, 0], s[:, 1], s[:, 2], t))
         blend = float(self.config.pace_blend)
@@ -588,7 +591,7 @@ class Replanner(LeafSystem):
 
     def _window(self, scenario, anchor, warp, done, rotation=None, skip=(), relaxed=False,
                 refine=1, budgeted=True, exclude=()):
-        """:func:`~drake_mon.mission.replanning.solve_window`, once per window: a window is
+        """:func:`~drake_mon.replanning.solve_window`, once per window: a window is
         (the plan in force, each vehicle's next instant, the rotation, skip, relaxed,
         refine); one that failed raises its failure again without a solve (a window is
         never solved twice unchanged), and none once the replan's REPLAN_ITERATIONS × n are spent
@@ -622,7 +625,7 @@ class Replanner(LeafSystem):
     def _reassign_missed(self, anchor, warp, rotation, done, rows, record):
         """A relaxed window whose worst planned miss is beyond ε, on instant x of vehicle
         i: tried once more with x given to the best free vehicle of
-        :meth:`~drake_mon.mission.replanning.Assignment.candidates` (the bounds at i's own
+        :meth:`~drake_mon.replanning.Assignment.candidates` (the bounds at i's own
         limits did not rule i out; the relaxed solve, at the window's, did). Returns
         ((plan, rows, wall, cpu), rotation, nexts) when that plan's worst planned miss is
         smaller (a hard plan: 0) — the move logged in the record's ``reassigned``
@@ -871,14 +874,14 @@ class Replanner(LeafSystem):
                       "min_separation": float(fb.report.min_separation),
                       "in_a_row": int(self._streak)})
 
-    # ----- a stop as a hold (drake_mon.systems.hold) ----------------------------------------
+    # ----- a stop as a hold (drake_mon.replanning.hold) ----------------------------------------
     def _fly_hold(self, context, xd, t, gamma, done, book):
         """The ``stop`` trigger (a hold begins, or its loiter is renewed): switches at t_s to
         the fallback of the plan in force cut at the break after γ_a
-        (:func:`~drake_mon.systems.hold.cut_at`; uncut when the cut one has no flyable
+        (:func:`~drake_mon.replanning.hold.cut_at`; uncut when the cut one has no flyable
         placement) under the warp T = T̂ + r(γ − γ_a) (γ_a the fleet's mean γ at t_s, T̂ the
         leaders' estimate there, r the warp in force's, at least ``min_rate``; it slides at
-        every check of the hold, :func:`~drake_mon.systems.hold.slide`); the intercepts aimed at and
+        every check of the hold, :func:`~drake_mon.replanning.hold.slide`); the intercepts aimed at and
         the rotation stay; the window ends where the loiter enters its last loop (the
         renewal). No fallback at all: the window is planned as any replan's (``_replan``)."""
         c = self.config

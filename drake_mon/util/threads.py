@@ -2,7 +2,7 @@
 
 A campaign runs one mission per worker process and as many workers as cores; a BLAS or
 OpenMP pool inside a worker (IPOPT was seen using more than one core) would oversubscribe
-the machine; the Replanner pins the pools while it solves (:mod:`drake_mon.mission.replanning`).
+the machine; the Replanner pins the pools while it solves (:mod:`drake_mon.replanning`).
 :func:`pin_threads` sets the usual environment variables — honoured by libraries loaded
 afterwards (in a fresh worker, numpy and pydrake load after it) — and limits every pool
 already loaded in the process with ``threadpoolctl.threadpool_limits``. Found here by
@@ -45,7 +45,7 @@ def one_blas_thread():
     (``threadpoolctl.threadpool_limits``).
 
     For work on small matrices: on the shared 2-core machine a threaded BLAS made a replan's
-    initial-guess solves 3–4× slower (drake_mon.mission.replanning), and verify's eigenvalues of a
+    initial-guess solves 3–4× slower (drake_mon.replanning), and verify's eigenvalues of a
     148 × 148 monodromy 34× slower (1.1 s against 0.033 s at load 17)."""
     with threadpool_limits(limits=1):
         yield

@@ -23,7 +23,7 @@ ffmpeg). Each frame shows at clock time t:
   of outcomes above the scene — the miss distance once an intercept is reached, "not reached"
   on the last frame for one whose virtual time never got there (no miss distance).
 
-A monitoring run (``monitoring`` section, :mod:`drake_mon.mission.replanning`) draws every scheduled
+A monitoring run (``monitoring`` section, :mod:`drake_mon.replanning`) draws every scheduled
 intercept (ring or cross, in the vehicle's colour), the shaded disc at the reference of the
 plan in force, the fleet's positions at each plan switch (small dark diamonds, from the switch
 on) and "replan k (trigger)" beside the intercept count for 5 s after each switch.

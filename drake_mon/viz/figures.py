@@ -251,7 +251,7 @@ def save_all(directory, log, plan, scenario, log_nominal=None, dpi=110) -> list:
     paths = []
     items = list(FIGURES.items()) + [("fig6_snapshots", None)]
     if getattr(log, "target_time", None) is not None and scenario.monitoring is not None:
-        # plans that switch (drake_mon.mission.replanning): the monitoring figures instead
+        # plans that switch (drake_mon.replanning): the monitoring figures instead
         items = list(monitoring_figures.FIGURES.items())
     for name, fn in items:
         if fn is None:

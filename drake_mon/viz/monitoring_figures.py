@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_mon import metrics
-from drake_mon.mission import replanning
+from drake_mon.metrics import monitoring
 from drake_mon.path import TargetModel
 from drake_mon.viz.colors import (FLEET_COLOR, INTERCEPT_MARKERS, REPLAN_COLOR,
                                   TARGET_COLOR as TARGET, TRIGGER_STYLES,
@@ -78,7 +78,7 @@ def monitoring_overview(log, plan, scenario):
             ax.plot(*log.uav_state[k, i, :2], "x", color="black", ms=12, mew=2.5, ls="none",
                     label=f"{scenario.names[i]} lost at {lost[i]:g} s")
     seen = set()
-    for x in mark_lost(replanning.intercepts(log, scenario), scenario):
+    for x in mark_lost(monitoring.intercepts(log, scenario), scenario):
         if x["time"] is None or x["outcome"] == "lost":  # lost with its vehicle: no miss
             continue
         i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
@@ -147,7 +147,7 @@ def _miss_panel(ax, log, scenario) -> None:
     eps = float(scenario.planner.epsilon)
     flown = set()
     from drake_mon.metrics.faults import mark_lost
-    for x in mark_lost(replanning.intercepts(log, scenario), scenario):
+    for x in mark_lost(monitoring.intercepts(log, scenario), scenario):
         if x["time"] is None or x["outcome"] == "lost":  # lost with its vehicle: no miss
             continue
         i = scenario.names.index(x.get("assigned") or x["vehicle"])  # who flew it
@@ -186,7 +186,7 @@ def _timing_panel(ax, log, scenario) -> None:
 def fig7_tracking(log, plan, scenario):
     fig, ax = plt.subplots(figsize=(8, 4))
     switches = bool(log.replans)
-    tracking_error_axes(ax, log.t, replanning.tracking_error(log), scenario.names,
+    tracking_error_axes(ax, log.t, monitoring.tracking_error(log), scenario.names,
                         "Fig. 7 — tracking error against the plan in force"
                         + (" (grey lines: plan switches)" if switches else ""), lw=0.8)
     mark_replans(ax, log)

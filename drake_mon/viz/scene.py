@@ -41,7 +41,7 @@ class MissionFiles:
 
     @property
     def monitoring(self) -> bool:
-        """A monitoring run: repeated intercepts, plans that switch (drake_mon.mission.replanning)."""
+        """A monitoring run: repeated intercepts, plans that switch (drake_mon.replanning)."""
         return (self.scenario is not None and self.scenario.monitoring is not None
                 and self.log.target_time is not None)
 
@@ -88,7 +88,7 @@ class MissionFiles:
         """The intercept records of :func:`drake_mon.metrics.intercepts` (outcome, instant,
         miss distance), or None without the plan or the scenario."""
         if self.monitoring:
-            from drake_mon.mission.replanning import intercepts as monitored
+            from drake_mon.metrics.monitoring import intercepts as monitored
             return monitored(self.log, self.scenario)
         if self.plan is None or self.scenario is None:
             return None

@@ -27,7 +27,7 @@ import numpy as np
 
 
 def slide(warp, gamma_mean: float, target_time: float):
-    """The hold's warp at a check (a :class:`~drake_mon.mission.replanning.Warp`): ``warp``'s
+    """The hold's warp at a check (a :class:`~drake_mon.replanning.Warp`): ``warp``'s
     rate, re-anchored so that the fleet's mean γ [s] maps to the target's estimated virtual
     time T̂ [s] now."""
     return dataclasses.replace(warp, gamma0=float(gamma_mean), T0=float(target_time))

@@ -1,6 +1,6 @@
 """The rotation: which vehicle flies over the target at each scheduled instant.
 
-The monitoring schedule (:func:`drake_mon.mission.replanning.schedule`) is a set of instants
+The monitoring schedule (:func:`drake_mon.replanning.schedule`) is a set of instants
 of the target's virtual time: vehicle i's first intercept T_i0 and then every ``period``. Put
 the vehicles in the order of their first intercepts (slot q = 0 … n−1, vehicle ``order[q]``);
 instant m = c·n + q (cycle c, slot q) is then at
@@ -26,8 +26,8 @@ intercepts (with none lost, ``order[(q + s) mod n]`` as above). The owner of ins
 instants per period from then on. A lost vehicle's next instant is :data:`GONE`.
 
 The Replanner keeps, per vehicle, the number m of its next instant (not yet passed);
-:meth:`Rotation.next_owned` gives the one after. The verdict (:func:`drake_mon.mission.
-replanning.intercepts`) replays the reassignments logged in the replans that switched
+:meth:`Rotation.next_owned` gives the one after. The verdict (:func:`drake_mon.metrics.
+monitoring.intercepts`) replays the reassignments logged in the replans that switched
 (:meth:`Rotation.replay`), so it judges each instant on the vehicle that was assigned it.
 """
 
