@@ -120,13 +120,41 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
     the problem holds the others, in order (:func:`with_ghosts` puts them back).
     """
     m, p = scenario.monitoring, scenario.planner
-    model = TargetModel(scenario.target)
-    tail = 0.5 * scenario.delta if m.tail is None else float(m.tail)
-    S = p.segments if m.segments is None else int(m.segments)
     if rotation is None:  # the schedule: next_index[i] is vehicle i's own intercept k
         rotation = Rotation.of(scenario)
         next_index = [rotation.instant(i, k) for i, k in enumerate(next_index)]
-    least = MIN_INTERCEPT_LEAD if relaxed else 0.0
+    rows = window_rows(scenario, anchor, warp, rotation, next_index, skip=skip,
+                       least=MIN_INTERCEPT_LEAD if relaxed else 0.0, exclude=exclude)
+    tail = 0.5 * scenario.delta if m.tail is None else float(m.tail)
+    H = max(r["gamma"] for r in rows) - anchor.gamma + tail
+    S = window_segments(scenario, rows, anchor.gamma, H) * int(refine)
+    breaks = np.linspace(0.0, H, S + 1)
+    tasks = window_tasks(scenario, anchor, rotation, rows, breaks, match_curvature)
+    problem = PlanningProblem(
+        n=len(tasks), degree=p.degree, segments=S, elevation=p.elevation, t_f=float(H),
+        breaks=breaks, limits=planning_limits(scenario), d_safe=float(scenario.d_safe),
+        epsilon=float(p.epsilon), tasks=tuple(tasks),
+        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
+        separation_margin=float(p.separation_margin))
+    if relaxed:
+        return relaxed_problem(problem, m.relax_weight, m.relax_heading_weight), rows
+    check_reachability(
+        problem, where=f"replan window from γ = {anchor.gamma:.1f} s", origin=anchor.gamma,
+        clock="γ", intercepts=[f"its intercept #{r['index'] + 1} of {r['scheduled']} (target "
+                               f"time {r['time']:.1f} s)" if r["scheduled"] != r["vehicle"]
+                               else f"its intercept #{r['index'] + 1} (target time "
+                               f"{r['time']:.1f} s)" for r in rows])
+    return problem, rows
+
+
+def window_rows(scenario, anchor: Anchor, warp: Warp, rotation, next_index, *, skip=(),
+                least: float = 0.0, exclude=()) -> list[dict]:
+    """The intercepts a window plans, one per vehicle not in ``exclude``: the first instant
+    at or after ``next_index[i]`` (after it for a vehicle of ``skip``) that vehicle i flies
+    and that comes at γ ≥ γ_a + ``least`` (:func:`window_instant`); each a dict (vehicle,
+    index k of the instant's scheduled vehicle, scheduled, instant, time T [s], gamma =
+    warp.fleet_time(T) [s]). Raises DrakeMonError when one comes less than
+    MIN_INTERCEPT_LEAD after the anchor."""
     rows = []
     for i in range(scenario.n):
         if i in exclude:
@@ -145,20 +173,31 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
         rows.append({"vehicle": scenario.names[i], "index": k,
                      "scheduled": scenario.names[owner], "instant": x, "time": T,
                      "gamma": G})
-    H = max(r["gamma"] for r in rows) - anchor.gamma + tail
-    if m.segments is None:
-        # Segments as long as the first plan's, and shorter than NEAR_SEGMENT of the time to
-        # the nearest intercept: one segment of degree N holding the join (p, p', p'') and
-        # an intercept (p, heading) has too few free coefficients left to lose or gain time
-        # along the way (measured: a window whose intercept came 17 s after the join failed
-        # with 9 segments of 17.7 s and converged with 12 of 13.2 s).
-        nearest = min(r["gamma"] for r in rows) - anchor.gamma
-        h = min(scenario.t_f / p.segments, max(NEAR_SEGMENT * nearest, MIN_SEGMENT))
-        S = min(m.max_segments, max(1, int(math.ceil(H / h - 1e-9))))
-    S *= int(refine)
-    breaks = np.linspace(0.0, H, S + 1)
-    tasks = []
+    return rows
+
+
+def window_segments(scenario, rows, gamma_a: float, H: float) -> int:
+    """The window's Bézier segments over [0, H]: ``monitoring.segments`` when given, else as
+    long as the first plan's and shorter than NEAR_SEGMENT of the time to the nearest
+    intercept (at least MIN_SEGMENT [virtual s]), at most ``max_segments``. One segment of
+    degree N holding the join (p, p', p'') and an intercept (p, heading) has too few free
+    coefficients left to lose or gain time along the way."""
+    m, p = scenario.monitoring, scenario.planner
+    if m.segments is not None:
+        return int(m.segments)
+    nearest = min(r["gamma"] for r in rows) - gamma_a
+    h = min(scenario.t_f / p.segments, max(NEAR_SEGMENT * nearest, MIN_SEGMENT))
+    return min(m.max_segments, max(1, int(math.ceil(H / h - 1e-9))))
+
+
+def window_tasks(scenario, anchor: Anchor, rotation, rows, breaks,
+                 match_curvature: bool = True) -> list:
+    """One :class:`~drake_mon.planning.problem.VehicleTask` per row: the vehicle starts on
+    the anchor (p, heading and p', with ``match_curvature`` p'') and meets its row's instant
+    at t' = γ − γ_a over the target's nominal position there, with the instant's heading."""
+    model = TargetModel(scenario.target)
     index = {name: i for i, name in enumerate(scenario.names)}
+    tasks = []
     for r in rows:
         i = index[r["vehicle"]]
         t = r["gamma"] - anchor.gamma
@@ -174,21 +213,7 @@ def window_problem(scenario, anchor: Anchor, warp: Warp, next_index, *,
             start_heading=float(math.atan2(v[1], v[0])), final=None, final_heading=None,
             intercept=ic, start_velocity=v.copy(),
             start_acceleration=anchor.acceleration[i].copy() if match_curvature else None))
-    problem = PlanningProblem(
-        n=len(tasks), degree=p.degree, segments=S, elevation=p.elevation, t_f=float(H),
-        breaks=breaks, limits=planning_limits(scenario), d_safe=float(scenario.d_safe),
-        epsilon=float(p.epsilon), tasks=tuple(tasks),
-        intercept_weight=float(p.intercept_weight), intercept_aim=float(p.intercept_aim),
-        separation_margin=float(p.separation_margin))
-    if relaxed:
-        return relaxed_problem(problem, m.relax_weight, m.relax_heading_weight), rows
-    check_reachability(
-        problem, where=f"replan window from γ = {anchor.gamma:.1f} s", origin=anchor.gamma,
-        clock="γ", intercepts=[f"its intercept #{r['index'] + 1} of {r['scheduled']} (target "
-                               f"time {r['time']:.1f} s)" if r["scheduled"] != r["vehicle"]
-                               else f"its intercept #{r['index'] + 1} (target time "
-                               f"{r['time']:.1f} s)" for r in rows])
-    return problem, rows
+    return tasks
 
 
 def window_instant(rotation, warp: Warp, gamma_least: float, vehicle: int, x: int) -> int:
