@@ -1,4 +1,4 @@
-# Continuous monitoring for as long as it takes (issue 14, drake_mon.mission.replanning): the 3 UAVs of
+# Continuous monitoring for as long as it takes (issue 14, drake_mon.replanning): the 3 UAVs of
 # the paper take turns over the target every Δ = 50 s for 600 s of the target's virtual time
 # (12 intercepts), while the target does what time coordination alone cannot absorb:
 #
