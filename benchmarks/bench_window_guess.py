@@ -45,7 +45,7 @@ def _load():
 def capture(seeds, out_path, t_final=None):
     from drake_mon.mission import Mission
     from drake_mon.planning import plan
-    import drake_mon.systems.replanner as rp
+    import drake_mon.systems.replan_solve as rp
 
     windows = []
     real = rp.solve_window

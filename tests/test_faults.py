@@ -291,7 +291,7 @@ def test_a_fault_whose_window_cannot_be_solved_flies_the_fallback_once(watch, mo
     loss flies the fallback, and the loss is answered there all the same — the rotation of
     n − 1 takes effect at its switch, so the ``fault`` trigger does not fire again; the
     replans after it (the window trigger, backing off) plan with uav2 out."""
-    import drake_mon.systems.replanner as module
+    import drake_mon.systems.replan_solve as module
     from drake_mon.util.errors import PlanningError
 
     real = module.solve_window

@@ -295,7 +295,7 @@ def test_two_intercepts_at_one_place_and_time_switch_relaxed(scenario, first_pla
     (35 × n SQP iterations) the hard window (no refined retry: it fails on separation) and the
     relaxed one fit, the reassigned retry does not, and the relaxed plan flies."""
     from drake_mon.mission import Mission
-    import drake_mon.systems.replanner as module
+    import drake_mon.systems.replan_solve as module
     bad = dataclasses.replace(scenario, monitoring=dataclasses.replace(
         scenario.monitoring, period=100.0, triggers=["window"], holdoff=10.0))
     log = Mission(bad, first_plan, t_final=60.0).run()

@@ -374,7 +374,7 @@ def test_same_seed_same_log(scenario, first_plan):
 
 def _solves_taking(monkeypatch, seconds):
     """The Replanner's solves, each reporting ``seconds`` of wall time (the plan is real)."""
-    import drake_mon.systems.replanner as module
+    import drake_mon.systems.replan_solve as module
     real = module.solve_window
 
     def timed(*args, **kwargs):
@@ -580,7 +580,7 @@ def test_a_failed_solve_reports_the_dense_checks_violations_at_its_returned_poin
 def test_no_window_is_solved_twice_unchanged(scenario, first_plan, monkeypatch):
     """The Replanner's memory of failed windows: the same window (plan in force, next
     instants, rotation, skip, relaxed, refine) raises its failure again without a solve."""
-    import drake_mon.systems.replanner as module
+    import drake_mon.systems.replan_solve as module
     calls = []
     real = module.solve_window
 
