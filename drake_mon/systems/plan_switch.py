@@ -39,9 +39,7 @@ import numpy as np
 from pydrake.symbolic import if_then_else
 from pydrake.systems.framework import LeafSystem
 
-# PlanRegions and plan_regions are imported from here by the Replanner as well.
-from drake_mon.planning.regions import (WINDOW, PlanRegions, plan_regions,  # noqa: F401
-                                        region_tree)
+from drake_mon.planning.regions import WINDOW, region_tree
 from drake_mon.systems.block import SymbolicLaw, variables
 
 

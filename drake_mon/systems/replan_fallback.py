@@ -17,7 +17,7 @@ from drake_mon.replanning.rotation import GONE
 from drake_mon.replanning.warp import Warp
 from drake_mon.replanning.window import anchor_on
 from drake_mon.systems.pace import measured_target_time
-from drake_mon.systems.plan_switch import plan_regions
+from drake_mon.planning.regions import plan_regions
 from drake_mon.systems.replan_book import (HOLD, LAST_FAILURE, PENDING_INDEX, PENDING_ROTATION,
                                            PENDING_TIME, PLAN_INDEX, ROTATION)
 from drake_mon.systems.replan_solve import message
