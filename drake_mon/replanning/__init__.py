@@ -40,7 +40,7 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   plan could have existed. ``measured_latency: true`` waits for such a solve instead (the
   switch at the end of the solve, on the check grid; honest timing, not reproducible).
   Vehicles still short of γ_a at the switch fly on along the plan they were flying until
-  they reach it (:func:`~drake_mon.systems.plan_switch.plan_regions`, ``before``).
+  they reach it (:func:`~drake_mon.planning.regions.plan_regions`, ``before``).
 * **Relaxed replans** (``relax``, default true; issue 20). A window that cannot be planned
   with hard intercepts — unreachable before solving (:func:`too_early`, the Dubins bound of
   :mod:`drake_mon.planning.reach` from the join's pose), infeasible, or a stalled solver —
