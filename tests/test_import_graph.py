@@ -152,12 +152,7 @@ def test_no_import_circle_among_the_package_modules():
     assert cycle is None, "import circle: " + " → ".join(cycle)
 
 
-PENDING = {
-    "drake_mon.mission.replanning (mission) → drake_mon.metrics.interception (metrics)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.prediction (mission)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.replanning (mission)",
-    "drake_mon.systems.replanner (systems) → drake_mon.mission.rotation (mission)",
-}
+PENDING: set = set()
 """Upward imports not yet moved to their stage. The set only shrinks: a new upward import
 fails, and so does one of these once it is gone (remove it here)."""
 

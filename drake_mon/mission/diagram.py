@@ -217,7 +217,7 @@ def build_mission_diagram(scenario: Scenario, plan, *, seed: int | None = None,
     target = Target("target", model).add_to(builder)
     monitoring = scenario.monitoring
     replans = coordination and monitoring is not None and monitoring.replan
-    # With replanning the trackers read the plan from the Replanner (drake_mon.mission.replanning).
+    # With replanning the trackers read the plan from the Replanner (drake_mon.replanning).
     from drake_mon.scenario.faults import handover_plan
     handovers = [(h["channel"], h["from"], h["to"]) for h in handover_plan(scenario)] \
         if coordination else []
@@ -340,9 +340,9 @@ def _add_network_and_pace(builder, scenario: Scenario, model, timing, seed: int,
 
 
 def _add_replanner(builder, scenario, plan, timing, sensors, pace, tracker, uav):
-    """The Replanner and the warp (drake_mon.mission.replanning) between the sensors and the pace
+    """The Replanner and the warp (drake_mon.replanning) between the sensors and the pace
     law; returns (replanner, the ``target_time`` port)."""
-    from drake_mon.mission.replanning import warp_law_block
+    from drake_mon.systems.warp_law import warp_law_block
     from drake_mon.systems.replanner import Replanner
 
     replanner = builder.AddSystem(Replanner(scenario, plan))

@@ -116,10 +116,10 @@ class Mission:
                            self.handles.replanner, enabled=progress) as bar:
             on_step = bar.monitor if bar.active else None
             if self.scenario.monitoring is not None:
-                from drake_mon.mission import replanning
-                ending = replanning.fly(self.simulator, self.scenario,
-                                        self.handles.target_time or gamma, self.t_final,
-                                        on_step=on_step, replanner=self.handles.replanner)
+                ending = horizon.fly_monitoring(self.simulator, self.scenario,
+                                                self.handles.target_time or gamma,
+                                                self.t_final, on_step=on_step,
+                                                replanner=self.handles.replanner)
             else:
                 ending = horizon.fly(self.simulator, self.scenario, self.plan, gamma,
                                      self.t_final, on_step=on_step)
