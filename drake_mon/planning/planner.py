@@ -150,59 +150,18 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
         spent.update(timings)
         program = build_row_program(problem, vehicles, pairs, obstacles, cps)
         what = "+".join(problem.names[i] for i in vehicles) + f", {label}"
+        report = _reporter(progress, what)
         z0 = program.pack(cps)
         if p.solver == "sqp":
-            def callback(it, cost, viol, _pred):
-                if progress is not None and progress.due():
-                    progress.report(what, it, cost, viol)
-            y0 = None
-            if all(i in dynamics_multipliers for i in vehicles):
-                y0 = [np.concatenate([dynamics_multipliers[i] for i in vehicles])]
-                y0 += [np.zeros((rb.blocks, len(rb.H))) for rb in program.rows[1:]]
-            result = solve_sqp(program, z0, SqpOptions(
-                feasibility_tolerance=p.tolerance,
-                cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
-                max_iterations=min(p.max_iterations, SQP_MAX_ITERATIONS,
-                                   most or SQP_MAX_ITERATIONS,
-                                   max_iterations or SQP_MAX_ITERATIONS),
-                max_radius=trust_radius),
-                callback=callback, multipliers=y0)
-            timings["solver"] += result.qp_seconds
-            status = result.status
-            # Stalled where every row holds within the check's tolerance: a feasible point.
-            feasible_stall[0] = (status in ACCEPTABLE_FAILURES
-                                 and _worst_row(program, result.z) <= check_tol)
-            S = problem.segments
-            for a, i in enumerate(vehicles):
-                dynamics_multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
-            return program.unpack(result.z, cps.copy()), result.iterations, status
+            iterations = min(p.max_iterations, SQP_MAX_ITERATIONS, most or SQP_MAX_ITERATIONS,
+                             max_iterations or SQP_MAX_ITERATIONS)
+            out, feasible_stall[0] = _solve_sqp(program, z0, cps, problem, vehicles, p,
+                                                iterations, trust_radius, dynamics_multipliers,
+                                                timings, report, check_tol)
+            return out
         if p.solver == "ipopt":
-            def on_iteration(it, cost, viol):
-                if progress is not None and progress.due():
-                    progress.report(what, it, cost, viol)
-            result = exact_ipopt.solve_ipopt(
-                program, z0, tolerance=p.tolerance, optimality_tolerance=p.optimality_tolerance,
-                max_iterations=p.max_iterations, options=options, callback=on_iteration)
-            timings["solver"] += result.ipopt_seconds
-            timings["evaluations"] = timings.get("evaluations", 0.0) + result.evaluation_seconds
-            return program.unpack(result.z, cps.copy()), result.iterations, result.status
-        prog, z = build_program(program)
-        if progress is not None:
-            count = [0]
-
-            def visualize(x):
-                count[0] += 1
-                if progress.due():
-                    worst = max(float(rb.violation(rb.values(x)[0]).max(initial=0.0))
-                                for rb in program.rows)
-                    progress.report(what, count[0], program.cost(x), worst)
-            prog.AddVisualizationCallback(visualize, z)
-        solver, opts = solver_options(scenario, options)
-        t0 = time.perf_counter()
-        result = solver.Solve(prog, z0, opts)
-        timings["solver"] += time.perf_counter() - t0
-        return (program.unpack(result.GetSolution(z), cps.copy()), -1,
-                _status(result, p.solver))
+            return _solve_exact_ipopt(program, z0, cps, p, options, timings, report)
+        return _solve_drake(program, z0, cps, scenario, options, timings, progress, what)
 
     def export(vehicles):
         """The state the latest solve (of ``vehicles``) left: its multipliers and seconds."""
@@ -219,6 +178,74 @@ def _cluster_solver(problem: PlanningProblem, scenario: Scenario, options, progr
     solve.feasible_stall = lambda: feasible_stall[0]
     solve.export, solve.merge = export, merge
     return solve
+
+
+def _reporter(progress, what: str):
+    """``report(iteration, cost, violation, …)``: the progress line of the solve ``what``,
+    when one is due (nothing without ``progress``)."""
+    def report(it, cost, viol, *_):
+        if progress is not None and progress.due():
+            progress.report(what, it, cost, viol)
+    return report
+
+
+def _solve_sqp(program, z0, cps, problem, vehicles, p, iterations, trust_radius, multipliers,
+               timings, report, check_tol):
+    """One SQP solve of ``program`` from z0 (at most ``iterations``), started from the
+    vehicles' latest dynamics ``multipliers`` when each has them, which it updates. Returns
+    ((control points, iterations, status), whether it stalled at a feasible point: every
+    row within ``check_tol``)."""
+    y0 = None
+    if all(i in multipliers for i in vehicles):
+        y0 = [np.concatenate([multipliers[i] for i in vehicles])]
+        y0 += [np.zeros((rb.blocks, len(rb.H))) for rb in program.rows[1:]]
+    result = solve_sqp(program, z0, SqpOptions(
+        feasibility_tolerance=p.tolerance,
+        cost_tolerance=SQP_COST_TOLERANCE * p.optimality_tolerance,
+        max_iterations=iterations, max_radius=trust_radius),
+        callback=report, multipliers=y0)
+    timings["solver"] += result.qp_seconds
+    status = result.status
+    stalled_feasible = (status in ACCEPTABLE_FAILURES
+                        and _worst_row(program, result.z) <= check_tol)
+    S = problem.segments
+    for a, i in enumerate(vehicles):
+        multipliers[i] = result.multipliers[0][a * S:(a + 1) * S]
+    return (program.unpack(result.z, cps.copy()), result.iterations, status), stalled_feasible
+
+
+def _solve_exact_ipopt(program, z0, cps, p, options, timings, report):
+    """One exact-Hessian IPOPT solve: (control points, iterations, status); its seconds in
+    IPOPT to ``timings["solver"]``, its callbacks' to ``timings["evaluations"]``."""
+    result = exact_ipopt.solve_ipopt(
+        program, z0, tolerance=p.tolerance, optimality_tolerance=p.optimality_tolerance,
+        max_iterations=p.max_iterations, options=options, callback=report)
+    timings["solver"] += result.ipopt_seconds
+    timings["evaluations"] = timings.get("evaluations", 0.0) + result.evaluation_seconds
+    return program.unpack(result.z, cps.copy()), result.iterations, result.status
+
+
+def _solve_drake(program, z0, cps, scenario, options, timings, progress, what):
+    """One solve by a Drake solver (IPOPT with L-BFGS, SNOPT) of the MathematicalProgram of
+    ``program``: (control points, -1, status); the solver call's seconds to
+    ``timings["solver"]``."""
+    prog, z = build_program(program)
+    if progress is not None:
+        count = [0]
+
+        def visualize(x):
+            count[0] += 1
+            if progress.due():
+                worst = max(float(rb.violation(rb.values(x)[0]).max(initial=0.0))
+                            for rb in program.rows)
+                progress.report(what, count[0], program.cost(x), worst)
+        prog.AddVisualizationCallback(visualize, z)
+    solver, opts = solver_options(scenario, options)
+    t0 = time.perf_counter()
+    result = solver.Solve(prog, z0, opts)
+    timings["solver"] += time.perf_counter() - t0
+    return (program.unpack(result.GetSolution(z), cps.copy()), -1,
+            _status(result, scenario.planner.solver))
 
 
 def _worst_row(program, z) -> float:
@@ -292,14 +319,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                    largest_cluster=float(max(len(c.vehicles) for c in log)))
     report.timings = timings
     report.iterations = int(sum(max(c.iterations, 0) for c in log))
-    report.clusters = [{"vehicles": [problem.names[i] for i in c.vehicles],
-                        "pairs": [[problem.names[i], problem.names[j], [int(k) for k in s]]
-                                  for i, j, s in c.pairs],
-                        "pair_segments": c.pair_segments, "iterations": c.iterations,
-                        "status": c.status, "seconds": c.seconds,
-                        "obstacles": [[problem.names[i], problem.names[j], [int(k) for k in s]]
-                                      for i, j, s in c.obstacles],
-                        "discarded": c.discarded, "accepted": c.accepted} for c in log]
+    report.clusters = [_cluster_record(problem.names, c) for c in log]
     failed = [c for c in log if c.status not in SUCCESS[p.solver] and not c.discarded
               and not c.accepted]
     label = SOLVER_LABELS[p.solver]
@@ -307,17 +327,7 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                 and all(c.status in ACCEPTABLE_FAILURES for c in failed)
                 and start_join_error(problem, cps) <= tol)
     if (failed and not accepted) or not report.feasible:
-        what = describe_violations(report) or "none (the check passes)"
-        if failed:
-            c = failed[-1]
-            names = "+".join(problem.names[i] for i in c.vehicles)
-            head = f"{label} failed on {names} (status {c.status})"
-        else:
-            head = f"{label} converged but the dense-sampling check fails"
-        error = PlanningError("planner", f"{head}; violated at the returned point: {what}")
-        error.control_points, error.report = cps, report
-        error.iterations = report.iterations
-        raise error
+        raise _failure(problem.names, label, failed, cps, report)
     status = "; ".join(sorted({c.status for c in log}))
     if any(c.accepted for c in log):
         status += (" (priority windows stalled at feasible points taken; the dense check "
@@ -333,6 +343,31 @@ def solve_problem(problem: PlanningProblem, scenario: Scenario, start=None, opti
                 epsilon=problem.epsilon, solve_seconds=timings["solve"], solver=p.solver,
                 solver_status=status, report=report)
 
+
+
+def _cluster_record(names, c) -> dict:
+    """One solve of the cluster log as plan.json's ``report.clusters`` holds it."""
+    def named(pairs):
+        return [[names[i], names[j], [int(k) for k in s]] for i, j, s in pairs]
+    return {"vehicles": [names[i] for i in c.vehicles], "pairs": named(c.pairs),
+            "pair_segments": c.pair_segments, "iterations": c.iterations,
+            "status": c.status, "seconds": c.seconds, "obstacles": named(c.obstacles),
+            "discarded": c.discarded, "accepted": c.accepted}
+
+
+def _failure(names, label: str, failed, cps, report) -> PlanningError:
+    """The PlanningError of a plan whose last ``failed`` solve, or whose dense check, fails:
+    it names the solve and the violations at the returned point, and carries that point."""
+    what = describe_violations(report) or "none (the check passes)"
+    if failed:
+        c = failed[-1]
+        head = f"{label} failed on {'+'.join(names[i] for i in c.vehicles)} (status {c.status})"
+    else:
+        head = f"{label} converged but the dense-sampling check fails"
+    error = PlanningError("planner", f"{head}; violated at the returned point: {what}")
+    error.control_points, error.report = cps, report
+    error.iterations = report.iterations
+    return error
 
 def plan(scenario: Scenario, options=None, warm_start=None, progress=True,
          workers: int = 1) -> Plan:

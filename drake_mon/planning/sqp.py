@@ -387,13 +387,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
     rho = 1.0
 
     def evaluate(x):
-        vals, jacs = zip(*(rb.values(x) for rb in p.rows))
-        # The merit counts violations beyond the feasibility tolerance only: a converged point
-        # then sits on a flat merit, and rows at their bounds within the tolerance do not
-        # turn a large penalty into rejected steps (the Maratos effect).
-        viol = sum(float(np.maximum(rb.violation(v) - opts.feasibility_tolerance, 0.0).sum())
-                   for rb, v in zip(p.rows, vals))
-        return list(vals), list(jacs), p.cost(x), viol
+        return _evaluate(p, x, opts.feasibility_tolerance)
 
     vals, jacs, f, viol = evaluate(z)
     best = (viol, f, z)  # the best iterate: least violation, then least cost
@@ -417,9 +411,7 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         failures = 0
         d, s, y_qp, model = sol
         # The model's value at d = 0: the penalty on the rows as the QP linearized them.
-        model0 = rho * sum(float(np.maximum(np.maximum(rb.lo - v, v - rb.hi).max(axis=1)
-                                            - opts.feasibility_tolerance, 0.0).sum())
-                           for rb, v in zip(p.rows, vals))
+        model0 = rho * _linearized_violation(p, vals, opts.feasibility_tolerance)
         pred = model0 - model
         step = qp.last_w_step  # the trust region bounds the step's null-space coordinates
         if viol <= opts.feasibility_tolerance and pred <= opts.cost_tolerance * max(1.0, abs(f)):
@@ -429,21 +421,12 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
         t_vals, t_jacs, t_f, t_viol = evaluate(trial)
         ratio = ((f + rho * viol) - (t_f + rho * t_viol)) / pred if pred > 0 else -1.0
         if ratio < 0.1:
-            # Second-order correction: the rows' curvature along d, moved into their bounds.
-            shift = [tv - v - np.einsum("bkv,bv->bk", J, d[rb.idx])
-                     for rb, tv, v, J in zip(p.rows, t_vals, vals, jacs)]
-            qp.set_rows(vals, jacs, shift)
-            t0 = time.perf_counter()
-            sol2 = qp.solve()
-            qp_seconds += time.perf_counter() - t0
+            corrected, seconds = _second_order_correction(p, qp, z, d, vals, jacs, t_vals,
+                                                          f + rho * viol, rho, pred, evaluate)
+            qp_seconds += seconds
             qp_solves += 1
-            if sol2 is not None:
-                c_trial = z + sol2[0]
-                c_vals, c_jacs, c_f, c_viol = evaluate(c_trial)
-                c_ratio = ((f + rho * viol) - (c_f + rho * c_viol)) / pred if pred > 0 else -1
-                if c_ratio >= 0.1:
-                    trial, t_vals, t_jacs, t_f, t_viol, ratio = (
-                        c_trial, c_vals, c_jacs, c_f, c_viol, c_ratio)
+            if corrected is not None:
+                trial, t_vals, t_jacs, t_f, t_viol, ratio = corrected
         if ratio >= 0.1:
             z, vals, jacs, f, viol = trial, t_vals, t_jacs, t_f, t_viol
             y = y_qp
@@ -461,12 +444,51 @@ def solve_sqp(program: RowProgram, z0: np.ndarray, options: SqpOptions | None = 
             status = "stalled"
             break
     if status != "converged" and best[2] is not z:
-        # a solve that did not converge returns its best iterate (its true violation, not
-        # the last accepted step's)
-        viol, f, z = best
+        viol, f, z = best  # not converged: the best iterate, with its own true violation
     return SqpResult(z=z, cost=f, violation=viol, iterations=it, qp_solves=qp_solves,
                      status=status, qp_seconds=qp_seconds, multipliers=y)
 
+
+
+def _evaluate(p: RowProgram, x, tolerance: float):
+    """(row values, row Jacobians, cost, violation) of ``p`` at x. The merit counts
+    violations beyond the feasibility ``tolerance`` only: a converged point then sits on a
+    flat merit, and rows at their bounds within the tolerance do not turn a large penalty
+    into rejected steps (the Maratos effect)."""
+    vals, jacs = zip(*(rb.values(x) for rb in p.rows))
+    viol = sum(float(np.maximum(rb.violation(v) - tolerance, 0.0).sum())
+               for rb, v in zip(p.rows, vals))
+    return list(vals), list(jacs), p.cost(x), viol
+
+
+def _linearized_violation(p: RowProgram, vals, tolerance: float) -> float:
+    """The QP model's penalty at d = 0 over ρ: each row block's worst violation beyond
+    ``tolerance``, summed."""
+    return sum(float(np.maximum(np.maximum(rb.lo - v, v - rb.hi).max(axis=1)
+                                - tolerance, 0.0).sum())
+               for rb, v in zip(p.rows, vals))
+
+
+def _second_order_correction(p: RowProgram, qp, z, d, vals, jacs, t_vals, merit: float,
+                             rho: float, pred: float, evaluate):
+    """The second-order correction of a rejected step d: the rows' curvature along d moved
+    into their bounds and the QP solved again. Returns ((trial, values, Jacobians, cost,
+    violation, ratio) when the corrected step passes the ratio test, else None; the QP's
+    seconds); ``merit`` = f + ρ·violation at z."""
+    shift = [tv - v - np.einsum("bkv,bv->bk", J, d[rb.idx])
+             for rb, tv, v, J in zip(p.rows, t_vals, vals, jacs)]
+    qp.set_rows(vals, jacs, shift)
+    t0 = time.perf_counter()
+    sol2 = qp.solve()
+    seconds = time.perf_counter() - t0
+    if sol2 is None:
+        return None, seconds
+    c_trial = z + sol2[0]
+    c_vals, c_jacs, c_f, c_viol = evaluate(c_trial)
+    c_ratio = (merit - (c_f + rho * c_viol)) / pred if pred > 0 else -1
+    if c_ratio < 0.1:
+        return None, seconds
+    return (c_trial, c_vals, c_jacs, c_f, c_viol, c_ratio), seconds
 
 def _better(viol: float, cost: float, best, tolerance: float) -> bool:
     """Whether (viol, cost) beats the best iterate so far: less violation, or both within
