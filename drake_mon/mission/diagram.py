@@ -79,9 +79,9 @@ LeafSystem per block for the whole fleet, :mod:`drake_mon.systems.vectorized`) o
 vectorized from :data:`VECTORIZED_FROM` vehicles on. Both evaluate the same law functions."""
 
 VECTORIZED_FROM = 10
-"""The fleet size from which "auto" flies the vectorized blocks (benchmarks/RESULTS.md,
-"Issue 22": the 150 s formation mission in one process at load 4–5, symbolic vs vectorized,
-n = 3 0.90 vs 2.35 s, n = 10 2.20 vs 2.36 s, n = 30 7.85 vs 3.67 s)."""
+"""The fleet size from which "auto" flies the vectorized blocks: the size at which the
+vectorized blocks' run time falls below the symbolic ones' (benchmarks/RESULTS.md,
+"Issue 22")."""
 
 
 def resolve_engine(engine: str, n: int) -> str:

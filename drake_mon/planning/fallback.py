@@ -1,4 +1,4 @@
-"""A flyable plan by construction: the plan in force, then a holding loiter (issue 33).
+"""A flyable plan by construction: the plan in force, then a holding loiter.
 
 Before a replan solves anything, each vehicle already has somewhere to go: the rest of the
 plan in force and then a holding pattern. :func:`fallback_plan` builds it in closed form from

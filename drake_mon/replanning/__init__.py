@@ -41,7 +41,7 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   switch at the end of the solve, on the check grid; honest timing, not reproducible).
   Vehicles still short of γ_a at the switch fly on along the plan they were flying until
   they reach it (:func:`~drake_mon.planning.regions.plan_regions`, ``before``).
-* **Relaxed replans** (``relax``, default true; issue 20). A window that cannot be planned
+* **Relaxed replans** (``relax``, default true). A window that cannot be planned
   with hard intercepts — unreachable before solving (:func:`too_early`, the Dubins bound of
   :mod:`drake_mon.planning.reach` from the join's pose), infeasible, or a stalled solver —
   is solved again with the intercepts soft (:func:`relaxed_problem`: the miss penalized by
@@ -49,7 +49,7 @@ by time coordination within Remark 4 (|γ̇_d − 1| ≤ γ̇_d,max). A scenario
   separation and the join hard), so the fleet always gets the flyable plan that comes
   closest; its record's ``relaxed`` holds the hard window's failure and each intercept's
   planned miss and heading error.
-* **Reassignment** (``reassign``, default true; issue 20). Who flies each scheduled instant
+* **Reassignment** (``reassign``, default true). Who flies each scheduled instant
   is a rotation (:mod:`drake_mon.replanning.rotation`); before a window is solved, an instant
   its vehicle cannot reach in time (the Dubins bound) goes to a free vehicle that can, and
   the rotation shifts from then on (:func:`assign`; the record's ``reassigned``).
