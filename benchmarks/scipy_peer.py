@@ -12,7 +12,8 @@ one entry per vehicle, so it cannot drift from the diagram when a law changes:
 * the leaders' pace law, Eq. 23 in whichever form ``coordination.pace_law`` names:
   :func:`~drake_mon.systems.pace.measured_target_time` and
   :func:`~drake_mon.systems.pace.pace_law`, whose extra state (the rate-limited law's γ̇_d)
-  the peer carries when the law returns its rate, and the initial state of ``PacePI``;
+  the peer carries when the law returns its rate, the feedforward law's follower offset
+  (:func:`~drake_mon.systems.pace.offset_rate`), and the initial state of ``PacePI``;
 
 and the sampled parts: the network's updates (the pure functions of ``GraphProcess``: its
 links and message vector; ``sampled`` or ``continuous`` delivery without delay) and the leaders'
@@ -79,7 +80,7 @@ def _rk2(rhs, t0, t1, x, h, args):
 class _Layout:
     """Where each block's state lies in the peer's state vector: [s, x (n), y (n), ψ (n),
     γ (n), γ̇ (n), χ_I (followers), the pace law's state (PacePI's: I, then γ̇_d if the law
-    filters it)]."""
+    filters it, then the feedforward law's follower offset o)]."""
 
     def __init__(self, n, followers, pace_size):
         self.s = slice(0, 1)
@@ -116,7 +117,8 @@ def _right_hand_side(scenario, plan, lay, continuous):
     table = _vectorized.reference_table(plan)
     regions = max(plan.segments + 2, 3)
     offsets = np.arange(n) * regions
-    feedforward = getattr(c, "pace_law", "paper") == "feedforward" and nl and len(followers)
+    feedforward = c.pace_law == "feedforward" and nl and len(followers)
+    offset = c.pace_law == "feedforward"  # PacePI's state o, whether followers read it or not
 
     def rhs(t, x, msgs, samples):
         g, gd = x[lay.gamma], x[lay.gamma_dot]
@@ -131,14 +133,14 @@ def _right_hand_side(scenario, plan, lay, continuous):
                                                      msgs[2 * n:3 * n], msgs[3 * n], t)
         pace_x = x[lay.pace]
         gamma_t = _pace.measured_target_time(samples[:, 0], samples[:, 1], samples[:, 2], t)
-        flown = pace_x[nl:] if len(pace_x) > nl else None
+        flown = pace_x[nl:2 * nl] if len(pace_x) > nl else None
         gamma_dot_d, integral_dot, _, flown_dot = _pace.pace_law(
             g[leaders], gamma_t, pace_x[:nl], c, flown, samples[:, 1])
         pace = np.empty(n)
         pace[leaders] = gamma_dot_d
         pace[followers] = x[lay.chi]
-        if feedforward:  # the leaders' mean estimated rate reaches the followers too
-            pace[followers] += _pace.follower_rate_offset(samples[:, 1])
+        if feedforward:  # the followers' offset o, the filtered mean estimated rate
+            pace[followers] += pace_x[2 * nl]
         gamma_ddot, chi_dot = _coordination.coordination_law(g, gd, pace, e, c)
         out = np.empty_like(x)
         out[lay.s] = model.true.speed(t)
@@ -146,8 +148,10 @@ def _right_hand_side(scenario, plan, lay, continuous):
         out[lay.gamma] = gd
         out[lay.gamma_dot] = gamma_ddot
         out[lay.chi] = chi_dot[followers]
-        out[lay.pace] = (integral_dot if flown_dot is None
-                         else np.concatenate([integral_dot, flown_dot]))
+        pace_dot = [integral_dot] + ([] if flown_dot is None else [flown_dot])
+        if offset:
+            pace_dot.append([_pace.offset_rate(pace_x[2 * nl], samples[:, 1], c)])
+        out[lay.pace] = np.concatenate(pace_dot)
         return out
 
     return rhs

@@ -14,7 +14,7 @@ from drake_mon.path import TargetModel
 from drake_mon.planning import plan
 from drake_mon.scenario import CoordinationConfig, SpeedChange, load_scenario
 from drake_mon.systems.coordination import coordination_law
-from drake_mon.systems.pace import follower_rate_offset, pace_law
+from drake_mon.systems.pace import offset_rate, pace_law
 
 GAINS = CoordinationConfig(kp=0.2, ki=0.05)
 
@@ -26,7 +26,8 @@ def _complete(n, p):
 @pytest.mark.parametrize("law", ["paper", "rate_limited", "feedforward"])
 def test_the_linear_model_is_the_laws_the_mission_flies(law):
     """A x + B [γ_t, f] equals Eq. 13 (coordination_law) with the pace law (pace_law) and, for
-    feedforward, the followers' rate offset, at random states inside the bounds."""
+    feedforward, the followers' offset and its filter (offset_rate), at random states inside
+    the bounds."""
     gains = dataclasses.replace(GAINS, pace_law=law)
     rng = np.random.default_rng(1)
     n, leaders = 5, [1, 3]
@@ -43,20 +44,24 @@ def test_the_linear_model_is_the_laws_the_mission_flies(law):
         # inside the rate limit (18): the filtered pace within 0.04 of u
         u = f + gains.kp * (gamma_t - gamma[leaders]) + gains.ki * integral
         flown = u + 0.02 * rng.standard_normal(2)
-        x = np.concatenate([gamma, gamma_dot, chi, integral] + ([flown] if law != "paper"
-                                                                else []))
+        offset = f - 1.0 + 0.02 * rng.standard_normal(1)  # inside the rate limit (18)
+        x = np.concatenate([gamma, gamma_dot, chi, integral]
+                           + ([flown] if law != "paper" else [])
+                           + ([offset] if law == "feedforward" else []))
         xdot = A @ x + B @ [gamma_t, f] + c
         v, I_dot, _, p_dot = pace_law(gamma[leaders], gamma_t, integral, gains,
                                       flown if law != "paper" else None, f)
         pace = np.empty(n)
         pace[leaders] = v
         pace[followers] = chi
-        if law == "feedforward":  # the linear model holds f − 1 for every follower too
-            pace[followers] += follower_rate_offset(np.array([f, f]))
+        if law == "feedforward":  # every follower flies χ_i + o
+            pace[followers] += offset
         dis = Abar.sum(axis=1) * gamma - Abar @ gamma
         g2, c1 = coordination_law(gamma, gamma_dot, pace, dis, gains)
         want = np.concatenate([gamma_dot, g2, c1[followers], I_dot]
-                              + ([p_dot] if law != "paper" else []))
+                              + ([p_dot] if law != "paper" else [])
+                              + ([[offset_rate(offset[0], np.array([f, f]), gains)]]
+                                 if law == "feedforward" else []))
         np.testing.assert_allclose(xdot, want, rtol=1e-12, atol=1e-12)
 
 

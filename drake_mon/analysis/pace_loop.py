@@ -15,14 +15,14 @@ law (:func:`drake_mon.systems.pace.pace_law` without its saturation):
     p_i = u ("paper")  or  ṗ_i = ω (u − p_i) ("rate_limited", "feedforward"),
 
 f = 1 for the paper's and the rate-limited law and f = r̂ (the estimated rate of the target)
-for ``feedforward``, whose followers fly χ_i + f − 1
-(:func:`~drake_mon.systems.pace.follower_rate_offset`). The target enters through γ_t and r̂ only, which do not depend on the
+for ``feedforward``, whose followers fly χ_i + o, ȯ = ω (f − 1 − o)
+(:func:`~drake_mon.systems.pace.offset_rate`). The target enters through γ_t and r̂ only, which do not depend on the
 fleet: the feedforward is outside the loop, so **the loop's poles and margins are the same
 with and without it**; what it changes is the error a change of the target's rate leaves
 (:func:`rate_step_error`).
 
 :func:`loop_matrices` gives the linear system x' = A x + B [γ_t, f] + c (state [γ, γ̇, χ of the
-followers, I and p of the leaders]), :func:`analyse` its poles, the least damping ratio of
+followers, I and p of the leaders, and for feedforward o]), :func:`analyse` its poles, the least damping ratio of
 its oscillatory modes and the common-mode gain and phase margins of the loop broken at the
 leaders' pace correction c = k_p e + k_i I (every leader's, one signal: exact for leaders placed
 symmetrically in Ā, an approximation otherwise).
@@ -54,7 +54,8 @@ def mean_adjacency(scenario) -> np.ndarray:
 
 def loop_matrices(gains, adjacency, leaders, law: str = "rate_limited"):
     """(A, B, c, names) of the linearized fleet (module docstring): x' = A x + B [γ_t, f] + c
-    (c ≠ 0 only for feedforward: the followers' pace χ_i + f − 1 holds the constant −1).
+    (c ≠ 0 only for feedforward: the followers' offset o follows f − 1, which holds the
+    constant −1).
 
     Args:
         gains: a CoordinationConfig (a, b, k, k_p, k_i, ``pace_bandwidth``).
@@ -68,22 +69,25 @@ def loop_matrices(gains, adjacency, leaders, law: str = "rate_limited"):
     followers = [i for i in range(n) if i not in leaders]
     filtered = law != "paper"
     nf, nl = len(followers), len(leaders)
-    size = 2 * n + nf + nl * (2 if filtered else 1)
+    offset = law == "feedforward" and nl > 0  # the followers' offset o (offset_rate)
+    size = 2 * n + nf + nl * (2 if filtered else 1) + int(offset)
     A, B, c = np.zeros((size, size)), np.zeros((size, 2)), np.zeros(size)
     g, v = np.arange(n), n + np.arange(n)
     chi = 2 * n + np.arange(nf)
     integ = 2 * n + nf + np.arange(nl)
     pace = 2 * n + nf + nl + np.arange(nl) if filtered else None
     lap = np.diag(Abar.sum(axis=1)) - Abar
+    if offset:  # ȯ = ω (f − 1 − o), the rate limit inactive
+        w = gains.pace_bandwidth
+        A[size - 1, size - 1], B[size - 1, 1], c[size - 1] = -w, w, -w
     A[g, v] = 1.0
     A[np.ix_(v, g)] = -gains.a * lap
     A[v, v] = -gains.b
     for j, i in enumerate(followers):
         A[v[i], chi[j]] = gains.b
         A[chi[j], g] = -gains.k * lap[i]
-        if law == "feedforward" and leaders:  # pace χ_i + (f − 1): follower_rate_offset
-            B[v[i], 1] = gains.b
-            c[v[i]] = -gains.b
+        if offset:  # pace χ_i + o
+            A[v[i], size - 1] = gains.b
     for j, i in enumerate(leaders):
         A[integ[j], g[i]] = -1.0  # İ = γ_t − γ_i
         B[integ[j], 0] = 1.0
@@ -103,7 +107,8 @@ def loop_matrices(gains, adjacency, leaders, law: str = "rate_limited"):
             B[v[i]] += gains.b * u_in
     names = ([f"gamma[{i}]" for i in range(n)] + [f"gamma_dot[{i}]" for i in range(n)]
              + [f"chi[{i}]" for i in followers] + [f"I[{i}]" for i in leaders]
-             + ([f"pace[{i}]" for i in leaders] if filtered else []))
+             + ([f"pace[{i}]" for i in leaders] if filtered else [])
+             + (["offset"] if offset else []))
     return A, B, c, names
 
 
@@ -158,7 +163,9 @@ def _open_loop(gains, adjacency, leaders, law, omega):
 
 
 def analyse(gains, adjacency, leaders, law: str = "rate_limited") -> LoopAnalysis:
-    """Poles, damping and margins of the linearized loop (module docstring)."""
+    """Poles, damping and margins of the linearized loop (module docstring; the feedforward
+    law's follower-offset filter, a pole at −ω outside the loop, is left out)."""
+    law = "rate_limited" if law == "feedforward" else law
     A = loop_matrices(gains, adjacency, leaders, law)[0]
     poles = _poles(A)
     stable = bool(np.all(poles.real < -1e-12))
@@ -204,7 +211,7 @@ def rate_step_error(gains, adjacency, leaders, law: str, step: float = 0.2,
     from scipy.linalg import expm
 
     leaders = [int(i) for i in leaders]
-    A, B, c, _ = loop_matrices(gains, adjacency, leaders, law)
+    A, B, c, names = loop_matrices(gains, adjacency, leaders, law)
     n, nv = A.shape[0], int(np.asarray(adjacency).shape[0])
     B = np.column_stack([B, c])  # the constant as a third input held at 1
     E = expm(np.block([[A, B], [np.zeros((3, n + 3))]]) * dt)
@@ -212,8 +219,7 @@ def rate_step_error(gains, adjacency, leaders, law: str, step: float = 0.2,
     x = np.zeros(n)
     x[nv:2 * nv] = 1.0  # γ̇ = 1
     x[2 * nv:3 * nv - len(leaders)] = 1.0  # the followers' χ = 1
-    if law != "paper":
-        x[-len(leaders):] = 1.0  # the filtered pace = 1
+    x[[k for k, name in enumerate(names) if name.startswith("pace[")]] = 1.0  # filtered pace
     steps = int(round(t_end / dt))
     t = np.arange(steps + 1) * dt
     out = np.empty(steps + 1)

@@ -36,7 +36,7 @@ import numpy as np
 
 from drake_mon.systems.coordination import coordination_law, neighbour_disagreement
 from drake_mon.systems.network import GraphProcess
-from drake_mon.systems.pace import follower_rate_offset, measured_target_time, pace_law
+from drake_mon.systems.pace import measured_target_time, pace_law
 from drake_mon.systems.target_estimator import timing_samples
 
 EPS = 1e-7
@@ -107,6 +107,7 @@ def law_values(log, scenario, sensors=None) -> dict:
     pace_state = _interpolate(t_log, np.asarray(log.pace_state, float), events)
     integral = pace_state[:, :n_l]
     flown = pace_state[:, n_l:2 * n_l] if pace_state.shape[1] >= 2 * n_l else None
+    offset = pace_state[:, 2 * n_l] if pace_state.shape[1] > 2 * n_l else None
 
     # Messages of every update, from the state at the update (the mission's Network).
     k_upd = np.arange(len(update_times))
@@ -117,7 +118,8 @@ def law_values(log, scenario, sensors=None) -> dict:
 
     st = SimpleNamespace(
         c=c, n=n, leaders=leaders, followers=followers, events=events, gamma=gamma,
-        gamma_dot=gamma_dot, chi=chi, integral=integral, flown=flown, A=A, k_upd=k_upd,
+        gamma_dot=gamma_dot, chi=chi, integral=integral, flown=flown, offset=offset, A=A,
+        k_upd=k_upd,
         update_times=update_times, g_u=g_u, gd_u=gd_u, continuous=continuous,
         sensor_times=sensor_times, samples=samples)
     return _one_sided(events, gamma_dot, _laws_at(st, +1), _laws_at(st, -1))
@@ -150,8 +152,8 @@ def _laws_at(st: SimpleNamespace, side: int) -> tuple:
     pace = np.empty((len(events), st.n))
     pace[:, st.leaders] = v
     pace[:, st.followers] = st.chi
-    if st.followers and getattr(st.c, "pace_law", "paper") == "feedforward":
-        pace[:, st.followers] += follower_rate_offset(sample[..., 1])[:, None]
+    if st.followers and st.offset is not None:  # feedforward: the followers' offset o
+        pace[:, st.followers] += st.offset[:, None]
     gamma_ddot, _ = coordination_law(gamma, st.gamma_dot, pace, disagreement, st.c)
     return v, gamma_ddot_d, gamma_ddot
 

@@ -15,8 +15,8 @@ Arrays (K log samples, n vehicles, n_l leaders, M graph changes):
     before, with the dense ``graph_adjacency`` (M, n, n) instead, is still read);
     leaders (n_l,) int, 0-based; seed () the random seed; scenario () the scenario flown
     (every gain, bound and initial condition), as JSON text (``json.loads(str(a))``);
-    pace_state (K, n_l or 2n_l) the PacePI state (I [s²], then the rate-limited γ̇_d) when
-    coordinated.
+    pace_state (K, n_l, 2n_l or 2n_l + 1) the PacePI state (I [s²], then the rate-limited
+    γ̇_d, then the feedforward law's follower offset o) when coordinated.
 
 ``mission.json`` beside it holds the scenario, the metrics and the verdict.
 """
@@ -67,7 +67,8 @@ in and its estimate [m/s] (w_x, w_y per vehicle), and the fixed-wing model's φ 
 
 MONITORING_ARRAYS = ("target_time", "reference", "warp", "pace_state") + FLIGHT_ARRAYS
 """Arrays written and read when present: a monitoring mission's, and the PacePI state
-``pace_state`` (K, n_l or 2n_l) [s², –] (I, then the rate-limited law's γ̇_d), which the
+``pace_state`` (K, n_l, 2n_l or 2n_l + 1) [s², –] (I, then the rate-limited law's γ̇_d,
+then the feedforward law's follower offset o), which the
 assumption checks (drake_mon.metrics.assumptions) evaluate the pace law on."""
 
 
@@ -252,8 +253,9 @@ def check_log_arrays(a: dict, source) -> dict:
     f.array("warp", ("K", 3), optional=True, nan_ok=True)
     pace = f.array("pace_state", ("K", "P"), optional=True)  # the PacePI state
     n_l = int(leaders.size)
-    f.require(pace is None or pace.shape[1] in (n_l, 2 * n_l), "pace_state",
-              f"must have n_l or 2n_l columns (I, then the rate-limited γ̇_d; n_l = {n_l}), "
+    f.require(pace is None or pace.shape[1] in (n_l, 2 * n_l, 2 * n_l + 1), "pace_state",
+              f"must have n_l, 2n_l or 2n_l + 1 columns (I, then the rate-limited γ̇_d, then "
+              f"the feedforward law's follower offset; n_l = {n_l}), "
               f"got shape {None if pace is None else pace.shape}")
     for name in FLIGHT_ARRAYS:
         f.array(name, ("K", "2n"), optional=True)

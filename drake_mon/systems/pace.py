@@ -25,16 +25,21 @@ flies, γ̇_d, depends on ``coordination.pace_law``:
   fleet's virtual time through the warp when replanning), then the same saturation (17),
   anti-windup and rate-limited filter (18). A change of the target's speed reaches γ̇_d as
   soon as the estimator sees it, instead of only through the error it causes; the PI part
-  removes what the estimate gets wrong. The feedforward enters outside the loop (r̂ depends
+  removes what the estimate gets wrong. The followers take the change too: each adds the
+  offset o to its χ_I,i in Eq. 13, o following r̄ − 1 (the leaders' mean r̂_k) through the
+  same rate-limited filter (:func:`offset_rate`), so the estimate's sample-to-sample noise
+  reaches no pace faster than γ̈_d,max. The feedforward enters outside the loop (r̂ depends
   on the target alone), so the loop's poles and margins are those of ``rate_limited``
   (:mod:`drake_mon.analysis.pace_loop`).
 
 One system holds the laws of ``count`` leaders (each its own integral and sample). Ports: in
 ``gamma`` (the leaders' γ_i, n_l), ``gamma_t_sample`` (3 n_l); out ``gamma_dot_d`` (n_l) and
 ``saturated`` (n_l: +1 at the upper bound, −1 at the lower, 0 inside), ``state`` (for the
-log) and, feedforward, ``rate_offset`` (1: :func:`follower_rate_offset`, the time
-coordination's ``rate_offset`` input). State: I [s²] (n_l), then, rate-limited, γ̇_d (n_l). :func:`pace_law` is scalar-type generic: the block builds it
-from symbolic Expressions, the assumption checks evaluate it on numpy arrays.
+log) and, feedforward, ``rate_offset`` (1: the followers' offset o, :func:`offset_rate`, the
+time coordination's ``rate_offset`` input). State: I [s²] (n_l), then, rate-limited, γ̇_d
+(n_l), then, feedforward, o (1). :func:`pace_law` and :func:`offset_rate` are scalar-type
+generic: the block builds them from symbolic Expressions, the assumption checks and the
+benchmark peer evaluate them on numpy arrays.
 """
 
 from __future__ import annotations
@@ -101,7 +106,7 @@ def pace_law(gamma, gamma_t, integral, gains, flown=None, rate=None):
         law's d(γ̇_d)/dt [1/s] or None for the paper's law).
     """
     e = gamma_t - gamma
-    law = getattr(gains, "pace_law", "paper")
+    law = gains.pace_law
     u = (rate if law == "feedforward" else 1.0) + gains.kp * e + gains.ki * integral
     hi, lo = 1.0 + gains.gamma_dot_d_max, 1.0 - gains.gamma_dot_d_max
     v = _clamp(u, lo, hi)
@@ -116,13 +121,23 @@ def pace_law(gamma, gamma_t, integral, gains, flown=None, rate=None):
 
 
 def follower_rate_offset(rates):
-    """r̄ − 1: the leaders' mean estimated rate of the target [–] minus the nominal 1, which
-    the ``feedforward`` law adds to every follower's pace χ_I,i in Eq. 13 (so the whole fleet,
-    not the leaders alone, takes a change of the target's rate as soon as it is estimated;
-    :mod:`drake_mon.analysis.pace_loop`). Scalar-type generic; ``rates`` (n_l,) or (…, n_l)."""
+    """r̄ − 1: the leaders' mean estimated rate of the target [–] minus the nominal 1, the
+    target that the ``feedforward`` law's follower offset o follows (:func:`offset_rate`).
+    Scalar-type generic; ``rates`` (n_l,) or (…, n_l)."""
     if _symbolic(*rates):
         return sum(rates[1:], rates[0]) / len(rates) - 1.0
     return np.mean(np.asarray(rates, float), axis=-1) - 1.0
+
+
+def offset_rate(offset, rates, gains):
+    """ȯ [1/s] of the ``feedforward`` law's follower offset o [–], which every follower adds
+    to its pace χ_I,i in Eq. 13 (so the whole fleet, not the leaders alone, takes a change of
+    the target's rate; :mod:`drake_mon.analysis.pace_loop`): the leaders' pace filter applied
+    to r̄ − 1 (:func:`follower_rate_offset`), ȯ = clamp(ω (r̄ − 1 − o), −γ̈_d,max, γ̈_d,max),
+    ω = ``pace_bandwidth``, o(0) = 0. The estimate's noise reaches a follower's pace at no
+    more than γ̈_d,max, as the leaders' does through (18). Scalar-type generic."""
+    limit = gains.gamma_ddot_d_max
+    return _clamp(gains.pace_bandwidth * (follower_rate_offset(rates) - offset), -limit, limit)
 
 
 class PacePI(SymbolicBlock):
@@ -138,14 +153,14 @@ class PacePI(SymbolicBlock):
     def __init__(self, name: str, config, count: int = 1):
         self.config = config
         self.count = int(count)
-        self.rate_limited = getattr(config, "pace_law", "paper") in ("rate_limited",
-                                                                     "feedforward")
+        self.rate_limited = config.pace_law in ("rate_limited", "feedforward")
         t = Variable(name + "/t")
         gamma = variables(name + "/gamma", self.count)
         sample = variables(name + "/gamma_t_sample", 3 * self.count)
         integral = variables(name + "/integral", self.count)
         flown = variables(name + "/gamma_dot_d", self.count) if self.rate_limited else []
-        self.feedforward = getattr(config, "pace_law", "paper") == "feedforward"
+        self.feedforward = config.pace_law == "feedforward"
+        offset = variables(name + "/rate_offset", 1) if self.feedforward else []
         out, flags, dynamics, filters = [], [], [], []
         for j in range(self.count):
             g_hat, rate, t_k = sample[3 * j:3 * j + 3]
@@ -158,15 +173,18 @@ class PacePI(SymbolicBlock):
             if self.rate_limited:
                 filters.append(pace_rate)
         outputs = {"gamma_dot_d": out, "saturated": flags,
-                   "state": list(integral) + list(flown)}
+                   "state": list(integral) + list(flown) + list(offset)}
         if self.feedforward:
-            outputs["rate_offset"] = [follower_rate_offset(sample[1::3])]
+            outputs["rate_offset"] = list(offset)
+            filters.append(offset_rate(offset[0], list(sample[1::3]), config))
         super().__init__(name, inputs={"gamma": gamma, "gamma_t_sample": sample},
                          outputs=outputs,
-                         state=np.concatenate([integral, flown]), dynamics=dynamics + filters,
-                         time=t)
+                         state=np.concatenate([integral, flown, offset]),
+                         dynamics=dynamics + filters, time=t)
 
     def initial_state(self):
-        """I(0) = 0 and, rate-limited, γ̇_d(0) = 1 (the nominal pace)."""
+        """I(0) = 0, rate-limited γ̇_d(0) = 1 (the nominal pace) and, feedforward, the
+        followers' offset o(0) = 0."""
         return np.concatenate([np.zeros(self.count),
-                               np.ones(self.count if self.rate_limited else 0)])
+                               np.ones(self.count if self.rate_limited else 0),
+                               np.zeros(1 if self.feedforward else 0)])
