@@ -49,6 +49,15 @@ GENERATORS = {"first": ms, "paired": paired}
 """``--generator``: the issue-20 generator or the paired-events one (issue 32)."""
 
 
+KEEP = object()
+"""``--miss-share`` not given: the generated scenario's own setting."""
+
+
+def _share(text: str):
+    """``--miss-share``'s value: a share of ε, or None for "none"/"null" (the trigger off)."""
+    return None if text.lower() in ("none", "null") else float(text)
+
+
 def _load():
     return "%.2f %.2f %.2f" % os.getloadavg()
 
@@ -298,9 +307,9 @@ def main(argv=None):
     ap.add_argument("--table", help="read results from this JSON and print the table only")
     ap.add_argument("--pace-law", default=None, help="override coordination.pace_law")
     ap.add_argument("--estimator", default=None, help="override target.estimator")
-    ap.add_argument("--miss-share", type=float, default=None,
+    ap.add_argument("--miss-share", type=_share, default=KEEP,
                     help="set monitoring.miss_share (the predicted_miss trigger and stops "
-                         "as holds; default: off, as generated)")
+                         "as holds), 'none' for off (default: the scenario's, 0.5)")
     ap.add_argument("--sensor-noise", type=float, default=None,
                     help="override the generated target.sensor_noise [m] (default 0.05)")
     args = ap.parse_args(argv)
@@ -315,7 +324,7 @@ def main(argv=None):
             overrides["coordination"] = {"pace_law": args.pace_law}
         if args.estimator:
             overrides["target"] = {"estimator": args.estimator}
-        if args.miss_share is not None:
+        if args.miss_share is not KEEP:
             overrides["monitoring"] = {"miss_share": args.miss_share}
         r = run_seed(seed, args.small, args.sensor_noise, overrides, generator)
         results.append(r)

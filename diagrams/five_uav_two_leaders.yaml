@@ -76,6 +76,7 @@ target:
   sensor_noise: 0.05   # (chosen) m
   sensor_rate: 10.0    # (chosen) Hz
   sensor_smoothing: 0.9   # (chosen) as in the paper scenario
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:               # (chosen) intercepts every 30 s fall on the breaks of 5 segments
   degree: 7
   segments: 5
@@ -100,6 +101,7 @@ coordination:
   gamma_ddot_max: 0.1  # (paper)
   gamma_dot_d_max: 0.25   # (paper)
   gamma_ddot_d_max: 0.1   # (paper)
+  pace_law: paper   # (chosen) the law its figures were measured with (default: feedforward)
 tracker:               # (chosen) Kanayama gains
   k_x: 0.5
   k_y: 0.05

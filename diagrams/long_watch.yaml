@@ -65,6 +65,7 @@ target:
   sensor_noise: 0.05
   sensor_rate: 10.0
   sensor_smoothing: 0.95
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:
   degree: 7
   segments: 6
@@ -86,6 +87,7 @@ coordination:
   gamma_ddot_max: 0.1
   gamma_dot_d_max: 0.25
   gamma_ddot_d_max: 0.1
+  pace_law: paper   # (chosen) the law its figures were measured with (default: feedforward)
 tracker:
   k_x: 0.5
   k_y: 0.05
@@ -105,6 +107,7 @@ monitoring:
                        # that takes longer is flagged `late`; measured_latency: true
                        # waits for it instead)
   min_rate: 0.75       # a stopped target is planned for as one at 0.75 of its speed
+  miss_share: null   # (chosen) as its figures were measured (default: 0.5)
 log_rate: 20.0
 simulator:
   integration_scheme: runge_kutta2

@@ -82,6 +82,7 @@ target:
   sensor_rate: 10.0    # (chosen) Hz
   sensor_smoothing: 0.95  # (chosen, Theorem 1) α-β tracker: keeps sensor noise out of γ̈_d
                           # (bound 18)
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:               # (chosen)
   degree: 7
   segments: 6

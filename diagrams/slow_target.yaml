@@ -79,6 +79,7 @@ target:
   sensor_noise: 0.05   # (chosen) m
   sensor_rate: 10.0    # (chosen) Hz
   sensor_smoothing: 0.95  # (chosen) as in the paper scenario
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:               # (chosen) the intercepts every 35 s fall on the breaks of 4 segments
   degree: 7
   segments: 4

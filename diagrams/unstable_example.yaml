@@ -45,6 +45,7 @@ target:
   sensor_noise: 0.05   # (chosen) m, a good ground-target tracker
   sensor_rate: 10.0    # (chosen) Hz
   sensor_smoothing: 0.9   # (chosen) α-β tracker: keeps sensor noise out of γ̈_d (bound 18)
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:               # (chosen)
   degree: 7
   segments: 6
@@ -78,3 +79,4 @@ coordination:
   gamma_ddot_max: 0.1
   gamma_dot_d_max: 0.25
   gamma_ddot_d_max: 0.1
+  pace_law: paper   # (chosen) the law its figures were measured with (default: feedforward)

@@ -13,7 +13,8 @@ KP, KI, M = 0.5, 0.05, 0.25
 
 
 def _pace(count, integral, gamma, samples, t):
-    pace = PacePI("pace", CoordinationConfig(kp=KP, ki=KI, gamma_dot_d_max=M), count=count)
+    pace = PacePI("pace", CoordinationConfig(kp=KP, ki=KI, gamma_dot_d_max=M, pace_law="paper"),
+                 count=count)
     ctx = pace.CreateDefaultContext()
     ctx.SetTime(t)
     pace.set_state(ctx, integral)

@@ -166,7 +166,7 @@ def test_time_coordination_follows_eq13():
     gamma = np.array([10.0, 10.4, 9.7])
     gamma_dot = np.array([1.05, 0.97, 1.1])
     chi = np.array([0.9, 1.02])  # followers 1 and 2
-    block = TimeCoordination("tc", 3, [0], CoordinationConfig(a=a, b=b, k=k))
+    block = TimeCoordination("tc", 3, [0], CoordinationConfig(a=a, b=b, k=k, pace_law="paper"))
     ctx = block.CreateDefaultContext()
     ctx.SetTime(10.0)
     block.set_state(ctx, np.r_[gamma, gamma_dot, chi])
@@ -188,7 +188,7 @@ def test_time_coordination_follows_eq13():
 
 def test_continuous_coupling_gives_eq14_for_a_fixed_graph():
     a, b, k = 1.0, 2.0, 0.5
-    block = TimeCoordination("tc", 3, [0], CoordinationConfig(a=a, b=b, k=k))
+    block = TimeCoordination("tc", 3, [0], CoordinationConfig(a=a, b=b, k=k, pace_law="paper"))
     A = np.array([[0, 0, 1], [0, 0, 1], [1, 1, 0]], float)
     sub = continuous_coupling(block, A)
     dyn = [d.Substitute(sub) for d in block.dynamics]
@@ -282,7 +282,7 @@ def test_sequence_holds_each_row_from_its_update():
 
 def test_pace_pi_uses_the_stabilizing_sign_and_saturates():
     kp, ki, m = 0.5, 0.05, 0.25
-    pace = PacePI("pace", CoordinationConfig(kp=kp, ki=ki, gamma_dot_d_max=m))
+    pace = PacePI("pace", CoordinationConfig(kp=kp, ki=ki, gamma_dot_d_max=m, pace_law="paper"))
     ctx = pace.CreateDefaultContext()
     ctx.SetTime(12.0)
     pace.set_state(ctx, [0.4])

@@ -397,6 +397,8 @@ target:
   sensor_noise: 0.05
   sensor_rate: 10.0
   sensor_smoothing: 0.9
+  estimator: alpha_beta
+  estimator_acceleration: 0.1
 planner:
   degree: 7
   segments: 25
@@ -419,6 +421,11 @@ network:
   edge_probability: 0.5
   dropout_probability: 0.2
   delivery: sampled
+  delay:
+    seconds: 0.0
+    max: null
+    distribution: null
+    mean: null
 coordination:
   a: 1.75
   b: 4.25
@@ -429,6 +436,8 @@ coordination:
   gamma_ddot_max: 0.1
   gamma_dot_d_max: 0.25
   gamma_ddot_d_max: 0.1
+  pace_law: paper
+  pace_bandwidth: 2.0
 tracker:
   k_x: 0.5
   k_y: 0.05
@@ -443,3 +452,4 @@ simulator:
 t_final: null
 log_rate: 20.0
 monitoring: null
+faults: []

@@ -62,6 +62,7 @@ target:
   sensor_noise: 0.05
   sensor_rate: 10.0
   sensor_smoothing: 0.95
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:
   degree: 7
   segments: 5
@@ -83,6 +84,7 @@ coordination:
   gamma_ddot_max: 0.1
   gamma_dot_d_max: 0.25
   gamma_ddot_d_max: 0.1
+  pace_law: paper   # (chosen) the law its figures were measured with (default: feedforward)
 tracker:
   k_x: 0.5
   k_y: 0.05
@@ -99,6 +101,7 @@ monitoring:
                        # 5 vehicles an intercept every 30 s, and re-timing one 2.5–5 s ahead
                        # made the window infeasible (issue 14b: 4 → 1 failed replans, 15 → 16/20)
   latency: 0.5         # the new plan takes effect 0.5 s after its trigger (deterministic)
+  miss_share: null   # (chosen) as its figures were measured (default: 0.5)
 log_rate: 20.0
 simulator:
   integration_scheme: runge_kutta2

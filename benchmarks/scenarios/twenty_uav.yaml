@@ -133,6 +133,7 @@ target:
   sensor_noise: 0.05   # (chosen) m, a good ground-target tracker
   sensor_rate: 10.0    # (chosen) Hz
   sensor_smoothing: 0.9   # (chosen) α-β tracker: keeps sensor noise out of γ̈_d (bound 18)
+  estimator: alpha_beta   # (chosen) as its figures were measured (default: kalman)
 planner:               # (chosen)
   degree: 7
   segments: 20
@@ -153,6 +154,7 @@ coordination:
   gamma_ddot_max: 0.1  # (paper) γ̈_i,max
   gamma_dot_d_max: 0.25   # (paper) γ̇_d,max
   gamma_ddot_d_max: 0.1   # (paper) γ̈_d,max
+  pace_law: paper   # (chosen) the law its figures were measured with (default: feedforward)
 tracker:               # (chosen) Kanayama gains
   k_x: 0.5
   k_y: 0.05

@@ -39,12 +39,14 @@ class CoordinationConfig:
     gamma_ddot_d_max: float = 0.1
     """γ̈_d,max of (18) [1/s]."""
 
-    pace_law: str = "paper"
-    """What the leaders fly (drake_mon.systems.pace): "paper" — Eq. 23's output, which jumps
-    at every sensor sample (so (18) fails); "rate_limited" — Eq. 23's output through a
-    first-order filter whose rate is clipped to γ̈_d,max, so (17) and (18) hold by
-    construction; "feedforward" — the same filter on r̂ + k_p e + k_i I, the target's
-    estimated rate (through the warp) fed forward in place of Eq. 23's 1."""
+    pace_law: str = "feedforward"
+    """What the leaders fly (drake_mon.systems.pace): "feedforward" (the default) — a
+    first-order filter, its rate clipped to γ̈_d,max, on r̂ + k_p e + k_i I: the target's
+    estimated rate (through the warp) fed forward in place of Eq. 23's 1, so (17) and (18)
+    hold by construction and a change of the target's rate is followed as soon as it is
+    estimated; "rate_limited" — the same filter on Eq. 23's output; "paper" — Eq. 23's
+    output as printed, which jumps at every sensor sample (so (18) fails). The paper's
+    reproduction (diagrams/paper_3uav.yaml) names its law."""
 
     pace_bandwidth: float = 2.0
     """ω of the rate-limited pace law [1/s] (its filter's bandwidth; ignored by "paper")."""

@@ -87,7 +87,7 @@ class MonitoringConfig:
     a rate that the sensor noise alone could explain does not replan (3: a false trigger at
     well under 1 % of the checks of a steady target)."""
 
-    miss_share: Optional[float] = None
+    miss_share: Optional[float] = 0.5
     """Coordination trigger in metres (``predicted_miss``): replan when some vehicle's
     predicted miss at its next intercept — |timing error| × target.nominal_speed, the timing
     error the estimated target time at the vehicle's planned arrival against the intercept's
@@ -95,12 +95,14 @@ class MonitoringConfig:
     samples and the ``rate_window`` fit), plus ``miss_sigmas`` standard deviations of it, plus
     the vehicle's tracking error now — exceeds this share of ``planner.epsilon`` [–] (at
     least ``holdoff`` after the last switch; :func:`drake_mon.replanning.prediction.predicted_miss`).
-    It also makes a stop a hold: once the estimated rate is within ``miss_sigmas`` σ of 0
-    one ``stop`` replan plans the window at ``min_rate`` and no coordination trigger fires
-    until the rate is above 2 ``miss_sigmas`` σ (a ``moved`` replan). None (the default): off,
-    the shipped scenarios fly ``gamma_error`` and ``drift``; 0.5 (benchmarks/RESULTS.md,
-    "Issue 32 — triggers in metres and stops as holds"): half of ε for the timing error, the
-    other half left to what the plan and the tracking do between two checks."""
+    It also makes a stop a hold: once the estimated rate is within ``miss_sigmas`` σ of 0 one
+    ``stop`` replan flies the fallback of the plan in force (a loiter) under a warp that slides
+    with the estimate, and no coordination or window trigger fires until the rate is above
+    2 ``miss_sigmas`` σ (a ``moved`` replan; :mod:`drake_mon.replanning.hold`). 0.5 (the
+    default): half of ε for the timing error, the other half left to what the plan and the
+    tracking do between two checks. None: off — the fixed-second ``gamma_error`` and
+    ``drift`` triggers alone, and a stop is planned at ``min_rate`` (diagrams/long_watch.yaml
+    names it)."""
 
     miss_sigmas: float = 3.0
     """Standard deviations of the estimated target time at the arrival that the

@@ -86,11 +86,11 @@ class TargetConfig:
     sensor_smoothing: float = 0.8
     """θ of the sensor's critically damped α-β tracker on γ_t, in [0, 1) (0: no smoothing)."""
 
-    estimator: str = "alpha_beta"
-    """What the fleet reads of the target's timing: "alpha_beta" — each leader's own α-β
-    tracker (``sensor_smoothing``); "kalman" — one Kalman filter on the target's virtual time
-    and rate from every leader's samples, with covariances
-    (drake_mon.systems.target_estimator)."""
+    estimator: str = "kalman"
+    """What the fleet reads of the target's timing: "kalman" (the default) — one Kalman
+    filter on the target's virtual time and rate from every leader's samples, with
+    covariances (drake_mon.systems.target_estimator); "alpha_beta" — each leader's own α-β
+    tracker (``sensor_smoothing``)."""
 
     estimator_acceleration: float = 0.1
     """a of the Kalman filter's process noise q = (a / nominal_speed)² · 1 s [m/s²]: how fast

@@ -132,7 +132,7 @@ class TimeCoordination(SymbolicBlock):
         lay = message_layout(self.n)
         S, R = messages[lay["gamma_sum"]], messages[lay["gamma_dot_sum"]]
         d, t_k = messages[lay["count"]], messages[lay["t_k"]][0]
-        self.feedforward = (getattr(config, "pace_law", "paper") == "feedforward"
+        self.feedforward = (config.pace_law == "feedforward"
                             and bool(self.followers) and bool(self.leaders))
         offset = variables(name + "/rate_offset", 1) if self.feedforward else None
         pace = {i: pace_in[j] for j, i in enumerate(self.leaders)}

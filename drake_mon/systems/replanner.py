@@ -161,7 +161,7 @@ class Replanner(Triggers, FaultBook, SolveLadder, Fallbacks, LeafSystem):
         if self.config.miss_share is not None:  # the predicted_miss trigger's inputs
             self._pose = self.DeclareVectorInputPort("pose", 3 * n)
             self._reference = self.DeclareVectorInputPort("reference", 6 * n)
-            if getattr(scenario.target, "estimator", "alpha_beta") == "kalman":
+            if scenario.target.estimator == "kalman":
                 self._covariance = self.DeclareVectorInputPort("gamma_t_covariance", 3)
         self._wind = None  # the fleet's wind estimates, when the windows are planned for them
         from drake_mon.planning.wind import planned_wind

@@ -168,7 +168,7 @@ def timing_samples(target, sensors, t_end: float, measurements=None):
     :func:`~drake_mon.systems.target_timer.measurement_track`, all leaders at once)."""
     if measurements is None:
         measurements = measurement_track(sensors, t_end)
-    if getattr(target, "estimator", "alpha_beta") == "alpha_beta":
+    if target.estimator == "alpha_beta":
         rows = sample_sequences(sensors, t_end, measurements=measurements)
         return rows.reshape(len(rows), -1), None
     times = sensors[0].sample_times(t_end)

@@ -273,7 +273,7 @@ class VectorizedTimeCoordination(Block):
         self.leaders = sorted(int(i) for i in leaders)
         self.followers = [i for i in range(self.n) if i not in self.leaders]
         builder = DiagramBuilder()
-        self.feedforward = (getattr(config, "pace_law", "paper") == "feedforward"
+        self.feedforward = (config.pace_law == "feedforward"
                             and bool(self.followers) and bool(self.leaders))
         law = builder.AddSystem(_CoordinationLaw(self.n, self.leaders, self.followers,
                                                  coordination_gains(config), self.feedforward))
