@@ -55,6 +55,26 @@ def test_saturated_the_integral_still_unwinds():
     assert sat[0] == -1.0 and di[0] == 0.0
 
 
+def test_the_followers_offset_follows_the_leaders_mean_rate_at_most_at_the_rate_limit():
+    """Feedforward: the followers' offset o (PacePI's last state, its ``rate_offset`` output)
+    moves towards r̄ − 1 (the leaders' mean sample rate) at ω (r̄ − 1 − o), clipped to
+    γ̈_d,max (18): a jump of the estimate reaches no pace faster than the leaders' own."""
+    config = CoordinationConfig(kp=KP, ki=KI, gamma_dot_d_max=M, gamma_ddot_d_max=0.1,
+                                pace_bandwidth=2.0, pace_law="feedforward")
+    pace = PacePI("pace", config, count=2)
+    assert pace.initial_state().tolist() == [0.0, 0.0, 1.0, 1.0, 0.0]
+    ctx = pace.CreateDefaultContext()
+    ctx.SetTime(5.0)
+    pace.GetInputPort("gamma").FixValue(ctx, [5.0, 5.0])
+    for offset, rates, rate in ((0.0, [1.03, 1.01], 2.0 * 0.02), (0.0, [1.4, 1.2], 0.1),
+                                (0.05, [0.5, 0.5], -0.1), (0.1, [1.1, 1.1], 0.0)):
+        pace.set_state(ctx, [0.0, 0.0, 1.0, 1.0, offset])
+        pace.GetInputPort("gamma_t_sample").FixValue(ctx, [5.0, rates[0], 5.0,
+                                                            5.0, rates[1], 5.0])
+        assert pace.GetOutputPort("rate_offset").Eval(ctx)[0] == offset
+        assert pace.EvalTimeDerivatives(ctx).CopyToVector()[-1] == pytest.approx(rate, abs=1e-12)
+
+
 def _road():
     return TargetModel(TargetConfig(path=PathConfig(segments=[PathSegment(500.0, 0.0)]),
                                     nominal_speed=2.0))

@@ -139,3 +139,24 @@ def test_a_ramp_just_before_an_intercept_is_met_with_feedforward(paper, change, 
     assert ff_err < (0.2 if noise == 0.0 else 0.45)
     assert ff.theorem1["conditions"]["(17)"]["holds"]
     assert ff.theorem1["conditions"]["(18)"]["holds"]
+
+
+def test_the_defaults_on_the_paper_mission_keep_the_fleets_acceleration_near_5(paper):
+    """The paper mission flown with the defaults (feedforward on the Kalman estimate): the
+    followers take the estimated rate through the rate-limited offset, so the estimate's
+    sample-to-sample noise does not reach their γ̈ (fed raw, it gave |γ̈| = 0.50 at
+    t = 23.3 s against γ̈_max = 0.1); every intercept is met and (17), (18) hold."""
+    sc, p = paper
+    s = dataclasses.replace(
+        sc, coordination=dataclasses.replace(sc.coordination, pace_law="feedforward"),
+        target=dataclasses.replace(sc.target, estimator="kalman"))
+    log = simulate(s, p)
+    m = evaluate_mission(log, p, s)
+    assert all(r["outcome"] == "intercepted" for r in m.intercepts)
+    assert m.theorem1["conditions"]["(17)"]["holds"]
+    assert m.theorem1["conditions"]["(18)"]["holds"]
+    offset = log.pace_state[:, -1]  # the followers' offset o, PacePI's last state
+    limit = s.coordination.gamma_ddot_d_max
+    assert np.max(np.abs(np.diff(offset) / np.diff(log.t))) <= limit + 1e-9
+    gamma_ddot = np.diff(log.gamma_dot, axis=0) / np.diff(log.t)[:, None]
+    assert np.max(np.abs(gamma_ddot)) < 1.2 * s.coordination.gamma_ddot_max

@@ -22,8 +22,8 @@ with and without it**; what it changes is the error a change of the target's rat
 (:func:`rate_step_error`).
 
 :func:`loop_matrices` gives the linear system x' = A x + B [γ_t, f] + c (state [γ, γ̇, χ of the
-followers, I and p of the leaders, and for feedforward o]), :func:`analyse` its poles, the least damping ratio of
-its oscillatory modes and the common-mode gain and phase margins of the loop broken at the
+followers, I and p of the leaders, and for feedforward o]), :func:`analyse` its poles, the
+least damping ratio of its oscillatory modes and the common-mode gain and phase margins of the loop broken at the
 leaders' pace correction c = k_p e + k_i I (every leader's, one signal: exact for leaders placed
 symmetrically in Ā, an approximation otherwise).
 

@@ -137,7 +137,8 @@ def offset_rate(offset, rates, gains):
     ω = ``pace_bandwidth``, o(0) = 0. The estimate's noise reaches a follower's pace at no
     more than γ̈_d,max, as the leaders' does through (18). Scalar-type generic."""
     limit = gains.gamma_ddot_d_max
-    return _clamp(gains.pace_bandwidth * (follower_rate_offset(rates) - offset), -limit, limit)
+    target = follower_rate_offset(rates)
+    return _clamp(gains.pace_bandwidth * (target - offset), -limit, limit)
 
 
 class PacePI(SymbolicBlock):
