@@ -897,7 +897,7 @@ def issue36_cases() -> list:
     log = [
         ("pace_state of 7 columns", {"pace_state": lambda arr: np.zeros((arr["t"].size, 7))},
          "pace_state"),
-        ("pace_state of 3 columns", {"pace_state": lambda arr: np.zeros((arr["t"].size, 3))},
+        ("pace_state of 4 columns", {"pace_state": lambda arr: np.zeros((arr["t"].size, 4))},
          "pace_state"),
         ("pace_state NaN", {"pace_state": lambda arr: np.full((arr["t"].size, 1), np.nan)},
          "pace_state"),

@@ -57,6 +57,17 @@ def _stream(scenario, plan, offset, t_end, tracking=0.0):
     return system.records, system, ctx
 
 
+def _stopping(scenario, restart: float):
+    """long_watch with its target stopped over 20–24 s and restarted at ``restart`` [s], flown
+    with the Kalman estimator and the feedforward law."""
+    return dataclasses.replace(
+        scenario,
+        target=dataclasses.replace(scenario.target, estimator="kalman", speed_changes=[
+            SpeedChange(time=20.0, speed=1e-6, ramp=4.0),
+            SpeedChange(time=restart, speed=1.0, ramp=4.0)]),
+        coordination=dataclasses.replace(scenario.coordination, pace_law="feedforward"))
+
+
 def test_predicted_miss_fires_beyond_its_share_of_epsilon_only(scenario, first_plan):
     """long_watch's sensor (σ = 0.05 m, v = 1 m/s: σ_γ = 0.05 s, 3σ_γ = 0.15 s), ε = 0.5 m,
     miss_share 0.5: the budget is 0.25 m. A target 0.05 s ahead of the fleet with 0.02 m of
@@ -87,12 +98,7 @@ def test_a_stop_is_a_hold_without_a_replan_storm(scenario, first_plan):
     per 10 s of stop. With the seconds' triggers the same stop replans (``saturation``: the
     leaders' γ̇_d at its bound, the window planned at min_rate) three times."""
     from drake_mon.mission import Mission
-    stop = dataclasses.replace(
-        scenario,
-        target=dataclasses.replace(scenario.target, estimator="kalman", speed_changes=[
-            SpeedChange(time=20.0, speed=1e-6, ramp=4.0),
-            SpeedChange(time=50.0, speed=1.0, ramp=4.0)]),
-        coordination=dataclasses.replace(scenario.coordination, pace_law="feedforward"))
+    stop = _stopping(scenario, restart=50.0)
 
     def during(log):
         return [r["trigger"] for r in log.replans if 24.0 <= r["time"] < 50.0]
@@ -187,12 +193,7 @@ def test_a_long_stop_renews_the_hold_at_most_once_per_10_s(scenario, first_plan)
     hold), at most one replan per 10 s of stop, and τ_i stays on the stopped target."""
     from drake_mon.mission import Mission
     from drake_mon.path import TargetModel
-    stop = dataclasses.replace(
-        scenario,
-        target=dataclasses.replace(scenario.target, estimator="kalman", speed_changes=[
-            SpeedChange(time=20.0, speed=1e-6, ramp=4.0),
-            SpeedChange(time=94.0, speed=1.0, ramp=4.0)]),
-        coordination=dataclasses.replace(scenario.coordination, pace_law="feedforward"))
+    stop = _stopping(scenario, restart=94.0)
     held = Mission(_with(stop, miss_share=0.5), first_plan, t_final=95.0).run()
     inside = [r for r in held.replans if 24.0 <= r["time"] < 94.0]
     assert len(inside) <= 70.0 / 10.0, [r["trigger"] for r in inside]
