@@ -151,7 +151,30 @@ def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     return chain, chain.length / T
 
 
+LEG_CACHE_SIZE = 512
+"""Legs :func:`_leg` keeps: a replan's retries (finer segments, relaxed intercepts) fly the
+same required poses again, and a leg is a pure function of its poses, time and limits."""
+
+_legs: dict = {}
+
+
 def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
+    """:func:`_fresh_leg`, kept for the same arguments (LEG_CACHE_SIZE of them): the chains
+    are only read, so a kept one is the same leg, bit for bit."""
+    lim = problem.limits
+    key = (tuple(np.asarray(p0, float).tolist()), float(h0),
+           None if p1 is None else tuple(np.asarray(p1, float).tolist()),
+           None if h1 is None else float(h1), float(T),
+           float(lim.v_min), float(lim.v_max), float(lim.omega_max), bool(left))
+    found = _legs.get(key)
+    if found is None:
+        if len(_legs) >= LEG_CACHE_SIZE:
+            _legs.clear()
+        found = _legs[key] = _fresh_leg(p0, h0, p1, h1, T, problem, left)
+    return found
+
+
+def _fresh_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     """A PieceChain from (p0, h0) to (p1, h1) and its constant speed for a leg of T seconds.
 
     When the shortest path is too short for the leg at the slowest cruise speed, the vehicle
@@ -229,13 +252,17 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
 
 def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
                   velocity_weight: float = 3.0, smoothing: float = 1.0,
-                  legs: str = "fit") -> np.ndarray:
+                  legs: str = "fit", paths=None) -> np.ndarray:
     """Control points (n, S, N+1, 2) of the initial guess (``legs``: see LEG_SOURCES).
 
     Least squares on the positions and velocities (weighted by ``velocity_weight`` seconds)
     of the guess paths at ``samples_per_segment`` points per segment, plus ``smoothing`` times
     ∫‖p̈‖² dt, subject to the linear constraints with the exact intercept position.
+    ``paths`` {vehicle: f}: that vehicle's guess path is ``f(times)`` → (positions,
+    velocities) (len(times), 2) instead of the Dubins legs (a replan's plan in force,
+    :func:`drake_mon.replanning.solve.in_force_paths`).
     """
+    paths = paths or {}
     N, S, h = problem.degree, problem.segments, problem.h
     m = samples_per_segment or 4 * (N + 1)
     tau = (np.arange(m) + 0.5) / m
@@ -247,11 +274,12 @@ def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
     A1 = np.kron(np.eye(S), np.kron(B1, np.eye(2)))
     times = (np.arange(S)[:, None] * h + tau[None, :] * h).reshape(-1)
     Q = linear.acceleration_cost(problem)
+    H = A0.T @ A0 + velocity_weight ** 2 * (A1.T @ A1) + smoothing * Q
     out = np.empty((problem.n, S, N + 1, 2))
     for i, task in enumerate(problem.tasks):
-        pos, vel = sampled_guess_path(problem, task, times, i, legs)
+        pos, vel = (paths[i](times) if i in paths
+                    else sampled_guess_path(problem, task, times, i, legs))
         A_eq, b_eq, _, _ = linear.linear_constraints(problem, task, exact_intercept=True)
-        H = A0.T @ A0 + velocity_weight ** 2 * (A1.T @ A1) + smoothing * Q
         g = A0.T @ pos.reshape(-1) + velocity_weight ** 2 * (A1.T @ vel.reshape(-1))
         ne = A_eq.shape[0]
         K = np.block([[H, A_eq.T], [A_eq, np.zeros((ne, ne))]])

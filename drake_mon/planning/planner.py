@@ -205,6 +205,7 @@ def _solve_sqp(program, z0, cps, problem, vehicles, p, iterations, trust_radius,
         max_iterations=iterations, max_radius=trust_radius),
         callback=report, multipliers=y0)
     timings["solver"] += result.qp_seconds
+    timings["qp_solves"] = timings.get("qp_solves", 0.0) + result.qp_solves
     status = result.status
     stalled_feasible = (status in ACCEPTABLE_FAILURES
                         and _worst_row(program, result.z) <= check_tol)

@@ -1,0 +1,202 @@
+"""Benchmark: the replan windows' solves, captured from real runs and replayed (issue 33).
+
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py capture --seeds S … --out F.pkl
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py replay F.pkl [--repeat R] [--json J]
+
+``capture`` flies the generated monitoring missions of the seeds (``--generator``, default
+the first one) at the default settings and keeps every window problem the Replanner hands to
+:func:`drake_mon.planning.planner.solve_problem` (the posed problem and its keyword
+arguments), as the run built it: the hard windows, the refined, relaxed and rotated retries.
+
+``replay`` solves every kept problem again, ``--repeat`` times, in one process, and reports
+per fleet size (3–4 UAVs, 5–6 UAVs) the CPU seconds (``time.process_time``) of
+``solve_problem`` — guess, cluster SQP solves and dense check, what a replan's solve costs
+less the window's set-up — median / p95 / max, the SQP iterations, the QP solves and the
+seconds in Clarabel, and how many solves ended in a plan. With ``--against F.json`` (a
+replay's JSON from another tree or setting), it says for how many problems the plans are
+equal bit for bit, and their largest control-point difference [m]. The load average is
+printed with every figure: CPU time on a shared machine is inflated by the others' jobs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pickle
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import monitoring_scenarios as ms  # noqa: E402
+import monitoring_scenarios_paired as paired  # noqa: E402
+
+GENERATORS = {"first": ms, "paired": paired}
+
+
+def _load() -> str:
+    return "%.2f %.2f %.2f" % os.getloadavg()
+
+
+def capture(seeds, out_path, generator="first", t_final=None):
+    """Flies each seed's mission and keeps every window problem solved (see the module
+    docstring); written to ``out_path`` after every seed."""
+    from drake_mon.mission import Mission
+    from drake_mon.planning import plan
+    import drake_mon.planning.planner as planner
+
+    gen = GENERATORS[generator]
+    kept, real = [], planner.solve_problem
+    seed = None
+
+    def keep(problem, scenario, **kwargs):
+        kept.append({"seed": seed, "generator": generator, "problem": problem,
+                     "kwargs": {k: v for k, v in kwargs.items() if k != "progress"}})
+        return real(problem, scenario, **kwargs)
+
+    planner.solve_problem = keep
+    try:
+        for seed in seeds:
+            scenario = gen.scenario(seed)
+            first = plan(scenario, progress=False)
+            n0 = len(kept)
+            w0 = time.perf_counter()
+            Mission(scenario, first, t_final=t_final).run()
+            print(f"seed {seed} (n = {scenario.n}): {len(kept) - n0} window solves, "
+                  f"{time.perf_counter() - w0:.0f} s wall, load {_load()}", flush=True)
+            with open(out_path, "wb") as f:
+                pickle.dump(kept, f)
+    finally:
+        planner.solve_problem = real
+    return kept
+
+
+def solve_one(scenario, item):
+    """One replay: {cpu, ok, iterations, qp, clarabel, cps, message}."""
+    from drake_mon.planning.planner import solve_problem
+    from drake_mon.util.errors import DrakeMonError
+    from drake_mon.util.threads import one_blas_thread
+
+    c0 = time.process_time()
+    try:
+        with one_blas_thread():
+            out = solve_problem(item["problem"], scenario, **item["kwargs"])
+        cpu = time.process_time() - c0
+        rep = out.report
+        return {"cpu": cpu, "ok": True, "iterations": int(rep.iterations),
+                "clarabel": float(rep.timings.get("solver", 0.0)),
+                "qp": int(rep.timings.get("qp_solves", 0)),
+                "cps": np.asarray(out.control_points), "message": out.solver_status}
+    except DrakeMonError as e:
+        cpu = time.process_time() - c0
+        report = getattr(e, "report", None)
+        cps = getattr(e, "control_points", None)
+        return {"cpu": cpu, "ok": False, "iterations": None, "clarabel": None, "qp": None,
+                "cps": None if cps is None else np.asarray(cps),
+                "message": str(e).splitlines()[0][:160]}
+
+
+def replay(path, repeat=1, json_path=None, against=None, limit=None):
+    with open(path, "rb") as f:
+        items = pickle.load(f)
+    if limit:
+        items = items[:limit]
+    scenarios = {}
+    rows = []
+    for j, item in enumerate(items):
+        key = (item["generator"], item["seed"])
+        if key not in scenarios:
+            scenarios[key] = GENERATORS[item["generator"]].scenario(item["seed"])
+        scen = scenarios[key]
+        runs = [solve_one(scen, item) for _ in range(repeat)]
+        best = min(runs, key=lambda r: r["cpu"])
+        rows.append({"seed": item["seed"], "n": scen.n, "cpu": best["cpu"],
+                     "cpus": [r["cpu"] for r in runs], "ok": best["ok"],
+                     "iterations": best["iterations"], "qp": best["qp"],
+                     "clarabel": best["clarabel"], "message": best["message"],
+                     "cps": None if best["cps"] is None else best["cps"].tolist()})
+        print(f"{j:4d} seed {item['seed']} n={scen.n} {'ok ' if best['ok'] else 'ERR'} "
+              f"cpu {best['cpu']:.3f} s it={best['iterations']} qp={best['qp']}  "
+              f"{best['message'][:70]}", flush=True)
+    out = {"path": str(path), "repeat": repeat, "load_end": _load(), "rows": rows}
+    out["table"] = table(rows, _read(against))
+    print(out["table"])
+    print("load", _load())
+    if json_path:
+        Path(json_path).write_text(json.dumps(out))
+    return out
+
+
+def _read(path):
+    return None if path is None else json.loads(Path(path).read_text())["rows"]
+
+
+def table(rows, other=None) -> str:
+    lines = ["| fleet | solves | plans | CPU median / p95 / max [s] | over 0.5 s | "
+             "iterations median / p95 | Clarabel share |",
+             "|---|---|---|---|---|---|---|"]
+    for label, sel in (("3–4 UAVs", lambda r: r["n"] <= 4), ("5–6 UAVs", lambda r: r["n"] >= 5),
+                       ("all", lambda r: True)):
+        sub = [r for r in rows if sel(r)]
+        if not sub:
+            continue
+        cpu = np.array([r["cpu"] for r in sub])
+        it = [r["iterations"] for r in sub if r["iterations"] is not None]
+        clar = sum(r["clarabel"] or 0.0 for r in sub)
+        lines.append(
+            f"| {label} | {len(sub)} | {sum(r['ok'] for r in sub)} | "
+            f"{np.median(cpu):.3f} / {np.percentile(cpu, 95):.3f} / {cpu.max():.3f} | "
+            f"{int((cpu > 0.5).sum())} | "
+            + (f"{np.median(it):.0f} / {np.percentile(it, 95):.0f}" if it else "–")
+            + f" | {clar / cpu.sum():.2f} |")
+    if other is not None and len(other) == len(rows):
+        same, diffs, ok_change = 0, [], 0
+        for a, b in zip(rows, other):
+            ok_change += a["ok"] != b["ok"]
+            if a["cps"] is None or b["cps"] is None:
+                same += a["cps"] is None and b["cps"] is None
+                continue
+            A, B = np.asarray(a["cps"]), np.asarray(b["cps"])
+            if A.shape != B.shape:
+                continue
+            d = float(np.abs(A - B).max())
+            same += d == 0.0
+            diffs.append(d)
+        cpu_a = np.array([r["cpu"] for r in rows])
+        cpu_b = np.array([r["cpu"] for r in other])
+        lines.append(f"\nagainst the other replay: {same}/{len(rows)} plans equal bit for bit, "
+                     f"largest control-point difference {max(diffs, default=0.0):.3g} m, "
+                     f"{ok_change} outcomes changed; CPU ratio (this / other) median "
+                     f"{np.median(cpu_a / cpu_b):.3f}, total {cpu_a.sum() / cpu_b.sum():.3f}")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("capture")
+    c.add_argument("--seeds", type=int, nargs="+", required=True)
+    c.add_argument("--generator", choices=sorted(GENERATORS), default="first")
+    c.add_argument("--out", required=True)
+    c.add_argument("--t-final", type=float, default=None)
+    r = sub.add_parser("replay")
+    r.add_argument("path")
+    r.add_argument("--repeat", type=int, default=1)
+    r.add_argument("--json", default=None)
+    r.add_argument("--against", default=None, help="another replay's JSON")
+    r.add_argument("--limit", type=int, default=None, help="the first L problems only")
+    a = ap.parse_args(argv)
+    if a.cmd == "capture":
+        capture(a.seeds, a.out, a.generator, a.t_final)
+    else:
+        replay(a.path, a.repeat, a.json, a.against, a.limit)
+
+
+if __name__ == "__main__":
+    main()
