@@ -300,10 +300,10 @@ class _Subproblem:
         result = self.solver.Solve(self.prog, None, self.options)
         if not result.is_success():
             return None
-        w = result.GetSolution(self.w)
+        x = result.get_x_val()  # [w, s]: the program's variables in the order made
+        w, s = x[:len(self.w)], x[len(self.w):]
         self.last_w_step = float(np.abs(w).max(initial=0.0))
         d = self.step(w)
-        s = result.GetSolution(self.s)
         y = []
         for g, rb in enumerate(self.p.rows):
             yg = np.zeros((rb.blocks, len(rb.H)))
