@@ -252,17 +252,13 @@ def sampled_guess_path(problem: PlanningProblem, task: VehicleTask, times, vehic
 
 def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
                   velocity_weight: float = 3.0, smoothing: float = 1.0,
-                  legs: str = "fit", paths=None) -> np.ndarray:
+                  legs: str = "fit") -> np.ndarray:
     """Control points (n, S, N+1, 2) of the initial guess (``legs``: see LEG_SOURCES).
 
     Least squares on the positions and velocities (weighted by ``velocity_weight`` seconds)
     of the guess paths at ``samples_per_segment`` points per segment, plus ``smoothing`` times
     ∫‖p̈‖² dt, subject to the linear constraints with the exact intercept position.
-    ``paths`` {vehicle: f}: that vehicle's guess path is ``f(times)`` → (positions,
-    velocities) (len(times), 2) instead of the Dubins legs (a replan's plan in force,
-    :func:`drake_mon.replanning.solve.in_force_paths`).
     """
-    paths = paths or {}
     N, S, h = problem.degree, problem.segments, problem.h
     m = samples_per_segment or 4 * (N + 1)
     tau = (np.arange(m) + 0.5) / m
@@ -277,8 +273,7 @@ def initial_guess(problem: PlanningProblem, samples_per_segment: int = 0,
     H = A0.T @ A0 + velocity_weight ** 2 * (A1.T @ A1) + smoothing * Q
     out = np.empty((problem.n, S, N + 1, 2))
     for i, task in enumerate(problem.tasks):
-        pos, vel = (paths[i](times) if i in paths
-                    else sampled_guess_path(problem, task, times, i, legs))
+        pos, vel = sampled_guess_path(problem, task, times, i, legs)
         A_eq, b_eq, _, _ = linear.linear_constraints(problem, task, exact_intercept=True)
         g = A0.T @ pos.reshape(-1) + velocity_weight ** 2 * (A1.T @ vel.reshape(-1))
         ne = A_eq.shape[0]

@@ -33,96 +33,17 @@ def trust_radius(problem: PlanningProblem) -> float:
     """The window's largest SQP trust region [m]: TRUST_SEGMENTS × v_max × h, at least 10 m."""
     return max(TRUST_SEGMENTS * problem.limits.v_max * problem.h, 10.0)
 
-
-GUESS_FROM_PLAN_IN_FORCE = True
-"""Whether a window's guess starts each vehicle that keeps its instant on the plan in force,
-re-timed (:func:`in_force_paths`), instead of on Dubins legs."""
-
-GUESS_SAMPLES = 200
-"""Samples over the window at which :func:`in_force_paths` checks a re-timed path's speed."""
-
-GUESS_SPEED_MARGIN = 0.05
-"""A re-timed path starts the solve while its speed stays within the window's limits widened
-by this fraction (the fit and the solve mend a small excess; a path far below v_min must
-lose time by a longer way, which the Dubins legs' loops and detours find and a local solve
-from the re-timed path does not)."""
-
-
-def retiming(t_new: float, t_old: float):
-    """s(t') [s]: the window's time t' onto the plan in force's t' — the cubic Hermite map
-    with s(0) = 0, s(t_new) = t_old and s' = 1 at both (the join's velocity kept, the
-    intercept flown at the plan in force's velocity), then s = t' − t_new + t_old. Returns
-    (s, s') as functions of t'; monotone for t_old / t_new ≥ 0.48 (Fritsch–Carlson)."""
-    d = t_old / t_new
-
-    def s(t):
-        u = np.clip(np.asarray(t, float) / t_new, 0.0, 1.0)
-        h10, h01, h11 = u ** 3 - 2 * u ** 2 + u, -2 * u ** 3 + 3 * u ** 2, u ** 3 - u ** 2
-        inside = t_new * (h10 + h11) + t_old * h01
-        return np.where(np.asarray(t) > t_new, np.asarray(t, float) - t_new + t_old, inside)
-
-    def ds(t):
-        u = np.clip(np.asarray(t, float) / t_new, 0.0, 1.0)
-        g10, g01, g11 = 3 * u ** 2 - 4 * u + 1, 6 * u * (1 - u), 3 * u ** 2 - 2 * u
-        inside = g10 + g11 + d * g01
-        return np.where(np.asarray(t) > t_new, 1.0, inside)
-
-    return s, ds
-
-
-def in_force_paths(problem: PlanningProblem, anchor: Anchor, in_force: Plan, names) -> dict:
-    """{task index: f(t') → (positions, velocities)} for :func:`~drake_mon.planning.guess.
-    initial_guess`: each vehicle of the window whose intercept is the one its plan in force
-    ``in_force`` (on γ) aims at — the same place and heading, only its time moved by the
-    warp — and whose curve is there (within the plan's ε) at that plan's time flies that
-    plan re-timed (:func:`retiming`) so that it is there at the window's time, when its
-    speed stays within the window's limits (GUESS_SPEED_MARGIN) at GUESS_SAMPLES points of
-    the window. The plan in force's curve already joins the anchor and keeps the fleet
-    apart; the Dubins legs of a fresh guess do neither."""
-    lim = problem.limits
-    t = np.linspace(0.0, problem.t_f, GUESS_SAMPLES)
-    out = {}
-    for a, task in enumerate(problem.tasks):
-        i = list(names).index(task.name)
-        ic = task.intercept
-        t_old = float(in_force.intercept_times[i]) - anchor.gamma
-        same = (np.linalg.norm(np.asarray(in_force.target_at_intercepts[i]) - ic.target) < 1e-6
-                and abs(math.remainder(float(in_force.intercept_headings[i]) - ic.heading,
-                                       2 * math.pi)) < 1e-6)
-        if not same or t_old <= 0.0 or not 0.5 <= t_old / ic.time <= 2.0:
-            continue
-        (x, y), _, _ = in_force.virtual_target(i, np.array([anchor.gamma + t_old]))
-        if math.hypot(x[0] - ic.target[0], y[0] - ic.target[1]) > in_force.epsilon:
-            continue  # its curve no longer passes there (a hold, a fallback's loiter)
-        s, ds = retiming(ic.time, t_old)
-
-        def path(times, i=i, s=s, ds=ds):
-            times = np.asarray(times, float)
-            (x, y), (dx, dy), _ = in_force.virtual_target(i, anchor.gamma + s(times))
-            rate = ds(times)
-            return np.stack([x, y], axis=1), np.stack([dx * rate, dy * rate], axis=1)
-
-        _, vel = path(t)
-        speed = np.hypot(vel[:, 0], vel[:, 1])
-        if (speed.min() >= (1.0 - GUESS_SPEED_MARGIN) * lim.v_min
-                and speed.max() <= (1.0 + GUESS_SPEED_MARGIN) * lim.v_max):
-            out[a] = path
-    return out
-
-
 def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                  relaxed: bool = False, refine: int = 1, rotation=None, exclude=(),
-                 held=None, in_force=None):
+                 held=None):
     """Plans the window: (plan on γ, intercepts, wall seconds, CPU seconds). Raises
     DrakeMonError (PlanningError, ScenarioError) when the window cannot be planned.
     ``skip``, ``relaxed``, ``refine``, ``rotation``, ``exclude``: see :func:`window_problem`
     (the plan holds every vehicle: the excluded ones by :func:`with_ghosts`, those of
     ``held`` {vehicle: plan on γ} flying that plan's curve); a relaxed
     window's rows carry each intercept's ``planned_miss`` [m] and ``planned_heading_error``
-    [rad] (the plan's ε is the scenario's again). ``in_force``: the plan in force (on γ),
-    whose curves start the vehicles that keep their instant (:func:`in_force_paths`)."""
+    [rad] (the plan's ε is the scenario's again)."""
     from drake_mon.planning import wind as in_wind
-    from drake_mon.planning.guess import initial_guess
     from drake_mon.planning.planner import solve_problem
 
     wall, cpu = _time.perf_counter(), _time.process_time()
@@ -132,18 +53,13 @@ def solve_window(scenario, anchor: Anchor, warp: Warp, next_index, skip=(),
                                    rotation=rotation, exclude=exclude)
     if not relaxed:
         too_early(problem, rows)
-    start = None
-    if in_force is not None and anchor.wind is None and GUESS_FROM_PLAN_IN_FORCE:
-        paths = in_force_paths(problem, anchor, in_force, scenario.names)
-        if paths:
-            start = initial_guess(problem, paths=paths)
     posed = problem
     if anchor.wind is not None:  # in the air mass of the estimated wind (planning.wind)
         posed = in_wind.hold_the_join(in_wind.air_frame(
             problem, anchor.wind, in_wind.air_limits(scenario, anchor.wind), check=not relaxed),
             scenario.limits)
     with one_blas_thread():
-        solved = solve_problem(posed, scenario, start=start,
+        solved = solve_problem(posed, scenario,
                                accept_stalled=scenario.monitoring.accept_stalled,
                                trust_radius=trust_radius(posed),
                                max_iterations=WINDOW_ITERATIONS)

@@ -102,7 +102,6 @@ class SolveLadder:
         try:
             out = solve_window(scenario, anchor, warp, done, skip=skip, relaxed=relaxed,
                                refine=refine, rotation=rotation, exclude=exclude,
-                               in_force=self._planned[self._in_force_plan],
                                **({"held": self._held} if self._held else {}))
         except DrakeMonError as e:
             self._spent += max(int(getattr(e, "iterations", 0)), 0)
