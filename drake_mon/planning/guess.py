@@ -151,30 +151,7 @@ def _witness_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     return chain, chain.length / T
 
 
-LEG_CACHE_SIZE = 512
-"""Legs :func:`_leg` keeps: a replan's retries (finer segments, relaxed intercepts) fly the
-same required poses again, and a leg is a pure function of its poses, time and limits."""
-
-_legs: dict = {}
-
-
 def _leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
-    """:func:`_fresh_leg`, kept for the same arguments (LEG_CACHE_SIZE of them): the chains
-    are only read, so a kept one is the same leg, bit for bit."""
-    lim = problem.limits
-    key = (tuple(np.asarray(p0, float).tolist()), float(h0),
-           None if p1 is None else tuple(np.asarray(p1, float).tolist()),
-           None if h1 is None else float(h1), float(T),
-           float(lim.v_min), float(lim.v_max), float(lim.omega_max), bool(left))
-    found = _legs.get(key)
-    if found is None:
-        if len(_legs) >= LEG_CACHE_SIZE:
-            _legs.clear()
-        found = _legs[key] = _fresh_leg(p0, h0, p1, h1, T, problem, left)
-    return found
-
-
-def _fresh_leg(p0, h0, p1, h1, T, problem: PlanningProblem, left: bool):
     """A PieceChain from (p0, h0) to (p1, h1) and its constant speed for a leg of T seconds.
 
     When the shortest path is too short for the leg at the slowest cruise speed, the vehicle
