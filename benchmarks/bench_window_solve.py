@@ -6,7 +6,8 @@
 ``capture`` flies the generated monitoring missions of the seeds (``--generator``, default
 the first one) at the default settings and keeps every window problem the Replanner hands to
 :func:`drake_mon.planning.planner.solve_problem` (the posed problem and its keyword
-arguments), as the run built it: the hard windows, the refined, relaxed and rotated retries.
+arguments), as the run built it: the hard windows, the refined, relaxed and rotated retries
+(and the offline first plan of each seed, marked ``offline``, which ``replay`` leaves out).
 
 ``replay`` solves every kept problem again, ``--repeat`` times, in one process, and reports
 per fleet size (3–4 UAVs, 5–6 UAVs) the CPU seconds (``time.process_time``) of
@@ -16,6 +17,12 @@ seconds in Clarabel, and how many solves ended in a plan. With ``--against F.jso
 replay's JSON from another tree or setting), it says for how many problems the plans are
 equal bit for bit, and their largest control-point difference [m]. The load average is
 printed with every figure: CPU time on a shared machine is inflated by the others' jobs.
+
+Compare two trees or settings by replays run **alone and in turn** (``farm-bench --vs``
+alternates whole commands): measured here, a replay run beside another CPU-bound process
+on this 2-core machine reports 25–30 % more process time for the same solves, bit for bit,
+so a ratio against a replay made under other load says nothing. The plans' equality and
+the counts (iterations, QP solves, outcomes) do not depend on the load.
 """
 
 from __future__ import annotations
@@ -57,6 +64,7 @@ def capture(seeds, out_path, generator="first", t_final=None):
 
     def keep(problem, scenario, **kwargs):
         kept.append({"seed": seed, "generator": generator, "problem": problem,
+                     "offline": "trust_radius" not in kwargs,  # replans bound the trust region
                      "kwargs": {k: v for k, v in kwargs.items() if k != "progress"}})
         return real(problem, scenario, **kwargs)
 
@@ -104,7 +112,8 @@ def solve_one(scenario, item):
 
 def replay(path, repeat=1, json_path=None, against=None, limit=None):
     with open(path, "rb") as f:
-        items = pickle.load(f)
+        items = [it for it in pickle.load(f)
+                 if not it.get("offline", "trust_radius" not in it["kwargs"])]
     if limit:
         items = items[:limit]
     scenarios = {}
