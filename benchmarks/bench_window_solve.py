@@ -18,11 +18,11 @@ replay's JSON from another tree or setting), it says for how many problems the p
 equal bit for bit, and their largest control-point difference [m]. The load average is
 printed with every figure: CPU time on a shared machine is inflated by the others' jobs.
 
-Compare two trees or settings by replays run **alone and in turn** (``farm-bench --vs``
-alternates whole commands): measured here, a replay run beside another CPU-bound process
-on this 2-core machine reports 25–30 % more process time for the same solves, bit for bit,
-so a ratio against a replay made under other load says nothing. The plans' equality and
-the counts (iterations, QP solves, outcomes) do not depend on the load.
+Compare two trees or settings by replays run **in turn, several times** (``farm-bench
+--vs`` alternates whole commands): measured here, the same replay's process time varies by up
+to a quarter from run to run (50 solves, bit-identical plans: 12.2–15.4 s), so a CPU ratio
+under ~1.3 from single runs says nothing. The plans' equality and the counts (iterations,
+QP solves, outcomes) do not depend on the machine.
 """
 
 from __future__ import annotations
