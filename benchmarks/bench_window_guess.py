@@ -1,29 +1,26 @@
 """Benchmark: the replan window's initial guess, fitted Dubins legs against the
 constant-speed witness of reachability (issue 20).
 
-    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_guess.py capture --seeds S … --out F.pkl
-    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_guess.py compare F.pkl [--json J]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py capture --seeds S … --out F.pkl
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_guess.py F.pkl [--json J]
 
-``capture`` flies the generated monitoring missions of the seeds
-(:mod:`monitoring_scenarios`) at the default settings and keeps every replan window the
-Replanner asks for first (its hard solve: anchor, warp, next intercepts), as plain data.
-``compare`` solves each kept window twice in one process, with the initial guess of
+The windows are those :mod:`bench_window_solve` captures from real runs (every problem the
+Replanner hands to the planner). Each hard window (not a relaxed retry, not an offline plan)
+is solved twice in one process, with the initial guess of
 :func:`drake_mon.planning.guess.initial_guess` ``legs="fit"`` (the legs fitted before issue
 20's witness, the default) and ``legs="witness"`` (the witness from the join pose to the
-intercept), in
-alternating order, and reports per variant and fleet size: windows solved (hard, as
-:func:`drake_mon.replanning.solve_window` does it, stalled-but-feasible accepted),
-SQP iterations and CPU seconds (``time.process_time``) median / p95, and the same for the
-windows where the fleet must lose time (some vehicle's shortest path from the join to its
-intercept, the Dubins path of radius v_min/ω_max, is shorter than v_min × the time to it:
-it has to loiter or detour). The load average is printed with every figure.
+intercept), in alternating order, and reported per variant and fleet size: windows solved
+(as the Replanner solves them, stalled-but-feasible accepted), SQP iterations and CPU seconds
+(``time.process_time``) median / p95, and the same for the windows where the fleet must lose
+time (some vehicle's shortest path from the join to its intercept, the Dubins path of radius
+v_min/ω_max, is shorter than v_min × the time to it: it has to loiter or detour). The load
+average is printed with every figure.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import pickle
 import sys
 import time
@@ -35,41 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-import monitoring_scenarios as ms  # noqa: E402
-
-
-def _load():
-    return "%.2f %.2f %.2f" % os.getloadavg()
-
-
-def capture(seeds, out_path, t_final=None):
-    from drake_mon.mission import Mission
-    from drake_mon.planning import plan
-    import drake_mon.systems.replan_solve as rp
-
-    windows = []
-    real = rp.solve_window
-
-    def keep(scenario, anchor, warp, next_index, skip=(), relaxed=False, refine=1):
-        if not skip and not relaxed and refine == 1:
-            windows.append({"seed": seed, "anchor": anchor, "warp": warp,
-                            "next_index": [int(x) for x in next_index]})
-        return real(scenario, anchor, warp, next_index, skip=skip, relaxed=relaxed,
-                    refine=refine)
-
-    rp.solve_window = keep
-    try:
-        for seed in seeds:
-            scenario = ms.scenario(seed)
-            w0 = time.perf_counter()
-            Mission(scenario, plan(scenario, progress=False), t_final=t_final).run()
-            print(f"seed {seed}: {sum(w['seed'] == seed for w in windows)} windows, "
-                  f"{time.perf_counter() - w0:.0f} s wall, load {_load()}", flush=True)
-            with open(out_path, "wb") as f:
-                pickle.dump(windows, f)
-    finally:
-        rp.solve_window = real
-    return windows
+from bench_window_solve import GENERATORS, _load  # noqa: E402
 
 
 def must_lose_time(problem) -> bool:
@@ -86,9 +49,8 @@ def must_lose_time(problem) -> bool:
     return False
 
 
-def solve_one(scenario, w, legs):
-    """(ok, cpu s, iterations, message) of the hard window with the ``legs`` guess."""
-    from drake_mon.replanning import too_early, window_problem
+def solve_one(scenario, item, legs):
+    """(ok, cpu s, iterations, message) of the captured window with the ``legs`` guess."""
     from drake_mon.planning.guess import initial_guess
     from drake_mon.planning.planner import solve_problem
     from drake_mon.util.errors import DrakeMonError
@@ -96,33 +58,33 @@ def solve_one(scenario, w, legs):
 
     c0 = time.process_time()
     try:
-        problem, rows = window_problem(scenario, w["anchor"], w["warp"], w["next_index"],
-                                       match_curvature=scenario.monitoring.match_curvature)
-        too_early(problem, rows)
         with one_blas_thread():
-            start = initial_guess(problem, legs=legs)
-            plan = solve_problem(problem, scenario, start=start,
-                                 accept_stalled=scenario.monitoring.accept_stalled)
+            start = initial_guess(item["problem"], legs=legs)
+            plan = solve_problem(item["problem"], scenario, start=start, **item["kwargs"])
         return True, time.process_time() - c0, int(plan.report.iterations), ""
     except DrakeMonError as e:
         return False, time.process_time() - c0, None, str(e)[:200]
 
 
-def compare(path, json_path=None):
-    from drake_mon.replanning import window_problem
+def hard_windows(items):
+    """The captured replan windows with hard intercepts (not relaxed, not offline)."""
+    from drake_mon.replanning.window import RELAXED_RADIUS
 
+    return [it for it in items if not it.get("offline", "trust_radius" not in it["kwargs"])
+            and it["problem"].epsilon < RELAXED_RADIUS]
+
+
+def compare(path, json_path=None):
     with open(path, "rb") as f:
-        windows = pickle.load(f)
+        windows = hard_windows(pickle.load(f))
     scenarios = {}
     rows = []
     for j, w in enumerate(windows):
-        scen = scenarios.get(w["seed"]) or scenarios.setdefault(w["seed"],
-                                                                ms.scenario(w["seed"]))
-        try:
-            problem, _ = window_problem(scen, w["anchor"], w["warp"], w["next_index"])
-            lose = must_lose_time(problem)
-        except Exception:  # noqa: BLE001 - a window too close to plan: the solve says so
-            lose = None
+        key = (w["generator"], w["seed"])
+        if key not in scenarios:
+            scenarios[key] = GENERATORS[w["generator"]].scenario(w["seed"])
+        scen = scenarios[key]
+        lose = must_lose_time(w["problem"])
         row = {"seed": w["seed"], "n": scen.n, "lose_time": lose}
         order = ("fit", "witness") if j % 2 == 0 else ("witness", "fit")
         for legs in order:
@@ -164,19 +126,10 @@ def table(rows) -> str:
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="cmd", required=True)
-    c = sub.add_parser("capture")
-    c.add_argument("--seeds", type=int, nargs="+", required=True)
-    c.add_argument("--out", required=True)
-    c.add_argument("--t-final", type=float, default=None)
-    m = sub.add_parser("compare")
-    m.add_argument("path")
-    m.add_argument("--json", default=None)
+    ap.add_argument("path", help="windows captured by bench_window_solve.py capture")
+    ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
-    if a.cmd == "capture":
-        capture(a.seeds, a.out, a.t_final)
-    else:
-        compare(a.path, a.json)
+    compare(a.path, a.json)
 
 
 if __name__ == "__main__":
