@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import pickle
 import sys
 import time
 from pathlib import Path
@@ -32,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from bench_window_solve import GENERATORS, _load  # noqa: E402
+from bench_window_solve import _load, replan_windows, scenario_of  # noqa: E402
 
 
 def must_lose_time(problem) -> bool:
@@ -66,24 +65,19 @@ def solve_one(scenario, item, legs):
         return False, time.process_time() - c0, None, str(e)[:200]
 
 
-def hard_windows(items):
-    """The captured replan windows with hard intercepts (not relaxed, not offline)."""
+def hard_windows(path):
+    """The captured replan windows of ``path`` with hard intercepts (not relaxed)."""
     from drake_mon.replanning.window import RELAXED_RADIUS
 
-    return [it for it in items if not it.get("offline", "trust_radius" not in it["kwargs"])
-            and it["problem"].epsilon < RELAXED_RADIUS]
+    return [it for it in replan_windows(path) if it["problem"].epsilon < RELAXED_RADIUS]
 
 
 def compare(path, json_path=None):
-    with open(path, "rb") as f:
-        windows = hard_windows(pickle.load(f))
+    windows = hard_windows(path)
     scenarios = {}
     rows = []
     for j, w in enumerate(windows):
-        key = (w["generator"], w["seed"])
-        if key not in scenarios:
-            scenarios[key] = GENERATORS[w["generator"]].scenario(w["seed"])
-        scen = scenarios[key]
+        scen = scenario_of(w, scenarios)
         lose = must_lose_time(w["problem"])
         row = {"seed": w["seed"], "n": scen.n, "lose_time": lose}
         order = ("fit", "witness") if j % 2 == 0 else ("witness", "fit")

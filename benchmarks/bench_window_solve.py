@@ -110,19 +110,30 @@ def solve_one(scenario, item):
                 "message": str(e).splitlines()[0][:160]}
 
 
-def replay(path, repeat=1, json_path=None, against=None, limit=None):
+def replan_windows(path) -> list:
+    """The captured window solves of ``path`` (a :func:`capture` file), offline plans left
+    out."""
     with open(path, "rb") as f:
-        items = [it for it in pickle.load(f)
-                 if not it.get("offline", "trust_radius" not in it["kwargs"])]
+        return [it for it in pickle.load(f)
+                if not it.get("offline", "trust_radius" not in it["kwargs"])]
+
+
+def scenario_of(item, scenarios: dict):
+    """The generated scenario a captured item was flown in (kept in ``scenarios``)."""
+    key = (item["generator"], item["seed"])
+    if key not in scenarios:
+        scenarios[key] = GENERATORS[item["generator"]].scenario(item["seed"])
+    return scenarios[key]
+
+
+def replay(path, repeat=1, json_path=None, against=None, limit=None):
+    items = replan_windows(path)
     if limit:
         items = items[:limit]
     scenarios = {}
     rows = []
     for j, item in enumerate(items):
-        key = (item["generator"], item["seed"])
-        if key not in scenarios:
-            scenarios[key] = GENERATORS[item["generator"]].scenario(item["seed"])
-        scen = scenarios[key]
+        scen = scenario_of(item, scenarios)
         runs = [solve_one(scen, item) for _ in range(repeat)]
         best = min(runs, key=lambda r: r["cpu"])
         rows.append({"seed": item["seed"], "n": scen.n, "cpu": best["cpu"],
