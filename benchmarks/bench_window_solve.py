@@ -2,6 +2,7 @@
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py capture --seeds S … --out F.pkl
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py replay F.pkl [--repeat R] [--json J]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/bench_window_solve.py guesses F.pkl J
 
 ``capture`` flies the generated monitoring missions of the seeds (``--generator``, default
 the first one) at the default settings and keeps every window problem the Replanner hands to
@@ -9,7 +10,8 @@ the first one) at the default settings and keeps every window problem the Replan
 arguments), as the run built it: the hard windows, the refined, relaxed and rotated retries
 (and the offline first plan of each seed, marked ``offline``, which ``replay`` leaves out).
 
-``replay`` solves every kept problem again, ``--repeat`` times, in one process, and reports
+``guesses`` asks whether a hard window's failure shows in its initial guess (the guess's dense
+check against the replay's outcome). ``replay`` solves every kept problem again, ``--repeat`` times, in one process, and reports
 per fleet size (3–4 UAVs, 5–6 UAVs) the CPU seconds (``time.process_time``) of
 ``solve_problem`` — guess, cluster SQP solves and dense check, what a replan's solve costs
 less the window's set-up — median / p95 / max, the SQP iterations, the QP solves and the
@@ -153,6 +155,39 @@ def replay(path, repeat=1, json_path=None, against=None, limit=None):
     return out
 
 
+def guesses(path, replay_json):
+    """Whether a hard window's failure shows in its initial guess: for each captured hard
+    window (not relaxed), the guess's dense check (40 samples a segment) — its least speed
+    margin against v_min [m/s] and its least separation margin [m] — grouped by how the
+    window's replay (``replay_json``, the same capture) ended: converged, failed with
+    ``speed_min`` or with ``separation`` violated, or otherwise. Prints a table."""
+    from drake_mon.planning.check import check_plan
+    from drake_mon.planning.guess import initial_guess
+    from drake_mon.replanning.window import RELAXED_RADIUS
+
+    rows = _read(replay_json)
+    items = replan_windows(path)
+    groups = {}
+    for item, row in zip(items, rows):
+        problem = item["problem"]
+        if problem.epsilon >= RELAXED_RADIUS:
+            continue
+        margins = check_plan(problem, initial_guess(problem), 40, 1e-6).margins
+        kind = ("converged" if row["ok"] else "speed_min" if "speed_min" in row["message"]
+                else "separation" if "separation" in row["message"] else "other")
+        groups.setdefault(kind, []).append((margins.get("speed_min", 0.0),
+                                            margins.get("separation", np.inf)))
+    lines = ["| hard windows that | windows | guess below v_min by > 0.05 / 0.2 m/s | "
+             "guess within d_safe / by > 1 m |", "|---|---|---|---|"]
+    for kind, values in sorted(groups.items()):
+        v = np.array(values)
+        lines.append(f"| {kind} | {len(v)} | {int((v[:, 0] < -0.05).sum())} / "
+                     f"{int((v[:, 0] < -0.2).sum())} | {int((v[:, 1] < 0).sum())} / "
+                     f"{int((v[:, 1] < -1).sum())} |")
+    print("\n".join(lines))
+    return groups
+
+
 def _read(path):
     return None if path is None else json.loads(Path(path).read_text())["rows"]
 
@@ -211,9 +246,14 @@ def main(argv=None):
     r.add_argument("--json", default=None)
     r.add_argument("--against", default=None, help="another replay's JSON")
     r.add_argument("--limit", type=int, default=None, help="the first L problems only")
+    g = sub.add_parser("guesses", help="does a failure show in the guess? (guesses)")
+    g.add_argument("path")
+    g.add_argument("replay_json", help="a replay's JSON of the same capture")
     a = ap.parse_args(argv)
     if a.cmd == "capture":
         capture(a.seeds, a.out, a.generator, a.t_final)
+    elif a.cmd == "guesses":
+        guesses(a.path, a.replay_json)
     else:
         replay(a.path, a.repeat, a.json, a.against, a.limit)
 
