@@ -8,17 +8,19 @@
 the first one) at the default settings and keeps every window problem the Replanner hands to
 :func:`drake_mon.planning.planner.solve_problem` (the posed problem and its keyword
 arguments), as the run built it: the hard windows, the refined, relaxed and rotated retries
-(and the offline first plan of each seed, marked ``offline``, which ``replay`` leaves out).
+(and the offline first plan of each seed, which ``replay`` leaves out).
 
-``guesses`` asks whether a hard window's failure shows in its initial guess (the guess's dense
-check against the replay's outcome). ``replay`` solves every kept problem again, ``--repeat`` times, in one process, and reports
-per fleet size (3–4 UAVs, 5–6 UAVs) the CPU seconds (``time.process_time``) of
-``solve_problem`` — guess, cluster SQP solves and dense check, what a replan's solve costs
-less the window's set-up — median / p95 / max, the SQP iterations, the QP solves and the
-seconds in Clarabel, and how many solves ended in a plan. With ``--against F.json`` (a
-replay's JSON from another tree or setting), it says for how many problems the plans are
-equal bit for bit, and their largest control-point difference [m]. The load average is
-printed with every figure: CPU time on a shared machine is inflated by the others' jobs.
+``replay`` solves every kept problem again, ``--repeat`` times in one process (each
+problem's figure the least of its repeats), and reports per fleet size (3–4 UAVs, 5–6 UAVs)
+the CPU seconds (``time.process_time``) of ``solve_problem`` — guess, cluster SQP solves and
+dense check, what a replan's solve costs less the window's set-up — median / p95 / max, the
+SQP iterations, the QP solves and the seconds in Clarabel, and how many solves ended in a
+plan. With ``--against F.json`` (a replay's JSON from another tree or setting), it says for
+how many problems the plans are equal bit for bit, and their largest control-point
+difference [m]. The load average is printed with every figure.
+
+``guesses`` asks whether a hard window's failure shows in its initial guess: the guess's
+dense check against the outcome in a replay's JSON of the same capture.
 
 Compare two trees or settings by replays run **in turn, several times** (``farm-bench
 --vs`` alternates whole commands): measured here, the same replay's process time varies by up
@@ -66,7 +68,6 @@ def capture(seeds, out_path, generator="first", t_final=None):
 
     def keep(problem, scenario, **kwargs):
         kept.append({"seed": seed, "generator": generator, "problem": problem,
-                     "offline": "trust_radius" not in kwargs,  # replans bound the trust region
                      "kwargs": {k: v for k, v in kwargs.items() if k != "progress"}})
         return real(problem, scenario, **kwargs)
 
@@ -105,7 +106,6 @@ def solve_one(scenario, item):
                 "cps": np.asarray(out.control_points), "message": out.solver_status}
     except DrakeMonError as e:
         cpu = time.process_time() - c0
-        report = getattr(e, "report", None)
         cps = getattr(e, "control_points", None)
         return {"cpu": cpu, "ok": False, "iterations": None, "clarabel": None, "qp": None,
                 "cps": None if cps is None else np.asarray(cps),
@@ -114,10 +114,10 @@ def solve_one(scenario, item):
 
 def replan_windows(path) -> list:
     """The captured window solves of ``path`` (a :func:`capture` file), offline plans left
-    out."""
+    out (a replan's solve bounds its trust region, :func:`drake_mon.replanning.solve.
+    trust_radius`; the offline plan's does not)."""
     with open(path, "rb") as f:
-        return [it for it in pickle.load(f)
-                if not it.get("offline", "trust_radius" not in it["kwargs"])]
+        return [it for it in pickle.load(f) if "trust_radius" in it["kwargs"]]
 
 
 def scenario_of(item, scenarios: dict):

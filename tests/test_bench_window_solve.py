@@ -47,7 +47,7 @@ def test_the_guesses_are_grouped_by_how_their_window_ended(tmp_path):
                                         [0, 0, 0])
     relaxed = dataclasses.replace(hard, epsilon=replanning.RELAXED_RADIUS)
     kw = {"trust_radius": 10.0}
-    items = [{"problem": first, "kwargs": {}, "offline": True},
+    items = [{"problem": first, "kwargs": {}},  # the offline plan: no trust region
              {"problem": hard, "kwargs": kw}, {"problem": relaxed, "kwargs": kw},
              {"problem": hard, "kwargs": kw}]
     (tmp_path / "w.pkl").write_bytes(pickle.dumps(items))

@@ -17,8 +17,8 @@ law (:func:`drake_mon.systems.pace.pace_law` without its saturation):
 f = 1 for the paper's and the rate-limited law and f = r̂ (the estimated rate of the target)
 for ``feedforward``, whose followers fly χ_i + o, ȯ = ω (f − 1 − o)
 (:func:`~drake_mon.systems.pace.offset_rate`). The target enters through γ_t and r̂ only,
-which do not depend on the fleet: the feedforward is outside the loop, so **the loop's poles and margins are the same
-with and without it**; what it changes is the error a change of the target's rate leaves
+which do not depend on the fleet: the feedforward is outside the loop, so **the loop's poles
+and margins are the same with and without it**; what it changes is the error a change of the target's rate leaves
 (:func:`rate_step_error`).
 
 :func:`loop_matrices` gives the linear system x' = A x + B [γ_t, f] + c (state [γ, γ̇, χ of the
